@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.10)
+project(fpga_depth_mapper)
+
+# Layers (DESIGN.md section 2), each its own target:
+#   fdm_kernel  hw/kernel/      the accelerator source (standard C++ only)
+#   fdm_core    src/core/       no ROS: camera, poses, dataset I/O, pipeline, emulation
+#   fdm_driver  src/driver/     no ROS: UIO / u-dma-buf driver, FPGA backend, device model
+#   fdm_ros     src/ros/        node and nodelet
+#   fdm_tools   tools/lib/      shared code of the command-line tools (may use rosbag)
+# Source files are globbed per layer; component details live in cmake/*.cmake.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra)
+
+set(FDM_CATKIN_COMPONENTS
+  roscpp
+  rosbag
+  std_msgs
+  std_srvs
+  sensor_msgs
+  geometry_msgs
+  tf2
+  tf2_ros
+  tf2_geometry_msgs
+  cv_bridge
+  image_transport
+  image_geometry
+  nodelet
+  diagnostic_updater
+  dynamic_reconfigure
+  message_generation
+)
+find_package(catkin REQUIRED COMPONENTS ${FDM_CATKIN_COMPONENTS})
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(Eigen3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_message_files(FILES Keyframe.msg MappingStats.msg)
+add_service_files(FILES SaveMap.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+include(cmake/dynamic_reconfigure.cmake OPTIONAL)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES fdm_kernel fdm_core fdm_driver
+  CATKIN_DEPENDS
+    roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs tf2 tf2_ros
+    tf2_geometry_msgs cv_bridge image_transport image_geometry nodelet
+    diagnostic_updater dynamic_reconfigure message_runtime
+  DEPENDS OpenCV EIGEN3
+)
+
+# The repository root is an include root so that "hw/kernel/..." resolves.
+set(FDM_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+
+# A layer whose folder has no sources yet still gets its (empty) library.
+macro(fdm_nonempty var)
+  if(NOT ${var})
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${var}_empty.cpp "// no sources yet\n")
+    set(${var} ${CMAKE_CURRENT_BINARY_DIR}/${var}_empty.cpp)
+  endif()
+endmacro()
+
+include(cmake/kernel.cmake)
+include(cmake/core.cmake)
+include(cmake/driver.cmake)
+include(cmake/ros.cmake)
+include(cmake/tools.cmake)
+
+if(CATKIN_ENABLE_TESTING)
+  include(cmake/tests.cmake)
+endif()

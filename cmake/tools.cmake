@@ -1,0 +1,17 @@
+# Command-line tools: tools/lib/*.cpp is the shared tool library (may use
+# rosbag); every tools/<name>.cpp with a main() becomes the executable <name>.
+file(GLOB FDM_TOOLS_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/lib/*.cpp)
+fdm_nonempty(FDM_TOOLS_LIB_SOURCES)
+add_library(fdm_tools STATIC ${FDM_TOOLS_LIB_SOURCES})
+set_target_properties(fdm_tools PROPERTIES LINKER_LANGUAGE CXX)
+target_include_directories(fdm_tools PUBLIC ${FDM_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_include_directories(fdm_tools SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(fdm_tools PUBLIC fdm_driver ${catkin_LIBRARIES})
+
+file(GLOB FDM_TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
+foreach(main ${FDM_TOOL_MAINS})
+  get_filename_component(tool ${main} NAME_WE)
+  add_executable(${tool} ${main})
+  target_link_libraries(${tool} fdm_tools)
+  install(TARGETS ${tool} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()

@@ -1,0 +1,39 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The software emulation of the accelerator: the hw/kernel source compiled
+// for the CPU, in two execution modes with byte-identical output
+// (DESIGN.md section 5):
+//   kDataflow  the units connected by hls::stream FIFOs, as synthesized
+//   kParallel  the same per-point unit functions over row bands on N threads
+#ifndef FPGA_DEPTH_MAPPER_EMULATION_BACKEND_H_
+#define FPGA_DEPTH_MAPPER_EMULATION_BACKEND_H_
+
+#include <memory>
+#include <string>
+
+#include "fpga_depth_mapper/map_update_backend.h"
+
+namespace fdm {
+
+enum class EmulationMode { kDataflow, kParallel };
+
+/// "dataflow" / "parallel"; throws std::invalid_argument otherwise.
+EmulationMode ParseEmulationMode(const std::string& name);
+std::string ToString(EmulationMode mode);
+
+class EmulationBackend : public MapUpdateBackend {
+ public:
+  /// threads <= 0 means all hardware threads (parallel mode only).
+  explicit EmulationBackend(EmulationMode mode, int threads = 0);
+  ~EmulationBackend() override;
+  std::string Name() const override;
+  MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_EMULATION_BACKEND_H_

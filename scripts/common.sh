@@ -1,0 +1,77 @@
+# Sourced by the scripts in this folder. Sets up the environment, installs
+# the Debian packages the package needs (idempotent: nothing is downloaded
+# when everything is installed) and builds the catkin workspace.
+#
+# Environment:
+#   FDM_WS     catkin workspace (default: <repo>/.ws, git-ignored)
+#   FDM_JOBS   parallel build jobs (default: number of cores)
+
+set -euo pipefail
+
+# A pyenv (or other) python3 first on PATH lacks the ROS Python modules and
+# breaks catkin's CMake and rostest: Debian's ROS lives in /usr.
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+unset PYTHONPATH PYTHONHOME || true
+
+FDM_REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+FDM_WS="${FDM_WS:-$FDM_REPO/.ws}"
+FDM_JOBS="${FDM_JOBS:-$(nproc)}"
+export FDM_REPO FDM_WS
+
+FDM_DEB_PACKAGES=(
+  build-essential cmake pkg-config git
+  catkin ros-core-dev ros-base-dev rosbash ros-message-generation
+  libroscpp-dev librosbag-dev libtf2-ros-dev libtf2-geometry-msgs-dev
+  libcv-bridge-dev libimage-transport-dev libimage-geometry-dev
+  libnodelet-dev libdiagnostic-updater-dev libpcl-conversions-dev
+  libdepth-image-proc-dev libstd-srvs-dev
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  librostest-dev python3-rostest python3-rosbag
+  libopencv-dev libeigen3-dev libgtest-dev googletest catkin-lint
+)
+
+fdm_log() { printf '\033[1m[fdm]\033[0m %s\n' "$*" >&2; }
+
+fdm_install_deps() {
+  local missing=()
+  for p in "${FDM_DEB_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$p")
+    fi
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    return 0
+  fi
+  fdm_log "installing ${#missing[@]} Debian packages: ${missing[*]}"
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -q
+  $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+}
+
+fdm_build() {
+  mkdir -p "$FDM_WS/src"
+  if [ ! -e "$FDM_WS/src/fpga_depth_mapper" ]; then
+    ln -s "$FDM_REPO" "$FDM_WS/src/fpga_depth_mapper"
+  fi
+  fdm_log "building in $FDM_WS (jobs: $FDM_JOBS)"
+  (cd "$FDM_WS" && catkin_make -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON \
+      -j"$FDM_JOBS" "$@" > "$FDM_WS/build.log" 2>&1) || {
+    tail -n 80 "$FDM_WS/build.log" >&2
+    fdm_log "build failed; full log: $FDM_WS/build.log"
+    return 1
+  }
+}
+
+fdm_source_ws() {
+  # setup.bash reads unset variables.
+  set +u
+  # shellcheck disable=SC1091
+  source "$FDM_WS/devel/setup.bash"
+  set -u
+}
+
+fdm_bin() {
+  echo "$FDM_WS/devel/lib/fpga_depth_mapper/$1"
+}

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs what is needed, builds the package and runs every test: gtest
+# unit tests per layer, rostest checks, the HLS C-simulation testbench with
+# g++, catkin_lint. Works from any directory. Exit code != 0 if any fails.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+start=$(date +%s)
+fdm_install_deps
+fdm_build
+fdm_build tests
+fdm_source_ws
+
+fdm_log "catkin_lint"
+catkin_lint --strict -W2 "$FDM_REPO"
+
+rm -rf "$FDM_WS/build/test_results"
+fdm_log "running tests (log: $FDM_WS/test.log)"
+set +e
+(cd "$FDM_WS" && catkin_make run_tests -j1 > "$FDM_WS/test.log" 2>&1)
+set -e
+grep -E "^\[ *(RUN|OK|FAILED|SKIPPED|PASSED) *\]|^\[Testcase|^\[ROSTEST\]|FAILURE|tests? (passed|failed)" \
+  "$FDM_WS/test.log" | grep -vE "^\[ RUN" | tail -n 400 || true
+
+results=$(catkin_test_results --verbose "$FDM_WS/build/test_results" 2>&1) && rc=0 || rc=$?
+echo "$results" | tail -n 60
+summary=$(echo "$results" | grep -E "^Summary:" | tail -n1)
+total=$(echo "$summary" | sed -E 's/Summary: ([0-9]+) tests.*/\1/')
+errors=$(echo "$summary" | sed -E 's/.* ([0-9]+) errors.*/\1/')
+failures=$(echo "$summary" | sed -E 's/.* ([0-9]+) failures.*/\1/')
+skipped=$(echo "$summary" | sed -E 's/.* ([0-9]+) skipped.*/\1/')
+if [ -z "$summary" ] || [ "${total:-0}" -eq 0 ]; then
+  fdm_log "no test results found"
+  exit 1
+fi
+failed=$((errors + failures))
+passed=$((total - failed - skipped))
+echo "wall time: $(( $(date +%s) - start )) s"
+echo "$passed passed, $failed failed, $skipped skipped"
+exit $rc
