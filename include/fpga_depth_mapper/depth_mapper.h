@@ -1,0 +1,120 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The keyframe pipeline (no ROS): per frame, update the current keyframe's
+// map through a MapUpdateBackend, decide on new keyframes (LSD-SLAM's rule),
+// propagate depth into a new keyframe, finalize the old one.
+// Used by offline_mapper and the ROS node alike.
+#ifndef FPGA_DEPTH_MAPPER_DEPTH_MAPPER_H_
+#define FPGA_DEPTH_MAPPER_DEPTH_MAPPER_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/keyframe.h"
+#include "fpga_depth_mapper/map_update_backend.h"
+#include "fpga_depth_mapper/pose.h"
+#include "hw/kernel/param_block.h"
+
+namespace fdm {
+
+enum class InitMode {
+  kEmpty,        ///< no hypotheses: the full-range search creates them (default; metric poses)
+  kRandom,       ///< LSD-SLAM's random initialization around inverse depth 1
+  kGroundTruth,  ///< from Frame::gt_depth (an evaluation aid)
+};
+/// "empty" / "random" / "gt"; throws std::invalid_argument otherwise.
+InitMode ParseInitMode(const std::string& name);
+std::string ToString(InitMode mode);
+
+struct MappingOptions {
+  /// Algorithm thresholds (LSD-SLAM defaults); size, intrinsics and pose
+  /// are filled in per update.
+  ParamBlock params = DefaultParamBlock();
+
+  // Keyframe selection (LSD-SLAM SlamSystem / TrackableKeyFrameSearch).
+  double kf_dist_weight = 4.0;   ///< KFDistWeight
+  double kf_usage_weight = 3.0;  ///< KFUsageWeight
+  int initialization_phase_count = 5;  ///< INITIALIZATION_PHASE_COUNT
+  int min_updates_per_keyframe = 5;    ///< MIN_NUM_MAPPED: updates before a new keyframe may be made
+
+  // Depth propagation (LSD-SLAM propagateDepth).
+  float max_diff_constant = 40.0f * 40.0f;  ///< MAX_DIFF_CONSTANT
+  float max_diff_grad_mult = 0.5f * 0.5f;   ///< MAX_DIFF_GRAD_MULT
+  float diff_fac_prop_merge = 1.0f;         ///< DIFF_FAC_PROP_MERGE
+
+  // Initialization.
+  InitMode init_mode = InitMode::kEmpty;
+  uint32_t random_seed = 1;
+  float var_gt_init_initial = 0.01f * 0.01f;  ///< VAR_GT_INIT_INITIAL
+
+  /// Frames whose timestamp is not after the previous one's by more than
+  /// this are rejected as stale (s); a jump back by more than
+  /// reset_on_time_jump_back resets the mapper.
+  double min_frame_interval = 0.0;
+  double reset_on_time_jump_back = 1.0;
+
+  /// Throws std::invalid_argument naming the first bad option.
+  void Validate() const;
+};
+
+/// One input frame. image: CV_8UC1 of the camera's size, undistorted.
+struct Frame {
+  double timestamp = 0;
+  cv::Mat image;
+  Pose camera_to_world = Pose::Identity();
+  cv::Mat gt_depth;  ///< CV_32FC1 metres, only read with InitMode::kGroundTruth
+};
+
+struct FrameResult {
+  bool mapped = false;           ///< a map update ran
+  bool new_keyframe = false;     ///< this frame became the new keyframe
+  int keyframe_id = -1;          ///< current keyframe after this frame
+  double keyframe_score = 0;     ///< LSD-SLAM closeness score of this frame
+  double point_usage = 0;        ///< share of keyframe points visible in this frame
+  MapUpdateResult update;        ///< valid if mapped
+};
+
+class DepthMapper {
+ public:
+  /// camera: undistorted pinhole of the frames. Throws std::invalid_argument
+  /// on bad camera or options.
+  DepthMapper(const PinholeCamera& camera, const MappingOptions& options,
+              std::shared_ptr<MapUpdateBackend> backend);
+  ~DepthMapper();
+
+  /// Processes one frame. Throws std::invalid_argument (wrong size or type,
+  /// non-finite pose, stale timestamp) with the mapper state unchanged.
+  FrameResult ProcessFrame(const Frame& frame);
+
+  /// Finalizes the current keyframe (fill holes + regularize, as LSD-SLAM's
+  /// finalizeKeyFrame) so that all_keyframes() holds final states. Call at
+  /// the end of a sequence.
+  void Finish();
+  /// Forgets all keyframes.
+  void Reset();
+
+  /// Replaces the options (e.g. from dynamic_reconfigure); takes effect with
+  /// the next frame. Throws std::invalid_argument if invalid.
+  void SetOptions(const MappingOptions& options);
+  const MappingOptions& options() const;
+  const PinholeCamera& camera() const;
+  MapUpdateBackend& backend();
+
+  /// The keyframe being refined, or nullptr before the first frame.
+  std::shared_ptr<const Keyframe> current_keyframe() const;
+  /// Every keyframe so far, oldest first (finalized ones and the current one).
+  std::vector<std::shared_ptr<const Keyframe>> all_keyframes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_DEPTH_MAPPER_H_

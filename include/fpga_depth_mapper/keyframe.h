@@ -1,0 +1,43 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// A keyframe: image, pose and its per-pixel map (the DMA format).
+#ifndef FPGA_DEPTH_MAPPER_KEYFRAME_H_
+#define FPGA_DEPTH_MAPPER_KEYFRAME_H_
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/pose.h"
+#include "hw/kernel/map_point.h"
+
+namespace fdm {
+
+struct Keyframe {
+  int id = -1;
+  double timestamp = 0;
+  cv::Mat image;                      ///< CV_8UC1, width x height, continuous
+  Pose camera_to_world = Pose::Identity();
+  std::vector<MapPoint> map;          ///< width*height, raster order
+  int num_frames_tracked = 0;         ///< frames seen while this was the keyframe
+  int num_mapped = 0;                 ///< map updates run on it
+  double mean_idepth = 0;             ///< mean smoothed inverse depth of valid points (0 if none)
+  bool finalized = false;
+
+  int width() const { return image.cols; }
+  int height() const { return image.rows; }
+  /// Number of points that are valid with a smoothed value (what is published).
+  int CountValid() const;
+  /// Depth in metres (CV_32FC1, NaN where unknown) from the smoothed inverse
+  /// depth of valid points with positive smoothed inverse depth.
+  cv::Mat DepthMeters() const;
+  /// Smoothed inverse depth and variance (CV_32FC1, NaN where unknown).
+  cv::Mat InverseDepth() const;
+  cv::Mat InverseDepthVariance() const;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_KEYFRAME_H_
