@@ -19,22 +19,23 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra)
 
 set(FDM_CATKIN_COMPONENTS
-  roscpp
-  rosbag
-  std_msgs
-  std_srvs
-  sensor_msgs
-  geometry_msgs
-  tf2
-  tf2_ros
-  tf2_geometry_msgs
   cv_bridge
-  image_transport
-  image_geometry
-  nodelet
   diagnostic_updater
   dynamic_reconfigure
+  geometry_msgs
+  image_geometry
+  image_transport
   message_generation
+  nodelet
+  rosbag
+  roscpp
+  sensor_msgs
+  std_msgs
+  std_srvs
+  tf2
+  tf2_geometry_msgs
+  tf2_msgs
+  tf2_ros
 )
 find_package(catkin REQUIRED COMPONENTS ${FDM_CATKIN_COMPONENTS})
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
@@ -43,22 +44,37 @@ find_package(Threads REQUIRED)
 
 add_message_files(FILES Keyframe.msg MappingStats.msg)
 add_service_files(FILES SaveMap.srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
 include(cmake/dynamic_reconfigure.cmake OPTIONAL)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES fdm_kernel fdm_core fdm_driver
+  LIBRARIES fdm_core fdm_driver fdm_kernel
   CATKIN_DEPENDS
-    roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs tf2 tf2_ros
-    tf2_geometry_msgs cv_bridge image_transport image_geometry nodelet
-    diagnostic_updater dynamic_reconfigure message_runtime
-  DEPENDS OpenCV EIGEN3
+    cv_bridge
+    diagnostic_updater
+    dynamic_reconfigure
+    geometry_msgs
+    image_geometry
+    image_transport
+    message_runtime
+    nodelet
+    rosbag
+    roscpp
+    sensor_msgs
+    std_msgs
+    std_srvs
+    tf2
+    tf2_geometry_msgs
+    tf2_msgs
+    tf2_ros
+  DEPENDS EIGEN3 OpenCV
 )
 
 # The repository root is an include root so that "hw/kernel/..." resolves.
 set(FDM_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 
 # A layer whose folder has no sources yet still gets its (empty) library.
 macro(fdm_nonempty var)
@@ -73,6 +89,13 @@ include(cmake/core.cmake)
 include(cmake/driver.cmake)
 include(cmake/ros.cmake)
 include(cmake/tools.cmake)
+
+install(TARGETS fdm_core fdm_driver fdm_kernel
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY hw/kernel/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/hw/kernel)
 
 if(CATKIN_ENABLE_TESTING)
   include(cmake/tests.cmake)

@@ -5,7 +5,6 @@ fdm_nonempty(FDM_TOOLS_LIB_SOURCES)
 add_library(fdm_tools STATIC ${FDM_TOOLS_LIB_SOURCES})
 set_target_properties(fdm_tools PROPERTIES LINKER_LANGUAGE CXX)
 target_include_directories(fdm_tools PUBLIC ${FDM_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/tools)
-target_include_directories(fdm_tools SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(fdm_tools PUBLIC fdm_driver ${catkin_LIBRARIES})
 
 file(GLOB FDM_TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)

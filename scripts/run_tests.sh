@@ -10,7 +10,7 @@ fdm_build tests
 fdm_source_ws
 
 fdm_log "catkin_lint"
-catkin_lint --strict -W2 "$FDM_REPO"
+catkin_lint --strict -W2 "$FDM_WS/src/fpga_depth_mapper"
 
 rm -rf "$FDM_WS/build/test_results"
 fdm_log "running tests (log: $FDM_WS/test.log)"
