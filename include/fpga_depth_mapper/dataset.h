@@ -27,6 +27,8 @@ class DatasetError : public std::runtime_error {
 };
 
 constexpr double kTumDepthScale = 5000.0;  ///< 16-bit depth PNG units per metre
+/// Largest depth a TUM depth PNG can hold (65535 / 5000 = 13.107 m).
+constexpr double kTumMaxDepth = 65535.0 / kTumDepthScale;
 
 struct TimedPath {
   double timestamp = 0;
@@ -58,6 +60,10 @@ void WriteTrajectory(const std::string& file, const std::vector<TimedPose>& pose
                      const std::string& header_comment);
 
 /// Depth PNG (16-bit, 5000/m) <-> CV_32FC1 metres with NaN for unknown.
+/// Writing: NaN, +inf and 0 are stored as 0 (unknown), values are rounded to
+/// the nearest 1/5000 m; a negative depth or one beyond kTumMaxDepth throws
+/// DatasetError (count and worst value in the message) -- callers that render
+/// farther than 13.1 m must set those pixels to NaN themselves.
 cv::Mat ReadDepthPng(const std::string& file);
 void WriteDepthPng(const std::string& file, const cv::Mat& depth_m);
 
@@ -80,6 +86,9 @@ class TumDataset {
   const std::vector<DatasetFrame>& frames() const { return frames_; }
   size_t size() const { return frames_.size(); }
   bool has_depth() const { return has_depth_; }
+  /// Images of rgb.txt dropped because no pose lies within the association
+  /// tolerance (they are not in frames()). The reader never prints.
+  size_t frames_without_pose() const { return frames_without_pose_; }
 
   /// Grey 8-bit image of frame i (colour converted), undistorted to camera().
   /// Throws DatasetError if unreadable or of the wrong size.
@@ -94,6 +103,7 @@ class TumDataset {
   PinholeCamera input_camera_, camera_;
   std::vector<DatasetFrame> frames_;
   bool has_depth_ = false;
+  size_t frames_without_pose_ = 0;
   cv::Mat map1_, map2_;  // undistortion maps, empty if none
 };
 
@@ -119,6 +129,10 @@ class TumWriter {
 
 /// Formats a timestamp as used in file names and lists ("%.6f").
 std::string FormatTimestamp(double t);
+
+/// Shortest text that reads back to exactly the same double (list and
+/// camera files use it, so writer -> reader round trips are exact).
+std::string FormatExact(double v);
 
 }  // namespace fdm
 
