@@ -535,8 +535,9 @@ void TumWriter::AddFrame(double timestamp, const cv::Mat& image, const Pose& cam
   if (!std::isfinite(timestamp) || timestamp < 0) {
     FailFile(folder_, "timestamp must be finite and >= 0, got " + FormatExact(timestamp));
   }
-  if (!rgb_.empty() && !(ts > FormatTimestamp(rgb_.back().timestamp) &&
-                         timestamp > rgb_.back().timestamp)) {
+  // Distinct file names need distinct "%.6f" stamps (rounding is monotonic).
+  if (!rgb_.empty() && !(timestamp > rgb_.back().timestamp &&
+                         ts != FormatTimestamp(rgb_.back().timestamp))) {
     FailFile(folder_, "timestamps must increase by at least 1 us: " + ts + " after " +
                           FormatTimestamp(rgb_.back().timestamp));
   }
