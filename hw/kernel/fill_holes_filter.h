@@ -1,0 +1,41 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Fill-holes filter (paper section 4.1; LSD-SLAM's
+// regularizeDepthMapFillHoles): an invalid pixel with enough gradient and
+// confident neighbours in its 5x5 window becomes a hypothesis at the
+// inverse-variance weighted mean of its valid neighbours.
+#ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_FILL_HOLES_FILTER_H_
+#define FPGA_DEPTH_MAPPER_HW_KERNEL_FILL_HOLES_FILTER_H_
+
+#include "fdm_stream.h"
+#include "kernel_types.h"
+#include "map_point.h"
+#include "param_block.h"
+#include "stream_tokens.h"
+
+namespace fdm {
+
+/// Where the filter runs: 3 <= x < w-2, 3 <= y < h-2.
+inline bool InFillHolesRegion(int x, int y, int width, int height) {
+  return x >= 3 && x < width - 2 && y >= 3 && y < height - 2;
+}
+
+/// The filter for the centre of a window (of the map before the filter),
+/// with the centre's max gradient. Returns the centre unchanged or the new
+/// hypothesis (kPointFlagFilledHole; outcome and kPointFlagScanned kept).
+MapPoint FillHolesPoint(const ParamBlock& p, const MapWindow& window, float max_grad);
+
+/// True if FillHolesPoint can change the centre at all (it is invalid and has
+/// enough gradient): lets callers skip building the window.
+inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, float max_grad) {
+  return !centre.valid() && !(max_grad < p.min_abs_grad_decrease);
+}
+
+/// The streaming unit with kFilterSize map rows in row buffers; output lags
+/// the input by kFilterRadius rows and columns.
+void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
+                     hls::stream<MapPoint>& out);
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_FILL_HOLES_FILTER_H_

@@ -1,0 +1,124 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "gradient_check.h"
+
+#include <cmath>
+
+#include "hls_pragma.h"
+
+namespace fdm {
+
+float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+  const float gx = 0.5f * (static_cast<float>(right) - static_cast<float>(left));
+  const float gy = 0.5f * (static_cast<float>(down) - static_cast<float>(up));
+  return std::sqrt(gx * gx + gy * gy);
+}
+
+float MaxGradientFromPatch(const KeyframePatch& patch) {
+  // Column by column (x-1, x, x+1): the max over the three rows, then the max
+  // of the three columns. Max is exact, so any order equals LSD-SLAM's.
+  float best = 0.0f;
+Loop_Columns:
+  for (int dx = -1; dx <= 1; ++dx) {
+    float column = 0.0f;
+  Loop_Rows:
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int r = kPatchRadius + dy;
+      const int c = kPatchRadius + dx;
+      const float g = GradientMagnitude(patch.px[r][c - 1], patch.px[r][c + 1], patch.px[r - 1][c],
+                                        patch.px[r + 1][c]);
+      column = g > column ? g : column;
+    }
+    best = column > best ? column : best;
+  }
+  return best;
+}
+
+PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* point) {
+  if (point->valid() && max_grad < p.min_abs_grad_decrease) {
+    point->flags = static_cast<uint8_t>(point->flags & ~kPointFlagValid);
+    point->outcome = static_cast<uint8_t>(PointOutcome::kInvalidatedLowGradient);
+    return PointAction::kNone;
+  }
+  if (max_grad < p.min_abs_grad_create) {
+    point->outcome = static_cast<uint8_t>(PointOutcome::kNoGradient);
+    return PointAction::kNone;
+  }
+  if (point->blacklisted < p.min_blacklist) {
+    point->outcome = static_cast<uint8_t>(PointOutcome::kBlacklisted);
+    return PointAction::kNone;
+  }
+  if (!point->valid()) return PointAction::kCreate;
+  if (point->skip_updates > 0) {
+    point->skip_updates = static_cast<uint8_t>(point->skip_updates - 1);
+    point->outcome = static_cast<uint8_t>(PointOutcome::kSkippedRecentlyObserved);
+    return PointAction::kNone;
+  }
+  return PointAction::kUpdate;
+}
+
+void ExtractKeyframePatch(const uint8_t* image, int width, int height, int x, int y,
+                          KeyframePatch* patch) {
+  for (int dy = -kPatchRadius; dy <= kPatchRadius; ++dy) {
+    for (int dx = -kPatchRadius; dx <= kPatchRadius; ++dx) {
+      const int xx = x + dx;
+      const int yy = y + dy;
+      const bool inside = xx >= 0 && xx < width && yy >= 0 && yy < height;
+      patch->px[dy + kPatchRadius][dx + kPatchRadius] = inside ? image[yy * width + xx] : 0;
+    }
+  }
+}
+
+void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,
+                   hls::stream<MapPoint>& points_in, hls::stream<CheckedPoint>& points_out) {
+  const int width = static_cast<int>(p.width);
+  const int height = static_cast<int>(p.height);
+  // Row buffers: keyframe row r lives in line[r % kPatchSize].
+  uint8_t line[kPatchSize][kMaxWidth];
+  // clang-format off
+  FDM_HLS(ARRAY_PARTITION variable = line complete dim = 1)
+  // clang-format on
+
+Loop_Rows:
+  for (int yi = 0; yi < height + kPatchRadius; ++yi) {
+    // clang-format off
+    FDM_HLS(LOOP_TRIPCOUNT min = 20 max = 484)
+    // clang-format on
+  Loop_Columns:
+    for (int xi = 0; xi < width + kPatchRadius; ++xi) {
+      // clang-format off
+      FDM_HLS(LOOP_TRIPCOUNT min = 20 max = 756)
+      FDM_HLS(PIPELINE II = 5)
+      // clang-format on
+      if (yi < height && xi < width) line[yi % kPatchSize][xi] = kf_pixels.read();
+      const int xo = xi - kPatchRadius;
+      const int yo = yi - kPatchRadius;
+      if (xo < 0 || yo < 0) continue;
+
+      CheckedPoint out;
+      out.point = points_in.read();
+      out.x = static_cast<uint16_t>(xo);
+      out.y = static_cast<uint16_t>(yo);
+    Loop_Patch:
+      for (int dy = -kPatchRadius; dy <= kPatchRadius; ++dy) {
+        for (int dx = -kPatchRadius; dx <= kPatchRadius; ++dx) {
+          const int xx = xo + dx;
+          const int yy = yo + dy;
+          const bool inside = xx >= 0 && xx < width && yy >= 0 && yy < height;
+          out.patch.px[dy + kPatchRadius][dx + kPatchRadius] =
+              inside ? line[yy % kPatchSize][xx] : static_cast<uint8_t>(0);
+        }
+      }
+      out.max_grad =
+          InMaxGradientRegion(xo, yo, width, height) ? MaxGradientFromPatch(out.patch) : 0.0f;
+      if (InObservedRegion(xo, yo, width, height)) {
+        out.action = CheckPointFitness(p, out.max_grad, &out.point);
+      } else {
+        out.action = PointAction::kNone;
+        out.point.outcome = static_cast<uint8_t>(PointOutcome::kNotVisited);
+      }
+      points_out.write(out);
+    }
+  }
+}
+
+}  // namespace fdm

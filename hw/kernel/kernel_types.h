@@ -1,0 +1,164 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Types shared by the accelerator's units: compile-time bounds of the
+// windows and of the scan, the stereo result status (LSD-SLAM's doLineStereo
+// return codes as an enum), the per-point action decided by the Keypoint and
+// Gradient Check, the keyframe patch and map windows held in row buffers, and
+// the geometry derived once per update from the parameter block.
+//
+// Standard headers only: part of the synthesizable kernel.
+#ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_KERNEL_TYPES_H_
+#define FPGA_DEPTH_MAPPER_HW_KERNEL_KERNEL_TYPES_H_
+
+#include <cstdint>
+
+#include "kernel_config.h"
+#include "map_point.h"
+#include "param_block.h"
+
+namespace fdm {
+
+/// Keyframe rows/columns within +-kPatchRadius of a point are held for it:
+/// the 5-point pattern reaches 2*gradient_sample_dist*rescale < 2.8 pixels
+/// (rescale < 1.4, gradient_sample_dist <= 1) plus one for bilinear
+/// interpolation, the gradients one.
+constexpr int kPatchRadius = 4;
+constexpr int kPatchSize = 2 * kPatchRadius + 1;
+/// Largest gradient_sample_dist the patch supports (validated by the host).
+constexpr float kMaxGradientSampleDist = 1.0f;
+
+/// The fill-holes and regularize windows are 5x5.
+constexpr int kFilterRadius = 2;
+constexpr int kFilterSize = 2 * kFilterRadius + 1;
+
+/// Bound of the scan loop (Loop Processing Unit steps per point). The search
+/// segment is at most max(max_epl_length_crop, padded min_epl_length_crop)
+/// long plus one sample each side, i.e. MaxScanStepsFor(params) steps; the
+/// host rejects parameter blocks for which that exceeds this bound.
+constexpr int kMaxScanSteps = 96;
+/// Average scan length measured in the paper (section 4.3), for
+/// LOOP_TRIPCOUNT.
+constexpr int kAverageScanSteps = 11;
+
+/// Scan steps an epipolar segment can need with these parameters (an upper
+/// bound, with two steps of margin for rounding).
+inline float MaxScanStepsFor(const ParamBlock& p) {
+  const float gsd = p.gradient_sample_dist;
+  const float crop = p.max_epl_length_crop > p.min_epl_length_crop ? p.max_epl_length_crop
+                                                                   : p.min_epl_length_crop;
+  // Cropped length / gsd, +2 for the extension by one sample each side, +pad
+  // (the padding is measured in samples), +1 for the inclusive end, +2 margin.
+  return crop / gsd + 2.0f + p.min_epl_length_crop + 3.0f;
+}
+
+/// LSD-SLAM's doLineStereo outcome (its return codes -1..-4 and the
+/// negative-depth case of -2, as distinct values).
+enum class StereoStatus : uint8_t {
+  kOk = 0,
+  kOutOfBounds,     ///< -1: segment outside the image, bad rescale factor, empty range
+  kArithmetic,      ///< -4: NaN / inf in the geometry
+  kErrorTooLarge,   ///< -3: no match with small enough error
+  kUnclearWinner,   ///< -2: second-best match too close to the best
+  kNegativeDepth,   ///< -2: negative inverse depth while those are disallowed
+};
+
+/// The PointOutcome that reports a failed StereoStatus.
+inline PointOutcome OutcomeOf(StereoStatus s) {
+  switch (s) {
+    case StereoStatus::kOutOfBounds: return PointOutcome::kStereoOutOfBounds;
+    case StereoStatus::kArithmetic: return PointOutcome::kStereoArithmetic;
+    case StereoStatus::kErrorTooLarge: return PointOutcome::kStereoErrorTooLarge;
+    case StereoStatus::kUnclearWinner: return PointOutcome::kStereoUnclearWinner;
+    case StereoStatus::kNegativeDepth: return PointOutcome::kStereoNegativeDepth;
+    case StereoStatus::kOk: break;
+  }
+  return PointOutcome::kNotVisited;
+}
+
+/// LSD-SLAM's "not good for stereo" class (-2): unclear winner or negative.
+inline bool IsNotGoodForStereo(StereoStatus s) {
+  return s == StereoStatus::kUnclearWinner || s == StereoStatus::kNegativeDepth;
+}
+
+/// What the Keypoint and Gradient Check decided for a point.
+enum class PointAction : uint8_t {
+  kNone = 0,  ///< nothing to observe (outcome already set)
+  kCreate,    ///< no hypothesis: full-range search
+  kUpdate,    ///< existing hypothesis: search prior +- stereo_epl_var_fac sigma
+};
+
+/// Keyframe pixels within +-kPatchRadius of a point: px[dy + 4][dx + 4];
+/// pixels outside the image are 0 (never read with a non-zero weight).
+struct KeyframePatch {
+  uint8_t px[kPatchSize][kPatchSize];
+};
+
+/// The 5x5 window of map points around a point: p[dy + 2][dx + 2].
+struct MapWindow {
+  MapPoint p[kFilterSize][kFilterSize];
+};
+
+/// Per-update geometry, computed once from the parameter block (float32).
+/// Names follow LSD-SLAM's Frame::prepareForStereoWith.
+struct DerivedParams {
+  int width;
+  int height;
+  float fx, fy, cx, cy;
+  float fxi, fyi, cxi, cyi;  ///< 1/fx, 1/fy, -cx/fx, -cy/fy
+  float k_r[3][3];           ///< K * R          (K_otherToThis_R)
+  float k_t[3];              ///< K * t          (K_otherToThis_t)
+  float t[3];                ///< t              (otherToThis_t)
+  float this_to_other_t[3];  ///< -R^T t         (thisToOther_t)
+  float r_row[3][3];         ///< rows of R      (otherToThis_R_row0..2)
+  float max_idepth;          ///< 1 / min_depth
+  bool subpixel;             ///< kOptionSubpixelStereo
+  bool allow_negative;       ///< kOptionAllowNegativeIdepths
+};
+
+/// What the Epipolar Line and 5-Point Unit hands to the fast-rate pipeline
+/// for one point: LSD-SLAM's doLineStereo state before the scan loop.
+struct ScanSetup {
+  float kinv_p[3];        ///< K^-1 (u, v, 1)
+  float rescale_factor;   ///< pReal[2] * prior_idepth
+  float real_val[5];      ///< keyframe 5-point pattern: m2, m1, 0, p1, p2
+  float kf_gx, kf_gy;     ///< keyframe half central-difference gradient at (u, v)
+  float epxn, epyn;       ///< normalized epipolar direction in the keyframe
+  float p_far[2];         ///< first scan position (extended and padded)
+  float p_close[2];       ///< last scan position
+  float inc[2];           ///< scan step (length gradient_sample_dist)
+  float epl_length;       ///< segment length before cropping (pixels)
+};
+
+/// What the Loop Processing Unit found along the segment.
+struct LpuResult {
+  float best_err;
+  float second_err;
+  int32_t loop_best;
+  int32_t loop_second;
+  float best_err_pre;        ///< error one step before the best (-1 if none)
+  float best_err_post;       ///< error one step after the best (-1 if none)
+  float best_diff_err_pre;   ///< residual dot product with the previous step
+  float best_diff_err_post;  ///< residual dot product of the next step
+  float best_x, best_y;      ///< scan position of the best match
+  int32_t steps;             ///< scan steps performed
+};
+
+/// The outcome of one line stereo (New Depth Calculation, Subpixel Stereo).
+struct StereoResult {
+  StereoStatus status;
+  float idepth;      ///< result_idepth (valid for kOk)
+  float var;         ///< result_var
+  float epl_length;  ///< result_eplLength
+};
+
+/// LSD-SLAM's UNZERO.
+inline float Unzero(float v) { return (v < 1e-10f && v > -1e-10f) ? 1e-10f : v; }
+
+/// Blacklist counter decrement, saturating at the int8 minimum.
+inline int8_t DecrementBlacklist(int8_t b) {
+  return b > -128 ? static_cast<int8_t>(b - 1) : static_cast<int8_t>(-128);
+}
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_KERNEL_TYPES_H_

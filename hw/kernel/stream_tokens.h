@@ -1,0 +1,88 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The structs that travel through the FIFOs between the units, in streaming
+// order (DESIGN.md section 3). Slow-rate channels carry one token per map
+// point in raster order; the fast-rate channels of the scan carry one token
+// per scan sample, the last of a point marked.
+//
+//   input_unpack --MapPoint, kf pixel--> gradient_check --CheckedPoint-->
+//   epipolar_line_unit --EplPoint--> scan_point_generator --ScanPoint-->
+//   cache_request_handler --CachedPixels--> subpixel_intensity --Sample-->
+//   loop_processing_unit (+EplPoint bypass) --ScannedPoint--> new_depth
+//   --DepthPoint--> depth_integration --IntegratedPoint--> fill_holes_filter
+//   --MapPoint--> regularize_filter --MapPoint--> pack_output
+#ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_STREAM_TOKENS_H_
+#define FPGA_DEPTH_MAPPER_HW_KERNEL_STREAM_TOKENS_H_
+
+#include <cstdint>
+
+#include "kernel_types.h"
+#include "map_point.h"
+
+namespace fdm {
+
+/// A map point with its max gradient, fitness decision and keyframe patch.
+struct CheckedPoint {
+  MapPoint point;
+  float max_grad;
+  uint16_t x, y;
+  PointAction action;
+  KeyframePatch patch;
+};
+
+/// A map point after the epipolar line checks: either scan (setup valid) or
+/// not (status says why for a create/update, outcome set on the point for
+/// checks that fail before the stereo).
+struct EplPoint {
+  MapPoint point;
+  float max_grad;
+  PointAction action;
+  bool scan;
+  StereoStatus status;
+  ScanSetup setup;
+};
+
+/// One sample position on the new frame for the Cache Request Handler.
+struct ScanPoint {
+  float x, y;      ///< where to interpolate the new frame
+  bool last;       ///< last sample of this point's scan
+};
+
+/// The four cached pixels around a sample and the fractional position.
+struct CachedPixels {
+  uint8_t p00, p10, p01, p11;  ///< (ix,iy) (ix+1,iy) (ix,iy+1) (ix+1,iy+1)
+  float dx, dy;
+  bool last;
+};
+
+/// One interpolated new-frame intensity.
+struct Sample {
+  float value;
+  bool last;
+};
+
+/// A point after the Loop Processing Unit.
+struct ScannedPoint {
+  EplPoint epl;
+  LpuResult lpu;
+};
+
+/// A point after New Depth Calculation and Subpixel Stereo.
+struct DepthPoint {
+  MapPoint point;
+  float max_grad;
+  PointAction action;
+  bool scanned;
+  int32_t scan_steps;
+  StereoResult stereo;
+};
+
+/// A point after Depth Integration (max gradient kept for fill holes).
+struct IntegratedPoint {
+  MapPoint point;
+  float max_grad;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_STREAM_TOKENS_H_
