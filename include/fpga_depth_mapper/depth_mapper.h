@@ -77,6 +77,11 @@ struct FrameResult {
   double keyframe_score = 0;     ///< LSD-SLAM closeness score of this frame
   double point_usage = 0;        ///< share of keyframe points visible in this frame
   MapUpdateResult update;        ///< valid if mapped
+  /// The mapper was reset before this frame (its timestamp jumped back by
+  /// more than MappingOptions::reset_on_time_jump_back, e.g. a bag loop).
+  bool reset = false;
+  double keyframe_ms = 0;        ///< time of initialization / finalize + propagation, if new_keyframe
+  int propagated_points = 0;     ///< valid points of the new keyframe after propagation, if new_keyframe
 };
 
 class DepthMapper {

@@ -15,6 +15,11 @@
 
 namespace fdm {
 
+/// A point that is published (counted in density, written to depth maps and
+/// point clouds): valid, with a smoothed value (variance > 0) and a positive,
+/// finite smoothed inverse depth.
+bool IsPublishedPoint(const MapPoint& p);
+
 struct Keyframe {
   int id = -1;
   double timestamp = 0;
@@ -36,6 +41,8 @@ struct Keyframe {
   /// Smoothed inverse depth and variance (CV_32FC1, NaN where unknown).
   cv::Mat InverseDepth() const;
   cv::Mat InverseDepthVariance() const;
+  /// Mean smoothed inverse depth of the published points (0 if none).
+  double ComputeMeanIdepth() const;
 };
 
 }  // namespace fdm

@@ -1,0 +1,81 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Depth propagation into a new keyframe and keyframe finalization, with
+// LSD-SLAM's semantics (DepthMap::propagateDepth, createKeyFrame,
+// finalizeKeyFrame):
+//   WarpDepth        forward warp of every valid point of the old keyframe
+//                    into the new one: colour consistency check against the
+//                    new image, variance inflation by (idepth_new/idepth_old)^4,
+//                    occlusion (the farther of two inconsistent hypotheses
+//                    loses) and EKF-style merging of consistent ones
+//   PropagateDepth   WarpDepth, then regularize(remove occlusions), fill
+//                    holes, regularize (the kernel's filters, hw/kernel/map_filters.h,
+//                    so the arithmetic is the accelerator's)
+//   FinalizeKeyframeMap  fill holes, regularize (finalizeKeyFrame)
+// LSD-SLAM then rescales the new keyframe to mean inverse depth 1. We do NOT:
+// poses are metric, and so are the maps.
+// All arithmetic is single precision, as LSD-SLAM's.
+#ifndef FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_
+#define FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/pose.h"
+#include "hw/kernel/map_point.h"
+#include "hw/kernel/param_block.h"
+
+namespace fdm {
+
+struct PropagationOptions {
+  float max_diff_constant = 40.0f * 40.0f;  ///< MAX_DIFF_CONSTANT
+  float max_diff_grad_mult = 0.5f * 0.5f;   ///< MAX_DIFF_GRAD_MULT
+  float diff_fac_prop_merge = 1.0f;         ///< DIFF_FAC_PROP_MERGE
+};
+
+/// Counters of one propagation (LSD-SLAM's runningStats.num_prop_*).
+struct PropagationStats {
+  int attempts = 0;          ///< valid source points
+  int out_of_bounds = 0;     ///< landed outside the new image (or non-finite)
+  int color_removed = 0;     ///< colour inconsistent or low gradient at the target
+  int occluded = 0;          ///< behind an inconsistent hypothesis already there: dropped
+  int occluding = 0;         ///< in front of one: replaced it
+  int merged = 0;            ///< fused with a consistent hypothesis
+  int created = 0;           ///< written to an empty target pixel
+  int valid_after_warp = 0;  ///< valid target points after the warp
+  int valid_after = 0;       ///< valid target points after the filters
+};
+
+/// Max gradient of an 8-bit image (LSD-SLAM's buildMaxGradients, computed
+/// by the kernel's ComputeMaxGradients): width*height floats.
+std::vector<float> MaxGradients(const cv::Mat& image);
+
+/// The forward warp. source_map / source_image: the old keyframe (CV_8UC1);
+/// new_image / new_max_grad: the new keyframe; new_from_old: X_new = T * X_old;
+/// params: min_abs_grad_decrease and the validity caps are read.
+/// *target is resized to width*height and wiped first (all invalid,
+/// blacklist 0), as LSD-SLAM does.
+PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Mat& source_image,
+                           const cv::Mat& new_image, const std::vector<float>& new_max_grad,
+                           const Pose& new_from_old, const PinholeCamera& camera,
+                           const ParamBlock& params, const PropagationOptions& options,
+                           std::vector<MapPoint>* target);
+
+/// WarpDepth, then regularize(true), fill holes, regularize(false) over the
+/// new keyframe (params: the filter thresholds; size and intrinsics are set
+/// from the images and camera).
+PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
+                                const cv::Mat& source_image, const cv::Mat& new_image,
+                                const Pose& new_from_old, const PinholeCamera& camera,
+                                const ParamBlock& params, const PropagationOptions& options,
+                                std::vector<MapPoint>* target);
+
+/// finalizeKeyFrame: fill holes, then regularize(false), in place.
+void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
+                         std::vector<MapPoint>* map);
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_

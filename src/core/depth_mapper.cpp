@@ -1,0 +1,392 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The keyframe pipeline of LSD-SLAM's mapping thread with one reference frame
+// per update (SlamSystem::doMappingIteration without the tracker):
+//   first frame           -> first keyframe (InitMode)
+//   every later frame     -> keyframe selection; either
+//     a map update of the current keyframe through the backend (double
+//     buffered: the update writes a second buffer that is swapped in only on
+//     success, so a failed update never destroys the keyframe), or
+//     finalize the current keyframe and propagate its depth into the frame,
+//     which becomes the new keyframe.
+// Poses are metric: unlike LSD-SLAM, keyframes are never rescaled to mean
+// inverse depth 1 (the selection score multiplies by the mean inverse depth
+// and so is scale-free anyway).
+#include "fpga_depth_mapper/depth_mapper.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "fpga_depth_mapper/depth_propagation.h"
+#include "fpga_depth_mapper/keyframe_selection.h"
+
+namespace fdm {
+
+namespace {
+
+[[noreturn]] void Fail(const char* file, int line, const std::string& what) {
+  std::ostringstream s;
+  s << file << ":" << line << ": " << what;
+  throw std::invalid_argument(s.str());
+}
+#define FDM_FAIL(what) Fail(__FILE__, __LINE__, (what))
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+KeyframeSelectionOptions SelectionOptions(const MappingOptions& o) {
+  KeyframeSelectionOptions s;
+  s.dist_weight = o.kf_dist_weight;
+  s.usage_weight = o.kf_usage_weight;
+  s.initialization_phase_count = o.initialization_phase_count;
+  s.min_updates = o.min_updates_per_keyframe;
+  return s;
+}
+
+PropagationOptions PropOptions(const MappingOptions& o) {
+  PropagationOptions p;
+  p.max_diff_constant = o.max_diff_constant;
+  p.max_diff_grad_mult = o.max_diff_grad_mult;
+  p.diff_fac_prop_merge = o.diff_fac_prop_merge;
+  return p;
+}
+
+// Ensures a continuous CV_8UC1 copy owned by the caller.
+cv::Mat OwnedImage(const cv::Mat& image) { return image.clone(); }
+
+}  // namespace
+
+InitMode ParseInitMode(const std::string& name) {
+  if (name == "empty") return InitMode::kEmpty;
+  if (name == "random") return InitMode::kRandom;
+  if (name == "gt") return InitMode::kGroundTruth;
+  throw std::invalid_argument("unknown init mode '" + name + "' (expected empty, random or gt)");
+}
+
+std::string ToString(InitMode mode) {
+  switch (mode) {
+    case InitMode::kEmpty: return "empty";
+    case InitMode::kRandom: return "random";
+    case InitMode::kGroundTruth: return "gt";
+  }
+  return "?";
+}
+
+void MappingOptions::Validate() const {
+  auto bad = [](const std::string& name, double v, const char* need) {
+    std::ostringstream s;
+    s << "MappingOptions." << name << " = " << v << ": must be " << need;
+    throw std::invalid_argument(s.str());
+  };
+  auto finite_nonneg = [&](const std::string& name, double v) {
+    if (!(std::isfinite(v) && v >= 0)) bad(name, v, "finite and >= 0");
+  };
+  auto finite_pos = [&](const std::string& name, double v) {
+    if (!(std::isfinite(v) && v > 0)) bad(name, v, "finite and > 0");
+  };
+  if (params.magic != kParamBlockMagic) bad("params.magic", params.magic, "kParamBlockMagic");
+  if (params.version != kParamBlockVersion) {
+    bad("params.version", params.version, "kParamBlockVersion");
+  }
+  finite_nonneg("kf_dist_weight", kf_dist_weight);
+  finite_nonneg("kf_usage_weight", kf_usage_weight);
+  if (initialization_phase_count < 1) {
+    bad("initialization_phase_count", initialization_phase_count, ">= 1");
+  }
+  if (min_updates_per_keyframe < 0) bad("min_updates_per_keyframe", min_updates_per_keyframe, ">= 0");
+  finite_pos("max_diff_constant", max_diff_constant);
+  finite_nonneg("max_diff_grad_mult", max_diff_grad_mult);
+  finite_pos("diff_fac_prop_merge", diff_fac_prop_merge);
+  finite_pos("var_gt_init_initial", var_gt_init_initial);
+  finite_nonneg("min_frame_interval", min_frame_interval);
+  finite_nonneg("reset_on_time_jump_back", reset_on_time_jump_back);
+  finite_pos("params.min_depth", params.min_depth);
+  finite_pos("params.max_var", params.max_var);
+  finite_pos("params.var_random_init_initial", params.var_random_init_initial);
+}
+
+struct DepthMapper::Impl {
+  PinholeCamera camera;
+  MappingOptions options;
+  std::shared_ptr<MapUpdateBackend> backend;
+
+  std::vector<std::shared_ptr<Keyframe>> keyframes;  // oldest first; back() is current
+  std::vector<MapPoint> scratch;                      // second map buffer
+  bool has_last = false;
+  double last_timestamp = 0;
+  int next_id = 0;
+
+  void ValidateFrame(const Frame& frame, bool first) const;
+  std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
+  std::vector<MapPoint> InitialMap(const Frame& frame, const cv::Mat& image) const;
+  ParamBlock UpdateParams(const Keyframe& kf, const Pose& frame_from_keyframe) const;
+};
+
+void DepthMapper::Impl::ValidateFrame(const Frame& frame, bool first) const {
+  std::ostringstream s;
+  s.precision(17);
+  if (frame.image.empty() || frame.image.type() != CV_8UC1) {
+    s << "frame " << frame.timestamp << ": image must be CV_8UC1 (mono8), got "
+      << (frame.image.empty() ? std::string("an empty image")
+                              : "type " + std::to_string(frame.image.type()) + " with " +
+                                    std::to_string(frame.image.channels()) + " channel(s)");
+    FDM_FAIL(s.str());
+  }
+  if (frame.image.cols != camera.width || frame.image.rows != camera.height) {
+    s << "frame " << frame.timestamp << ": image is " << frame.image.cols << "x"
+      << frame.image.rows << ", the camera is " << camera.width << "x" << camera.height;
+    FDM_FAIL(s.str());
+  }
+  std::string why;
+  if (!IsValidPose(frame.camera_to_world, &why)) {
+    s << "frame " << frame.timestamp << ": " << why;
+    FDM_FAIL(s.str());
+  }
+  if (options.init_mode == InitMode::kGroundTruth && first) {
+    if (frame.gt_depth.empty() || frame.gt_depth.type() != CV_32FC1 ||
+        frame.gt_depth.cols != camera.width || frame.gt_depth.rows != camera.height) {
+      s << "frame " << frame.timestamp << ": init mode gt needs Frame::gt_depth as CV_32FC1 "
+        << camera.width << "x" << camera.height << ", got "
+        << (frame.gt_depth.empty() ? std::string("none")
+                                   : std::to_string(frame.gt_depth.cols) + "x" +
+                                         std::to_string(frame.gt_depth.rows) + " type " +
+                                         std::to_string(frame.gt_depth.type()));
+      FDM_FAIL(s.str());
+    }
+  }
+}
+
+std::vector<MapPoint> DepthMapper::Impl::InitialMap(const Frame& frame,
+                                                    const cv::Mat& image) const {
+  const int w = camera.width, h = camera.height;
+  std::vector<MapPoint> map(static_cast<size_t>(w) * h, EmptyMapPoint());
+  const ParamBlock& p = options.params;
+  switch (options.init_mode) {
+    case InitMode::kEmpty:
+      break;  // the full-range search of the first updates creates the hypotheses
+    case InitMode::kRandom: {
+      // initializeRandomly: around inverse depth 1 (LSD-SLAM's scale).
+      const std::vector<float> max_grad = MaxGradients(image);
+      std::mt19937 rng(options.random_seed);
+      std::uniform_int_distribution<int> uniform(0, 100000);
+      for (int y = 1; y < h - 1; ++y) {
+        for (int x = 1; x < w - 1; ++x) {
+          const size_t i = static_cast<size_t>(y) * w + x;
+          if (max_grad[i] > p.min_abs_grad_create) {
+            const float idepth = 0.5f + 1.0f * (static_cast<float>(uniform(rng)) / 100000.0f);
+            MapPoint& m = map[i];
+            m = MakeHypothesis(idepth, p.var_random_init_initial, 20.0f);
+            m.idepth_smoothed = idepth;
+            m.idepth_var_smoothed = p.var_random_init_initial;
+          }
+        }
+      }
+      break;
+    }
+    case InitMode::kGroundTruth: {
+      // initializeFromGTDepth.
+      for (int y = 0; y < h; ++y) {
+        const float* d = frame.gt_depth.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+          if (std::isfinite(d[x]) && d[x] > 0) {
+            const float idepth = 1.0f / d[x];
+            MapPoint& m = map[static_cast<size_t>(y) * w + x];
+            m = MakeHypothesis(idepth, options.var_gt_init_initial, 20.0f);
+            m.idepth_smoothed = idepth;
+            m.idepth_var_smoothed = options.var_gt_init_initial;
+          }
+        }
+      }
+      break;
+    }
+  }
+  return map;
+}
+
+std::shared_ptr<Keyframe> DepthMapper::Impl::MakeKeyframe(const Frame& frame) {
+  auto kf = std::make_shared<Keyframe>();
+  kf->timestamp = frame.timestamp;
+  kf->image = OwnedImage(frame.image);
+  kf->camera_to_world = frame.camera_to_world;
+  return kf;
+}
+
+ParamBlock DepthMapper::Impl::UpdateParams(const Keyframe& kf,
+                                           const Pose& frame_from_keyframe) const {
+  ParamBlock p = options.params;
+  p.width = static_cast<uint32_t>(camera.width);
+  p.height = static_cast<uint32_t>(camera.height);
+  p.fx = static_cast<float>(camera.fx);
+  p.fy = static_cast<float>(camera.fy);
+  p.cx = static_cast<float>(camera.cx);
+  p.cy = static_cast<float>(camera.cy);
+  const Eigen::Matrix3d r = frame_from_keyframe.linear();
+  const Eigen::Vector3d t = frame_from_keyframe.translation();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) p.r[3 * i + j] = static_cast<float>(r(i, j));
+    p.t[i] = static_cast<float>(t[i]);
+  }
+  // Counted with this frame and this update, as LSD-SLAM counts them when it
+  // maps a tracked frame.
+  p.num_frames_tracked_on_keyframe = static_cast<float>(kf.num_frames_tracked + 1);
+  p.num_mapped_on_keyframe = static_cast<float>(kf.num_mapped + 1);
+  return p;
+}
+
+DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& options,
+                         std::shared_ptr<MapUpdateBackend> backend)
+    : impl_(new Impl) {
+  camera.Validate();
+  if (camera.HasDistortion()) {
+    throw std::invalid_argument("DepthMapper needs an undistorted camera, got " +
+                                camera.ToString());
+  }
+  options.Validate();
+  if (!backend) throw std::invalid_argument("DepthMapper: backend is null");
+  impl_->camera = camera;
+  impl_->options = options;
+  impl_->backend = std::move(backend);
+}
+
+DepthMapper::~DepthMapper() = default;
+
+FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
+  Impl& m = *impl_;
+  if (!std::isfinite(frame.timestamp)) {
+    std::ostringstream s;
+    s << "frame timestamp " << frame.timestamp << " is not finite";
+    FDM_FAIL(s.str());
+  }
+  FrameResult result;
+  bool do_reset = false;
+  if (m.has_last) {
+    const double dt = frame.timestamp - m.last_timestamp;
+    if (m.options.reset_on_time_jump_back > 0 && dt < -m.options.reset_on_time_jump_back) {
+      do_reset = true;
+    } else if (dt <= m.options.min_frame_interval) {
+      std::ostringstream s;
+      s.precision(17);
+      s << "stale frame: timestamp " << frame.timestamp << " is not after the previous frame's "
+        << m.last_timestamp << " by more than " << m.options.min_frame_interval
+        << " s (a jump back by more than " << m.options.reset_on_time_jump_back
+        << " s resets the mapper)";
+      FDM_FAIL(s.str());
+    }
+  }
+  // Everything is checked before anything changes.
+  m.ValidateFrame(frame, m.keyframes.empty() || do_reset);
+  if (do_reset) {
+    Reset();  // a bag loop: start over
+    result.reset = true;
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  if (m.keyframes.empty()) {
+    auto kf = m.MakeKeyframe(frame);
+    kf->map = m.InitialMap(frame, kf->image);
+    kf->mean_idepth = kf->ComputeMeanIdepth();
+    kf->id = m.next_id++;
+    m.keyframes.push_back(kf);
+    m.has_last = true;
+    m.last_timestamp = frame.timestamp;
+    result.new_keyframe = true;
+    result.keyframe_id = kf->id;
+    result.keyframe_ms = MsSince(t0);
+    result.propagated_points = kf->CountValid();
+    return result;
+  }
+
+  Keyframe& kf = *m.keyframes.back();
+  const KeyframeDecision decision =
+      DecideKeyframe(kf, m.camera, frame.camera_to_world, static_cast<int>(m.keyframes.size()),
+                     SelectionOptions(m.options));
+  result.keyframe_score = decision.score;
+  result.point_usage = decision.usage;
+  const Pose frame_from_keyframe = frame.camera_to_world.inverse() * kf.camera_to_world;
+
+  if (decision.new_keyframe) {
+    // finalizeKeyFrame on a copy, then propagate; commit only at the end.
+    std::vector<MapPoint> finalized = kf.map;
+    FinalizeKeyframeMap(kf.image, m.options.params, &finalized);
+    auto next = m.MakeKeyframe(frame);
+    PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera,
+                   m.options.params, PropOptions(m.options), &next->map);
+    next->mean_idepth = next->ComputeMeanIdepth();
+    next->id = m.next_id++;
+    kf.map.swap(finalized);
+    kf.mean_idepth = kf.ComputeMeanIdepth();
+    kf.finalized = true;
+    m.keyframes.push_back(next);
+    m.has_last = true;
+    m.last_timestamp = frame.timestamp;
+    result.new_keyframe = true;
+    result.keyframe_id = next->id;
+    result.keyframe_ms = MsSince(t0);
+    result.propagated_points = next->CountValid();
+    return result;
+  }
+
+  const ParamBlock params = m.UpdateParams(kf, frame_from_keyframe);
+  cv::Mat frame_image = frame.image.isContinuous() ? frame.image : frame.image.clone();
+  MapUpdateRequest request;
+  request.params = &params;
+  request.map_in = kf.map.data();
+  request.keyframe_image = kf.image.ptr<uint8_t>();
+  request.frame_image = frame_image.ptr<uint8_t>();
+  m.scratch.resize(kf.map.size());
+  MapUpdateResult update = m.backend->Update(request, m.scratch.data());  // throws: state unchanged
+  kf.map.swap(m.scratch);
+  kf.num_frames_tracked += 1;
+  kf.num_mapped += 1;
+  kf.finalized = false;
+  kf.mean_idepth = kf.ComputeMeanIdepth();
+  m.has_last = true;
+  m.last_timestamp = frame.timestamp;
+  result.mapped = true;
+  result.keyframe_id = kf.id;
+  result.update = std::move(update);
+  return result;
+}
+
+void DepthMapper::Finish() {
+  Impl& m = *impl_;
+  if (m.keyframes.empty()) return;
+  Keyframe& kf = *m.keyframes.back();
+  if (kf.finalized) return;
+  FinalizeKeyframeMap(kf.image, m.options.params, &kf.map);
+  kf.mean_idepth = kf.ComputeMeanIdepth();
+  kf.finalized = true;
+}
+
+void DepthMapper::Reset() {
+  Impl& m = *impl_;
+  m.keyframes.clear();
+  m.scratch.clear();
+  m.has_last = false;
+  m.last_timestamp = 0;
+}
+
+void DepthMapper::SetOptions(const MappingOptions& options) {
+  options.Validate();
+  impl_->options = options;
+}
+
+const MappingOptions& DepthMapper::options() const { return impl_->options; }
+const PinholeCamera& DepthMapper::camera() const { return impl_->camera; }
+MapUpdateBackend& DepthMapper::backend() { return *impl_->backend; }
+
+std::shared_ptr<const Keyframe> DepthMapper::current_keyframe() const {
+  if (impl_->keyframes.empty()) return nullptr;
+  return impl_->keyframes.back();
+}
+
+std::vector<std::shared_ptr<const Keyframe>> DepthMapper::all_keyframes() const {
+  return {impl_->keyframes.begin(), impl_->keyframes.end()};
+}
+
+}  // namespace fdm

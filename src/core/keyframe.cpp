@@ -1,0 +1,78 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "fpga_depth_mapper/keyframe.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace fdm {
+
+bool IsPublishedPoint(const MapPoint& p) {
+  return p.valid() && p.idepth_var_smoothed > 0.0f && p.idepth_smoothed > 0.0f &&
+         std::isfinite(p.idepth_smoothed) && std::isfinite(p.idepth_var_smoothed);
+}
+
+namespace {
+
+void CheckMapSize(const Keyframe& kf) {
+  const size_t expected = static_cast<size_t>(kf.width()) * static_cast<size_t>(kf.height());
+  if (kf.map.size() != expected) {
+    std::ostringstream s;
+    s << __FILE__ << ":" << __LINE__ << ": keyframe " << kf.id << " has " << kf.map.size()
+      << " map points for a " << kf.width() << "x" << kf.height() << " image";
+    throw std::logic_error(s.str());
+  }
+}
+
+// A CV_32FC1 image with f(point) at published points and NaN elsewhere.
+template <typename F>
+cv::Mat PublishedImage(const Keyframe& kf, F f) {
+  CheckMapSize(kf);
+  cv::Mat out(kf.height(), kf.width(), CV_32FC1,
+              cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  for (int y = 0; y < kf.height(); ++y) {
+    float* row = out.ptr<float>(y);
+    const MapPoint* points = kf.map.data() + static_cast<size_t>(y) * kf.width();
+    for (int x = 0; x < kf.width(); ++x) {
+      if (IsPublishedPoint(points[x])) row[x] = f(points[x]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+int Keyframe::CountValid() const {
+  CheckMapSize(*this);
+  int n = 0;
+  for (const MapPoint& p : map) n += IsPublishedPoint(p) ? 1 : 0;
+  return n;
+}
+
+cv::Mat Keyframe::DepthMeters() const {
+  return PublishedImage(*this, [](const MapPoint& p) { return 1.0f / p.idepth_smoothed; });
+}
+
+cv::Mat Keyframe::InverseDepth() const {
+  return PublishedImage(*this, [](const MapPoint& p) { return p.idepth_smoothed; });
+}
+
+cv::Mat Keyframe::InverseDepthVariance() const {
+  return PublishedImage(*this, [](const MapPoint& p) { return p.idepth_var_smoothed; });
+}
+
+double Keyframe::ComputeMeanIdepth() const {
+  CheckMapSize(*this);
+  double sum = 0;
+  int64_t n = 0;
+  for (const MapPoint& p : map) {
+    if (IsPublishedPoint(p)) {
+      sum += p.idepth_smoothed;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
+}  // namespace fdm
