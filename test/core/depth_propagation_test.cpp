@@ -1,0 +1,286 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "fpga_depth_mapper/depth_propagation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+namespace fdm {
+namespace {
+
+PinholeCamera Camera(int w, int h, double f) {
+  PinholeCamera c;
+  c.fx = c.fy = f;
+  c.cx = (w - 1) / 2.0;
+  c.cy = (h - 1) / 2.0;
+  c.width = w;
+  c.height = h;
+  return c;
+}
+
+MapPoint Published(float idepth, float var, float validity) {
+  MapPoint p = MakeHypothesis(idepth, var, validity);
+  p.idepth_smoothed = idepth;
+  p.idepth_var_smoothed = var;
+  return p;
+}
+
+// Texture on the plane, in plane coordinates (metres).
+double PlaneTexture(double X, double Y) {
+  return 128 + 60 * std::sin(12 * X) * std::cos(10 * Y) + 30 * std::sin(31 * X + 17 * Y);
+}
+
+// A camera looking along +z at the fronto-parallel plane z = depth (camera
+// coordinates), pixel centres sampled without anti-aliasing.
+cv::Mat RenderPlane(const PinholeCamera& c, double depth) {
+  cv::Mat img(c.height, c.width, CV_8UC1);
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const double X = (x - c.cx) / c.fx * depth, Y = (y - c.cy) / c.fy * depth;
+      img.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(std::lround(PlaneTexture(X, Y)));
+    }
+  }
+  return img;
+}
+
+Pose Translation(double x, double y, double z) {
+  Pose p = Pose::Identity();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+// True when v is within tol of a .5 (rounding there is float-vs-double fragile).
+bool NearHalf(double v, double tol = 1e-3) {
+  return std::abs(v - std::floor(v) - 0.5) < tol;
+}
+
+struct PlaneCase {
+  PinholeCamera camera = Camera(160, 120, 150);
+  double depth_old = 2.0, depth_new = 2.0;
+  float var = 0.01f;
+  cv::Mat old_image, new_image;
+  std::vector<MapPoint> source;
+  Pose new_from_old = Pose::Identity();
+
+  explicit PlaneCase(double forward) {
+    depth_new = depth_old - forward;
+    old_image = RenderPlane(camera, depth_old);
+    new_image = RenderPlane(camera, depth_new);
+    source.assign(static_cast<size_t>(camera.width) * camera.height,
+                  Published(static_cast<float>(1 / depth_old), var, 20.0f));
+    new_from_old = Translation(0, 0, -forward);  // the camera moves +forward along z
+  }
+};
+
+TEST(DepthPropagationTest, FrontoParallelPlaneMovedForwardLandsAtTheRightPixels) {
+  PlaneCase pc(0.2);  // 2 m -> 1.8 m: the image expands by 2/1.8
+  const PinholeCamera& c = pc.camera;
+  std::vector<MapPoint> target;
+  const PropagationStats st =
+      WarpDepth(pc.source, pc.old_image, pc.new_image, MaxGradients(pc.new_image),
+                pc.new_from_old, c, DefaultParamBlock(), PropagationOptions(), &target);
+  ASSERT_EQ(target.size(), pc.source.size());
+  EXPECT_EQ(st.attempts, c.width * c.height);
+  EXPECT_EQ(st.merged, 0);     // expansion: at most one source per target pixel
+  EXPECT_EQ(st.occluded + st.occluding, 0);
+  const double scale = pc.depth_old / pc.depth_new;
+  const float expected_idepth = static_cast<float>(1 / pc.depth_new);
+  const double ratio = (1 / pc.depth_new) / (1 / pc.depth_old);
+  const float expected_var = static_cast<float>(std::pow(ratio, 4) * pc.var);
+  int checked = 0, expected_out = 0, eligible = 0;
+  std::vector<char> hit(target.size(), 0);
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const double u = c.cx + (x - c.cx) * scale, v = c.cy + (y - c.cy) * scale;
+      if (!(u > 2.1 && v > 2.1 && u < c.width - 3.1 && v < c.height - 3.1)) {
+        ++expected_out;
+        continue;
+      }
+      if (NearHalf(u) || NearHalf(v)) continue;
+      ++eligible;
+      const int idx = static_cast<int>(u + 0.5) + static_cast<int>(v + 0.5) * c.width;
+      hit[idx] = 1;
+      const MapPoint& t = target[idx];
+      if (!t.valid()) continue;  // colour check may drop a few
+      ++checked;
+      EXPECT_NEAR(t.idepth, expected_idepth, 2e-6f) << x << "," << y;
+      EXPECT_NEAR(t.idepth_var, expected_var, expected_var * 1e-5f);
+      EXPECT_EQ(t.validity_counter, 20.0f);
+      EXPECT_EQ(t.idepth_smoothed, -1.0f);  // not regularized yet
+    }
+  }
+  EXPECT_EQ(st.out_of_bounds, expected_out);
+  // Brightness constancy holds up to interpolation: (almost) nothing fails
+  // the colour check except where the new image lacks gradient.
+  EXPECT_GE(checked, eligible - st.color_removed);
+  // (1/9 of the rows and columns land exactly on .5 with this scale: skipped.)
+  EXPECT_GT(eligible, 0.7 * (c.width * c.height - expected_out));
+  EXPECT_LT(st.color_removed, 0.1 * st.attempts);
+  EXPECT_EQ(st.created, st.valid_after_warp);
+  // Nothing lands where no source maps to.
+  for (size_t i = 0; i < target.size(); ++i) {
+    if (target[i].valid()) {
+      EXPECT_NEAR(target[i].idepth, expected_idepth, 2e-6f);
+    }
+  }
+}
+
+TEST(DepthPropagationTest, PlaneMovedBackMergesConsistentHypotheses) {
+  PlaneCase pc(-0.2);  // 2 m -> 2.2 m: the image shrinks, several sources per pixel
+  const PinholeCamera& c = pc.camera;
+  std::vector<MapPoint> target;
+  const PropagationStats st =
+      WarpDepth(pc.source, pc.old_image, pc.new_image, MaxGradients(pc.new_image),
+                pc.new_from_old, c, DefaultParamBlock(), PropagationOptions(), &target);
+  EXPECT_GT(st.merged, 0);
+  EXPECT_EQ(st.occluded + st.occluding, 0);
+  const double ratio = (1 / pc.depth_new) / (1 / pc.depth_old);
+  const double var1 = std::pow(ratio, 4) * pc.var;  // < var: far points inflate less
+  int merged_points = 0;
+  for (const MapPoint& t : target) {
+    if (!t.valid()) continue;
+    EXPECT_NEAR(t.idepth, 1 / pc.depth_new, 2e-6);
+    // k merged observations of variance var1: 1/(k/var1); validity 20 k.
+    const double k = var1 / t.idepth_var;
+    EXPECT_NEAR(k, std::round(k), 1e-3);
+    EXPECT_GE(std::round(k), 1);
+    EXPECT_LE(std::round(k), 4);
+    EXPECT_EQ(t.validity_counter, static_cast<float>(20 * std::round(k)));
+    merged_points += k > 1.5 ? 1 : 0;
+  }
+  EXPECT_GT(merged_points, 0);
+}
+
+// A ramp image both frames share: value 5 + x + 7 y (gradient 7.07 > 5).
+cv::Mat Ramp(const PinholeCamera& c) {
+  cv::Mat img(c.height, c.width, CV_8UC1);
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) img.at<uint8_t>(y, x) = static_cast<uint8_t>(5 + x + 7 * y);
+  return img;
+}
+
+TEST(DepthPropagationTest, NearerHypothesisWinsOcclusion) {
+  const PinholeCamera c = Camera(64, 24, 100);
+  const cv::Mat img = Ramp(c);
+  const std::vector<float> grad = MaxGradients(img);
+  const int row = 12;
+  // Sideways move: u = x + fx * tx / Z, a near point (1 m) moves 10 px, a far one
+  // (2 m) 5 px. The inverse depth does not change, nor does the variance.
+  for (int sign : {+1, -1}) {
+    std::vector<MapPoint> source(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+    // sign +1: near at x=20, far at x=25, both land on x=30; the near one
+    // comes first in raster order and the far one is dropped as occluded.
+    // sign -1: far at x=35, near at x=40, both land on x=30; the near one comes
+    // second and replaces the far one.
+    const int near_x = sign > 0 ? 20 : 40, far_x = sign > 0 ? 25 : 35;
+    source[row * c.width + near_x] = Published(1.0f, 0.001f, 7.0f);
+    source[row * c.width + far_x] = Published(0.5f, 0.001f, 9.0f);
+    std::vector<MapPoint> target;
+    const PropagationStats st =
+        WarpDepth(source, img, img, grad, Translation(sign * 0.1, 0, 0), c, DefaultParamBlock(),
+                  PropagationOptions(), &target);
+    EXPECT_EQ(st.attempts, 2);
+    EXPECT_EQ(st.color_removed, 0);
+    EXPECT_EQ(st.valid_after_warp, 1);
+    if (sign > 0) {
+      EXPECT_EQ(st.occluded, 1);
+      EXPECT_EQ(st.occluding, 0);
+    } else {
+      EXPECT_EQ(st.occluded, 0);
+      EXPECT_EQ(st.occluding, 1);
+    }
+    const MapPoint& t = target[row * c.width + 30];
+    ASSERT_TRUE(t.valid());
+    EXPECT_FLOAT_EQ(t.idepth, 1.0f);
+    EXPECT_FLOAT_EQ(t.idepth_var, 0.001f);
+    EXPECT_EQ(t.validity_counter, 7.0f);
+  }
+}
+
+TEST(DepthPropagationTest, ColourInconsistentPointsAreDropped) {
+  const PinholeCamera c = Camera(64, 24, 100);
+  const cv::Mat old_img = Ramp(c);
+  cv::Mat new_img = Ramp(c);
+  new_img.at<uint8_t>(12, 30) = static_cast<uint8_t>(new_img.at<uint8_t>(12, 30) + 100);
+  std::vector<MapPoint> source(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+  source[12 * c.width + 30] = Published(0.5f, 0.001f, 5.0f);
+  source[12 * c.width + 40] = Published(0.5f, 0.001f, 5.0f);
+  std::vector<MapPoint> target;
+  const PropagationStats st = WarpDepth(source, old_img, new_img, MaxGradients(new_img),
+                                        Pose::Identity(), c, DefaultParamBlock(),
+                                        PropagationOptions(), &target);
+  EXPECT_EQ(st.color_removed, 1);  // residual 100 > sqrt(1600 + 0.25 g^2)
+  EXPECT_FALSE(target[12 * c.width + 30].valid());
+  EXPECT_TRUE(target[12 * c.width + 40].valid());
+}
+
+TEST(DepthPropagationTest, PropagateDepthRegularizesAndFillsHoles) {
+  PlaneCase pc(0.2);
+  const PinholeCamera& c = pc.camera;
+  std::vector<MapPoint> warped, target;
+  const ParamBlock params = DefaultParamBlock();
+  const PropagationStats warp =
+      WarpDepth(pc.source, pc.old_image, pc.new_image, MaxGradients(pc.new_image),
+                pc.new_from_old, c, params, PropagationOptions(), &warped);
+  const PropagationStats st = PropagateDepth(pc.source, pc.old_image, pc.new_image,
+                                             pc.new_from_old, c, params, PropagationOptions(),
+                                             &target);
+  EXPECT_EQ(st.valid_after_warp, warp.valid_after_warp);
+  // The expansion leaves a grid of holes; fill-holes closes them.
+  EXPECT_GT(st.valid_after, warp.valid_after_warp * 1.1);
+  int smoothed = 0, interior = 0, valid_interior = 0;
+  for (int y = 6; y < c.height - 6; ++y) {
+    for (int x = 6; x < c.width - 6; ++x) {
+      const MapPoint& t = target[static_cast<size_t>(y) * c.width + x];
+      ++interior;
+      if (!t.valid()) continue;
+      ++valid_interior;
+      if (t.flags & kPointFlagSmoothed) {
+        ++smoothed;
+        EXPECT_NEAR(t.idepth_smoothed, 1 / pc.depth_new, 1e-5);
+        EXPECT_GT(t.idepth_var_smoothed, 0.0f);
+      }
+    }
+  }
+  EXPECT_GT(valid_interior, 0.9 * interior);
+  EXPECT_EQ(smoothed, valid_interior);
+}
+
+TEST(DepthPropagationTest, FinalizeFillsAHoleAndSmooths) {
+  const PinholeCamera c = Camera(40, 30, 50);
+  const cv::Mat img = RenderPlane(c, 1.0);
+  std::vector<MapPoint> map(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+  for (int y = 8; y < 22; ++y)
+    for (int x = 8; x < 32; ++x) map[y * c.width + x] = MakeHypothesis(0.8f, 0.01f, 20.0f);
+  map[15 * c.width + 20] = EmptyMapPoint();  // a hole
+  const std::vector<float> grad = MaxGradients(img);
+  ASSERT_GE(grad[15 * c.width + 20], DefaultParamBlock().min_abs_grad_decrease);
+  FinalizeKeyframeMap(img, DefaultParamBlock(), &map);
+  const MapPoint& filled = map[15 * c.width + 20];
+  EXPECT_TRUE(filled.valid());
+  EXPECT_NEAR(filled.idepth, 0.8f, 1e-6f);
+  EXPECT_NEAR(filled.idepth_smoothed, 0.8f, 1e-6f);
+  EXPECT_TRUE(map[10 * c.width + 10].flags & kPointFlagSmoothed);
+}
+
+TEST(DepthPropagationTest, RejectsMismatchedSizes) {
+  const PinholeCamera c = Camera(40, 30, 50);
+  const cv::Mat img = RenderPlane(c, 1.0);
+  std::vector<MapPoint> wrong(10), target;
+  EXPECT_THROW(WarpDepth(wrong, img, img, MaxGradients(img), Pose::Identity(), c,
+                         DefaultParamBlock(), PropagationOptions(), &target),
+               std::invalid_argument);
+  std::vector<MapPoint> map(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+  EXPECT_THROW(FinalizeKeyframeMap(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), DefaultParamBlock(),
+                                   &map),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
