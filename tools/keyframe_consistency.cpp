@@ -1,0 +1,64 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// keyframe_consistency: agreement of consecutive keyframes of an
+// offline_mapper output folder (reproject keyframe k's depth into k+1 with
+// the poses, relative disagreement with k+1's own depth over the overlap).
+//
+//   keyframe_consistency --result OUT [--dataset DIR] [--csv FILE]
+//
+// With --dataset the poses are the dataset's groundtruth.txt, otherwise those
+// of OUT/keyframes.txt. Exit codes: 0 ok, 1 runtime error, 2 bad arguments.
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "fpga_depth_mapper/dataset.h"
+#include "lib/keyframe_consistency.h"
+
+int main(int argc, char** argv) {
+  const char* usage = "usage: keyframe_consistency --result OUT [--dataset DIR] [--csv FILE]\n";
+  std::string result, dataset, csv;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    if ((f == "--result" || f == "--dataset" || f == "--csv") && i + 1 < argc) {
+      (f == "--result" ? result : f == "--dataset" ? dataset : csv) = argv[++i];
+    } else if (f == "--help" || f == "-h") {
+      std::cout << usage;
+      return 0;
+    } else {
+      std::cerr << "keyframe_consistency: bad argument '" << f << "'\n" << usage;
+      return 2;
+    }
+  }
+  if (result.empty()) {
+    std::cerr << "keyframe_consistency: --result is required\n" << usage;
+    return 2;
+  }
+  try {
+    const fdm::FolderConsistency c = fdm::EvaluateFolderConsistency(result, dataset);
+    for (const auto& p : c.pairs) {
+      std::printf("%s -> %s  overlap %7lld  median %.4f  mean %.4f  within5 %.3f\n",
+                  fdm::FormatTimestamp(p.timestamp_a).c_str(),
+                  fdm::FormatTimestamp(p.timestamp_b).c_str(),
+                  static_cast<long long>(p.stats.overlap), p.stats.median_rel_disagreement,
+                  p.stats.mean_rel_disagreement, p.stats.within5);
+    }
+    std::printf("%s\n", fdm::FormatConsistencyLine(c).c_str());
+    if (!csv.empty()) {
+      std::ofstream out(csv);
+      out << "timestamp_a,timestamp_b,overlap,median_rel,mean_rel,within5\n";
+      for (const auto& p : c.pairs) {
+        out << fdm::FormatTimestamp(p.timestamp_a) << "," << fdm::FormatTimestamp(p.timestamp_b)
+            << "," << p.stats.overlap << "," << p.stats.median_rel_disagreement << ","
+            << p.stats.mean_rel_disagreement << "," << p.stats.within5 << "\n";
+      }
+      if (!out) throw std::runtime_error(csv + ": write failed");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "keyframe_consistency: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
