@@ -1,0 +1,273 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "fpga_depth_mapper/depth_mapper.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "fpga_depth_mapper/emulation_backend.h"
+
+namespace fdm {
+namespace {
+
+constexpr double kPlaneDepth = 2.0;
+
+PinholeCamera TestCamera() {
+  PinholeCamera c;
+  c.fx = c.fy = 100;
+  c.cx = 63.5;
+  c.cy = 47.5;
+  c.width = 128;
+  c.height = 96;
+  return c;
+}
+
+double PlaneTexture(double X, double Y) {
+  return 128 + 50 * std::sin(12 * X) * std::cos(10 * Y) + 35 * std::sin(31 * X + 17 * Y) +
+         20 * std::cos(23 * Y - 7 * X);
+}
+
+// Camera at (x_cam, 0, 0) looking along +z at the plane z = kPlaneDepth,
+// 2x2 supersampled.
+Frame PlaneFrame(const PinholeCamera& c, double timestamp, double x_cam) {
+  Frame f;
+  f.timestamp = timestamp;
+  f.image = cv::Mat(c.height, c.width, CV_8UC1);
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      double sum = 0;
+      for (double sy : {-0.25, 0.25})
+        for (double sx : {-0.25, 0.25})
+          sum += PlaneTexture(x_cam + (x + sx - c.cx) / c.fx * kPlaneDepth,
+                              (y + sy - c.cy) / c.fy * kPlaneDepth);
+      f.image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(std::lround(sum / 4));
+    }
+  }
+  f.camera_to_world = Pose::Identity();
+  f.camera_to_world.translation() = Eigen::Vector3d(x_cam, 0, 0);
+  return f;
+}
+
+std::shared_ptr<MapUpdateBackend> Emulation() {
+  return std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2);
+}
+
+// Fault injection: a backend whose updates fail after writing garbage into
+// the output buffer (as a hardware timeout might).
+class FailingBackend : public MapUpdateBackend {
+ public:
+  std::string Name() const override { return "failing"; }
+  MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override {
+    std::memset(map_out, 0xAB, sizeof(MapPoint) * request.params->width * request.params->height);
+    throw std::runtime_error("injected failure");
+  }
+};
+
+// Everything observable about the mapper's state.
+struct Snapshot {
+  size_t keyframes = 0;
+  int id = -1, num_mapped = 0, num_tracked = 0;
+  std::vector<MapPoint> map;
+  explicit Snapshot(const DepthMapper& m) {
+    keyframes = m.all_keyframes().size();
+    if (auto kf = m.current_keyframe()) {
+      id = kf->id;
+      num_mapped = kf->num_mapped;
+      num_tracked = kf->num_frames_tracked;
+      map = kf->map;
+    }
+  }
+  bool operator==(const Snapshot& o) const {
+    return keyframes == o.keyframes && id == o.id && num_mapped == o.num_mapped &&
+           num_tracked == o.num_tracked && map.size() == o.map.size() &&
+           std::memcmp(map.data(), o.map.data(), map.size() * sizeof(MapPoint)) == 0;
+  }
+};
+
+template <typename F>
+void ExpectInvalid(F f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception (expected one mentioning '" << needle << "')";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(DepthMapperTest, ConstructorRejectsBadCameraOptionsAndBackend) {
+  PinholeCamera c = TestCamera();
+  c.fx = 0;
+  ExpectInvalid([&] { DepthMapper(c, MappingOptions(), Emulation()); }, "fx");
+  c = TestCamera();
+  c.distortion.k1 = 0.1;
+  ExpectInvalid([&] { DepthMapper(c, MappingOptions(), Emulation()); }, "undistorted");
+  ExpectInvalid([&] { DepthMapper(TestCamera(), MappingOptions(), nullptr); }, "backend");
+  MappingOptions o;
+  o.kf_dist_weight = std::numeric_limits<double>::quiet_NaN();
+  ExpectInvalid([&] { DepthMapper(TestCamera(), o, Emulation()); }, "kf_dist_weight");
+  EXPECT_THROW(ParseInitMode("zero"), std::invalid_argument);
+  EXPECT_EQ(ParseInitMode(ToString(InitMode::kRandom)), InitMode::kRandom);
+}
+
+TEST(DepthMapperTest, BadInputThrowsAndLeavesTheStateUnchanged) {
+  const PinholeCamera c = TestCamera();
+  DepthMapper mapper(c, MappingOptions(), Emulation());
+  EXPECT_TRUE(mapper.ProcessFrame(PlaneFrame(c, 1.0, 0.0)).new_keyframe);
+  EXPECT_TRUE(mapper.ProcessFrame(PlaneFrame(c, 1.1, 0.02)).mapped);
+  const Snapshot before(mapper);
+
+  Frame f = PlaneFrame(c, 1.2, 0.04);
+  Frame wrong_size = f;
+  wrong_size.image = cv::Mat(c.height, c.width - 1, CV_8UC1, cv::Scalar(0));
+  ExpectInvalid([&] { mapper.ProcessFrame(wrong_size); }, "127x96");
+  Frame wrong_type = f;
+  wrong_type.image = cv::Mat(c.height, c.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  ExpectInvalid([&] { mapper.ProcessFrame(wrong_type); }, "CV_8UC1");
+  Frame empty = f;
+  empty.image = cv::Mat();
+  ExpectInvalid([&] { mapper.ProcessFrame(empty); }, "empty");
+  Frame nan_pose = f;
+  nan_pose.camera_to_world.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  ExpectInvalid([&] { mapper.ProcessFrame(nan_pose); }, "non-finite");
+  Frame bad_rotation = f;
+  bad_rotation.camera_to_world.linear() *= 2.0;
+  ExpectInvalid([&] { mapper.ProcessFrame(bad_rotation); }, "orthonormal");
+  Frame repeated = f;
+  repeated.timestamp = 1.1;
+  ExpectInvalid([&] { mapper.ProcessFrame(repeated); }, "stale");
+  Frame older = f;
+  older.timestamp = 0.5;  // back by 0.6 s < 1 s: stale, not a reset
+  ExpectInvalid([&] { mapper.ProcessFrame(older); }, "stale");
+  Frame nan_time = f;
+  nan_time.timestamp = std::numeric_limits<double>::quiet_NaN();
+  ExpectInvalid([&] { mapper.ProcessFrame(nan_time); }, "not finite");
+  EXPECT_TRUE(Snapshot(mapper) == before);
+
+  // And the mapper goes on as if nothing happened.
+  const FrameResult r = mapper.ProcessFrame(f);
+  EXPECT_TRUE(r.mapped);
+  EXPECT_EQ(mapper.current_keyframe()->num_mapped, before.num_mapped + 1);
+}
+
+TEST(DepthMapperTest, FailedUpdateNeverDestroysTheKeyframe) {
+  const PinholeCamera c = TestCamera();
+  auto failing = std::make_shared<FailingBackend>();
+  MappingOptions o;
+  o.init_mode = InitMode::kRandom;  // a keyframe with content
+  DepthMapper mapper(c, o, failing);
+  mapper.ProcessFrame(PlaneFrame(c, 1.0, 0.0));
+  const Snapshot before(mapper);
+  ASSERT_GT(mapper.current_keyframe()->CountValid(), 0);
+  EXPECT_THROW(mapper.ProcessFrame(PlaneFrame(c, 1.1, 0.02)), std::runtime_error);
+  EXPECT_TRUE(Snapshot(mapper) == before);
+  // The failed frame's timestamp was not taken: it may come again.
+  EXPECT_THROW(mapper.ProcessFrame(PlaneFrame(c, 1.1, 0.02)), std::runtime_error);
+}
+
+TEST(DepthMapperTest, JumpBackInTimeResets) {
+  const PinholeCamera c = TestCamera();
+  DepthMapper mapper(c, MappingOptions(), Emulation());
+  mapper.ProcessFrame(PlaneFrame(c, 10.0, 0.0));
+  mapper.ProcessFrame(PlaneFrame(c, 10.1, 0.02));
+  const FrameResult r = mapper.ProcessFrame(PlaneFrame(c, 2.0, 0.0));  // bag loop
+  EXPECT_TRUE(r.reset);
+  EXPECT_TRUE(r.new_keyframe);
+  EXPECT_EQ(mapper.all_keyframes().size(), 1u);
+  EXPECT_DOUBLE_EQ(mapper.current_keyframe()->timestamp, 2.0);
+  EXPECT_FALSE(mapper.ProcessFrame(PlaneFrame(c, 2.1, 0.02)).reset);
+}
+
+TEST(DepthMapperTest, InitializationModes) {
+  const PinholeCamera c = TestCamera();
+  {
+    DepthMapper mapper(c, MappingOptions(), Emulation());  // kEmpty
+    mapper.ProcessFrame(PlaneFrame(c, 1.0, 0.0));
+    EXPECT_EQ(mapper.current_keyframe()->CountValid(), 0);
+    EXPECT_EQ(mapper.current_keyframe()->mean_idepth, 0.0);
+  }
+  {
+    MappingOptions o;
+    o.init_mode = InitMode::kRandom;
+    DepthMapper mapper(c, o, Emulation());
+    mapper.ProcessFrame(PlaneFrame(c, 1.0, 0.0));
+    const auto kf = mapper.current_keyframe();
+    EXPECT_GT(kf->CountValid(), c.width * c.height / 4);
+    for (const MapPoint& p : kf->map) {
+      if (!p.valid()) continue;
+      EXPECT_GE(p.idepth, 0.5f);
+      EXPECT_LE(p.idepth, 1.5f);
+      EXPECT_EQ(p.validity_counter, 20.0f);
+    }
+  }
+  {
+    MappingOptions o;
+    o.init_mode = InitMode::kGroundTruth;
+    DepthMapper mapper(c, o, Emulation());
+    Frame f = PlaneFrame(c, 1.0, 0.0);
+    ExpectInvalid([&] { mapper.ProcessFrame(f); }, "gt_depth");
+    EXPECT_EQ(mapper.current_keyframe(), nullptr);
+    f.gt_depth = cv::Mat(c.height, c.width, CV_32FC1, cv::Scalar(kPlaneDepth));
+    f.gt_depth.at<float>(0, 0) = std::numeric_limits<float>::quiet_NaN();
+    mapper.ProcessFrame(f);
+    const auto kf = mapper.current_keyframe();
+    EXPECT_EQ(kf->CountValid(), c.width * c.height - 1);
+    EXPECT_NEAR(kf->mean_idepth, 1 / kPlaneDepth, 1e-6);
+  }
+}
+
+TEST(DepthMapperTest, EmptyStartConvergesOnAPlaneAndMakesKeyframes) {
+  const PinholeCamera c = TestCamera();
+  DepthMapper mapper(c, MappingOptions(), Emulation());
+  int new_keyframes = 0, updates = 0;
+  for (int i = 0; i < 24; ++i) {
+    const FrameResult r = mapper.ProcessFrame(PlaneFrame(c, 1.0 + 0.05 * i, 0.02 * i));
+    new_keyframes += r.new_keyframe ? 1 : 0;
+    updates += r.mapped ? 1 : 0;
+    if (r.mapped) {
+      EXPECT_GT(r.update.stats.magic, 0u);
+      EXPECT_GE(r.point_usage, 0.0);
+      EXPECT_LE(r.point_usage, 1.0);
+    }
+    if (r.new_keyframe && i > 0) {
+      EXPECT_GT(r.propagated_points, 0) << "frame " << i;
+    }
+  }
+  mapper.Finish();
+  EXPECT_GE(new_keyframes, 2);  // the first one and at least one by selection
+  EXPECT_EQ(updates + new_keyframes, 24);
+  const auto kfs = mapper.all_keyframes();
+  for (const auto& kf : kfs) {
+    EXPECT_TRUE(kf->finalized);
+    if (kf != kfs.back()) {
+      EXPECT_GE(kf->num_mapped, MappingOptions().min_updates_per_keyframe);
+    }
+    // Metric and never rescaled: the plane is at 2 m.
+    const cv::Mat d = kf->DepthMeters();
+    int n = 0, good = 0;
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x) {
+        const float v = d.at<float>(y, x);
+        if (!std::isfinite(v)) continue;
+        ++n;
+        good += std::abs(v - kPlaneDepth) < 0.1 * kPlaneDepth ? 1 : 0;
+      }
+    std::printf("keyframe %d: %d updates, %d points, %d within 10%%\n", kf->id, kf->num_mapped, n,
+                good);
+    EXPECT_GT(n, c.width * c.height / 10) << "keyframe " << kf->id;
+    EXPECT_GT(good, 0.9 * n) << "keyframe " << kf->id;
+  }
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
