@@ -44,11 +44,14 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
   }
   if (b == "device-model") {
     DeviceModelOptions m;
-    m.engine = options.mode;
-    m.threads = options.threads;
+    if (options.mode == EmulationMode::kParallel) {
+      m.engine = std::make_shared<EmulationBackend>(EmulationMode::kParallel, options.threads);
+    }
     auto model = std::make_shared<DeviceModel>(m);
-    if (note) *note = "device model (software stand-in for the accelerator, " +
-                      ToString(options.mode) + " engine)";
+    if (note) {
+      *note = std::string("device model (software stand-in for the accelerator, running ") +
+              (m.engine ? "the parallel emulation" : "map_update_top") + ")";
+    }
     return std::make_shared<FpgaBackend>(model, model->dma(), FpgaOptionsFrom(options, "device-model"));
   }
   if (b == "fpga") {

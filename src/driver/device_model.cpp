@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 #include <random>
@@ -120,6 +121,7 @@ const char* ToString(ModelFault f) {
     case ModelFault::kSlow: return "slow";
     case ModelFault::kLoseInterrupt: return "lose-interrupt";
     case ModelFault::kExtraInterrupt: return "extra-interrupt";
+    case ModelFault::kSubtleError: return "subtle-error";
   }
   return "?";
 }
@@ -127,9 +129,6 @@ const char* ToString(ModelFault f) {
 DeviceModel::DeviceModel(const DeviceModelOptions& options) : options_(options) {
   const size_t bytes = options_.dma_bytes != 0 ? options_.dma_bytes : DmaBytesForMaxImage();
   dma_ = std::make_shared<SimulatedDmaBuffer>(bytes, options_.dma_phys_addr, options_.dma_coherent);
-  if (options_.engine == EmulationMode::kParallel) {
-    parallel_.reset(new EmulationBackend(EmulationMode::kParallel, options_.threads));
-  }
   int sv[2];
   if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) {
     throw DriverError("device model: socketpair() for the interrupt failed", "socketpair", errno);
@@ -319,6 +318,7 @@ bool DeviceModel::ResetCore() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     ++generation_;
+    if (job_pending_) ++counters_.runs_aborted;  // accepted but not begun
     job_pending_ = false;
     ap_start_ = false;
     ap_done_ = false;
@@ -432,13 +432,13 @@ void DeviceModel::RunJob(const Job& job) {
   }
 
   if (job.fault != ModelFault::kNoWrite && job.fault != ModelFault::kGarbage) {
-    if (parallel_) {
+    if (options_.engine) {
       MapUpdateRequest req;
       req.params = &params;
       req.map_in = map_in.data();
       req.keyframe_image = keyframe.data();
       req.frame_image = frame.data();
-      stats = parallel_->Update(req, map_out.data()).stats;
+      stats = options_.engine->Update(req, map_out.data()).stats;
     } else {
       map_update_top(map_in.data(), map_out.data(), keyframe.data(), frame.data(), &params,
                      &stats);
@@ -467,6 +467,14 @@ void DeviceModel::RunJob(const Job& job) {
       break;
     }
     default:
+      if (job.fault == ModelFault::kSubtleError) {
+        for (MapPoint& p : map_out) {
+          if (p.valid()) {
+            p.idepth = std::nextafter(p.idepth, 1e30f);
+            break;
+          }
+        }
+      }
       dma_->DeviceWrite(arg(regs::Arg::kMapOut), map_out.data(), pixels * sizeof(MapPoint));
       dma_->DeviceWrite(arg(regs::Arg::kStats), &stats, sizeof(stats));
       break;

@@ -23,7 +23,8 @@
 //
 // Fault injection (per run, or persistent): never finishes, finishes without
 // writing, writes garbage, wrong status (interrupt without ap_done), slow,
-// interrupt lost, extra interrupt (count jumps by two).
+// interrupt lost, extra interrupt (count jumps by two), subtle error (a
+// plausible result one ulp off, for the cross-check).
 #ifndef FPGA_DEPTH_MAPPER_SRC_DRIVER_DEVICE_MODEL_H_
 #define FPGA_DEPTH_MAPPER_SRC_DRIVER_DEVICE_MODEL_H_
 
@@ -36,7 +37,7 @@
 #include <thread>
 #include <vector>
 
-#include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/map_update_backend.h"
 #include "src/driver/device_io.h"
 #include "src/driver/register_map.h"
 
@@ -95,6 +96,7 @@ enum class ModelFault {
   kSlow,            ///< finishes correctly after an extra delay (slow_ms)
   kLoseInterrupt,   ///< finishes correctly, the interrupt is never delivered
   kExtraInterrupt,  ///< finishes correctly, the interrupt count jumps by two
+  kSubtleError,     ///< one valid point's inverse depth off by one ulp: only a cross-check sees it
 };
 const char* ToString(ModelFault f);
 
@@ -105,10 +107,10 @@ struct DeviceModelOptions {
   uint64_t dma_phys_addr = 0x38000000;  ///< "physical" base of the DMA buffer
   bool dma_coherent = false;
   IsrClearMode isr_mode = IsrClearMode::kToggleOnWrite;
-  /// kDataflow: map_update_top itself (what is synthesized); kParallel: the
-  /// parallel emulation (byte-identical, faster on many cores).
-  EmulationMode engine = EmulationMode::kDataflow;
-  int threads = 0;                      ///< kParallel threads, 0 = all
+  /// What computes a run: null = map_update_top itself (what is
+  /// synthesized); else this backend (e.g. the parallel EmulationBackend,
+  /// byte-identical and faster on many cores).
+  std::shared_ptr<MapUpdateBackend> engine;
   double slow_ms = 300.0;               ///< extra latency of ModelFault::kSlow
 };
 
@@ -165,7 +167,6 @@ class DeviceModel : public DeviceIo {
 
   DeviceModelOptions options_;
   std::shared_ptr<SimulatedDmaBuffer> dma_;
-  std::unique_ptr<EmulationBackend> parallel_;
 
   mutable std::mutex mu_;
   std::condition_variable cv_;
