@@ -21,6 +21,10 @@
 
 namespace fdm {
 
+/// Bound of the fast-rate channels' loops: every point scanning the maximum
+/// number of steps (4 initial samples each) plus the end token.
+constexpr int kMaxSampleTokens = kMaxPixels * (kMaxScanSteps + 4) + 1;
+
 /// A map point with its max gradient, fitness decision and keyframe patch.
 struct CheckedPoint {
   MapPoint point;
@@ -46,6 +50,7 @@ struct EplPoint {
 struct ScanPoint {
   float x, y;      ///< where to interpolate the new frame
   bool last;       ///< last sample of this point's scan
+  bool end;        ///< end of the update (no sample; terminates the fast-rate units)
 };
 
 /// The four cached pixels around a sample and the fractional position.
@@ -53,12 +58,14 @@ struct CachedPixels {
   uint8_t p00, p10, p01, p11;  ///< (ix,iy) (ix+1,iy) (ix,iy+1) (ix+1,iy+1)
   float dx, dy;
   bool last;
+  bool end;
 };
 
 /// One interpolated new-frame intensity.
 struct Sample {
   float value;
   bool last;
+  bool end;
 };
 
 /// A point after the Loop Processing Unit.

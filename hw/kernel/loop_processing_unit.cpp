@@ -1,0 +1,134 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "loop_processing_unit.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include "hls_pragma.h"
+
+namespace fdm {
+
+void LoopProcessor::Start(const ScanSetup& setup, float val_m2, float val_m1, float val_0,
+                          float val_p1) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < 5; ++i) {
+    real_[i] = setup.real_val[i];
+    e_a_[i] = nan;
+    e_b_[i] = nan;
+  }
+  val_[0] = val_m2;
+  val_[1] = val_m1;
+  val_[2] = val_0;
+  val_[3] = val_p1;
+  ee_last_ = -1.0f;
+  cpx_ = setup.p_far[0];
+  cpy_ = setup.p_far[1];
+  incx_ = setup.inc[0];
+  incy_ = setup.inc[1];
+  best_was_last_ = false;
+  // LSD-SLAM initialises the errors with 1e50, which is +inf in float.
+  r_.best_err = std::numeric_limits<float>::infinity();
+  r_.second_err = std::numeric_limits<float>::infinity();
+  r_.loop_best = -1;
+  r_.loop_second = -1;
+  r_.best_err_pre = nan;
+  r_.best_err_post = nan;
+  r_.best_diff_err_pre = nan;
+  r_.best_diff_err_post = nan;
+  r_.best_x = -1.0f;
+  r_.best_y = -1.0f;
+  r_.steps = 0;
+}
+
+void LoopProcessor::Step(float val_p2) {
+  const int loop = r_.steps;
+  float* e = (loop % 2 == 0) ? e_a_ : e_b_;
+  float ee = 0.0f;
+  e[0] = val_p2 - real_[4];
+  ee += e[0] * e[0];
+  e[1] = val_[3] - real_[3];
+  ee += e[1] * e[1];
+  e[2] = val_[2] - real_[2];
+  ee += e[2] * e[2];
+  e[3] = val_[1] - real_[1];
+  ee += e[3] * e[3];
+  e[4] = val_[0] - real_[0];
+  ee += e[4] * e[4];
+  const float diff_err = e_a_[0] * e_b_[0] + e_a_[1] * e_b_[1] + e_a_[2] * e_b_[2] +
+                         e_a_[3] * e_b_[3] + e_a_[4] * e_b_[4];
+
+  if (ee < r_.best_err) {
+    r_.second_err = r_.best_err;
+    r_.loop_second = r_.loop_best;
+    r_.best_err = ee;
+    r_.loop_best = loop;
+    r_.best_err_pre = ee_last_;
+    r_.best_diff_err_pre = diff_err;
+    r_.best_err_post = -1.0f;
+    r_.best_diff_err_post = -1.0f;
+    r_.best_x = cpx_;
+    r_.best_y = cpy_;
+    best_was_last_ = true;
+  } else {
+    if (best_was_last_) {
+      r_.best_err_post = ee;
+      r_.best_diff_err_post = diff_err;
+      best_was_last_ = false;
+    }
+    if (ee < r_.second_err) {
+      r_.second_err = ee;
+      r_.loop_second = loop;
+    }
+  }
+  ee_last_ = ee;
+  val_[0] = val_[1];
+  val_[1] = val_[2];
+  val_[2] = val_[3];
+  val_[3] = val_p2;
+  cpx_ += incx_;
+  cpy_ += incy_;
+  r_.steps = loop + 1;
+}
+
+void LoopProcessingUnit(hls::stream<ParamBlock>& params, hls::stream<EplPoint>& points,
+                        hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out) {
+  const ParamBlock p = params.read();
+  const int n = static_cast<int>(p.width * p.height);
+  LoopProcessor lpu;
+Loop_Points:
+  for (int i = 0; i < n; ++i) {
+    // clang-format off
+    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
+    // clang-format on
+    ScannedPoint sp;
+    sp.epl = points.read();
+    sp.lpu = LpuResult{};
+    if (sp.epl.scan) {
+      float init[4];
+      for (int k = 0; k < 4; ++k) init[k] = samples.read().value;
+      lpu.Start(sp.epl.setup, init[0], init[1], init[2], init[3]);
+    Loop_Scan:
+      for (int k = 0; k < kMaxScanSteps; ++k) {
+        // clang-format off
+        FDM_HLS(LOOP_TRIPCOUNT min = 1 avg = 11 max = 96)
+        FDM_HLS(PIPELINE II = 1)
+        // clang-format on
+        const Sample s = samples.read();
+        lpu.Step(s.value);
+        if (s.last) break;
+      }
+      sp.lpu = lpu.result();
+    }
+    out.write(sp);
+  }
+  const Sample end = samples.read();
+  if (!end.end) {
+#ifndef __SYNTHESIS__
+    std::fprintf(stderr, "LoopProcessingUnit: sample stream out of step (no end token)\n");
+    std::abort();
+#endif
+  }
+}
+
+}  // namespace fdm

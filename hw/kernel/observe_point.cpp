@@ -1,0 +1,79 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "observe_point.h"
+
+#include "depth_integration.h"
+#include "epipolar_line_unit.h"
+#include "gradient_check.h"
+#include "input_unpack.h"
+#include "loop_processing_unit.h"
+#include "new_depth.h"
+#include "scan_point_generator.h"
+#include "stream_tokens.h"
+#include "subpixel_intensity.h"
+
+namespace fdm {
+
+MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& point,
+                      uint32_t* scan_steps) {
+  const ParamBlock& p = *in.params;
+  const int width = in.derived.width;
+  const int height = in.derived.height;
+  const int i = y * width + x;
+
+  // Input Unpack, Keypoint and Gradient Check.
+  CheckedPoint checked;
+  checked.point = UnpackPoint(point);
+  checked.max_grad = in.max_grad[i];
+  checked.x = static_cast<uint16_t>(x);
+  checked.y = static_cast<uint16_t>(y);
+  checked.action = InObservedRegion(x, y, width, height)
+                       ? CheckPointFitness(p, checked.max_grad, &checked.point)
+                       : PointAction::kNone;
+  if (checked.action == PointAction::kNone) return checked.point;
+  ExtractKeyframePatch(in.keyframe_image, width, height, x, y, &checked.patch);
+
+  // Epipolar Line and 5-Point Unit.
+  EplPoint epl = EpipolarLinePoint(in.derived, p, checked);
+  StereoResult stereo;
+  stereo.status = epl.status;
+  stereo.idepth = 0.0f;
+  stereo.var = 0.0f;
+  stereo.epl_length = 0.0f;
+  if (epl.scan) {
+    // Generate Scan Points -> Cache Request Handler -> Subpixel Intensity ->
+    // Loop Processing Unit, one sample at a time.
+    LoopProcessor lpu;
+    float init[4];
+    int index = 0;
+    GenerateScanPoints(epl.setup, [&](float sx, float sy, bool /*last*/) {
+      const float value =
+          InterpolateCachedPixels(FetchCachedPixels(in.frame_image, width, height, sx, sy));
+      if (index < 4) {
+        init[index] = value;
+        if (index == 3) lpu.Start(epl.setup, init[0], init[1], init[2], init[3]);
+      } else {
+        lpu.Step(value);
+      }
+      ++index;
+    });
+    *scan_steps += static_cast<uint32_t>(lpu.result().steps);
+    // New Depth Calculation, Subpixel Stereo.
+    stereo = NewDepth(in.derived, p, epl.setup, lpu.result());
+  }
+  // Depth Integration.
+  IntegrateDepth(p, epl.action, epl.scan, stereo, epl.max_grad, &epl.point);
+  return epl.point;
+}
+
+void ObserveRows(const ObserveInputs& in, const MapPoint* map_in, MapPoint* map_out, int y_begin,
+                 int y_end, uint32_t* scan_steps) {
+  const int width = in.derived.width;
+  for (int y = y_begin; y < y_end; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const int i = y * width + x;
+      map_out[i] = ObservePoint(in, x, y, map_in[i], scan_steps);
+    }
+  }
+}
+
+}  // namespace fdm

@@ -1,0 +1,41 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The observe step of one point as a plain function: the same unit
+// functions the dataflow pipeline runs (UnpackPoint, CheckPointFitness,
+// EpipolarLinePoint, GenerateScanPoints + FetchCachedPixels +
+// InterpolateCachedPixels, LoopProcessor, NewDepth, IntegrateDepth), called
+// in sequence without FIFOs. The parallel emulation runs it over row bands;
+// its result equals the dataflow pipeline's before the filters bit for bit.
+#ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_OBSERVE_POINT_H_
+#define FPGA_DEPTH_MAPPER_HW_KERNEL_OBSERVE_POINT_H_
+
+#include <cstdint>
+
+#include "kernel_types.h"
+#include "map_point.h"
+#include "param_block.h"
+
+namespace fdm {
+
+/// What one observe pass over a band reads.
+struct ObserveInputs {
+  const ParamBlock* params;
+  DerivedParams derived;          ///< ComputeDerivedParams(*params)
+  const uint8_t* keyframe_image;  ///< width*height
+  const uint8_t* frame_image;     ///< width*height (the frame cache)
+  const float* max_grad;          ///< ComputeMaxGradients of the keyframe image
+};
+
+/// Observes map point (x, y) (in = the point before the update); returns the
+/// point after Depth Integration and adds its scan steps to *scan_steps.
+MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& point,
+                      uint32_t* scan_steps);
+
+/// ObservePoint for every point of rows [y_begin, y_end): map_out[i] from
+/// map_in[i].
+void ObserveRows(const ObserveInputs& in, const MapPoint* map_in, MapPoint* map_out, int y_begin,
+                 int y_end, uint32_t* scan_steps);
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_OBSERVE_POINT_H_

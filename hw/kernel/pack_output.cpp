@@ -1,0 +1,65 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "pack_output.h"
+
+#include "hls_pragma.h"
+
+namespace fdm {
+
+UpdateStats EmptyStats() {
+  UpdateStats s;
+  s.magic = 0;
+  s.points_in = 0;
+  s.points_scanned = 0;
+  s.scan_steps = 0;
+  s.valid_points = 0;
+  s.holes_filled = 0;
+  s.reg_removed = 0;
+  s.reserved0 = 0;
+  for (int i = 0; i < kMaxOutcomeCounters; ++i) s.outcome_counts[i] = 0;
+  for (int i = 0; i < 24; ++i) s.reserved[i] = 0;
+  return s;
+}
+
+void AccumulatePointStats(const MapPoint& point, UpdateStats* s) {
+  if (point.flags & kPointFlagValid) ++s->valid_points;
+  if (point.flags & kPointFlagScanned) ++s->points_scanned;
+  if (point.flags & kPointFlagFilledHole) ++s->holes_filled;
+  if (point.flags & kPointFlagRegRemoved) ++s->reg_removed;
+  if (point.outcome < kMaxOutcomeCounters) ++s->outcome_counts[point.outcome];
+}
+
+void MergeStats(const UpdateStats& b, UpdateStats* a) {
+  a->points_scanned += b.points_scanned;
+  a->scan_steps += b.scan_steps;
+  a->valid_points += b.valid_points;
+  a->holes_filled += b.holes_filled;
+  a->reg_removed += b.reg_removed;
+  for (int i = 0; i < kMaxOutcomeCounters; ++i) a->outcome_counts[i] += b.outcome_counts[i];
+}
+
+void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* s) {
+  s->magic = kUpdateStatsMagic;
+  s->points_in = p.width * p.height;
+  s->scan_steps = scan_steps;
+}
+
+void PackOutput(hls::stream<ParamBlock>& params, hls::stream<MapPoint>& in,
+                hls::stream<uint32_t>& scan_steps, MapPoint* map_out, UpdateStats* stats_out) {
+  const ParamBlock p = params.read();
+  const int n = static_cast<int>(p.width * p.height);
+  UpdateStats stats = EmptyStats();
+Loop_Points:
+  for (int i = 0; i < n; ++i) {
+    // clang-format off
+    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
+    FDM_HLS(PIPELINE II = 1)
+    // clang-format on
+    const MapPoint point = in.read();
+    AccumulatePointStats(point, &stats);
+    map_out[i] = point;
+  }
+  FinishStats(p, scan_steps.read(), &stats);
+  *stats_out = stats;
+}
+
+}  // namespace fdm

@@ -1,0 +1,35 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Pack and Output (paper section 4.1): streams the updated map back to DRAM
+// with burst writes and writes the update's statistics last.
+#ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_PACK_OUTPUT_H_
+#define FPGA_DEPTH_MAPPER_HW_KERNEL_PACK_OUTPUT_H_
+
+#include <cstdint>
+
+#include "fdm_stream.h"
+#include "map_point.h"
+#include "param_block.h"
+#include "update_stats.h"
+
+namespace fdm {
+
+/// Zeroed counters.
+UpdateStats EmptyStats();
+
+/// Counts one output point (valid, scanned, filled, removed, outcome).
+void AccumulatePointStats(const MapPoint& point, UpdateStats* stats);
+
+/// Adds b's counters to a (the parallel emulation sums its bands).
+void MergeStats(const UpdateStats& b, UpdateStats* a);
+
+/// Sets magic, points_in and scan_steps once all points are counted.
+void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* stats);
+
+/// The streaming unit.
+void PackOutput(hls::stream<ParamBlock>& params, hls::stream<MapPoint>& in,
+                hls::stream<uint32_t>& scan_steps, MapPoint* map_out, UpdateStats* stats_out);
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_PACK_OUTPUT_H_
