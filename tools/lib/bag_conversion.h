@@ -1,0 +1,101 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// TUM-layout dataset folders (DESIGN.md section 8) <-> rosbag files, with the
+// C++ rosbag API (no ROS master needed).
+//
+// Bag contents, one set per frame, all stamped with the dataset timestamp
+// (header stamp == bag record time):
+//   image topic        sensor_msgs/Image mono8 (colour images converted to grey;
+//                      NOT undistorted: camera_info carries the distortion)
+//   camera_info topic  sensor_msgs/CameraInfo: K, P = [K|0], R = I, D = [k1 k2 p1 p2 k3]
+//                      "plumb_bob", width, height from camera.txt
+//   /tf                tf2_msgs/TFMessage, one transform world_frame -> frame_id =
+//                      camera-to-world of the optical frame (the pose of
+//                      groundtruth.txt associated with the image)
+//   depth topic        (optional) sensor_msgs/Image 32FC1, metres, NaN = unknown
+// Reading back (bag -> TUM) takes the pose of each image from the /tf
+// transform world_frame -> frame_id with the image's stamp (exact, or nearest
+// within `pose_tolerance`); no tf tree is built, so the transform must be the
+// direct one. Depth images may be 32FC1 metres or 16UC1 millimetres (REP 118).
+#ifndef FPGA_DEPTH_MAPPER_TOOLS_LIB_BAG_CONVERSION_H_
+#define FPGA_DEPTH_MAPPER_TOOLS_LIB_BAG_CONVERSION_H_
+
+#include <cstddef>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include <sensor_msgs/CameraInfo.h>
+
+#include "fpga_depth_mapper/camera.h"
+
+namespace fdm {
+
+/// Thrown on unusable input (missing topic, bad encoding, ...); the message
+/// names the file and, where it applies, the topic and stamp.
+class BagConversionError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BagTopics {
+  std::string image = "/camera/image_raw";
+  std::string camera_info = "/camera/camera_info";
+  std::string depth = "/camera/depth_gt";
+  std::string tf = "/tf";
+  std::string frame_id = "camera_optical";  ///< child frame of the camera pose
+  std::string world_frame = "world";
+};
+
+/// Sets the field of `topics` named by a command-line flag (--frame-id,
+/// --world-frame, --image-topic, --camera-info-topic, --depth-topic,
+/// --tf-topic). Returns false if `flag` is none of these.
+bool SetTopicFlag(const std::string& flag, const std::string& value, BagTopics* topics);
+/// Usage text of the flags of SetTopicFlag, one per line.
+std::string TopicFlagsUsage();
+
+/// Progress callback: (frames done, frames total).
+using ProgressCallback = std::function<void(size_t, size_t)>;
+
+struct TumToBagOptions {
+  BagTopics topics;
+  bool write_depth = true;            ///< write GT depth when the dataset has some
+  double association_tolerance = 0.02;  ///< s, image <-> pose / depth
+  std::string compression = "none";   ///< none | lz4 | bz2
+  ProgressCallback progress;
+};
+
+struct BagToTumOptions {
+  BagTopics topics;
+  bool read_depth = true;       ///< convert the depth topic if the bag has it
+  double pose_tolerance = 0;    ///< s; 0 = the /tf stamp must equal the image stamp
+  ProgressCallback progress;
+};
+
+struct ConversionSummary {
+  size_t frames = 0;             ///< frames written
+  size_t depth_frames = 0;       ///< of these, with depth
+  size_t skipped_no_pose = 0;    ///< images without a pose
+  size_t skipped_other = 0;      ///< depth without image, out-of-order stamps
+  size_t depth_pixels_dropped = 0;  ///< depth beyond the PNG range, stored as unknown
+};
+
+/// Intrinsics and distortion <-> CameraInfo (plumb_bob). FromCameraInfo
+/// throws BagConversionError for another distortion model or a bad K.
+sensor_msgs::CameraInfo ToCameraInfo(const PinholeCamera& camera);
+PinholeCamera FromCameraInfo(const sensor_msgs::CameraInfo& info);
+
+/// Writes the frames of the dataset that have a pose to `bag_file`.
+/// Throws DatasetError (dataset problems) or BagConversionError.
+ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::string& bag_file,
+                                  const TumToBagOptions& options = {});
+
+/// Writes a TUM-layout folder from the bag's image, camera_info, /tf and
+/// (optional) depth topics. Throws BagConversionError when the bag cannot be
+/// opened, lacks the image or camera_info topic, or no image has a pose.
+ConversionSummary ConvertBagToTum(const std::string& bag_file, const std::string& out_dir,
+                                  const BagToTumOptions& options = {});
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_TOOLS_LIB_BAG_CONVERSION_H_
