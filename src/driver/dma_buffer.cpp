@@ -52,7 +52,7 @@ std::unique_ptr<DmaBuffer> DmaBuffer::Open(const std::string& name, const Udmabu
     }
     throw DeviceNotFoundError(s.str(), b->sysfs_dir_, ENODEV);
   }
-  b->phys_addr_ = sysfs::ReadNumber(b->sysfs_dir_ + "/phys_addr");
+  b->phys_addr_ = sysfs::ReadHex(b->sysfs_dir_ + "/phys_addr");
   b->size_ = sysfs::ReadNumber(b->sysfs_dir_ + "/size");
   if (sysfs::Exists(b->sysfs_dir_ + "/sync_mode")) {
     b->sync_mode_ = static_cast<int>(sysfs::ReadNumber(b->sysfs_dir_ + "/sync_mode"));

@@ -43,17 +43,24 @@ std::string ReadString(const std::string& path) {
   return out;
 }
 
-uint64_t ReadNumber(const std::string& path) {
+namespace {
+
+uint64_t Parse(const std::string& path, int base) {
   const std::string text = ReadString(path);
   if (text.empty()) throw DriverError("sysfs attribute " + path + " is empty", path);
   char* end = nullptr;
   errno = 0;
-  const unsigned long long v = std::strtoull(text.c_str(), &end, 0);
+  const unsigned long long v = std::strtoull(text.c_str(), &end, base);
   if (errno != 0 || end == text.c_str() || *end != '\0' || text[0] == '-') {
     throw DriverError("sysfs attribute " + path + " holds '" + text + "', not a number", path);
   }
   return static_cast<uint64_t>(v);
 }
+
+}  // namespace
+
+uint64_t ReadNumber(const std::string& path) { return Parse(path, 0); }
+uint64_t ReadHex(const std::string& path) { return Parse(path, 16); }
 
 void WriteString(const std::string& path, const std::string& value) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);

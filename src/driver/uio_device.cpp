@@ -41,8 +41,8 @@ std::vector<UioInfo> ListUioDevices(const UioPaths& paths) {
     info.name = sysfs::ReadString(name_file);
     info.dev_path = paths.dev_root + "/" + node;
     const std::string map0 = info.sysfs_dir + "/maps/map0";
-    if (sysfs::Exists(map0 + "/size")) info.map_size = sysfs::ReadNumber(map0 + "/size");
-    if (sysfs::Exists(map0 + "/addr")) info.map_addr = sysfs::ReadNumber(map0 + "/addr");
+    if (sysfs::Exists(map0 + "/size")) info.map_size = sysfs::ReadHex(map0 + "/size");
+    if (sysfs::Exists(map0 + "/addr")) info.map_addr = sysfs::ReadHex(map0 + "/addr");
     out.push_back(info);
   }
   std::sort(out.begin(), out.end(),

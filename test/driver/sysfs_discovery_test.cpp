@@ -256,6 +256,12 @@ TEST(Udmabuf, MissingBufferListsTheBuffersFound) {
   EXPECT_NE(m.find("there are no u-dma-buf buffers"), std::string::npos) << m;
 }
 
+TEST(Udmabuf, PhysicalAddressIsHexWithOrWithoutPrefix) {
+  TempDir t;
+  AddUdmabuf(t, "udmabuf0", "38000000", 4096, false);
+  EXPECT_EQ(DmaBuffer::Open("udmabuf0", FakeUdmabuf(t))->phys_addr(), 0x38000000u);
+}
+
 TEST(Udmabuf, MalformedAttributeNamesFileAndText) {
   TempDir t;
   AddUdmabuf(t, "udmabuf0", "banana", 4096, false);
