@@ -1,0 +1,278 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The filters on hand-made windows, the streaming units (row buffers) against
+// the whole-map functions of map_filters.h, the max gradient from row buffers
+// against LSD-SLAM's two-pass definition, and the hls::stream shim.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "golden/plane_scene.h"
+#include "hw/kernel/fill_holes_filter.h"
+#include "hw/kernel/gradient_check.h"
+#include "hw/kernel/hls_stream_shim.h"
+#include "hw/kernel/map_filters.h"
+#include "hw/kernel/regularize_filter.h"
+
+namespace fdm {
+namespace {
+
+MapWindow EmptyWindow() {
+  MapWindow w;
+  for (auto& row : w.p) {
+    for (auto& p : row) p = EmptyMapPoint();
+  }
+  return w;
+}
+
+MapPoint& At(MapWindow& w, int dx, int dy) { return w.p[dy + 2][dx + 2]; }
+
+TEST(FillHolesFilter, WeightedMeanOfConfidentNeighbours) {
+  const ParamBlock p = DefaultParamBlock();  // create if val > 30 (unblacklist > 100)
+  MapWindow w = EmptyWindow();
+  const int ring[8][2] = {{-1, -1}, {0, -1}, {1, -1}, {-1, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+  for (const auto& o : ring) At(w, o[0], o[1]) = MakeHypothesis(0.5f, 0.01f, 5.9f);  // counts 5
+  At(w, 2, 2) = MakeHypothesis(1.0f, 0.04f, 5.0f);
+  At(w, 0, 0).outcome = static_cast<uint8_t>(PointOutcome::kStereoOutOfBounds);
+  // val = 9*5 = 45 > 30: idepth = (8*50 + 25) / (8*100 + 25) = 425/825
+  const MapPoint out = FillHolesPoint(p, w, 10.0f);
+  ASSERT_TRUE(out.valid());
+  EXPECT_NEAR(out.idepth, 425.0f / 825.0f, 1e-6f);
+  EXPECT_EQ(out.idepth_var, p.var_random_init_initial);
+  EXPECT_EQ(out.validity_counter, 0.0f);
+  EXPECT_TRUE(out.flags & kPointFlagFilledHole);
+  EXPECT_EQ(out.outcome, static_cast<uint8_t>(PointOutcome::kStereoOutOfBounds));
+  // Too little gradient at the centre: unchanged.
+  EXPECT_FALSE(FillHolesPoint(p, w, 4.0f).valid());
+  // Blacklisted centre needs val > 100.
+  At(w, 0, 0).blacklisted = -2;
+  EXPECT_FALSE(FillHolesPoint(p, w, 10.0f).valid());
+  for (int dx = -2; dx <= 2; ++dx) At(w, dx, -2) = MakeHypothesis(0.5f, 0.01f, 12.0f);
+  // val = 45 + 60 = 105 > 100
+  EXPECT_TRUE(FillHolesPoint(p, w, 10.0f).valid());
+  // Exactly 30 is not enough.
+  MapWindow few = EmptyWindow();
+  for (int dx = -2; dx <= 2; ++dx) At(few, dx, 1) = MakeHypothesis(0.5f, 0.01f, 6.0f);
+  EXPECT_FALSE(FillHolesPoint(p, few, 10.0f).valid());
+  At(few, 0, 2) = MakeHypothesis(0.5f, 0.01f, 1.0f);
+  EXPECT_TRUE(FillHolesPoint(p, few, 10.0f).valid());
+  // A valid centre is never touched.
+  At(few, 0, 0) = MakeHypothesis(0.7f, 0.02f, 3.0f);
+  const MapPoint kept = FillHolesPoint(p, few, 10.0f);
+  EXPECT_EQ(std::memcmp(&kept, &At(few, 0, 0), sizeof(MapPoint)), 0);
+}
+
+TEST(RegularizeFilter, SmoothingByHand) {
+  const ParamBlock p = DefaultParamBlock();  // keep if val_sum >= 24, reg_dist_var 0.075^2
+  MapWindow w = EmptyWindow();
+  At(w, 0, 0) = MakeHypothesis(0.5f, 0.01f, 20.0f);
+  At(w, 1, 0) = MakeHypothesis(0.6f, 0.01f, 10.0f);
+  At(w, 0, 2) = MakeHypothesis(2.0f, 0.01f, 50.0f);  // 1.5^2 > 0.02: not compatible
+  const MapPoint out = RegularizePoint(p, w, false);
+  ASSERT_TRUE(out.valid());
+  // ivar: centre 1/0.01 = 100, neighbour 1/(0.01 + 0.005625) = 64
+  EXPECT_NEAR(out.idepth_smoothed, (50.0f + 0.6f * 64.0f) / 164.0f, 1e-6f);
+  EXPECT_NEAR(out.idepth_var_smoothed, 1.0f / 164.0f, 1e-8f);
+  EXPECT_EQ(out.idepth, 0.5f);  // the hypothesis itself is not touched
+  EXPECT_TRUE(out.flags & kPointFlagSmoothed);
+
+  // Not enough validity: 5 + 10 = 15 < 24.
+  At(w, 0, 0).validity_counter = 5.0f;
+  const MapPoint removed = RegularizePoint(p, w, false);
+  EXPECT_FALSE(removed.valid());
+  EXPECT_EQ(removed.blacklisted, -1);
+  EXPECT_TRUE(removed.flags & kPointFlagRegRemoved);
+
+  // Occlusion removal: 3 closer incompatible neighbours vs 2 compatible.
+  At(w, 0, 0).validity_counter = 20.0f;
+  At(w, -1, 0) = MakeHypothesis(2.0f, 0.01f, 50.0f);
+  At(w, -2, 0) = MakeHypothesis(3.0f, 0.01f, 50.0f);
+  EXPECT_TRUE(RegularizePoint(p, w, false).valid());
+  const MapPoint occluded = RegularizePoint(p, w, true);
+  EXPECT_FALSE(occluded.valid());
+  EXPECT_EQ(occluded.blacklisted, 0);
+  // Farther incompatible neighbours do not count as occluding.
+  At(w, -1, 0).idepth = 0.1f;
+  At(w, -2, 0).idepth = 0.05f;
+  EXPECT_TRUE(RegularizePoint(p, w, true).valid());
+}
+
+std::vector<MapPoint> RandomMap(int width, int height, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<MapPoint> map(static_cast<size_t>(width) * height);
+  for (MapPoint& p : map) {
+    if (rng() % 3 != 0) {
+      p = MakeHypothesis(0.4f + 0.2f * u(rng), 0.001f + 0.05f * u(rng), 6.0f * u(rng));
+    } else {
+      p = EmptyMapPoint();
+      p.blacklisted = static_cast<int8_t>(-static_cast<int>(rng() % 3));
+    }
+  }
+  return map;
+}
+
+ParamBlock SizedParams(int width, int height) {
+  ParamBlock p = DefaultParamBlock();
+  p.width = static_cast<uint32_t>(width);
+  p.height = static_cast<uint32_t>(height);
+  return p;
+}
+
+TEST(Filters, StreamingUnitsEqualTheWholeMapFunctions) {
+  const int width = 53;
+  const int height = 37;
+  const ParamBlock p = SizedParams(width, height);
+  const scene::Camera cam{width, height, 40.0f, 40.0f, 26.0f, 18.0f};
+  const std::vector<uint8_t> kf = scene::KeyframeImage(cam, 4);
+  std::vector<float> grad(kf.size());
+  ComputeMaxGradients(kf.data(), width, height, grad.data());
+  const std::vector<MapPoint> in = RandomMap(width, height, 8);
+
+  std::vector<MapPoint> filled(in.size());
+  FillHolesMap(p, kf.data(), in.data(), filled.data());
+  std::vector<MapPoint> filled_grad(in.size());
+  FillHolesMapWithGradients(p, grad.data(), in.data(), filled_grad.data());
+  hls::stream<ParamBlock> params("params");
+  hls::stream<IntegratedPoint> fill_in("fill_in");
+  hls::stream<MapPoint> fill_out("fill_out");
+  params.write(p);
+  for (size_t i = 0; i < in.size(); ++i) fill_in.write(IntegratedPoint{in[i], grad[i]});
+  FillHolesFilter(params, fill_in, fill_out);
+  ASSERT_EQ(fill_out.size(), in.size());
+  int changed = 0;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const MapPoint s = fill_out.read();
+    ASSERT_EQ(std::memcmp(&s, &filled[i], sizeof(MapPoint)), 0) << "fill holes at " << i;
+    ASSERT_EQ(std::memcmp(&s, &filled_grad[i], sizeof(MapPoint)), 0) << "fill holes at " << i;
+    changed += (filled[i].flags & kPointFlagFilledHole) ? 1 : 0;
+  }
+  EXPECT_GT(changed, 20);
+
+  std::vector<MapPoint> regularized(in.size());
+  RegularizeMap(p, filled.data(), regularized.data(), false);
+  hls::stream<MapPoint> reg_in("reg_in");
+  hls::stream<MapPoint> reg_out("reg_out");
+  params.write(p);
+  for (const MapPoint& s : filled) reg_in.write(s);
+  RegularizeFilter(params, reg_in, reg_out);
+  ASSERT_EQ(reg_out.size(), in.size());
+  int smoothed = 0;
+  int removed = 0;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const MapPoint s = reg_out.read();
+    ASSERT_EQ(std::memcmp(&s, &regularized[i], sizeof(MapPoint)), 0) << "regularize at " << i;
+    smoothed += (s.flags & kPointFlagSmoothed) ? 1 : 0;
+    removed += (s.flags & kPointFlagRegRemoved) ? 1 : 0;
+  }
+  EXPECT_GT(smoothed, 100);
+  EXPECT_GT(removed, 5);
+  // Border rows and columns are copies.
+  EXPECT_EQ(std::memcmp(&regularized[0], &filled[0], sizeof(MapPoint)), 0);
+}
+
+// LSD-SLAM's two passes spelled out: |g| image, vertical max, horizontal max.
+std::vector<float> TwoPassMaxGradients(const std::vector<uint8_t>& img, int w, int h) {
+  std::vector<float> g(img.size(), 0.0f);
+  for (int y = 1; y < h - 1; ++y) {
+    for (int x = 1; x < w - 1; ++x) {
+      const float gx = 0.5f * (static_cast<float>(img[y * w + x + 1]) - img[y * w + x - 1]);
+      const float gy = 0.5f * (static_cast<float>(img[(y + 1) * w + x]) - img[(y - 1) * w + x]);
+      g[y * w + x] = std::sqrt(gx * gx + gy * gy);
+    }
+  }
+  std::vector<float> v(img.size(), 0.0f);
+  for (int y = 2; y < h - 2; ++y) {
+    for (int x = 1; x < w - 1; ++x) {
+      v[y * w + x] = std::max(g[(y - 1) * w + x], std::max(g[y * w + x], g[(y + 1) * w + x]));
+    }
+  }
+  std::vector<float> m(img.size(), 0.0f);
+  for (int y = 2; y < h - 2; ++y) {
+    for (int x = 2; x < w - 2; ++x) {
+      m[y * w + x] = std::max(v[y * w + x - 1], std::max(v[y * w + x], v[y * w + x + 1]));
+    }
+  }
+  return m;
+}
+
+TEST(GradientCheck, MaxGradientFromRowBuffersEqualsTheTwoPassDefinition) {
+  std::mt19937 rng(3);
+  for (const auto& size : {std::pair<int, int>{41, 29}, std::pair<int, int>{16, 16}}) {
+    const int w = size.first;
+    const int h = size.second;
+    std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+    for (auto& px : img) px = static_cast<uint8_t>(rng() % 256);
+    const std::vector<float> expected = TwoPassMaxGradients(img, w, h);
+
+    std::vector<float> whole(img.size());
+    ComputeMaxGradients(img.data(), w, h, whole.data());
+    hls::stream<ParamBlock> params("params");
+    hls::stream<uint8_t> pixels("pixels");
+    hls::stream<MapPoint> points("points");
+    hls::stream<CheckedPoint> out("out");
+    params.write(SizedParams(w, h));
+    for (uint8_t px : img) pixels.write(px);
+    for (size_t i = 0; i < img.size(); ++i) points.write(EmptyMapPoint());
+    GradientCheck(params, pixels, points, out);
+    ASSERT_EQ(out.size(), img.size());
+    for (size_t i = 0; i < img.size(); ++i) {
+      const CheckedPoint c = out.read();
+      ASSERT_EQ(c.x + c.y * w, static_cast<int>(i));
+      ASSERT_EQ(c.max_grad, expected[i]) << "row buffers at " << i;
+      ASSERT_EQ(whole[i], expected[i]) << "ComputeMaxGradients at " << i;
+      // The patch holds the image around the point (0 outside).
+      const int x = static_cast<int>(i) % w;
+      const int y = static_cast<int>(i) / w;
+      KeyframePatch direct;
+      ExtractKeyframePatch(img.data(), w, h, x, y, &direct);
+      ASSERT_EQ(std::memcmp(&direct, &c.patch, sizeof(KeyframePatch)), 0) << "patch at " << i;
+    }
+  }
+}
+
+TEST(StreamShim, ReadFromAnEmptyStreamAbortsWithItsName) {
+  EXPECT_DEATH(
+      {
+        hls::stream<int> s("my_fifo");
+        s.read();
+      },
+      "my_fifo.*empty");
+}
+
+TEST(StreamShim, LeftoversAreReported) {
+  hls::StreamAudit audit;
+  {
+    hls::stream<int> drained("drained");
+    drained.write(1);
+    drained.read();
+    hls::stream<int> full("full");
+    full.write(1);
+    full.write(2);
+    EXPECT_EQ(full.size(), 2u);
+    EXPECT_FALSE(full.empty());
+  }
+  EXPECT_EQ(audit.streams_checked(), 2u);
+  ASSERT_EQ(audit.leftovers().size(), 1u);
+  EXPECT_EQ(audit.leftovers()[0].first, "full");
+  EXPECT_EQ(audit.leftovers()[0].second, 2u);
+  EXPECT_DEATH(
+      {
+        hls::StreamAudit* none = nullptr;
+        hls::StreamAudit::Current() = none;
+        hls::stream<int> s("leaky");
+        s.write(3);
+      },
+      "leaky.*unread");
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
