@@ -585,6 +585,9 @@ SceneSetup BuildRoom(uint64_t seed) {
   s.AddBox("picture_e", MakeBox({X - 0.015, -1.3, 1.5}, {0.015, 0.5, 0.35}, 0), obj_t[5]);
   s.AddBox("picture_w", MakeBox({-X + 0.015, 1.2, 1.6}, {0.015, 0.45, 0.3}, 0), obj_t[8]);
   s.AddBox("chest", MakeBox({-0.6, 2.25, 0.3}, {0.35, 0.2, 0.3}, 0), obj_t[7]);
+  s.AddBox("stool", MakeBox({-0.8, 0.5, 0.22}, {0.2, 0.2, 0.22}, 15), obj_t[2]);
+  s.AddBox("armchair", MakeBox({1.7, -0.1, 0.3}, {0.35, 0.35, 0.3}, 30), obj_t[4]);
+  s.AddSphere("floor_ball", MakeSphere({-0.1, 0.9, 0.15}, 0.15, seed + 2), obj_t[6]);
   Lighting& l = s.lighting();
   l.ambient = 0.45;
   l.sun_power = 0.25;
@@ -598,10 +601,10 @@ SceneSetup BuildRoom(uint64_t seed) {
   l.point_lights = {a, b};
 
   Trajectory& tr = out.trajectory;
-  tr.position0 = Eigen::Vector3d(0, -0.6, 1.45);
-  tr.position_terms = {Sin(0.7, 0, 0, 10.0, 0), Sin(0, 0.45, 0, 7.0, 1.0),
+  tr.position0 = Eigen::Vector3d(0, -1.1, 1.45);
+  tr.position_terms = {Sin(0.7, 0, 0, 10.0, 0), Sin(0, 0.35, 0, 7.0, 1.0),
                        Sin(0.03, 0.03, 0.05, 4.0, 0.3)};
-  tr.angles0 = Eigen::Vector3d(90, -6, 0);
+  tr.angles0 = Eigen::Vector3d(90, -12, 0);
   tr.angle_terms = {Sin(40, 0, 0, 12.0, 0), Sin(6, 0, 0, 3.5, 1.3), Sin(0, 5, 0, 9.0, 1.0),
                     Sin(0, 0, 2, 6.0, 2.0)};
   out.description = "room: 6 x 5 x 2.7 m room with furniture, depths 1-6 m";
