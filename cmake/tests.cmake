@@ -27,3 +27,4 @@ fdm_add_test_dir(driver fdm_driver)
 fdm_add_test_dir(tools fdm_tools)
 
 include(cmake/rostests.cmake OPTIONAL)
+include(cmake/hls_csim.cmake OPTIONAL)

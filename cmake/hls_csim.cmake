@@ -1,0 +1,17 @@
+# HLS C-simulation testbench (hw/csim/tb_map_update.cpp) built with g++ and
+# run by `catkin_make run_tests`: it pushes every golden vector of
+# test/golden through map_update_top and writes a JUnit result. Compiled like
+# the kernel: IEEE single precision, no FMA contraction.
+add_executable(tb_map_update ${CMAKE_CURRENT_SOURCE_DIR}/hw/csim/tb_map_update.cpp)
+target_link_libraries(tb_map_update fdm_kernel)
+target_include_directories(tb_map_update PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_SOURCE_DIR}/test)
+target_compile_options(tb_map_update PRIVATE -ffp-contract=off -fno-fast-math)
+set_target_properties(tb_map_update PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+if(TARGET tests)
+  add_dependencies(tests tb_map_update)
+endif()
+catkin_run_tests_target(hls_csim tb_map_update hls_csim-tb_map_update.xml
+  COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update.xml"
+  DEPENDENCIES tb_map_update)
