@@ -3,6 +3,7 @@
 // CreateBackend (include/fpga_depth_mapper/backend_factory.h).
 #include "fpga_depth_mapper/backend_factory.h"
 
+#include <algorithm>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -16,6 +17,8 @@
 
 namespace fdm {
 namespace {
+
+constexpr double kDeviceModelMinTimeoutMs = 60000.0;
 
 FpgaBackendOptions FpgaOptionsFrom(const BackendOptions& o, const std::string& name) {
   FpgaBackendOptions f;
@@ -48,11 +51,19 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
       m.engine = std::make_shared<EmulationBackend>(EmulationMode::kParallel, options.threads);
     }
     auto model = std::make_shared<DeviceModel>(m);
+    // The model computes in software at emulation speed (seconds per VGA
+    // update on a slow or busy CPU, where the fabric takes ~16 ms), so the
+    // board's timeout would turn load into fallbacks: wait at least
+    // kDeviceModelMinTimeoutMs. Timeouts themselves are tested on the model
+    // with FpgaBackend directly.
+    FpgaBackendOptions f = FpgaOptionsFrom(options, "device-model");
+    f.timeout_ms = std::max(f.timeout_ms, kDeviceModelMinTimeoutMs);
     if (note) {
       *note = std::string("device model (software stand-in for the accelerator, running ") +
-              (m.engine ? "the parallel emulation" : "map_update_top") + ")";
+              (m.engine ? "the parallel emulation" : "map_update_top") + ", timeout " +
+              std::to_string(static_cast<int>(f.timeout_ms)) + " ms)";
     }
-    return std::make_shared<FpgaBackend>(model, model->dma(), FpgaOptionsFrom(options, "device-model"));
+    return std::make_shared<FpgaBackend>(model, model->dma(), f);
   }
   if (b == "fpga") {
     // DriverError is a std::runtime_error naming the device file and the fix.
