@@ -41,8 +41,8 @@ bool WriteJunit(const std::string& path, const std::vector<Outcome>& outcomes) {
   int failures = 0;
   for (const Outcome& o : outcomes) failures += o.pass ? 0 : 1;
   f << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<testsuite name=\"hls_csim_tb_map_update\" tests=\"" << outcomes.size()
-    << "\" failures=\"" << failures << "\" errors=\"0\">\n";
+    << "<testsuite name=\"hls_csim_tb_map_update\" tests=\"" << outcomes.size() << "\" failures=\""
+    << failures << "\" errors=\"0\">\n";
   for (const Outcome& o : outcomes) {
     f << "  <testcase classname=\"hls_csim\" name=\"" << o.name << "\">";
     if (!o.pass) f << "<failure message=\"" << o.message << "\"/>";
@@ -100,8 +100,9 @@ int main(int argc, char** argv) {
       o = {c.name, false, "case missing from the manifest"};
     } else if (fdm::golden::InputSha(in) != expected->input_sha ||
                fdm::golden::Hex(&in.params, sizeof(fdm::ParamBlock)) != expected->params_hex) {
-      o = {c.name, false, "generated inputs differ from the manifest (input SHA-256 " +
-                              fdm::golden::InputSha(in) + ")"};
+      o = {c.name, false,
+           "generated inputs differ from the manifest (input SHA-256 " + fdm::golden::InputSha(in) +
+               ")"};
     } else {
       fdm::UpdateStats stats;
       const std::vector<fdm::MapPoint> out = RunTop(in, &stats);
@@ -110,8 +111,9 @@ int main(int argc, char** argv) {
         o = {c.name, false, "output map SHA-256 " + sha + " != expected " + expected->output_sha};
       } else if (stats.magic != fdm::kUpdateStatsMagic ||
                  stats.valid_points != expected->valid_points) {
-        o = {c.name, false, "stats: valid_points " + std::to_string(stats.valid_points) +
-                                " != " + std::to_string(expected->valid_points)};
+        o = {c.name, false,
+             "stats: valid_points " + std::to_string(stats.valid_points) +
+                 " != " + std::to_string(expected->valid_points)};
       }
     }
     std::printf("[%s] %s %s\n", o.pass ? "PASS" : "FAIL", c.name, o.message.c_str());

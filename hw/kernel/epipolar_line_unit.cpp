@@ -22,8 +22,10 @@ bool OutsideBox(float x, float y, float border, float width, float height) {
 
 bool MakeAndCheckEpl(const DerivedParams& d, const ParamBlock& p, int x, int y,
                      const KeyframePatch& patch, float* epxn, float* epyn, PointOutcome* failure) {
-  const float epx = -d.fx * d.this_to_other_t[0] + d.this_to_other_t[2] * (static_cast<float>(x) - d.cx);
-  const float epy = -d.fy * d.this_to_other_t[1] + d.this_to_other_t[2] * (static_cast<float>(y) - d.cy);
+  const float epx =
+      -d.fx * d.this_to_other_t[0] + d.this_to_other_t[2] * (static_cast<float>(x) - d.cx);
+  const float epy =
+      -d.fy * d.this_to_other_t[1] + d.this_to_other_t[2] * (static_cast<float>(y) - d.cy);
   if (std::isnan(epx + epy)) {
     *failure = PointOutcome::kStereoArithmetic;
     return false;
@@ -105,8 +107,10 @@ StereoStatus SetupLineStereo(const DerivedParams& d, const ParamBlock& p, int u,
   s->real_val[3] = InterpolatePatch(patch, u, v, uf + epxn * rescale, vf + epyn * rescale);
   s->real_val[1] = InterpolatePatch(patch, u, v, uf - epxn * rescale, vf - epyn * rescale);
   s->real_val[2] = InterpolatePatch(patch, u, v, uf, vf);
-  s->real_val[0] = InterpolatePatch(patch, u, v, uf - 2.0f * epxn * rescale, vf - 2.0f * epyn * rescale);
-  s->real_val[4] = InterpolatePatch(patch, u, v, uf + 2.0f * epxn * rescale, vf + 2.0f * epyn * rescale);
+  s->real_val[0] =
+      InterpolatePatch(patch, u, v, uf - 2.0f * epxn * rescale, vf - 2.0f * epyn * rescale);
+  s->real_val[4] =
+      InterpolatePatch(patch, u, v, uf + 2.0f * epxn * rescale, vf + 2.0f * epyn * rescale);
   // Half central-difference gradient at (u, v) for the geometric error.
   s->kf_gx = 0.5f * (PatchPixel(patch, 1, 0) - PatchPixel(patch, -1, 0));
   s->kf_gy = 0.5f * (PatchPixel(patch, 0, 1) - PatchPixel(patch, 0, -1));

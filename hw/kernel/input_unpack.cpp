@@ -6,15 +6,24 @@
 
 namespace fdm {
 
-void ReadParams(const ParamBlock* params, hls::stream<ParamBlock> param_out[kParamConsumers]) {
+void ReadParams(const ParamBlock* params, hls::stream<ParamBlock>& to_unpack,
+                hls::stream<ParamBlock>& to_gradient, hls::stream<ParamBlock>& to_epl,
+                hls::stream<ParamBlock>& to_scan_gen, hls::stream<ParamBlock>& to_cache,
+                hls::stream<ParamBlock>& to_lpu, hls::stream<ParamBlock>& to_new_depth,
+                hls::stream<ParamBlock>& to_integration, hls::stream<ParamBlock>& to_fill_holes,
+                hls::stream<ParamBlock>& to_regularize, hls::stream<ParamBlock>& to_pack) {
   const ParamBlock p = *params;
-Loop_Copies:
-  for (int i = 0; i < kParamConsumers; ++i) {
-    // clang-format off
-    FDM_HLS(UNROLL)
-    // clang-format on
-    param_out[i].write(p);
-  }
+  to_unpack.write(p);
+  to_gradient.write(p);
+  to_epl.write(p);
+  to_scan_gen.write(p);
+  to_cache.write(p);
+  to_lpu.write(p);
+  to_new_depth.write(p);
+  to_integration.write(p);
+  to_fill_holes.write(p);
+  to_regularize.write(p);
+  to_pack.write(p);
 }
 
 void InputUnpack(hls::stream<ParamBlock>& params, const MapPoint* map_in,

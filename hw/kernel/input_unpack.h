@@ -18,9 +18,6 @@
 
 namespace fdm {
 
-/// Units that receive their own copy of the parameter block.
-constexpr int kParamConsumers = 11;
-
 /// The point as it enters the pipeline: the per-update flags (all but
 /// kPointFlagValid) cleared and the outcome reset to kNotVisited.
 inline MapPoint UnpackPoint(const MapPoint& in) {
@@ -30,8 +27,14 @@ inline MapPoint UnpackPoint(const MapPoint& in) {
   return p;
 }
 
-/// Reads *params and writes it to each of param_out[0..kParamConsumers).
-void ReadParams(const ParamBlock* params, hls::stream<ParamBlock> param_out[kParamConsumers]);
+/// Reads *params once and hands a copy to each unit (one FIFO per unit, so
+/// the dataflow region has a single reader of the m_axi port).
+void ReadParams(const ParamBlock* params, hls::stream<ParamBlock>& to_unpack,
+                hls::stream<ParamBlock>& to_gradient, hls::stream<ParamBlock>& to_epl,
+                hls::stream<ParamBlock>& to_scan_gen, hls::stream<ParamBlock>& to_cache,
+                hls::stream<ParamBlock>& to_lpu, hls::stream<ParamBlock>& to_new_depth,
+                hls::stream<ParamBlock>& to_integration, hls::stream<ParamBlock>& to_fill_holes,
+                hls::stream<ParamBlock>& to_regularize, hls::stream<ParamBlock>& to_pack);
 
 /// The Input Memory Controller + Unpack unit.
 void InputUnpack(hls::stream<ParamBlock>& params, const MapPoint* map_in,

@@ -44,8 +44,8 @@ constexpr int kAverageScanSteps = 11;
 /// bound, with two steps of margin for rounding).
 inline float MaxScanStepsFor(const ParamBlock& p) {
   const float gsd = p.gradient_sample_dist;
-  const float crop = p.max_epl_length_crop > p.min_epl_length_crop ? p.max_epl_length_crop
-                                                                   : p.min_epl_length_crop;
+  const float crop =
+      p.max_epl_length_crop > p.min_epl_length_crop ? p.max_epl_length_crop : p.min_epl_length_crop;
   // Cropped length / gsd, +2 for the extension by one sample each side, +pad
   // (the padding is measured in samples), +1 for the inclusive end, +2 margin.
   return crop / gsd + 2.0f + p.min_epl_length_crop + 3.0f;
@@ -55,22 +55,28 @@ inline float MaxScanStepsFor(const ParamBlock& p) {
 /// negative-depth case of -2, as distinct values).
 enum class StereoStatus : uint8_t {
   kOk = 0,
-  kOutOfBounds,     ///< -1: segment outside the image, bad rescale factor, empty range
-  kArithmetic,      ///< -4: NaN / inf in the geometry
-  kErrorTooLarge,   ///< -3: no match with small enough error
-  kUnclearWinner,   ///< -2: second-best match too close to the best
-  kNegativeDepth,   ///< -2: negative inverse depth while those are disallowed
+  kOutOfBounds,    ///< -1: segment outside the image, bad rescale factor, empty range
+  kArithmetic,     ///< -4: NaN / inf in the geometry
+  kErrorTooLarge,  ///< -3: no match with small enough error
+  kUnclearWinner,  ///< -2: second-best match too close to the best
+  kNegativeDepth,  ///< -2: negative inverse depth while those are disallowed
 };
 
 /// The PointOutcome that reports a failed StereoStatus.
 inline PointOutcome OutcomeOf(StereoStatus s) {
   switch (s) {
-    case StereoStatus::kOutOfBounds: return PointOutcome::kStereoOutOfBounds;
-    case StereoStatus::kArithmetic: return PointOutcome::kStereoArithmetic;
-    case StereoStatus::kErrorTooLarge: return PointOutcome::kStereoErrorTooLarge;
-    case StereoStatus::kUnclearWinner: return PointOutcome::kStereoUnclearWinner;
-    case StereoStatus::kNegativeDepth: return PointOutcome::kStereoNegativeDepth;
-    case StereoStatus::kOk: break;
+    case StereoStatus::kOutOfBounds:
+      return PointOutcome::kStereoOutOfBounds;
+    case StereoStatus::kArithmetic:
+      return PointOutcome::kStereoArithmetic;
+    case StereoStatus::kErrorTooLarge:
+      return PointOutcome::kStereoErrorTooLarge;
+    case StereoStatus::kUnclearWinner:
+      return PointOutcome::kStereoUnclearWinner;
+    case StereoStatus::kNegativeDepth:
+      return PointOutcome::kStereoNegativeDepth;
+    case StereoStatus::kOk:
+      break;
   }
   return PointOutcome::kNotVisited;
 }
@@ -118,15 +124,15 @@ struct DerivedParams {
 /// What the Epipolar Line and 5-Point Unit hands to the fast-rate pipeline
 /// for one point: LSD-SLAM's doLineStereo state before the scan loop.
 struct ScanSetup {
-  float kinv_p[3];        ///< K^-1 (u, v, 1)
-  float rescale_factor;   ///< pReal[2] * prior_idepth
-  float real_val[5];      ///< keyframe 5-point pattern: m2, m1, 0, p1, p2
-  float kf_gx, kf_gy;     ///< keyframe half central-difference gradient at (u, v)
-  float epxn, epyn;       ///< normalized epipolar direction in the keyframe
-  float p_far[2];         ///< first scan position (extended and padded)
-  float p_close[2];       ///< last scan position
-  float inc[2];           ///< scan step (length gradient_sample_dist)
-  float epl_length;       ///< segment length before cropping (pixels)
+  float kinv_p[3];       ///< K^-1 (u, v, 1)
+  float rescale_factor;  ///< pReal[2] * prior_idepth
+  float real_val[5];     ///< keyframe 5-point pattern: m2, m1, 0, p1, p2
+  float kf_gx, kf_gy;    ///< keyframe half central-difference gradient at (u, v)
+  float epxn, epyn;      ///< normalized epipolar direction in the keyframe
+  float p_far[2];        ///< first scan position (extended and padded)
+  float p_close[2];      ///< last scan position
+  float inc[2];          ///< scan step (length gradient_sample_dist)
+  float epl_length;      ///< segment length before cropping (pixels)
 };
 
 /// What the Loop Processing Unit found along the segment.

@@ -23,10 +23,10 @@ class LoopProcessor {
   const LpuResult& result() const { return r_; }
 
  private:
-  float real_[5];      // keyframe pattern m2, m1, 0, p1, p2
-  float val_[4];       // new-frame samples m2, m1, 0, p1 at cp
-  float e_a_[5];       // residuals of even steps
-  float e_b_[5];       // residuals of odd steps
+  float real_[5];  // keyframe pattern m2, m1, 0, p1, p2
+  float val_[4];   // new-frame samples m2, m1, 0, p1 at cp
+  float e_a_[5];   // residuals of even steps
+  float e_b_[5];   // residuals of odd steps
   float ee_last_;
   float cpx_, cpy_, incx_, incy_;
   bool best_was_last_;

@@ -45,13 +45,17 @@ void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* ke
   FDM_HLS(DATAFLOW)
   // clang-format on
 
-  hls::stream<ParamBlock> param_copies[kParamConsumers] = {
-      hls::stream<ParamBlock>("params_unpack"),     hls::stream<ParamBlock>("params_gradient"),
-      hls::stream<ParamBlock>("params_epl"),        hls::stream<ParamBlock>("params_scan_gen"),
-      hls::stream<ParamBlock>("params_cache"),      hls::stream<ParamBlock>("params_lpu"),
-      hls::stream<ParamBlock>("params_new_depth"),  hls::stream<ParamBlock>("params_integration"),
-      hls::stream<ParamBlock>("params_fill_holes"), hls::stream<ParamBlock>("params_regularize"),
-      hls::stream<ParamBlock>("params_pack")};
+  hls::stream<ParamBlock> params_unpack("params_unpack");
+  hls::stream<ParamBlock> params_gradient("params_gradient");
+  hls::stream<ParamBlock> params_epl("params_epl");
+  hls::stream<ParamBlock> params_scan_gen("params_scan_gen");
+  hls::stream<ParamBlock> params_cache("params_cache");
+  hls::stream<ParamBlock> params_lpu("params_lpu");
+  hls::stream<ParamBlock> params_new_depth("params_new_depth");
+  hls::stream<ParamBlock> params_integration("params_integration");
+  hls::stream<ParamBlock> params_fill_holes("params_fill_holes");
+  hls::stream<ParamBlock> params_regularize("params_regularize");
+  hls::stream<ParamBlock> params_pack("params_pack");
   uint8_t frame_cache[kMaxPixels];
   hls::stream<uint8_t> kf_pixels("kf_pixels");
   hls::stream<MapPoint> points_unpacked("points_unpacked");
@@ -88,20 +92,22 @@ void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* ke
   FDM_HLS(STREAM variable = points_regularized depth = 64)
   // clang-format on
 
-  ReadParams(params, param_copies);
-  InputUnpack(param_copies[0], map_in, keyframe_image, frame_image, frame_cache, kf_pixels,
+  ReadParams(params, params_unpack, params_gradient, params_epl, params_scan_gen, params_cache,
+             params_lpu, params_new_depth, params_integration, params_fill_holes, params_regularize,
+             params_pack);
+  InputUnpack(params_unpack, map_in, keyframe_image, frame_image, frame_cache, kf_pixels,
               points_unpacked);
-  GradientCheck(param_copies[1], kf_pixels, points_unpacked, points_checked);
-  EpipolarLineUnit(param_copies[2], points_checked, points_epl);
-  ScanPointGenerator(param_copies[3], points_epl, points_bypass, scan_points);
-  CacheRequestHandler(param_copies[4], frame_cache, scan_points, cached_pixels);
+  GradientCheck(params_gradient, kf_pixels, points_unpacked, points_checked);
+  EpipolarLineUnit(params_epl, points_checked, points_epl);
+  ScanPointGenerator(params_scan_gen, points_epl, points_bypass, scan_points);
+  CacheRequestHandler(params_cache, frame_cache, scan_points, cached_pixels);
   SubpixelIntensity(cached_pixels, samples);
-  LoopProcessingUnit(param_copies[5], points_bypass, samples, points_scanned);
-  NewDepthUnit(param_copies[6], points_scanned, points_depth);
-  DepthIntegration(param_copies[7], points_depth, points_integrated, scan_steps);
-  FillHolesFilter(param_copies[8], points_integrated, points_filled);
-  RegularizeFilter(param_copies[9], points_filled, points_regularized);
-  PackOutput(param_copies[10], points_regularized, scan_steps, map_out, stats);
+  LoopProcessingUnit(params_lpu, points_bypass, samples, points_scanned);
+  NewDepthUnit(params_new_depth, points_scanned, points_depth);
+  DepthIntegration(params_integration, points_depth, points_integrated, scan_steps);
+  FillHolesFilter(params_fill_holes, points_integrated, points_filled);
+  RegularizeFilter(params_regularize, points_filled, points_regularized);
+  PackOutput(params_pack, points_regularized, scan_steps, map_out, stats);
 }
 
 }  // namespace fdm

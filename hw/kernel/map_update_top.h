@@ -24,9 +24,8 @@
 
 namespace fdm {
 
-void map_update_top(const MapPoint* map_in, MapPoint* map_out,
-                    const uint8_t* keyframe_image, const uint8_t* frame_image,
-                    const ParamBlock* params, UpdateStats* stats);
+void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* keyframe_image,
+                    const uint8_t* frame_image, const ParamBlock* params, UpdateStats* stats);
 
 }  // namespace fdm
 

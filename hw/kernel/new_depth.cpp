@@ -22,7 +22,8 @@ bool SubpixelStereo(const float inc[2], LpuResult* r) {
   } else if ((grad_post_this < 0.0f) ^ (grad_pre_this < 0.0f)) {
     // zero crossing exactly in between: inconsistent
   } else if ((grad_pre_pre < 0.0f) ^ (grad_pre_this < 0.0f)) {
-    if (!((grad_post_post < 0.0f) ^ (grad_post_this < 0.0f))) interp_pre = true;  // else two crossings
+    if (!((grad_post_post < 0.0f) ^ (grad_post_this < 0.0f)))
+      interp_pre = true;  // else two crossings
   } else if ((grad_post_post < 0.0f) ^ (grad_post_this < 0.0f)) {
     interp_post = true;
   }
@@ -31,7 +32,8 @@ bool SubpixelStereo(const float inc[2], LpuResult* r) {
     const float dd = grad_pre_this / (grad_pre_this - grad_pre_pre);
     r->best_x -= dd * inc[0];
     r->best_y -= dd * inc[1];
-    r->best_err = r->best_err - 2.0f * dd * grad_pre_this - (grad_pre_pre - grad_pre_this) * dd * dd;
+    r->best_err =
+        r->best_err - 2.0f * dd * grad_pre_this - (grad_pre_pre - grad_pre_this) * dd * dd;
     return true;
   }
   if (interp_post) {

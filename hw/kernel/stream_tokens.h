@@ -48,9 +48,9 @@ struct EplPoint {
 
 /// One sample position on the new frame for the Cache Request Handler.
 struct ScanPoint {
-  float x, y;      ///< where to interpolate the new frame
-  bool last;       ///< last sample of this point's scan
-  bool end;        ///< end of the update (no sample; terminates the fast-rate units)
+  float x, y;  ///< where to interpolate the new frame
+  bool last;   ///< last sample of this point's scan
+  bool end;    ///< end of the update (no sample; terminates the fast-rate units)
 };
 
 /// The four cached pixels around a sample and the fractional position.

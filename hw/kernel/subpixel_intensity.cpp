@@ -27,8 +27,8 @@ float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x, float 
   c = c < 0 ? 0 : (c > kPatchSize - 2 ? kPatchSize - 2 : c);
   r = r < 0 ? 0 : (r > kPatchSize - 2 ? kPatchSize - 2 : r);
   return Bilinear(static_cast<float>(patch.px[r][c]), static_cast<float>(patch.px[r][c + 1]),
-                  static_cast<float>(patch.px[r + 1][c]), static_cast<float>(patch.px[r + 1][c + 1]),
-                  dx, dy);
+                  static_cast<float>(patch.px[r + 1][c]),
+                  static_cast<float>(patch.px[r + 1][c + 1]), dx, dy);
 }
 
 void SubpixelIntensity(hls::stream<CachedPixels>& in, hls::stream<Sample>& out) {

@@ -34,21 +34,21 @@
 namespace fdm {
 
 struct CycleModelConfig {
-  double clock_mhz = 100.0;             ///< fabric clock (paper: 100 MHz with the tracking core)
-  int slow_cycles_per_point = 5;        ///< N of the slow-rate units
-  int skip_cycles_per_point = 1;        ///< a point without a scan in the fast pipeline
-  int init_cycles_per_scan = 4;         ///< the four samples before the first scan step
-  int pipeline_fill_rows = 8;           ///< gradient check (4) + fill holes (2) + regularize (2) lag
-  double read_bytes_per_s = 1.0e9;      ///< map / image read port bandwidth
-  double write_bytes_per_s = 1.0e9;     ///< map write port bandwidth
+  double clock_mhz = 100.0;          ///< fabric clock (paper: 100 MHz with the tracking core)
+  int slow_cycles_per_point = 5;     ///< N of the slow-rate units
+  int skip_cycles_per_point = 1;     ///< a point without a scan in the fast pipeline
+  int init_cycles_per_scan = 4;      ///< the four samples before the first scan step
+  int pipeline_fill_rows = 8;        ///< gradient check (4) + fill holes (2) + regularize (2) lag
+  double read_bytes_per_s = 1.0e9;   ///< map / image read port bandwidth
+  double write_bytes_per_s = 1.0e9;  ///< map write port bandwidth
 };
 
 struct CycleEstimate {
   double compute_cycles = 0;  ///< rows + pipeline fill
   double compute_ms = 0;
-  double cache_load_ms = 0;   ///< new frame into the on-chip cache
-  double map_read_ms = 0;     ///< map in + keyframe image
-  double map_write_ms = 0;    ///< map out
+  double cache_load_ms = 0;  ///< new frame into the on-chip cache
+  double map_read_ms = 0;    ///< map in + keyframe image
+  double map_write_ms = 0;   ///< map out
   double total_ms = 0;
 };
 

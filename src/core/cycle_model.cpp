@@ -53,9 +53,8 @@ CycleEstimate ModelUpdate(const CycleModelConfig& config, const ParamBlock& para
     for (int x = 0; x < width; ++x) n += (row[x].flags & kPointFlagScanned) ? 1u : 0u;
     scanned[y] = n;
   }
-  const double mean_steps = stats.points_scanned > 0
-                                ? static_cast<double>(stats.scan_steps) / stats.points_scanned
-                                : 0.0;
+  const double mean_steps =
+      stats.points_scanned > 0 ? static_cast<double>(stats.scan_steps) / stats.points_scanned : 0.0;
   return ModelUpdate(config, width, height, scanned, mean_steps);
 }
 

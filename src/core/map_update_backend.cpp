@@ -43,7 +43,8 @@ void ValidateRequest(const MapUpdateRequest& request) {
     Fail(__LINE__, "params.width = " + Str(p.width) + " outside [" + Str(kMinWidth) + ", " +
                        Str(kMaxWidth) + "]");
   }
-  if (p.height < static_cast<uint32_t>(kMinHeight) || p.height > static_cast<uint32_t>(kMaxHeight)) {
+  if (p.height < static_cast<uint32_t>(kMinHeight) ||
+      p.height > static_cast<uint32_t>(kMaxHeight)) {
     Fail(__LINE__, "params.height = " + Str(p.height) + " outside [" + Str(kMinHeight) + ", " +
                        Str(kMaxHeight) + "]");
   }

@@ -53,8 +53,12 @@ RandomCase MakeRandomCase(uint32_t seed, int width, int height) {
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   auto uniform = [&](float a, float b) { return a + (b - a) * u01(rng); };
   RandomCase c;
-  const scene::Camera cam{width, height, uniform(0.6f, 1.2f) * width, uniform(0.6f, 1.2f) * width,
-                          uniform(0.4f, 0.6f) * width, uniform(0.4f, 0.6f) * height};
+  const scene::Camera cam{width,
+                          height,
+                          uniform(0.6f, 1.2f) * width,
+                          uniform(0.6f, 1.2f) * width,
+                          uniform(0.4f, 0.6f) * width,
+                          uniform(0.4f, 0.6f) * height};
   float r[9];
   SmallRotation(uniform(-0.03f, 0.03f), uniform(-0.03f, 0.03f), uniform(-0.03f, 0.03f), r);
   const float t[3] = {uniform(-0.15f, 0.15f), uniform(-0.1f, 0.1f), uniform(-0.1f, 0.1f)};

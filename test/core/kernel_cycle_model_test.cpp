@@ -48,8 +48,8 @@ TEST(CycleModel, PaperDesignPointIsAbout16Ms) {
   // 640x480, 25 % of each row scanned with 11 steps: every row takes the
   // slow-rate 3200 cycles -> 480*3200 + 8*3200 cycles at 100 MHz, plus the
   // frame cache load: 15.6 + 0.3 ms (the paper measures ~16.2 ms).
-  const CycleEstimate e = ModelUpdate(CycleModelConfig{}, 640, 480,
-                                      std::vector<uint32_t>(480, 160), 11.0);
+  const CycleEstimate e =
+      ModelUpdate(CycleModelConfig{}, 640, 480, std::vector<uint32_t>(480, 160), 11.0);
   EXPECT_DOUBLE_EQ(e.compute_cycles, 488.0 * 3200.0);
   EXPECT_NEAR(e.total_ms, 15.616 + 0.3072, 1e-9);
 }

@@ -40,9 +40,9 @@ struct CaseSpec {
   const char* name;
   int width, height;
   uint32_t seed;
-  float depth;        ///< plane depth (m)
-  float t[3];         ///< keyframe -> frame translation (m)
-  float rotation_y;   ///< keyframe -> frame rotation about y (rad)
+  float depth;       ///< plane depth (m)
+  float t[3];        ///< keyframe -> frame translation (m)
+  float rotation_y;  ///< keyframe -> frame rotation about y (rad)
   MapKind map;
   float frames_tracked;  ///< ParamBlock::num_frames_tracked_on_keyframe
 };
@@ -53,7 +53,14 @@ inline std::vector<CaseSpec> Cases() {
       {"update_64x48", 64, 48, 2, 2.5f, {0.08f, -0.02f, 0.03f}, 0.01f, MapKind::kNoisyPlane, 30.0f},
       {"rotation_64x48", 64, 48, 3, 2.0f, {0.002f, 0.0f, 0.0f}, 0.03f, MapKind::kNoisyPlane, 0.0f},
       {"filters_64x48", 64, 48, 4, 2.0f, {0.0f, 0.0f, 0.0f}, 0.0f, MapKind::kSparse, 0.0f},
-      {"update_640x480", 640, 480, 5, 3.0f, {0.05f, 0.01f, 0.02f}, 0.005f, MapKind::kNoisyPlane,
+      {"update_640x480",
+       640,
+       480,
+       5,
+       3.0f,
+       {0.05f, 0.01f, 0.02f},
+       0.005f,
+       MapKind::kNoisyPlane,
        12.0f},
   };
 }
@@ -94,8 +101,12 @@ inline std::vector<MapPoint> MakeMap(const CaseSpec& c) {
 }
 
 inline Inputs Generate(const CaseSpec& c) {
-  const scene::Camera cam{c.width, c.height, 0.9f * c.width, 0.9f * c.width,
-                          0.5f * (c.width - 1), 0.5f * (c.height - 1)};
+  const scene::Camera cam{c.width,
+                          c.height,
+                          0.9f * c.width,
+                          0.9f * c.width,
+                          0.5f * (c.width - 1),
+                          0.5f * (c.height - 1)};
   float r[9];
   if (c.rotation_y != 0.0f) {
     scene::SmallRotationY(c.rotation_y, r);

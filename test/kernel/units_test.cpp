@@ -112,14 +112,17 @@ TEST(EpipolarLineUnit, EplAndChecksByHand) {
   float epyn = 0.0f;
   PointOutcome failure = PointOutcome::kNotVisited;
   // Horizontal ramp: gx = 2*10 = 20 (full difference), |grad along epl|^2 = 400.
-  ASSERT_TRUE(MakeAndCheckEpl(d, p, 30, 30, RampPatch(10.0f, 0.0f, 100.0f), &epxn, &epyn, &failure));
+  ASSERT_TRUE(
+      MakeAndCheckEpl(d, p, 30, 30, RampPatch(10.0f, 0.0f, 100.0f), &epxn, &epyn, &failure));
   EXPECT_FLOAT_EQ(epxn, -1.0f);  // normalized to gradient_sample_dist
   EXPECT_FLOAT_EQ(epyn, 0.0f);
   // Vertical ramp: no gradient along the line.
-  EXPECT_FALSE(MakeAndCheckEpl(d, p, 30, 30, RampPatch(0.0f, 10.0f, 100.0f), &epxn, &epyn, &failure));
+  EXPECT_FALSE(
+      MakeAndCheckEpl(d, p, 30, 30, RampPatch(0.0f, 10.0f, 100.0f), &epxn, &epyn, &failure));
   EXPECT_EQ(failure, PointOutcome::kEplGradientTooSmall);
   // gx = 2, gy = 20: (2*-10)^2/100 = 4 >= 4 passes, angle 4/404 < 0.09 fails.
-  EXPECT_FALSE(MakeAndCheckEpl(d, p, 30, 30, RampPatch(1.0f, 10.0f, 100.0f), &epxn, &epyn, &failure));
+  EXPECT_FALSE(
+      MakeAndCheckEpl(d, p, 30, 30, RampPatch(1.0f, 10.0f, 100.0f), &epxn, &epyn, &failure));
   EXPECT_EQ(failure, PointOutcome::kEplAngleTooLarge);
   // Tiny baseline: |epl|^2 = (100*0.005)^2 = 0.25 < 1.
   const ParamBlock p_short = TranslationParams(-0.005f);
@@ -245,7 +248,7 @@ TEST(LoopProcessingUnit, BestAndSecondBestByHand) {
   for (int k = 4; k < 9; ++k) lpu.Step(samples[k]);
   const LpuResult& r = lpu.result();
   EXPECT_EQ(r.steps, 5);
-  EXPECT_EQ(r.loop_best, 2);      // exact match
+  EXPECT_EQ(r.loop_best, 2);  // exact match
   EXPECT_EQ(r.best_err, 0.0f);
   EXPECT_EQ(r.best_x, 12.0f);
   EXPECT_EQ(r.best_err_pre, 5.0f);    // (-1)^2 * 5 at step 1
@@ -333,7 +336,7 @@ TEST(NewDepth, DepthAndVarianceByHand) {
 
   // Sub-pixel refined matches use the smaller discretization error 0.05.
   r.best_err_pre = 300.0f;
-  r.best_diff_err_pre = 200.0f;   // pre_pre = -100, pre_this = -100: no crossing
+  r.best_diff_err_pre = 200.0f;  // pre_pre = -100, pre_this = -100: no crossing
   r.best_err_post = 300.0f;
   r.best_diff_err_post = 250.0f;  // post_this = 150, post_post = 50: no crossing
   const StereoResult inconsistent = NewDepth(d, p, s, r);
@@ -387,8 +390,8 @@ TEST(NewDepth, ScanFindsAKnownSubpixelDisparity) {
       float init[4];
       int index = 0;
       GenerateScanPoints(e.setup, [&](float sx, float sy, bool) {
-        const float v = InterpolateCachedPixels(
-            FetchCachedPixels(frame.data(), cam.width, cam.height, sx, sy));
+        const float v =
+            InterpolateCachedPixels(FetchCachedPixels(frame.data(), cam.width, cam.height, sx, sy));
         if (index < 4) {
           init[index] = v;
           if (index == 3) lpu.Start(e.setup, init[0], init[1], init[2], init[3]);
@@ -508,10 +511,10 @@ TEST(DepthIntegration, SkipCountByHand) {
   EXPECT_EQ(SkipUpdatesAfter(p, 2.0625f), 3);  // + 20625 % 2 = 1 -> inc 4
   EXPECT_EQ(SkipUpdatesAfter(p, 1.0f), 8);     // < 1.5: inc 3*3 = 9
   p.num_frames_tracked_on_keyframe = 50.0f;
-  p.num_mapped_on_keyframe = 5.0f;             // 50/10 = 5
+  p.num_mapped_on_keyframe = 5.0f;  // 50/10 = 5
   EXPECT_EQ(SkipUpdatesAfter(p, 2.0f), 4);
   p.num_frames_tracked_on_keyframe = 5000.0f;
-  EXPECT_EQ(SkipUpdatesAfter(p, 1.0f), 255);   // saturates
+  EXPECT_EQ(SkipUpdatesAfter(p, 1.0f), 255);  // saturates
 }
 
 }  // namespace

@@ -1,0 +1,64 @@
+# Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#
+# Vitis HLS project of the map-update accelerator (hw/kernel, top
+# map_update_top) with its C-simulation testbench (hw/csim/tb_map_update.cpp,
+# the golden vectors of test/golden).
+#
+#   vitis_hls -f hw/hls/run_hls.tcl                      (from the repository root)
+#   CSIM=1 CSYNTH=1 COSIM=0 EXPORT=0 PART=xc7z045ffg900-2 CLOCK_NS=10 vitis_hls -f hw/hls/run_hls.tcl
+#
+# Switches (environment variables, default in brackets):
+#   CSIM   [1]  C simulation: the testbench against test/golden/manifest.txt
+#   CSYNTH [1]  C synthesis
+#   COSIM  [0]  C/RTL co-simulation with the same testbench (long: the 640x480
+#               vector streams 307k points through the RTL)
+#   EXPORT [0]  export the IP (Vivado IP catalog) for hw/vivado
+#   PART   [xc7z045ffg900-2]  ZC706; xc7z020clg400-1 for the Zynq-7020 design point
+#   CLOCK_NS [10]  100 MHz, the paper's clock with the tracking core alongside
+#
+# Not run in this repository's CI: it needs a Vitis HLS installation. The
+# same testbench builds and passes with g++ in `catkin_make run_tests`.
+
+proc env_or {name default} {
+  if {[info exists ::env($name)]} { return $::env($name) }
+  return $default
+}
+
+set root [file normalize [file join [file dirname [info script]] .. ..]]
+set csim [env_or CSIM 1]
+set csynth [env_or CSYNTH 1]
+set cosim [env_or COSIM 0]
+set export_ip [env_or EXPORT 0]
+set part [env_or PART xc7z045ffg900-2]
+set clock_ns [env_or CLOCK_NS 10]
+
+set cflags "-std=c++14 -I$root -ffp-contract=off"
+set tbflags "-std=c++14 -I$root -I$root/test -ffp-contract=off"
+
+open_project -reset fdm_map_update
+set_top map_update_top
+foreach src [glob -directory $root/hw/kernel *.cpp] {
+  # map_filters.cpp and observe_point.cpp are host-side helpers of the
+  # emulation (whole-map passes); they are not part of the accelerator.
+  set name [file tail $src]
+  if {$name eq "map_filters.cpp" || $name eq "observe_point.cpp"} { continue }
+  add_files $src -cflags $cflags
+}
+add_files -tb $root/hw/csim/tb_map_update.cpp -cflags $tbflags
+add_files -tb $root/test/golden/manifest.txt
+
+open_solution -reset solution1 -flow_target vivado
+set_part $part
+create_clock -period $clock_ns -name default
+config_interface -m_axi_addr64
+config_dataflow -default_channel fifo -fifo_depth 64
+
+set argv "$root/test/golden/manifest.txt"
+if {$csim} { csim_design -argv $argv }
+if {$csynth} { csynth_design }
+if {$cosim} { cosim_design -argv $argv -trace_level none }
+if {$export_ip} {
+  export_design -format ip_catalog -vendor fpga_depth_mapper -library hls -version 1.0 \
+      -description "LSD-SLAM keyframe map update (Boikos & Bouganis, ARC 2019)"
+}
+exit
