@@ -1,0 +1,310 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// offline_mapper: runs the keyframe pipeline over a TUM-layout dataset folder
+// without ROS, as fast as it can (DESIGN.md section 8).
+//
+//   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
+//                  [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]
+//                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S]
+//
+// Poses come from the dataset's groundtruth.txt and are metric; keyframes are
+// not rescaled. Ground-truth depth is read only with --init gt.
+// Exit codes: 0 ok, 1 runtime error, 2 bad arguments.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <exception>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fpga_depth_mapper/backend_factory.h"
+#include "fpga_depth_mapper/dataset.h"
+#include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/map_io.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
+    "                      [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]\n"
+    "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
+    "                      [--no-preview] [--quiet]\n"
+    "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
+    "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
+    "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
+    "                         map.ply, preview/, raw/ with --dump-raw)\n"
+    "  --backend NAME         map-update backend (default emulation)\n"
+    "  --mode MODE            emulation mode (default parallel)\n"
+    "  --threads N            emulation threads, 0 = all cores (default 0)\n"
+    "  --frames N             process at most N frames (default all)\n"
+    "  --dump-raw             write the final map buffers raw/<ts>.map (DMA format)\n"
+    "  --init MODE            first keyframe: empty (default; the full-range search creates\n"
+    "                         hypotheses), random (LSD-SLAM), gt (from GT depth, evaluation aid)\n"
+    "  --init-from-gt-depth   same as --init gt\n"
+    "  --seed S               seed of --init random (default 1)\n"
+    "  --kf-dist-weight, --kf-usage-weight, --tracking-residual\n"
+    "                         LSD-SLAM's KFDistWeight (4), KFUsageWeight (3) and the tracking\n"
+    "                         residual of the variance model (1)\n";
+
+struct Args {
+  std::string dataset, out;
+  fdm::BackendOptions backend;
+  long frames = -1;
+  bool dump_raw = false, previews = true, quiet = false;
+  fdm::InitMode init = fdm::InitMode::kEmpty;
+  uint32_t seed = 1;
+  double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
+};
+
+struct BadArgs : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+long ParseInt(const std::string& flag, const std::string& v, long min) {
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || errno != 0 || n < min) {
+    throw BadArgs(flag + ": expected an integer >= " + std::to_string(min) + ", got '" + v + "'");
+  }
+  return n;
+}
+
+double ParseDouble(const std::string& flag, const std::string& v) {
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !std::isfinite(d) || d < 0) {
+    throw BadArgs(flag + ": expected a finite number >= 0, got '" + v + "'");
+  }
+  return d;
+}
+
+Args ParseArgs(int argc, char** argv) {
+  Args a;
+  a.backend.backend = "emulation";
+  a.backend.mode = fdm::EmulationMode::kParallel;
+  a.backend.threads = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw BadArgs(f + " needs a value");
+      return argv[++i];
+    };
+    if (f == "--help" || f == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (f == "--dataset") {
+      a.dataset = value();
+    } else if (f == "--out") {
+      a.out = value();
+    } else if (f == "--backend") {
+      a.backend.backend = value();
+      if (a.backend.backend != "emulation" && a.backend.backend != "device-model" &&
+          a.backend.backend != "fpga" && a.backend.backend != "auto") {
+        throw BadArgs("--backend: expected emulation, device-model or fpga, got '" +
+                      a.backend.backend + "'");
+      }
+    } else if (f == "--mode") {
+      const std::string v = value();
+      try {
+        a.backend.mode = fdm::ParseEmulationMode(v);
+      } catch (const std::invalid_argument& e) {
+        throw BadArgs(std::string("--mode: ") + e.what());
+      }
+    } else if (f == "--threads") {
+      a.backend.threads = static_cast<int>(ParseInt(f, value(), 0));
+    } else if (f == "--frames") {
+      a.frames = ParseInt(f, value(), 1);
+    } else if (f == "--dump-raw") {
+      a.dump_raw = true;
+    } else if (f == "--no-preview") {
+      a.previews = false;
+    } else if (f == "--quiet") {
+      a.quiet = true;
+    } else if (f == "--init") {
+      const std::string v = value();
+      try {
+        a.init = fdm::ParseInitMode(v);
+      } catch (const std::invalid_argument& e) {
+        throw BadArgs(std::string("--init: ") + e.what());
+      }
+    } else if (f == "--init-from-gt-depth") {
+      a.init = fdm::InitMode::kGroundTruth;
+    } else if (f == "--seed") {
+      a.seed = static_cast<uint32_t>(ParseInt(f, value(), 0));
+    } else if (f == "--kf-dist-weight") {
+      a.kf_dist_weight = ParseDouble(f, value());
+    } else if (f == "--kf-usage-weight") {
+      a.kf_usage_weight = ParseDouble(f, value());
+    } else if (f == "--tracking-residual") {
+      a.tracking_residual = ParseDouble(f, value());
+    } else {
+      throw BadArgs("unknown argument '" + f + "'");
+    }
+  }
+  if (a.dataset.empty()) throw BadArgs("--dataset is required");
+  if (a.out.empty()) throw BadArgs("--out is required");
+  return a;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::floor(q * (v.size() - 1) + 0.5)));
+  return v[k];
+}
+
+class Progress {
+ public:
+  Progress(size_t total, bool quiet) : total_(total), quiet_(quiet), tty_(isatty(2) != 0) {}
+  void Show(size_t done, size_t keyframes, double last_ms, double density) {
+    if (quiet_) return;
+    const size_t step = std::max<size_t>(1, total_ / 20);
+    if (!tty_ && done != total_ && done % step != 0) return;
+    const int width = 30;
+    const int filled = total_ ? static_cast<int>(width * done / total_) : width;
+    char line[256];
+    std::snprintf(line, sizeof(line), "[%s%s] frame %zu/%zu  keyframes %zu  update %.1f ms  density %.3f",
+                  std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(), done,
+                  total_, keyframes, last_ms, density);
+    std::cerr << (tty_ ? "\r" : "") << line << (tty_ ? "" : "\n") << std::flush;
+  }
+  void End() {
+    if (!quiet_ && tty_) std::cerr << "\n";
+  }
+
+ private:
+  size_t total_;
+  bool quiet_, tty_;
+};
+
+double Density(const fdm::Keyframe& kf) {
+  const double n = static_cast<double>(kf.width()) * kf.height();
+  return n > 0 ? kf.CountValid() / n : 0.0;
+}
+
+int Run(const Args& args) {
+  const fdm::TumDataset dataset(args.dataset);
+  if (dataset.size() == 0) throw std::runtime_error(args.dataset + ": no frames with poses");
+  if (args.init == fdm::InitMode::kGroundTruth && !dataset.has_depth()) {
+    throw std::runtime_error(args.dataset + ": --init gt needs depth.txt (ground-truth depth)");
+  }
+  const size_t total = args.frames > 0 ? std::min(dataset.size(), static_cast<size_t>(args.frames))
+                                       : dataset.size();
+  std::string note;
+  std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(args.backend, &note);
+  if (!note.empty() && !args.quiet) std::cerr << "backend: " << note << "\n";
+
+  fdm::MappingOptions options;
+  options.init_mode = args.init;
+  options.random_seed = args.seed;
+  options.kf_dist_weight = args.kf_dist_weight;
+  options.kf_usage_weight = args.kf_usage_weight;
+  options.params.tracking_residual = static_cast<float>(args.tracking_residual);
+  fdm::DepthMapper mapper(dataset.camera(), options, backend);
+
+  fdm::OutputOptions out_options;
+  out_options.dump_raw = args.dump_raw;
+  out_options.previews = args.previews;
+  fdm::MapOutputWriter writer(args.out, dataset.camera(), out_options);
+
+  if (!args.quiet) {
+    std::cerr << "offline_mapper: " << total << " frames of " << args.dataset << ", camera "
+              << dataset.camera().ToString() << ", backend " << backend->Name() << ", init "
+              << fdm::ToString(args.init) << "\n";
+  }
+  Progress progress(total, args.quiet);
+  std::vector<double> update_ms, update_cpu_ms;
+  double last_ms = 0;
+  size_t fallbacks = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t i = 0; i < total; ++i) {
+    const fdm::DatasetFrame& df = dataset.frames()[i];
+    fdm::Frame frame;
+    frame.timestamp = df.timestamp;
+    frame.image = dataset.LoadImage(i);
+    frame.camera_to_world = df.camera_to_world;
+    if (args.init == fdm::InitMode::kGroundTruth && !mapper.current_keyframe()) {
+      frame.gt_depth = dataset.LoadDepth(i);
+      if (frame.gt_depth.empty()) {
+        throw std::runtime_error(df.image_path + ": --init gt but this frame has no depth");
+      }
+    }
+    // Process CPU time (all threads) as well as wall time: on a loaded machine
+    // the wall time says little about the work.
+    const std::clock_t cpu0 = std::clock();
+    const fdm::FrameResult r = mapper.ProcessFrame(frame);
+    const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+    const auto kf = mapper.current_keyframe();
+    if (r.mapped) {
+      last_ms = r.update.wall_ms;
+      update_ms.push_back(r.update.wall_ms);
+      update_cpu_ms.push_back(cpu_ms);
+      fallbacks += r.update.fell_back ? 1 : 0;
+      fdm::StatsRow row;
+      row.frame_timestamp = frame.timestamp;
+      row.keyframe_timestamp = kf->timestamp;
+      row.update_ms = r.update.wall_ms;
+      row.modelled_hw_ms = r.update.modelled_hw_ms;
+      row.points_scanned = r.update.stats.points_scanned;
+      row.valid_points = r.update.stats.valid_points;
+      row.keyframe_id = r.keyframe_id;
+      row.scan_steps = r.update.stats.scan_steps;
+      row.keyframe_score = r.keyframe_score;
+      row.point_usage = r.point_usage;
+      row.backend = r.update.backend;
+      row.fell_back = r.update.fell_back;
+      writer.AddStats(row);
+    }
+    progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, Density(*kf));
+  }
+  progress.End();
+  mapper.Finish();
+  const auto keyframes = mapper.all_keyframes();
+  const int64_t vertices = writer.WriteKeyframes(keyframes);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  int64_t valid = 0, pixels = 0;
+  for (const auto& kf : keyframes) {
+    valid += kf->CountValid();
+    pixels += static_cast<int64_t>(kf->width()) * kf->height();
+  }
+  std::printf(
+      "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
+      "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
+      "fallbacks=%zu seconds=%.1f backend=%s out=%s\n",
+      total, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
+      Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
+      keyframes.empty() ? 0.0 : Density(*keyframes.back()),
+      pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
+      fallbacks, seconds, backend->Name().c_str(), args.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  try {
+    args = ParseArgs(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "offline_mapper: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+  try {
+    return Run(args);
+  } catch (const std::exception& e) {
+    std::cerr << "\noffline_mapper: error: " << e.what() << "\n";
+    return 1;
+  }
+}
