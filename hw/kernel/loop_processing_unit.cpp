@@ -43,7 +43,8 @@ void LoopProcessor::Start(const ScanSetup& setup, float val_m2, float val_m1, fl
 
 void LoopProcessor::Step(float val_p2) {
   const int loop = r_.steps;
-  float* e = (loop % 2 == 0) ? e_a_ : e_b_;
+  // Residuals of this step (p2, p1, 0, m1, m2), accumulated in that order.
+  float e[5];
   float ee = 0.0f;
   e[0] = val_p2 - real_[4];
   ee += e[0] * e[0];
@@ -55,6 +56,16 @@ void LoopProcessor::Step(float val_p2) {
   ee += e[3] * e[3];
   e[4] = val_[0] - real_[0];
   ee += e[4] * e[4];
+  // LSD-SLAM alternates two residual sets by loop parity; the dot product of
+  // this step's and the previous step's residuals (NaN at the first step).
+Loop_Residuals:
+  for (int i = 0; i < 5; ++i) {
+    if (loop % 2 == 0) {
+      e_a_[i] = e[i];
+    } else {
+      e_b_[i] = e[i];
+    }
+  }
   const float diff_err = e_a_[0] * e_b_[0] + e_a_[1] * e_b_[1] + e_a_[2] * e_b_[2] +
                          e_a_[3] * e_b_[3] + e_a_[4] * e_b_[4];
 
