@@ -14,3 +14,9 @@ foreach(main ${FDM_TOOL_MAINS})
   target_link_libraries(${tool} fdm_tools)
   install(TARGETS ${tool} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+
+# fpga_selftest runs the golden vectors: it includes test/golden/*.h, whose
+# own includes are relative to test/.
+if(TARGET fpga_selftest)
+  target_include_directories(fpga_selftest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+endif()

@@ -42,7 +42,7 @@ namespace fdm {
 struct FpgaBackendOptions {
   std::string name = "fpga";     ///< MapUpdateResult::backend of hardware results
   double timeout_ms = 500.0;     ///< per-update wait before the fallback
-  int max_failures = 3;          ///< consecutive failures before staying on the emulation
+  int max_failures = 3;          ///< consecutive failures before staying on the emulation (0 = never)
   bool cross_check = false;      ///< compare every hardware result with the emulation
   WaitMode wait_mode = WaitMode::kInterrupt;
   EmulationMode fallback_mode = EmulationMode::kParallel;
