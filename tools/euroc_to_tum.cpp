@@ -88,8 +88,7 @@ int main(int argc, char** argv) {
   };
   try {
     const fdm::euroc::ConvertReport r = fdm::euroc::ConvertEurocToTum(euroc_dir, out_dir, options);
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "euroc_to_tum: read " << r.mav0 << " (" << r.images_listed
               << " images listed), wrote " << r.written << " frames to " << out_dir;
     if (r.without_pose > 0) {

@@ -44,8 +44,8 @@ struct DatasetFrame {
   double timestamp = 0;
   std::string image_path;  ///< absolute
   Pose camera_to_world = Pose::Identity();
-  double pose_time_offset = 0;   ///< |pose stamp - image stamp|, s
-  std::string depth_path;        ///< absolute, empty if none
+  double pose_time_offset = 0;  ///< |pose stamp - image stamp|, s
+  std::string depth_path;       ///< absolute, empty if none
 };
 
 // ---- file level readers and writers (throw DatasetError with file:line) ----
@@ -111,8 +111,7 @@ class TumDataset {
 /// converters). Images are written as PNG under rgb/, depth under depth/.
 class TumWriter {
  public:
-  TumWriter(const std::string& folder, const PinholeCamera& camera,
-            const std::string& description);
+  TumWriter(const std::string& folder, const PinholeCamera& camera, const std::string& description);
   void AddFrame(double timestamp, const cv::Mat& image, const Pose& camera_to_world,
                 const cv::Mat& depth_m = cv::Mat());
   /// Writes rgb.txt, groundtruth.txt, depth.txt (if any), camera.txt.

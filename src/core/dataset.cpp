@@ -66,8 +66,7 @@ std::vector<DataLine> ReadDataLines(const std::string& file) {
 
 /// Parses a whole token as a double (accepts "nan"/"inf" so that they can be
 /// reported as non-finite rather than as malformed).
-double ParseDouble(const std::string& file, int line, const std::string& token,
-                   const char* what) {
+double ParseDouble(const std::string& file, int line, const std::string& token, const char* what) {
   const char* begin = token.c_str();
   char* end = nullptr;
   errno = 0;
@@ -78,8 +77,7 @@ double ParseDouble(const std::string& file, int line, const std::string& token,
   return v;
 }
 
-double ParseFinite(const std::string& file, int line, const std::string& token,
-                   const char* what) {
+double ParseFinite(const std::string& file, int line, const std::string& token, const char* what) {
   const double v = ParseDouble(file, line, token, what);
   if (!std::isfinite(v)) Fail(file, line, std::string(what) + " is not finite: " + Quote(token));
   return v;
@@ -103,8 +101,7 @@ void ExpectTokens(const std::string& file, const DataLine& line, size_t n, const
   }
 }
 
-void CheckIncreasing(const std::string& file, int line, double previous, double t,
-                     bool first) {
+void CheckIncreasing(const std::string& file, int line, double previous, double t, bool first) {
   if (!first && !(t > previous)) {
     Fail(file, line,
          "timestamps must be strictly increasing: " + FormatExact(t) + " after " +
@@ -152,8 +149,8 @@ std::string JoinPath(const std::string& folder, const std::string& path) {
 /// Index of the entry of `stamps` (sorted) nearest to `t`.
 template <typename T, typename Stamp>
 size_t Nearest(const std::vector<T>& v, double t, Stamp stamp) {
-  auto it = std::lower_bound(v.begin(), v.end(), t,
-                             [&](const T& a, double x) { return stamp(a) < x; });
+  auto it =
+      std::lower_bound(v.begin(), v.end(), t, [&](const T& a, double x) { return stamp(a) < x; });
   if (it == v.end()) return v.size() - 1;
   const size_t i = static_cast<size_t>(it - v.begin());
   if (i > 0 && std::abs(stamp(v[i - 1]) - t) <= std::abs(stamp(v[i]) - t)) return i - 1;
@@ -176,9 +173,15 @@ cv::Mat ToGrey8(const cv::Mat& image, const std::string& file) {
   }
   cv::Mat grey;
   switch (src.channels()) {
-    case 1: grey = src; break;
-    case 3: cv::cvtColor(src, grey, cv::COLOR_BGR2GRAY); break;
-    case 4: cv::cvtColor(src, grey, cv::COLOR_BGRA2GRAY); break;
+    case 1:
+      grey = src;
+      break;
+    case 3:
+      cv::cvtColor(src, grey, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(src, grey, cv::COLOR_BGRA2GRAY);
+      break;
     default:
       FailFile(file, "unsupported number of channels: " + std::to_string(src.channels()));
   }
@@ -253,9 +256,8 @@ void WriteCameraFile(const std::string& file, const PinholeCamera& camera) {
   }
   std::ofstream out(file);
   if (!out) FailFile(file, "cannot open for writing");
-  out << FormatExact(camera.fx) << " " << FormatExact(camera.fy) << " "
-      << FormatExact(camera.cx) << " " << FormatExact(camera.cy) << " " << camera.width << " "
-      << camera.height << "\n";
+  out << FormatExact(camera.fx) << " " << FormatExact(camera.fy) << " " << FormatExact(camera.cx)
+      << " " << FormatExact(camera.cy) << " " << camera.width << " " << camera.height << "\n";
   const Distortion& d = camera.distortion;
   out << FormatExact(d.k1) << " " << FormatExact(d.k2) << " " << FormatExact(d.p1) << " "
       << FormatExact(d.p2) << " " << FormatExact(d.k3) << "\n";
@@ -318,17 +320,16 @@ void WriteTrajectory(const std::string& file, const std::vector<TimedPose>& pose
     const TimedPose& p = poses[i];
     std::string why;
     if (!IsValidPose(p.camera_to_world, &why)) {
-      FailFile(file, "pose " + std::to_string(i) + " at " + FormatTimestamp(p.timestamp) +
-                         ": " + why);
+      FailFile(file,
+               "pose " + std::to_string(i) + " at " + FormatTimestamp(p.timestamp) + ": " + why);
     }
     Eigen::Quaterniond q(p.camera_to_world.linear());
     q.normalize();
     if (q.w() < 0) q.coeffs() = -q.coeffs();
     const Eigen::Vector3d t = p.camera_to_world.translation();
-    out << FormatTimestamp(p.timestamp) << " " << FormatExact(t.x()) << " "
-        << FormatExact(t.y()) << " " << FormatExact(t.z()) << " " << FormatExact(q.x()) << " "
-        << FormatExact(q.y()) << " " << FormatExact(q.z()) << " " << FormatExact(q.w())
-        << "\n";
+    out << FormatTimestamp(p.timestamp) << " " << FormatExact(t.x()) << " " << FormatExact(t.y())
+        << " " << FormatExact(t.z()) << " " << FormatExact(q.x()) << " " << FormatExact(q.y())
+        << " " << FormatExact(q.z()) << " " << FormatExact(q.w()) << "\n";
   }
   CloseOrFail(out, file);
 }
@@ -340,8 +341,8 @@ cv::Mat ReadDepthPng(const std::string& file) {
   if (raw.empty()) FailFile(file, "cannot read depth image");
   if (raw.type() != CV_16UC1) {
     FailFile(file, "depth image must be 16-bit single channel, got OpenCV type " +
-                       std::to_string(raw.type()) + " with " +
-                       std::to_string(raw.channels()) + " channel(s)");
+                       std::to_string(raw.type()) + " with " + std::to_string(raw.channels()) +
+                       " channel(s)");
   }
   cv::Mat depth(raw.size(), CV_32FC1);
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -463,8 +464,7 @@ TumDataset::TumDataset(const std::string& folder, const DatasetOptions& options)
     f.camera_to_world = poses[pi].camera_to_world;
     f.pose_time_offset = dt;
     if (!depths.empty()) {
-      const size_t di =
-          Nearest(depths, t, [](const NumberedPath& p) { return p.entry.timestamp; });
+      const size_t di = Nearest(depths, t, [](const NumberedPath& p) { return p.entry.timestamp; });
       if (std::abs(depths[di].entry.timestamp - t) <= tol) {
         f.depth_path = JoinPath(folder, depths[di].entry.path);
         has_depth_ = true;
@@ -475,9 +475,9 @@ TumDataset::TumDataset(const std::string& folder, const DatasetOptions& options)
   if (frames_.empty()) {
     FailFile(rgb_file, "none of its " + std::to_string(images.size()) +
                            " images has a pose in groundtruth.txt within " + FormatExact(tol) +
-                           " s (images " + FormatTimestamp(images.front().entry.timestamp) +
-                           ".." + FormatTimestamp(images.back().entry.timestamp) +
-                           ", poses " + FormatTimestamp(poses.front().timestamp) + ".." +
+                           " s (images " + FormatTimestamp(images.front().entry.timestamp) + ".." +
+                           FormatTimestamp(images.back().entry.timestamp) + ", poses " +
+                           FormatTimestamp(poses.front().timestamp) + ".." +
                            FormatTimestamp(poses.back().timestamp) + ")");
   }
 }
@@ -536,8 +536,8 @@ void TumWriter::AddFrame(double timestamp, const cv::Mat& image, const Pose& cam
     FailFile(folder_, "timestamp must be finite and >= 0, got " + FormatExact(timestamp));
   }
   // Distinct file names need distinct "%.6f" stamps (rounding is monotonic).
-  if (!rgb_.empty() && !(timestamp > rgb_.back().timestamp &&
-                         ts != FormatTimestamp(rgb_.back().timestamp))) {
+  if (!rgb_.empty() &&
+      !(timestamp > rgb_.back().timestamp && ts != FormatTimestamp(rgb_.back().timestamp))) {
     FailFile(folder_, "timestamps must increase by at least 1 us: " + ts + " after " +
                           FormatTimestamp(rgb_.back().timestamp));
   }
@@ -545,14 +545,13 @@ void TumWriter::AddFrame(double timestamp, const cv::Mat& image, const Pose& cam
   if (!IsValidPose(camera_to_world, &why)) FailFile(folder_, "frame " + ts + ": " + why);
   const std::string rgb_rel = "rgb/" + ts + ".png";
   const std::string rgb_abs = JoinPath(folder_, rgb_rel);
-  if (image.empty() || image.depth() != CV_8U ||
-      (image.channels() != 1 && image.channels() != 3)) {
-    FailFile(rgb_abs, "image must be 8-bit grey or BGR, got OpenCV type " +
-                          std::to_string(image.type()));
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    FailFile(rgb_abs,
+             "image must be 8-bit grey or BGR, got OpenCV type " + std::to_string(image.type()));
   }
   CheckSize(image, camera_, rgb_abs, "image");
-  if (!depth_m.empty()) CheckSize(depth_m, camera_, JoinPath(folder_, "depth/" + ts + ".png"),
-                                  "depth image");
+  if (!depth_m.empty())
+    CheckSize(depth_m, camera_, JoinPath(folder_, "depth/" + ts + ".png"), "depth image");
   bool ok = false;
   try {
     ok = cv::imwrite(rgb_abs, image, std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3});
@@ -580,8 +579,8 @@ void TumWriter::Close() {
                   description_ + "\ncamera-to-world of the optical frame");
   if (!depth_.empty()) {
     WriteTimedPathList(JoinPath(folder_, "depth.txt"), depth_,
-                       description_ + "\ndepth, 16-bit PNG, " +
-                           FormatExact(kTumDepthScale) + " per metre, 0 = unknown");
+                       description_ + "\ndepth, 16-bit PNG, " + FormatExact(kTumDepthScale) +
+                           " per metre, 0 = unknown");
   }
   WriteCameraFile(JoinPath(folder_, "camera.txt"), camera_);
 }

@@ -50,8 +50,7 @@ class DatasetTest : public ::testing::Test {
     }
   }
   /// Expects `f` to throw a DatasetError whose message contains every string of `parts`.
-  static void ExpectError(const std::function<void()>& f,
-                          const std::vector<std::string>& parts) {
+  static void ExpectError(const std::function<void()>& f, const std::vector<std::string>& parts) {
     try {
       f();
       ADD_FAILURE() << "no DatasetError thrown; expected one containing " << parts[0];
@@ -201,11 +200,11 @@ TEST_F(DatasetTest, AssociationWithTolerance) {
   // Images every 0.1 s; poses near some of them.
   Write("rgb.txt", "0.0 rgb/0.png\n0.1 rgb/1.png\n0.2 rgb/2.png\n0.3 rgb/3.png\n0.4 rgb/4.png\n");
   Write("groundtruth.txt",
-        "0.005 0 0 0 0 0 0 1\n"     // image 0: 5 ms
-        "0.08 1 0 0 0 0 0 1\n"      // image 1: 20 ms, but 0.115 is nearer
-        "0.115 2 0 0 0 0 0 1\n"     // image 1: 15 ms
-        "0.25 3 0 0 0 0 0 1\n"      // images 2, 3: 50 ms -> dropped
-        "0.41 4 0 0 0 0 0 1\n");    // image 4: 10 ms
+        "0.005 0 0 0 0 0 0 1\n"   // image 0: 5 ms
+        "0.08 1 0 0 0 0 0 1\n"    // image 1: 20 ms, but 0.115 is nearer
+        "0.115 2 0 0 0 0 0 1\n"   // image 1: 15 ms
+        "0.25 3 0 0 0 0 0 1\n"    // images 2, 3: 50 ms -> dropped
+        "0.41 4 0 0 0 0 0 1\n");  // image 4: 10 ms
   Write("depth.txt", "0.01 d/0.png\n0.35 d/3.png\n0.415 d/4.png\n");
   fs::create_directories(P("rgb"));
   fs::create_directories(P("d"));
@@ -280,15 +279,15 @@ TEST_F(DatasetTest, UndistortionRestoresPinholeImage) {
   EXPECT_FALSE(ds.camera().HasDistortion());
   EXPECT_EQ(ds.camera().fx, cam.fx);
   const cv::Mat und = ds.LoadImage(0);
-  const double err_und = cv::mean(cv::abs(cv::Mat_<double>(und(roi)) -
-                                          cv::Mat_<double>(pinhole(roi))))[0];
+  const double err_und =
+      cv::mean(cv::abs(cv::Mat_<double>(und(roi)) - cv::Mat_<double>(pinhole(roi))))[0];
   DatasetOptions raw_opt;
   raw_opt.undistort = false;
   TumDataset raw(dir_, raw_opt);
   EXPECT_TRUE(raw.camera().HasDistortion());
   const cv::Mat as_is = raw.LoadImage(0);
-  const double err_raw = cv::mean(cv::abs(cv::Mat_<double>(as_is(roi)) -
-                                          cv::Mat_<double>(pinhole(roi))))[0];
+  const double err_raw =
+      cv::mean(cv::abs(cv::Mat_<double>(as_is(roi)) - cv::Mat_<double>(pinhole(roi))))[0];
   EXPECT_LT(err_und, 3.0);
   EXPECT_GT(err_raw, 5 * err_und);
   RecordProperty("mean_abs_err_undistorted", std::to_string(err_und));
@@ -414,9 +413,9 @@ TEST_F(DatasetTest, WrongImageSizes) {
   TumWriter w(dir_ + "/out", TestCamera(4, 3, false), "x");
   ExpectError([&] { w.AddFrame(1.0, cv::Mat(4, 4, CV_8UC1), Pose::Identity()); },
               {"1.000000.png: ", "is 4x4", "says 4x3"});
-  ExpectError([&] {
-    w.AddFrame(1.0, cv::Mat(3, 4, CV_8UC1), Pose::Identity(), cv::Mat(3, 3, CV_32FC1));
-  }, {"depth/1.000000.png: ", "is 3x3"});
+  ExpectError(
+      [&] { w.AddFrame(1.0, cv::Mat(3, 4, CV_8UC1), Pose::Identity(), cv::Mat(3, 3, CV_32FC1)); },
+      {"depth/1.000000.png: ", "is 3x3"});
 }
 
 TEST_F(DatasetTest, DepthRangeAndPoseChecksOnWrite) {

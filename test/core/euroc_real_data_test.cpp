@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 /// dir is often a symlink in a catkin workspace, so ".." must not be lexical.
 std::string DataFolder() {
   std::error_code ec;
-  const fs::path p = fs::weakly_canonical(
-      fs::path(FDM_SOURCE_DIR) / ".." / "shared" / "data" / "euroc_mh05", ec);
+  const fs::path p =
+      fs::weakly_canonical(fs::path(FDM_SOURCE_DIR) / ".." / "shared" / "data" / "euroc_mh05", ec);
   return ec ? std::string(FDM_SOURCE_DIR) + "/../shared/data/euroc_mh05" : p.string();
 }
 
@@ -91,8 +91,7 @@ TEST(EurocRealDataTest, GroundTruthPosesAreEpipolarConsistent) {
   ASSERT_FALSE(ds.camera().HasDistortion());
   const PinholeCamera& cam = ds.camera();
 
-  const std::vector<std::pair<size_t, size_t>> pairs = {{0, 10}, {40, 50}, {100, 110},
-                                                        {140, 150}};
+  const std::vector<std::pair<size_t, size_t>> pairs = {{0, 10}, {40, 50}, {100, 110}, {140, 150}};
   double good_40_50 = 0;
   for (const auto& [ia, ib] : pairs) {
     const cv::Mat a = ds.LoadImage(ia), b = ds.LoadImage(ib);
@@ -105,9 +104,10 @@ TEST(EurocRealDataTest, GroundTruthPosesAreEpipolarConsistent) {
     const double good = MedianSampson(c, wb.inverse() * wa, cam);
     // Read as world-to-camera instead: X_b = T(b) * T(a)^-1 * X_a.
     const double inverse = MedianSampson(c, wb * wa.inverse(), cam);
-    std::printf("pair %3zu-%3zu: %4zu matches, median Sampson %.3f px (inverse convention "
-                "%.2f px)\n",
-                ia, ib, c.size(), good, inverse);
+    std::printf(
+        "pair %3zu-%3zu: %4zu matches, median Sampson %.3f px (inverse convention "
+        "%.2f px)\n",
+        ia, ib, c.size(), good, inverse);
     if (ia == 40) good_40_50 = good;
     EXPECT_LT(good, 1.0) << "pair " << ia << "-" << ib;
     EXPECT_GT(inverse, 5.0) << "pair " << ia << "-" << ib;

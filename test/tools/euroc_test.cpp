@@ -116,8 +116,7 @@ class EurocTest : public ::testing::Test {
     Write(M("state_groundtruth_estimate0/data.csv"), gt.str());
   }
 
-  static void ExpectError(const std::function<void()>& f,
-                          const std::vector<std::string>& parts) {
+  static void ExpectError(const std::function<void()>& f, const std::vector<std::string>& parts) {
     try {
       f();
       ADD_FAILURE() << "no DatasetError thrown; expected one containing " << parts[0];
@@ -149,8 +148,7 @@ TEST_F(EurocTest, SensorYamlWithAndWithoutDirective) {
     EXPECT_EQ(s.camera.distortion.p2, 1.76187114e-05);
     EXPECT_EQ(s.camera.distortion.k3, 0.0);
     EXPECT_EQ(s.rate_hz, 20.0);
-    EXPECT_LT((s.camera_to_body.matrix() - KnownExtrinsic().matrix()).cwiseAbs().maxCoeff(),
-              1e-12);
+    EXPECT_LT((s.camera_to_body.matrix() - KnownExtrinsic().matrix()).cwiseAbs().maxCoeff(), 1e-12);
     const auto raw = ReadSimpleYaml(M("cam0/sensor.yaml"));
     EXPECT_EQ(raw.at("T_BS.rows"), "4");
     EXPECT_EQ(raw.at("comment"), "hand-made cam0");
@@ -189,19 +187,18 @@ TEST_F(EurocTest, ComposedPosesAreInterpolatedBodyTimesExtrinsic) {
     // exact), composed with the known extrinsic.
     const Pose expected = motion_.At(stamps_[k]) * KnownExtrinsic();
     EXPECT_LT((f.camera_to_world.matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-9)
-        << "frame " << k << "\n" << f.camera_to_world.matrix() << "\nexpected\n"
+        << "frame " << k << "\n"
+        << f.camera_to_world.matrix() << "\nexpected\n"
         << expected.matrix();
     // The camera centre is the body position plus the rotated lever arm.
     const Eigen::Vector3d centre = motion_.At(stamps_[k]).translation() +
-                                   motion_.At(stamps_[k]).linear() *
-                                       KnownExtrinsic().translation();
+                                   motion_.At(stamps_[k]).linear() * KnownExtrinsic().translation();
     EXPECT_LT((f.camera_to_world.translation() - centre).norm(), 1e-9);
     EXPECT_EQ(cv::norm(ds.LoadImage(k), images_[k], cv::NORM_INF), 0.0) << "frame " << k;
   }
   // The inverse composition T_BS * T_WB is clearly different (the test can fail).
   const Pose wrong = KnownExtrinsic() * motion_.At(stamps_[1]);
-  EXPECT_GT((ds.frames()[1].camera_to_world.matrix() - wrong.matrix()).cwiseAbs().maxCoeff(),
-            0.1);
+  EXPECT_GT((ds.frames()[1].camera_to_world.matrix() - wrong.matrix()).cwiseAbs().maxCoeff(), 0.1);
 }
 
 TEST_F(EurocTest, InterpolationIsLinearAndSlerp) {
@@ -209,8 +206,7 @@ TEST_F(EurocTest, InterpolationIsLinearAndSlerp) {
   s[0].stamp_ns = 1000;
   s[1].stamp_ns = 2000;
   s[1].body_to_world.translation() = Eigen::Vector3d(1, 2, 3);
-  s[1].body_to_world.linear() =
-      Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  s[1].body_to_world.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   Pose p;
   ASSERT_TRUE(InterpolateBodyPose(s, 1250, 10'000, &p));
   EXPECT_LT((p.translation() - Eigen::Vector3d(0.25, 0.5, 0.75)).norm(), 1e-12);

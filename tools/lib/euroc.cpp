@@ -149,7 +149,8 @@ std::map<std::string, YamlValue> ParseSimpleYaml(const std::string& file) {
     }
     if (values.count(full) != 0) Fail(file, number, "duplicate key '" + full + "'");
     if (value.empty()) {
-      if (indent != 0) Fail(file, number, "only one level of nesting is supported ('" + full + "')");
+      if (indent != 0)
+        Fail(file, number, "only one level of nesting is supported ('" + full + "')");
       parent = key;
       parent_indent = indent;
       values[full] = {"", number};
@@ -233,9 +234,8 @@ CameraSensor ReadCameraSensor(const std::string& file) {
   }
   s.camera.width = static_cast<int>(res[0]);
   s.camera.height = static_cast<int>(res[1]);
-  const std::string model = values.count("distortion_model")
-                                ? values.at("distortion_model").text
-                                : "radial-tangential";
+  const std::string model =
+      values.count("distortion_model") ? values.at("distortion_model").text : "radial-tangential";
   if (model != "radial-tangential" && model != "radtan" && model != "plumb_bob") {
     Fail(file, line_of("distortion_model"),
          "unsupported distortion_model '" + model + "' (only radial-tangential)");
@@ -257,8 +257,8 @@ std::vector<ImageEntry> ReadImageList(const std::string& file) {
   std::vector<ImageEntry> list;
   ForEachCsvRow(file, [&](int line, const std::vector<std::string>& f) {
     if (f.size() != 2) {
-      Fail(file, line, "expected 2 fields (timestamp [ns],filename), found " +
-                           std::to_string(f.size()));
+      Fail(file, line,
+           "expected 2 fields (timestamp [ns],filename), found " + std::to_string(f.size()));
     }
     ImageEntry e;
     e.stamp_ns = ParseInt64(file, line, f[0], "timestamp");
@@ -266,8 +266,9 @@ std::vector<ImageEntry> ReadImageList(const std::string& file) {
     e.line = line;
     if (e.filename.empty()) Fail(file, line, "empty filename");
     if (!list.empty() && e.stamp_ns <= list.back().stamp_ns) {
-      Fail(file, line, "timestamps must be strictly increasing: " + std::to_string(e.stamp_ns) +
-                           " after " + std::to_string(list.back().stamp_ns));
+      Fail(file, line,
+           "timestamps must be strictly increasing: " + std::to_string(e.stamp_ns) + " after " +
+               std::to_string(list.back().stamp_ns));
     }
     list.push_back(e);
   });
@@ -278,8 +279,9 @@ std::vector<BodyState> ReadGroundTruth(const std::string& file) {
   std::vector<BodyState> states;
   ForEachCsvRow(file, [&](int line, const std::vector<std::string>& f) {
     if (f.size() < 8) {
-      Fail(file, line, "expected at least 8 fields (timestamp, p_RS_R x y z, q_RS w x y z), found " +
-                           std::to_string(f.size()));
+      Fail(file, line,
+           "expected at least 8 fields (timestamp, p_RS_R x y z, q_RS w x y z), found " +
+               std::to_string(f.size()));
     }
     BodyState s;
     s.stamp_ns = ParseInt64(file, line, f[0], "timestamp");
@@ -292,18 +294,18 @@ std::vector<BodyState> ReadGroundTruth(const std::string& file) {
       Fail(file, line, e.what());
     }
     if (!states.empty() && s.stamp_ns <= states.back().stamp_ns) {
-      Fail(file, line, "timestamps must be strictly increasing: " + std::to_string(s.stamp_ns) +
-                           " after " + std::to_string(states.back().stamp_ns));
+      Fail(file, line,
+           "timestamps must be strictly increasing: " + std::to_string(s.stamp_ns) + " after " +
+               std::to_string(states.back().stamp_ns));
     }
     states.push_back(s);
   });
   return states;
 }
 
-bool InterpolateBodyPose(const std::vector<BodyState>& states, int64_t stamp_ns,
-                         int64_t max_gap_ns, Pose* body_to_world) {
-  if (states.empty() || stamp_ns < states.front().stamp_ns ||
-      stamp_ns > states.back().stamp_ns) {
+bool InterpolateBodyPose(const std::vector<BodyState>& states, int64_t stamp_ns, int64_t max_gap_ns,
+                         Pose* body_to_world) {
+  if (states.empty() || stamp_ns < states.front().stamp_ns || stamp_ns > states.back().stamp_ns) {
     return false;
   }
   auto it = std::lower_bound(states.begin(), states.end(), stamp_ns,
@@ -395,9 +397,9 @@ ConvertReport ConvertEurocToTum(const std::string& euroc_dir, const std::string&
                          std::to_string(image.type()));
     }
     if (image.cols != cam.width || image.rows != cam.height) {
-      FailFile(file, "image is " + std::to_string(image.cols) + "x" +
-                         std::to_string(image.rows) + " but " + sensor_yaml + " says " +
-                         std::to_string(cam.width) + "x" + std::to_string(cam.height));
+      FailFile(file, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                         " but " + sensor_yaml + " says " + std::to_string(cam.width) + "x" +
+                         std::to_string(cam.height));
     }
     writer.AddFrame(NanosecondsToSeconds(job.entry->stamp_ns), image, job.camera_to_world);
     ++report.written;

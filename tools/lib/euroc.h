@@ -35,9 +35,9 @@ namespace euroc {
 std::map<std::string, std::string> ReadSimpleYaml(const std::string& file);
 
 struct CameraSensor {
-  PinholeCamera camera;                  ///< intrinsics, resolution, distortion
+  PinholeCamera camera;                    ///< intrinsics, resolution, distortion
   Pose camera_to_body = Pose::Identity();  ///< T_BS
-  double rate_hz = 0;                    ///< 0 if absent
+  double rate_hz = 0;                      ///< 0 if absent
 };
 /// Reads cam0/sensor.yaml. Only the radial-tangential (plumb-bob) model is
 /// supported; other models throw.
@@ -62,8 +62,8 @@ std::vector<BodyState> ReadGroundTruth(const std::string& file);
 /// T_WB at `stamp_ns`, interpolated between the bracketing samples (linear
 /// position, slerp rotation). False if `stamp_ns` lies outside the samples or
 /// the bracketing samples are more than `max_gap_ns` apart.
-bool InterpolateBodyPose(const std::vector<BodyState>& states, int64_t stamp_ns,
-                         int64_t max_gap_ns, Pose* body_to_world);
+bool InterpolateBodyPose(const std::vector<BodyState>& states, int64_t stamp_ns, int64_t max_gap_ns,
+                         Pose* body_to_world);
 
 /// Seconds of a nanosecond stamp, as exactly as a double allows.
 double NanosecondsToSeconds(int64_t stamp_ns);
@@ -72,18 +72,18 @@ double NanosecondsToSeconds(int64_t stamp_ns);
 std::string FindMav0(const std::string& dir);
 
 struct ConvertOptions {
-  size_t start = 0;       ///< index of the first image of data.csv to convert
-  size_t max_frames = 0;  ///< 0 = all
+  size_t start = 0;                 ///< index of the first image of data.csv to convert
+  size_t max_frames = 0;            ///< 0 = all
   int64_t max_gap_ns = 50'000'000;  ///< largest ground-truth gap to interpolate over
   /// Called after each written frame with (written, to_write).
   std::function<void(size_t, size_t)> progress;
 };
 
 struct ConvertReport {
-  std::string mav0;           ///< the mav0 folder that was read
-  size_t images_listed = 0;   ///< rows of cam0/data.csv
-  size_t written = 0;         ///< frames written
-  size_t without_pose = 0;    ///< frames in range skipped: no ground truth around them
+  std::string mav0;          ///< the mav0 folder that was read
+  size_t images_listed = 0;  ///< rows of cam0/data.csv
+  size_t written = 0;        ///< frames written
+  size_t without_pose = 0;   ///< frames in range skipped: no ground truth around them
   CameraSensor sensor;
 };
 
