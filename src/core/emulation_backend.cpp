@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -39,6 +40,7 @@ std::string ToString(EmulationMode mode) {
 struct EmulationBackend::Impl {
   EmulationMode mode;
   int threads;
+  std::mutex mutex;  // one update at a time per backend (the scratch is shared)
   // Scratch of the parallel mode, reused across updates.
   std::vector<float> max_grad;
   std::vector<MapPoint> observed;
@@ -138,6 +140,7 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
                          " points)");
   }
 
+  std::lock_guard<std::mutex> lock(impl_->mutex);
   MapUpdateResult result;
   result.backend = Name();
   const auto start = std::chrono::steady_clock::now();
