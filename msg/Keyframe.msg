@@ -2,6 +2,8 @@
 # header.stamp is the keyframe image's stamp, header.frame_id its optical frame.
 Header header
 uint32 id
+# True once the keyframe is no longer refined (a newer keyframe exists).
+bool finalized
 # Pose of the keyframe camera (optical frame) in world_frame.
 string world_frame
 geometry_msgs/Pose pose

@@ -26,7 +26,7 @@ FDM_DEB_PACKAGES=(
   libnodelet-dev libdiagnostic-updater-dev libpcl-conversions-dev
   libdepth-image-proc-dev libstd-srvs-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  librostest-dev python3-rostest python3-rosbag
+  librostest-dev python3-rostest python3-rosbag python3-geometry-msgs python3-sensor-msgs python3-tf2-msgs python3-std-srvs python3-diagnostic-msgs
   libopencv-dev libeigen3-dev libgtest-dev googletest catkin-lint
 )
 

@@ -1,0 +1,51 @@
+# ROS-layer tests (test/ros/), included from cmake/tests.cmake:
+#   test/ros/*_test.cpp   unit gtests of src/ros (no master), target ros_<name>
+#   test/ros/*.test       rostests; their checkers are test/ros/*_check.{cpp,py}
+#   roslaunch_add_file_check for every shipped launch file
+# The rostests replay a small rendered bag made at build time of `tests`
+# (test/ros/make_test_bag.sh: render_dataset + tum_to_bag).
+find_package(rostest REQUIRED)
+find_package(roslaunch REQUIRED)
+
+file(GLOB FDM_ROS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/*_test.cpp)
+foreach(src ${FDM_ROS_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  catkin_add_gtest(ros_${name} ${src} TIMEOUT 300)
+  if(TARGET ros_${name})
+    target_link_libraries(ros_${name} fdm_ros)
+    target_compile_definitions(ros_${name} PRIVATE ${FDM_TEST_DEFS})
+  endif()
+endforeach()
+
+if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
+  set(FDM_ROS_TEST_BAG ${CMAKE_CURRENT_BINARY_DIR}/test_ros/room_320x240.bag)
+  add_custom_command(OUTPUT ${FDM_ROS_TEST_BAG}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
+      $<TARGET_FILE:render_dataset> $<TARGET_FILE:tum_to_bag> ${FDM_ROS_TEST_BAG}
+    DEPENDS render_dataset tum_to_bag ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
+    COMMENT "Rendering the rostest bag ${FDM_ROS_TEST_BAG}")
+  add_custom_target(fdm_ros_test_bag DEPENDS ${FDM_ROS_TEST_BAG})
+  add_dependencies(tests fdm_ros_test_bag mapping_node)
+
+  # Replay: depth, points, keyframes, stats, accuracy against the bag's
+  # ground truth, depth_image_proc, device model == emulation.
+  # (add_rostest_gtest takes no ARGS: the same steps by hand.)
+  if(GTEST_FOUND)
+    add_executable(ros_replay_check EXCLUDE_FROM_ALL test/ros/replay_check.cpp)
+    target_include_directories(ros_replay_check SYSTEM PRIVATE ${GTEST_INCLUDE_DIRS})
+    target_link_libraries(ros_replay_check ${GTEST_LIBRARIES} fdm_tools fdm_ros)
+    add_dependencies(tests ros_replay_check)
+    add_rostest(test/ros/replay.test ARGS bag:=${FDM_ROS_TEST_BAG}
+      DEPENDENCIES ros_replay_check fdm_ros_test_bag mapping_node)
+  endif()
+  # hztest: ~depth for nearly every frame.
+  add_rostest(test/ros/replay_hz.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # Bad input: throttled warnings, no crash, mapping resumes.
+  add_rostest(test/ros/bad_input.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
+endif()
+
+roslaunch_add_file_check(launch/mapping.launch)
+roslaunch_add_file_check(launch/zynq.launch)
+roslaunch_add_file_check(launch/replay.launch bag:=/tmp/none.bag)

@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<!-- Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+     mapping_node on a Zynq board: the FPGA backend through UIO + u-dma-buf
+     (device names as in hw/), poses from tf2. Run rviz and recording on a PC
+     on the same ROS master (README: "Splitting the graph across machines"). -->
+<launch>
+  <arg name="image" default="/camera/image_raw"/>
+  <arg name="camera_info" default="/camera/camera_info"/>
+  <arg name="pose" default="/camera/pose"/>
+  <arg name="pose_source" default="tf" doc="tf | topic"/>
+  <arg name="world_frame" default="world"/>
+  <arg name="backend" default="fpga" doc="fpga fails at start without the device; auto falls back"/>
+  <arg name="uio_name" default="fdm_map_update"/>
+  <arg name="udmabuf_name" default="udmabuf0"/>
+  <arg name="threads" default="2" doc="fallback emulation threads (the two Cortex-A9 cores)"/>
+
+  <include file="$(find fpga_depth_mapper)/launch/mapping.launch">
+    <arg name="image" value="$(arg image)"/>
+    <arg name="camera_info" value="$(arg camera_info)"/>
+    <arg name="pose" value="$(arg pose)"/>
+    <arg name="pose_source" value="$(arg pose_source)"/>
+    <arg name="world_frame" value="$(arg world_frame)"/>
+    <arg name="backend" value="$(arg backend)"/>
+    <arg name="threads" value="$(arg threads)"/>
+    <arg name="uio_name" value="$(arg uio_name)"/>
+    <arg name="udmabuf_name" value="$(arg udmabuf_name)"/>
+    <arg name="params" value="$(find fpga_depth_mapper)/config/zynq.yaml"/>
+    <arg name="required" value="true"/>
+  </include>
+</launch>

@@ -1,0 +1,38 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// mapping_node: hosts fpga_depth_mapper/MappingNodelet in its own process
+// (as image_proc's node does), with its remappings and private parameters.
+// Bad parameters end the process with exit code 2 and the reason.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <nodelet/loader.h>
+#include <ros/ros.h>
+
+#include "node_constants.h"
+#include "node_options.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "mapping_node");
+  try {
+    // Validate before loading, so that a wrong parameter ends the process.
+    fdm::LoadNodeOptions(ros::NodeHandle("~"));
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s", e.what());
+    // rosconsole may not flush before a quick exit: say it on stderr too.
+    std::fprintf(stderr, "mapping_node: %s\n", e.what());
+    return 2;
+  }
+
+  nodelet::Loader loader(false);
+  nodelet::V_string my_argv(argv + 1, argv + argc);
+  my_argv.push_back(fdm::ros_node::kStandaloneArg);
+  if (!loader.load(ros::this_node::getName(), fdm::ros_node::kNodeletName,
+                   ros::names::getRemappings(), my_argv)) {
+    ROS_FATAL("could not load nodelet %s (see the error above)", fdm::ros_node::kNodeletName);
+    return 1;
+  }
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,346 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "msg_conversion.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <cv_bridge/cv_bridge.h>
+#include <opencv2/imgproc.hpp>
+#include <sensor_msgs/distortion_models.h>
+#include <sensor_msgs/image_encodings.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+
+namespace fdm {
+namespace {
+
+namespace enc = sensor_msgs::image_encodings;
+
+bool AllFinite(const double* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+cv::Mat ToMono8(const sensor_msgs::Image& image) {
+  const std::string& e = image.encoding;
+  int channels = 0;
+  int depth_bytes = 1;
+  if (e == enc::MONO8) {
+    channels = 1;
+  } else if (e == enc::MONO16) {
+    channels = 1;
+    depth_bytes = 2;
+  } else if (e == enc::RGB8 || e == enc::BGR8) {
+    channels = 3;
+  } else {
+    throw std::invalid_argument("image encoding \"" + e +
+                                "\" not supported (mono8, mono16, rgb8, bgr8 are)");
+  }
+  if (image.width == 0 || image.height == 0) {
+    throw std::invalid_argument("image of size " + std::to_string(image.width) + "x" +
+                                std::to_string(image.height));
+  }
+  const size_t row_bytes = static_cast<size_t>(image.width) * channels * depth_bytes;
+  if (image.step < row_bytes || image.data.size() < static_cast<size_t>(image.step) * image.height) {
+    std::ostringstream s;
+    s << "image " << image.width << "x" << image.height << " " << e << ": step " << image.step
+      << " (row needs " << row_bytes << ") and " << image.data.size() << " data bytes (need "
+      << static_cast<size_t>(image.step) * image.height << ")";
+    throw std::invalid_argument(s.str());
+  }
+  cv_bridge::CvImageConstPtr cv;
+  try {
+    // A copy in the own encoding: never converts, handles is_bigendian.
+    cv = cv_bridge::toCvCopy(image, e);
+  } catch (const cv_bridge::Exception& ex) {
+    throw std::invalid_argument(std::string("cv_bridge: ") + ex.what());
+  }
+  cv::Mat mono;
+  if (e == enc::MONO8) {
+    mono = cv->image;
+  } else if (e == enc::MONO16) {
+    cv->image.convertTo(mono, CV_8U, 1.0 / 256.0);
+  } else if (e == enc::RGB8) {
+    cv::cvtColor(cv->image, mono, cv::COLOR_RGB2GRAY);
+  } else {
+    cv::cvtColor(cv->image, mono, cv::COLOR_BGR2GRAY);
+  }
+  if (!mono.isContinuous()) mono = mono.clone();
+  return mono;
+}
+
+ImageRectifier::ImageRectifier(const sensor_msgs::CameraInfo& info) : info_(info) {
+  if (info.width == 0 || info.height == 0) {
+    throw std::invalid_argument("camera_info of size " + std::to_string(info.width) + "x" +
+                                std::to_string(info.height));
+  }
+  if (!AllFinite(info.K.data(), 9) || !AllFinite(info.P.data(), 12) ||
+      !AllFinite(info.D.data(), static_cast<int>(info.D.size()))) {
+    throw std::invalid_argument("camera_info with non-finite K, P or D");
+  }
+  if (info.K[0] <= 0 || info.K[4] <= 0) {
+    std::ostringstream s;
+    s << "camera_info K has fx = " << info.K[0] << ", fy = " << info.K[4] << " (must be > 0)";
+    throw std::invalid_argument(s.str());
+  }
+  bool distorted = false;
+  for (double d : info.D) distorted = distorted || d != 0.0;
+  if (distorted && info.distortion_model != sensor_msgs::distortion_models::PLUMB_BOB &&
+      info.distortion_model != sensor_msgs::distortion_models::RATIONAL_POLYNOMIAL &&
+      info.distortion_model != sensor_msgs::distortion_models::EQUIDISTANT) {
+    throw std::invalid_argument("camera_info distortion model \"" + info.distortion_model +
+                                "\" not supported (plumb_bob, rational_polynomial, equidistant)");
+  }
+  rectify_ = distorted;
+  // A camera_info without P (all zero) describes the raw pinhole K.
+  const bool has_p = info.P[0] > 0 && info.P[5] > 0;
+  camera_.width = static_cast<int>(info.width);
+  camera_.height = static_cast<int>(info.height);
+  if (has_p) {
+    camera_.fx = info.P[0];
+    camera_.fy = info.P[5];
+    camera_.cx = info.P[2];
+    camera_.cy = info.P[6];
+  } else {
+    if (rectify_) {
+      throw std::invalid_argument("distorted camera_info without a projection matrix P");
+    }
+    camera_.fx = info.K[0];
+    camera_.fy = info.K[4];
+    camera_.cx = info.K[2];
+    camera_.cy = info.K[5];
+  }
+  camera_.Validate();
+  if (rectify_) {
+    try {
+      model_.fromCameraInfo(info);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("image_geometry: ") + e.what());
+    }
+  }
+}
+
+bool ImageRectifier::SameCamera(const sensor_msgs::CameraInfo& info) const {
+  return info.width == info_.width && info.height == info_.height && info.K == info_.K &&
+         info.D == info_.D && info.P == info_.P && info.R == info_.R &&
+         info.distortion_model == info_.distortion_model;
+}
+
+cv::Mat ImageRectifier::Rectify(const cv::Mat& mono) const {
+  if (mono.type() != CV_8UC1 || mono.cols != camera_.width || mono.rows != camera_.height) {
+    std::ostringstream s;
+    s << "image " << mono.cols << "x" << mono.rows << " does not match camera_info "
+      << camera_.width << "x" << camera_.height;
+    throw std::invalid_argument(s.str());
+  }
+  if (!rectify_) return mono;
+  cv::Mat rectified;
+  model_.rectifyImage(mono, rectified, cv::INTER_LINEAR);
+  if (!rectified.isContinuous()) rectified = rectified.clone();
+  return rectified;
+}
+
+Pose PoseFromMsg(const geometry_msgs::Pose& pose, double unit_tolerance) {
+  const auto& p = pose.position;
+  const auto& q = pose.orientation;
+  return PoseFromTranslationQuaternion(p.x, p.y, p.z, q.x, q.y, q.z, q.w, unit_tolerance);
+}
+
+Pose PoseFromMsg(const geometry_msgs::Transform& transform, double unit_tolerance) {
+  const auto& p = transform.translation;
+  const auto& q = transform.rotation;
+  return PoseFromTranslationQuaternion(p.x, p.y, p.z, q.x, q.y, q.z, q.w, unit_tolerance);
+}
+
+geometry_msgs::Pose ToPoseMsg(const Pose& pose) {
+  geometry_msgs::Pose msg;
+  const Eigen::Vector3d t = pose.translation();
+  const Eigen::Quaterniond q(pose.rotation());
+  msg.position.x = t.x();
+  msg.position.y = t.y();
+  msg.position.z = t.z();
+  msg.orientation.x = q.x();
+  msg.orientation.y = q.y();
+  msg.orientation.z = q.z();
+  msg.orientation.w = q.w();
+  return msg;
+}
+
+sensor_msgs::ImagePtr ToFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header) {
+  if (image.type() != CV_32FC1) {
+    throw std::invalid_argument("ToFloatImageMsg: expected CV_32FC1, got type " +
+                                std::to_string(image.type()));
+  }
+  return cv_bridge::CvImage(header, enc::TYPE_32FC1, image).toImageMsg();
+}
+
+sensor_msgs::CameraInfoPtr ToCameraInfoMsg(const PinholeCamera& camera,
+                                           const std_msgs::Header& header) {
+  auto info = boost::make_shared<sensor_msgs::CameraInfo>();
+  info->header = header;
+  info->width = static_cast<uint32_t>(camera.width);
+  info->height = static_cast<uint32_t>(camera.height);
+  info->distortion_model = sensor_msgs::distortion_models::PLUMB_BOB;
+  info->D.assign(5, 0.0);
+  info->K = {camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1};
+  info->R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  info->P = {camera.fx, 0, camera.cx, 0, 0, camera.fy, camera.cy, 0, 0, 0, 1, 0};
+  return info;
+}
+
+cv::Mat DepthToColor(const cv::Mat& depth, double min_depth, double max_depth) {
+  if (depth.type() != CV_32FC1) {
+    throw std::invalid_argument("DepthToColor: expected CV_32FC1, got type " +
+                                std::to_string(depth.type()));
+  }
+  if (!(min_depth > 0) || !(max_depth > min_depth)) {
+    std::ostringstream s;
+    s << "DepthToColor: bad scale [" << min_depth << ", " << max_depth << "]";
+    throw std::invalid_argument(s.str());
+  }
+  cv::Mat level(depth.size(), CV_8UC1);
+  cv::Mat valid(depth.size(), CV_8UC1);
+  const double scale = 255.0 / (max_depth - min_depth);
+  for (int y = 0; y < depth.rows; ++y) {
+    const float* d = depth.ptr<float>(y);
+    uint8_t* l = level.ptr<uint8_t>(y);
+    uint8_t* v = valid.ptr<uint8_t>(y);
+    for (int x = 0; x < depth.cols; ++x) {
+      const bool ok = std::isfinite(d[x]) && d[x] > 0;
+      v[x] = ok ? 255 : 0;
+      // Jet: 255 is red (near), 0 blue (far).
+      const double s = ok ? (max_depth - d[x]) * scale : 0.0;
+      l[x] = static_cast<uint8_t>(std::lround(std::min(255.0, std::max(0.0, s))));
+    }
+  }
+  cv::Mat color;
+  cv::applyColorMap(level, color, cv::COLORMAP_JET);
+  cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC3);
+  color.copyTo(out, valid);
+  return out;
+}
+
+bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, int y,
+                       double mean_depth, const PointFilterOptions& filter) {
+  const float id = idepth.at<float>(y, x);
+  const float var = variance.at<float>(y, x);
+  if (!(id > 0) || !std::isfinite(var)) return false;
+  const double depth = 1.0 / id;
+  const double depth4 = depth * depth * depth * depth;
+  // First-order depth variance: var(1/id) = var(id) / id^4.
+  const double depth_var = var * depth4;
+  if (depth_var > filter.max_abs_depth_var) return false;
+  if (mean_depth > 0 && depth_var / (mean_depth * mean_depth) > filter.max_scaled_depth_var) {
+    return false;
+  }
+  if (filter.min_near_support > 0) {
+    // The 3x3 neighbourhood (the point itself included, as LSD-SLAM's viewer
+    // counts it) agreeing within twice the point's variance.
+    int support = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= idepth.cols || ny >= idepth.rows) continue;
+        const float n = idepth.at<float>(ny, nx);
+        if (!(n > 0)) continue;
+        const double diff = n - id;
+        if (diff * diff <= 2.0 * var) ++support;
+      }
+    }
+    if (support < filter.min_near_support) return false;
+  }
+  return true;
+}
+
+sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
+                                            const PointFilterOptions& filter,
+                                            const std_msgs::Header& header) {
+  const cv::Mat idepth = keyframe.InverseDepth();
+  const cv::Mat variance = keyframe.InverseDepthVariance();
+  if (idepth.cols != camera.width || idepth.rows != camera.height) {
+    std::ostringstream s;
+    s << "keyframe " << keyframe.id << " is " << idepth.cols << "x" << idepth.rows
+      << ", camera " << camera.width << "x" << camera.height;
+    throw std::invalid_argument(s.str());
+  }
+  const double mean_depth = keyframe.mean_idepth > 0 ? 1.0 / keyframe.mean_idepth : 0.0;
+  std::vector<int> kept;
+  kept.reserve(static_cast<size_t>(camera.width) * camera.height / 4);
+  for (int y = 0; y < idepth.rows; ++y) {
+    for (int x = 0; x < idepth.cols; ++x) {
+      if (PassesPointFilter(idepth, variance, x, y, mean_depth, filter)) {
+        kept.push_back(y * idepth.cols + x);
+      }
+    }
+  }
+
+  auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();
+  cloud->header = header;
+  sensor_msgs::PointCloud2Modifier modifier(*cloud);
+  modifier.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
+                                sensor_msgs::PointField::FLOAT32, "z", 1,
+                                sensor_msgs::PointField::FLOAT32, "intensity", 1,
+                                sensor_msgs::PointField::FLOAT32, "variance", 1,
+                                sensor_msgs::PointField::FLOAT32);
+  modifier.resize(kept.size());
+  cloud->height = 1;
+  cloud->width = static_cast<uint32_t>(kept.size());
+  cloud->is_dense = true;
+
+  sensor_msgs::PointCloud2Iterator<float> it_x(*cloud, "x");
+  sensor_msgs::PointCloud2Iterator<float> it_y(*cloud, "y");
+  sensor_msgs::PointCloud2Iterator<float> it_z(*cloud, "z");
+  sensor_msgs::PointCloud2Iterator<float> it_i(*cloud, "intensity");
+  sensor_msgs::PointCloud2Iterator<float> it_v(*cloud, "variance");
+  const Eigen::Isometry3d& T_world_cam = keyframe.camera_to_world;
+  for (int idx : kept) {
+    const int x = idx % idepth.cols, y = idx / idepth.cols;
+    const double depth = 1.0 / idepth.at<float>(y, x);
+    const Eigen::Vector3d p_cam((x - camera.cx) / camera.fx * depth,
+                                (y - camera.cy) / camera.fy * depth, depth);
+    const Eigen::Vector3d p_world = T_world_cam * p_cam;
+    *it_x = static_cast<float>(p_world.x());
+    *it_y = static_cast<float>(p_world.y());
+    *it_z = static_cast<float>(p_world.z());
+    *it_i = static_cast<float>(keyframe.image.at<uint8_t>(y, x));
+    *it_v = variance.at<float>(y, x);
+    ++it_x, ++it_y, ++it_z, ++it_i, ++it_v;
+  }
+  return cloud;
+}
+
+fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
+                                             const PinholeCamera& camera,
+                                             const std::string& world_frame,
+                                             const std_msgs::Header& header) {
+  auto msg = boost::make_shared<fpga_depth_mapper::Keyframe>();
+  msg->header = header;
+  msg->id = static_cast<uint32_t>(keyframe.id);
+  msg->finalized = keyframe.finalized;
+  msg->world_frame = world_frame;
+  msg->pose = ToPoseMsg(keyframe.camera_to_world);
+  msg->fx = static_cast<float>(camera.fx);
+  msg->fy = static_cast<float>(camera.fy);
+  msg->cx = static_cast<float>(camera.cx);
+  msg->cy = static_cast<float>(camera.cy);
+  msg->width = static_cast<uint32_t>(camera.width);
+  msg->height = static_cast<uint32_t>(camera.height);
+  const cv::Mat idepth = keyframe.InverseDepth();
+  const cv::Mat variance = keyframe.InverseDepthVariance();
+  const size_t n = static_cast<size_t>(camera.width) * camera.height;
+  if (idepth.total() != n || variance.total() != n || !idepth.isContinuous() ||
+      !variance.isContinuous()) {
+    throw std::invalid_argument("keyframe " + std::to_string(keyframe.id) +
+                                " maps do not match the camera size");
+  }
+  msg->inverse_depth.assign(idepth.ptr<float>(), idepth.ptr<float>() + n);
+  msg->inverse_depth_variance.assign(variance.ptr<float>(), variance.ptr<float>() + n);
+  msg->valid_points = static_cast<uint32_t>(keyframe.CountValid());
+  return msg;
+}
+
+}  // namespace fdm

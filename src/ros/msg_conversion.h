@@ -1,0 +1,99 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The one conversion module between ROS messages and the core's types
+// (cartographer_ros msg_conversion style: stateless free functions). Every
+// function that can fail throws std::invalid_argument naming the bad value.
+#ifndef FPGA_DEPTH_MAPPER_SRC_ROS_MSG_CONVERSION_H_
+#define FPGA_DEPTH_MAPPER_SRC_ROS_MSG_CONVERSION_H_
+
+#include <string>
+
+#include <geometry_msgs/Pose.h>
+#include <geometry_msgs/Transform.h>
+#include <image_geometry/pinhole_camera_model.h>
+#include <opencv2/core.hpp>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Header.h>
+
+#include "fpga_depth_mapper/Keyframe.h"
+#include "fpga_depth_mapper/MappingStats.h"
+#include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/keyframe.h"
+#include "fpga_depth_mapper/pose.h"
+#include "node_options.h"
+
+namespace fdm {
+
+// ---- Inputs -----------------------------------------------------------
+
+/// 8-bit grey image (CV_8UC1, deep copy) from mono8, mono16 (upper 8 bits),
+/// rgb8 or bgr8. Throws for any other encoding, a step/size mismatch.
+cv::Mat ToMono8(const sensor_msgs::Image& image);
+
+/// Rectifies images of one camera_info (image_geometry): the mapper sees
+/// the undistorted pinhole of the projection matrix P.
+class ImageRectifier {
+ public:
+  /// Throws std::invalid_argument if the camera_info is unusable (zero
+  /// size, K or P not positive/finite, an unsupported distortion model).
+  explicit ImageRectifier(const sensor_msgs::CameraInfo& info);
+  /// The pinhole of the mapper's images (no distortion).
+  const PinholeCamera& camera() const { return camera_; }
+  bool rectifies() const { return rectify_; }
+  /// True if `info` describes the same camera (size, K, D, P).
+  bool SameCamera(const sensor_msgs::CameraInfo& info) const;
+  /// mono: CV_8UC1 of the camera_info size. Throws on a size mismatch.
+  cv::Mat Rectify(const cv::Mat& mono) const;
+
+ private:
+  sensor_msgs::CameraInfo info_;
+  image_geometry::PinholeCameraModel model_;
+  PinholeCamera camera_;
+  bool rectify_ = false;
+};
+
+/// Camera-to-world pose from a message pose / transform (camera optical
+/// frame in the world). Throws for non-finite values or a quaternion whose
+/// norm differs from 1 by more than `unit_tolerance`.
+Pose PoseFromMsg(const geometry_msgs::Pose& pose, double unit_tolerance = 1e-3);
+Pose PoseFromMsg(const geometry_msgs::Transform& transform, double unit_tolerance = 1e-3);
+
+// ---- Outputs ----------------------------------------------------------
+
+geometry_msgs::Pose ToPoseMsg(const Pose& pose);
+
+/// 32FC1 image message (deep copy) of a CV_32FC1 matrix.
+sensor_msgs::ImagePtr ToFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header);
+
+/// Camera info of an undistorted pinhole (plumb_bob, D = 0, P = [K | 0]).
+sensor_msgs::CameraInfoPtr ToCameraInfoMsg(const PinholeCamera& camera,
+                                           const std_msgs::Header& header);
+
+/// bgr8 preview of a depth map (CV_32FC1 m): fixed jet scale, red at
+/// min_depth, blue at max_depth (clamped), black where not finite or <= 0.
+cv::Mat DepthToColor(const cv::Mat& depth, double min_depth, double max_depth);
+
+/// True if the point at (x, y) passes the LSD-SLAM viewer filter.
+/// idepth / variance: CV_32FC1, NaN where invalid; mean_depth in m.
+bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, int y,
+                       double mean_depth, const PointFilterOptions& filter);
+
+/// Point cloud of a keyframe in the world frame: fields x y z intensity
+/// variance (float32; variance of the inverse depth, 1/m^2), filtered with
+/// PassesPointFilter. header.frame_id should be the world frame.
+sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
+                                            const PointFilterOptions& filter,
+                                            const std_msgs::Header& header);
+
+/// header: stamp of the keyframe image, its optical frame.
+fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
+                                             const PinholeCamera& camera,
+                                             const std::string& world_frame,
+                                             const std_msgs::Header& header);
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_SRC_ROS_MSG_CONVERSION_H_

@@ -1,0 +1,238 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "node_options.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace fdm {
+namespace {
+
+std::invalid_argument BadParam(const ros::NodeHandle& nh, const std::string& name,
+                               const std::string& what) {
+  return std::invalid_argument("parameter " + nh.resolveName(name) + ": " + what);
+}
+
+// Reads `name` if set. A parameter of the wrong type is an error, not a
+// silently kept default.
+template <typename T>
+void Read(const ros::NodeHandle& nh, const std::string& name, const char* type_name, T* value) {
+  if (!nh.hasParam(name)) return;
+  T v{};
+  if (!nh.getParam(name, v)) {
+    XmlRpc::XmlRpcValue raw;
+    nh.getParam(name, raw);
+    throw BadParam(nh, name, std::string("expected ") + type_name + ", got " + raw.toXml());
+  }
+  *value = v;
+}
+
+void ReadDouble(const ros::NodeHandle& nh, const std::string& name, double* value) {
+  Read(nh, name, "a number", value);
+  if (!std::isfinite(*value)) throw BadParam(nh, name, "not finite");
+}
+void ReadFloat(const ros::NodeHandle& nh, const std::string& name, float* value) {
+  double v = *value;
+  ReadDouble(nh, name, &v);
+  *value = static_cast<float>(v);
+}
+void ReadInt(const ros::NodeHandle& nh, const std::string& name, int* value) {
+  Read(nh, name, "an integer", value);
+}
+void ReadBool(const ros::NodeHandle& nh, const std::string& name, bool* value) {
+  Read(nh, name, "a bool", value);
+}
+void ReadString(const ros::NodeHandle& nh, const std::string& name, std::string* value) {
+  Read(nh, name, "a string", value);
+}
+void ReadOption(const ros::NodeHandle& nh, const std::string& name, uint32_t bit,
+                uint32_t* options) {
+  bool on = (*options & bit) != 0;
+  ReadBool(nh, name, &on);
+  *options = on ? (*options | bit) : (*options & ~bit);
+}
+
+template <typename T>
+void Require(bool ok, const char* name, T value, const char* what) {
+  if (ok) return;
+  std::ostringstream s;
+  s << "option " << name << " = " << value << ": " << what;
+  throw std::invalid_argument(s.str());
+}
+
+}  // namespace
+
+PoseSource ParsePoseSource(const std::string& name) {
+  if (name == "tf") return PoseSource::kTf;
+  if (name == "topic") return PoseSource::kTopic;
+  throw std::invalid_argument("pose_source \"" + name + "\": expected \"tf\" or \"topic\"");
+}
+
+std::string ToString(PoseSource source) {
+  return source == PoseSource::kTf ? "tf" : "topic";
+}
+
+const std::vector<FloatParamField>& FloatParamFields() {
+  static const std::vector<FloatParamField> fields = {
+      {"min_abs_grad_create", &ParamBlock::min_abs_grad_create},
+      {"min_abs_grad_decrease", &ParamBlock::min_abs_grad_decrease},
+      {"min_epl_length_squared", &ParamBlock::min_epl_length_squared},
+      {"min_epl_grad_squared", &ParamBlock::min_epl_grad_squared},
+      {"min_epl_angle_squared", &ParamBlock::min_epl_angle_squared},
+      {"gradient_sample_dist", &ParamBlock::gradient_sample_dist},
+      {"min_depth", &ParamBlock::min_depth},
+      {"stereo_epl_var_fac", &ParamBlock::stereo_epl_var_fac},
+      {"max_epl_length_crop", &ParamBlock::max_epl_length_crop},
+      {"min_epl_length_crop", &ParamBlock::min_epl_length_crop},
+      {"sample_point_to_border", &ParamBlock::sample_point_to_border},
+      {"max_error_stereo", &ParamBlock::max_error_stereo},
+      {"min_distance_error_stereo", &ParamBlock::min_distance_error_stereo},
+      {"camera_pixel_noise2", &ParamBlock::camera_pixel_noise2},
+      {"tracking_residual", &ParamBlock::tracking_residual},
+      {"division_eps", &ParamBlock::division_eps},
+      {"max_var", &ParamBlock::max_var},
+      {"var_random_init_initial", &ParamBlock::var_random_init_initial},
+      {"succ_var_inc_fac", &ParamBlock::succ_var_inc_fac},
+      {"fail_var_inc_fac", &ParamBlock::fail_var_inc_fac},
+      {"diff_fac_observe", &ParamBlock::diff_fac_observe},
+      {"validity_counter_inc", &ParamBlock::validity_counter_inc},
+      {"validity_counter_dec", &ParamBlock::validity_counter_dec},
+      {"validity_counter_max", &ParamBlock::validity_counter_max},
+      {"validity_counter_max_variable", &ParamBlock::validity_counter_max_variable},
+      {"validity_counter_initial_observe", &ParamBlock::validity_counter_initial_observe},
+      {"val_sum_min_for_keep", &ParamBlock::val_sum_min_for_keep},
+      {"diff_fac_smoothing", &ParamBlock::diff_fac_smoothing},
+      {"reg_dist_var", &ParamBlock::reg_dist_var},
+  };
+  return fields;
+}
+
+const std::vector<IntParamField>& IntParamFields() {
+  static const std::vector<IntParamField> fields = {
+      {"min_blacklist", &ParamBlock::min_blacklist},
+      {"val_sum_min_for_create", &ParamBlock::val_sum_min_for_create},
+      {"val_sum_min_for_unblacklist", &ParamBlock::val_sum_min_for_unblacklist},
+  };
+  return fields;
+}
+
+void NodeOptions::Validate() const {
+  mapping.Validate();
+  if (backend.backend != "auto" && backend.backend != "fpga" && backend.backend != "emulation" &&
+      backend.backend != "device-model") {
+    throw std::invalid_argument("option backend = \"" + backend.backend +
+                                "\": expected auto | fpga | emulation | device-model");
+  }
+  Require(backend.threads >= 0, "threads", backend.threads, "must be >= 0 (0 = all cores)");
+  Require(!backend.uio_name.empty(), "uio_name", "\"\"", "must not be empty");
+  Require(!backend.udmabuf_name.empty(), "udmabuf_name", "\"\"", "must not be empty");
+  Require(backend.timeout_ms > 0, "timeout_ms", backend.timeout_ms, "must be > 0");
+  Require(backend.max_failures >= 0, "max_failures", backend.max_failures, "must be >= 0");
+  Require(!world_frame.empty() && world_frame[0] != '/', "world_frame", "\"" + world_frame + "\"",
+          "must be a non-empty tf2 frame id without a leading slash");
+  Require(tf_timeout >= 0, "tf_timeout", tf_timeout, "must be >= 0 s");
+  Require(pose_tolerance >= 0, "pose_tolerance", pose_tolerance, "must be >= 0 s");
+  Require(pose_buffer_size >= 1, "pose_buffer_size", pose_buffer_size, "must be >= 1");
+  Require(depth_color_min > 0, "depth_color_min", depth_color_min, "must be > 0 m");
+  Require(depth_color_max > depth_color_min, "depth_color_max", depth_color_max,
+          "must be > depth_color_min");
+  Require(points.max_scaled_depth_var > 0, "points_max_scaled_depth_var",
+          points.max_scaled_depth_var, "must be > 0");
+  Require(points.max_abs_depth_var > 0, "points_max_abs_depth_var", points.max_abs_depth_var,
+          "must be > 0");
+  Require(points.min_near_support >= 0 && points.min_near_support <= 8, "points_min_near_support",
+          points.min_near_support, "must be in [0, 8]");
+  Require(expected_rate_min > 0, "expected_rate_min", expected_rate_min, "must be > 0 Hz");
+  Require(expected_rate_max > expected_rate_min, "expected_rate_max", expected_rate_max,
+          "must be > expected_rate_min");
+  Require(max_latency > 0, "max_latency", max_latency, "must be > 0 s");
+}
+
+NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
+  NodeOptions o;
+
+  // Backend.
+  ReadString(pnh, "backend", &o.backend.backend);
+  std::string mode = ToString(o.backend.mode);
+  ReadString(pnh, "emulation_mode", &mode);
+  try {
+    o.backend.mode = ParseEmulationMode(mode);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "emulation_mode", e.what());
+  }
+  ReadInt(pnh, "threads", &o.backend.threads);
+  ReadString(pnh, "uio_name", &o.backend.uio_name);
+  ReadString(pnh, "udmabuf_name", &o.backend.udmabuf_name);
+  ReadDouble(pnh, "timeout_ms", &o.backend.timeout_ms);
+  ReadInt(pnh, "max_failures", &o.backend.max_failures);
+  ReadBool(pnh, "cross_check", &o.backend.cross_check);
+
+  // Algorithm thresholds.
+  ParamBlock& p = o.mapping.params;
+  for (const FloatParamField& f : FloatParamFields()) ReadFloat(pnh, f.name, &(p.*f.member));
+  for (const IntParamField& f : IntParamFields()) {
+    int v = p.*f.member;
+    ReadInt(pnh, f.name, &v);
+    p.*f.member = v;
+  }
+  ReadOption(pnh, "use_subpixel_stereo", kOptionSubpixelStereo, &p.options);
+  ReadOption(pnh, "allow_negative_idepths", kOptionAllowNegativeIdepths, &p.options);
+
+  // Keyframes, propagation, initialization.
+  MappingOptions& m = o.mapping;
+  ReadDouble(pnh, "kf_dist_weight", &m.kf_dist_weight);
+  ReadDouble(pnh, "kf_usage_weight", &m.kf_usage_weight);
+  ReadInt(pnh, "initialization_phase_count", &m.initialization_phase_count);
+  ReadInt(pnh, "min_updates_per_keyframe", &m.min_updates_per_keyframe);
+  ReadFloat(pnh, "max_diff_constant", &m.max_diff_constant);
+  ReadFloat(pnh, "max_diff_grad_mult", &m.max_diff_grad_mult);
+  ReadFloat(pnh, "diff_fac_prop_merge", &m.diff_fac_prop_merge);
+  std::string init = ToString(m.init_mode);
+  ReadString(pnh, "init_mode", &init);
+  try {
+    m.init_mode = ParseInitMode(init);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "init_mode", e.what());
+  }
+  if (m.init_mode == InitMode::kGroundTruth) {
+    throw BadParam(pnh, "init_mode", "\"gt\" needs ground-truth depth, which the node has not");
+  }
+  int seed = static_cast<int>(m.random_seed);
+  ReadInt(pnh, "random_seed", &seed);
+  if (seed < 0) throw BadParam(pnh, "random_seed", std::to_string(seed) + " is negative");
+  m.random_seed = static_cast<uint32_t>(seed);
+  ReadFloat(pnh, "var_gt_init_initial", &m.var_gt_init_initial);
+  ReadDouble(pnh, "min_frame_interval", &m.min_frame_interval);
+  ReadDouble(pnh, "reset_on_time_jump_back", &m.reset_on_time_jump_back);
+
+  // ROS layer.
+  ReadString(pnh, "world_frame", &o.world_frame);
+  std::string source = ToString(o.pose_source);
+  ReadString(pnh, "pose_source", &source);
+  try {
+    o.pose_source = ParsePoseSource(source);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "pose_source", e.what());
+  }
+  ReadDouble(pnh, "tf_timeout", &o.tf_timeout);
+  ReadDouble(pnh, "pose_tolerance", &o.pose_tolerance);
+  ReadInt(pnh, "pose_buffer_size", &o.pose_buffer_size);
+  ReadDouble(pnh, "depth_color_min", &o.depth_color_min);
+  ReadDouble(pnh, "depth_color_max", &o.depth_color_max);
+  ReadDouble(pnh, "points_max_scaled_depth_var", &o.points.max_scaled_depth_var);
+  ReadDouble(pnh, "points_max_abs_depth_var", &o.points.max_abs_depth_var);
+  ReadInt(pnh, "points_min_near_support", &o.points.min_near_support);
+  ReadDouble(pnh, "expected_rate_min", &o.expected_rate_min);
+  ReadDouble(pnh, "expected_rate_max", &o.expected_rate_max);
+  ReadDouble(pnh, "max_latency", &o.max_latency);
+
+  try {
+    o.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("invalid parameters under ") + pnh.getNamespace() +
+                                ": " + e.what());
+  }
+  return o;
+}
+
+}  // namespace fdm

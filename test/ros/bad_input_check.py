@@ -1,0 +1,222 @@
+#!/usr/bin/env python3
+# Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+"""rostest checker of bad_input.test.
+
+Replays frames of the rendered test bag to mapping_tf (poses from tf2) and
+mapping_pose (poses from a PoseStamped topic) on wall time with fresh
+stamps, injecting one kind of bad input per phase. After every phase good
+frames follow and both nodes must publish depth again; each bad input must
+produce its warning on /rosout, throttled (a burst gives at most a couple).
+"""
+import copy
+import math
+import sys
+import threading
+import time
+import unittest
+
+import rosbag
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import CameraInfo, Image
+from tf2_msgs.msg import TFMessage
+
+PKG = "fpga_depth_mapper"
+NODES = ("/mapping_tf", "/mapping_pose")
+PERIOD = 0.25  # s between published frames (no drops on 2 cores)
+
+
+class Recorder:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.warnings = []  # (wall time, node, text)
+        self.depth = {n: [] for n in NODES}  # wall times of ~depth
+        rospy.Subscriber("/rosout", Log, self._on_log, queue_size=500)
+        for n in NODES:
+            rospy.Subscriber(n + "/depth", Image, self._on_depth, callback_args=n, queue_size=50)
+
+    def _on_log(self, msg):
+        if msg.level >= Log.WARN and msg.name in NODES:
+            with self.lock:
+                self.warnings.append((time.time(), msg.name, msg.msg))
+
+    def _on_depth(self, msg, node):
+        with self.lock:
+            self.depth[node].append(time.time())
+
+    def warnings_since(self, t0, node, text):
+        with self.lock:
+            return [w for w in self.warnings if w[0] >= t0 and w[1] == node and text in w[2]]
+
+    def depth_since(self, t0, node):
+        with self.lock:
+            return len([t for t in self.depth[node] if t >= t0])
+
+
+class BadInputTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("bad_input_check")
+        bag = rospy.get_param("~bag")
+        images, infos, poses = {}, {}, {}
+        with rosbag.Bag(bag) as b:
+            for topic, msg, _ in b.read_messages():
+                if topic == "/camera/image_raw":
+                    images[msg.header.stamp] = msg
+                elif topic == "/camera/camera_info":
+                    infos[msg.header.stamp] = msg
+                elif topic == "/tf":
+                    for t in msg.transforms:
+                        poses[t.header.stamp] = t
+        cls.frames = [(images[s], infos[s], poses[s]) for s in sorted(images)
+                      if s in infos and s in poses]
+        assert len(cls.frames) >= 30, "bag %s has %d usable frames" % (bag, len(cls.frames))
+        cls.t0 = cls.frames[0][0].header.stamp
+        cls.rec = Recorder()
+        cls.image_pub = rospy.Publisher("/test/image", Image, queue_size=10)
+        cls.info_pub = rospy.Publisher("/test/camera_info", CameraInfo, queue_size=10)
+        cls.pose_pub = rospy.Publisher("/test/pose", PoseStamped, queue_size=10)
+        cls.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=10)
+        # Wait until both nodes subscribe.
+        deadline = time.time() + 30
+        while time.time() < deadline and not rospy.is_shutdown():
+            if (cls.image_pub.get_num_connections() >= 2 and cls.pose_pub.get_num_connections() >= 1
+                    and cls.tf_pub.get_num_connections() >= 1):
+                break
+            time.sleep(0.1)
+        time.sleep(1.0)
+        cls.base = rospy.Time.now()
+        cls.next = 0  # next bag frame
+        cls.offset = 0.0  # s added to the stamps (the time jump moves it back)
+
+    # -- publishing ---------------------------------------------------------
+    def publish(self, index, image=None, info=None, tf=True, pose=True, pose_override=None,
+                offset=None):
+        img, inf, t = self.frames[index % len(self.frames)]
+        rel = (img.header.stamp - self.t0).to_sec() + (index // len(self.frames)) * 2.0
+        stamp = self.base + rospy.Duration(rel + (self.offset if offset is None else offset))
+        img = copy.deepcopy(image if image is not None else img)
+        inf = copy.deepcopy(info if info is not None else inf)
+        img.header.stamp = stamp
+        inf.header.stamp = stamp
+        if tf:
+            tr = copy.deepcopy(t)
+            tr.header.stamp = stamp
+            self.tf_pub.publish(TFMessage([tr]))
+        if pose:
+            p = PoseStamped()
+            p.header.stamp = stamp
+            p.header.frame_id = t.header.frame_id
+            p.pose.position.x = t.transform.translation.x
+            p.pose.position.y = t.transform.translation.y
+            p.pose.position.z = t.transform.translation.z
+            p.pose.orientation = copy.deepcopy(t.transform.rotation)
+            if pose_override:
+                pose_override(p)
+            self.pose_pub.publish(p)
+        time.sleep(0.02)  # transform and pose before the image
+        self.info_pub.publish(inf)
+        self.image_pub.publish(img)
+        time.sleep(PERIOD)
+
+    def good(self, n):
+        for _ in range(n):
+            self.publish(self.next)
+            self.next += 1
+
+    def expect_resumes(self, since, what):
+        start = time.time()
+        self.good(6)
+        time.sleep(1.0)
+        for node in NODES:
+            self.assertGreaterEqual(self.rec.depth_since(start, node), 3,
+                                    "%s: mapping did not resume after %s" % (node, what))
+
+    def expect_warning(self, since, node, text, what, max_count=3):
+        time.sleep(0.5)
+        w = self.rec.warnings_since(since, node, text)
+        self.assertTrue(w, "%s: no warning containing '%s' after %s" % (node, text, what))
+        self.assertLessEqual(len(w), max_count,
+                             "%s: %d warnings for one burst of %s (not throttled)"
+                             % (node, len(w), what))
+
+    # -- the test, phase by phase (one method: the phases build on each other)
+    def test_bad_input(self):
+        start = time.time()
+        self.good(8)
+        time.sleep(1.0)
+        for node in NODES:
+            self.assertGreaterEqual(self.rec.depth_since(start, node), 5, node + ": no depth")
+
+        # Wrong encoding: a burst of five 32FC1 frames.
+        since = time.time()
+        for _ in range(5):
+            img = copy.deepcopy(self.frames[self.next][0])
+            img.encoding = "32FC1"
+            img.step = img.width * 4
+            img.data = bytes(img.step * img.height)
+            self.publish(self.next, image=img)
+            self.next += 1
+        for node in NODES:
+            self.expect_warning(since, node, "32FC1", "a wrong encoding")
+        self.expect_resumes(since, "a wrong encoding")
+
+        # Image size not matching camera_info.
+        since = time.time()
+        for _ in range(3):
+            img = copy.deepcopy(self.frames[self.next][0])
+            img.width //= 2
+            img.height //= 2
+            img.step = img.width
+            img.data = bytes(img.width * img.height)
+            self.publish(self.next, image=img)
+            self.next += 1
+        for node in NODES:
+            self.expect_warning(since, node, "does not match camera_info", "a size mismatch")
+        self.expect_resumes(since, "a size mismatch")
+
+        # Missing transform / pose.
+        since = time.time()
+        for _ in range(3):
+            self.publish(self.next, tf=False, pose=False)
+            self.next += 1
+        self.expect_warning(since, "/mapping_tf", "tf world -> camera_optical", "a missing tf")
+        self.expect_warning(since, "/mapping_pose", "no valid pose", "a missing pose")
+        self.expect_resumes(since, "a missing transform")
+
+        # NaN pose and, after the throttle period, a non-unit quaternion.
+        def nan_pose(p):
+            p.pose.position.x = float("nan")
+
+        def long_quaternion(p):
+            q = p.pose.orientation
+            q.x, q.y, q.z, q.w = 2 * q.x, 2 * q.y, 2 * q.z, 2 * q.w
+
+        for fault, what in ((nan_pose, "a NaN pose"), (long_quaternion, "a non-unit quaternion")):
+            time.sleep(2.5)  # past the throttle period of the previous warning
+            since = time.time()
+            for _ in range(3):
+                self.publish(self.next, pose_override=fault, tf=True)
+                self.next += 1
+            self.expect_warning(since, "/mapping_pose", "invalid pose", what)
+            self.expect_resumes(since, what)
+
+        # Time jumps back (a bag loop): the map is reset and mapping resumes.
+        since = time.time()
+        self.offset -= 10.0
+        self.next = 0
+        self.good(1)
+        for node in NODES:
+            self.expect_warning(since, node, "time jumped back", "a jump back in time")
+        self.expect_resumes(since, "a jump back in time")
+
+        # Both nodes are still alive and mapping.
+        for node in NODES:
+            self.assertFalse(self.rec.warnings_since(0, node, "frame dropped: "),
+                             node + ": an unexpected exception was caught")
+
+
+if __name__ == "__main__":
+    rostest.rosrun(PKG, "bad_input_check", BadInputTest, sys.argv)

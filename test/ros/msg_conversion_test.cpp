@@ -1,0 +1,339 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The ROS layer's stateless parts (no master): conversions, rectification,
+// the point filter, the pose buffer, option validation and the
+// dynamic_reconfigure defaults.
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <sensor_msgs/image_encodings.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+
+#include "msg_conversion.h"
+#include "node_options.h"
+#include "pose_buffer.h"
+
+#ifdef FDM_HAVE_DYNAMIC_RECONFIGURE
+#include "fpga_depth_mapper/MappingConfig.h"
+#include "mapping.h"
+#endif
+
+namespace fdm {
+namespace {
+
+namespace enc = sensor_msgs::image_encodings;
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+sensor_msgs::Image MakeImage(const std::string& encoding, int w, int h, int channels,
+                             int bytes_per_channel) {
+  sensor_msgs::Image img;
+  img.encoding = encoding;
+  img.width = w;
+  img.height = h;
+  img.step = w * channels * bytes_per_channel;
+  img.data.resize(static_cast<size_t>(img.step) * h);
+  return img;
+}
+
+sensor_msgs::CameraInfo MakeInfo(int w, int h, double k1 = 0) {
+  sensor_msgs::CameraInfo info;
+  info.width = w;
+  info.height = h;
+  info.distortion_model = "plumb_bob";
+  info.D = {k1, 0, 0, 0, 0};
+  info.K = {200, 0, w / 2.0, 0, 210, h / 2.0, 0, 0, 1};
+  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  info.P = {200, 0, w / 2.0, 0, 0, 210, h / 2.0, 0, 0, 0, 1, 0};
+  return info;
+}
+
+TEST(ToMono8, AcceptsTheFourEncodings) {
+  auto mono = MakeImage(enc::MONO8, 4, 3, 1, 1);
+  mono.data[5] = 77;
+  cv::Mat m = ToMono8(mono);
+  ASSERT_EQ(m.type(), CV_8UC1);
+  EXPECT_EQ(m.at<uint8_t>(1, 1), 77);
+
+  auto m16 = MakeImage(enc::MONO16, 4, 3, 1, 2);
+  uint16_t v = 65535;
+  std::memcpy(&m16.data[2 * 5], &v, 2);  // little endian, is_bigendian = 0
+  EXPECT_EQ(ToMono8(m16).at<uint8_t>(1, 1), 255);
+  v = 100 * 256;
+  std::memcpy(&m16.data[2 * 5], &v, 2);
+  EXPECT_EQ(ToMono8(m16).at<uint8_t>(1, 1), 100);
+
+  auto rgb = MakeImage(enc::RGB8, 4, 3, 3, 1);
+  rgb.data[3 * 5 + 0] = 255;  // pure red
+  auto bgr = MakeImage(enc::BGR8, 4, 3, 3, 1);
+  bgr.data[3 * 5 + 2] = 255;  // pure red
+  const int red_grey = ToMono8(rgb).at<uint8_t>(1, 1);
+  EXPECT_NEAR(red_grey, 76, 1);  // 0.299 * 255
+  EXPECT_EQ(ToMono8(bgr).at<uint8_t>(1, 1), red_grey);
+}
+
+TEST(ToMono8, RejectsOtherEncodingsAndShortData) {
+  auto f = MakeImage(enc::TYPE_32FC1, 4, 3, 1, 4);
+  try {
+    ToMono8(f);
+    FAIL() << "32FC1 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("32FC1"), std::string::npos) << e.what();
+  }
+  auto short_img = MakeImage(enc::MONO8, 4, 3, 1, 1);
+  short_img.data.resize(5);
+  EXPECT_THROW(ToMono8(short_img), std::invalid_argument);
+  auto zero = MakeImage(enc::MONO8, 0, 0, 1, 1);
+  EXPECT_THROW(ToMono8(zero), std::invalid_argument);
+}
+
+TEST(ImageRectifier, PassesUndistortedThroughAndChecksSize) {
+  ImageRectifier r(MakeInfo(64, 48));
+  EXPECT_FALSE(r.rectifies());
+  EXPECT_DOUBLE_EQ(r.camera().fx, 200);
+  EXPECT_DOUBLE_EQ(r.camera().fy, 210);
+  EXPECT_EQ(r.camera().width, 64);
+  cv::Mat img(48, 64, CV_8UC1, cv::Scalar(9));
+  EXPECT_EQ(cv::norm(r.Rectify(img), img, cv::NORM_INF), 0);
+  cv::Mat wrong(24, 32, CV_8UC1, cv::Scalar(9));
+  try {
+    r.Rectify(wrong);
+    FAIL() << "size mismatch accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("32x24"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("64x48"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(r.SameCamera(MakeInfo(64, 48)));
+  EXPECT_FALSE(r.SameCamera(MakeInfo(64, 48, 0.1)));
+}
+
+TEST(ImageRectifier, RectifiesDistortedImages) {
+  ImageRectifier r(MakeInfo(64, 48, -0.3));
+  EXPECT_TRUE(r.rectifies());
+  cv::Mat img(48, 64, CV_8UC1);
+  cv::randu(img, 0, 255);
+  const cv::Mat out = r.Rectify(img);
+  ASSERT_EQ(out.size(), img.size());
+  // The centre stays (no distortion at the principal point), the border moves.
+  EXPECT_NEAR(out.at<uint8_t>(24, 32), img.at<uint8_t>(24, 32), 1);
+  EXPECT_GT(cv::norm(out, img, cv::NORM_L1), 0);
+}
+
+TEST(ImageRectifier, RejectsBadCameraInfo) {
+  auto info = MakeInfo(64, 48);
+  info.K[0] = 0;
+  EXPECT_THROW(ImageRectifier{info}, std::invalid_argument);
+  info = MakeInfo(0, 48);
+  EXPECT_THROW(ImageRectifier{info}, std::invalid_argument);
+  info = MakeInfo(64, 48, 0.1);
+  info.distortion_model = "fisheye_unknown";
+  EXPECT_THROW(ImageRectifier{info}, std::invalid_argument);
+}
+
+TEST(PoseFromMsg, RejectsNaNAndNonUnitQuaternions) {
+  geometry_msgs::Pose p;
+  p.orientation.w = 1;
+  p.position.x = 1;
+  EXPECT_NEAR(PoseFromMsg(p).translation().x(), 1, 1e-12);
+  p.position.y = std::nan("");
+  EXPECT_THROW(PoseFromMsg(p), std::invalid_argument);
+  p.position.y = 0;
+  p.orientation.w = 0.5;
+  EXPECT_THROW(PoseFromMsg(p), std::invalid_argument);
+  const Pose round = PoseFromMsg(ToPoseMsg(Pose(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()))));
+  EXPECT_NEAR(Eigen::AngleAxisd(round.rotation()).angle(), 0.3, 1e-12);
+}
+
+TEST(DepthToColor, FixedScaleAndBlackInvalid) {
+  cv::Mat d(1, 4, CV_32FC1);
+  d.at<float>(0) = 0.5f;
+  d.at<float>(1) = 8.0f;
+  d.at<float>(2) = kNaN;
+  d.at<float>(3) = -1.0f;
+  const cv::Mat c = DepthToColor(d, 0.5, 8.0);
+  ASSERT_EQ(c.type(), CV_8UC3);
+  const cv::Vec3b near = c.at<cv::Vec3b>(0), far = c.at<cv::Vec3b>(1);
+  EXPECT_GT(near[2], 100);  // red
+  EXPECT_LT(near[0], 50);
+  EXPECT_GT(far[0], 100);  // blue
+  EXPECT_LT(far[2], 50);
+  EXPECT_EQ(c.at<cv::Vec3b>(2), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(c.at<cv::Vec3b>(3), cv::Vec3b(0, 0, 0));
+  EXPECT_THROW(DepthToColor(d, 1.0, 1.0), std::invalid_argument);
+}
+
+// A keyframe looking at a fronto-parallel plane at 2 m, one noisy corner.
+Keyframe PlaneKeyframe(const PinholeCamera& cam) {
+  Keyframe kf;
+  kf.id = 3;
+  kf.image = cv::Mat(cam.height, cam.width, CV_8UC1, cv::Scalar(128));
+  kf.map.assign(static_cast<size_t>(cam.width) * cam.height, EmptyMapPoint());
+  for (int y = 2; y < cam.height - 2; ++y) {
+    for (int x = 2; x < cam.width - 2; ++x) {
+      MapPoint p = MakeHypothesis(0.5f, 1e-6f, 5.0f);
+      p.idepth_smoothed = 0.5f;
+      p.idepth_var_smoothed = (x < 6 && y < 6) ? 0.1f : 1e-6f;  // noisy corner
+      kf.map[static_cast<size_t>(y) * cam.width + x] = p;
+    }
+  }
+  kf.mean_idepth = 0.5;
+  kf.camera_to_world = Pose::Identity();
+  kf.camera_to_world.translation() = Eigen::Vector3d(1, 0, 0);
+  return kf;
+}
+
+TEST(PointCloud, WorldPointsFieldsAndVarianceFilter) {
+  PinholeCamera cam;
+  cam.fx = cam.fy = 20;
+  cam.cx = 10;
+  cam.cy = 8;
+  cam.width = 20;
+  cam.height = 16;
+  const Keyframe kf = PlaneKeyframe(cam);
+  std_msgs::Header h;
+  h.frame_id = "world";
+  PointFilterOptions filter;
+  const auto cloud = ToPointCloudMsg(kf, cam, filter, h);
+  ASSERT_EQ(cloud->fields.size(), 5u);
+  EXPECT_EQ(cloud->fields[0].name, "x");
+  EXPECT_EQ(cloud->fields[3].name, "intensity");
+  EXPECT_EQ(cloud->fields[4].name, "variance");
+  EXPECT_EQ(cloud->header.frame_id, "world");
+  // Interior points minus the noisy corner (and corner points without enough
+  // support at the plane's border).
+  const int interior = (cam.width - 4) * (cam.height - 4);
+  EXPECT_LT(static_cast<int>(cloud->width), interior - 10);
+  EXPECT_GT(static_cast<int>(cloud->width), interior / 2);
+  sensor_msgs::PointCloud2ConstIterator<float> x(*cloud, "x"), z(*cloud, "z"),
+      i(*cloud, "intensity"), v(*cloud, "variance");
+  double min_x = 1e9;
+  for (; x != x.end(); ++x, ++z, ++i, ++v) {
+    EXPECT_NEAR(*z, 2.0f, 1e-5);
+    EXPECT_FLOAT_EQ(*i, 128.0f);
+    EXPECT_FLOAT_EQ(*v, 1e-6f);
+    min_x = std::min(min_x, static_cast<double>(*x));
+  }
+  // The plane's border column x = 2 lacks support (6 of 9 neighbours); x = 3
+  // at 2 m: (3 - 10) / 20 * 2 = -0.7, shifted by the pose's +1.
+  EXPECT_NEAR(min_x, 0.3, 1e-5);
+
+  filter.min_near_support = 0;
+  filter.max_abs_depth_var = 1e9;
+  filter.max_scaled_depth_var = 1e9;
+  EXPECT_EQ(static_cast<int>(ToPointCloudMsg(kf, cam, filter, h)->width), interior);
+}
+
+TEST(KeyframeMsg, ArraysAndPose) {
+  PinholeCamera cam;
+  cam.fx = cam.fy = 20;
+  cam.cx = 10;
+  cam.cy = 8;
+  cam.width = 20;
+  cam.height = 16;
+  const Keyframe kf = PlaneKeyframe(cam);
+  std_msgs::Header h;
+  h.frame_id = "camera_optical";
+  const auto msg = ToKeyframeMsg(kf, cam, "world", h);
+  EXPECT_EQ(msg->id, 3u);
+  EXPECT_EQ(msg->world_frame, "world");
+  EXPECT_EQ(msg->inverse_depth.size(), 320u);
+  EXPECT_EQ(msg->inverse_depth_variance.size(), 320u);
+  EXPECT_TRUE(std::isnan(msg->inverse_depth[0]));
+  EXPECT_FLOAT_EQ(msg->inverse_depth[2 * 20 + 2], 0.5f);
+  EXPECT_EQ(msg->valid_points, 16u * 12u);
+  EXPECT_DOUBLE_EQ(msg->pose.position.x, 1.0);
+}
+
+TEST(PoseBuffer, NearestWithinTolerance) {
+  PoseBuffer b(3);
+  Pose p = Pose::Identity();
+  for (int i = 0; i < 4; ++i) {
+    p.translation().x() = i;
+    b.Insert(10.0 + 0.1 * i, p);
+  }
+  EXPECT_EQ(b.size(), 3u);  // 10.0 dropped
+  Pose out;
+  double stamp = 0;
+  ASSERT_TRUE(b.Nearest(10.21, 0.02, &out, &stamp));
+  EXPECT_DOUBLE_EQ(out.translation().x(), 2);
+  EXPECT_DOUBLE_EQ(stamp, 10.2);
+  EXPECT_FALSE(b.Nearest(10.25, 0.02, &out));
+  EXPECT_FALSE(b.Nearest(10.0, 0.05, &out));  // evicted
+  EXPECT_TRUE(b.HasPoseAfter(10.25));
+  EXPECT_FALSE(b.HasPoseAfter(10.3));
+  b.DropAfter(10.15);
+  EXPECT_EQ(b.size(), 1u);
+  EXPECT_THROW(PoseBuffer(0), std::invalid_argument);
+}
+
+TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
+  NodeOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  EXPECT_EQ(ParsePoseSource("topic"), PoseSource::kTopic);
+  EXPECT_THROW(ParsePoseSource("odom"), std::invalid_argument);
+  auto expect_named = [](const NodeOptions& bad, const std::string& name) {
+    try {
+      bad.Validate();
+      FAIL() << name << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  NodeOptions b = o;
+  b.backend.backend = "gpu";
+  expect_named(b, "backend");
+  b = o;
+  b.world_frame = "/world";
+  expect_named(b, "world_frame");
+  b = o;
+  b.depth_color_max = 0.1;
+  expect_named(b, "depth_color_max");
+  b = o;
+  b.points.min_near_support = 10;
+  expect_named(b, "points_min_near_support");
+  b = o;
+  b.expected_rate_max = 1;
+  expect_named(b, "expected_rate_max");
+}
+
+TEST(NodeOptions, ParamFieldsCoverDistinctMembers) {
+  // Every float threshold of the ParamBlock between min_abs_grad_create and
+  // reg_dist_var is reachable, each once.
+  std::set<const void*> seen;
+  ParamBlock p = DefaultParamBlock();
+  for (const auto& f : FloatParamFields()) EXPECT_TRUE(seen.insert(&(p.*f.member)).second) << f.name;
+  for (const auto& f : IntParamFields()) EXPECT_TRUE(seen.insert(&(p.*f.member)).second) << f.name;
+  EXPECT_EQ(seen.size(), 32u);
+}
+
+#ifdef FDM_HAVE_DYNAMIC_RECONFIGURE
+TEST(DynamicReconfigure, DefaultsEqualTheCoreDefaults) {
+  const fpga_depth_mapper::MappingConfig config =
+      fpga_depth_mapper::MappingConfig::__getDefault__();
+  const MappingOptions defaults;
+  const MappingOptions applied = ApplyConfig(config, defaults);
+  EXPECT_EQ(std::memcmp(&applied.params, &defaults.params, sizeof(ParamBlock)), 0)
+      << "cfg/Mapping.cfg defaults differ from DefaultParamBlock()";
+  EXPECT_EQ(applied.kf_dist_weight, defaults.kf_dist_weight);
+  EXPECT_EQ(applied.kf_usage_weight, defaults.kf_usage_weight);
+  // And a changed value arrives.
+  fpga_depth_mapper::MappingConfig changed = config;
+  changed.max_var = 0.1;
+  changed.use_subpixel_stereo = false;
+  const MappingOptions o = ApplyConfig(changed, defaults);
+  EXPECT_FLOAT_EQ(o.params.max_var, 0.1f);
+  EXPECT_EQ(o.params.options & kOptionSubpixelStereo, 0u);
+}
+#endif
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
