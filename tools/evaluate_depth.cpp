@@ -27,7 +27,8 @@ void Usage(std::ostream& out) {
          "  --dataset DIR    TUM-layout dataset with depth.txt (ground truth)\n"
          "  --panels DIR     where the per-keyframe PNG panels and overview.png go\n"
          "  --no-panels      write no pictures\n"
-         "  --max-depth M    ground truth beyond M metres counts as unknown; colour scale ends at M\n"
+         "  --max-depth M    ground truth beyond M metres counts as unknown; colour scale ends at "
+         "M\n"
          "  --tolerance S    max keyframe / ground-truth time difference (default 0.02 s)\n"
          "  --csv FILE       per-keyframe statistics as CSV\n";
 }
@@ -105,8 +106,8 @@ int main(int argc, char** argv) {
   for (const std::string& s : evaluation.notes) std::cerr << "note: " << s << "\n";
   std::cout << fdm::FormatTable(evaluation);
   if (!evaluation.overview_file.empty()) {
-    std::cout << "panels: " << options.panel_dir << "/<timestamp>.png, overview: "
-              << evaluation.overview_file << "\n";
+    std::cout << "panels: " << options.panel_dir
+              << "/<timestamp>.png, overview: " << evaluation.overview_file << "\n";
   }
   if (!csv_file.empty()) std::cout << "csv: " << csv_file << "\n";
   std::cout << fdm::FormatSummaryLine(evaluation) << std::endl;

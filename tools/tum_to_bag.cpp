@@ -13,9 +13,11 @@
 namespace {
 
 void Usage(std::ostream& out) {
-  out << "usage: tum_to_bag --dataset DIR --out FILE.bag [--no-depth] [--compression none|lz4|bz2]\n"
+  out << "usage: tum_to_bag --dataset DIR --out FILE.bag [--no-depth] [--compression "
+         "none|lz4|bz2]\n"
          "                  [--tolerance S] [topic and frame flags]\n"
-         "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt, [depth.txt])\n"
+         "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt, "
+         "[depth.txt])\n"
          "  --out FILE.bag         bag to write (overwritten)\n"
          "  --no-depth             do not write the ground-truth depth topic\n"
          "  --compression C        chunk compression (default none)\n"

@@ -14,13 +14,13 @@
 
 #include <cv_bridge/cv_bridge.h>
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_msgs/TFMessage.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "fpga_depth_mapper/dataset.h"
 
@@ -176,12 +176,15 @@ TEST(BagConversion, TumToBagToTumIsIdentical) {
   const auto in_depth = ReadTimedPathList(tmp / "in/depth.txt");
   for (int i = 0; i < kFrames; ++i) {
     const std::string rgb = in_rgb[i].path, depth = in_depth[i].path;
-    EXPECT_EQ(ReadFile(tmp / ("in/" + std::string(rgb))), ReadFile(tmp / ("out/" + std::string(rgb)))) << rgb;
+    EXPECT_EQ(ReadFile(tmp / ("in/" + std::string(rgb))),
+              ReadFile(tmp / ("out/" + std::string(rgb))))
+        << rgb;
     const cv::Mat a_img = cv::imread(tmp / ("in/" + std::string(rgb)), cv::IMREAD_UNCHANGED);
     const cv::Mat b_img = cv::imread(tmp / ("out/" + std::string(rgb)), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(a_img.type(), CV_8UC1);
     EXPECT_EQ(cv::norm(a_img, b_img, cv::NORM_INF), 0.0) << rgb;
-    const cv::Mat a_d = ReadDepthPng(tmp / ("in/" + std::string(depth))), b_d = ReadDepthPng(tmp / ("out/" + std::string(depth)));
+    const cv::Mat a_d = ReadDepthPng(tmp / ("in/" + std::string(depth))),
+                  b_d = ReadDepthPng(tmp / ("out/" + std::string(depth)));
     for (int k = 0; k < static_cast<int>(a_d.total()); ++k) {
       const float x = a_d.at<float>(k), y = b_d.at<float>(k);
       ASSERT_EQ(std::isnan(x), std::isnan(y)) << depth << " pixel " << k;
@@ -189,7 +192,9 @@ TEST(BagConversion, TumToBagToTumIsIdentical) {
         ASSERT_NEAR(x, y, 1.0 / kTumDepthScale) << depth << " pixel " << k;
       }
     }
-    EXPECT_EQ(ReadFile(tmp / ("in/" + std::string(depth))), ReadFile(tmp / ("out/" + std::string(depth)))) << depth;
+    EXPECT_EQ(ReadFile(tmp / ("in/" + std::string(depth))),
+              ReadFile(tmp / ("out/" + std::string(depth))))
+        << depth;
   }
   const auto pa = ReadTrajectory(tmp / "in/groundtruth.txt");
   const auto pb = ReadTrajectory(tmp / "out/groundtruth.txt");
@@ -197,8 +202,9 @@ TEST(BagConversion, TumToBagToTumIsIdentical) {
   for (size_t i = 0; i < pa.size(); ++i) {
     EXPECT_EQ(pa[i].timestamp, pb[i].timestamp);
     EXPECT_TRUE(pa[i].camera_to_world.translation() == pb[i].camera_to_world.translation()) << i;
-    EXPECT_LT((pa[i].camera_to_world.linear() - pb[i].camera_to_world.linear()).cwiseAbs().maxCoeff(),
-              1e-15)
+    EXPECT_LT(
+        (pa[i].camera_to_world.linear() - pb[i].camera_to_world.linear()).cwiseAbs().maxCoeff(),
+        1e-15)
         << i;
   }
 }
@@ -295,8 +301,7 @@ TEST(BagConversion, BagHoldsTheDocumentedMessages) {
   // fails naming the transforms it saw.
   BagToTumOptions back;
   back.topics = options.topics;
-  EXPECT_EQ(ConvertBagToTum(tmp / "d.bag", tmp / "out", back).frames,
-            static_cast<size_t>(kFrames));
+  EXPECT_EQ(ConvertBagToTum(tmp / "d.bag", tmp / "out", back).frames, static_cast<size_t>(kFrames));
   const std::string msg = ErrorOf([&] { ConvertBagToTum(tmp / "d.bag", tmp / "out2"); });
   EXPECT_NE(msg.find("map -> cam0_optical"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(tmp / "out2/rgb.txt"));

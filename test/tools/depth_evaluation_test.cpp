@@ -178,7 +178,8 @@ void WriteDataset(const std::string& dir) {
   for (int i = 0; i < 4; ++i) {
     cv::Mat img(kH, kW, CV_8UC1);
     for (int y = 0; y < kH; ++y) {
-      for (int x = 0; x < kW; ++x) img.at<uchar>(y, x) = static_cast<uchar>((x * 7 + y * 3 + i) % 256);
+      for (int x = 0; x < kW; ++x)
+        img.at<uchar>(y, x) = static_cast<uchar>((x * 7 + y * 3 + i) % 256);
     }
     Pose p = Pose::Identity();
     p.translation() << 0.1 * i, 0, 0;
@@ -446,15 +447,14 @@ TEST(EvaluateDepthTool, ExitCodesAndSummaryLastLine) {
   out.clear();
   // No keyframe within the tolerance of any ground truth: exit 1.
   WriteResult(tmp / "late", {}, /*extra=*/true);
-  EXPECT_EQ(RunTool("--no-panels --result " + tmp.path() + "/late --dataset " + tmp.path() +
-                        "/dataset",
-                    &out),
-            1)
+  EXPECT_EQ(
+      RunTool("--no-panels --result " + tmp.path() + "/late --dataset " + tmp.path() + "/dataset",
+              &out),
+      1)
       << out;
   out.clear();
-  EXPECT_EQ(RunTool("--result " + tmp.path() + "/nothing --dataset " + tmp.path() + "/dataset",
-                    &out),
-            1);
+  EXPECT_EQ(
+      RunTool("--result " + tmp.path() + "/nothing --dataset " + tmp.path() + "/dataset", &out), 1);
 }
 
 }  // namespace

@@ -65,12 +65,22 @@ bool SetTopicFlag(const std::string& flag, const std::string& value, BagTopics* 
 
 std::string TopicFlagsUsage() {
   const BagTopics d;
-  return "  --frame-id F           camera optical frame (default " + d.frame_id + ")\n"
-         "  --world-frame W        world frame (default " + d.world_frame + ")\n"
-         "  --image-topic T        (default " + d.image + ")\n"
-         "  --camera-info-topic T  (default " + d.camera_info + ")\n"
-         "  --depth-topic T        ground-truth depth (default " + d.depth + ")\n"
-         "  --tf-topic T           (default " + d.tf + ")\n";
+  return "  --frame-id F           camera optical frame (default " + d.frame_id +
+         ")\n"
+         "  --world-frame W        world frame (default " +
+         d.world_frame +
+         ")\n"
+         "  --image-topic T        (default " +
+         d.image +
+         ")\n"
+         "  --camera-info-topic T  (default " +
+         d.camera_info +
+         ")\n"
+         "  --depth-topic T        ground-truth depth (default " +
+         d.depth +
+         ")\n"
+         "  --tf-topic T           (default " +
+         d.tf + ")\n";
 }
 
 // ---- camera_info ---------------------------------------------------------
@@ -159,8 +169,8 @@ ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::str
     try {
       header.stamp = ros::Time(f.timestamp);
     } catch (const std::exception& e) {
-      Fail(f.image_path, "timestamp " + FormatTimestamp(f.timestamp) +
-                             " cannot be a ROS time: " + e.what());
+      Fail(f.image_path,
+           "timestamp " + FormatTimestamp(f.timestamp) + " cannot be a ROS time: " + e.what());
     }
     const ros::Time record = RecordTime(header.stamp);
 
@@ -246,9 +256,9 @@ class TumFromBag {
     while (!pending_.empty()) FlushOldest();
     if (summary_.frames == 0) {
       Fail(bag_file_, "none of the " + std::to_string(images_seen_) + " images on " +
-                          options_.topics.image + " has a pose on " + options_.topics.tf +
-                          " (" + options_.topics.world_frame + " -> " +
-                          options_.topics.frame_id + ") at its stamp");
+                          options_.topics.image + " has a pose on " + options_.topics.tf + " (" +
+                          options_.topics.world_frame + " -> " + options_.topics.frame_id +
+                          ") at its stamp");
     }
     writer_->Close();
     return summary_;
@@ -313,8 +323,7 @@ class TumFromBag {
     const Pose* best = nullptr;
     double best_dt = options_.pose_tolerance;
     auto consider = [&](std::map<uint64_t, Pose>::const_iterator c) {
-      const double dt =
-          std::abs(static_cast<double>(c->first) - static_cast<double>(ns)) * 1e-9;
+      const double dt = std::abs(static_cast<double>(c->first) - static_cast<double>(ns)) * 1e-9;
       if (c->first == ns || dt <= best_dt) {
         best_dt = c->first == ns ? -1.0 : dt;
         best = &c->second;
@@ -334,8 +343,7 @@ class TumFromBag {
       return cv_bridge::toCvCopy(msg, enc::MONO8)->image;
     } catch (const cv_bridge::Exception& e) {
       Fail(bag_file_, options_.topics.image + " at " + StampText(msg.header.stamp) +
-                          ": cannot convert encoding '" + msg.encoding + "' to mono8: " +
-                          e.what());
+                          ": cannot convert encoding '" + msg.encoding + "' to mono8: " + e.what());
     }
   }
 
@@ -355,8 +363,8 @@ class TumFromBag {
                             "' is not supported (32FC1 metres or 16UC1 millimetres)");
       }
     } catch (const cv_bridge::Exception& e) {
-      Fail(bag_file_, options_.topics.depth + " at " + StampText(msg.header.stamp) + ": " +
-                          e.what());
+      Fail(bag_file_,
+           options_.topics.depth + " at " + StampText(msg.header.stamp) + ": " + e.what());
     }
     return depth;
   }
@@ -409,7 +417,8 @@ ConversionSummary ConvertBagToTum(const std::string& bag_file, const std::string
   }
   auto listing = [&] {
     std::string s;
-    for (const auto& [topic, type] : types) s += (s.empty() ? "" : ", ") + topic + " [" + type + "]";
+    for (const auto& [topic, type] : types)
+      s += (s.empty() ? "" : ", ") + topic + " [" + type + "]";
     return s.empty() ? std::string("none") : s;
   };
   auto require = [&](const std::string& topic, const std::string& type, const char* what) {
@@ -436,7 +445,8 @@ ConversionSummary ConvertBagToTum(const std::string& bag_file, const std::string
   std::map<uint64_t, Pose> poses;
   std::set<std::string> seen_pairs;
   {
-    rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{topics.camera_info, topics.tf}));
+    rosbag::View view(bag,
+                      rosbag::TopicQuery(std::vector<std::string>{topics.camera_info, topics.tf}));
     for (const rosbag::MessageInstance& m : view) {
       if (m.getTopic() == topics.camera_info) {
         const auto info = m.instantiate<sensor_msgs::CameraInfo>();
@@ -445,15 +455,15 @@ ConversionSummary ConvertBagToTum(const std::string& bag_file, const std::string
         try {
           c = FromCameraInfo(*info);
         } catch (const BagConversionError& e) {
-          Fail(bag_file, topics.camera_info + " at " + StampText(info->header.stamp) + ": " +
-                             e.what());
+          Fail(bag_file,
+               topics.camera_info + " at " + StampText(info->header.stamp) + ": " + e.what());
         }
         if (!camera) {
           camera = std::make_unique<PinholeCamera>(c);
         } else if (!SameCamera(*camera, c)) {
           Fail(bag_file, topics.camera_info + " at " + StampText(info->header.stamp) +
-                             ": camera changes from " + camera->ToString() + " to " +
-                             c.ToString() + "; a TUM folder holds one camera");
+                             ": camera changes from " + camera->ToString() + " to " + c.ToString() +
+                             "; a TUM folder holds one camera");
         }
         continue;
       }
@@ -493,8 +503,7 @@ ConversionSummary ConvertBagToTum(const std::string& bag_file, const std::string
     rosbag::View images(bag, rosbag::TopicQuery(topics.image));
     total_images = images.size();
   }
-  TumFromBag writer(bag_file, out_dir, options, *camera, std::move(poses), has_depth,
-                    total_images);
+  TumFromBag writer(bag_file, out_dir, options, *camera, std::move(poses), has_depth, total_images);
   std::vector<std::string> wanted = {topics.image};
   if (has_depth) wanted.push_back(topics.depth);
   rosbag::View view(bag, rosbag::TopicQuery(wanted));

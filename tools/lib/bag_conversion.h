@@ -59,24 +59,24 @@ using ProgressCallback = std::function<void(size_t, size_t)>;
 
 struct TumToBagOptions {
   BagTopics topics;
-  bool write_depth = true;            ///< write GT depth when the dataset has some
+  bool write_depth = true;              ///< write GT depth when the dataset has some
   double association_tolerance = 0.02;  ///< s, image <-> pose / depth
-  std::string compression = "none";   ///< none | lz4 | bz2
+  std::string compression = "none";     ///< none | lz4 | bz2
   ProgressCallback progress;
 };
 
 struct BagToTumOptions {
   BagTopics topics;
-  bool read_depth = true;       ///< convert the depth topic if the bag has it
-  double pose_tolerance = 0;    ///< s; 0 = the /tf stamp must equal the image stamp
+  bool read_depth = true;     ///< convert the depth topic if the bag has it
+  double pose_tolerance = 0;  ///< s; 0 = the /tf stamp must equal the image stamp
   ProgressCallback progress;
 };
 
 struct ConversionSummary {
-  size_t frames = 0;             ///< frames written
-  size_t depth_frames = 0;       ///< of these, with depth
-  size_t skipped_no_pose = 0;    ///< images without a pose
-  size_t skipped_other = 0;      ///< depth without image, out-of-order stamps
+  size_t frames = 0;                ///< frames written
+  size_t depth_frames = 0;          ///< of these, with depth
+  size_t skipped_no_pose = 0;       ///< images without a pose
+  size_t skipped_other = 0;         ///< depth without image, out-of-order stamps
   size_t depth_pixels_dropped = 0;  ///< depth beyond the PNG range, stored as unknown
 };
 

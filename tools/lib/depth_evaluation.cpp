@@ -36,8 +36,8 @@ void CheckPair(const cv::Mat& est_m, const cv::Mat& gt_m) {
                               std::to_string(gt_m.type()) + " (ground truth)");
   }
   if (est_m.size() != gt_m.size()) {
-    Fail("EvaluateDepth", "estimate is " + SizeText(est_m) + " but ground truth is " +
-                              SizeText(gt_m));
+    Fail("EvaluateDepth",
+         "estimate is " + SizeText(est_m) + " but ground truth is " + SizeText(gt_m));
   }
 }
 
@@ -214,7 +214,9 @@ void CheckSameCamera(const PinholeCamera& result, const std::string& result_file
     Fail(result_file, "the result camera must be an undistorted pinhole (zero distortion)");
   }
   const PinholeCamera d = dataset.Undistorted();
-  auto differs = [](double a, double b) { return std::abs(a - b) > 1e-6 * std::max(1.0, std::abs(b)); };
+  auto differs = [](double a, double b) {
+    return std::abs(a - b) > 1e-6 * std::max(1.0, std::abs(b));
+  };
   if (result.width != d.width || result.height != d.height || differs(result.fx, d.fx) ||
       differs(result.fy, d.fy) || differs(result.cx, d.cx) || differs(result.cy, d.cy)) {
     Fail(result_file, "camera " + result.ToString() + " differs from the dataset's " +
@@ -233,8 +235,7 @@ void CheckMapSize(const cv::Mat& m, const PinholeCamera& c, const std::string& f
 
 }  // namespace
 
-ResultEvaluation EvaluateResultFolder(const std::string& result_dir,
-                                      const std::string& dataset_dir,
+ResultEvaluation EvaluateResultFolder(const std::string& result_dir, const std::string& dataset_dir,
                                       const EvaluationOptions& options) {
   if (!fs::is_directory(result_dir)) Fail(result_dir, "result folder does not exist");
   if (!fs::is_directory(dataset_dir)) Fail(dataset_dir, "dataset folder does not exist");
@@ -243,7 +244,8 @@ ResultEvaluation EvaluateResultFolder(const std::string& result_dir,
                                      std::to_string(options.association_tolerance));
   }
   if (!(options.max_depth >= 0)) {
-    Fail("EvaluateResultFolder", "max depth must be >= 0, got " + std::to_string(options.max_depth));
+    Fail("EvaluateResultFolder",
+         "max depth must be >= 0, got " + std::to_string(options.max_depth));
   }
   const std::string keyframes_file = Join(result_dir, "keyframes.txt");
   const std::string result_camera_file = Join(result_dir, "camera.txt");
@@ -330,8 +332,8 @@ ResultEvaluation EvaluateResultFolder(const std::string& result_dir,
                                 Fixed(100 * ke.stats.density, 1) + "%   median err " +
                                 Fixed(100 * ke.stats.median_rel_error, 2) + "%   within 5% " +
                                 Fixed(100 * ke.stats.within5, 1) + "%";
-      const cv::Mat panel = RenderKeyframePanel(image, gt, est, title, options.max_depth,
-                                                options.error_scale_max);
+      const cv::Mat panel =
+          RenderKeyframePanel(image, gt, est, title, options.max_depth, options.error_scale_max);
       ke.panel_file = Join(options.panel_dir, FormatTimestamp(kf.timestamp) + ".png");
       if (!cv::imwrite(ke.panel_file, panel)) Fail(ke.panel_file, "cannot write panel");
     }
@@ -368,9 +370,9 @@ std::string FormatTable(const ResultEvaluation& e) {
                 "median", "mean", "<=5%", "<=10%", "points");
   o << buf;
   auto row = [&](const std::string& name, const DepthErrorStats& s) {
-    std::snprintf(buf, sizeof(buf), "%-18s %8.4f %10.5f %10.5f %8.4f %8.4f %10lld\n",
-                  name.c_str(), s.density, s.median_rel_error, s.mean_rel_error, s.within5,
-                  s.within10, static_cast<long long>(s.points));
+    std::snprintf(buf, sizeof(buf), "%-18s %8.4f %10.5f %10.5f %8.4f %8.4f %10lld\n", name.c_str(),
+                  s.density, s.median_rel_error, s.mean_rel_error, s.within5, s.within10,
+                  static_cast<long long>(s.points));
     o << buf;
   };
   for (const KeyframeEvaluation& k : e.keyframes) row(FormatTimestamp(k.timestamp), k.stats);
@@ -454,13 +456,15 @@ void DrawColorBar(cv::Mat& canvas, const cv::Rect& area, int colormap, double lo
   for (int x = 0; x < bar.width; ++x) {
     const double v = lo + (scale_hi - lo) * x / std::max(1, bar.width - 1);
     const cv::Vec3b c = lut.at<cv::Vec3b>(0, ToIndex(v, lo, scale_hi));
-    cv::line(canvas, {bar.x + x, bar.y}, {bar.x + x, bar.y + bar_h - 1}, cv::Scalar(c[0], c[1], c[2]));
+    cv::line(canvas, {bar.x + x, bar.y}, {bar.x + x, bar.y + bar_h - 1},
+             cv::Scalar(c[0], c[1], c[2]));
   }
   cv::rectangle(canvas, bar, kWhite, 1);
   const double step = NiceStep((hi - lo) * label_factor, 5) / label_factor;
   const double first = std::ceil(lo / step - 1e-9) * step;
   for (double v = first; v <= hi + 1e-9 * step; v += step) {
-    const int x = bar.x + static_cast<int>(std::lround((v - lo) / (scale_hi - lo) * (bar.width - 1)));
+    const int x =
+        bar.x + static_cast<int>(std::lround((v - lo) / (scale_hi - lo) * (bar.width - 1)));
     cv::line(canvas, {x, bar.y + bar_h}, {x, bar.y + bar_h + 4}, kWhite);
     std::string label = TickLabel(v * label_factor, step * label_factor);
     if (!last_suffix.empty() && v + step > hi + 1e-9 * step) label += last_suffix;
@@ -560,7 +564,8 @@ cv::Mat RenderKeyframePanel(const cv::Mat& image, const cv::Mat& gt_m, const cv:
 
   cv::Mat est_valid(est_m.size(), CV_8UC1);
   for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) est_valid.at<uchar>(y, x) = IsValidDepth(est_m.at<float>(y, x)) ? 255 : 0;
+    for (int x = 0; x < w; ++x)
+      est_valid.at<uchar>(y, x) = IsValidDepth(est_m.at<float>(y, x)) ? 255 : 0;
   }
   cv::Mat tiles[4];
   if (!image.empty() && image.cols == w && image.rows == h) {
@@ -598,9 +603,10 @@ cv::Mat RenderOverviewPlot(const ResultEvaluation& e) {
   const int plot_h = (height - top - gap - bottom) / 2, plot_w = width - left - right;
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   const cv::Scalar black(0, 0, 0), grid(220, 220, 220);
-  cv::putText(canvas, "depth evaluation per keyframe (" + std::to_string(e.keyframes.size()) +
-                          " keyframes)", {left, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1,
-              cv::LINE_AA);
+  cv::putText(
+      canvas,
+      "depth evaluation per keyframe (" + std::to_string(e.keyframes.size()) + " keyframes)",
+      {left, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
   if (e.keyframes.empty()) return canvas;
   const double t0 = e.keyframes.front().timestamp;
   double x_hi = e.keyframes.back().timestamp - t0;
@@ -658,9 +664,10 @@ cv::Mat RenderOverviewPlot(const ResultEvaluation& e) {
     }
     if (pts.size() > 1) cv::polylines(canvas, pts, false, s.color, 2, cv::LINE_AA);
     for (const cv::Point& q : pts) cv::circle(canvas, q, 3, s.color, cv::FILLED, cv::LINE_AA);
-    cv::putText(canvas, s.name + " [" + s.unit + "], dashed: pooled " +
-                            Fixed(s.overall * s.factor, 2) + s.unit,
-                {r.x + 5, r.y - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.5, s.color, 1, cv::LINE_AA);
+    cv::putText(
+        canvas,
+        s.name + " [" + s.unit + "], dashed: pooled " + Fixed(s.overall * s.factor, 2) + s.unit,
+        {r.x + 5, r.y - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.5, s.color, 1, cv::LINE_AA);
   }
   cv::putText(canvas, "time since first keyframe [s]", {left + plot_w / 2 - 110, height - 10},
               cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);

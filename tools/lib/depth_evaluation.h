@@ -111,10 +111,10 @@ struct EvaluationOptions {
 
 struct KeyframeEvaluation {
   double timestamp = 0;
-  double gt_timestamp = 0;   ///< stamp of the associated ground-truth depth
-  std::string depth_file;    ///< absolute path of the estimate
-  std::string gt_file;       ///< absolute path of the ground truth
-  std::string panel_file;    ///< written panel PNG, empty if none
+  double gt_timestamp = 0;  ///< stamp of the associated ground-truth depth
+  std::string depth_file;   ///< absolute path of the estimate
+  std::string gt_file;      ///< absolute path of the ground truth
+  std::string panel_file;   ///< written panel PNG, empty if none
   DepthErrorStats stats;
 };
 
@@ -131,8 +131,7 @@ struct ResultEvaluation {
 /// `skipped`). Throws EvaluationError (or DatasetError from the dataset
 /// readers) on unusable inputs: missing files, camera mismatch, a depth map
 /// whose size differs from the camera's.
-ResultEvaluation EvaluateResultFolder(const std::string& result_dir,
-                                      const std::string& dataset_dir,
+ResultEvaluation EvaluateResultFolder(const std::string& result_dir, const std::string& dataset_dir,
                                       const EvaluationOptions& options = {});
 
 /// "EVAL keyframes=N density=... median_rel_err=... mean_rel_err=...
