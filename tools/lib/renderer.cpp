@@ -542,7 +542,7 @@ SceneSetup BuildDesk(uint64_t seed) {
 
   Trajectory& tr = out.trajectory;
   tr.position0 = Eigen::Vector3d(0, -0.85, 1.3);
-  tr.position_terms = {Sin(0.35, 0, 0, 5.0, 0), Sin(0, 0.12, 0.07, 4.0, 1.0),
+  tr.position_terms = {Sin(0.4, 0, 0, 4.5, 0), Sin(0, 0.12, 0.08, 3.5, 1.0),
                        Sin(0.05, 0.05, 0.04, 2.7, 2.0)};
   tr.look_at = true;
   tr.target0 = Eigen::Vector3d(0, 0.2, 0.8);
