@@ -91,6 +91,48 @@ TEST_P(EmulationModesTest, CreatesAccurateDepthOnAPlane) {
   EXPECT_GT(result.stats.scan_steps, result.stats.points_scanned);
 }
 
+TEST_P(EmulationModesTest, ConvergesOverUpdatesOnAPlane) {
+  // Eight updates of one keyframe against frames moving away along a
+  // diagonal with a slow rotation; the map is fed back each time.
+  const float depth = 3.0f;
+  const scene::Camera cam{160, 120, 144.0f, 144.0f, 79.5f, 59.5f};
+  const std::vector<uint8_t> keyframe = scene::KeyframeImage(cam, 5);
+  std::vector<MapPoint> map = scene::EmptyMap(cam);
+  auto backend = Backend();
+  float first_median = 0.0f;
+  std::vector<float> errors;
+  for (int k = 0; k < 8; ++k) {
+    float r[9];
+    scene::SmallRotationY(0.002f * (k + 1), r);
+    const float t[3] = {0.04f * (k + 1), 0.016f * (k + 1), 0.012f * (k + 1)};
+    const std::vector<uint8_t> frame = scene::FrameImage(cam, r, t, depth, 5);
+    ParamBlock p = scene::Params(cam, r, t);
+    p.num_frames_tracked_on_keyframe = static_cast<float>(k);
+    p.num_mapped_on_keyframe = static_cast<float>(k);
+    const MapUpdateRequest request{&p, map.data(), keyframe.data(), frame.data()};
+    std::vector<MapPoint> out(map.size());
+    backend->Update(request, out.data());
+    map = out;
+    errors.clear();
+    for (const MapPoint& q : map) {
+      if (!q.valid()) continue;
+      ASSERT_TRUE(std::isfinite(q.idepth) && std::isfinite(q.idepth_var) && q.idepth_var > 0.0f);
+      if (q.flags & kPointFlagSmoothed)
+        errors.push_back(std::fabs(q.idepth_smoothed * depth - 1.0f));
+    }
+    std::sort(errors.begin(), errors.end());
+    if (k == 0) first_median = errors[errors.size() / 2];
+  }
+  // Measured: density 0.73, median 0.35 %, 99.96 % within 10 % (first update 1.7 %).
+  const float median = errors[errors.size() / 2];
+  const size_t within =
+      static_cast<size_t>(std::lower_bound(errors.begin(), errors.end(), 0.1f) - errors.begin());
+  EXPECT_GT(errors.size(), map.size() * 6 / 10);
+  EXPECT_LT(median, 0.006f);
+  EXPECT_LT(median, first_median * 0.5f);
+  EXPECT_GT(static_cast<double>(within) / errors.size(), 0.995);
+}
+
 TEST_P(EmulationModesTest, FifosAreEmptyAfterEveryUpdate) {
   Scene s = MakePlaneScene(64, 48, 2.0f, 0.05f, 3);
   std::vector<MapPoint> out(s.map.size());
