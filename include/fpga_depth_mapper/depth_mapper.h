@@ -58,6 +58,11 @@ struct MappingOptions {
   double min_frame_interval = 0.0;
   double reset_on_time_jump_back = 1.0;
 
+  /// Keep at most this many keyframes in all_keyframes() (the oldest
+  /// finalized ones are dropped; each holds a 24-byte-per-pixel map), 0 = all.
+  /// The offline mapper keeps all; a live node should bound it.
+  int max_keyframes = 0;
+
   /// Throws std::invalid_argument naming the first bad option.
   void Validate() const;
 };
@@ -84,6 +89,9 @@ struct FrameResult {
   int propagated_points = 0;     ///< valid points of the new keyframe after propagation, if new_keyframe
 };
 
+/// Not thread-safe: calls must be serialized. Keyframes handed out
+/// (current_keyframe, all_keyframes) are never modified afterwards: while a
+/// caller holds one, the mapper works on a copy.
 class DepthMapper {
  public:
   /// camera: undistorted pinhole of the frames. Throws std::invalid_argument

@@ -105,6 +105,7 @@ void MappingOptions::Validate() const {
   finite_pos("var_gt_init_initial", var_gt_init_initial);
   finite_nonneg("min_frame_interval", min_frame_interval);
   finite_nonneg("reset_on_time_jump_back", reset_on_time_jump_back);
+  if (max_keyframes < 0) bad("max_keyframes", max_keyframes, ">= 0 (0 = keep all)");
   finite_pos("params.min_depth", params.min_depth);
   finite_pos("params.max_var", params.max_var);
   finite_pos("params.var_random_init_initial", params.var_random_init_initial);
@@ -125,7 +126,24 @@ struct DepthMapper::Impl {
   std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
   std::vector<MapPoint> InitialMap(const Frame& frame, const cv::Mat& image) const;
   ParamBlock UpdateParams(const Keyframe& kf, const Pose& frame_from_keyframe) const;
+  // The current keyframe for writing: a copy if anyone else holds it.
+  Keyframe& WritableCurrent();
+  void PushKeyframe(std::shared_ptr<Keyframe> kf);
 };
+
+Keyframe& DepthMapper::Impl::WritableCurrent() {
+  std::shared_ptr<Keyframe>& slot = keyframes.back();
+  if (slot.use_count() > 1) slot = std::make_shared<Keyframe>(*slot);
+  return *slot;
+}
+
+void DepthMapper::Impl::PushKeyframe(std::shared_ptr<Keyframe> kf) {
+  keyframes.push_back(std::move(kf));
+  if (options.max_keyframes > 0 && keyframes.size() > static_cast<size_t>(options.max_keyframes)) {
+    keyframes.erase(keyframes.begin(),
+                    keyframes.end() - static_cast<std::ptrdiff_t>(options.max_keyframes));
+  }
+}
 
 void DepthMapper::Impl::ValidateFrame(const Frame& frame, bool first) const {
   std::ostringstream s;
@@ -291,7 +309,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     kf->map = m.InitialMap(frame, kf->image);
     kf->mean_idepth = kf->ComputeMeanIdepth();
     kf->id = m.next_id++;
-    m.keyframes.push_back(kf);
+    m.PushKeyframe(kf);
     m.has_last = true;
     m.last_timestamp = frame.timestamp;
     result.new_keyframe = true;
@@ -301,7 +319,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     return result;
   }
 
-  Keyframe& kf = *m.keyframes.back();
+  const Keyframe& kf = *m.keyframes.back();
   const KeyframeDecision decision =
       DecideKeyframe(kf, m.camera, frame.camera_to_world, static_cast<int>(m.keyframes.size()),
                      SelectionOptions(m.options));
@@ -318,10 +336,11 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
                    m.options.params, PropOptions(m.options), &next->map);
     next->mean_idepth = next->ComputeMeanIdepth();
     next->id = m.next_id++;
-    kf.map.swap(finalized);
-    kf.mean_idepth = kf.ComputeMeanIdepth();
-    kf.finalized = true;
-    m.keyframes.push_back(next);
+    Keyframe& old = m.WritableCurrent();
+    old.map.swap(finalized);
+    old.mean_idepth = old.ComputeMeanIdepth();
+    old.finalized = true;
+    m.PushKeyframe(next);
     m.has_last = true;
     m.last_timestamp = frame.timestamp;
     result.new_keyframe = true;
@@ -340,15 +359,16 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   request.frame_image = frame_image.ptr<uint8_t>();
   m.scratch.resize(kf.map.size());
   MapUpdateResult update = m.backend->Update(request, m.scratch.data());  // throws: state unchanged
-  kf.map.swap(m.scratch);
-  kf.num_frames_tracked += 1;
-  kf.num_mapped += 1;
-  kf.finalized = false;
-  kf.mean_idepth = kf.ComputeMeanIdepth();
+  Keyframe& out = m.WritableCurrent();  // (kf may be gone: only `out` from here on)
+  out.map.swap(m.scratch);
+  out.num_frames_tracked += 1;
+  out.num_mapped += 1;
+  out.finalized = false;
+  out.mean_idepth = out.ComputeMeanIdepth();
   m.has_last = true;
   m.last_timestamp = frame.timestamp;
   result.mapped = true;
-  result.keyframe_id = kf.id;
+  result.keyframe_id = out.id;
   result.update = std::move(update);
   return result;
 }
@@ -356,8 +376,8 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
 void DepthMapper::Finish() {
   Impl& m = *impl_;
   if (m.keyframes.empty()) return;
-  Keyframe& kf = *m.keyframes.back();
-  if (kf.finalized) return;
+  if (m.keyframes.back()->finalized) return;
+  Keyframe& kf = m.WritableCurrent();
   FinalizeKeyframeMap(kf.image, m.options.params, &kf.map);
   kf.mean_idepth = kf.ComputeMeanIdepth();
   kf.finalized = true;

@@ -221,6 +221,40 @@ TEST(DepthMapperTest, InitializationModes) {
   }
 }
 
+TEST(DepthMapperTest, HandedOutKeyframesNeverChange) {
+  const PinholeCamera c = TestCamera();
+  DepthMapper mapper(c, MappingOptions(), Emulation());
+  mapper.ProcessFrame(PlaneFrame(c, 1.0, 0.0));
+  mapper.ProcessFrame(PlaneFrame(c, 1.1, 0.02));
+  const std::shared_ptr<const Keyframe> held = mapper.current_keyframe();
+  const Snapshot before(mapper);
+  ASSERT_TRUE(mapper.ProcessFrame(PlaneFrame(c, 1.2, 0.04)).mapped);
+  EXPECT_EQ(held->num_mapped, before.num_mapped);
+  EXPECT_EQ(std::memcmp(held->map.data(), before.map.data(), before.map.size() * sizeof(MapPoint)),
+            0);
+  EXPECT_EQ(mapper.current_keyframe()->num_mapped, before.num_mapped + 1);
+  EXPECT_NE(mapper.current_keyframe().get(), held.get());
+  mapper.Finish();
+  EXPECT_FALSE(held->finalized);
+  EXPECT_TRUE(mapper.current_keyframe()->finalized);
+}
+
+TEST(DepthMapperTest, MaxKeyframesBoundsTheStore) {
+  const PinholeCamera c = TestCamera();
+  MappingOptions o;
+  o.max_keyframes = 1;
+  DepthMapper mapper(c, o, Emulation());
+  int new_keyframes = 0;
+  for (int i = 0; i < 24; ++i) {
+    new_keyframes += mapper.ProcessFrame(PlaneFrame(c, 1.0 + 0.05 * i, 0.02 * i)).new_keyframe;
+  }
+  EXPECT_GE(new_keyframes, 2);
+  ASSERT_EQ(mapper.all_keyframes().size(), 1u);
+  EXPECT_EQ(mapper.all_keyframes().front(), mapper.current_keyframe());
+  o.max_keyframes = -1;
+  EXPECT_THROW(mapper.SetOptions(o), std::invalid_argument);
+}
+
 TEST(DepthMapperTest, EmptyStartConvergesOnAPlaneAndMakesKeyframes) {
   const PinholeCamera c = TestCamera();
   DepthMapper mapper(c, MappingOptions(), Emulation());
