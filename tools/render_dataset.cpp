@@ -88,7 +88,8 @@ fdm::render::DatasetJob ParseArgs(int argc, char** argv) {
     } else if (flag == "--fps") {
       job.fps = ParseDouble(flag, value);
     } else if (flag == "--seed") {
-      job.seed = static_cast<uint64_t>(ParseInt(flag, value, 0, std::numeric_limits<long long>::max()));
+      job.seed =
+          static_cast<uint64_t>(ParseInt(flag, value, 0, std::numeric_limits<long long>::max()));
     } else if (flag == "--width") {
       job.width = static_cast<int>(ParseInt(flag, value, 1, 16384));
     } else if (flag == "--height") {

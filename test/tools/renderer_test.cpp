@@ -90,7 +90,8 @@ WarpResult Warp(const cv::Mat& img_a, const cv::Mat& depth_a, const Pose& a_to_w
       // Unoccluded: all four neighbours of A see the same surface.
       bool visible = true;
       for (int k = 0; k < 4 && visible; ++k) {
-        const double da = depth_a.at<float>(static_cast<int>(v) + k / 2, static_cast<int>(u) + k % 2);
+        const double da =
+            depth_a.at<float>(static_cast<int>(v) + k / 2, static_cast<int>(u) + k % 2);
         visible = std::isfinite(da) && std::abs(da - pa.z()) < 0.02 * pa.z();
       }
       if (!visible) continue;
@@ -164,8 +165,8 @@ TEST(RendererGroundTruth, SphereAndBoxDepthAtKnownPixels) {
   scene.AddSphere("ball", sphere, tex);
   // Box whose -z face is the plane z = 3.0 around pixel (20, 90).
   Box box;
-  box.box_to_world.translation() = Eigen::Vector3d((20 - cam.cx) / cam.fx * 3.2,
-                                                   (90 - cam.cy) / cam.fy * 3.2, 3.2);
+  box.box_to_world.translation() =
+      Eigen::Vector3d((20 - cam.cx) / cam.fx * 3.2, (90 - cam.cy) / cam.fy * 3.2, 3.2);
   box.half_size = Eigen::Vector3d(0.2, 0.2, 0.2);
   scene.AddBox("box", box, tex);
   const Renderer renderer(scene, cam, RenderOptions());
@@ -328,9 +329,10 @@ TEST(RendererDataset, WarpingWithGroundTruthReproducesTheNextFrames) {
     const WarpResult wrong = Warp(ia, da, pa, ib, db, pb, ds.camera(), true);
     const WarpResult still = Warp(ib, db, pb, ib, db, pb, ds.camera());
     const WarpResult none = Warp(ia, da, pb, ib, db, pb, ds.camera());  // motion ignored
-    std::printf("%s: warp median |error| %.2f on %zu px; ignoring motion %.2f; wrong convention "
-                "%.2f\n", scene, good.median_abs_error, good.used, none.median_abs_error,
-                wrong.median_abs_error);
+    std::printf(
+        "%s: warp median |error| %.2f on %zu px; ignoring motion %.2f; wrong convention "
+        "%.2f\n",
+        scene, good.median_abs_error, good.used, none.median_abs_error, wrong.median_abs_error);
     EXPECT_GT(good.used, static_cast<size_t>(0.3 * 160 * 120)) << scene;
     EXPECT_LT(good.median_abs_error, 3.0) << scene;
     EXPECT_LT(still.median_abs_error, 1e-6) << scene;
@@ -352,8 +354,8 @@ TEST(RendererImages, WarpHoldsWithNoiseBlurAndGainWithinTheNoise) {
   const Renderer renderer(setup.scene, cam, opt);
   const RenderedFrame a = renderer.Render(setup.trajectory, 0, 0.0);
   const RenderedFrame b = renderer.Render(setup.trajectory, 2, 2 / 30.0);
-  const WarpResult w = Warp(a.image, a.depth, a.camera_to_world, b.image, b.depth,
-                            b.camera_to_world, cam);
+  const WarpResult w =
+      Warp(a.image, a.depth, a.camera_to_world, b.image, b.depth, b.camera_to_world, cam);
   std::printf("noise 2: warp median |error| %.2f on %zu px\n", w.median_abs_error, w.used);
   EXPECT_LT(w.median_abs_error, 4.0);
 

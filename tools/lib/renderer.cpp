@@ -39,7 +39,9 @@ inline uint64_t HashCell(int64_t i, int64_t j, uint64_t seed) {
 }
 
 /// Uniform in [0, 1) from the top 53 bits.
-inline double ToUnit(uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }
+inline double ToUnit(uint64_t h) {
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
 
 inline double Fade(double t) { return t * t * (3.0 - 2.0 * t); }
 
@@ -74,8 +76,8 @@ void Require(bool ok, const std::string& what) {
 // ================================================================ texture
 
 ProceduralTexture::ProceduralTexture(const TextureParams& p) : params_(p) {
-  Require(p.octaves >= 1 && p.octaves <= 12, "texture: octaves must be 1..12, got " +
-                                                 std::to_string(p.octaves));
+  Require(p.octaves >= 1 && p.octaves <= 12,
+          "texture: octaves must be 1..12, got " + std::to_string(p.octaves));
   Require(p.finest_scale > 0 && std::isfinite(p.finest_scale),
           "texture: finest_scale must be > 0, got " + Num(p.finest_scale));
   Require(p.patch_cell > 0 && std::isfinite(p.patch_cell),
@@ -122,7 +124,8 @@ double ProceduralTexture::Noise(double u, double v, double footprint) const {
     if (w == 0) break;  // octaves go from coarse to fine
     // A per-octave lattice offset keeps the octaves' lattice lines apart.
     const double off = 0.37 * static_cast<double>(o);
-    n += w * octave_amplitude_[o] * (2.0 * ValueNoise(u * f + off, v * f - off, octave_seed_[o]) - 1.0);
+    n += w * octave_amplitude_[o] *
+         (2.0 * ValueNoise(u * f + off, v * f - off, octave_seed_[o]) - 1.0);
   }
   return n;
 }
@@ -159,8 +162,8 @@ double ProceduralTexture::Patches(double u, double v, double noise, double value
       p = 0.5 * (a + b) + BandWeight(period, footprint) * (p - 0.5 * (a + b));
     } else if (kind == 2) {  // checker
       const double size = cell * (0.06 + 0.14 * ToUnit(Mix64(h + 8)));
-      const int64_t k = static_cast<int64_t>(std::floor(lu / size)) +
-                        static_cast<int64_t>(std::floor(lv / size));
+      const int64_t k =
+          static_cast<int64_t>(std::floor(lu / size)) + static_cast<int64_t>(std::floor(lv / size));
       p = (k & 1) ? a : b;
       p = 0.5 * (a + b) + BandWeight(size, footprint) * (p - 0.5 * (a + b));
     }
@@ -497,8 +500,8 @@ void AddTable(Scene* s, const std::string& name, const Eigen::Vector3d& top_cent
     const double sx = (k & 1) ? 1 : -1, sy = (k & 2) ? 1 : -1;
     const Eigen::Vector3d c(top_center.x() + sx * (top_half.x() - 0.05),
                             top_center.y() + sy * (top_half.y() - 0.05), leg_h);
-    s->AddBox(name + "_leg" + std::to_string(k), MakeBox(c, Eigen::Vector3d(0.025, 0.025, leg_h), 0),
-              leg_tex);
+    s->AddBox(name + "_leg" + std::to_string(k),
+              MakeBox(c, Eigen::Vector3d(0.025, 0.025, leg_h), 0), leg_tex);
   }
 }
 
@@ -560,7 +563,8 @@ SceneSetup BuildRoom(uint64_t seed) {
   const int floor_t = s.AddTexture(Tex(seed, 1, 0.45, f, 2 * cell));
   const int ceil_t = s.AddTexture(Tex(seed, 2, 0.7, f, 2 * cell));
   std::vector<int> wall_t;
-  for (int k = 0; k < 4; ++k) wall_t.push_back(s.AddTexture(Tex(seed, 3 + k, 0.5 + 0.05 * k, f, cell)));
+  for (int k = 0; k < 4; ++k)
+    wall_t.push_back(s.AddTexture(Tex(seed, 3 + k, 0.5 + 0.05 * k, f, cell)));
   std::vector<int> obj_t;
   for (int k = 0; k < 10; ++k) {
     obj_t.push_back(s.AddTexture(Tex(seed, 20 + k, 0.3 + 0.05 * k, 0.6 * f, 0.5 * cell)));
@@ -652,11 +656,13 @@ SceneSetup BuildCorridor(uint64_t seed, double duration_s) {
              obj_t[(k + 1) % 8]);
     if (ToUnit(Mix64(h + 1)) < 0.6) {
       const double bs = 0.15 + 0.15 * ToUnit(Mix64(h + 2));
-      s.AddBox("crate" + id,
-               MakeBox({x + 1.7, side * (W - bs - 0.05), bs}, {bs, bs, bs}, 20 * ToUnit(Mix64(h + 3))),
-               obj_t[(k + 2) % 8]);
+      s.AddBox(
+          "crate" + id,
+          MakeBox({x + 1.7, side * (W - bs - 0.05), bs}, {bs, bs, bs}, 20 * ToUnit(Mix64(h + 3))),
+          obj_t[(k + 2) % 8]);
     } else {
-      s.AddSphere("ball" + id, MakeSphere({x + 1.7, side * (W - 0.3), 0.2}, 0.2, h), obj_t[(k + 6) % 8]);
+      s.AddSphere("ball" + id, MakeSphere({x + 1.7, side * (W - 0.3), 0.2}, 0.2, h),
+                  obj_t[(k + 6) % 8]);
     }
   }
   Lighting& l = s.lighting();
@@ -705,8 +711,9 @@ void RenderOptions::Validate() const {
 }
 
 PinholeCamera DefaultCamera(int width, int height) {
-  Require(width > 0 && height > 0 && width <= 16384 && height <= 16384,
-          "image size must be 1..16384, got " + std::to_string(width) + "x" + std::to_string(height));
+  Require(
+      width > 0 && height > 0 && width <= 16384 && height <= 16384,
+      "image size must be 1..16384, got " + std::to_string(width) + "x" + std::to_string(height));
   PinholeCamera c;
   c.width = width;
   c.height = height;
@@ -742,9 +749,10 @@ std::vector<std::vector<int>> Renderer::RowCandidates(const Pose& camera_to_worl
     // the crossings of the edges with the plane z = eps.
     Eigen::Vector3d corners[8];
     for (int k = 0; k < 8; ++k) {
-      corners[k] = w2c * Eigen::Vector3d((k & 1) ? objects[i].aabb_max.x() : objects[i].aabb_min.x(),
-                                         (k & 2) ? objects[i].aabb_max.y() : objects[i].aabb_min.y(),
-                                         (k & 4) ? objects[i].aabb_max.z() : objects[i].aabb_min.z());
+      corners[k] =
+          w2c * Eigen::Vector3d((k & 1) ? objects[i].aabb_max.x() : objects[i].aabb_min.x(),
+                                (k & 2) ? objects[i].aabb_max.y() : objects[i].aabb_min.y(),
+                                (k & 4) ? objects[i].aabb_max.z() : objects[i].aabb_min.z());
     }
     auto add = [&](const Eigen::Vector3d& c) {
       const double u = camera_.fx * c.x() / c.z() + camera_.cx;
@@ -836,7 +844,8 @@ cv::Mat Renderer::RenderRadiance(const Pose& camera_to_world, int index) const {
   const Eigen::Matrix3d rot = camera_to_world.linear();
   const Eigen::Vector3d origin = camera_to_world.translation();
   const int K = options_.supersample;
-  const uint64_t frame_seed = Mix64(Mix64(options_.seed ^ 0x5EEDULL) + static_cast<uint64_t>(index));
+  const uint64_t frame_seed =
+      Mix64(Mix64(options_.seed ^ 0x5EEDULL) + static_cast<uint64_t>(index));
   ForRows([&](int y) {
     float* out = radiance.ptr<float>(y);
     std::vector<int> candidates;
@@ -859,7 +868,8 @@ cv::Mat Renderer::RenderRadiance(const Pose& camera_to_world, int index) const {
           px = x - 0.5 + ((s % K) + jx) / K;
           py = y - 0.5 + ((s / K) + jy) / K;
         }
-        const Eigen::Vector3d dc((px - camera_.cx) / camera_.fx, (py - camera_.cy) / camera_.fy, 1.0);
+        const Eigen::Vector3d dc((px - camera_.cx) / camera_.fx, (py - camera_.cy) / camera_.fy,
+                                 1.0);
         const Eigen::Vector3d dir = rot * dc;
         double best = kInf;
         Hit hit;
@@ -883,7 +893,8 @@ double Renderer::Gain(double t) const {
   if (options_.exposure_drift == 0) return 1.0;
   const double p1 = 2 * kPi * ToUnit(Mix64(options_.seed + 101));
   const double p2 = 2 * kPi * ToUnit(Mix64(options_.seed + 102));
-  const double drift = 0.6 * std::sin(2 * kPi * t / 5.3 + p1) + 0.4 * std::sin(2 * kPi * t / 2.1 + p2);
+  const double drift =
+      0.6 * std::sin(2 * kPi * t / 5.3 + p1) + 0.4 * std::sin(2 * kPi * t / 2.1 + p2);
   return 1.0 + options_.exposure_drift * drift;
 }
 
@@ -905,7 +916,8 @@ RenderedFrame Renderer::Render(const Trajectory& trajectory, int index, double t
   }
   f.gain = Gain(t);
   f.image.create(camera_.height, camera_.width, CV_8UC1);
-  const uint64_t noise_seed = Mix64(Mix64(options_.seed ^ 0xA015EULL) + static_cast<uint64_t>(index));
+  const uint64_t noise_seed =
+      Mix64(Mix64(options_.seed ^ 0xA015EULL) + static_cast<uint64_t>(index));
   for (int y = 0; y < camera_.height; ++y) {
     const float* in = radiance.ptr<float>(y);
     uint8_t* out = f.image.ptr<uint8_t>(y);
@@ -928,7 +940,8 @@ RenderedFrame Renderer::Render(const Trajectory& trajectory, int index, double t
 // ============================================================= statistics
 
 double GradientShare(const cv::Mat& grey, double threshold) {
-  Require(grey.type() == CV_8UC1, "GradientShare: need CV_8UC1, got type " + std::to_string(grey.type()));
+  Require(grey.type() == CV_8UC1,
+          "GradientShare: need CV_8UC1, got type " + std::to_string(grey.type()));
   if (grey.rows < 3 || grey.cols < 3) return 0;
   size_t count = 0;
   const double t2 = threshold * threshold;
@@ -954,8 +967,9 @@ cv::Mat ColorizeDepth(const cv::Mat& depth_m, double min_m, double max_m) {
     uint8_t* out = scaled.ptr<uint8_t>(y);
     for (int x = 0; x < depth_m.cols; ++x) {
       const double v = (in[x] - min_m) / (max_m - min_m);
-      out[x] = std::isfinite(v) ? static_cast<uint8_t>(std::round(255 * std::min(1.0, std::max(0.0, v))))
-                                : 0;
+      out[x] = std::isfinite(v)
+                   ? static_cast<uint8_t>(std::round(255 * std::min(1.0, std::max(0.0, v))))
+                   : 0;
     }
   }
   cv::Mat colour;
@@ -975,7 +989,8 @@ void DatasetJob::Validate() const {
   BuildScene(scene, seed, 0);  // throws for an unknown scene
   Require(!out.empty(), "output folder must be given (--out)");
   Require(frames >= 1 && frames <= 1000000, "frames must be >= 1, got " + std::to_string(frames));
-  Require(std::isfinite(fps) && fps > 0 && fps <= 10000, "fps must be in (0, 10000], got " + Num(fps));
+  Require(std::isfinite(fps) && fps > 0 && fps <= 10000,
+          "fps must be in (0, 10000], got " + Num(fps));
   DefaultCamera(width, height);
   render.Validate();
 }
@@ -1014,7 +1029,8 @@ void WritePreview(const std::string& file, const std::string& title,
   // Colour scale legend.
   const int lx = 10, ly = header + 2 * th + 8, lw = sheet.cols - 20, lh = 12;
   cv::Mat ramp(1, lw, CV_32FC1);
-  for (int x = 0; x < lw; ++x) ramp.at<float>(0, x) = static_cast<float>(dmin + (dmax - dmin) * x / (lw - 1.0));
+  for (int x = 0; x < lw; ++x)
+    ramp.at<float>(0, x) = static_cast<float>(dmin + (dmax - dmin) * x / (lw - 1.0));
   cv::Mat bar;
   cv::resize(ColorizeDepth(ramp, dmin, dmax), bar, {lw, lh}, 0, 0, cv::INTER_NEAREST);
   bar.copyTo(sheet(cv::Rect(lx, ly, lw, lh)));
@@ -1053,7 +1069,8 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
        << job.width << "x" << job.height << " frames " << job.frames << " fps " << job.fps
        << " supersample " << options.supersample << " noise " << options.noise_sigma
        << " exposure-drift " << options.exposure_drift << " motion-blur " << options.motion_blur
-       << "\n" << setup.description;
+       << "\n"
+       << setup.description;
   TumWriter writer(job.out, camera, desc.str());
 
   DatasetSummary sum;
@@ -1111,8 +1128,8 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
   sum.seconds_per_frame = render_seconds / job.frames;
   sum.cpu_seconds_per_frame = cpu_sum / job.frames;
   sum.gradient_share = share_sum / job.frames;
-  sum.unknown_depth_share =
-      static_cast<double>(unknown) / (static_cast<double>(job.frames) * camera.width * camera.height);
+  sum.unknown_depth_share = static_cast<double>(unknown) /
+                            (static_cast<double>(job.frames) * camera.width * camera.height);
   if (job.frames > 1) {
     sum.mean_translation_per_frame = trans_sum / (job.frames - 1);
     sum.mean_rotation_per_frame = rot_sum / (job.frames - 1);

@@ -40,14 +40,14 @@ namespace render {
 /// random sharp-edged patches (solid rectangles, stripes, checkers).
 struct TextureParams {
   uint64_t seed = 1;
-  double base = 0.5;              ///< mean albedo, 0..1
-  double noise_amplitude = 0.1;   ///< albedo range of the coarsest octave
-  double finest_scale = 0.01;     ///< m, lattice spacing of the finest octave
-  int octaves = 5;                ///< each coarser octave doubles the spacing
-  double persistence = 0.8;       ///< amplitude ratio finer / coarser octave
-  double patch_cell = 0.3;        ///< m, cell size of the coarse patch layer
-  double patch_probability = 0.6; ///< share of cells holding a patch
-  double patch_contrast = 0.35;   ///< albedo spread of patch values
+  double base = 0.5;               ///< mean albedo, 0..1
+  double noise_amplitude = 0.1;    ///< albedo range of the coarsest octave
+  double finest_scale = 0.01;      ///< m, lattice spacing of the finest octave
+  int octaves = 5;                 ///< each coarser octave doubles the spacing
+  double persistence = 0.8;        ///< amplitude ratio finer / coarser octave
+  double patch_cell = 0.3;         ///< m, cell size of the coarse patch layer
+  double patch_probability = 0.6;  ///< share of cells holding a patch
+  double patch_contrast = 0.35;    ///< albedo spread of patch values
 };
 
 class ProceduralTexture {
@@ -118,22 +118,23 @@ struct SceneObject {
 
 struct PointLight {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  double power = 0.5;   ///< irradiance factor at distance 0
-  double range = 3.0;   ///< m, falloff 1 / (1 + (d / range)^2)
+  double power = 0.5;  ///< irradiance factor at distance 0
+  double range = 3.0;  ///< m, falloff 1 / (1 + (d / range)^2)
 };
 
 struct Lighting {
   double ambient = 0.45;
-  Eigen::Vector3d sun_direction = Eigen::Vector3d(0.3, -0.5, 1.0).normalized();  ///< towards the light
+  Eigen::Vector3d sun_direction =
+      Eigen::Vector3d(0.3, -0.5, 1.0).normalized();  ///< towards the light
   double sun_power = 0.35;
   std::vector<PointLight> point_lights;
 };
 
 /// The nearest intersection of a ray with the scene.
 struct Hit {
-  double t = 0;       ///< ray parameter (z-depth for camera rays)
+  double t = 0;  ///< ray parameter (z-depth for camera rays)
   int object = -1;
-  int face = 0;       ///< box face 0..5 (axis * 2 + (sign > 0))
+  int face = 0;  ///< box face 0..5 (axis * 2 + (sign > 0))
 };
 
 /// Surface attributes at a hit.
@@ -248,10 +249,10 @@ struct RenderOptions {
 PinholeCamera DefaultCamera(int width, int height);
 
 struct RenderedFrame {
-  cv::Mat image;           ///< CV_8UC1
-  cv::Mat depth;           ///< CV_32FC1, metres, NaN where nothing is hit
+  cv::Mat image;  ///< CV_8UC1
+  cv::Mat depth;  ///< CV_32FC1, metres, NaN where nothing is hit
   Pose camera_to_world = Pose::Identity();
-  double gain = 1;         ///< exposure gain applied
+  double gain = 1;  ///< exposure gain applied
 };
 
 class Renderer {
@@ -297,26 +298,26 @@ cv::Mat ColorizeDepth(const cv::Mat& depth_m, double min_m, double max_m);
 
 struct DatasetJob {
   std::string scene = "room";
-  std::string out;               ///< output folder (TUM layout)
+  std::string out;  ///< output folder (TUM layout)
   int frames = 60;
   double fps = 30;
   uint64_t seed = 1;
   int width = 640, height = 480;
   RenderOptions render;
-  std::string preview;           ///< PNG path of a contact sheet, empty = none
+  std::string preview;  ///< PNG path of a contact sheet, empty = none
 
   void Validate() const;
 };
 
 struct DatasetSummary {
   int frames = 0;
-  double seconds_per_frame = 0;          ///< mean wall time of rendering (no I/O)
-  double cpu_seconds_per_frame = 0;      ///< mean process CPU time of rendering (all threads)
-  double gradient_share = 0;             ///< mean over frames, threshold 5
-  double min_depth = 0, max_depth = 0;   ///< over all valid ground-truth pixels, m
-  double unknown_depth_share = 0;        ///< NaN or beyond the 16-bit PNG range
-  double mean_translation_per_frame = 0; ///< m
-  double mean_rotation_per_frame = 0;    ///< deg
+  double seconds_per_frame = 0;           ///< mean wall time of rendering (no I/O)
+  double cpu_seconds_per_frame = 0;       ///< mean process CPU time of rendering (all threads)
+  double gradient_share = 0;              ///< mean over frames, threshold 5
+  double min_depth = 0, max_depth = 0;    ///< over all valid ground-truth pixels, m
+  double unknown_depth_share = 0;         ///< NaN or beyond the 16-bit PNG range
+  double mean_translation_per_frame = 0;  ///< m
+  double mean_rotation_per_frame = 0;     ///< deg
 };
 
 /// Renders `job.frames` frames and writes them through fdm::TumWriter;
