@@ -1,0 +1,265 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// benchmark_map_update: times one real map update on every backend, in one
+// run, and prints the times and their ratios (BENCHMARKS.md).
+//
+// The update is taken from a dataset: the mapper runs with the emulation
+// until its --frame-th map update, whose request (the
+// keyframe map, both images, the parameter block) is recorded and replayed
+// --repeats times on each backend. All outputs are checked to be
+// byte-identical to the dataflow emulation's.
+//
+//   benchmark_map_update --dataset DIR [--frame N=20] [--repeats R=5]
+//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fpga_depth_mapper/backend_factory.h"
+#include "fpga_depth_mapper/cycle_model.h"
+#include "fpga_depth_mapper/dataset.h"
+#include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/emulation_backend.h"
+
+namespace {
+
+// A copy of one update request with owned buffers.
+struct RecordedRequest {
+  fdm::ParamBlock params{};
+  std::vector<fdm::MapPoint> map_in;
+  std::vector<uint8_t> keyframe_image, frame_image;
+  bool valid = false;
+
+  fdm::MapUpdateRequest View() const {
+    fdm::MapUpdateRequest r;
+    r.params = &params;
+    r.map_in = map_in.data();
+    r.keyframe_image = keyframe_image.data();
+    r.frame_image = frame_image.data();
+    return r;
+  }
+};
+
+// Forwards to an inner backend and records the request of update number
+// `record_index` (0-based).
+class RecordingBackend : public fdm::MapUpdateBackend {
+ public:
+  RecordingBackend(std::shared_ptr<fdm::MapUpdateBackend> inner, int record_index)
+      : inner_(std::move(inner)), record_index_(record_index) {}
+  std::string Name() const override { return inner_->Name(); }
+  fdm::MapUpdateResult Update(const fdm::MapUpdateRequest& request,
+                              fdm::MapPoint* map_out) override {
+    if (count_++ == record_index_) {
+      const size_t n = static_cast<size_t>(request.params->width) * request.params->height;
+      recorded_.params = *request.params;
+      recorded_.map_in.assign(request.map_in, request.map_in + n);
+      recorded_.keyframe_image.assign(request.keyframe_image, request.keyframe_image + n);
+      recorded_.frame_image.assign(request.frame_image, request.frame_image + n);
+      recorded_.valid = true;
+    }
+    return inner_->Update(request, map_out);
+  }
+  const RecordedRequest& recorded() const { return recorded_; }
+
+ private:
+  std::shared_ptr<fdm::MapUpdateBackend> inner_;
+  int record_index_;
+  int count_ = 0;
+  RecordedRequest recorded_;
+};
+
+struct Args {
+  std::string dataset, markdown;
+  int frame = 20, repeats = 5;
+  std::vector<int> threads = {1, 2, 4};
+  bool device_model = true;
+};
+
+[[noreturn]] void Usage(const std::string& error) {
+  std::cerr << "error: " << error << "\n"
+            << "usage: benchmark_map_update --dataset DIR [--frame N] [--repeats R]\n"
+            << "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n";
+  std::exit(2);
+}
+
+int ParsePositive(const std::string& flag, const std::string& value) {
+  try {
+    size_t used = 0;
+    const int v = std::stoi(value, &used);
+    if (used == value.size() && v > 0) return v;
+  } catch (const std::exception&) {
+  }
+  Usage(flag + " needs a positive integer, got '" + value + "'");
+}
+
+Args ParseArgs(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string f = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) Usage(f + " needs a value");
+      return argv[++i];
+    };
+    if (f == "--dataset") {
+      a.dataset = value();
+    } else if (f == "--frame") {
+      a.frame = ParsePositive(f, value());
+    } else if (f == "--repeats") {
+      a.repeats = ParsePositive(f, value());
+    } else if (f == "--threads-list") {
+      a.threads.clear();
+      std::stringstream s(value());
+      std::string item;
+      while (std::getline(s, item, ',')) a.threads.push_back(ParsePositive(f, item));
+    } else if (f == "--no-device-model") {
+      a.device_model = false;
+    } else if (f == "--markdown") {
+      a.markdown = value();
+    } else {
+      Usage("unknown flag '" + f + "'");
+    }
+  }
+  if (a.dataset.empty()) Usage("--dataset is required");
+  return a;
+}
+
+struct Timing {
+  std::string name;
+  double median_ms = 0, min_ms = 0;
+  bool identical = false;
+};
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+Timing TimeBackend(const std::string& name, fdm::MapUpdateBackend& backend,
+                   const RecordedRequest& request, const std::vector<fdm::MapPoint>& reference,
+                   int repeats) {
+  std::vector<fdm::MapPoint> out(request.map_in.size());
+  std::vector<double> ms;
+  Timing t;
+  t.name = name;
+  t.identical = true;
+  for (int r = 0; r < repeats; ++r) {
+    std::memset(static_cast<void*>(out.data()), 0xA5, out.size() * sizeof(fdm::MapPoint));
+    const auto t0 = std::chrono::steady_clock::now();
+    const fdm::MapUpdateResult result = backend.Update(request.View(), out.data());
+    const auto t1 = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    if (result.fell_back) {
+      throw std::runtime_error(name + " fell back to the emulation: " + result.note);
+    }
+    if (!reference.empty() &&
+        std::memcmp(out.data(), reference.data(), out.size() * sizeof(fdm::MapPoint)) != 0) {
+      t.identical = false;
+    }
+    std::fprintf(stderr, "\r  %-24s run %d/%d  %.1f ms   ", name.c_str(), r + 1, repeats,
+                 ms.back());
+  }
+  std::fprintf(stderr, "\n");
+  t.median_ms = Median(ms);
+  t.min_ms = *std::min_element(ms.begin(), ms.end());
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = ParseArgs(argc, argv);
+  try {
+    fdm::TumDataset dataset(args.dataset);
+    // 1. Run the mapper up to the recorded update.
+    auto recorder = std::make_shared<RecordingBackend>(
+        std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0),
+        args.frame - 1);
+    fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions{}, recorder);
+    const int n = static_cast<int>(dataset.size());
+    for (int i = 0; i < n && !recorder->recorded().valid; ++i) {
+      fdm::Frame f;
+      f.timestamp = dataset.frames()[i].timestamp;
+      f.image = dataset.LoadImage(i);
+      f.camera_to_world = dataset.frames()[i].camera_to_world;
+      mapper.ProcessFrame(f);
+      std::fprintf(stderr, "\rpreparing: frame %d (recording update %d)", i + 1, args.frame);
+    }
+    std::fprintf(stderr, "\n");
+    const RecordedRequest& request = recorder->recorded();
+    if (!request.valid) {
+      throw std::runtime_error("the dataset has fewer than " + std::to_string(args.frame) +
+                               " map updates");
+    }
+
+    // 2. The reference output and its statistics (dataflow emulation).
+    fdm::EmulationBackend dataflow(fdm::EmulationMode::kDataflow);
+    std::vector<fdm::MapPoint> reference(request.map_in.size());
+    const fdm::MapUpdateResult ref = dataflow.Update(request.View(), reference.data());
+    const fdm::CycleEstimate model =
+        fdm::ModelUpdate(fdm::CycleModelConfig{}, request.params, reference.data(), ref.stats);
+
+    // 3. Time every backend.
+    std::vector<Timing> timings;
+    timings.push_back(TimeBackend("emulation dataflow", dataflow, request, reference,
+                                  args.repeats));
+    for (int t : args.threads) {
+      fdm::EmulationBackend parallel(fdm::EmulationMode::kParallel, t);
+      timings.push_back(TimeBackend("emulation parallel x" + std::to_string(t), parallel,
+                                    request, reference, args.repeats));
+    }
+    if (args.device_model) {
+      fdm::BackendOptions o;
+      o.backend = "device-model";
+      std::shared_ptr<fdm::MapUpdateBackend> dm = fdm::CreateBackend(o);
+      timings.push_back(TimeBackend("device model", *dm, request, reference, args.repeats));
+    }
+
+    // 4. Report.
+    std::ostringstream md;
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "Map update %d of `%s`: %ux%u, %u points scanned, "
+                  "%u scan steps, %u valid points after the update.\n\n",
+                  args.frame, args.dataset.c_str(), request.params.width, request.params.height,
+                  ref.stats.points_scanned, ref.stats.scan_steps, ref.stats.valid_points);
+    md << line;
+    md << "| backend | median ms | min ms | vs dataflow | output identical |\n";
+    md << "|---|---:|---:|---:|---|\n";
+    const double base = timings.front().median_ms;
+    for (const Timing& t : timings) {
+      std::snprintf(line, sizeof line, "| %s | %.1f | %.1f | %.2fx | %s |\n", t.name.c_str(),
+                    t.median_ms, t.min_ms, base / t.median_ms, t.identical ? "yes" : "NO");
+      md << line;
+    }
+    std::snprintf(line, sizeof line,
+                  "| cycle model, 100 MHz (compute %.2f ms, frame cache load %.2f ms) | %.2f | "
+                  "| %.2fx | (model) |\n",
+                  model.compute_ms, model.cache_load_ms, model.total_ms, base / model.total_ms);
+    md << line;
+    std::cout << md.str();
+    if (!args.markdown.empty()) {
+      std::ofstream f(args.markdown);
+      f << md.str();
+      if (!f) throw std::runtime_error("cannot write " + args.markdown);
+    }
+    for (const Timing& t : timings) {
+      if (!t.identical) {
+        std::cerr << "error: " << t.name << " output differs from the dataflow emulation\n";
+        return 1;
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "benchmark_map_update: " << e.what() << "\n";
+    return 1;
+  }
+}
