@@ -438,6 +438,24 @@ TEST(RenderDatasetCli, BadFlagsExitWithCode2) {
   EXPECT_EQ(run("--scene desk --out " + out + " --width"), 2);
   EXPECT_EQ(run("--scene corridor --out " + out + " --frames 2 --width 64 --height 48"), 0);
   EXPECT_EQ(TumDataset(out).size(), 2u);
+  EXPECT_EQ(access((out + "/exposure.txt").c_str(), F_OK), -1) << "no drift, no exposure.txt";
+  const std::string drift = TempDir("cli_drift");
+  EXPECT_EQ(run("--scene desk --out " + drift +
+                " --frames 2 --width 64 --height 48 "
+                "--exposure-drift 0.2 --noise 1 --motion-blur 2 --supersample 1"),
+            0);
+  std::istringstream gains(ReadBytes(drift + "/exposure.txt"));
+  std::string line;
+  int rows = 0;
+  while (std::getline(gains, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    double ts = -1, gain = 0;
+    std::istringstream(line) >> ts >> gain;
+    EXPECT_GT(gain, 0.79);
+    EXPECT_LT(gain, 1.21);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
 }
 
 }  // namespace

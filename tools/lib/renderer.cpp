@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -1079,6 +1080,7 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
   double render_seconds = 0, cpu_sum = 0, share_sum = 0, trans_sum = 0, rot_sum = 0;
   size_t unknown = 0;
   std::vector<std::pair<int, RenderedFrame>> preview;
+  std::ostringstream gains;  // exposure.txt, written only with a gain drift
   const int mid = job.frames / 2, last = job.frames - 1;
   Pose previous = Pose::Identity();
   for (int i = 0; i < job.frames; ++i) {
@@ -1113,6 +1115,7 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
     }
     previous = frame.camera_to_world;
     writer.AddFrame(t, frame.image, frame.camera_to_world, png_depth);
+    gains << FormatTimestamp(t) << " " << std::setprecision(9) << frame.gain << "\n";
     if (progress) {
       *progress << "frame " << (i + 1) << "/" << job.frames << "  " << std::fixed
                 << std::setprecision(3) << seconds << " s/frame (mean " << render_seconds / (i + 1)
@@ -1124,6 +1127,12 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
     }
   }
   writer.Close();
+  if (options.exposure_drift > 0) {
+    const std::string file = job.out + "/exposure.txt";
+    std::ofstream out(file);
+    out << "# exposure gain applied to each frame (timestamp gain)\n" << gains.str();
+    if (!out.good()) throw std::runtime_error(file + ": cannot write");
+  }
   sum.frames = job.frames;
   sum.seconds_per_frame = render_seconds / job.frames;
   sum.cpu_seconds_per_frame = cpu_sum / job.frames;

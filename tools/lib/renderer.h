@@ -320,7 +320,8 @@ struct DatasetSummary {
   double mean_rotation_per_frame = 0;     ///< deg
 };
 
-/// Renders `job.frames` frames and writes them through fdm::TumWriter;
+/// Renders `job.frames` frames and writes them through fdm::TumWriter (plus
+/// exposure.txt, "timestamp gain" per frame, when there is a gain drift);
 /// prints one progress line per frame to `progress` (may be null).
 DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress);
 
