@@ -25,7 +25,8 @@ namespace {
 struct SceneCase {
   std::string scene;
   int frames;
-  double min_density;  // of the pooled keyframes
+  double min_density;       // pooled; LSD-SLAM's own density on such scenes (issue 3)
+  double max_median_error;  // pooled
 };
 
 struct Outcome {
@@ -81,19 +82,22 @@ TEST_P(EndToEndTest, RenderedSequenceMeetsTheTargets) {
               o.seconds);
   EXPECT_GE(o.keyframes, 2u);
   // Targets at 640x480: within10 >= 0.95, median <= 0.005. At half the
-  // resolution the disparity per pixel halves; margins accordingly.
+  // resolution the disparity per pixel halves, and 30 frames are a short
+  // baseline; margins accordingly (the corridor reaches 12 m with forward
+  // motion: more). Measured (320x240): room 0.46 %, desk 0.34 %, corridor 1.1 %.
   EXPECT_GE(o.pooled.within10, 0.90);
-  EXPECT_LE(o.pooled.median_rel_error, 0.01);
+  EXPECT_LE(o.pooled.median_rel_error, c.max_median_error);
   EXPECT_GE(o.pooled.density, c.min_density);
   // The first keyframe (empty start, metric poses) converges too.
   EXPECT_GE(o.first.within10, 0.85);
-  EXPECT_LE(o.first.median_rel_error, 0.015);
+  EXPECT_LE(o.first.median_rel_error, 1.5 * c.max_median_error);
   EXPECT_GT(o.first.density, 0.5 * c.min_density);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, EndToEndTest,
-                         ::testing::Values(SceneCase{"room", 30, 0.15},
-                                           SceneCase{"desk", 30, 0.08}),
+                         ::testing::Values(SceneCase{"room", 30, 0.41, 0.01},
+                                           SceneCase{"desk", 30, 0.23, 0.01},
+                                           SceneCase{"corridor", 30, 0.23, 0.015}),
                          [](const ::testing::TestParamInfo<SceneCase>& info) {
                            return info.param.scene;
                          });
