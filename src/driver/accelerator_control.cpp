@@ -2,6 +2,7 @@
 #include "src/driver/accelerator_control.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -84,6 +85,9 @@ void AcceleratorControl::Start(WaitMode mode) {
     io_->Write32(regs::kGie, 0u);
     io_->Write32(regs::kIer, 0u);
   }
+  // The buffers' last CPU writes (coherent buffers have no sync syscall in
+  // between) must be visible before the core starts reading them.
+  std::atomic_thread_fence(std::memory_order_seq_cst);
   io_->Write32(regs::kApCtrl, regs::kApStart);
   running_ = true;
   ++counters_.starts;
@@ -157,6 +161,7 @@ WaitResult AcceleratorControl::WaitDone(double timeout_ms) {
     r.missed_interrupt = true;
     counters_.missed_interrupts += jumps;
   }
+  std::atomic_thread_fence(std::memory_order_seq_cst);  // no buffer reads before done was seen
   switch (r.outcome) {
     case WaitOutcome::kDone: ++counters_.done; break;
     case WaitOutcome::kTimeout: ++counters_.timeouts; break;
