@@ -87,6 +87,9 @@ class AcceleratorControl {
 
   const ControlCounters& counters() const { return counters_; }
   InterruptChannel& interrupt() { return irq_; }
+  /// The mode Reset() assumes before the first Start() (polling: the
+  /// interrupt fd is never touched, for a UIO node without an interrupt).
+  void set_wait_mode(WaitMode mode) { mode_ = mode; }
   /// Slice of an interrupt wait between AP_CTRL checks.
   void set_lost_interrupt_check_ms(int ms) { slice_ms_ = ms; }
 

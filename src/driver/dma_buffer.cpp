@@ -103,7 +103,15 @@ void DmaBuffer::Sync(const char* attribute, size_t offset, size_t size, DmaDirec
     throw DriverError(s.str(), sysfs_dir_);
   }
   if (coherent_ || size == 0) return;
-  sysfs::WriteString(sysfs_dir_ + "/" + attribute, EncodeUdmabufSync(offset, size, dir));
+  const std::string path = sysfs_dir_ + "/" + attribute;
+  try {
+    sysfs::WriteString(path, EncodeUdmabufSync(offset, size, dir));
+  } catch (const DriverError& e) {
+    if (e.errno_value() == EACCES || e.errno_value() == EPERM) {
+      ThrowOpenError("the cache-sync attribute of u-dma-buf '" + name_ + "'", path, e.errno_value());
+    }
+    throw;
+  }
   ++sync_writes_;
 }
 

@@ -57,6 +57,7 @@ FpgaBackend::FpgaBackend(std::shared_ptr<DeviceIo> io, std::shared_ptr<DmaMemory
       << regs::kWindowBytes;
     throw DriverError(s.str(), io_->Describe());
   }
+  control_.set_wait_mode(options_.wait_mode);
   if (!control_.Reset()) {
     Disable("the accelerator on " + io_->Describe() + " is not idle after a reset (AP_CTRL=" +
             std::to_string(control_.ReadStatus().raw) + ")");
