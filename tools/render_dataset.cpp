@@ -20,6 +20,7 @@ const char* const kUsage =
     "usage: render_dataset --scene desk|room|corridor --out DIR [options]\n"
     "  --frames N          number of frames (default 60)\n"
     "  --fps F             frame rate, Hz (default 30)\n"
+    "  --start-time T      timestamp of the first frame, s (default 1, > 0)\n"
     "  --seed S            texture / noise seed, unsigned integer (default 1)\n"
     "  --width W           image width (default 640)\n"
     "  --height H          image height (default 480)\n"
@@ -87,6 +88,11 @@ fdm::render::DatasetJob ParseArgs(int argc, char** argv) {
       job.frames = static_cast<int>(ParseInt(flag, value, 1, 1000000));
     } else if (flag == "--fps") {
       job.fps = ParseDouble(flag, value);
+    } else if (flag == "--start-time") {
+      job.start_time = ParseDouble(flag, value);
+      if (!(job.start_time > 0)) {
+        throw UsageError("--start-time must be positive, got " + value);
+      }
     } else if (flag == "--seed") {
       job.seed =
           static_cast<uint64_t>(ParseInt(flag, value, 0, std::numeric_limits<long long>::max()));

@@ -304,8 +304,9 @@ TEST(RendererDataset, SameJobWritesByteIdenticalFilesInTheTumLayout) {
   EXPECT_DOUBLE_EQ(cam.fx, 131.25);
   EXPECT_DOUBLE_EQ(cam.cx, 79.5);
   EXPECT_FALSE(da.input_camera().HasDistortion());
-  // Frame timestamps follow the frame rate.
-  EXPECT_NEAR(da.frames()[2].timestamp, 2 / 30.0, 1e-6);
+  // Frame timestamps start at start_time and follow the frame rate.
+  EXPECT_NEAR(da.frames()[0].timestamp, job.start_time, 1e-6);
+  EXPECT_NEAR(da.frames()[2].timestamp, job.start_time + 2 / 30.0, 1e-6);
 }
 
 TEST(RendererDataset, WarpingWithGroundTruthReproducesTheNextFrames) {

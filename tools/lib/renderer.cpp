@@ -1114,8 +1114,8 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
       rot_sum += RotationAngleDeg(previous, frame.camera_to_world);
     }
     previous = frame.camera_to_world;
-    writer.AddFrame(t, frame.image, frame.camera_to_world, png_depth);
-    gains << FormatTimestamp(t) << " " << std::setprecision(9) << frame.gain << "\n";
+    writer.AddFrame(job.start_time + t, frame.image, frame.camera_to_world, png_depth);
+    gains << FormatTimestamp(job.start_time + t) << " " << std::setprecision(9) << frame.gain << "\n";
     if (progress) {
       *progress << "frame " << (i + 1) << "/" << job.frames << "  " << std::fixed
                 << std::setprecision(3) << seconds << " s/frame (mean " << render_seconds / (i + 1)

@@ -301,6 +301,9 @@ struct DatasetJob {
   std::string out;  ///< output folder (TUM layout)
   int frames = 60;
   double fps = 30;
+  /// Timestamp of the first frame, s. Positive, as ROS time 0 means "latest"
+  /// for tf and cannot be recorded in a bag.
+  double start_time = 1.0;
   uint64_t seed = 1;
   int width = 640, height = 480;
   RenderOptions render;
