@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds the package and runs every test: gtest
 # unit tests per layer, rostest checks, the HLS C-simulation testbench with
-# g++, catkin_lint. Works from any directory. Exit code != 0 if any fails.
+# g++ (also cross-compiled for armhf and arm64 and run under qemu),
+# catkin_lint. Works from any directory. Exit code != 0 if any fails.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 start=$(date +%s)
 fdm_install_deps
@@ -16,6 +17,11 @@ rm -rf "$FDM_WS/build/test_results"
 fdm_log "running tests (log: $FDM_WS/test.log)"
 set +e
 (cd "$FDM_WS" && catkin_make run_tests -j1 > "$FDM_WS/test.log" 2>&1)
+# The golden vectors on the boards' CPUs (armhf, arm64) under qemu; a
+# failure shows in the JUnit results below.
+bash "$FDM_REPO/scripts/cross_check_arm.sh" "$FDM_WS/cross" >> "$FDM_WS/test.log" 2>&1
+mkdir -p "$FDM_WS/build/test_results/fpga_depth_mapper"
+cp "$FDM_WS"/cross/results/*.xml "$FDM_WS/build/test_results/fpga_depth_mapper/" 2>/dev/null
 set -e
 grep -E "^\[ *(RUN|OK|FAILED|SKIPPED|PASSED) *\]|^\[Testcase|^\[ROSTEST\]|FAILURE|tests? (passed|failed)" \
   "$FDM_WS/test.log" | grep -vE "^\[ RUN" | tail -n 400 || true
