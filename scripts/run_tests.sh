@@ -20,6 +20,7 @@ set +e
 # The golden vectors on the boards' CPUs (armhf, arm64) under qemu; a
 # failure shows in the JUnit results below.
 bash "$FDM_REPO/scripts/cross_check_arm.sh" "$FDM_WS/cross" >> "$FDM_WS/test.log" 2>&1
+cross_rc=$?
 mkdir -p "$FDM_WS/build/test_results/fpga_depth_mapper"
 cp "$FDM_WS"/cross/results/*.xml "$FDM_WS/build/test_results/fpga_depth_mapper/" 2>/dev/null
 set -e
@@ -38,6 +39,11 @@ if [ -z "$summary" ] || [ "${total:-0}" -eq 0 ]; then
   exit 1
 fi
 failed=$((errors + failures))
+if [ "$cross_rc" -ne 0 ]; then
+  fdm_log "ARM cross check failed (see $FDM_WS/test.log)"
+  failed=$((failed + 1))
+  rc=1
+fi
 passed=$((total - failed - skipped))
 echo "wall time: $(( $(date +%s) - start )) s"
 echo "$passed passed, $failed failed, $skipped skipped"
