@@ -2,6 +2,7 @@
 #include "src/driver/dma_buffer.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -73,6 +74,12 @@ std::unique_ptr<DmaBuffer> DmaBuffer::Open(const std::string& name, const Udmabu
   }
   b->fd_ = ::open(b->dev_path_.c_str(), O_RDWR | O_CLOEXEC);
   if (b->fd_ < 0) ThrowOpenError("u-dma-buf '" + name + "'", b->dev_path_, errno);
+  if (::flock(b->fd_, LOCK_EX | LOCK_NB) != 0) {
+    throw DriverError("u-dma-buf '" + name + "' at " + b->dev_path_ +
+                          " is in use by another driver instance (another node, offline_mapper "
+                          "or fpga_selftest?)",
+                      b->dev_path_, errno);
+  }
   void* p = ::mmap(nullptr, b->size_, PROT_READ | PROT_WRITE, MAP_SHARED, b->fd_, 0);
   if (p == MAP_FAILED) {
     std::ostringstream s;

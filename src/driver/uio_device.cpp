@@ -2,6 +2,7 @@
 #include "src/driver/uio_device.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -97,6 +98,17 @@ UioDevice::UioDevice(UioInfo info, size_t min_window) : info_(std::move(info)) {
   }
   fd_ = ::open(info_.dev_path.c_str(), O_RDWR | O_CLOEXEC);
   if (fd_ < 0) ThrowOpenError("UIO device '" + info_.name + "'", info_.dev_path, errno);
+  // One driver per core: a second process (or backend) would interleave
+  // register writes and steal interrupts.
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw DriverError("UIO device '" + info_.name + "' at " + info_.dev_path +
+                          " is in use by another driver instance (another node, offline_mapper "
+                          "or fpga_selftest?)",
+                      info_.dev_path, err);
+  }
   void* p = ::mmap(nullptr, info_.map_size, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, 0);
   if (p == MAP_FAILED) {
     const int err = errno;

@@ -118,6 +118,16 @@ TEST(UioDevice, MapsTheRegisterWindowAndWritesRegisters) {
   EXPECT_GE(dev->InterruptFd(), 0);
 }
 
+TEST(UioDevice, SecondOpenIsRefusedWhileTheFirstLives) {
+  TempDir t;
+  AddUio(t, 0, "fdm_map_update", "0x10000", 0x10000);
+  auto first = UioDevice::Open("fdm_map_update", FakeUio(t));
+  const std::string m = ErrorOf([&] { UioDevice::Open("fdm_map_update", FakeUio(t)); });
+  EXPECT_NE(m.find("is in use by another driver instance"), std::string::npos) << m;
+  first.reset();
+  EXPECT_NO_THROW(UioDevice::Open("fdm_map_update", FakeUio(t)));
+}
+
 TEST(UioDevice, ResetGpioIsFoundAndPulsed) {
   TempDir t;
   AddUio(t, 0, "fdm_map_update", "0x10000", 0x10000);
@@ -219,6 +229,15 @@ TEST(Udmabuf, OpensMapsAndSyncsThroughSysfs) {
   EXPECT_EQ(t.Read("sys/class/u-dma-buf/udmabuf0/sync_for_cpu"), "0x0000300000000049");
   EXPECT_EQ(b->sync_writes(), 2u);
   EXPECT_THROW(b->SyncForCpu((1 << 20) - 16, 32, DmaDirection::kFromDevice), DriverError);
+}
+
+TEST(Udmabuf, SecondOpenIsRefusedWhileTheFirstLives) {
+  TempDir t;
+  AddUdmabuf(t, "udmabuf0", "0x38000000", 4096, false);
+  auto first = DmaBuffer::Open("udmabuf0", FakeUdmabuf(t));
+  EXPECT_THROW(DmaBuffer::Open("udmabuf0", FakeUdmabuf(t)), DriverError);
+  first.reset();
+  EXPECT_NO_THROW(DmaBuffer::Open("udmabuf0", FakeUdmabuf(t)));
 }
 
 TEST(Udmabuf, CoherentBufferNeedsNoSync) {
