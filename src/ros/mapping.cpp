@@ -83,8 +83,8 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
 
   // Outputs first, so that a frame never finds a publisher missing.
   image_transport::ImageTransport pit(pnh_);
-  depth_pub_ = pnh_.advertise<sensor_msgs::Image>(ros_node::kDepthTopic, 2);
-  depth_info_pub_ = pnh_.advertise<sensor_msgs::CameraInfo>(ros_node::kDepthCameraInfoTopic, 2);
+  depth_pub_ = pnh_.advertise<sensor_msgs::Image>(ros_node::kDepthTopic, 5);
+  depth_info_pub_ = pnh_.advertise<sensor_msgs::CameraInfo>(ros_node::kDepthCameraInfoTopic, 5);
   variance_pub_ = pnh_.advertise<sensor_msgs::Image>(ros_node::kDepthVarianceTopic, 2);
   depth_color_pub_ = pit.advertise(ros_node::kDepthColorTopic, 2);
   points_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>(ros_node::kPointsTopic, 2);
@@ -131,9 +131,9 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
       image_sub_, info_sub_, kInputQueue);
   sync_->registerCallback(&Mapping::OnImage, this);
 
-  NODELET_INFO("mapping: backend %s%s%s, poses from %s, world frame \"%s\"; image %s, camera_info %s",
-               backend_->Name().c_str(), backend_note_.empty() ? "" : " — ",
-               backend_note_.c_str(),
+  NODELET_INFO("mapping: backend %s%s%s%s, poses from %s, world frame \"%s\"; image %s, camera_info %s",
+               backend_->Name().c_str(), backend_note_.empty() ? "" : " (",
+               backend_note_.c_str(), backend_note_.empty() ? "" : ")",
                options_.pose_source == PoseSource::kTf ? "tf2" : nh_.resolveName("pose").c_str(),
                options_.world_frame.c_str(), nh_.resolveName(ros_node::kImageTopic).c_str(),
                nh_.resolveName("camera_info").c_str());

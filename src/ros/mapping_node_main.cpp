@@ -3,25 +3,29 @@
 // mapping_node: hosts fpga_depth_mapper/MappingNodelet in its own process
 // (as image_proc's node does), with its remappings and private parameters.
 // Bad parameters end the process with exit code 2 and the reason.
-#include <cstdio>
 #include <exception>
 #include <string>
 
 #include <nodelet/loader.h>
 #include <ros/ros.h>
 
+#include "fpga_depth_mapper/backend_factory.h"
 #include "node_constants.h"
 #include "node_options.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "mapping_node");
+  // Lives until the end: destroying the last NodeHandle shuts ROS down
+  // (and rosconsole with it).
+  ros::NodeHandle pnh("~");
   try {
-    // Validate before loading, so that a wrong parameter ends the process.
-    fdm::LoadNodeOptions(ros::NodeHandle("~"));
+    // Validate before loading, so that a wrong parameter or a missing
+    // device ends the process with the reason (the nodelet itself never
+    // throws into its manager).
+    const fdm::NodeOptions options = fdm::LoadNodeOptions(pnh);
+    fdm::CreateBackend(options.backend);  // released again; the nodelet opens its own
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
-    // rosconsole may not flush before a quick exit: say it on stderr too.
-    std::fprintf(stderr, "mapping_node: %s\n", e.what());
     return 2;
   }
 

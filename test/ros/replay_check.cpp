@@ -194,7 +194,9 @@ TEST(Replay, StatsAreWellFormed) {
   for (const auto& s : g.emulation.stats) {
     ASSERT_FALSE(s->backend.empty());
     ASSERT_TRUE(std::isfinite(s->latency_ms));
-    ASSERT_GE(s->latency_ms, 0.0f);
+    // ROS (sim) time: /clock advances in steps (100 Hz wall at play rate
+    // 0.25: 2.5 ms), so "now" may trail the stamp by a few ms.
+    ASSERT_GE(s->latency_ms, -10.0f);
     if (s->mapped) {
       ++mapped;
       ASSERT_GT(s->update_ms, 0.0f);
@@ -234,16 +236,40 @@ TEST(Replay, DeviceModelGivesTheSameDepthAsEmulation) {
   EXPECT_EQ(g.device.stats.back()->dropped_frames, 0u) << "drops make the comparison moot";
   EXPECT_EQ(g.emulation.stats.back()->dropped_frames, 0u) << "drops make the comparison moot";
   EXPECT_EQ(g.device.stats.back()->fallbacks, 0u);
-  const auto emu = LastDepthPerKeyframe(g.emulation);
-  const auto dev = LastDepthPerKeyframe(g.device);
-  ASSERT_EQ(emu.size(), dev.size());
-  for (const auto& [stamp, depth] : emu) {
+  // Both processed the same frames (identical per-frame stats), so the n-th
+  // depth image of a keyframe must be bitwise identical (NaN included).
+  std::map<ros::Time, std::vector<sensor_msgs::ImageConstPtr>> emu, dev;
+  for (const auto& d : g.emulation.depth) emu[d->header.stamp].push_back(d);
+  for (const auto& d : g.device.depth) dev[d->header.stamp].push_back(d);
+  ASSERT_EQ(emu.size(), dev.size()) << "different keyframes";
+  size_t compared = 0;
+  for (const auto& [stamp, list] : emu) {
     auto other = dev.find(stamp);
     ASSERT_NE(other, dev.end()) << "keyframe " << stamp << " only in the emulation";
-    ASSERT_EQ(depth.size(), other->second.size());
-    // Bitwise, NaN included.
-    ASSERT_EQ(std::memcmp(depth.data, other->second.data, depth.total() * sizeof(float)), 0)
-        << "depth of keyframe " << stamp << " differs";
+    const size_t n = std::min(list.size(), other->second.size());
+    EXPECT_GE(n + 1, std::max(list.size(), other->second.size()))
+        << "keyframe " << stamp << ": " << list.size() << " vs " << other->second.size()
+        << " depth images";
+    for (size_t i = 0; i < n; ++i) {
+      const sensor_msgs::Image& a = *list[i];
+      const sensor_msgs::Image& b = *other->second[i];
+      ASSERT_EQ(a.data.size(), b.data.size());
+      ASSERT_TRUE(a.data == b.data) << "depth image " << i << " of keyframe " << stamp
+                                    << " differs (of " << list.size() << " / "
+                                    << other->second.size() << ")";
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, g.frame_stamps.size() * 9 / 10);
+  // Same per-frame statistics.
+  ASSERT_EQ(g.emulation.stats.size(), g.device.stats.size());
+  for (size_t i = 0; i < g.emulation.stats.size(); ++i) {
+    const auto& a = *g.emulation.stats[i];
+    const auto& b = *g.device.stats[i];
+    ASSERT_EQ(a.header.stamp, b.header.stamp);
+    ASSERT_EQ(a.valid_points, b.valid_points) << "frame " << i;
+    ASSERT_EQ(a.points_scanned, b.points_scanned) << "frame " << i;
+    ASSERT_EQ(a.scan_steps, b.scan_steps) << "frame " << i;
   }
   bool device_backend = false;
   for (const auto& s : g.device.stats) device_backend |= s->backend.find("device") != std::string::npos;
