@@ -28,7 +28,10 @@ std::string Hex(uint32_t v) {
 }  // namespace
 
 AcceleratorControl::AcceleratorControl(DeviceIo* io)
-    : io_(io), irq_(io->InterruptFd(), io->Describe()) {}
+    : io_(io), irq_(io->InterruptFd(), io->Describe()) {
+  uint32_t count = 0;
+  if (io_->CurrentInterruptCount(&count)) irq_.SetReference(count);
+}
 
 ControlStatus AcceleratorControl::ReadStatus() {
   ControlStatus s;

@@ -29,6 +29,13 @@ class DeviceIo {
   /// write() of the int32 1 re-enables (re-arms) the interrupt. The
   /// interrupt is disabled after each delivery until re-armed.
   virtual int InterruptFd() const = 0;
+  /// The interrupt count so far as the kernel side knows it (UIO: sysfs
+  /// .../event), so that a jump is seen already at the first interrupt read.
+  /// False if unknown.
+  virtual bool CurrentInterruptCount(uint32_t* count) {
+    (void)count;
+    return false;
+  }
   /// Resets the core (PL reset of the accelerator). Returns false if this
   /// device has no way to reset the core beyond the register protocol.
   virtual bool ResetCore() = 0;

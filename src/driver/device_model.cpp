@@ -301,7 +301,21 @@ void DeviceModel::CompleteLocked(bool set_done) {
   if (set_done && ap_start_) LaunchLocked();
 }
 
+void DeviceModel::DrainArmsLocked() {
+  // A write(1) on /dev/uioN takes effect inside the syscall. Here it is a
+  // message; every message already sent happened before whatever the model
+  // is doing now, so it is applied first.
+  for (;;) {
+    int32_t v = 0;
+    const ssize_t n = ::recv(model_fd_, &v, sizeof(v), MSG_DONTWAIT);
+    if (n < 0) return;  // EAGAIN: none pending (or the driver end closed)
+    if (n == static_cast<ssize_t>(sizeof(v))) armed_ = (v != 0);  // UIO rejects other sizes
+    if (n == 0) return;
+  }
+}
+
 void DeviceModel::UpdateIrqLocked() {
+  DrainArmsLocked();
   if (isr_ == 0) suppress_irq_ = false;
   const bool line = gie_ != 0 && isr_ != 0;
   if (!line || !armed_ || suppress_irq_) return;
@@ -312,6 +326,12 @@ void DeviceModel::UpdateIrqLocked() {
   if (::send(model_fd_, &count, sizeof(count), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(count))) {
     ++counters_.interrupts;
   }
+}
+
+bool DeviceModel::CurrentInterruptCount(uint32_t* count) {
+  std::lock_guard<std::mutex> lock(mu_);
+  *count = event_count_;
+  return true;
 }
 
 bool DeviceModel::ResetCore() {
@@ -352,12 +372,8 @@ void DeviceModel::IrqLoop() {
     if (p[1].revents & POLLIN) return;
     if (p[0].revents & (POLLHUP | POLLERR | POLLNVAL)) return;
     if (p[0].revents & POLLIN) {
-      int32_t v = 0;
-      const ssize_t n = ::recv(model_fd_, &v, sizeof(v), 0);
-      if (n != static_cast<ssize_t>(sizeof(v))) continue;  // UIO rejects other sizes too
       std::lock_guard<std::mutex> lock(mu_);
-      armed_ = (v != 0);
-      UpdateIrqLocked();
+      UpdateIrqLocked();  // applies the pending re-arm(s); may deliver a level interrupt
     }
   }
 }

@@ -149,6 +149,7 @@ class DeviceModel : public DeviceIo {
   void Write32(uint32_t offset, uint32_t value) override;
   int InterruptFd() const override { return driver_fd_; }
   bool ResetCore() override;
+  bool CurrentInterruptCount(uint32_t* count) override;
 
  private:
   struct Job {
@@ -160,6 +161,7 @@ class DeviceModel : public DeviceIo {
   void LaunchLocked();
   void CompleteLocked(bool set_done);
   void UpdateIrqLocked();
+  void DrainArmsLocked();
   void WorkerLoop();
   void IrqLoop();
   void RunJob(const Job& job);

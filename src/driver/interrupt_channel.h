@@ -33,6 +33,11 @@ class InterruptChannel {
   /// Consumes interrupts already pending (without waiting); returns how many
   /// reads found one (stale events from an earlier run).
   int DrainStale();
+  /// Sets the reference count (the device's count now) before the first read.
+  void SetReference(uint32_t count) {
+    last_count_ = count;
+    have_count_ = true;
+  }
   /// Last count read from the device.
   uint32_t last_count() const { return last_count_; }
   /// Interrupts received (reads that returned a count) and missed (count jumps).

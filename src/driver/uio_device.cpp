@@ -132,6 +132,13 @@ uint64_t UioDevice::SysfsEventCount() const {
   return sysfs::ReadNumber(info_.sysfs_dir + "/event");
 }
 
+bool UioDevice::CurrentInterruptCount(uint32_t* count) {
+  const std::string event = info_.sysfs_dir + "/event";
+  if (!sysfs::Exists(event)) return false;
+  *count = static_cast<uint32_t>(sysfs::ReadNumber(event));
+  return true;
+}
+
 std::string UioDevice::Describe() const {
   return info_.node + " ('" + info_.name + "', " + info_.dev_path + ")";
 }

@@ -73,6 +73,7 @@ class UioDevice : public DeviceIo {
   void Write32(uint32_t offset, uint32_t value) override;
   int InterruptFd() const override { return fd_; }
   bool ResetCore() override;
+  bool CurrentInterruptCount(uint32_t* count) override;
 
  private:
   UioDevice(UioInfo info, size_t min_window);

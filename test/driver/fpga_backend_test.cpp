@@ -198,12 +198,8 @@ TEST(FpgaBackend, LostAndExtraInterruptsAreCountedNotFatal) {
   const UpdateInputs in = RandomInputs(kW, kH, 4);
   const std::vector<MapPoint> ref = Emulate(in);
   std::vector<MapPoint> out(in.pixels());
-  // The first interrupt sets the reference count (on a board the count
-  // survives earlier processes).
-  MapUpdateResult r = rig.backend->Update(in.Request(), out.data());
-  ASSERT_FALSE(r.fell_back) << r.note;
   rig.model->InjectFault(ModelFault::kLoseInterrupt);
-  r = rig.backend->Update(in.Request(), out.data());
+  MapUpdateResult r = rig.backend->Update(in.Request(), out.data());
   EXPECT_FALSE(r.fell_back) << r.note;
   EXPECT_LT(r.wall_ms, 1000.0);  // found by the AP_CTRL check between wait slices
   EXPECT_TRUE(SameBytes(out, ref));

@@ -113,6 +113,10 @@ TEST(UioDevice, MapsTheRegisterWindowAndWritesRegisters) {
   EXPECT_EQ(lo, 0x38001000u);
   EXPECT_EQ(hi, 1u);
   EXPECT_EQ(dev->SysfsEventCount(), 0u);
+  t.Write("sys/class/uio/uio2/event", "41\n");
+  uint32_t count = 0;
+  EXPECT_TRUE(dev->CurrentInterruptCount(&count));
+  EXPECT_EQ(count, 41u);
   EXPECT_THROW(dev->Read32(0x10000), DriverError);
   EXPECT_THROW(dev->Write32(0x2, 0), DriverError);
   EXPECT_GE(dev->InterruptFd(), 0);
