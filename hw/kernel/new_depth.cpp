@@ -17,9 +17,11 @@ bool SubpixelStereo(const float inc[2], LpuResult* r) {
 
   bool interp_pre = false;
   bool interp_post = false;
-  if (r->best_err_pre < 0.0f || r->best_err_post < 0.0f) {
-    // best match at an end of the segment: no refinement
-  } else if ((grad_post_this < 0.0f) ^ (grad_pre_this < 0.0f)) {
+  // LSD-SLAM tests "best match at an end of the segment" (best_err_pre or
+  // best_err_post < 0) only inside its debug statistics (enablePrintDebugInfo,
+  // off by default), so with its defaults an end match goes on to the
+  // crossing tests below (its NaN / -1 neighbours decide them). Kept so.
+  if ((grad_post_this < 0.0f) ^ (grad_pre_this < 0.0f)) {
     // zero crossing exactly in between: inconsistent
   } else if ((grad_pre_pre < 0.0f) ^ (grad_pre_this < 0.0f)) {
     if (!((grad_post_post < 0.0f) ^ (grad_post_this < 0.0f)))
