@@ -132,9 +132,13 @@ struct FaultCase {
 class BackendFaults : public ::testing::TestWithParam<FaultCase> {};
 
 TEST_P(BackendFaults, FallsBackKeepsKeyframeAndRecovers) {
+  // Generous enough for a loaded CI machine to finish the good update in
+  // time; the slow fault takes longer than that.
   FpgaBackendOptions fo;
-  fo.timeout_ms = 80;
-  Rig rig(DeviceModelOptions(), fo);
+  fo.timeout_ms = 400;
+  DeviceModelOptions mo;
+  mo.slow_ms = 5000;
+  Rig rig(mo, fo);
   const UpdateInputs in = RandomInputs(kW, kH, 21);
   const std::vector<MapPoint> keyframe_before = in.map;
   const std::vector<MapPoint> ref = Emulate(in);
@@ -169,7 +173,7 @@ TEST_P(BackendFaults, FallsBackKeepsKeyframeAndRecovers) {
 INSTANTIATE_TEST_SUITE_P(
     Faults, BackendFaults,
     ::testing::Values(
-        FaultCase{ModelFault::kNeverFinish, "timeout: no ap_done within 80 ms", &FpgaCounters::timeouts},
+        FaultCase{ModelFault::kNeverFinish, "timeout: no ap_done within 400 ms", &FpgaCounters::timeouts},
         FaultCase{ModelFault::kSlow, "timeout", &FpgaCounters::timeouts},
         FaultCase{ModelFault::kNoWrite, "output failed the sanity check: stats magic",
                   &FpgaCounters::sanity_failures},
