@@ -4,7 +4,7 @@
 // offline_mapper output folder (reproject keyframe k's depth into k+1 with
 // the poses, relative disagreement with k+1's own depth over the overlap).
 //
-//   keyframe_consistency --result OUT [--dataset DIR] [--csv FILE]
+//   keyframe_consistency --result OUT [--dataset DIR] [--csv FILE] [--panels DIR]
 //
 // With --dataset the poses are the dataset's groundtruth.txt, otherwise those
 // of OUT/keyframes.txt. Exit codes: 0 ok, 1 runtime error, 2 bad arguments.
@@ -18,12 +18,17 @@
 #include "lib/keyframe_consistency.h"
 
 int main(int argc, char** argv) {
-  const char* usage = "usage: keyframe_consistency --result OUT [--dataset DIR] [--csv FILE]\n";
-  std::string result, dataset, csv;
+  const char* usage =
+      "usage: keyframe_consistency --result OUT [--dataset DIR] [--csv FILE] [--panels DIR]\n"
+      "  --dataset DIR  take the poses from DIR/groundtruth.txt (default: OUT/keyframes.txt)\n"
+      "  --panels DIR   one PNG per keyframe pair (depth | disagreement map)\n";
+  std::string result, dataset, csv, panels;
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
-    if ((f == "--result" || f == "--dataset" || f == "--csv") && i + 1 < argc) {
-      (f == "--result" ? result : f == "--dataset" ? dataset : csv) = argv[++i];
+    if ((f == "--result" || f == "--dataset" || f == "--csv" || f == "--panels") &&
+        i + 1 < argc) {
+      (f == "--result" ? result : f == "--dataset" ? dataset : f == "--csv" ? csv : panels) =
+          argv[++i];
     } else if (f == "--help" || f == "-h") {
       std::cout << usage;
       return 0;
@@ -37,7 +42,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const fdm::FolderConsistency c = fdm::EvaluateFolderConsistency(result, dataset);
+    const fdm::FolderConsistency c = fdm::EvaluateFolderConsistency(result, dataset, 0.02, panels);
     for (const auto& p : c.pairs) {
       std::printf("%s -> %s  overlap %7lld  median %.4f  mean %.4f  within5 %.3f\n",
                   fdm::FormatTimestamp(p.timestamp_a).c_str(),
@@ -46,6 +51,7 @@ int main(int argc, char** argv) {
                   p.stats.mean_rel_disagreement, p.stats.within5);
     }
     std::printf("%s\n", fdm::FormatConsistencyLine(c).c_str());
+    if (!panels.empty()) std::printf("panels: %s/<timestamp>.png\n", panels.c_str());
     if (!csv.empty()) {
       std::ofstream out(csv);
       out << "timestamp_a,timestamp_b,overlap,median_rel,mean_rel,within5\n";

@@ -50,8 +50,14 @@ TEST(KeyframeConsistencyTest, PlaneSeenFromTwoPosesAgreesAndADepthErrorShows) {
   // b believes the plane is at 2.5 m: |2 - 2.5| / 2.5 = 0.2 (10 px -> 8 px of parallax
   // in b's own frame does not matter: b's depth is constant).
   const cv::Mat b(c.height, c.width, CV_32FC1, cv::Scalar(2.5f));
-  s = acc.Add(a, pa, b, pb, c);
+  cv::Mat map;
+  s = acc.Add(a, pa, b, pb, c, &map);
   EXPECT_NEAR(s.median_rel_disagreement, 0.2, 1e-6);
+  // The map is in b's image: a's points land at x - 10, so b's last 10
+  // columns see nothing of a.
+  ASSERT_EQ(map.type(), CV_32FC1);
+  EXPECT_NEAR(map.at<float>(20, 5), 0.2f, 1e-6f);
+  EXPECT_TRUE(std::isnan(map.at<float>(20, c.width - 3)));
   EXPECT_EQ(s.within5, 0.0);
   // Unknown depth (NaN) is not compared.
   cv::Mat holes = b.clone();

@@ -6,7 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <limits>
 #include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "fpga_depth_mapper/dataset.h"
 #include "lib/depth_evaluation.h"
@@ -40,11 +44,45 @@ ConsistencyStats StatsOf(std::vector<float> e, int64_t reprojected) {
   return s;
 }
 
+// keyframe b's depth | disagreement of a reprojected into b (0..10 %).
+void WritePairPanel(const std::string& file, const cv::Mat& depth_b, const cv::Mat& disagreement,
+                    const KeyframePairConsistency& p) {
+  double lo = 0, hi = 1;
+  std::vector<float> d;
+  for (int y = 0; y < depth_b.rows; ++y)
+    for (int x = 0; x < depth_b.cols; ++x)
+      if (Known(depth_b.at<float>(y, x))) d.push_back(depth_b.at<float>(y, x));
+  if (!d.empty()) {
+    std::sort(d.begin(), d.end());
+    lo = d[d.size() / 50];
+    hi = std::max(lo + 1e-3, static_cast<double>(d[d.size() - 1 - d.size() / 50]));
+  }
+  cv::Mat valid(depth_b.size(), CV_8UC1);
+  for (int y = 0; y < depth_b.rows; ++y)
+    for (int x = 0; x < depth_b.cols; ++x)
+      valid.at<uint8_t>(y, x) = Known(depth_b.at<float>(y, x)) ? 255 : 0;
+  cv::Mat panel;
+  cv::hconcat(ColorizeDepth(depth_b, lo, hi), ColorizeError(disagreement, valid, 0.10), panel);
+  char title[256];
+  std::snprintf(title, sizeof(title),
+                "%s -> %s  overlap %lld  median %.2f %%  (left: depth %.1f-%.1f m, right: "
+                "disagreement 0-10 %%)",
+                FormatTimestamp(p.timestamp_a).c_str(), FormatTimestamp(p.timestamp_b).c_str(),
+                static_cast<long long>(p.stats.overlap), 100 * p.stats.median_rel_disagreement,
+                lo, hi);
+  cv::Mat framed;
+  cv::copyMakeBorder(panel, framed, 28, 0, 0, 0, cv::BORDER_CONSTANT, cv::Scalar(40, 40, 40));
+  cv::putText(framed, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  if (!cv::imwrite(file, framed)) throw std::runtime_error(file + ": cannot write image");
+}
+
 }  // namespace
 
 ConsistencyStats ConsistencyAccumulator::Add(const cv::Mat& depth_a, const Pose& a_to_world,
                                              const cv::Mat& depth_b, const Pose& b_to_world,
-                                             const PinholeCamera& camera) {
+                                             const PinholeCamera& camera,
+                                             cv::Mat* disagreement_map) {
   if (depth_a.type() != CV_32FC1 || depth_b.type() != CV_32FC1 ||
       depth_a.size() != depth_b.size() || depth_a.cols != camera.width ||
       depth_a.rows != camera.height) {
@@ -59,6 +97,10 @@ ConsistencyStats ConsistencyAccumulator::Add(const cv::Mat& depth_a, const Pose&
   const Eigen::Vector3d t = b_from_a.translation();
   std::vector<float> pair;
   int64_t reprojected = 0;
+  if (disagreement_map) {
+    *disagreement_map = cv::Mat(depth_b.size(), CV_32FC1,
+                                cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  }
   for (int y = 0; y < depth_a.rows; ++y) {
     const float* da = depth_a.ptr<float>(y);
     for (int x = 0; x < depth_a.cols; ++x) {
@@ -74,7 +116,9 @@ ConsistencyStats ConsistencyAccumulator::Add(const cv::Mat& depth_a, const Pose&
       ++reprojected;
       const float db = depth_b.at<float>(iv, iu);
       if (!Known(db)) continue;
-      pair.push_back(static_cast<float>(std::abs(pb.z() - db) / db));
+      const float e = static_cast<float>(std::abs(pb.z() - db) / db);
+      pair.push_back(e);
+      if (disagreement_map) disagreement_map->at<float>(iv, iu) = e;
     }
   }
   errors_.insert(errors_.end(), pair.begin(), pair.end());
@@ -85,8 +129,14 @@ ConsistencyStats ConsistencyAccumulator::Add(const cv::Mat& depth_a, const Pose&
 ConsistencyStats ConsistencyAccumulator::Stats() const { return StatsOf(errors_, reprojected_); }
 
 FolderConsistency EvaluateFolderConsistency(const std::string& result_dir,
-                                            const std::string& dataset_dir, double tolerance) {
+                                            const std::string& dataset_dir, double tolerance,
+                                            const std::string& panel_dir) {
   namespace fs = std::filesystem;
+  if (!panel_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(panel_dir, ec);
+    if (ec) throw std::runtime_error(panel_dir + ": cannot create folder: " + ec.message());
+  }
   const PinholeCamera camera = ReadCameraFile((fs::path(result_dir) / "camera.txt").string());
   std::vector<KeyframeEntry> keyframes =
       ReadKeyframeList((fs::path(result_dir) / "keyframes.txt").string());
@@ -120,8 +170,14 @@ FolderConsistency EvaluateFolderConsistency(const std::string& result_dir,
       KeyframePairConsistency p;
       p.timestamp_a = keyframes[i - 1].timestamp;
       p.timestamp_b = keyframes[i].timestamp;
+      cv::Mat disagreement;
       p.stats = all.Add(previous, keyframes[i - 1].camera_to_world, depth,
-                        keyframes[i].camera_to_world, camera);
+                        keyframes[i].camera_to_world, camera,
+                        panel_dir.empty() ? nullptr : &disagreement);
+      if (!panel_dir.empty()) {
+        p.panel_file = (fs::path(panel_dir) / (FormatTimestamp(p.timestamp_b) + ".png")).string();
+        WritePairPanel(p.panel_file, depth, disagreement, p);
+      }
       if (p.stats.overlap > 0) medians.push_back(p.stats.median_rel_disagreement);
       out.pairs.push_back(p);
     }

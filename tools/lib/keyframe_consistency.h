@@ -35,8 +35,12 @@ class ConsistencyAccumulator {
   /// and b of `camera` (undistorted pinhole, their size). Returns the pair's
   /// statistics and keeps its samples. Throws std::invalid_argument on a
   /// type or size mismatch.
+  /// If disagreement_map is not null it receives the per-pixel disagreement
+  /// in b's image (CV_32FC1, NaN where nothing was compared; the last point
+  /// wins where several land on one pixel).
   ConsistencyStats Add(const cv::Mat& depth_a, const Pose& a_to_world, const cv::Mat& depth_b,
-                       const Pose& b_to_world, const PinholeCamera& camera);
+                       const Pose& b_to_world, const PinholeCamera& camera,
+                       cv::Mat* disagreement_map = nullptr);
   ConsistencyStats Stats() const;
 
  private:
@@ -47,6 +51,7 @@ class ConsistencyAccumulator {
 struct KeyframePairConsistency {
   double timestamp_a = 0, timestamp_b = 0;
   ConsistencyStats stats;
+  std::string panel_file;  ///< written picture, empty if none
 };
 
 struct FolderConsistency {
@@ -60,9 +65,12 @@ struct FolderConsistency {
 /// (camera.txt, keyframes.txt, depth/*.png). If dataset_dir is not empty the
 /// poses are the dataset's (nearest ground-truth pose within `tolerance` s),
 /// otherwise those of keyframes.txt. Throws on unusable inputs.
+/// If panel_dir is not empty, one PNG per pair is written there
+/// (<ts_b>.png: keyframe b's depth | the disagreement map, 0..10 %).
 FolderConsistency EvaluateFolderConsistency(const std::string& result_dir,
                                             const std::string& dataset_dir = "",
-                                            double tolerance = 0.02);
+                                            double tolerance = 0.02,
+                                            const std::string& panel_dir = "");
 
 /// "CONSISTENCY pairs=N overlap=N median_rel=... mean_rel=... within5=...
 /// median_of_pair_medians=... worst_pair_median=..." (one line).
