@@ -105,7 +105,8 @@ Args ParseArgs(int argc, char** argv) {
       a.mode = fdm::ParseEmulationMode(v);
     } else if (f == "--timeout-ms") {
       a.timeout_ms = std::atof(v.c_str());
-      if (!(a.timeout_ms > 0)) throw std::invalid_argument("--timeout-ms: expected > 0, got '" + v + "'");
+      if (!(a.timeout_ms > 0))
+        throw std::invalid_argument("--timeout-ms: expected > 0, got '" + v + "'");
     } else if (f == "--uio-name") {
       a.uio_name = v;
     } else if (f == "--udmabuf-name") {
@@ -223,8 +224,9 @@ int main(int argc, char** argv) {
             detail = std::string("update threw: ") + ex.what();
             break;
           }
-          total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                          .count();
+          total_ms +=
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                  .count();
           modelled_ms = r.modelled_hw_ms;
           if (r.fell_back) {
             detail = "fell back to the emulation: " + r.note;

@@ -109,8 +109,7 @@ WaitResult AcceleratorControl::WaitDone(double timeout_ms) {
     const double remaining = timeout_ms - MsSince(t0);
     if (remaining <= 0) break;
     if (mode_ == WaitMode::kInterrupt) {
-      const int slice =
-          std::max(1, std::min(slice_ms_, static_cast<int>(std::ceil(remaining))));
+      const int slice = std::max(1, std::min(slice_ms_, static_cast<int>(std::ceil(remaining))));
       const InterruptEvent ev = irq_.Wait(slice);
       r.status = ReadStatus();
       if (ev.fired) {
@@ -166,9 +165,15 @@ WaitResult AcceleratorControl::WaitDone(double timeout_ms) {
   }
   std::atomic_thread_fence(std::memory_order_seq_cst);  // no buffer reads before done was seen
   switch (r.outcome) {
-    case WaitOutcome::kDone: ++counters_.done; break;
-    case WaitOutcome::kTimeout: ++counters_.timeouts; break;
-    case WaitOutcome::kBadStatus: ++counters_.bad_status; break;
+    case WaitOutcome::kDone:
+      ++counters_.done;
+      break;
+    case WaitOutcome::kTimeout:
+      ++counters_.timeouts;
+      break;
+    case WaitOutcome::kBadStatus:
+      ++counters_.bad_status;
+      break;
   }
   r.waited_ms = MsSince(t0);
   return r;

@@ -40,12 +40,12 @@ enum class WaitOutcome { kDone, kTimeout, kBadStatus };
 
 struct WaitResult {
   WaitOutcome outcome = WaitOutcome::kTimeout;
-  bool by_interrupt = false;    ///< the interrupt woke us
+  bool by_interrupt = false;      ///< the interrupt woke us
   bool missed_interrupt = false;  ///< done without its interrupt (or a count jump)
-  uint32_t isr = 0;             ///< ISR when the wait ended
-  ControlStatus status;         ///< AP_CTRL when the wait ended
+  uint32_t isr = 0;               ///< ISR when the wait ended
+  ControlStatus status;           ///< AP_CTRL when the wait ended
   double waited_ms = 0;
-  std::string detail;           ///< what was wrong (kTimeout / kBadStatus)
+  std::string detail;  ///< what was wrong (kTimeout / kBadStatus)
 };
 
 struct ControlCounters {
@@ -57,7 +57,7 @@ struct ControlCounters {
   uint64_t missed_interrupts = 0;  ///< done seen without an interrupt, plus count jumps
   uint64_t stale_interrupts = 0;   ///< pending interrupts drained before a start
   uint64_t resets = 0;
-  uint64_t pl_resets = 0;          ///< resets through the device's reset line
+  uint64_t pl_resets = 0;  ///< resets through the device's reset line
 };
 
 class AcceleratorControl {

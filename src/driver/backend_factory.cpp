@@ -68,17 +68,20 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
   if (b == "fpga") {
     // DriverError is a std::runtime_error naming the device file and the fix.
     auto backend = OpenFpga(options);
-    if (note) *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')";
+    if (note)
+      *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')";
     return backend;
   }
   if (b == "auto") {
     try {
       auto backend = OpenFpga(options);
-      if (note) *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')";
+      if (note)
+        *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')";
       return backend;
     } catch (const DriverError& e) {
-      if (note) *note = std::string("FPGA not used (") + e.what() + "); running on the emulation (" +
-                        ToString(options.mode) + ")";
+      if (note)
+        *note = std::string("FPGA not used (") + e.what() + "); running on the emulation (" +
+                ToString(options.mode) + ")";
       return std::make_shared<EmulationBackend>(options.mode, options.threads);
     }
   }

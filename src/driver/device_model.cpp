@@ -7,8 +7,8 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <sstream>
@@ -44,8 +44,8 @@ std::string SimulatedDmaBuffer::Describe() const {
 void SimulatedDmaBuffer::CheckRange(size_t offset, size_t size) const {
   if (offset > size_ || size > size_ - offset) {
     std::ostringstream s;
-    s << "sync range [" << offset << ", " << offset + size << ") outside the " << size_
-      << "-byte " << Describe();
+    s << "sync range [" << offset << ", " << offset + size << ") outside the " << size_ << "-byte "
+      << Describe();
     throw DriverError(s.str(), "simulated u-dma-buf");
   }
 }
@@ -113,15 +113,24 @@ uint64_t SimulatedDmaBuffer::syncs_for_cpu() const {
 
 const char* ToString(ModelFault f) {
   switch (f) {
-    case ModelFault::kNone: return "none";
-    case ModelFault::kNeverFinish: return "never-finish";
-    case ModelFault::kNoWrite: return "no-write";
-    case ModelFault::kGarbage: return "garbage";
-    case ModelFault::kWrongStatus: return "wrong-status";
-    case ModelFault::kSlow: return "slow";
-    case ModelFault::kLoseInterrupt: return "lose-interrupt";
-    case ModelFault::kExtraInterrupt: return "extra-interrupt";
-    case ModelFault::kSubtleError: return "subtle-error";
+    case ModelFault::kNone:
+      return "none";
+    case ModelFault::kNeverFinish:
+      return "never-finish";
+    case ModelFault::kNoWrite:
+      return "no-write";
+    case ModelFault::kGarbage:
+      return "garbage";
+    case ModelFault::kWrongStatus:
+      return "wrong-status";
+    case ModelFault::kSlow:
+      return "slow";
+    case ModelFault::kLoseInterrupt:
+      return "lose-interrupt";
+    case ModelFault::kExtraInterrupt:
+      return "extra-interrupt";
+    case ModelFault::kSubtleError:
+      return "subtle-error";
   }
   return "?";
 }
@@ -211,8 +220,10 @@ uint32_t DeviceModel::Read32(uint32_t offset) {
       ap_ready_ = false;
       return v;
     }
-    case regs::kGie: return gie_;
-    case regs::kIer: return ier_;
+    case regs::kGie:
+      return gie_;
+    case regs::kIer:
+      return ier_;
     case regs::kIsr: {
       const uint32_t v = isr_;
       if (options_.isr_mode == IsrClearMode::kClearOnRead) {
@@ -221,7 +232,8 @@ uint32_t DeviceModel::Read32(uint32_t offset) {
       }
       return v;
     }
-    default: break;
+    default:
+      break;
   }
   if (offset >= regs::kArgBase && offset < regs::kLastRegisterEnd) {
     const uint32_t word = (offset - regs::kArgBase) / 4;
@@ -256,7 +268,8 @@ void DeviceModel::Write32(uint32_t offset, uint32_t value) {
       if (options_.isr_mode == IsrClearMode::kToggleOnWrite) isr_ ^= (value & regs::kIrqMask);
       UpdateIrqLocked();
       return;
-    default: break;
+    default:
+      break;
   }
   if (offset >= regs::kArgBase && offset < regs::kLastRegisterEnd) {
     const uint32_t word = (offset - regs::kArgBase) / 4;
@@ -323,7 +336,8 @@ void DeviceModel::UpdateIrqLocked() {
   extra_irq_ = false;
   armed_ = false;
   const uint32_t count = event_count_;
-  if (::send(model_fd_, &count, sizeof(count), MSG_DONTWAIT) == static_cast<ssize_t>(sizeof(count))) {
+  if (::send(model_fd_, &count, sizeof(count), MSG_DONTWAIT) ==
+      static_cast<ssize_t>(sizeof(count))) {
     ++counters_.interrupts;
   }
 }
@@ -456,8 +470,7 @@ void DeviceModel::RunJob(const Job& job) {
       req.frame_image = frame.data();
       stats = options_.engine->Update(req, map_out.data()).stats;
     } else {
-      map_update_top(map_in.data(), map_out.data(), keyframe.data(), frame.data(), &params,
-                     &stats);
+      map_update_top(map_in.data(), map_out.data(), keyframe.data(), frame.data(), &params, &stats);
     }
   }
   if (job.fault == ModelFault::kSlow && WaitAbortedFor(job.generation, options_.slow_ms)) {

@@ -111,7 +111,7 @@ struct DeviceModelOptions {
   /// synthesized); else this backend (e.g. the parallel EmulationBackend,
   /// byte-identical and faster on many cores).
   std::shared_ptr<MapUpdateBackend> engine;
-  double slow_ms = 300.0;               ///< extra latency of ModelFault::kSlow
+  double slow_ms = 300.0;  ///< extra latency of ModelFault::kSlow
 };
 
 struct ModelCounters {
@@ -120,8 +120,8 @@ struct ModelCounters {
   uint64_t runs_aborted = 0;    ///< cut short by a reset
   uint64_t interrupts = 0;      ///< interrupt events delivered to the fd
   uint64_t resets = 0;
-  uint64_t bus_errors = 0;      ///< pointer arguments outside the DMA buffer
-  uint64_t bad_params = 0;      ///< parameter block the core cannot run
+  uint64_t bus_errors = 0;  ///< pointer arguments outside the DMA buffer
+  uint64_t bad_params = 0;  ///< parameter block the core cannot run
   uint64_t starts_while_busy = 0;
 };
 

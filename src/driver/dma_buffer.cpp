@@ -24,8 +24,7 @@ std::string EncodeUdmabufSync(uint64_t offset, uint64_t size, DmaDirection dir) 
       << " does not fit the 32-bit sync_for_* encoding";
     throw DriverError(s.str(), "sync_for_*");
   }
-  const uint32_t lo = static_cast<uint32_t>(rounded) |
-                      (static_cast<uint32_t>(dir) << 2) | 1u;
+  const uint32_t lo = static_cast<uint32_t>(rounded) | (static_cast<uint32_t>(dir) << 2) | 1u;
   char buf[32];
   std::snprintf(buf, sizeof(buf), "0x%08" PRIX32 "%08" PRIX32, static_cast<uint32_t>(offset), lo);
   return buf;
@@ -115,7 +114,8 @@ void DmaBuffer::Sync(const char* attribute, size_t offset, size_t size, DmaDirec
     sysfs::WriteString(path, EncodeUdmabufSync(offset, size, dir));
   } catch (const DriverError& e) {
     if (e.errno_value() == EACCES || e.errno_value() == EPERM) {
-      ThrowOpenError("the cache-sync attribute of u-dma-buf '" + name_ + "'", path, e.errno_value());
+      ThrowOpenError("the cache-sync attribute of u-dma-buf '" + name_ + "'", path,
+                     e.errno_value());
     }
     throw;
   }

@@ -32,8 +32,8 @@ std::string ErrnoText(int err) {
 void ThrowOpenError(const std::string& what_device, const std::string& path, int err) {
   if (err == EACCES || err == EPERM) {
     std::ostringstream s;
-    s << "permission denied opening " << what_device << " at " << path
-      << ": install the udev rule " << kUdevRulePath
+    s << "permission denied opening " << what_device << " at " << path << ": install the udev rule "
+      << kUdevRulePath
       << " (sudo cp it to /etc/udev/rules.d/ && sudo udevadm control --reload && "
          "sudo udevadm trigger), add your user to group 'fpga' and log in again";
     throw DevicePermissionError(s.str(), path, err);

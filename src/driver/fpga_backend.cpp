@@ -23,12 +23,18 @@ double MsSince(Clock::time_point t0) {
 
 const char* KindText(int kind) {
   switch (kind) {
-    case 1: return "timeout";
-    case 2: return "bad status";
-    case 3: return "output failed the sanity check";
-    case 4: return "cross-check mismatch";
-    case 5: return "driver error";
-    default: return "ok";
+    case 1:
+      return "timeout";
+    case 2:
+      return "bad status";
+    case 3:
+      return "output failed the sanity check";
+    case 4:
+      return "cross-check mismatch";
+    case 5:
+      return "driver error";
+    default:
+      return "ok";
   }
 }
 
@@ -43,7 +49,8 @@ FpgaBackend::FpgaBackend(std::shared_ptr<DeviceIo> io, std::shared_ptr<DmaMemory
       fallback_(std::move(fallback)),
       control_(io_.get()) {
   if (!fallback_) {
-    fallback_ = std::make_shared<EmulationBackend>(options_.fallback_mode, options_.fallback_threads);
+    fallback_ =
+        std::make_shared<EmulationBackend>(options_.fallback_mode, options_.fallback_threads);
   }
   if (dma_->phys_addr() % kDmaAlignment != 0) {
     std::ostringstream s;
@@ -71,8 +78,8 @@ void FpgaBackend::CheckCapacity(int width, int height) const {
   if (l.total > dma_->size()) {
     std::ostringstream s;
     s << dma_->Describe() << " is too small for " << width << "x" << height << " images: it has "
-      << dma_->size() << " bytes, the update needs " << l.total
-      << " (2 maps of " << l.map[0].size << " + 2 images of " << l.keyframe_image.size
+      << dma_->size() << " bytes, the update needs " << l.total << " (2 maps of " << l.map[0].size
+      << " + 2 images of " << l.keyframe_image.size
       << " + parameters and stats, 4 KiB aligned); enlarge the u-dma-buf 'size' in the device tree";
     throw DmaBufferTooSmallError(s.str(), dma_->Describe(), l.total, dma_->size());
   }
@@ -255,11 +262,21 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
     {
       std::lock_guard<std::mutex> c(counters_mu_);
       switch (kind) {
-        case FailKind::kTimeout: ++counters_.timeouts; break;
-        case FailKind::kBadStatus: ++counters_.bad_status; break;
-        case FailKind::kSanity: ++counters_.sanity_failures; break;
-        case FailKind::kMismatch: ++counters_.cross_check_mismatches; break;
-        default: ++counters_.driver_errors; break;
+        case FailKind::kTimeout:
+          ++counters_.timeouts;
+          break;
+        case FailKind::kBadStatus:
+          ++counters_.bad_status;
+          break;
+        case FailKind::kSanity:
+          ++counters_.sanity_failures;
+          break;
+        case FailKind::kMismatch:
+          ++counters_.cross_check_mismatches;
+          break;
+        default:
+          ++counters_.driver_errors;
+          break;
       }
       consecutive = ++counters_.consecutive_failures;
       counters_.last_failure = note;
@@ -267,7 +284,8 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
     if (!idle) {
       Disable("the accelerator on " + io_->Describe() +
               " does not return to idle after a reset (a PL reset line, UIO '<name>_reset', "
-              "is needed); last failure: " + note);
+              "is needed); last failure: " +
+              note);
     } else if (options_.max_failures > 0 && consecutive >= uint64_t(options_.max_failures)) {
       Disable("the accelerator failed " + std::to_string(consecutive) +
               " updates in a row; last failure: " + note);

@@ -40,30 +40,30 @@
 namespace fdm {
 
 struct FpgaBackendOptions {
-  std::string name = "fpga";     ///< MapUpdateResult::backend of hardware results
-  double timeout_ms = 500.0;     ///< per-update wait before the fallback
-  int max_failures = 3;          ///< consecutive failures before staying on the emulation (0 = never)
-  bool cross_check = false;      ///< compare every hardware result with the emulation
+  std::string name = "fpga";  ///< MapUpdateResult::backend of hardware results
+  double timeout_ms = 500.0;  ///< per-update wait before the fallback
+  int max_failures = 3;       ///< consecutive failures before staying on the emulation (0 = never)
+  bool cross_check = false;   ///< compare every hardware result with the emulation
   WaitMode wait_mode = WaitMode::kInterrupt;
   EmulationMode fallback_mode = EmulationMode::kParallel;
   int fallback_threads = 0;
 };
 
 struct FpgaCounters {
-  uint64_t updates = 0;            ///< Update() calls that passed validation
-  uint64_t hardware_ok = 0;        ///< results produced by the accelerator
-  uint64_t fallbacks = 0;          ///< results produced by the emulation instead
+  uint64_t updates = 0;      ///< Update() calls that passed validation
+  uint64_t hardware_ok = 0;  ///< results produced by the accelerator
+  uint64_t fallbacks = 0;    ///< results produced by the emulation instead
   uint64_t timeouts = 0;
   uint64_t bad_status = 0;
   uint64_t sanity_failures = 0;
   uint64_t cross_checks = 0;
   uint64_t cross_check_mismatches = 0;
   uint64_t driver_errors = 0;
-  uint64_t input_reuses = 0;       ///< updates whose input map needed no copy
+  uint64_t input_reuses = 0;  ///< updates whose input map needed no copy
   uint64_t consecutive_failures = 0;
   bool hardware_disabled = false;
-  std::string last_failure;        ///< note of the last failure, "" if none
-  ControlCounters control;         ///< protocol counters (interrupts, missed, resets)
+  std::string last_failure;  ///< note of the last failure, "" if none
+  ControlCounters control;   ///< protocol counters (interrupts, missed, resets)
 };
 
 class FpgaBackend : public MapUpdateBackend {
@@ -99,7 +99,7 @@ class FpgaBackend : public MapUpdateBackend {
   std::shared_ptr<MapUpdateBackend> fallback_;
   AcceleratorControl control_;
 
-  std::mutex update_mu_;   ///< one update at a time
+  std::mutex update_mu_;  ///< one update at a time
   DmaLayout layout_;
   int input_slot_ = 0;
   bool slot_valid_[2] = {false, false};  ///< CPU view == device view == a map we staged or read

@@ -14,9 +14,9 @@
 namespace fdm {
 
 struct InterruptEvent {
-  bool fired = false;      ///< an interrupt arrived before the timeout
-  uint32_t count = 0;      ///< total interrupt count reported by the device
-  uint32_t missed = 0;     ///< interrupts between the previous read and this one
+  bool fired = false;   ///< an interrupt arrived before the timeout
+  uint32_t count = 0;   ///< total interrupt count reported by the device
+  uint32_t missed = 0;  ///< interrupts between the previous read and this one
 };
 
 class InterruptChannel {

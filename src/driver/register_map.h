@@ -83,12 +83,18 @@ constexpr uint32_t ArgHi(Arg a) { return ArgLo(a) + kArgHiOffset; }
 
 constexpr const char* ArgName(Arg a) {
   switch (a) {
-    case Arg::kMapIn: return "map_in";
-    case Arg::kMapOut: return "map_out";
-    case Arg::kKeyframeImage: return "keyframe_image";
-    case Arg::kFrameImage: return "frame_image";
-    case Arg::kParams: return "params";
-    case Arg::kStats: return "stats";
+    case Arg::kMapIn:
+      return "map_in";
+    case Arg::kMapOut:
+      return "map_out";
+    case Arg::kKeyframeImage:
+      return "keyframe_image";
+    case Arg::kFrameImage:
+      return "frame_image";
+    case Arg::kParams:
+      return "params";
+    case Arg::kStats:
+      return "stats";
   }
   return "?";
 }

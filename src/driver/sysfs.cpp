@@ -64,7 +64,8 @@ uint64_t ReadHex(const std::string& path) { return Parse(path, 16); }
 
 void WriteString(const std::string& path, const std::string& value) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) throw DriverError("cannot open sysfs attribute " + path + " for writing", path, errno);
+  if (fd < 0)
+    throw DriverError("cannot open sysfs attribute " + path + " for writing", path, errno);
   ssize_t n;
   do {
     n = ::write(fd, value.data(), value.size());

@@ -58,8 +58,7 @@ UioInfo FindUioDevice(const std::string& name, const UioPaths& paths) {
   }
   std::ostringstream s;
   if (all.empty()) {
-    s << "no UIO device named '" << name << "': there are no UIO devices under "
-      << paths.sysfs_root
+    s << "no UIO device named '" << name << "': there are no UIO devices under " << paths.sysfs_root
       << " (load the bitstream and the device-tree overlay hw/dts/fpga-depth-mapper.dtso, "
          "and uio_pdrv_genirq with of_id=generic-uio)";
   } else {

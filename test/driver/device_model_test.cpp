@@ -306,7 +306,7 @@ TEST(SimulatedDmaBuffer, NonCoherentCacheNeedsTheRightSyncs) {
   b.data()[100] = 7;
   uint8_t v = 0;
   ASSERT_TRUE(b.DeviceRead(p + 100, &v, 1));
-  EXPECT_EQ(v, 0);  // not flushed yet
+  EXPECT_EQ(v, 0);                                      // not flushed yet
   b.SyncForDevice(0, 4096, DmaDirection::kFromDevice);  // wrong direction: no clean
   ASSERT_TRUE(b.DeviceRead(p + 100, &v, 1));
   EXPECT_EQ(v, 0);

@@ -97,7 +97,8 @@ inline UpdateInputs RandomInputs(int w, int h, uint32_t seed) {
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   for (MapPoint& p : in.map) {
     if (u01(rng) < 0.5f) {
-      p = MakeHypothesis(0.3f + 1.5f * u01(rng), 0.005f + 0.05f * u01(rng), 5.0f + 20.0f * u01(rng));
+      p = MakeHypothesis(0.3f + 1.5f * u01(rng), 0.005f + 0.05f * u01(rng),
+                         5.0f + 20.0f * u01(rng));
     } else {
       p = EmptyMapPoint();
     }
@@ -130,7 +131,8 @@ class TempDir {
     size_t start = 0;
     while (start <= rel.size()) {
       const size_t slash = rel.find('/', start);
-      const std::string part = rel.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+      const std::string part =
+          rel.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
       if (!part.empty()) {
         at += "/" + part;
         ::mkdir(at.c_str(), 0755);

@@ -37,7 +37,8 @@ std::vector<MapPoint> Emulate(const UpdateInputs& in, UpdateStats* stats = nullp
 }
 
 struct Rig {
-  explicit Rig(DeviceModelOptions mo = DeviceModelOptions(), FpgaBackendOptions fo = FpgaBackendOptions()) {
+  explicit Rig(DeviceModelOptions mo = DeviceModelOptions(),
+               FpgaBackendOptions fo = FpgaBackendOptions()) {
     if (mo.dma_bytes == 0) mo.dma_bytes = ComputeDmaLayout(kW, kH).total;
     if (mo.slow_ms == DeviceModelOptions().slow_ms) mo.slow_ms = 120;
     model = std::make_shared<DeviceModel>(mo);
@@ -70,7 +71,8 @@ TEST_P(BackendVariants, ChainedUpdatesAreByteIdenticalToTheEmulation) {
     const std::vector<MapPoint> ref = Emulate(in, &ref_stats);
     const std::vector<MapPoint> keyframe_before = in.map;
     std::vector<MapPoint> emu_out(in.pixels());
-    const MapUpdateResult er = EmulationBackend(EmulationMode::kDataflow).Update(in.Request(), emu_out.data());
+    const MapUpdateResult er =
+        EmulationBackend(EmulationMode::kDataflow).Update(in.Request(), emu_out.data());
     const MapUpdateResult r = rig.backend->Update(in.Request(), hw.data());
     ASSERT_FALSE(r.fell_back) << r.note;
     EXPECT_EQ(r.modelled_hw_ms, er.modelled_hw_ms);
@@ -172,17 +174,20 @@ TEST_P(BackendFaults, FallsBackKeepsKeyframeAndRecovers) {
 
 INSTANTIATE_TEST_SUITE_P(
     Faults, BackendFaults,
-    ::testing::Values(
-        FaultCase{ModelFault::kNeverFinish, "timeout: no ap_done within 400 ms", &FpgaCounters::timeouts},
-        FaultCase{ModelFault::kSlow, "timeout", &FpgaCounters::timeouts},
-        FaultCase{ModelFault::kNoWrite, "output failed the sanity check: stats magic",
-                  &FpgaCounters::sanity_failures},
-        FaultCase{ModelFault::kGarbage, "output failed the sanity check", &FpgaCounters::sanity_failures},
-        FaultCase{ModelFault::kWrongStatus, "bad status: interrupt while the core is not done",
-                  &FpgaCounters::bad_status}),
+    ::testing::Values(FaultCase{ModelFault::kNeverFinish, "timeout: no ap_done within 400 ms",
+                                &FpgaCounters::timeouts},
+                      FaultCase{ModelFault::kSlow, "timeout", &FpgaCounters::timeouts},
+                      FaultCase{ModelFault::kNoWrite, "output failed the sanity check: stats magic",
+                                &FpgaCounters::sanity_failures},
+                      FaultCase{ModelFault::kGarbage, "output failed the sanity check",
+                                &FpgaCounters::sanity_failures},
+                      FaultCase{ModelFault::kWrongStatus,
+                                "bad status: interrupt while the core is not done",
+                                &FpgaCounters::bad_status}),
     [](const ::testing::TestParamInfo<FaultCase>& i) {
       std::string n = ToString(i.param.fault);
-      for (char& ch : n) if (ch == '-') ch = '_';
+      for (char& ch : n)
+        if (ch == '-') ch = '_';
       return n;
     });
 
@@ -236,7 +241,8 @@ TEST(FpgaBackend, StaysOnTheEmulationAfterMaxFailures) {
   rig.model->ClearFaults();
   const MapUpdateResult r = rig.backend->Update(in.Request(), out.data());
   EXPECT_TRUE(r.fell_back);
-  EXPECT_NE(r.note.find("hardware disabled, running on the emulation"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("hardware disabled, running on the emulation"), std::string::npos)
+      << r.note;
   EXPECT_NE(r.note.find("failed 2 updates in a row"), std::string::npos) << r.note;
   EXPECT_TRUE(SameBytes(out, ref));
   EXPECT_EQ(rig.model->counters().runs_started, runs);  // the hardware is left alone
@@ -258,8 +264,10 @@ TEST(FpgaBackend, CrossCheckCatchesAPlausibleWrongResult) {
   rig.model->InjectFault(ModelFault::kSubtleError);
   r = rig.backend->Update(in.Request(), out.data());
   EXPECT_TRUE(r.fell_back);
-  EXPECT_NE(r.note.find("cross-check mismatch: hardware result differs from the emulation first at pixel"),
-            std::string::npos) << r.note;
+  EXPECT_NE(r.note.find(
+                "cross-check mismatch: hardware result differs from the emulation first at pixel"),
+            std::string::npos)
+      << r.note;
   EXPECT_TRUE(SameBytes(out, ref));
   const FpgaCounters c = rig.backend->counters();
   EXPECT_EQ(c.cross_checks, 2u);
@@ -319,7 +327,8 @@ TEST(FpgaBackend, BufferTooSmallNamesBothSizesAndFallsBack) {
     const std::string m = e.what();
     EXPECT_NE(m.find("too small for 48x32 images"), std::string::npos) << m;
     EXPECT_NE(m.find("it has 65536 bytes, the update needs " + std::to_string(needed)),
-              std::string::npos) << m;
+              std::string::npos)
+        << m;
   }
   const UpdateInputs in = RandomInputs(kW, kH, 1);
   std::vector<MapPoint> out(in.pixels());
@@ -340,7 +349,8 @@ TEST(FpgaBackend, UnalignedDmaAddressIsRejected) {
     FpgaBackend b(model, model->dma());
     FAIL();
   } catch (const DmaAlignmentError& e) {
-    EXPECT_NE(std::string(e.what()).find("0x38000010 is not aligned to 4096 bytes"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("0x38000010 is not aligned to 4096 bytes"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -355,7 +365,8 @@ TEST(FpgaBackend, InvalidRequestThrowsAndLeavesOutputUntouched) {
   EXPECT_TRUE(SameBytes(out, before));
   in.params.magic = kParamBlockMagic;
   EXPECT_THROW(rig.backend->Update(in.Request(), nullptr), MapUpdateError);
-  EXPECT_THROW(rig.backend->Update(in.Request(), const_cast<MapPoint*>(in.map.data())), MapUpdateError);
+  EXPECT_THROW(rig.backend->Update(in.Request(), const_cast<MapPoint*>(in.map.data())),
+               MapUpdateError);
   EXPECT_EQ(rig.model->counters().runs_started, 0u);
 }
 

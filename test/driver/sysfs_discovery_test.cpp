@@ -91,7 +91,8 @@ TEST(UioDiscovery, NoUioAtAllSaysSo) {
   TempDir t;
   const std::string m = ErrorOf([&] { FindUioDevice("fdm_map_update", FakeUio(t)); });
   EXPECT_NE(m.find("there are no UIO devices under " + t.path() + "/sys/class/uio"),
-            std::string::npos) << m;
+            std::string::npos)
+      << m;
   EXPECT_NE(m.find("generic-uio"), std::string::npos) << m;
 }
 
@@ -306,7 +307,8 @@ TEST(InterruptChannel, ArmWaitCountAndMissedInterrupts) {
 
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_FALSE(irq.Wait(30).fired);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(ms, 25.0);
 
   uint32_t count = 7;
