@@ -11,7 +11,12 @@
 //     which becomes the new keyframe.
 // Poses are metric: unlike LSD-SLAM, keyframes are never rescaled to mean
 // inverse depth 1 (the selection score multiplies by the mean inverse depth
-// and so is scale-free anyway).
+// and so is scale-free anyway). LSD-SLAM's thresholds that carry a unit of
+// length (MAX_VAR, VAR_RANDOM_INIT_INITIAL, REG_DIST_VAR, MIN_DEPTH,
+// MIN_EPL_LENGTH_SQUARED) are defined in its normalized scale, so the mapper
+// expresses them in the current keyframe's metric scale (KeyframeParams):
+// every update, filter and propagation then decides exactly as LSD-SLAM
+// would on the rescaled keyframe.
 #include "fpga_depth_mapper/depth_mapper.h"
 
 #include <chrono>
@@ -58,6 +63,29 @@ PropagationOptions PropOptions(const MappingOptions& o) {
 
 // Ensures a continuous CV_8UC1 copy owned by the caller.
 cv::Mat OwnedImage(const cv::Mat& image) { return image.clone(); }
+
+// LSD-SLAM rescales each new keyframe so that its mean inverse depth is 1
+// (createKeyFrame) and states its thresholds in that scale. Here the map stays
+// metric: with s the keyframe's mean inverse depth (1/m), a normalized inverse
+// depth is idepth / s, a normalized variance var / s^2 and a normalized
+// translation t * s. The thresholds in those units are converted so that
+// every comparison equals LSD-SLAM's on the rescaled keyframe. Unknown scale
+// (s not positive: an empty first keyframe before its first update) keeps
+// the values as given, i.e. LSD-SLAM's initial scale of inverse depth 1.
+// Without this, REG_DIST_VAR dominates the point variances on far scenes
+// (corridor: s ~ 0.3, i.e. 11x too large) and the variance-weighted
+// regularization degenerates to a nearly unweighted 5x5 mean.
+ParamBlock KeyframeParams(const ParamBlock& lsd, double scale) {
+  if (!(scale > 0) || !std::isfinite(scale)) return lsd;
+  ParamBlock p = lsd;
+  const float s = static_cast<float>(scale), s2 = s * s;
+  p.max_var = lsd.max_var * s2;
+  p.var_random_init_initial = lsd.var_random_init_initial * s2;
+  p.reg_dist_var = lsd.reg_dist_var * s2;
+  p.min_depth = lsd.min_depth / s;
+  p.min_epl_length_squared = lsd.min_epl_length_squared / s2;
+  return p;
+}
 
 }  // namespace
 
@@ -121,6 +149,13 @@ struct DepthMapper::Impl {
   bool has_last = false;
   double last_timestamp = 0;
   int next_id = 0;
+  // Normalization scale of the current keyframe (KeyframeParams): its mean
+  // inverse depth when it got its first points (after propagation, as
+  // LSD-SLAM's rescale; after the first update for an empty first keyframe).
+  // 0 = not known yet.
+  double scale = 0;
+
+  ParamBlock ScaledParams() const { return KeyframeParams(options.params, scale); }
 
   void ValidateFrame(const Frame& frame, bool first) const;
   std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
@@ -236,7 +271,7 @@ std::shared_ptr<Keyframe> DepthMapper::Impl::MakeKeyframe(const Frame& frame) {
 
 ParamBlock DepthMapper::Impl::UpdateParams(const Keyframe& kf,
                                            const Pose& frame_from_keyframe) const {
-  ParamBlock p = options.params;
+  ParamBlock p = ScaledParams();
   p.width = static_cast<uint32_t>(camera.width);
   p.height = static_cast<uint32_t>(camera.height);
   p.fx = static_cast<float>(camera.fx);
@@ -310,6 +345,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     kf->mean_idepth = kf->ComputeMeanIdepth();
     kf->id = m.next_id++;
     m.PushKeyframe(kf);
+    m.scale = kf->mean_idepth;
     m.has_last = true;
     m.last_timestamp = frame.timestamp;
     result.new_keyframe = true;
@@ -329,11 +365,14 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
 
   if (decision.new_keyframe) {
     // finalizeKeyFrame on a copy, then propagate; commit only at the end.
+    // Both in the old keyframe's scale, as LSD-SLAM rescales only after
+    // propagation and its filters.
+    const ParamBlock params = m.ScaledParams();
     std::vector<MapPoint> finalized = kf.map;
-    FinalizeKeyframeMap(kf.image, m.options.params, &finalized);
+    FinalizeKeyframeMap(kf.image, params, &finalized);
     auto next = m.MakeKeyframe(frame);
-    PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera,
-                   m.options.params, PropOptions(m.options), &next->map);
+    PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera, params,
+                   PropOptions(m.options), &next->map);
     next->mean_idepth = next->ComputeMeanIdepth();
     next->id = m.next_id++;
     Keyframe& old = m.WritableCurrent();
@@ -341,6 +380,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     old.mean_idepth = old.ComputeMeanIdepth();
     old.finalized = true;
     m.PushKeyframe(next);
+    m.scale = next->mean_idepth;
     m.has_last = true;
     m.last_timestamp = frame.timestamp;
     result.new_keyframe = true;
@@ -365,6 +405,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   out.num_mapped += 1;
   out.finalized = false;
   out.mean_idepth = out.ComputeMeanIdepth();
+  if (!(m.scale > 0)) m.scale = out.mean_idepth;
   m.has_last = true;
   m.last_timestamp = frame.timestamp;
   result.mapped = true;
@@ -378,7 +419,7 @@ void DepthMapper::Finish() {
   if (m.keyframes.empty()) return;
   if (m.keyframes.back()->finalized) return;
   Keyframe& kf = m.WritableCurrent();
-  FinalizeKeyframeMap(kf.image, m.options.params, &kf.map);
+  FinalizeKeyframeMap(kf.image, m.ScaledParams(), &kf.map);
   kf.mean_idepth = kf.ComputeMeanIdepth();
   kf.finalized = true;
 }
@@ -389,6 +430,7 @@ void DepthMapper::Reset() {
   m.scratch.clear();
   m.has_last = false;
   m.last_timestamp = 0;
+  m.scale = 0;
 }
 
 void DepthMapper::SetOptions(const MappingOptions& options) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "fpga_depth_mapper/emulation_backend.h"
 
@@ -295,6 +296,53 @@ TEST(DepthMapperTest, EmptyStartConvergesOnAPlaneAndMakesKeyframes) {
                 good);
     EXPECT_GT(n, c.width * c.height / 10) << "keyframe " << kf->id;
     EXPECT_GT(good, 0.9 * n) << "keyframe " << kf->id;
+  }
+}
+
+// LSD-SLAM's mapping is scale-free: it normalizes every keyframe to mean
+// inverse depth 1, and its length-carrying thresholds (MAX_VAR, REG_DIST_VAR,
+// MIN_DEPTH, ...) are meant in that scale. The metric mapper expresses them in
+// the keyframe's scale, so the same images with the world scaled by 4 (a
+// power of two: every scaling is exact in floating point) must give the same
+// maps with every inverse depth / 4 and every variance / 16, bit for bit.
+TEST(DepthMapperTest, ScalingTheWorldScalesTheMapsExactly) {
+  const PinholeCamera c = TestCamera();
+  std::vector<std::vector<std::shared_ptr<const Keyframe>>> runs;
+  for (const double k : {1.0, 4.0}) {
+    MappingOptions o;
+    o.init_mode = InitMode::kGroundTruth;
+    o.var_gt_init_initial = static_cast<float>(MappingOptions().var_gt_init_initial / (k * k));
+    DepthMapper mapper(c, o, Emulation());
+    for (int i = 0; i < 24; ++i) {
+      Frame f = PlaneFrame(c, 1.0 + 0.05 * i, 0.02 * i);  // the images do not change with k
+      f.camera_to_world.translation() *= k;
+      if (i == 0) f.gt_depth = cv::Mat(c.height, c.width, CV_32FC1, cv::Scalar(kPlaneDepth * k));
+      mapper.ProcessFrame(f);
+    }
+    mapper.Finish();
+    runs.push_back(mapper.all_keyframes());
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  ASSERT_GE(runs[0].size(), 2u);
+  for (size_t j = 0; j < runs[0].size(); ++j) {
+    const Keyframe &a = *runs[0][j], &b = *runs[1][j];
+    EXPECT_EQ(a.timestamp, b.timestamp);
+    ASSERT_EQ(a.map.size(), b.map.size());
+    int valid = 0, differ = 0;
+    for (size_t i = 0; i < a.map.size(); ++i) {
+      const MapPoint &p = a.map[i], &q = b.map[i];
+      valid += p.valid() ? 1 : 0;
+      const bool same = p.flags == q.flags && p.outcome == q.outcome &&
+                        p.validity_counter == q.validity_counter &&
+                        p.blacklisted == q.blacklisted && p.skip_updates == q.skip_updates &&
+                        (!p.valid() || (q.idepth == p.idepth / 4 && q.idepth_var == p.idepth_var / 16 &&
+                                        q.idepth_smoothed == p.idepth_smoothed / 4 &&
+                                        q.idepth_var_smoothed == p.idepth_var_smoothed / 16));
+      differ += same ? 0 : 1;
+    }
+    EXPECT_GT(valid, c.width * c.height / 10) << "keyframe " << j;
+    EXPECT_EQ(differ, 0) << "keyframe " << j << ": points that are not the scaled copy, of "
+                         << valid << " valid";
   }
 }
 
