@@ -13,11 +13,11 @@ find_library(FDM_CLASS_LOADER_LIBRARY class_loader)
 if(FDM_ROS_SOURCES)
   add_library(fdm_ros SHARED ${FDM_ROS_SOURCES})
   target_include_directories(fdm_ros PUBLIC ${FDM_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/src/ros)
-  target_include_directories(fdm_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS}
+  target_include_directories(fdm_ros SYSTEM PRIVATE
     ${FDM_PLUGINLIB_INCLUDE_DIR} ${FDM_CLASS_LOADER_INCLUDE_DIR})
   target_link_libraries(fdm_ros PUBLIC fdm_driver ${catkin_LIBRARIES} ${FDM_CLASS_LOADER_LIBRARY})
   # A plugin library must resolve every symbol at load time.
-  target_link_options(fdm_ros PRIVATE -Wl,--no-undefined)
+  target_link_libraries(fdm_ros PRIVATE -Wl,--no-undefined)
   add_dependencies(fdm_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
   if(FDM_HAVE_DYNAMIC_RECONFIGURE)
     target_compile_definitions(fdm_ros PUBLIC FDM_HAVE_DYNAMIC_RECONFIGURE)
@@ -32,5 +32,5 @@ if(FDM_ROS_SOURCES)
     LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-  install(DIRECTORY launch config cfg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+  install(DIRECTORY cfg config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()

@@ -10,7 +10,9 @@
 depth_color_min: 0.5
 depth_color_max: 8.0
 
-# ~points: LSD-SLAM viewer filter.
+# ~points: in the world frame or the keyframe's optical frame ("camera"),
+# filtered as LSD-SLAM's viewer does.
+points_frame: world
 points_max_scaled_depth_var: 0.001   # var(depth) / mean_depth^2 (scaledDepthVarTH)
 points_max_abs_depth_var: 0.1        # var(depth), m^2 (absDepthVarTH)
 points_min_near_support: 7           # agreeing 3x3 neighbours incl. itself (minNearSupport)

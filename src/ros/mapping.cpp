@@ -420,9 +420,10 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
       variance_pub_.publish(ToFloatImageMsg(keyframe->InverseDepthVariance(), kf_header));
     }
     if (points_pub_.getNumSubscribers() > 0) {
-      std_msgs::Header world_header = kf_header;
-      world_header.frame_id = options_.world_frame;
-      points_pub_.publish(ToPointCloudMsg(*keyframe, camera, options_.points, world_header));
+      std_msgs::Header points_header = kf_header;
+      if (options_.points_in_world) points_header.frame_id = options_.world_frame;
+      points_pub_.publish(ToPointCloudMsg(*keyframe, camera, options_.points, points_header,
+                                          options_.points_in_world));
     }
     if (keyframe_pub_.getNumSubscribers() > 0) {
       if (result.new_keyframe) {

@@ -258,7 +258,7 @@ bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, in
 
 sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
                                             const PointFilterOptions& filter,
-                                            const std_msgs::Header& header) {
+                                            const std_msgs::Header& header, bool in_world) {
   const cv::Mat idepth = keyframe.InverseDepth();
   const cv::Mat variance = keyframe.InverseDepthVariance();
   if (idepth.cols != camera.width || idepth.rows != camera.height) {
@@ -296,16 +296,17 @@ sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const Pinh
   sensor_msgs::PointCloud2Iterator<float> it_z(*cloud, "z");
   sensor_msgs::PointCloud2Iterator<float> it_i(*cloud, "intensity");
   sensor_msgs::PointCloud2Iterator<float> it_v(*cloud, "variance");
-  const Eigen::Isometry3d& T_world_cam = keyframe.camera_to_world;
+  const Eigen::Isometry3d T_out_cam =
+      in_world ? keyframe.camera_to_world : Eigen::Isometry3d::Identity();
   for (int idx : kept) {
     const int x = idx % idepth.cols, y = idx / idepth.cols;
     const double depth = 1.0 / idepth.at<float>(y, x);
     const Eigen::Vector3d p_cam((x - camera.cx) / camera.fx * depth,
                                 (y - camera.cy) / camera.fy * depth, depth);
-    const Eigen::Vector3d p_world = T_world_cam * p_cam;
-    *it_x = static_cast<float>(p_world.x());
-    *it_y = static_cast<float>(p_world.y());
-    *it_z = static_cast<float>(p_world.z());
+    const Eigen::Vector3d p_out = T_out_cam * p_cam;
+    *it_x = static_cast<float>(p_out.x());
+    *it_y = static_cast<float>(p_out.y());
+    *it_z = static_cast<float>(p_out.z());
     *it_i = static_cast<float>(keyframe.image.at<uint8_t>(y, x));
     *it_v = variance.at<float>(y, x);
     ++it_x, ++it_y, ++it_z, ++it_i, ++it_v;

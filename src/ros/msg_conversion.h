@@ -81,12 +81,13 @@ cv::Mat DepthToColor(const cv::Mat& depth, double min_depth, double max_depth);
 bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, int y,
                        double mean_depth, const PointFilterOptions& filter);
 
-/// Point cloud of a keyframe in the world frame: fields x y z intensity
-/// variance (float32; variance of the inverse depth, 1/m^2), filtered with
-/// PassesPointFilter. header.frame_id should be the world frame.
+/// Point cloud of a keyframe: fields x y z intensity variance (float32;
+/// variance of the inverse depth, 1/m^2), filtered with PassesPointFilter.
+/// in_world: points in the world frame (through keyframe.camera_to_world),
+/// else in the keyframe's optical frame; header.frame_id should match.
 sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
                                             const PointFilterOptions& filter,
-                                            const std_msgs::Header& header);
+                                            const std_msgs::Header& header, bool in_world = true);
 
 /// header: stamp of the keyframe image, its optical frame.
 fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,

@@ -207,6 +207,12 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
 
   // ROS layer.
   ReadString(pnh, "world_frame", &o.world_frame);
+  std::string points_frame = o.points_in_world ? "world" : "camera";
+  ReadString(pnh, "points_frame", &points_frame);
+  if (points_frame != "world" && points_frame != "camera") {
+    throw BadParam(pnh, "points_frame", "\"" + points_frame + "\": expected \"world\" or \"camera\"");
+  }
+  o.points_in_world = points_frame == "world";
   std::string source = ToString(o.pose_source);
   ReadString(pnh, "pose_source", &source);
   try {

@@ -43,6 +43,8 @@ struct NodeOptions {
   BackendOptions backend;
 
   std::string world_frame = "world";  ///< frame of poses, ~points, ~keyframe
+  /// ~points in the world frame (default) or in the keyframe's optical frame.
+  bool points_in_world = true;
   PoseSource pose_source = PoseSource::kTf;
   double tf_timeout = 0.1;         ///< s to wait for the image's transform
   double pose_tolerance = 0.005;   ///< s between image and nearest PoseStamped

@@ -221,6 +221,13 @@ TEST(PointCloud, WorldPointsFieldsAndVarianceFilter) {
   // at 2 m: (3 - 10) / 20 * 2 = -0.7, shifted by the pose's +1.
   EXPECT_NEAR(min_x, 0.3, 1e-5);
 
+  // In the camera frame: the pose's shift is gone.
+  const auto cam_cloud = ToPointCloudMsg(kf, cam, filter, h, false);
+  sensor_msgs::PointCloud2ConstIterator<float> cx(*cam_cloud, "x");
+  double cam_min_x = 1e9;
+  for (; cx != cx.end(); ++cx) cam_min_x = std::min(cam_min_x, static_cast<double>(*cx));
+  EXPECT_NEAR(cam_min_x, -0.7, 1e-5);
+
   filter.min_near_support = 0;
   filter.max_abs_depth_var = 1e9;
   filter.max_scaled_depth_var = 1e9;

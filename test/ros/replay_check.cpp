@@ -261,16 +261,22 @@ TEST(Replay, DeviceModelGivesTheSameDepthAsEmulation) {
     }
   }
   EXPECT_GE(compared, g.frame_stamps.size() * 9 / 10);
-  // Same per-frame statistics.
-  ASSERT_EQ(g.emulation.stats.size(), g.device.stats.size());
-  for (size_t i = 0; i < g.emulation.stats.size(); ++i) {
-    const auto& a = *g.emulation.stats[i];
-    const auto& b = *g.device.stats[i];
-    ASSERT_EQ(a.header.stamp, b.header.stamp);
-    ASSERT_EQ(a.valid_points, b.valid_points) << "frame " << i;
-    ASSERT_EQ(a.points_scanned, b.points_scanned) << "frame " << i;
-    ASSERT_EQ(a.scan_steps, b.scan_steps) << "frame " << i;
+  // Same per-frame statistics, over the frames both received (rosbag play
+  // may exit before its last message reached every subscriber).
+  std::map<ros::Time, fpga_depth_mapper::MappingStatsConstPtr> dev_stats;
+  for (const auto& s : g.device.stats) dev_stats[s->header.stamp] = s;
+  size_t common = 0;
+  for (const auto& a : g.emulation.stats) {
+    auto it = dev_stats.find(a->header.stamp);
+    if (it == dev_stats.end()) continue;
+    const auto& b = *it->second;
+    ++common;
+    ASSERT_EQ(a->valid_points, b.valid_points) << "frame " << a->header.stamp;
+    ASSERT_EQ(a->points_scanned, b.points_scanned) << "frame " << a->header.stamp;
+    ASSERT_EQ(a->scan_steps, b.scan_steps) << "frame " << a->header.stamp;
+    ASSERT_EQ(a->new_keyframe, b.new_keyframe) << "frame " << a->header.stamp;
   }
+  EXPECT_GE(common, g.frame_stamps.size() * 9 / 10);
   bool device_backend = false;
   for (const auto& s : g.device.stats) device_backend |= s->backend.find("device") != std::string::npos;
   EXPECT_TRUE(device_backend) << "mapping_device's stats never name the device model";
