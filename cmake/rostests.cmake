@@ -41,6 +41,8 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
   # hztest: ~depth for nearly every frame.
   add_rostest(test/ros/replay_hz.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # Bad ~parameters end the node with a clear message.
+  add_rostest(test/ros/params.test DEPENDENCIES mapping_node)
   # Bad input: throttled warnings, no crash, mapping resumes.
   add_rostest(test/ros/bad_input.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)

@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+# Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+"""rostest checker of params.test: mapping_node validates its ~parameters at
+start; a bad one ends the process with exit code 2 and a message naming
+the parameter and the value, and a missing FPGA device names the device."""
+import subprocess
+import sys
+import unittest
+
+import rostest
+
+PKG = "fpga_depth_mapper"
+
+
+def run(name, *args):
+    # rosrun execs the node: its exit code is the node's. Each run under its
+    # own name: "_param:=" values stay on the parameter server.
+    p = subprocess.run(["rosrun", PKG, "mapping_node", "__name:=" + name] + list(args),
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=30,
+                       universal_newlines=True)
+    return p.returncode, p.stdout + p.stderr
+
+
+class ParamsTest(unittest.TestCase):
+    def expect_rejected(self, arg, *texts):
+        name = "bad_params_" + self.id().split(".")[-1]
+        code, out = run(name, arg)
+        self.assertEqual(code, 2, "%s: exit code %d, output:\n%s" % (arg, code, out))
+        for t in texts:
+            self.assertIn(t, out, "%s: '%s' not in the message:\n%s" % (arg, t, out))
+
+    def test_wrong_type(self):
+        self.expect_rejected("_tf_timeout:=abc", "/bad_params_test_wrong_type/tf_timeout", "abc")
+
+    def test_unknown_backend(self):
+        self.expect_rejected("_backend:=gpu", "backend", "gpu")
+
+    def test_bad_frame(self):
+        self.expect_rejected("_world_frame:=/world", "world_frame", "/world")
+
+    def test_bad_threshold(self):
+        self.expect_rejected("_max_var:=-1", "max_var")
+
+    def test_bad_pose_source(self):
+        self.expect_rejected("_pose_source:=odom", "pose_source", "odom")
+
+    def test_missing_device(self):
+        self.expect_rejected("_backend:=fpga", "fdm_map_update")
+
+
+if __name__ == "__main__":
+    rostest.rosrun(PKG, "params_check", ParamsTest, sys.argv)
