@@ -1,3 +1,4 @@
+<!-- Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause. -->
 <library path="libfdm_ros">
   <class name="fpga_depth_mapper/MappingNodelet" type="fdm::MappingNodelet"
          base_class_type="nodelet::Nodelet">

@@ -195,7 +195,7 @@ TEST(Replay, StatsAreWellFormed) {
     ASSERT_FALSE(s->backend.empty());
     ASSERT_TRUE(std::isfinite(s->latency_ms));
     // ROS (sim) time: /clock advances in steps (100 Hz wall at play rate
-    // 0.25: 2.5 ms), so "now" may trail the stamp by a few ms.
+    // 0.2: 2 ms), so "now" may trail the stamp by a few ms.
     ASSERT_GE(s->latency_ms, -10.0f);
     if (s->mapped) {
       ++mapped;
