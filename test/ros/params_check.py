@@ -12,10 +12,19 @@ import rostest
 PKG = "fpga_depth_mapper"
 
 
+def node_binary():
+    # As roslaunch finds it (the workspace's libexec folder first); rosrun
+    # would stop on a second copy inside a workspace under the source tree.
+    from catkin.find_in_workspaces import find_in_workspaces
+    found = find_in_workspaces(search_dirs=["libexec"], project=PKG, path="mapping_node")
+    if not found:
+        raise RuntimeError("mapping_node not found in the catkin workspaces")
+    return found[0]
+
+
 def run(name, *args):
-    # rosrun execs the node: its exit code is the node's. Each run under its
-    # own name: "_param:=" values stay on the parameter server.
-    p = subprocess.run(["rosrun", PKG, "mapping_node", "__name:=" + name] + list(args),
+    # Each run under its own name: "_param:=" values stay on the parameter server.
+    p = subprocess.run([node_binary(), "__name:=" + name] + list(args),
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=30,
                        universal_newlines=True)
     return p.returncode, p.stdout + p.stderr
