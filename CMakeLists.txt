@@ -25,8 +25,10 @@ set(FDM_CATKIN_COMPONENTS
   geometry_msgs
   image_geometry
   image_transport
+  message_filters
   message_generation
   nodelet
+  pluginlib
   rosbag
   roscpp
   sensor_msgs
@@ -58,8 +60,10 @@ catkin_package(
     geometry_msgs
     image_geometry
     image_transport
+    message_filters
     message_runtime
     nodelet
+    pluginlib
     rosbag
     roscpp
     sensor_msgs

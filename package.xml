@@ -26,7 +26,9 @@
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>image_geometry</depend>
+  <depend>message_filters</depend>
   <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>

@@ -33,7 +33,12 @@ std::string ToString(InitMode mode);
 
 struct MappingOptions {
   /// Algorithm thresholds (LSD-SLAM defaults); size, intrinsics and pose
-  /// are filled in per update.
+  /// are filled in per update. Five of them carry a length unit and are, as
+  /// in LSD-SLAM, meant for a keyframe of mean inverse depth 1: max_var,
+  /// var_random_init_initial, reg_dist_var, min_depth and
+  /// min_epl_length_squared. LSD-SLAM rescales each keyframe to that scale;
+  /// the metric mapper instead converts these five into each keyframe's
+  /// scale (its mean inverse depth), which gives the same behaviour.
   ParamBlock params = DefaultParamBlock();
 
   // Keyframe selection (LSD-SLAM SlamSystem / TrackableKeyFrameSearch).

@@ -84,7 +84,7 @@ TEST_P(EndToEndTest, RenderedSequenceMeetsTheTargets) {
   // Targets at 640x480: within10 >= 0.95, median <= 0.005. At half the
   // resolution the disparity per pixel halves, and 30 frames are a short
   // baseline; margins accordingly (the corridor reaches 12 m with forward
-  // motion: more). Measured (320x240): room ~0.5 %, desk ~0.35 %, corridor ~1.1 %.
+  // motion: more). Measured (320x240): room ~0.37 %, desk ~0.34 %, corridor ~1.1 %.
   EXPECT_GE(o.pooled.within10, 0.90);
   EXPECT_LE(o.pooled.median_rel_error, c.max_median_error);
   EXPECT_GE(o.pooled.density, c.min_density);
