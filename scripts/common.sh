@@ -50,6 +50,22 @@ fdm_install_deps() {
   $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 }
 
+# ROS resolves "localhost" for the master and roslaunch. Every installed
+# Debian has it in /etc/hosts; a bare root file system (debootstrap, some
+# containers) may have no /etc/hosts at all.
+fdm_check_localhost() {
+  if getent hosts localhost > /dev/null 2>&1; then
+    return 0
+  fi
+  if [ "$(id -u)" -eq 0 ] && [ ! -e /etc/hosts ]; then
+    fdm_log "localhost does not resolve and there is no /etc/hosts: writing the standard one"
+    printf '127.0.0.1\tlocalhost\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' > /etc/hosts
+    return 0
+  fi
+  fdm_log "error: 'localhost' does not resolve; ROS needs it (add '127.0.0.1 localhost' to /etc/hosts)"
+  return 1
+}
+
 fdm_build() {
   mkdir -p "$FDM_WS/src"
   if [ ! -e "$FDM_WS/src/fpga_depth_mapper" ]; then

@@ -6,6 +6,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 start=$(date +%s)
 fdm_install_deps
+fdm_check_localhost
 fdm_build
 fdm_build tests
 fdm_source_ws
