@@ -7,6 +7,11 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 start=$(date +%s)
 fdm_install_deps
 fdm_check_localhost
+# The tests run on this machine only: ROS nodes announce themselves as
+# localhost, so a host name that does not resolve (no 127.0.1.1 entry) does
+# not matter. rostest starts its own master.
+export ROS_HOSTNAME=localhost
+unset ROS_IP ROS_MASTER_URI || true
 fdm_build
 fdm_build tests
 fdm_source_ws
