@@ -84,10 +84,16 @@ struct Args {
   bool device_model = true;
 };
 
+const char kUsage[] =
+    "usage: benchmark_map_update --dataset DIR [--frame N] [--repeats R]\n"
+    "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n"
+    "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map\n"
+    "update (default 20), records that update and times it R times (default 5)\n"
+    "on the dataflow emulation, the parallel emulation at each thread count and\n"
+    "the device model; checks that all outputs are byte-identical.\n";
+
 [[noreturn]] void Usage(const std::string& error) {
-  std::cerr << "error: " << error << "\n"
-            << "usage: benchmark_map_update --dataset DIR [--frame N] [--repeats R]\n"
-            << "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n";
+  std::cerr << "error: " << error << "\n" << kUsage;
   std::exit(2);
 }
 
@@ -109,6 +115,10 @@ Args ParseArgs(int argc, char** argv) {
       if (i + 1 >= argc) Usage(f + " needs a value");
       return argv[++i];
     };
+    if (f == "--help" || f == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    }
     if (f == "--dataset") {
       a.dataset = value();
     } else if (f == "--frame") {
