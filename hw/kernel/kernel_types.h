@@ -12,6 +12,7 @@
 
 #include <cstdint>
 
+#include "hls_pragma.h"
 #include "kernel_config.h"
 #include "map_point.h"
 #include "param_block.h"
@@ -103,6 +104,18 @@ struct KeyframePatch {
 struct MapWindow {
   MapPoint p[kFilterSize][kFilterSize];
 };
+
+/// The 5x5 window around (xo, yo) from the filters' row buffers, where map
+/// row r is held in line[r % kFilterSize].
+inline void LoadMapWindow(const MapPoint line[kFilterSize][kMaxWidth], int xo, int yo,
+                          MapWindow* window) {
+Loop_Window:
+  for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
+    for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
+      window->p[dy + kFilterRadius][dx + kFilterRadius] = line[(yo + dy) % kFilterSize][xo + dx];
+    }
+  }
+}
 
 /// Per-update geometry, computed once from the parameter block (float32).
 /// Names follow LSD-SLAM's Frame::prepareForStereoWith.

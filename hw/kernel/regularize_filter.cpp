@@ -82,12 +82,7 @@ Loop_Rows:
         continue;
       }
       MapWindow window;
-    Loop_Window:
-      for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
-        for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
-          window.p[dy + kFilterRadius][dx + kFilterRadius] = line[(yo + dy) % kFilterSize][xo + dx];
-        }
-      }
+      LoadMapWindow(line, xo, yo, &window);
       out.write(RegularizePoint(p, window, false));
     }
   }
