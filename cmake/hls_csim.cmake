@@ -15,3 +15,8 @@ endif()
 catkin_run_tests_target(hls_csim tb_map_update hls_csim-tb_map_update.xml
   COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update.xml"
   DEPENDENCIES tb_map_update)
+# The same vectors with every dataflow process on its own thread and the FIFOs
+# bounded at their declared depths (deadlocks fail the case).
+catkin_run_tests_target(hls_csim tb_map_update_concurrent hls_csim-tb_map_update_concurrent.xml
+  COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --concurrent --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_concurrent.xml"
+  DEPENDENCIES tb_map_update)

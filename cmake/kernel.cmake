@@ -6,4 +6,6 @@ fdm_nonempty(FDM_KERNEL_SOURCES)
 add_library(fdm_kernel STATIC ${FDM_KERNEL_SOURCES})
 set_target_properties(fdm_kernel PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_LANGUAGE CXX)
 target_include_directories(fdm_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The concurrent emulation runs each dataflow process on a thread.
+target_link_libraries(fdm_kernel PUBLIC Threads::Threads)
 target_compile_options(fdm_kernel PRIVATE -ffp-contract=off -fno-fast-math)

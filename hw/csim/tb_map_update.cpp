@@ -6,15 +6,20 @@
 // any mismatch. Builds with g++ (here, a catkin test) and in Vitis HLS csim /
 // cosim (hw/hls/run_hls.tcl passes the manifest path as its argument).
 //
-//   tb_map_update MANIFEST [--junit FILE]    check
-//   tb_map_update --write-manifest FILE      regenerate the expected hashes
+//   tb_map_update MANIFEST [--junit FILE] [--concurrent]   check
+//   tb_map_update --write-manifest FILE                   regenerate the expected hashes
+// --concurrent (g++ shim only): every dataflow process on its own thread,
+// FIFOs bounded at their STREAM depths, deadlocks reported (the nearest
+// thing to cosim without the tools).
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "golden/golden_cases.h"
+#include "hw/kernel/fdm_stream.h"
 #include "hw/kernel/map_update_top.h"
 
 namespace {
@@ -31,6 +36,14 @@ std::vector<fdm::MapPoint> RunTop(const fdm::golden::Inputs& in, fdm::UpdateStat
                       stats);
   return out;
 }
+
+#if !defined(__SYNTHESIS__) && !defined(FDM_USE_XILINX_HLS_STREAM)
+std::vector<fdm::MapPoint> RunTopConcurrent(const fdm::golden::Inputs& in,
+                                            fdm::UpdateStats* stats) {
+  const hls::ConcurrentScope concurrent;
+  return RunTop(in, stats);
+}
+#endif
 
 bool WriteJunit(const std::string& path, const std::vector<Outcome>& outcomes) {
   std::ofstream f(path);
@@ -79,8 +92,28 @@ int WriteManifest(const std::string& path) {
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--write-manifest") == 0) return WriteManifest(argv[2]);
-  if (argc != 2 && !(argc == 4 && std::strcmp(argv[2], "--junit") == 0)) {
-    std::fprintf(stderr, "usage: %s MANIFEST [--junit FILE] | --write-manifest FILE\n", argv[0]);
+  std::string junit;
+  bool concurrent = false;
+  bool usage = argc < 2;
+  for (int i = 2; i < argc && !usage; ++i) {
+    if (std::strcmp(argv[i], "--junit") == 0 && i + 1 < argc) {
+      junit = argv[++i];
+    } else if (std::strcmp(argv[i], "--concurrent") == 0) {
+      concurrent = true;
+    } else {
+      usage = true;
+    }
+  }
+#if defined(__SYNTHESIS__) || defined(FDM_USE_XILINX_HLS_STREAM)
+  if (concurrent) {
+    std::fprintf(stderr, "--concurrent needs the g++ hls::stream shim\n");
+    return 2;
+  }
+#endif
+  if (usage) {
+    std::fprintf(stderr,
+                 "usage: %s MANIFEST [--junit FILE] [--concurrent] | --write-manifest FILE\n",
+                 argv[0]);
     return 2;
   }
   std::vector<fdm::golden::ManifestEntry> entries;
@@ -105,9 +138,24 @@ int main(int argc, char** argv) {
                ")"};
     } else {
       fdm::UpdateStats stats;
-      const std::vector<fdm::MapPoint> out = RunTop(in, &stats);
+      std::vector<fdm::MapPoint> out;
+#if !defined(__SYNTHESIS__) && !defined(FDM_USE_XILINX_HLS_STREAM)
+      if (concurrent) {
+        try {
+          out = RunTopConcurrent(in, &stats);
+        } catch (const std::exception& e) {
+          o = {c.name, false, e.what()};
+        }
+      } else {
+        out = RunTop(in, &stats);
+      }
+#else
+      out = RunTop(in, &stats);
+#endif
       const std::string sha = fdm::golden::MapSha(out.data(), out.size());
-      if (sha != expected->output_sha) {
+      if (!o.pass) {
+        // the update threw (a deadlock in the concurrent mode)
+      } else if (sha != expected->output_sha) {
         o = {c.name, false, "output map SHA-256 " + sha + " != expected " + expected->output_sha};
       } else if (stats.magic != fdm::kUpdateStatsMagic ||
                  stats.valid_points != expected->valid_points) {
@@ -120,7 +168,7 @@ int main(int argc, char** argv) {
     outcomes.push_back(o);
   }
   int failures = 0;
-  if (argc == 4 && !WriteJunit(argv[3], outcomes)) ++failures;
+  if (!junit.empty() && !WriteJunit(junit, outcomes)) ++failures;
   for (const Outcome& o : outcomes) failures += o.pass ? 0 : 1;
   std::printf("%d of %zu golden vectors passed\n", static_cast<int>(outcomes.size()) - failures,
               outcomes.size());

@@ -94,9 +94,8 @@ void IntegrateDepth(const ParamBlock& p, PointAction action, bool scanned,
   if (scanned) point->flags = static_cast<uint8_t>(point->flags | kPointFlagScanned);
 }
 
-void DepthIntegration(hls::stream<ParamBlock>& params, hls::stream<DepthPoint>& in,
+void DepthIntegration(const ParamBlock& p, hls::stream<DepthPoint>& in,
                       hls::stream<IntegratedPoint>& out, hls::stream<uint32_t>& scan_steps) {
-  const ParamBlock p = params.read();
   const int n = static_cast<int>(p.width * p.height);
   uint32_t total_steps = 0;
 Loop_Points:

@@ -224,9 +224,8 @@ EplPoint EpipolarLinePoint(const DerivedParams& d, const ParamBlock& p, const Ch
   return out;
 }
 
-void EpipolarLineUnit(hls::stream<ParamBlock>& params, hls::stream<CheckedPoint>& in,
+void EpipolarLineUnit(const ParamBlock& p, hls::stream<CheckedPoint>& in,
                       hls::stream<EplPoint>& out) {
-  const ParamBlock p = params.read();
   const DerivedParams d = ComputeDerivedParams(p);
   const int n = static_cast<int>(p.width * p.height);
 Loop_Points:

@@ -42,9 +42,8 @@ Loop_WeightedMean:
   return filled;
 }
 
-void FillHolesFilter(hls::stream<ParamBlock>& params, hls::stream<IntegratedPoint>& in,
+void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
                      hls::stream<MapPoint>& out) {
-  const ParamBlock p = params.read();
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   // Row buffers: map row r and its max gradients in line[r % kFilterSize].

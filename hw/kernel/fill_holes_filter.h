@@ -33,7 +33,7 @@ inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, floa
 
 /// The streaming unit with kFilterSize map rows in row buffers; output lags
 /// the input by kFilterRadius rows and columns.
-void FillHolesFilter(hls::stream<ParamBlock>& params, hls::stream<IntegratedPoint>& in,
+void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
                      hls::stream<MapPoint>& out);
 
 }  // namespace fdm

@@ -68,9 +68,8 @@ void ExtractKeyframePatch(const uint8_t* image, int width, int height, int x, in
   }
 }
 
-void GradientCheck(hls::stream<ParamBlock>& params, hls::stream<uint8_t>& kf_pixels,
+void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,
                    hls::stream<MapPoint>& points_in, hls::stream<CheckedPoint>& points_out) {
-  const ParamBlock p = params.read();
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   // Row buffers: keyframe row r lives in line[r % kPatchSize].

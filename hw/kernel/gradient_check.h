@@ -50,7 +50,7 @@ void ExtractKeyframePatch(const uint8_t* image, int width, int height, int x, in
 /// CheckedPoint (max gradient, action, patch) in raster order out. Holds
 /// kPatchSize keyframe rows; output lags the pixel input by kPatchRadius rows
 /// and columns.
-void GradientCheck(hls::stream<ParamBlock>& params, hls::stream<uint8_t>& kf_pixels,
+void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,
                    hls::stream<MapPoint>& points_in, hls::stream<CheckedPoint>& points_out);
 
 }  // namespace fdm

@@ -6,34 +6,11 @@
 
 namespace fdm {
 
-void ReadParams(const ParamBlock* params, hls::stream<ParamBlock>& to_unpack,
-                hls::stream<ParamBlock>& to_gradient, hls::stream<ParamBlock>& to_epl,
-                hls::stream<ParamBlock>& to_scan_gen, hls::stream<ParamBlock>& to_cache,
-                hls::stream<ParamBlock>& to_lpu, hls::stream<ParamBlock>& to_new_depth,
-                hls::stream<ParamBlock>& to_integration, hls::stream<ParamBlock>& to_fill_holes,
-                hls::stream<ParamBlock>& to_regularize, hls::stream<ParamBlock>& to_pack) {
-  const ParamBlock p = *params;
-  to_unpack.write(p);
-  to_gradient.write(p);
-  to_epl.write(p);
-  to_scan_gen.write(p);
-  to_cache.write(p);
-  to_lpu.write(p);
-  to_new_depth.write(p);
-  to_integration.write(p);
-  to_fill_holes.write(p);
-  to_regularize.write(p);
-  to_pack.write(p);
-}
+ParamBlock ReadParams(const ParamBlock* params) { return *params; }
 
-void InputUnpack(hls::stream<ParamBlock>& params, const MapPoint* map_in,
-                 const uint8_t* keyframe_image, const uint8_t* frame_image,
-                 uint8_t frame_cache[kMaxPixels], hls::stream<uint8_t>& kf_pixels,
-                 hls::stream<MapPoint>& points) {
-  const ParamBlock p = params.read();
-  const int width = static_cast<int>(p.width);
+void LoadFrameCache(const ParamBlock& p, const uint8_t* frame_image,
+                    uint8_t frame_cache[kMaxPixels]) {
   const int n = static_cast<int>(p.width * p.height);
-
 Loop_FrameCache:
   for (int i = 0; i < n; ++i) {
     // clang-format off
@@ -42,6 +19,13 @@ Loop_FrameCache:
     // clang-format on
     frame_cache[i] = frame_image[i];
   }
+}
+
+void InputUnpack(const ParamBlock& p, const MapPoint* map_in,
+                 const uint8_t* keyframe_image, hls::stream<uint8_t>& kf_pixels,
+                 hls::stream<MapPoint>& points) {
+  const int width = static_cast<int>(p.width);
+  const int n = static_cast<int>(p.width * p.height);
 
   const int lead = kPatchRadius * width + kPatchRadius;
 Loop_Stream:

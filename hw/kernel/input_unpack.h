@@ -1,10 +1,10 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // Input Memory Controller and Unpack (paper section 4.1): reads the
-// parameter block once and hands a copy to every unit; loads the new frame
-// into the on-chip frame cache (the caches are updated first); then
-// burst-reads keyframe pixels and map points and streams them in raster
-// order, the pixels kPatchRadius rows (+ kPatchRadius pixels) ahead of the
+// parameter block once and loads the new frame into the on-chip frame cache
+// (the caches are updated first), both before the dataflow region; then, as
+// the region's first process, burst-reads keyframe pixels and map points
+// and streams them in raster order, the pixels kPatchRadius rows (+ kPatchRadius pixels) ahead of the
 // map points, as the Keypoint and Gradient Check consumes them.
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_INPUT_UNPACK_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_INPUT_UNPACK_H_
@@ -27,19 +27,21 @@ inline MapPoint UnpackPoint(const MapPoint& in) {
   return p;
 }
 
-/// Reads *params once and hands a copy to each unit (one FIFO per unit, so
-/// the dataflow region has a single reader of the m_axi port).
-void ReadParams(const ParamBlock* params, hls::stream<ParamBlock>& to_unpack,
-                hls::stream<ParamBlock>& to_gradient, hls::stream<ParamBlock>& to_epl,
-                hls::stream<ParamBlock>& to_scan_gen, hls::stream<ParamBlock>& to_cache,
-                hls::stream<ParamBlock>& to_lpu, hls::stream<ParamBlock>& to_new_depth,
-                hls::stream<ParamBlock>& to_integration, hls::stream<ParamBlock>& to_fill_holes,
-                hls::stream<ParamBlock>& to_regularize, hls::stream<ParamBlock>& to_pack);
+/// Reads *params once, before the dataflow region: every unit then takes
+/// this register copy (a read-only scalar argument of the region), not a
+/// FIFO of its own.
+ParamBlock ReadParams(const ParamBlock* params);
+
+/// Loads the new frame into the on-chip frame cache. Runs before the
+/// dataflow region (map_update_top), so the Cache Request Handler reads a
+/// finished cache in any order and the cache is a single buffer (no
+/// ping-pong between two dataflow processes).
+void LoadFrameCache(const ParamBlock& p, const uint8_t* frame_image,
+                    uint8_t frame_cache[kMaxPixels]);
 
 /// The Input Memory Controller + Unpack unit.
-void InputUnpack(hls::stream<ParamBlock>& params, const MapPoint* map_in,
-                 const uint8_t* keyframe_image, const uint8_t* frame_image,
-                 uint8_t frame_cache[kMaxPixels], hls::stream<uint8_t>& kf_pixels,
+void InputUnpack(const ParamBlock& p, const MapPoint* map_in,
+                 const uint8_t* keyframe_image, hls::stream<uint8_t>& kf_pixels,
                  hls::stream<MapPoint>& points);
 
 }  // namespace fdm

@@ -102,9 +102,8 @@ Loop_Residuals:
   r_.steps = loop + 1;
 }
 
-void LoopProcessingUnit(hls::stream<ParamBlock>& params, hls::stream<EplPoint>& points,
+void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out) {
-  const ParamBlock p = params.read();
   const int n = static_cast<int>(p.width * p.height);
   LoopProcessor lpu;
 Loop_Points:

@@ -35,7 +35,7 @@ class LoopProcessor {
 
 /// The streaming unit: every point from the bypass; for scanning points the
 /// samples up to the one marked last; finally the end token.
-void LoopProcessingUnit(hls::stream<ParamBlock>& params, hls::stream<EplPoint>& points,
+void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out);
 
 }  // namespace fdm

@@ -1,13 +1,17 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
-// The accelerator's top function: interface pragmas, the channels between
-// the units, and the chain of units under DATAFLOW. No logic of its own.
+// The accelerator's top function: interface pragmas; the parameter block
+// read once into a register copy and the frame cache loaded, both before
+// the dataflow region; then the region: the channels between the units and
+// the chain of units under DATAFLOW. No logic of its own.
 #include "map_update_top.h"
 
+#include "dataflow_region.h"
 #include "depth_integration.h"
 #include "epipolar_line_unit.h"
 #include "fdm_stream.h"
 #include "fill_holes_filter.h"
+#include "fp_environment.h"
 #include "gradient_check.h"
 #include "hls_pragma.h"
 #include "input_unpack.h"
@@ -16,10 +20,75 @@
 #include "pack_output.h"
 #include "regularize_filter.h"
 #include "scan_point_generator.h"
+#include "stream_depths.h"
 #include "stream_tokens.h"
 #include "subpixel_intensity.h"
 
 namespace fdm {
+namespace {
+
+// The DATAFLOW region: 12 processes connected by 14 FIFOs (stream_depths.h).
+// Its inputs are read-only: the parameter registers, the finished frame
+// cache (read only by the Cache Request Handler), the map and keyframe
+// image ports (read only by Input Unpack); its outputs are written only by
+// Pack Output. Canonical form (UG1399): one producer and one consumer per
+// channel, no bypass of a process, no array shared between processes.
+void MapUpdateDataflow(const ParamBlock& p, const MapPoint* map_in, const uint8_t* keyframe_image,
+                       const uint8_t frame_cache[kMaxPixels], MapPoint* map_out,
+                       UpdateStats* stats) {
+  // clang-format off
+  FDM_HLS(INLINE off)
+  FDM_HLS(DATAFLOW)
+  // clang-format on
+  hls::stream<uint8_t> kf_pixels("kf_pixels");
+  hls::stream<MapPoint> points_unpacked("points_unpacked");
+  hls::stream<CheckedPoint> points_checked("points_checked");
+  hls::stream<EplPoint> points_epl("points_epl");
+  hls::stream<EplPoint> points_bypass("points_bypass");
+  hls::stream<ScanPoint> scan_points("scan_points");
+  hls::stream<CachedPixels> cached_pixels("cached_pixels");
+  hls::stream<Sample> samples("samples");
+  hls::stream<ScannedPoint> points_scanned("points_scanned");
+  hls::stream<DepthPoint> points_depth("points_depth");
+  hls::stream<IntegratedPoint> points_integrated("points_integrated");
+  hls::stream<uint32_t> scan_steps("scan_steps");
+  hls::stream<MapPoint> points_filled("points_filled");
+  hls::stream<MapPoint> points_regularized("points_regularized");
+  // Depths: stream_depths.h (the same macros bound the concurrent emulation).
+  FDM_STREAM_DEPTH(kf_pixels, FDM_DEPTH_KF_PIXELS);
+  FDM_STREAM_DEPTH(points_unpacked, FDM_DEPTH_POINTS_UNPACKED);
+  FDM_STREAM_DEPTH(points_checked, FDM_DEPTH_POINTS_CHECKED);
+  FDM_STREAM_DEPTH(points_epl, FDM_DEPTH_POINTS_EPL);
+  FDM_STREAM_DEPTH(points_bypass, FDM_DEPTH_POINTS_BYPASS);
+  FDM_STREAM_DEPTH(scan_points, FDM_DEPTH_SCAN_POINTS);
+  FDM_STREAM_DEPTH(cached_pixels, FDM_DEPTH_CACHED_PIXELS);
+  FDM_STREAM_DEPTH(samples, FDM_DEPTH_SAMPLES);
+  FDM_STREAM_DEPTH(points_scanned, FDM_DEPTH_POINTS_SCANNED);
+  FDM_STREAM_DEPTH(points_depth, FDM_DEPTH_POINTS_DEPTH);
+  FDM_STREAM_DEPTH(points_integrated, FDM_DEPTH_POINTS_INTEGRATED);
+  FDM_STREAM_DEPTH(scan_steps, FDM_DEPTH_SCAN_STEPS);
+  FDM_STREAM_DEPTH(points_filled, FDM_DEPTH_POINTS_FILLED);
+  FDM_STREAM_DEPTH(points_regularized, FDM_DEPTH_POINTS_REGULARIZED);
+
+  FDM_DATAFLOW_REGION(region);
+  FDM_DATAFLOW_PROCESS(region, InputUnpack, p, map_in, keyframe_image, kf_pixels,
+                       points_unpacked);
+  FDM_DATAFLOW_PROCESS(region, GradientCheck, p, kf_pixels, points_unpacked, points_checked);
+  FDM_DATAFLOW_PROCESS(region, EpipolarLineUnit, p, points_checked, points_epl);
+  FDM_DATAFLOW_PROCESS(region, ScanPointGenerator, p, points_epl, points_bypass, scan_points);
+  FDM_DATAFLOW_PROCESS(region, CacheRequestHandler, p, frame_cache, scan_points, cached_pixels);
+  FDM_DATAFLOW_PROCESS(region, SubpixelIntensity, cached_pixels, samples);
+  FDM_DATAFLOW_PROCESS(region, LoopProcessingUnit, p, points_bypass, samples, points_scanned);
+  FDM_DATAFLOW_PROCESS(region, NewDepthUnit, p, points_scanned, points_depth);
+  FDM_DATAFLOW_PROCESS(region, DepthIntegration, p, points_depth, points_integrated,
+                       scan_steps);
+  FDM_DATAFLOW_PROCESS(region, FillHolesFilter, p, points_integrated, points_filled);
+  FDM_DATAFLOW_PROCESS(region, RegularizeFilter, p, points_filled, points_regularized);
+  FDM_DATAFLOW_PROCESS(region, PackOutput, p, points_regularized, scan_steps, map_out, stats);
+  FDM_DATAFLOW_END(region);
+}
+
+}  // namespace
 
 void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* keyframe_image,
                     const uint8_t* frame_image, const ParamBlock* params, UpdateStats* stats) {
@@ -42,72 +111,25 @@ void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* ke
   FDM_HLS(INTERFACE s_axilite port = stats bundle = control)           // 0x4C lo, 0x50 hi
   FDM_HLS(INTERFACE s_axilite port = return bundle = control)          // ap_ctrl_hs
   FDM_HLS(INTERFACE ap_ctrl_hs port = return)
-  FDM_HLS(DATAFLOW)
   // clang-format on
 
-  hls::stream<ParamBlock> params_unpack("params_unpack");
-  hls::stream<ParamBlock> params_gradient("params_gradient");
-  hls::stream<ParamBlock> params_epl("params_epl");
-  hls::stream<ParamBlock> params_scan_gen("params_scan_gen");
-  hls::stream<ParamBlock> params_cache("params_cache");
-  hls::stream<ParamBlock> params_lpu("params_lpu");
-  hls::stream<ParamBlock> params_new_depth("params_new_depth");
-  hls::stream<ParamBlock> params_integration("params_integration");
-  hls::stream<ParamBlock> params_fill_holes("params_fill_holes");
-  hls::stream<ParamBlock> params_regularize("params_regularize");
-  hls::stream<ParamBlock> params_pack("params_pack");
+  // Before the region: one read of the parameter block into registers, and
+  // the whole new frame into the frame cache (a region of its own would do
+  // as well; what matters is that the cache is complete before the first
+  // scan request and is written by no dataflow process).
+  // (C-simulation: compute with subnormals flushed as the cores do; an empty
+  // object under synthesis. fp_environment.h.)
+  const KernelFpEnvironment fp_env;
+  const ParamBlock p = ReadParams(params);
   uint8_t frame_cache[kMaxPixels];
-  hls::stream<uint8_t> kf_pixels("kf_pixels");
-  hls::stream<MapPoint> points_unpacked("points_unpacked");
-  hls::stream<CheckedPoint> points_checked("points_checked");
-  hls::stream<EplPoint> points_epl("points_epl");
-  hls::stream<EplPoint> points_bypass("points_bypass");
-  hls::stream<ScanPoint> scan_points("scan_points");
-  hls::stream<CachedPixels> cached_pixels("cached_pixels");
-  hls::stream<Sample> samples("samples");
-  hls::stream<ScannedPoint> points_scanned("points_scanned");
-  hls::stream<DepthPoint> points_depth("points_depth");
-  hls::stream<IntegratedPoint> points_integrated("points_integrated");
-  hls::stream<uint32_t> scan_steps("scan_steps");
-  hls::stream<MapPoint> points_filled("points_filled");
-  hls::stream<MapPoint> points_regularized("points_regularized");
   // clang-format off
   // 4 pixels per sample per cycle: cyclic by 2 puts (ix, iy) and (ix+1, iy)
   // in different banks; the two ports of each bank serve rows iy and iy+1.
   FDM_HLS(BIND_STORAGE variable = frame_cache type = ram_2p impl = bram)
   FDM_HLS(ARRAY_PARTITION variable = frame_cache cyclic factor = 2 dim = 1)
-  // Input Unpack leads the pixels by kPatchRadius rows, so both stay shallow.
-  FDM_HLS(STREAM variable = kf_pixels depth = 64)
-  FDM_HLS(STREAM variable = points_unpacked depth = 64)
-  // The slow/fast-rate boundary: deep FIFOs absorb the variable scan load.
-  FDM_HLS(STREAM variable = points_epl depth = 1024)
-  FDM_HLS(STREAM variable = points_bypass depth = 1024)
-  FDM_HLS(STREAM variable = scan_points depth = 256)
-  FDM_HLS(STREAM variable = cached_pixels depth = 64)
-  FDM_HLS(STREAM variable = samples depth = 64)
-  FDM_HLS(STREAM variable = points_scanned depth = 1024)
-  FDM_HLS(STREAM variable = points_depth depth = 64)
-  FDM_HLS(STREAM variable = points_integrated depth = 64)
-  FDM_HLS(STREAM variable = points_filled depth = 64)
-  FDM_HLS(STREAM variable = points_regularized depth = 64)
   // clang-format on
-
-  ReadParams(params, params_unpack, params_gradient, params_epl, params_scan_gen, params_cache,
-             params_lpu, params_new_depth, params_integration, params_fill_holes, params_regularize,
-             params_pack);
-  InputUnpack(params_unpack, map_in, keyframe_image, frame_image, frame_cache, kf_pixels,
-              points_unpacked);
-  GradientCheck(params_gradient, kf_pixels, points_unpacked, points_checked);
-  EpipolarLineUnit(params_epl, points_checked, points_epl);
-  ScanPointGenerator(params_scan_gen, points_epl, points_bypass, scan_points);
-  CacheRequestHandler(params_cache, frame_cache, scan_points, cached_pixels);
-  SubpixelIntensity(cached_pixels, samples);
-  LoopProcessingUnit(params_lpu, points_bypass, samples, points_scanned);
-  NewDepthUnit(params_new_depth, points_scanned, points_depth);
-  DepthIntegration(params_integration, points_depth, points_integrated, scan_steps);
-  FillHolesFilter(params_fill_holes, points_integrated, points_filled);
-  RegularizeFilter(params_regularize, points_filled, points_regularized);
-  PackOutput(params_pack, points_regularized, scan_steps, map_out, stats);
+  LoadFrameCache(p, frame_image, frame_cache);
+  MapUpdateDataflow(p, map_in, keyframe_image, frame_cache, map_out, stats);
 }
 
 }  // namespace fdm

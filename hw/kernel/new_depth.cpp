@@ -125,9 +125,8 @@ StereoResult NewDepth(const DerivedParams& d, const ParamBlock& p, const ScanSet
   return out;
 }
 
-void NewDepthUnit(hls::stream<ParamBlock>& params, hls::stream<ScannedPoint>& in,
+void NewDepthUnit(const ParamBlock& p, hls::stream<ScannedPoint>& in,
                   hls::stream<DepthPoint>& out) {
-  const ParamBlock p = params.read();
   const DerivedParams d = ComputeDerivedParams(p);
   const int n = static_cast<int>(p.width * p.height);
 Loop_Points:

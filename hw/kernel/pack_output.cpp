@@ -43,9 +43,8 @@ void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* s) {
   s->scan_steps = scan_steps;
 }
 
-void PackOutput(hls::stream<ParamBlock>& params, hls::stream<MapPoint>& in,
+void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,
                 hls::stream<uint32_t>& scan_steps, MapPoint* map_out, UpdateStats* stats_out) {
-  const ParamBlock p = params.read();
   const int n = static_cast<int>(p.width * p.height);
   UpdateStats stats = EmptyStats();
 Loop_Points:

@@ -27,7 +27,7 @@ void MergeStats(const UpdateStats& b, UpdateStats* a);
 void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* stats);
 
 /// The streaming unit.
-void PackOutput(hls::stream<ParamBlock>& params, hls::stream<MapPoint>& in,
+void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,
                 hls::stream<uint32_t>& scan_steps, MapPoint* map_out, UpdateStats* stats_out);
 
 }  // namespace fdm

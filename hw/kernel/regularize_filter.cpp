@@ -51,9 +51,8 @@ Loop_Dx:
   return out;
 }
 
-void RegularizeFilter(hls::stream<ParamBlock>& params, hls::stream<MapPoint>& in,
+void RegularizeFilter(const ParamBlock& p, hls::stream<MapPoint>& in,
                       hls::stream<MapPoint>& out) {
-  const ParamBlock p = params.read();
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   MapPoint line[kFilterSize][kMaxWidth];  // map row r in line[r % kFilterSize]

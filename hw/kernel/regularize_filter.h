@@ -27,7 +27,7 @@ MapPoint RegularizePoint(const ParamBlock& p, const MapWindow& window, bool remo
 /// The streaming unit (remove_occlusions = false, as in the map update), with
 /// kFilterSize map rows in row buffers; output lags by kFilterRadius rows and
 /// columns.
-void RegularizeFilter(hls::stream<ParamBlock>& params, hls::stream<MapPoint>& in,
+void RegularizeFilter(const ParamBlock& p, hls::stream<MapPoint>& in,
                       hls::stream<MapPoint>& out);
 
 }  // namespace fdm

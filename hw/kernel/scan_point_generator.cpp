@@ -23,9 +23,8 @@ CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, floa
   return c;
 }
 
-void ScanPointGenerator(hls::stream<ParamBlock>& params, hls::stream<EplPoint>& in,
+void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples) {
-  const ParamBlock p = params.read();
   const int n = static_cast<int>(p.width * p.height);
 Loop_Points:
   for (int i = 0; i < n; ++i) {
@@ -52,9 +51,8 @@ Loop_Points:
   samples.write(end);
 }
 
-void CacheRequestHandler(hls::stream<ParamBlock>& params, const uint8_t frame_cache[kMaxPixels],
+void CacheRequestHandler(const ParamBlock& p, const uint8_t frame_cache[kMaxPixels],
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out) {
-  const ParamBlock p = params.read();
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
 Loop_Requests:

@@ -63,12 +63,12 @@ CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, floa
 /// Generate Scan Points: forwards every point on `bypass` (to the Loop
 /// Processing Unit) and the sample positions of scanning points on `samples`,
 /// then the end token.
-void ScanPointGenerator(hls::stream<ParamBlock>& params, hls::stream<EplPoint>& in,
+void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples);
 
 /// Cache Request Handler: sample positions in, cached pixels out, until the
 /// end token. frame_cache holds the new frame (stride = width).
-void CacheRequestHandler(hls::stream<ParamBlock>& params, const uint8_t frame_cache[kMaxPixels],
+void CacheRequestHandler(const ParamBlock& p, const uint8_t frame_cache[kMaxPixels],
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out);
 
 }  // namespace fdm

@@ -1,10 +1,17 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // The software emulation of the accelerator: the hw/kernel source compiled
-// for the CPU, in two execution modes with byte-identical output
+// for the CPU, in three execution modes with byte-identical output
 // (DESIGN.md section 5):
-//   kDataflow  the units connected by hls::stream FIFOs, as synthesized
-//   kParallel  the same per-point unit functions over row bands on N threads
+//   kDataflow    the units connected by hls::stream FIFOs, run one after the
+//                other with unbounded FIFOs (C-simulation)
+//   kConcurrent  the same dataflow region with every process on its own
+//                thread and every FIFO bounded at its declared depth,
+//                blocking as in RTL; a deadlock throws MapUpdateError naming
+//                the blocked processes and FIFOs (the nearest thing to cosim)
+//   kParallel    the same per-point unit functions over row bands on N threads
+// Every mode computes with subnormals flushed to zero, as the Xilinx
+// floating-point cores do (hw/kernel/fp_environment.h).
 #ifndef FPGA_DEPTH_MAPPER_EMULATION_BACKEND_H_
 #define FPGA_DEPTH_MAPPER_EMULATION_BACKEND_H_
 
@@ -15,9 +22,9 @@
 
 namespace fdm {
 
-enum class EmulationMode { kDataflow, kParallel };
+enum class EmulationMode { kDataflow, kConcurrent, kParallel };
 
-/// "dataflow" / "parallel"; throws std::invalid_argument otherwise.
+/// "dataflow" / "concurrent" / "parallel"; throws std::invalid_argument otherwise.
 EmulationMode ParseEmulationMode(const std::string& name);
 std::string ToString(EmulationMode mode);
 

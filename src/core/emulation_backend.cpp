@@ -3,6 +3,9 @@
 // The emulation backend: the accelerator source (hw/kernel) on the CPU.
 //   dataflow  map_update_top: the units and their FIFOs, run one unit after
 //             the other as C-simulation does.
+//   concurrent map_update_top inside an hls::ConcurrentScope: one thread per
+//             dataflow process, FIFOs bounded at their STREAM depths,
+//             deadlock detection (hw/kernel/hls_stream_shim.h).
 //   parallel  the same per-point functions over row bands on N threads: the
 //             observe pass, then fill holes, then regularize, each pass over
 //             all bands before the next starts (each reads the previous
@@ -19,6 +22,8 @@
 
 #include "fpga_depth_mapper/cycle_model.h"
 #include "hw/kernel/derived_params.h"
+#include "hw/kernel/fdm_stream.h"
+#include "hw/kernel/fp_environment.h"
 #include "hw/kernel/map_filters.h"
 #include "hw/kernel/map_update_top.h"
 #include "hw/kernel/observe_point.h"
@@ -28,13 +33,22 @@ namespace fdm {
 
 EmulationMode ParseEmulationMode(const std::string& name) {
   if (name == "dataflow") return EmulationMode::kDataflow;
+  if (name == "concurrent") return EmulationMode::kConcurrent;
   if (name == "parallel") return EmulationMode::kParallel;
   throw std::invalid_argument("unknown emulation mode '" + name +
-                              "' (expected dataflow or parallel)");
+                              "' (expected dataflow, concurrent or parallel)");
 }
 
 std::string ToString(EmulationMode mode) {
-  return mode == EmulationMode::kDataflow ? "dataflow" : "parallel";
+  switch (mode) {
+    case EmulationMode::kDataflow:
+      return "dataflow";
+    case EmulationMode::kConcurrent:
+      return "concurrent";
+    case EmulationMode::kParallel:
+      return "parallel";
+  }
+  throw std::invalid_argument("unknown EmulationMode " + std::to_string(static_cast<int>(mode)));
 }
 
 struct EmulationBackend::Impl {
@@ -53,14 +67,20 @@ struct EmulationBackend::Impl {
 namespace {
 
 // Runs fn(band, y_begin, y_end) for `bands` row bands of `height` rows, one
-// thread per band (the calling thread takes band 0).
+// thread per band (the calling thread takes band 0), each computing with the
+// accelerator's subnormal handling.
 template <typename Fn>
 void ForBands(int bands, int height, Fn fn) {
   std::vector<std::thread> workers;
   workers.reserve(static_cast<size_t>(bands));
   auto begin = [&](int b) { return static_cast<int>(static_cast<long>(height) * b / bands); };
   try {
-    for (int b = 1; b < bands; ++b) workers.emplace_back(fn, b, begin(b), begin(b + 1));
+    for (int b = 1; b < bands; ++b) {
+      workers.emplace_back([&fn](int band, int y0, int y1) {
+        const KernelFpEnvironment fp_env;
+        fn(band, y0, y1);
+      }, b, begin(b), begin(b + 1));
+    }
   } catch (...) {
     for (auto& w : workers) w.join();
     throw;
@@ -144,11 +164,22 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   MapUpdateResult result;
   result.backend = Name();
   const auto start = std::chrono::steady_clock::now();
-  if (impl_->mode == EmulationMode::kDataflow) {
-    map_update_top(request.map_in, map_out, request.keyframe_image, request.frame_image,
-                   request.params, &result.stats);
-  } else {
-    impl_->RunParallel(request, map_out, &result.stats);
+  {
+    const KernelFpEnvironment fp_env;  // restored before anything else runs
+    if (impl_->mode == EmulationMode::kDataflow) {
+      map_update_top(request.map_in, map_out, request.keyframe_image, request.frame_image,
+                     request.params, &result.stats);
+    } else if (impl_->mode == EmulationMode::kConcurrent) {
+      const hls::ConcurrentScope concurrent;
+      try {
+        map_update_top(request.map_in, map_out, request.keyframe_image, request.frame_image,
+                       request.params, &result.stats);
+      } catch (const hls::DeadlockError& e) {
+        throw MapUpdateError(std::string("emulation backend (concurrent): ") + e.what());
+      }
+    } else {
+      impl_->RunParallel(request, map_out, &result.stats);
+    }
   }
   const auto stop = std::chrono::steady_clock::now();
   result.wall_ms = std::chrono::duration<double, std::milli>(stop - start).count();
