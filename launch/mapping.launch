@@ -12,7 +12,7 @@
   <arg name="pose_source" default="tf" doc="tf | topic"/>
   <arg name="world_frame" default="world" doc="frame of the poses, points and keyframes"/>
   <arg name="backend" default="auto" doc="auto | fpga | emulation | device-model"/>
-  <arg name="emulation_mode" default="parallel" doc="parallel | dataflow"/>
+  <arg name="emulation_mode" default="parallel" doc="parallel | dataflow | concurrent"/>
   <arg name="threads" default="0" doc="emulation threads, 0 = all cores"/>
   <arg name="uio_name" default="fdm_map_update" doc="/sys/class/uio/uioN/name of the accelerator"/>
   <arg name="udmabuf_name" default="udmabuf0" doc="u-dma-buf device of the DMA buffers"/>

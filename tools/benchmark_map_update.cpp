@@ -89,7 +89,8 @@ const char kUsage[] =
     "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n"
     "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map\n"
     "update (default 20), records that update and times it R times (default 5)\n"
-    "on the dataflow emulation, the parallel emulation at each thread count and\n"
+    "on the dataflow emulation, the concurrent emulation (one thread per dataflow\n"
+    "process, bounded FIFOs), the parallel emulation at each thread count and\n"
     "the device model; checks that all outputs are byte-identical.\n";
 
 [[noreturn]] void Usage(const std::string& error) {
@@ -221,6 +222,11 @@ int main(int argc, char** argv) {
     std::vector<Timing> timings;
     timings.push_back(TimeBackend("emulation dataflow", dataflow, request, reference,
                                   args.repeats));
+    {
+      fdm::EmulationBackend concurrent(fdm::EmulationMode::kConcurrent);
+      timings.push_back(TimeBackend("emulation concurrent", concurrent, request, reference,
+                                    args.repeats));
+    }
     for (int t : args.threads) {
       fdm::EmulationBackend parallel(fdm::EmulationMode::kParallel, t);
       timings.push_back(TimeBackend("emulation parallel x" + std::to_string(t), parallel,

@@ -8,7 +8,7 @@
 // fallback to the emulation is a failure: the fabric did not produce it).
 //
 //   fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]
-//                 [--repeat N] [--mode dataflow|parallel] [--timeout-ms T]
+//                 [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]
 //                 [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]
 //                 [--inject-fault FAULT]
 #include <algorithm>
@@ -32,14 +32,15 @@ namespace {
 
 const char kUsage[] =
     "usage: fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]\n"
-    "                     [--repeat N] [--mode dataflow|parallel] [--timeout-ms T]\n"
+    "                     [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]\n"
     "                     [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]\n"
     "                     [--inject-fault FAULT]\n"
     "  --backend NAME      where the vectors run (default device-model; fpga = the board)\n"
     "  --manifest FILE     golden manifest (default <source>/test/golden/manifest.txt)\n"
     "  --repeat N          updates per vector, timed (default 1)\n"
     "  --mode MODE         engine of the device model / emulation (default dataflow =\n"
-    "                      map_update_top, the synthesized source)\n"
+    "                      map_update_top, the synthesized source; concurrent = the same\n"
+    "                      with one thread per dataflow process and bounded FIFOs)\n"
     "  --timeout-ms T      per-update timeout on the board (default 500)\n"
     "  --uio-name, --udmabuf-name   device names (default fdm_map_update, udmabuf0)\n"
     "  --cases LIST        only these vectors (comma separated)\n"
@@ -135,8 +136,8 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
   if (a.backend == "device-model") {
     // Built here rather than by CreateBackend so that faults can be injected.
     fdm::DeviceModelOptions m;
-    if (a.mode == fdm::EmulationMode::kParallel) {
-      m.engine = std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0);
+    if (a.mode != fdm::EmulationMode::kDataflow) {
+      m.engine = std::make_shared<fdm::EmulationBackend>(a.mode, 0);
     }
     auto model = std::make_shared<fdm::DeviceModel>(m);
     if (!a.fault.empty()) model->InjectFault(ParseFault(a.fault), -1);
@@ -146,7 +147,7 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
     f.max_failures = 0;  // never give up: every vector is tried on the "hardware"
     f.fallback_mode = a.mode;
     *note = std::string("device model running ") +
-            (m.engine ? "the parallel emulation" : "map_update_top") +
+            (m.engine ? "the " + fdm::ToString(a.mode) + " emulation" : std::string("map_update_top")) +
             (a.fault.empty() ? "" : ", injected fault " + a.fault);
     return std::make_shared<fdm::FpgaBackend>(model, model->dma(), f);
   }

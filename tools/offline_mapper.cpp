@@ -4,7 +4,7 @@
 // without ROS, as fast as it can (DESIGN.md section 8).
 //
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
-//                  [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]
+//                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S]
 //
 // Poses come from the dataset's groundtruth.txt and are metric; keyframes are
@@ -35,7 +35,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
-    "                      [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]\n"
+    "                      [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]\n"
     "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
     "                      [--no-preview] [--quiet]\n"
     "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"

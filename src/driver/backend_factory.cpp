@@ -47,8 +47,8 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
   }
   if (b == "device-model") {
     DeviceModelOptions m;
-    if (options.mode == EmulationMode::kParallel) {
-      m.engine = std::make_shared<EmulationBackend>(EmulationMode::kParallel, options.threads);
+    if (options.mode != EmulationMode::kDataflow) {
+      m.engine = std::make_shared<EmulationBackend>(options.mode, options.threads);
     }
     auto model = std::make_shared<DeviceModel>(m);
     // The model computes in software at emulation speed (seconds per VGA
@@ -60,7 +60,8 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
     f.timeout_ms = std::max(f.timeout_ms, kDeviceModelMinTimeoutMs);
     if (note) {
       *note = std::string("device model (software stand-in for the accelerator, running ") +
-              (m.engine ? "the parallel emulation" : "map_update_top") + ", timeout " +
+              (m.engine ? "the " + ToString(options.mode) + " emulation" : std::string("map_update_top")) +
+              ", timeout " +
               std::to_string(static_cast<int>(f.timeout_ms)) + " ms)";
     }
     return std::make_shared<FpgaBackend>(model, model->dma(), f);

@@ -16,6 +16,7 @@
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "golden/plane_scene.h"
 #include "hw/kernel/hls_stream_shim.h"
+#include "hw/kernel/stream_depths.h"
 
 namespace fdm {
 namespace {
@@ -141,8 +142,8 @@ TEST_P(EmulationModesTest, FifosAreEmptyAfterEveryUpdate) {
   backend->Update(s.Request(), out.data());
   s.map = out;
   backend->Update(s.Request(), out.data());
-  if (GetParam().mode == EmulationMode::kDataflow) {
-    EXPECT_GE(audit.streams_checked(), 2u * 25u) << "the top's channels were not audited";
+  if (GetParam().mode != EmulationMode::kParallel) {
+    EXPECT_EQ(audit.streams_checked(), 2u * kNumChannels) << "the top's channels were not audited";
   }
   EXPECT_TRUE(audit.leftovers().empty()) << audit.leftovers().front().first;
 }
@@ -198,6 +199,7 @@ TEST_P(EmulationModesTest, BadRequestsThrowAndLeaveMapOutUntouched) {
 
 INSTANTIATE_TEST_SUITE_P(Modes, EmulationModesTest,
                          testing::Values(ModeCase{EmulationMode::kDataflow, 1},
+                                         ModeCase{EmulationMode::kConcurrent, 1},
                                          ModeCase{EmulationMode::kParallel, 1},
                                          ModeCase{EmulationMode::kParallel, 2},
                                          ModeCase{EmulationMode::kParallel, 4}),
@@ -206,6 +208,9 @@ INSTANTIATE_TEST_SUITE_P(Modes, EmulationModesTest,
 TEST(EmulationModeNames, ParseAndPrint) {
   EXPECT_EQ(ParseEmulationMode("dataflow"), EmulationMode::kDataflow);
   EXPECT_EQ(ParseEmulationMode("parallel"), EmulationMode::kParallel);
+  EXPECT_EQ(ParseEmulationMode("concurrent"), EmulationMode::kConcurrent);
+  EXPECT_EQ(ToString(EmulationMode::kConcurrent), "concurrent");
+  EXPECT_EQ(ToString(EmulationMode::kDataflow), "dataflow");
   EXPECT_THROW(ParseEmulationMode("fast"), std::invalid_argument);
   EXPECT_EQ(ToString(EmulationMode::kParallel), "parallel");
 }

@@ -132,6 +132,13 @@ TEST_P(BitExactTest, AllModesAndThreadCountsGiveIdenticalBytes) {
   EXPECT_GT(reference.stats.outcome_counts[static_cast<int>(PointOutcome::kUpdated)] +
                 reference.stats.outcome_counts[static_cast<int>(PointOutcome::kCreated)],
             20u);
+  {
+    const Output out = RunUpdate(c, EmulationMode::kConcurrent, 1);
+    const size_t diff = FirstDifference(reference.map, out.map);
+    EXPECT_EQ(diff, reference.map.size()) << "concurrent differs from dataflow at point " << diff;
+    EXPECT_EQ(std::memcmp(&reference.stats, &out.stats, sizeof(UpdateStats)), 0)
+        << "stats differ, concurrent";
+  }
   for (int threads : {1, 2, 4}) {
     const Output out = RunUpdate(c, EmulationMode::kParallel, threads);
     const size_t diff = FirstDifference(reference.map, out.map);
@@ -150,15 +157,20 @@ TEST(BitExact, ChainedUpdatesStayIdentical) {
   RandomCase c = MakeRandomCase(11, 80, 60);
   std::vector<MapPoint> dataflow_map = c.map;
   std::vector<MapPoint> parallel_map = c.map;
+  std::vector<MapPoint> concurrent_map = c.map;
   for (int k = 0; k < 4; ++k) {
     RandomCase step = c;
     step.map = dataflow_map;
     const Output a = RunUpdate(step, EmulationMode::kDataflow, 1);
     step.map = parallel_map;
     const Output b = RunUpdate(step, EmulationMode::kParallel, 3);
+    step.map = concurrent_map;
+    const Output d = RunUpdate(step, EmulationMode::kConcurrent, 1);
     ASSERT_EQ(FirstDifference(a.map, b.map), a.map.size()) << "update " << k;
+    ASSERT_EQ(FirstDifference(a.map, d.map), a.map.size()) << "concurrent, update " << k;
     dataflow_map = a.map;
     parallel_map = b.map;
+    concurrent_map = d.map;
     c.params.t[0] *= 1.2f;
   }
 }
@@ -169,6 +181,9 @@ TEST(BitExact, LargestImageSize) {
   const Output b = RunUpdate(c, EmulationMode::kParallel, 2);
   EXPECT_EQ(FirstDifference(a.map, b.map), a.map.size());
   EXPECT_EQ(std::memcmp(&a.stats, &b.stats, sizeof(UpdateStats)), 0);
+  const Output d = RunUpdate(c, EmulationMode::kConcurrent, 1);
+  EXPECT_EQ(FirstDifference(a.map, d.map), a.map.size());
+  EXPECT_EQ(std::memcmp(&a.stats, &d.stats, sizeof(UpdateStats)), 0);
 }
 
 }  // namespace

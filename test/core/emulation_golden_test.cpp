@@ -56,6 +56,7 @@ TEST_P(GoldenTest, EveryVectorMatches) {
 
 INSTANTIATE_TEST_SUITE_P(Modes, GoldenTest,
                          testing::Values(ModeCase{EmulationMode::kDataflow, 1},
+                                         ModeCase{EmulationMode::kConcurrent, 1},
                                          ModeCase{EmulationMode::kParallel, 1},
                                          ModeCase{EmulationMode::kParallel, 4}),
                          [](const testing::TestParamInfo<ModeCase>& info) {

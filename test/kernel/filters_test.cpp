@@ -136,12 +136,10 @@ TEST(Filters, StreamingUnitsEqualTheWholeMapFunctions) {
   FillHolesMap(p, kf.data(), in.data(), filled.data());
   std::vector<MapPoint> filled_grad(in.size());
   FillHolesMapWithGradients(p, grad.data(), in.data(), filled_grad.data());
-  hls::stream<ParamBlock> params("params");
   hls::stream<IntegratedPoint> fill_in("fill_in");
   hls::stream<MapPoint> fill_out("fill_out");
-  params.write(p);
   for (size_t i = 0; i < in.size(); ++i) fill_in.write(IntegratedPoint{in[i], grad[i]});
-  FillHolesFilter(params, fill_in, fill_out);
+  FillHolesFilter(p, fill_in, fill_out);
   ASSERT_EQ(fill_out.size(), in.size());
   int changed = 0;
   for (size_t i = 0; i < in.size(); ++i) {
@@ -156,9 +154,8 @@ TEST(Filters, StreamingUnitsEqualTheWholeMapFunctions) {
   RegularizeMap(p, filled.data(), regularized.data(), false);
   hls::stream<MapPoint> reg_in("reg_in");
   hls::stream<MapPoint> reg_out("reg_out");
-  params.write(p);
   for (const MapPoint& s : filled) reg_in.write(s);
-  RegularizeFilter(params, reg_in, reg_out);
+  RegularizeFilter(p, reg_in, reg_out);
   ASSERT_EQ(reg_out.size(), in.size());
   int smoothed = 0;
   int removed = 0;
@@ -210,14 +207,12 @@ TEST(GradientCheck, MaxGradientFromRowBuffersEqualsTheTwoPassDefinition) {
 
     std::vector<float> whole(img.size());
     ComputeMaxGradients(img.data(), w, h, whole.data());
-    hls::stream<ParamBlock> params("params");
     hls::stream<uint8_t> pixels("pixels");
     hls::stream<MapPoint> points("points");
     hls::stream<CheckedPoint> out("out");
-    params.write(SizedParams(w, h));
     for (uint8_t px : img) pixels.write(px);
     for (size_t i = 0; i < img.size(); ++i) points.write(EmptyMapPoint());
-    GradientCheck(params, pixels, points, out);
+    GradientCheck(SizedParams(w, h), pixels, points, out);
     ASSERT_EQ(out.size(), img.size());
     for (size_t i = 0; i < img.size(); ++i) {
       const CheckedPoint c = out.read();

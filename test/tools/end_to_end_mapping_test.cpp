@@ -10,9 +10,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
@@ -34,6 +36,31 @@ struct Outcome {
   size_t keyframes = 0;
   double seconds = 0;
 };
+
+// The keyframes' final maps of a rendered sequence mapped with `backend`.
+std::vector<std::vector<MapPoint>> MapSequence(const std::string& scene, int frames, int width,
+                                               int height,
+                                               std::shared_ptr<MapUpdateBackend> backend) {
+  const double fps = 30;
+  const render::SceneSetup setup = render::BuildScene(scene, 1, frames / fps);
+  const PinholeCamera camera = render::DefaultCamera(width, height);
+  render::RenderOptions ro;
+  ro.threads = 2;
+  const render::Renderer renderer(setup.scene, camera, ro);
+  DepthMapper mapper(camera, MappingOptions(), backend);
+  for (int i = 0; i < frames; ++i) {
+    const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, i / fps);
+    Frame f;
+    f.timestamp = i / fps;
+    f.image = rf.image;
+    f.camera_to_world = rf.camera_to_world;
+    mapper.ProcessFrame(f);
+  }
+  mapper.Finish();
+  std::vector<std::vector<MapPoint>> maps;
+  for (const auto& kf : mapper.all_keyframes()) maps.push_back(kf->map);
+  return maps;
+}
 
 Outcome MapRenderedScene(const std::string& scene, int frames, int width, int height) {
   const double fps = 30;
@@ -101,6 +128,25 @@ INSTANTIATE_TEST_SUITE_P(Scenes, EndToEndTest,
                          [](const ::testing::TestParamInfo<SceneCase>& info) {
                            return info.param.scene;
                          });
+
+// The concurrent emulation (one thread per dataflow process, FIFOs bounded
+// at their declared depths) maps a short rendered sequence without deadlock
+// and byte-identical to the parallel emulation.
+TEST(EndToEndModes, ConcurrentEqualsParallelOnARenderedSequence) {
+  const auto concurrent = MapSequence("desk", 8, 320, 240,
+                                      std::make_shared<EmulationBackend>(EmulationMode::kConcurrent));
+  const auto parallel = MapSequence("desk", 8, 320, 240,
+                                    std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2));
+  ASSERT_EQ(concurrent.size(), parallel.size());
+  ASSERT_GE(concurrent.size(), 1u);
+  for (size_t k = 0; k < concurrent.size(); ++k) {
+    ASSERT_EQ(concurrent[k].size(), parallel[k].size());
+    EXPECT_EQ(std::memcmp(concurrent[k].data(), parallel[k].data(),
+                          concurrent[k].size() * sizeof(MapPoint)),
+              0)
+        << "keyframe " << k;
+  }
+}
 
 }  // namespace
 }  // namespace fdm
