@@ -9,7 +9,8 @@
 //                thread and every FIFO bounded at its declared depth,
 //                blocking as in RTL; a deadlock throws MapUpdateError naming
 //                the blocked processes and FIFOs (the nearest thing to cosim)
-//   kParallel    the same per-point unit functions over row bands on N threads
+//   kParallel    the same per-point unit functions over the image on a
+//                persistent pool of N threads (rows taken dynamically)
 // Every mode computes with subnormals flushed to zero, as the Xilinx
 // floating-point cores do (hw/kernel/fp_environment.h).
 #ifndef FPGA_DEPTH_MAPPER_EMULATION_BACKEND_H_

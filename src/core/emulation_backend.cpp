@@ -6,24 +6,28 @@
 //   concurrent map_update_top inside an hls::ConcurrentScope: one thread per
 //             dataflow process, FIFOs bounded at their STREAM depths,
 //             deadlock detection (hw/kernel/hls_stream_shim.h).
-//   parallel  the same per-point functions over row bands on N threads: the
-//             observe pass, then fill holes, then regularize, each pass over
-//             all bands before the next starts (each reads the previous
-//             pass's whole output).
+//   parallel  the same per-point functions over the image on a persistent
+//             pool of N threads: observe, fill holes and regularize fused
+//             into one sweep of row tasks taken dynamically (see the
+//             schedule below).
 #include "fpga_depth_mapper/emulation_backend.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "fpga_depth_mapper/cycle_model.h"
+#include "fpga_depth_mapper/thread_pool.h"
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/fdm_stream.h"
 #include "hw/kernel/fp_environment.h"
+#include "hw/kernel/kernel_types.h"
 #include "hw/kernel/map_filters.h"
 #include "hw/kernel/map_update_top.h"
 #include "hw/kernel/observe_point.h"
@@ -55,53 +59,86 @@ struct EmulationBackend::Impl {
   EmulationMode mode;
   int threads;
   std::mutex mutex;  // one update at a time per backend (the scratch is shared)
-  // Scratch of the parallel mode, reused across updates.
+  // The parallel mode: its workers, created once, and its scratch, reused
+  // across updates (reallocated only when the image size changes).
+  std::unique_ptr<ThreadPool> pool;
   std::vector<float> max_grad;
   std::vector<MapPoint> observed;
   std::vector<MapPoint> filled;
-  std::vector<MapPoint> regularized;
+  std::vector<uint32_t> tasks;  // the row tasks of one update in ticket order
+  std::unique_ptr<std::atomic<uint8_t>[]> observed_done;  // per row
+  std::unique_ptr<std::atomic<uint8_t>[]> filled_done;    // per row
+  int rows_allocated = 0;
+  std::vector<UpdateStats> worker_stats;
+  std::vector<uint32_t> worker_steps;
 
+  void PrepareParallel(int width, int height);
   void RunParallel(const MapUpdateRequest& r, MapPoint* map_out, UpdateStats* stats);
 };
 
 namespace {
 
-// Runs fn(band, y_begin, y_end) for `bands` row bands of `height` rows, one
-// thread per band (the calling thread takes band 0), each computing with the
-// accelerator's subnormal handling.
-template <typename Fn>
-void ForBands(int bands, int height, Fn fn) {
-  std::vector<std::thread> workers;
-  workers.reserve(static_cast<size_t>(bands));
-  auto begin = [&](int b) { return static_cast<int>(static_cast<long>(height) * b / bands); };
-  try {
-    for (int b = 1; b < bands; ++b) {
-      workers.emplace_back([&fn](int band, int y0, int y1) {
-        const KernelFpEnvironment fp_env;
-        fn(band, y0, y1);
-      }, b, begin(b), begin(b + 1));
-    }
-  } catch (...) {
-    for (auto& w : workers) w.join();
-    throw;
-  }
-  fn(0, begin(0), begin(1));
-  for (auto& w : workers) w.join();
+// The parallel mode's schedule. One update is three passes over the rows --
+// observe (max gradients, then every point of the row), fill holes,
+// regularize -- fused into one sweep: ticket k stands for observe of row k,
+// fill holes of row k - kPassLag and regularize of row k - 2 kPassLag, and the
+// workers take tickets from one atomic counter, so a thread that drew a
+// scan-heavy row does not hold the others up (row bands of a fixed size do:
+// the scan work is far from uniform over the image). Fill holes of row y reads
+// observed rows y-2..y+2, regularize reads filled rows y-2..y+2; a task waits
+// for those rows (rarely: the lag keeps them well ahead). Every dependency is
+// an earlier ticket, so the oldest unfinished task never waits: the sweep
+// cannot deadlock. Rows are independent within a pass and the statistics are
+// integer sums, so the output is the same at any thread count and any
+// interleaving.
+constexpr int kPassLag = 8;
+static_assert(kPassLag > kFilterRadius, "a pass must trail its input pass by its window");
+
+enum RowPass : uint32_t { kObservePass = 0, kFillHolesPass = 1, kRegularizePass = 2 };
+constexpr uint32_t EncodeTask(RowPass pass, int row) {
+  return (static_cast<uint32_t>(pass) << 28) | static_cast<uint32_t>(row);
 }
 
+struct SweepAborted {};  // another worker failed: stop waiting
+
 }  // namespace
+
+void EmulationBackend::Impl::PrepareParallel(int width, int height) {
+  const size_t n = static_cast<size_t>(width) * height;
+  max_grad.resize(n);
+  observed.resize(n);
+  filled.resize(n);
+  if (rows_allocated != height) {
+    tasks.clear();
+    tasks.reserve(static_cast<size_t>(height) * 3);
+    for (int k = 0; k < height + 2 * kPassLag; ++k) {
+      if (k < height) tasks.push_back(EncodeTask(kObservePass, k));
+      if (k - kPassLag >= 0 && k - kPassLag < height) {
+        tasks.push_back(EncodeTask(kFillHolesPass, k - kPassLag));
+      }
+      if (k - 2 * kPassLag >= 0 && k - 2 * kPassLag < height) {
+        tasks.push_back(EncodeTask(kRegularizePass, k - 2 * kPassLag));
+      }
+    }
+    observed_done.reset(new std::atomic<uint8_t>[static_cast<size_t>(height)]);
+    filled_done.reset(new std::atomic<uint8_t>[static_cast<size_t>(height)]);
+    rows_allocated = height;
+  }
+  for (int y = 0; y < height; ++y) {
+    observed_done[y].store(0, std::memory_order_relaxed);
+    filled_done[y].store(0, std::memory_order_relaxed);
+  }
+  const size_t workers = static_cast<size_t>(pool->size());
+  worker_stats.assign(workers, EmptyStats());
+  worker_steps.assign(workers, 0);
+}
 
 void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* map_out,
                                          UpdateStats* stats) {
   const ParamBlock& p = *r.params;
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
-  const size_t n = static_cast<size_t>(width) * height;
-  max_grad.resize(n);
-  observed.resize(n);
-  filled.resize(n);
-  regularized.resize(n);
-  const int bands = std::max(1, std::min(threads, height));
+  PrepareParallel(width, height);
 
   ObserveInputs in;
   in.params = &p;
@@ -110,37 +147,75 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
   in.frame_image = r.frame_image;
   in.max_grad = max_grad.data();
 
-  std::vector<uint32_t> steps(static_cast<size_t>(bands), 0);
-  std::vector<UpdateStats> band_stats(static_cast<size_t>(bands), EmptyStats());
-  ForBands(bands, height, [&](int /*b*/, int y0, int y1) {
-    ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y0, y1);
-  });
-  ForBands(bands, height, [&](int b, int y0, int y1) {
-    ObserveRows(in, r.map_in, observed.data(), y0, y1, &steps[b]);
-  });
-  ForBands(bands, height, [&](int /*b*/, int y0, int y1) {
-    FillHolesRows(p, max_grad.data(), observed.data(), filled.data(), y0, y1);
-  });
-  ForBands(bands, height, [&](int b, int y0, int y1) {
-    RegularizeRows(p, filled.data(), regularized.data(), false, y0, y1);
-    for (size_t i = static_cast<size_t>(y0) * width; i < static_cast<size_t>(y1) * width; ++i) {
-      AccumulatePointStats(regularized[i], &band_stats[b]);
+  std::atomic<size_t> next_ticket{0};
+  std::atomic<bool> failed{false};
+  auto wait_rows = [&](const std::atomic<uint8_t>* done, int y) {
+    const int lo = std::max(0, y - kFilterRadius);
+    const int hi = std::min(height - 1, y + kFilterRadius);
+    for (int row = lo; row <= hi; ++row) {
+      while (done[row].load(std::memory_order_acquire) == 0) {
+        if (failed.load(std::memory_order_relaxed)) throw SweepAborted{};
+        std::this_thread::yield();
+      }
     }
-  });
+  };
+  const std::function<void(int)> sweep = [&](int worker) {
+    // Worker threads compute with the accelerator's subnormal handling (the
+    // calling thread has it already; nesting is harmless).
+    const KernelFpEnvironment fp_env;
+    try {
+      for (;;) {
+        const size_t ticket = next_ticket.fetch_add(1, std::memory_order_relaxed);
+        if (ticket >= tasks.size() || failed.load(std::memory_order_relaxed)) return;
+        const uint32_t task = tasks[ticket];
+        const int y = static_cast<int>(task & 0x0FFFFFFFu);
+        switch (static_cast<RowPass>(task >> 28)) {
+          case kObservePass:
+            ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y, y + 1);
+            ObserveRows(in, r.map_in, observed.data(), y, y + 1, &worker_steps[worker]);
+            observed_done[y].store(1, std::memory_order_release);
+            break;
+          case kFillHolesPass:
+            wait_rows(observed_done.get(), y);
+            FillHolesRows(p, max_grad.data(), observed.data(), filled.data(), y, y + 1);
+            filled_done[y].store(1, std::memory_order_release);
+            break;
+          case kRegularizePass: {
+            wait_rows(filled_done.get(), y);
+            RegularizeRows(p, filled.data(), map_out, false, y, y + 1);
+            const MapPoint* row = map_out + static_cast<size_t>(y) * width;
+            for (int x = 0; x < width; ++x) AccumulatePointStats(row[x], &worker_stats[worker]);
+            break;
+          }
+        }
+      }
+    } catch (const SweepAborted&) {
+      return;  // the worker that failed reports its own exception
+    } catch (...) {
+      failed.store(true, std::memory_order_relaxed);
+      throw;
+    }
+  };
+  pool->Run(sweep);
+
   *stats = EmptyStats();
   uint32_t total_steps = 0;
-  for (int b = 0; b < bands; ++b) {
-    MergeStats(band_stats[b], stats);
-    total_steps += steps[b];
+  for (size_t w = 0; w < worker_stats.size(); ++w) {
+    MergeStats(worker_stats[w], stats);
+    total_steps += worker_steps[w];
   }
   FinishStats(p, total_steps, stats);
-  std::memcpy(map_out, regularized.data(), n * sizeof(MapPoint));
 }
 
 EmulationBackend::EmulationBackend(EmulationMode mode, int threads) : impl_(new Impl) {
   impl_->mode = mode;
   const unsigned hw = std::thread::hardware_concurrency();
   impl_->threads = threads > 0 ? threads : static_cast<int>(hw > 0 ? hw : 1);
+  if (impl_->threads > ThreadPool::kMaxThreads) {
+    throw std::invalid_argument("emulation backend: " + std::to_string(impl_->threads) +
+                                " threads, at most " + std::to_string(ThreadPool::kMaxThreads));
+  }
+  if (mode == EmulationMode::kParallel) impl_->pool.reset(new ThreadPool(impl_->threads));
 }
 
 EmulationBackend::~EmulationBackend() = default;

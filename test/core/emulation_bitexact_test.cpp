@@ -1,7 +1,7 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // Bit-exactness of the emulation modes (DESIGN.md section 5): dataflow and
-// parallel with 1, 2 and 4 threads give byte-identical maps and stats on
+// parallel with 1, 2, 4 and 7 threads give byte-identical maps and stats on
 // random inputs: random textures, poses (rotation and translation in all
 // axes), maps with random valid hypotheses, blacklist and skip counters, and
 // odd image sizes.
@@ -139,7 +139,7 @@ TEST_P(BitExactTest, AllModesAndThreadCountsGiveIdenticalBytes) {
     EXPECT_EQ(std::memcmp(&reference.stats, &out.stats, sizeof(UpdateStats)), 0)
         << "stats differ, concurrent";
   }
-  for (int threads : {1, 2, 4}) {
+  for (int threads : {1, 2, 4, 7}) {
     const Output out = RunUpdate(c, EmulationMode::kParallel, threads);
     const size_t diff = FirstDifference(reference.map, out.map);
     EXPECT_EQ(diff, reference.map.size())
