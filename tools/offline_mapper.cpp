@@ -5,7 +5,7 @@
 //
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
-//                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S]
+//                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
 //
 // Poses come from the dataset's groundtruth.txt and are metric; keyframes are
 // not rescaled. Ground-truth depth is read only with --init gt.
@@ -29,6 +29,7 @@
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/image_scaling.h"
 #include "fpga_depth_mapper/map_io.h"
 
 namespace {
@@ -39,6 +40,7 @@ constexpr const char* kUsage =
     "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
     "                      [--no-preview] [--quiet]\n"
     "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
+    "                      [--downscale N]\n"
     "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
     "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
     "                         map.ply, preview/, raw/ with --dump-raw)\n"
@@ -46,6 +48,9 @@ constexpr const char* kUsage =
     "  --mode MODE            emulation mode (default parallel)\n"
     "  --threads N            emulation threads, 0 = all cores (default 0)\n"
     "  --frames N             process at most N frames (default all)\n"
+    "  --downscale N          average NxN pixel blocks of every image and scale the\n"
+    "                         intrinsics to match (default 1): a 1280x960 camera runs on the\n"
+    "                         752x480 accelerator design point with --downscale 2\n"
     "  --dump-raw             write the final map buffers raw/<ts>.map (DMA format)\n"
     "  --init MODE            first keyframe: empty (default; the full-range search creates\n"
     "                         hypotheses), random (LSD-SLAM), gt (from GT depth, evaluation aid)\n"
@@ -59,6 +64,7 @@ struct Args {
   std::string dataset, out;
   fdm::BackendOptions backend;
   long frames = -1;
+  int downscale = 1;
   bool dump_raw = false, previews = true, quiet = false;
   fdm::InitMode init = fdm::InitMode::kEmpty;
   uint32_t seed = 1;
@@ -124,6 +130,9 @@ Args ParseArgs(int argc, char** argv) {
       a.backend.threads = static_cast<int>(ParseInt(f, value(), 0));
     } else if (f == "--frames") {
       a.frames = ParseInt(f, value(), 1);
+    } else if (f == "--downscale") {
+      a.downscale = static_cast<int>(ParseInt(f, value(), 1));
+      if (a.downscale > 64) throw BadArgs("--downscale: at most 64, got " + std::to_string(a.downscale));
     } else if (f == "--dump-raw") {
       a.dump_raw = true;
     } else if (f == "--no-preview") {
@@ -153,6 +162,9 @@ Args ParseArgs(int argc, char** argv) {
   }
   if (a.dataset.empty()) throw BadArgs("--dataset is required");
   if (a.out.empty()) throw BadArgs("--out is required");
+  if (a.downscale > 1 && a.init == fdm::InitMode::kGroundTruth) {
+    throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
+  }
   return a;
 }
 
@@ -203,6 +215,10 @@ int Run(const Args& args) {
   std::string note;
   std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(args.backend, &note);
   if (!note.empty() && !args.quiet) std::cerr << "backend: " << note << "\n";
+  const fdm::PinholeCamera camera = dataset.camera().Downscaled(args.downscale);
+  const std::string size_problem =
+      fdm::ImageSizeProblem(camera.width, camera.height, backend->size_limit());
+  if (!size_problem.empty()) throw BadArgs(backend->Name() + ": " + size_problem);
 
   fdm::MappingOptions options;
   options.init_mode = args.init;
@@ -210,16 +226,16 @@ int Run(const Args& args) {
   options.kf_dist_weight = args.kf_dist_weight;
   options.kf_usage_weight = args.kf_usage_weight;
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
-  fdm::DepthMapper mapper(dataset.camera(), options, backend);
+  fdm::DepthMapper mapper(camera, options, backend);
 
   fdm::OutputOptions out_options;
   out_options.dump_raw = args.dump_raw;
   out_options.previews = args.previews;
-  fdm::MapOutputWriter writer(args.out, dataset.camera(), out_options);
+  fdm::MapOutputWriter writer(args.out, camera, out_options);
 
   if (!args.quiet) {
     std::cerr << "offline_mapper: " << total << " frames of " << args.dataset << ", camera "
-              << dataset.camera().ToString() << ", backend " << backend->Name() << ", init "
+              << camera.ToString() << ", backend " << backend->Name() << ", init "
               << fdm::ToString(args.init) << "\n";
   }
   Progress progress(total, args.quiet);
@@ -231,7 +247,7 @@ int Run(const Args& args) {
     const fdm::DatasetFrame& df = dataset.frames()[i];
     fdm::Frame frame;
     frame.timestamp = df.timestamp;
-    frame.image = dataset.LoadImage(i);
+    frame.image = fdm::DownscaleImage(dataset.LoadImage(i), args.downscale);
     frame.camera_to_world = df.camera_to_world;
     if (args.init == fdm::InitMode::kGroundTruth && !mapper.current_keyframe()) {
       frame.gt_depth = dataset.LoadDepth(i);
@@ -303,6 +319,9 @@ int main(int argc, char** argv) {
   }
   try {
     return Run(args);
+  } catch (const BadArgs& e) {
+    std::cerr << "offline_mapper: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "\noffline_mapper: error: " << e.what() << "\n";
     return 1;

@@ -29,6 +29,13 @@ struct PinholeCamera {
   bool HasDistortion() const { return !distortion.IsZero(); }
   /// The same intrinsics with zero distortion.
   PinholeCamera Undistorted() const;
+  /// The camera of the image downscaled by an integer factor (DownscaleImage
+  /// in image_scaling.h: factor x factor pixel blocks averaged, a remainder
+  /// at the right or bottom cropped): focal lengths / factor, principal point
+  /// (c + 0.5) / factor - 0.5 (pixel centres), size / factor, distortion kept
+  /// (it acts on normalized coordinates). factor 1 returns the camera itself;
+  /// throws std::invalid_argument for factor < 1 or a size that would vanish.
+  PinholeCamera Downscaled(int factor) const;
   std::string ToString() const;
 };
 

@@ -35,6 +35,8 @@ class EmulationBackend : public MapUpdateBackend {
   explicit EmulationBackend(EmulationMode mode, int threads = 0);
   ~EmulationBackend() override;
   std::string Name() const override;
+  /// kSoftware in parallel mode; kDesignPoint in dataflow and concurrent.
+  ImageSizeLimit size_limit() const override;
   MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override;
 
  private:

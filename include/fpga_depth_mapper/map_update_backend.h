@@ -41,15 +41,33 @@ class MapUpdateError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// Which image sizes a backend serves. The accelerator's design point
+/// (kMaxWidth x kMaxHeight in hw/kernel/kernel_config.h: the on-chip frame
+/// cache and row buffers) binds the fpga and device-model backends and the
+/// emulation modes that run the hardware's structure with its fixed buffers
+/// (dataflow, concurrent). The parallel emulation takes any size up to
+/// kMaxSoftwareWidth x kMaxSoftwareHeight.
+enum class ImageSizeLimit { kDesignPoint, kSoftware };
+constexpr int kMaxSoftwareWidth = 8192;
+constexpr int kMaxSoftwareHeight = 8192;
+
+/// Empty if a width x height image fits `limit`; otherwise a message that
+/// names the limit and the ways out (the parallel emulation, downscaling).
+std::string ImageSizeProblem(int width, int height, ImageSizeLimit limit);
+
 /// Throws MapUpdateError naming the problem if the request is not valid:
-/// null pointers, wrong magic/version, size outside [kMin, kMax], non-finite
-/// or zero intrinsics, non-finite pose.
-void ValidateRequest(const MapUpdateRequest& request);
+/// null pointers, wrong magic/version, size outside [kMin, limit's max],
+/// non-finite or zero intrinsics, non-finite pose.
+void ValidateRequest(const MapUpdateRequest& request,
+                     ImageSizeLimit limit = ImageSizeLimit::kDesignPoint);
 
 class MapUpdateBackend {
  public:
   virtual ~MapUpdateBackend() = default;
   virtual std::string Name() const = 0;
+  /// The image sizes this backend serves (callers check once, at start or on
+  /// the first camera_info, with ImageSizeProblem).
+  virtual ImageSizeLimit size_limit() const { return ImageSizeLimit::kDesignPoint; }
   /// Runs one update writing params.width*params.height points to map_out
   /// (which must not alias map_in). Throws MapUpdateError on invalid input
   /// with map_out untouched; never leaves map_out half written on failure.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace fdm {
 
@@ -23,6 +24,26 @@ void PinholeCamera::Validate() const {
 PinholeCamera PinholeCamera::Undistorted() const {
   PinholeCamera c = *this;
   c.distortion = Distortion{};
+  return c;
+}
+
+PinholeCamera PinholeCamera::Downscaled(int factor) const {
+  if (factor < 1) {
+    throw std::invalid_argument("downscale factor " + std::to_string(factor) + " must be >= 1");
+  }
+  if (width / factor < 1 || height / factor < 1) {
+    throw std::invalid_argument("downscale factor " + std::to_string(factor) + " leaves nothing of " +
+                                std::to_string(width) + "x" + std::to_string(height));
+  }
+  if (factor == 1) return *this;
+  PinholeCamera c = *this;
+  const double f = factor;
+  c.fx = fx / f;
+  c.fy = fy / f;
+  c.cx = (cx + 0.5) / f - 0.5;
+  c.cy = (cy + 0.5) / f - 0.5;
+  c.width = width / factor;
+  c.height = height / factor;
   return c;
 }
 

@@ -220,10 +220,16 @@ EmulationBackend::EmulationBackend(EmulationMode mode, int threads) : impl_(new 
 
 EmulationBackend::~EmulationBackend() = default;
 
+ImageSizeLimit EmulationBackend::size_limit() const {
+  // dataflow and concurrent run map_update_top with its fixed on-chip buffers.
+  return impl_->mode == EmulationMode::kParallel ? ImageSizeLimit::kSoftware
+                                                 : ImageSizeLimit::kDesignPoint;
+}
+
 std::string EmulationBackend::Name() const { return "emulation/" + ToString(impl_->mode); }
 
 MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoint* map_out) {
-  ValidateRequest(request);
+  ValidateRequest(request, size_limit());
   if (map_out == nullptr) throw MapUpdateError("emulation backend: map_out is null");
   const ParamBlock& p = *request.params;
   const size_t n = static_cast<size_t>(p.width) * p.height;

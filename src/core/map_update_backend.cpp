@@ -25,7 +25,32 @@ std::string Str(T v) {
 
 }  // namespace
 
-void ValidateRequest(const MapUpdateRequest& request) {
+std::string ImageSizeProblem(int width, int height, ImageSizeLimit limit) {
+  if (width < kMinWidth || height < kMinHeight) {
+    return "image " + Str(width) + "x" + Str(height) + " is smaller than the minimum " +
+           Str(kMinWidth) + "x" + Str(kMinHeight);
+  }
+  if (limit == ImageSizeLimit::kSoftware) {
+    if (width <= kMaxSoftwareWidth && height <= kMaxSoftwareHeight) return "";
+    return "image " + Str(width) + "x" + Str(height) + " exceeds the emulation's maximum " +
+           Str(kMaxSoftwareWidth) + "x" + Str(kMaxSoftwareHeight) +
+           ": downscale the input (offline_mapper --downscale N, the node's ~downscale)";
+  }
+  if (width <= kMaxWidth && height <= kMaxHeight) return "";
+  const int factor_w = (width + kMaxWidth - 1) / kMaxWidth;
+  const int factor_h = (height + kMaxHeight - 1) / kMaxHeight;
+  const int factor = factor_w > factor_h ? factor_w : factor_h;
+  return "image " + Str(width) + "x" + Str(height) + " exceeds the accelerator's design point " +
+         Str(kMaxWidth) + "x" + Str(kMaxHeight) +
+         " (hw/kernel/kernel_config.h: frame cache and row buffers), which binds the fpga and "
+         "device-model backends and the dataflow and concurrent emulation; downscale the input "
+         "by " + Str(factor) + " (offline_mapper --downscale " + Str(factor) +
+         ", the node's ~downscale:=" + Str(factor) +
+         ") or use the parallel emulation (--backend emulation --mode parallel), which takes "
+         "any size";
+}
+
+void ValidateRequest(const MapUpdateRequest& request, ImageSizeLimit limit) {
   if (request.params == nullptr) Fail(__LINE__, "params is null");
   if (request.map_in == nullptr) Fail(__LINE__, "map_in is null");
   if (request.keyframe_image == nullptr) Fail(__LINE__, "keyframe_image is null");
@@ -39,14 +64,18 @@ void ValidateRequest(const MapUpdateRequest& request) {
   if (p.version != kParamBlockVersion) {
     Fail(__LINE__, "params.version = " + Str(p.version) + ", expected " + Str(kParamBlockVersion));
   }
-  if (p.width < static_cast<uint32_t>(kMinWidth) || p.width > static_cast<uint32_t>(kMaxWidth)) {
+  const bool design_point = limit == ImageSizeLimit::kDesignPoint;
+  const uint32_t max_width = static_cast<uint32_t>(design_point ? kMaxWidth : kMaxSoftwareWidth);
+  const uint32_t max_height =
+      static_cast<uint32_t>(design_point ? kMaxHeight : kMaxSoftwareHeight);
+  const char* which = design_point ? " (the accelerator's design point)" : "";
+  if (p.width < static_cast<uint32_t>(kMinWidth) || p.width > max_width) {
     Fail(__LINE__, "params.width = " + Str(p.width) + " outside [" + Str(kMinWidth) + ", " +
-                       Str(kMaxWidth) + "]");
+                       Str(max_width) + "]" + which);
   }
-  if (p.height < static_cast<uint32_t>(kMinHeight) ||
-      p.height > static_cast<uint32_t>(kMaxHeight)) {
+  if (p.height < static_cast<uint32_t>(kMinHeight) || p.height > max_height) {
     Fail(__LINE__, "params.height = " + Str(p.height) + " outside [" + Str(kMinHeight) + ", " +
-                       Str(kMaxHeight) + "]");
+                       Str(max_height) + "]" + which);
   }
   const char* intrinsic_names[4] = {"fx", "fy", "cx", "cy"};
   const float intrinsics[4] = {p.fx, p.fy, p.cx, p.cy};
