@@ -46,6 +46,9 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
   # Bad input: throttled warnings, no crash, mapping resumes.
   add_rostest(test/ros/bad_input.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # A camera beyond the design point: refused with the way out; ~downscale maps it.
+  add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
 endif()
 
 roslaunch_add_file_check(launch/mapping.launch)

@@ -14,6 +14,7 @@
   <arg name="backend" default="auto" doc="auto | fpga | emulation | device-model"/>
   <arg name="emulation_mode" default="parallel" doc="parallel | dataflow | concurrent"/>
   <arg name="threads" default="0" doc="emulation threads, 0 = all cores"/>
+  <arg name="downscale" default="1" doc="integer factor the images are downscaled by (intrinsics scaled)"/>
   <arg name="uio_name" default="fdm_map_update" doc="/sys/class/uio/uioN/name of the accelerator"/>
   <arg name="udmabuf_name" default="udmabuf0" doc="u-dma-buf device of the DMA buffers"/>
   <arg name="tf_timeout" default="0.1" doc="s to wait for the image's transform"/>
@@ -30,6 +31,7 @@
     <param name="backend" value="$(arg backend)"/>
     <param name="emulation_mode" value="$(arg emulation_mode)"/>
     <param name="threads" value="$(arg threads)"/>
+    <param name="downscale" value="$(arg downscale)"/>
     <param name="uio_name" value="$(arg uio_name)"/>
     <param name="udmabuf_name" value="$(arg udmabuf_name)"/>
     <param name="pose_source" value="$(arg pose_source)"/>

@@ -13,6 +13,7 @@
 #include <tf2/exceptions.h>
 
 #include "fpga_depth_mapper/MappingStats.h"
+#include "fpga_depth_mapper/image_scaling.h"
 #include "fpga_depth_mapper/map_io.h"
 #include "node_constants.h"
 
@@ -270,12 +271,28 @@ void Mapping::ProcessInput(const Input& input) {
                    rectifier->camera().ToString().c_str());
       ResetLocked("camera changed");
     }
+    // The size check of the backend, once per camera (the first
+    // camera_info): a camera larger than the accelerator's design point is
+    // refused with the limit and the way out, and so is every frame of it.
+    PinholeCamera mapped;
+    try {
+      mapped = rectifier->camera().Downscaled(options_.downscale);
+    } catch (const std::exception& e) {
+      throw FrameRejected(Reject::kCamera, std::string("~downscale: ") + e.what());
+    }
+    size_problem_ = ImageSizeProblem(mapped.width, mapped.height, backend_->size_limit());
+    if (!size_problem_.empty()) {
+      NODELET_ERROR("backend %s cannot map this camera: %s", backend_->Name().c_str(),
+                    size_problem_.c_str());
+    }
     rectifier_ = std::move(rectifier);
+    mapping_camera_ = mapped;
     mapper_.reset();
   }
+  if (!size_problem_.empty()) throw FrameRejected(Reject::kCamera, size_problem_);
   cv::Mat rectified;
   try {
-    rectified = rectifier_->Rectify(mono);
+    rectified = DownscaleImage(rectifier_->Rectify(mono), options_.downscale);
   } catch (const std::exception& e) {
     throw FrameRejected(Reject::kImage, e.what());
   }
@@ -308,8 +325,11 @@ void Mapping::ProcessInput(const Input& input) {
   frame.camera_to_world = LookupPose(image);
 
   if (!mapper_) {
-    mapper_ = std::make_unique<DepthMapper>(rectifier_->camera(), mapping_options_, backend_);
-    NODELET_INFO("mapping %s", rectifier_->camera().ToString().c_str());
+    mapper_ = std::make_unique<DepthMapper>(mapping_camera_, mapping_options_, backend_);
+    NODELET_INFO("mapping %s%s", mapping_camera_.ToString().c_str(),
+                 options_.downscale > 1
+                     ? (" (downscaled by " + std::to_string(options_.downscale) + ")").c_str()
+                     : "");
   }
   if (new_options) {
     try {

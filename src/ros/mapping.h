@@ -134,6 +134,8 @@ class Mapping {
   // The mapper and what belongs to it; worker and services lock it.
   std::mutex mapper_mutex_;
   std::unique_ptr<ImageRectifier> rectifier_;
+  PinholeCamera mapping_camera_;  ///< rectifier_'s camera downscaled by ~downscale
+  std::string size_problem_;      ///< non-empty: the backend cannot map this camera
   std::unique_ptr<DepthMapper> mapper_;
   MappingOptions mapping_options_;
   std::map<int, std_msgs::Header> keyframe_headers_;  // exact stamps and frames

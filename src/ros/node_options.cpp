@@ -133,6 +133,7 @@ void NodeOptions::Validate() const {
   Require(tf_timeout >= 0, "tf_timeout", tf_timeout, "must be >= 0 s");
   Require(pose_tolerance >= 0, "pose_tolerance", pose_tolerance, "must be >= 0 s");
   Require(pose_buffer_size >= 1, "pose_buffer_size", pose_buffer_size, "must be >= 1");
+  Require(downscale >= 1 && downscale <= 64, "downscale", downscale, "must be in [1, 64]");
   Require(depth_color_min > 0, "depth_color_min", depth_color_min, "must be > 0 m");
   Require(depth_color_max > depth_color_min, "depth_color_max", depth_color_max,
           "must be > depth_color_min");
@@ -161,6 +162,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
     throw BadParam(pnh, "emulation_mode", e.what());
   }
   ReadInt(pnh, "threads", &o.backend.threads);
+  ReadInt(pnh, "downscale", &o.downscale);
   ReadString(pnh, "uio_name", &o.backend.uio_name);
   ReadString(pnh, "udmabuf_name", &o.backend.udmabuf_name);
   ReadDouble(pnh, "timeout_ms", &o.backend.timeout_ms);

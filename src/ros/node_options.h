@@ -49,6 +49,11 @@ struct NodeOptions {
   double tf_timeout = 0.1;         ///< s to wait for the image's transform
   double pose_tolerance = 0.005;   ///< s between image and nearest PoseStamped
   int pose_buffer_size = 400;      ///< PoseStamped messages kept
+  /// Integer factor the (rectified) images are downscaled by before mapping,
+  /// intrinsics scaled to match (PinholeCamera::Downscaled): a camera larger
+  /// than the accelerator's design point runs on it. Outputs are published
+  /// at the downscaled size with the matching camera_info.
+  int downscale = 1;
 
   double depth_color_min = 0.5;    ///< m, red end of ~depth_color's fixed scale
   double depth_color_max = 8.0;    ///< m, blue end

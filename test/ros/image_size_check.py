@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+# Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+"""rostest checker of image_size.test.
+
+Publishes the test bag's frames upscaled 4x (pixel replication; camera_info
+K and P scaled to match) with fresh stamps and their transforms. The node on
+the device model without ~downscale must refuse the camera with an error
+that names the design point and the way out, and publish nothing; the node
+with ~downscale 4 must publish depth at the bag's own size.
+"""
+import copy
+import sys
+import threading
+import time
+import unittest
+
+import rosbag
+import rospy
+import rostest
+from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import CameraInfo, Image
+from tf2_msgs.msg import TFMessage
+
+PKG = "fpga_depth_mapper"
+FACTOR = 4
+PERIOD = 0.3
+
+
+def upscale(img, info):
+    assert img.encoding == "mono8", img.encoding
+    data = bytes(img.data)
+    rows = []
+    for y in range(img.height):
+        row = data[y * img.step:y * img.step + img.width]
+        wide = bytearray(img.width * FACTOR)
+        for k in range(FACTOR):
+            wide[k::FACTOR] = row
+        rows.append(bytes(wide) * FACTOR)
+    out = copy.deepcopy(img)
+    out.height, out.width = img.height * FACTOR, img.width * FACTOR
+    out.step = out.width
+    out.data = b"".join(rows)
+    inf = copy.deepcopy(info)
+    inf.width, inf.height = out.width, out.height
+    # Pixel k of the bag covers pixels FACTOR*k .. FACTOR*k+FACTOR-1 here.
+    def scale(m, n):
+        m = list(m)
+        for i in (0, n + 1):  # fx, fy
+            m[i] *= FACTOR
+        m[2] = (m[2] + 0.5) * FACTOR - 0.5  # cx
+        m[n + 2] = (m[n + 2] + 0.5) * FACTOR - 0.5  # cy
+        return m
+    inf.K = scale(inf.K, 3)
+    inf.P = scale(inf.P, 4)
+    return out, inf
+
+
+class ImageSizeTest(unittest.TestCase):
+    def test_design_point_and_downscale(self):
+        rospy.init_node("image_size_check")
+        frames, infos, poses = {}, {}, {}
+        with rosbag.Bag(rospy.get_param("~bag")) as b:
+            for topic, msg, _ in b.read_messages():
+                if topic == "/camera/image_raw":
+                    frames[msg.header.stamp] = msg
+                elif topic == "/camera/camera_info":
+                    infos[msg.header.stamp] = msg
+                elif topic == "/tf":
+                    for t in msg.transforms:
+                        poses[t.header.stamp] = t
+        stamps = [s for s in sorted(frames) if s in infos and s in poses][:14]
+        self.assertGreaterEqual(len(stamps), 10)
+        lock = threading.Lock()
+        errors, depth, depth_info = [], {"/mapping_full": [], "/mapping_down": []}, []
+
+        def on_log(m):
+            if m.level >= Log.ERROR and m.name == "/mapping_full":
+                with lock:
+                    errors.append(m.msg)
+
+        def on_depth(m, node):
+            with lock:
+                depth[node].append((m.width, m.height, m.encoding))
+
+        def on_info(m):
+            with lock:
+                depth_info.append(m)
+
+        rospy.Subscriber("/rosout", Log, on_log, queue_size=200)
+        for node in depth:
+            rospy.Subscriber(node + "/depth", Image, on_depth, callback_args=node, queue_size=20)
+        rospy.Subscriber("/mapping_down/camera_info", CameraInfo, on_info, queue_size=20)
+        image_pub = rospy.Publisher("/test/image", Image, queue_size=5)
+        info_pub = rospy.Publisher("/test/camera_info", CameraInfo, queue_size=5)
+        tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=10)
+        deadline = time.time() + 30
+        while time.time() < deadline and image_pub.get_num_connections() < 2:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        base = rospy.Time.now()
+        for s in stamps:
+            img, inf = upscale(frames[s], infos[s])
+            stamp = base + rospy.Duration((s - stamps[0]).to_sec())
+            img.header.stamp = inf.header.stamp = stamp
+            tr = copy.deepcopy(poses[s])
+            tr.header.stamp = stamp
+            tf_pub.publish(TFMessage([tr]))
+            time.sleep(0.02)
+            info_pub.publish(inf)
+            image_pub.publish(img)
+            time.sleep(PERIOD)
+        time.sleep(2.0)
+        with lock:
+            self.assertTrue(errors, "mapping_full gave no error for a 1280x960 camera")
+            text = errors[0]
+            for part in ("1280x960", "752x480", "design point", "downscale:=2", "parallel"):
+                self.assertIn(part, text)
+            self.assertEqual(depth["/mapping_full"], [], "mapping_full published depth")
+            self.assertGreaterEqual(len(depth["/mapping_down"]), 5, "mapping_down did not map")
+            w, h = frames[stamps[0]].width, frames[stamps[0]].height
+            self.assertEqual(depth["/mapping_down"][-1][:2], (w, h))
+            self.assertTrue(depth_info)
+            self.assertEqual((depth_info[-1].width, depth_info[-1].height), (w, h))
+            self.assertAlmostEqual(depth_info[-1].K[0], infos[stamps[0]].K[0], places=6)
+            self.assertAlmostEqual(depth_info[-1].K[2], infos[stamps[0]].K[2], places=6)
+
+
+if __name__ == "__main__":
+    rostest.rosrun(PKG, "image_size_check", ImageSizeTest, sys.argv)
