@@ -7,7 +7,8 @@
 // cosim (hw/hls/run_hls.tcl passes the manifest path as its argument).
 //
 //   tb_map_update MANIFEST [--junit FILE] [--concurrent]   check
-//   tb_map_update --write-manifest FILE                   regenerate the expected hashes
+//   tb_map_update --write-manifest FILE [--why TEXT]      regenerate the expected hashes
+//                 (keeps the file's "# change:" history, appends TEXT to it)
 // --concurrent (g++ shim only): every dataflow process on its own thread,
 // FIFOs bounded at their STREAM depths, deadlocks reported (the nearest
 // thing to cosim without the tools).
@@ -65,7 +66,7 @@ bool WriteJunit(const std::string& path, const std::vector<Outcome>& outcomes) {
   return static_cast<bool>(f);
 }
 
-int WriteManifest(const std::string& path) {
+int WriteManifest(const std::string& path, const std::string& why) {
   std::vector<fdm::golden::ManifestEntry> entries;
   for (const fdm::golden::CaseSpec& c : fdm::golden::Cases()) {
     const fdm::golden::Inputs in = fdm::golden::Generate(c);
@@ -81,7 +82,9 @@ int WriteManifest(const std::string& path) {
                 stats.points_scanned, stats.scan_steps, e.output_sha.c_str());
     entries.push_back(e);
   }
-  if (!fdm::golden::WriteManifest(path, entries)) {
+  std::vector<std::string> changes = fdm::golden::ReadManifestChanges(path);
+  if (!why.empty()) changes.push_back(why);
+  if (!fdm::golden::WriteManifest(path, entries, changes)) {
     std::fprintf(stderr, "cannot write %s\n", path.c_str());
     return 2;
   }
@@ -91,7 +94,12 @@ int WriteManifest(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 3 && std::strcmp(argv[1], "--write-manifest") == 0) return WriteManifest(argv[2]);
+  if (argc >= 3 && std::strcmp(argv[1], "--write-manifest") == 0) {
+    if (argc == 3) return WriteManifest(argv[2], "");
+    if (argc == 5 && std::strcmp(argv[3], "--why") == 0) return WriteManifest(argv[2], argv[4]);
+    std::fprintf(stderr, "usage: %s --write-manifest FILE [--why TEXT]\n", argv[0]);
+    return 2;
+  }
   std::string junit;
   bool concurrent = false;
   bool usage = argc < 2;

@@ -26,13 +26,14 @@ void Create(const ParamBlock& p, const StereoResult& r, MapPoint* point) {
     SetOutcome(point, PointOutcome::kCreateVarianceTooLarge);
     return;
   }
-  *point = MakeHypothesis(Unzero(r.idepth), r.var, p.validity_counter_initial_observe);
+  *point = MakeHypothesis(Unzero(r.idepth), r.var,
+                          TruncateValidity(p.validity_counter_initial_observe));
   SetOutcome(point, PointOutcome::kCreated);
 }
 
 void Update(const ParamBlock& p, const StereoResult& r, float max_grad, MapPoint* point) {
   if (IsNotGoodForStereo(r.status)) {
-    point->validity_counter -= p.validity_counter_dec;
+    point->validity_counter = TruncateValidity(point->validity_counter - p.validity_counter_dec);
     if (point->validity_counter < 0.0f) point->validity_counter = 0.0f;
     point->skip_updates = 0;
     point->idepth_var *= p.fail_var_inc_fac;
@@ -60,9 +61,11 @@ void Update(const ParamBlock& p, const StereoResult& r, float max_grad, MapPoint
   point->idepth = Unzero((1.0f - w) * r.idepth + w * point->idepth);
   id_var = id_var * w;
   if (id_var < point->idepth_var) point->idepth_var = id_var;
-  point->validity_counter += p.validity_counter_inc;
+  // LSD-SLAM's int counter: the sum and the (fractional) cap truncate on
+  // assignment; the comparison is in float, as LSD's int > float.
+  point->validity_counter = TruncateValidity(point->validity_counter + p.validity_counter_inc);
   const float cap = p.validity_counter_max + max_grad * p.validity_counter_max_variable / 255.0f;
-  if (point->validity_counter > cap) point->validity_counter = cap;
+  if (point->validity_counter > cap) point->validity_counter = TruncateValidity(cap);
   // Short segment: skip the next updates (the point was not skipping now, so
   // leaving skip_updates alone otherwise keeps it 0, as LSD-SLAM's expired
   // nextStereoFrameMinID).

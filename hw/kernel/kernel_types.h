@@ -170,8 +170,21 @@ struct StereoResult {
   float epl_length;  ///< result_eplLength
 };
 
-/// LSD-SLAM's UNZERO.
-inline float Unzero(float v) { return (v < 1e-10f && v > -1e-10f) ? 1e-10f : v; }
+/// LSD-SLAM's UNZERO: a value closer to zero than 1e-10 becomes +-1e-10,
+/// keeping its sign (zero, +0 or -0, gives +1e-10: `v < 0` is false for -0,
+/// as in LSD's macro). LSD compares the float with the double
+/// 1e-10; no float lies strictly between 1e-10 and 1e-10f, so comparing with
+/// 1e-10f is the same test.
+inline float Unzero(float v) {
+  if (v < 0.0f) return v > -1e-10f ? -1e-10f : v;
+  return v < 1e-10f ? 1e-10f : v;
+}
+
+/// LSD-SLAM's validity_counter is an int: every assignment truncates toward
+/// zero. The map point keeps it as a float32 (the DMA format is unchanged)
+/// holding integral values only; the counters are bounded by the cap
+/// (validity_counter_max + validity_counter_max_variable), far inside int32.
+inline float TruncateValidity(float v) { return static_cast<float>(static_cast<int32_t>(v)); }
 
 /// Blacklist counter decrement, saturating at the int8 minimum.
 inline int8_t DecrementBlacklist(int8_t b) {

@@ -9,7 +9,9 @@
 //   4      4    float32  idepth_var           its variance
 //   8      4    float32  idepth_smoothed      regularized inverse depth
 //   12     4    float32  idepth_var_smoothed  regularized variance
-//   16     4    float32  validity_counter     LSD-SLAM's validity counter
+//   16     4    float32  validity_counter     LSD-SLAM's (int) validity counter, stored
+//                                             as a float32 holding integral values
+//                                             (truncated on every assignment)
 //   20     1    int8     blacklisted          LSD-SLAM's blacklist counter
 //                                             (saturates at -128; < min_blacklist = blacklisted)
 //   21     1    uint8    skip_updates         updates still to skip (LSD-SLAM's

@@ -181,11 +181,25 @@ inline bool ReadManifest(const std::string& path, std::vector<ManifestEntry>* en
   return true;
 }
 
-inline bool WriteManifest(const std::string& path, const std::vector<ManifestEntry>& entries) {
+/// The "# change: ..." lines of a manifest: why the expected outputs were
+/// regenerated, oldest first (kept by every rewrite).
+inline std::vector<std::string> ReadManifestChanges(const std::string& path) {
+  std::vector<std::string> changes;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("# change: ", 0) == 0) changes.push_back(line.substr(10));
+  }
+  return changes;
+}
+
+inline bool WriteManifest(const std::string& path, const std::vector<ManifestEntry>& entries,
+                          const std::vector<std::string>& changes = {}) {
   std::ofstream f(path);
   if (!f) return false;
-  f << "# Golden vectors of the map update (see test/golden/golden_cases.h).\n"
-    << "# name input_sha256 output_map_sha256 valid_points param_block_hex\n";
+  f << "# Golden vectors of the map update (see test/golden/golden_cases.h).\n";
+  for (const std::string& c : changes) f << "# change: " << c << '\n';
+  f << "# name input_sha256 output_map_sha256 valid_points param_block_hex\n";
   for (const ManifestEntry& e : entries) {
     f << e.name << ' ' << e.input_sha << ' ' << e.output_sha << ' ' << e.valid_points << ' '
       << e.params_hex << '\n';

@@ -500,8 +500,31 @@ TEST(DepthIntegration, CreateByHand) {
   pt.blacklisted = -128;
   IntegrateDepth(p, PointAction::kCreate, true, {StereoStatus::kErrorTooLarge, 0, 0, 0}, 30, &pt);
   EXPECT_EQ(pt.blacklisted, -128);  // saturates
+  // LSD-SLAM's UNZERO keeps the sign.
   EXPECT_EQ(Unzero(0.0f), 1e-10f);
-  EXPECT_EQ(Unzero(-2e-11f), 1e-10f);
+  EXPECT_EQ(Unzero(-0.0f), 1e-10f);
+  EXPECT_EQ(Unzero(2e-11f), 1e-10f);
+  EXPECT_EQ(Unzero(-2e-11f), -1e-10f);
+  EXPECT_EQ(Unzero(-3e-10f), -3e-10f);
+  EXPECT_EQ(Unzero(1e-10f), 1e-10f);
+  EXPECT_EQ(Unzero(0.5f), 0.5f);
+}
+
+TEST(DepthIntegration, ValidityCounterHasLsdIntSemantics) {
+  // LSD-SLAM's validity_counter is an int: the fractional cap
+  // 5 + grad * 250 / 255 truncates on assignment.
+  const ParamBlock p = DefaultParamBlock();
+  MapPoint pt = MakeHypothesis(0.4f, 0.02f, 10.0f);
+  pt.idepth_smoothed = 0.45f;
+  pt.idepth_var_smoothed = 0.02f;
+  const StereoResult obs{StereoStatus::kOk, 0.5f, 0.01f, 20.0f};
+  pt.validity_counter = 20.0f;
+  IntegrateDepth(p, PointAction::kUpdate, true, obs, 20.0f, &pt);  // cap 24.607...
+  EXPECT_EQ(pt.validity_counter, 24.0f);
+  IntegrateDepth(p, PointAction::kUpdate, true, obs, 20.0f, &pt);  // 29 > cap again
+  EXPECT_EQ(pt.validity_counter, 24.0f);
+  EXPECT_EQ(TruncateValidity(24.9f), 24.0f);
+  EXPECT_EQ(TruncateValidity(-0.5f), 0.0f);
 }
 
 TEST(DepthIntegration, SkipCountByHand) {
