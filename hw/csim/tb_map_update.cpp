@@ -33,7 +33,7 @@ struct Outcome {
 
 std::vector<fdm::MapPoint> RunTop(const fdm::golden::Inputs& in, fdm::UpdateStats* stats) {
   std::vector<fdm::MapPoint> out(in.map.size(), fdm::EmptyMapPoint());
-  fdm::map_update_top(in.map.data(), out.data(), in.keyframe.data(), in.frame.data(), &in.params,
+  fdm::RunMapUpdateTop(in.map.data(), out.data(), in.keyframe.data(), in.frame.data(), &in.params,
                       stats);
   return out;
 }

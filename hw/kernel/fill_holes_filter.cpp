@@ -46,12 +46,17 @@ void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
                      hls::stream<MapPoint>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
-  // Row buffers: map row r and its max gradients in line[r % kFilterSize].
-  MapPoint line[kFilterSize][kMaxWidth];
-  float grad[kFilterSize][kMaxWidth];
+  // The 5x5 window as line buffers + shift register (kernel_types.h); the
+  // max gradient is needed at the centre only: two line buffers delay it by
+  // two rows, a 3-register shift by two columns.
+  MapWindowShifter s;
+  float grad_line[kFilterRadius][kMaxWidth];
+  float grad_delay[kFilterRadius + 1];
   // clang-format off
-  FDM_HLS(ARRAY_PARTITION variable = line complete dim = 1)
-  FDM_HLS(ARRAY_PARTITION variable = grad complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = s.line complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = s.window.p complete dim = 0)
+  FDM_HLS(ARRAY_PARTITION variable = grad_line complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = grad_delay complete dim = 0)
   // clang-format on
 
 Loop_Rows:
@@ -65,23 +70,31 @@ Loop_Rows:
       FDM_HLS(LOOP_TRIPCOUNT min = 18 max = 754)
       FDM_HLS(PIPELINE II = 5)
       // clang-format on
-      if (yi < height && xi < width) {
-        const IntegratedPoint token = in.read();
-        line[yi % kFilterSize][xi] = token.point;
-        grad[yi % kFilterSize][xi] = token.max_grad;
+      float grad_in = 0.0f;  // gradient of row yi-2 at column xi
+      if (xi < width) {
+        IntegratedPoint token;
+        token.point = EmptyMapPoint();
+        token.max_grad = 0.0f;
+        if (yi < height) token = in.read();
+        s.Push(xi, token.point);
+        grad_in = grad_line[0][xi];
+        grad_line[0][xi] = grad_line[1][xi];
+        grad_line[1][xi] = token.max_grad;
+      } else {
+        s.PushOutside();
       }
+      for (int k = 0; k < kFilterRadius; ++k) grad_delay[k] = grad_delay[k + 1];
+      grad_delay[kFilterRadius] = grad_in;
       const int xo = xi - kFilterRadius;
       const int yo = yi - kFilterRadius;
       if (xo < 0 || yo < 0) continue;
-      const MapPoint& centre = line[yo % kFilterSize][xo];
-      const float max_grad = grad[yo % kFilterSize][xo];
+      const MapPoint centre = s.centre();
+      const float max_grad = grad_delay[0];
       if (!InFillHolesRegion(xo, yo, width, height) || !FillHolesCandidate(p, centre, max_grad)) {
         out.write(centre);
         continue;
       }
-      MapWindow window;
-      LoadMapWindow(line, xo, yo, &window);
-      out.write(FillHolesPoint(p, window, max_grad));
+      out.write(FillHolesPoint(p, s.window, max_grad));
     }
   }
 }

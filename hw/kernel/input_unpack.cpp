@@ -8,35 +8,74 @@ namespace fdm {
 
 ParamBlock ReadParams(const ParamBlock* params) { return *params; }
 
-void LoadFrameCache(const ParamBlock& p, const uint8_t* frame_image,
-                    uint8_t frame_cache[kMaxPixels]) {
+void LoadFrameCache(const ParamBlock& p, const AxiWord* frame_image, FrameCache& cache) {
+  const int width = static_cast<int>(p.width);
   const int n = static_cast<int>(p.width * p.height);
+  const int half_width = (width + 1) / 2;
+  const int words = (n + kPixelsPerWord - 1) / kPixelsPerWord;
+  // (x, y) of the word's first pixel, advanced by 8 per word (width >= 16:
+  // a word wraps at most one row).
+  int x0 = 0;
+  int y0 = 0;
 Loop_FrameCache:
-  for (int i = 0; i < n; ++i) {
+  for (int w = 0; w < words; ++w) {
     // clang-format off
-    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
-    FDM_HLS(PIPELINE II = 1)
+    FDM_HLS(LOOP_TRIPCOUNT min = 32 max = 45120)
+    FDM_HLS(PIPELINE II = 2)
     // clang-format on
-    frame_cache[i] = frame_image[i];
+    const int left = n - w * kPixelsPerWord;
+    const AxiWord word = left >= kPixelsPerWord ? ReadWord(frame_image, w)
+                                                : ReadTailWord(frame_image, w, left);
+  Loop_WordPixels:
+    for (int k = 0; k < kPixelsPerWord; ++k) {
+      FDM_HLS(UNROLL)
+      int x = x0 + k;
+      int y = y0;
+      if (x >= width) {
+        x -= width;
+        ++y;
+      }
+      if (k < left) cache[y & 1][x & 1][FrameCacheAddress(half_width, x, y)] = WordPixel(word, k);
+    }
+    x0 += kPixelsPerWord;
+    if (x0 >= width) {
+      x0 -= width;
+      ++y0;
+    }
   }
 }
 
-void InputUnpack(const ParamBlock& p, const MapPoint* map_in,
-                 const uint8_t* keyframe_image, hls::stream<uint8_t>& kf_pixels,
-                 hls::stream<MapPoint>& points) {
+void InputUnpack(const ParamBlock& p, const AxiWord* map_in, const AxiWord* keyframe_image,
+                 hls::stream<uint8_t>& kf_pixels, hls::stream<MapPoint>& points) {
   const int width = static_cast<int>(p.width);
   const int n = static_cast<int>(p.width * p.height);
 
   const int lead = kPatchRadius * width + kPatchRadius;
+  AxiWord pixel_word = 0;
 Loop_Stream:
   for (int i = 0; i < n + lead; ++i) {
     // clang-format off
     FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 363972)
-    FDM_HLS(PIPELINE II = 1)
+    // 3 beats of gmem_map_in per map point (24 bytes); the slow-rate units
+    // take one point per 5 cycles.
+    FDM_HLS(PIPELINE II = 3)
     // clang-format on
-    if (i < n) kf_pixels.write(keyframe_image[i]);
+    if (i < n) {
+      const int k = i % kPixelsPerWord;
+      if (k == 0) {
+        const int left = n - i;
+        pixel_word = left >= kPixelsPerWord ? ReadWord(keyframe_image, i / kPixelsPerWord)
+                                            : ReadTailWord(keyframe_image, i / kPixelsPerWord, left);
+      }
+      kf_pixels.write(WordPixel(pixel_word, k));
+    }
     const int j = i - lead;
-    if (j >= 0 && j < n) points.write(UnpackPoint(map_in[j]));
+    if (j >= 0 && j < n) {
+      AxiWord w[kWordsPerMapPoint];
+    Loop_PointWords:
+      for (int b = 0; b < kWordsPerMapPoint; ++b) w[b] = ReadWord(map_in, kWordsPerMapPoint * j + b);
+      points.write(UnpackPoint(UnpackMapPoint(w)));
+    }
   }
 }
 

@@ -11,7 +11,9 @@
 
 #include <cstdint>
 
+#include "axi_words.h"
 #include "fdm_stream.h"
+#include "frame_cache.h"
 #include "kernel_config.h"
 #include "map_point.h"
 #include "param_block.h"
@@ -32,17 +34,15 @@ inline MapPoint UnpackPoint(const MapPoint& in) {
 /// FIFO of its own.
 ParamBlock ReadParams(const ParamBlock* params);
 
-/// Loads the new frame into the on-chip frame cache. Runs before the
-/// dataflow region (map_update_top), so the Cache Request Handler reads a
-/// finished cache in any order and the cache is a single buffer (no
-/// ping-pong between two dataflow processes).
-void LoadFrameCache(const ParamBlock& p, const uint8_t* frame_image,
-                    uint8_t frame_cache[kMaxPixels]);
+// LoadFrameCache (frame_cache.h) runs before the dataflow region
+// (map_update_top), so the Cache Request Handler reads a finished cache in
+// any order and the cache is a single buffer (no ping-pong between two
+// dataflow processes).
 
 /// The Input Memory Controller + Unpack unit.
-void InputUnpack(const ParamBlock& p, const MapPoint* map_in,
-                 const uint8_t* keyframe_image, hls::stream<uint8_t>& kf_pixels,
-                 hls::stream<MapPoint>& points);
+/// map_in: 3 words per point; keyframe_image: 8 pixels per word (axi_words.h).
+void InputUnpack(const ParamBlock& p, const AxiWord* map_in, const AxiWord* keyframe_image,
+                 hls::stream<uint8_t>& kf_pixels, hls::stream<MapPoint>& points);
 
 }  // namespace fdm
 

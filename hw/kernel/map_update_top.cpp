@@ -33,9 +33,8 @@ namespace {
 // image ports (read only by Input Unpack); its outputs are written only by
 // Pack Output. Canonical form (UG1399): one producer and one consumer per
 // channel, no bypass of a process, no array shared between processes.
-void MapUpdateDataflow(const ParamBlock& p, const MapPoint* map_in, const uint8_t* keyframe_image,
-                       const uint8_t frame_cache[kMaxPixels], MapPoint* map_out,
-                       UpdateStats* stats) {
+void MapUpdateDataflow(const ParamBlock& p, const AxiWord* map_in, const AxiWord* keyframe_image,
+                       const FrameCache& frame_cache, AxiWord* map_out, UpdateStats* stats) {
   // clang-format off
   FDM_HLS(INLINE off)
   FDM_HLS(DATAFLOW)
@@ -90,15 +89,17 @@ void MapUpdateDataflow(const ParamBlock& p, const MapPoint* map_in, const uint8_
 
 }  // namespace
 
-void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* keyframe_image,
-                    const uint8_t* frame_image, const ParamBlock* params, UpdateStats* stats) {
+void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyframe_image,
+                    const AxiWord* frame_image, const ParamBlock* params, UpdateStats* stats) {
   // clang-format off
-  // m_axi masters; map in, map out, images and the small blocks on their own
-  // bundles so the burst reads and writes overlap.
-  FDM_HLS(INTERFACE m_axi port = map_in offset = slave bundle = gmem_map_in depth = 360960 max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = map_out offset = slave bundle = gmem_map_out depth = 360960 max_write_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = keyframe_image offset = slave bundle = gmem_image depth = 360960)
-  FDM_HLS(INTERFACE m_axi port = frame_image offset = slave bundle = gmem_image depth = 360960)
+  // m_axi masters of 64-bit words (axi_words.h: 3 words per 24-byte map
+  // point, 8 pixels per image word; the DDR bytes are the DMA format); map in,
+  // map out, images and the small blocks on their own bundles so the burst
+  // reads and writes overlap. Depths: 752x480 points x 3, pixels / 8.
+  FDM_HLS(INTERFACE m_axi port = map_in offset = slave bundle = gmem_map_in depth = 1082880 max_read_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = map_out offset = slave bundle = gmem_map_out depth = 1082880 max_write_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = keyframe_image offset = slave bundle = gmem_image depth = 45120 max_read_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = frame_image offset = slave bundle = gmem_image depth = 45120 max_read_burst_length = 64)
   FDM_HLS(INTERFACE m_axi port = params offset = slave bundle = gmem_param depth = 1)
   FDM_HLS(INTERFACE m_axi port = stats offset = slave bundle = gmem_param depth = 1)
   // s_axilite "control" (register_offsets.h):
@@ -121,12 +122,13 @@ void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* ke
   // object under synthesis. fp_environment.h.)
   const KernelFpEnvironment fp_env;
   const ParamBlock p = ReadParams(params);
-  uint8_t frame_cache[kMaxPixels];
+  FrameCache frame_cache;
   // clang-format off
-  // 4 pixels per sample per cycle: cyclic by 2 puts (ix, iy) and (ix+1, iy)
-  // in different banks; the two ports of each bank serve rows iy and iy+1.
-  FDM_HLS(BIND_STORAGE variable = frame_cache type = ram_2p impl = bram)
-  FDM_HLS(ARRAY_PARTITION variable = frame_cache cyclic factor = 2 dim = 1)
+  // 4 pixels per sample per cycle: 2-D banks by row and column parity
+  // (frame_cache.h), one read per bank per cycle; dual port for the load.
+  FDM_HLS(ARRAY_PARTITION variable = frame_cache complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = frame_cache complete dim = 2)
+  FDM_HLS(BIND_STORAGE variable = frame_cache type = ram_t2p impl = bram)
   // clang-format on
   LoadFrameCache(p, frame_image, frame_cache);
   MapUpdateDataflow(p, map_in, keyframe_image, frame_cache, map_out, stats);

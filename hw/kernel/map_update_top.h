@@ -5,11 +5,14 @@
 //
 // Arguments (all m_axi pointers into DMA memory; s_axilite holds their
 // 64-bit addresses and the ap_ctrl_hs control register, see
-// src/driver/register_map.h for the offsets):
-//   map_in          width*height MapPoint, the keyframe map before the update (read only)
-//   map_out         width*height MapPoint, the updated map (write only; never aliases map_in)
-//   keyframe_image  width*height uint8, the keyframe image
-//   frame_image     width*height uint8, the new frame (cached on chip)
+// src/driver/register_map.h for the offsets). The data ports move 64-bit
+// words with explicit packing (axi_words.h); the bytes are the DMA format:
+//   map_in          width*height MapPoint (3 words each), the keyframe map before
+//                   the update (read only)
+//   map_out         width*height MapPoint (3 words each), the updated map (write
+//                   only; never aliases map_in)
+//   keyframe_image  width*height uint8 (8 per word), the keyframe image
+//   frame_image     width*height uint8 (8 per word), the new frame (cached on chip)
 //   params          one ParamBlock
 //   stats           one UpdateStats, written last
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_MAP_UPDATE_TOP_H_
@@ -17,6 +20,7 @@
 
 #include <cstdint>
 
+#include "axi_words.h"
 #include "kernel_config.h"
 #include "map_point.h"
 #include "param_block.h"
@@ -24,8 +28,19 @@
 
 namespace fdm {
 
-void map_update_top(const MapPoint* map_in, MapPoint* map_out, const uint8_t* keyframe_image,
-                    const uint8_t* frame_image, const ParamBlock* params, UpdateStats* stats);
+void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyframe_image,
+                    const AxiWord* frame_image, const ParamBlock* params, UpdateStats* stats);
+
+/// The top function on the C++ types of the DMA buffers (C-simulation and
+/// emulation callers). The kernel reads and writes the words byte-wise
+/// (memcpy) in C-simulation, so any MapPoint / uint8_t buffer will do.
+inline void RunMapUpdateTop(const MapPoint* map_in, MapPoint* map_out,
+                            const uint8_t* keyframe_image, const uint8_t* frame_image,
+                            const ParamBlock* params, UpdateStats* stats) {
+  map_update_top(reinterpret_cast<const AxiWord*>(map_in), reinterpret_cast<AxiWord*>(map_out),
+                 reinterpret_cast<const AxiWord*>(keyframe_image),
+                 reinterpret_cast<const AxiWord*>(frame_image), params, stats);
+}
 
 }  // namespace fdm
 

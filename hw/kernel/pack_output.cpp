@@ -44,18 +44,22 @@ void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* s) {
 }
 
 void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,
-                hls::stream<uint32_t>& scan_steps, MapPoint* map_out, UpdateStats* stats_out) {
+                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, UpdateStats* stats_out) {
   const int n = static_cast<int>(p.width * p.height);
   UpdateStats stats = EmptyStats();
 Loop_Points:
   for (int i = 0; i < n; ++i) {
     // clang-format off
     FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
-    FDM_HLS(PIPELINE II = 1)
+    // 3 beats of gmem_map_out per map point (24 bytes).
+    FDM_HLS(PIPELINE II = 3)
     // clang-format on
     const MapPoint point = in.read();
     AccumulatePointStats(point, &stats);
-    map_out[i] = point;
+    AxiWord w[kWordsPerMapPoint];
+    PackMapPoint(point, w);
+  Loop_PointWords:
+    for (int b = 0; b < kWordsPerMapPoint; ++b) WriteWord(map_out, kWordsPerMapPoint * i + b, w[b]);
   }
   FinishStats(p, scan_steps.read(), &stats);
   *stats_out = stats;

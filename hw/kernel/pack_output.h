@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include "axi_words.h"
 #include "fdm_stream.h"
 #include "map_point.h"
 #include "param_block.h"
@@ -26,9 +27,9 @@ void MergeStats(const UpdateStats& b, UpdateStats* a);
 /// Sets magic, points_in and scan_steps once all points are counted.
 void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* stats);
 
-/// The streaming unit.
+/// The streaming unit: map_out in 64-bit words, 3 per point (axi_words.h).
 void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,
-                hls::stream<uint32_t>& scan_steps, MapPoint* map_out, UpdateStats* stats_out);
+                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, UpdateStats* stats_out);
 
 }  // namespace fdm
 

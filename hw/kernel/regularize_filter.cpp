@@ -55,9 +55,10 @@ void RegularizeFilter(const ParamBlock& p, hls::stream<MapPoint>& in,
                       hls::stream<MapPoint>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
-  MapPoint line[kFilterSize][kMaxWidth];  // map row r in line[r % kFilterSize]
+  MapWindowShifter s;  // line buffers + 5x5 shift register (kernel_types.h)
   // clang-format off
-  FDM_HLS(ARRAY_PARTITION variable = line complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = s.line complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = s.window.p complete dim = 0)
   // clang-format on
 
 Loop_Rows:
@@ -71,18 +72,20 @@ Loop_Rows:
       FDM_HLS(LOOP_TRIPCOUNT min = 18 max = 754)
       FDM_HLS(PIPELINE II = 5)
       // clang-format on
-      if (yi < height && xi < width) line[yi % kFilterSize][xi] = in.read();
+      if (xi < width) {
+        s.Push(xi, yi < height ? in.read() : EmptyMapPoint());
+      } else {
+        s.PushOutside();
+      }
       const int xo = xi - kFilterRadius;
       const int yo = yi - kFilterRadius;
       if (xo < 0 || yo < 0) continue;
-      const MapPoint& centre = line[yo % kFilterSize][xo];
+      const MapPoint centre = s.centre();
       if (!InRegularizeRegion(xo, yo, width, height) || !centre.valid()) {
         out.write(centre);
         continue;
       }
-      MapWindow window;
-      LoadMapWindow(line, xo, yo, &window);
-      out.write(RegularizePoint(p, window, false));
+      out.write(RegularizePoint(p, s.window, false));
     }
   }
 }

@@ -5,15 +5,54 @@
 
 namespace fdm {
 
-CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x, float y) {
+SampleAddress SampleAt(int width, int height, float x, float y) {
   const int ix = static_cast<int>(x);
   const int iy = static_cast<int>(y);
+  SampleAddress a;
+  a.dx = x - static_cast<float>(ix);
+  a.dy = y - static_cast<float>(iy);
+  a.cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
+  a.cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
+  return a;
+}
+
+CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, float x, float y) {
+  const SampleAddress a = SampleAt(width, height, x, y);
+  const int half_width = (width + 1) / 2;
+  // One read per bank: bank (r, c) holds the one pixel of the 2x2 block
+  // whose row has parity r and column parity c.
+  uint8_t v[2][2];
+Loop_BankRows:
+  for (int r = 0; r < 2; ++r) {
+    FDM_HLS(UNROLL)
+  Loop_BankCols:
+    for (int c = 0; c < 2; ++c) {
+      FDM_HLS(UNROLL)
+      const int y = a.cy + ((a.cy & 1) != r ? 1 : 0);
+      const int x = a.cx + ((a.cx & 1) != c ? 1 : 0);
+      v[r][c] = cache[r][c][FrameCacheAddress(half_width, x, y)];
+    }
+  }
+  const int r0 = a.cy & 1;
+  const int c0 = a.cx & 1;
+  CachedPixels out;
+  out.dx = a.dx;
+  out.dy = a.dy;
+  out.p00 = v[r0][c0];
+  out.p10 = v[r0][1 - c0];
+  out.p01 = v[1 - r0][c0];
+  out.p11 = v[1 - r0][1 - c0];
+  out.last = false;
+  out.end = false;
+  return out;
+}
+
+CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x, float y) {
+  const SampleAddress a = SampleAt(width, height, x, y);
   CachedPixels c;
-  c.dx = x - static_cast<float>(ix);
-  c.dy = y - static_cast<float>(iy);
-  const int cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
-  const int cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
-  const uint8_t* p = frame + cy * width + cx;
+  c.dx = a.dx;
+  c.dy = a.dy;
+  const uint8_t* p = frame + a.cy * width + a.cx;
   c.p00 = p[0];
   c.p10 = p[1];
   c.p01 = p[width];
@@ -51,7 +90,7 @@ Loop_Points:
   samples.write(end);
 }
 
-void CacheRequestHandler(const ParamBlock& p, const uint8_t frame_cache[kMaxPixels],
+void CacheRequestHandler(const ParamBlock& p, const FrameCache& frame_cache,
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
@@ -68,7 +107,7 @@ Loop_Requests:
       c.end = true;
       c.last = true;
     } else {
-      c = FetchCachedPixels(frame_cache, width, height, s.x, s.y);
+      c = FetchBankedPixels(frame_cache, width, height, s.x, s.y);
       c.last = s.last;
     }
     out.write(c);

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "fdm_stream.h"
+#include "frame_cache.h"
 #include "hls_pragma.h"
 #include "kernel_config.h"
 #include "kernel_types.h"
@@ -54,11 +55,24 @@ Loop_ScanPoints:
   return steps;
 }
 
-/// The four frame pixels around (x, y) (ix = (int)x, iy = (int)y) and the
-/// fractional position. The segment checks keep (x, y) at least
-/// sample_point_to_border - 2*gradient_sample_dist from the border; the clamp
-/// only guards the memory.
+/// Where a sample reads: the top-left pixel (cx, cy) of the 2x2 block
+/// (ix = (int)x, iy = (int)y, clamped) and the fractional position. The
+/// segment checks keep (x, y) at least sample_point_to_border -
+/// 2*gradient_sample_dist from the border; the clamp only guards the memory.
+struct SampleAddress {
+  int cx, cy;
+  float dx, dy;
+};
+SampleAddress SampleAt(int width, int height, float x, float y);
+
+/// The four frame pixels around (x, y) from a plain image (stride = width):
+/// the parallel emulation's per-point path.
 CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x, float y);
+
+/// The same four pixels from the 2-D banked frame cache (one read per bank):
+/// the Cache Request Handler's path. Equal to FetchCachedPixels on the image
+/// the cache was loaded from (tested).
+CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, float x, float y);
 
 /// Generate Scan Points: forwards every point on `bypass` (to the Loop
 /// Processing Unit) and the sample positions of scanning points on `samples`,
@@ -67,8 +81,8 @@ void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples);
 
 /// Cache Request Handler: sample positions in, cached pixels out, until the
-/// end token. frame_cache holds the new frame (stride = width).
-void CacheRequestHandler(const ParamBlock& p, const uint8_t frame_cache[kMaxPixels],
+/// end token. frame_cache holds the new frame (frame_cache.h).
+void CacheRequestHandler(const ParamBlock& p, const FrameCache& frame_cache,
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out);
 
 }  // namespace fdm

@@ -167,12 +167,12 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   {
     const KernelFpEnvironment fp_env;  // restored before anything else runs
     if (impl_->mode == EmulationMode::kDataflow) {
-      map_update_top(request.map_in, map_out, request.keyframe_image, request.frame_image,
+      RunMapUpdateTop(request.map_in, map_out, request.keyframe_image, request.frame_image,
                      request.params, &result.stats);
     } else if (impl_->mode == EmulationMode::kConcurrent) {
       const hls::ConcurrentScope concurrent;
       try {
-        map_update_top(request.map_in, map_out, request.keyframe_image, request.frame_image,
+        RunMapUpdateTop(request.map_in, map_out, request.keyframe_image, request.frame_image,
                        request.params, &result.stats);
       } catch (const hls::DeadlockError& e) {
         throw MapUpdateError(std::string("emulation backend (concurrent): ") + e.what());

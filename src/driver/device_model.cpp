@@ -470,7 +470,7 @@ void DeviceModel::RunJob(const Job& job) {
       req.frame_image = frame.data();
       stats = options_.engine->Update(req, map_out.data()).stats;
     } else {
-      map_update_top(map_in.data(), map_out.data(), keyframe.data(), frame.data(), &params, &stats);
+      RunMapUpdateTop(map_in.data(), map_out.data(), keyframe.data(), frame.data(), &params, &stats);
     }
   }
   if (job.fault == ModelFault::kSlow && WaitAbortedFor(job.generation, options_.slow_ms)) {

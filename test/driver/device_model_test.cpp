@@ -53,7 +53,7 @@ class ModelFixture : public ::testing::Test {
     ProgramArgs(dma.phys_addr());
     // Reference: the top function on the same inputs.
     ref_map_.resize(in_.pixels());
-    map_update_top(in_.map.data(), ref_map_.data(), in_.keyframe.data(), in_.frame.data(),
+    RunMapUpdateTop(in_.map.data(), ref_map_.data(), in_.keyframe.data(), in_.frame.data(),
                    &in_.params, &ref_stats_);
   }
 

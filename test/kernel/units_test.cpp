@@ -6,13 +6,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "golden/plane_scene.h"
+#include "hw/kernel/axi_words.h"
 #include "hw/kernel/depth_integration.h"
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/epipolar_line_unit.h"
+#include "hw/kernel/frame_cache.h"
 #include "hw/kernel/gradient_check.h"
 #include "hw/kernel/loop_processing_unit.h"
 #include "hw/kernel/new_depth.h"
@@ -70,6 +74,53 @@ TEST(SubpixelIntensity, PatchAndCacheAgreeWithTheImage) {
       EXPECT_EQ(InterpolatePatch(patch, 20, 15, x, y), InterpolateCachedPixels(c));
     }
   }
+}
+
+TEST(FrameCache, BankedFetchEqualsTheImageAtEverySizeParity) {
+  // Odd and even widths/heights, a width that is not a multiple of the
+  // 8-pixel word: the 2-D banked cache loaded from 64-bit words returns the
+  // same four pixels as the plain image, everywhere, clamps included.
+  for (const auto& wh : {std::pair<int, int>{40, 30}, {37, 23}, {16, 16}, {61, 17}}) {
+    const int w = wh.first;
+    const int h = wh.second;
+    std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+    for (size_t i = 0; i < img.size(); ++i) img[i] = static_cast<uint8_t>((i * 131u + 7u) % 251u);
+    ParamBlock p = DefaultParamBlock();
+    p.width = static_cast<uint32_t>(w);
+    p.height = static_cast<uint32_t>(h);
+    static FrameCache cache;  // 360 kB: not on the test's stack
+    LoadFrameCache(p, reinterpret_cast<const AxiWord*>(img.data()), cache);
+    for (float y = -1.0f; y < h + 1.0f; y += 0.73f) {
+      for (float x = -1.0f; x < w + 1.0f; x += 0.61f) {
+        const CachedPixels a = FetchCachedPixels(img.data(), w, h, x, y);
+        const CachedPixels b = FetchBankedPixels(cache, w, h, x, y);
+        ASSERT_EQ(a.p00, b.p00) << w << "x" << h << " at " << x << "," << y;
+        ASSERT_EQ(a.p10, b.p10);
+        ASSERT_EQ(a.p01, b.p01);
+        ASSERT_EQ(a.p11, b.p11);
+        ASSERT_EQ(a.dx, b.dx);
+        ASSERT_EQ(a.dy, b.dy);
+      }
+    }
+  }
+}
+
+TEST(AxiWords, MapPointPackingIsTheDmaLayout) {
+  MapPoint p = MakeHypothesis(0.25f, -1.5e-3f, 17.0f);
+  p.idepth_smoothed = 3.0f;
+  p.idepth_var_smoothed = 1e-30f;
+  p.blacklisted = -7;
+  p.skip_updates = 200;
+  p.flags = 0x1D;
+  p.outcome = 16;
+  AxiWord w[kWordsPerMapPoint];
+  PackMapPoint(p, w);
+  // The words' little-endian bytes are the struct's bytes (map_point.h).
+  unsigned char bytes[24];
+  for (int b = 0; b < 24; ++b) bytes[b] = static_cast<unsigned char>(w[b / 8] >> (8 * (b % 8)));
+  EXPECT_EQ(std::memcmp(bytes, &p, sizeof(MapPoint)), 0);
+  const MapPoint q = UnpackMapPoint(w);
+  EXPECT_EQ(std::memcmp(&q, &p, sizeof(MapPoint)), 0);
 }
 
 TEST(GradientCheck, MagnitudeByHand) {
