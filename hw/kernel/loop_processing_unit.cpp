@@ -22,10 +22,7 @@ void LoopProcessor::Start(const ScanSetup& setup, float val_m2, float val_m1, fl
   val_[2] = val_0;
   val_[3] = val_p1;
   ee_last_ = -1.0f;
-  cpx_ = setup.p_far[0];
-  cpy_ = setup.p_far[1];
-  incx_ = setup.inc[0];
-  incy_ = setup.inc[1];
+  q_ = MakeScanFixed(setup);
   best_was_last_ = false;
   // LSD-SLAM initialises the errors with 1e50, which is +inf in float.
   r_.best_err = std::numeric_limits<float>::infinity();
@@ -78,8 +75,6 @@ Loop_Residuals:
     r_.best_diff_err_pre = diff_err;
     r_.best_err_post = -1.0f;
     r_.best_diff_err_post = -1.0f;
-    r_.best_x = cpx_;
-    r_.best_y = cpy_;
     best_was_last_ = true;
   } else {
     if (best_was_last_) {
@@ -97,40 +92,57 @@ Loop_Residuals:
   val_[1] = val_[2];
   val_[2] = val_[3];
   val_[3] = val_p2;
-  cpx_ += incx_;
-  cpy_ += incy_;
   r_.steps = loop + 1;
+}
+
+LpuResult LoopProcessor::result() const {
+  LpuResult r = r_;
+  if (r.loop_best >= 0) ScanPosition(q_, r.loop_best, &r.best_x, &r.best_y);
+  return r;
 }
 
 void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out) {
   const int n = static_cast<int>(p.width * p.height);
   LoopProcessor lpu;
-Loop_Points:
-  for (int i = 0; i < n; ++i) {
+  ScannedPoint sp;
+  sp.lpu = LpuResult{};
+  int consumed = 0;
+  bool scanning = false;
+  int k = 0;  // samples of the current scan so far
+  float init[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+Loop_Scan:
+  for (int t = 0; t < kMaxPixels + kMaxSampleTokens; ++t) {
     // clang-format off
-    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
+    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 1000000)
+    FDM_HLS(PIPELINE II = 1)
     // clang-format on
-    ScannedPoint sp;
-    sp.epl = points.read();
-    sp.lpu = LpuResult{};
-    if (sp.epl.scan) {
-      float init[4];
-      for (int k = 0; k < 4; ++k) init[k] = samples.read().value;
-      lpu.Start(sp.epl.setup, init[0], init[1], init[2], init[3]);
-    Loop_Scan:
-      for (int k = 0; k < kMaxScanSteps; ++k) {
-        // clang-format off
-        FDM_HLS(LOOP_TRIPCOUNT min = 1 avg = 11 max = 96)
-        FDM_HLS(PIPELINE II = 1)
-        // clang-format on
-        const Sample s = samples.read();
-        lpu.Step(s.value);
-        if (s.last) break;
+    if (!scanning) {
+      if (consumed == n) break;
+      sp.epl = points.read();
+      sp.lpu = LpuResult{};
+      ++consumed;
+      if (sp.epl.scan) {
+        scanning = true;
+        k = 0;
+      } else {
+        out.write(sp);
       }
-      sp.lpu = lpu.result();
+      continue;
     }
-    out.write(sp);
+    const Sample s = samples.read();
+    if (k < 4) {
+      init[k] = s.value;
+      if (k == 3) lpu.Start(sp.epl.setup, init[0], init[1], init[2], init[3]);
+      ++k;
+      continue;
+    }
+    lpu.Step(s.value);
+    if (s.last) {
+      sp.lpu = lpu.result();
+      out.write(sp);
+      scanning = false;
+    }
   }
   const Sample end = samples.read();
   if (!end.end) {

@@ -8,6 +8,7 @@
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_LOOP_PROCESSING_UNIT_H_
 
 #include "fdm_stream.h"
+#include "scan_point_generator.h"
 #include "kernel_types.h"
 #include "param_block.h"
 #include "stream_tokens.h"
@@ -20,7 +21,9 @@ class LoopProcessor {
  public:
   void Start(const ScanSetup& setup, float val_m2, float val_m1, float val_0, float val_p1);
   void Step(float val_p2);
-  const LpuResult& result() const { return r_; }
+  /// The result; best_x/best_y are the step's position p_far + loop_best*inc
+  /// in the scan's fixed point (scan_point_generator.h), -1 if none.
+  LpuResult result() const;
 
  private:
   float real_[5];  // keyframe pattern m2, m1, 0, p1, p2
@@ -28,13 +31,15 @@ class LoopProcessor {
   float e_a_[5];   // residuals of even steps
   float e_b_[5];   // residuals of odd steps
   float ee_last_;
-  float cpx_, cpy_, incx_, incy_;
+  ScanFixed q_;  // positions of the steps
   bool best_was_last_;
   LpuResult r_;
 };
 
 /// The streaming unit: every point from the bypass; for scanning points the
-/// samples up to the one marked last; finally the end token.
+/// samples up to the one marked last; finally the end token. One flattened
+/// loop (II = 1): each iteration takes either the next point or one sample,
+/// so a scanned point costs no pipeline drain.
 void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out);
 

@@ -65,22 +65,40 @@ CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, floa
 void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples) {
   const int n = static_cast<int>(p.width * p.height);
-Loop_Points:
-  for (int i = 0; i < n; ++i) {
+  int consumed = 0;
+  bool scanning = false;
+  int j = 0;
+  ScanFixed q = {};
+Loop_Generate:
+  for (int t = 0; t < kMaxPixels + kMaxSampleTokens; ++t) {
     // clang-format off
-    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
+    FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 1000000)
+    FDM_HLS(PIPELINE II = 1)
     // clang-format on
-    const EplPoint point = in.read();
-    bypass.write(point);
-    if (!point.scan) continue;
-    GenerateScanPoints(point.setup, [&samples](float x, float y, bool last) {
-      ScanPoint s;
-      s.x = x;
-      s.y = y;
-      s.last = last;
-      s.end = false;
-      samples.write(s);
-    });
+    if (!scanning) {
+      if (consumed == n) break;
+      const EplPoint point = in.read();
+      bypass.write(point);
+      ++consumed;
+      if (point.scan) {
+        q = MakeScanFixed(point.setup);
+        j = 0;
+        scanning = true;
+      }
+      continue;
+    }
+    const ScanSample sample = ScanSampleAt(q, j);
+    ScanPoint s;
+    s.x = sample.x;
+    s.y = sample.y;
+    s.last = sample.last;
+    s.end = false;
+    samples.write(s);
+    if (sample.last) {
+      scanning = false;
+    } else {
+      ++j;
+    }
   }
   ScanPoint end;
   end.x = 0.0f;

@@ -21,38 +21,90 @@
 
 namespace fdm {
 
-/// LSD-SLAM's loop condition: cp has not passed p_close in either coordinate.
-/// (The first step always runs.)
-inline bool ScanContinues(const ScanSetup& s, float cpx, float cpy) {
-  return (s.inc[0] < 0.0f) == (cpx > s.p_close[0]) && (s.inc[1] < 0.0f) == (cpy > s.p_close[1]);
+/// Scan positions in fixed point: Q11.20 in int32 (positions < 2048 px,
+/// resolution 2^-20 px), converted from the float setup once per point
+/// (rounded to nearest). Sample j of a scan lies at p_far + (j-2)*inc,
+/// an integer multiply-add of the sample counter: no loop-carried float
+/// recurrence (LSD-SLAM accumulates cp += inc in float, whose adder latency
+/// would bound the scan's II), and the loop exit is an integer compare.
+/// A deliberate change from LSD-SLAM's float positions (below 1e-4 px over
+/// the longest scan; hw/README.md).
+constexpr int kScanFracBits = 20;
+constexpr float kScanFixedOne = 1048576.0f;  // 2^20
+struct ScanFixed {
+  int32_t p_far[2];
+  int32_t inc[2];
+  int32_t p_close[2];
+  bool inc_negative[2];  ///< the sign of the float step (LSD-SLAM's incx < 0)
+};
+/// Round to nearest (half away from zero), exactly: v * 2^20 is exact; below
+/// 2^23 its truncation and the remainder are exact, above it is an integer.
+/// (Truncation would shorten every step by up to 1 LSB, a bias that lets
+/// cp lag behind p_close and adds a step at segment ends.)
+inline int32_t ToScanFixed(float v) {
+  const float scaled = v * kScanFixedOne;
+  const int32_t t = static_cast<int32_t>(scaled);
+  const float rest = scaled - static_cast<float>(t);
+  return rest >= 0.5f ? t + 1 : (rest <= -0.5f ? t - 1 : t);
+}
+inline float FromScanFixed(int32_t q) { return static_cast<float>(q) * (1.0f / kScanFixedOne); }
+inline ScanFixed MakeScanFixed(const ScanSetup& s) {
+  ScanFixed q;
+  for (int a = 0; a < 2; ++a) {
+    q.p_far[a] = ToScanFixed(s.p_far[a]);
+    q.inc[a] = ToScanFixed(s.inc[a]);
+    q.p_close[a] = ToScanFixed(s.p_close[a]);
+    q.inc_negative[a] = s.inc[a] < 0.0f;
+  }
+  return q;
 }
 
-/// Calls emit(x, y, last) for every sample position of the scan, in order:
-/// cp-2inc, cp-inc, cp, cp+inc at cp = p_far, then cp+2inc for each step
-/// (cp advancing by inc), at most kMaxScanSteps steps. Returns the steps.
-template <typename Emit>
-int GenerateScanPoints(const ScanSetup& s, Emit emit) {
-  float cpx = s.p_far[0];
-  float cpy = s.p_far[1];
-  const float incx = s.inc[0];
-  const float incy = s.inc[1];
-  emit(cpx - 2.0f * incx, cpy - 2.0f * incy, false);
-  emit(cpx - incx, cpy - incy, false);
-  emit(cpx, cpy, false);
-  emit(cpx + incx, cpy + incy, false);
-  int steps = 0;
-Loop_ScanPoints:
-  for (int k = 0; k < kMaxScanSteps; ++k) {
-    const float x = cpx + 2.0f * incx;
-    const float y = cpy + 2.0f * incy;
-    cpx += incx;
-    cpy += incy;
-    ++steps;
-    const bool more = k + 1 < kMaxScanSteps && ScanContinues(s, cpx, cpy);
-    emit(x, y, !more);
-    if (!more) break;
+/// LSD-SLAM's loop condition on cp: it has not passed p_close in either
+/// coordinate. (The first step always runs.)
+inline bool ScanContinues(const ScanFixed& q, int32_t cpx, int32_t cpy) {
+  return q.inc_negative[0] == (cpx > q.p_close[0]) && q.inc_negative[1] == (cpy > q.p_close[1]);
+}
+
+/// The scan position of step `k`, cp = p_far + k*inc (where the Loop
+/// Processing Unit reports its best match).
+inline void ScanPosition(const ScanFixed& q, int k, float* x, float* y) {
+  *x = FromScanFixed(q.p_far[0] + k * q.inc[0]);
+  *y = FromScanFixed(q.p_far[1] + k * q.inc[1]);
+}
+
+/// Sample j of the scan: j = 0..3 are cp-2inc, cp-inc, cp, cp+inc at
+/// cp = p_far; j = 4 + k is cp+2inc of step k. `last` marks the last step:
+/// after step k, cp = p_far + (k+1)*inc must not have passed p_close, and
+/// at most kMaxScanSteps steps run.
+struct ScanSample {
+  float x, y;
+  bool last;
+};
+inline ScanSample ScanSampleAt(const ScanFixed& q, int j) {
+  ScanSample s;
+  ScanPosition(q, j - 2, &s.x, &s.y);
+  s.last = false;
+  if (j >= 4) {
+    const int k = j - 4;
+    const int32_t cpx = q.p_far[0] + (k + 1) * q.inc[0];
+    const int32_t cpy = q.p_far[1] + (k + 1) * q.inc[1];
+    s.last = !(k + 1 < kMaxScanSteps && ScanContinues(q, cpx, cpy));
   }
-  return steps;
+  return s;
+}
+
+/// Calls emit(x, y, last) for every sample position of the scan, in order
+/// (ScanSampleAt), up to the last step. Returns the steps.
+template <typename Emit>
+int GenerateScanPoints(const ScanSetup& setup, Emit emit) {
+  const ScanFixed q = MakeScanFixed(setup);
+Loop_ScanPoints:
+  for (int j = 0; j < kMaxScanSteps + 4; ++j) {
+    const ScanSample s = ScanSampleAt(q, j);
+    emit(s.x, s.y, s.last);
+    if (s.last) return j - 3;
+  }
+  return kMaxScanSteps;
 }
 
 /// Where a sample reads: the top-left pixel (cx, cy) of the 2x2 block
@@ -76,7 +128,8 @@ CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, f
 
 /// Generate Scan Points: forwards every point on `bypass` (to the Loop
 /// Processing Unit) and the sample positions of scanning points on `samples`,
-/// then the end token.
+/// then the end token. One flattened loop (II = 1): each iteration either
+/// takes the next point or emits one sample of the current scan.
 void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples);
 
