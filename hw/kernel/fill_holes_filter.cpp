@@ -6,6 +6,19 @@
 namespace fdm {
 
 MapPoint FillHolesPoint(const ParamBlock& p, const MapWindow& window, float max_grad) {
+  QuotientWindow quotients;
+  if (FillHolesCandidate(p, window.p[kFilterRadius][kFilterRadius], max_grad)) {
+    for (int r = 0; r < kFilterSize; ++r) {
+      for (int c = 0; c < kFilterSize; ++c) {
+        quotients.p[r][c] = window.p[r][c].valid() ? PointQuotients(window.p[r][c]) : HoleQuotients{};
+      }
+    }
+  }
+  return FillHolesPointWithQuotients(p, window, quotients, max_grad);
+}
+
+MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& window,
+                                     const QuotientWindow& quotients, float max_grad) {
   const MapPoint& centre = window.p[kFilterRadius][kFilterRadius];
   if (!FillHolesCandidate(p, centre, max_grad)) return centre;
 
@@ -28,10 +41,9 @@ Loop_ValiditySum:
 Loop_WeightedMean:
   for (int r = 0; r < kFilterSize; ++r) {
     for (int c = 0; c < kFilterSize; ++c) {
-      const MapPoint& s = window.p[r][c];
-      if (!s.valid()) continue;
-      sum_idepth_obs += s.idepth / s.idepth_var;
-      sum_ivar_obs += 1.0f / s.idepth_var;
+      if (!window.p[r][c].valid()) continue;
+      sum_idepth_obs += quotients.p[r][c].idepth_over_var;
+      sum_ivar_obs += quotients.p[r][c].inv_var;
     }
   }
   MapPoint filled =
@@ -50,11 +62,14 @@ void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
   // max gradient is needed at the centre only: two line buffers delay it by
   // two rows, a 3-register shift by two columns.
   MapWindowShifter s;
+  WindowShifter<HoleQuotients, QuotientWindow> q;
   float grad_line[kFilterRadius][kMaxWidth];
   float grad_delay[kFilterRadius + 1];
   // clang-format off
   FDM_HLS(ARRAY_PARTITION variable = s.line complete dim = 1)
   FDM_HLS(ARRAY_PARTITION variable = s.window.p complete dim = 0)
+  FDM_HLS(ARRAY_PARTITION variable = q.line complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = q.window.p complete dim = 0)
   FDM_HLS(ARRAY_PARTITION variable = grad_line complete dim = 1)
   FDM_HLS(ARRAY_PARTITION variable = grad_delay complete dim = 0)
   // clang-format on
@@ -77,11 +92,14 @@ Loop_Rows:
         token.max_grad = 0.0f;
         if (yi < height) token = in.read();
         s.Push(xi, token.point);
+        // 2 fdiv per point, once (only valid points' quotients are read).
+        q.Push(xi, token.point.valid() ? PointQuotients(token.point) : HoleQuotients{});
         grad_in = grad_line[0][xi];
         grad_line[0][xi] = grad_line[1][xi];
         grad_line[1][xi] = token.max_grad;
       } else {
-        s.PushOutside();
+        s.PushOutside(EmptyMapPoint());
+        q.PushOutside(HoleQuotients{});
       }
       for (int k = 0; k < kFilterRadius; ++k) grad_delay[k] = grad_delay[k + 1];
       grad_delay[kFilterRadius] = grad_in;
@@ -94,7 +112,7 @@ Loop_Rows:
         out.write(centre);
         continue;
       }
-      out.write(FillHolesPoint(p, s.window, max_grad));
+      out.write(FillHolesPointWithQuotients(p, s.window, q.window, max_grad));
     }
   }
 }

@@ -25,14 +25,39 @@ inline bool InFillHolesRegion(int x, int y, int width, int height) {
 /// hypothesis (kPointFlagFilledHole; outcome and kPointFlagScanned kept).
 MapPoint FillHolesPoint(const ParamBlock& p, const MapWindow& window, float max_grad);
 
+/// A point's two quotients in the fill-holes weighted mean, idepth/var and
+/// 1/var: the streaming filter computes them once per point as it enters
+/// the window (2 fdiv per point instead of 50 per hole candidate) and
+/// carries them in a shift register beside it. Same operations on the same
+/// operands, so the result is bit-exact with computing them per window.
+struct HoleQuotients {
+  float idepth_over_var;
+  float inv_var;
+};
+inline HoleQuotients PointQuotients(const MapPoint& s) {
+  HoleQuotients q;
+  q.idepth_over_var = s.idepth / s.idepth_var;
+  q.inv_var = 1.0f / s.idepth_var;
+  return q;
+}
+struct QuotientWindow {
+  HoleQuotients p[kFilterSize][kFilterSize];
+};
+
+/// FillHolesPoint with the window's quotients given (PointQuotients of each
+/// window point; only the valid points' are read).
+MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& window,
+                                     const QuotientWindow& quotients, float max_grad);
+
 /// True if FillHolesPoint can change the centre at all (it is invalid and has
 /// enough gradient): lets callers skip building the window.
 inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, float max_grad) {
   return !centre.valid() && !(max_grad < p.min_abs_grad_decrease);
 }
 
-/// The streaming unit with kFilterSize map rows in row buffers; output lags
-/// the input by kFilterRadius rows and columns.
+/// The streaming unit: line buffers and shift-register windows of the map
+/// points and of their quotients; output lags the input by kFilterRadius
+/// rows and columns.
 void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
                      hls::stream<MapPoint>& out);
 

@@ -105,38 +105,39 @@ struct MapWindow {
   MapPoint p[kFilterSize][kFilterSize];
 };
 
-/// The filters' sliding 5x5 window over a raster stream of map points:
-/// 4 line buffers (line[r][x] = map row yi-4+r at column x, oldest first,
-/// shifted up one row per column) and the window itself as a shift register
-/// of the last 5 columns. After Push(x, yi, point) for column x of row yi,
-/// window.p[r][c] is the point (x-4+c, yi-4+r); its centre p[2][2] is
-/// (x-2, yi-2). Every index is a constant after unrolling: no modulo, no
-/// multiplexed reads (the old yo % 5 row buffers read 25 points through
-/// 5-way multiplexers).
-struct MapWindowShifter {
-  MapPoint line[kFilterSize - 1][kMaxWidth];
-  MapWindow window;
+/// A filter's sliding 5x5 window over a raster stream of T (map points, or
+/// values derived from them): 4 line buffers (line[r][x] = row yi-4+r at
+/// column x, oldest first, shifted up one row per column) and the window
+/// itself as a shift register of the last 5 columns. After Push(x, v) for
+/// column x of row yi, window.p[r][c] is the value at (x-4+c, yi-4+r); its
+/// centre window.p[2][2] is (x-2, yi-2). Every index is a constant after unrolling: no
+/// modulo, no multiplexed reads (the old yo % 5 row buffers read 25 points
+/// through 5-way multiplexers).
+template <typename T, typename Window>
+struct WindowShifter {
+  T line[kFilterSize - 1][kMaxWidth];
+  Window window;  ///< window.p[r][c]
 
-  /// Shifts in column x of row yi with `point` as its newest entry (for a
-  /// column inside the image; rows below the image push an empty point).
-  void Push(int x, const MapPoint& point) {
-    MapPoint column[kFilterSize];
+  /// Shifts in column x with `v` as its newest entry (for a column inside
+  /// the image; rows below the image push a filler value).
+  void Push(int x, const T& v) {
+    T column[kFilterSize];
   Loop_ShiftColumn:
     for (int r = 0; r < kFilterSize - 1; ++r) column[r] = line[r][x];
-    column[kFilterSize - 1] = point;
+    column[kFilterSize - 1] = v;
     for (int r = 0; r < kFilterSize - 1; ++r) line[r][x] = column[r + 1];
     ShiftWindow(column);
   }
-  /// Columns right of the image: the window moves on with empty points.
-  void PushOutside() {
-    MapPoint column[kFilterSize];
-    for (int r = 0; r < kFilterSize; ++r) column[r] = EmptyMapPoint();
+  /// Columns right of the image: the window moves on with `filler`.
+  void PushOutside(const T& filler) {
+    T column[kFilterSize];
+    for (int r = 0; r < kFilterSize; ++r) column[r] = filler;
     ShiftWindow(column);
   }
-  const MapPoint& centre() const { return window.p[kFilterRadius][kFilterRadius]; }
+  const T& centre() const { return window.p[kFilterRadius][kFilterRadius]; }
 
  private:
-  void ShiftWindow(const MapPoint column[kFilterSize]) {
+  void ShiftWindow(const T column[kFilterSize]) {
   Loop_ShiftWindow:
     for (int r = 0; r < kFilterSize; ++r) {
       for (int c = 0; c < kFilterSize - 1; ++c) window.p[r][c] = window.p[r][c + 1];
@@ -144,6 +145,9 @@ struct MapWindowShifter {
     }
   }
 };
+
+/// The map-point window of both filters.
+using MapWindowShifter = WindowShifter<MapPoint, MapWindow>;
 
 /// Per-update geometry, computed once from the parameter block (float32).
 /// Names follow LSD-SLAM's Frame::prepareForStereoWith.

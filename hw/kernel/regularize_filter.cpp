@@ -75,7 +75,7 @@ Loop_Rows:
       if (xi < width) {
         s.Push(xi, yi < height ? in.read() : EmptyMapPoint());
       } else {
-        s.PushOutside();
+        s.PushOutside(EmptyMapPoint());
       }
       const int xo = xi - kFilterRadius;
       const int yo = yi - kFilterRadius;
