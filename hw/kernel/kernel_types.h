@@ -105,17 +105,49 @@ struct MapWindow {
   MapPoint p[kFilterSize][kFilterSize];
 };
 
-/// The 5x5 window around (xo, yo) from the filters' row buffers, where map
-/// row r is held in line[r % kFilterSize].
-inline void LoadMapWindow(const MapPoint line[kFilterSize][kMaxWidth], int xo, int yo,
-                          MapWindow* window) {
-Loop_Window:
-  for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
-    for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
-      window->p[dy + kFilterRadius][dx + kFilterRadius] = line[(yo + dy) % kFilterSize][xo + dx];
+/// A filter's sliding 5x5 window over a raster stream of T (map points, or
+/// values derived from them): 4 line buffers (line[r][x] = row yi-4+r at
+/// column x, oldest first, shifted up one row per column) and the window
+/// itself as a shift register of the last 5 columns. After Push(x, v) for
+/// column x of row yi, window.p[r][c] is the value at (x-4+c, yi-4+r); its
+/// centre window.p[2][2] is (x-2, yi-2). Every index is a constant after unrolling: no
+/// modulo, no multiplexed reads (the old yo % 5 row buffers read 25 points
+/// through 5-way multiplexers).
+template <typename T, typename Window>
+struct WindowShifter {
+  T line[kFilterSize - 1][kMaxWidth];
+  Window window;  ///< window.p[r][c]
+
+  /// Shifts in column x with `v` as its newest entry (for a column inside
+  /// the image; rows below the image push a filler value).
+  void Push(int x, const T& v) {
+    T column[kFilterSize];
+  Loop_ShiftColumn:
+    for (int r = 0; r < kFilterSize - 1; ++r) column[r] = line[r][x];
+    column[kFilterSize - 1] = v;
+    for (int r = 0; r < kFilterSize - 1; ++r) line[r][x] = column[r + 1];
+    ShiftWindow(column);
+  }
+  /// Columns right of the image: the window moves on with `filler`.
+  void PushOutside(const T& filler) {
+    T column[kFilterSize];
+    for (int r = 0; r < kFilterSize; ++r) column[r] = filler;
+    ShiftWindow(column);
+  }
+  const T& centre() const { return window.p[kFilterRadius][kFilterRadius]; }
+
+ private:
+  void ShiftWindow(const T column[kFilterSize]) {
+  Loop_ShiftWindow:
+    for (int r = 0; r < kFilterSize; ++r) {
+      for (int c = 0; c < kFilterSize - 1; ++c) window.p[r][c] = window.p[r][c + 1];
+      window.p[r][kFilterSize - 1] = column[r];
     }
   }
-}
+};
+
+/// The map-point window of both filters.
+using MapWindowShifter = WindowShifter<MapPoint, MapWindow>;
 
 /// Per-update geometry, computed once from the parameter block (float32).
 /// Names follow LSD-SLAM's Frame::prepareForStereoWith.
@@ -170,8 +202,21 @@ struct StereoResult {
   float epl_length;  ///< result_eplLength
 };
 
-/// LSD-SLAM's UNZERO.
-inline float Unzero(float v) { return (v < 1e-10f && v > -1e-10f) ? 1e-10f : v; }
+/// LSD-SLAM's UNZERO: a value closer to zero than 1e-10 becomes +-1e-10,
+/// keeping its sign (zero, +0 or -0, gives +1e-10: `v < 0` is false for -0,
+/// as in LSD's macro). LSD compares the float with the double
+/// 1e-10; no float lies strictly between 1e-10 and 1e-10f, so comparing with
+/// 1e-10f is the same test.
+inline float Unzero(float v) {
+  if (v < 0.0f) return v > -1e-10f ? -1e-10f : v;
+  return v < 1e-10f ? 1e-10f : v;
+}
+
+/// LSD-SLAM's validity_counter is an int: every assignment truncates toward
+/// zero. The map point keeps it as a float32 (the DMA format is unchanged)
+/// holding integral values only; the counters are bounded by the cap
+/// (validity_counter_max + validity_counter_max_variable), far inside int32.
+inline float TruncateValidity(float v) { return static_cast<float>(static_cast<int32_t>(v)); }
 
 /// Blacklist counter decrement, saturating at the int8 minimum.
 inline int8_t DecrementBlacklist(int8_t b) {
