@@ -46,10 +46,12 @@ class MapUpdateError : public std::invalid_argument {
 /// cache and row buffers) binds the fpga and device-model backends and the
 /// emulation modes that run the hardware's structure with its fixed buffers
 /// (dataflow, concurrent). The parallel emulation takes any size up to
-/// kMaxSoftwareWidth x kMaxSoftwareHeight.
+/// kMaxSoftwareWidth x kMaxSoftwareHeight: the range of the kernel's Q11.20
+/// fixed-point scan positions (hw/kernel/scan_point_generator.h), 1920x1080
+/// and 2048x1536 included.
 enum class ImageSizeLimit { kDesignPoint, kSoftware };
-constexpr int kMaxSoftwareWidth = 8192;
-constexpr int kMaxSoftwareHeight = 8192;
+constexpr int kMaxSoftwareWidth = 2048;
+constexpr int kMaxSoftwareHeight = 2048;
 
 /// Empty if a width x height image fits `limit`; otherwise a message that
 /// names the limit and the ways out (the parallel emulation, downscaling).

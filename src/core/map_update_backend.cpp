@@ -6,8 +6,15 @@
 
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/kernel_types.h"
+#include "hw/kernel/scan_point_generator.h"
 
 namespace fdm {
+
+// Every scan position of an image of this size fits the signed Q11.20 words.
+static_assert(kMaxSoftwareWidth <= (1 << (31 - kScanFracBits)) &&
+                  kMaxSoftwareHeight <= (1 << (31 - kScanFracBits)),
+              "the software size limit exceeds the kernel's fixed-point scan positions");
+
 namespace {
 
 [[noreturn]] void Fail(int line, const std::string& what) {

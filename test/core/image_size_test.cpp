@@ -35,7 +35,8 @@ TEST(ImageSize, ProblemNamesTheLimitAndTheWayOut) {
   EXPECT_NE(ImageSizeProblem(1280, 1440, ImageSizeLimit::kDesignPoint).find("--downscale 3"),
             std::string::npos);
   EXPECT_NE(ImageSizeProblem(10, 480, ImageSizeLimit::kSoftware), "");
-  EXPECT_NE(ImageSizeProblem(9000, 480, ImageSizeLimit::kSoftware), "");
+  EXPECT_NE(ImageSizeProblem(2049, 480, ImageSizeLimit::kSoftware), "");
+  EXPECT_EQ(ImageSizeProblem(1920, 1080, ImageSizeLimit::kSoftware), "");
 }
 
 TEST(ImageSize, BackendsDeclareTheirLimit) {
