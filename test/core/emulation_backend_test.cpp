@@ -15,6 +15,7 @@
 
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "golden/plane_scene.h"
+#include "hw/kernel/kernel_config.h"
 #include "hw/kernel/hls_stream_shim.h"
 #include "hw/kernel/stream_depths.h"
 
@@ -175,7 +176,10 @@ TEST_P(EmulationModesTest, BadRequestsThrowAndLeaveMapOutUntouched) {
   bad.fx = 0.0f;
   expect_rejected(bad, "zero focal length");
   bad = s.params;
-  bad.width = 2000;
+  // One pixel wider than the backend serves: the design point for dataflow
+  // and concurrent, the software limit for parallel.
+  bad.width = static_cast<uint32_t>(
+      (backend->size_limit() == ImageSizeLimit::kSoftware ? kMaxSoftwareWidth : kMaxWidth) + 1);
   expect_rejected(bad, "too wide");
   bad = s.params;
   bad.height = 8;
