@@ -1,0 +1,85 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// A description of the accelerator (hw/kernel/map_update_top.cpp) for the
+// models that need its structure: the cycle simulation (cycle_simulation.h)
+// and the resource estimate (tools/estimate_resources.cpp). One place, built
+// from the kernel's own constants (kMaxWidth, kPatchRadius, the FIFO depths
+// of the STREAM pragmas, the token structs' sizes), so it follows the kernel
+// when those change. What cannot be read from constants (the per-point
+// operator counts of every unit, the pipeline latencies) is written here by
+// hand from the unit sources and says so.
+#ifndef FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_
+#define FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_
+
+#include <string>
+#include <vector>
+
+namespace fdm {
+
+/// How a unit is clocked (paper section 4.2).
+enum class UnitRate {
+  kSlow,    ///< one point per N cycles (N = the design point's slow rate)
+  kFast,    ///< one scan sample (or one skipped point) per cycle
+  kStream,  ///< one token per cycle, no arithmetic (unpack, pack)
+};
+
+/// Floating-point and integer operators one unit instantiates per point (slow
+/// units: the operations of one point, shared over its N cycles; fast units:
+/// the operations of one scan step, one per cycle), counted by hand from the
+/// unit's source. "div" and "sqrt" are single-precision cores.
+struct OperatorCounts {
+  int fadd = 0;  ///< add / subtract
+  int fmul = 0;
+  int fdiv = 0;
+  int fsqrt = 0;
+  int fcmp = 0;  ///< compare, min / max
+  int fconv = 0;  ///< int <-> float conversions
+  int imul = 0;  ///< integer multiplies wider than 18 bits (addresses)
+};
+
+struct UnitDescription {
+  std::string name;  ///< the kernel function (map_update_top's dataflow process)
+  UnitRate rate;
+  int latency;  ///< pipeline depth, cycles from a token in to its result out (estimate)
+  OperatorCounts ops;
+};
+
+struct FifoDescription {
+  std::string name;      ///< the hls::stream in map_update_top
+  std::string producer;  ///< unit names
+  std::string consumer;
+  int width_bits;  ///< token width (sizeof the token struct * 8)
+  int depth;       ///< the STREAM pragma's depth
+  bool decoupling;  ///< at the slow/fast-rate boundary (the design space varies these)
+};
+
+/// An on-chip array (BRAM or registers) of one unit.
+struct ArrayDescription {
+  std::string name;
+  std::string unit;
+  int width_bits;
+  int depth;     ///< words (before partitioning)
+  int banks;     ///< partitions (cyclic/block factor; `depth` for complete)
+  int copies;    ///< 2 for a ping-pong (PIPO) buffer, else 1
+};
+
+struct KernelDescription {
+  int max_width;
+  int max_height;
+  int patch_radius;   ///< gradient check window lead (rows and columns)
+  int filter_radius;  ///< fill holes / regularize window lead
+  std::vector<UnitDescription> units;
+  std::vector<FifoDescription> fifos;
+  std::vector<ArrayDescription> arrays;
+
+  /// The FIFO called `name`; throws std::out_of_range naming it if absent.
+  const FifoDescription& fifo(const std::string& name) const;
+  const UnitDescription& unit(const std::string& name) const;
+};
+
+/// The kernel as built (its constants as compiled into this binary).
+KernelDescription DescribeKernel();
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_

@@ -1,0 +1,552 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "fpga_depth_mapper/cycle_simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+namespace fdm {
+
+void CycleSimConfig::Validate() const {
+  auto bad = [](const std::string& what) {
+    throw std::invalid_argument("CycleSimConfig: " + what);
+  };
+  if (!(clock_mhz > 0) || !std::isfinite(clock_mhz)) bad("clock_mhz must be > 0");
+  if (slow_ii < 1 || slow_ii > 1000) bad("slow_ii must be in [1, 1000]");
+  if (!(port_bytes_per_s > 0) || !std::isfinite(port_bytes_per_s)) bad("port_bytes_per_s must be > 0");
+  if (port_bytes_per_beat < 1) bad("port_bytes_per_beat must be >= 1");
+  if (memory_latency < 0) bad("memory_latency must be >= 0");
+  if (decoupling_depth < 0) bad("decoupling_depth must be >= 0");
+  if (burst_buffer_points < 1) bad("burst_buffer_points must be >= 1");
+}
+
+const UnitActivity& CycleSimResult::unit(const std::string& name) const {
+  for (const auto& u : units) {
+    if (u.name == name) return u;
+  }
+  throw std::out_of_range("CycleSimResult: no unit '" + name + "'");
+}
+
+namespace {
+
+constexpr int64_t kNever = std::numeric_limits<int64_t>::min() / 4;
+
+// A bounded FIFO between two processes: arrival times of the tokens not yet
+// read, read times of the last `depth` tokens read (the slot a write reuses).
+struct Fifo {
+  std::string name;
+  int64_t depth = 0;  // 0 = unbounded
+  bool from_port = false;
+  bool to_port = false;
+  int64_t written = 0, read = 0;
+  size_t wpos = 0, rpos = 0;       // ring positions of the next write / read
+  std::vector<int64_t> arrival;    // ring of `depth` (bounded) or every token (unbounded)
+  std::vector<int64_t> read_time;  // ring of `depth`: read_time[wpos] is token written-depth's
+
+  bool CanRead() const { return read < written; }
+  bool CanWrite() const { return depth == 0 || written - read < depth; }
+  int64_t ReadyToRead() const { return arrival[rpos]; }
+  int64_t ReadyToWrite() const {
+    if (depth == 0 || written < depth) return kNever;
+    return read_time[wpos] + 1;
+  }
+  void Write(int64_t t) {
+    if (depth > 0) {
+      arrival[wpos] = t;
+      if (++wpos == static_cast<size_t>(depth)) wpos = 0;
+    } else {
+      arrival.push_back(t);
+    }
+    ++written;
+  }
+  void Read(int64_t t) {
+    if (depth > 0) {
+      read_time[rpos] = t;
+      if (++rpos == static_cast<size_t>(depth)) rpos = 0;
+    } else {
+      ++rpos;
+    }
+    ++read;
+  }
+};
+
+// One loop iteration of a process.
+struct Firing {
+  int reads[3];
+  int nreads = 0;
+  int writes[3];
+  int nwrites = 0;
+  int64_t ii = 1;
+  void Read(int f) { reads[nreads++] = f; }
+  void Write(int f) { writes[nwrites++] = f; }
+};
+
+// A process: generates its firings in order.
+class Process {
+ public:
+  Process(std::string name, int latency) : latency_(latency) { activity_.name = std::move(name); }
+  virtual ~Process() = default;
+  /// The next firing, false when the process has finished.
+  virtual bool Peek(Firing* f) = 0;
+  virtual void Pop() = 0;
+  int latency() const { return latency_; }
+  UnitActivity& activity() { return activity_; }
+  int64_t free_at = 0;
+  int64_t last_end = 0;  // start + ii of the last firing
+
+ private:
+  int latency_;
+  UnitActivity activity_;
+};
+
+// A memory port: `count` tokens of `bytes` each at the port's rate.
+class PortProcess : public Process {
+ public:
+  PortProcess(std::string name, int latency, int64_t count, int64_t bytes, double bytes_per_cycle,
+              int in, int out)
+      : Process(std::move(name), latency), count_(count), bytes_(bytes), bpc_(bytes_per_cycle),
+        in_(in), out_(out) {}
+  bool Peek(Firing* f) override {
+    if (k_ >= count_) return false;
+    *f = Firing{};
+    // Cumulative rounding: token k is through the port ceil((k+1)*bytes/bpc)
+    // cycles after the port's first token (at least one cycle per token).
+    end_ = std::max(done_ + 1,
+                    static_cast<int64_t>(std::ceil(static_cast<double>(k_ + 1) * bytes_ / bpc_ - 1e-9)));
+    f->ii = end_ - done_;
+    if (in_ >= 0) f->Read(in_);
+    if (out_ >= 0) f->Write(out_);
+    return true;
+  }
+  void Pop() override {
+    done_ = end_;
+    ++k_;
+  }
+
+ private:
+  int64_t count_, k_ = 0, done_ = 0, end_ = 0;
+  double bytes_, bpc_;
+  int in_, out_;
+};
+
+// A per-point unit with a window lead: n + lead iterations; iteration i
+// reads in_a[i] (i < n), reads in_b[i - lead] and writes out[i - lead]
+// (i >= lead). lead = 0 is a plain per-point unit.
+class WindowProcess : public Process {
+ public:
+  WindowProcess(std::string name, int latency, int64_t n, int64_t lead, int64_t ii, int in_a,
+                int in_b, int out_a, int out_b)
+      : Process(std::move(name), latency), n_(n), lead_(lead), ii_(ii), in_a_(in_a), in_b_(in_b),
+        out_a_(out_a), out_b_(out_b) {}
+  bool Peek(Firing* f) override {
+    if (i_ >= n_ + lead_) return false;
+    *f = Firing{};
+    f->ii = ii_;
+    if (i_ < n_) {
+      if (in_a_ >= 0) f->Read(in_a_);
+      if (out_b_ >= 0) f->Write(out_b_);
+    }
+    if (i_ >= lead_) {
+      if (in_b_ >= 0) f->Read(in_b_);
+      if (out_a_ >= 0) f->Write(out_a_);
+    }
+    return true;
+  }
+  void Pop() override { ++i_; }
+
+ private:
+  int64_t n_, lead_, ii_, i_ = 0;
+  int in_a_, in_b_, out_a_, out_b_;
+};
+
+// Generate Scan Points: per point one firing reading it and forwarding it on
+// the bypass, and one firing per sample (the first sample shares the
+// point's firing: a flattened loop); then the end token.
+class ScanGenProcess : public Process {
+ public:
+  ScanGenProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int in,
+                 int bypass, int samples)
+      : Process(std::move(name), latency), w_(w), one_(one_cycle), in_(in), bypass_(bypass),
+        samples_(samples) {}
+  bool Peek(Firing* f) override {
+    const size_t n = w_.points();
+    if (p_ > n) return false;
+    *f = Firing{};
+    if (p_ == n) {  // end token
+      f->Write(samples_);
+      return true;
+    }
+    if (s_ == 0) {
+      f->Read(in_);
+      f->Write(bypass_);
+    }
+    if (Scanned()) f->Write(samples_);
+    return true;
+  }
+  void Pop() override {
+    if (p_ == w_.points()) {
+      ++p_;
+      return;
+    }
+    ++s_;
+    if (!Scanned() || s_ >= w_.FastCycles(p_)) {
+      s_ = 0;
+      ++p_;
+    }
+  }
+
+ private:
+  bool Scanned() const { return !one_ && w_.scanned[p_]; }
+  const ScanWorkload& w_;
+  bool one_;
+  size_t p_ = 0;
+  int s_ = 0;
+  int in_, bypass_, samples_;
+};
+
+// A per-sample unit (cache request handler, subpixel): total tokens.
+class SampleProcess : public Process {
+ public:
+  SampleProcess(std::string name, int latency, int64_t tokens, int in, int out)
+      : Process(std::move(name), latency), tokens_(tokens), in_(in), out_(out) {}
+  bool Peek(Firing* f) override {
+    if (k_ >= tokens_) return false;
+    *f = Firing{};
+    f->Read(in_);
+    f->Write(out_);
+    return true;
+  }
+  void Pop() override { ++k_; }
+
+ private:
+  int64_t tokens_, k_ = 0;
+  int in_, out_;
+};
+
+// Loop Processing Unit: per point reads the bypass token (with its first
+// sample), one sample per cycle, writes the result with the last sample;
+// then reads the end token.
+class LpuProcess : public Process {
+ public:
+  LpuProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int bypass,
+             int samples, int out)
+      : Process(std::move(name), latency), w_(w), one_(one_cycle), bypass_(bypass),
+        samples_(samples), out_(out) {}
+  bool Peek(Firing* f) override {
+    const size_t n = w_.points();
+    if (p_ > n) return false;
+    *f = Firing{};
+    if (p_ == n) {
+      f->Read(samples_);
+      return true;
+    }
+    const bool scanned = !one_ && w_.scanned[p_];
+    const int cycles = scanned ? w_.FastCycles(p_) : 1;
+    if (s_ == 0) f->Read(bypass_);
+    if (scanned) f->Read(samples_);
+    if (s_ + 1 == cycles) f->Write(out_);
+    return true;
+  }
+  void Pop() override {
+    if (p_ == w_.points()) {
+      ++p_;
+      return;
+    }
+    const bool scanned = !one_ && w_.scanned[p_];
+    ++s_;
+    if (s_ >= (scanned ? w_.FastCycles(p_) : 1)) {
+      s_ = 0;
+      ++p_;
+    }
+  }
+
+ private:
+  const ScanWorkload& w_;
+  bool one_;
+  size_t p_ = 0;
+  int s_ = 0;
+  int bypass_, samples_, out_;
+};
+
+class Network {
+ public:
+  int AddFifo(const std::string& name, int64_t depth, bool from_port = false,
+              bool to_port = false) {
+    Fifo f;
+    f.name = name;
+    f.depth = depth;
+    f.from_port = from_port;
+    f.to_port = to_port;
+    if (depth > 0) {
+      f.read_time.assign(static_cast<size_t>(depth), 0);
+      f.arrival.assign(static_cast<size_t>(depth), 0);
+    }
+    fifos_.push_back(std::move(f));
+    producer_.push_back(-1);
+    consumer_.push_back(-1);
+    return static_cast<int>(fifos_.size()) - 1;
+  }
+  /// `ins` and `outs`: the FIFOs the process reads and writes.
+  void AddProcess(std::unique_ptr<Process> p, std::initializer_list<int> ins,
+                  std::initializer_list<int> outs) {
+    const int u = static_cast<int>(procs_.size());
+    for (int f : ins) {
+      if (f >= 0) consumer_[static_cast<size_t>(f)] = u;
+    }
+    for (int f : outs) {
+      if (f >= 0) producer_[static_cast<size_t>(f)] = u;
+    }
+    procs_.push_back(std::move(p));
+  }
+
+  // Runs every process from `start` to completion; returns the cycle its last
+  // firing's result leaves (start + ii + latency of the last firing). A
+  // process runs until it blocks; then its blocker (the producer of the empty
+  // FIFO, the consumer of the full one) runs.
+  int64_t Run(int64_t start) {
+    for (auto& p : procs_) p->free_at = start;
+    std::vector<bool> done(procs_.size(), false);
+    size_t remaining = procs_.size();
+    int64_t end = start;
+    size_t u = 0;
+    size_t idle_switches = 0;
+    Firing f;
+    while (remaining > 0) {
+      Process& p = *procs_[u];
+      UnitActivity& a = p.activity();
+      bool progress = false;
+      int blocker = -1;
+      while (!done[u]) {
+        if (!p.Peek(&f)) {
+          done[u] = true;
+          --remaining;
+          end = std::max(end, p.last_end + p.latency());
+          progress = true;
+          break;
+        }
+        for (int r = 0; r < f.nreads && blocker < 0; ++r) {
+          if (!fifos_[f.reads[r]].CanRead()) blocker = producer_[f.reads[r]];
+        }
+        for (int w = 0; w < f.nwrites && blocker < 0; ++w) {
+          if (!fifos_[f.writes[w]].CanWrite()) blocker = consumer_[f.writes[w]];
+        }
+        if (blocker >= 0) break;
+        Fire(p, a, f);
+        progress = true;
+      }
+      idle_switches = progress ? 0 : idle_switches + 1;
+      if (idle_switches > procs_.size() + 1) Deadlock();
+      if (blocker >= 0 && !done[static_cast<size_t>(blocker)]) {
+        u = static_cast<size_t>(blocker);
+      } else if (remaining > 0) {
+        // Blocked on a finished process (its FIFO will never change) or done:
+        // go on with the next unfinished process.
+        size_t next = (u + 1) % procs_.size();
+        while (done[next]) next = (next + 1) % procs_.size();
+        if (blocker >= 0 && !progress) ++idle_switches;
+        u = next;
+      }
+    }
+    return end;
+  }
+
+  void Fire(Process& p, UnitActivity& a, const Firing& f) {
+    int64_t t = p.free_at;
+    int64_t in_t = kNever, mem_t = kNever, out_t = kNever;
+    for (int r = 0; r < f.nreads; ++r) {
+      const Fifo& q = fifos_[f.reads[r]];
+      int64_t& slot = q.from_port ? mem_t : in_t;
+      slot = std::max(slot, q.ReadyToRead());
+    }
+    for (int w = 0; w < f.nwrites; ++w) {
+      const Fifo& q = fifos_[f.writes[w]];
+      // The write happens at the end of the pipeline, `latency` cycles after
+      // the start: the slot must be free by then.
+      const int64_t ready = q.ReadyToWrite();
+      int64_t& slot = q.to_port ? mem_t : out_t;
+      if (ready != kNever) slot = std::max(slot, ready - p.latency());
+    }
+    const int64_t need = std::max({in_t, mem_t, out_t});
+    if (need > t) {
+      const int64_t stall = need - t;
+      if (need == mem_t) {
+        a.stall_memory_cycles += stall;
+      } else if (need == out_t) {
+        a.stall_output_cycles += stall;
+      } else {
+        a.stall_input_cycles += stall;
+      }
+      t = need;
+    }
+    for (int r = 0; r < f.nreads; ++r) fifos_[f.reads[r]].Read(t);
+    for (int w = 0; w < f.nwrites; ++w) fifos_[f.writes[w]].Write(t + p.latency());
+    p.free_at = t + f.ii;
+    p.last_end = p.free_at;
+    ++a.firings;
+    a.busy_cycles += f.ii;
+    p.Pop();
+  }
+
+  std::vector<UnitActivity> Activities() {
+    std::vector<UnitActivity> out;
+    for (auto& p : procs_) out.push_back(p->activity());
+    return out;
+  }
+
+ private:
+  [[noreturn]] void Deadlock() {
+    std::ostringstream s;
+    s << "cycle simulation: deadlock (every unfinished process blocked):";
+    Firing f;
+    for (auto& p : procs_) {
+      if (!p->Peek(&f)) continue;
+      s << " " << p->activity().name << " [";
+      for (int r = 0; r < f.nreads; ++r) {
+        if (!fifos_[f.reads[r]].CanRead()) s << " " << fifos_[f.reads[r]].name << " empty";
+      }
+      for (int w = 0; w < f.nwrites; ++w) {
+        if (!fifos_[f.writes[w]].CanWrite()) s << " " << fifos_[f.writes[w]].name << " full";
+      }
+      s << " ]";
+    }
+    throw std::runtime_error(s.str());
+  }
+  std::vector<Fifo> fifos_;
+  std::vector<int> producer_, consumer_;
+  std::vector<std::unique_ptr<Process>> procs_;
+};
+
+}  // namespace
+
+CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
+                              const KernelDescription& k) {
+  c.Validate();
+  if (w.width <= 0 || w.height <= 0 || w.points() != static_cast<size_t>(w.width) * w.height ||
+      w.scanned.size() != w.points()) {
+    throw std::invalid_argument("SimulateUpdate: workload of " + std::to_string(w.points()) +
+                                " points for " + std::to_string(w.width) + "x" +
+                                std::to_string(w.height));
+  }
+  const int64_t n = static_cast<int64_t>(w.points());
+  const double clock_hz = c.clock_mhz * 1e6;
+  const double bpc = std::min<double>(c.port_bytes_per_beat, c.port_bytes_per_s / clock_hz);
+  const double map_bpc = c.unlimited_memory ? static_cast<double>(sizeof(MapPoint)) : bpc;
+  int64_t samples = 0;
+  if (!c.scans_take_one_cycle) {
+    for (size_t i = 0; i < w.points(); ++i) {
+      if (w.scanned[i]) samples += w.FastCycles(i);
+    }
+  }
+
+  Network net;
+  auto depth = [&](const std::string& name) -> int64_t {
+    if (c.unbounded_fifos) return 0;
+    const FifoDescription& f = k.fifo(name);
+    return (f.decoupling && c.decoupling_depth > 0) ? c.decoupling_depth : f.depth;
+  };
+  const int64_t burst = c.unbounded_fifos ? 0 : c.burst_buffer_points;
+  const int map_in = net.AddFifo("map_in_burst", burst, true);
+  const int kf_in = net.AddFifo("keyframe_burst", burst, true);
+  const int kf_pixels = net.AddFifo("kf_pixels", depth("kf_pixels"));
+  const int unpacked = net.AddFifo("points_unpacked", depth("points_unpacked"));
+  const int checked = net.AddFifo("points_checked", depth("points_checked"));
+  const int epl = net.AddFifo("points_epl", depth("points_epl"));
+  const int bypass = net.AddFifo("points_bypass", depth("points_bypass"));
+  const int scan_points = net.AddFifo("scan_points", depth("scan_points"));
+  const int cached = net.AddFifo("cached_pixels", depth("cached_pixels"));
+  const int samp = net.AddFifo("samples", depth("samples"));
+  const int scanned = net.AddFifo("points_scanned", depth("points_scanned"));
+  const int dpt = net.AddFifo("points_depth", depth("points_depth"));
+  const int integ = net.AddFifo("points_integrated", depth("points_integrated"));
+  const int filled = net.AddFifo("points_filled", depth("points_filled"));
+  const int reg = net.AddFifo("points_regularized", depth("points_regularized"));
+  const int map_out = net.AddFifo("map_out_burst", burst, false, true);
+
+  const int64_t N = c.slow_ii;
+  const int64_t lead_patch = static_cast<int64_t>(k.patch_radius) * w.width + k.patch_radius;
+  const int64_t lead_filter = static_cast<int64_t>(k.filter_radius) * w.width + k.filter_radius;
+  auto lat = [&](const char* name) { return k.unit(name).latency; };
+  net.AddProcess(std::make_unique<PortProcess>("map read port", c.memory_latency, n,
+                                               sizeof(MapPoint), map_bpc, -1, map_in),
+                 {}, {map_in});
+  net.AddProcess(std::make_unique<PortProcess>("keyframe read port", c.memory_latency, n, 1,
+                                               c.unlimited_memory ? 1.0 : bpc, -1, kf_in),
+                 {}, {kf_in});
+  // InputUnpack: pixels lead the points by the patch window (input_unpack.cpp).
+  net.AddProcess(std::make_unique<WindowProcess>("InputUnpack", lat("InputUnpack"), n, lead_patch,
+                                                 1, kf_in, map_in, unpacked, kf_pixels),
+                 {kf_in, map_in}, {unpacked, kf_pixels});
+  net.AddProcess(std::make_unique<WindowProcess>("GradientCheck", lat("GradientCheck"), n,
+                                                 lead_patch, N, kf_pixels, unpacked, checked, -1),
+                 {kf_pixels, unpacked}, {checked});
+  net.AddProcess(std::make_unique<WindowProcess>("EpipolarLineUnit", lat("EpipolarLineUnit"), n,
+                                                 0, N, -1, checked, epl, -1),
+                 {checked}, {epl});
+  net.AddProcess(std::make_unique<ScanGenProcess>("ScanPointGenerator", lat("ScanPointGenerator"),
+                                                  w, c.scans_take_one_cycle, epl, bypass,
+                                                  scan_points),
+                 {epl}, {bypass, scan_points});
+  net.AddProcess(std::make_unique<SampleProcess>(
+                     "CacheRequestHandler", lat("CacheRequestHandler"), samples + 1, scan_points,
+                     cached),
+                 {scan_points}, {cached});
+  net.AddProcess(std::make_unique<SampleProcess>("SubpixelIntensity", lat("SubpixelIntensity"),
+                                                 samples + 1, cached, samp),
+                 {cached}, {samp});
+  net.AddProcess(std::make_unique<LpuProcess>("LoopProcessingUnit", lat("LoopProcessingUnit"), w,
+                                              c.scans_take_one_cycle, bypass, samp, scanned),
+                 {bypass, samp}, {scanned});
+  net.AddProcess(std::make_unique<WindowProcess>("NewDepthUnit", lat("NewDepthUnit"), n, 0, N,
+                                                 -1, scanned, dpt, -1),
+                 {scanned}, {dpt});
+  net.AddProcess(std::make_unique<WindowProcess>("DepthIntegration", lat("DepthIntegration"), n,
+                                                 0, N, -1, dpt, integ, -1),
+                 {dpt}, {integ});
+  net.AddProcess(std::make_unique<WindowProcess>("FillHolesFilter", lat("FillHolesFilter"), n,
+                                                 lead_filter, N, integ, -1, filled, -1),
+                 {integ}, {filled});
+  net.AddProcess(std::make_unique<WindowProcess>("RegularizeFilter", lat("RegularizeFilter"), n,
+                                                 lead_filter, N, filled, -1, reg, -1),
+                 {filled}, {reg});
+  net.AddProcess(std::make_unique<WindowProcess>("PackOutput", lat("PackOutput"), n, 0, 1, -1,
+                                                 reg, map_out, -1),
+                 {reg}, {map_out});
+  net.AddProcess(std::make_unique<PortProcess>("map write port", c.memory_latency, n,
+                                               sizeof(MapPoint), map_bpc, map_out, -1),
+                 {map_out}, {});
+
+  CycleSimResult r;
+  // The frame cache stage: the new frame's bytes through the image port.
+  const double pixels = static_cast<double>(n);
+  r.cache_load_cycles =
+      c.memory_latency + static_cast<int64_t>(std::ceil(pixels / bpc - 1e-9));
+  r.total_cycles = net.Run(r.cache_load_cycles);
+  r.total_ms = static_cast<double>(r.total_cycles) / clock_hz * 1e3;
+  r.units = net.Activities();
+  return r;
+}
+
+CycleSimResult SimulateUpdateExplained(const CycleSimConfig& config, const ScanWorkload& workload,
+                                       const KernelDescription& kernel) {
+  CycleSimResult r = SimulateUpdate(config, workload, kernel);
+  CycleSimConfig c = config;
+  c.unbounded_fifos = true;
+  const int64_t t_unbounded = SimulateUpdate(c, workload, kernel).total_cycles;
+  c.unlimited_memory = true;
+  const int64_t t_memory = SimulateUpdate(c, workload, kernel).total_cycles;
+  c.scans_take_one_cycle = true;
+  const int64_t t_ideal = SimulateUpdate(c, workload, kernel).total_cycles;
+  r.explained = true;
+  r.fifo_full_cycles = r.total_cycles - t_unbounded;
+  r.memory_bound_cycles = t_unbounded - t_memory;
+  r.scan_bound_cycles = t_memory - t_ideal;
+  r.slow_path_cycles = static_cast<int64_t>(workload.points()) * config.slow_ii;
+  r.fill_cycles = t_ideal - r.cache_load_cycles - r.slow_path_cycles;
+  return r;
+}
+
+}  // namespace fdm

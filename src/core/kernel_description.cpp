@@ -1,0 +1,107 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "fpga_depth_mapper/kernel_description.h"
+
+#include <stdexcept>
+
+#include "hw/kernel/kernel_config.h"
+#include "hw/kernel/kernel_types.h"
+#include "hw/kernel/map_point.h"
+#include "hw/kernel/stream_tokens.h"
+
+namespace fdm {
+
+const FifoDescription& KernelDescription::fifo(const std::string& name) const {
+  for (const auto& f : fifos) {
+    if (f.name == name) return f;
+  }
+  throw std::out_of_range("KernelDescription: no FIFO '" + name + "'");
+}
+
+const UnitDescription& KernelDescription::unit(const std::string& name) const {
+  for (const auto& u : units) {
+    if (u.name == name) return u;
+  }
+  throw std::out_of_range("KernelDescription: no unit '" + name + "'");
+}
+
+namespace {
+
+constexpr int Bits(size_t bytes) { return static_cast<int>(bytes * 8); }
+
+OperatorCounts Ops(int fadd, int fmul, int fdiv, int fsqrt, int fcmp, int fconv, int imul) {
+  OperatorCounts o;
+  o.fadd = fadd;
+  o.fmul = fmul;
+  o.fdiv = fdiv;
+  o.fsqrt = fsqrt;
+  o.fcmp = fcmp;
+  o.fconv = fconv;
+  o.imul = imul;
+  return o;
+}
+
+}  // namespace
+
+KernelDescription DescribeKernel() {
+  KernelDescription k;
+  k.max_width = kMaxWidth;
+  k.max_height = kMaxHeight;
+  k.patch_radius = kPatchRadius;
+  k.filter_radius = kFilterRadius;
+  // Units in streaming order (map_update_top). Latencies are estimates of the
+  // pipeline depth from the operator chains (Xilinx FP cores at 100-125 MHz:
+  // fadd 8-11, fmul 4-8, fdiv 16-28, fsqrt 16-28 cycles); they add once per
+  // update and only matter at the level of microseconds. Operator counts:
+  // per point of a slow unit, per sample of a fast unit, counted from the
+  // unit's source (see hw/README.md "Resource estimate").
+  k.units = {
+      {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
+      {"GradientCheck", UnitRate::kSlow, 40, Ops(8, 4, 0, 1, 10, 6, 0)},
+      {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(60, 70, 12, 3, 30, 12, 0)},
+      {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
+      {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
+      {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
+      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(14, 10, 0, 0, 4, 0, 0)},
+      {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 14, 3, 20, 2, 0)},
+      {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 14, 5, 1, 10, 2, 0)},
+      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(26, 2, 1, 0, 27, 2, 0)},
+      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(50, 26, 2, 0, 27, 2, 0)},
+      {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
+  };
+  // FIFOs with their STREAM pragma depths (map_update_top.cpp).
+  k.fifos = {
+      {"kf_pixels", "InputUnpack", "GradientCheck", 8, 64, false},
+      {"points_unpacked", "InputUnpack", "GradientCheck", Bits(sizeof(MapPoint)), 64, false},
+      {"points_checked", "GradientCheck", "EpipolarLineUnit", Bits(sizeof(CheckedPoint)), 2,
+       false},
+      {"points_epl", "EpipolarLineUnit", "ScanPointGenerator", Bits(sizeof(EplPoint)), 1024, true},
+      {"points_bypass", "ScanPointGenerator", "LoopProcessingUnit", Bits(sizeof(EplPoint)), 1024,
+       true},
+      {"scan_points", "ScanPointGenerator", "CacheRequestHandler", Bits(sizeof(ScanPoint)), 256,
+       false},
+      {"cached_pixels", "CacheRequestHandler", "SubpixelIntensity", Bits(sizeof(CachedPixels)), 64,
+       false},
+      {"samples", "SubpixelIntensity", "LoopProcessingUnit", Bits(sizeof(Sample)), 64, false},
+      {"points_scanned", "LoopProcessingUnit", "NewDepthUnit", Bits(sizeof(ScannedPoint)), 1024,
+       true},
+      {"points_depth", "NewDepthUnit", "DepthIntegration", Bits(sizeof(DepthPoint)), 64, false},
+      {"points_integrated", "DepthIntegration", "FillHolesFilter", Bits(sizeof(IntegratedPoint)),
+       64, false},
+      {"points_filled", "FillHolesFilter", "RegularizeFilter", Bits(sizeof(MapPoint)), 64, false},
+      {"points_regularized", "RegularizeFilter", "PackOutput", Bits(sizeof(MapPoint)), 64, false},
+  };
+  // On-chip arrays: the frame cache (loaded before the dataflow region, so no
+  // ping-pong) and the row buffers of the windowed units.
+  k.arrays = {
+      {"frame_cache", "CacheRequestHandler", 8, kMaxPixels, 4, 1},
+      {"keyframe_rows", "GradientCheck", 8, kPatchSize * kMaxWidth, kPatchSize, 1},
+      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), kFilterSize * kMaxWidth,
+       kFilterSize, 1},
+      {"max_grad_rows", "FillHolesFilter", 32, kFilterSize * kMaxWidth, kFilterSize, 1},
+      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), kFilterSize * kMaxWidth,
+       kFilterSize, 1},
+  };
+  return k;
+}
+
+}  // namespace fdm

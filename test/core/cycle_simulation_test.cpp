@@ -1,0 +1,180 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The cycle simulation against hand computations (paper section 4.3) and
+// its stall accounting.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "fpga_depth_mapper/cycle_simulation.h"
+#include "fpga_depth_mapper/scan_workload.h"
+
+namespace fdm {
+namespace {
+
+// Every `every`-th point of every row scanned with `steps` steps.
+ScanWorkload Regular(int width, int height, int every, int steps) {
+  ScanWorkload w;
+  w.Reset(width, height);
+  for (size_t i = 0; i < w.points(); ++i) {
+    if ((i % width) % every == 0) {
+      w.scanned[i] = 1;
+      w.steps[i] = static_cast<uint16_t>(steps);
+    }
+  }
+  return w;
+}
+
+TEST(CycleSimulation, PaperRowExampleHoldsTheFastPipeline2240Cycles) {
+  // Section 4.3: 25 % of a 640-point row scanned with 11 cycles each (four
+  // initial samples + 7 steps), 75 % skipped in one cycle: 160*11 + 480.
+  const ScanWorkload w = Regular(640, 1, 4, 11 - kInitialScanSamples);
+  ASSERT_EQ(w.scanned_points(), 160u);
+  const CycleSimResult r = SimulateUpdate(CycleSimConfig{}, w);
+  // +1: the end-of-update token through the fast-rate units.
+  EXPECT_EQ(r.unit("ScanPointGenerator").busy_cycles, 2240 + 1);
+  EXPECT_EQ(r.unit("LoopProcessingUnit").busy_cycles, 2240 + 1);
+  EXPECT_EQ(r.unit("CacheRequestHandler").busy_cycles, 160 * 11 + 1);
+  // 2240 < 640*5 = 3200: the row is bound by the slow-rate units.
+  EXPECT_EQ(r.unit("EpipolarLineUnit").busy_cycles, 640 * 5);
+}
+
+TEST(CycleSimulation, PaperDesignPointIsSlowPathBoundNear16Ms) {
+  // 640x480, the paper's average load: every row as in section 4.3.
+  const ScanWorkload w = Regular(640, 480, 4, 7);
+  const CycleSimResult r = SimulateUpdateExplained(CycleSimConfig{}, w);
+  // Only the tail: the last scans and the last map writes finish a few
+  // cycles after the slow-rate units.
+  EXPECT_LT(r.scan_bound_cycles, 100);
+  EXPECT_EQ(r.fifo_full_cycles, 0);
+  EXPECT_LT(r.memory_bound_cycles, 10);
+  EXPECT_EQ(r.slow_path_cycles, 640 * 480 * 5);
+  // Frame cache: 307200 bytes at 8 bytes per cycle + latency.
+  EXPECT_EQ(r.cache_load_cycles, 38400 + 40);
+  // Fill: the three windows' leads at N per iteration plus latencies.
+  const int64_t leads = (4 * 640 + 4) + 2 * (2 * 640 + 2);
+  EXPECT_GE(r.fill_cycles, leads * 5);
+  EXPECT_LE(r.fill_cycles, leads * 5 + 2000);
+  EXPECT_EQ(r.total_cycles, r.ideal_cycles() + r.scan_bound_cycles + r.memory_bound_cycles);
+  // The paper measures ~16.2 ms on the board; the model has no driver or
+  // DDR refresh overhead (see hw/README.md "Cycle simulation").
+  EXPECT_NEAR(r.total_ms, 16.2, 0.3);
+}
+
+TEST(CycleSimulation, SkipOnlyRowCostsWidthTimesN) {
+  for (int n : {3, 5, 8}) {
+    CycleSimConfig c;
+    c.slow_ii = n;
+    const ScanWorkload a = Regular(200, 30, 1 << 30, 0);
+    const ScanWorkload b = Regular(200, 31, 1 << 30, 0);
+    const CycleSimResult ra = SimulateUpdate(c, a), rb = SimulateUpdate(c, b);
+    EXPECT_EQ((rb.total_cycles - rb.cache_load_cycles) - (ra.total_cycles - ra.cache_load_cycles),
+              200 * n)
+        << "N " << n;
+  }
+}
+
+TEST(CycleSimulation, HeavyRowsAreScanBound) {
+  // N = 3: a 640-point row has 1920 slow cycles but needs 2240 fast ones.
+  CycleSimConfig c;
+  c.slow_ii = 3;
+  c.port_bytes_per_s = 10e9;  // keep the map ports out of it (24 B per 3 cycles > 8 B/cycle)
+  const CycleSimResult r = SimulateUpdateExplained(c, Regular(640, 100, 4, 7));
+  EXPECT_GT(r.scan_bound_cycles, 99 * (2240 - 1920));
+  EXPECT_LT(r.scan_bound_cycles, 100 * (2240 - 1920) + 4000);
+  EXPECT_LT(r.memory_bound_cycles, 10);
+  EXPECT_EQ(r.total_cycles, r.ideal_cycles() + r.scan_bound_cycles + r.fifo_full_cycles +
+                                r.memory_bound_cycles);
+}
+
+TEST(CycleSimulation, SmallFifosStallOnBursts) {
+  // Each row starts with a burst: 120 points with 16 cycles of scan each
+  // (1920 cycles for 600 cycles of slow work), then skips; the row's fast
+  // work 120*16 + 520 = 2440 < 3200 slow cycles, so deep FIFOs absorb it.
+  ScanWorkload w;
+  w.Reset(640, 60);
+  for (size_t i = 0; i < w.points(); ++i) {
+    if (i % 640 < 120) {
+      w.scanned[i] = 1;
+      w.steps[i] = 12;
+    }
+  }
+  CycleSimConfig deep;
+  const CycleSimResult rd = SimulateUpdateExplained(deep, w);
+  EXPECT_EQ(rd.fifo_full_cycles, 0);
+  CycleSimConfig shallow;
+  shallow.decoupling_depth = 8;
+  const CycleSimResult rs = SimulateUpdateExplained(shallow, w);
+  EXPECT_GT(rs.fifo_full_cycles, 59 * 1000);
+  EXPECT_GT(rs.unit("EpipolarLineUnit").stall_output_cycles, 0);
+  EXPECT_EQ(rs.total_cycles, rs.ideal_cycles() + rs.scan_bound_cycles + rs.fifo_full_cycles +
+                                 rs.memory_bound_cycles);
+  // The burst delay of the first row is paid once, not per row.
+  EXPECT_LT(rd.scan_bound_cycles, 3 * 1920);
+}
+
+TEST(CycleSimulation, SlowMemoryBindsTheUpdate) {
+  CycleSimConfig c;
+  c.port_bytes_per_s = 0.2e9;  // 2 bytes per cycle: a map point every 12 cycles
+  const CycleSimResult r = SimulateUpdateExplained(c, Regular(100, 40, 1 << 30, 0));
+  EXPECT_GT(r.memory_bound_cycles, 4000 * 6);
+  EXPECT_GT(r.unit("InputUnpack").stall_memory_cycles, 0);
+}
+
+TEST(CycleSimulation, ClockScalesTimeAndMemoryPerCycle) {
+  CycleSimConfig c;
+  c.clock_mhz = 125;
+  const CycleSimResult r = SimulateUpdate(c, Regular(640, 480, 4, 7));
+  // 0.8 GB/s at 125 MHz is 6.4 bytes per cycle.
+  EXPECT_EQ(r.cache_load_cycles, 48000 + 40);
+  EXPECT_DOUBLE_EQ(r.total_ms, r.total_cycles / 125e6 * 1e3);
+}
+
+TEST(CycleSimulation, DeterministicAndRejectsBadInput) {
+  const ScanWorkload w = Regular(64, 20, 3, 9);
+  EXPECT_EQ(SimulateUpdate(CycleSimConfig{}, w).total_cycles,
+            SimulateUpdate(CycleSimConfig{}, w).total_cycles);
+  CycleSimConfig c;
+  c.slow_ii = 0;
+  EXPECT_THROW(SimulateUpdate(c, w), std::invalid_argument);
+  ScanWorkload bad = w;
+  bad.steps.pop_back();
+  EXPECT_THROW(SimulateUpdate(CycleSimConfig{}, bad), std::invalid_argument);
+}
+
+TEST(CycleSimulation, WindowLeadLargerThanItsFifosDeadlocks) {
+  // The keyframe pixels lead the points by 4 rows: if InputUnpack wrote all
+  // pixels of a row before its points, a 64-deep pixel FIFO would fill; the
+  // kernel interleaves them (one pixel and one point per iteration), so the
+  // network runs. A burst buffer of one point still works (slowly).
+  CycleSimConfig c;
+  c.burst_buffer_points = 1;
+  EXPECT_NO_THROW(SimulateUpdate(c, Regular(64, 20, 3, 9)));
+}
+
+TEST(ScanWorkload, ApproximationFromTheMapKeepsScansAndTotalSteps) {
+  std::vector<MapPoint> map(12, EmptyMapPoint());
+  map[1].flags = kPointFlagScanned;
+  map[5].flags = kPointFlagScanned | kPointFlagValid;
+  map[7].flags = kPointFlagScanned;
+  UpdateStats s{};
+  s.points_scanned = 3;
+  s.scan_steps = 20;
+  const ScanWorkload w = ApproximateWorkloadFromMap(4, 3, map.data(), s);
+  EXPECT_EQ(w.scanned_points(), 3u);
+  EXPECT_EQ(w.total_steps(), 20u);
+  EXPECT_EQ(w.steps[1], 7);
+  EXPECT_EQ(w.steps[5], 7);
+  EXPECT_EQ(w.steps[7], 6);
+  s.scan_steps = 5;
+  std::vector<MapPoint> none(12, EmptyMapPoint());
+  EXPECT_THROW(ApproximateWorkloadFromMap(4, 3, none.data(), s), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
