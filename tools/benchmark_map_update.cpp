@@ -25,7 +25,8 @@
 #include <vector>
 
 #include "fpga_depth_mapper/backend_factory.h"
-#include "fpga_depth_mapper/cycle_model.h"
+#include "fpga_depth_mapper/cycle_simulation.h"
+#include "fpga_depth_mapper/scan_workload.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
@@ -214,8 +215,8 @@ int main(int argc, char** argv) {
     fdm::EmulationBackend dataflow(fdm::EmulationMode::kDataflow);
     std::vector<fdm::MapPoint> reference(request.map_in.size());
     const fdm::MapUpdateResult ref = dataflow.Update(request.View(), reference.data());
-    const fdm::CycleEstimate model =
-        fdm::ModelUpdate(fdm::CycleModelConfig{}, request.params, reference.data(), ref.stats);
+    const fdm::CycleSimResult model = fdm::SimulateUpdateExplained(
+        fdm::CycleSimConfig{}, fdm::RecordScanWorkload(request.View(), 2));
 
     // 3. Time every backend.
     std::vector<Timing> timings;
@@ -251,9 +252,11 @@ int main(int argc, char** argv) {
       md << line;
     }
     std::snprintf(line, sizeof line,
-                  "| cycle model, 100 MHz (compute %.2f ms, frame cache load %.2f ms) | %.2f | "
-                  "| %.2fx | (model) |\n",
-                  model.compute_ms, model.cache_load_ms, model.total_ms, base / model.total_ms);
+                  "| cycle simulation, 100 MHz, N=5 (ideal %.2f ms; stalls: scan %.2f, FIFO "
+                  "full %.2f, memory %.2f ms) | %.2f | | %.2fx | (model) |\n",
+                  model.ideal_cycles() / 1e5, model.scan_bound_cycles / 1e5,
+                  model.fifo_full_cycles / 1e5, model.memory_bound_cycles / 1e5, model.total_ms,
+                  base / model.total_ms);
     md << line;
     std::cout << md.str();
     if (!args.markdown.empty()) {

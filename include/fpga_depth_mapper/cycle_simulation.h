@@ -47,6 +47,7 @@
 
 #include "fpga_depth_mapper/kernel_description.h"
 #include "fpga_depth_mapper/scan_workload.h"
+#include "hw/kernel/param_block.h"
 
 namespace fdm {
 
@@ -108,6 +109,16 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& config, const ScanWorkload& 
 /// the ideal: cache load, N per point, fill.
 CycleSimResult SimulateUpdateExplained(const CycleSimConfig& config, const ScanWorkload& workload,
                                        const KernelDescription& kernel = DescribeKernel());
+
+/// What the backends report as MapUpdateResult::modelled_hw_ms: the
+/// simulation at the paper's design point (CycleSimConfig{}: N = 5,
+/// 100 MHz, 0.8 GB/s ports, the declared FIFO depths) over `workload`.
+double ModelledHardwareMs(const ScanWorkload& workload);
+
+/// The same from an output map and its stats, for backends without a
+/// per-point workload (ApproximateWorkloadFromMap).
+double ModelledHardwareMsFromMap(const ParamBlock& params, const MapPoint* map_out,
+                                 const UpdateStats& stats);
 
 }  // namespace fdm
 

@@ -549,4 +549,15 @@ CycleSimResult SimulateUpdateExplained(const CycleSimConfig& config, const ScanW
   return r;
 }
 
+double ModelledHardwareMs(const ScanWorkload& workload) {
+  return SimulateUpdate(CycleSimConfig{}, workload).total_ms;
+}
+
+double ModelledHardwareMsFromMap(const ParamBlock& params, const MapPoint* map_out,
+                                 const UpdateStats& stats) {
+  return ModelledHardwareMs(ApproximateWorkloadFromMap(static_cast<int>(params.width),
+                                                       static_cast<int>(params.height), map_out,
+                                                       stats));
+}
+
 }  // namespace fdm

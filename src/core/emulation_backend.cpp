@@ -20,7 +20,8 @@
 #include <thread>
 #include <vector>
 
-#include "fpga_depth_mapper/cycle_model.h"
+#include "fpga_depth_mapper/cycle_simulation.h"
+#include "fpga_depth_mapper/scan_workload.h"
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/fdm_stream.h"
 #include "hw/kernel/fp_environment.h"
@@ -60,6 +61,7 @@ struct EmulationBackend::Impl {
   std::vector<MapPoint> observed;
   std::vector<MapPoint> filled;
   std::vector<MapPoint> regularized;
+  ScanWorkload workload;  // of the last update, for the cycle simulation
 
   void RunParallel(const MapUpdateRequest& r, MapPoint* map_out, UpdateStats* stats);
 };
@@ -115,8 +117,9 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
   ForBands(bands, height, [&](int /*b*/, int y0, int y1) {
     ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y0, y1);
   });
+  workload.Reset(width, height);
   ForBands(bands, height, [&](int b, int y0, int y1) {
-    ObserveRows(in, r.map_in, observed.data(), y0, y1, &steps[b]);
+    ObserveRowsRecording(in, r.map_in, observed.data(), y0, y1, &steps[b], &workload);
   });
   ForBands(bands, height, [&](int /*b*/, int y0, int y1) {
     FillHolesRows(p, max_grad.data(), observed.data(), filled.data(), y0, y1);
@@ -183,7 +186,13 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   }
   const auto stop = std::chrono::steady_clock::now();
   result.wall_ms = std::chrono::duration<double, std::milli>(stop - start).count();
-  result.modelled_hw_ms = ModelUpdate(CycleModelConfig{}, p, map_out, result.stats).total_ms;
+  // The modelled hardware time: the cycle simulation over the per-point
+  // workload (the parallel mode recorded it while observing; the other modes
+  // recompute it through the same per-point path, outside the timed part).
+  if (impl_->mode != EmulationMode::kParallel) {
+    impl_->workload = RecordScanWorkload(request, impl_->threads);
+  }
+  result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
   return result;
 }
 

@@ -6,6 +6,7 @@
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/kernel_types.h"
 #include "hw/kernel/map_point.h"
+#include "hw/kernel/stream_depths.h"
 #include "hw/kernel/stream_tokens.h"
 
 namespace fdm {
@@ -68,28 +69,36 @@ KernelDescription DescribeKernel() {
       {"RegularizeFilter", UnitRate::kSlow, 60, Ops(50, 26, 2, 0, 27, 2, 0)},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
-  // FIFOs with their STREAM pragma depths (map_update_top.cpp).
-  k.fifos = {
-      {"kf_pixels", "InputUnpack", "GradientCheck", 8, 64, false},
-      {"points_unpacked", "InputUnpack", "GradientCheck", Bits(sizeof(MapPoint)), 64, false},
-      {"points_checked", "GradientCheck", "EpipolarLineUnit", Bits(sizeof(CheckedPoint)), 2,
-       false},
-      {"points_epl", "EpipolarLineUnit", "ScanPointGenerator", Bits(sizeof(EplPoint)), 1024, true},
-      {"points_bypass", "ScanPointGenerator", "LoopProcessingUnit", Bits(sizeof(EplPoint)), 1024,
-       true},
-      {"scan_points", "ScanPointGenerator", "CacheRequestHandler", Bits(sizeof(ScanPoint)), 256,
-       false},
-      {"cached_pixels", "CacheRequestHandler", "SubpixelIntensity", Bits(sizeof(CachedPixels)), 64,
-       false},
-      {"samples", "SubpixelIntensity", "LoopProcessingUnit", Bits(sizeof(Sample)), 64, false},
-      {"points_scanned", "LoopProcessingUnit", "NewDepthUnit", Bits(sizeof(ScannedPoint)), 1024,
-       true},
-      {"points_depth", "NewDepthUnit", "DepthIntegration", Bits(sizeof(DepthPoint)), 64, false},
-      {"points_integrated", "DepthIntegration", "FillHolesFilter", Bits(sizeof(IntegratedPoint)),
-       64, false},
-      {"points_filled", "FillHolesFilter", "RegularizeFilter", Bits(sizeof(MapPoint)), 64, false},
-      {"points_regularized", "RegularizeFilter", "PackOutput", Bits(sizeof(MapPoint)), 64, false},
+  // FIFOs: every channel of hw/kernel/stream_depths.h with its declared
+  // depth; the token width is the size of the struct it carries.
+  auto token_bits = [](const std::string& name) -> int {
+    if (name == "kf_pixels") return 8;
+    if (name == "points_unpacked" || name == "points_filled" || name == "points_regularized")
+      return Bits(sizeof(MapPoint));
+    if (name == "points_checked") return Bits(sizeof(CheckedPoint));
+    if (name == "points_epl" || name == "points_bypass") return Bits(sizeof(EplPoint));
+    if (name == "scan_points") return Bits(sizeof(ScanPoint));
+    if (name == "cached_pixels") return Bits(sizeof(CachedPixels));
+    if (name == "samples") return Bits(sizeof(Sample));
+    if (name == "points_scanned") return Bits(sizeof(ScannedPoint));
+    if (name == "points_depth") return Bits(sizeof(DepthPoint));
+    if (name == "points_integrated") return Bits(sizeof(IntegratedPoint));
+    if (name == "scan_steps") return 32;
+    throw std::out_of_range("DescribeKernel: no token type for channel '" + name + "'");
   };
+  for (const ChannelSpec& c : kChannels) {
+    const std::string name = c.name;
+    FifoDescription f;
+    f.name = name;
+    f.producer = kDataflowProcessNames[static_cast<int>(c.producer)];
+    f.consumer = kDataflowProcessNames[static_cast<int>(c.consumer)];
+    f.width_bits = token_bits(name);
+    f.depth = c.depth;
+    // The slow/fast-rate boundary (stream_depths.h): the FIFOs that absorb
+    // the variable scan load.
+    f.decoupling = name == "points_epl" || name == "points_bypass" || name == "points_scanned";
+    k.fifos.push_back(f);
+  }
   // On-chip arrays: the frame cache (loaded before the dataflow region, so no
   // ping-pong) and the row buffers of the windowed units.
   k.arrays = {

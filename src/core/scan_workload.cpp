@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "hw/kernel/derived_params.h"
+#include "hw/kernel/fp_environment.h"
 #include "hw/kernel/map_filters.h"
 
 namespace fdm {
@@ -73,12 +74,20 @@ ScanWorkload RecordScanWorkload(const MapUpdateRequest& request, int threads) {
     ObserveRowsRecording(in, request.map_in, observed.data(), band_begin(b), band_begin(b + 1),
                          &steps, &w);
   };
+  // Every thread computes with the accelerator's subnormal handling, as the
+  // emulation does (hw/kernel/fp_environment.h).
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<std::thread> workers;
     for (int b = 1; b < bands; ++b) {
-      workers.emplace_back([&, b, pass] { pass == 0 ? run(b) : observe(b); });
+      workers.emplace_back([&, b, pass] {
+        const KernelFpEnvironment fp_env;
+        pass == 0 ? run(b) : observe(b);
+      });
     }
-    pass == 0 ? run(0) : observe(0);
+    {
+      const KernelFpEnvironment fp_env;
+      pass == 0 ? run(0) : observe(0);
+    }
     for (auto& t : workers) t.join();
   }
   return w;

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-#include "fpga_depth_mapper/cycle_model.h"
+#include "fpga_depth_mapper/cycle_simulation.h"
 #include "src/driver/dma_buffer.h"
 #include "src/driver/driver_error.h"
 #include "src/driver/output_check.h"
@@ -239,9 +239,10 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
     if (kind == FailKind::kNone) {
       result.backend = options_.name;
       result.fell_back = false;
-      // The same cycle model as the emulation's, from the same output.
-      result.modelled_hw_ms =
-          ModelUpdate(CycleModelConfig{}, *request.params, map_out, result.stats).total_ms;
+      // The cycle simulation over the workload the output map shows (the
+      // fabric returns no per-point steps: scanned flags and the total steps,
+      // scan_workload.h).
+      result.modelled_hw_ms = ModelledHardwareMsFromMap(*request.params, map_out, result.stats);
       result.wall_ms = MsSince(t0);
       std::lock_guard<std::mutex> c(counters_mu_);
       ++counters_.hardware_ok;

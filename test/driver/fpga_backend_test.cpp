@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "driver_test_util.h"
+#include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "src/driver/device_model.h"
 #include "src/driver/dma_layout.h"
@@ -75,7 +76,10 @@ TEST_P(BackendVariants, ChainedUpdatesAreByteIdenticalToTheEmulation) {
         EmulationBackend(EmulationMode::kDataflow).Update(in.Request(), emu_out.data());
     const MapUpdateResult r = rig.backend->Update(in.Request(), hw.data());
     ASSERT_FALSE(r.fell_back) << r.note;
-    EXPECT_EQ(r.modelled_hw_ms, er.modelled_hw_ms);
+    // The FPGA backend simulates the workload its output map shows.
+    EXPECT_EQ(r.modelled_hw_ms, ModelledHardwareMsFromMap(*in.Request().params, emu_out.data(),
+                                                          er.stats));
+    EXPECT_NEAR(r.modelled_hw_ms, er.modelled_hw_ms, 0.05 * er.modelled_hw_ms);
     EXPECT_GT(r.modelled_hw_ms, 0.0);
     EXPECT_EQ(r.backend, "device-model");
     EXPECT_TRUE(SameBytes(hw, ref)) << "update " << k;
