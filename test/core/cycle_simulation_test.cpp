@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "fpga_depth_mapper/cycle_simulation.h"
+#include "fpga_depth_mapper/emulation_backend.h"
+#include "golden/plane_scene.h"
 #include "fpga_depth_mapper/scan_workload.h"
 
 namespace fdm {
@@ -169,6 +171,53 @@ TEST(ScanWorkload, ApproximationFromTheMapKeepsScansAndTotalSteps) {
   s.scan_steps = 5;
   std::vector<MapPoint> none(12, EmptyMapPoint());
   EXPECT_THROW(ApproximateWorkloadFromMap(4, 3, none.data(), s), std::invalid_argument);
+}
+
+struct PlaneUpdate {
+  ParamBlock params;
+  std::vector<uint8_t> keyframe, frame;
+  std::vector<MapPoint> map;
+  MapUpdateRequest Request() const {
+    MapUpdateRequest r;
+    r.params = &params;
+    r.map_in = map.data();
+    r.keyframe_image = keyframe.data();
+    r.frame_image = frame.data();
+    return r;
+  }
+};
+
+TEST(CycleSimulation, EveryEmulationModeReportsTheSameModelledTime) {
+  PlaneUpdate s;
+  const scene::Camera cam{96, 64, 0.8f * 96, 0.8f * 96, 0.5f * 95, 0.5f * 63};
+  float rot[9];
+  scene::Identity(rot);
+  const float t[3] = {0.05f, 0.01f, 0.0f};
+  s.params = scene::Params(cam, rot, t);
+  s.keyframe = scene::KeyframeImage(cam, 3);
+  s.frame = scene::FrameImage(cam, rot, t, 2.0f, 3);
+  s.map = scene::EmptyMap(cam);
+  std::vector<MapPoint> out(s.map.size());
+  // Two chained updates: the second starts from valid hypotheses (prior +- 2 sigma scans).
+  std::vector<double> figures;
+  for (int k = 0; k < 2; ++k) {
+    figures.clear();
+    std::vector<MapPoint> next;
+    for (EmulationMode mode :
+         {EmulationMode::kDataflow, EmulationMode::kConcurrent, EmulationMode::kParallel}) {
+      for (int threads : {1, 3}) {
+        EmulationBackend backend(mode, threads);
+        const MapUpdateResult r = backend.Update(s.Request(), out.data());
+        figures.push_back(r.modelled_hw_ms);
+        if (next.empty()) next = out;
+      }
+    }
+    for (double f : figures) EXPECT_EQ(f, figures.front()) << "update " << k;
+    const ScanWorkload w = RecordScanWorkload(s.Request(), 2);
+    EXPECT_GT(w.scanned_points(), 0u);
+    EXPECT_EQ(ModelledHardwareMs(w), figures.front());
+    s.map = next;
+  }
 }
 
 }  // namespace
