@@ -80,6 +80,11 @@ struct KernelDescription {
 /// The kernel as built (its constants as compiled into this binary).
 KernelDescription DescribeKernel();
 
+/// The same kernel built for another maximum image size (the on-chip arrays
+/// scale with it; the FIFOs and operators do not). Throws
+/// std::invalid_argument for sizes below kMinWidth x kMinHeight.
+KernelDescription DescribeKernel(int max_width, int max_height);
+
 }  // namespace fdm
 
 #endif  // FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_

@@ -43,30 +43,53 @@ OperatorCounts Ops(int fadd, int fmul, int fdiv, int fsqrt, int fcmp, int fconv,
 
 }  // namespace
 
-KernelDescription DescribeKernel() {
+KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
+
+KernelDescription DescribeKernel(int max_width, int max_height) {
+  if (max_width < kMinWidth || max_height < kMinHeight) {
+    throw std::invalid_argument("DescribeKernel: maximum image size " + std::to_string(max_width) +
+                                "x" + std::to_string(max_height) + " below the minimum");
+  }
   KernelDescription k;
-  k.max_width = kMaxWidth;
-  k.max_height = kMaxHeight;
+  k.max_width = max_width;
+  k.max_height = max_height;
   k.patch_radius = kPatchRadius;
   k.filter_radius = kFilterRadius;
   // Units in streaming order (map_update_top). Latencies are estimates of the
   // pipeline depth from the operator chains (Xilinx FP cores at 100-125 MHz:
   // fadd 8-11, fmul 4-8, fdiv 16-28, fsqrt 16-28 cycles); they add once per
-  // update and only matter at the level of microseconds. Operator counts:
-  // per point of a slow unit, per sample of a fast unit, counted from the
-  // unit's source (see hw/README.md "Resource estimate").
+  // update and only matter at the level of microseconds.
+  // Operator counts (fadd, fmul, fdiv, fsqrt, fcmp, fconv, imul): per point
+  // of a slow unit, per sample of a fast unit, counted by hand from the unit
+  // sources with their loops unrolled (the 3x3 gradients of the patch, the
+  // 5x5 windows of the filters, the x/y/z loops of the epipolar geometry).
+  // They do not follow the source automatically: recount when a unit's
+  // arithmetic changes (hw/README.md "Resource estimate").
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
-      {"GradientCheck", UnitRate::kSlow, 40, Ops(8, 4, 0, 1, 10, 6, 0)},
-      {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(60, 70, 12, 3, 30, 12, 0)},
+      // 9 gradients (2 sub, 2 mul, 1 add each), max of 9, one sqrt, u8->float.
+      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 18, 0, 1, 20, 12, 0)},
+      // Epipolar line, search range, 5-point pattern, border and
+      // robustness checks (epipolar_line_unit.cpp).
+      {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(90, 80, 12, 4, 40, 10, 0)},
+      // Next scan position and the point 2 increments ahead, range check.
       {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
+      // float->int position, fraction, row address.
       {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
+      // Bilinear interpolation of 4 pixels.
       {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
-      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(14, 10, 0, 0, 4, 0, 0)},
-      {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 14, 3, 20, 2, 0)},
-      {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 14, 5, 1, 10, 2, 0)},
-      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(26, 2, 1, 0, 27, 2, 0)},
-      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(50, 26, 2, 0, 27, 2, 0)},
+      // 5 residuals, their squares and sum, the dot product with the
+      // previous step's residuals, best / second-best compares.
+      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(14, 10, 0, 0, 3, 0, 0)},
+      // Inverse depth from the match, geometric and photometric disparity
+      // error, sub-pixel refinement (new_depth.cpp).
+      {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
+      // Create / EKF fuse / fail, validity and blacklist updates.
+      {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
+      // 5x5 validity sum and weighted mean of the neighbours.
+      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 1, 0, 25, 2, 0)},
+      // 5x5: difference test, inverse-variance weights, weighted sums.
+      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(75, 50, 26, 0, 50, 2, 0)},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
   // FIFOs: every channel of hw/kernel/stream_depths.h with its declared
@@ -99,15 +122,18 @@ KernelDescription DescribeKernel() {
     f.decoupling = name == "points_epl" || name == "points_bypass" || name == "points_scanned";
     k.fifos.push_back(f);
   }
-  // On-chip arrays: the frame cache (loaded before the dataflow region, so no
-  // ping-pong) and the row buffers of the windowed units.
+  // On-chip arrays: the frame cache (loaded before the dataflow region, so
+  // no ping-pong; 2-D banked by row and column parity so that the four
+  // pixels of a bilinear sample come from four banks in one cycle) and the
+  // row buffers of the windowed units (one bank per window row).
+  const int pixels = max_width * max_height;
   k.arrays = {
-      {"frame_cache", "CacheRequestHandler", 8, kMaxPixels, 4, 1},
-      {"keyframe_rows", "GradientCheck", 8, kPatchSize * kMaxWidth, kPatchSize, 1},
-      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), kFilterSize * kMaxWidth,
+      {"frame_cache", "CacheRequestHandler", 8, pixels, 4, 1},
+      {"keyframe_rows", "GradientCheck", 8, kPatchSize * max_width, kPatchSize, 1},
+      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
        kFilterSize, 1},
-      {"max_grad_rows", "FillHolesFilter", 32, kFilterSize * kMaxWidth, kFilterSize, 1},
-      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), kFilterSize * kMaxWidth,
+      {"max_grad_rows", "FillHolesFilter", 32, kFilterSize * max_width, kFilterSize, 1},
+      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
        kFilterSize, 1},
   };
   return k;

@@ -61,7 +61,8 @@ TEST_P(ToolCli, HelpExitsZeroAndUnknownFlagExitsTwo) {
 INSTANTIATE_TEST_SUITE_P(AllTools, ToolCli,
                          ::testing::Values("render_dataset", "offline_mapper", "evaluate_depth",
                                            "keyframe_consistency", "euroc_to_tum", "tum_to_bag",
-                                           "bag_to_tum", "benchmark_map_update", "fpga_selftest"));
+                                           "bag_to_tum", "benchmark_map_update", "fpga_selftest",
+                                           "estimate_resources", "design_space"));
 
 }  // namespace
 

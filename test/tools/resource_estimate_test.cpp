@@ -1,0 +1,76 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The resource estimate against hand-computed figures for a small config.
+#include <gtest/gtest.h>
+
+#include "fpga_depth_mapper/kernel_description.h"
+#include "hw/kernel/kernel_config.h"
+#include "hw/kernel/stream_depths.h"
+#include "lib/resource_estimate.h"
+
+namespace fdm {
+namespace {
+
+TEST(ResourceEstimate, BramAspectRatios) {
+  EXPECT_EQ(Bram18k(8, 2048, false), 1);     // 2K x 9
+  EXPECT_EQ(Bram18k(8, 2049, false), 2);
+  EXPECT_EQ(Bram18k(8, 2049, true), 2);      // 4096 deep: 4K x 4 twice
+  EXPECT_EQ(Bram18k(192, 1024, false), 11);  // 1K x 18: ceil(192/18)
+  EXPECT_EQ(Bram18k(192, 512, false), 6);    // 512 x 36
+  EXPECT_EQ(Bram18k(8, 90240, false), 45);   // a 752x480/4 cache bank
+  EXPECT_EQ(Bram18k(8, 90240, true), 64);    // rounded to 131072
+  EXPECT_EQ(Bram18k(0, 10, true), 0);
+  EXPECT_TRUE(FifoInSrl(1000, 32));
+  EXPECT_TRUE(FifoInSrl(16, 64));
+  EXPECT_FALSE(FifoInSrl(192, 64));
+}
+
+TEST(ResourceEstimate, SmallHandComputedKernel) {
+  KernelDescription k;
+  k.max_width = 64;
+  k.max_height = 32;
+  UnitDescription slow{"Slow", UnitRate::kSlow, 10, {}};
+  slow.ops.fadd = 7;  // N = 5: 2 adders -> 4 DSP, 440 LUT
+  slow.ops.fdiv = 1;  // 1 divider: 800 LUT
+  UnitDescription fast{"Fast", UnitRate::kFast, 10, {}};
+  fast.ops.fmul = 2;  // 2 multipliers -> 6 DSP, 200 LUT
+  k.units = {slow, fast};
+  k.fifos = {{"big", "Slow", "Fast", 100, 1024, true}, {"small", "Fast", "Slow", 32, 16, false}};
+  k.arrays = {{"cache", "Fast", 8, 64 * 32, 4, 1}};
+  ResourceConfig c;
+  const ResourceEstimate e = EstimateResources(k, c);
+  ASSERT_EQ(e.lines.size(), 6u);
+  EXPECT_EQ(e.lines[0].dsp, 4);
+  // (440 + 800) * (1 + 100 %) + 1500 control (sharing over 5 cycles).
+  EXPECT_EQ(e.lines[0].lut, (440 + 800) * 2 + 1500);
+  EXPECT_EQ(e.lines[1].dsp, 6);
+  EXPECT_EQ(e.lines[1].lut, 200 + 1500);
+  EXPECT_EQ(e.lines[2].bram18k, 6);   // 100 bits x 1024: 1K x 18, ceil(100/18) = 6
+  EXPECT_EQ(e.lines[3].lut, 32);      // SRL: 32 bits x 1
+  EXPECT_EQ(e.lines[4].bram18k, 4);   // 4 banks of 512 x 8: one block each
+  EXPECT_EQ(e.total.dsp, 10);
+  EXPECT_EQ(e.total.bram18k, 10);
+  // A shallower boundary FIFO: 100 bits x 256 -> 512 x 36: 3 blocks.
+  c.decoupling_depth = 256;
+  EXPECT_EQ(EstimateResources(k, c).lines[2].bram18k, 3);
+}
+
+TEST(ResourceEstimate, FollowsTheKernelsConstants) {
+  const KernelDescription k = DescribeKernel();
+  EXPECT_EQ(k.max_width, kMaxWidth);
+  EXPECT_EQ(k.fifo("points_epl").depth, FDM_DEPTH_POINTS_EPL);
+  EXPECT_EQ(k.fifos.size(), static_cast<size_t>(kNumChannels));
+  const ResourceEstimate e = EstimateResources(k, ResourceConfig{});
+  EXPECT_GT(e.total.bram18k, 0);
+  // A smaller maximum image takes fewer BRAMs.
+  EXPECT_LT(EstimateResources(DescribeKernel(320, 240), ResourceConfig{}).total.bram18k,
+            e.total.bram18k);
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,137 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// estimate_resources: an ESTIMATE of the accelerator's BRAM18K, DSP48E1 and
+// LUTs per unit, FIFO and array (tools/lib/resource_estimate.h), beside the
+// paper's post-implementation totals and the Z-7045 / Z-7020 capacities, and
+// which design points (maximum image size, boundary FIFO depth, N) fit each
+// device. Not a synthesis result.
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "fpga_depth_mapper/kernel_description.h"
+#include "lib/resource_estimate.h"
+
+namespace {
+
+void Usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: estimate_resources [--slow-ii N] [--max-size WxH] [--decoupling-depth D]\n"
+               "                          [--no-pow2]\n"
+               "  --slow-ii N           cycles per point of the slow-rate units (default 5)\n"
+               "  --max-size WxH        maximum image size the arrays are built for\n"
+               "                        (default: the kernel's kMaxWidth x kMaxHeight)\n"
+               "  --decoupling-depth D  depth of the slow/fast boundary FIFOs (default: declared)\n"
+               "  --no-pow2             BRAM depths not rounded up to a power of two\n"
+               "Prints a per-unit table, the totals beside the paper's and the devices', and\n"
+               "which design points fit the Z-7045 and the Z-7020. An estimate, not synthesis.\n");
+}
+
+bool ParseSize(const std::string& s, int* w, int* h) {
+  const size_t x = s.find('x');
+  if (x == std::string::npos) return false;
+  char* end = nullptr;
+  *w = static_cast<int>(std::strtol(s.c_str(), &end, 10));
+  if (end != s.c_str() + x) return false;
+  *h = static_cast<int>(std::strtol(s.c_str() + x + 1, &end, 10));
+  return *end == '\0' && *w > 0 && *h > 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fdm::ResourceConfig config;
+  const fdm::KernelDescription built = fdm::DescribeKernel();
+  int width = built.max_width, height = built.max_height;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "estimate_resources: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      Usage(stdout);
+      return 0;
+    } else if (a == "--slow-ii") {
+      config.slow_ii = std::atoi(value().c_str());
+    } else if (a == "--max-size") {
+      if (!ParseSize(value(), &width, &height)) {
+        std::fprintf(stderr, "estimate_resources: --max-size wants WxH\n");
+        return 2;
+      }
+    } else if (a == "--decoupling-depth") {
+      config.decoupling_depth = std::atoi(value().c_str());
+    } else if (a == "--no-pow2") {
+      config.pow2_depth = false;
+    } else {
+      std::fprintf(stderr, "estimate_resources: unknown argument '%s'\n", a.c_str());
+      Usage(stderr);
+      return 2;
+    }
+  }
+  try {
+    const fdm::KernelDescription kernel = fdm::DescribeKernel(width, height);
+    const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, config);
+    std::printf("# Resource ESTIMATE (not synthesis): max image %dx%d, N = %d, boundary FIFOs %s, "
+                "BRAM depth %s\n\n",
+                width, height, config.slow_ii,
+                config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
+                                            : "as declared",
+                config.pow2_depth ? "rounded to 2^k" : "exact");
+    std::printf("| part | BRAM18K | DSP | LUT |\n|---|---:|---:|---:|\n");
+    for (const fdm::ResourceLine& l : e.lines) {
+      if (l.bram18k == 0 && l.dsp == 0 && l.lut == 0) continue;
+      std::printf("| %s | %lld | %lld | %lld |\n", l.name.c_str(),
+                  static_cast<long long>(l.bram18k), static_cast<long long>(l.dsp),
+                  static_cast<long long>(l.lut));
+    }
+    std::printf("| **estimate total** | **%lld** | **%lld** | **%lld** |\n",
+                static_cast<long long>(e.total.bram18k), static_cast<long long>(e.total.dsp),
+                static_cast<long long>(e.total.lut));
+    const fdm::Device paper = fdm::PaperTotals();
+    std::printf("| %s | %lld | %lld | %lld |\n", paper.name.c_str(),
+                static_cast<long long>(paper.bram18k), static_cast<long long>(paper.dsp),
+                static_cast<long long>(paper.lut));
+    for (const fdm::Device& d : fdm::ZynqDevices()) {
+      std::printf("| %s available | %lld | %lld | %lld |\n", d.name.c_str(),
+                  static_cast<long long>(d.bram18k), static_cast<long long>(d.dsp),
+                  static_cast<long long>(d.lut));
+    }
+
+    // Which design points fit.
+    std::printf("\n## Design points (estimate; \"fits\" = every resource within the device)\n\n");
+    std::printf("| max image | boundary FIFOs | N | BRAM18K | DSP | LUT |");
+    for (const fdm::Device& d : fdm::ZynqDevices()) std::printf(" %s |", d.name.c_str());
+    std::printf("\n|---|---:|---:|---:|---:|---:|");
+    for (size_t i = 0; i < fdm::ZynqDevices().size(); ++i) std::printf("---|");
+    std::printf("\n");
+    const int sizes[][2] = {{320, 240}, {640, 480}, {752, 480}};
+    for (const auto& s : sizes) {
+      for (int depth : {64, 256, 1024}) {
+        for (int n : {5, 8, 16}) {
+          fdm::ResourceConfig c = config;
+          c.decoupling_depth = depth;
+          c.slow_ii = n;
+          const fdm::ResourceEstimate p =
+              fdm::EstimateResources(fdm::DescribeKernel(s[0], s[1]), c);
+          std::printf("| %dx%d | %d | %d | %lld | %lld | %lld |", s[0], s[1], depth, n,
+                      static_cast<long long>(p.total.bram18k),
+                      static_cast<long long>(p.total.dsp), static_cast<long long>(p.total.lut));
+          for (const fdm::Device& d : fdm::ZynqDevices()) {
+            std::printf(" %s |", p.Fits(d) ? "fits" : "no");
+          }
+          std::printf("\n");
+        }
+      }
+    }
+    return 0;
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "estimate_resources: %s\n", ex.what());
+    return 1;
+  }
+}

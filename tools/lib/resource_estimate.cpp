@@ -1,0 +1,127 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "lib/resource_estimate.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace fdm {
+
+std::vector<Device> ZynqDevices() {
+  return {{"Z-7045", 218600, 900, 1090}, {"Z-7020", 53200, 220, 280}};
+}
+
+Device PaperTotals() { return {"paper (Z-7045, post-implementation)", 151674, 594, 958}; }
+
+namespace {
+
+// Single-precision operator costs on 7-series, Xilinx Floating-Point
+// Operator v7.1 (PG060), resource-utilisation tables for Kintex-7 / Zynq-7000,
+// with the DSP usage Vitis HLS picks by default (add/sub "full DSP", multiply
+// "max DSP" usage): fadd 2 DSP48E1 + ~220 LUT, fmul 3 DSP48E1 + ~100 LUT, fdiv
+// 0 DSP + ~800 LUT, fsqrt 0 DSP + ~500 LUT, compare 0 DSP + ~70 LUT, int<->float
+// conversion 0 DSP + ~200 LUT. The integer multiply of an address (up to
+// 20 x 10 bits) takes 2 DSP48E1. Rounded figures, as remembered from the
+// guide's tables (no network here to re-check the PDF): good to +-30 %.
+struct OperatorCost {
+  int dsp, lut;
+};
+constexpr OperatorCost kFadd{2, 220};
+constexpr OperatorCost kFmul{3, 100};
+constexpr OperatorCost kFdiv{0, 800};
+constexpr OperatorCost kFsqrt{0, 500};
+constexpr OperatorCost kFcmp{0, 70};
+constexpr OperatorCost kFconv{0, 200};
+constexpr OperatorCost kImul{2, 20};
+
+// Control, operand multiplexers and pipeline registers' share of LUTs:
+// a flat amount per unit plus 25 % of its operators' LUTs per extra cycle of
+// sharing (an operator used N times per point needs an N-input mux on each
+// operand), capped at 100 %.
+constexpr int kUnitControlLut = 1500;
+// m_axi adapters (4 bundles) and the s_axilite control block.
+constexpr int kAxiLut = 4 * 1200 + 600;
+
+int64_t CeilDiv(int64_t a, int64_t b) { return (a + b - 1) / b; }
+
+int64_t Pow2(int64_t v) {
+  int64_t p = 1;
+  while (p < v) p <<= 1;
+  return p;
+}
+
+}  // namespace
+
+int64_t Bram18k(int width_bits, int64_t depth, bool pow2) {
+  if (width_bits <= 0 || depth <= 0) return 0;
+  const int64_t d = pow2 ? Pow2(depth) : depth;
+  static const int64_t kShapes[][2] = {{16384, 1}, {8192, 2}, {4096, 4},
+                                       {2048, 9},  {1024, 18}, {512, 36}};
+  int64_t best = -1;
+  for (const auto& s : kShapes) {
+    const int64_t n = CeilDiv(width_bits, s[1]) * CeilDiv(d, s[0]);
+    if (best < 0 || n < best) best = n;
+  }
+  return best;
+}
+
+bool FifoInSrl(int width_bits, int depth) {
+  return depth <= 32 || static_cast<int64_t>(width_bits) * depth <= 1024;
+}
+
+ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceConfig& c) {
+  if (c.slow_ii < 1) throw std::invalid_argument("EstimateResources: slow_ii must be >= 1");
+  if (c.decoupling_depth < 0) {
+    throw std::invalid_argument("EstimateResources: decoupling_depth must be >= 0");
+  }
+  ResourceEstimate e;
+  for (const UnitDescription& u : k.units) {
+    ResourceLine l;
+    l.name = u.name;
+    const int share = u.rate == UnitRate::kSlow ? c.slow_ii : 1;
+    auto add = [&](int count, OperatorCost cost) {
+      const int64_t instances = CeilDiv(count, share);
+      l.dsp += instances * cost.dsp;
+      l.lut += instances * cost.lut;
+    };
+    add(u.ops.fadd, kFadd);
+    add(u.ops.fmul, kFmul);
+    add(u.ops.fdiv, kFdiv);
+    add(u.ops.fsqrt, kFsqrt);
+    add(u.ops.fcmp, kFcmp);
+    add(u.ops.fconv, kFconv);
+    add(u.ops.imul, kImul);
+    l.lut += l.lut * std::min(100, 25 * (share - 1)) / 100 + kUnitControlLut;
+    e.lines.push_back(l);
+  }
+  for (const FifoDescription& f : k.fifos) {
+    ResourceLine l;
+    l.name = "FIFO " + f.name;
+    const int depth = (f.decoupling && c.decoupling_depth > 0) ? c.decoupling_depth : f.depth;
+    if (FifoInSrl(f.width_bits, depth)) {
+      l.lut = static_cast<int64_t>(f.width_bits) * CeilDiv(depth, 32);  // SRLC32E per bit
+    } else {
+      l.bram18k = Bram18k(f.width_bits, depth, c.pow2_depth);
+    }
+    e.lines.push_back(l);
+  }
+  for (const ArrayDescription& a : k.arrays) {
+    ResourceLine l;
+    l.name = "array " + a.name;
+    const int64_t per_bank = CeilDiv(a.depth, a.banks);
+    l.bram18k = static_cast<int64_t>(a.copies) * a.banks * Bram18k(a.width_bits, per_bank, c.pow2_depth);
+    e.lines.push_back(l);
+  }
+  ResourceLine axi;
+  axi.name = "m_axi / control";
+  axi.lut = kAxiLut;
+  e.lines.push_back(axi);
+  e.total.name = "total";
+  for (const ResourceLine& l : e.lines) {
+    e.total.bram18k += l.bram18k;
+    e.total.dsp += l.dsp;
+    e.total.lut += l.lut;
+  }
+  return e;
+}
+
+}  // namespace fdm

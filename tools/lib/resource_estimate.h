@@ -1,0 +1,66 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// An ESTIMATE of the accelerator's FPGA resources from its description
+// (fpga_depth_mapper/kernel_description.h): BRAM18K from the arrays and
+// FIFOs (width x depth, partitioning, the BRAM aspect ratios), DSP48E1 and a
+// rough LUT figure from the per-unit operator counts and the Xilinx
+// floating-point cores' published costs (resource_estimate.cpp cites them).
+// Not a synthesis result: Vitis HLS and Vivado decide the real figures.
+#ifndef FPGA_DEPTH_MAPPER_TOOLS_LIB_RESOURCE_ESTIMATE_H_
+#define FPGA_DEPTH_MAPPER_TOOLS_LIB_RESOURCE_ESTIMATE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fpga_depth_mapper/kernel_description.h"
+
+namespace fdm {
+
+struct Device {
+  std::string name;
+  int64_t lut, dsp, bram18k;
+};
+
+/// Z-7045 (ZC706) and Z-7020 (ZedBoard, PYNQ-Z1/Z2), from the Zynq-7000
+/// product tables (DS190).
+std::vector<Device> ZynqDevices();
+
+/// The paper's post-implementation totals (Table "Resources", Z-7045).
+Device PaperTotals();
+
+struct ResourceConfig {
+  int slow_ii = 5;            ///< N: a slow unit shares each operator over N cycles
+  int decoupling_depth = 0;   ///< >0: depth of the slow/fast boundary FIFOs instead of the declared
+  bool pow2_depth = true;     ///< HLS rounds a BRAM's depth up to a power of two (paper, footnote)
+};
+
+struct ResourceLine {
+  std::string name;  ///< a unit, "FIFO <name>", "array <name>", "m_axi / control"
+  int64_t bram18k = 0;
+  int64_t dsp = 0;
+  int64_t lut = 0;  ///< logic, operators and LUTRAM/SRL storage
+};
+
+struct ResourceEstimate {
+  std::vector<ResourceLine> lines;
+  ResourceLine total;
+  bool Fits(const Device& d) const {
+    return total.lut <= d.lut && total.dsp <= d.dsp && total.bram18k <= d.bram18k;
+  }
+};
+
+/// BRAM18K blocks for a memory of `depth` words of `width_bits` (best 7-series
+/// aspect ratio: 16Kx1, 8Kx2, 4Kx4, 2Kx9, 1Kx18, 512x36), depth rounded up
+/// to a power of two if pow2. 0 for an empty memory.
+int64_t Bram18k(int width_bits, int64_t depth, bool pow2);
+
+/// True if a FIFO is built from shift registers (SRL) rather than BRAM:
+/// at most 32 deep, or at most 1024 bits in all.
+bool FifoInSrl(int width_bits, int depth);
+
+ResourceEstimate EstimateResources(const KernelDescription& kernel, const ResourceConfig& config);
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_TOOLS_LIB_RESOURCE_ESTIMATE_H_
