@@ -54,6 +54,62 @@ TEST(HwCollateral, UdevRuleCoversTheDevicesAndIsTheOneErrorsName) {
   EXPECT_NE(rule.find("sync_for_device"), std::string::npos);
 }
 
+unsigned long long Hex(const std::string& s) { return std::strtoull(s.c_str(), nullptr, 16); }
+
+// hw/vivado's block design puts the blocks where the overlay says they are,
+// routes the interrupt to the SPI the overlay names and gives every m_axi
+// bundle of the kernel an HP port.
+TEST(HwCollateral, VivadoBlockDesignMatchesTheOverlay) {
+  const std::string tcl = ReadRepoFile("hw/vivado/zc706_block_design.tcl");
+  const std::string dts = ReadRepoFile("hw/dts/fpga-depth-mapper.dtso");
+  const BackendOptions o;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(tcl, m, std::regex("set ctrl_base (0x[0-9a-fA-F]+)")));
+  const unsigned long long ctrl = Hex(m[1].str());
+  ASSERT_TRUE(std::regex_search(tcl, m, std::regex("set gpio_base (0x[0-9a-fA-F]+)")));
+  const unsigned long long gpio = Hex(m[1].str());
+  ASSERT_TRUE(std::regex_search(tcl, m, std::regex("set range_64k 64K")));
+  // The overlay's nodes: name@unit-address { ... reg = <base size>; }.
+  auto node = [&](const std::string& name, unsigned long long* base, unsigned long long* size) {
+    std::smatch n;
+    ASSERT_TRUE(std::regex_search(
+        dts, n, std::regex(name + "@([0-9a-fA-F]+) \\{[^}]*reg = <(0x[0-9a-fA-F]+) (0x[0-9a-fA-F]+)>")))
+        << name;
+    EXPECT_EQ(Hex(n[1].str()), Hex(n[2].str())) << name << ": unit address and reg";
+    *base = Hex(n[2].str());
+    *size = Hex(n[3].str());
+  };
+  unsigned long long dts_ctrl = 0, dts_ctrl_size = 0, dts_gpio = 0, dts_gpio_size = 0;
+  node(o.uio_name, &dts_ctrl, &dts_ctrl_size);
+  node(o.uio_name + kUioResetSuffix, &dts_gpio, &dts_gpio_size);
+  EXPECT_EQ(ctrl, dts_ctrl);
+  EXPECT_EQ(gpio, dts_gpio);
+  EXPECT_EQ(dts_ctrl_size, 0x10000u);
+  EXPECT_EQ(dts_gpio_size, 0x10000u);
+  // The assignments use those variables, for the control block and the GPIO.
+  EXPECT_NE(tcl.find("-offset $ctrl_base -range $range_64k"), std::string::npos);
+  EXPECT_NE(tcl.find("-offset $gpio_base -range $range_64k"), std::string::npos);
+  EXPECT_NE(tcl.find("map_update_top_0/s_axi_control/Reg"), std::string::npos);
+  EXPECT_NE(tcl.find("fdm_reset_gpio/S_AXI/Reg"), std::string::npos);
+  // Interrupt: IRQ_F2P[0] is GIC SPI 29; the overlay's <0 29 4> is SPI 29, level high.
+  EXPECT_NE(tcl.find("irq_concat/In0"), std::string::npos);
+  EXPECT_NE(tcl.find("[get_bd_pins ps7/IRQ_F2P]"), std::string::npos);
+  EXPECT_NE(dts.find("interrupts = <0 29 4>"), std::string::npos);
+  // Every m_axi bundle of the kernel has an HP port.
+  const std::string top = ReadRepoFile("hw/kernel/map_update_top.cpp");
+  const std::regex bundle_re("m_axi port = \\w+ offset = slave bundle = (\\w+)");
+  int bundles = 0;
+  for (auto it = std::sregex_iterator(top.begin(), top.end(), bundle_re);
+       it != std::sregex_iterator(); ++it) {
+    const std::string b = (*it)[1].str();
+    EXPECT_TRUE(std::regex_search(tcl, std::regex("hp_of_bundle \\{[^}]*" + b + " S_AXI_HP[0-3]")))
+        << "bundle " << b << " has no HP port";
+    ++bundles;
+  }
+  EXPECT_GE(bundles, 4);
+  EXPECT_NE(tcl.find("NOT RUN HERE"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fdm
 
