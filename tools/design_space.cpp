@@ -178,7 +178,7 @@ std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig&
 
 // ------------------------------------------------------------- design space
 
-constexpr int kDepths[] = {16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192};
+constexpr int kDepths[] = {32, 64, 128, 256, 512, 1024, 2048, 4096};
 
 struct TableCell {
   double median_ms = 0, p99_ms = 0;
@@ -216,7 +216,6 @@ TableCell Cell(const DatasetRun& run, int n, double mhz, int threads) {
   ideal.scans_take_one_cycle = true;
   ideal.unlimited_memory = false;
   const std::vector<double> ideal_ms = ModelledMs(run, ideal, threads);
-  if (ShareWithin1Ms(run, c, 0, ideal_ms, threads) < 0.99) return cell;
   // Smallest depth meeting the target (monotone in depth: binary search).
   int lo = 0, hi = static_cast<int>(sizeof(kDepths) / sizeof(kDepths[0])) - 1;
   if (ShareWithin1Ms(run, c, kDepths[hi], ideal_ms, threads) < 0.99) return cell;

@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
     std::printf("\n");
     const int sizes[][2] = {{320, 240}, {640, 480}, {752, 480}};
     for (const auto& s : sizes) {
-      for (int depth : {64, 256, 1024}) {
+      for (int depth : {32, 256, 1024}) {
         for (int n : {5, 8, 16}) {
           fdm::ResourceConfig c = config;
           c.decoupling_depth = depth;
