@@ -182,6 +182,7 @@ constexpr int kDepths[] = {32, 64, 128, 256, 512, 1024, 2048, 4096};
 
 struct TableCell {
   double median_ms = 0, p99_ms = 0;
+  double share_declared = 0;  // updates within 1 ms of ideal at the declared depths
   int depth = -1;  // -1: no depth reaches the 99 % / 1 ms target (scan bound)
 };
 
@@ -216,6 +217,9 @@ TableCell Cell(const DatasetRun& run, int n, double mhz, int threads) {
   ideal.scans_take_one_cycle = true;
   ideal.unlimited_memory = false;
   const std::vector<double> ideal_ms = ModelledMs(run, ideal, threads);
+  size_t ok = 0;
+  for (size_t i = 1; i < ms.size(); ++i) ok += (ms[i] - ideal_ms[i] <= 1.0) ? 1 : 0;
+  cell.share_declared = ms.size() < 2 ? 0.0 : static_cast<double>(ok) / (ms.size() - 1);
   // Smallest depth meeting the target (monotone in depth: binary search).
   int lo = 0, hi = static_cast<int>(sizeof(kDepths) / sizeof(kDepths[0])) - 1;
   if (ShareWithin1Ms(run, c, kDepths[hi], ideal_ms, threads) < 0.99) return cell;
@@ -384,8 +388,9 @@ int Run(const Args& args) {
   md << "`. Ports 0.8 GB/s each, the declared FIFO depths unless stated. "
         "\"depth 99 %\": the smallest slow/fast boundary FIFO depth (points_epl, "
         "points_bypass, points_scanned) with which 99 % of the updates finish within 1 ms of "
-        "their ideal time (cache load + N per point + fill), the sequence's first update (empty map, full-range scans) left out as an initialisation; \"-\": none does (the scan load "
-        "itself exceeds N per point: scan bound).\n\n";
+        "their ideal time (cache load + N per point + fill), the sequence's first update (empty map, full-range scans) left out as an initialisation; \"-\": none up to 4096 does (the scan load "
+        "itself exceeds N per point in more than 1 % of the updates: scan bound). \"within 1 ms\": "
+        "the share of updates within 1 ms of their ideal with the declared depths.\n\n";
   for (const DatasetRun& run : runs) {
     std::fprintf(stderr, "%s: design space over %zu updates\n", run.name.c_str(),
                  run.updates.size());
@@ -416,14 +421,16 @@ int Run(const Args& args) {
                     }());
       md << line;
     }
-    md << "| N (cycles/point) | 100 MHz fps (median) | depth 99 % | 125 MHz fps | depth 99 % | "
-          "150 MHz fps | depth 99 % |\n|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| N (cycles/point) | 100 MHz fps (median) | within 1 ms | depth 99 % | 125 MHz fps | "
+          "within 1 ms | depth 99 % | 150 MHz fps | within 1 ms | depth 99 % |\n"
+          "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (int n = 3; n <= 8; ++n) {
       md << "| " << n << " |";
       for (double mhz : {100.0, 125.0, 150.0}) {
         const TableCell cell = Cell(run, n, mhz, args.threads);
-        char c[80];
-        std::snprintf(c, sizeof c, " %.1f | %s |", 1000.0 / cell.median_ms,
+        char c[96];
+        std::snprintf(c, sizeof c, " %.1f | %.0f %% | %s |", 1000.0 / cell.median_ms,
+                      100.0 * cell.share_declared,
                       cell.depth > 0 ? std::to_string(cell.depth).c_str() : "-");
         md << c;
         std::fprintf(stderr, "  N %d, %.0f MHz: median %.3f ms, depth %d\n", n, mhz,

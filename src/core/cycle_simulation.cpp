@@ -47,6 +47,45 @@ struct Fifo {
   std::vector<int64_t> arrival;    // ring of `depth` (bounded) or every token (unbounded)
   std::vector<int64_t> read_time;  // ring of `depth`: read_time[wpos] is token written-depth's
 
+  // A memory port folded into the FIFO. Exact, because a port has a single
+  // consumer (read port) or producer (write port) and depends on nothing
+  // else: the read port produces token j when its consumer first asks for
+  // it, the write port takes a token as soon as it is written, each at the
+  // port's rate (cumulative rounding: token k is through ceil((k+1)*bytes/bpc)
+  // cycles after the first, at least one cycle each).
+  enum PortKind { kNoPort, kReadPort, kWritePort };
+  PortKind port = kNoPort;
+  std::string port_name;
+  double port_bytes = 1, port_bpc = 1;
+  int port_latency = 0;
+  int64_t port_count = 0, port_k = 0, port_done = 0, port_free = 0, port_busy = 0;
+  int64_t port_last_end = 0;
+
+  int64_t PortIi() {
+    const int64_t end = std::max(
+        port_done + 1, static_cast<int64_t>(std::ceil(static_cast<double>(port_k + 1) * port_bytes /
+                                                          port_bpc - 1e-9)));
+    const int64_t ii = end - port_done;
+    port_done = end;
+    ++port_k;
+    port_busy += ii;
+    return ii;
+  }
+  // Read port: put the next token into the FIFO.
+  void ProduceFromPort() {
+    int64_t t = port_free;
+    if (depth > 0 && written >= depth) t = std::max(t, read_time[wpos] + 1 - port_latency);
+    port_free = t + PortIi();
+    Write(t + port_latency);
+  }
+  // Write port: take the token just written.
+  void ConsumeByPort() {
+    const int64_t t = std::max(port_free, ReadyToRead());
+    port_free = t + PortIi();
+    port_last_end = port_free;
+    Read(t);
+  }
+
   bool CanRead() const { return read < written; }
   bool CanWrite() const { return depth == 0 || written - read < depth; }
   int64_t ReadyToRead() const { return arrival[rpos]; }
@@ -101,36 +140,6 @@ class Process {
  private:
   int latency_;
   UnitActivity activity_;
-};
-
-// A memory port: `count` tokens of `bytes` each at the port's rate.
-class PortProcess : public Process {
- public:
-  PortProcess(std::string name, int latency, int64_t count, int64_t bytes, double bytes_per_cycle,
-              int in, int out)
-      : Process(std::move(name), latency), count_(count), bytes_(bytes), bpc_(bytes_per_cycle),
-        in_(in), out_(out) {}
-  bool Peek(Firing* f) override {
-    if (k_ >= count_) return false;
-    *f = Firing{};
-    // Cumulative rounding: token k is through the port ceil((k+1)*bytes/bpc)
-    // cycles after the port's first token (at least one cycle per token).
-    end_ = std::max(done_ + 1,
-                    static_cast<int64_t>(std::ceil(static_cast<double>(k_ + 1) * bytes_ / bpc_ - 1e-9)));
-    f->ii = end_ - done_;
-    if (in_ >= 0) f->Read(in_);
-    if (out_ >= 0) f->Write(out_);
-    return true;
-  }
-  void Pop() override {
-    done_ = end_;
-    ++k_;
-  }
-
- private:
-  int64_t count_, k_ = 0, done_ = 0, end_ = 0;
-  double bytes_, bpc_;
-  int in_, out_;
 };
 
 // A per-point unit with a window lead: n + lead iterations; iteration i
@@ -309,6 +318,7 @@ class Network {
   // FIFO, the consumer of the full one) runs.
   int64_t Run(int64_t start) {
     for (auto& p : procs_) p->free_at = start;
+    for (auto& q : fifos_) q.port_free = start;
     std::vector<bool> done(procs_.size(), false);
     size_t remaining = procs_.size();
     int64_t end = start;
@@ -329,7 +339,11 @@ class Network {
           break;
         }
         for (int r = 0; r < f.nreads && blocker < 0; ++r) {
-          if (!fifos_[f.reads[r]].CanRead()) blocker = producer_[f.reads[r]];
+          Fifo& q = fifos_[f.reads[r]];
+          if (!q.CanRead() && q.port == Fifo::kReadPort && q.port_k < q.port_count) {
+            q.ProduceFromPort();
+          }
+          if (!q.CanRead()) blocker = producer_[f.reads[r]];
         }
         for (int w = 0; w < f.nwrites && blocker < 0; ++w) {
           if (!fifos_[f.writes[w]].CanWrite()) blocker = consumer_[f.writes[w]];
@@ -350,6 +364,9 @@ class Network {
         if (blocker >= 0 && !progress) ++idle_switches;
         u = next;
       }
+    }
+    for (const auto& q : fifos_) {
+      if (q.port == Fifo::kWritePort) end = std::max(end, q.port_last_end + q.port_latency);
     }
     return end;
   }
@@ -383,7 +400,11 @@ class Network {
       t = need;
     }
     for (int r = 0; r < f.nreads; ++r) fifos_[f.reads[r]].Read(t);
-    for (int w = 0; w < f.nwrites; ++w) fifos_[f.writes[w]].Write(t + p.latency());
+    for (int w = 0; w < f.nwrites; ++w) {
+      Fifo& q = fifos_[f.writes[w]];
+      q.Write(t + p.latency());
+      if (q.port == Fifo::kWritePort) q.ConsumeByPort();
+    }
     p.free_at = t + f.ii;
     p.last_end = p.free_at;
     ++a.firings;
@@ -394,7 +415,28 @@ class Network {
   std::vector<UnitActivity> Activities() {
     std::vector<UnitActivity> out;
     for (auto& p : procs_) out.push_back(p->activity());
+    for (const auto& q : fifos_) {
+      if (q.port == Fifo::kNoPort) continue;
+      UnitActivity a;
+      a.name = q.port_name;
+      a.firings = q.port_k;
+      a.busy_cycles = q.port_busy;
+      out.push_back(a);
+    }
     return out;
+  }
+
+  void AttachPort(int fifo, Fifo::PortKind kind, const std::string& name, int64_t count,
+                  double bytes, double bpc, int latency) {
+    Fifo& q = fifos_[static_cast<size_t>(fifo)];
+    q.port = kind;
+    q.port_name = name;
+    q.port_count = count;
+    q.port_bytes = bytes;
+    q.port_bpc = bpc;
+    q.port_latency = latency;
+    if (kind == Fifo::kReadPort) q.from_port = true;
+    if (kind == Fifo::kWritePort) q.to_port = true;
   }
 
  private:
@@ -449,8 +491,8 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
     return (f.decoupling && c.decoupling_depth > 0) ? c.decoupling_depth : f.depth;
   };
   const int64_t burst = c.unbounded_fifos ? 0 : c.burst_buffer_points;
-  const int map_in = net.AddFifo("map_in_burst", burst, true);
-  const int kf_in = net.AddFifo("keyframe_burst", burst, true);
+  const int map_in = net.AddFifo("map_in_burst", burst);
+  const int kf_in = net.AddFifo("keyframe_burst", burst);
   const int kf_pixels = net.AddFifo("kf_pixels", depth("kf_pixels"));
   const int unpacked = net.AddFifo("points_unpacked", depth("points_unpacked"));
   const int checked = net.AddFifo("points_checked", depth("points_checked"));
@@ -464,18 +506,16 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
   const int integ = net.AddFifo("points_integrated", depth("points_integrated"));
   const int filled = net.AddFifo("points_filled", depth("points_filled"));
   const int reg = net.AddFifo("points_regularized", depth("points_regularized"));
-  const int map_out = net.AddFifo("map_out_burst", burst, false, true);
+  const int map_out = net.AddFifo("map_out_burst", burst);
 
   const int64_t N = c.slow_ii;
   const int64_t lead_patch = static_cast<int64_t>(k.patch_radius) * w.width + k.patch_radius;
   const int64_t lead_filter = static_cast<int64_t>(k.filter_radius) * w.width + k.filter_radius;
   auto lat = [&](const char* name) { return k.unit(name).latency; };
-  net.AddProcess(std::make_unique<PortProcess>("map read port", c.memory_latency, n,
-                                               sizeof(MapPoint), map_bpc, -1, map_in),
-                 {}, {map_in});
-  net.AddProcess(std::make_unique<PortProcess>("keyframe read port", c.memory_latency, n, 1,
-                                               c.unlimited_memory ? 1.0 : bpc, -1, kf_in),
-                 {}, {kf_in});
+  net.AttachPort(map_in, Fifo::kReadPort, "map read port", n, sizeof(MapPoint), map_bpc,
+                 c.memory_latency);
+  net.AttachPort(kf_in, Fifo::kReadPort, "keyframe read port", n, 1,
+                 c.unlimited_memory ? 1.0 : bpc, c.memory_latency);
   // InputUnpack: pixels lead the points by the patch window (input_unpack.cpp).
   net.AddProcess(std::make_unique<WindowProcess>("InputUnpack", lat("InputUnpack"), n, lead_patch,
                                                  1, kf_in, map_in, unpacked, kf_pixels),
@@ -515,9 +555,8 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
   net.AddProcess(std::make_unique<WindowProcess>("PackOutput", lat("PackOutput"), n, 0, 1, -1,
                                                  reg, map_out, -1),
                  {reg}, {map_out});
-  net.AddProcess(std::make_unique<PortProcess>("map write port", c.memory_latency, n,
-                                               sizeof(MapPoint), map_bpc, map_out, -1),
-                 {map_out}, {});
+  net.AttachPort(map_out, Fifo::kWritePort, "map write port", n, sizeof(MapPoint), map_bpc,
+                 c.memory_latency);
 
   CycleSimResult r;
   // The frame cache stage: the new frame's bytes through the image port.
