@@ -86,8 +86,9 @@ KernelDescription DescribeKernel(int max_width, int max_height) {
       {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
       // Create / EKF fuse / fail, validity and blacklist updates.
       {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
-      // 5x5 validity sum and weighted mean of the neighbours.
-      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 1, 0, 25, 2, 0)},
+      // 5x5 validity sum and weighted mean of the neighbours; the quotients
+      // once per point (2 fdiv, fill_holes_filter.cpp).
+      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 25, 2, 0)},
       // 5x5: difference test, inverse-variance weights, weighted sums.
       {"RegularizeFilter", UnitRate::kSlow, 60, Ops(75, 50, 26, 0, 50, 2, 0)},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
