@@ -22,7 +22,8 @@
 #include <thread>
 #include <vector>
 
-#include "fpga_depth_mapper/cycle_model.h"
+#include "fpga_depth_mapper/cycle_simulation.h"
+#include "fpga_depth_mapper/scan_workload.h"
 #include "fpga_depth_mapper/thread_pool.h"
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/fdm_stream.h"
@@ -71,6 +72,7 @@ struct EmulationBackend::Impl {
   int rows_allocated = 0;
   std::vector<UpdateStats> worker_stats;
   std::vector<uint32_t> worker_steps;
+  ScanWorkload workload;  // of the last update, for the cycle simulation
 
   void PrepareParallel(int width, int height);
   void RunParallel(const MapUpdateRequest& r, MapPoint* map_out, UpdateStats* stats);
@@ -139,6 +141,7 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   PrepareParallel(width, height);
+  workload.Reset(width, height);
 
   ObserveInputs in;
   in.params = &p;
@@ -172,7 +175,8 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
         switch (static_cast<RowPass>(task >> 28)) {
           case kObservePass:
             ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y, y + 1);
-            ObserveRows(in, r.map_in, observed.data(), y, y + 1, &worker_steps[worker]);
+            ObserveRowsRecording(in, r.map_in, observed.data(), y, y + 1, &worker_steps[worker],
+                                 &workload);
             observed_done[y].store(1, std::memory_order_release);
             break;
           case kFillHolesPass:
@@ -264,7 +268,13 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   }
   const auto stop = std::chrono::steady_clock::now();
   result.wall_ms = std::chrono::duration<double, std::milli>(stop - start).count();
-  result.modelled_hw_ms = ModelUpdate(CycleModelConfig{}, p, map_out, result.stats).total_ms;
+  // The modelled hardware time: the cycle simulation over the per-point
+  // workload (the parallel mode recorded it while observing; the other modes
+  // recompute it through the same per-point path, outside the timed part).
+  if (impl_->mode != EmulationMode::kParallel) {
+    impl_->workload = RecordScanWorkload(request, impl_->threads);
+  }
+  result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
   return result;
 }
 
