@@ -25,6 +25,9 @@ struct BackendOptions {
   double timeout_ms = 500.0;          ///< per-update wait before the fallback
   int max_failures = 3;               ///< consecutive failures before staying on the emulation
   bool cross_check = false;           ///< compare every hardware result with the emulation
+  /// Fill MapUpdateResult::modelled_hw_ms from the cycle simulation (CPU
+  /// time of the order of an update; off: 0).
+  bool model_hardware = true;
 };
 
 /// Throws std::invalid_argument for an unknown backend name, and

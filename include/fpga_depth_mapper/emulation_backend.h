@@ -38,6 +38,11 @@ class EmulationBackend : public MapUpdateBackend {
   /// kSoftware in parallel mode; kDesignPoint in dataflow and concurrent.
   ImageSizeLimit size_limit() const override;
   MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override;
+  /// Whether Update fills MapUpdateResult::modelled_hw_ms from the cycle
+  /// simulation (default on). The simulation costs CPU time of the order of
+  /// the update itself; a caller that models the hardware itself (the device
+  /// model's engine) or does not need the figure switches it off (0 then).
+  void set_model_hardware(bool on);
 
  private:
   struct Impl;

@@ -59,6 +59,7 @@ std::string ToString(EmulationMode mode) {
 struct EmulationBackend::Impl {
   EmulationMode mode;
   int threads;
+  bool model_hardware = true;  // fill modelled_hw_ms from the cycle simulation
   std::mutex mutex;  // one update at a time per backend (the scratch is shared)
   // The parallel mode: its workers, created once, and its scratch, reused
   // across updates (reallocated only when the image size changes).
@@ -271,11 +272,17 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   // The modelled hardware time: the cycle simulation over the per-point
   // workload (the parallel mode recorded it while observing; the other modes
   // recompute it through the same per-point path, outside the timed part).
+  if (!impl_->model_hardware) return result;
   if (impl_->mode != EmulationMode::kParallel) {
     impl_->workload = RecordScanWorkload(request, impl_->threads);
   }
   result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
   return result;
+}
+
+void EmulationBackend::set_model_hardware(bool on) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->model_hardware = on;
 }
 
 }  // namespace fdm

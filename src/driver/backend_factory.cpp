@@ -28,6 +28,7 @@ FpgaBackendOptions FpgaOptionsFrom(const BackendOptions& o, const std::string& n
   f.cross_check = o.cross_check;
   f.fallback_mode = o.mode;
   f.fallback_threads = o.threads;
+  f.model_hardware = o.model_hardware;
   return f;
 }
 
@@ -43,12 +44,17 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
   const std::string& b = options.backend;
   if (b == "emulation") {
     if (note) *note = "emulation (" + ToString(options.mode) + ")";
-    return std::make_shared<EmulationBackend>(options.mode, options.threads);
+    auto emulation = std::make_shared<EmulationBackend>(options.mode, options.threads);
+    emulation->set_model_hardware(options.model_hardware);
+    return emulation;
   }
   if (b == "device-model") {
     DeviceModelOptions m;
     if (options.mode != EmulationMode::kDataflow) {
-      m.engine = std::make_shared<EmulationBackend>(options.mode, options.threads);
+      auto engine = std::make_shared<EmulationBackend>(options.mode, options.threads);
+      // The FPGA backend models the update from the output map, as on a board.
+      engine->set_model_hardware(false);
+      m.engine = engine;
     }
     auto model = std::make_shared<DeviceModel>(m);
     // The model computes in software at emulation speed (seconds per VGA

@@ -49,8 +49,10 @@ FpgaBackend::FpgaBackend(std::shared_ptr<DeviceIo> io, std::shared_ptr<DmaMemory
       fallback_(std::move(fallback)),
       control_(io_.get()) {
   if (!fallback_) {
-    fallback_ =
+    auto emulation =
         std::make_shared<EmulationBackend>(options_.fallback_mode, options_.fallback_threads);
+    emulation->set_model_hardware(options_.model_hardware);
+    fallback_ = emulation;
   }
   if (dma_->phys_addr() % kDmaAlignment != 0) {
     std::ostringstream s;
@@ -242,7 +244,9 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
       // The cycle simulation over the workload the output map shows (the
       // fabric returns no per-point steps: scanned flags and the total steps,
       // scan_workload.h).
-      result.modelled_hw_ms = ModelledHardwareMsFromMap(*request.params, map_out, result.stats);
+      if (options_.model_hardware) {
+        result.modelled_hw_ms = ModelledHardwareMsFromMap(*request.params, map_out, result.stats);
+      }
       result.wall_ms = MsSince(t0);
       std::lock_guard<std::mutex> c(counters_mu_);
       ++counters_.hardware_ok;

@@ -47,6 +47,7 @@ struct FpgaBackendOptions {
   WaitMode wait_mode = WaitMode::kInterrupt;
   EmulationMode fallback_mode = EmulationMode::kParallel;
   int fallback_threads = 0;
+  bool model_hardware = true;  ///< modelled_hw_ms from the cycle simulation (off: 0)
 };
 
 struct FpgaCounters {

@@ -135,6 +135,21 @@ TEST_P(EmulationModesTest, ConvergesOverUpdatesOnAPlane) {
   EXPECT_GT(static_cast<double>(within) / errors.size(), 0.995);
 }
 
+// The cycle simulation can be switched off (its CPU time is of the order of
+// the update's): the map stays the same, the modelled time is then 0.
+TEST_P(EmulationModesTest, ModelledHardwareTimeCanBeSwitchedOff) {
+  Scene s = MakePlaneScene(64, 48, 2.0f, 0.05f, 3);
+  EmulationBackend with(GetParam().mode, GetParam().threads);
+  EmulationBackend without(GetParam().mode, GetParam().threads);
+  without.set_model_hardware(false);
+  std::vector<MapPoint> a(s.map.size()), b(s.map.size());
+  const MapUpdateResult ra = with.Update(s.Request(), a.data());
+  const MapUpdateResult rb = without.Update(s.Request(), b.data());
+  EXPECT_GT(ra.modelled_hw_ms, 0.0);
+  EXPECT_EQ(rb.modelled_hw_ms, 0.0);
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MapPoint)), 0);
+}
+
 TEST_P(EmulationModesTest, FifosAreEmptyAfterEveryUpdate) {
   Scene s = MakePlaneScene(64, 48, 2.0f, 0.05f, 3);
   std::vector<MapPoint> out(s.map.size());
