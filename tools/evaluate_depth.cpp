@@ -115,5 +115,10 @@ int main(int argc, char** argv) {
     std::cerr << "evaluate_depth: no keyframe could be evaluated\n";
     return 1;
   }
+  if (evaluation.overall.points == 0) {
+    std::cerr << "evaluate_depth: error: 0 valid points (no estimated pixel has ground truth): "
+                 "the errors are unknown (NaN)\n";
+    return 1;
+  }
   return 0;
 }

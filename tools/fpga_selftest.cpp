@@ -6,6 +6,8 @@
 // compares each output map's SHA-256 with the manifest. Prints pass/fail
 // per vector and the time per update; exits non-zero on any failure (a
 // fallback to the emulation is a failure: the fabric did not produce it).
+// Exit codes: 0 all vectors pass, 1 a vector failed or the device cannot be
+// opened, 2 bad arguments.
 //
 //   fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]
 //                 [--repeat N] [--mode dataflow|parallel] [--timeout-ms T]
@@ -183,7 +185,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "fpga_selftest: cannot open the backend '" << args.backend << "': " << e.what()
               << "\n";
-    return 3;
+    return 1;  // a runtime error (no device), as every tool: 0 ok, 1 runtime error, 2 bad arguments
   }
   std::cout << "fpga_selftest: " << entries.size() << " golden vectors from " << args.manifest
             << "\nbackend: " << note << "\n";

@@ -9,7 +9,12 @@
 //
 // Poses come from the dataset's groundtruth.txt and are metric; keyframes are
 // not rescaled. Ground-truth depth is read only with --init gt.
-// Exit codes: 0 ok, 1 runtime error, 2 bad arguments.
+// The output folder is never the input dataset nor a folder that is not an
+// earlier output (marker file); --force replaces an earlier output. Every
+// file is written atomically, keyframes as they are finalized. SIGINT and
+// SIGTERM finish the current frame, write the outputs and exit 130 / 143.
+// Exit codes: 0 ok, 1 runtime error, 2 bad arguments, 130 / 143 interrupted.
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,6 +29,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fpga_depth_mapper/backend_factory.h"
@@ -37,14 +43,17 @@ constexpr const char* kUsage =
     "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
     "                      [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]\n"
     "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
-    "                      [--no-preview] [--quiet]\n"
+    "                      [--no-preview] [--quiet] [--force] [--fail-on-bad-frame]\n"
     "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
     "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
     "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
-    "                         map.ply, preview/, raw/ with --dump-raw)\n"
+    "                         map.ply, preview/, raw/ with --dump-raw); must be absent, empty\n"
+    "                         or an earlier output of this tool, never the dataset\n"
+    "  --force                replace an earlier output in OUT (removes its contents first)\n"
+    "  --fail-on-bad-frame    stop at an unreadable frame (default: skip it with a warning)\n"
     "  --backend NAME         map-update backend (default emulation)\n"
     "  --mode MODE            emulation mode (default parallel)\n"
-    "  --threads N            emulation threads, 0 = all cores (default 0)\n"
+    "  --threads N            emulation threads, 0 = all cores (default 0), at most the cores\n"
     "  --frames N             process at most N frames (default all)\n"
     "  --dump-raw             write the final map buffers raw/<ts>.map (DMA format)\n"
     "  --init MODE            first keyframe: empty (default; the full-range search creates\n"
@@ -59,7 +68,7 @@ struct Args {
   std::string dataset, out;
   fdm::BackendOptions backend;
   long frames = -1;
-  bool dump_raw = false, previews = true, quiet = false;
+  bool dump_raw = false, previews = true, quiet = false, force = false, fail_on_bad_frame = false;
   fdm::InitMode init = fdm::InitMode::kEmpty;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
@@ -122,6 +131,16 @@ Args ParseArgs(int argc, char** argv) {
       }
     } else if (f == "--threads") {
       a.backend.threads = static_cast<int>(ParseInt(f, value(), 0));
+      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      if (a.backend.threads > cores) {
+        throw BadArgs("--threads " + std::to_string(a.backend.threads) + ": this machine has " +
+                      std::to_string(cores) + " cores; expected 0 (all) to " +
+                      std::to_string(cores));
+      }
+    } else if (f == "--force") {
+      a.force = true;
+    } else if (f == "--fail-on-bad-frame") {
+      a.fail_on_bad_frame = true;
     } else if (f == "--frames") {
       a.frames = ParseInt(f, value(), 1);
     } else if (f == "--dump-raw") {
@@ -154,6 +173,20 @@ Args ParseArgs(int argc, char** argv) {
   if (a.dataset.empty()) throw BadArgs("--dataset is required");
   if (a.out.empty()) throw BadArgs("--out is required");
   return a;
+}
+
+// The signal that asked to stop (SIGINT / SIGTERM), 0 = none.
+volatile sig_atomic_t g_stop_signal = 0;
+
+void OnStopSignal(int signal) { g_stop_signal = signal; }
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;  // no SA_RESTART: a blocking wait returns
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -215,6 +248,8 @@ int Run(const Args& args) {
   fdm::OutputOptions out_options;
   out_options.dump_raw = args.dump_raw;
   out_options.previews = args.previews;
+  out_options.force = args.force;
+  out_options.input_dataset = args.dataset;
   fdm::MapOutputWriter writer(args.out, dataset.camera(), out_options);
 
   if (!args.quiet) {
@@ -225,13 +260,21 @@ int Run(const Args& args) {
   Progress progress(total, args.quiet);
   std::vector<double> update_ms, update_cpu_ms;
   double last_ms = 0;
-  size_t fallbacks = 0;
+  size_t fallbacks = 0, skipped = 0, processed = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (size_t i = 0; i < total; ++i) {
+  for (size_t i = 0; i < total && g_stop_signal == 0; ++i) {
     const fdm::DatasetFrame& df = dataset.frames()[i];
     fdm::Frame frame;
     frame.timestamp = df.timestamp;
-    frame.image = dataset.LoadImage(i);
+    try {
+      frame.image = dataset.LoadImage(i);
+    } catch (const fdm::DatasetError& e) {
+      if (args.fail_on_bad_frame) throw;
+      ++skipped;
+      std::cerr << "\noffline_mapper: warning: frame " << i << " skipped: " << e.what() << "\n";
+      continue;
+    }
+    ++processed;
     frame.camera_to_world = df.camera_to_world;
     if (args.init == fdm::InitMode::kGroundTruth && !mapper.current_keyframe()) {
       frame.gt_depth = dataset.LoadDepth(i);
@@ -245,6 +288,12 @@ int Run(const Args& args) {
     const fdm::FrameResult r = mapper.ProcessFrame(frame);
     const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const auto kf = mapper.current_keyframe();
+    if (r.new_keyframe) {
+      // The keyframe this one replaced is final: write it now, so that an
+      // interrupted run keeps it.
+      const auto all = mapper.all_keyframes();
+      if (all.size() >= 2) writer.AddKeyframe(*all[all.size() - 2]);
+    }
     if (r.mapped) {
       last_ms = r.update.wall_ms;
       update_ms.push_back(r.update.wall_ms);
@@ -270,7 +319,10 @@ int Run(const Args& args) {
   progress.End();
   mapper.Finish();
   const auto keyframes = mapper.all_keyframes();
-  const int64_t vertices = writer.WriteKeyframes(keyframes);
+  if (!keyframes.empty() && writer.keyframes_written() < keyframes.size()) {
+    writer.AddKeyframe(*keyframes.back());
+  }
+  const int64_t vertices = writer.Finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -282,12 +334,21 @@ int Run(const Args& args) {
   std::printf(
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
-      "fallbacks=%zu seconds=%.1f backend=%s out=%s\n",
-      total, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
+      "fallbacks=%zu skipped_frames=%zu seconds=%.1f backend=%s out=%s%s\n",
+      processed, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
-      fallbacks, seconds, backend->Name().c_str(), args.out.c_str());
+      fallbacks, skipped, seconds, backend->Name().c_str(), args.out.c_str(),
+      g_stop_signal != 0 ? " interrupted=1" : "");
+  if (skipped > 0) {
+    std::cerr << "offline_mapper: warning: " << skipped << " unreadable frame(s) skipped\n";
+  }
+  if (g_stop_signal != 0) {
+    std::cerr << "offline_mapper: interrupted by signal " << g_stop_signal << " after "
+              << processed + skipped << " of " << total << " frames; outputs written\n";
+    return 128 + g_stop_signal;
+  }
   return 0;
 }
 
@@ -301,8 +362,12 @@ int main(int argc, char** argv) {
     std::cerr << "offline_mapper: " << e.what() << "\n" << kUsage;
     return 2;
   }
+  InstallStopHandlers();
   try {
     return Run(args);
+  } catch (const fdm::OutputFolderError& e) {
+    std::cerr << "offline_mapper: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "\noffline_mapper: error: " << e.what() << "\n";
     return 1;

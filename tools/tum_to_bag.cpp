@@ -18,7 +18,8 @@ void Usage(std::ostream& out) {
          "                  [--tolerance S] [topic and frame flags]\n"
          "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt, "
          "[depth.txt])\n"
-         "  --out FILE.bag         bag to write (overwritten)\n"
+         "  --out FILE.bag         bag to write (replaced when complete; a failed run leaves\n"
+         "                         no partial bag)\n"
          "  --no-depth             do not write the ground-truth depth topic\n"
          "  --compression C        chunk compression (default none)\n"
          "  --tolerance S          image <-> pose / depth association (default 0.02 s)\n"
@@ -52,6 +53,12 @@ int main(int argc, char** argv) {
       out = v;
     } else if (a == "--compression") {
       options.compression = v;
+      try {
+        fdm::ValidateBagCompression(v);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "tum_to_bag: --compression: " << e.what() << "\n";
+        return 2;
+      }
     } else if (a == "--tolerance") {
       char* end = nullptr;
       options.association_tolerance = std::strtod(v.c_str(), &end);

@@ -11,13 +11,16 @@
 //   raw/<ts>.map          with dump_raw: the final map buffer in the DMA format
 //                         (24 bytes per pixel, hw/kernel/map_point.h)
 //   preview/<ts>.png      colour previews (inverse depth over the grey image)
+//   .fpga_depth_mapper_output  marker: the folder is this tool's output
+// Every file is written atomically (temporary name + rename): an interrupted
+// or failed run leaves only complete files. Keyframes are written as they
+// are finalized.
 // Published points are IsPublishedPoint(); depths beyond kTumMaxDepth
 // (13.1 m, the PNG's range) are written as unknown in the PNGs (not in the PLY).
 #ifndef FPGA_DEPTH_MAPPER_MAP_IO_H_
 #define FPGA_DEPTH_MAPPER_MAP_IO_H_
 
 #include <cstdint>
-#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -73,8 +76,24 @@ void WriteRawMap(const std::string& file, const std::vector<MapPoint>& map);
 /// Reads a raw map; throws MapIoError unless it holds exactly `points` points.
 std::vector<MapPoint> ReadRawMap(const std::string& file, size_t points);
 
+/// Appends the published points of `keyframe` in the world frame to
+/// `vertices` as PLY vertices (float x y z intensity variance, 5 floats per
+/// point). Throws MapIoError if the keyframe does not fit the camera.
+void AppendPlyVertices(const Keyframe& keyframe, const PinholeCamera& camera,
+                       std::vector<float>* vertices);
+constexpr size_t kPlyFloatsPerVertex = 5;
+
+/// Writes PLY vertices (AppendPlyVertices) of `keyframe_count` keyframes as a
+/// binary little-endian PLY, atomically; returns the number of vertices.
+/// `extra_vertex_file`, if not empty, is a file of further vertices in the
+/// same raw format (e.g. keyframes evicted to disk): its first
+/// `extra_vertex_bytes` bytes are written first.
+int64_t WritePlyVertices(const std::string& file, const std::vector<const std::vector<float>*>& parts,
+                         size_t keyframe_count, const std::string& extra_vertex_file = "",
+                         uint64_t extra_vertex_bytes = 0);
+
 /// Writes the published points of all keyframes (world frame) as a binary
-/// little-endian PLY; returns the number of vertices.
+/// little-endian PLY, atomically; returns the number of vertices.
 int64_t WriteMapPly(const std::string& file,
                     const std::vector<std::shared_ptr<const Keyframe>>& keyframes,
                     const PinholeCamera& camera);
@@ -88,29 +107,64 @@ struct PlyHeader {
 /// Parses a PLY header (for tests and tools); throws MapIoError.
 PlyHeader ReadPlyHeader(const std::string& file);
 
+/// The marker file that makes a folder a previous output of the tool.
+constexpr const char* kOutputMarkerFile = ".fpga_depth_mapper_output";
+
+/// The output folder may not be used (it is the input dataset, holds it, or
+/// holds files that are not a previous output): a bad argument.
+class OutputFolderError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 struct OutputOptions {
   bool dump_raw = false;  ///< raw/<ts>.map
   bool previews = true;   ///< preview/<ts>.png
+  /// Replace a previous output of the tool (a folder with the marker file):
+  /// everything in it is removed first.
+  bool force = false;
+  /// The input dataset folder: never written into (nor may the output
+  /// folder contain it).
+  std::string input_dataset;
 };
 
-/// Writes the output folder: the constructor creates the folders, camera.txt
-/// and stats.csv's header; AddStats appends a row (flushed); WriteKeyframes
-/// writes depth maps, keyframes.txt, map.ply (and raw maps, previews).
+/// Checks that `folder` may receive a new output and prepares it: it must
+/// not be, contain or lie inside `options.input_dataset`; it must be absent,
+/// empty, or a previous output (marker file) and `options.force` set, in
+/// which case it is cleared completely. Creates it and writes the marker.
+/// Throws OutputFolderError (refused) or MapIoError (file system).
+void PrepareOutputFolder(const std::string& folder, const OutputOptions& options);
+
+/// Writes the output folder. The constructor prepares the folder
+/// (PrepareOutputFolder) and writes camera.txt; AddStats adds a row;
+/// AddKeyframe writes one keyframe in its final state (depth PNG, preview,
+/// raw map) and rewrites keyframes.txt and stats.csv; Finish writes map.ply
+/// and the final stats.csv. Every file is written atomically.
 class MapOutputWriter {
  public:
-  /// camera: the (undistorted) camera of the keyframes. Throws MapIoError.
+  /// camera: the (undistorted) camera of the keyframes. Throws
+  /// OutputFolderError or MapIoError.
   MapOutputWriter(const std::string& folder, const PinholeCamera& camera,
                   const OutputOptions& options = {});
   void AddStats(const StatsRow& row);
-  /// Returns the number of PLY vertices.
+  /// A finalized keyframe (each once, oldest first).
+  void AddKeyframe(const Keyframe& keyframe);
+  /// Writes stats.csv and map.ply of the keyframes added; returns the PLY's
+  /// vertex count.
+  int64_t Finish();
+  /// AddKeyframe for each, then Finish.
   int64_t WriteKeyframes(const std::vector<std::shared_ptr<const Keyframe>>& keyframes);
   const std::string& folder() const { return folder_; }
+  size_t keyframes_written() const { return keyframe_lines_.size(); }
 
  private:
+  void WriteStats() const;
   std::string folder_;
   PinholeCamera camera_;
   OutputOptions options_;
-  std::ofstream stats_;
+  std::vector<std::string> stats_rows_;
+  std::vector<std::string> keyframe_lines_;
+  std::vector<std::vector<float>> vertices_;  // PLY vertices per keyframe
 };
 
 }  // namespace fdm

@@ -21,6 +21,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "fpga_depth_mapper/atomic_file.h"
+
 namespace fdm {
 namespace {
 
@@ -135,9 +137,22 @@ void WriteHeader(std::ostream& out, const std::string& header_comment) {
   while (std::getline(s, line)) out << "# " << line << "\n";
 }
 
-void CloseOrFail(std::ofstream& out, const std::string& file) {
-  out.close();
-  if (!out) FailFile(file, "write failed");
+// Writes the text atomically (temporary file + rename); a DatasetError on failure.
+void CommitOrFail(const std::ostringstream& out, const std::string& file) {
+  try {
+    WriteFileAtomically(file, out.str());
+  } catch (const FileWriteError& e) {
+    throw DatasetError(e.what());
+  }
+}
+
+void WriteImageOrFail(const std::string& file, const cv::Mat& image, const std::vector<int>& params,
+                      const char* what) {
+  try {
+    WriteImageAtomically(file, image, params);
+  } catch (const FileWriteError& e) {
+    throw DatasetError(std::string(e.what()) + " (" + what + ")");
+  }
 }
 
 std::string JoinPath(const std::string& folder, const std::string& path) {
@@ -254,14 +269,13 @@ void WriteCameraFile(const std::string& file, const PinholeCamera& camera) {
   } catch (const std::invalid_argument& e) {
     FailFile(file, e.what());
   }
-  std::ofstream out(file);
-  if (!out) FailFile(file, "cannot open for writing");
+  std::ostringstream out;
   out << FormatExact(camera.fx) << " " << FormatExact(camera.fy) << " " << FormatExact(camera.cx)
       << " " << FormatExact(camera.cy) << " " << camera.width << " " << camera.height << "\n";
   const Distortion& d = camera.distortion;
   out << FormatExact(d.k1) << " " << FormatExact(d.k2) << " " << FormatExact(d.p1) << " "
       << FormatExact(d.p2) << " " << FormatExact(d.k3) << "\n";
-  CloseOrFail(out, file);
+  CommitOrFail(out, file);
 }
 
 // ---- rgb.txt / depth.txt ----
@@ -274,8 +288,7 @@ std::vector<TimedPath> ReadTimedPathList(const std::string& file) {
 
 void WriteTimedPathList(const std::string& file, const std::vector<TimedPath>& list,
                         const std::string& header_comment) {
-  std::ofstream out(file);
-  if (!out) FailFile(file, "cannot open for writing");
+  std::ostringstream out;
   WriteHeader(out, header_comment);
   out << "# timestamp filename\n";
   for (const TimedPath& p : list) {
@@ -284,7 +297,7 @@ void WriteTimedPathList(const std::string& file, const std::vector<TimedPath>& l
     }
     out << FormatTimestamp(p.timestamp) << " " << p.path << "\n";
   }
-  CloseOrFail(out, file);
+  CommitOrFail(out, file);
 }
 
 // ---- groundtruth.txt ----
@@ -312,8 +325,7 @@ std::vector<TimedPose> ReadTrajectory(const std::string& file) {
 
 void WriteTrajectory(const std::string& file, const std::vector<TimedPose>& poses,
                      const std::string& header_comment) {
-  std::ofstream out(file);
-  if (!out) FailFile(file, "cannot open for writing");
+  std::ostringstream out;
   WriteHeader(out, header_comment);
   out << "# timestamp tx ty tz qx qy qz qw\n";
   for (size_t i = 0; i < poses.size(); ++i) {
@@ -331,7 +343,7 @@ void WriteTrajectory(const std::string& file, const std::vector<TimedPose>& pose
         << " " << FormatExact(t.z()) << " " << FormatExact(q.x()) << " " << FormatExact(q.y())
         << " " << FormatExact(q.z()) << " " << FormatExact(q.w()) << "\n";
   }
-  CloseOrFail(out, file);
+  CommitOrFail(out, file);
 }
 
 // ---- depth PNG ----
@@ -397,13 +409,7 @@ void WriteDepthPng(const std::string& file, const cv::Mat& depth_m) {
                        " m); set them to NaN to store them as unknown");
   }
   std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 3};
-  bool ok = false;
-  try {
-    ok = cv::imwrite(file, raw, params);
-  } catch (const cv::Exception& e) {
-    FailFile(file, std::string("cannot write depth image: ") + e.what());
-  }
-  if (!ok) FailFile(file, "cannot write depth image");
+  WriteImageOrFail(file, raw, params, "depth image");
 }
 
 // ---- TumDataset ----
@@ -552,13 +558,7 @@ void TumWriter::AddFrame(double timestamp, const cv::Mat& image, const Pose& cam
   CheckSize(image, camera_, rgb_abs, "image");
   if (!depth_m.empty())
     CheckSize(depth_m, camera_, JoinPath(folder_, "depth/" + ts + ".png"), "depth image");
-  bool ok = false;
-  try {
-    ok = cv::imwrite(rgb_abs, image, std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3});
-  } catch (const cv::Exception& e) {
-    FailFile(rgb_abs, std::string("cannot write image: ") + e.what());
-  }
-  if (!ok) FailFile(rgb_abs, "cannot write image");
+  WriteImageOrFail(rgb_abs, image, {cv::IMWRITE_PNG_COMPRESSION, 3}, "image");
   if (!depth_m.empty()) {
     const std::string depth_rel = "depth/" + ts + ".png";
     WriteDepthPng(JoinPath(folder_, depth_rel), depth_m);

@@ -28,6 +28,7 @@
 
 #include "fpga_depth_mapper/depth_propagation.h"
 #include "fpga_depth_mapper/keyframe_selection.h"
+#include "fpga_depth_mapper/param_domain.h"
 
 namespace fdm {
 
@@ -134,9 +135,7 @@ void MappingOptions::Validate() const {
   finite_nonneg("min_frame_interval", min_frame_interval);
   finite_nonneg("reset_on_time_jump_back", reset_on_time_jump_back);
   if (max_keyframes < 0) bad("max_keyframes", max_keyframes, ">= 0 (0 = keep all)");
-  finite_pos("params.min_depth", params.min_depth);
-  finite_pos("params.max_var", params.max_var);
-  finite_pos("params.var_random_init_initial", params.var_random_init_initial);
+  ValidateThresholds(params);
 }
 
 struct DepthMapper::Impl {
@@ -426,8 +425,9 @@ void DepthMapper::Finish() {
 
 void DepthMapper::Reset() {
   Impl& m = *impl_;
-  m.keyframes.clear();
-  m.scratch.clear();
+  // Release the memory, not only the contents.
+  std::vector<std::shared_ptr<Keyframe>>().swap(m.keyframes);
+  std::vector<MapPoint>().swap(m.scratch);
   m.has_last = false;
   m.last_timestamp = 0;
   m.scale = 0;

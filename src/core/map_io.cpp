@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "fpga_depth_mapper/atomic_file.h"
 #include "fpga_depth_mapper/dataset.h"
 
 namespace fdm {
@@ -40,13 +42,27 @@ bool HostIsLittleEndian() {
 }
 
 void WriteImage(const std::string& file, const cv::Mat& image) {
-  bool ok = false;
   try {
-    ok = cv::imwrite(file, image);
-  } catch (const cv::Exception& e) {
-    Fail(file, std::string("cannot write image: ") + e.what());
+    WriteImageAtomically(file, image);
+  } catch (const FileWriteError& e) {
+    throw MapIoError(e.what());
   }
-  if (!ok) Fail(file, "cannot write image");
+}
+
+void WriteText(const std::string& file, const std::string& text) {
+  try {
+    WriteFileAtomically(file, text);
+  } catch (const FileWriteError& e) {
+    throw MapIoError(e.what());
+  }
+}
+
+bool IsWithin(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -132,11 +148,13 @@ cv::Mat RenderDepthPreview(const Keyframe& keyframe, double max_idepth) {
 void WriteRawMap(const std::string& file, const std::vector<MapPoint>& map) {
   static_assert(sizeof(MapPoint) == 24, "DMA format");
   if (!HostIsLittleEndian()) Fail(file, "raw maps are little-endian; big-endian hosts unsupported");
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) Fail(file, "cannot open for writing");
-  out.write(reinterpret_cast<const char*>(map.data()),
-            static_cast<std::streamsize>(map.size() * sizeof(MapPoint)));
-  if (!out) Fail(file, "write failed");
+  try {
+    AtomicFile out(file);
+    out.Write(map.data(), map.size() * sizeof(MapPoint));
+    out.Commit();
+  } catch (const FileWriteError& e) {
+    throw MapIoError(e.what());
+  }
 }
 
 std::vector<MapPoint> ReadRawMap(const std::string& file, size_t points) {
@@ -155,48 +173,101 @@ std::vector<MapPoint> ReadRawMap(const std::string& file, size_t points) {
   return map;
 }
 
+void AppendPlyVertices(const Keyframe& kf, const PinholeCamera& camera,
+                       std::vector<float>* data) {
+  CheckMap(kf);
+  if (kf.width() != camera.width || kf.height() != camera.height) {
+    throw MapIoError("keyframe " + std::to_string(kf.id) + " is " + std::to_string(kf.width()) +
+                     "x" + std::to_string(kf.height()) + ", the camera " +
+                     std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  }
+  const Eigen::Matrix3d r = kf.camera_to_world.linear();
+  const Eigen::Vector3d t = kf.camera_to_world.translation();
+  for (int y = 0; y < kf.height(); ++y) {
+    const MapPoint* row = kf.map.data() + static_cast<size_t>(y) * kf.width();
+    const uint8_t* img = kf.image.ptr<uint8_t>(y);
+    for (int x = 0; x < kf.width(); ++x) {
+      if (!IsPublishedPoint(row[x])) continue;
+      const double depth = 1.0 / row[x].idepth_smoothed;
+      const Eigen::Vector3d pc((x - camera.cx) / camera.fx * depth,
+                               (y - camera.cy) / camera.fy * depth, depth);
+      const Eigen::Vector3d pw = r * pc + t;
+      data->push_back(static_cast<float>(pw.x()));
+      data->push_back(static_cast<float>(pw.y()));
+      data->push_back(static_cast<float>(pw.z()));
+      data->push_back(static_cast<float>(img[x]));
+      data->push_back(row[x].idepth_var_smoothed);
+    }
+  }
+}
+
+int64_t WritePlyVertices(const std::string& file, const std::vector<const std::vector<float>*>& parts,
+                         size_t keyframe_count, const std::string& extra_vertex_file,
+                         uint64_t extra_vertex_bytes) {
+  if (!HostIsLittleEndian()) Fail(file, "PLY is written little-endian; big-endian hosts unsupported");
+  constexpr size_t kVertexBytes = kPlyFloatsPerVertex * sizeof(float);
+  int64_t count = 0;
+  for (const std::vector<float>* p : parts) count += static_cast<int64_t>(p->size() / kPlyFloatsPerVertex);
+  std::ifstream extra;
+  uint64_t extra_bytes = 0;
+  if (!extra_vertex_file.empty() && extra_vertex_bytes > 0) {
+    std::error_code ec;
+    const uint64_t size = fs::file_size(extra_vertex_file, ec);
+    if (ec) Fail(extra_vertex_file, "cannot read its size: " + ec.message());
+    if (size < extra_vertex_bytes) {
+      Fail(extra_vertex_file, "holds " + std::to_string(size) + " bytes, expected at least " +
+                                  std::to_string(extra_vertex_bytes));
+    }
+    extra_bytes = extra_vertex_bytes;
+    if (extra_bytes % kVertexBytes != 0) {
+      Fail(extra_vertex_file, "holds " + std::to_string(extra_bytes) +
+                                  " bytes, not a whole number of 20-byte vertices");
+    }
+    if (extra_bytes > 0) {
+      extra.open(extra_vertex_file, std::ios::binary);
+      if (!extra) Fail(extra_vertex_file, "cannot open");
+    }
+    count += static_cast<int64_t>(extra_bytes / kVertexBytes);
+  }
+  try {
+    AtomicFile out(file);
+    std::ostringstream header;
+    header << "ply\nformat binary_little_endian 1.0\n"
+           << "comment fpga_depth_mapper: published points of " << keyframe_count
+           << " keyframes, world frame (m); variance of the smoothed inverse depth (1/m^2)\n"
+           << "element vertex " << count << "\n"
+           << "property float x\nproperty float y\nproperty float z\n"
+           << "property float intensity\nproperty float variance\nend_header\n";
+    out.Write(header.str());
+    std::vector<char> buffer(1 << 20);
+    uint64_t left = extra_bytes;
+    while (left > 0) {
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(left, buffer.size()));
+      extra.read(buffer.data(), static_cast<std::streamsize>(n));
+      if (!extra) Fail(extra_vertex_file, "read failed");
+      out.Write(buffer.data(), n);
+      left -= n;
+    }
+    for (const std::vector<float>* p : parts) out.Write(p->data(), p->size() * sizeof(float));
+    out.Commit();
+  } catch (const FileWriteError& e) {
+    throw MapIoError(e.what());
+  }
+  return count;
+}
+
 int64_t WriteMapPly(const std::string& file,
                     const std::vector<std::shared_ptr<const Keyframe>>& keyframes,
                     const PinholeCamera& camera) {
-  if (!HostIsLittleEndian()) Fail(file, "PLY is written little-endian; big-endian hosts unsupported");
   std::vector<float> data;
   for (const auto& kf : keyframes) {
-    CheckMap(*kf);
-    if (kf->width() != camera.width || kf->height() != camera.height) {
-      Fail(file, "keyframe " + std::to_string(kf->id) + " size differs from the camera");
-    }
-    const Eigen::Matrix3d r = kf->camera_to_world.linear();
-    const Eigen::Vector3d t = kf->camera_to_world.translation();
-    for (int y = 0; y < kf->height(); ++y) {
-      const MapPoint* row = kf->map.data() + static_cast<size_t>(y) * kf->width();
-      const uint8_t* img = kf->image.ptr<uint8_t>(y);
-      for (int x = 0; x < kf->width(); ++x) {
-        if (!IsPublishedPoint(row[x])) continue;
-        const double depth = 1.0 / row[x].idepth_smoothed;
-        const Eigen::Vector3d pc((x - camera.cx) / camera.fx * depth,
-                                 (y - camera.cy) / camera.fy * depth, depth);
-        const Eigen::Vector3d pw = r * pc + t;
-        data.push_back(static_cast<float>(pw.x()));
-        data.push_back(static_cast<float>(pw.y()));
-        data.push_back(static_cast<float>(pw.z()));
-        data.push_back(static_cast<float>(img[x]));
-        data.push_back(row[x].idepth_var_smoothed);
-      }
+    try {
+      AppendPlyVertices(*kf, camera, &data);
+    } catch (const MapIoError& e) {
+      Fail(file, e.what());
     }
   }
-  const int64_t count = static_cast<int64_t>(data.size() / 5);
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) Fail(file, "cannot open for writing");
-  out << "ply\nformat binary_little_endian 1.0\n"
-      << "comment fpga_depth_mapper: published points of " << keyframes.size()
-      << " keyframes, world frame (m); variance of the smoothed inverse depth (1/m^2)\n"
-      << "element vertex " << count << "\n"
-      << "property float x\nproperty float y\nproperty float z\n"
-      << "property float intensity\nproperty float variance\nend_header\n";
-  out.write(reinterpret_cast<const char*>(data.data()),
-            static_cast<std::streamsize>(data.size() * sizeof(float)));
-  if (!out) Fail(file, "write failed");
-  return count;
+  return WritePlyVertices(file, {&data}, keyframes.size());
 }
 
 PlyHeader ReadPlyHeader(const std::string& file) {
@@ -238,59 +309,113 @@ PlyHeader ReadPlyHeader(const std::string& file) {
   return h;
 }
 
+void PrepareOutputFolder(const std::string& folder, const OutputOptions& options) {
+  if (folder.empty()) throw OutputFolderError("empty output folder name");
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(fs::absolute(folder), ec);
+  if (ec) Fail(folder, "cannot resolve the path: " + ec.message());
+  if (!options.input_dataset.empty()) {
+    const fs::path in = fs::weakly_canonical(fs::absolute(options.input_dataset), ec);
+    if (ec) Fail(options.input_dataset, "cannot resolve the path: " + ec.message());
+    if (IsWithin(out, in) || IsWithin(in, out)) {
+      throw OutputFolderError("output folder " + folder + " is, or is inside, or contains the " +
+                              "input dataset " + options.input_dataset +
+                              ": refusing to write there (choose a separate output folder)");
+    }
+  }
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) {
+      throw OutputFolderError("output " + folder + " exists and is not a folder");
+    }
+    if (!fs::is_empty(out, ec)) {
+      if (!fs::exists(out / kOutputMarkerFile, ec)) {
+        throw OutputFolderError("output folder " + folder + " is not empty and is not an " +
+                                "earlier output of this tool (no " + kOutputMarkerFile +
+                                "): refusing to write there, even with --force");
+      }
+      if (!options.force) {
+        throw OutputFolderError("output folder " + folder + " holds an earlier output; pass " +
+                                "--force to replace it (its contents are removed first)");
+      }
+      for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
+        fs::remove_all(e.path(), ec);
+        if (ec) Fail(e.path().string(), "cannot remove: " + ec.message());
+      }
+      if (ec) Fail(folder, "cannot clear: " + ec.message());
+    }
+  }
+  fs::create_directories(out, ec);
+  if (ec) Fail(folder, "cannot create folder: " + ec.message());
+  WriteText((out / kOutputMarkerFile).string(),
+            "fpga_depth_mapper offline_mapper output folder; may be replaced by a run with "
+            "--force\n");
+}
+
 MapOutputWriter::MapOutputWriter(const std::string& folder, const PinholeCamera& camera,
                                  const OutputOptions& options)
     : folder_(folder), camera_(camera.Undistorted()), options_(options) {
   camera_.Validate();
+  PrepareOutputFolder(folder_, options_);
   std::error_code ec;
-  for (const char* sub : {"", "depth", "preview", "raw"}) {
+  for (const char* sub : {"depth", "preview", "raw"}) {
     if (std::string(sub) == "preview" && !options_.previews) continue;
     if (std::string(sub) == "raw" && !options_.dump_raw) continue;
     fs::create_directories(fs::path(folder_) / sub, ec);
     if (ec) Fail((fs::path(folder_) / sub).string(), "cannot create folder: " + ec.message());
   }
   WriteCameraFile((fs::path(folder_) / "camera.txt").string(), camera_);
-  const std::string stats = (fs::path(folder_) / "stats.csv").string();
-  stats_.open(stats, std::ios::trunc);
-  if (!stats_) Fail(stats, "cannot open for writing");
-  stats_ << StatsCsvHeader() << "\n";
-  stats_.flush();
+  WriteStats();
 }
 
-void MapOutputWriter::AddStats(const StatsRow& row) {
-  stats_ << FormatStatsRow(row) << "\n";
-  stats_.flush();
-  if (!stats_) Fail((fs::path(folder_) / "stats.csv").string(), "write failed");
+void MapOutputWriter::AddStats(const StatsRow& row) { stats_rows_.push_back(FormatStatsRow(row)); }
+
+void MapOutputWriter::WriteStats() const {
+  std::string text = StatsCsvHeader() + "\n";
+  for (const std::string& row : stats_rows_) text += row + "\n";
+  WriteText((fs::path(folder_) / "stats.csv").string(), text);
+}
+
+void MapOutputWriter::AddKeyframe(const Keyframe& kf) {
+  const fs::path root(folder_);
+  CheckMap(kf);
+  std::vector<float> vertices;
+  AppendPlyVertices(kf, camera_, &vertices);
+  const std::string rel = KeyframeDepthPath(kf);
+  WriteDepthPng((root / rel).string(), KeyframeDepthForPng(kf));
+  if (options_.previews) {
+    WriteImage((root / "preview" / (FormatTimestamp(kf.timestamp) + ".png")).string(),
+               RenderDepthPreview(kf));
+  }
+  if (options_.dump_raw) {
+    WriteRawMap((root / "raw" / (FormatTimestamp(kf.timestamp) + ".map")).string(), kf.map);
+  }
+  const Eigen::Quaterniond q(kf.camera_to_world.linear());
+  const Eigen::Vector3d t = kf.camera_to_world.translation();
+  std::ostringstream line;
+  line << FormatTimestamp(kf.timestamp) << " " << rel << " " << FormatExact(t.x()) << " "
+       << FormatExact(t.y()) << " " << FormatExact(t.z()) << " " << FormatExact(q.x()) << " "
+       << FormatExact(q.y()) << " " << FormatExact(q.z()) << " " << FormatExact(q.w());
+  keyframe_lines_.push_back(line.str());
+  vertices_.push_back(std::move(vertices));
+  std::string list =
+      "# fpga_depth_mapper keyframes (final state): timestamp depth_png tx ty tz qx qy qz qw"
+      " (camera-to-world)\n";
+  for (const std::string& l : keyframe_lines_) list += l + "\n";
+  WriteText((root / "keyframes.txt").string(), list);
+  WriteStats();
+}
+
+int64_t MapOutputWriter::Finish() {
+  WriteStats();
+  std::vector<const std::vector<float>*> parts;
+  for (const auto& v : vertices_) parts.push_back(&v);
+  return WritePlyVertices((fs::path(folder_) / "map.ply").string(), parts, vertices_.size());
 }
 
 int64_t MapOutputWriter::WriteKeyframes(
     const std::vector<std::shared_ptr<const Keyframe>>& keyframes) {
-  const fs::path root(folder_);
-  const std::string list_file = (root / "keyframes.txt").string();
-  std::ofstream list(list_file, std::ios::trunc);
-  if (!list) Fail(list_file, "cannot open for writing");
-  list << "# fpga_depth_mapper keyframes (final state): timestamp depth_png tx ty tz qx qy qz qw"
-          " (camera-to-world)\n";
-  for (const auto& kf : keyframes) {
-    CheckMap(*kf);
-    const std::string rel = KeyframeDepthPath(*kf);
-    WriteDepthPng((root / rel).string(), KeyframeDepthForPng(*kf));
-    if (options_.previews) {
-      WriteImage((root / "preview" / (FormatTimestamp(kf->timestamp) + ".png")).string(),
-                 RenderDepthPreview(*kf));
-    }
-    if (options_.dump_raw) {
-      WriteRawMap((root / "raw" / (FormatTimestamp(kf->timestamp) + ".map")).string(), kf->map);
-    }
-    const Eigen::Quaterniond q(kf->camera_to_world.linear());
-    const Eigen::Vector3d t = kf->camera_to_world.translation();
-    list << FormatTimestamp(kf->timestamp) << " " << rel << " " << FormatExact(t.x()) << " "
-         << FormatExact(t.y()) << " " << FormatExact(t.z()) << " " << FormatExact(q.x()) << " "
-         << FormatExact(q.y()) << " " << FormatExact(q.z()) << " " << FormatExact(q.w()) << "\n";
-  }
-  list.flush();
-  if (!list) Fail(list_file, "write failed");
-  return WriteMapPly((root / "map.ply").string(), keyframes, camera_);
+  for (const auto& kf : keyframes) AddKeyframe(*kf);
+  return Finish();
 }
 
 }  // namespace fdm

@@ -1,8 +1,12 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "mapping.h"
 
+#include <malloc.h>
+
 #include <cmath>
 #include <exception>
+#include <filesystem>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -76,6 +80,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
       frequency_(diagnostic_updater::FrequencyStatusParam(&rate_min_, &rate_max_, 0.0, 5),
                  "map update rate"),
       poses_(static_cast<size_t>(options.pose_buffer_size)),
+      archive_(options.archive),
       mapping_options_(options.mapping) {
   if (!backend_) throw std::invalid_argument("Mapping: null backend");
   options_.Validate();
@@ -98,6 +103,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   updater_.add(frequency_);
   diag_timer_ = pnh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
     try {
+      CheckCameraInfo();
       updater_.update();
     } catch (const std::exception& e) {
       NODELET_WARN_THROTTLE(kWarnPeriod, "diagnostics: %s", e.what());
@@ -130,6 +136,8 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
       message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(
       image_sub_, info_sub_, kInputQueue);
   sync_->registerCallback(&Mapping::OnImage, this);
+  image_sub_.registerCallback(&Mapping::OnRawImage, this);
+  info_sub_.registerCallback(&Mapping::OnRawInfo, this);
 
   NODELET_INFO("mapping: backend %s%s%s%s, poses from %s, world frame \"%s\"; image %s, camera_info %s",
                backend_->Name().c_str(), backend_note_.empty() ? "" : " (",
@@ -152,8 +160,51 @@ Mapping::~Mapping() {
   if (worker_.joinable()) worker_.join();
 }
 
+void Mapping::OnRawImage(const sensor_msgs::ImageConstPtr& image) {
+  std::lock_guard<std::mutex> lock(watch_mutex_);
+  last_raw_image_ = ros::WallTime::now();
+  last_raw_image_stamp_ = image->header.stamp.toSec();
+  ++raw_images_;
+}
+
+void Mapping::OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info) {
+  std::lock_guard<std::mutex> lock(watch_mutex_);
+  last_raw_info_ = ros::WallTime::now();
+  last_raw_info_stamp_ = info->header.stamp.toSec();
+  ++raw_infos_;
+}
+
+void Mapping::CheckCameraInfo() {
+  std::lock_guard<std::mutex> lock(watch_mutex_);
+  if (raw_images_ == 0) return;
+  const ros::WallTime now = ros::WallTime::now();
+  const double since_image = (now - last_raw_image_).toSec();
+  const double since_pair = last_paired_.isZero() ? 1e9 : (now - last_paired_).toSec();
+  // Images arrive, but none was paired with its camera_info for a while.
+  if (since_image > options_.camera_info_timeout || since_pair <= options_.camera_info_timeout) {
+    return;
+  }
+  if (raw_infos_ == 0 || (now - last_raw_info_).toSec() > options_.camera_info_timeout) {
+    NODELET_WARN_THROTTLE(kWarnPeriod,
+                          "images arrive on %s but no camera_info on %s for %.1f s: nothing is "
+                          "mapped",
+                          image_sub_.getTopic().c_str(), nh_.resolveName("camera_info").c_str(),
+                          options_.camera_info_timeout);
+  } else {
+    NODELET_WARN_THROTTLE(kWarnPeriod,
+                          "camera_info stamps do not match the image stamps (last image %.6f, "
+                          "last camera_info %.6f): frames are paired by exact stamp, nothing is "
+                          "mapped",
+                          last_raw_image_stamp_, last_raw_info_stamp_);
+  }
+}
+
 void Mapping::OnImage(const sensor_msgs::ImageConstPtr& image,
                       const sensor_msgs::CameraInfoConstPtr& info) {
+  {
+    std::lock_guard<std::mutex> lock(watch_mutex_);
+    last_paired_ = ros::WallTime::now();
+  }
   try {
     auto input = std::make_unique<Input>();
     input->image = image;
@@ -280,16 +331,44 @@ void Mapping::ProcessInput(const Input& input) {
     throw FrameRejected(Reject::kImage, e.what());
   }
 
-  // Time: a jump back (bag loop, restarted source) resets the map; a
-  // smaller step back is a stale frame.
+  // Time. A stamp far ahead of the clock is refused: mapped, it would make
+  // every later frame look like a jump back, and its transform would make
+  // tf2 drop the current ones. A jump back (bag loop, restarted source) or
+  // far forward resets the map and clears tf; a small step back is a stale
+  // frame.
+  const ros::Time clock = ros::Time::now();
+  if (!clock.isZero() && stamp > clock.toSec() + options_.max_stamp_ahead) {
+    std::ostringstream s;
+    s << "stamp " << std::fixed << stamp << " is " << stamp - clock.toSec()
+      << " s ahead of the clock (" << clock.toSec() << ", ~max_stamp_ahead "
+      << options_.max_stamp_ahead << " s); frame dropped, tf buffer cleared";
+    ClearTfLocked("a stamp ahead of the clock");
+    tf_suspect_ = true;
+    {
+      // Its pose (from the pose topic) would be the "nearest" for later frames.
+      std::lock_guard<std::mutex> pose_lock(pose_mutex_);
+      poses_.DropAfter(clock.toSec() + options_.max_stamp_ahead);
+    }
+    throw FrameRejected(Reject::kTime, s.str());
+  }
+  if (have_last_stamp_ && stamp - last_stamp_ > options_.reset_on_time_jump_forward) {
+    std::ostringstream s;
+    s << "stamp " << std::fixed << stamp << " is " << stamp - last_stamp_
+      << " s after the previous frame's (" << last_stamp_
+      << "): time jumped forward, the map is reset and the tf buffer cleared";
+    NODELET_WARN_THROTTLE(kWarnPeriod, "%s", s.str().c_str());
+    ResetLocked("time jumped forward");
+    ClearTfLocked("time jumped forward");
+  }
   if (have_last_stamp_ && stamp <= last_stamp_) {
     const double back = last_stamp_ - stamp;
     if (back > mapping_options_.reset_on_time_jump_back) {
       std::ostringstream s;
       s << "stamp " << std::fixed << stamp << " is " << back << " s before the previous frame's ("
-        << last_stamp_ << "): time jumped back, the map is reset";
+        << last_stamp_ << "): time jumped back, the map is reset and the tf buffer cleared";
       NODELET_WARN_THROTTLE(kWarnPeriod, "%s", s.str().c_str());
       ResetLocked("time jumped back");
+      ClearTfLocked("time jumped back");
       {
         std::lock_guard<std::mutex> pose_lock(pose_mutex_);
         poses_.DropAfter(stamp + options_.pose_tolerance);
@@ -312,6 +391,7 @@ void Mapping::ProcessInput(const Input& input) {
     NODELET_INFO("mapping %s", rectifier_->camera().ToString().c_str());
   }
   if (new_options) {
+    new_options->max_keyframes = kMapperKeyframes;
     try {
       mapper_->SetOptions(*new_options);
       mapping_options_ = *new_options;
@@ -330,7 +410,24 @@ void Mapping::ProcessInput(const Input& input) {
   const double update_wall_ms = (ros::WallTime::now() - start).toSec() * 1e3;
   last_stamp_ = stamp;
   have_last_stamp_ = true;
-  if (result.new_keyframe) keyframe_headers_[result.keyframe_id] = image.header;
+  if (result.new_keyframe) {
+    keyframe_headers_[result.keyframe_id] = image.header;
+    // The keyframe this one replaced is final: into the archive, compact.
+    const auto all = mapper_->all_keyframes();
+    if (all.size() >= 2) {
+      try {
+        archive_.Add(*all[all.size() - 2], mapper_->camera());
+      } catch (const std::exception& e) {
+        ++evict_failures_;
+        NODELET_WARN_THROTTLE(kWarnPeriod, "map archive: %s", e.what());
+      }
+      UpdateArchiveFiguresLocked();
+    }
+    // Headers of keyframes no longer held by the mapper are not needed.
+    while (keyframe_headers_.size() > static_cast<size_t>(kMapperKeyframes)) {
+      keyframe_headers_.erase(keyframe_headers_.begin());
+    }
+  }
   PublishOutputs(input, result, update_wall_ms);
 }
 
@@ -343,6 +440,11 @@ Pose Mapping::LookupPose(const sensor_msgs::Image& image) {
     std::string error;
     if (!tf_buffer_->canTransform(options_.world_frame, image.header.frame_id, stamp,
                                   ros::Duration(options_.tf_timeout), &error)) {
+      if (tf_suspect_) {
+        // The far-future transform may have come after the first clear.
+        ClearTfLocked("no transform after a stamp ahead of the clock");
+        tf_suspect_ = false;
+      }
       std::ostringstream s;
       s << "tf " << options_.world_frame << " -> " << image.header.frame_id << " at " << std::fixed
         << stamp.toSec() << " not available within " << options_.tf_timeout << " s: " << error;
@@ -477,11 +579,30 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
 }
 
 void Mapping::ResetLocked(const std::string& why) {
-  if (mapper_) mapper_->Reset();
-  keyframe_headers_.clear();
+  // Destroyed, not only emptied: the next frame makes a new mapper.
+  mapper_.reset();
+  archive_.Clear();
+  UpdateArchiveFiguresLocked();
+  std::map<int, std_msgs::Header>().swap(keyframe_headers_);
   have_last_stamp_ = false;
   ++resets_;
+  // Give the freed keyframes back to the system.
+  malloc_trim(0);
   NODELET_INFO("map reset (%s)", why.c_str());
+}
+
+void Mapping::UpdateArchiveFiguresLocked() {
+  archive_keyframes_ = archive_.keyframes_in_memory();
+  archive_bytes_ = archive_.bytes_in_memory();
+  archive_evicted_ = archive_.evicted();
+  archive_on_disk_ = archive_.keyframes_on_disk();
+}
+
+void Mapping::ClearTfLocked(const std::string& why) {
+  if (!tf_buffer_) return;
+  tf_buffer_->clear();
+  ++tf_clears_;
+  NODELET_INFO("tf buffer cleared (%s)", why.c_str());
 }
 
 bool Mapping::OnReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
@@ -502,13 +623,40 @@ bool Mapping::OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
                         fpga_depth_mapper::SaveMap::Response& response) {
   try {
     if (request.path.empty()) throw std::invalid_argument("empty path");
-    std::lock_guard<std::mutex> lock(mapper_mutex_);
-    if (!mapper_) throw std::runtime_error("no map yet (no frame mapped)");
-    const auto keyframes = mapper_->all_keyframes();
-    response.points_written = WriteMapPly(request.path, keyframes, mapper_->camera());
+    const ros::WallTime start = ros::WallTime::now();
+    // A snapshot under the lock (shared, immutable vertices and keyframe);
+    // the file is written without it, so mapping goes on meanwhile.
+    KeyframeArchive::Snapshot snapshot;
+    std::shared_ptr<const Keyframe> current;
+    PinholeCamera camera;
+    {
+      std::lock_guard<std::mutex> lock(mapper_mutex_);
+      if (!mapper_ && archive_.keyframes_in_memory() == 0 && archive_.keyframes_on_disk() == 0) {
+        throw std::runtime_error("no map yet (no frame mapped)");
+      }
+      snapshot = archive_.TakeSnapshot();
+      if (mapper_) {
+        current = mapper_->current_keyframe();
+        camera = mapper_->camera();
+      }
+    }
+    std::vector<float> current_vertices;
+    if (current) AppendPlyVertices(*current, camera, &current_vertices);
+    std::vector<const std::vector<float>*> parts;
+    for (const auto& p : snapshot.parts) parts.push_back(p.get());
+    parts.push_back(&current_vertices);
+    const size_t keyframes = snapshot.keyframes + (current ? 1 : 0);
+    response.points_written = static_cast<uint64_t>(WritePlyVertices(
+        request.path, parts, keyframes, snapshot.evict_file, snapshot.evict_bytes));
+    const double seconds = (ros::WallTime::now() - start).toSec();
+    std::error_code ec;
+    const uintmax_t bytes = std::filesystem::file_size(request.path, ec);
+    std::ostringstream s;
+    s << "wrote " << response.points_written << " points of " << keyframes << " keyframes ("
+      << (ec ? 0 : bytes) << " bytes) to " << request.path << " in " << std::fixed
+      << std::setprecision(3) << seconds << " s";
     response.success = true;
-    response.message = "wrote " + std::to_string(response.points_written) + " points of " +
-                       std::to_string(keyframes.size()) + " keyframes to " + request.path;
+    response.message = s.str();
     NODELET_INFO("~save_map: %s", response.message.c_str());
   } catch (const std::exception& e) {
     NODELET_WARN_THROTTLE(kWarnPeriod, "~save_map %s: %s", request.path.c_str(), e.what());
@@ -547,6 +695,16 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("last rejection", last_reject_);
   status.add("fallbacks", fallbacks_.load());
   status.add("resets", resets_.load());
+  status.add("tf buffer clears", tf_clears_.load());
+  const uint64_t stored = archive_keyframes_, bytes = archive_bytes_;
+  status.add("keyframes in memory (finalized)", stored);
+  status.addf("map memory (MB)", "%.1f", bytes / (1024.0 * 1024.0));
+  status.addf("bytes per finalized keyframe", "%.0f",
+              stored > 0 ? static_cast<double>(bytes) / static_cast<double>(stored) : 0.0);
+  status.add("keyframes evicted (" + ToString(options_.archive.policy) + ")",
+             archive_evicted_.load());
+  status.add("keyframes on disk", archive_on_disk_.load());
+  status.add("evict failures", evict_failures_.load());
   status.addf("latency mean (s)", "%.4f", mean_latency);
   status.addf("latency max (s)", "%.4f", latency_max_);
   status.addf("latency last (s)", "%.4f", last_latency_);

@@ -34,6 +34,7 @@
 
 #include "fpga_depth_mapper/SaveMap.h"
 #include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/keyframe_archive.h"
 #include "fpga_depth_mapper/map_update_backend.h"
 #include "msg_conversion.h"
 #include "node_options.h"
@@ -82,6 +83,11 @@ class Mapping {
 
   void OnImage(const sensor_msgs::ImageConstPtr& image,
                const sensor_msgs::CameraInfoConstPtr& info);
+  // Every image and camera_info as it arrives (before pairing by stamp).
+  void OnRawImage(const sensor_msgs::ImageConstPtr& image);
+  void OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info);
+  // Warns when images arrive without a camera_info of the same stamp.
+  void CheckCameraInfo();
   void OnPose(const geometry_msgs::PoseStampedConstPtr& pose);
   bool OnReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   bool OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
@@ -94,6 +100,10 @@ class Mapping {
   void PublishOutputs(const Input& input, const FrameResult& result, double update_wall_ms);
   std_msgs::Header KeyframeHeader(const Keyframe& keyframe) const;
   void ResetLocked(const std::string& why);
+  // Empties tf2's buffer (after a time jump or a far-future stamp, whose
+  // transforms would make tf2 drop the current ones as TF_OLD_DATA).
+  void ClearTfLocked(const std::string& why);
+  void UpdateArchiveFiguresLocked();
 
   const std::string name_;
   const NodeOptions options_;
@@ -135,7 +145,9 @@ class Mapping {
   std::mutex mapper_mutex_;
   std::unique_ptr<ImageRectifier> rectifier_;
   std::unique_ptr<DepthMapper> mapper_;
+  KeyframeArchive archive_;  // the finalized keyframes, compact and bounded
   MappingOptions mapping_options_;
+  bool tf_suspect_ = false;  // cleared tf after a future stamp: clear again on the next failure
   std::map<int, std_msgs::Header> keyframe_headers_;  // exact stamps and frames
   double last_stamp_ = 0;
   bool have_last_stamp_ = false;
@@ -151,7 +163,15 @@ class Mapping {
 
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
-      resets_{0};
+      resets_{0}, tf_clears_{0}, evict_failures_{0};
+  // The archive's figures for the diagnostics (which must not take mapper_mutex_).
+  std::atomic<uint64_t> archive_keyframes_{0}, archive_bytes_{0}, archive_evicted_{0},
+      archive_on_disk_{0};
+  // camera_info watch (OnRawImage / OnRawInfo / OnImage, read by the timer).
+  std::mutex watch_mutex_;
+  ros::WallTime last_raw_image_, last_raw_info_, last_paired_;
+  double last_raw_image_stamp_ = 0, last_raw_info_stamp_ = 0;
+  uint64_t raw_images_ = 0, raw_infos_ = 0;
   std::mutex diag_mutex_;
   double latency_sum_ = 0, latency_max_ = 0;  // s, since the last diagnostics update
   uint64_t latency_count_ = 0;

@@ -1,9 +1,11 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "node_options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace fdm {
 namespace {
@@ -124,6 +126,18 @@ void NodeOptions::Validate() const {
                                 "\": expected auto | fpga | emulation | device-model");
   }
   Require(backend.threads >= 0, "threads", backend.threads, "must be >= 0 (0 = all cores)");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const std::string at_most = "must be at most the " + std::to_string(cores) + " cores of this machine";
+  Require(backend.threads <= cores, "threads", backend.threads, at_most.c_str());
+  archive.Validate();
+  Require(mapping.max_keyframes == kMapperKeyframes, "mapping.max_keyframes", mapping.max_keyframes,
+          "must be kMapperKeyframes (the archive bounds the map: ~max_keyframes)");
+  Require(std::isfinite(max_stamp_ahead) && max_stamp_ahead > 0, "max_stamp_ahead",
+          max_stamp_ahead, "must be > 0 s");
+  Require(std::isfinite(reset_on_time_jump_forward) && reset_on_time_jump_forward > 0,
+          "reset_on_time_jump_forward", reset_on_time_jump_forward, "must be > 0 s");
+  Require(std::isfinite(camera_info_timeout) && camera_info_timeout > 0, "camera_info_timeout",
+          camera_info_timeout, "must be > 0 s");
   Require(!backend.uio_name.empty(), "uio_name", "\"\"", "must not be empty");
   Require(!backend.udmabuf_name.empty(), "udmabuf_name", "\"\"", "must not be empty");
   Require(backend.timeout_ms > 0, "timeout_ms", backend.timeout_ms, "must be > 0");
@@ -204,6 +218,21 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadFloat(pnh, "var_gt_init_initial", &m.var_gt_init_initial);
   ReadDouble(pnh, "min_frame_interval", &m.min_frame_interval);
   ReadDouble(pnh, "reset_on_time_jump_back", &m.reset_on_time_jump_back);
+  ReadDouble(pnh, "reset_on_time_jump_forward", &o.reset_on_time_jump_forward);
+  ReadDouble(pnh, "max_stamp_ahead", &o.max_stamp_ahead);
+  ReadDouble(pnh, "camera_info_timeout", &o.camera_info_timeout);
+
+  // The map's bound.
+  ReadInt(pnh, "max_keyframes", &o.archive.max_keyframes);
+  ReadDouble(pnh, "max_map_memory_mb", &o.archive.max_memory_mb);
+  std::string policy = ToString(o.archive.policy);
+  ReadString(pnh, "evict_policy", &policy);
+  try {
+    o.archive.policy = ParseEvictionPolicy(policy);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "evict_policy", e.what());
+  }
+  ReadString(pnh, "evict_file", &o.archive.evict_file);
 
   // ROS layer.
   ReadString(pnh, "world_frame", &o.world_frame);

@@ -13,6 +13,7 @@
 
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/keyframe_archive.h"
 
 namespace fdm {
 
@@ -38,9 +39,31 @@ struct PointFilterOptions {
   int min_near_support = 7;
 };
 
+/// Keyframes the node's DepthMapper keeps (the current and the previous one).
+constexpr int kMapperKeyframes = 2;
+
 struct NodeOptions {
-  MappingOptions mapping;
+  /// mapping.max_keyframes is always kMapperKeyframes: the mapper keeps the
+  /// current keyframe and the one just finalized; the finalized ones live
+  /// compactly in the archive.
+  MappingOptions mapping = [] {
+    MappingOptions m;
+    m.max_keyframes = kMapperKeyframes;
+    return m;
+  }();
   BackendOptions backend;
+  /// ~max_keyframes, ~max_map_memory_mb, ~evict_policy, ~evict_file.
+  ArchiveOptions archive;
+
+  /// s: a frame stamped further ahead of the clock (ros::Time::now()) is
+  /// rejected with a warning (and the tf buffer cleared).
+  double max_stamp_ahead = 10.0;
+  /// s: a jump forward beyond this resets the map and clears the tf buffer
+  /// (a jump back beyond mapping.reset_on_time_jump_back does the same).
+  double reset_on_time_jump_forward = 60.0;
+  /// s: images without a camera_info of the same stamp for this long give a
+  /// warning.
+  double camera_info_timeout = 2.0;
 
   std::string world_frame = "world";  ///< frame of poses, ~points, ~keyframe
   /// ~points in the world frame (default) or in the keyframe's optical frame.

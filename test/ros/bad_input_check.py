@@ -93,14 +93,14 @@ class BadInputTest(unittest.TestCase):
 
     # -- publishing ---------------------------------------------------------
     def publish(self, index, image=None, info=None, tf=True, pose=True, pose_override=None,
-                offset=None):
+                offset=None, send_info=True, info_shift=0.0):
         img, inf, t = self.frames[index % len(self.frames)]
         rel = (img.header.stamp - self.t0).to_sec() + (index // len(self.frames)) * 2.0
         stamp = self.base + rospy.Duration(rel + (self.offset if offset is None else offset))
         img = copy.deepcopy(image if image is not None else img)
         inf = copy.deepcopy(info if info is not None else inf)
         img.header.stamp = stamp
-        inf.header.stamp = stamp
+        inf.header.stamp = stamp + rospy.Duration(info_shift)
         if tf:
             tr = copy.deepcopy(t)
             tr.header.stamp = stamp
@@ -117,7 +117,8 @@ class BadInputTest(unittest.TestCase):
                 pose_override(p)
             self.pose_pub.publish(p)
         time.sleep(0.02)  # transform and pose before the image
-        self.info_pub.publish(inf)
+        if send_info:
+            self.info_pub.publish(inf)
         self.image_pub.publish(img)
         time.sleep(PERIOD)
 
@@ -211,6 +212,27 @@ class BadInputTest(unittest.TestCase):
         for node in NODES:
             self.expect_warning(since, node, "time jumped back", "a jump back in time")
         self.expect_resumes(since, "a jump back in time")
+
+        # A frame stamped an hour ahead, with a matching transform and pose:
+        # refused with a warning; tf stays healthy and mapping goes on.
+        since = time.time()
+        self.publish(self.next, offset=self.offset + 3600.0)
+        self.next += 1
+        for node in NODES:
+            self.expect_warning(since, node, "ahead of the clock", "a stamp an hour ahead")
+        self.expect_resumes(since, "a stamp an hour ahead")
+
+        # No camera_info, then camera_info with other stamps: a warning each.
+        for what, kwargs, text in (
+                ("a missing camera_info", {"send_info": False}, "no camera_info"),
+                ("mis-stamped camera_info", {"info_shift": 0.5}, "do not match the image stamps")):
+            since = time.time()
+            for _ in range(14):  # 3.5 s, beyond ~camera_info_timeout (2 s)
+                self.publish(self.next, **kwargs)
+                self.next += 1
+            for node in NODES:
+                self.expect_warning(since, node, text, what)
+            self.expect_resumes(since, what)
 
         # Both nodes are still alive and mapping.
         for node in NODES:

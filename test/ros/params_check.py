@@ -53,6 +53,31 @@ class ParamsTest(unittest.TestCase):
     def test_bad_pose_source(self):
         self.expect_rejected("_pose_source:=odom", "pose_source", "odom")
 
+    # Values that used to be accepted (issue 10): each one's real domain.
+    def test_gradient_sample_dist_zero(self):
+        self.expect_rejected("_gradient_sample_dist:=0", "gradient_sample_dist")
+
+    def test_negative_gradient_threshold(self):
+        self.expect_rejected("_min_abs_grad_create:=-5", "min_abs_grad_create")
+
+    def test_negative_validity_counter_max(self):
+        self.expect_rejected("_validity_counter_max:=-1", "validity_counter_max")
+
+    def test_huge_reg_dist_var(self):
+        self.expect_rejected("_reg_dist_var:=1e30", "reg_dist_var")
+
+    def test_too_many_threads(self):
+        self.expect_rejected("_threads:=1000", "threads", "1000", "cores")
+
+    def test_bad_map_bound(self):
+        self.expect_rejected("_max_keyframes:=-2", "max_keyframes")
+        self.expect_rejected("_max_map_memory_mb:=-1", "max_map_memory_mb")
+        self.expect_rejected("_evict_policy:=keep", "evict_policy", "keep")
+        self.expect_rejected("_evict_policy:=append", "evict_file")
+
+    def test_bad_time_limits(self):
+        self.expect_rejected("_max_stamp_ahead:=0", "max_stamp_ahead")
+
     def test_missing_device(self):
         self.expect_rejected("_backend:=fpga", "fdm_map_update")
 

@@ -115,7 +115,10 @@ TEST(EvaluateDepth, OddCountMedianAndNothingCompared) {
   EXPECT_EQ(s.gt_pixels, 16);
   EXPECT_EQ(s.points, 0);
   EXPECT_EQ(s.density, 0.0);
-  EXPECT_EQ(s.median_rel_error, 0.0);
+  // Nothing scored: the errors are unknown, not 0.
+  EXPECT_TRUE(std::isnan(s.median_rel_error));
+  EXPECT_TRUE(std::isnan(s.mean_rel_error));
+  EXPECT_TRUE(std::isnan(s.within10));
 }
 
 TEST(EvaluateDepth, PooledMedianIsOverAllPoints) {

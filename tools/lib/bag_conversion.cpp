@@ -1,9 +1,13 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "lib/bag_conversion.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -36,12 +40,11 @@ std::string StripSlash(const std::string& frame) {
 
 std::string StampText(const ros::Time& t) { return FormatTimestamp(t.toSec()); }
 
-rosbag::compression::CompressionType ParseCompression(const std::string& name,
-                                                      const std::string& bag_file) {
+rosbag::compression::CompressionType ParseCompression(const std::string& name) {
   if (name == "none") return rosbag::compression::Uncompressed;
   if (name == "lz4") return rosbag::compression::LZ4;
   if (name == "bz2") return rosbag::compression::BZ2;
-  Fail(bag_file, "unknown compression '" + name + "' (none, lz4 or bz2)");
+  throw BagOptionError("unknown compression '" + name + "' (expected none, lz4 or bz2)");
 }
 
 /// rosbag refuses record times below ros::TIME_MIN (0 s + 1 ns); a dataset
@@ -140,23 +143,71 @@ PinholeCamera FromCameraInfo(const sensor_msgs::CameraInfo& info) {
 
 // ---- TUM -> bag ----------------------------------------------------------
 
+void ValidateBagCompression(const std::string& name) { ParseCompression(name); }
+
+namespace {
+
+ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
+                              const TumToBagOptions& options);
+
+}  // namespace
+
 ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::string& bag_file,
                                   const TumToBagOptions& options) {
+  const rosbag::compression::CompressionType compression = ParseCompression(options.compression);
   DatasetOptions dataset_options;
   dataset_options.association_tolerance = options.association_tolerance;
   dataset_options.undistort = false;  // raw images; camera_info carries D
   const TumDataset dataset(dataset_dir, dataset_options);
+
+  // The bag is written under a temporary name and renamed when complete: a
+  // failure (full disk, bad frame) leaves no valid-looking partial bag.
+  const std::string temp = bag_file + ".tmp-" + std::to_string(::getpid());
+  // rosbag's destructor closes the bag, and close() throws again on a full
+  // disk, which would terminate the process: after a failed close the Bag
+  // is left open (its temporary file removed) until the process ends.
+  auto* bag = new rosbag::Bag;
+  const auto discard = [&] {
+    ::unlink(temp.c_str());
+    try {
+      bag->close();
+      delete bag;
+    } catch (const std::exception&) {
+      // Deliberately not deleted (see above).
+    }
+  };
+  ConversionSummary summary;
+  try {
+    try {
+      bag->open(temp, rosbag::bagmode::Write);
+      bag->setCompression(compression);
+    } catch (const rosbag::BagException& e) {
+      Fail(bag_file, std::string("cannot open for writing: ") + e.what());
+    }
+    summary = WriteTumBag(dataset, *bag, options);
+    bag->close();
+  } catch (const rosbag::BagException& e) {
+    discard();
+    Fail(bag_file, std::string("write failed: ") + e.what());
+  } catch (...) {
+    discard();
+    throw;
+  }
+  delete bag;
+  if (::rename(temp.c_str(), bag_file.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(temp.c_str());
+    Fail(bag_file, "cannot rename the temporary bag into place: " + why);
+  }
+  return summary;
+}
+
+namespace {
+
+ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
+                              const TumToBagOptions& options) {
   const PinholeCamera& camera = dataset.input_camera();
   const BagTopics& topics = options.topics;
-
-  rosbag::Bag bag;
-  try {
-    bag.open(bag_file, rosbag::bagmode::Write);
-    bag.setCompression(ParseCompression(options.compression, bag_file));
-  } catch (const rosbag::BagException& e) {
-    Fail(bag_file, std::string("cannot open for writing: ") + e.what());
-  }
-
   ConversionSummary summary;
   summary.skipped_no_pose = dataset.frames_without_pose();
   sensor_msgs::CameraInfo info = ToCameraInfo(camera);
@@ -209,9 +260,10 @@ ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::str
     ++summary.frames;
     if (options.progress) options.progress(i + 1, frames.size());
   }
-  bag.close();
   return summary;
 }
+
+}  // namespace
 
 // ---- bag -> TUM ----------------------------------------------------------
 

@@ -38,6 +38,16 @@ class BagConversionError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A bad option of a conversion (e.g. an unknown compression): the caller's
+/// mistake, found before any file is touched.
+class BagOptionError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Throws BagOptionError unless `name` is none, lz4 or bz2.
+void ValidateBagCompression(const std::string& name);
+
 struct BagTopics {
   std::string image = "/camera/image_raw";
   std::string camera_info = "/camera/camera_info";

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -98,7 +99,12 @@ DepthErrorStats DepthErrorAccumulator::Stats() const {
   s.gt_pixels = gt_;
   s.points = static_cast<int64_t>(errors_.size());
   s.density = total_ > 0 ? static_cast<double>(estimated_) / static_cast<double>(total_) : 0.0;
-  if (errors_.empty()) return s;
+  if (errors_.empty()) {
+    // No point to score: the errors are unknown, not zero.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    s.median_rel_error = s.mean_rel_error = s.within5 = s.within10 = nan;
+    return s;
+  }
   double sum = 0;
   int64_t in5 = 0, in10 = 0;
   for (float e : errors_) {

@@ -49,6 +49,7 @@ struct DepthErrorStats {
   int64_t points = 0;            ///< pixels valid in both (the compared ones)
   double density = 0;            ///< estimated_pixels / total_pixels
   /// Over the compared pixels (0 when points == 0):
+  /// The error figures are NaN when points == 0 (nothing to score).
   double median_rel_error = 0;
   double mean_rel_error = 0;
   double within5 = 0;   ///< fraction with relative error <= 0.05
