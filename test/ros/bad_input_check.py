@@ -223,9 +223,11 @@ class BadInputTest(unittest.TestCase):
         self.expect_resumes(since, "a stamp an hour ahead")
 
         # No camera_info, then camera_info with other stamps: a warning each.
+        # (Stamped late, not early: camera_infos ahead of the images would
+        # hold the exact-time synchronizer's queue until the images catch up.)
         for what, kwargs, text in (
                 ("a missing camera_info", {"send_info": False}, "no camera_info"),
-                ("mis-stamped camera_info", {"info_shift": 0.5}, "do not match the image stamps")):
+                ("mis-stamped camera_info", {"info_shift": -0.37}, "do not match the image stamps")):
             since = time.time()
             for _ in range(14):  # 3.5 s, beyond ~camera_info_timeout (2 s)
                 self.publish(self.next, **kwargs)

@@ -69,10 +69,16 @@ class ParamsTest(unittest.TestCase):
     def test_too_many_threads(self):
         self.expect_rejected("_threads:=1000", "threads", "1000", "cores")
 
-    def test_bad_map_bound(self):
+    def test_negative_max_keyframes(self):
         self.expect_rejected("_max_keyframes:=-2", "max_keyframes")
+
+    def test_negative_max_map_memory(self):
         self.expect_rejected("_max_map_memory_mb:=-1", "max_map_memory_mb")
+
+    def test_unknown_evict_policy(self):
         self.expect_rejected("_evict_policy:=keep", "evict_policy", "keep")
+
+    def test_append_without_evict_file(self):
         self.expect_rejected("_evict_policy:=append", "evict_file")
 
     def test_bad_time_limits(self):
