@@ -2,7 +2,10 @@
 # Installs what is needed, builds the package and runs every test: gtest
 # unit tests per layer, rostest checks, the HLS C-simulation testbench with
 # g++ (also cross-compiled for armhf and arm64 and run under qemu),
-# catkin_lint. Works from any directory. Exit code != 0 if any fails.
+# catkin_lint, the sanitizer and fuzzing checks (scripts/run_sanitizers.sh;
+# FDM_SANITIZERS=0 skips them) and a short soak of the node
+# (scripts/soak_test.sh; FDM_SOAK_MINUTES, 0 skips it). Works from any directory. Exit code != 0 if
+# any fails.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 start=$(date +%s)
 fdm_install_deps
@@ -29,6 +32,21 @@ bash "$FDM_REPO/scripts/cross_check_arm.sh" "$FDM_WS/cross" >> "$FDM_WS/test.log
 cross_rc=$?
 mkdir -p "$FDM_WS/build/test_results/fpga_depth_mapper"
 cp "$FDM_WS"/cross/results/*.xml "$FDM_WS/build/test_results/fpga_depth_mapper/" 2>/dev/null
+# ASan + UBSan and TSan builds of the tests without ROS, libFuzzer targets;
+# each check is a JUnit result below.
+san_rc=0
+if [ "${FDM_SANITIZERS:-1}" != "0" ]; then
+  fdm_log "sanitizers and fuzzing (log: $FDM_WS/sanitize/logs/)"
+  bash "$FDM_REPO/scripts/run_sanitizers.sh" "$FDM_WS/build/test_results/fpga_depth_mapper" \
+    >> "$FDM_WS/test.log" 2>&1
+  san_rc=$?
+fi
+# A short soak of the node (the 30-minute one: scripts/soak_test.sh).
+if [ "${FDM_SOAK_MINUTES:-2}" != "0" ]; then
+  fdm_log "soak test, ${FDM_SOAK_MINUTES:-2} min (report: $FDM_WS/soak/report.txt)"
+  bash "$FDM_REPO/scripts/soak_test.sh" --minutes "${FDM_SOAK_MINUTES:-2}" \
+    --junit "$FDM_WS/build/test_results/fpga_depth_mapper/soak.xml" >> "$FDM_WS/test.log" 2>&1
+fi
 set -e
 grep -E "^\[ *(RUN|OK|FAILED|SKIPPED|PASSED) *\]|^\[Testcase|^\[ROSTEST\]|FAILURE|tests? (passed|failed)" \
   "$FDM_WS/test.log" | grep -vE "^\[ RUN" | tail -n 400 || true
@@ -45,6 +63,11 @@ if [ -z "$summary" ] || [ "${total:-0}" -eq 0 ]; then
   exit 1
 fi
 failed=$((errors + failures))
+if [ "$san_rc" -ne 0 ] && [ "$failed" -eq 0 ]; then
+  fdm_log "sanitizer checks failed (see $FDM_WS/test.log)"
+  failed=1
+  rc=1
+fi
 if [ "$cross_rc" -ne 0 ]; then
   fdm_log "ARM cross check failed (see $FDM_WS/test.log)"
   failed=$((failed + 1))

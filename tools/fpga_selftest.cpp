@@ -73,13 +73,11 @@ std::string SourceRoot() {
 }
 
 fdm::ModelFault ParseFault(const std::string& name) {
-  using fdm::ModelFault;
-  for (ModelFault f : {ModelFault::kNeverFinish, ModelFault::kNoWrite, ModelFault::kGarbage,
-                       ModelFault::kWrongStatus, ModelFault::kSlow, ModelFault::kLoseInterrupt,
-                       ModelFault::kExtraInterrupt, ModelFault::kSubtleError}) {
-    if (name == fdm::ToString(f)) return f;
+  try {
+    return fdm::ParseModelFault(name);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--inject-fault: ") + e.what());
   }
-  throw std::invalid_argument("--inject-fault: unknown fault '" + name + "'");
 }
 
 Args ParseArgs(int argc, char** argv) {

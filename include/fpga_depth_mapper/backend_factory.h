@@ -25,6 +25,10 @@ struct BackendOptions {
   double timeout_ms = 500.0;          ///< per-update wait before the fallback
   int max_failures = 3;               ///< consecutive failures before staying on the emulation
   bool cross_check = false;           ///< compare every hardware result with the emulation
+  /// device-model only (soak and fault tests): inject this fault (a
+  /// ModelFault name, e.g. "garbage") into every model_fault_every-th update.
+  std::string model_fault;
+  int model_fault_every = 0;          ///< 0 = never
 };
 
 /// Throws std::invalid_argument for an unknown backend name, and

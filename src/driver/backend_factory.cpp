@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "src/driver/device_model.h"
 #include "src/driver/dma_buffer.h"
@@ -30,6 +31,26 @@ FpgaBackendOptions FpgaOptionsFrom(const BackendOptions& o, const std::string& n
   f.fallback_threads = o.threads;
   return f;
 }
+
+// The device-model backend with a fault injected into every k-th update.
+class PeriodicFaultBackend : public MapUpdateBackend {
+ public:
+  PeriodicFaultBackend(std::shared_ptr<MapUpdateBackend> inner, std::shared_ptr<DeviceModel> model,
+                       ModelFault fault, int every)
+      : inner_(std::move(inner)), model_(std::move(model)), fault_(fault), every_(every) {}
+  std::string Name() const override { return inner_->Name(); }
+  MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override {
+    if (++updates_ % static_cast<uint64_t>(every_) == 0) model_->InjectFault(fault_, 1);
+    return inner_->Update(request, map_out);
+  }
+
+ private:
+  std::shared_ptr<MapUpdateBackend> inner_;
+  std::shared_ptr<DeviceModel> model_;
+  ModelFault fault_;
+  int every_;
+  uint64_t updates_ = 0;
+};
 
 std::shared_ptr<MapUpdateBackend> OpenFpga(const BackendOptions& o) {
   std::shared_ptr<UioDevice> uio = UioDevice::Open(o.uio_name, UioPaths(), regs::kWindowBytes);
@@ -63,7 +84,17 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
               (m.engine ? "the parallel emulation" : "map_update_top") + ", timeout " +
               std::to_string(static_cast<int>(f.timeout_ms)) + " ms)";
     }
-    return std::make_shared<FpgaBackend>(model, model->dma(), f);
+    auto backend = std::make_shared<FpgaBackend>(model, model->dma(), f);
+    if (options.model_fault_every > 0) {
+      const ModelFault fault = ParseModelFault(options.model_fault);
+      if (note) {
+        *note += ", fault '" + options.model_fault + "' every " +
+                 std::to_string(options.model_fault_every) + " updates";
+      }
+      return std::make_shared<PeriodicFaultBackend>(backend, model, fault,
+                                                    options.model_fault_every);
+    }
+    return backend;
   }
   if (b == "fpga") {
     // DriverError is a std::runtime_error naming the device file and the fix.

@@ -111,6 +111,17 @@ uint64_t SimulatedDmaBuffer::syncs_for_cpu() const {
 // ---------------------------------------------------------------------------
 // DeviceModel
 
+ModelFault ParseModelFault(const std::string& name) {
+  for (ModelFault f : {ModelFault::kNeverFinish, ModelFault::kNoWrite, ModelFault::kGarbage,
+                       ModelFault::kWrongStatus, ModelFault::kSlow, ModelFault::kLoseInterrupt,
+                       ModelFault::kExtraInterrupt, ModelFault::kSubtleError}) {
+    if (name == ToString(f)) return f;
+  }
+  throw std::invalid_argument("unknown device-model fault '" + name +
+                              "' (never-finish, no-write, garbage, wrong-status, slow, "
+                              "lose-interrupt, extra-interrupt, subtle-error)");
+}
+
 const char* ToString(ModelFault f) {
   switch (f) {
     case ModelFault::kNone:

@@ -99,6 +99,8 @@ enum class ModelFault {
   kSubtleError,     ///< one valid point's inverse depth off by one ulp: only a cross-check sees it
 };
 const char* ToString(ModelFault f);
+/// The fault named by ToString (not "none"); throws std::invalid_argument.
+ModelFault ParseModelFault(const std::string& name);
 
 enum class IsrClearMode { kToggleOnWrite, kClearOnRead };
 

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "src/driver/device_model.h"
+
 namespace fdm {
 namespace {
 
@@ -130,6 +132,17 @@ void NodeOptions::Validate() const {
   const std::string at_most = "must be at most the " + std::to_string(cores) + " cores of this machine";
   Require(backend.threads <= cores, "threads", backend.threads, at_most.c_str());
   archive.Validate();
+  Require(backend.model_fault_every >= 0, "device_model_fault_every", backend.model_fault_every,
+          "must be >= 0 (0 = no fault)");
+  if (backend.model_fault_every > 0) {
+    Require(backend.backend == "device-model", "device_model_fault_every",
+            backend.model_fault_every, "needs backend device-model");
+    try {
+      ParseModelFault(backend.model_fault);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("option device_model_fault: ") + e.what());
+    }
+  }
   Require(mapping.max_keyframes == kMapperKeyframes, "mapping.max_keyframes", mapping.max_keyframes,
           "must be kMapperKeyframes (the archive bounds the map: ~max_keyframes)");
   Require(std::isfinite(max_stamp_ahead) && max_stamp_ahead > 0, "max_stamp_ahead",
@@ -180,6 +193,8 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "timeout_ms", &o.backend.timeout_ms);
   ReadInt(pnh, "max_failures", &o.backend.max_failures);
   ReadBool(pnh, "cross_check", &o.backend.cross_check);
+  ReadString(pnh, "device_model_fault", &o.backend.model_fault);
+  ReadInt(pnh, "device_model_fault_every", &o.backend.model_fault_every);
 
   // Algorithm thresholds.
   ParamBlock& p = o.mapping.params;

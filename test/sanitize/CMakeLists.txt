@@ -33,7 +33,7 @@ elseif(FDM_SANITIZE STREQUAL "thread")
 else()
   message(FATAL_ERROR "FDM_SANITIZE must be address or thread, got '${FDM_SANITIZE}'")
 endif()
-add_compile_options(-O1 -g -Wall -Wextra ${FDM_SAN_COMPILE})
+add_compile_options(-O1 -gline-tables-only -Wall -Wextra ${FDM_SAN_COMPILE})
 add_link_options(${FDM_SAN_FLAGS})
 include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
