@@ -30,7 +30,7 @@ if [ ! -f "$bag" ]; then
   echo "soak_test.sh: no bag $bag (build the tests first, or give --bag)" >&2
   exit 2
 fi
-mkdir -p "$(dirname "$report")"
+mkdir -p "$(dirname "$report")" "$FDM_WS/soak"
 rm -f "$report"
 fdm_source_ws
 export ROS_HOSTNAME=localhost

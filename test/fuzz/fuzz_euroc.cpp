@@ -18,17 +18,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     switch (data[0] % 3) {
       case 0: {
-        const fdm::CameraSensor s = fdm::ReadCameraSensor(file);
+        const fdm::euroc::CameraSensor s = fdm::euroc::ReadCameraSensor(file);
         (void)s;
         break;
       }
       case 1:
-        for (const fdm::ImageEntry& e : fdm::ReadImageList(file)) {
+        for (const fdm::euroc::ImageEntry& e : fdm::euroc::ReadImageList(file)) {
           if (e.filename.empty()) std::abort();
         }
         break;
       default:
-        fdm::ReadGroundTruth(file);
+        fdm::euroc::ReadGroundTruth(file);
         break;
     }
   } catch (const fdm::DatasetError&) {

@@ -60,9 +60,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t info_size = in.Take<uint8_t>();
   info.width = (info_size & 1) ? image.width : in.Take<uint8_t>() % 64;
   info.height = (info_size & 2) ? image.height : in.Take<uint8_t>() % 48;
-  static const char* kModels[] = {sensor_msgs::distortion_models::PLUMB_BOB,
-                                  sensor_msgs::distortion_models::RATIONAL_POLYNOMIAL,
-                                  sensor_msgs::distortion_models::EQUIDISTANT, "", "fisheye"};
+  static const std::string kModels[] = {sensor_msgs::distortion_models::PLUMB_BOB,
+                                        sensor_msgs::distortion_models::RATIONAL_POLYNOMIAL,
+                                        sensor_msgs::distortion_models::EQUIDISTANT, "",
+                                        "fisheye"};
   info.distortion_model = kModels[in.Take<uint8_t>() % 5];
   for (double& k : info.K) k = in.Take<float>();
   for (double& p : info.P) p = in.Take<float>();

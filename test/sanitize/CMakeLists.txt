@@ -40,6 +40,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 file(GLOB kernel_sources CONFIGURE_DEPENDS ${FDM_ROOT}/hw/kernel/*.cpp)
 add_library(fdm_kernel STATIC ${kernel_sources})
 target_include_directories(fdm_kernel PUBLIC ${FDM_ROOT})
+target_link_libraries(fdm_kernel PUBLIC Threads::Threads)
 target_compile_options(fdm_kernel PRIVATE -ffp-contract=off -fno-fast-math)
 
 file(GLOB core_sources CONFIGURE_DEPENDS ${FDM_ROOT}/src/core/*.cpp)
