@@ -97,8 +97,10 @@ StereoStatus SetupLineStereo(const DerivedParams& d, const ParamBlock& p, int u,
   const float first_y = vf - 2.0f * epyn * rescale;
   const float last_x = uf + 2.0f * epxn * rescale;
   const float last_y = vf + 2.0f * epyn * rescale;
-  if (first_x <= 0.0f || first_x >= width - 2.0f || first_y <= 0.0f || first_y >= height - 2.0f ||
-      last_x <= 0.0f || last_x >= width - 2.0f || last_y <= 0.0f || last_y >= height - 2.0f) {
+  // Written as "not inside" so that a NaN coordinate (a degenerate line) is
+  // out of bounds too; for numbers it is the same test as LSD-SLAM's.
+  if (!(first_x > 0.0f && first_x < width - 2.0f && first_y > 0.0f && first_y < height - 2.0f &&
+        last_x > 0.0f && last_x < width - 2.0f && last_y > 0.0f && last_y < height - 2.0f)) {
     return StereoStatus::kOutOfBounds;
   }
   if (!(rescale > 0.7f && rescale < 1.4f)) return StereoStatus::kOutOfBounds;

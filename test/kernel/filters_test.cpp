@@ -106,7 +106,13 @@ std::vector<MapPoint> RandomMap(int width, int height, uint32_t seed) {
   std::vector<MapPoint> map(static_cast<size_t>(width) * height);
   for (MapPoint& p : map) {
     if (rng() % 3 != 0) {
-      p = MakeHypothesis(0.4f + 0.2f * u(rng), 0.001f + 0.05f * u(rng), 6.0f * u(rng));
+      // One draw per statement: the order in which function arguments are
+      // evaluated is unspecified (g++ goes right to left, clang left to
+      // right). This is g++'s order, which the expectations below were made with.
+      const float validity = 6.0f * u(rng);
+      const float var = 0.001f + 0.05f * u(rng);
+      const float idepth = 0.4f + 0.2f * u(rng);
+      p = MakeHypothesis(idepth, var, validity);
     } else {
       p = EmptyMapPoint();
       p.blacklisted = static_cast<int8_t>(-static_cast<int>(rng() % 3));
