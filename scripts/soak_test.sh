@@ -20,7 +20,7 @@ while [ $# -gt 0 ]; do
     --bag) bag="$2"; shift 2 ;;
     --report) report="$2"; shift 2 ;;
     --junit) junit="$2"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,12p' "${BASH_SOURCE[0]}"; exit 0 ;;
     *) echo "soak_test.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
