@@ -1,0 +1,143 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "fpga_depth_mapper/kernel_description.h"
+
+#include <stdexcept>
+
+#include "hw/kernel/kernel_config.h"
+#include "hw/kernel/kernel_types.h"
+#include "hw/kernel/map_point.h"
+#include "hw/kernel/stream_depths.h"
+#include "hw/kernel/stream_tokens.h"
+
+namespace fdm {
+
+const FifoDescription& KernelDescription::fifo(const std::string& name) const {
+  for (const auto& f : fifos) {
+    if (f.name == name) return f;
+  }
+  throw std::out_of_range("KernelDescription: no FIFO '" + name + "'");
+}
+
+const UnitDescription& KernelDescription::unit(const std::string& name) const {
+  for (const auto& u : units) {
+    if (u.name == name) return u;
+  }
+  throw std::out_of_range("KernelDescription: no unit '" + name + "'");
+}
+
+namespace {
+
+constexpr int Bits(size_t bytes) { return static_cast<int>(bytes * 8); }
+
+OperatorCounts Ops(int fadd, int fmul, int fdiv, int fsqrt, int fcmp, int fconv, int imul) {
+  OperatorCounts o;
+  o.fadd = fadd;
+  o.fmul = fmul;
+  o.fdiv = fdiv;
+  o.fsqrt = fsqrt;
+  o.fcmp = fcmp;
+  o.fconv = fconv;
+  o.imul = imul;
+  return o;
+}
+
+}  // namespace
+
+KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
+
+KernelDescription DescribeKernel(int max_width, int max_height) {
+  if (max_width < kMinWidth || max_height < kMinHeight) {
+    throw std::invalid_argument("DescribeKernel: maximum image size " + std::to_string(max_width) +
+                                "x" + std::to_string(max_height) + " below the minimum");
+  }
+  KernelDescription k;
+  k.max_width = max_width;
+  k.max_height = max_height;
+  k.patch_radius = kPatchRadius;
+  k.filter_radius = kFilterRadius;
+  // Units in streaming order (map_update_top). Latencies are estimates of the
+  // pipeline depth from the operator chains (Xilinx FP cores at 100-125 MHz:
+  // fadd 8-11, fmul 4-8, fdiv 16-28, fsqrt 16-28 cycles); they add once per
+  // update and only matter at the level of microseconds.
+  // Operator counts (fadd, fmul, fdiv, fsqrt, fcmp, fconv, imul): per point
+  // of a slow unit, per sample of a fast unit, counted by hand from the unit
+  // sources with their loops unrolled (the 3x3 gradients of the patch, the
+  // 5x5 windows of the filters, the x/y/z loops of the epipolar geometry).
+  // They do not follow the source automatically: recount when a unit's
+  // arithmetic changes (hw/README.md "Resource estimate").
+  k.units = {
+      {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
+      // 9 gradients (2 sub, 2 mul, 1 add each), max of 9, one sqrt, u8->float.
+      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 18, 0, 1, 20, 12, 0)},
+      // Epipolar line, search range, 5-point pattern, border and
+      // robustness checks (epipolar_line_unit.cpp).
+      {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(90, 80, 12, 4, 40, 10, 0)},
+      // Next scan position and the point 2 increments ahead, range check.
+      {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
+      // float->int position, fraction, row address.
+      {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
+      // Bilinear interpolation of 4 pixels.
+      {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
+      // 5 residuals, their squares and sum, the dot product with the
+      // previous step's residuals, best / second-best compares.
+      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(14, 10, 0, 0, 3, 0, 0)},
+      // Inverse depth from the match, geometric and photometric disparity
+      // error, sub-pixel refinement (new_depth.cpp).
+      {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
+      // Create / EKF fuse / fail, validity and blacklist updates.
+      {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
+      // 5x5 validity sum and weighted mean of the neighbours; the quotients
+      // once per point (2 fdiv, fill_holes_filter.cpp).
+      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 25, 2, 0)},
+      // 5x5: difference test, inverse-variance weights, weighted sums.
+      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(75, 50, 26, 0, 50, 2, 0)},
+      {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
+  };
+  // FIFOs: every channel of hw/kernel/stream_depths.h with its declared
+  // depth; the token width is the size of the struct it carries.
+  auto token_bits = [](const std::string& name) -> int {
+    if (name == "kf_pixels") return 8;
+    if (name == "points_unpacked" || name == "points_filled" || name == "points_regularized")
+      return Bits(sizeof(MapPoint));
+    if (name == "points_checked") return Bits(sizeof(CheckedPoint));
+    if (name == "points_epl" || name == "points_bypass") return Bits(sizeof(EplPoint));
+    if (name == "scan_points") return Bits(sizeof(ScanPoint));
+    if (name == "cached_pixels") return Bits(sizeof(CachedPixels));
+    if (name == "samples") return Bits(sizeof(Sample));
+    if (name == "points_scanned") return Bits(sizeof(ScannedPoint));
+    if (name == "points_depth") return Bits(sizeof(DepthPoint));
+    if (name == "points_integrated") return Bits(sizeof(IntegratedPoint));
+    if (name == "scan_steps") return 32;
+    throw std::out_of_range("DescribeKernel: no token type for channel '" + name + "'");
+  };
+  for (const ChannelSpec& c : kChannels) {
+    const std::string name = c.name;
+    FifoDescription f;
+    f.name = name;
+    f.producer = kDataflowProcessNames[static_cast<int>(c.producer)];
+    f.consumer = kDataflowProcessNames[static_cast<int>(c.consumer)];
+    f.width_bits = token_bits(name);
+    f.depth = c.depth;
+    // The slow/fast-rate boundary (stream_depths.h): the FIFOs that absorb
+    // the variable scan load.
+    f.decoupling = name == "points_epl" || name == "points_bypass" || name == "points_scanned";
+    k.fifos.push_back(f);
+  }
+  // On-chip arrays: the frame cache (loaded before the dataflow region, so
+  // no ping-pong; 2-D banked by row and column parity so that the four
+  // pixels of a bilinear sample come from four banks in one cycle) and the
+  // row buffers of the windowed units (one bank per window row).
+  const int pixels = max_width * max_height;
+  k.arrays = {
+      {"frame_cache", "CacheRequestHandler", 8, pixels, 4, 1},
+      {"keyframe_rows", "GradientCheck", 8, kPatchSize * max_width, kPatchSize, 1},
+      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
+       kFilterSize, 1},
+      {"max_grad_rows", "FillHolesFilter", 32, kFilterSize * max_width, kFilterSize, 1},
+      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
+       kFilterSize, 1},
+  };
+  return k;
+}
+
+}  // namespace fdm
