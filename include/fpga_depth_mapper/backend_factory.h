@@ -28,6 +28,10 @@ struct BackendOptions {
   /// Fill MapUpdateResult::modelled_hw_ms from the cycle simulation (CPU
   /// time of the order of an update; off: 0).
   bool model_hardware = true;
+  /// device-model only (soak and fault tests): inject this fault (a
+  /// ModelFault name, e.g. "garbage") into every model_fault_every-th update.
+  std::string model_fault;
+  int model_fault_every = 0;          ///< 0 = never
 };
 
 /// Throws std::invalid_argument for an unknown backend name, and
