@@ -1,0 +1,182 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Direct SE3 tracking of a frame against a keyframe's semi-dense inverse
+// depth, after LSD-SLAM's SE3Tracker (no ROS, no globals):
+//
+//   * TrackingReference: the keyframe's published points (smoothed inverse
+//     depth d and variance), on an image pyramid (2x2 means of the image;
+//     inverse depth merged per 2x2 block as the inverse-variance weighted
+//     mean, variance = count / sum of inverse variances, as LSD-SLAM's
+//     buildIDepthAndIDepthVar), each with its 3D point in keyframe
+//     coordinates and its keyframe intensity.
+//   * residual r = I_frame(warp(p)) - I_keyframe(p) for every point that
+//     lands inside the frame (u, v in (1, size - 2)), bilinear intensity and
+//     central-difference gradient;
+//   * calcWeightsAndResidual: the depth variance is propagated through the
+//     warp, dr/dd = g . (t z' - t_z p') / (z'^2 d) with g = (fx Ix, fy Iy),
+//     w_p = 1 / (cameraPixelNoise2 + var_weight * var(d) * (dr/dd)^2),
+//     Huber weight on sqrt(w_p) |r| at huber_d / 2; the error is
+//     sum(w_h w_p r^2) / n;
+//   * Levenberg-Marquardt on se(3), left increments T <- exp(xi) T, A's
+//     diagonal scaled by (1 + lambda); levels max_level-1 .. min_level
+//     coarse to fine (LSD-SLAM: 4 .. 1, i.e. the finest level used is half
+//     resolution), per level at most max_iterations[level] iterations, stop
+//     on error ratio > convergence_eps, on a step below step_size_min, or on
+//     too few points in view (diverged);
+//   * quality as LSD-SLAM's trackingWasGood: good points (r^2 below
+//     MAX_DIFF_CONSTANT + MAX_DIFF_GRAD_MULT |grad|^2) over all pixels of the
+//     finest level > min_good_per_all and good / (good + bad) >
+//     min_good_per_good;
+//   * pointUsage: sum over points in view of min(1, z_keyframe / z_frame)
+//     over all reference points (keyframe selection's usage term).
+//
+// Not in this tracker: LSD-SLAM's affine lighting estimation (off by
+// default in LSD-SLAM as well) and the SSE/NEON variants.
+//
+// Determinism: every sum runs over the points in raster order of the
+// reference, in double, on the calling thread; the same input gives the same
+// pose bit for bit.
+#ifndef FPGA_DEPTH_MAPPER_TRACKER_H_
+#define FPGA_DEPTH_MAPPER_TRACKER_H_
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/keyframe.h"
+#include "fpga_depth_mapper/pose.h"
+
+namespace fdm {
+
+constexpr int kTrackerMaxLevels = 6;
+
+struct TrackerOptions {
+  /// Levels used: max_level - 1 down to min_level (SE3TRACKING_MAX_LEVEL 5,
+  /// SE3TRACKING_MIN_LEVEL 1). Level l is the image downsampled by 2^l.
+  int min_level = 1;
+  int max_level = 5;
+  /// Per level (index = level), LSD-SLAM's DenseDepthTrackerSettings.
+  std::array<int, kTrackerMaxLevels> max_iterations = {5, 20, 50, 100, 100, 100};
+  std::array<double, kTrackerMaxLevels> lambda_initial = {0, 0, 0, 0, 0, 0};
+  std::array<double, kTrackerMaxLevels> convergence_eps = {0.999, 0.999, 0.999,
+                                                           0.999, 0.999, 0.999};
+  std::array<double, kTrackerMaxLevels> step_size_min = {1e-8, 1e-8, 1e-8, 1e-8, 1e-8, 1e-8};
+  double lambda_success_fac = 0.5;  ///< lambdaSuccessFac
+  double lambda_fail_fac = 2.0;     ///< lambdaFailFac
+  double huber_d = 3.0;             ///< huber_d
+  double var_weight = 1.0;          ///< var_weight
+  double camera_pixel_noise2 = 4.0 * 4.0;       ///< cameraPixelNoise2
+  double max_diff_constant = 40.0 * 40.0;       ///< MAX_DIFF_CONSTANT (good-point test)
+  double max_diff_grad_mult = 0.5 * 0.5;        ///< MAX_DIFF_GRAD_MULT
+  double min_good_per_all = 0.04;               ///< MIN_GOODPERALL_PIXEL
+  double min_good_per_all_absmin = 0.01;        ///< MIN_GOODPERALL_PIXEL_ABSMIN (diverged below)
+  double min_good_per_good = 0.5;               ///< MIN_GOODPERGOOD_PIXEL
+  /// Throws std::invalid_argument naming the first bad option.
+  void Validate() const;
+};
+
+enum class TrackingStatus {
+  kGood,          ///< converged with enough good points (LSD-SLAM trackingWasGood)
+  kPoorQuality,   ///< ran to the end, but too few good points (!trackingWasGood)
+  kDiverged,      ///< too few points in view at some level (LSD-SLAM diverged)
+  kNoReference,   ///< the keyframe has too few points with depth to track against
+  kDegenerate,    ///< the normal equations were singular or not finite (no texture)
+};
+const char* ToString(TrackingStatus status);
+
+/// Why the iterations of a level ended.
+enum class StopReason {
+  kNone,           ///< level not run
+  kConverged,      ///< error ratio above convergence_eps
+  kStepTooSmall,   ///< rejected step below step_size_min
+  kMaxIterations,  ///< max_iterations reached
+  kFailed,         ///< the level ended in a failure status
+};
+const char* ToString(StopReason reason);
+
+struct TrackingResult {
+  TrackingStatus status = TrackingStatus::kNoReference;
+  bool ok() const { return status == TrackingStatus::kGood; }
+  /// X_frame = frame_from_keyframe * X_keyframe; the initial estimate when
+  /// the track failed before any step.
+  Pose frame_from_keyframe = Pose::Identity();
+  double residual = 0;      ///< final weighted error (calcWeightsAndResidual) at the finest level
+  double point_usage = 0;   ///< LSD-SLAM pointUsage at the final pose
+  int good_points = 0;      ///< at the finest level and final pose
+  int bad_points = 0;
+  int reference_points = 0; ///< reference points at the finest level
+  std::array<int, kTrackerMaxLevels> iterations{};  ///< per level
+  std::array<StopReason, kTrackerMaxLevels> stop{};  ///< per level
+  StopReason final_stop = StopReason::kNone;        ///< of the finest level that ran
+  double ms = 0;            ///< wall time of Track
+  std::string Summary() const;
+};
+
+/// The keyframe side of tracking, built once per keyframe state.
+class TrackingReference {
+ public:
+  /// camera: the undistorted camera of the keyframe image. Uses the
+  /// published points (IsPublishedPoint) with their smoothed inverse depth
+  /// and variance.
+  TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera, int levels);
+  /// Points at a level: position in keyframe coordinates, intensity, variance
+  /// of the inverse depth.
+  struct Level {
+    int width = 0, height = 0;
+    double fx = 0, fy = 0, cx = 0, cy = 0;
+    std::vector<Eigen::Vector3f> points;
+    std::vector<float> intensity, idepth_var;
+  };
+  const Level& level(int l) const { return levels_[l]; }
+  int levels() const { return static_cast<int>(levels_.size()); }
+
+ private:
+  std::vector<Level> levels_;
+};
+
+/// The frame side: image pyramid with gradients.
+struct FramePyramid {
+  struct Level {
+    int width = 0, height = 0;
+    cv::Mat image;  ///< CV_32FC1
+    cv::Mat gx, gy; ///< central differences, CV_32FC1 (0 at the border)
+  };
+  std::vector<Level> levels;
+  /// image: CV_8UC1. Throws std::invalid_argument on a wrong type.
+  FramePyramid(const cv::Mat& image, int levels);
+};
+
+/// Camera intrinsics of pyramid level `level` (LSD-SLAM: f / 2^l,
+/// c = (c + 0.5) / 2^l - 0.5).
+void LevelIntrinsics(const PinholeCamera& camera, int level, double* fx, double* fy, double* cx,
+                     double* cy);
+
+/// se(3) exponential: xi = (translation part v, rotation part omega).
+Pose Se3Exp(const Eigen::Matrix<double, 6, 1>& xi);
+
+class SE3Tracker {
+ public:
+  /// Throws std::invalid_argument on bad options or camera.
+  SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options = {});
+  /// Aligns `frame_image` (CV_8UC1, camera size) to the reference, starting
+  /// at `initial_frame_from_keyframe`. Never throws for image content; a
+  /// failed track is a status. Throws std::invalid_argument for a wrong
+  /// image size or type or a reference built with too few levels.
+  TrackingResult Track(const TrackingReference& reference, const cv::Mat& frame_image,
+                       const Pose& initial_frame_from_keyframe) const;
+  TrackingResult Track(const TrackingReference& reference, const FramePyramid& frame,
+                       const Pose& initial_frame_from_keyframe) const;
+  const TrackerOptions& options() const { return options_; }
+
+ private:
+  PinholeCamera camera_;
+  TrackerOptions options_;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_TRACKER_H_

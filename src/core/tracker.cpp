@@ -1,0 +1,496 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Direct SE3 tracking (see tracker.h for the mathematics and its source,
+// LSD-SLAM's SE3Tracker; written anew from the formulas).
+#include "fpga_depth_mapper/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+namespace fdm {
+
+namespace {
+
+[[noreturn]] void BadOption(const std::string& name, double v, const char* need) {
+  std::ostringstream s;
+  s << "TrackerOptions." << name << " = " << v << ": must be " << need;
+  throw std::invalid_argument(s.str());
+}
+
+// 2x2 mean (odd sizes drop the last row / column, as w >> 1).
+cv::Mat Downsample(const cv::Mat& src) {
+  const int w = src.cols / 2, h = src.rows / 2;
+  cv::Mat dst(h, w, CV_32FC1);
+  for (int y = 0; y < h; ++y) {
+    const float* a = src.ptr<float>(2 * y);
+    const float* b = src.ptr<float>(2 * y + 1);
+    float* d = dst.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      d[x] = 0.25f * (a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1]);
+    }
+  }
+  return dst;
+}
+
+// Bilinear sample of a CV_32FC1 at (u, v); the caller keeps (u, v) inside.
+inline float Bilinear(const cv::Mat& m, float u, float v) {
+  const int x = static_cast<int>(u), y = static_cast<int>(v);
+  const float dx = u - static_cast<float>(x), dy = v - static_cast<float>(y);
+  const float* r0 = m.ptr<float>(y) + x;
+  const float* r1 = m.ptr<float>(y + 1) + x;
+  return (1 - dy) * ((1 - dx) * r0[0] + dx * r0[1]) + dy * ((1 - dx) * r1[0] + dx * r1[1]);
+}
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Points of the reference in view at one pose (calcResidualAndBuffers).
+struct WarpBuffer {
+  std::vector<float> qx, qy, qz, r, gx, gy, d, var, weight;
+  int good = 0, bad = 0;
+  double usage = 0;
+  size_t size() const { return r.size(); }
+  void Clear() {
+    for (auto* v : {&qx, &qy, &qz, &r, &gx, &gy, &d, &var, &weight}) v->clear();
+    good = bad = 0;
+    usage = 0;
+  }
+};
+
+void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Level& img,
+                   const Pose& frame_from_keyframe, const TrackerOptions& o, WarpBuffer* buf) {
+  buf->Clear();
+  const Eigen::Matrix3f rot = frame_from_keyframe.linear().cast<float>();
+  const Eigen::Vector3f t = frame_from_keyframe.translation().cast<float>();
+  const float fx = static_cast<float>(ref.fx), fy = static_cast<float>(ref.fy);
+  const float cx = static_cast<float>(ref.cx), cy = static_cast<float>(ref.cy);
+  const float umax = static_cast<float>(img.width - 2), vmax = static_cast<float>(img.height - 2);
+  const float mdc = static_cast<float>(o.max_diff_constant);
+  const float mdg = static_cast<float>(o.max_diff_grad_mult);
+  const size_t n = ref.points.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& p = ref.points[i];
+    const Eigen::Vector3f q = rot * p + t;
+    if (!(q.z() > 0)) continue;
+    const float u = fx * q.x() / q.z() + cx;
+    const float v = fy * q.y() / q.z() + cy;
+    if (!(u > 1 && v > 1 && u < umax && v < vmax)) continue;
+    const float intensity = Bilinear(img.image, u, v);
+    const float ix = Bilinear(img.gx, u, v), iy = Bilinear(img.gy, u, v);
+    const float r = intensity - ref.intensity[i];
+    buf->qx.push_back(q.x());
+    buf->qy.push_back(q.y());
+    buf->qz.push_back(q.z());
+    buf->r.push_back(r);
+    buf->gx.push_back(ix * fx);
+    buf->gy.push_back(iy * fy);
+    buf->d.push_back(1.0f / p.z());
+    buf->var.push_back(ref.idepth_var[i]);
+    const float depth_change = p.z() / q.z();
+    buf->usage += depth_change < 1 ? depth_change : 1;
+    if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
+      ++buf->good;
+    } else {
+      ++buf->bad;
+    }
+  }
+  buf->weight.resize(buf->size());
+}
+
+// calcWeightsAndResidual: variance-propagated photometric weights with Huber.
+double WeightsAndError(const Pose& frame_from_keyframe, const TrackerOptions& o, WarpBuffer* buf) {
+  const Eigen::Vector3d t = frame_from_keyframe.translation();
+  const float tx = static_cast<float>(t.x()), ty = static_cast<float>(t.y()),
+              tz = static_cast<float>(t.z());
+  const float noise2 = static_cast<float>(o.camera_pixel_noise2);
+  const float var_weight = static_cast<float>(o.var_weight);
+  const float huber_half = static_cast<float>(o.huber_d / 2);
+  double sum = 0;
+  const size_t n = buf->size();
+  for (size_t i = 0; i < n; ++i) {
+    const float px = buf->qx[i], py = buf->qy[i], pz = buf->qz[i], d = buf->d[i];
+    const float r = buf->r[i];
+    const float den = pz * pz * d;
+    const float g0 = (tx * pz - tz * px) / den;
+    const float g1 = (ty * pz - tz * py) / den;
+    const float drdd = buf->gx[i] * g0 + buf->gy[i] * g1;
+    const float w_p = 1.0f / (noise2 + var_weight * buf->var[i] * drdd * drdd);
+    const float weighted = std::fabs(r * std::sqrt(w_p));
+    const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
+    buf->weight[i] = w_h * w_p;
+    sum += static_cast<double>(w_h * w_p * r * r);
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
+// calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi).
+void NormalEquations(const WarpBuffer& buf, Mat6* a, Vec6* b) {
+  a->setZero();
+  b->setZero();
+  const size_t n = buf.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double z = 1.0 / buf.qz[i];
+    const double px = buf.qx[i], py = buf.qy[i];
+    const double gx = buf.gx[i], gy = buf.gy[i];
+    Vec6 j;
+    j[0] = z * gx;
+    j[1] = z * gy;
+    j[2] = -(px * gx + py * gy) * z * z;
+    j[3] = -px * py * z * z * gx - (1 + py * py * z * z) * gy;
+    j[4] = (1 + px * px * z * z) * gx + px * py * z * z * gy;
+    j[5] = (-py * gx + px * gy) * z;
+    const double w = buf.weight[i];
+    a->selfadjointView<Eigen::Upper>().rankUpdate(j, w);
+    *b += (w * buf.r[i]) * j;
+  }
+  *a = a->selfadjointView<Eigen::Upper>();
+}
+
+}  // namespace
+
+void TrackerOptions::Validate() const {
+  if (min_level < 0 || min_level >= kTrackerMaxLevels) {
+    BadOption("min_level", min_level, "in [0, 5]");
+  }
+  if (max_level <= min_level || max_level > kTrackerMaxLevels) {
+    BadOption("max_level", max_level, "in (min_level, 6]");
+  }
+  for (int l = 0; l < kTrackerMaxLevels; ++l) {
+    const std::string i = "[" + std::to_string(l) + "]";
+    if (max_iterations[l] < 0) BadOption("max_iterations" + i, max_iterations[l], ">= 0");
+    if (!(lambda_initial[l] >= 0 && std::isfinite(lambda_initial[l]))) {
+      BadOption("lambda_initial" + i, lambda_initial[l], "finite and >= 0");
+    }
+    if (!(convergence_eps[l] > 0 && convergence_eps[l] <= 1)) {
+      BadOption("convergence_eps" + i, convergence_eps[l], "in (0, 1]");
+    }
+    if (!(step_size_min[l] >= 0 && std::isfinite(step_size_min[l]))) {
+      BadOption("step_size_min" + i, step_size_min[l], "finite and >= 0");
+    }
+  }
+  auto pos = [](const char* name, double v) {
+    if (!(v > 0 && std::isfinite(v))) BadOption(name, v, "finite and > 0");
+  };
+  auto share = [](const char* name, double v) {
+    if (!(v >= 0 && v <= 1)) BadOption(name, v, "in [0, 1]");
+  };
+  if (!(lambda_success_fac > 0 && lambda_success_fac < 1)) {
+    BadOption("lambda_success_fac", lambda_success_fac, "in (0, 1)");
+  }
+  if (!(lambda_fail_fac > 1 && std::isfinite(lambda_fail_fac))) {
+    BadOption("lambda_fail_fac", lambda_fail_fac, "finite and > 1");
+  }
+  pos("huber_d", huber_d);
+  if (!(var_weight >= 0 && std::isfinite(var_weight))) {
+    BadOption("var_weight", var_weight, "finite and >= 0");
+  }
+  pos("camera_pixel_noise2", camera_pixel_noise2);
+  pos("max_diff_constant", max_diff_constant);
+  if (!(max_diff_grad_mult >= 0 && std::isfinite(max_diff_grad_mult))) {
+    BadOption("max_diff_grad_mult", max_diff_grad_mult, "finite and >= 0");
+  }
+  share("min_good_per_all", min_good_per_all);
+  share("min_good_per_all_absmin", min_good_per_all_absmin);
+  share("min_good_per_good", min_good_per_good);
+}
+
+const char* ToString(TrackingStatus status) {
+  switch (status) {
+    case TrackingStatus::kGood: return "good";
+    case TrackingStatus::kPoorQuality: return "poor_quality";
+    case TrackingStatus::kDiverged: return "diverged";
+    case TrackingStatus::kNoReference: return "no_reference";
+    case TrackingStatus::kDegenerate: return "degenerate";
+  }
+  return "?";
+}
+
+const char* ToString(StopReason reason) {
+  switch (reason) {
+    case StopReason::kNone: return "none";
+    case StopReason::kConverged: return "converged";
+    case StopReason::kStepTooSmall: return "step_too_small";
+    case StopReason::kMaxIterations: return "max_iterations";
+    case StopReason::kFailed: return "failed";
+  }
+  return "?";
+}
+
+std::string TrackingResult::Summary() const {
+  std::ostringstream s;
+  s << ToString(status) << " residual " << residual << " usage " << point_usage << " good "
+    << good_points << " bad " << bad_points << " of " << reference_points << " stop "
+    << ToString(final_stop) << " iterations";
+  for (int l = kTrackerMaxLevels - 1; l >= 0; --l) {
+    if (stop[l] != StopReason::kNone) s << " L" << l << ":" << iterations[l];
+  }
+  return s.str();
+}
+
+void LevelIntrinsics(const PinholeCamera& camera, int level, double* fx, double* fy, double* cx,
+                     double* cy) {
+  const double s = 1.0 / static_cast<double>(1 << level);
+  *fx = camera.fx * s;
+  *fy = camera.fy * s;
+  *cx = (camera.cx + 0.5) * s - 0.5;
+  *cy = (camera.cy + 0.5) * s - 0.5;
+}
+
+Pose Se3Exp(const Vec6& xi) {
+  const Eigen::Vector3d v = xi.head<3>(), w = xi.tail<3>();
+  const double theta2 = w.squaredNorm(), theta = std::sqrt(theta2);
+  Eigen::Matrix3d wx;
+  wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  double a, b, c;  // sin(t)/t, (1-cos t)/t^2, (t - sin t)/t^3
+  if (theta < 1e-5) {
+    a = 1 - theta2 / 6;
+    b = 0.5 - theta2 / 24;
+    c = 1.0 / 6 - theta2 / 120;
+  } else {
+    a = std::sin(theta) / theta;
+    b = (1 - std::cos(theta)) / theta2;
+    c = (theta - std::sin(theta)) / (theta2 * theta);
+  }
+  const Eigen::Matrix3d wx2 = wx * wx;
+  Pose t = Pose::Identity();
+  t.linear() = Eigen::Matrix3d::Identity() + a * wx + b * wx2;
+  t.translation() = (Eigen::Matrix3d::Identity() + b * wx + c * wx2) * v;
+  return t;
+}
+
+FramePyramid::FramePyramid(const cv::Mat& image, int num_levels) {
+  if (image.empty() || image.type() != CV_8UC1) {
+    throw std::invalid_argument("FramePyramid: image must be CV_8UC1");
+  }
+  if (num_levels < 1) throw std::invalid_argument("FramePyramid: levels must be >= 1");
+  levels.resize(static_cast<size_t>(num_levels));
+  for (int l = 0; l < num_levels; ++l) {
+    Level& lv = levels[static_cast<size_t>(l)];
+    if (l == 0) {
+      image.convertTo(lv.image, CV_32FC1);
+    } else {
+      lv.image = Downsample(levels[static_cast<size_t>(l - 1)].image);
+    }
+    lv.width = lv.image.cols;
+    lv.height = lv.image.rows;
+    lv.gx = cv::Mat::zeros(lv.height, lv.width, CV_32FC1);
+    lv.gy = cv::Mat::zeros(lv.height, lv.width, CV_32FC1);
+    for (int y = 1; y + 1 < lv.height; ++y) {
+      const float* up = lv.image.ptr<float>(y - 1);
+      const float* row = lv.image.ptr<float>(y);
+      const float* down = lv.image.ptr<float>(y + 1);
+      float* gx = lv.gx.ptr<float>(y);
+      float* gy = lv.gy.ptr<float>(y);
+      for (int x = 1; x + 1 < lv.width; ++x) {
+        gx[x] = 0.5f * (row[x + 1] - row[x - 1]);
+        gy[x] = 0.5f * (down[x] - up[x]);
+      }
+    }
+  }
+}
+
+TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera,
+                                     int num_levels) {
+  if (num_levels < 1 || num_levels > kTrackerMaxLevels) {
+    throw std::invalid_argument("TrackingReference: levels must be in [1, 6]");
+  }
+  const int w = keyframe.width(), h = keyframe.height();
+  if (w != camera.width || h != camera.height ||
+      keyframe.map.size() != static_cast<size_t>(w) * h) {
+    throw std::invalid_argument("TrackingReference: keyframe size does not match the camera");
+  }
+  const FramePyramid images(keyframe.image, num_levels);
+  // Inverse depth and variance pyramid (-1 = none).
+  std::vector<float> idepth(static_cast<size_t>(w) * h, -1), var(idepth.size(), -1);
+  for (size_t i = 0; i < idepth.size(); ++i) {
+    const MapPoint& p = keyframe.map[i];
+    if (IsPublishedPoint(p)) {
+      idepth[i] = p.idepth_smoothed;
+      var[i] = p.idepth_var_smoothed;
+    }
+  }
+  int lw = w, lh = h;
+  levels_.resize(static_cast<size_t>(num_levels));
+  for (int l = 0; l < num_levels; ++l) {
+    if (l > 0) {
+      const int nw = lw / 2, nh = lh / 2;
+      std::vector<float> nd(static_cast<size_t>(nw) * nh, -1), nv(nd.size(), -1);
+      for (int y = 0; y < nh; ++y) {
+        for (int x = 0; x < nw; ++x) {
+          double ivar_sum = 0, idepth_sum = 0;
+          int count = 0;
+          for (int k = 0; k < 4; ++k) {
+            const size_t s = static_cast<size_t>(2 * y + k / 2) * lw + (2 * x + k % 2);
+            if (var[s] > 0) {
+              const double ivar = 1.0 / var[s];
+              ivar_sum += ivar;
+              idepth_sum += ivar * idepth[s];
+              ++count;
+            }
+          }
+          if (count > 0) {
+            const size_t di = static_cast<size_t>(y) * nw + x;
+            nd[di] = static_cast<float>(idepth_sum / ivar_sum);
+            nv[di] = static_cast<float>(count / ivar_sum);
+          }
+        }
+      }
+      idepth.swap(nd);
+      var.swap(nv);
+      lw = nw;
+      lh = nh;
+    }
+    Level& lv = levels_[static_cast<size_t>(l)];
+    lv.width = lw;
+    lv.height = lh;
+    LevelIntrinsics(camera, l, &lv.fx, &lv.fy, &lv.cx, &lv.cy);
+    const cv::Mat& img = images.levels[static_cast<size_t>(l)].image;
+    for (int y = 0; y < lh; ++y) {
+      for (int x = 0; x < lw; ++x) {
+        const size_t i = static_cast<size_t>(y) * lw + x;
+        if (!(var[i] > 0 && idepth[i] > 0 && std::isfinite(idepth[i]))) continue;
+        const float z = 1.0f / idepth[i];
+        lv.points.emplace_back(static_cast<float>((x - lv.cx) / lv.fx) * z,
+                               static_cast<float>((y - lv.cy) / lv.fy) * z, z);
+        lv.intensity.push_back(img.at<float>(y, x));
+        lv.idepth_var.push_back(var[i]);
+      }
+    }
+  }
+}
+
+SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options)
+    : camera_(camera), options_(options) {
+  camera.Validate();
+  options.Validate();
+}
+
+TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::Mat& frame_image,
+                                 const Pose& initial) const {
+  if (frame_image.empty() || frame_image.type() != CV_8UC1 || frame_image.cols != camera_.width ||
+      frame_image.rows != camera_.height) {
+    throw std::invalid_argument("SE3Tracker::Track: the frame must be CV_8UC1 " +
+                                std::to_string(camera_.width) + "x" +
+                                std::to_string(camera_.height));
+  }
+  return Track(reference, FramePyramid(frame_image, options_.max_level), initial);
+}
+
+TrackingResult SE3Tracker::Track(const TrackingReference& reference, const FramePyramid& frame,
+                                 const Pose& initial) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrackerOptions& o = options_;
+  if (reference.levels() < o.max_level || static_cast<int>(frame.levels.size()) < o.max_level) {
+    throw std::invalid_argument("SE3Tracker::Track: reference and frame need " +
+                                std::to_string(o.max_level) + " pyramid levels");
+  }
+  if (frame.levels[0].width != camera_.width || frame.levels[0].height != camera_.height) {
+    throw std::invalid_argument("SE3Tracker::Track: frame size does not match the camera");
+  }
+  TrackingResult result;
+  result.frame_from_keyframe = initial;
+  result.stop.fill(StopReason::kNone);
+  auto finish = [&](TrackingStatus status) {
+    result.status = status;
+    result.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count();
+    return result;
+  };
+  result.reference_points = static_cast<int>(reference.level(o.min_level).points.size());
+  {
+    const TrackingReference::Level& finest = reference.level(o.min_level);
+    const double min_points = o.min_good_per_all_absmin * finest.width * finest.height;
+    if (finest.points.empty() || result.reference_points < min_points) {
+      return finish(TrackingStatus::kNoReference);
+    }
+  }
+
+  Pose pose = initial;
+  WarpBuffer buf;
+  double last_error = 0;
+  for (int lvl = o.max_level - 1; lvl >= o.min_level; --lvl) {
+    const TrackingReference::Level& ref = reference.level(lvl);
+    const FramePyramid::Level& img = frame.levels[static_cast<size_t>(lvl)];
+    const double min_in_view = o.min_good_per_all_absmin * img.width * img.height;
+    result.stop[lvl] = StopReason::kFailed;
+    result.final_stop = StopReason::kFailed;
+    WarpResiduals(ref, img, pose, o, &buf);
+    if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
+      return finish(TrackingStatus::kDiverged);
+    }
+    last_error = WeightsAndError(pose, o, &buf);
+    double lambda = o.lambda_initial[lvl];
+    StopReason stop = StopReason::kMaxIterations;
+    int iteration = 0;
+    for (; iteration < o.max_iterations[lvl]; ++iteration) {
+      Mat6 a;
+      Vec6 b;
+      NormalEquations(buf, &a, &b);
+      if (!a.allFinite() || !b.allFinite() || !(a.diagonal().minCoeff() > 0)) {
+        result.iterations[lvl] = iteration;
+        return finish(TrackingStatus::kDegenerate);
+      }
+      bool done = false;
+      for (int tries = 1;; ++tries) {
+        Mat6 damped = a;
+        for (int k = 0; k < 6; ++k) damped(k, k) *= 1 + lambda;
+        const Vec6 inc = damped.ldlt().solve(-b);
+        if (!inc.allFinite()) {
+          result.iterations[lvl] = iteration;
+          return finish(TrackingStatus::kDegenerate);
+        }
+        const Pose candidate = Se3Exp(inc) * pose;
+        WarpBuffer next;
+        WarpResiduals(ref, img, candidate, o, &next);
+        if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
+          result.iterations[lvl] = iteration;
+          return finish(TrackingStatus::kDiverged);
+        }
+        const double error = WeightsAndError(candidate, o, &next);
+        if (error < last_error) {
+          pose = candidate;
+          buf = std::move(next);
+          if (error / last_error > o.convergence_eps[lvl]) {
+            stop = StopReason::kConverged;
+            done = true;
+          }
+          last_error = error;
+          lambda = lambda <= 0.2 ? 0 : lambda * o.lambda_success_fac;
+          break;
+        }
+        if (!(inc.dot(inc) > o.step_size_min[lvl])) {
+          stop = StopReason::kStepTooSmall;
+          done = true;
+          break;
+        }
+        lambda = lambda == 0 ? 0.2 : lambda * std::pow(o.lambda_fail_fac, tries);
+      }
+      if (done) {
+        ++iteration;
+        break;
+      }
+    }
+    result.iterations[lvl] = iteration;
+    result.stop[lvl] = stop;
+    result.final_stop = stop;
+    result.frame_from_keyframe = pose;
+    result.residual = last_error;
+    result.good_points = buf.good;
+    result.bad_points = buf.bad;
+    result.point_usage = buf.usage / static_cast<double>(ref.points.size());
+  }
+  const FramePyramid::Level& finest = frame.levels[static_cast<size_t>(o.min_level)];
+  const double good = result.good_points, bad = result.bad_points;
+  const bool was_good = good / (finest.width * static_cast<double>(finest.height)) >
+                            o.min_good_per_all &&
+                        good / std::max(1.0, good + bad) > o.min_good_per_good;
+  return finish(was_good ? TrackingStatus::kGood : TrackingStatus::kPoorQuality);
+}
+
+}  // namespace fdm

@@ -1,0 +1,249 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// SE3Tracker on rendered frames (tools/lib/renderer.h): a keyframe with its
+// ground-truth inverse depth on the semi-dense pixels, a second frame
+// rendered at a known motion; the tracker must recover the motion.
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "fpga_depth_mapper/depth_propagation.h"
+#include "fpga_depth_mapper/tracker.h"
+#include "lib/renderer.h"
+
+namespace fdm {
+namespace {
+
+cv::Mat Quantize(const cv::Mat& radiance) {
+  cv::Mat out(radiance.rows, radiance.cols, CV_8UC1);
+  for (int y = 0; y < radiance.rows; ++y) {
+    for (int x = 0; x < radiance.cols; ++x) {
+      out.at<uint8_t>(y, x) = static_cast<uint8_t>(
+          std::min(255.0, std::max(0.0, std::round(static_cast<double>(radiance.at<float>(y, x))))));
+    }
+  }
+  return out;
+}
+
+Pose Motion(double tx, double ty, double tz, double rx_deg, double ry_deg, double rz_deg) {
+  const double k = M_PI / 180;
+  Pose p = Pose::Identity();
+  p.linear() = (Eigen::AngleAxisd(rz_deg * k, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(ry_deg * k, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rx_deg * k, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  p.translation() = Eigen::Vector3d(tx, ty, tz);
+  return p;
+}
+
+double RotationErrorRad(const Pose& a, const Pose& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+double TranslationError(const Pose& a, const Pose& b) {
+  return (a.translation() - b.translation()).norm();
+}
+
+// One rendered scene (desk, 640x480): the keyframe (GT inverse depth, variance 1e-4 (1/m)^2
+// on pixels with LSD-SLAM's gradient threshold) and a renderer for frames.
+class TrackerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    setup_ = new render::SceneSetup(render::BuildScene("desk", 1, 4));
+    camera_ = render::DefaultCamera(640, 480);
+    render::RenderOptions ro;
+    ro.supersample = 2;
+    renderer_ = new render::Renderer(setup_->scene, camera_, ro);
+    keyframe_pose_ = setup_->trajectory.At(0.5);
+    keyframe_ = new Keyframe();
+    keyframe_->image = Quantize(renderer_->RenderRadiance(keyframe_pose_, 0));
+    keyframe_->camera_to_world = keyframe_pose_;
+    const cv::Mat depth = renderer_->RenderDepth(keyframe_pose_);
+    const std::vector<float> grad = MaxGradients(keyframe_->image);
+    keyframe_->map.assign(static_cast<size_t>(camera_.width) * camera_.height, EmptyMapPoint());
+    for (int y = 0; y < camera_.height; ++y) {
+      for (int x = 0; x < camera_.width; ++x) {
+        const size_t i = static_cast<size_t>(y) * camera_.width + x;
+        const float d = depth.at<float>(y, x);
+        if (!(std::isfinite(d) && d > 0) || grad[i] <= 5) continue;
+        MapPoint& m = keyframe_->map[i];
+        m = MakeHypothesis(1.0f / d, 1e-4f, 20.0f);
+        m.idepth_smoothed = 1.0f / d;
+        m.idepth_var_smoothed = 1e-4f;
+      }
+    }
+    reference_ = new TrackingReference(*keyframe_, camera_, TrackerOptions().max_level);
+  }
+  static void TearDownTestSuite() {
+    delete reference_;
+    delete keyframe_;
+    delete renderer_;
+    delete setup_;
+  }
+  // The frame at keyframe_from_frame = motion; returns frame_from_keyframe.
+  static cv::Mat FrameAt(const Pose& keyframe_from_frame, int index) {
+    // The keyframe's jitter pattern (index 0) for every frame: the renderer's
+    // supersampling jitter is then not a noise between frames.
+    (void)index;
+    return Quantize(renderer_->RenderRadiance(keyframe_pose_ * keyframe_from_frame, 0));
+  }
+
+  static render::SceneSetup* setup_;
+  static PinholeCamera camera_;
+  static render::Renderer* renderer_;
+  static Pose keyframe_pose_;
+  static Keyframe* keyframe_;
+  static TrackingReference* reference_;
+};
+render::SceneSetup* TrackerTest::setup_ = nullptr;
+PinholeCamera TrackerTest::camera_;
+render::Renderer* TrackerTest::renderer_ = nullptr;
+Pose TrackerTest::keyframe_pose_ = Pose::Identity();
+Keyframe* TrackerTest::keyframe_ = nullptr;
+TrackingReference* TrackerTest::reference_ = nullptr;
+
+TEST_F(TrackerTest, ReferenceHasSemiDensePointsOnEveryLevel) {
+  for (int l = 0; l < reference_->levels(); ++l) {
+    const auto& lv = reference_->level(l);
+    EXPECT_GT(lv.points.size(), static_cast<size_t>(lv.width * lv.height / 4)) << "level " << l;
+  }
+}
+
+TEST_F(TrackerTest, RecoversKnownMotions) {
+  // Frame-to-frame motions of a hand-held camera at 30 fps and more.
+  const Pose motions[] = {
+      Motion(0.01, 0, 0, 0, 0, 0),          Motion(0, 0.01, 0.01, 0, 0, 0),
+      Motion(0, 0, 0, 0.5, 0, 0),           Motion(0, 0, 0, 0, 0.5, 0.3),
+      Motion(0.02, -0.01, 0.015, 0.4, -0.6, 0.5), Motion(-0.03, 0.02, -0.02, -1.0, 0.8, -0.5),
+  };
+  // The finest level of LSD-SLAM's defaults is level 1 (half resolution),
+  // its convergence test 0.999; level 0 and 0.99999 give the 1e-4 accuracy
+  // that the rendered images allow (the minimum of the error lies ~4e-5
+  // from the truth: anti-aliasing and 8-bit quantisation).
+  TrackerOptions options;
+  options.min_level = 0;
+  options.convergence_eps.fill(0.99999);
+  SE3Tracker tracker(camera_, options);
+  int index = 1;
+  for (const Pose& m : motions) {
+    const cv::Mat frame = FrameAt(m, index++);
+    const Pose truth = m.inverse();
+    const TrackingResult r = tracker.Track(*reference_, frame, Pose::Identity());
+    ASSERT_TRUE(r.ok()) << r.Summary();
+    EXPECT_LT(RotationErrorRad(r.frame_from_keyframe, truth), 1e-4) << r.Summary();
+    EXPECT_LT(TranslationError(r.frame_from_keyframe, truth), 1e-4) << r.Summary();
+    EXPECT_GT(r.point_usage, 0.8);
+    EXPECT_GT(r.good_points, r.bad_points);
+  }
+}
+
+TEST_F(TrackerTest, DefaultLevelsRecoverMotionToAFewTenThousandths) {
+  SE3Tracker tracker(camera_);
+  const Pose m = Motion(0.02, -0.01, 0.015, 0.4, -0.6, 0.5);
+  const TrackingResult r = tracker.Track(*reference_, FrameAt(m, 7), Pose::Identity());
+  ASSERT_TRUE(r.ok()) << r.Summary();
+  std::cout << "640x480, default levels: " << r.Summary() << ", " << r.ms << " ms\n";
+  EXPECT_LT(RotationErrorRad(r.frame_from_keyframe, m.inverse()), 5e-4) << r.Summary();
+  EXPECT_LT(TranslationError(r.frame_from_keyframe, m.inverse()), 5e-4) << r.Summary();
+  EXPECT_EQ(r.stop[0], StopReason::kNone);  // level 0 not run by default
+  EXPECT_NE(r.stop[1], StopReason::kNone);
+}
+
+// Convergence basin (desk scene, depths 0.6-2.9 m, 640x480, LSD-SLAM's
+// default levels 4..1): from an initial estimate off by 8 cm and 4 degrees
+// the tracker converges; the test also shows that it does not from far
+// enough away, so that the basin is a real limit.
+TEST_F(TrackerTest, ConvergenceBasin) {
+  SE3Tracker tracker(camera_);
+  const Pose m = Motion(0.01, 0.0, 0.01, 0.3, 0.3, 0.0);
+  const cv::Mat frame = FrameAt(m, 9);
+  const Pose truth = m.inverse();
+  const Pose errors[] = {Motion(0.08, 0, 0, 0, 0, 0), Motion(0, 0.08, 0, 0, 0, 0),
+                         Motion(0, 0, 0.08, 0, 0, 0), Motion(0, 0, 0, 4, 0, 0),
+                         Motion(0, 0, 0, 0, 4, 0),    Motion(0, 0, 0, 0, 0, 4),
+                         Motion(0.05, -0.05, 0, 2, 2, 0)};
+  for (const Pose& e : errors) {
+    const TrackingResult r = tracker.Track(*reference_, frame, e * truth);
+    ASSERT_TRUE(r.ok()) << r.Summary();
+    EXPECT_LT(RotationErrorRad(r.frame_from_keyframe, truth), 1e-3) << r.Summary();
+    EXPECT_LT(TranslationError(r.frame_from_keyframe, truth), 2e-3) << r.Summary();
+  }
+  const TrackingResult far = tracker.Track(*reference_, frame, Motion(0, 0, 0, 0, 25, 0) * truth);
+  EXPECT_FALSE(far.ok() && RotationErrorRad(far.frame_from_keyframe, truth) < 1e-3)
+      << far.Summary();
+}
+
+TEST_F(TrackerTest, BlankImageIsAFailureNotAnException) {
+  SE3Tracker tracker(camera_);
+  const cv::Mat blank(camera_.height, camera_.width, CV_8UC1, cv::Scalar(128));
+  TrackingResult r;
+  ASSERT_NO_THROW(r = tracker.Track(*reference_, blank, Pose::Identity()));
+  EXPECT_FALSE(r.ok()) << r.Summary();
+  EXPECT_EQ(r.status, TrackingStatus::kDegenerate) << r.Summary();
+}
+
+TEST_F(TrackerTest, EmptyKeyframeIsNoReference) {
+  Keyframe empty = *keyframe_;
+  empty.map.assign(empty.map.size(), EmptyMapPoint());
+  const TrackingReference ref(empty, camera_, 5);
+  SE3Tracker tracker(camera_);
+  const TrackingResult r = tracker.Track(ref, keyframe_->image, Pose::Identity());
+  EXPECT_EQ(r.status, TrackingStatus::kNoReference);
+}
+
+TEST_F(TrackerTest, MotionOutOfViewDiverges) {
+  SE3Tracker tracker(camera_);
+  // 3 m sideways: nothing of the keyframe is in view.
+  const TrackingResult r =
+      tracker.Track(*reference_, FrameAt(Pose::Identity(), 11), Motion(30, 0, 0, 0, 0, 0));
+  EXPECT_EQ(r.status, TrackingStatus::kDiverged) << r.Summary();
+}
+
+TEST_F(TrackerTest, SameInputSamePoseBitForBit) {
+  SE3Tracker tracker(camera_);
+  const cv::Mat frame = FrameAt(Motion(0.01, 0.01, 0, 0.2, 0.1, 0), 12);
+  const TrackingResult a = tracker.Track(*reference_, frame, Pose::Identity());
+  const TrackingResult b = tracker.Track(*reference_, frame, Pose::Identity());
+  EXPECT_EQ(0, std::memcmp(a.frame_from_keyframe.data(), b.frame_from_keyframe.data(),
+                           sizeof(double) * 16));
+  EXPECT_EQ(a.residual, b.residual);
+}
+
+TEST(TrackerOptionsTest, ValidateNamesTheBadOption) {
+  TrackerOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  o.max_level = 1;
+  o.min_level = 1;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o = TrackerOptions();
+  o.huber_d = 0;
+  try {
+    o.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("huber_d"), std::string::npos);
+  }
+  o = TrackerOptions();
+  o.convergence_eps[2] = 1.5;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+}
+
+TEST(Se3ExpTest, SmallAndLargeAngles) {
+  Eigen::Matrix<double, 6, 1> xi;
+  xi << 0.1, -0.2, 0.3, 0, 0, 0;
+  EXPECT_LT((Se3Exp(xi).translation() - xi.head<3>()).norm(), 1e-15);
+  xi << 0, 0, 0, 0, 0, M_PI / 2;
+  const Pose p = Se3Exp(xi);
+  EXPECT_NEAR(p.linear()(1, 0), 1.0, 1e-12);
+  EXPECT_TRUE(IsValidPose(p));
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
