@@ -23,6 +23,7 @@ namespace {
 void Usage(std::ostream& out) {
   out << "usage: evaluate_depth --result OUT --dataset DIR [--panels DIR (default OUT/eval)]\n"
          "                      [--no-panels] [--max-depth M] [--tolerance S] [--csv FILE]\n"
+         "                      [--depth-scale S]\n"
          "  --result OUT     offline_mapper output folder (camera.txt, keyframes.txt, depth/)\n"
          "  --dataset DIR    TUM-layout dataset with depth.txt (ground truth)\n"
          "  --panels DIR     where the per-keyframe PNG panels and overview.png go\n"
@@ -30,7 +31,9 @@ void Usage(std::ostream& out) {
          "  --max-depth M    ground truth beyond M metres counts as unknown; colour scale ends at "
          "M\n"
          "  --tolerance S    max keyframe / ground-truth time difference (default 0.02 s)\n"
-         "  --csv FILE       per-keyframe statistics as CSV\n";
+         "  --csv FILE       per-keyframe statistics as CSV\n"
+         "  --depth-scale S  multiply the estimate by S first (the Sim3 scale that\n"
+         "                   evaluate_trajectory prints, for maps of arbitrary scale)\n";
 }
 
 bool ParseNumber(const std::string& flag, const std::string& text, double* value) {
@@ -77,6 +80,12 @@ int main(int argc, char** argv) {
       if (!value(&v) || !ParseNumber(a, v, &options.max_depth)) return 2;
     } else if (a == "--tolerance") {
       if (!value(&v) || !ParseNumber(a, v, &options.association_tolerance)) return 2;
+    } else if (a == "--depth-scale") {
+      if (!value(&v) || !ParseNumber(a, v, &options.depth_scale)) return 2;
+      if (!(options.depth_scale > 0)) {
+        std::cerr << "evaluate_depth: --depth-scale must be > 0\n";
+        return 2;
+      }
     } else {
       std::cerr << "evaluate_depth: unknown argument '" << a << "'\n";
       Usage(std::cerr);

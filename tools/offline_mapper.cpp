@@ -6,9 +6,14 @@
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S]
+//                  [--poses given|refine|track]
 //
-// Poses come from the dataset's groundtruth.txt and are metric; keyframes are
-// not rescaled. Ground-truth depth is read only with --init gt.
+// Poses come from the dataset's groundtruth.txt and are metric (--poses
+// given, default), are refined against the keyframe by direct tracking with
+// the given pose as prior (refine), or are tracked from the images alone
+// (track: groundtruth.txt may be absent; LSD-SLAM's random first keyframe,
+// arbitrary scale). Keyframes are not rescaled. Ground-truth depth is read
+// only with --init gt.
 // Exit codes: 0 ok, 1 runtime error, 2 bad arguments.
 #include <unistd.h>
 
@@ -37,11 +42,12 @@ constexpr const char* kUsage =
     "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
     "                      [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]\n"
     "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
-    "                      [--no-preview] [--quiet]\n"
+    "                      [--poses given|refine|track] [--refine-max-translation M]\n"
+    "                      [--refine-max-rotation DEG] [--no-preview] [--quiet]\n"
     "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
     "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
     "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
-    "                         map.ply, preview/, raw/ with --dump-raw)\n"
+    "                         map.ply, trajectory.txt, preview/, raw/ with --dump-raw)\n"
     "  --backend NAME         map-update backend (default emulation)\n"
     "  --mode MODE            emulation mode (default parallel)\n"
     "  --threads N            emulation threads, 0 = all cores (default 0)\n"
@@ -51,6 +57,12 @@ constexpr const char* kUsage =
     "                         hypotheses), random (LSD-SLAM), gt (from GT depth, evaluation aid)\n"
     "  --init-from-gt-depth   same as --init gt\n"
     "  --seed S               seed of --init random (default 1)\n"
+    "  --poses MODE           given (default: groundtruth.txt as it is), refine (direct\n"
+    "                         tracking against the keyframe, the given pose as prior), track\n"
+    "                         (images only; groundtruth.txt may be absent; default --init random)\n"
+    "  --refine-max-translation M, --refine-max-rotation DEG\n"
+    "                         refine: a tracked pose farther from the given one is not used\n"
+    "                         (defaults 0.05 m, 2 deg)\n"
     "  --kf-dist-weight, --kf-usage-weight, --tracking-residual\n"
     "                         LSD-SLAM's KFDistWeight (4), KFUsageWeight (3) and the tracking\n"
     "                         residual of the variance model (1)\n";
@@ -61,6 +73,9 @@ struct Args {
   long frames = -1;
   bool dump_raw = false, previews = true, quiet = false;
   fdm::InitMode init = fdm::InitMode::kEmpty;
+  bool init_given = false;
+  fdm::PoseMode poses = fdm::PoseMode::kGiven;
+  double refine_max_translation = 0.05, refine_max_rotation = 2.0;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
 };
@@ -137,8 +152,21 @@ Args ParseArgs(int argc, char** argv) {
       } catch (const std::invalid_argument& e) {
         throw BadArgs(std::string("--init: ") + e.what());
       }
+      a.init_given = true;
     } else if (f == "--init-from-gt-depth") {
       a.init = fdm::InitMode::kGroundTruth;
+      a.init_given = true;
+    } else if (f == "--poses") {
+      const std::string v = value();
+      try {
+        a.poses = fdm::ParsePoseMode(v);
+      } catch (const std::invalid_argument& e) {
+        throw BadArgs(std::string("--poses: ") + e.what());
+      }
+    } else if (f == "--refine-max-translation") {
+      a.refine_max_translation = ParseDouble(f, value());
+    } else if (f == "--refine-max-rotation") {
+      a.refine_max_rotation = ParseDouble(f, value());
     } else if (f == "--seed") {
       a.seed = static_cast<uint32_t>(ParseInt(f, value(), 0));
     } else if (f == "--kf-dist-weight") {
@@ -153,6 +181,13 @@ Args ParseArgs(int argc, char** argv) {
   }
   if (a.dataset.empty()) throw BadArgs("--dataset is required");
   if (a.out.empty()) throw BadArgs("--out is required");
+  if (a.poses == fdm::PoseMode::kTrack && !a.init_given) a.init = fdm::InitMode::kRandom;
+  if (a.poses == fdm::PoseMode::kTrack && a.init == fdm::InitMode::kEmpty) {
+    throw BadArgs("--poses track needs --init random or gt (an empty first keyframe has no depth to track against)");
+  }
+  if (!(a.refine_max_translation > 0) || !(a.refine_max_rotation > 0)) {
+    throw BadArgs("--refine-max-translation and --refine-max-rotation must be > 0");
+  }
   return a;
 }
 
@@ -193,7 +228,9 @@ double Density(const fdm::Keyframe& kf) {
 }
 
 int Run(const Args& args) {
-  const fdm::TumDataset dataset(args.dataset);
+  fdm::DatasetOptions dataset_options;
+  dataset_options.require_poses = args.poses != fdm::PoseMode::kTrack;
+  const fdm::TumDataset dataset(args.dataset, dataset_options);
   if (dataset.size() == 0) throw std::runtime_error(args.dataset + ": no frames with poses");
   if (args.init == fdm::InitMode::kGroundTruth && !dataset.has_depth()) {
     throw std::runtime_error(args.dataset + ": --init gt needs depth.txt (ground-truth depth)");
@@ -210,6 +247,9 @@ int Run(const Args& args) {
   options.kf_dist_weight = args.kf_dist_weight;
   options.kf_usage_weight = args.kf_usage_weight;
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
+  options.pose_mode = args.poses;
+  options.refine_max_translation = args.refine_max_translation;
+  options.refine_max_rotation_deg = args.refine_max_rotation;
   fdm::DepthMapper mapper(dataset.camera(), options, backend);
 
   fdm::OutputOptions out_options;
@@ -220,10 +260,12 @@ int Run(const Args& args) {
   if (!args.quiet) {
     std::cerr << "offline_mapper: " << total << " frames of " << args.dataset << ", camera "
               << dataset.camera().ToString() << ", backend " << backend->Name() << ", init "
-              << fdm::ToString(args.init) << "\n";
+              << fdm::ToString(args.init) << ", poses " << fdm::ToString(args.poses) << "\n";
   }
   Progress progress(total, args.quiet);
-  std::vector<double> update_ms, update_cpu_ms;
+  std::vector<double> update_ms, update_cpu_ms, tracking_ms;
+  std::vector<fdm::TimedPose> trajectory;
+  size_t tracked = 0, refine_fell_back = 0, lost = 0;
   double last_ms = 0;
   size_t fallbacks = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -245,6 +287,11 @@ int Run(const Args& args) {
     const fdm::FrameResult r = mapper.ProcessFrame(frame);
     const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const auto kf = mapper.current_keyframe();
+    if (r.tracking_ran) tracking_ms.push_back(r.tracking.ms);
+    tracked += r.pose_outcome == fdm::PoseOutcome::kTracked ? 1 : 0;
+    refine_fell_back += r.pose_outcome == fdm::PoseOutcome::kRefineFellBack ? 1 : 0;
+    lost += r.pose_outcome == fdm::PoseOutcome::kLost ? 1 : 0;
+    if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});
     if (r.mapped) {
       last_ms = r.update.wall_ms;
       update_ms.push_back(r.update.wall_ms);
@@ -263,6 +310,12 @@ int Run(const Args& args) {
       row.point_usage = r.point_usage;
       row.backend = r.update.backend;
       row.fell_back = r.update.fell_back;
+      if (r.tracking_ran) {
+        row.tracking_ms = r.tracking.ms;
+        row.tracking_residual = r.tracking.residual;
+        row.tracking_usage = r.tracking.point_usage;
+      }
+      row.pose_outcome = fdm::ToString(r.pose_outcome);
       writer.AddStats(row);
     }
     progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, Density(*kf));
@@ -271,6 +324,10 @@ int Run(const Args& args) {
   mapper.Finish();
   const auto keyframes = mapper.all_keyframes();
   const int64_t vertices = writer.WriteKeyframes(keyframes);
+  fdm::WriteTrajectory(args.out + "/trajectory.txt", trajectory,
+                       "fpga_depth_mapper trajectory (poses " + fdm::ToString(args.poses) +
+                           "): timestamp tx ty tz qx qy qz qw (camera-to-world), one line per "
+                           "mapped frame");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -282,12 +339,14 @@ int Run(const Args& args) {
   std::printf(
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
-      "fallbacks=%zu seconds=%.1f backend=%s out=%s\n",
+      "fallbacks=%zu seconds=%.1f backend=%s poses=%s tracked=%zu refine_fell_back=%zu lost=%zu "
+      "median_tracking_ms=%.2f out=%s\n",
       total, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
-      fallbacks, seconds, backend->Name().c_str(), args.out.c_str());
+      fallbacks, seconds, backend->Name().c_str(), fdm::ToString(args.poses).c_str(), tracked,
+      refine_fell_back, lost, Percentile(tracking_ms, 0.5), args.out.c_str());
   return 0;
 }
 

@@ -70,6 +70,10 @@ void WriteDepthPng(const std::string& file, const cv::Mat& depth_m);
 struct DatasetOptions {
   double association_tolerance = 0.02;  ///< s, max |pose stamp - image stamp|
   bool undistort = true;                ///< undistort images when camera.txt has distortion
+  /// false: groundtruth.txt may be absent (tracking from images alone);
+  /// then every image of rgb.txt is a frame with an identity pose and
+  /// has_poses() is false. When the file exists it is used as always.
+  bool require_poses = true;
 };
 
 /// A TUM-layout dataset: frames associated with poses (and depth, if any).
@@ -86,6 +90,8 @@ class TumDataset {
   const std::vector<DatasetFrame>& frames() const { return frames_; }
   size_t size() const { return frames_.size(); }
   bool has_depth() const { return has_depth_; }
+  /// False if groundtruth.txt was absent (DatasetOptions::require_poses).
+  bool has_poses() const { return has_poses_; }
   /// Images of rgb.txt dropped because no pose lies within the association
   /// tolerance (they are not in frames()). The reader never prints.
   size_t frames_without_pose() const { return frames_without_pose_; }
@@ -103,6 +109,7 @@ class TumDataset {
   PinholeCamera input_camera_, camera_;
   std::vector<DatasetFrame> frames_;
   bool has_depth_ = false;
+  bool has_poses_ = true;
   size_t frames_without_pose_ = 0;
   cv::Mat map1_, map2_;  // undistortion maps, empty if none
 };

@@ -18,6 +18,7 @@
 #include "fpga_depth_mapper/keyframe.h"
 #include "fpga_depth_mapper/map_update_backend.h"
 #include "fpga_depth_mapper/pose.h"
+#include "fpga_depth_mapper/tracker.h"
 #include "hw/kernel/param_block.h"
 
 namespace fdm {
@@ -30,6 +31,26 @@ enum class InitMode {
 /// "empty" / "random" / "gt"; throws std::invalid_argument otherwise.
 InitMode ParseInitMode(const std::string& name);
 std::string ToString(InitMode mode);
+
+/// Where the pose of a frame comes from.
+enum class PoseMode {
+  kGiven,   ///< Frame::camera_to_world as it is (default)
+  kRefine,  ///< tracked against the keyframe with the given pose as prior
+  kTrack,   ///< tracked from images alone; Frame::camera_to_world is ignored
+};
+/// "given" / "refine" / "track"; throws std::invalid_argument otherwise.
+PoseMode ParsePoseMode(const std::string& name);
+std::string ToString(PoseMode mode);
+
+/// What happened to the pose of a frame.
+enum class PoseOutcome {
+  kGiven,            ///< pose mode given: the given pose was used
+  kFirst,            ///< the first frame (keyframe) of refine or track: given or identity
+  kTracked,          ///< refine or track: the tracked pose was used
+  kRefineFellBack,   ///< refine: tracking failed or left the prior; the given pose was used
+  kLost,             ///< track: tracking failed; the frame was kept out of the map
+};
+const char* ToString(PoseOutcome outcome);
 
 struct MappingOptions {
   /// Algorithm thresholds (LSD-SLAM defaults); size, intrinsics and pose
@@ -63,6 +84,14 @@ struct MappingOptions {
   double min_frame_interval = 0.0;
   double reset_on_time_jump_back = 1.0;
 
+  /// Pose source (PoseMode) and the tracker of refine and track.
+  PoseMode pose_mode = PoseMode::kGiven;
+  TrackerOptions tracker;
+  /// refine: a tracked pose farther than this from the given one (camera
+  /// centre distance, m; rotation angle, degrees) is not used.
+  double refine_max_translation = 0.05;
+  double refine_max_rotation_deg = 2.0;
+
   /// Keep at most this many keyframes in all_keyframes() (the oldest
   /// finalized ones are dropped; each holds a 24-byte-per-pixel map), 0 = all.
   /// The offline mapper keeps all; a live node should bound it.
@@ -92,6 +121,12 @@ struct FrameResult {
   bool reset = false;
   double keyframe_ms = 0;        ///< time of initialization / finalize + propagation, if new_keyframe
   int propagated_points = 0;     ///< valid points of the new keyframe after propagation, if new_keyframe
+  /// The pose used for this frame (given, refined or tracked; for a lost
+  /// frame the tracker's estimate, which was not used).
+  Pose camera_to_world = Pose::Identity();
+  PoseOutcome pose_outcome = PoseOutcome::kGiven;
+  bool tracking_ran = false;     ///< refine / track: the tracker ran (tracking valid)
+  TrackingResult tracking;
 };
 
 /// Not thread-safe: calls must be serialized. Keyframes handed out
@@ -107,6 +142,9 @@ class DepthMapper {
 
   /// Processes one frame. Throws std::invalid_argument (wrong size or type,
   /// non-finite pose, stale timestamp) with the mapper state unchanged.
+  /// With PoseMode kRefine / kTrack the frame is first tracked against the
+  /// current keyframe (FrameResult::tracking); a failed track is counted in
+  /// the result, never thrown.
   FrameResult ProcessFrame(const Frame& frame);
 
   /// Finalizes the current keyframe (fill holes + regularize, as LSD-SLAM's

@@ -5,6 +5,7 @@
 //   depth/<ts>.png        16-bit, 5000 per metre, 0 = unknown: every keyframe in its final state
 //   keyframes.txt         "timestamp depth/<ts>.png tx ty tz qx qy qz qw" (camera-to-world)
 //   stats.csv             one row per map update (header row first)
+//   trajectory.txt        TUM trajectory of the poses used (given, refined or tracked)
 //   map.ply               binary little-endian PLY of all keyframes' published points,
 //                         world frame: float x y z intensity variance
 //                         (variance = of the smoothed inverse depth, 1/m^2)
@@ -51,6 +52,11 @@ struct StatsRow {
   double point_usage = 0;
   std::string backend;
   bool fell_back = false;
+  // Tracking (pose modes refine / track; 0 and "given" in mode given).
+  double tracking_ms = 0;
+  double tracking_residual = 0;
+  double tracking_usage = 0;
+  std::string pose_outcome = "given";  ///< ToString(PoseOutcome)
 };
 /// The header row of stats.csv (no newline).
 std::string StatsCsvHeader();

@@ -20,6 +20,10 @@ Pose PoseFromTranslationQuaternion(double tx, double ty, double tz, double qx,
                                    double qy, double qz, double qw,
                                    double unit_tolerance = 1e-3);
 
+/// The nearest pose with an exactly orthonormal rotation (through a
+/// normalized quaternion): long products of poses drift from orthonormality.
+Pose Orthonormalized(const Pose& pose);
+
 /// True if every entry is finite and the rotation is orthonormal.
 bool IsValidPose(const Pose& pose, std::string* why = nullptr);
 

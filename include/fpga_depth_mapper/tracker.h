@@ -121,8 +121,10 @@ class TrackingReference {
  public:
   /// camera: the undistorted camera of the keyframe image. Uses the
   /// published points (IsPublishedPoint) with their smoothed inverse depth
-  /// and variance.
-  TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera, int levels);
+  /// and variance. Levels below first_level get no points (they are not
+  /// tracked on: TrackerOptions::min_level).
+  TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera, int levels,
+                    int first_level = 0);
   /// Points at a level: position in keyframe coordinates, intensity, variance
   /// of the inverse depth.
   struct Level {
@@ -143,11 +145,12 @@ struct FramePyramid {
   struct Level {
     int width = 0, height = 0;
     cv::Mat image;  ///< CV_32FC1
-    cv::Mat gx, gy; ///< central differences, CV_32FC1 (0 at the border)
+    cv::Mat gx, gy; ///< central differences, CV_32FC1 (0 at the border); empty below
+                    ///< first_gradient_level
   };
   std::vector<Level> levels;
   /// image: CV_8UC1. Throws std::invalid_argument on a wrong type.
-  FramePyramid(const cv::Mat& image, int levels);
+  FramePyramid(const cv::Mat& image, int levels, int first_gradient_level = 0);
 };
 
 /// Camera intrinsics of pyramid level `level` (LSD-SLAM: f / 2^l,

@@ -435,8 +435,12 @@ TumDataset::TumDataset(const std::string& folder, const DatasetOptions& options)
 
   const std::vector<NumberedPath> images = ReadNumberedPathList(rgb_file);
   if (images.empty()) FailFile(rgb_file, "no images listed");
-  const std::vector<TimedPose> poses = ReadTrajectory(gt_file);
-  if (poses.empty()) FailFile(gt_file, "no poses listed");
+  has_poses_ = options_.require_poses || fs::exists(gt_file);
+  std::vector<TimedPose> poses;
+  if (has_poses_) {
+    poses = ReadTrajectory(gt_file);
+    if (poses.empty()) FailFile(gt_file, "no poses listed");
+  }
   std::vector<NumberedPath> depths;
   if (fs::exists(depth_file)) depths = ReadNumberedPathList(depth_file);
 
@@ -452,17 +456,19 @@ TumDataset::TumDataset(const std::string& folder, const DatasetOptions& options)
       Fail(rgb_file, im.line, "image does not exist: " + Quote(im.entry.path));
     }
     const double t = im.entry.timestamp;
-    const size_t pi = Nearest(poses, t, [](const TimedPose& p) { return p.timestamp; });
-    const double dt = std::abs(poses[pi].timestamp - t);
-    if (dt > tol) {
-      ++frames_without_pose_;
-      continue;
-    }
     DatasetFrame f;
     f.timestamp = t;
     f.image_path = path;
-    f.camera_to_world = poses[pi].camera_to_world;
-    f.pose_time_offset = dt;
+    if (has_poses_) {
+      const size_t pi = Nearest(poses, t, [](const TimedPose& p) { return p.timestamp; });
+      const double dt = std::abs(poses[pi].timestamp - t);
+      if (dt > tol) {
+        ++frames_without_pose_;
+        continue;
+      }
+      f.camera_to_world = poses[pi].camera_to_world;
+      f.pose_time_offset = dt;
+    }
     if (!depths.empty()) {
       const size_t di = Nearest(depths, t, [](const NumberedPath& p) { return p.entry.timestamp; });
       if (std::abs(depths[di].entry.timestamp - t) <= tol) {

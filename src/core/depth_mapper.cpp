@@ -105,6 +105,33 @@ std::string ToString(InitMode mode) {
   return "?";
 }
 
+PoseMode ParsePoseMode(const std::string& name) {
+  if (name == "given") return PoseMode::kGiven;
+  if (name == "refine") return PoseMode::kRefine;
+  if (name == "track") return PoseMode::kTrack;
+  throw std::invalid_argument("unknown pose mode '" + name + "' (expected given, refine or track)");
+}
+
+std::string ToString(PoseMode mode) {
+  switch (mode) {
+    case PoseMode::kGiven: return "given";
+    case PoseMode::kRefine: return "refine";
+    case PoseMode::kTrack: return "track";
+  }
+  return "?";
+}
+
+const char* ToString(PoseOutcome outcome) {
+  switch (outcome) {
+    case PoseOutcome::kGiven: return "given";
+    case PoseOutcome::kFirst: return "first";
+    case PoseOutcome::kTracked: return "tracked";
+    case PoseOutcome::kRefineFellBack: return "refine_fell_back";
+    case PoseOutcome::kLost: return "lost";
+  }
+  return "?";
+}
+
 void MappingOptions::Validate() const {
   auto bad = [](const std::string& name, double v, const char* need) {
     std::ostringstream s;
@@ -137,6 +164,14 @@ void MappingOptions::Validate() const {
   finite_pos("params.min_depth", params.min_depth);
   finite_pos("params.max_var", params.max_var);
   finite_pos("params.var_random_init_initial", params.var_random_init_initial);
+  tracker.Validate();
+  finite_pos("refine_max_translation", refine_max_translation);
+  finite_pos("refine_max_rotation_deg", refine_max_rotation_deg);
+  if (pose_mode == PoseMode::kTrack && init_mode == InitMode::kEmpty) {
+    throw std::invalid_argument(
+        "MappingOptions: pose mode track needs a first keyframe with depth to track against: "
+        "init mode random (LSD-SLAM) or gt, not empty");
+  }
 }
 
 struct DepthMapper::Impl {
@@ -156,6 +191,19 @@ struct DepthMapper::Impl {
   double scale = 0;
 
   ParamBlock ScaledParams() const { return KeyframeParams(options.params, scale); }
+
+  // Tracking state of refine / track (PoseMode).
+  std::unique_ptr<SE3Tracker> tracker;
+  bool has_used = false, has_prev_used = false;
+  Pose last_used = Pose::Identity(), prev_used = Pose::Identity(), last_given = Pose::Identity();
+
+  // The map side of ProcessFrame for a frame whose pose is decided; usage
+  // >= 0 replaces the projected point usage of keyframe selection (the
+  // tracker's pointUsage).
+  FrameResult MapFrame(const Frame& frame, double usage, FrameResult result);
+  // Tracks `frame` for refine / track; fills result's pose fields and
+  // returns the pose to map with, or false if the frame is lost.
+  bool PoseFrame(const Frame& frame, FrameResult* result, double* usage);
 
   void ValidateFrame(const Frame& frame, bool first) const;
   std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
@@ -304,6 +352,7 @@ DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& opti
   impl_->camera = camera;
   impl_->options = options;
   impl_->backend = std::move(backend);
+  impl_->tracker.reset(new SE3Tracker(camera, options.tracker));
 }
 
 DepthMapper::~DepthMapper() = default;
@@ -338,6 +387,85 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     result.reset = true;
   }
 
+  result.camera_to_world = frame.camera_to_world;
+  if (m.options.pose_mode == PoseMode::kGiven) return m.MapFrame(frame, -1, result);
+  double usage = -1;
+  if (!m.PoseFrame(frame, &result, &usage)) {
+    m.has_last = true;
+    m.last_timestamp = frame.timestamp;
+    return result;
+  }
+  Frame posed = frame;
+  posed.camera_to_world = result.camera_to_world;
+  const Pose given = frame.camera_to_world;
+  result = m.MapFrame(posed, usage, result);
+  m.prev_used = m.last_used;
+  m.has_prev_used = m.has_used;
+  m.last_used = result.camera_to_world;
+  m.has_used = true;
+  m.last_given = given;
+  return result;
+}
+
+bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, double* usage) {
+  const bool track = options.pose_mode == PoseMode::kTrack;
+  if (keyframes.empty()) {
+    result->pose_outcome = PoseOutcome::kFirst;
+    result->camera_to_world = track ? Pose::Identity() : frame.camera_to_world;
+    return true;
+  }
+  const Keyframe& kf = *keyframes.back();
+  Pose init_world;
+  if (!track) {
+    // The given pose's motion since the last frame, from the last pose used.
+    init_world = Orthonormalized(last_used * (last_given.inverse() * frame.camera_to_world));
+  } else if (has_prev_used) {
+    init_world = Orthonormalized(last_used * (prev_used.inverse() * last_used));  // constant velocity
+  } else {
+    init_world = last_used;
+  }
+  const TrackingReference reference(kf, camera, options.tracker.max_level,
+                                    options.tracker.min_level);
+  result->tracking =
+      tracker->Track(reference, frame.image, init_world.inverse() * kf.camera_to_world);
+  result->tracking_ran = true;
+  const TrackingResult& t = result->tracking;
+  const Pose tracked_world = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
+  if (!track) {
+    const Pose diff = frame.camera_to_world.inverse() * tracked_world;
+    const double angle_deg = Eigen::AngleAxisd(diff.linear()).angle() * 180.0 / M_PI;
+    const bool close = diff.translation().norm() <= options.refine_max_translation &&
+                       angle_deg <= options.refine_max_rotation_deg;
+    if (t.ok() && close) {
+      result->camera_to_world = tracked_world;
+      result->pose_outcome = PoseOutcome::kTracked;
+      *usage = t.point_usage;
+    } else {
+      result->camera_to_world = frame.camera_to_world;
+      result->pose_outcome = PoseOutcome::kRefineFellBack;
+    }
+    return true;
+  }
+  // LSD-SLAM: lost if diverged, or not good once the initialization phase is over.
+  const bool failed = t.status == TrackingStatus::kDiverged ||
+                      t.status == TrackingStatus::kDegenerate ||
+                      t.status == TrackingStatus::kNoReference;
+  const bool lost =
+      failed || (static_cast<int>(keyframes.size()) > options.initialization_phase_count && !t.ok());
+  result->camera_to_world = tracked_world;
+  if (lost) {
+    result->pose_outcome = PoseOutcome::kLost;
+    result->keyframe_id = kf.id;
+    has_prev_used = false;  // no velocity across a lost frame
+    return false;
+  }
+  result->pose_outcome = PoseOutcome::kTracked;
+  *usage = t.point_usage;
+  return true;
+}
+
+FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameResult result) {
+  Impl& m = *this;
   const auto t0 = std::chrono::steady_clock::now();
   if (m.keyframes.empty()) {
     auto kf = m.MakeKeyframe(frame);
@@ -356,9 +484,15 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   }
 
   const Keyframe& kf = *m.keyframes.back();
-  const KeyframeDecision decision =
-      DecideKeyframe(kf, m.camera, frame.camera_to_world, static_cast<int>(m.keyframes.size()),
-                     SelectionOptions(m.options));
+  const KeyframeSelectionOptions selection = SelectionOptions(m.options);
+  KeyframeDecision decision = DecideKeyframe(kf, m.camera, frame.camera_to_world,
+                                             static_cast<int>(m.keyframes.size()), selection);
+  if (usage >= 0) {  // the tracker's pointUsage, as LSD-SLAM
+    decision.usage = usage;
+    decision.score = KeyframeScore((kf.camera_to_world.inverse() * frame.camera_to_world).translation(),
+                                   kf.mean_idepth, usage, selection);
+    decision.new_keyframe = kf.num_mapped >= selection.min_updates && decision.score > decision.threshold;
+  }
   result.keyframe_score = decision.score;
   result.point_usage = decision.usage;
   const Pose frame_from_keyframe = frame.camera_to_world.inverse() * kf.camera_to_world;
@@ -431,10 +565,12 @@ void DepthMapper::Reset() {
   m.has_last = false;
   m.last_timestamp = 0;
   m.scale = 0;
+  m.has_used = m.has_prev_used = false;
 }
 
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
+  impl_->tracker.reset(new SE3Tracker(impl_->camera, options.tracker));
   impl_->options = options;
 }
 

@@ -53,7 +53,8 @@ void WriteImage(const std::string& file, const cv::Mat& image) {
 
 std::string StatsCsvHeader() {
   return "frame_timestamp,keyframe_timestamp,update_ms,modelled_hw_ms,points_scanned,"
-         "valid_points,keyframe_id,scan_steps,keyframe_score,point_usage,backend,fell_back";
+         "valid_points,keyframe_id,scan_steps,keyframe_score,point_usage,backend,fell_back,"
+         "tracking_ms,tracking_residual,tracking_usage,pose_outcome";
 }
 
 std::string FormatStatsRow(const StatsRow& r) {
@@ -65,7 +66,11 @@ std::string FormatStatsRow(const StatsRow& r) {
     << r.valid_points << "," << r.keyframe_id << "," << r.scan_steps << ",";
   s.precision(5);
   s << r.keyframe_score << "," << r.point_usage << "," << r.backend << ","
-    << (r.fell_back ? 1 : 0);
+    << (r.fell_back ? 1 : 0) << ",";
+  s.precision(3);
+  s << r.tracking_ms << ",";
+  s.precision(5);
+  s << r.tracking_residual << "," << r.tracking_usage << "," << r.pose_outcome;
   return s.str();
 }
 

@@ -43,4 +43,11 @@ bool IsValidPose(const Pose& pose, std::string* why) {
   return true;
 }
 
+Pose Orthonormalized(const Pose& pose) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::Quaterniond(pose.linear()).normalized().toRotationMatrix();
+  p.translation() = pose.translation();
+  return p;
+}
+
 }  // namespace fdm

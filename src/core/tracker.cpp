@@ -51,13 +51,16 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 // Points of the reference in view at one pose (calcResidualAndBuffers).
+struct WarpPoint {
+  float qx, qy, qz, r, gx, gy, d, var, weight;
+};
 struct WarpBuffer {
-  std::vector<float> qx, qy, qz, r, gx, gy, d, var, weight;
+  std::vector<WarpPoint> p;
   int good = 0, bad = 0;
   double usage = 0;
-  size_t size() const { return r.size(); }
+  size_t size() const { return p.size(); }
   void Clear() {
-    for (auto* v : {&qx, &qy, &qz, &r, &gx, &gy, &d, &var, &weight}) v->clear();
+    p.clear();
     good = bad = 0;
     usage = 0;
   }
@@ -84,14 +87,7 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
     const float intensity = Bilinear(img.image, u, v);
     const float ix = Bilinear(img.gx, u, v), iy = Bilinear(img.gy, u, v);
     const float r = intensity - ref.intensity[i];
-    buf->qx.push_back(q.x());
-    buf->qy.push_back(q.y());
-    buf->qz.push_back(q.z());
-    buf->r.push_back(r);
-    buf->gx.push_back(ix * fx);
-    buf->gy.push_back(iy * fy);
-    buf->d.push_back(1.0f / p.z());
-    buf->var.push_back(ref.idepth_var[i]);
+    buf->p.push_back({q.x(), q.y(), q.z(), r, ix * fx, iy * fy, 1.0f / p.z(), ref.idepth_var[i], 0});
     const float depth_change = p.z() / q.z();
     buf->usage += depth_change < 1 ? depth_change : 1;
     if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
@@ -100,7 +96,6 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
       ++buf->bad;
     }
   }
-  buf->weight.resize(buf->size());
 }
 
 // calcWeightsAndResidual: variance-propagated photometric weights with Huber.
@@ -114,42 +109,55 @@ double WeightsAndError(const Pose& frame_from_keyframe, const TrackerOptions& o,
   double sum = 0;
   const size_t n = buf->size();
   for (size_t i = 0; i < n; ++i) {
-    const float px = buf->qx[i], py = buf->qy[i], pz = buf->qz[i], d = buf->d[i];
-    const float r = buf->r[i];
+    WarpPoint& w = buf->p[i];
+    const float px = w.qx, py = w.qy, pz = w.qz, d = w.d;
+    const float r = w.r;
     const float den = pz * pz * d;
     const float g0 = (tx * pz - tz * px) / den;
     const float g1 = (ty * pz - tz * py) / den;
-    const float drdd = buf->gx[i] * g0 + buf->gy[i] * g1;
-    const float w_p = 1.0f / (noise2 + var_weight * buf->var[i] * drdd * drdd);
+    const float drdd = w.gx * g0 + w.gy * g1;
+    const float w_p = 1.0f / (noise2 + var_weight * w.var * drdd * drdd);
     const float weighted = std::fabs(r * std::sqrt(w_p));
     const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
-    buf->weight[i] = w_h * w_p;
+    w.weight = w_h * w_p;
     sum += static_cast<double>(w_h * w_p * r * r);
   }
   return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }
 
 // calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi).
+// Upper triangle accumulated in double, points in reference order.
 void NormalEquations(const WarpBuffer& buf, Mat6* a, Vec6* b) {
-  a->setZero();
-  b->setZero();
-  const size_t n = buf.size();
-  for (size_t i = 0; i < n; ++i) {
-    const double z = 1.0 / buf.qz[i];
-    const double px = buf.qx[i], py = buf.qy[i];
-    const double gx = buf.gx[i], gy = buf.gy[i];
-    Vec6 j;
+  double acc[21] = {0}, bb[6] = {0};
+  for (const WarpPoint& p : buf.p) {
+    const double z = 1.0 / p.qz;
+    const double px = p.qx, py = p.qy;
+    const double gx = p.gx, gy = p.gy;
+    const double zz = z * z;
+    double j[6];
     j[0] = z * gx;
     j[1] = z * gy;
-    j[2] = -(px * gx + py * gy) * z * z;
-    j[3] = -px * py * z * z * gx - (1 + py * py * z * z) * gy;
-    j[4] = (1 + px * px * z * z) * gx + px * py * z * z * gy;
+    j[2] = -(px * gx + py * gy) * zz;
+    j[3] = -px * py * zz * gx - (1 + py * py * zz) * gy;
+    j[4] = (1 + px * px * zz) * gx + px * py * zz * gy;
     j[5] = (-py * gx + px * gy) * z;
-    const double w = buf.weight[i];
-    a->selfadjointView<Eigen::Upper>().rankUpdate(j, w);
-    *b += (w * buf.r[i]) * j;
+    const double w = p.weight;
+    int k = 0;
+    for (int r = 0; r < 6; ++r) {
+      const double wr = w * j[r];
+      for (int c = r; c < 6; ++c) acc[k++] += wr * j[c];
+      bb[r] += wr * p.r;
+    }
   }
-  *a = a->selfadjointView<Eigen::Upper>();
+  int k = 0;
+  for (int r = 0; r < 6; ++r) {
+    for (int c = r; c < 6; ++c) {
+      (*a)(r, c) = acc[k];
+      (*a)(c, r) = acc[k];
+      ++k;
+    }
+    (*b)[r] = bb[r];
+  }
 }
 
 }  // namespace
@@ -264,7 +272,7 @@ Pose Se3Exp(const Vec6& xi) {
   return t;
 }
 
-FramePyramid::FramePyramid(const cv::Mat& image, int num_levels) {
+FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradient_level) {
   if (image.empty() || image.type() != CV_8UC1) {
     throw std::invalid_argument("FramePyramid: image must be CV_8UC1");
   }
@@ -279,6 +287,7 @@ FramePyramid::FramePyramid(const cv::Mat& image, int num_levels) {
     }
     lv.width = lv.image.cols;
     lv.height = lv.image.rows;
+    if (l < first_gradient_level) continue;
     lv.gx = cv::Mat::zeros(lv.height, lv.width, CV_32FC1);
     lv.gy = cv::Mat::zeros(lv.height, lv.width, CV_32FC1);
     for (int y = 1; y + 1 < lv.height; ++y) {
@@ -296,7 +305,7 @@ FramePyramid::FramePyramid(const cv::Mat& image, int num_levels) {
 }
 
 TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera,
-                                     int num_levels) {
+                                     int num_levels, int first_level) {
   if (num_levels < 1 || num_levels > kTrackerMaxLevels) {
     throw std::invalid_argument("TrackingReference: levels must be in [1, 6]");
   }
@@ -305,7 +314,14 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
       keyframe.map.size() != static_cast<size_t>(w) * h) {
     throw std::invalid_argument("TrackingReference: keyframe size does not match the camera");
   }
-  const FramePyramid images(keyframe.image, num_levels);
+  if (first_level < 0 || first_level >= num_levels) {
+    throw std::invalid_argument("TrackingReference: first_level must be in [0, levels)");
+  }
+  std::vector<cv::Mat> images(static_cast<size_t>(num_levels));
+  keyframe.image.convertTo(images[0], CV_32FC1);
+  for (int l = 1; l < num_levels; ++l) {
+    images[static_cast<size_t>(l)] = Downsample(images[static_cast<size_t>(l - 1)]);
+  }
   // Inverse depth and variance pyramid (-1 = none).
   std::vector<float> idepth(static_cast<size_t>(w) * h, -1), var(idepth.size(), -1);
   for (size_t i = 0; i < idepth.size(); ++i) {
@@ -350,7 +366,8 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
     lv.width = lw;
     lv.height = lh;
     LevelIntrinsics(camera, l, &lv.fx, &lv.fy, &lv.cx, &lv.cy);
-    const cv::Mat& img = images.levels[static_cast<size_t>(l)].image;
+    if (l < first_level) continue;  // no points below the finest level tracked
+    const cv::Mat& img = images[static_cast<size_t>(l)];
     for (int y = 0; y < lh; ++y) {
       for (int x = 0; x < lw; ++x) {
         const size_t i = static_cast<size_t>(y) * lw + x;
@@ -379,7 +396,8 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::M
                                 std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height));
   }
-  return Track(reference, FramePyramid(frame_image, options_.max_level), initial);
+  return Track(reference, FramePyramid(frame_image, options_.max_level, options_.min_level),
+               initial);
 }
 
 TrackingResult SE3Tracker::Track(const TrackingReference& reference, const FramePyramid& frame,
@@ -412,7 +430,9 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
   }
 
   Pose pose = initial;
-  WarpBuffer buf;
+  WarpBuffer buf, next;
+  buf.p.reserve(reference.level(o.min_level).points.size());
+  next.p.reserve(buf.p.capacity());
   double last_error = 0;
   for (int lvl = o.max_level - 1; lvl >= o.min_level; --lvl) {
     const TrackingReference::Level& ref = reference.level(lvl);
@@ -445,8 +465,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
           result.iterations[lvl] = iteration;
           return finish(TrackingStatus::kDegenerate);
         }
-        const Pose candidate = Se3Exp(inc) * pose;
-        WarpBuffer next;
+        const Pose candidate = Orthonormalized(Se3Exp(inc) * pose);
         WarpResiduals(ref, img, candidate, o, &next);
         if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
           result.iterations[lvl] = iteration;
@@ -455,7 +474,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
         const double error = WeightsAndError(candidate, o, &next);
         if (error < last_error) {
           pose = candidate;
-          buf = std::move(next);
+          std::swap(buf, next);
           if (error / last_error > o.convergence_eps[lvl]) {
             stop = StopReason::kConverged;
             done = true;

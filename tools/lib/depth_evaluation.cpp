@@ -300,8 +300,9 @@ ResultEvaluation EvaluateResultFolder(const std::string& result_dir, const std::
     ke.gt_timestamp = gt_list[static_cast<size_t>(gi)].timestamp;
     ke.gt_file = Join(dataset_dir, gt_list[static_cast<size_t>(gi)].path);
 
-    const cv::Mat est = ReadDepthPng(ke.depth_file);
+    cv::Mat est = ReadDepthPng(ke.depth_file);
     CheckMapSize(est, camera, ke.depth_file, result_camera_file);
+    if (options.depth_scale != 1.0) est *= options.depth_scale;
     cv::Mat gt = ReadDepthPng(ke.gt_file);
     CheckMapSize(gt, camera, ke.gt_file, dataset_camera_file + " (undistorted)");
     if (options.max_depth > 0) {

@@ -105,6 +105,9 @@ struct EvaluationOptions {
   std::string panel_dir;
   /// Upper end of the error colour scale (errors above it are saturated).
   double error_scale_max = 0.10;
+  /// The estimated depth is multiplied by this before it is compared (the
+  /// scale of a Sim3 alignment for maps of arbitrary scale, --poses track).
+  double depth_scale = 1.0;
   /// Called after each keyframe (index, count) for progress output.
   std::function<void(size_t, size_t)> progress;
 };
