@@ -29,6 +29,12 @@ const char* const kUsage =
     "  --exposure-drift A  relative gain drift amplitude, [0, 1) (default 0)\n"
     "  --motion-blur N     sub-frame poses averaged over half a frame period (default 1 = off)\n"
     "  --threads T         row-parallel render threads (default 1)\n"
+    "  --pose-jitter DEG,M independent per-frame noise on the written groundtruth.txt, sigma per\n"
+    "                      axis of the rotation (deg) and translation (m), e.g. 0.3,0.003\n"
+    "                      (mocap-like); the images stay exact, the exact poses go to\n"
+    "                      groundtruth_exact.txt\n"
+    "  --pose-drift DEG,M  random-walk drift on groundtruth.txt (odometry-like), sigma per axis\n"
+    "                      of the increment over one second, deg/sqrt(s) and m/sqrt(s)\n"
     "  --preview FILE.png  contact sheet: first / middle / last frame and depth\n"
     "Intrinsics: fx = fy = 525 * W / 640, cx = (W - 1) / 2, cy = (H - 1) / 2, no distortion.\n";
 
@@ -110,6 +116,18 @@ fdm::render::DatasetJob ParseArgs(int argc, char** argv) {
       job.render.motion_blur = static_cast<int>(ParseInt(flag, value, 1, 64));
     } else if (flag == "--threads") {
       job.render.threads = static_cast<int>(ParseInt(flag, value, 1, 256));
+    } else if (flag == "--pose-jitter" || flag == "--pose-drift") {
+      const size_t comma = value.find(',');
+      if (comma == std::string::npos) throw UsageError(flag + " expects DEG,M, got '" + value + "'");
+      const double deg = ParseDouble(flag, value.substr(0, comma));
+      const double m = ParseDouble(flag, value.substr(comma + 1));
+      if (flag == "--pose-jitter") {
+        job.pose_noise.jitter_rotation_deg = deg;
+        job.pose_noise.jitter_translation_m = m;
+      } else {
+        job.pose_noise.drift_rotation_deg = deg;
+        job.pose_noise.drift_translation_m = m;
+      }
     } else if (flag == "--preview") {
       job.preview = value;
     } else {

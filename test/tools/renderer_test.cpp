@@ -346,6 +346,81 @@ TEST(RendererDataset, WarpingWithGroundTruthReproducesTheNextFrames) {
   }
 }
 
+double AngleDeg(const Pose& a, const Pose& b) {
+  return Eigen::AngleAxisd((a.linear().transpose() * b.linear()).eval()).angle() * 180.0 / M_PI;
+}
+
+TEST(RendererPoseNoise, JitterHasTheStatedSigmaAndLeavesTheImagesExact) {
+  DatasetJob job;
+  job.scene = "room";
+  job.frames = 4;
+  job.width = 80;
+  job.height = 60;
+  job.render.supersample = 1;
+  job.out = TempDir("noise_exact");
+  RenderDataset(job, nullptr);
+  const std::string exact = job.out;
+  job.pose_noise.jitter_rotation_deg = 0.3;
+  job.pose_noise.jitter_translation_m = 0.003;
+  job.out = TempDir("noise_jitter");
+  RenderDataset(job, nullptr);
+  const TumDataset a(exact), b(job.out);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(ReadBytes(a.frames()[i].image_path), ReadBytes(b.frames()[i].image_path));
+  }
+  const auto exact_poses = ReadTrajectory(exact + "/groundtruth.txt");
+  const auto written_exact = ReadTrajectory(job.out + "/groundtruth_exact.txt");
+  const auto noisy = ReadTrajectory(job.out + "/groundtruth.txt");
+  ASSERT_EQ(exact_poses.size(), written_exact.size());
+  ASSERT_EQ(exact_poses.size(), noisy.size());
+  for (size_t i = 0; i < exact_poses.size(); ++i) {
+    EXPECT_TRUE(exact_poses[i].camera_to_world.matrix() == written_exact[i].camera_to_world.matrix());
+    EXPECT_FALSE(exact_poses[i].camera_to_world.matrix() == noisy[i].camera_to_world.matrix());
+  }
+  // Many draws: per-axis sigma as stated, independent per frame.
+  PoseNoise jitter;
+  jitter.jitter_rotation_deg = 0.3;
+  jitter.jitter_translation_m = 0.003;
+  PoseNoiseGenerator gen(jitter, 7);
+  const Pose exact_pose = Pose::Identity();
+  double sum_t2 = 0, sum_r2 = 0, sum_corr = 0;
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const Pose p = gen.Apply(exact_pose, 1.0 / 30);
+    sum_t2 += p.translation().squaredNorm();
+    sum_r2 += std::pow(AngleDeg(exact_pose, p), 2);
+    sum_corr += p.translation().dot(previous);
+    previous = p.translation();
+  }
+  EXPECT_NEAR(std::sqrt(sum_t2 / (3 * n)), 0.003, 0.0002);
+  EXPECT_NEAR(std::sqrt(sum_r2 / (3 * n)), 0.3, 0.02);
+  EXPECT_LT(std::abs(sum_corr / n), 0.1 * 3 * 0.003 * 0.003);  // independent frames
+}
+
+TEST(RendererPoseNoise, DriftIsARandomWalk) {
+  PoseNoise drift;
+  drift.drift_translation_m = 0.01;  // per sqrt(s)
+  // Over 100 walks of 25 s the spread grows as sqrt(t): ~5 cm per axis.
+  double sum2_1 = 0, sum2_25 = 0;
+  for (int w = 0; w < 100; ++w) {
+    PoseNoiseGenerator gen(drift, 100 + w);
+    Pose p;
+    for (int i = 1; i <= 750; ++i) {
+      p = gen.Apply(Pose::Identity(), 1.0 / 30);
+      if (i == 30) sum2_1 += p.translation().squaredNorm();
+    }
+    sum2_25 += p.translation().squaredNorm();
+  }
+  const double s1 = std::sqrt(sum2_1 / 300), s25 = std::sqrt(sum2_25 / 300);
+  EXPECT_NEAR(s1, 0.01, 0.002);
+  EXPECT_NEAR(s25, 0.05, 0.01);
+  PoseNoise bad;
+  bad.drift_rotation_deg = -1;
+  EXPECT_THROW(bad.Validate(), std::invalid_argument);
+}
+
 TEST(RendererImages, WarpHoldsWithNoiseBlurAndGainWithinTheNoise) {
   const PinholeCamera cam = DefaultCamera(160, 120);
   const SceneSetup setup = BuildScene("desk", 2, 2);

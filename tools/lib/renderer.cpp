@@ -994,6 +994,51 @@ void DatasetJob::Validate() const {
           "fps must be in (0, 10000], got " + Num(fps));
   DefaultCamera(width, height);
   render.Validate();
+  pose_noise.Validate();
+}
+
+void PoseNoise::Validate() const {
+  auto check = [](const char* name, double v) {
+    Require(std::isfinite(v) && v >= 0 && v < 90,
+            std::string("pose noise ") + name + " must be finite, >= 0 and < 90, got " + Num(v));
+  };
+  check("jitter_rotation_deg", jitter_rotation_deg);
+  check("jitter_translation_m", jitter_translation_m);
+  check("drift_rotation_deg", drift_rotation_deg);
+  check("drift_translation_m", drift_translation_m);
+}
+
+PoseNoiseGenerator::PoseNoiseGenerator(const PoseNoise& noise, uint64_t seed)
+    : noise_(noise), state_(Mix64(seed ^ 0x9053A015EULL)) {
+  noise.Validate();
+}
+
+double PoseNoiseGenerator::Gaussian() {
+  // Box-Muller on a SplitMix-style hash sequence (platform independent).
+  state_ = Mix64(state_ + 0x9E3779B97F4A7C15ULL);
+  const uint64_t h = state_;
+  const double u1 = (static_cast<double>(h >> 32) + 1.0) / 4294967297.0;  // (0, 1)
+  const double u2 = static_cast<double>(h & 0xFFFFFFFFULL) / 4294967296.0;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * kPi * u2);
+}
+
+Pose PoseNoiseGenerator::Apply(const Pose& exact, double dt) {
+  const double deg = kPi / 180.0;
+  auto vec = [this](double sigma) {
+    Eigen::Vector3d v;
+    for (int k = 0; k < 3; ++k) v[k] = sigma * Gaussian();
+    return v;
+  };
+  const double s = std::sqrt(std::max(0.0, dt));
+  drift_rotation_ += vec(noise_.drift_rotation_deg * deg * s);
+  drift_translation_ += vec(noise_.drift_translation_m * s);
+  const Eigen::Vector3d w = drift_rotation_ + vec(noise_.jitter_rotation_deg * deg);
+  const Eigen::Vector3d t = drift_translation_ + vec(noise_.jitter_translation_m);
+  Pose p = exact;
+  const double angle = w.norm();
+  if (angle > 0) p.linear() = exact.linear() * Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  p.translation() = exact.translation() + t;
+  return p;
 }
 
 namespace {
@@ -1072,7 +1117,15 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
        << " exposure-drift " << options.exposure_drift << " motion-blur " << options.motion_blur
        << "\n"
        << setup.description;
+  if (job.pose_noise.Active()) {
+    desc << "\npose noise on groundtruth.txt (exact poses in groundtruth_exact.txt): jitter "
+         << job.pose_noise.jitter_rotation_deg << " deg " << job.pose_noise.jitter_translation_m
+         << " m, drift " << job.pose_noise.drift_rotation_deg << " deg/sqrt(s) "
+         << job.pose_noise.drift_translation_m << " m/sqrt(s) (sigma per axis)";
+  }
   TumWriter writer(job.out, camera, desc.str());
+  PoseNoiseGenerator pose_noise(job.pose_noise, job.seed);
+  std::vector<TimedPose> exact_poses;
 
   DatasetSummary sum;
   sum.min_depth = kInf;
@@ -1114,7 +1167,12 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
       rot_sum += RotationAngleDeg(previous, frame.camera_to_world);
     }
     previous = frame.camera_to_world;
-    writer.AddFrame(job.start_time + t, frame.image, frame.camera_to_world, png_depth);
+    Pose written = frame.camera_to_world;
+    if (job.pose_noise.Active()) {
+      written = pose_noise.Apply(frame.camera_to_world, i == 0 ? 0.0 : 1.0 / job.fps);
+      exact_poses.push_back({job.start_time + t, frame.camera_to_world});
+    }
+    writer.AddFrame(job.start_time + t, frame.image, written, png_depth);
     gains << FormatTimestamp(job.start_time + t) << " " << std::setprecision(9) << frame.gain << "\n";
     if (progress) {
       *progress << "frame " << (i + 1) << "/" << job.frames << "  " << std::fixed
@@ -1127,6 +1185,11 @@ DatasetSummary RenderDataset(const DatasetJob& job, std::ostream* progress) {
     }
   }
   writer.Close();
+  if (job.pose_noise.Active()) {
+    WriteTrajectory(job.out + "/groundtruth_exact.txt", exact_poses,
+                    "fpga_depth_mapper render_dataset: the exact poses of the images (groundtruth.txt "
+                    "carries pose noise)\ncamera-to-world of the optical frame");
+  }
   if (options.exposure_drift > 0) {
     const std::string file = job.out + "/exposure.txt";
     std::ofstream out(file);

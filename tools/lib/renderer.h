@@ -294,6 +294,41 @@ double GradientShare(const cv::Mat& grey, double threshold = 5.0);
 /// Colour preview of a depth map (CV_8UC3), NaN black, scale [min_m, max_m].
 cv::Mat ColorizeDepth(const cv::Mat& depth_m, double min_m, double max_m);
 
+// ------------------------------------------------------------- pose noise
+
+/// Noise on the poses written to groundtruth.txt (the images stay exact), as
+/// a motion-capture system (independent jitter per frame) or an odometry
+/// (slow random-walk drift) would deliver them. Each sigma is per axis: the
+/// rotation noise is exp([w]x) with w ~ N(0, sigma^2 I) (degrees), applied in
+/// the camera frame; the translation noise is added to the camera centre.
+struct PoseNoise {
+  double jitter_rotation_deg = 0;   ///< sigma of the independent per-frame rotation error
+  double jitter_translation_m = 0;  ///< sigma of the independent per-frame translation error
+  double drift_rotation_deg = 0;    ///< random walk: sigma of the increment over 1 s, deg/sqrt(s)
+  double drift_translation_m = 0;   ///< random walk: m/sqrt(s)
+  bool Active() const {
+    return jitter_rotation_deg > 0 || jitter_translation_m > 0 || drift_rotation_deg > 0 ||
+           drift_translation_m > 0;
+  }
+  /// Throws std::invalid_argument naming the bad value (negative or not finite).
+  void Validate() const;
+};
+
+/// Deterministic noise sequence (seeded): Apply(exact, dt) returns the noisy
+/// pose of the next frame, dt seconds after the previous one.
+class PoseNoiseGenerator {
+ public:
+  PoseNoiseGenerator(const PoseNoise& noise, uint64_t seed);
+  Pose Apply(const Pose& exact, double dt);
+
+ private:
+  double Gaussian();
+  PoseNoise noise_;
+  uint64_t state_;
+  Eigen::Vector3d drift_rotation_ = Eigen::Vector3d::Zero();  // rad
+  Eigen::Vector3d drift_translation_ = Eigen::Vector3d::Zero();
+};
+
 // ----------------------------------------------------------- dataset job
 
 struct DatasetJob {
@@ -307,6 +342,9 @@ struct DatasetJob {
   uint64_t seed = 1;
   int width = 640, height = 480;
   RenderOptions render;
+  /// Noise on the written groundtruth.txt; when active, the exact poses go
+  /// to groundtruth_exact.txt beside it.
+  PoseNoise pose_noise;
   std::string preview;  ///< PNG path of a contact sheet, empty = none
 
   void Validate() const;
