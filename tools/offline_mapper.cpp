@@ -58,8 +58,10 @@ constexpr const char* kUsage =
     "  --init-from-gt-depth   same as --init gt\n"
     "  --seed S               seed of --init random (default 1)\n"
     "  --poses MODE           given (default: groundtruth.txt as it is), refine (direct\n"
-    "                         tracking against the keyframe, the given pose as prior), track\n"
-    "                         (images only; groundtruth.txt may be absent; default --init random)\n"
+    "                         tracking against the keyframe, the given pose as prior; the map\n"
+    "                         starts as LSD-SLAM's and is aligned to the given poses by a Sim3),\n"
+    "                         track (images only; groundtruth.txt may be absent); both default\n"
+    "                         to --init random\n"
     "  --refine-max-translation M, --refine-max-rotation DEG\n"
     "                         refine: a tracked pose farther from the given one is not used\n"
     "                         (defaults 0.05 m, 2 deg)\n"
@@ -181,9 +183,10 @@ Args ParseArgs(int argc, char** argv) {
   }
   if (a.dataset.empty()) throw BadArgs("--dataset is required");
   if (a.out.empty()) throw BadArgs("--out is required");
-  if (a.poses == fdm::PoseMode::kTrack && !a.init_given) a.init = fdm::InitMode::kRandom;
-  if (a.poses == fdm::PoseMode::kTrack && a.init == fdm::InitMode::kEmpty) {
-    throw BadArgs("--poses track needs --init random or gt (an empty first keyframe has no depth to track against)");
+  if (a.poses != fdm::PoseMode::kGiven && !a.init_given) a.init = fdm::InitMode::kRandom;
+  if (a.poses != fdm::PoseMode::kGiven && a.init == fdm::InitMode::kEmpty) {
+    throw BadArgs("--poses refine and track need --init random or gt (an empty first keyframe "
+                  "has no depth to track against)");
   }
   if (!(a.refine_max_translation > 0) || !(a.refine_max_rotation > 0)) {
     throw BadArgs("--refine-max-translation and --refine-max-rotation must be > 0");
@@ -322,7 +325,16 @@ int Run(const Args& args) {
   }
   progress.End();
   mapper.Finish();
-  const auto keyframes = mapper.all_keyframes();
+  // refine: the map was built in the tracker's frame; carry keyframes and
+  // trajectory into the frame of the given poses (identity otherwise).
+  const fdm::Sim3 world_from_map = mapper.world_from_map();
+  std::vector<std::shared_ptr<const fdm::Keyframe>> keyframes = mapper.all_keyframes();
+  if (!world_from_map.IsIdentity()) {
+    for (auto& kf : keyframes) {
+      kf = std::make_shared<const fdm::Keyframe>(fdm::TransformKeyframe(*kf, world_from_map));
+    }
+    for (fdm::TimedPose& p : trajectory) p.camera_to_world = world_from_map.Apply(p.camera_to_world);
+  }
   const int64_t vertices = writer.WriteKeyframes(keyframes);
   fdm::WriteTrajectory(args.out + "/trajectory.txt", trajectory,
                        "fpga_depth_mapper trajectory (poses " + fdm::ToString(args.poses) +
@@ -340,13 +352,13 @@ int Run(const Args& args) {
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
       "fallbacks=%zu seconds=%.1f backend=%s poses=%s tracked=%zu refine_fell_back=%zu lost=%zu "
-      "median_tracking_ms=%.2f out=%s\n",
+      "median_tracking_ms=%.2f map_scale=%.6f out=%s\n",
       total, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
       fallbacks, seconds, backend->Name().c_str(), fdm::ToString(args.poses).c_str(), tracked,
-      refine_fell_back, lost, Percentile(tracking_ms, 0.5), args.out.c_str());
+      refine_fell_back, lost, Percentile(tracking_ms, 0.5), world_from_map.scale, args.out.c_str());
   return 0;
 }
 

@@ -45,10 +45,10 @@ std::string ToString(PoseMode mode);
 /// What happened to the pose of a frame.
 enum class PoseOutcome {
   kGiven,            ///< pose mode given: the given pose was used
-  kFirst,            ///< the first frame (keyframe) of refine or track: given or identity
+  kFirst,            ///< the first frame (keyframe) of refine or track: the map's origin
   kTracked,          ///< refine or track: the tracked pose was used
   kRefineFellBack,   ///< refine: tracking failed or left the prior; the given pose was used
-  kLost,             ///< track: tracking failed; the frame was kept out of the map
+  kLost,             ///< tracking failed (and refine had no alignment yet); not mapped
 };
 const char* ToString(PoseOutcome outcome);
 
@@ -91,6 +91,11 @@ struct MappingOptions {
   /// centre distance, m; rotation angle, degrees) is not used.
   double refine_max_translation = 0.05;
   double refine_max_rotation_deg = 2.0;
+  /// refine: the Sim3 from the map frame onto the given poses is fitted
+  /// once this many frames are tracked and the given camera centres span
+  /// this distance (m); before, tracking runs as in track mode.
+  int refine_min_alignment_frames = 10;
+  double refine_min_alignment_path = 0.05;
 
   /// Keep at most this many keyframes in all_keyframes() (the oldest
   /// finalized ones are dropped; each holds a 24-byte-per-pixel map), 0 = all.
@@ -122,7 +127,8 @@ struct FrameResult {
   double keyframe_ms = 0;        ///< time of initialization / finalize + propagation, if new_keyframe
   int propagated_points = 0;     ///< valid points of the new keyframe after propagation, if new_keyframe
   /// The pose used for this frame (given, refined or tracked; for a lost
-  /// frame the tracker's estimate, which was not used).
+  /// frame the tracker's estimate, which was not used), in the mapper's
+  /// frame (DepthMapper::world_from_map).
   Pose camera_to_world = Pose::Identity();
   PoseOutcome pose_outcome = PoseOutcome::kGiven;
   bool tracking_ran = false;     ///< refine / track: the tracker ran (tracking valid)
@@ -160,6 +166,13 @@ class DepthMapper {
   const MappingOptions& options() const;
   const PinholeCamera& camera() const;
   MapUpdateBackend& backend();
+
+  /// The similarity from the mapper's frame to the world of the given poses:
+  /// identity in modes given and track; in refine, where the map starts as
+  /// LSD-SLAM's does (random first keyframe at inverse depth 1, arbitrary
+  /// scale), the fit of the tracked poses onto the given ones (AlignPoses). Keyframes and FrameResult::camera_to_world are in the mapper's
+  /// frame; TransformKeyframe / Sim3::Apply carry them into the world.
+  Sim3 world_from_map() const;
 
   /// The keyframe being refined, or nullptr before the first frame.
   std::shared_ptr<const Keyframe> current_keyframe() const;

@@ -45,6 +45,10 @@ struct Keyframe {
   double ComputeMeanIdepth() const;
 };
 
+/// The keyframe in the frame of `world_from_map`: pose carried over, every
+/// inverse depth divided by the scale and every variance by its square.
+Keyframe TransformKeyframe(const Keyframe& keyframe, const Sim3& world_from_map);
+
 }  // namespace fdm
 
 #endif  // FPGA_DEPTH_MAPPER_KEYFRAME_H_

@@ -167,11 +167,15 @@ void MappingOptions::Validate() const {
   tracker.Validate();
   finite_pos("refine_max_translation", refine_max_translation);
   finite_pos("refine_max_rotation_deg", refine_max_rotation_deg);
-  if (pose_mode == PoseMode::kTrack && init_mode == InitMode::kEmpty) {
+  if (pose_mode != PoseMode::kGiven && init_mode == InitMode::kEmpty) {
     throw std::invalid_argument(
-        "MappingOptions: pose mode track needs a first keyframe with depth to track against: "
-        "init mode random (LSD-SLAM) or gt, not empty");
+        "MappingOptions: pose modes refine and track need a first keyframe with depth to track "
+        "against: init mode random (LSD-SLAM) or gt, not empty");
   }
+  if (refine_min_alignment_frames < 3) {
+    bad("refine_min_alignment_frames", refine_min_alignment_frames, ">= 3");
+  }
+  finite_nonneg("refine_min_alignment_path", refine_min_alignment_path);
 }
 
 struct DepthMapper::Impl {
@@ -204,6 +208,13 @@ struct DepthMapper::Impl {
   // Tracks `frame` for refine / track; fills result's pose fields and
   // returns the pose to map with, or false if the frame is lost.
   bool PoseFrame(const Frame& frame, FrameResult* result, double* usage);
+  // refine: the map frame is the tracker's (LSD-SLAM's random first keyframe,
+  // arbitrary scale); world_from_map is the Sim3 of the tracked poses onto
+  // the given ones (AlignPoses), refitted with every tracked frame.
+  std::vector<Pose> align_map, align_given;
+  bool aligned = false;
+  Sim3 world_from_map;
+  void UpdateAlignment();
 
   void ValidateFrame(const Frame& frame, bool first) const;
   std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
@@ -408,60 +419,87 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
 }
 
 bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, double* usage) {
-  const bool track = options.pose_mode == PoseMode::kTrack;
+  const bool refine = options.pose_mode == PoseMode::kRefine;
   if (keyframes.empty()) {
+    // LSD-SLAM's start: the first keyframe at the origin of the map frame
+    // with its random depth; refine aligns the map frame to the given poses.
     result->pose_outcome = PoseOutcome::kFirst;
-    result->camera_to_world = track ? Pose::Identity() : frame.camera_to_world;
-    return true;
-  }
-  const Keyframe& kf = *keyframes.back();
-  Pose init_world;
-  if (!track) {
-    // The given pose's motion since the last frame, from the last pose used.
-    init_world = Orthonormalized(last_used * (last_given.inverse() * frame.camera_to_world));
-  } else if (has_prev_used) {
-    init_world = Orthonormalized(last_used * (prev_used.inverse() * last_used));  // constant velocity
-  } else {
-    init_world = last_used;
-  }
-  const TrackingReference reference(kf, camera, options.tracker.max_level,
-                                    options.tracker.min_level);
-  result->tracking =
-      tracker->Track(reference, frame.image, init_world.inverse() * kf.camera_to_world);
-  result->tracking_ran = true;
-  const TrackingResult& t = result->tracking;
-  const Pose tracked_world = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
-  if (!track) {
-    const Pose diff = frame.camera_to_world.inverse() * tracked_world;
-    const double angle_deg = Eigen::AngleAxisd(diff.linear()).angle() * 180.0 / M_PI;
-    const bool close = diff.translation().norm() <= options.refine_max_translation &&
-                       angle_deg <= options.refine_max_rotation_deg;
-    if (t.ok() && close) {
-      result->camera_to_world = tracked_world;
-      result->pose_outcome = PoseOutcome::kTracked;
-      *usage = t.point_usage;
-    } else {
-      result->camera_to_world = frame.camera_to_world;
-      result->pose_outcome = PoseOutcome::kRefineFellBack;
+    result->camera_to_world = Pose::Identity();
+    if (refine) {
+      align_map.assign(1, Pose::Identity());
+      align_given.assign(1, frame.camera_to_world);
+      aligned = false;
     }
     return true;
   }
+  const Keyframe& kf = *keyframes.back();
+  Pose init_map;
+  if (refine && aligned) {
+    // The given pose's motion since the last frame, in the map's scale,
+    // from the last pose used.
+    Pose delta = last_given.inverse() * frame.camera_to_world;
+    delta.translation() /= world_from_map.scale;
+    init_map = Orthonormalized(last_used * delta);
+  } else if (has_prev_used) {
+    init_map = Orthonormalized(last_used * (prev_used.inverse() * last_used));  // constant velocity
+  } else {
+    init_map = last_used;
+  }
+  const TrackingReference reference(kf, camera, options.tracker.max_level,
+                                    options.tracker.min_level);
+  result->tracking = tracker->Track(reference, frame.image, init_map.inverse() * kf.camera_to_world);
+  result->tracking_ran = true;
+  const TrackingResult& t = result->tracking;
+  const Pose tracked_map = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
   // LSD-SLAM: lost if diverged, or not good once the initialization phase is over.
   const bool failed = t.status == TrackingStatus::kDiverged ||
                       t.status == TrackingStatus::kDegenerate ||
                       t.status == TrackingStatus::kNoReference;
-  const bool lost =
-      failed || (static_cast<int>(keyframes.size()) > options.initialization_phase_count && !t.ok());
-  result->camera_to_world = tracked_world;
-  if (lost) {
-    result->pose_outcome = PoseOutcome::kLost;
-    result->keyframe_id = kf.id;
-    has_prev_used = false;  // no velocity across a lost frame
-    return false;
+  bool good = !failed &&
+              (static_cast<int>(keyframes.size()) <= options.initialization_phase_count || t.ok());
+  if (refine && good && aligned) {
+    const Pose diff = frame.camera_to_world.inverse() * world_from_map.Apply(tracked_map);
+    const double angle_deg = Eigen::AngleAxisd(diff.linear()).angle() * 180.0 / M_PI;
+    good = diff.translation().norm() <= options.refine_max_translation &&
+           angle_deg <= options.refine_max_rotation_deg;
   }
-  result->pose_outcome = PoseOutcome::kTracked;
-  *usage = t.point_usage;
-  return true;
+  if (good) {
+    result->camera_to_world = tracked_map;
+    result->pose_outcome = PoseOutcome::kTracked;
+    *usage = t.point_usage;
+    if (refine) {
+      align_map.push_back(tracked_map);
+      align_given.push_back(frame.camera_to_world);
+      UpdateAlignment();
+    }
+    return true;
+  }
+  if (refine && aligned) {
+    result->camera_to_world = world_from_map.Inverse().Apply(frame.camera_to_world);
+    result->pose_outcome = PoseOutcome::kRefineFellBack;
+    return true;
+  }
+  result->camera_to_world = tracked_map;
+  result->pose_outcome = PoseOutcome::kLost;
+  result->keyframe_id = kf.id;
+  has_prev_used = false;  // no velocity across a lost frame
+  return false;
+}
+
+void DepthMapper::Impl::UpdateAlignment() {
+  // Enough frames, and a path long enough against the pose noise.
+  if (static_cast<int>(align_map.size()) < options.refine_min_alignment_frames) return;
+  double extent = 0;
+  for (const Pose& g : align_given) {
+    extent = std::max(extent, (g.translation() - align_given[0].translation()).norm());
+  }
+  if (extent < options.refine_min_alignment_path) return;
+  try {
+    world_from_map = AlignPoses(align_map, align_given);
+    aligned = true;
+  } catch (const std::invalid_argument&) {
+    // degenerate so far: keep the previous alignment
+  }
 }
 
 FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameResult result) {
@@ -566,7 +604,13 @@ void DepthMapper::Reset() {
   m.last_timestamp = 0;
   m.scale = 0;
   m.has_used = m.has_prev_used = false;
+  m.align_map.clear();
+  m.align_given.clear();
+  m.aligned = false;
+  m.world_from_map = Sim3();
 }
+
+Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
 
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
