@@ -1,0 +1,216 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The pose modes (MappingOptions::pose_mode) end to end on small rendered
+// sequences (320x240; the README gives the 640x480 figures):
+//   given  on mocap-like noisy poses (sigma 0.3 deg, 3 mm per axis and frame)
+//   refine on the same noisy poses: far better depth than given
+//   track  on images alone: ATE after Sim3 against the exact poses, and the
+//          keyframe depth after the same scale
+// and the bad-input cases: a blank frame is a lost track, counted and kept
+// out of the map; the same input gives the same trajectory at 1 and 2
+// emulation threads.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/emulation_backend.h"
+#include "lib/depth_evaluation.h"
+#include "lib/renderer.h"
+#include "lib/trajectory_evaluation.h"
+
+namespace fdm {
+namespace {
+
+struct Sequence {
+  PinholeCamera camera;
+  std::vector<double> stamps;
+  std::vector<cv::Mat> images, depths;
+  std::vector<Pose> exact, noisy;
+};
+
+const Sequence& Room() {
+  static const Sequence* seq = [] {
+    auto* s = new Sequence;
+    const int frames = 60;
+    const double fps = 30;
+    const render::SceneSetup setup = render::BuildScene("room", 1, frames / fps);
+    s->camera = render::DefaultCamera(320, 240);
+    render::RenderOptions ro;
+    ro.threads = 2;
+    const render::Renderer renderer(setup.scene, s->camera, ro);
+    render::PoseNoise noise;
+    noise.jitter_rotation_deg = 0.3;
+    noise.jitter_translation_m = 0.003;
+    render::PoseNoiseGenerator gen(noise, 1);
+    for (int i = 0; i < frames; ++i) {
+      const double t = 1 + i / fps;
+      const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, t - 1);
+      s->stamps.push_back(t);
+      s->images.push_back(rf.image);
+      s->depths.push_back(rf.depth);
+      s->exact.push_back(rf.camera_to_world);
+      s->noisy.push_back(gen.Apply(rf.camera_to_world, 1 / fps));
+    }
+    return s;
+  }();
+  return *seq;
+}
+
+struct MappingRun {
+  std::vector<FrameResult> results;
+  std::vector<std::shared_ptr<const Keyframe>> keyframes;  // in the frame of the given poses
+  std::vector<TimedPose> trajectory;                       // likewise
+  Sim3 world_from_map;
+};
+
+MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threads = 2,
+                int blank_frame = -1) {
+  MappingOptions options;
+  options.pose_mode = mode;
+  if (mode != PoseMode::kGiven) options.init_mode = InitMode::kRandom;
+  DepthMapper mapper(seq.camera, options,
+                     std::make_shared<EmulationBackend>(EmulationMode::kParallel, threads));
+  MappingRun run;
+  for (size_t i = 0; i < seq.images.size(); ++i) {
+    Frame f;
+    f.timestamp = seq.stamps[i];
+    f.image = static_cast<int>(i) == blank_frame
+                  ? cv::Mat(seq.camera.height, seq.camera.width, CV_8UC1, cv::Scalar(100))
+                  : seq.images[i];
+    f.camera_to_world = mode == PoseMode::kTrack ? Pose::Identity()
+                                                 : (noisy ? seq.noisy[i] : seq.exact[i]);
+    const FrameResult r = mapper.ProcessFrame(f);
+    if (r.mapped || r.new_keyframe) run.trajectory.push_back({f.timestamp, r.camera_to_world});
+    run.results.push_back(r);
+  }
+  mapper.Finish();
+  run.world_from_map = mapper.world_from_map();
+  for (const auto& kf : mapper.all_keyframes()) {
+    run.keyframes.push_back(std::make_shared<const Keyframe>(TransformKeyframe(*kf, run.world_from_map)));
+  }
+  for (TimedPose& p : run.trajectory) p.camera_to_world = run.world_from_map.Apply(p.camera_to_world);
+  return run;
+}
+
+DepthErrorStats Pooled(const Sequence& seq, const MappingRun& run, double depth_scale = 1) {
+  std::map<double, cv::Mat> gt;
+  for (size_t i = 0; i < seq.stamps.size(); ++i) gt[seq.stamps[i]] = seq.depths[i];
+  DepthErrorAccumulator acc;
+  for (const auto& kf : run.keyframes) acc.Add(cv::Mat(kf->DepthMeters() * depth_scale), gt.at(kf->timestamp));
+  return acc.Stats();
+}
+
+std::vector<TimedPose> Exact(const Sequence& seq) {
+  std::vector<TimedPose> v;
+  for (size_t i = 0; i < seq.stamps.size(); ++i) v.push_back({seq.stamps[i], seq.exact[i]});
+  return v;
+}
+
+int Count(const MappingRun& run, PoseOutcome outcome) {
+  int n = 0;
+  for (const auto& r : run.results) n += r.pose_outcome == outcome ? 1 : 0;
+  return n;
+}
+
+TEST(PoseModes, RefineOnNoisyPosesBeatsGivenByFar) {
+  const Sequence& seq = Room();
+  const DepthErrorStats exact = Pooled(seq, MapSequence(seq, PoseMode::kGiven, false));
+  const DepthErrorStats given = Pooled(seq, MapSequence(seq, PoseMode::kGiven, true));
+  const MappingRun refine_run = MapSequence(seq, PoseMode::kRefine, true);
+  const DepthErrorStats refine = Pooled(seq, refine_run);
+  const TrajectoryEvaluation ate = EvaluateTrajectory(refine_run.trajectory, Exact(seq), 1e-3, false);
+  std::printf("POSE_MODES room 320x240 noise 0.3deg/3mm: exact-given density=%.4f median=%.5f "
+              "within10=%.4f | noisy-given density=%.4f median=%.5f within10=%.4f | refine "
+              "density=%.4f median=%.5f within10=%.4f tracked=%d fell_back=%d lost=%d "
+              "ate_se3=%.5f m scale=%.5f\n",
+              exact.density, exact.median_rel_error, exact.within10,
+              given.density, given.median_rel_error, given.within10, refine.density,
+              refine.median_rel_error, refine.within10, Count(refine_run, PoseOutcome::kTracked),
+              Count(refine_run, PoseOutcome::kRefineFellBack), Count(refine_run, PoseOutcome::kLost),
+              ate.ate_rmse, refine_run.world_from_map.scale);
+  EXPECT_GT(given.median_rel_error, 0.10);  // the noise really hurts given poses
+  // Measured: 6.7 % median, 85 % within 10 % (noisy given: 23 %, 30 %).
+  EXPECT_LT(refine.median_rel_error, 0.10);
+  EXPECT_GT(refine.within10, 0.75);
+  EXPECT_GT(refine.density, exact.density - 0.10);
+  EXPECT_LT(ate.ate_rmse, 0.025);  // m, against the exact poses (measured 1.4 cm)
+  EXPECT_GE(Count(refine_run, PoseOutcome::kTracked), 50);
+}
+
+TEST(PoseModes, TrackFromImagesAloneAfterSim3) {
+  const Sequence& seq = Room();
+  const MappingRun run = MapSequence(seq, PoseMode::kTrack, false);
+  const TrajectoryEvaluation ate = EvaluateTrajectory(run.trajectory, Exact(seq), 1e-3, true);
+  const DepthErrorStats depth = Pooled(seq, run, ate.alignment.scale);
+  std::printf("POSE_MODES track room 320x240: %s | depth after scale density=%.4f median=%.5f "
+              "within10=%.4f lost=%d keyframes=%zu\n",
+              FormatTrajectoryEvaluation(ate).c_str(), depth.density, depth.median_rel_error,
+              depth.within10, Count(run, PoseOutcome::kLost), run.keyframes.size());
+  EXPECT_EQ(Count(run, PoseOutcome::kLost), 0);
+  EXPECT_EQ(ate.matched, static_cast<int>(seq.stamps.size()));
+  // Measured: ATE 1.7 % of the path, depth after the Sim3 scale 6.6 % median.
+  EXPECT_LT(ate.ate_share_of_path, 0.03);
+  EXPECT_LT(depth.median_rel_error, 0.10);
+  EXPECT_GT(depth.density, 0.5);
+}
+
+TEST(PoseModes, BlankFrameIsALostTrackKeptOutOfTheMap) {
+  const Sequence& seq = Room();
+  const int blank = 30;
+  const MappingRun run = MapSequence(seq, PoseMode::kTrack, false, 2, blank);
+  const FrameResult& r = run.results[blank];
+  EXPECT_TRUE(r.tracking_ran);
+  EXPECT_FALSE(r.tracking.ok()) << r.tracking.Summary();
+  EXPECT_EQ(r.pose_outcome, PoseOutcome::kLost);
+  EXPECT_FALSE(r.mapped);
+  EXPECT_FALSE(r.new_keyframe);
+  EXPECT_EQ(Count(run, PoseOutcome::kLost), 1);
+  // Tracking picks up again after the blank frame.
+  for (size_t i = blank + 1; i < run.results.size(); ++i) {
+    EXPECT_EQ(run.results[i].pose_outcome, PoseOutcome::kTracked) << "frame " << i;
+  }
+}
+
+TEST(PoseModes, SameTrajectoryAtOneAndTwoThreads) {
+  Sequence seq = Room();
+  seq.images.resize(20);
+  const MappingRun a = MapSequence(seq, PoseMode::kTrack, false, 1);
+  const MappingRun b = MapSequence(seq, PoseMode::kTrack, false, 2);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (size_t i = 0; i < a.trajectory.size(); ++i) {
+    EXPECT_EQ(0, std::memcmp(a.trajectory[i].camera_to_world.data(),
+                             b.trajectory[i].camera_to_world.data(), sizeof(double) * 16))
+        << "frame " << i;
+  }
+  ASSERT_EQ(a.keyframes.size(), b.keyframes.size());
+  for (size_t k = 0; k < a.keyframes.size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(a.keyframes[k]->map.data(), b.keyframes[k]->map.data(),
+                             a.keyframes[k]->map.size() * sizeof(MapPoint)));
+  }
+}
+
+TEST(PoseModes, OptionsAreValidated) {
+  MappingOptions o;
+  o.pose_mode = PoseMode::kTrack;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);  // init empty has nothing to track against
+  o.init_mode = InitMode::kRandom;
+  EXPECT_NO_THROW(o.Validate());
+  o.refine_max_translation = 0;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_EQ(ParsePoseMode("refine"), PoseMode::kRefine);
+  EXPECT_THROW(ParsePoseMode("tracked"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
