@@ -4,7 +4,7 @@
 // without ROS, as fast as it can (DESIGN.md section 8).
 //
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
-//                  [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]
+//                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S]
 //                  [--poses given|refine|track]
 //
@@ -40,7 +40,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
-    "                      [--mode dataflow|parallel] [--threads N] [--frames N] [--dump-raw]\n"
+    "                      [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]\n"
     "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
     "                      [--poses given|refine|track] [--refine-max-translation M]\n"
     "                      [--refine-max-rotation DEG] [--no-preview] [--quiet]\n"
