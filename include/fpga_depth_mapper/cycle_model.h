@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "fpga_depth_mapper/tracker.h"
 #include "hw/kernel/map_point.h"
 #include "hw/kernel/param_block.h"
 #include "hw/kernel/update_stats.h"
@@ -62,6 +63,15 @@ CycleEstimate ModelUpdate(const CycleModelConfig& config, int width, int height,
 /// The model for an update given its output map and stats (see above).
 CycleEstimate ModelUpdate(const CycleModelConfig& config, const ParamBlock& params,
                           const MapPoint* map_out, const UpdateStats& stats);
+
+/// The tracker on the fabric, as the authors' FPL 2017 accelerator streams
+/// it: one point per cycle through warp / residual / weight and through the
+/// normal-equation accumulation (two II = 1 pipelines used in turn), the
+/// 6x6 solve on the processor. A model of the same kind as the map update's,
+/// from TrackingResult::point_passes, plus the frame's pyramid into on-chip
+/// memory (one pixel per cycle), at config.clock_mhz.
+double ModelledTrackingMs(const TrackingResult& result, int width, int height,
+                          const CycleModelConfig& config = {});
 
 }  // namespace fdm
 

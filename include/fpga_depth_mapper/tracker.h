@@ -40,6 +40,7 @@
 #define FPGA_DEPTH_MAPPER_TRACKER_H_
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -113,6 +114,9 @@ struct TrackingResult {
   std::array<StopReason, kTrackerMaxLevels> stop{};  ///< per level
   StopReason final_stop = StopReason::kNone;        ///< of the finest level that ran
   double ms = 0;            ///< wall time of Track
+  /// Points streamed: reference points per residual evaluation plus points
+  /// in view per normal-equation build (ModelledTrackingMs).
+  int64_t point_passes = 0;
   std::string Summary() const;
 };
 

@@ -58,4 +58,11 @@ CycleEstimate ModelUpdate(const CycleModelConfig& config, const ParamBlock& para
   return ModelUpdate(config, width, height, scanned, mean_steps);
 }
 
+double ModelledTrackingMs(const TrackingResult& result, int width, int height,
+                          const CycleModelConfig& config) {
+  const double cycles = static_cast<double>(result.point_passes) +
+                        static_cast<double>(width) * static_cast<double>(height);
+  return cycles / (config.clock_mhz * 1e3);
+}
+
 }  // namespace fdm

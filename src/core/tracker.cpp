@@ -441,6 +441,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     result.stop[lvl] = StopReason::kFailed;
     result.final_stop = StopReason::kFailed;
     WarpResiduals(ref, img, pose, o, &buf);
+    result.point_passes += static_cast<int64_t>(ref.points.size());
     if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
       return finish(TrackingStatus::kDiverged);
     }
@@ -452,6 +453,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
       Mat6 a;
       Vec6 b;
       NormalEquations(buf, &a, &b);
+      result.point_passes += static_cast<int64_t>(buf.size());
       if (!a.allFinite() || !b.allFinite() || !(a.diagonal().minCoeff() > 0)) {
         result.iterations[lvl] = iteration;
         return finish(TrackingStatus::kDegenerate);
@@ -467,6 +469,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
         }
         const Pose candidate = Orthonormalized(Se3Exp(inc) * pose);
         WarpResiduals(ref, img, candidate, o, &next);
+        result.point_passes += static_cast<int64_t>(ref.points.size());
         if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
           result.iterations[lvl] = iteration;
           return finish(TrackingStatus::kDiverged);

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fpga_depth_mapper/cycle_model.h"
 #include "fpga_depth_mapper/depth_propagation.h"
 #include "fpga_depth_mapper/tracker.h"
 #include "lib/renderer.h"
@@ -144,7 +145,10 @@ TEST_F(TrackerTest, DefaultLevelsRecoverMotionToAFewTenThousandths) {
   const Pose m = Motion(0.02, -0.01, 0.015, 0.4, -0.6, 0.5);
   const TrackingResult r = tracker.Track(*reference_, FrameAt(m, 7), Pose::Identity());
   ASSERT_TRUE(r.ok()) << r.Summary();
-  std::cout << "640x480, default levels: " << r.Summary() << ", " << r.ms << " ms\n";
+  std::cout << "640x480, default levels: " << r.Summary() << ", " << r.ms << " ms, "
+            << r.point_passes << " point passes, modelled on the fabric at 100 MHz: "
+            << ModelledTrackingMs(r, camera_.width, camera_.height) << " ms\n";
+  EXPECT_GT(r.point_passes, 2 * r.reference_points);  // every level streams its points
   EXPECT_LT(RotationErrorRad(r.frame_from_keyframe, m.inverse()), 5e-4) << r.Summary();
   EXPECT_LT(TranslationError(r.frame_from_keyframe, m.inverse()), 5e-4) << r.Summary();
   EXPECT_EQ(r.stop[0], StopReason::kNone);  // level 0 not run by default
