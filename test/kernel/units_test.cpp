@@ -6,13 +6,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "golden/plane_scene.h"
+#include "hw/kernel/axi_words.h"
 #include "hw/kernel/depth_integration.h"
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/epipolar_line_unit.h"
+#include "hw/kernel/frame_cache.h"
 #include "hw/kernel/gradient_check.h"
 #include "hw/kernel/loop_processing_unit.h"
 #include "hw/kernel/new_depth.h"
@@ -70,6 +74,53 @@ TEST(SubpixelIntensity, PatchAndCacheAgreeWithTheImage) {
       EXPECT_EQ(InterpolatePatch(patch, 20, 15, x, y), InterpolateCachedPixels(c));
     }
   }
+}
+
+TEST(FrameCache, BankedFetchEqualsTheImageAtEverySizeParity) {
+  // Odd and even widths/heights, a width that is not a multiple of the
+  // 8-pixel word: the 2-D banked cache loaded from 64-bit words returns the
+  // same four pixels as the plain image, everywhere, clamps included.
+  for (const auto& wh : {std::pair<int, int>{40, 30}, {37, 23}, {16, 16}, {61, 17}}) {
+    const int w = wh.first;
+    const int h = wh.second;
+    std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+    for (size_t i = 0; i < img.size(); ++i) img[i] = static_cast<uint8_t>((i * 131u + 7u) % 251u);
+    ParamBlock p = DefaultParamBlock();
+    p.width = static_cast<uint32_t>(w);
+    p.height = static_cast<uint32_t>(h);
+    static FrameCache cache;  // 360 kB: not on the test's stack
+    LoadFrameCache(p, reinterpret_cast<const AxiWord*>(img.data()), cache);
+    for (float y = -1.0f; y < h + 1.0f; y += 0.73f) {
+      for (float x = -1.0f; x < w + 1.0f; x += 0.61f) {
+        const CachedPixels a = FetchCachedPixels(img.data(), w, h, x, y);
+        const CachedPixels b = FetchBankedPixels(cache, w, h, x, y);
+        ASSERT_EQ(a.p00, b.p00) << w << "x" << h << " at " << x << "," << y;
+        ASSERT_EQ(a.p10, b.p10);
+        ASSERT_EQ(a.p01, b.p01);
+        ASSERT_EQ(a.p11, b.p11);
+        ASSERT_EQ(a.dx, b.dx);
+        ASSERT_EQ(a.dy, b.dy);
+      }
+    }
+  }
+}
+
+TEST(AxiWords, MapPointPackingIsTheDmaLayout) {
+  MapPoint p = MakeHypothesis(0.25f, -1.5e-3f, 17.0f);
+  p.idepth_smoothed = 3.0f;
+  p.idepth_var_smoothed = 1e-30f;
+  p.blacklisted = -7;
+  p.skip_updates = 200;
+  p.flags = 0x1D;
+  p.outcome = 16;
+  AxiWord w[kWordsPerMapPoint];
+  PackMapPoint(p, w);
+  // The words' little-endian bytes are the struct's bytes (map_point.h).
+  unsigned char bytes[24];
+  for (int b = 0; b < 24; ++b) bytes[b] = static_cast<unsigned char>(w[b / 8] >> (8 * (b % 8)));
+  EXPECT_EQ(std::memcmp(bytes, &p, sizeof(MapPoint)), 0);
+  const MapPoint q = UnpackMapPoint(w);
+  EXPECT_EQ(std::memcmp(&q, &p, sizeof(MapPoint)), 0);
 }
 
 TEST(GradientCheck, MagnitudeByHand) {
@@ -500,8 +551,31 @@ TEST(DepthIntegration, CreateByHand) {
   pt.blacklisted = -128;
   IntegrateDepth(p, PointAction::kCreate, true, {StereoStatus::kErrorTooLarge, 0, 0, 0}, 30, &pt);
   EXPECT_EQ(pt.blacklisted, -128);  // saturates
+  // LSD-SLAM's UNZERO keeps the sign.
   EXPECT_EQ(Unzero(0.0f), 1e-10f);
-  EXPECT_EQ(Unzero(-2e-11f), 1e-10f);
+  EXPECT_EQ(Unzero(-0.0f), 1e-10f);
+  EXPECT_EQ(Unzero(2e-11f), 1e-10f);
+  EXPECT_EQ(Unzero(-2e-11f), -1e-10f);
+  EXPECT_EQ(Unzero(-3e-10f), -3e-10f);
+  EXPECT_EQ(Unzero(1e-10f), 1e-10f);
+  EXPECT_EQ(Unzero(0.5f), 0.5f);
+}
+
+TEST(DepthIntegration, ValidityCounterHasLsdIntSemantics) {
+  // LSD-SLAM's validity_counter is an int: the fractional cap
+  // 5 + grad * 250 / 255 truncates on assignment.
+  const ParamBlock p = DefaultParamBlock();
+  MapPoint pt = MakeHypothesis(0.4f, 0.02f, 10.0f);
+  pt.idepth_smoothed = 0.45f;
+  pt.idepth_var_smoothed = 0.02f;
+  const StereoResult obs{StereoStatus::kOk, 0.5f, 0.01f, 20.0f};
+  pt.validity_counter = 20.0f;
+  IntegrateDepth(p, PointAction::kUpdate, true, obs, 20.0f, &pt);  // cap 24.607...
+  EXPECT_EQ(pt.validity_counter, 24.0f);
+  IntegrateDepth(p, PointAction::kUpdate, true, obs, 20.0f, &pt);  // 29 > cap again
+  EXPECT_EQ(pt.validity_counter, 24.0f);
+  EXPECT_EQ(TruncateValidity(24.9f), 24.0f);
+  EXPECT_EQ(TruncateValidity(-0.5f), 0.0f);
 }
 
 TEST(DepthIntegration, SkipCountByHand) {
