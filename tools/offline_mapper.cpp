@@ -6,13 +6,20 @@
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
+//                  [--poses given|refine|track]
 //
-// Poses come from the dataset's groundtruth.txt and are metric; keyframes are
-// not rescaled. Ground-truth depth is read only with --init gt.
+// Poses come from the dataset's groundtruth.txt and are metric (--poses
+// given, default), are refined against the keyframe by direct tracking with
+// the given pose as prior (refine), or are tracked from the images alone
+// (track: groundtruth.txt may be absent; LSD-SLAM's random first keyframe,
+// arbitrary scale). Keyframes are not rescaled. Ground-truth depth is read
+// only with --init gt.
 // The output folder is never the input dataset nor a folder that is not an
 // earlier output (marker file); --force replaces an earlier output. Every
-// file is written atomically, keyframes as they are finalized. SIGINT and
-// SIGTERM finish the current frame, write the outputs and exit 130 / 143.
+// file is written atomically, keyframes as they are finalized (with --poses
+// refine at the end, once the map's fit onto the given poses is known).
+// SIGINT and SIGTERM finish the current frame, write the outputs and exit
+// 130 / 143.
 // Exit codes: 0 ok, 1 runtime error, 2 bad arguments, 130 / 143 interrupted.
 #include <signal.h>
 #include <unistd.h>
@@ -44,13 +51,15 @@ constexpr const char* kUsage =
     "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
     "                      [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]\n"
     "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
-    "                      [--no-preview] [--quiet] [--force] [--fail-on-bad-frame]\n"
+    "                      [--poses given|refine|track] [--refine-max-translation M]\n"
+    "                      [--refine-max-rotation DEG] [--no-preview] [--quiet] [--force]\n"
+    "                      [--fail-on-bad-frame]\n"
     "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
     "                      [--downscale N]\n"
     "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
     "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
-    "                         map.ply, preview/, raw/ with --dump-raw); must be absent, empty\n"
-    "                         or an earlier output of this tool, never the dataset\n"
+    "                         map.ply, trajectory.txt, preview/, raw/ with --dump-raw); must be\n"
+    "                         absent, empty or an earlier output of this tool, never the dataset\n"
     "  --force                replace an earlier output in OUT (removes its contents first)\n"
     "  --fail-on-bad-frame    stop at an unreadable frame (default: skip it with a warning)\n"
     "  --backend NAME         map-update backend (default emulation)\n"
@@ -65,6 +74,14 @@ constexpr const char* kUsage =
     "                         hypotheses), random (LSD-SLAM), gt (from GT depth, evaluation aid)\n"
     "  --init-from-gt-depth   same as --init gt\n"
     "  --seed S               seed of --init random (default 1)\n"
+    "  --poses MODE           given (default: groundtruth.txt as it is), refine (direct\n"
+    "                         tracking against the keyframe, the given pose as prior; the map\n"
+    "                         starts as LSD-SLAM's and is aligned to the given poses by a Sim3),\n"
+    "                         track (images only; groundtruth.txt may be absent); both default\n"
+    "                         to --init random\n"
+    "  --refine-max-translation M, --refine-max-rotation DEG\n"
+    "                         refine: a tracked pose farther from the given one is not used\n"
+    "                         (defaults 0.05 m, 2 deg)\n"
     "  --kf-dist-weight, --kf-usage-weight, --tracking-residual\n"
     "                         LSD-SLAM's KFDistWeight (4), KFUsageWeight (3) and the tracking\n"
     "                         residual of the variance model (1)\n";
@@ -76,6 +93,9 @@ struct Args {
   int downscale = 1;
   bool dump_raw = false, previews = true, quiet = false, force = false, fail_on_bad_frame = false;
   fdm::InitMode init = fdm::InitMode::kEmpty;
+  bool init_given = false;
+  fdm::PoseMode poses = fdm::PoseMode::kGiven;
+  double refine_max_translation = 0.05, refine_max_rotation = 2.0;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
 };
@@ -165,8 +185,21 @@ Args ParseArgs(int argc, char** argv) {
       } catch (const std::invalid_argument& e) {
         throw BadArgs(std::string("--init: ") + e.what());
       }
+      a.init_given = true;
     } else if (f == "--init-from-gt-depth") {
       a.init = fdm::InitMode::kGroundTruth;
+      a.init_given = true;
+    } else if (f == "--poses") {
+      const std::string v = value();
+      try {
+        a.poses = fdm::ParsePoseMode(v);
+      } catch (const std::invalid_argument& e) {
+        throw BadArgs(std::string("--poses: ") + e.what());
+      }
+    } else if (f == "--refine-max-translation") {
+      a.refine_max_translation = ParseDouble(f, value());
+    } else if (f == "--refine-max-rotation") {
+      a.refine_max_rotation = ParseDouble(f, value());
     } else if (f == "--seed") {
       a.seed = static_cast<uint32_t>(ParseInt(f, value(), 0));
     } else if (f == "--kf-dist-weight") {
@@ -181,6 +214,14 @@ Args ParseArgs(int argc, char** argv) {
   }
   if (a.dataset.empty()) throw BadArgs("--dataset is required");
   if (a.out.empty()) throw BadArgs("--out is required");
+  if (a.poses != fdm::PoseMode::kGiven && !a.init_given) a.init = fdm::InitMode::kRandom;
+  if (a.poses != fdm::PoseMode::kGiven && a.init == fdm::InitMode::kEmpty) {
+    throw BadArgs("--poses refine and track need --init random or gt (an empty first keyframe "
+                  "has no depth to track against)");
+  }
+  if (!(a.refine_max_translation > 0) || !(a.refine_max_rotation > 0)) {
+    throw BadArgs("--refine-max-translation and --refine-max-rotation must be > 0");
+  }
   if (a.downscale > 1 && a.init == fdm::InitMode::kGroundTruth) {
     throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
   }
@@ -238,7 +279,9 @@ double Density(const fdm::Keyframe& kf) {
 }
 
 int Run(const Args& args) {
-  const fdm::TumDataset dataset(args.dataset);
+  fdm::DatasetOptions dataset_options;
+  dataset_options.require_poses = args.poses != fdm::PoseMode::kTrack;
+  const fdm::TumDataset dataset(args.dataset, dataset_options);
   if (dataset.size() == 0) throw std::runtime_error(args.dataset + ": no frames with poses");
   if (args.init == fdm::InitMode::kGroundTruth && !dataset.has_depth()) {
     throw std::runtime_error(args.dataset + ": --init gt needs depth.txt (ground-truth depth)");
@@ -259,6 +302,9 @@ int Run(const Args& args) {
   options.kf_dist_weight = args.kf_dist_weight;
   options.kf_usage_weight = args.kf_usage_weight;
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
+  options.pose_mode = args.poses;
+  options.refine_max_translation = args.refine_max_translation;
+  options.refine_max_rotation_deg = args.refine_max_rotation;
   fdm::DepthMapper mapper(camera, options, backend);
 
   fdm::OutputOptions out_options;
@@ -271,10 +317,12 @@ int Run(const Args& args) {
   if (!args.quiet) {
     std::cerr << "offline_mapper: " << total << " frames of " << args.dataset << ", camera "
               << camera.ToString() << ", backend " << backend->Name() << ", init "
-              << fdm::ToString(args.init) << "\n";
+              << fdm::ToString(args.init) << ", poses " << fdm::ToString(args.poses) << "\n";
   }
   Progress progress(total, args.quiet);
-  std::vector<double> update_ms, update_cpu_ms;
+  std::vector<double> update_ms, update_cpu_ms, tracking_ms;
+  std::vector<fdm::TimedPose> trajectory;
+  size_t tracked = 0, refine_fell_back = 0, lost = 0;
   double last_ms = 0;
   size_t fallbacks = 0, skipped = 0, processed = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -304,9 +352,15 @@ int Run(const Args& args) {
     const fdm::FrameResult r = mapper.ProcessFrame(frame);
     const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
     const auto kf = mapper.current_keyframe();
-    if (r.new_keyframe) {
+    if (r.tracking_ran) tracking_ms.push_back(r.tracking.ms);
+    tracked += r.pose_outcome == fdm::PoseOutcome::kTracked ? 1 : 0;
+    refine_fell_back += r.pose_outcome == fdm::PoseOutcome::kRefineFellBack ? 1 : 0;
+    lost += r.pose_outcome == fdm::PoseOutcome::kLost ? 1 : 0;
+    if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});
+    if (r.new_keyframe && args.poses != fdm::PoseMode::kRefine) {
       // The keyframe this one replaced is final: write it now, so that an
-      // interrupted run keeps it.
+      // interrupted run keeps it. (refine: the map's fit onto the given
+      // poses changes until the end, so its keyframes are written then.)
       const auto all = mapper.all_keyframes();
       if (all.size() >= 2) writer.AddKeyframe(*all[all.size() - 2]);
     }
@@ -328,17 +382,36 @@ int Run(const Args& args) {
       row.point_usage = r.point_usage;
       row.backend = r.update.backend;
       row.fell_back = r.update.fell_back;
+      if (r.tracking_ran) {
+        row.tracking_ms = r.tracking.ms;
+        row.tracking_residual = r.tracking.residual;
+        row.tracking_usage = r.tracking.point_usage;
+      }
+      row.pose_outcome = fdm::ToString(r.pose_outcome);
       writer.AddStats(row);
     }
     progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, Density(*kf));
   }
   progress.End();
   mapper.Finish();
-  const auto keyframes = mapper.all_keyframes();
-  if (!keyframes.empty() && writer.keyframes_written() < keyframes.size()) {
-    writer.AddKeyframe(*keyframes.back());
+  // refine: the map was built in the tracker's frame; carry keyframes and
+  // trajectory into the frame of the given poses (identity otherwise).
+  const fdm::Sim3 world_from_map = mapper.world_from_map();
+  std::vector<std::shared_ptr<const fdm::Keyframe>> keyframes = mapper.all_keyframes();
+  if (!world_from_map.IsIdentity()) {
+    for (auto& kf : keyframes) {
+      kf = std::make_shared<const fdm::Keyframe>(fdm::TransformKeyframe(*kf, world_from_map));
+    }
+    for (fdm::TimedPose& p : trajectory) p.camera_to_world = world_from_map.Apply(p.camera_to_world);
+  }
+  for (size_t k = writer.keyframes_written(); k < keyframes.size(); ++k) {
+    writer.AddKeyframe(*keyframes[k]);
   }
   const int64_t vertices = writer.Finish();
+  fdm::WriteTrajectory(args.out + "/trajectory.txt", trajectory,
+                       "fpga_depth_mapper trajectory (poses " + fdm::ToString(args.poses) +
+                           "): timestamp tx ty tz qx qy qz qw (camera-to-world), one line per "
+                           "mapped frame");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -350,13 +423,15 @@ int Run(const Args& args) {
   std::printf(
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
-      "fallbacks=%zu skipped_frames=%zu seconds=%.1f backend=%s out=%s%s\n",
+      "fallbacks=%zu skipped_frames=%zu seconds=%.1f backend=%s poses=%s tracked=%zu "
+      "refine_fell_back=%zu lost=%zu median_tracking_ms=%.2f map_scale=%.6f out=%s%s\n",
       processed, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
-      fallbacks, skipped, seconds, backend->Name().c_str(), args.out.c_str(),
-      g_stop_signal != 0 ? " interrupted=1" : "");
+      fallbacks, skipped, seconds, backend->Name().c_str(), fdm::ToString(args.poses).c_str(),
+      tracked, refine_fell_back, lost, Percentile(tracking_ms, 0.5), world_from_map.scale,
+      args.out.c_str(), g_stop_signal != 0 ? " interrupted=1" : "");
   if (skipped > 0) {
     std::cerr << "offline_mapper: warning: " << skipped << " unreadable frame(s) skipped\n";
   }

@@ -106,6 +106,33 @@ std::string ToString(InitMode mode) {
   return "?";
 }
 
+PoseMode ParsePoseMode(const std::string& name) {
+  if (name == "given") return PoseMode::kGiven;
+  if (name == "refine") return PoseMode::kRefine;
+  if (name == "track") return PoseMode::kTrack;
+  throw std::invalid_argument("unknown pose mode '" + name + "' (expected given, refine or track)");
+}
+
+std::string ToString(PoseMode mode) {
+  switch (mode) {
+    case PoseMode::kGiven: return "given";
+    case PoseMode::kRefine: return "refine";
+    case PoseMode::kTrack: return "track";
+  }
+  return "?";
+}
+
+const char* ToString(PoseOutcome outcome) {
+  switch (outcome) {
+    case PoseOutcome::kGiven: return "given";
+    case PoseOutcome::kFirst: return "first";
+    case PoseOutcome::kTracked: return "tracked";
+    case PoseOutcome::kRefineFellBack: return "refine_fell_back";
+    case PoseOutcome::kLost: return "lost";
+  }
+  return "?";
+}
+
 void MappingOptions::Validate() const {
   auto bad = [](const std::string& name, double v, const char* need) {
     std::ostringstream s;
@@ -136,6 +163,18 @@ void MappingOptions::Validate() const {
   finite_nonneg("reset_on_time_jump_back", reset_on_time_jump_back);
   if (max_keyframes < 0) bad("max_keyframes", max_keyframes, ">= 0 (0 = keep all)");
   ValidateThresholds(params);
+  tracker.Validate();
+  finite_pos("refine_max_translation", refine_max_translation);
+  finite_pos("refine_max_rotation_deg", refine_max_rotation_deg);
+  if (pose_mode != PoseMode::kGiven && init_mode == InitMode::kEmpty) {
+    throw std::invalid_argument(
+        "MappingOptions: pose modes refine and track need a first keyframe with depth to track "
+        "against: init mode random (LSD-SLAM) or gt, not empty");
+  }
+  if (refine_min_alignment_frames < 3) {
+    bad("refine_min_alignment_frames", refine_min_alignment_frames, ">= 3");
+  }
+  finite_nonneg("refine_min_alignment_path", refine_min_alignment_path);
 }
 
 struct DepthMapper::Impl {
@@ -155,6 +194,26 @@ struct DepthMapper::Impl {
   double scale = 0;
 
   ParamBlock ScaledParams() const { return KeyframeParams(options.params, scale); }
+
+  // Tracking state of refine / track (PoseMode).
+  std::unique_ptr<SE3Tracker> tracker;
+  bool has_used = false, has_prev_used = false;
+  Pose last_used = Pose::Identity(), prev_used = Pose::Identity(), last_given = Pose::Identity();
+
+  // The map side of ProcessFrame for a frame whose pose is decided; usage
+  // >= 0 replaces the projected point usage of keyframe selection (the
+  // tracker's pointUsage).
+  FrameResult MapFrame(const Frame& frame, double usage, FrameResult result);
+  // Tracks `frame` for refine / track; fills result's pose fields and
+  // returns the pose to map with, or false if the frame is lost.
+  bool PoseFrame(const Frame& frame, FrameResult* result, double* usage);
+  // refine: the map frame is the tracker's (LSD-SLAM's random first keyframe,
+  // arbitrary scale); world_from_map is the Sim3 of the tracked poses onto
+  // the given ones (AlignPoses), refitted with every tracked frame.
+  std::vector<Pose> align_map, align_given;
+  bool aligned = false;
+  Sim3 world_from_map;
+  void UpdateAlignment();
 
   void ValidateFrame(const Frame& frame, bool first) const;
   std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
@@ -303,6 +362,7 @@ DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& opti
   impl_->camera = camera;
   impl_->options = options;
   impl_->backend = std::move(backend);
+  impl_->tracker.reset(new SE3Tracker(camera, options.tracker));
 }
 
 DepthMapper::~DepthMapper() = default;
@@ -337,6 +397,112 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     result.reset = true;
   }
 
+  result.camera_to_world = frame.camera_to_world;
+  if (m.options.pose_mode == PoseMode::kGiven) return m.MapFrame(frame, -1, result);
+  double usage = -1;
+  if (!m.PoseFrame(frame, &result, &usage)) {
+    m.has_last = true;
+    m.last_timestamp = frame.timestamp;
+    return result;
+  }
+  Frame posed = frame;
+  posed.camera_to_world = result.camera_to_world;
+  const Pose given = frame.camera_to_world;
+  result = m.MapFrame(posed, usage, result);
+  m.prev_used = m.last_used;
+  m.has_prev_used = m.has_used;
+  m.last_used = result.camera_to_world;
+  m.has_used = true;
+  m.last_given = given;
+  return result;
+}
+
+bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, double* usage) {
+  const bool refine = options.pose_mode == PoseMode::kRefine;
+  if (keyframes.empty()) {
+    // LSD-SLAM's start: the first keyframe at the origin of the map frame
+    // with its random depth; refine aligns the map frame to the given poses.
+    result->pose_outcome = PoseOutcome::kFirst;
+    result->camera_to_world = Pose::Identity();
+    if (refine) {
+      align_map.assign(1, Pose::Identity());
+      align_given.assign(1, frame.camera_to_world);
+      aligned = false;
+    }
+    return true;
+  }
+  const Keyframe& kf = *keyframes.back();
+  Pose init_map;
+  if (refine && aligned) {
+    // The given pose's motion since the last frame, in the map's scale,
+    // from the last pose used.
+    Pose delta = last_given.inverse() * frame.camera_to_world;
+    delta.translation() /= world_from_map.scale;
+    init_map = Orthonormalized(last_used * delta);
+  } else if (has_prev_used) {
+    init_map = Orthonormalized(last_used * (prev_used.inverse() * last_used));  // constant velocity
+  } else {
+    init_map = last_used;
+  }
+  const TrackingReference reference(kf, camera, options.tracker.max_level,
+                                    options.tracker.min_level);
+  result->tracking = tracker->Track(reference, frame.image, init_map.inverse() * kf.camera_to_world);
+  result->tracking_ran = true;
+  const TrackingResult& t = result->tracking;
+  const Pose tracked_map = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
+  // LSD-SLAM: lost if diverged, or not good once the initialization phase is over.
+  const bool failed = t.status == TrackingStatus::kDiverged ||
+                      t.status == TrackingStatus::kDegenerate ||
+                      t.status == TrackingStatus::kNoReference;
+  bool good = !failed &&
+              (static_cast<int>(keyframes.size()) <= options.initialization_phase_count || t.ok());
+  if (refine && good && aligned) {
+    const Pose diff = frame.camera_to_world.inverse() * world_from_map.Apply(tracked_map);
+    const double angle_deg = Eigen::AngleAxisd(diff.linear()).angle() * 180.0 / M_PI;
+    good = diff.translation().norm() <= options.refine_max_translation &&
+           angle_deg <= options.refine_max_rotation_deg;
+  }
+  if (good) {
+    result->camera_to_world = tracked_map;
+    result->pose_outcome = PoseOutcome::kTracked;
+    *usage = t.point_usage;
+    if (refine) {
+      align_map.push_back(tracked_map);
+      align_given.push_back(frame.camera_to_world);
+      UpdateAlignment();
+    }
+    return true;
+  }
+  if (refine && aligned) {
+    result->camera_to_world = world_from_map.Inverse().Apply(frame.camera_to_world);
+    result->pose_outcome = PoseOutcome::kRefineFellBack;
+    return true;
+  }
+  result->camera_to_world = tracked_map;
+  result->pose_outcome = PoseOutcome::kLost;
+  result->keyframe_id = kf.id;
+  has_prev_used = false;  // no velocity across a lost frame
+  return false;
+}
+
+void DepthMapper::Impl::UpdateAlignment() {
+  // Enough frames, and a path long enough against the pose noise.
+  if (static_cast<int>(align_map.size()) < options.refine_min_alignment_frames) return;
+  double extent = 0;
+  for (const Pose& g : align_given) {
+    extent = std::max(extent, (g.translation() - align_given[0].translation()).norm());
+  }
+  if (extent < options.refine_min_alignment_path) return;
+  try {
+    world_from_map = AlignPoses(align_map, align_given);
+    aligned = true;
+  } catch (const std::invalid_argument&) {
+    // degenerate so far: keep the previous alignment
+  }
+}
+
+FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameResult result) {
+  Impl& m = *this;
   const auto t0 = std::chrono::steady_clock::now();
   if (m.keyframes.empty()) {
     auto kf = m.MakeKeyframe(frame);
@@ -355,9 +521,15 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   }
 
   const Keyframe& kf = *m.keyframes.back();
-  const KeyframeDecision decision =
-      DecideKeyframe(kf, m.camera, frame.camera_to_world, static_cast<int>(m.keyframes.size()),
-                     SelectionOptions(m.options));
+  const KeyframeSelectionOptions selection = SelectionOptions(m.options);
+  KeyframeDecision decision = DecideKeyframe(kf, m.camera, frame.camera_to_world,
+                                             static_cast<int>(m.keyframes.size()), selection);
+  if (usage >= 0) {  // the tracker's pointUsage, as LSD-SLAM
+    decision.usage = usage;
+    decision.score = KeyframeScore((kf.camera_to_world.inverse() * frame.camera_to_world).translation(),
+                                   kf.mean_idepth, usage, selection);
+    decision.new_keyframe = kf.num_mapped >= selection.min_updates && decision.score > decision.threshold;
+  }
   result.keyframe_score = decision.score;
   result.point_usage = decision.usage;
   const Pose frame_from_keyframe = frame.camera_to_world.inverse() * kf.camera_to_world;
@@ -431,10 +603,18 @@ void DepthMapper::Reset() {
   m.has_last = false;
   m.last_timestamp = 0;
   m.scale = 0;
+  m.has_used = m.has_prev_used = false;
+  m.align_map.clear();
+  m.align_given.clear();
+  m.aligned = false;
+  m.world_from_map = Sim3();
 }
+
+Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
 
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
+  impl_->tracker.reset(new SE3Tracker(impl_->camera, options.tracker));
   impl_->options = options;
 }
 
