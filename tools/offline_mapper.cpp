@@ -64,7 +64,8 @@ constexpr const char* kUsage =
     "  --fail-on-bad-frame    stop at an unreadable frame (default: skip it with a warning)\n"
     "  --backend NAME         map-update backend (default emulation)\n"
     "  --mode MODE            emulation mode (default parallel)\n"
-    "  --threads N            emulation threads, 0 = all cores (default 0), at most the cores\n"
+    "  --threads N            emulation and tracker threads, 0 = all cores (default 0), at\n"
+    "                         most the cores\n"
     "  --frames N             process at most N frames (default all)\n"
     "  --downscale N          average NxN pixel blocks of every image and scale the\n"
     "                         intrinsics to match (default 1): a 1280x960 camera runs on the\n"
@@ -303,6 +304,11 @@ int Run(const Args& args) {
   options.kf_usage_weight = args.kf_usage_weight;
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
   options.pose_mode = args.poses;
+  // The tracker (refine / track) runs on as many threads as the emulation.
+  options.tracker.threads =
+      args.backend.threads > 0
+          ? args.backend.threads
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
   fdm::DepthMapper mapper(camera, options, backend);

@@ -33,14 +33,16 @@
 // Not in this tracker: LSD-SLAM's affine lighting estimation (off by
 // default in LSD-SLAM as well) and the SSE/NEON variants.
 //
-// Determinism: every sum runs over the points in raster order of the
-// reference, in double, on the calling thread; the same input gives the same
-// pose bit for bit.
+// Determinism: the reference points are cut into fixed blocks of 2048 (in
+// raster order); every sum is taken per block in double and the blocks' sums
+// are added in block order, whichever thread computed a block. The same
+// input gives the same pose bit for bit at any TrackerOptions::threads.
 #ifndef FPGA_DEPTH_MAPPER_TRACKER_H_
 #define FPGA_DEPTH_MAPPER_TRACKER_H_
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -52,6 +54,8 @@
 #include "fpga_depth_mapper/pose.h"
 
 namespace fdm {
+
+class ThreadPool;
 
 constexpr int kTrackerMaxLevels = 6;
 
@@ -76,6 +80,9 @@ struct TrackerOptions {
   double min_good_per_all = 0.04;               ///< MIN_GOODPERALL_PIXEL
   double min_good_per_all_absmin = 0.01;        ///< MIN_GOODPERALL_PIXEL_ABSMIN (diverged below)
   double min_good_per_good = 0.5;               ///< MIN_GOODPERGOOD_PIXEL
+  /// Threads (the caller's included) that warp the points and build the
+  /// normal equations, 1..256; the result is the same at any count.
+  int threads = 1;
   /// Throws std::invalid_argument naming the first bad option.
   void Validate() const;
 };
@@ -172,7 +179,8 @@ class SE3Tracker {
   /// Aligns `frame_image` (CV_8UC1, camera size) to the reference, starting
   /// at `initial_frame_from_keyframe`. Never throws for image content; a
   /// failed track is a status. Throws std::invalid_argument for a wrong
-  /// image size or type or a reference built with too few levels.
+  /// image size or type or a reference built with too few levels. With
+  /// TrackerOptions::threads > 1, calls must not overlap (one pool).
   TrackingResult Track(const TrackingReference& reference, const cv::Mat& frame_image,
                        const Pose& initial_frame_from_keyframe) const;
   TrackingResult Track(const TrackingReference& reference, const FramePyramid& frame,
@@ -182,6 +190,7 @@ class SE3Tracker {
  private:
   PinholeCamera camera_;
   TrackerOptions options_;
+  std::shared_ptr<ThreadPool> pool_;  ///< options_.threads > 1; Track is not reentrant then
 };
 
 }  // namespace fdm

@@ -4,7 +4,11 @@
 // LSD-SLAM's SE3Tracker; written anew from the formulas).
 #include "fpga_depth_mapper/tracker.h"
 
+#include "fpga_depth_mapper/thread_pool.h"
+
 #include <algorithm>
+#include <atomic>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -50,25 +54,44 @@ inline float Bilinear(const cv::Mat& m, float u, float v) {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-// Points of the reference in view at one pose (calcResidualAndBuffers).
+// Points of the reference in view at one pose (calcResidualAndBuffers), in
+// fixed blocks of kBlockPoints reference points: every sum is taken per
+// block and the blocks' sums are added in block order, so the result does not
+// depend on how many threads computed the blocks.
+constexpr size_t kBlockPoints = 2048;
+
 struct WarpPoint {
   float qx, qy, qz, r, gx, gy, d, var, weight;
 };
-struct WarpBuffer {
+struct WarpBlock {
   std::vector<WarpPoint> p;
   int good = 0, bad = 0;
+  double usage = 0, error = 0;
+  double acc[21], bb[6];
+};
+struct WarpBuffer {
+  std::vector<WarpBlock> blocks;
+  size_t n = 0;  // points in view
+  int good = 0, bad = 0;
   double usage = 0;
-  size_t size() const { return p.size(); }
-  void Clear() {
-    p.clear();
-    good = bad = 0;
-    usage = 0;
-  }
+  size_t size() const { return n; }
 };
 
+// fn(block) for every block, on the pool's threads if there is one.
+void ForBlocks(ThreadPool* pool, size_t blocks, const std::function<void(size_t)>& fn) {
+  if (pool == nullptr || blocks < 2) {
+    for (size_t b = 0; b < blocks; ++b) fn(b);
+    return;
+  }
+  std::atomic<size_t> next(0);
+  pool->Run([&](int) {
+    for (size_t b = next++; b < blocks; b = next++) fn(b);
+  });
+}
+
 void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Level& img,
-                   const Pose& frame_from_keyframe, const TrackerOptions& o, WarpBuffer* buf) {
-  buf->Clear();
+                   const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
+                   WarpBuffer* buf) {
   const Eigen::Matrix3f rot = frame_from_keyframe.linear().cast<float>();
   const Eigen::Vector3f t = frame_from_keyframe.translation().cast<float>();
   const float fx = static_cast<float>(ref.fx), fy = static_cast<float>(ref.fy);
@@ -77,77 +100,111 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
   const float mdc = static_cast<float>(o.max_diff_constant);
   const float mdg = static_cast<float>(o.max_diff_grad_mult);
   const size_t n = ref.points.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f& p = ref.points[i];
-    const Eigen::Vector3f q = rot * p + t;
-    if (!(q.z() > 0)) continue;
-    const float u = fx * q.x() / q.z() + cx;
-    const float v = fy * q.y() / q.z() + cy;
-    if (!(u > 1 && v > 1 && u < umax && v < vmax)) continue;
-    const float intensity = Bilinear(img.image, u, v);
-    const float ix = Bilinear(img.gx, u, v), iy = Bilinear(img.gy, u, v);
-    const float r = intensity - ref.intensity[i];
-    buf->p.push_back({q.x(), q.y(), q.z(), r, ix * fx, iy * fy, 1.0f / p.z(), ref.idepth_var[i], 0});
-    const float depth_change = p.z() / q.z();
-    buf->usage += depth_change < 1 ? depth_change : 1;
-    if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
-      ++buf->good;
-    } else {
-      ++buf->bad;
+  buf->blocks.resize((n + kBlockPoints - 1) / kBlockPoints);
+  ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
+    WarpBlock& blk = buf->blocks[b];
+    blk.p.clear();
+    blk.good = blk.bad = 0;
+    blk.usage = 0;
+    const size_t end = std::min(n, (b + 1) * kBlockPoints);
+    for (size_t i = b * kBlockPoints; i < end; ++i) {
+      const Eigen::Vector3f& p = ref.points[i];
+      const Eigen::Vector3f q = rot * p + t;
+      if (!(q.z() > 0)) continue;
+      const float u = fx * q.x() / q.z() + cx;
+      const float v = fy * q.y() / q.z() + cy;
+      if (!(u > 1 && v > 1 && u < umax && v < vmax)) continue;
+      const float intensity = Bilinear(img.image, u, v);
+      const float ix = Bilinear(img.gx, u, v), iy = Bilinear(img.gy, u, v);
+      const float r = intensity - ref.intensity[i];
+      blk.p.push_back({q.x(), q.y(), q.z(), r, ix * fx, iy * fy, 1.0f / p.z(), ref.idepth_var[i], 0});
+      const float depth_change = p.z() / q.z();
+      blk.usage += depth_change < 1 ? depth_change : 1;
+      if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
+        ++blk.good;
+      } else {
+        ++blk.bad;
+      }
     }
+  });
+  buf->n = 0;
+  buf->good = buf->bad = 0;
+  buf->usage = 0;
+  for (const WarpBlock& blk : buf->blocks) {
+    buf->n += blk.p.size();
+    buf->good += blk.good;
+    buf->bad += blk.bad;
+    buf->usage += blk.usage;
   }
 }
 
 // calcWeightsAndResidual: variance-propagated photometric weights with Huber.
-double WeightsAndError(const Pose& frame_from_keyframe, const TrackerOptions& o, WarpBuffer* buf) {
+double WeightsAndError(const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
+                       WarpBuffer* buf) {
   const Eigen::Vector3d t = frame_from_keyframe.translation();
   const float tx = static_cast<float>(t.x()), ty = static_cast<float>(t.y()),
               tz = static_cast<float>(t.z());
   const float noise2 = static_cast<float>(o.camera_pixel_noise2);
   const float var_weight = static_cast<float>(o.var_weight);
   const float huber_half = static_cast<float>(o.huber_d / 2);
+  ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
+    WarpBlock& blk = buf->blocks[b];
+    double sum = 0;
+    for (WarpPoint& w : blk.p) {
+      const float px = w.qx, py = w.qy, pz = w.qz, d = w.d;
+      const float r = w.r;
+      const float den = pz * pz * d;
+      const float g0 = (tx * pz - tz * px) / den;
+      const float g1 = (ty * pz - tz * py) / den;
+      const float drdd = w.gx * g0 + w.gy * g1;
+      const float w_p = 1.0f / (noise2 + var_weight * w.var * drdd * drdd);
+      const float weighted = std::fabs(r * std::sqrt(w_p));
+      const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
+      w.weight = w_h * w_p;
+      sum += static_cast<double>(w_h * w_p * r * r);
+    }
+    blk.error = sum;
+  });
   double sum = 0;
-  const size_t n = buf->size();
-  for (size_t i = 0; i < n; ++i) {
-    WarpPoint& w = buf->p[i];
-    const float px = w.qx, py = w.qy, pz = w.qz, d = w.d;
-    const float r = w.r;
-    const float den = pz * pz * d;
-    const float g0 = (tx * pz - tz * px) / den;
-    const float g1 = (ty * pz - tz * py) / den;
-    const float drdd = w.gx * g0 + w.gy * g1;
-    const float w_p = 1.0f / (noise2 + var_weight * w.var * drdd * drdd);
-    const float weighted = std::fabs(r * std::sqrt(w_p));
-    const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
-    w.weight = w_h * w_p;
-    sum += static_cast<double>(w_h * w_p * r * r);
-  }
-  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+  for (const WarpBlock& blk : buf->blocks) sum += blk.error;
+  return buf->n > 0 ? sum / static_cast<double>(buf->n) : 0.0;
 }
 
 // calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi).
-// Upper triangle accumulated in double, points in reference order.
-void NormalEquations(const WarpBuffer& buf, Mat6* a, Vec6* b) {
-  double acc[21] = {0}, bb[6] = {0};
-  for (const WarpPoint& p : buf.p) {
-    const double z = 1.0 / p.qz;
-    const double px = p.qx, py = p.qy;
-    const double gx = p.gx, gy = p.gy;
-    const double zz = z * z;
-    double j[6];
-    j[0] = z * gx;
-    j[1] = z * gy;
-    j[2] = -(px * gx + py * gy) * zz;
-    j[3] = -px * py * zz * gx - (1 + py * py * zz) * gy;
-    j[4] = (1 + px * px * zz) * gx + px * py * zz * gy;
-    j[5] = (-py * gx + px * gy) * z;
-    const double w = p.weight;
-    int k = 0;
-    for (int r = 0; r < 6; ++r) {
-      const double wr = w * j[r];
-      for (int c = r; c < 6; ++c) acc[k++] += wr * j[c];
-      bb[r] += wr * p.r;
+// Upper triangle accumulated in double, per block in reference order, the
+// blocks added in order.
+void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
+  ForBlocks(pool, buf->blocks.size(), [&](size_t blk_index) {
+    WarpBlock& blk = buf->blocks[blk_index];
+    double* acc = blk.acc;
+    double* bb = blk.bb;
+    std::fill(acc, acc + 21, 0.0);
+    std::fill(bb, bb + 6, 0.0);
+    for (const WarpPoint& p : blk.p) {
+      const double z = 1.0 / p.qz;
+      const double px = p.qx, py = p.qy;
+      const double gx = p.gx, gy = p.gy;
+      const double zz = z * z;
+      double j[6];
+      j[0] = z * gx;
+      j[1] = z * gy;
+      j[2] = -(px * gx + py * gy) * zz;
+      j[3] = -px * py * zz * gx - (1 + py * py * zz) * gy;
+      j[4] = (1 + px * px * zz) * gx + px * py * zz * gy;
+      j[5] = (-py * gx + px * gy) * z;
+      const double w = p.weight;
+      int k = 0;
+      for (int r = 0; r < 6; ++r) {
+        const double wr = w * j[r];
+        for (int c = r; c < 6; ++c) acc[k++] += wr * j[c];
+        bb[r] += wr * p.r;
+      }
     }
+  });
+  double acc[21] = {0}, bb[6] = {0};
+  for (const WarpBlock& blk : buf->blocks) {
+    for (int k = 0; k < 21; ++k) acc[k] += blk.acc[k];
+    for (int r = 0; r < 6; ++r) bb[r] += blk.bb[r];
   }
   int k = 0;
   for (int r = 0; r < 6; ++r) {
@@ -202,6 +259,9 @@ void TrackerOptions::Validate() const {
   pos("max_diff_constant", max_diff_constant);
   if (!(max_diff_grad_mult >= 0 && std::isfinite(max_diff_grad_mult))) {
     BadOption("max_diff_grad_mult", max_diff_grad_mult, "finite and >= 0");
+  }
+  if (threads < 1 || threads > ThreadPool::kMaxThreads) {
+    BadOption("threads", threads, "in [1, 256]");
   }
   share("min_good_per_all", min_good_per_all);
   share("min_good_per_all_absmin", min_good_per_all_absmin);
@@ -386,6 +446,7 @@ SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& option
     : camera_(camera), options_(options) {
   camera.Validate();
   options.Validate();
+  if (options.threads > 1) pool_ = std::make_shared<ThreadPool>(options.threads);
 }
 
 TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::Mat& frame_image,
@@ -431,8 +492,6 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
 
   Pose pose = initial;
   WarpBuffer buf, next;
-  buf.p.reserve(reference.level(o.min_level).points.size());
-  next.p.reserve(buf.p.capacity());
   double last_error = 0;
   for (int lvl = o.max_level - 1; lvl >= o.min_level; --lvl) {
     const TrackingReference::Level& ref = reference.level(lvl);
@@ -440,19 +499,19 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     const double min_in_view = o.min_good_per_all_absmin * img.width * img.height;
     result.stop[lvl] = StopReason::kFailed;
     result.final_stop = StopReason::kFailed;
-    WarpResiduals(ref, img, pose, o, &buf);
+    WarpResiduals(ref, img, pose, o, pool_.get(), &buf);
     result.point_passes += static_cast<int64_t>(ref.points.size());
     if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
       return finish(TrackingStatus::kDiverged);
     }
-    last_error = WeightsAndError(pose, o, &buf);
+    last_error = WeightsAndError(pose, o, pool_.get(), &buf);
     double lambda = o.lambda_initial[lvl];
     StopReason stop = StopReason::kMaxIterations;
     int iteration = 0;
     for (; iteration < o.max_iterations[lvl]; ++iteration) {
       Mat6 a;
       Vec6 b;
-      NormalEquations(buf, &a, &b);
+      NormalEquations(pool_.get(), &buf, &a, &b);
       result.point_passes += static_cast<int64_t>(buf.size());
       if (!a.allFinite() || !b.allFinite() || !(a.diagonal().minCoeff() > 0)) {
         result.iterations[lvl] = iteration;
@@ -468,13 +527,13 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
           return finish(TrackingStatus::kDegenerate);
         }
         const Pose candidate = Orthonormalized(Se3Exp(inc) * pose);
-        WarpResiduals(ref, img, candidate, o, &next);
+        WarpResiduals(ref, img, candidate, o, pool_.get(), &next);
         result.point_passes += static_cast<int64_t>(ref.points.size());
         if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
           result.iterations[lvl] = iteration;
           return finish(TrackingStatus::kDiverged);
         }
-        const double error = WeightsAndError(candidate, o, &next);
+        const double error = WeightsAndError(candidate, o, pool_.get(), &next);
         if (error < last_error) {
           pose = candidate;
           std::swap(buf, next);

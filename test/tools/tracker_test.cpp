@@ -215,6 +215,30 @@ TEST_F(TrackerTest, SameInputSamePoseBitForBit) {
   EXPECT_EQ(a.residual, b.residual);
 }
 
+// The blocks' sums are added in block order: 1, 2 and 4 threads give the
+// same pose, residual and counts bit for bit.
+TEST_F(TrackerTest, SamePoseAtAnyThreadCount) {
+  const cv::Mat frame = FrameAt(Motion(0.02, -0.01, 0.01, 0.3, -0.4, 0.2), 13);
+  TrackingResult results[3];
+  const int threads[3] = {1, 2, 4};
+  for (int i = 0; i < 3; ++i) {
+    TrackerOptions o;
+    o.threads = threads[i];
+    SE3Tracker tracker(camera_, o);
+    results[i] = tracker.Track(*reference_, frame, Pose::Identity());
+    ASSERT_TRUE(results[i].ok()) << results[i].Summary();
+  }
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_EQ(0, std::memcmp(results[0].frame_from_keyframe.data(),
+                             results[i].frame_from_keyframe.data(), sizeof(double) * 16))
+        << threads[i] << " threads";
+    EXPECT_EQ(results[0].residual, results[i].residual) << threads[i] << " threads";
+    EXPECT_EQ(results[0].point_usage, results[i].point_usage) << threads[i] << " threads";
+    EXPECT_EQ(results[0].good_points, results[i].good_points) << threads[i] << " threads";
+    EXPECT_EQ(results[0].iterations, results[i].iterations) << threads[i] << " threads";
+  }
+}
+
 TEST(TrackerOptionsTest, ValidateNamesTheBadOption) {
   TrackerOptions o;
   EXPECT_NO_THROW(o.Validate());
@@ -231,6 +255,9 @@ TEST(TrackerOptionsTest, ValidateNamesTheBadOption) {
   }
   o = TrackerOptions();
   o.convergence_eps[2] = 1.5;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o = TrackerOptions();
+  o.threads = 0;
   EXPECT_THROW(o.Validate(), std::invalid_argument);
 }
 
