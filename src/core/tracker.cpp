@@ -61,7 +61,7 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 constexpr size_t kBlockPoints = 2048;
 
 struct WarpPoint {
-  float qx, qy, qz, r, gx, gy, d, var, weight;
+  float qx, qy, qz, r, gx, gy, weight;
 };
 struct WarpBlock {
   std::vector<WarpPoint> p;
@@ -89,9 +89,11 @@ void ForBlocks(ThreadPool* pool, size_t blocks, const std::function<void(size_t)
   });
 }
 
-void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Level& img,
-                   const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
-                   WarpBuffer* buf) {
+// calcResidualAndBuffers and calcWeightsAndResidual in one pass: returns the
+// weighted error sum(w_h w_p r^2) / n.
+double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Level& img,
+                     const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
+                     WarpBuffer* buf) {
   const Eigen::Matrix3f rot = frame_from_keyframe.linear().cast<float>();
   const Eigen::Vector3f t = frame_from_keyframe.translation().cast<float>();
   const float fx = static_cast<float>(ref.fx), fy = static_cast<float>(ref.fy);
@@ -99,6 +101,10 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
   const float umax = static_cast<float>(img.width - 2), vmax = static_cast<float>(img.height - 2);
   const float mdc = static_cast<float>(o.max_diff_constant);
   const float mdg = static_cast<float>(o.max_diff_grad_mult);
+  const float tx = t.x(), ty = t.y(), tz = t.z();
+  const float noise2 = static_cast<float>(o.camera_pixel_noise2);
+  const float var_weight = static_cast<float>(o.var_weight);
+  const float huber_half = static_cast<float>(o.huber_d / 2);
   const size_t n = ref.points.size();
   buf->blocks.resize((n + kBlockPoints - 1) / kBlockPoints);
   ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
@@ -106,6 +112,7 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
     blk.p.clear();
     blk.good = blk.bad = 0;
     blk.usage = 0;
+    double error = 0;
     const size_t end = std::min(n, (b + 1) * kBlockPoints);
     for (size_t i = b * kBlockPoints; i < end; ++i) {
       const Eigen::Vector3f& p = ref.points[i];
@@ -117,7 +124,18 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
       const float intensity = Bilinear(img.image, u, v);
       const float ix = Bilinear(img.gx, u, v), iy = Bilinear(img.gy, u, v);
       const float r = intensity - ref.intensity[i];
-      blk.p.push_back({q.x(), q.y(), q.z(), r, ix * fx, iy * fy, 1.0f / p.z(), ref.idepth_var[i], 0});
+      const float gx = ix * fx, gy = iy * fy;
+      // Weight: the depth variance propagated through the warp, Huber.
+      const float px = q.x(), py = q.y(), pz = q.z(), d = 1.0f / p.z();
+      const float den = pz * pz * d;
+      const float g0 = (tx * pz - tz * px) / den;
+      const float g1 = (ty * pz - tz * py) / den;
+      const float drdd = gx * g0 + gy * g1;
+      const float w_p = 1.0f / (noise2 + var_weight * ref.idepth_var[i] * drdd * drdd);
+      const float weighted = std::fabs(r * std::sqrt(w_p));
+      const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
+      error += static_cast<double>(w_h * w_p * r * r);
+      blk.p.push_back({px, py, pz, r, gx, gy, w_h * w_p});
       const float depth_change = p.z() / q.z();
       blk.usage += depth_change < 1 ? depth_change : 1;
       if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
@@ -126,6 +144,7 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
         ++blk.bad;
       }
     }
+    blk.error = error;
   });
   buf->n = 0;
   buf->good = buf->bad = 0;
@@ -136,35 +155,6 @@ void WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Leve
     buf->bad += blk.bad;
     buf->usage += blk.usage;
   }
-}
-
-// calcWeightsAndResidual: variance-propagated photometric weights with Huber.
-double WeightsAndError(const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
-                       WarpBuffer* buf) {
-  const Eigen::Vector3d t = frame_from_keyframe.translation();
-  const float tx = static_cast<float>(t.x()), ty = static_cast<float>(t.y()),
-              tz = static_cast<float>(t.z());
-  const float noise2 = static_cast<float>(o.camera_pixel_noise2);
-  const float var_weight = static_cast<float>(o.var_weight);
-  const float huber_half = static_cast<float>(o.huber_d / 2);
-  ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
-    WarpBlock& blk = buf->blocks[b];
-    double sum = 0;
-    for (WarpPoint& w : blk.p) {
-      const float px = w.qx, py = w.qy, pz = w.qz, d = w.d;
-      const float r = w.r;
-      const float den = pz * pz * d;
-      const float g0 = (tx * pz - tz * px) / den;
-      const float g1 = (ty * pz - tz * py) / den;
-      const float drdd = w.gx * g0 + w.gy * g1;
-      const float w_p = 1.0f / (noise2 + var_weight * w.var * drdd * drdd);
-      const float weighted = std::fabs(r * std::sqrt(w_p));
-      const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
-      w.weight = w_h * w_p;
-      sum += static_cast<double>(w_h * w_p * r * r);
-    }
-    blk.error = sum;
-  });
   double sum = 0;
   for (const WarpBlock& blk : buf->blocks) sum += blk.error;
   return buf->n > 0 ? sum / static_cast<double>(buf->n) : 0.0;
@@ -499,12 +489,11 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     const double min_in_view = o.min_good_per_all_absmin * img.width * img.height;
     result.stop[lvl] = StopReason::kFailed;
     result.final_stop = StopReason::kFailed;
-    WarpResiduals(ref, img, pose, o, pool_.get(), &buf);
+    last_error = WarpResiduals(ref, img, pose, o, pool_.get(), &buf);
     result.point_passes += static_cast<int64_t>(ref.points.size());
     if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
       return finish(TrackingStatus::kDiverged);
     }
-    last_error = WeightsAndError(pose, o, pool_.get(), &buf);
     double lambda = o.lambda_initial[lvl];
     StopReason stop = StopReason::kMaxIterations;
     int iteration = 0;
@@ -527,13 +516,12 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
           return finish(TrackingStatus::kDegenerate);
         }
         const Pose candidate = Orthonormalized(Se3Exp(inc) * pose);
-        WarpResiduals(ref, img, candidate, o, pool_.get(), &next);
+        const double error = WarpResiduals(ref, img, candidate, o, pool_.get(), &next);
         result.point_passes += static_cast<int64_t>(ref.points.size());
         if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
           result.iterations[lvl] = iteration;
           return finish(TrackingStatus::kDiverged);
         }
-        const double error = WeightsAndError(candidate, o, pool_.get(), &next);
         if (error < last_error) {
           pose = candidate;
           std::swap(buf, next);

@@ -3,6 +3,7 @@
 // SE3Tracker on rendered frames (tools/lib/renderer.h): a keyframe with its
 // ground-truth inverse depth on the semi-dense pixels, a second frame
 // rendered at a known motion; the tracker must recover the motion.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -227,6 +228,27 @@ TEST_F(TrackerTest, SamePoseAtAnyThreadCount) {
     SE3Tracker tracker(camera_, o);
     results[i] = tracker.Track(*reference_, frame, Pose::Identity());
     ASSERT_TRUE(results[i].ok()) << results[i].Summary();
+  }
+  // Wall time of the frame's track at 1 and 2 threads, interleaved so that
+  // the machine's load drifts alike for both (printed for BENCHMARKS.md, not
+  // asserted).
+  {
+    TrackerOptions o1, o2;
+    o2.threads = 2;
+    SE3Tracker t1(camera_, o1), t2(camera_, o2);
+    const FramePyramid pyramid(frame, o1.max_level, o1.min_level);
+    std::vector<double> ms1, ms2, ratio;
+    for (int k = 0; k < 9; ++k) {
+      const double a = t1.Track(*reference_, pyramid, Pose::Identity()).ms;
+      const double b = t2.Track(*reference_, pyramid, Pose::Identity()).ms;
+      ms1.push_back(a);
+      ms2.push_back(b);
+      ratio.push_back(b / a);
+    }
+    for (auto* v : {&ms1, &ms2, &ratio}) std::sort(v->begin(), v->end());
+    std::cout << "640x480 desk frame, levels 4..1, pyramid built once: median track " << ms1[4]
+              << " ms at 1 thread, " << ms2[4] << " ms at 2 threads, median pair ratio "
+              << ratio[4] << "\n";
   }
   for (int i = 1; i < 3; ++i) {
     EXPECT_EQ(0, std::memcmp(results[0].frame_from_keyframe.data(),
