@@ -8,4 +8,8 @@ set_target_properties(fdm_kernel PROPERTIES POSITION_INDEPENDENT_CODE ON LINKER_
 target_include_directories(fdm_kernel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The concurrent emulation runs each dataflow process on a thread.
 target_link_libraries(fdm_kernel PUBLIC Threads::Threads)
-target_compile_options(fdm_kernel PRIVATE -ffp-contract=off -fno-fast-math)
+# PUBLIC: the hot per-point functions are header-inline (gradient_check.h,
+# scan_point_generator.h, subpixel_intensity.h, loop_processing_unit.h,
+# regularize_filter.h), so every target that instantiates them compiles
+# them under the same rules.
+target_compile_options(fdm_kernel PUBLIC -ffp-contract=off -fno-fast-math)

@@ -7,12 +7,6 @@
 
 namespace fdm {
 
-float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
-  const float gx = 0.5f * (static_cast<float>(right) - static_cast<float>(left));
-  const float gy = 0.5f * (static_cast<float>(down) - static_cast<float>(up));
-  return std::sqrt(gx * gx + gy * gy);
-}
-
 float MaxGradientFromPatch(const KeyframePatch& patch) {
   // Column by column (x-1, x, x+1): the max over the three rows, then the max
   // of the three columns. Max is exact, so any order equals LSD-SLAM's.
@@ -54,18 +48,6 @@ PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* poi
     return PointAction::kNone;
   }
   return PointAction::kUpdate;
-}
-
-void ExtractKeyframePatch(const uint8_t* image, int width, int height, int x, int y,
-                          KeyframePatch* patch) {
-  for (int dy = -kPatchRadius; dy <= kPatchRadius; ++dy) {
-    for (int dx = -kPatchRadius; dx <= kPatchRadius; ++dx) {
-      const int xx = x + dx;
-      const int yy = y + dy;
-      const bool inside = xx >= 0 && xx < width && yy >= 0 && yy < height;
-      patch->px[dy + kPatchRadius][dx + kPatchRadius] = inside ? image[yy * width + xx] : 0;
-    }
-  }
 }
 
 void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,

@@ -6,6 +6,7 @@
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_GRADIENT_CHECK_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_GRADIENT_CHECK_H_
 
+#include <cmath>
 #include <cstdint>
 
 #include "fdm_stream.h"
@@ -18,7 +19,11 @@ namespace fdm {
 
 /// |g| = sqrtf(gx^2 + gy^2) with the half central differences
 /// gx = 0.5*(right-left), gy = 0.5*(down-up) (LSD-SLAM's gradient image).
-float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down);
+inline float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+  const float gx = 0.5f * (static_cast<float>(right) - static_cast<float>(left));
+  const float gy = 0.5f * (static_cast<float>(down) - static_cast<float>(up));
+  return std::sqrt(gx * gx + gy * gy);
+}
 
 /// Where LSD-SLAM's maxGradients is defined: 2 <= x < w-2, 2 <= y < h-2.
 inline bool InMaxGradientRegion(int x, int y, int width, int height) {
@@ -43,8 +48,26 @@ PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* poi
 /// Copies the keyframe pixels within +-kPatchRadius of (x, y) out of a whole
 /// image (0 outside it). The streaming unit builds the same patch from its
 /// row buffers.
-void ExtractKeyframePatch(const uint8_t* image, int width, int height, int x, int y,
-                          KeyframePatch* patch);
+inline void ExtractKeyframePatch(const uint8_t* image, int width, int height, int x, int y,
+                                 KeyframePatch* patch) {
+  if (x >= kPatchRadius && x + kPatchRadius < width && y >= kPatchRadius &&
+      y + kPatchRadius < height) {
+    // Inside the image: row copies (the emulation's common case).
+    const uint8_t* src = image + (y - kPatchRadius) * width + (x - kPatchRadius);
+    for (int r = 0; r < kPatchSize; ++r, src += width) {
+      for (int c = 0; c < kPatchSize; ++c) patch->px[r][c] = src[c];
+    }
+    return;
+  }
+  for (int dy = -kPatchRadius; dy <= kPatchRadius; ++dy) {
+    for (int dx = -kPatchRadius; dx <= kPatchRadius; ++dx) {
+      const int xx = x + dx;
+      const int yy = y + dy;
+      const bool inside = xx >= 0 && xx < width && yy >= 0 && yy < height;
+      patch->px[dy + kPatchRadius][dx + kPatchRadius] = inside ? image[yy * width + xx] : 0;
+    }
+  }
+}
 
 /// The streaming unit: keyframe pixels and map points in raster order in,
 /// CheckedPoint (max gradient, action, patch) in raster order out. Holds

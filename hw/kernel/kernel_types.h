@@ -103,6 +103,18 @@ struct KeyframePatch {
 /// The 5x5 window of map points around a point: p[dy + 2][dx + 2].
 struct MapWindow {
   MapPoint p[kFilterSize][kFilterSize];
+  const MapPoint& at(int r, int c) const { return p[r][c]; }
+};
+
+/// The same 5x5 window read in place from a row-major map (no copy): at(r, c)
+/// is the point at column x - 2 + c, row y - 2 + r of the map whose (x, y)
+/// is `centre`. Host side only (the parallel emulation, the core's filters).
+struct MapView {
+  const MapPoint* centre;
+  int stride;
+  const MapPoint& at(int r, int c) const {
+    return centre[(r - kFilterRadius) * stride + (c - kFilterRadius)];
+  }
 };
 
 /// A filter's sliding 5x5 window over a raster stream of T (map points, or

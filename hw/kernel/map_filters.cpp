@@ -126,11 +126,15 @@ void FillHolesMap(const ParamBlock& p, const uint8_t* keyframe_image, const MapP
   }
 }
 
-void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
-                    int y_begin, int y_end) {
+namespace {
+
+// The window is read in place (MapView); kRemoveOcclusions a constant, so the
+// occlusion counting compiles away for the map update's filter.
+template <bool kRemoveOcclusions>
+void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,
+                        int y_end) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
-  MapWindow window;
   for (int y = y_begin; y < y_end; ++y) {
     for (int x = 0; x < width; ++x) {
       const int i = y * width + x;
@@ -138,9 +142,19 @@ void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool
         out[i] = in[i];
         continue;
       }
-      GatherWindow(in, width, x, y, &window);
-      out[i] = RegularizePoint(p, window, remove_occlusions);
+      out[i] = RegularizeWindow(p, MapView{in + i, width}, kRemoveOcclusions);
     }
+  }
+}
+
+}  // namespace
+
+void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
+                    int y_begin, int y_end) {
+  if (remove_occlusions) {
+    RegularizeRowsWith<true>(p, in, out, y_begin, y_end);
+  } else {
+    RegularizeRowsWith<false>(p, in, out, y_begin, y_end);
   }
 }
 

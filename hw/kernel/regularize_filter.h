@@ -22,7 +22,60 @@ inline bool InRegularizeRegion(int x, int y, int width, int height) {
 /// The filter for the centre of a window (of the map before the filter).
 /// Invalid centres are returned unchanged. remove_occlusions is LSD-SLAM's
 /// removeOcclusions; validityTH is p.val_sum_min_for_keep.
-MapPoint RegularizePoint(const ParamBlock& p, const MapWindow& window, bool remove_occlusions);
+/// Window is MapWindow (the streaming unit's shift register) or MapView (a
+/// map read in place); at(r, c) is the point at row r, column c.
+template <typename Window>
+inline MapPoint RegularizeWindow(const ParamBlock& p, const Window& window,
+                                 bool remove_occlusions) {
+  const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
+  if (!centre.valid()) return centre;
+
+  float sum = 0.0f;
+  float val_sum = 0.0f;
+  float sum_ivar = 0.0f;
+  int32_t num_occluding = 0;
+  int32_t num_not_occluding = 0;
+  // LSD-SLAM's order: dx outer, dy inner.
+Loop_Dx:
+  for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
+  Loop_Dy:
+    for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
+      const MapPoint& s = window.at(dy + kFilterRadius, dx + kFilterRadius);
+      if (!s.valid()) continue;
+      const float diff = s.idepth - centre.idepth;
+      if (p.diff_fac_smoothing * diff * diff > s.idepth_var + centre.idepth_var) {
+        if (remove_occlusions && s.idepth > centre.idepth) ++num_occluding;
+        continue;
+      }
+      val_sum += s.validity_counter;
+      if (remove_occlusions) ++num_not_occluding;
+      const float dist_fac = static_cast<float>(dx * dx + dy * dy) * p.reg_dist_var;
+      const float ivar = 1.0f / (s.idepth_var + dist_fac);
+      sum += s.idepth * ivar;
+      sum_ivar += ivar;
+    }
+  }
+
+  MapPoint out = centre;
+  if (val_sum < p.val_sum_min_for_keep) {
+    out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
+    out.blacklisted = DecrementBlacklist(out.blacklisted);
+    return out;
+  }
+  if (remove_occlusions && num_occluding > num_not_occluding) {
+    out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
+    return out;
+  }
+  out.idepth_smoothed = Unzero(sum / sum_ivar);
+  out.idepth_var_smoothed = 1.0f / sum_ivar;
+  out.flags = static_cast<uint8_t>(out.flags | kPointFlagSmoothed);
+  return out;
+}
+
+inline MapPoint RegularizePoint(const ParamBlock& p, const MapWindow& window,
+                                bool remove_occlusions) {
+  return RegularizeWindow(p, window, remove_occlusions);
+}
 
 /// The streaming unit (remove_occlusions = false, as in the map update), with
 /// kFilterSize map rows in row buffers; output lags by kFilterRadius rows and

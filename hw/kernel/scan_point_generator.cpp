@@ -5,17 +5,6 @@
 
 namespace fdm {
 
-SampleAddress SampleAt(int width, int height, float x, float y) {
-  const int ix = static_cast<int>(x);
-  const int iy = static_cast<int>(y);
-  SampleAddress a;
-  a.dx = x - static_cast<float>(ix);
-  a.dy = y - static_cast<float>(iy);
-  a.cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
-  a.cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
-  return a;
-}
-
 CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, float x, float y) {
   const SampleAddress a = SampleAt(width, height, x, y);
   const int half_width = (width + 1) / 2;
@@ -45,21 +34,6 @@ Loop_BankRows:
   out.last = false;
   out.end = false;
   return out;
-}
-
-CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x, float y) {
-  const SampleAddress a = SampleAt(width, height, x, y);
-  CachedPixels c;
-  c.dx = a.dx;
-  c.dy = a.dy;
-  const uint8_t* p = frame + a.cy * width + a.cx;
-  c.p00 = p[0];
-  c.p10 = p[1];
-  c.p01 = p[width];
-  c.p11 = p[width + 1];
-  c.last = false;
-  c.end = false;
-  return c;
 }
 
 void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,

@@ -115,11 +115,34 @@ struct SampleAddress {
   int cx, cy;
   float dx, dy;
 };
-SampleAddress SampleAt(int width, int height, float x, float y);
+inline SampleAddress SampleAt(int width, int height, float x, float y) {
+  const int ix = static_cast<int>(x);
+  const int iy = static_cast<int>(y);
+  SampleAddress a;
+  a.dx = x - static_cast<float>(ix);
+  a.dy = y - static_cast<float>(iy);
+  a.cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
+  a.cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
+  return a;
+}
 
 /// The four frame pixels around (x, y) from a plain image (stride = width):
 /// the parallel emulation's per-point path.
-CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x, float y);
+inline CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x,
+                                      float y) {
+  const SampleAddress a = SampleAt(width, height, x, y);
+  CachedPixels c;
+  c.dx = a.dx;
+  c.dy = a.dy;
+  const uint8_t* p = frame + a.cy * width + a.cx;
+  c.p00 = p[0];
+  c.p10 = p[1];
+  c.p01 = p[width];
+  c.p11 = p[width + 1];
+  c.last = false;
+  c.end = false;
+  return c;
+}
 
 /// The same four pixels from the 2-D banked frame cache (one read per bank):
 /// the Cache Request Handler's path. Equal to FetchCachedPixels on the image

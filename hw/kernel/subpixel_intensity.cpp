@@ -5,32 +5,6 @@
 
 namespace fdm {
 
-float Bilinear(float p00, float p10, float p01, float p11, float dx, float dy) {
-  const float dxdy = dx * dy;
-  return dxdy * p11 + (dy - dxdy) * p01 + (dx - dxdy) * p10 + (1.0f - dx - dy + dxdy) * p00;
-}
-
-float InterpolateCachedPixels(const CachedPixels& c) {
-  return Bilinear(static_cast<float>(c.p00), static_cast<float>(c.p10), static_cast<float>(c.p01),
-                  static_cast<float>(c.p11), c.dx, c.dy);
-}
-
-float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x, float y) {
-  const int ix = static_cast<int>(x);
-  const int iy = static_cast<int>(y);
-  const float dx = x - static_cast<float>(ix);
-  const float dy = y - static_cast<float>(iy);
-  // Patch coordinates; the callers' bounds checks keep them inside, the clamp
-  // only guards the memory (it never changes a result under those checks).
-  int c = ix - u + kPatchRadius;
-  int r = iy - v + kPatchRadius;
-  c = c < 0 ? 0 : (c > kPatchSize - 2 ? kPatchSize - 2 : c);
-  r = r < 0 ? 0 : (r > kPatchSize - 2 ? kPatchSize - 2 : r);
-  return Bilinear(static_cast<float>(patch.px[r][c]), static_cast<float>(patch.px[r][c + 1]),
-                  static_cast<float>(patch.px[r + 1][c]),
-                  static_cast<float>(patch.px[r + 1][c + 1]), dx, dy);
-}
-
 void SubpixelIntensity(hls::stream<CachedPixels>& in, hls::stream<Sample>& out) {
 Loop_Samples:
   for (int i = 0; i < kMaxSampleTokens; ++i) {

@@ -16,15 +16,35 @@ namespace fdm {
 
 /// dxdy*p11 + (dy-dxdy)*p01 + (dx-dxdy)*p10 + (1-dx-dy+dxdy)*p00, summed
 /// left to right, dxdy = dx*dy.
-float Bilinear(float p00, float p10, float p01, float p11, float dx, float dy);
+inline float Bilinear(float p00, float p10, float p01, float p11, float dx, float dy) {
+  const float dxdy = dx * dy;
+  return dxdy * p11 + (dy - dxdy) * p01 + (dx - dxdy) * p10 + (1.0f - dx - dy + dxdy) * p00;
+}
 
 /// Bilinear of the four cached pixels.
-float InterpolateCachedPixels(const CachedPixels& c);
+inline float InterpolateCachedPixels(const CachedPixels& c) {
+  return Bilinear(static_cast<float>(c.p00), static_cast<float>(c.p10), static_cast<float>(c.p01),
+                  static_cast<float>(c.p11), c.dx, c.dy);
+}
 
 /// Bilinear of the keyframe at the absolute position (x, y) from the patch
 /// centred on the integer pixel (u, v): the same arithmetic as on the whole
 /// image (ix = (int)x, dx = x - ix).
-float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x, float y);
+inline float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x, float y) {
+  const int ix = static_cast<int>(x);
+  const int iy = static_cast<int>(y);
+  const float dx = x - static_cast<float>(ix);
+  const float dy = y - static_cast<float>(iy);
+  // Patch coordinates; the callers' bounds checks keep them inside, the clamp
+  // only guards the memory (it never changes a result under those checks).
+  int c = ix - u + kPatchRadius;
+  int r = iy - v + kPatchRadius;
+  c = c < 0 ? 0 : (c > kPatchSize - 2 ? kPatchSize - 2 : c);
+  r = r < 0 ? 0 : (r > kPatchSize - 2 ? kPatchSize - 2 : r);
+  return Bilinear(static_cast<float>(patch.px[r][c]), static_cast<float>(patch.px[r][c + 1]),
+                  static_cast<float>(patch.px[r + 1][c]),
+                  static_cast<float>(patch.px[r + 1][c + 1]), dx, dy);
+}
 
 /// The streaming unit: CachedPixels in, Sample out, until the end token.
 void SubpixelIntensity(hls::stream<CachedPixels>& in, hls::stream<Sample>& out);
