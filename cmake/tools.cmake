@@ -1,11 +1,14 @@
 # Command-line tools: tools/lib/*.cpp is the shared tool library (may use
 # rosbag); every tools/<name>.cpp with a main() becomes the executable <name>.
+# Every tool's command line is parsed by CLI11 (Debian: libcli11-dev,
+# header-only) through tools/cli.h.
+find_package(CLI11 CONFIG REQUIRED)
 file(GLOB FDM_TOOLS_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/lib/*.cpp)
 fdm_nonempty(FDM_TOOLS_LIB_SOURCES)
 add_library(fdm_tools STATIC ${FDM_TOOLS_LIB_SOURCES})
 set_target_properties(fdm_tools PROPERTIES LINKER_LANGUAGE CXX)
 target_include_directories(fdm_tools PUBLIC ${FDM_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR}/tools)
-target_link_libraries(fdm_tools PUBLIC fdm_driver ${catkin_LIBRARIES})
+target_link_libraries(fdm_tools PUBLIC fdm_driver CLI11::CLI11 ${catkin_LIBRARIES})
 
 file(GLOB FDM_TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 foreach(main ${FDM_TOOL_MAINS})

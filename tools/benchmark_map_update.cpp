@@ -24,12 +24,13 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/cycle_simulation.h"
-#include "fpga_depth_mapper/scan_workload.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/scan_workload.h"
 
 namespace {
 
@@ -85,63 +86,25 @@ struct Args {
   bool device_model = true;
 };
 
-const char kUsage[] =
-    "usage: benchmark_map_update --dataset DIR [--frame N] [--repeats R]\n"
-    "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n"
-    "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map\n"
-    "update (default 20), records that update and times it R times (default 5)\n"
-    "on the dataflow emulation, the concurrent emulation (one thread per dataflow\n"
-    "process, bounded FIFOs), the parallel emulation at each thread count and\n"
-    "the device model; checks that all outputs are byte-identical.\n";
-
-[[noreturn]] void Usage(const std::string& error) {
-  std::cerr << "error: " << error << "\n" << kUsage;
-  std::exit(2);
-}
-
-int ParsePositive(const std::string& flag, const std::string& value) {
-  try {
-    size_t used = 0;
-    const int v = std::stoi(value, &used);
-    if (used == value.size() && v > 0) return v;
-  } catch (const std::exception&) {
-  }
-  Usage(flag + " needs a positive integer, got '" + value + "'");
-}
-
-Args ParseArgs(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) Usage(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--help" || f == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (f == "--dataset") {
-      a.dataset = value();
-    } else if (f == "--frame") {
-      a.frame = ParsePositive(f, value());
-    } else if (f == "--repeats") {
-      a.repeats = ParsePositive(f, value());
-    } else if (f == "--threads-list") {
-      a.threads.clear();
-      std::stringstream s(value());
-      std::string item;
-      while (std::getline(s, item, ',')) a.threads.push_back(ParsePositive(f, item));
-    } else if (f == "--no-device-model") {
-      a.device_model = false;
-    } else if (f == "--markdown") {
-      a.markdown = value();
-    } else {
-      Usage("unknown flag '" + f + "'");
-    }
-  }
-  if (a.dataset.empty()) Usage("--dataset is required");
-  return a;
+// The command line into `a`.
+void AddFlags(CLI::App& app, Args* a) {
+  app.add_option("--dataset", a->dataset, "TUM-layout dataset")->required()->type_name("DIR");
+  app.add_option("--frame", a->frame, "the map update recorded and timed")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_option("--repeats", a->repeats, "timed runs per backend")
+      ->type_name("R")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_option("--threads-list", a->threads, "thread counts of the parallel emulation")
+      ->type_name("1,2,4")
+      ->delimiter(',')
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false)
+      ->check(CLI::Range(1, 1 << 16));
+  app.add_flag(
+      "--no-device-model", [a](int64_t) { a->device_model = false; },
+      "do not time the device model");
+  app.add_option("--markdown", a->markdown, "the table as Markdown")->type_name("FILE");
 }
 
 struct Timing {
@@ -188,13 +151,19 @@ Timing TimeBackend(const std::string& name, fdm::MapUpdateBackend& backend,
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args args = ParseArgs(argc, argv);
-  try {
+  Args args;
+  auto app = fdm::cli::MakeApp(
+      "benchmark_map_update",
+      "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map update, records "
+      "that update and times it R times on the dataflow emulation, the concurrent emulation (one "
+      "thread per dataflow process, bounded FIFOs), the parallel emulation at each thread count "
+      "and the device model; checks that all outputs are byte-identical.");
+  AddFlags(*app, &args);
+  return fdm::cli::Main(*app, argc, argv, [&] {
     fdm::TumDataset dataset(args.dataset);
     // 1. Run the mapper up to the recorded update.
     auto recorder = std::make_shared<RecordingBackend>(
-        std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0),
-        args.frame - 1);
+        std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0), args.frame - 1);
     fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions{}, recorder);
     const int n = static_cast<int>(dataset.size());
     for (int i = 0; i < n && !recorder->recorded().valid; ++i) {
@@ -221,17 +190,17 @@ int main(int argc, char** argv) {
 
     // 3. Time every backend.
     std::vector<Timing> timings;
-    timings.push_back(TimeBackend("emulation dataflow", dataflow, request, reference,
-                                  args.repeats));
+    timings.push_back(
+        TimeBackend("emulation dataflow", dataflow, request, reference, args.repeats));
     {
       fdm::EmulationBackend concurrent(fdm::EmulationMode::kConcurrent);
-      timings.push_back(TimeBackend("emulation concurrent", concurrent, request, reference,
-                                    args.repeats));
+      timings.push_back(
+          TimeBackend("emulation concurrent", concurrent, request, reference, args.repeats));
     }
     for (int t : args.threads) {
       fdm::EmulationBackend parallel(fdm::EmulationMode::kParallel, t);
-      timings.push_back(TimeBackend("emulation parallel x" + std::to_string(t), parallel,
-                                    request, reference, args.repeats));
+      timings.push_back(TimeBackend("emulation parallel x" + std::to_string(t), parallel, request,
+                                    reference, args.repeats));
     }
     if (args.device_model) {
       fdm::BackendOptions o;
@@ -273,12 +242,9 @@ int main(int argc, char** argv) {
     for (const Timing& t : timings) {
       if (!t.identical) {
         std::cerr << "error: " << t.name << " output differs from the dataflow emulation\n";
-        return 1;
+        return fdm::cli::kRuntimeError;
       }
     }
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "benchmark_map_update: " << e.what() << "\n";
-    return 1;
-  }
+    return fdm::cli::kOk;
+  });
 }

@@ -33,6 +33,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli.h"
 #include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
@@ -41,20 +42,6 @@
 
 namespace {
 
-struct BadArgs : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-void Usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: design_space --dataset NAME=DIR [--dataset NAME=DIR ...] --out DIR\n"
-               "                    [--frames N] [--threads T]\n"
-               "  --dataset NAME=DIR  a TUM-layout dataset (repeatable; NAME labels the figures)\n"
-               "  --out DIR           where design_space.md and the PNGs go (created)\n"
-               "  --frames N          first N frames of each dataset (default: all)\n"
-               "  --threads T         emulation and simulation threads (default 2)\n");
-}
-
 struct Args {
   std::vector<std::pair<std::string, std::string>> datasets;
   std::string out;
@@ -62,32 +49,32 @@ struct Args {
   int threads = 2;
 };
 
-Args Parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw BadArgs(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--dataset") {
-      const std::string v = value();
-      const size_t eq = v.find('=');
-      if (eq == std::string::npos || eq == 0) throw BadArgs("--dataset wants NAME=DIR");
-      a.datasets.emplace_back(v.substr(0, eq), v.substr(eq + 1));
-    } else if (f == "--out") {
-      a.out = value();
-    } else if (f == "--frames") {
-      a.frames = std::atoi(value().c_str());
-    } else if (f == "--threads") {
-      a.threads = std::max(1, std::atoi(value().c_str()));
-    } else {
-      throw BadArgs("unknown argument '" + f + "'");
-    }
-  }
-  if (a.datasets.empty()) throw BadArgs("--dataset is required");
-  if (a.out.empty()) throw BadArgs("--out is required");
-  return a;
+// The command line into `a`.
+void AddFlags(CLI::App& app, Args* a) {
+  fdm::cli::Repeatable(app.add_option_function<std::vector<std::string>>(
+                           "--dataset",
+                           [a](const std::vector<std::string>& values) {
+                             for (const std::string& v : values) {
+                               const size_t eq = v.find('=');
+                               if (eq == std::string::npos || eq == 0) {
+                                 throw CLI::ValidationError("--dataset",
+                                                            "expected NAME=DIR, got '" + v + "'");
+                               }
+                               a->datasets.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+                             }
+                           },
+                           "a TUM-layout dataset (repeatable; NAME labels the figures)"))
+      ->required()
+      ->type_name("NAME=DIR");
+  app.add_option("--out", a->out, "where design_space.md and the PNGs go (created)")
+      ->required()
+      ->type_name("DIR");
+  app.add_option("--frames", a->frames, "first N frames of each dataset (0: all)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 1 << 30));
+  app.add_option("--threads", a->threads, "emulation and simulation threads")
+      ->type_name("T")
+      ->check(CLI::Range(1, 1024));
 }
 
 struct UpdateRecord {
@@ -132,8 +119,8 @@ DatasetRun MapDataset(const std::string& name, const std::string& dir, int frame
   run.height = dataset.camera().height;
   auto backend = std::make_shared<RecordingBackend>(threads, &run.updates);
   fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions(), backend);
-  const size_t total = frames > 0 ? std::min(dataset.size(), static_cast<size_t>(frames))
-                                  : dataset.size();
+  const size_t total =
+      frames > 0 ? std::min(dataset.size(), static_cast<size_t>(frames)) : dataset.size();
   for (size_t i = 0; i < total; ++i) {
     fdm::Frame f;
     f.timestamp = dataset.frames()[i].timestamp;
@@ -141,7 +128,8 @@ DatasetRun MapDataset(const std::string& name, const std::string& dir, int frame
     f.camera_to_world = dataset.frames()[i].camera_to_world;
     const size_t before = run.updates.size();
     const fdm::FrameResult r = mapper.ProcessFrame(f);
-    if (r.mapped && run.updates.size() == before + 1) run.updates.back().keyframe_id = r.keyframe_id;
+    if (r.mapped && run.updates.size() == before + 1)
+      run.updates.back().keyframe_id = r.keyframe_id;
     std::fprintf(stderr, "\r%s: frame %zu/%zu, %zu updates", name.c_str(), i + 1, total,
                  run.updates.size());
   }
@@ -164,15 +152,15 @@ void ParallelFor(size_t n, int threads, const std::function<void(size_t)>& fn) {
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::floor(q * (v.size() - 1) + 0.5)));
+  const size_t k =
+      std::min(v.size() - 1, static_cast<size_t>(std::floor(q * (v.size() - 1) + 0.5)));
   return v[k];
 }
 
 std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig& c, int threads) {
   std::vector<double> ms(run.updates.size());
-  ParallelFor(run.updates.size(), threads, [&](size_t i) {
-    ms[i] = fdm::SimulateUpdate(c, run.updates[i].workload).total_ms;
-  });
+  ParallelFor(run.updates.size(), threads,
+              [&](size_t i) { ms[i] = fdm::SimulateUpdate(c, run.updates[i].workload).total_ms; });
   return ms;
 }
 
@@ -183,7 +171,7 @@ constexpr int kDepths[] = {32, 64, 128, 256, 512, 1024, 2048, 4096};
 struct TableCell {
   double median_ms = 0, p99_ms = 0;
   double share_declared = 0;  // updates within 1 ms of ideal at the declared depths
-  int depth = -1;  // -1: no depth reaches the 99 % / 1 ms target (scan bound)
+  int depth = -1;             // -1: no depth reaches the 99 % / 1 ms target (scan bound)
 };
 
 // Share of updates within 1 ms of their ideal time with boundary FIFOs of
@@ -264,7 +252,8 @@ void DrawHeatmap(const DatasetRun& run, const std::string& path) {
   for (const auto& u : run.updates) {
     if (u.keyframe_id != best) continue;
     for (size_t i = 0; i < u.workload.points(); ++i) {
-      if (u.workload.scanned[i]) freq.at<float>(static_cast<int>(i / run.width), static_cast<int>(i % run.width)) += 1.0f;
+      if (u.workload.scanned[i])
+        freq.at<float>(static_cast<int>(i / run.width), static_cast<int>(i % run.width)) += 1.0f;
     }
   }
   freq /= static_cast<float>(std::max<size_t>(1, best_count));
@@ -352,7 +341,8 @@ void DrawViolins(cv::Mat& img, cv::Rect box, const std::string& title,
     const double half = slot * 0.42;
     std::vector<cv::Point> left, right;
     for (int y = y_hi; y <= y_lo; ++y) {
-      const int w = static_cast<int>(std::lround(half * dens[static_cast<size_t>(y - y_hi)] / dmax));
+      const int w =
+          static_cast<int>(std::lround(half * dens[static_cast<size_t>(y - y_hi)] / dmax));
       left.emplace_back(cx - std::max(w, 1), y);
       right.emplace_back(cx + std::max(w, 1), y);
     }
@@ -388,7 +378,9 @@ int Run(const Args& args) {
   md << "`. Ports 0.8 GB/s each, the declared FIFO depths unless stated. "
         "\"depth 99 %\": the smallest slow/fast boundary FIFO depth (points_epl, "
         "points_bypass, points_scanned) with which 99 % of the updates finish within 1 ms of "
-        "their ideal time (cache load + N per point + fill), the sequence's first update (empty map, full-range scans) left out as an initialisation; \"-\": none up to 4096 does (the scan load "
+        "their ideal time (cache load + N per point + fill), the sequence's first update (empty "
+        "map, full-range scans) left out as an initialisation; \"-\": none up to 4096 does (the "
+        "scan load "
         "itself exceeds N per point in more than 1 % of the updates: scan bound). \"within 1 ms\": "
         "the share of updates within 1 ms of their ideal with the declared depths.\n\n";
   for (const DatasetRun& run : runs) {
@@ -401,24 +393,25 @@ int Run(const Args& args) {
       c125.clock_mhz = 125;
       const std::vector<double> ms125 = ModelledMs(run, c125, args.threads);
       char line[400];
-      std::snprintf(line, sizeof line,
-                    "## %s (%dx%d, %zu updates)\n\nDesign point (N = 5, declared FIFOs): 100 MHz "
-                    "median %.3f ms, p99 %.3f ms, max %.3f ms; 125 MHz median %.3f ms, p99 "
-                    "%.3f ms. Emulation on this CPU (parallel, %d threads): median %.1f ms, p99 "
-                    "%.1f ms.\n\n",
-                    run.name.c_str(), run.width, run.height, run.updates.size(),
-                    Percentile(ms, 0.5), Percentile(ms, 0.99), Percentile(ms, 1.0),
-                    Percentile(ms125, 0.5), Percentile(ms125, 0.99), args.threads,
-                    [&] {
-                      std::vector<double> w;
-                      for (const auto& u : run.updates) w.push_back(u.wall_ms);
-                      return Percentile(w, 0.5);
-                    }(),
-                    [&] {
-                      std::vector<double> w;
-                      for (const auto& u : run.updates) w.push_back(u.wall_ms);
-                      return Percentile(w, 0.99);
-                    }());
+      std::snprintf(
+          line, sizeof line,
+          "## %s (%dx%d, %zu updates)\n\nDesign point (N = 5, declared FIFOs): 100 MHz "
+          "median %.3f ms, p99 %.3f ms, max %.3f ms; 125 MHz median %.3f ms, p99 "
+          "%.3f ms. Emulation on this CPU (parallel, %d threads): median %.1f ms, p99 "
+          "%.1f ms.\n\n",
+          run.name.c_str(), run.width, run.height, run.updates.size(), Percentile(ms, 0.5),
+          Percentile(ms, 0.99), Percentile(ms, 1.0), Percentile(ms125, 0.5),
+          Percentile(ms125, 0.99), args.threads,
+          [&] {
+            std::vector<double> w;
+            for (const auto& u : run.updates) w.push_back(u.wall_ms);
+            return Percentile(w, 0.5);
+          }(),
+          [&] {
+            std::vector<double> w;
+            for (const auto& u : run.updates) w.push_back(u.wall_ms);
+            return Percentile(w, 0.99);
+          }());
       md << line;
     }
     md << "| N (cycles/point) | 100 MHz fps (median) | within 1 ms | depth 99 % | 125 MHz fps | "
@@ -433,8 +426,8 @@ int Run(const Args& args) {
                       100.0 * cell.share_declared,
                       cell.depth > 0 ? std::to_string(cell.depth).c_str() : "-");
         md << c;
-        std::fprintf(stderr, "  N %d, %.0f MHz: median %.3f ms, depth %d\n", n, mhz,
-                     cell.median_ms, cell.depth);
+        std::fprintf(stderr, "  N %d, %.0f MHz: median %.3f ms, depth %d\n", n, mhz, cell.median_ms,
+                     cell.depth);
       }
       md << "\n";
     }
@@ -443,8 +436,9 @@ int Run(const Args& args) {
   }
   // Violins: one panel per dataset.
   const int panel_w = 420, panel_h = 420, margin = 60;
-  cv::Mat img(panel_h + 2 * margin + 20, static_cast<int>(runs.size()) * (panel_w + margin) + margin,
-              CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(panel_h + 2 * margin + 20,
+              static_cast<int>(runs.size()) * (panel_w + margin) + margin, CV_8UC3,
+              cv::Scalar(255, 255, 255));
   for (size_t k = 0; k < runs.size(); ++k) {
     const DatasetRun& run = runs[k];
     std::vector<Series> series(3);
@@ -471,20 +465,12 @@ int Run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
-      Usage(stdout);
-      return 0;
-    }
-  }
-  try {
-    return Run(Parse(argc, argv));
-  } catch (const BadArgs& e) {
-    std::fprintf(stderr, "design_space: %s\n", e.what());
-    Usage(stderr);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "design_space: %s\n", e.what());
-    return 1;
-  }
+  Args args;
+  auto app = fdm::cli::MakeApp(
+      "design_space",
+      "The accelerator's design space and the paper's figures from recorded workloads: "
+      "design_space.md (modelled fps for N = 3..8 x 100/125/150 MHz, boundary FIFO depth), "
+      "scan_heatmap_<name>.png and latency_violin.png in OUT.");
+  AddFlags(*app, &args);
+  return fdm::cli::Main(*app, argc, argv, [&] { return Run(args); });
 }

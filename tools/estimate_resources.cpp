@@ -11,23 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "fpga_depth_mapper/kernel_description.h"
 #include "lib/resource_estimate.h"
 
 namespace {
-
-void Usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: estimate_resources [--slow-ii N] [--max-size WxH] [--decoupling-depth D]\n"
-               "                          [--no-pow2]\n"
-               "  --slow-ii N           cycles per point of the slow-rate units (default 5)\n"
-               "  --max-size WxH        maximum image size the arrays are built for\n"
-               "                        (default: the kernel's kMaxWidth x kMaxHeight)\n"
-               "  --decoupling-depth D  depth of the slow/fast boundary FIFOs (default: declared)\n"
-               "  --no-pow2             BRAM depths not rounded up to a power of two\n"
-               "Prints a per-unit table, the totals beside the paper's and the devices', and\n"
-               "which design points fit the Z-7045 and the Z-7020. An estimate, not synthesis.\n");
-}
 
 bool ParseSize(const std::string& s, int* w, int* h) {
   const size_t x = s.find('x');
@@ -45,44 +33,41 @@ int main(int argc, char** argv) {
   fdm::ResourceConfig config;
   const fdm::KernelDescription built = fdm::DescribeKernel();
   int width = built.max_width, height = built.max_height;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "estimate_resources: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      Usage(stdout);
-      return 0;
-    } else if (a == "--slow-ii") {
-      config.slow_ii = std::atoi(value().c_str());
-    } else if (a == "--max-size") {
-      if (!ParseSize(value(), &width, &height)) {
-        std::fprintf(stderr, "estimate_resources: --max-size wants WxH\n");
-        return 2;
-      }
-    } else if (a == "--decoupling-depth") {
-      config.decoupling_depth = std::atoi(value().c_str());
-    } else if (a == "--no-pow2") {
-      config.pow2_depth = false;
-    } else {
-      std::fprintf(stderr, "estimate_resources: unknown argument '%s'\n", a.c_str());
-      Usage(stderr);
-      return 2;
-    }
-  }
-  try {
+  bool no_pow2 = false;
+  auto app = fdm::cli::MakeApp(
+      "estimate_resources",
+      "Prints a per-unit table of BRAM18K, DSP48E1 and LUTs, the totals beside the paper's and "
+      "the devices', and which design points fit the Z-7045 and the Z-7020. An estimate, not "
+      "synthesis.");
+  app->add_option("--slow-ii", config.slow_ii, "cycles per point of the slow-rate units")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1 << 20));
+  app->add_option_function<std::string>(
+         "--max-size",
+         [&](const std::string& s) {
+           if (!ParseSize(s, &width, &height)) {
+             throw CLI::ValidationError("--max-size", "expected WxH, got '" + s + "'");
+           }
+         },
+         "maximum image size the arrays are built for (default: the kernel's kMaxWidth x "
+         "kMaxHeight)")
+      ->type_name("WxH");
+  app->add_option("--decoupling-depth", config.decoupling_depth,
+                  "depth of the slow/fast boundary FIFOs (0: as declared)")
+      ->type_name("D")
+      ->check(CLI::Range(0, 1 << 24));
+  app->add_flag("--no-pow2", no_pow2, "BRAM depths not rounded up to a power of two");
+  return fdm::cli::Main(*app, argc, argv, [&] {
+    config.pow2_depth = !no_pow2;
     const fdm::KernelDescription kernel = fdm::DescribeKernel(width, height);
     const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, config);
-    std::printf("# Resource ESTIMATE (not synthesis): max image %dx%d, N = %d, boundary FIFOs %s, "
-                "BRAM depth %s\n\n",
-                width, height, config.slow_ii,
-                config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
-                                            : "as declared",
-                config.pow2_depth ? "rounded to 2^k" : "exact");
+    std::printf(
+        "# Resource ESTIMATE (not synthesis): max image %dx%d, N = %d, boundary FIFOs %s, "
+        "BRAM depth %s\n\n",
+        width, height, config.slow_ii,
+        config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
+                                    : "as declared",
+        config.pow2_depth ? "rounded to 2^k" : "exact");
     std::printf("| part | BRAM18K | DSP | LUT |\n|---|---:|---:|---:|\n");
     for (const fdm::ResourceLine& l : e.lines) {
       if (l.bram18k == 0 && l.dsp == 0 && l.lut == 0) continue;
@@ -120,8 +105,8 @@ int main(int argc, char** argv) {
           const fdm::ResourceEstimate p =
               fdm::EstimateResources(fdm::DescribeKernel(s[0], s[1]), c);
           std::printf("| %dx%d | %d | %d | %lld | %lld | %lld |", s[0], s[1], depth, n,
-                      static_cast<long long>(p.total.bram18k),
-                      static_cast<long long>(p.total.dsp), static_cast<long long>(p.total.lut));
+                      static_cast<long long>(p.total.bram18k), static_cast<long long>(p.total.dsp),
+                      static_cast<long long>(p.total.lut));
           for (const fdm::Device& d : fdm::ZynqDevices()) {
             std::printf(" %s |", p.Fits(d) ? "fits" : "no");
           }
@@ -129,9 +114,6 @@ int main(int argc, char** argv) {
         }
       }
     }
-    return 0;
-  } catch (const std::exception& ex) {
-    std::fprintf(stderr, "estimate_resources: %s\n", ex.what());
-    return 1;
-  }
+    return fdm::cli::kOk;
+  });
 }

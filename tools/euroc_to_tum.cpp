@@ -12,81 +12,38 @@
 #include <iostream>
 #include <string>
 
+#include "cli.h"
 #include "lib/euroc.h"
-
-namespace {
-
-void Usage(std::ostream& out) {
-  out << "usage: euroc_to_tum --euroc DIR --out DIR [--max-frames N] [--start S]\n"
-         "  --euroc DIR       EuRoC sequence: the folder containing mav0/, or mav0 itself\n"
-         "  --out DIR         output TUM-layout folder (rgb/, rgb.txt, groundtruth.txt,\n"
-         "                    camera.txt with the distorted cam0 model)\n"
-         "  --max-frames N    convert at most N images (default: all)\n"
-         "  --start S         skip the first S images of cam0/data.csv (default 0)\n";
-}
-
-bool ParseCount(const std::string& flag, const std::string& text, size_t* value) {
-  try {
-    size_t used = 0;
-    const unsigned long long v = std::stoull(text, &used);
-    if (used != text.size() || text[0] == '-') throw std::invalid_argument(text);
-    *value = static_cast<size_t>(v);
-    return true;
-  } catch (const std::exception&) {
-    std::cerr << "euroc_to_tum: " << flag << " needs a non-negative integer, got '" << text
-              << "'\n";
-    return false;
-  }
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string euroc_dir, out_dir;
   fdm::euroc::ConvertOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    std::string v;
-    auto value = [&](std::string* out) {
-      if (i + 1 >= argc) {
-        std::cerr << "euroc_to_tum: " << a << " needs a value\n";
-        return false;
+  auto app =
+      fdm::cli::MakeApp("euroc_to_tum", "Converts cam0 of a EuRoC MAV folder to the TUM layout.");
+  app->add_option("--euroc", euroc_dir,
+                  "EuRoC sequence: the folder containing mav0/, or mav0 itself")
+      ->required()
+      ->type_name("DIR");
+  app->add_option("--out", out_dir,
+                  "output TUM-layout folder (rgb/, rgb.txt, groundtruth.txt, camera.txt with "
+                  "the distorted cam0 model)")
+      ->required()
+      ->type_name("DIR");
+  app->add_option("--max-frames", options.max_frames, "convert at most N images (0: all)")
+      ->type_name("N")
+      ->check(fdm::cli::kNonNegative);
+  app->add_option("--start", options.start, "skip the first S images of cam0/data.csv")
+      ->type_name("S")
+      ->check(fdm::cli::kNonNegative);
+  return fdm::cli::Main(*app, argc, argv, [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    options.progress = [](size_t done, size_t total) {
+      if (done % 10 == 0 || done == total) {
+        std::fprintf(stderr, "\reuroc_to_tum: %zu / %zu frames (%3.0f%%)", done, total,
+                     100.0 * static_cast<double>(done) / static_cast<double>(total));
+        if (done == total) std::fprintf(stderr, "\n");
       }
-      *out = argv[++i];
-      return true;
     };
-    if (a == "--help" || a == "-h") {
-      Usage(std::cout);
-      return 0;
-    } else if (a == "--euroc") {
-      if (!value(&euroc_dir)) return 2;
-    } else if (a == "--out") {
-      if (!value(&out_dir)) return 2;
-    } else if (a == "--max-frames") {
-      if (!value(&v) || !ParseCount(a, v, &options.max_frames)) return 2;
-    } else if (a == "--start") {
-      if (!value(&v) || !ParseCount(a, v, &options.start)) return 2;
-    } else {
-      std::cerr << "euroc_to_tum: unknown argument '" << a << "'\n";
-      Usage(std::cerr);
-      return 2;
-    }
-  }
-  if (euroc_dir.empty() || out_dir.empty()) {
-    std::cerr << "euroc_to_tum: --euroc and --out are required\n";
-    Usage(std::cerr);
-    return 2;
-  }
-
-  const auto t0 = std::chrono::steady_clock::now();
-  options.progress = [](size_t done, size_t total) {
-    if (done % 10 == 0 || done == total) {
-      std::fprintf(stderr, "\reuroc_to_tum: %zu / %zu frames (%3.0f%%)", done, total,
-                   100.0 * static_cast<double>(done) / static_cast<double>(total));
-      if (done == total) std::fprintf(stderr, "\n");
-    }
-  };
-  try {
     const fdm::euroc::ConvertReport r = fdm::euroc::ConvertEurocToTum(euroc_dir, out_dir, options);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "euroc_to_tum: read " << r.mav0 << " (" << r.images_listed
@@ -96,9 +53,6 @@ int main(int argc, char** argv) {
     }
     std::cout << " in " << s << " s\n"
               << "  camera " << r.sensor.camera.ToString() << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "\neuroc_to_tum: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return fdm::cli::kOk;
+  });
 }

@@ -25,30 +25,13 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "fpga_depth_mapper/backend_factory.h"
 #include "golden/golden_cases.h"
 #include "src/driver/device_model.h"
 #include "src/driver/fpga_backend.h"
 
 namespace {
-
-const char kUsage[] =
-    "usage: fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]\n"
-    "                     [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]\n"
-    "                     [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]\n"
-    "                     [--inject-fault FAULT]\n"
-    "  --backend NAME      where the vectors run (default device-model; fpga = the board)\n"
-    "  --manifest FILE     golden manifest (default <source>/test/golden/manifest.txt)\n"
-    "  --repeat N          updates per vector, timed (default 1)\n"
-    "  --mode MODE         engine of the device model / emulation (default dataflow =\n"
-    "                      map_update_top, the synthesized source; concurrent = the same\n"
-    "                      with one thread per dataflow process and bounded FIFOs)\n"
-    "  --timeout-ms T      per-update timeout on the board (default 500)\n"
-    "  --uio-name, --udmabuf-name   device names (default fdm_map_update, udmabuf0)\n"
-    "  --cases LIST        only these vectors (comma separated)\n"
-    "  --inject-fault F    device model only: inject fault F into every run (never-finish,\n"
-    "                      no-write, garbage, wrong-status, slow, lose-interrupt,\n"
-    "                      extra-interrupt, subtle-error) to see the failure path\n";
 
 struct Args {
   std::string backend = "device-model";
@@ -81,55 +64,44 @@ fdm::ModelFault ParseFault(const std::string& name) {
   }
 }
 
-Args ParseArgs(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    if (f == "-h" || f == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw std::invalid_argument(f + ": missing value (or unknown flag)");
-    const std::string v = argv[++i];
-    if (f == "--backend") {
-      if (v != "device-model" && v != "fpga" && v != "emulation") {
-        throw std::invalid_argument("--backend: expected device-model, fpga or emulation, got '" +
-                                    v + "'");
-      }
-      a.backend = v;
-    } else if (f == "--manifest") {
-      a.manifest = v;
-    } else if (f == "--repeat") {
-      a.repeat = std::atoi(v.c_str());
-      if (a.repeat < 1) throw std::invalid_argument("--repeat: expected N >= 1, got '" + v + "'");
-    } else if (f == "--mode") {
-      a.mode = fdm::ParseEmulationMode(v);
-    } else if (f == "--timeout-ms") {
-      a.timeout_ms = std::atof(v.c_str());
-      if (!(a.timeout_ms > 0))
-        throw std::invalid_argument("--timeout-ms: expected > 0, got '" + v + "'");
-    } else if (f == "--uio-name") {
-      a.uio_name = v;
-    } else if (f == "--udmabuf-name") {
-      a.udmabuf_name = v;
-    } else if (f == "--cases") {
-      std::stringstream s(v);
-      std::string c;
-      while (std::getline(s, c, ',')) {
-        if (!c.empty()) a.cases.insert(c);
-      }
-    } else if (f == "--inject-fault") {
-      ParseFault(v);
-      a.fault = v;
-    } else {
-      throw std::invalid_argument("unknown flag " + f);
-    }
-  }
-  if (!a.fault.empty() && a.backend != "device-model") {
-    throw std::invalid_argument("--inject-fault needs --backend device-model");
-  }
-  if (a.manifest.empty()) a.manifest = SourceRoot() + "/test/golden/manifest.txt";
-  return a;
+// The command line into `a`.
+void AddFlags(CLI::App& app, Args* a) {
+  app.add_option("--backend", a->backend, "where the vectors run (fpga = the board)")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"device-model", "fpga", "emulation"}));
+  app.add_option("--manifest", a->manifest, "golden manifest")
+      ->type_name("FILE")
+      ->default_str("<source>/test/golden/manifest.txt");
+  app.add_option("--repeat", a->repeat, "updates per vector, timed")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1000000));
+  fdm::cli::AddParsed(app, "--mode", &a->mode, fdm::ParseEmulationMode,
+                      "engine of the device model / emulation: dataflow = map_update_top, the "
+                      "synthesized source; concurrent = the same with one thread per dataflow "
+                      "process and bounded FIFOs; parallel",
+                      "dataflow")
+      ->type_name("MODE");
+  app.add_option("--timeout-ms", a->timeout_ms, "per-update timeout on the board")
+      ->type_name("T")
+      ->check(fdm::cli::kPositive);
+  app.add_option("--uio-name", a->uio_name, "UIO device name")->type_name("NAME");
+  app.add_option("--udmabuf-name", a->udmabuf_name, "u-dma-buf device name")->type_name("NAME");
+  app.add_option_function<std::vector<std::string>>(
+         "--cases",
+         [a](const std::vector<std::string>& cases) {
+           for (const std::string& c : cases) {
+             if (!c.empty()) a->cases.insert(c);
+           }
+         },
+         "only these vectors (comma separated)")
+      ->type_name("LIST")
+      ->delimiter(',');
+  app.add_option("--inject-fault", a->fault,
+                 "device model only: inject fault F into every run (never-finish, no-write, "
+                 "garbage, wrong-status, slow, lose-interrupt, extra-interrupt, subtle-error) to "
+                 "see the failure path")
+      ->type_name("F")
+      ->check(fdm::cli::Checked([](const std::string& f) { fdm::ParseModelFault(f); }));
 }
 
 std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* note) {
@@ -146,9 +118,10 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
     f.timeout_ms = a.fault.empty() ? 60000.0 : 300.0;  // the model computes in software
     f.max_failures = 0;  // never give up: every vector is tried on the "hardware"
     f.fallback_mode = a.mode;
-    *note = std::string("device model running ") +
-            (m.engine ? "the " + fdm::ToString(a.mode) + " emulation" : std::string("map_update_top")) +
-            (a.fault.empty() ? "" : ", injected fault " + a.fault);
+    *note =
+        std::string("device model running ") +
+        (m.engine ? "the " + fdm::ToString(a.mode) + " emulation" : std::string("map_update_top")) +
+        (a.fault.empty() ? "" : ", injected fault " + a.fault);
     return std::make_shared<fdm::FpgaBackend>(model, model->dma(), f);
   }
   fdm::BackendOptions o;
@@ -161,21 +134,17 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
   return fdm::CreateBackend(o, note);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Args args;
-  try {
-    args = ParseArgs(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "fpga_selftest: " << e.what() << "\n" << kUsage;
-    return 2;
+// Checks the combinations, then runs the selected vectors.
+int Run(Args args) {
+  if (!args.fault.empty() && args.backend != "device-model") {
+    throw fdm::cli::BadArgs("--inject-fault needs --backend device-model");
   }
+  if (args.manifest.empty()) args.manifest = SourceRoot() + "/test/golden/manifest.txt";
   std::vector<fdm::golden::ManifestEntry> entries;
   std::string error;
   if (!fdm::golden::ReadManifest(args.manifest, &entries, &error)) {
     std::cerr << "fpga_selftest: " << error << " (give --manifest FILE)\n";
-    return 2;
+    return fdm::cli::kBadArguments;
   }
   std::shared_ptr<fdm::MapUpdateBackend> backend;
   std::string note;
@@ -184,7 +153,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "fpga_selftest: cannot open the backend '" << args.backend << "': " << e.what()
               << "\n";
-    return 1;  // a runtime error (no device), as every tool: 0 ok, 1 runtime error, 2 bad arguments
+    return fdm::cli::kRuntimeError;  // no device
   }
   std::cout << "fpga_selftest: " << entries.size() << " golden vectors from " << args.manifest
             << "\nbackend: " << note << "\n";
@@ -260,9 +229,21 @@ int main(int argc, char** argv) {
   }
   if (run == 0) {
     std::cerr << "fpga_selftest: no vector selected\n";
-    return 2;
+    return fdm::cli::kBadArguments;
   }
   std::cout << (failures == 0 ? "ALL PASS" : "FAILED") << ": " << run - failures << "/" << run
             << " vectors\n";
-  return failures == 0 ? 0 : 1;
+  return failures == 0 ? fdm::cli::kOk : fdm::cli::kRuntimeError;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  auto app = fdm::cli::MakeApp(
+      "fpga_selftest",
+      "Runs the golden vectors (test/golden/manifest.txt) on a backend and compares every "
+      "output's SHA-256 with the manifest.");
+  AddFlags(*app, &args);
+  return fdm::cli::Main(*app, argc, argv, [&] { return Run(args); });
 }

@@ -14,34 +14,24 @@
 #include <iostream>
 #include <string>
 
+#include "cli.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "lib/keyframe_consistency.h"
 
 int main(int argc, char** argv) {
-  const char* usage =
-      "usage: keyframe_consistency --result OUT [--dataset DIR] [--csv FILE] [--panels DIR]\n"
-      "  --dataset DIR  take the poses from DIR/groundtruth.txt (default: OUT/keyframes.txt)\n"
-      "  --panels DIR   one PNG per keyframe pair (depth | disagreement map)\n";
   std::string result, dataset, csv, panels;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    if ((f == "--result" || f == "--dataset" || f == "--csv" || f == "--panels") &&
-        i + 1 < argc) {
-      (f == "--result" ? result : f == "--dataset" ? dataset : f == "--csv" ? csv : panels) =
-          argv[++i];
-    } else if (f == "--help" || f == "-h") {
-      std::cout << usage;
-      return 0;
-    } else {
-      std::cerr << "keyframe_consistency: bad argument '" << f << "'\n" << usage;
-      return 2;
-    }
-  }
-  if (result.empty()) {
-    std::cerr << "keyframe_consistency: --result is required\n" << usage;
-    return 2;
-  }
-  try {
+  auto app = fdm::cli::MakeApp(
+      "keyframe_consistency",
+      "Agreement of consecutive keyframes of an offline_mapper output folder: keyframe k's "
+      "depth reprojected into k+1, relative disagreement with k+1's own depth.");
+  app->add_option("--result", result, "offline_mapper output folder")->required()->type_name("OUT");
+  app->add_option("--dataset", dataset,
+                  "take the poses from DIR/groundtruth.txt (default: OUT/keyframes.txt)")
+      ->type_name("DIR");
+  app->add_option("--csv", csv, "per-pair statistics as CSV")->type_name("FILE");
+  app->add_option("--panels", panels, "one PNG per keyframe pair (depth | disagreement map)")
+      ->type_name("DIR");
+  return fdm::cli::Main(*app, argc, argv, [&] {
     const fdm::FolderConsistency c = fdm::EvaluateFolderConsistency(result, dataset, 0.02, panels);
     for (const auto& p : c.pairs) {
       std::printf("%s -> %s  overlap %7lld  median %.4f  mean %.4f  within5 %.3f\n",
@@ -62,9 +52,6 @@ int main(int argc, char** argv) {
       }
       if (!out) throw std::runtime_error(csv + ": write failed");
     }
-  } catch (const std::exception& e) {
-    std::cerr << "keyframe_consistency: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return fdm::cli::kOk;
+  });
 }

@@ -39,6 +39,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli.h"
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
@@ -46,45 +47,6 @@
 #include "fpga_depth_mapper/map_io.h"
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]\n"
-    "                      [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]\n"
-    "                      [--init empty|random|gt] [--init-from-gt-depth] [--seed S]\n"
-    "                      [--poses given|refine|track] [--refine-max-translation M]\n"
-    "                      [--refine-max-rotation DEG] [--no-preview] [--quiet] [--force]\n"
-    "                      [--fail-on-bad-frame]\n"
-    "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
-    "                      [--downscale N]\n"
-    "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
-    "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
-    "                         map.ply, trajectory.txt, preview/, raw/ with --dump-raw); must be\n"
-    "                         absent, empty or an earlier output of this tool, never the dataset\n"
-    "  --force                replace an earlier output in OUT (removes its contents first)\n"
-    "  --fail-on-bad-frame    stop at an unreadable frame (default: skip it with a warning)\n"
-    "  --backend NAME         map-update backend (default emulation)\n"
-    "  --mode MODE            emulation mode (default parallel)\n"
-    "  --threads N            emulation threads, 0 = all cores (default 0), at most the cores\n"
-    "  --frames N             process at most N frames (default all)\n"
-    "  --downscale N          average NxN pixel blocks of every image and scale the\n"
-    "                         intrinsics to match (default 1): a 1280x960 camera runs on the\n"
-    "                         752x480 accelerator design point with --downscale 2\n"
-    "  --dump-raw             write the final map buffers raw/<ts>.map (DMA format)\n"
-    "  --init MODE            first keyframe: empty (default; the full-range search creates\n"
-    "                         hypotheses), random (LSD-SLAM), gt (from GT depth, evaluation aid)\n"
-    "  --init-from-gt-depth   same as --init gt\n"
-    "  --seed S               seed of --init random (default 1)\n"
-    "  --poses MODE           given (default: groundtruth.txt as it is), refine (direct\n"
-    "                         tracking against the keyframe, the given pose as prior; the map\n"
-    "                         starts as LSD-SLAM's and is aligned to the given poses by a Sim3),\n"
-    "                         track (images only; groundtruth.txt may be absent); both default\n"
-    "                         to --init random\n"
-    "  --refine-max-translation M, --refine-max-rotation DEG\n"
-    "                         refine: a tracked pose farther from the given one is not used\n"
-    "                         (defaults 0.05 m, 2 deg)\n"
-    "  --kf-dist-weight, --kf-usage-weight, --tracking-residual\n"
-    "                         LSD-SLAM's KFDistWeight (4), KFUsageWeight (3) and the tracking\n"
-    "                         residual of the variance model (1)\n";
 
 struct Args {
   std::string dataset, out;
@@ -100,132 +62,118 @@ struct Args {
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
 };
 
-struct BadArgs : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
+using fdm::cli::BadArgs;
 
-long ParseInt(const std::string& flag, const std::string& v, long min) {
-  char* end = nullptr;
-  errno = 0;
-  const long n = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || errno != 0 || n < min) {
-    throw BadArgs(flag + ": expected an integer >= " + std::to_string(min) + ", got '" + v + "'");
-  }
-  return n;
+// The command line into `a`; CheckArgs then checks the combinations.
+void AddFlags(CLI::App& app, Args* a) {
+  a->backend.backend = "emulation";
+  a->backend.mode = fdm::EmulationMode::kParallel;
+  a->backend.threads = 0;
+  app.add_option("--dataset", a->dataset,
+                 "TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)")
+      ->required()
+      ->type_name("DIR");
+  app.add_option("--out", a->out,
+                 "output folder (camera.txt, depth/, keyframes.txt, stats.csv, map.ply, "
+                 "trajectory.txt, preview/, raw/ with --dump-raw); must be absent, empty or an "
+                 "earlier output of this tool, never the dataset")
+      ->required()
+      ->type_name("OUT");
+  app.add_flag("--force", a->force,
+               "replace an earlier output in OUT (removes its contents first)");
+  app.add_flag("--fail-on-bad-frame", a->fail_on_bad_frame,
+               "stop at an unreadable frame (default: skip it with a warning)");
+  app.add_option("--backend", a->backend.backend, "map-update backend")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"emulation", "device-model", "fpga", "auto"}));
+  fdm::cli::AddParsed(app, "--mode", &a->backend.mode, fdm::ParseEmulationMode, "emulation mode",
+                      "parallel")
+      ->type_name("dataflow|concurrent|parallel");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--threads", a->backend.threads,
+                 "emulation threads, 0 = all cores, at most the cores")
+      ->type_name("N")
+      ->check(CLI::Validator(
+          [cores](std::string& v) -> std::string {
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end != '\0' || n < 0 || n > cores) {
+              return v + ": this machine has " + std::to_string(cores) +
+                     " cores; expected 0 (all) to " + std::to_string(cores);
+            }
+            return std::string();
+          },
+          "0.." + std::to_string(cores)));
+  app.add_option("--frames", a->frames, "process at most N frames (default all)")
+      ->type_name("N")
+      ->check(fdm::cli::kPositive)
+      ->default_str("all");
+  app.add_option("--downscale", a->downscale,
+                 "average NxN pixel blocks of every image and scale the intrinsics to match: a "
+                 "1280x960 camera runs on the 752x480 accelerator design point with --downscale 2")
+      ->type_name("N")
+      ->check(CLI::Range(1, 64));
+  app.add_flag("--dump-raw", a->dump_raw, "write the final map buffers raw/<ts>.map (DMA format)");
+  app.add_flag(
+      "--no-preview", [a](int64_t) { a->previews = false; }, "write no preview/ PNGs");
+  app.add_flag("--quiet", a->quiet, "no progress output");
+  fdm::cli::AddParsed(
+      app, "--init", &a->init,
+      [a](const std::string& v) {
+        a->init_given = true;
+        return fdm::ParseInitMode(v);
+      },
+      "first keyframe: empty (the full-range search creates hypotheses), random "
+      "(LSD-SLAM), gt (from GT depth, evaluation aid)",
+      "empty")
+      ->type_name("empty|random|gt");
+  app.add_flag(
+      "--init-from-gt-depth",
+      [a](int64_t) {
+        a->init = fdm::InitMode::kGroundTruth;
+        a->init_given = true;
+      },
+      "same as --init gt");
+  app.add_option("--seed", a->seed, "seed of --init random")
+      ->type_name("S")
+      ->check(fdm::cli::kNonNegative);
+  fdm::cli::AddParsed(app, "--poses", &a->poses, fdm::ParsePoseMode,
+                      "given (groundtruth.txt as it is), refine (direct tracking against the "
+                      "keyframe, the given pose as prior; the map starts as LSD-SLAM's and is "
+                      "aligned to the given poses by a Sim3), track (images only; groundtruth.txt "
+                      "may be absent); both default to --init random",
+                      "given")
+      ->type_name("given|refine|track");
+  app.add_option("--refine-max-translation", a->refine_max_translation,
+                 "refine: a tracked pose farther from the given one is not used, m")
+      ->type_name("M")
+      ->check(fdm::cli::kPositive);
+  app.add_option("--refine-max-rotation", a->refine_max_rotation,
+                 "refine: a tracked pose farther from the given one is not used, deg")
+      ->type_name("DEG")
+      ->check(fdm::cli::kPositive);
+  app.add_option("--kf-dist-weight", a->kf_dist_weight, "LSD-SLAM's KFDistWeight")
+      ->type_name("W")
+      ->check(fdm::cli::kNonNegative);
+  app.add_option("--kf-usage-weight", a->kf_usage_weight, "LSD-SLAM's KFUsageWeight")
+      ->type_name("W")
+      ->check(fdm::cli::kNonNegative);
+  app.add_option("--tracking-residual", a->tracking_residual,
+                 "tracking residual of the variance model")
+      ->type_name("R")
+      ->check(fdm::cli::kNonNegative);
 }
 
-double ParseDouble(const std::string& flag, const std::string& v) {
-  char* end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || !std::isfinite(d) || d < 0) {
-    throw BadArgs(flag + ": expected a finite number >= 0, got '" + v + "'");
+void CheckArgs(Args* a) {
+  if (a->poses != fdm::PoseMode::kGiven && !a->init_given) a->init = fdm::InitMode::kRandom;
+  if (a->poses != fdm::PoseMode::kGiven && a->init == fdm::InitMode::kEmpty) {
+    throw BadArgs(
+        "--poses refine and track need --init random or gt (an empty first keyframe "
+        "has no depth to track against)");
   }
-  return d;
-}
-
-Args ParseArgs(int argc, char** argv) {
-  Args a;
-  a.backend.backend = "emulation";
-  a.backend.mode = fdm::EmulationMode::kParallel;
-  a.backend.threads = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw BadArgs(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--help" || f == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (f == "--dataset") {
-      a.dataset = value();
-    } else if (f == "--out") {
-      a.out = value();
-    } else if (f == "--backend") {
-      a.backend.backend = value();
-      if (a.backend.backend != "emulation" && a.backend.backend != "device-model" &&
-          a.backend.backend != "fpga" && a.backend.backend != "auto") {
-        throw BadArgs("--backend: expected emulation, device-model or fpga, got '" +
-                      a.backend.backend + "'");
-      }
-    } else if (f == "--mode") {
-      const std::string v = value();
-      try {
-        a.backend.mode = fdm::ParseEmulationMode(v);
-      } catch (const std::invalid_argument& e) {
-        throw BadArgs(std::string("--mode: ") + e.what());
-      }
-    } else if (f == "--threads") {
-      a.backend.threads = static_cast<int>(ParseInt(f, value(), 0));
-      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-      if (a.backend.threads > cores) {
-        throw BadArgs("--threads " + std::to_string(a.backend.threads) + ": this machine has " +
-                      std::to_string(cores) + " cores; expected 0 (all) to " +
-                      std::to_string(cores));
-      }
-    } else if (f == "--force") {
-      a.force = true;
-    } else if (f == "--fail-on-bad-frame") {
-      a.fail_on_bad_frame = true;
-    } else if (f == "--frames") {
-      a.frames = ParseInt(f, value(), 1);
-    } else if (f == "--downscale") {
-      a.downscale = static_cast<int>(ParseInt(f, value(), 1));
-      if (a.downscale > 64) throw BadArgs("--downscale: at most 64, got " + std::to_string(a.downscale));
-    } else if (f == "--dump-raw") {
-      a.dump_raw = true;
-    } else if (f == "--no-preview") {
-      a.previews = false;
-    } else if (f == "--quiet") {
-      a.quiet = true;
-    } else if (f == "--init") {
-      const std::string v = value();
-      try {
-        a.init = fdm::ParseInitMode(v);
-      } catch (const std::invalid_argument& e) {
-        throw BadArgs(std::string("--init: ") + e.what());
-      }
-      a.init_given = true;
-    } else if (f == "--init-from-gt-depth") {
-      a.init = fdm::InitMode::kGroundTruth;
-      a.init_given = true;
-    } else if (f == "--poses") {
-      const std::string v = value();
-      try {
-        a.poses = fdm::ParsePoseMode(v);
-      } catch (const std::invalid_argument& e) {
-        throw BadArgs(std::string("--poses: ") + e.what());
-      }
-    } else if (f == "--refine-max-translation") {
-      a.refine_max_translation = ParseDouble(f, value());
-    } else if (f == "--refine-max-rotation") {
-      a.refine_max_rotation = ParseDouble(f, value());
-    } else if (f == "--seed") {
-      a.seed = static_cast<uint32_t>(ParseInt(f, value(), 0));
-    } else if (f == "--kf-dist-weight") {
-      a.kf_dist_weight = ParseDouble(f, value());
-    } else if (f == "--kf-usage-weight") {
-      a.kf_usage_weight = ParseDouble(f, value());
-    } else if (f == "--tracking-residual") {
-      a.tracking_residual = ParseDouble(f, value());
-    } else {
-      throw BadArgs("unknown argument '" + f + "'");
-    }
-  }
-  if (a.dataset.empty()) throw BadArgs("--dataset is required");
-  if (a.out.empty()) throw BadArgs("--out is required");
-  if (a.poses != fdm::PoseMode::kGiven && !a.init_given) a.init = fdm::InitMode::kRandom;
-  if (a.poses != fdm::PoseMode::kGiven && a.init == fdm::InitMode::kEmpty) {
-    throw BadArgs("--poses refine and track need --init random or gt (an empty first keyframe "
-                  "has no depth to track against)");
-  }
-  if (!(a.refine_max_translation > 0) || !(a.refine_max_rotation > 0)) {
-    throw BadArgs("--refine-max-translation and --refine-max-rotation must be > 0");
-  }
-  if (a.downscale > 1 && a.init == fdm::InitMode::kGroundTruth) {
+  if (a->downscale > 1 && a->init == fdm::InitMode::kGroundTruth) {
     throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
   }
-  return a;
 }
 
 // The signal that asked to stop (SIGINT / SIGTERM), 0 = none.
@@ -245,7 +193,8 @@ void InstallStopHandlers() {
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::floor(q * (v.size() - 1) + 0.5)));
+  const size_t k =
+      std::min(v.size() - 1, static_cast<size_t>(std::floor(q * (v.size() - 1) + 0.5)));
   return v[k];
 }
 
@@ -259,7 +208,8 @@ class Progress {
     const int width = 30;
     const int filled = total_ ? static_cast<int>(width * done / total_) : width;
     char line[256];
-    std::snprintf(line, sizeof(line), "[%s%s] frame %zu/%zu  keyframes %zu  update %.1f ms  density %.3f",
+    std::snprintf(line, sizeof(line),
+                  "[%s%s] frame %zu/%zu  keyframes %zu  update %.1f ms  density %.3f",
                   std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(), done,
                   total_, keyframes, last_ms, density);
     std::cerr << (tty_ ? "\r" : "") << line << (tty_ ? "" : "\n") << std::flush;
@@ -286,8 +236,8 @@ int Run(const Args& args) {
   if (args.init == fdm::InitMode::kGroundTruth && !dataset.has_depth()) {
     throw std::runtime_error(args.dataset + ": --init gt needs depth.txt (ground-truth depth)");
   }
-  const size_t total = args.frames > 0 ? std::min(dataset.size(), static_cast<size_t>(args.frames))
-                                       : dataset.size();
+  const size_t total =
+      args.frames > 0 ? std::min(dataset.size(), static_cast<size_t>(args.frames)) : dataset.size();
   std::string note;
   std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(args.backend, &note);
   if (!note.empty() && !args.quiet) std::cerr << "backend: " << note << "\n";
@@ -402,7 +352,8 @@ int Run(const Args& args) {
     for (auto& kf : keyframes) {
       kf = std::make_shared<const fdm::Keyframe>(fdm::TransformKeyframe(*kf, world_from_map));
     }
-    for (fdm::TimedPose& p : trajectory) p.camera_to_world = world_from_map.Apply(p.camera_to_world);
+    for (fdm::TimedPose& p : trajectory)
+      p.camera_to_world = world_from_map.Apply(p.camera_to_world);
   }
   for (size_t k = writer.keyframes_written(); k < keyframes.size(); ++k) {
     writer.AddKeyframe(*keyframes[k]);
@@ -447,23 +398,19 @@ int Run(const Args& args) {
 
 int main(int argc, char** argv) {
   Args args;
-  try {
-    args = ParseArgs(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "offline_mapper: " << e.what() << "\n" << kUsage;
-    return 2;
-  }
-  InstallStopHandlers();
-  try {
-    return Run(args);
-  } catch (const BadArgs& e) {
-    std::cerr << "offline_mapper: " << e.what() << "\n";
-    return 2;
-  } catch (const fdm::OutputFolderError& e) {
-    std::cerr << "offline_mapper: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "\noffline_mapper: error: " << e.what() << "\n";
-    return 1;
-  }
+  auto app = fdm::cli::MakeApp(
+      "offline_mapper",
+      "Maps a TUM-layout dataset offline: the per-frame map update on the chosen backend, "
+      "keyframes, depth PNGs, map.ply and statistics into OUT. SIGINT / SIGTERM finish the "
+      "frame, write the outputs and exit 130 / 143.");
+  AddFlags(*app, &args);
+  return fdm::cli::Main(*app, argc, argv, [&] {
+    CheckArgs(&args);
+    InstallStopHandlers();
+    try {
+      return Run(args);
+    } catch (const fdm::OutputFolderError& e) {
+      throw BadArgs(e.what());
+    }
+  });
 }

@@ -8,83 +8,43 @@
 #include <iostream>
 #include <string>
 
+#include "cli.h"
 #include "lib/bag_conversion.h"
-
-namespace {
-
-void Usage(std::ostream& out) {
-  out << "usage: tum_to_bag --dataset DIR --out FILE.bag [--no-depth] [--compression "
-         "none|lz4|bz2]\n"
-         "                  [--tolerance S] [topic and frame flags]\n"
-         "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt, "
-         "[depth.txt])\n"
-         "  --out FILE.bag         bag to write (replaced when complete; a failed run leaves\n"
-         "                         no partial bag)\n"
-         "  --no-depth             do not write the ground-truth depth topic\n"
-         "  --compression C        chunk compression (default none)\n"
-         "  --tolerance S          image <-> pose / depth association (default 0.02 s)\n"
-      << fdm::TopicFlagsUsage();
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string dataset, out;
   fdm::TumToBagOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      Usage(std::cout);
-      return 0;
-    }
-    if (a == "--no-depth") {
-      options.write_depth = false;
-      continue;
-    }
-    if (i + 1 >= argc) {
-      std::cerr << "tum_to_bag: unknown argument or missing value: '" << a << "'\n";
-      Usage(std::cerr);
-      return 2;
-    }
-    const std::string v = argv[++i];
-    if (a == "--dataset") {
-      dataset = v;
-    } else if (a == "--out") {
-      out = v;
-    } else if (a == "--compression") {
-      options.compression = v;
-      try {
-        fdm::ValidateBagCompression(v);
-      } catch (const std::invalid_argument& e) {
-        std::cerr << "tum_to_bag: --compression: " << e.what() << "\n";
-        return 2;
+  auto app = fdm::cli::MakeApp(
+      "tum_to_bag",
+      "Writes a TUM-layout dataset folder as a rosbag (mono8 images, camera_info, "
+      "/tf world -> camera optical frame, optional 32FC1 ground-truth depth).");
+  app->add_option("--dataset", dataset,
+                  "TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt, [depth.txt])")
+      ->required()
+      ->type_name("DIR");
+  app->add_option("--out", out,
+                  "bag to write (replaced when complete; a failed run leaves no partial bag)")
+      ->required()
+      ->type_name("FILE.bag");
+  app->add_flag(
+      "--no-depth", [&](int64_t) { options.write_depth = false; },
+      "do not write the ground-truth depth topic");
+  app->add_option("--compression", options.compression, "chunk compression: none, lz4 or bz2")
+      ->type_name("C")
+      ->check(fdm::cli::Checked(fdm::ValidateBagCompression));
+  app->add_option("--tolerance", options.association_tolerance,
+                  "image <-> pose / depth association, s")
+      ->type_name("S")
+      ->check(fdm::cli::kNonNegative);
+  fdm::AddTopicFlags(*app, &options.topics);
+  return fdm::cli::Main(*app, argc, argv, [&] {
+    options.progress = [](size_t done, size_t total) {
+      if (done == total || done % 25 == 0) {
+        std::fprintf(stderr, "\r[tum_to_bag] frame %zu/%zu (%3.0f%%)", done, total,
+                     100.0 * done / total);
+        if (done == total) std::fprintf(stderr, "\n");
       }
-    } else if (a == "--tolerance") {
-      char* end = nullptr;
-      options.association_tolerance = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(options.association_tolerance >= 0)) {
-        std::cerr << "tum_to_bag: --tolerance needs a number >= 0, got '" << v << "'\n";
-        return 2;
-      }
-    } else if (!fdm::SetTopicFlag(a, v, &options.topics)) {
-      std::cerr << "tum_to_bag: unknown argument '" << a << "'\n";
-      Usage(std::cerr);
-      return 2;
-    }
-  }
-  if (dataset.empty() || out.empty()) {
-    std::cerr << "tum_to_bag: --dataset and --out are required\n";
-    Usage(std::cerr);
-    return 2;
-  }
-  options.progress = [](size_t done, size_t total) {
-    if (done == total || done % 25 == 0) {
-      std::fprintf(stderr, "\r[tum_to_bag] frame %zu/%zu (%3.0f%%)", done, total,
-                   100.0 * done / total);
-      if (done == total) std::fprintf(stderr, "\n");
-    }
-  };
-  try {
+    };
     const fdm::ConversionSummary s = fdm::ConvertTumToBag(dataset, out, options);
     std::cout << "tum_to_bag: wrote " << s.frames << " frames (" << s.depth_frames
               << " with depth) to " << out;
@@ -92,9 +52,6 @@ int main(int argc, char** argv) {
       std::cout << "; " << s.skipped_no_pose << " images without a pose were left out";
     }
     std::cout << std::endl;
-  } catch (const std::exception& e) {
-    std::cerr << "\ntum_to_bag: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return fdm::cli::kOk;
+  });
 }

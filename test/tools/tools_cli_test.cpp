@@ -1,68 +1,190 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
-// Every shipped command-line tool answers --help with its usage and exit
-// code 0, and rejects an unknown flag with exit code 2 and a message (the
-// README's promise). The tools are built next to this test binary.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
+// Every shipped command-line tool parses its command line the same way
+// (tools/cli.h): --help prints the usage and exits 0; an unknown flag, a
+// missing or bad value, or a missing required flag exits 2 with a message
+// naming the flag (the README's and docs/bad_input.md's promise). The tools
+// are built next to this test binary; nothing here reaches a tool's work
+// (no input exists), so a parse that let a bad value through would show as
+// exit 1 instead of 2.
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "tools/tool_test_util.h"
+
 namespace {
 
-std::string SelfDir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n <= 0) return ".";
-  buf[n] = '\0';
-  std::string path(buf);
-  return path.substr(0, path.rfind('/'));
-}
+using fdm::testing_util::RunTool;
+using fdm::testing_util::ToolBuilt;
+using fdm::testing_util::ToolRun;
 
-struct ToolRun {
-  int exit_code = -1;
-  std::string output;
+struct BadCase {
+  std::vector<std::string> args;
+  std::string flag;  ///< the message must name it
 };
 
-ToolRun RunTool(const std::string& command) {
-  const std::string out_file = ::testing::TempDir() + "/tools_cli_out.txt";
-  const int status = std::system((command + " > " + out_file + " 2>&1").c_str());
-  ToolRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(out_file);
-  std::stringstream s;
-  s << f.rdbuf();
-  r.output = s.str();
-  return r;
+struct ToolCase {
+  const char* tool;
+  std::vector<std::string> required;  ///< valid values of the required flags
+  std::vector<BadCase> bad;           ///< appended to `required`
+};
+
+// Paths that cannot exist or be created.
+std::string Missing(const std::string& leaf) { return "/proc/fdm_no_such_dir/" + leaf; }
+
+std::vector<ToolCase> Cases() {
+  const std::string in = Missing("input"), out = Missing("output");
+  return {
+      {"render_dataset",
+       {"--scene", "room", "--out", out},
+       {{{"--frames", "0"}, "--frames"},
+        {{"--width", "abc"}, "--width"},
+        {{"--supersample", "9"}, "--supersample"},
+        {{"--start-time", "0"}, "--start-time"},
+        {{"--pose-jitter", "0.3"}, "--pose-jitter"},
+        {{"--noise", "nan"}, "--noise"}}},
+      {"offline_mapper",
+       {"--dataset", in, "--out", out},
+       {{{"--threads", "-1"}, "--threads"},
+        {{"--threads", "100000"}, "--threads"},
+        {{"--mode", "fast"}, "--mode"},
+        {{"--backend", "gpu"}, "--backend"},
+        {{"--frames", "abc"}, "--frames"},
+        {{"--downscale", "65"}, "--downscale"},
+        {{"--init", "zero"}, "--init"},
+        {{"--poses", "guess"}, "--poses"},
+        {{"--refine-max-rotation", "0"}, "--refine-max-rotation"},
+        {{"--seed", "-3"}, "--seed"},
+        {{"--kf-dist-weight", "inf"}, "--kf-dist-weight"},
+        {{"--poses", "track", "--init", "empty"}, "--poses"}}},
+      {"evaluate_depth",
+       {"--result", in, "--dataset", in},
+       {{{"--max-depth", "abc"}, "--max-depth"},
+        {{"--tolerance", "-0.1"}, "--tolerance"},
+        {{"--depth-scale", "0"}, "--depth-scale"}}},
+      {"evaluate_trajectory",
+       {"--estimate", in, "--groundtruth", in},
+       {{{"--tolerance", "nan"}, "--tolerance"}}},
+      {"keyframe_consistency", {"--result", in}, {{{"--csv"}, "--csv"}}},
+      {"euroc_to_tum",
+       {"--euroc", in, "--out", out},
+       {{{"--start", "-1"}, "--start"}, {{"--max-frames", "1.5"}, "--max-frames"}}},
+      {"tum_to_bag",
+       {"--dataset", in, "--out", out + ".bag"},
+       {{{"--compression", "zip"}, "--compression"}, {{"--tolerance", "-1"}, "--tolerance"}}},
+      {"bag_to_tum",
+       {"--bag", in + ".bag", "--out", out},
+       {{{"--pose-tolerance", "x"}, "--pose-tolerance"}}},
+      {"benchmark_map_update",
+       {"--dataset", in},
+       {{{"--threads-list", "1,0"}, "--threads-list"},
+        {{"--frame", "0"}, "--frame"},
+        {{"--repeats", "two"}, "--repeats"}}},
+      {"fpga_selftest",
+       {},
+       {{{"--repeat", "0"}, "--repeat"},
+        {{"--backend", "gpu"}, "--backend"},
+        {{"--mode", "fast"}, "--mode"},
+        {{"--timeout-ms", "-5"}, "--timeout-ms"},
+        {{"--inject-fault", "bogus"}, "--inject-fault"},
+        {{"--inject-fault", "slow", "--backend", "emulation"}, "--inject-fault"}}},
+      {"estimate_resources",
+       {},
+       {{{"--max-size", "3y"}, "--max-size"},
+        {{"--slow-ii", "0"}, "--slow-ii"},
+        {{"--decoupling-depth", "-1"}, "--decoupling-depth"}}},
+      {"design_space",
+       {"--dataset", "a=" + in, "--out", out},
+       {{{"--dataset", "noequals"}, "--dataset"},
+        {{"--threads", "0"}, "--threads"},
+        {{"--frames", "x"}, "--frames"}}},
+  };
 }
 
-class ToolCli : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(ToolCli, HelpExitsZeroAndUnknownFlagExitsTwo) {
-  const std::string exe = SelfDir() + "/" + GetParam();
-  if (access(exe.c_str(), X_OK) != 0) {
-    GTEST_SKIP() << exe << " is not built next to the test";
+class ToolCli : public ::testing::TestWithParam<ToolCase> {
+ protected:
+  void SetUp() override {
+    if (!ToolBuilt(GetParam().tool)) GTEST_SKIP() << GetParam().tool << " is not built";
   }
-  const ToolRun help = RunTool(exe + " --help");
-  EXPECT_EQ(help.exit_code, 0) << help.output;
-  EXPECT_NE(help.output.find("usage"), std::string::npos) << help.output;
+};
 
-  const ToolRun bad = RunTool(exe + " --no-such-flag-xyz");
-  EXPECT_EQ(bad.exit_code, 2) << bad.output;
-  EXPECT_FALSE(bad.output.empty());
+TEST_P(ToolCli, HelpPrintsTheUsageAndExitsZero) {
+  for (const char* help : {"--help", "-h"}) {
+    const ToolRun r = RunTool(GetParam().tool, {help});
+    EXPECT_EQ(r.exit_code, 0) << help << ": " << r.output;
+    EXPECT_EQ(r.output.rfind(std::string("usage: ") + GetParam().tool, 0), 0u) << r.output;
+    // Every flag the test below uses is documented.
+    for (const BadCase& b : GetParam().bad) {
+      EXPECT_NE(r.output.find(b.flag), std::string::npos) << b.flag << " not in\n" << r.output;
+    }
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTools, ToolCli,
-                         ::testing::Values("render_dataset", "offline_mapper", "evaluate_depth",
-                                           "keyframe_consistency", "euroc_to_tum", "tum_to_bag",
-                                           "bag_to_tum", "benchmark_map_update", "fpga_selftest",
-                                           "estimate_resources", "design_space"));
+TEST_P(ToolCli, AnUnknownFlagExitsTwoNamingIt) {
+  std::vector<std::string> args = GetParam().required;
+  args.push_back("--no-such-flag-xyz");
+  ToolRun r = RunTool(GetParam().tool, args);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--no-such-flag-xyz"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("usage: "), std::string::npos) << r.output;
+  // Named even when the required flags are missing too.
+  r = RunTool(GetParam().tool, {"--no-such-flag-xyz"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--no-such-flag-xyz"), std::string::npos) << r.output;
+  // A stray positional argument is unknown as well.
+  args = GetParam().required;
+  args.push_back("stray");
+  r = RunTool(GetParam().tool, args);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("stray"), std::string::npos) << r.output;
+}
+
+TEST_P(ToolCli, ABadValueExitsTwoNamingTheFlag) {
+  for (const BadCase& b : GetParam().bad) {
+    std::vector<std::string> args = GetParam().required;
+    args.insert(args.end(), b.args.begin(), b.args.end());
+    const ToolRun r = RunTool(GetParam().tool, args);
+    EXPECT_EQ(r.exit_code, 2) << b.args[0] << ": " << r.output;
+    EXPECT_NE(r.output.find(b.flag), std::string::npos) << r.output;
+  }
+}
+
+TEST_P(ToolCli, AMissingRequiredFlagOrValueExitsTwoNamingTheFlag) {
+  const std::vector<std::string>& required = GetParam().required;
+  for (size_t i = 0; i < required.size(); i += 2) {
+    std::vector<std::string> args;
+    for (size_t j = 0; j < required.size(); j += 2) {
+      if (j != i) args.insert(args.end(), {required[j], required[j + 1]});
+    }
+    ToolRun r = RunTool(GetParam().tool, args);
+    EXPECT_EQ(r.exit_code, 2) << "without " << required[i] << ": " << r.output;
+    EXPECT_NE(r.output.find(required[i]), std::string::npos) << r.output;
+    // The flag without its value (last on the line).
+    args.push_back(required[i]);
+    r = RunTool(GetParam().tool, args);
+    EXPECT_EQ(r.exit_code, 2) << required[i] << " without a value: " << r.output;
+    EXPECT_NE(r.output.find(required[i]), std::string::npos) << r.output;
+  }
+}
+
+// The parse lets good values through: the tool gets to its work and fails
+// there on the missing input (1), or, with no required input, succeeds (0).
+TEST_P(ToolCli, GoodValuesReachTheTool) {
+  const ToolRun r = RunTool(GetParam().tool, GetParam().required);
+  if (GetParam().required.empty()) {
+    if (std::string(GetParam().tool) == "fpga_selftest") return;  // runs every vector: slow
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  } else {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTools, ToolCli, ::testing::ValuesIn(Cases()),
+                         [](const ::testing::TestParamInfo<ToolCase>& info) {
+                           return std::string(info.param.tool);
+                         });
 
 }  // namespace
 

@@ -23,6 +23,7 @@
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include "cli.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/pose.h"
 
@@ -53,37 +54,13 @@ ros::Time RecordTime(const ros::Time& stamp) { return std::max(stamp, ros::TIME_
 
 }  // namespace
 
-bool SetTopicFlag(const std::string& flag, const std::string& value, BagTopics* topics) {
-  std::string* field = nullptr;
-  if (flag == "--frame-id") field = &topics->frame_id;
-  if (flag == "--world-frame") field = &topics->world_frame;
-  if (flag == "--image-topic") field = &topics->image;
-  if (flag == "--camera-info-topic") field = &topics->camera_info;
-  if (flag == "--depth-topic") field = &topics->depth;
-  if (flag == "--tf-topic") field = &topics->tf;
-  if (!field) return false;
-  *field = value;
-  return true;
-}
-
-std::string TopicFlagsUsage() {
-  const BagTopics d;
-  return "  --frame-id F           camera optical frame (default " + d.frame_id +
-         ")\n"
-         "  --world-frame W        world frame (default " +
-         d.world_frame +
-         ")\n"
-         "  --image-topic T        (default " +
-         d.image +
-         ")\n"
-         "  --camera-info-topic T  (default " +
-         d.camera_info +
-         ")\n"
-         "  --depth-topic T        ground-truth depth (default " +
-         d.depth +
-         ")\n"
-         "  --tf-topic T           (default " +
-         d.tf + ")\n";
+void AddTopicFlags(CLI::App& app, BagTopics* topics) {
+  app.add_option("--frame-id", topics->frame_id, "camera optical frame")->type_name("F");
+  app.add_option("--world-frame", topics->world_frame, "world frame")->type_name("W");
+  app.add_option("--image-topic", topics->image, "image topic")->type_name("T");
+  app.add_option("--camera-info-topic", topics->camera_info, "camera_info topic")->type_name("T");
+  app.add_option("--depth-topic", topics->depth, "ground-truth depth topic")->type_name("T");
+  app.add_option("--tf-topic", topics->tf, "tf topic")->type_name("T");
 }
 
 // ---- camera_info ---------------------------------------------------------

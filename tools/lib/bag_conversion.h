@@ -29,6 +29,10 @@
 
 #include "fpga_depth_mapper/camera.h"
 
+namespace CLI {
+class App;
+}  // namespace CLI
+
 namespace fdm {
 
 /// Thrown on unusable input (missing topic, bad encoding, ...); the message
@@ -57,12 +61,10 @@ struct BagTopics {
   std::string world_frame = "world";
 };
 
-/// Sets the field of `topics` named by a command-line flag (--frame-id,
-/// --world-frame, --image-topic, --camera-info-topic, --depth-topic,
-/// --tf-topic). Returns false if `flag` is none of these.
-bool SetTopicFlag(const std::string& flag, const std::string& value, BagTopics* topics);
-/// Usage text of the flags of SetTopicFlag, one per line.
-std::string TopicFlagsUsage();
+/// Adds the flags of the fields of `topics` to a tool's command line
+/// (--frame-id, --world-frame, --image-topic, --camera-info-topic,
+/// --depth-topic, --tf-topic; defaults as above).
+void AddTopicFlags(CLI::App& app, BagTopics* topics);
 
 /// Progress callback: (frames done, frames total).
 using ProgressCallback = std::function<void(size_t, size_t)>;
