@@ -58,6 +58,7 @@ struct Args {
   bool init_given = false;
   fdm::PoseMode poses = fdm::PoseMode::kGiven;
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
+  int tracker_min_level = 1;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
 };
@@ -152,6 +153,11 @@ void AddFlags(CLI::App& app, Args* a) {
                  "refine: a tracked pose farther from the given one is not used, deg")
       ->type_name("DEG")
       ->check(fdm::cli::kPositive);
+  app.add_option("--tracker-min-level", a->tracker_min_level,
+                 "refine / track: finest pyramid level tracked on (LSD-SLAM: 1, half "
+                 "resolution; 0 = full resolution, more accurate, about 4x the points)")
+      ->type_name("L")
+      ->check(CLI::Range(0, 3));
   app.add_option("--kf-dist-weight", a->kf_dist_weight, "LSD-SLAM's KFDistWeight")
       ->type_name("W")
       ->check(fdm::cli::kNonNegative);
@@ -260,6 +266,7 @@ int Run(const Args& args) {
           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
+  options.tracker.min_level = args.tracker_min_level;
   fdm::DepthMapper mapper(camera, options, backend);
 
   fdm::OutputOptions out_options;

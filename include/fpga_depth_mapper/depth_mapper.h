@@ -96,6 +96,12 @@ struct MappingOptions {
   /// this distance (m); before, tracking runs as in track mode.
   int refine_min_alignment_frames = 10;
   double refine_min_alignment_path = 0.05;
+  /// refine: once the frames tracked against later keyframes meet the two
+  /// conditions above, the Sim3 is fitted on those alone: the frames of the
+  /// first keyframe are tracked against LSD-SLAM's random depth while it
+  /// converges, and their scale is not the map's (room: the fit on all
+  /// frames put the depth 2.5 % off, on the later ones 1.3 %).
+  bool refine_align_after_first_keyframe = true;
 
   /// Keep at most this many keyframes in all_keyframes() (the oldest
   /// finalized ones are dropped; each holds a 24-byte-per-pixel map), 0 = all.

@@ -211,6 +211,8 @@ struct DepthMapper::Impl {
   // arbitrary scale); world_from_map is the Sim3 of the tracked poses onto
   // the given ones (AlignPoses), refitted with every tracked frame.
   std::vector<Pose> align_map, align_given;
+  std::vector<bool> align_first;  // the frame was tracked against the first keyframe
+  int align_first_id = 0;
   bool aligned = false;
   Sim3 world_from_map;
   void UpdateAlignment();
@@ -427,6 +429,8 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
     if (refine) {
       align_map.assign(1, Pose::Identity());
       align_given.assign(1, frame.camera_to_world);
+      align_first.assign(1, true);
+      align_first_id = next_id;  // the id MapFrame gives the first keyframe
       aligned = false;
     }
     return true;
@@ -469,6 +473,7 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
     if (refine) {
       align_map.push_back(tracked_map);
       align_given.push_back(frame.camera_to_world);
+      align_first.push_back(kf.id == align_first_id);
       UpdateAlignment();
     }
     return true;
@@ -486,15 +491,28 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
 }
 
 void DepthMapper::Impl::UpdateAlignment() {
-  // Enough frames, and a path long enough against the pose noise.
-  if (static_cast<int>(align_map.size()) < options.refine_min_alignment_frames) return;
-  double extent = 0;
-  for (const Pose& g : align_given) {
-    extent = std::max(extent, (g.translation() - align_given[0].translation()).norm());
+  // Enough frames, and a path long enough against the pose noise; the
+  // frames of later keyframes alone as soon as they are enough.
+  auto enough = [&](const std::vector<Pose>& given) {
+    if (static_cast<int>(given.size()) < options.refine_min_alignment_frames) return false;
+    double extent = 0;
+    for (const Pose& g : given) {
+      extent = std::max(extent, (g.translation() - given[0].translation()).norm());
+    }
+    return extent >= options.refine_min_alignment_path;
+  };
+  std::vector<Pose> later_map, later_given;
+  if (options.refine_align_after_first_keyframe) {
+    for (size_t i = 0; i < align_map.size(); ++i) {
+      if (align_first[i]) continue;
+      later_map.push_back(align_map[i]);
+      later_given.push_back(align_given[i]);
+    }
   }
-  if (extent < options.refine_min_alignment_path) return;
+  const bool later = enough(later_given);
+  if (!later && !enough(align_given)) return;
   try {
-    world_from_map = AlignPoses(align_map, align_given);
+    world_from_map = later ? AlignPoses(later_map, later_given) : AlignPoses(align_map, align_given);
     aligned = true;
   } catch (const std::invalid_argument&) {
     // degenerate so far: keep the previous alignment
@@ -606,6 +624,7 @@ void DepthMapper::Reset() {
   m.has_used = m.has_prev_used = false;
   m.align_map.clear();
   m.align_given.clear();
+  m.align_first.clear();
   m.aligned = false;
   m.world_from_map = Sim3();
 }

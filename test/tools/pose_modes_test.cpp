@@ -7,8 +7,8 @@
 //   track  on images alone: ATE after Sim3 against the exact poses, and the
 //          keyframe depth after the same scale
 // and the bad-input cases: a blank frame is a lost track, counted and kept
-// out of the map; the same input gives the same trajectory at 1 and 2
-// emulation threads.
+// out of the map; the same input gives the same trajectory at 1 and 4
+// emulation and tracker threads.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -74,6 +74,7 @@ MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threa
   MappingOptions options;
   options.pose_mode = mode;
   if (mode != PoseMode::kGiven) options.init_mode = InitMode::kRandom;
+  options.tracker.threads = threads;
   DepthMapper mapper(seq.camera, options,
                      std::make_shared<EmulationBackend>(EmulationMode::kParallel, threads));
   MappingRun run;
@@ -177,11 +178,13 @@ TEST(PoseModes, BlankFrameIsALostTrackKeptOutOfTheMap) {
   }
 }
 
-TEST(PoseModes, SameTrajectoryAtOneAndTwoThreads) {
+// Emulation and tracker at 1 and at 4 threads (fixed-order reductions in
+// both): the same trajectory and maps bit for bit.
+TEST(PoseModes, SameTrajectoryAtOneAndFourThreads) {
   Sequence seq = Room();
   seq.images.resize(20);
   const MappingRun a = MapSequence(seq, PoseMode::kTrack, false, 1);
-  const MappingRun b = MapSequence(seq, PoseMode::kTrack, false, 2);
+  const MappingRun b = MapSequence(seq, PoseMode::kTrack, false, 4);
   ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
   for (size_t i = 0; i < a.trajectory.size(); ++i) {
     EXPECT_EQ(0, std::memcmp(a.trajectory[i].camera_to_world.data(),
