@@ -27,6 +27,7 @@ set(FDM_CATKIN_COMPONENTS
   image_transport
   message_filters
   message_generation
+  nav_msgs
   nodelet
   pluginlib
   rosbag
@@ -62,6 +63,7 @@ catkin_package(
     image_transport
     message_filters
     message_runtime
+    nav_msgs
     nodelet
     pluginlib
     rosbag

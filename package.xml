@@ -27,6 +27,7 @@
   <depend>image_transport</depend>
   <depend>image_geometry</depend>
   <depend>message_filters</depend>
+  <depend>nav_msgs</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>diagnostic_updater</depend>

@@ -15,3 +15,13 @@ uint64 dropped_frames       # frames dropped because the mapper was busy (total)
 uint64 rejected_frames      # frames dropped for bad input (total)
 bool new_keyframe           # this frame became a new keyframe
 float32 latency_ms          # the frame's stamp to the depth publish (ROS time)
+# Pose (~pose_mode): given | first | tracked | refine_fell_back | lost
+string pose_outcome
+bool tracking_ran           # refine / track: the tracker ran on this frame
+string tracking_status      # good | poor_quality | diverged | no_reference | degenerate ("" if not run)
+float32 tracking_ms         # host wall time of the tracking
+float32 tracking_residual   # final weighted photometric error at the finest level
+float32 tracking_usage      # LSD-SLAM pointUsage: share of keyframe points seen
+uint64 lost_frames          # frames not mapped because tracking failed (total)
+uint64 refine_fell_back     # refine: frames mapped with the given pose instead (total)
+uint64 rejected_poses       # pose / odometry messages dropped as invalid, e.g. NaN (total)

@@ -96,6 +96,12 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   points_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>(ros_node::kPointsTopic, 2);
   keyframe_pub_ = pnh_.advertise<fpga_depth_mapper::Keyframe>(ros_node::kKeyframeTopic, 4);
   stats_pub_ = pnh_.advertise<fpga_depth_mapper::MappingStats>(ros_node::kStatsTopic, 10);
+  const bool track = options_.mapping.pose_mode == PoseMode::kTrack;
+  if (track) {
+    tracked_pose_pub_ =
+        pnh_.advertise<geometry_msgs::PoseStamped>(ros_node::kTrackedPoseTopic, 10);
+    if (options_.publish_tf) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  }
   reset_srv_ = pnh_.advertiseService(ros_node::kResetService, &Mapping::OnReset, this);
   save_srv_ = pnh_.advertiseService(ros_node::kSaveMapService, &Mapping::OnSaveMap, this);
 
@@ -120,37 +126,64 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   });
 #endif
 
-  // Pose input.
-  if (options_.pose_source == PoseSource::kTf) {
-    tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
-    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
-  } else {
-    pose_sub_ = nh_.subscribe(ros_node::kPoseTopic, 100, &Mapping::OnPose, this);
+  // Pose input: none in track mode; tf2 also for the extrinsic of odom.
+  std::string poses_from = "none (pose_mode track)";
+  if (!track) {
+    if (options_.pose_source != PoseSource::kTopic) {
+      tf_buffer_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
+    }
+    if (options_.pose_source == PoseSource::kTf) {
+      poses_from = "tf2";
+    } else if (options_.pose_source == PoseSource::kTopic) {
+      pose_sub_ = nh_.subscribe(ros_node::kPoseTopic, 100, &Mapping::OnPose, this);
+      poses_from = nh_.resolveName(ros_node::kPoseTopic);
+    } else {
+      pose_sub_ = nh_.subscribe(ros_node::kOdometryTopic, 100, &Mapping::OnOdometry, this);
+      poses_from = nh_.resolveName(ros_node::kOdometryTopic) + " (" + options_.body_frame +
+                   ", extrinsic from tf2)";
+    }
   }
 
   worker_ = std::thread([this] { WorkerLoop(); });
 
   // Image + camera_info, paired by stamp.
-  image_sub_.subscribe(it_, ros_node::kImageTopic, kInputQueue);
+  std::string image_topic = nh_.resolveName(ros_node::kImageTopic);
   info_sub_.subscribe(nh_, "camera_info", kInputQueue);
-  sync_ = std::make_unique<
-      message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(
-      image_sub_, info_sub_, kInputQueue);
-  sync_->registerCallback(&Mapping::OnImage, this);
-  image_sub_.registerCallback(&Mapping::OnRawImage, this);
+  if (options_.image_input == ImageInput::kRaw) {
+    image_sub_.subscribe(it_, ros_node::kImageTopic, kInputQueue);
+    sync_ = std::make_unique<
+        message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(
+        image_sub_, info_sub_, kInputQueue);
+    sync_->registerCallback(&Mapping::OnImage, this);
+    image_sub_.registerCallback(
+        [this](const sensor_msgs::ImageConstPtr& image) { OnRawImage(image->header); });
+  } else {
+    image_topic += ros_node::kCompressedSuffix;
+    compressed_sub_.subscribe(nh_, image_topic, kInputQueue);
+    compressed_sync_ = std::make_unique<
+        message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>(
+        compressed_sub_, info_sub_, kInputQueue);
+    compressed_sync_->registerCallback(&Mapping::OnCompressedImage, this);
+    compressed_sub_.registerCallback(
+        [this](const sensor_msgs::CompressedImageConstPtr& image) { OnRawImage(image->header); });
+  }
   info_sub_.registerCallback(&Mapping::OnRawInfo, this);
 
-  NODELET_INFO("mapping: backend %s%s%s%s, poses from %s, world frame \"%s\"; image %s, camera_info %s",
+  NODELET_INFO("mapping: backend %s%s%s%s, pose mode %s, poses from %s, world frame \"%s\"; "
+               "image %s (%s), camera_info %s",
                backend_->Name().c_str(), backend_note_.empty() ? "" : " (",
                backend_note_.c_str(), backend_note_.empty() ? "" : ")",
-               options_.pose_source == PoseSource::kTf ? "tf2" : nh_.resolveName("pose").c_str(),
-               options_.world_frame.c_str(), nh_.resolveName(ros_node::kImageTopic).c_str(),
-               nh_.resolveName("camera_info").c_str());
+               ToString(options_.mapping.pose_mode).c_str(), poses_from.c_str(),
+               options_.world_frame.c_str(), image_topic.c_str(),
+               ToString(options_.image_input).c_str(), nh_.resolveName("camera_info").c_str());
 }
 
 Mapping::~Mapping() {
   sync_.reset();
+  compressed_sync_.reset();
   image_sub_.unsubscribe();
+  compressed_sub_.unsubscribe();
   info_sub_.unsubscribe();
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
@@ -161,10 +194,10 @@ Mapping::~Mapping() {
   if (worker_.joinable()) worker_.join();
 }
 
-void Mapping::OnRawImage(const sensor_msgs::ImageConstPtr& image) {
+void Mapping::OnRawImage(const std_msgs::Header& header) {
   std::lock_guard<std::mutex> lock(watch_mutex_);
   last_raw_image_ = ros::WallTime::now();
-  last_raw_image_stamp_ = image->header.stamp.toSec();
+  last_raw_image_stamp_ = header.stamp.toSec();
   ++raw_images_;
 }
 
@@ -202,14 +235,28 @@ void Mapping::CheckCameraInfo() {
 
 void Mapping::OnImage(const sensor_msgs::ImageConstPtr& image,
                       const sensor_msgs::CameraInfoConstPtr& info) {
+  auto input = std::make_unique<Input>();
+  input->header = image->header;
+  input->image = image;
+  input->info = info;
+  Enqueue(std::move(input));
+}
+
+void Mapping::OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
+                                const sensor_msgs::CameraInfoConstPtr& info) {
+  auto input = std::make_unique<Input>();
+  input->header = image->header;
+  input->compressed = image;
+  input->info = info;
+  Enqueue(std::move(input));
+}
+
+void Mapping::Enqueue(std::unique_ptr<Input> input) {
   {
     std::lock_guard<std::mutex> lock(watch_mutex_);
     last_paired_ = ros::WallTime::now();
   }
   try {
-    auto input = std::make_unique<Input>();
-    input->image = image;
-    input->info = info;
     input->received = ros::WallTime::now();
     ++received_;
     {
@@ -225,28 +272,53 @@ void Mapping::OnImage(const sensor_msgs::ImageConstPtr& image,
 
 void Mapping::OnPose(const geometry_msgs::PoseStampedConstPtr& pose) {
   try {
-    if (!pose->header.frame_id.empty() && pose->header.frame_id != options_.world_frame) {
-      NODELET_WARN_THROTTLE(kWarnPeriod,
-                            "pose in frame \"%s\", expected ~world_frame \"%s\"; pose dropped",
-                            pose->header.frame_id.c_str(), options_.world_frame.c_str());
-      return;
-    }
-    Pose camera_to_world;
-    try {
-      camera_to_world = PoseFromMsg(pose->pose);
-    } catch (const std::invalid_argument& e) {
-      NODELET_WARN_THROTTLE(kWarnPeriod, "invalid pose at %.6f: %s; pose dropped",
-                            pose->header.stamp.toSec(), e.what());
-      return;
-    }
-    {
-      std::lock_guard<std::mutex> lock(pose_mutex_);
-      poses_.Insert(pose->header.stamp.toSec(), camera_to_world);
-    }
-    pose_cv_.notify_all();
+    BufferPose(pose->header, pose->pose, "pose");
   } catch (const std::exception& e) {
     NODELET_WARN_THROTTLE(kWarnPeriod, "pose callback: %s", e.what());
   }
+}
+
+void Mapping::OnOdometry(const nav_msgs::OdometryConstPtr& odometry) {
+  try {
+    // The pose only: pose.covariance and the twist are not used.
+    if (!odometry->child_frame_id.empty() && odometry->child_frame_id != options_.body_frame) {
+      ++rejected_poses_;
+      NODELET_WARN_THROTTLE(kWarnPeriod,
+                            "odometry of child_frame_id \"%s\", expected ~body_frame \"%s\"; "
+                            "odometry dropped",
+                            odometry->child_frame_id.c_str(), options_.body_frame.c_str());
+      return;
+    }
+    BufferPose(odometry->header, odometry->pose.pose, "odometry");
+  } catch (const std::exception& e) {
+    NODELET_WARN_THROTTLE(kWarnPeriod, "odometry callback: %s", e.what());
+  }
+}
+
+bool Mapping::BufferPose(const std_msgs::Header& header, const geometry_msgs::Pose& msg,
+                         const char* what) {
+  if (!header.frame_id.empty() && header.frame_id != options_.world_frame) {
+    ++rejected_poses_;
+    NODELET_WARN_THROTTLE(kWarnPeriod, "%s in frame \"%s\", expected ~world_frame \"%s\"; %s dropped",
+                          what, header.frame_id.c_str(), options_.world_frame.c_str(), what);
+    return false;
+  }
+  Pose pose;
+  try {
+    pose = PoseFromMsg(msg);
+  } catch (const std::invalid_argument& e) {
+    ++rejected_poses_;
+    NODELET_WARN_THROTTLE(kWarnPeriod, "invalid %s at %.6f: %s; %s dropped (%lu so far)", what,
+                          header.stamp.toSec(), e.what(), what,
+                          static_cast<unsigned long>(rejected_poses_.load()));
+    return false;
+  }
+  {
+    std::lock_guard<std::mutex> lock(pose_mutex_);
+    poses_.Insert(header.stamp.toSec(), pose);
+  }
+  pose_cv_.notify_all();
+  return true;
 }
 
 void Mapping::WorkerLoop() {
@@ -277,6 +349,9 @@ void Mapping::WorkerLoop() {
         case Reject::kPose:
           NODELET_WARN_THROTTLE(kWarnPeriod, "no pose: %s; frame dropped", e.what());
           break;
+        case Reject::kExtrinsic:
+          NODELET_WARN_THROTTLE(kWarnPeriod, "no camera extrinsic: %s; frame dropped", e.what());
+          break;
         case Reject::kTime:
           NODELET_WARN_THROTTLE(kWarnPeriod, "time: %s", e.what());
           break;
@@ -292,12 +367,12 @@ void Mapping::WorkerLoop() {
 }
 
 void Mapping::ProcessInput(const Input& input) {
-  const sensor_msgs::Image& image = *input.image;
-  const double stamp = image.header.stamp.toSec();
+  const std_msgs::Header& header = input.header;
+  const double stamp = header.stamp.toSec();
 
   cv::Mat mono;
   try {
-    mono = ToMono8(image);
+    mono = input.image ? ToMono8(*input.image) : CompressedToMono8(*input.compressed);
   } catch (const std::exception& e) {
     throw FrameRejected(Reject::kImage, e.what());
   }
@@ -401,7 +476,8 @@ void Mapping::ProcessInput(const Input& input) {
   Frame frame;
   frame.timestamp = stamp;
   frame.image = rectified;
-  frame.camera_to_world = LookupPose(image);
+  // track: images only (the pose is ignored).
+  if (mapping_options_.pose_mode != PoseMode::kTrack) frame.camera_to_world = LookupPose(header);
 
   if (!mapper_) {
     mapper_ = std::make_unique<DepthMapper>(mapping_camera_, mapping_options_, backend_);
@@ -430,13 +506,14 @@ void Mapping::ProcessInput(const Input& input) {
   const double update_wall_ms = (ros::WallTime::now() - start).toSec() * 1e3;
   last_stamp_ = stamp;
   have_last_stamp_ = true;
+  ReportPoseOutcome(header, result);
   if (result.new_keyframe) {
-    keyframe_headers_[result.keyframe_id] = image.header;
+    keyframe_headers_[result.keyframe_id] = header;
     // The keyframe this one replaced is final: into the archive, compact.
     const auto all = mapper_->all_keyframes();
     if (all.size() >= 2) {
       try {
-        archive_.Add(*all[all.size() - 2], mapper_->camera());
+        archive_.Add(*InWorldLocked(all[all.size() - 2]), mapper_->camera());
       } catch (const std::exception& e) {
         ++evict_failures_;
         NODELET_WARN_THROTTLE(kWarnPeriod, "map archive: %s", e.what());
@@ -451,37 +528,114 @@ void Mapping::ProcessInput(const Input& input) {
   PublishOutputs(input, result, update_wall_ms);
 }
 
-Pose Mapping::LookupPose(const sensor_msgs::Image& image) {
-  const ros::Time stamp = image.header.stamp;
-  if (options_.pose_source == PoseSource::kTf) {
-    if (image.header.frame_id.empty()) {
-      throw FrameRejected(Reject::kPose, "image without header.frame_id: cannot look up tf");
-    }
-    std::string error;
-    if (!tf_buffer_->canTransform(options_.world_frame, image.header.frame_id, stamp,
-                                  ros::Duration(options_.tf_timeout), &error)) {
-      if (tf_suspect_) {
-        // The far-future transform may have come after the first clear.
-        ClearTfLocked("no transform after a stamp ahead of the clock");
-        tf_suspect_ = false;
-      }
-      std::ostringstream s;
-      s << "tf " << options_.world_frame << " -> " << image.header.frame_id << " at " << std::fixed
-        << stamp.toSec() << " not available within " << options_.tf_timeout << " s: " << error;
-      throw FrameRejected(Reject::kPose, s.str());
-    }
-    try {
-      const geometry_msgs::TransformStamped t =
-          tf_buffer_->lookupTransform(options_.world_frame, image.header.frame_id, stamp);
-      return PoseFromMsg(t.transform);
-    } catch (const std::exception& e) {
-      throw FrameRejected(Reject::kPose, std::string("tf: ") + e.what());
-    }
+void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result) {
+  const PoseMode mode = mapping_options_.pose_mode;
+  if (result.pose_outcome == PoseOutcome::kLost) {
+    ++lost_;
+    NODELET_WARN_THROTTLE(kWarnPeriod,
+                          "tracking lost at %.6f (%s, residual %.2f, usage %.2f); frame not mapped "
+                          "(%lu lost so far)",
+                          header.stamp.toSec(), ToString(result.tracking.status),
+                          result.tracking.residual, result.tracking.point_usage,
+                          static_cast<unsigned long>(lost_.load()));
+    return;
   }
+  if (result.pose_outcome == PoseOutcome::kRefineFellBack) {
+    ++refine_fell_back_;
+    const std::string why = result.tracking.ok()
+                                ? std::string("tracked pose too far from the given one")
+                                : std::string("tracking ") + ToString(result.tracking.status);
+    NODELET_WARN_THROTTLE(kWarnPeriod,
+                          "refine at %.6f: %s (~refine_max_translation %.3f m, "
+                          "~refine_max_rotation_deg %.2f); the given pose was used (%lu so far)",
+                          header.stamp.toSec(), why.c_str(),
+                          mapping_options_.refine_max_translation,
+                          mapping_options_.refine_max_rotation_deg,
+                          static_cast<unsigned long>(refine_fell_back_.load()));
+  }
+  if (mode != PoseMode::kTrack) return;
+  // track: the map frame is ~world_frame (world_from_map is the identity).
+  std_msgs::Header world = header;
+  world.frame_id = options_.world_frame;
+  auto pose = boost::make_shared<geometry_msgs::PoseStamped>();
+  pose->header = world;
+  pose->pose = ToPoseMsg(result.camera_to_world);
+  tracked_pose_pub_.publish(pose);
+  if (tf_broadcaster_ && !header.frame_id.empty()) {
+    tf_broadcaster_->sendTransform(ToTransformMsg(result.camera_to_world, world, header.frame_id));
+  }
+}
 
-  // PoseStamped topic: nearest within the tolerance, waiting up to
-  // tf_timeout for a pose that has not arrived yet.
-  const double t = stamp.toSec();
+std::shared_ptr<const Keyframe> Mapping::InWorldLocked(
+    std::shared_ptr<const Keyframe> keyframe) const {
+  if (!keyframe || !mapper_) return keyframe;
+  const Sim3 world_from_map = mapper_->world_from_map();
+  if (world_from_map.IsIdentity()) return keyframe;
+  return std::make_shared<const Keyframe>(TransformKeyframe(*keyframe, world_from_map));
+}
+
+Pose Mapping::LookupExtrinsic(const std_msgs::Header& image) {
+  if (image.frame_id.empty()) {
+    throw FrameRejected(Reject::kExtrinsic,
+                        "image without header.frame_id: cannot look up the camera extrinsic");
+  }
+  // The mounting is static: the latest transform (tf_static) serves.
+  std::string error;
+  if (!tf_buffer_->canTransform(options_.body_frame, image.frame_id, ros::Time(0),
+                                ros::Duration(options_.tf_timeout), &error)) {
+    std::ostringstream s;
+    s << "tf " << options_.body_frame << " -> " << image.frame_id << " (~body_frame to the "
+      << "image's frame) not available within " << options_.tf_timeout << " s: " << error
+      << "; publish the camera's mounting, e.g. with tf2_ros static_transform_publisher";
+    throw FrameRejected(Reject::kExtrinsic, s.str());
+  }
+  try {
+    return PoseFromMsg(
+        tf_buffer_->lookupTransform(options_.body_frame, image.frame_id, ros::Time(0)).transform);
+  } catch (const std::exception& e) {
+    throw FrameRejected(Reject::kExtrinsic, std::string("tf: ") + e.what());
+  }
+}
+
+Pose Mapping::LookupPose(const std_msgs::Header& image) {
+  const ros::Time stamp = image.stamp;
+  if (options_.pose_source == PoseSource::kOdometry) {
+    const Pose camera_to_body = LookupExtrinsic(image);
+    return NearestBufferedPose(stamp.toSec(), nh_.resolveName(ros_node::kOdometryTopic)) *
+           camera_to_body;
+  }
+  if (options_.pose_source == PoseSource::kTopic) {
+    return NearestBufferedPose(stamp.toSec(), nh_.resolveName(ros_node::kPoseTopic));
+  }
+  // tf2: ~world_frame -> the image's frame at its stamp.
+  if (image.frame_id.empty()) {
+    throw FrameRejected(Reject::kPose, "image without header.frame_id: cannot look up tf");
+  }
+  std::string error;
+  if (!tf_buffer_->canTransform(options_.world_frame, image.frame_id, stamp,
+                                ros::Duration(options_.tf_timeout), &error)) {
+    if (tf_suspect_) {
+      // The far-future transform may have come after the first clear.
+      ClearTfLocked("no transform after a stamp ahead of the clock");
+      tf_suspect_ = false;
+    }
+    std::ostringstream s;
+    s << "tf " << options_.world_frame << " -> " << image.frame_id << " at " << std::fixed
+      << stamp.toSec() << " not available within " << options_.tf_timeout << " s: " << error;
+    throw FrameRejected(Reject::kPose, s.str());
+  }
+  try {
+    const geometry_msgs::TransformStamped t =
+        tf_buffer_->lookupTransform(options_.world_frame, image.frame_id, stamp);
+    return PoseFromMsg(t.transform);
+  } catch (const std::exception& e) {
+    throw FrameRejected(Reject::kPose, std::string("tf: ") + e.what());
+  }
+}
+
+Pose Mapping::NearestBufferedPose(double t, const std::string& topic) {
+  // Nearest within the tolerance, waiting up to tf_timeout for a pose that
+  // has not arrived yet.
   std::unique_lock<std::mutex> lock(pose_mutex_);
   Pose pose;
   const auto deadline =
@@ -500,7 +654,7 @@ Pose Mapping::LookupPose(const sensor_msgs::Image& image) {
   double found = 0;
   if (!poses_.Nearest(t, options_.pose_tolerance, &pose, &found)) {
     std::ostringstream s;
-    s << "no valid pose on " << nh_.resolveName(ros_node::kPoseTopic) << " within "
+    s << "no valid pose on " << topic << " within "
       << options_.pose_tolerance << " s of " << std::fixed << t << " (" << poses_.size()
       << " buffered)";
     throw FrameRejected(Reject::kPose, s.str());
@@ -518,12 +672,19 @@ std_msgs::Header Mapping::KeyframeHeader(const Keyframe& keyframe) const {
 
 void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
                              double update_wall_ms) {
-  std::shared_ptr<const Keyframe> keyframe = mapper_->current_keyframe();
   const PinholeCamera& camera = mapper_->camera();
+  const bool want_keyframe =
+      depth_pub_.getNumSubscribers() > 0 || depth_color_pub_.getNumSubscribers() > 0 ||
+      depth_info_pub_.getNumSubscribers() > 0 || variance_pub_.getNumSubscribers() > 0 ||
+      points_pub_.getNumSubscribers() > 0 || keyframe_pub_.getNumSubscribers() > 0;
+  // refine: the map is carried into ~world_frame (a copy) only if wanted.
+  std::shared_ptr<const Keyframe> keyframe = mapper_->current_keyframe();
+  const int valid_points = keyframe ? keyframe->CountValid() : 0;
+  if (want_keyframe) keyframe = InWorldLocked(keyframe);
 
-  if (keyframe) {
+  if (keyframe && want_keyframe) {
     std_msgs::Header kf_header = KeyframeHeader(*keyframe);
-    if (kf_header.frame_id.empty()) kf_header.frame_id = input.image->header.frame_id;
+    if (kf_header.frame_id.empty()) kf_header.frame_id = input.header.frame_id;
     const bool want_depth =
         depth_pub_.getNumSubscribers() > 0 || depth_color_pub_.getNumSubscribers() > 0;
     if (want_depth || depth_info_pub_.getNumSubscribers() > 0) {
@@ -552,7 +713,7 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
         // The keyframe this one replaced, in its final state.
         const auto all = mapper_->all_keyframes();
         if (all.size() >= 2) {
-          const Keyframe& previous = *all[all.size() - 2];
+          const Keyframe& previous = *InWorldLocked(all[all.size() - 2]);
           std_msgs::Header h = KeyframeHeader(previous);
           if (h.frame_id.empty()) h.frame_id = kf_header.frame_id;
           keyframe_pub_.publish(ToKeyframeMsg(previous, camera, options_.world_frame, h));
@@ -563,7 +724,7 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   }
 
   // Latency: the frame's stamp to now (ROS time: sim time on replay).
-  const double latency = (ros::Time::now() - input.image->header.stamp).toSec();
+  const double latency = (ros::Time::now() - input.header.stamp).toSec();
   if (result.mapped) {
     ++mapped_;
     frequency_.tick();
@@ -580,7 +741,7 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   }
 
   auto stats = boost::make_shared<fpga_depth_mapper::MappingStats>();
-  stats->header = input.image->header;
+  stats->header = input.header;
   stats->backend = result.mapped ? result.update.backend : backend_->Name();
   stats->keyframe_id = static_cast<uint32_t>(std::max(0, result.keyframe_id));
   stats->mapped = result.mapped;
@@ -589,12 +750,23 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   stats->modelled_hw_ms = static_cast<float>(result.update.modelled_hw_ms);
   stats->points_scanned = result.update.stats.points_scanned;
   stats->scan_steps = result.update.stats.scan_steps;
-  stats->valid_points = keyframe ? static_cast<uint32_t>(keyframe->CountValid()) : 0u;
+  stats->valid_points = static_cast<uint32_t>(valid_points);
   stats->fallbacks = fallbacks_;
   stats->dropped_frames = dropped_;
   stats->rejected_frames = rejected_;
   stats->new_keyframe = result.new_keyframe;
   stats->latency_ms = static_cast<float>(latency * 1e3);
+  stats->pose_outcome = ToString(result.pose_outcome);
+  stats->tracking_ran = result.tracking_ran;
+  if (result.tracking_ran) {
+    stats->tracking_status = ToString(result.tracking.status);
+    stats->tracking_ms = static_cast<float>(result.tracking.ms);
+    stats->tracking_residual = static_cast<float>(result.tracking.residual);
+    stats->tracking_usage = static_cast<float>(result.tracking.point_usage);
+  }
+  stats->lost_frames = lost_;
+  stats->refine_fell_back = refine_fell_back_;
+  stats->rejected_poses = rejected_poses_;
   stats_pub_.publish(stats);
 }
 
@@ -619,7 +791,9 @@ void Mapping::UpdateArchiveFiguresLocked() {
 }
 
 void Mapping::ClearTfLocked(const std::string& why) {
-  if (!tf_buffer_) return;
+  // Only the poses of pose_source tf are at risk; odom's buffer holds the
+  // static camera extrinsic, which would not come again.
+  if (!tf_buffer_ || options_.pose_source != PoseSource::kTf) return;
   tf_buffer_->clear();
   ++tf_clears_;
   NODELET_INFO("tf buffer cleared (%s)", why.c_str());
@@ -656,7 +830,7 @@ bool Mapping::OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
       }
       snapshot = archive_.TakeSnapshot();
       if (mapper_) {
-        current = mapper_->current_keyframe();
+        current = InWorldLocked(mapper_->current_keyframe());
         camera = mapper_->camera();
       }
     }
@@ -712,6 +886,10 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("frames mapped", mapped_.load());
   status.add("frames dropped (mapper busy)", dropped_.load());
   status.add("frames rejected (bad input)", rejected_.load());
+  status.add("pose mode", ToString(options_.mapping.pose_mode));
+  status.add("frames lost (tracking failed, not mapped)", lost_.load());
+  status.add("frames refined with the given pose (refine fell back)", refine_fell_back_.load());
+  status.add("pose messages rejected (invalid)", rejected_poses_.load());
   status.add("last rejection", last_reject_);
   status.add("fallbacks", fallbacks_.load());
   status.add("resets", resets_.load());

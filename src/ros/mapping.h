@@ -1,8 +1,9 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // The ROS mapping component, hosted by MappingNodelet (and through it by
-// mapping_node): subscribes to image + camera_info, takes poses from tf2 or
-// a PoseStamped topic, runs the DepthMapper on its own worker thread with a
+// mapping_node): subscribes to image (raw, or JPEG / PNG CompressedImage) +
+// camera_info, takes poses from tf2, a PoseStamped topic or an Odometry
+// topic with the camera extrinsic from tf2 (or none: ~pose_mode track), runs the DepthMapper on its own worker thread with a
 // queue of one (the newest frame wins, drops are counted) and publishes
 // depth, variance, colour preview, points, keyframes, stats and diagnostics.
 // Every callback catches: a bad frame is dropped with a throttled warning.
@@ -25,11 +26,14 @@
 #include <image_transport/subscriber_filter.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/time_synchronizer.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "fpga_depth_mapper/SaveMap.h"
@@ -71,11 +75,13 @@ class Mapping {
 
  private:
   struct Input {
-    sensor_msgs::ImageConstPtr image;
+    std_msgs::Header header;                     ///< the image's
+    sensor_msgs::ImageConstPtr image;            ///< ~image_transport raw
+    sensor_msgs::CompressedImageConstPtr compressed;  ///< ~image_transport compressed
     sensor_msgs::CameraInfoConstPtr info;
     ros::WallTime received;
   };
-  enum class Reject { kImage, kCamera, kPose, kTime, kMapping };
+  enum class Reject { kImage, kCamera, kPose, kExtrinsic, kTime, kMapping };
   struct FrameRejected;
 
   // For the NODELET_* logging macros.
@@ -83,12 +89,20 @@ class Mapping {
 
   void OnImage(const sensor_msgs::ImageConstPtr& image,
                const sensor_msgs::CameraInfoConstPtr& info);
+  void OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
+                         const sensor_msgs::CameraInfoConstPtr& info);
+  void Enqueue(std::unique_ptr<Input> input);
   // Every image and camera_info as it arrives (before pairing by stamp).
-  void OnRawImage(const sensor_msgs::ImageConstPtr& image);
+  void OnRawImage(const std_msgs::Header& header);
   void OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info);
   // Warns when images arrive without a camera_info of the same stamp.
   void CheckCameraInfo();
   void OnPose(const geometry_msgs::PoseStampedConstPtr& pose);
+  void OnOdometry(const nav_msgs::OdometryConstPtr& odometry);
+  // Checks the frame of a pose message, converts and buffers it; false (and
+  // counted, with a throttled warning) if it is dropped.
+  bool BufferPose(const std_msgs::Header& header, const geometry_msgs::Pose& pose,
+                  const char* what);
   bool OnReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   bool OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
                  fpga_depth_mapper::SaveMap::Response& response);
@@ -96,7 +110,15 @@ class Mapping {
 
   void WorkerLoop();
   void ProcessInput(const Input& input);
-  Pose LookupPose(const sensor_msgs::Image& image);
+  Pose LookupPose(const std_msgs::Header& image);
+  // The buffered pose nearest to t (pose / odom topic), waiting up to
+  // ~tf_timeout for one that has not arrived yet.
+  Pose NearestBufferedPose(double t, const std::string& topic);
+  // The camera's pose in ~body_frame (pose_source odom).
+  Pose LookupExtrinsic(const std_msgs::Header& image);
+  // The keyframe carried into ~world_frame (refine: DepthMapper::world_from_map).
+  std::shared_ptr<const Keyframe> InWorldLocked(std::shared_ptr<const Keyframe> keyframe) const;
+  void ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result);
   void PublishOutputs(const Input& input, const FrameResult& result, double update_wall_ms);
   std_msgs::Header KeyframeHeader(const Keyframe& keyframe) const;
   void ResetLocked(const std::string& why);
@@ -114,9 +136,13 @@ class Mapping {
   // Inputs.
   image_transport::ImageTransport it_;
   image_transport::SubscriberFilter image_sub_;
+  message_filters::Subscriber<sensor_msgs::CompressedImage> compressed_sub_;
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
   std::unique_ptr<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>
       sync_;
+  std::unique_ptr<
+      message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>
+      compressed_sync_;
   ros::Subscriber pose_sub_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -124,6 +150,8 @@ class Mapping {
   // Outputs.
   image_transport::Publisher depth_color_pub_;
   ros::Publisher depth_pub_, depth_info_pub_, variance_pub_, points_pub_, keyframe_pub_, stats_pub_;
+  ros::Publisher tracked_pose_pub_;  // pose_mode track
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;  // track and ~publish_tf
   ros::ServiceServer reset_srv_, save_srv_;
   diagnostic_updater::Updater updater_;
   double rate_min_, rate_max_;  // referenced by frequency_
@@ -136,7 +164,7 @@ class Mapping {
   std::unique_ptr<Input> pending_;
   bool stop_ = false;
 
-  // Poses of the `pose` topic.
+  // Poses of the `pose` topic (camera) or the `odom` topic (~body_frame).
   std::mutex pose_mutex_;
   std::condition_variable pose_cv_;
   PoseBuffer poses_;
@@ -165,7 +193,8 @@ class Mapping {
 
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
-      resets_{0}, tf_clears_{0}, evict_failures_{0};
+      resets_{0}, tf_clears_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
+      rejected_poses_{0};
   // The archive's figures for the diagnostics (which must not take mapper_mutex_).
   std::atomic<uint64_t> archive_keyframes_{0}, archive_bytes_{0}, archive_evicted_{0},
       archive_on_disk_{0};

@@ -1,11 +1,13 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "msg_conversion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include <cv_bridge/cv_bridge.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sensor_msgs/distortion_models.h>
 #include <sensor_msgs/image_encodings.h>
@@ -68,6 +70,53 @@ cv::Mat ToMono8(const sensor_msgs::Image& image) {
     cv::cvtColor(cv->image, mono, cv::COLOR_RGB2GRAY);
   } else {
     cv::cvtColor(cv->image, mono, cv::COLOR_BGR2GRAY);
+  }
+  if (!mono.isContinuous()) mono = mono.clone();
+  return mono;
+}
+
+cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image) {
+  const std::string& format = image.format;
+  if (format.find("compressedDepth") != std::string::npos) {
+    throw std::invalid_argument("compressed image format \"" + format +
+                                "\" is a depth image, not a camera image");
+  }
+  const bool says_jpeg = format.find("jpeg") != std::string::npos ||
+                         format.find("jpg") != std::string::npos;
+  const bool says_png = format.find("png") != std::string::npos;
+  if (!says_jpeg && !says_png) {
+    throw std::invalid_argument("compressed image format \"" + format +
+                                "\" not supported (jpeg and png are)");
+  }
+  const std::vector<uint8_t>& d = image.data;
+  static const uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
+  const bool is_jpeg = d.size() >= 4 && d[0] == 0xff && d[1] == 0xd8;
+  const bool is_png = d.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, d.begin());
+  std::ostringstream what;
+  what << "compressed image (format \"" << format << "\", " << d.size() << " bytes): ";
+  if (!is_jpeg && !is_png) {
+    throw std::invalid_argument(what.str() + "neither a JPEG nor a PNG stream (bad signature)");
+  }
+  if (is_jpeg) {
+    // libjpeg decodes a truncated stream with a warning and grey rows: refuse
+    // it. The end-of-image marker ends the stream (padding may follow).
+    bool eoi = false;
+    for (size_t i = d.size() - 1; i >= 1 && i + 16 >= d.size() && !eoi; --i) {
+      eoi = d[i - 1] == 0xff && d[i] == 0xd9;
+    }
+    if (!eoi) throw std::invalid_argument(what.str() + "truncated JPEG (no end-of-image marker)");
+  }
+  cv::Mat mono;
+  try {
+    mono = cv::imdecode(cv::Mat(1, static_cast<int>(d.size()), CV_8UC1,
+                                const_cast<uint8_t*>(d.data())),
+                        cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(what.str() + "OpenCV: " + e.what());
+  }
+  if (mono.empty() || mono.type() != CV_8UC1) {
+    throw std::invalid_argument(what.str() + "OpenCV cannot decode it (corrupt " +
+                                (is_jpeg ? "JPEG" : "PNG") + " data)");
   }
   if (!mono.isContinuous()) mono = mono.clone();
   return mono;
@@ -168,6 +217,20 @@ geometry_msgs::Pose ToPoseMsg(const Pose& pose) {
   msg.orientation.z = q.z();
   msg.orientation.w = q.w();
   return msg;
+}
+
+geometry_msgs::TransformStamped ToTransformMsg(const Pose& child_to_parent,
+                                               const std_msgs::Header& parent_header,
+                                               const std::string& child_frame) {
+  const geometry_msgs::Pose p = ToPoseMsg(child_to_parent);
+  geometry_msgs::TransformStamped t;
+  t.header = parent_header;
+  t.child_frame_id = child_frame;
+  t.transform.translation.x = p.position.x;
+  t.transform.translation.y = p.position.y;
+  t.transform.translation.z = p.position.z;
+  t.transform.rotation = p.orientation;
+  return t;
 }
 
 sensor_msgs::ImagePtr ToFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header) {

@@ -12,7 +12,9 @@
 #include <geometry_msgs/Transform.h>
 #include <image_geometry/pinhole_camera_model.h>
 #include <opencv2/core.hpp>
+#include <geometry_msgs/TransformStamped.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/Header.h>
@@ -32,6 +34,15 @@ namespace fdm {
 /// 8-bit grey image (CV_8UC1, deep copy) from mono8, mono16 (upper 8 bits),
 /// rgb8 or bgr8. Throws for any other encoding, a step/size mismatch.
 cv::Mat ToMono8(const sensor_msgs::Image& image);
+
+/// 8-bit grey image (CV_8UC1) decoded from a JPEG or PNG CompressedImage
+/// (image_transport's compressed format: "jpeg", "png", "bgr8; jpeg
+/// compressed bgr8", ...; colour is converted to grey, 16-bit PNG keeps its
+/// upper 8 bits). Throws std::invalid_argument for another format (e.g.
+/// compressedDepth), data that is not a complete JPEG / PNG stream
+/// (checked by its signature and, for JPEG, its end marker) or that OpenCV
+/// cannot decode.
+cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image);
 
 /// Rectifies images of one camera_info (image_geometry): the mapper sees
 /// the undistorted pinhole of the projection matrix P.
@@ -64,6 +75,11 @@ Pose PoseFromMsg(const geometry_msgs::Transform& transform, double unit_toleranc
 // ---- Outputs ----------------------------------------------------------
 
 geometry_msgs::Pose ToPoseMsg(const Pose& pose);
+/// Transform parent -> child (header.frame_id = parent, child_frame_id =
+/// child) of the pose of `child` in `parent`.
+geometry_msgs::TransformStamped ToTransformMsg(const Pose& child_to_parent,
+                                               const std_msgs::Header& parent_header,
+                                               const std::string& child_frame);
 
 /// 32FC1 image message (deep copy) of a CV_32FC1 matrix.
 sensor_msgs::ImagePtr ToFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header);

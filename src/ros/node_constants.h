@@ -13,6 +13,10 @@ namespace ros_node {
 // image_transport (<image namespace>/camera_info).
 constexpr char kImageTopic[] = "image";
 constexpr char kPoseTopic[] = "pose";
+constexpr char kOdometryTopic[] = "odom";
+/// ~image_transport compressed: sensor_msgs/CompressedImage on <image>/compressed
+/// (image_transport's name for it).
+constexpr char kCompressedSuffix[] = "/compressed";
 
 // Outputs (private namespace).
 constexpr char kDepthTopic[] = "depth";
@@ -22,6 +26,8 @@ constexpr char kDepthColorTopic[] = "depth_color";
 constexpr char kPointsTopic[] = "points";
 constexpr char kKeyframeTopic[] = "keyframe";
 constexpr char kStatsTopic[] = "stats";
+/// pose_mode track: the tracked camera pose (geometry_msgs/PoseStamped in ~world_frame).
+constexpr char kTrackedPoseTopic[] = "pose";
 
 // Services (private namespace).
 constexpr char kResetService[] = "reset";

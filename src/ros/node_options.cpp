@@ -69,11 +69,30 @@ void Require(bool ok, const char* name, T value, const char* what) {
 PoseSource ParsePoseSource(const std::string& name) {
   if (name == "tf") return PoseSource::kTf;
   if (name == "topic") return PoseSource::kTopic;
-  throw std::invalid_argument("pose_source \"" + name + "\": expected \"tf\" or \"topic\"");
+  if (name == "odom") return PoseSource::kOdometry;
+  throw std::invalid_argument("pose_source \"" + name +
+                              "\": expected \"tf\", \"topic\" or \"odom\"");
 }
 
 std::string ToString(PoseSource source) {
-  return source == PoseSource::kTf ? "tf" : "topic";
+  switch (source) {
+    case PoseSource::kTf: return "tf";
+    case PoseSource::kTopic: return "topic";
+    case PoseSource::kOdometry: return "odom";
+  }
+  return "?";
+}
+
+ImageInput ParseImageInput(const std::string& name) {
+  if (name == "raw") return ImageInput::kRaw;
+  if (name == "compressed") return ImageInput::kCompressed;
+  throw std::invalid_argument("image_transport \"" + name +
+                              "\": expected \"raw\" or \"compressed\" (JPEG / PNG "
+                              "sensor_msgs/CompressedImage, decoded by the node)");
+}
+
+std::string ToString(ImageInput input) {
+  return input == ImageInput::kRaw ? "raw" : "compressed";
 }
 
 const std::vector<FloatParamField>& FloatParamFields() {
@@ -156,6 +175,8 @@ void NodeOptions::Validate() const {
   Require(backend.timeout_ms > 0, "timeout_ms", backend.timeout_ms, "must be > 0");
   Require(backend.max_failures >= 0, "max_failures", backend.max_failures, "must be >= 0");
   Require(!world_frame.empty() && world_frame[0] != '/', "world_frame", "\"" + world_frame + "\"",
+          "must be a non-empty tf2 frame id without a leading slash");
+  Require(!body_frame.empty() && body_frame[0] != '/', "body_frame", "\"" + body_frame + "\"",
           "must be a non-empty tf2 frame id without a leading slash");
   Require(tf_timeout >= 0, "tf_timeout", tf_timeout, "must be >= 0 s");
   Require(pose_tolerance >= 0, "pose_tolerance", pose_tolerance, "must be >= 0 s");
@@ -240,6 +261,46 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "max_stamp_ahead", &o.max_stamp_ahead);
   ReadDouble(pnh, "camera_info_timeout", &o.camera_info_timeout);
 
+  // Pose mode and the tracker of refine / track. LSD-SLAM's start (a random
+  // first keyframe around inverse depth 1) is the default init there.
+  std::string pose_mode = ToString(m.pose_mode);
+  ReadString(pnh, "pose_mode", &pose_mode);
+  try {
+    m.pose_mode = ParsePoseMode(pose_mode);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "pose_mode", e.what());
+  }
+  if (m.pose_mode != PoseMode::kGiven && !pnh.hasParam("init_mode")) {
+    m.init_mode = InitMode::kRandom;
+  }
+  ReadDouble(pnh, "refine_max_translation", &m.refine_max_translation);
+  ReadDouble(pnh, "refine_max_rotation_deg", &m.refine_max_rotation_deg);
+  ReadInt(pnh, "refine_min_alignment_frames", &m.refine_min_alignment_frames);
+  ReadDouble(pnh, "refine_min_alignment_path", &m.refine_min_alignment_path);
+  TrackerOptions& t = m.tracker;
+  ReadInt(pnh, "tracker_min_level", &t.min_level);
+  ReadInt(pnh, "tracker_max_level", &t.max_level);
+  if (pnh.hasParam("tracker_max_iterations")) {
+    std::vector<int> iterations;
+    if (!pnh.getParam("tracker_max_iterations", iterations) || iterations.empty() ||
+        iterations.size() > t.max_iterations.size()) {
+      XmlRpc::XmlRpcValue raw;
+      pnh.getParam("tracker_max_iterations", raw);
+      throw BadParam(pnh, "tracker_max_iterations",
+                     "expected a list of 1 to " + std::to_string(t.max_iterations.size()) +
+                         " integers (per level, finest first), got " + raw.toXml());
+    }
+    for (size_t l = 0; l < iterations.size(); ++l) t.max_iterations[l] = iterations[l];
+  }
+  ReadDouble(pnh, "tracker_huber_d", &t.huber_d);
+  ReadDouble(pnh, "tracker_var_weight", &t.var_weight);
+  ReadDouble(pnh, "tracker_camera_pixel_noise2", &t.camera_pixel_noise2);
+  ReadDouble(pnh, "tracker_lambda_success_fac", &t.lambda_success_fac);
+  ReadDouble(pnh, "tracker_lambda_fail_fac", &t.lambda_fail_fac);
+  ReadDouble(pnh, "tracker_min_good_per_all", &t.min_good_per_all);
+  ReadDouble(pnh, "tracker_min_good_per_all_absmin", &t.min_good_per_all_absmin);
+  ReadDouble(pnh, "tracker_min_good_per_good", &t.min_good_per_good);
+
   // The map's bound.
   ReadInt(pnh, "max_keyframes", &o.archive.max_keyframes);
   ReadDouble(pnh, "max_map_memory_mb", &o.archive.max_memory_mb);
@@ -267,6 +328,15 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   } catch (const std::invalid_argument& e) {
     throw BadParam(pnh, "pose_source", e.what());
   }
+  ReadString(pnh, "body_frame", &o.body_frame);
+  std::string image_input = ToString(o.image_input);
+  ReadString(pnh, "image_transport", &image_input);
+  try {
+    o.image_input = ParseImageInput(image_input);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "image_transport", e.what());
+  }
+  ReadBool(pnh, "publish_tf", &o.publish_tf);
   ReadDouble(pnh, "tf_timeout", &o.tf_timeout);
   ReadDouble(pnh, "pose_tolerance", &o.pose_tolerance);
   ReadInt(pnh, "pose_buffer_size", &o.pose_buffer_size);

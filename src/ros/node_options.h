@@ -18,12 +18,23 @@
 namespace fdm {
 
 enum class PoseSource {
-  kTf,     ///< tf2: ~world_frame -> image frame_id at the image stamp
-  kTopic,  ///< geometry_msgs/PoseStamped on `pose` (camera optical frame in world)
+  kTf,        ///< tf2: ~world_frame -> image frame_id at the image stamp
+  kTopic,     ///< geometry_msgs/PoseStamped on `pose` (camera optical frame in world)
+  kOdometry,  ///< nav_msgs/Odometry on `odom` (~body_frame in world; the camera
+              ///< extrinsic ~body_frame -> image frame_id from tf2; covariance
+              ///< and twist ignored)
 };
-/// "tf" / "topic"; throws std::invalid_argument otherwise.
+/// "tf" / "topic" / "odom"; throws std::invalid_argument otherwise.
 PoseSource ParsePoseSource(const std::string& name);
 std::string ToString(PoseSource source);
+
+/// How images arrive: sensor_msgs/Image through image_transport ("raw") or
+/// sensor_msgs/CompressedImage (JPEG / PNG) on <image>/compressed, decoded
+/// with OpenCV ("compressed"; Debian ships no compressed image_transport plugin).
+enum class ImageInput { kRaw, kCompressed };
+/// "raw" / "compressed"; throws std::invalid_argument otherwise.
+ImageInput ParseImageInput(const std::string& name);
+std::string ToString(ImageInput input);
 
 /// LSD-SLAM viewer style point filter (KeyFrameDisplay): a point is drawn
 /// if its depth variance is small enough, absolute and relative to the
@@ -68,7 +79,16 @@ struct NodeOptions {
   std::string world_frame = "world";  ///< frame of poses, ~points, ~keyframe
   /// ~points in the world frame (default) or in the keyframe's optical frame.
   bool points_in_world = true;
+  /// Where poses come from; unused (no pose input at all) with
+  /// mapping.pose_mode == PoseMode::kTrack.
   PoseSource pose_source = PoseSource::kTf;
+  /// pose_source odom: the frame the Odometry poses (child_frame_id); the
+  /// camera's extrinsic is the tf2 transform ~body_frame -> image frame_id.
+  std::string body_frame = "base_link";
+  ImageInput image_input = ImageInput::kRaw;  ///< ~image_transport
+  /// pose_mode track: publish the tracked pose as tf2 ~world_frame -> image
+  /// frame_id (off if the camera frame already has a parent in the tf tree).
+  bool publish_tf = true;
   double tf_timeout = 0.1;         ///< s to wait for the image's transform
   double pose_tolerance = 0.005;   ///< s between image and nearest PoseStamped
   int pose_buffer_size = 400;      ///< PoseStamped messages kept

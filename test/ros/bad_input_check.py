@@ -15,13 +15,13 @@ import threading
 import time
 import unittest
 
-import rosbag
 import rospy
 import rostest
-from geometry_msgs.msg import PoseStamped, TransformStamped
-from rosgraph_msgs.msg import Log
+from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import CameraInfo, Image
 from tf2_msgs.msg import TFMessage
+
+from bag_frames import WarningLog, read_frames
 
 PKG = "fpga_depth_mapper"
 NODES = ("/mapping_tf", "/mapping_pose")
@@ -31,24 +31,17 @@ PERIOD = 0.25  # s between published frames (no drops on 2 cores)
 class Recorder:
     def __init__(self):
         self.lock = threading.Lock()
-        self.warnings = []  # (wall time, node, text)
+        self.log = WarningLog(NODES)
         self.depth = {n: [] for n in NODES}  # wall times of ~depth
-        rospy.Subscriber("/rosout", Log, self._on_log, queue_size=500)
         for n in NODES:
             rospy.Subscriber(n + "/depth", Image, self._on_depth, callback_args=n, queue_size=50)
-
-    def _on_log(self, msg):
-        if msg.level >= Log.WARN and msg.name in NODES:
-            with self.lock:
-                self.warnings.append((time.time(), msg.name, msg.msg))
 
     def _on_depth(self, msg, node):
         with self.lock:
             self.depth[node].append(time.time())
 
     def warnings_since(self, t0, node, text):
-        with self.lock:
-            return [w for w in self.warnings if w[0] >= t0 and w[1] == node and text in w[2]]
+        return self.log.since(t0, node, text)
 
     def depth_since(self, t0, node):
         with self.lock:
@@ -60,18 +53,7 @@ class BadInputTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("bad_input_check")
         bag = rospy.get_param("~bag")
-        images, infos, poses = {}, {}, {}
-        with rosbag.Bag(bag) as b:
-            for topic, msg, _ in b.read_messages():
-                if topic == "/camera/image_raw":
-                    images[msg.header.stamp] = msg
-                elif topic == "/camera/camera_info":
-                    infos[msg.header.stamp] = msg
-                elif topic == "/tf":
-                    for t in msg.transforms:
-                        poses[t.header.stamp] = t
-        cls.frames = [(images[s], infos[s], poses[s]) for s in sorted(images)
-                      if s in infos and s in poses]
+        cls.frames = read_frames(bag)
         assert len(cls.frames) >= 30, "bag %s has %d usable frames" % (bag, len(cls.frames))
         cls.t0 = cls.frames[0][0].header.stamp
         cls.rec = Recorder()

@@ -14,12 +14,13 @@ import threading
 import time
 import unittest
 
-import rosbag
 import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
 from tf2_msgs.msg import TFMessage
+
+from bag_frames import WarningLog, read_frames
 
 PKG = "fpga_depth_mapper"
 FACTOR = 4
@@ -58,25 +59,15 @@ def upscale(img, info):
 class ImageSizeTest(unittest.TestCase):
     def test_design_point_and_downscale(self):
         rospy.init_node("image_size_check")
-        frames, infos, poses = {}, {}, {}
-        with rosbag.Bag(rospy.get_param("~bag")) as b:
-            for topic, msg, _ in b.read_messages():
-                if topic == "/camera/image_raw":
-                    frames[msg.header.stamp] = msg
-                elif topic == "/camera/camera_info":
-                    infos[msg.header.stamp] = msg
-                elif topic == "/tf":
-                    for t in msg.transforms:
-                        poses[t.header.stamp] = t
-        stamps = [s for s in sorted(frames) if s in infos and s in poses][:14]
-        self.assertGreaterEqual(len(stamps), 10)
+        bag_frames = read_frames(rospy.get_param("~bag"))[:14]
+        self.assertGreaterEqual(len(bag_frames), 10)
+        stamps = [f[0].header.stamp for f in bag_frames]
+        frames = {f[0].header.stamp: f[0] for f in bag_frames}
+        infos = {f[0].header.stamp: f[1] for f in bag_frames}
+        poses = {f[0].header.stamp: f[2] for f in bag_frames}
         lock = threading.Lock()
-        errors, depth, depth_info = [], {"/mapping_full": [], "/mapping_down": []}, []
-
-        def on_log(m):
-            if m.level >= Log.ERROR and m.name == "/mapping_full":
-                with lock:
-                    errors.append(m.msg)
+        depth, depth_info = {"/mapping_full": [], "/mapping_down": []}, []
+        log = WarningLog(["/mapping_full"], level=Log.ERROR)
 
         def on_depth(m, node):
             with lock:
@@ -86,7 +77,6 @@ class ImageSizeTest(unittest.TestCase):
             with lock:
                 depth_info.append(m)
 
-        rospy.Subscriber("/rosout", Log, on_log, queue_size=200)
         for node in depth:
             rospy.Subscriber(node + "/depth", Image, on_depth, callback_args=node, queue_size=20)
         rospy.Subscriber("/mapping_down/camera_info", CameraInfo, on_info, queue_size=20)
@@ -110,9 +100,10 @@ class ImageSizeTest(unittest.TestCase):
             image_pub.publish(img)
             time.sleep(PERIOD)
         time.sleep(2.0)
+        errors = log.since(0, "/mapping_full", "")
         with lock:
             self.assertTrue(errors, "mapping_full gave no error for a 1280x960 camera")
-            text = errors[0]
+            text = errors[0][2]
             for part in ("1280x960", "752x480", "design point", "downscale:=2", "parallel"):
                 self.assertIn(part, text)
             self.assertEqual(depth["/mapping_full"], [], "mapping_full published depth")

@@ -19,6 +19,8 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <opencv2/imgcodecs.hpp>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_msgs/TFMessage.h>
@@ -145,6 +147,12 @@ PinholeCamera FromCameraInfo(const sensor_msgs::CameraInfo& info) {
 
 void ValidateBagCompression(const std::string& name) { ParseCompression(name); }
 
+void ValidateBagImageFormat(const std::string& name) {
+  if (name != "raw" && name != "jpeg" && name != "png") {
+    throw BagOptionError("image format '" + name + "': expected raw, jpeg or png");
+  }
+}
+
 namespace {
 
 ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
@@ -155,6 +163,11 @@ ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
 ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::string& bag_file,
                                   const TumToBagOptions& options) {
   const rosbag::compression::CompressionType compression = ParseCompression(options.compression);
+  ValidateBagImageFormat(options.image_format);
+  if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
+    throw BagOptionError("jpeg quality " + std::to_string(options.jpeg_quality) +
+                         ": expected 1..100");
+  }
   DatasetOptions dataset_options;
   dataset_options.association_tolerance = options.association_tolerance;
   dataset_options.undistort = false;  // raw images; camera_info carries D
@@ -226,7 +239,19 @@ ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
     const ros::Time record = RecordTime(header.stamp);
 
     const cv::Mat grey = dataset.LoadImage(i);
-    bag.write(topics.image, record, *cv_bridge::CvImage(header, "mono8", grey).toImageMsg());
+    if (options.image_format == "raw") {
+      bag.write(topics.image, record, *cv_bridge::CvImage(header, "mono8", grey).toImageMsg());
+    } else {
+      sensor_msgs::CompressedImage c;
+      c.header = header;
+      c.format = "mono8; " + options.image_format + " compressed mono8";
+      std::vector<int> params;
+      if (options.image_format == "jpeg") params = {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality};
+      if (!cv::imencode(options.image_format == "jpeg" ? ".jpg" : ".png", grey, c.data, params)) {
+        Fail(f.image_path, "OpenCV cannot encode it as " + options.image_format);
+      }
+      bag.write(topics.image + "/compressed", record, c);
+    }
 
     info.header = header;
     bag.write(topics.camera_info, record, info);

@@ -6,7 +6,10 @@
 // Bag contents, one set per frame, all stamped with the dataset timestamp
 // (header stamp == bag record time):
 //   image topic        sensor_msgs/Image mono8 (colour images converted to grey;
-//                      NOT undistorted: camera_info carries the distortion)
+//                      NOT undistorted: camera_info carries the distortion), or
+//                      with image format jpeg / png sensor_msgs/CompressedImage
+//                      on <image topic>/compressed (image_transport's name and
+//                      format string, "mono8; jpeg compressed mono8")
 //   camera_info topic  sensor_msgs/CameraInfo: K, P = [K|0], R = I, D = [k1 k2 p1 p2 k3]
 //                      "plumb_bob", width, height from camera.txt
 //   /tf                tf2_msgs/TFMessage, one transform world_frame -> frame_id =
@@ -47,6 +50,8 @@ class BagOptionError : public std::invalid_argument {
 
 /// Throws BagOptionError unless `name` is none, lz4 or bz2.
 void ValidateBagCompression(const std::string& name);
+/// Throws BagOptionError unless `name` is raw, jpeg or png.
+void ValidateBagImageFormat(const std::string& name);
 
 struct BagTopics {
   std::string image = "/camera/image_raw";
@@ -72,6 +77,10 @@ struct TumToBagOptions {
   bool write_depth = true;              ///< write GT depth when the dataset has some
   double association_tolerance = 0.02;  ///< s, image <-> pose / depth
   std::string compression = "none";     ///< none | lz4 | bz2
+  /// raw (sensor_msgs/Image) | jpeg | png (sensor_msgs/CompressedImage on
+  /// <image topic>/compressed)
+  std::string image_format = "raw";
+  int jpeg_quality = 95;                ///< 1..100, image_format jpeg
   ProgressCallback progress;
 };
 
