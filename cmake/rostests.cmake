@@ -46,6 +46,10 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
   # Bad input: throttled warnings, no crash, mapping resumes.
   add_rostest(test/ros/bad_input.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # Pose modes: track publishes tf and ~pose, refine maps with Odometry input;
+  # a missing extrinsic, NaN odometry and a failing tracker are reported.
+  add_rostest(test/ros/pose_modes.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
   # A camera beyond the design point: refused with the way out; ~downscale maps it.
   add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)

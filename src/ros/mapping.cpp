@@ -713,7 +713,8 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
         // The keyframe this one replaced, in its final state.
         const auto all = mapper_->all_keyframes();
         if (all.size() >= 2) {
-          const Keyframe& previous = *InWorldLocked(all[all.size() - 2]);
+          const std::shared_ptr<const Keyframe> previous_kf = InWorldLocked(all[all.size() - 2]);
+          const Keyframe& previous = *previous_kf;
           std_msgs::Header h = KeyframeHeader(previous);
           if (h.frame_id.empty()) h.frame_id = kf_header.frame_id;
           keyframe_pub_.publish(ToKeyframeMsg(previous, camera, options_.world_frame, h));
