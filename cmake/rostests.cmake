@@ -19,9 +19,11 @@ endforeach()
 
 if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
   set(FDM_ROS_TEST_BAG ${CMAKE_CURRENT_BINARY_DIR}/test_ros/room_320x240.bag)
-  add_custom_command(OUTPUT ${FDM_ROS_TEST_BAG}
+  set(FDM_ROS_TEST_JPEG_BAG ${CMAKE_CURRENT_BINARY_DIR}/test_ros/room_320x240_jpeg.bag)
+  add_custom_command(OUTPUT ${FDM_ROS_TEST_BAG} ${FDM_ROS_TEST_JPEG_BAG}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
       $<TARGET_FILE:render_dataset> $<TARGET_FILE:tum_to_bag> ${FDM_ROS_TEST_BAG}
+      ${FDM_ROS_TEST_JPEG_BAG}
     DEPENDS render_dataset tum_to_bag ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
     COMMENT "Rendering the rostest bag ${FDM_ROS_TEST_BAG}")
   add_custom_target(fdm_ros_test_bag DEPENDS ${FDM_ROS_TEST_BAG})
@@ -49,6 +51,10 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
   # Pose modes: track publishes tf and ~pose, refine maps with Odometry input;
   # a missing extrinsic, NaN odometry and a failing tracker are reported.
   add_rostest(test/ros/pose_modes.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # CompressedImage input (~image_transport compressed) from tum_to_bag's
+  # JPEG bag maps; malformed compressed data is refused with a warning.
+  add_rostest(test/ros/compressed_input.test ARGS bag:=${FDM_ROS_TEST_JPEG_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
   # A camera beyond the design point: refused with the way out; ~downscale maps it.
   add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}

@@ -1,7 +1,7 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // tum_to_bag: writes a TUM-layout dataset folder as a rosbag (mono8 images,
-// camera_info, /tf world -> camera optical frame, optional 32FC1 GT depth).
+// raw or as JPEG / PNG CompressedImage, camera_info, /tf world -> camera optical frame, optional 32FC1 GT depth).
 // See tools/lib/bag_conversion.h for the bag contents.
 #include <cstdio>
 #include <cstdlib>
@@ -15,13 +15,17 @@ namespace {
 void Usage(std::ostream& out) {
   out << "usage: tum_to_bag --dataset DIR --out FILE.bag [--no-depth] [--compression "
          "none|lz4|bz2]\n"
-         "                  [--tolerance S] [topic and frame flags]\n"
+         "                  [--image-format raw|jpeg|png] [--jpeg-quality Q] [--tolerance S]\n"
+         "                  [topic and frame flags]\n"
          "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt, "
          "[depth.txt])\n"
          "  --out FILE.bag         bag to write (replaced when complete; a failed run leaves\n"
          "                         no partial bag)\n"
          "  --no-depth             do not write the ground-truth depth topic\n"
          "  --compression C        chunk compression (default none)\n"
+         "  --image-format F       raw (sensor_msgs/Image, default) or jpeg / png\n"
+         "                         (sensor_msgs/CompressedImage on <image topic>/compressed)\n"
+         "  --jpeg-quality Q       1..100 (default 95)\n"
          "  --tolerance S          image <-> pose / depth association (default 0.02 s)\n"
       << fdm::TopicFlagsUsage();
 }
@@ -59,6 +63,22 @@ int main(int argc, char** argv) {
         std::cerr << "tum_to_bag: --compression: " << e.what() << "\n";
         return 2;
       }
+    } else if (a == "--image-format") {
+      options.image_format = v;
+      try {
+        fdm::ValidateBagImageFormat(v);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "tum_to_bag: --image-format: " << e.what() << "\n";
+        return 2;
+      }
+    } else if (a == "--jpeg-quality") {
+      char* end = nullptr;
+      const long q = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || q < 1 || q > 100) {
+        std::cerr << "tum_to_bag: --jpeg-quality needs an integer in 1..100, got '" << v << "'\n";
+        return 2;
+      }
+      options.jpeg_quality = static_cast<int>(q);
     } else if (a == "--tolerance") {
       char* end = nullptr;
       options.association_tolerance = std::strtod(v.c_str(), &end);

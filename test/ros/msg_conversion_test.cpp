@@ -10,6 +10,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sensor_msgs/image_encodings.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -281,7 +282,10 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
   NodeOptions o;
   EXPECT_NO_THROW(o.Validate());
   EXPECT_EQ(ParsePoseSource("topic"), PoseSource::kTopic);
-  EXPECT_THROW(ParsePoseSource("odom"), std::invalid_argument);
+  EXPECT_EQ(ParsePoseSource("odom"), PoseSource::kOdometry);
+  EXPECT_THROW(ParsePoseSource("vio"), std::invalid_argument);
+  EXPECT_EQ(ParseImageInput("compressed"), ImageInput::kCompressed);
+  EXPECT_THROW(ParseImageInput("theora"), std::invalid_argument);
   auto expect_named = [](const NodeOptions& bad, const std::string& name) {
     try {
       bad.Validate();
@@ -305,6 +309,92 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
   b = o;
   b.expected_rate_max = 1;
   expect_named(b, "expected_rate_max");
+  b = o;
+  b.body_frame = "";
+  expect_named(b, "body_frame");
+  b = o;
+  b.mapping.pose_mode = PoseMode::kTrack;  // with the empty first keyframe
+  expect_named(b, "init mode random");
+  b.mapping.init_mode = InitMode::kRandom;
+  EXPECT_NO_THROW(b.Validate());
+  b.mapping.refine_max_rotation_deg = 0;
+  expect_named(b, "refine_max_rotation_deg");
+}
+
+sensor_msgs::CompressedImage Encode(const cv::Mat& image, const std::string& ext,
+                                    const std::string& format) {
+  sensor_msgs::CompressedImage c;
+  c.format = format;
+  EXPECT_TRUE(cv::imencode(ext, image, c.data));
+  return c;
+}
+
+TEST(CompressedToMono8, DecodesPngExactlyAndJpegClosely) {
+  cv::Mat grey(24, 32, CV_8UC1);
+  for (int y = 0; y < grey.rows; ++y) {
+    for (int x = 0; x < grey.cols; ++x) grey.at<uint8_t>(y, x) = static_cast<uint8_t>(x * 7 + y * 3);
+  }
+  const cv::Mat png = CompressedToMono8(Encode(grey, ".png", "mono8; png compressed mono8"));
+  ASSERT_EQ(png.type(), CV_8UC1);
+  EXPECT_EQ(cv::norm(png, grey, cv::NORM_INF), 0.0);
+  const cv::Mat jpeg = CompressedToMono8(Encode(grey, ".jpg", "jpeg"));
+  ASSERT_EQ(jpeg.size(), grey.size());
+  EXPECT_LT(cv::norm(jpeg, grey, cv::NORM_L1) / grey.total(), 3.0);
+  // Colour and 16-bit PNG: grey, upper 8 bits.
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  EXPECT_EQ(cv::norm(CompressedToMono8(Encode(bgr, ".png", "bgr8; png compressed bgr8")), grey,
+                     cv::NORM_INF),
+            0.0);
+  cv::Mat wide;
+  grey.convertTo(wide, CV_16UC1, 256.0);
+  EXPECT_EQ(cv::norm(CompressedToMono8(Encode(wide, ".png", "png")), grey, cv::NORM_INF), 0.0);
+}
+
+TEST(CompressedToMono8, RejectsMalformedDataAndOtherFormats) {
+  const cv::Mat grey(16, 16, CV_8UC1, cv::Scalar(90));
+  auto expect_rejected = [](const sensor_msgs::CompressedImage& c, const std::string& text) {
+    try {
+      CompressedToMono8(c);
+      FAIL() << text << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  sensor_msgs::CompressedImage jpeg = Encode(grey, ".jpg", "jpeg");
+  sensor_msgs::CompressedImage truncated = jpeg;
+  truncated.data.resize(jpeg.data.size() / 2);
+  expect_rejected(truncated, "truncated JPEG");
+  sensor_msgs::CompressedImage png = Encode(grey, ".png", "png");
+  sensor_msgs::CompressedImage cut = png;
+  cut.data.resize(png.data.size() - 20);
+  expect_rejected(cut, "cannot decode");
+  sensor_msgs::CompressedImage garbage = jpeg;
+  garbage.data.assign(100, 0x42);
+  expect_rejected(garbage, "bad signature");
+  sensor_msgs::CompressedImage empty = jpeg;
+  empty.data.clear();
+  expect_rejected(empty, "bad signature");
+  sensor_msgs::CompressedImage depth = png;
+  depth.format = "32FC1; compressedDepth png";
+  expect_rejected(depth, "depth image");
+  sensor_msgs::CompressedImage other = png;
+  other.format = "theora";
+  expect_rejected(other, "not supported");
+}
+
+TEST(TransformMsg, CarriesThePoseAndFrames) {
+  Pose p = Pose::Identity();
+  p.translation() = Eigen::Vector3d(1, 2, 3);
+  p.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  std_msgs::Header h;
+  h.frame_id = "world";
+  h.stamp.fromSec(5.0);
+  const geometry_msgs::TransformStamped t = ToTransformMsg(p, h, "camera_optical");
+  EXPECT_EQ(t.header.frame_id, "world");
+  EXPECT_EQ(t.child_frame_id, "camera_optical");
+  EXPECT_EQ(t.header.stamp.toSec(), 5.0);
+  EXPECT_TRUE(PoseFromMsg(t.transform).isApprox(p, 1e-12));
 }
 
 TEST(NodeOptions, ParamFieldsCoverDistinctMembers) {

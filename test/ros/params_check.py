@@ -32,8 +32,9 @@ def run(name, *args):
 
 class ParamsTest(unittest.TestCase):
     def expect_rejected(self, arg, *texts):
+        # arg: one "_name:=value" or a list of them
         name = "bad_params_" + self.id().split(".")[-1]
-        code, out = run(name, arg)
+        code, out = run(name, *(arg if isinstance(arg, list) else [arg]))
         self.assertEqual(code, 2, "%s: exit code %d, output:\n%s" % (arg, code, out))
         for t in texts:
             self.assertIn(t, out, "%s: '%s' not in the message:\n%s" % (arg, t, out))
@@ -51,7 +52,7 @@ class ParamsTest(unittest.TestCase):
         self.expect_rejected("_max_var:=-1", "max_var")
 
     def test_bad_pose_source(self):
-        self.expect_rejected("_pose_source:=odom", "pose_source", "odom")
+        self.expect_rejected("_pose_source:=gps", "pose_source", "gps")
 
     # Values that used to be accepted (issue 10): each one's real domain.
     def test_gradient_sample_dist_zero(self):
@@ -83,6 +84,28 @@ class ParamsTest(unittest.TestCase):
 
     def test_bad_time_limits(self):
         self.expect_rejected("_max_stamp_ahead:=0", "max_stamp_ahead")
+
+    def test_bad_pose_mode(self):
+        self.expect_rejected("_pose_mode:=slam", "pose_mode", "slam")
+
+    def test_track_with_empty_init(self):
+        self.expect_rejected(["_pose_mode:=track", "_init_mode:=empty"], "init mode random")
+
+    def test_bad_refine_threshold(self):
+        self.expect_rejected("_refine_max_translation:=0", "refine_max_translation")
+
+    def test_bad_tracker_levels(self):
+        self.expect_rejected("_tracker_max_level:=9", "max_level", "9")
+
+    def test_bad_tracker_iterations(self):
+        self.expect_rejected("_tracker_max_iterations:=[1,2,3,4,5,6,7]",
+                             "tracker_max_iterations")
+
+    def test_bad_image_transport(self):
+        self.expect_rejected("_image_transport:=theora", "image_transport", "theora")
+
+    def test_bad_body_frame(self):
+        self.expect_rejected("_body_frame:=/base_link", "body_frame", "/base_link")
 
     def test_missing_device(self):
         self.expect_rejected("_backend:=fpga", "fdm_map_update")
