@@ -3,13 +3,18 @@
      mapping_node with its parameters (DESIGN.md section 7). Inputs are
      remappable; outputs are /<node_name>/depth, .../camera_info,
      .../depth_variance, .../depth_color, .../points, .../keyframe, .../stats,
-     and the services .../reset, .../save_map. Every ~parameter not given
+     .../pose (pose_mode track), and the services .../reset, .../save_map. Every ~parameter not given
      here keeps the core's default (LSD-SLAM's); add more with `params`. -->
 <launch>
   <arg name="image" default="/camera/image_raw" doc="input image (mono8, mono16, rgb8, bgr8)"/>
   <arg name="camera_info" default="/camera/camera_info" doc="its camera_info (same stamps)"/>
   <arg name="pose" default="/camera/pose" doc="geometry_msgs/PoseStamped input, with pose_source:=topic"/>
-  <arg name="pose_source" default="tf" doc="tf | topic"/>
+  <arg name="pose_source" default="tf" doc="tf | topic | odom"/>
+  <arg name="odom" default="/odom" doc="nav_msgs/Odometry input, with pose_source:=odom"/>
+  <arg name="body_frame" default="base_link" doc="pose_source odom: the odometry's child frame; camera extrinsic from tf"/>
+  <arg name="pose_mode" default="given" doc="given | refine (track against the keyframe, given pose as prior) | track (images only)"/>
+  <arg name="publish_tf" default="true" doc="pose_mode track: publish tf world_frame -> the image's frame"/>
+  <arg name="image_transport" default="raw" doc="raw | compressed (JPEG / PNG CompressedImage on image/compressed)"/>
   <arg name="world_frame" default="world" doc="frame of the poses, points and keyframes"/>
   <arg name="backend" default="auto" doc="auto | fpga | emulation | device-model"/>
   <arg name="emulation_mode" default="parallel" doc="parallel | dataflow | concurrent"/>
@@ -35,10 +40,15 @@
     <param name="uio_name" value="$(arg uio_name)"/>
     <param name="udmabuf_name" value="$(arg udmabuf_name)"/>
     <param name="pose_source" value="$(arg pose_source)"/>
+    <param name="body_frame" value="$(arg body_frame)"/>
+    <param name="pose_mode" value="$(arg pose_mode)"/>
+    <param name="publish_tf" value="$(arg publish_tf)"/>
+    <param name="image_transport" value="$(arg image_transport)"/>
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="tf_timeout" value="$(arg tf_timeout)"/>
     <remap from="image" to="$(arg image)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
     <remap from="pose" to="$(arg pose)"/>
+    <remap from="odom" to="$(arg odom)"/>
   </node>
 </launch>

@@ -15,6 +15,8 @@
   <arg name="delay" default="2.0" doc="s before playing, for the node to subscribe"/>
   <arg name="threads" default="0"/>
   <arg name="params" default="$(find fpga_depth_mapper)/config/mapping.yaml"/>
+  <arg name="pose_mode" default="given" doc="given | refine | track (a bag without /tf: images only)"/>
+  <arg name="image_transport" default="raw" doc="raw | compressed (image_topic/compressed)"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -25,6 +27,8 @@
     <arg name="backend" value="$(arg backend)"/>
     <arg name="threads" value="$(arg threads)"/>
     <arg name="params" value="$(arg params)"/>
+    <arg name="pose_mode" value="$(arg pose_mode)"/>
+    <arg name="image_transport" value="$(arg image_transport)"/>
     <arg name="node_name" value="mapping_node"/>
   </include>
 

@@ -7,7 +7,10 @@
   <arg name="image" default="/camera/image_raw"/>
   <arg name="camera_info" default="/camera/camera_info"/>
   <arg name="pose" default="/camera/pose"/>
-  <arg name="pose_source" default="tf" doc="tf | topic"/>
+  <arg name="pose_source" default="tf" doc="tf | topic | odom"/>
+  <arg name="odom" default="/odom" doc="nav_msgs/Odometry, with pose_source:=odom"/>
+  <arg name="body_frame" default="base_link"/>
+  <arg name="pose_mode" default="given" doc="given | refine | track"/>
   <arg name="world_frame" default="world"/>
   <arg name="backend" default="fpga" doc="fpga fails at start without the device; auto falls back"/>
   <arg name="uio_name" default="fdm_map_update"/>
@@ -19,6 +22,9 @@
     <arg name="camera_info" value="$(arg camera_info)"/>
     <arg name="pose" value="$(arg pose)"/>
     <arg name="pose_source" value="$(arg pose_source)"/>
+    <arg name="odom" value="$(arg odom)"/>
+    <arg name="body_frame" value="$(arg body_frame)"/>
+    <arg name="pose_mode" value="$(arg pose_mode)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="backend" value="$(arg backend)"/>
     <arg name="threads" value="$(arg threads)"/>

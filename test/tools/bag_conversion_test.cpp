@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_msgs/TFMessage.h>
@@ -356,6 +357,50 @@ void WriteHandBag(const std::string& file, const std::vector<double>& stamps,
     tf.transforms.push_back(tr);
     bag.write("/tf", tr.header.stamp, tf);
   }
+}
+
+TEST(BagConversion, CompressedImages) {
+  TempDir tmp;
+  WriteDataset(tmp / "in", /*colour=*/true, /*depth=*/false);
+  const TumDataset dataset(tmp / "in", [] {
+    DatasetOptions o;
+    o.undistort = false;
+    return o;
+  }());
+  for (const std::string format : {"png", "jpeg"}) {
+    TumToBagOptions options;
+    options.image_format = format;
+    const std::string file = tmp / (format + ".bag");
+    EXPECT_EQ(ConvertTumToBag(tmp / "in", file, options).frames, dataset.size());
+    rosbag::Bag bag(file, rosbag::bagmode::Read);
+    EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery(options.topics.image)).size(), 0u);
+    size_t n = 0;
+    for (const rosbag::MessageInstance& m :
+         rosbag::View(bag, rosbag::TopicQuery(options.topics.image + "/compressed"))) {
+      const auto c = m.instantiate<sensor_msgs::CompressedImage>();
+      ASSERT_TRUE(c);
+      EXPECT_EQ(c->format, "mono8; " + format + " compressed mono8");
+      EXPECT_EQ(c->header.frame_id, options.topics.frame_id);
+      const cv::Mat decoded = cv::imdecode(c->data, cv::IMREAD_UNCHANGED);
+      const cv::Mat grey = dataset.LoadImage(n++);
+      ASSERT_EQ(decoded.type(), CV_8UC1);
+      ASSERT_EQ(decoded.size(), grey.size());
+      const double mean_error = cv::norm(decoded, grey, cv::NORM_L1) / grey.total();
+      if (format == "png") {
+        EXPECT_EQ(mean_error, 0.0);
+      } else {
+        EXPECT_LT(mean_error, 3.0);  // quality 95
+      }
+    }
+    EXPECT_EQ(n, dataset.size());
+  }
+  TumToBagOptions bad;
+  bad.image_format = "gif";
+  EXPECT_THROW(ConvertTumToBag(tmp / "in", tmp / "gif.bag", bad), BagOptionError);
+  bad.image_format = "jpeg";
+  bad.jpeg_quality = 0;
+  EXPECT_THROW(ConvertTumToBag(tmp / "in", tmp / "gif.bag", bad), BagOptionError);
+  EXPECT_FALSE(fs::exists(tmp / "gif.bag"));
 }
 
 TEST(BagConversion, MissingCameraInfoIsAClearError) {
