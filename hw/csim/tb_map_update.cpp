@@ -6,12 +6,13 @@
 // any mismatch. Builds with g++ (here, a catkin test) and in Vitis HLS csim /
 // cosim (hw/hls/run_hls.tcl passes the manifest path as its argument).
 //
-//   tb_map_update MANIFEST [--junit FILE] [--concurrent]   check
+//   tb_map_update MANIFEST [--junit FILE] [--concurrent] [--datapath float|fixed]   check
 //   tb_map_update --write-manifest FILE [--why TEXT]      regenerate the expected hashes
 //                 (keeps the file's "# change:" history, appends TEXT to it)
 // --concurrent (g++ shim only): every dataflow process on its own thread,
 // FIFOs bounded at their STREAM depths, deadlocks reported (the nearest
-// thing to cosim without the tools).
+// thing to cosim without the tools). --datapath: only the vectors of that
+// datapath (co-simulation of a core synthesized with one; default: all).
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -78,7 +79,7 @@ int WriteManifest(const std::string& path, const std::string& why) {
     e.output_sha = fdm::golden::MapSha(out.data(), out.size());
     e.valid_points = fdm::golden::CountValid(out);
     e.params_hex = fdm::golden::Hex(&in.params, sizeof(fdm::ParamBlock));
-    std::printf("%-16s valid %6u scanned %6u steps %8u  %s\n", c.name, e.valid_points,
+    std::printf("%-20s valid %6u scanned %6u steps %8u  %s\n", c.name, e.valid_points,
                 stats.points_scanned, stats.scan_steps, e.output_sha.c_str());
     entries.push_back(e);
   }
@@ -102,12 +103,16 @@ int main(int argc, char** argv) {
   }
   std::string junit;
   bool concurrent = false;
+  std::string datapath;
   bool usage = argc < 2;
   for (int i = 2; i < argc && !usage; ++i) {
     if (std::strcmp(argv[i], "--junit") == 0 && i + 1 < argc) {
       junit = argv[++i];
     } else if (std::strcmp(argv[i], "--concurrent") == 0) {
       concurrent = true;
+    } else if (std::strcmp(argv[i], "--datapath") == 0 && i + 1 < argc &&
+               (std::strcmp(argv[i + 1], "float") == 0 || std::strcmp(argv[i + 1], "fixed") == 0)) {
+      datapath = argv[++i];
     } else {
       usage = true;
     }
@@ -120,7 +125,8 @@ int main(int argc, char** argv) {
 #endif
   if (usage) {
     std::fprintf(stderr,
-                 "usage: %s MANIFEST [--junit FILE] [--concurrent] | --write-manifest FILE\n",
+                 "usage: %s MANIFEST [--junit FILE] [--concurrent] [--datapath float|fixed] | "
+                 "--write-manifest FILE\n",
                  argv[0]);
     return 2;
   }
@@ -131,6 +137,7 @@ int main(int argc, char** argv) {
     outcomes.push_back({"manifest", false, error.empty() ? "no cases" : error});
   }
   for (const fdm::golden::CaseSpec& c : fdm::golden::Cases()) {
+    if (!datapath.empty() && (datapath == "fixed") != c.fixed) continue;
     Outcome o{c.name, true, ""};
     const fdm::golden::ManifestEntry* expected = nullptr;
     for (const auto& e : entries) {

@@ -15,6 +15,10 @@
 #   EXPORT [0]  export the IP (Vivado IP catalog) for hw/vivado
 #   PART   [xc7z045ffg900-2]  ZC706; xc7z020clg400-1 for the Zynq-7020 design point
 #   CLOCK_NS [10]  100 MHz, the paper's clock with the tracking core alongside
+#   DATAPATH [float]  float (IEEE single precision) or fixed (integer scan
+#               pipeline, hw/kernel/fixed_scan.h): defines FDM_DATAPATH_FIXED,
+#               so synthesis keeps one datapath; C simulation runs the golden
+#               vectors of both, co-simulation those of the chosen one
 #
 # Not run in this repository's CI: it needs a Vitis HLS installation. The
 # same testbench builds and passes with g++ in `catkin_make run_tests`.
@@ -31,8 +35,13 @@ set cosim [env_or COSIM 0]
 set export_ip [env_or EXPORT 0]
 set part [env_or PART xc7z045ffg900-2]
 set clock_ns [env_or CLOCK_NS 10]
+set datapath [env_or DATAPATH float]
+if {$datapath ne "float" && $datapath ne "fixed"} {
+  error "DATAPATH must be float or fixed, not '$datapath'"
+}
 
 set cflags "-std=c++14 -I$root -ffp-contract=off"
+if {$datapath eq "fixed"} { append cflags " -DFDM_DATAPATH_FIXED" }
 set tbflags "-std=c++14 -I$root -I$root/test -ffp-contract=off"
 
 open_project -reset fdm_map_update
@@ -56,7 +65,7 @@ config_dataflow -default_channel fifo -fifo_depth 64
 set argv "$root/test/golden/manifest.txt"
 if {$csim} { csim_design -argv $argv }
 if {$csynth} { csynth_design }
-if {$cosim} { cosim_design -argv $argv -trace_level none }
+if {$cosim} { cosim_design -argv "$argv --datapath $datapath" -trace_level none }
 if {$export_ip} {
   export_design -format ip_catalog -vendor fpga_depth_mapper -library hls -version 1.0 \
       -description "LSD-SLAM keyframe map update (Boikos & Bouganis, ARC 2019)"

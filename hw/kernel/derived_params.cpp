@@ -1,6 +1,8 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "derived_params.h"
 
+#include "datapath.h"
+
 namespace fdm {
 
 DerivedParams ComputeDerivedParams(const ParamBlock& p) {
@@ -32,6 +34,7 @@ DerivedParams ComputeDerivedParams(const ParamBlock& p) {
   d.max_idepth = 1.0f / p.min_depth;
   d.subpixel = (p.options & kOptionSubpixelStereo) != 0;
   d.allow_negative = (p.options & kOptionAllowNegativeIdepths) != 0;
+  d.fixed = DatapathOf(p) == Datapath::kFixed;
   return d;
 }
 

@@ -164,6 +164,7 @@ struct DerivedParams {
   float max_idepth;          ///< 1 / min_depth
   bool subpixel;             ///< kOptionSubpixelStereo
   bool allow_negative;       ///< kOptionAllowNegativeIdepths
+  bool fixed;                ///< the fixed datapath (datapath.h)
 };
 
 /// What the Epipolar Line and 5-Point Unit hands to the fast-rate pipeline

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include "datapath.h"
+#include "fixed_scan.h"
 #include "hls_pragma.h"
 
 namespace fdm {
@@ -104,13 +106,16 @@ LpuResult LoopProcessor::result() const {
 void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out) {
   const int n = static_cast<int>(p.width * p.height);
+  const bool fixed = DatapathOf(p) == Datapath::kFixed;
   LoopProcessor lpu;
+  FixedLoopProcessor fixed_lpu;
   ScannedPoint sp;
   sp.lpu = LpuResult{};
   int consumed = 0;
   bool scanning = false;
   int k = 0;  // samples of the current scan so far
   float init[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  int32_t init_q[4] = {0, 0, 0, 0};
 Loop_Scan:
   for (int t = 0; t < kMaxPixels + kMaxSampleTokens; ++t) {
     // clang-format off
@@ -133,13 +138,24 @@ Loop_Scan:
     const Sample s = samples.read();
     if (k < 4) {
       init[k] = s.value;
-      if (k == 3) lpu.Start(sp.epl.setup, init[0], init[1], init[2], init[3]);
+      init_q[k] = s.q;
+      if (k == 3) {
+        if (fixed) {
+          fixed_lpu.Start(sp.epl.setup, init_q[0], init_q[1], init_q[2], init_q[3]);
+        } else {
+          lpu.Start(sp.epl.setup, init[0], init[1], init[2], init[3]);
+        }
+      }
       ++k;
       continue;
     }
-    lpu.Step(s.value);
+    if (fixed) {
+      fixed_lpu.Step(s.q);
+    } else {
+      lpu.Step(s.value);
+    }
     if (s.last) {
-      sp.lpu = lpu.result();
+      sp.lpu = fixed ? fixed_lpu.result() : lpu.result();
       out.write(sp);
       scanning = false;
     }

@@ -76,7 +76,7 @@ void MapUpdateDataflow(const ParamBlock& p, const AxiWord* map_in, const AxiWord
   FDM_DATAFLOW_PROCESS(region, EpipolarLineUnit, p, points_checked, points_epl);
   FDM_DATAFLOW_PROCESS(region, ScanPointGenerator, p, points_epl, points_bypass, scan_points);
   FDM_DATAFLOW_PROCESS(region, CacheRequestHandler, p, frame_cache, scan_points, cached_pixels);
-  FDM_DATAFLOW_PROCESS(region, SubpixelIntensity, cached_pixels, samples);
+  FDM_DATAFLOW_PROCESS(region, SubpixelIntensity, p, cached_pixels, samples);
   FDM_DATAFLOW_PROCESS(region, LoopProcessingUnit, p, points_bypass, samples, points_scanned);
   FDM_DATAFLOW_PROCESS(region, NewDepthUnit, p, points_scanned, points_depth);
   FDM_DATAFLOW_PROCESS(region, DepthIntegration, p, points_depth, points_integrated,

@@ -3,6 +3,7 @@
 
 #include "depth_integration.h"
 #include "epipolar_line_unit.h"
+#include "fixed_scan.h"
 #include "gradient_check.h"
 #include "input_unpack.h"
 #include "loop_processing_unit.h"
@@ -12,6 +13,31 @@
 #include "subpixel_intensity.h"
 
 namespace fdm {
+namespace {
+
+// Generate Scan Points -> Cache Request Handler -> Subpixel Intensity ->
+// Loop Processing Unit for one point, one sample at a time, on either
+// datapath (Processor: LoopProcessor on float samples, FixedLoopProcessor
+// on Q8.6 samples).
+template <typename Processor, typename Value, typename Interpolate>
+LpuResult ScanLine(const ScanSetup& setup, Interpolate interpolate) {
+  Processor lpu;
+  Value init[4];
+  int index = 0;
+  GenerateScanPoints(setup, [&](float sx, float sy, bool /*last*/) {
+    const Value value = interpolate(sx, sy);
+    if (index < 4) {
+      init[index] = value;
+      if (index == 3) lpu.Start(setup, init[0], init[1], init[2], init[3]);
+    } else {
+      lpu.Step(value);
+    }
+    ++index;
+  });
+  return lpu.result();
+}
+
+}  // namespace
 
 MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& point,
                       uint32_t* scan_steps) {
@@ -42,23 +68,19 @@ MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& poi
   if (epl.scan) {
     // Generate Scan Points -> Cache Request Handler -> Subpixel Intensity ->
     // Loop Processing Unit, one sample at a time.
-    LoopProcessor lpu;
-    float init[4];
-    int index = 0;
-    GenerateScanPoints(epl.setup, [&](float sx, float sy, bool /*last*/) {
-      const float value =
-          InterpolateCachedPixels(FetchCachedPixels(in.frame_image, width, height, sx, sy));
-      if (index < 4) {
-        init[index] = value;
-        if (index == 3) lpu.Start(epl.setup, init[0], init[1], init[2], init[3]);
-      } else {
-        lpu.Step(value);
-      }
-      ++index;
-    });
-    *scan_steps += static_cast<uint32_t>(lpu.result().steps);
+    const LpuResult lpu_result =
+        in.derived.fixed
+            ? ScanLine<FixedLoopProcessor, int32_t>(epl.setup, [&](float sx, float sy) {
+                return FixedInterpolateCachedPixels(
+                    FetchCachedPixels(in.frame_image, width, height, sx, sy));
+              })
+            : ScanLine<LoopProcessor, float>(epl.setup, [&](float sx, float sy) {
+                return InterpolateCachedPixels(
+                    FetchCachedPixels(in.frame_image, width, height, sx, sy));
+              });
+    *scan_steps += static_cast<uint32_t>(lpu_result.steps);
     // New Depth Calculation, Subpixel Stereo.
-    stereo = NewDepth(in.derived, p, epl.setup, lpu.result());
+    stereo = NewDepth(in.derived, p, epl.setup, lpu_result);
   }
   // Depth Integration.
   IntegrateDepth(p, epl.action, epl.scan, stereo, epl.max_grad, &epl.point);

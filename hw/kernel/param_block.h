@@ -24,6 +24,10 @@ constexpr uint32_t kParamBlockVersion = 1u;
 /// ParamBlock::options bits.
 constexpr uint32_t kOptionSubpixelStereo = 1u << 0;       ///< LSD-SLAM useSubpixelStereo
 constexpr uint32_t kOptionAllowNegativeIdepths = 1u << 1;  ///< LSD-SLAM allowNegativeIdepths
+/// The `fixed` datapath (fixed_scan.h) instead of `float`. The emulation
+/// has both and follows the bit; a synthesized core has the one it was built
+/// with (FDM_DATAPATH_FIXED, datapath.h), and the host checks the bit against it.
+constexpr uint32_t kOptionFixedDatapath = 1u << 2;
 
 struct ParamBlock {
   uint32_t magic;    ///< kParamBlockMagic

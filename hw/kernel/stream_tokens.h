@@ -61,9 +61,11 @@ struct CachedPixels {
   bool end;
 };
 
-/// One interpolated new-frame intensity.
+/// One interpolated new-frame intensity: `value` on the float datapath,
+/// `q` (Q8.6, fixed_scan.h) on the fixed one.
 struct Sample {
   float value;
+  int16_t q;
   bool last;
   bool end;
 };

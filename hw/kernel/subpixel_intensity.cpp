@@ -1,6 +1,8 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "subpixel_intensity.h"
 
+#include "datapath.h"
+#include "fixed_scan.h"
 #include "hls_pragma.h"
 
 namespace fdm {
@@ -31,7 +33,9 @@ float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x, float 
                   static_cast<float>(patch.px[r + 1][c + 1]), dx, dy);
 }
 
-void SubpixelIntensity(hls::stream<CachedPixels>& in, hls::stream<Sample>& out) {
+void SubpixelIntensity(const ParamBlock& p, hls::stream<CachedPixels>& in,
+                       hls::stream<Sample>& out) {
+  const bool fixed = DatapathOf(p) == Datapath::kFixed;
 Loop_Samples:
   for (int i = 0; i < kMaxSampleTokens; ++i) {
     // clang-format off
@@ -42,7 +46,8 @@ Loop_Samples:
     Sample s;
     s.end = c.end;
     s.last = c.last;
-    s.value = c.end ? 0.0f : InterpolateCachedPixels(c);
+    s.value = c.end || fixed ? 0.0f : InterpolateCachedPixels(c);
+    s.q = static_cast<int16_t>(c.end || !fixed ? 0 : FixedInterpolateCachedPixels(c));
     out.write(s);
     if (c.end) break;
   }

@@ -10,6 +10,7 @@
 
 #include "fdm_stream.h"
 #include "kernel_types.h"
+#include "param_block.h"
 #include "stream_tokens.h"
 
 namespace fdm {
@@ -26,8 +27,10 @@ float InterpolateCachedPixels(const CachedPixels& c);
 /// image (ix = (int)x, dx = x - ix).
 float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x, float y);
 
-/// The streaming unit: CachedPixels in, Sample out, until the end token.
-void SubpixelIntensity(hls::stream<CachedPixels>& in, hls::stream<Sample>& out);
+/// The streaming unit: CachedPixels in, Sample out, until the end token;
+/// float or fixed (Sample::q) by the parameter block's datapath.
+void SubpixelIntensity(const ParamBlock& p, hls::stream<CachedPixels>& in,
+                       hls::stream<Sample>& out);
 
 }  // namespace fdm
 

@@ -4,7 +4,7 @@
 // parallel with 1, 2, 4 and 7 threads give byte-identical maps and stats on
 // random inputs: random textures, poses (rotation and translation in all
 // axes), maps with random valid hypotheses, blacklist and skip counters, and
-// odd image sizes.
+// odd image sizes; on both datapaths (float, and fixed for seeds from 100).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -125,7 +125,9 @@ TEST_P(BitExactTest, AllModesAndThreadCountsGiveIdenticalBytes) {
   const uint32_t seed = GetParam();
   const int sizes[][2] = {{64, 48}, {97, 61}, {131, 77}};
   const int* size = sizes[seed % 3];
-  const RandomCase c = MakeRandomCase(seed, size[0], size[1]);
+  RandomCase c = MakeRandomCase(seed, size[0], size[1]);
+  // Seeds from 100 on run the fixed datapath (hw/kernel/datapath.h).
+  if (seed >= 100) c.params.options |= kOptionFixedDatapath;
   const Output reference = RunUpdate(c, EmulationMode::kDataflow, 1);
   // The case must exercise the pipeline, not just pass points through.
   EXPECT_GT(reference.stats.points_scanned, 50u);
@@ -150,11 +152,16 @@ TEST_P(BitExactTest, AllModesAndThreadCountsGiveIdenticalBytes) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(RandomInputs, BitExactTest, testing::Values(1u, 2u, 3u, 4u, 5u, 6u));
+INSTANTIATE_TEST_SUITE_P(RandomInputs, BitExactTest, testing::Values(1u, 2u, 3u, 4u, 5u, 6u, 101u,
+                                                                   102u, 103u));
 
-TEST(BitExact, ChainedUpdatesStayIdentical) {
-  // Several updates feeding each map back, as the mapper does.
+class ChainedBitExactTest : public testing::TestWithParam<bool> {};
+
+TEST_P(ChainedBitExactTest, ChainedUpdatesStayIdentical) {
+  // Several updates feeding each map back, as the mapper does; float
+  // (false) and fixed (true) datapath.
   RandomCase c = MakeRandomCase(11, 80, 60);
+  if (GetParam()) c.params.options |= kOptionFixedDatapath;
   std::vector<MapPoint> dataflow_map = c.map;
   std::vector<MapPoint> parallel_map = c.map;
   std::vector<MapPoint> concurrent_map = c.map;
@@ -174,6 +181,8 @@ TEST(BitExact, ChainedUpdatesStayIdentical) {
     c.params.t[0] *= 1.2f;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Datapaths, ChainedBitExactTest, testing::Bool());
 
 TEST(BitExact, LargestImageSize) {
   const RandomCase c = MakeRandomCase(21, kMaxWidth, kMaxHeight);

@@ -45,6 +45,7 @@ struct CaseSpec {
   float rotation_y;  ///< keyframe -> frame rotation about y (rad)
   MapKind map;
   float frames_tracked;  ///< ParamBlock::num_frames_tracked_on_keyframe
+  bool fixed = false;    ///< the fixed datapath (kOptionFixedDatapath)
 };
 
 inline std::vector<CaseSpec> Cases() {
@@ -62,6 +63,21 @@ inline std::vector<CaseSpec> Cases() {
        0.005f,
        MapKind::kNoisyPlane,
        12.0f},
+      // The same inputs on the fixed datapath (hw/kernel/datapath.h).
+      {"create_64x48_fixed", 64, 48, 1, 2.0f, {0.1f, 0.01f, 0.0f}, 0.0f, MapKind::kEmpty, 0.0f,
+       true},
+      {"update_64x48_fixed", 64, 48, 2, 2.5f, {0.08f, -0.02f, 0.03f}, 0.01f, MapKind::kNoisyPlane,
+       30.0f, true},
+      {"update_640x480_fixed",
+       640,
+       480,
+       5,
+       3.0f,
+       {0.05f, 0.01f, 0.02f},
+       0.005f,
+       MapKind::kNoisyPlane,
+       12.0f,
+       true},
   };
 }
 
@@ -117,6 +133,7 @@ inline Inputs Generate(const CaseSpec& c) {
   in.params = scene::Params(cam, r, c.t);
   in.params.num_frames_tracked_on_keyframe = c.frames_tracked;
   in.params.num_mapped_on_keyframe = 2.0f;
+  if (c.fixed) in.params.options |= kOptionFixedDatapath;
   in.map = MakeMap(c);
   in.keyframe = scene::KeyframeImage(cam, c.seed);
   in.frame = scene::FrameImage(cam, r, c.t, c.depth, c.seed);

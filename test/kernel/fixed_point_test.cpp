@@ -129,3 +129,8 @@ TEST(FixedPoint, ReciprocalByTableAndNewtonStep) {
 
 }  // namespace
 }  // namespace fdm
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,105 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The `fixed` datapath of the fast-rate scan pipeline (datapath.h): Subpixel
+// Intensity and the Loop Processing Unit in integer arithmetic. The
+// streams, the units and their order are the float datapath's; what
+// changes is the arithmetic inside them and the Sample token's value
+// (Sample::q, Q8.6, instead of Sample::value). Word lengths (hw/README.md,
+// "Fixed-point datapath", with the measured ranges):
+//
+//   quantity                      format           range               bits
+//   bilinear weight dx, dy        Q0.10 unsigned   [0, 1]              11
+//   horizontal lerp (2 per sample) Q8.10 unsigned  [0, 255]            18
+//   sample (new-frame intensity)  Q8.6 unsigned    [0, 255]            14
+//   keyframe pattern real_val     Q8.6 unsigned    [0, 255]            14
+//   residual e = sample - real    Q9.6 signed      [-255, 255]         15
+//   SSD ee = sum of 5 e^2         Q21.12 unsigned  [0, 5*255^2]        31
+//   residual dot product          Q21.12 signed    |.| <= 5*255^2      32
+//
+// Every bound holds by construction (an interpolation of 8-bit pixels with
+// weights summing to one; five residuals), so nothing saturates. The
+// LpuResult that New Depth reads stays float: the SSD values are converted
+// at the unit's output (exact scaling by 2^-12 of a 31-bit integer, one
+// IEEE rounding above 2^24), the conversion edge of this datapath.
+//
+// Standard headers only: part of the synthesizable kernel.
+#ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_FIXED_SCAN_H_
+#define FPGA_DEPTH_MAPPER_HW_KERNEL_FIXED_SCAN_H_
+
+#include <cstdint>
+
+#include "fixed_point.h"
+#include "kernel_types.h"
+#include "scan_point_generator.h"
+#include "stream_tokens.h"
+
+namespace fdm {
+
+/// Fractional bits of a bilinear weight (Q0.10: 1/1024 pixel).
+constexpr int kBilinearWeightBits = 10;
+/// Fractional bits of an intensity sample and of the keyframe pattern (Q8.6).
+constexpr int kSampleFracBits = 6;
+/// Fractional bits of the SSD and the residual dot products (Q21.12).
+constexpr int kSsdFracBits = 2 * kSampleFracBits;
+/// The largest sample value, 255 in Q8.6.
+constexpr int32_t kSampleMax = 255 << kSampleFracBits;
+static_assert(5LL * kSampleMax * kSampleMax <= fx::MaxSigned(32),
+              "the SSD of five Q9.6 residuals fits an int32");
+
+/// A fractional position d in [0, 1] as a Q0.10 bilinear weight, rounded
+/// (the fractional part of the scan position, SampleAt's dx / dy).
+inline int32_t BilinearWeight(float d) {
+  return static_cast<int32_t>(fx::FromFloat(d, kBilinearWeightBits, kBilinearWeightBits + 2));
+}
+
+/// Bilinear interpolation of four 8-bit pixels with Q0.10 weights, as two
+/// horizontal lerps a + wx*(b - a) (Q8.10) and one vertical lerp (Q8.20),
+/// rounded to a Q8.6 sample: three multiplies.
+inline int32_t FixedBilinear(uint8_t p00, uint8_t p10, uint8_t p01, uint8_t p11, int32_t wx,
+                             int32_t wy) {
+  const int32_t one = 1 << kBilinearWeightBits;
+  const int32_t top = p00 * one + wx * (static_cast<int32_t>(p10) - p00);
+  const int32_t bottom = p01 * one + wx * (static_cast<int32_t>(p11) - p01);
+  const int32_t value = top * one + wy * (bottom - top);  // Q8.20, < 2^28
+  return static_cast<int32_t>(
+      fx::ShiftRightRound(value, 2 * kBilinearWeightBits - kSampleFracBits));
+}
+
+/// FixedBilinear of the four cached pixels (the fixed Subpixel Intensity).
+inline int32_t FixedInterpolateCachedPixels(const CachedPixels& c) {
+  return FixedBilinear(c.p00, c.p10, c.p01, c.p11, BilinearWeight(c.dx), BilinearWeight(c.dy));
+}
+
+/// The Loop Processing Unit's scan state in fixed point: the same
+/// recurrences as LoopProcessor (best / second best, the errors and residual
+/// dot products either side of the best), on Q8.6 samples and Q21.12 sums.
+/// LSD-SLAM's sentinels (+inf for "no error yet", -1 for "no neighbour",
+/// NaN for the dot product of the first step) are kept as flags and
+/// restored at the output, so New Depth sees the float datapath's cases.
+class FixedLoopProcessor {
+ public:
+  void Start(const ScanSetup& setup, int32_t val_m2, int32_t val_m1, int32_t val_0,
+             int32_t val_p1);
+  void Step(int32_t val_p2);
+  /// The result in the float LpuResult New Depth reads.
+  LpuResult result() const;
+
+ private:
+  int32_t real_[5];  // keyframe pattern m2, m1, 0, p1, p2 (Q8.6)
+  int32_t val_[4];   // new-frame samples m2, m1, 0, p1 at cp (Q8.6)
+  int32_t e_a_[5];   // residuals of even steps (Q9.6)
+  int32_t e_b_[5];   // residuals of odd steps
+  int32_t ee_last_;  // SSD of the previous step, -1 before the first
+  int32_t best_err_, second_err_;  // Q21.12; kNoError until set
+  int32_t best_err_pre_, best_err_post_;  // -1: none
+  int32_t best_diff_pre_, best_diff_post_;
+  bool best_diff_pre_valid_;   // false: the best is step 0 (float: NaN)
+  bool best_post_valid_;       // false: nothing after the best yet (float: -1)
+  int32_t loop_best_, loop_second_, steps_;
+  bool best_was_last_;
+  ScanFixed q_;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_FIXED_SCAN_H_
