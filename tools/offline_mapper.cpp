@@ -6,7 +6,7 @@
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
-//                  [--poses given|refine|track]
+//                  [--poses given|refine|track] [--datapath float|fixed]
 //
 // Poses come from the dataset's groundtruth.txt and are metric (--poses
 // given, default), are refined against the keyframe by direct tracking with
@@ -44,6 +44,7 @@
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/image_scaling.h"
 #include "fpga_depth_mapper/map_io.h"
+#include "fpga_depth_mapper/param_domain.h"
 
 namespace {
 
@@ -55,7 +56,7 @@ constexpr const char* kUsage =
     "                      [--refine-max-rotation DEG] [--no-preview] [--quiet] [--force]\n"
     "                      [--fail-on-bad-frame]\n"
     "                      [--kf-dist-weight W] [--kf-usage-weight W] [--tracking-residual R]\n"
-    "                      [--downscale N]\n"
+    "                      [--downscale N] [--datapath float|fixed]\n"
     "  --dataset DIR          TUM-layout folder (rgb.txt, groundtruth.txt, camera.txt)\n"
     "  --out OUT              output folder (camera.txt, depth/, keyframes.txt, stats.csv,\n"
     "                         map.ply, trajectory.txt, preview/, raw/ with --dump-raw); must be\n"
@@ -64,6 +65,8 @@ constexpr const char* kUsage =
     "  --fail-on-bad-frame    stop at an unreadable frame (default: skip it with a warning)\n"
     "  --backend NAME         map-update backend (default emulation)\n"
     "  --mode MODE            emulation mode (default parallel)\n"
+    "  --datapath D           the kernel's arithmetic: float (default) or fixed (integer scan\n"
+    "                         pipeline, hw/README.md \"Fixed-point datapath\")\n"
     "  --threads N            emulation threads, 0 = all cores (default 0), at most the cores\n"
     "  --frames N             process at most N frames (default all)\n"
     "  --downscale N          average NxN pixel blocks of every image and scale the\n"
@@ -98,6 +101,7 @@ struct Args {
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
 };
 
 struct BadArgs : std::invalid_argument {
@@ -208,6 +212,13 @@ Args ParseArgs(int argc, char** argv) {
       a.kf_usage_weight = ParseDouble(f, value());
     } else if (f == "--tracking-residual") {
       a.tracking_residual = ParseDouble(f, value());
+    } else if (f == "--datapath") {
+      const std::string v = value();
+      try {
+        a.datapath = fdm::ParseDatapath(v);
+      } catch (const std::invalid_argument& e) {
+        throw BadArgs(std::string("--datapath: ") + e.what());
+      }
     } else {
       throw BadArgs("unknown argument '" + f + "'");
     }
@@ -302,6 +313,7 @@ int Run(const Args& args) {
   options.kf_dist_weight = args.kf_dist_weight;
   options.kf_usage_weight = args.kf_usage_weight;
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
+  fdm::SetDatapath(args.datapath, &options.params);
   options.pose_mode = args.poses;
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;

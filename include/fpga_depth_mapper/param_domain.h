@@ -9,6 +9,9 @@
 #ifndef FPGA_DEPTH_MAPPER_PARAM_DOMAIN_H_
 #define FPGA_DEPTH_MAPPER_PARAM_DOMAIN_H_
 
+#include <string>
+
+#include "hw/kernel/datapath.h"
 #include "hw/kernel/param_block.h"
 
 namespace fdm {
@@ -17,6 +20,12 @@ namespace fdm {
 /// for the first algorithm threshold outside its domain (every threshold;
 /// not size, intrinsics or pose).
 void ValidateThresholds(const ParamBlock& p);
+
+/// "float" / "fixed" (hw/kernel/datapath.h: the kernel's arithmetic);
+/// throws std::invalid_argument naming both otherwise.
+Datapath ParseDatapath(const std::string& name);
+/// Sets the parameter block's datapath (its kOptionFixedDatapath bit).
+void SetDatapath(Datapath datapath, ParamBlock* p);
 
 }  // namespace fdm
 

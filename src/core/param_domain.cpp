@@ -90,4 +90,15 @@ void ValidateThresholds(const ParamBlock& p) {
   Range("reg_dist_var", p.reg_dist_var, 0, 1, true);
 }
 
+Datapath ParseDatapath(const std::string& name) {
+  if (name == "float") return Datapath::kFloat;
+  if (name == "fixed") return Datapath::kFixed;
+  throw std::invalid_argument("unknown datapath '" + name + "' (expected float or fixed)");
+}
+
+void SetDatapath(Datapath datapath, ParamBlock* p) {
+  p->options = datapath == Datapath::kFixed ? (p->options | kOptionFixedDatapath)
+                                            : (p->options & ~kOptionFixedDatapath);
+}
+
 }  // namespace fdm
