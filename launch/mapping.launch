@@ -13,6 +13,7 @@
   <arg name="world_frame" default="world" doc="frame of the poses, points and keyframes"/>
   <arg name="backend" default="auto" doc="auto | fpga | emulation | device-model"/>
   <arg name="emulation_mode" default="parallel" doc="parallel | dataflow | concurrent"/>
+  <arg name="datapath" default="float" doc="float | fixed: the kernel's arithmetic (hw/README.md)"/>
   <arg name="threads" default="0" doc="emulation threads, 0 = all cores"/>
   <arg name="downscale" default="1" doc="integer factor the images are downscaled by (intrinsics scaled)"/>
   <arg name="uio_name" default="fdm_map_update" doc="/sys/class/uio/uioN/name of the accelerator"/>
@@ -30,6 +31,7 @@
     <rosparam command="load" file="$(arg params)"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="emulation_mode" value="$(arg emulation_mode)"/>
+    <param name="datapath" value="$(arg datapath)"/>
     <param name="threads" value="$(arg threads)"/>
     <param name="downscale" value="$(arg downscale)"/>
     <param name="uio_name" value="$(arg uio_name)"/>

@@ -10,7 +10,7 @@
 // byte-identical to the dataflow emulation's.
 //
 //   benchmark_map_update --dataset DIR [--frame N=20] [--repeats R=5]
-//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]
+//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE] [--datapath float|fixed]
 
 #include <algorithm>
 #include <chrono>
@@ -28,6 +28,7 @@
 #include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/scan_workload.h"
 #include "fpga_depth_mapper/dataset.h"
+#include "fpga_depth_mapper/param_domain.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
 
@@ -83,16 +84,19 @@ struct Args {
   int frame = 20, repeats = 5;
   std::vector<int> threads = {1, 2, 4};
   bool device_model = true;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
 };
 
 const char kUsage[] =
     "usage: benchmark_map_update --dataset DIR [--frame N] [--repeats R]\n"
     "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n"
+    "       [--datapath float|fixed]\n"
     "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map\n"
     "update (default 20), records that update and times it R times (default 5)\n"
     "on the dataflow emulation, the concurrent emulation (one thread per dataflow\n"
     "process, bounded FIFOs), the parallel emulation at each thread count and\n"
-    "the device model; checks that all outputs are byte-identical.\n";
+    "the device model; checks that all outputs are byte-identical. --datapath:\n"
+    "the kernel's arithmetic of the recorded update (default float).\n";
 
 [[noreturn]] void Usage(const std::string& error) {
   std::cerr << "error: " << error << "\n" << kUsage;
@@ -136,6 +140,13 @@ Args ParseArgs(int argc, char** argv) {
       a.device_model = false;
     } else if (f == "--markdown") {
       a.markdown = value();
+    } else if (f == "--datapath") {
+      const std::string v = value();
+      try {
+        a.datapath = fdm::ParseDatapath(v);
+      } catch (const std::invalid_argument& e) {
+        Usage(std::string("--datapath: ") + e.what());
+      }
     } else {
       Usage("unknown flag '" + f + "'");
     }
@@ -195,7 +206,9 @@ int main(int argc, char** argv) {
     auto recorder = std::make_shared<RecordingBackend>(
         std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0),
         args.frame - 1);
-    fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions{}, recorder);
+    fdm::MappingOptions mapping;
+    fdm::SetDatapath(args.datapath, &mapping.params);
+    fdm::DepthMapper mapper(dataset.camera(), mapping, recorder);
     const int n = static_cast<int>(dataset.size());
     for (int i = 0; i < n && !recorder->recorded().valid; ++i) {
       fdm::Frame f;

@@ -12,7 +12,7 @@
 //   fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]
 //                 [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]
 //                 [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]
-//                 [--inject-fault FAULT]
+//                 [--inject-fault FAULT] [--datapath float|fixed]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "fpga_depth_mapper/backend_factory.h"
+#include "fpga_depth_mapper/param_domain.h"
 #include "golden/golden_cases.h"
 #include "src/driver/device_model.h"
 #include "src/driver/fpga_backend.h"
@@ -36,7 +37,7 @@ const char kUsage[] =
     "usage: fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]\n"
     "                     [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]\n"
     "                     [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]\n"
-    "                     [--inject-fault FAULT]\n"
+    "                     [--inject-fault FAULT] [--datapath float|fixed]\n"
     "  --backend NAME      where the vectors run (default device-model; fpga = the board)\n"
     "  --manifest FILE     golden manifest (default <source>/test/golden/manifest.txt)\n"
     "  --repeat N          updates per vector, timed (default 1)\n"
@@ -46,6 +47,8 @@ const char kUsage[] =
     "  --timeout-ms T      per-update timeout on the board (default 500)\n"
     "  --uio-name, --udmabuf-name   device names (default fdm_map_update, udmabuf0)\n"
     "  --cases LIST        only these vectors (comma separated)\n"
+    "  --datapath D        only the vectors of datapath D (float or fixed; default both:\n"
+    "                      a core synthesized with DATAPATH=fixed runs the fixed ones)\n"
     "  --inject-fault F    device model only: inject fault F into every run (never-finish,\n"
     "                      no-write, garbage, wrong-status, slow, lose-interrupt,\n"
     "                      extra-interrupt, subtle-error) to see the failure path\n";
@@ -58,6 +61,7 @@ struct Args {
   double timeout_ms = 500.0;
   std::string uio_name = "fdm_map_update";
   std::string udmabuf_name = "udmabuf0";
+  std::string datapath;  // empty: both
   std::set<std::string> cases;
   std::string fault;
 };
@@ -121,6 +125,8 @@ Args ParseArgs(int argc, char** argv) {
     } else if (f == "--inject-fault") {
       ParseFault(v);
       a.fault = v;
+    } else if (f == "--datapath") {
+      a.datapath = fdm::DatapathName(fdm::ParseDatapath(v));
     } else {
       throw std::invalid_argument("unknown flag " + f);
     }
@@ -193,9 +199,13 @@ int main(int argc, char** argv) {
   int failures = 0, run = 0;
   for (const fdm::golden::ManifestEntry& e : entries) {
     if (!args.cases.empty() && !args.cases.count(e.name)) continue;
-    ++run;
     auto spec = std::find_if(specs.begin(), specs.end(),
                              [&e](const fdm::golden::CaseSpec& c) { return e.name == c.name; });
+    if (!args.datapath.empty() && spec != specs.end() &&
+        spec->fixed != (args.datapath == "fixed")) {
+      continue;
+    }
+    ++run;
     std::string verdict, detail;
     double mean_ms = 0, modelled_ms = 0;
     if (spec == specs.end()) {

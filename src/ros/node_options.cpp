@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "fpga_depth_mapper/param_domain.h"
 #include "src/driver/device_model.h"
 
 namespace fdm {
@@ -209,6 +210,15 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   }
   ReadOption(pnh, "use_subpixel_stereo", kOptionSubpixelStereo, &p.options);
   ReadOption(pnh, "allow_negative_idepths", kOptionAllowNegativeIdepths, &p.options);
+  // The kernel's arithmetic (hw/kernel/datapath.h); fixed at start, as the
+  // backend is.
+  std::string datapath = DatapathName(DatapathOf(p));
+  ReadString(pnh, "datapath", &datapath);
+  try {
+    SetDatapath(ParseDatapath(datapath), &p);
+  } catch (const std::invalid_argument& e) {
+    throw BadParam(pnh, "datapath", e.what());
+  }
 
   // Keyframes, propagation, initialization.
   MappingOptions& m = o.mapping;
