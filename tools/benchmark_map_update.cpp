@@ -10,7 +10,7 @@
 // byte-identical to the dataflow emulation's.
 //
 //   benchmark_map_update --dataset DIR [--frame N=20] [--repeats R=5]
-//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]
+//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE] [--datapath float|fixed]
 
 #include <algorithm>
 #include <chrono>
@@ -30,6 +30,7 @@
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/param_domain.h"
 #include "fpga_depth_mapper/scan_workload.h"
 
 namespace {
@@ -84,6 +85,7 @@ struct Args {
   int frame = 20, repeats = 5;
   std::vector<int> threads = {1, 2, 4};
   bool device_model = true;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
 };
 
 // The command line into `a`.
@@ -105,6 +107,9 @@ void AddFlags(CLI::App& app, Args* a) {
       "--no-device-model", [a](int64_t) { a->device_model = false; },
       "do not time the device model");
   app.add_option("--markdown", a->markdown, "the table as Markdown")->type_name("FILE");
+  fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
+                      "the kernel's arithmetic of the recorded update", "float")
+      ->type_name("float|fixed");
 }
 
 struct Timing {
@@ -164,7 +169,9 @@ int main(int argc, char** argv) {
     // 1. Run the mapper up to the recorded update.
     auto recorder = std::make_shared<RecordingBackend>(
         std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0), args.frame - 1);
-    fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions{}, recorder);
+    fdm::MappingOptions mapping;
+    fdm::SetDatapath(args.datapath, &mapping.params);
+    fdm::DepthMapper mapper(dataset.camera(), mapping, recorder);
     const int n = static_cast<int>(dataset.size());
     for (int i = 0; i < n && !recorder->recorded().valid; ++i) {
       fdm::Frame f;

@@ -5,6 +5,7 @@
 //
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
+//                  [--datapath float|fixed]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
 //                  [--poses given|refine|track]
 //
@@ -45,6 +46,7 @@
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/image_scaling.h"
 #include "fpga_depth_mapper/map_io.h"
+#include "fpga_depth_mapper/param_domain.h"
 
 namespace {
 
@@ -61,6 +63,7 @@ struct Args {
   int tracker_min_level = 1;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
 };
 
 using fdm::cli::BadArgs;
@@ -90,6 +93,9 @@ void AddFlags(CLI::App& app, Args* a) {
   fdm::cli::AddParsed(app, "--mode", &a->backend.mode, fdm::ParseEmulationMode, "emulation mode",
                       "parallel")
       ->type_name("dataflow|concurrent|parallel");
+  fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
+                      "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
+      ->type_name("float|fixed");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--threads", a->backend.threads,
                  "emulation and tracker threads, 0 = all cores, at most the cores")
@@ -258,6 +264,7 @@ int Run(const Args& args) {
   options.kf_dist_weight = args.kf_dist_weight;
   options.kf_usage_weight = args.kf_usage_weight;
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
+  fdm::SetDatapath(args.datapath, &options.params);
   options.pose_mode = args.poses;
   // The tracker (refine / track) runs on as many threads as the emulation.
   options.tracker.threads =

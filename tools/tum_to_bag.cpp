@@ -1,7 +1,7 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // tum_to_bag: writes a TUM-layout dataset folder as a rosbag (mono8 images,
-// camera_info, /tf world -> camera optical frame, optional 32FC1 GT depth).
+// raw or as JPEG / PNG CompressedImage, camera_info, /tf world -> camera optical frame, optional 32FC1 GT depth).
 // See tools/lib/bag_conversion.h for the bag contents.
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +32,14 @@ int main(int argc, char** argv) {
   app->add_option("--compression", options.compression, "chunk compression: none, lz4 or bz2")
       ->type_name("C")
       ->check(fdm::cli::Checked(fdm::ValidateBagCompression));
+  app->add_option("--image-format", options.image_format,
+                  "raw (sensor_msgs/Image), or jpeg / png (sensor_msgs/CompressedImage on "
+                  "<image topic>/compressed)")
+      ->type_name("F")
+      ->check(fdm::cli::Checked(fdm::ValidateBagImageFormat));
+  app->add_option("--jpeg-quality", options.jpeg_quality, "JPEG quality, 1..100")
+      ->type_name("Q")
+      ->check(CLI::Range(1, 100));
   app->add_option("--tolerance", options.association_tolerance,
                   "image <-> pose / depth association, s")
       ->type_name("S")
