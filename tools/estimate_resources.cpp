@@ -4,7 +4,8 @@
 // LUTs per unit, FIFO and array (tools/lib/resource_estimate.h), beside the
 // paper's post-implementation totals and the Z-7045 / Z-7020 capacities, and
 // which design points (maximum image size, boundary FIFO depth, N) fit each
-// device. Not a synthesis result.
+// device, on the float or the fixed datapath (--datapath; a last table
+// compares the two unit by unit). Not a synthesis result.
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -13,6 +14,7 @@
 
 #include "cli.h"
 #include "fpga_depth_mapper/kernel_description.h"
+#include "fpga_depth_mapper/param_domain.h"
 #include "lib/resource_estimate.h"
 
 namespace {
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
   const fdm::KernelDescription built = fdm::DescribeKernel();
   int width = built.max_width, height = built.max_height;
   bool no_pow2 = false;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
   auto app = fdm::cli::MakeApp(
       "estimate_resources",
       "Prints a per-unit table of BRAM18K, DSP48E1 and LUTs, the totals beside the paper's and "
@@ -57,14 +60,17 @@ int main(int argc, char** argv) {
       ->type_name("D")
       ->check(CLI::Range(0, 1 << 24));
   app->add_flag("--no-pow2", no_pow2, "BRAM depths not rounded up to a power of two");
+  fdm::cli::AddParsed(*app, "--datapath", &datapath, fdm::ParseDatapath,
+                      "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
+      ->type_name("float|fixed");
   return fdm::cli::Main(*app, argc, argv, [&] {
     config.pow2_depth = !no_pow2;
-    const fdm::KernelDescription kernel = fdm::DescribeKernel(width, height);
+    const fdm::KernelDescription kernel = fdm::DescribeKernel(width, height, datapath);
     const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, config);
     std::printf(
-        "# Resource ESTIMATE (not synthesis): max image %dx%d, N = %d, boundary FIFOs %s, "
-        "BRAM depth %s\n\n",
-        width, height, config.slow_ii,
+        "# Resource ESTIMATE (not synthesis): %s datapath, max image %dx%d, N = %d, boundary "
+        "FIFOs %s, BRAM depth %s\n\n",
+        fdm::DatapathName(datapath), width, height, config.slow_ii,
         config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
                                     : "as declared",
         config.pow2_depth ? "rounded to 2^k" : "exact");
@@ -103,7 +109,7 @@ int main(int argc, char** argv) {
           c.decoupling_depth = depth;
           c.slow_ii = n;
           const fdm::ResourceEstimate p =
-              fdm::EstimateResources(fdm::DescribeKernel(s[0], s[1]), c);
+              fdm::EstimateResources(fdm::DescribeKernel(s[0], s[1], datapath), c);
           std::printf("| %dx%d | %d | %d | %lld | %lld | %lld |", s[0], s[1], depth, n,
                       static_cast<long long>(p.total.bram18k), static_cast<long long>(p.total.dsp),
                       static_cast<long long>(p.total.lut));
@@ -114,6 +120,34 @@ int main(int argc, char** argv) {
         }
       }
     }
+
+    // The two datapaths side by side (the units whose arithmetic differs,
+    // and the totals), at this configuration.
+    const fdm::ResourceEstimate fl =
+        fdm::EstimateResources(fdm::DescribeKernel(width, height, fdm::Datapath::kFloat), config);
+    const fdm::ResourceEstimate fx =
+        fdm::EstimateResources(fdm::DescribeKernel(width, height, fdm::Datapath::kFixed), config);
+    std::printf("\n## float vs fixed datapath (estimate)\n\n");
+    std::printf("| part | float DSP | fixed DSP | float LUT | fixed LUT | float BRAM18K | fixed BRAM18K |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
+    for (size_t i = 0; i < fl.lines.size() && i < fx.lines.size(); ++i) {
+      const fdm::ResourceLine& a = fl.lines[i];
+      const fdm::ResourceLine& b = fx.lines[i];
+      if (a.dsp == b.dsp && a.lut == b.lut && a.bram18k == b.bram18k) continue;
+      std::printf("| %s | %lld | %lld | %lld | %lld | %lld | %lld |\n", a.name.c_str(),
+                  static_cast<long long>(a.dsp), static_cast<long long>(b.dsp),
+                  static_cast<long long>(a.lut), static_cast<long long>(b.lut),
+                  static_cast<long long>(a.bram18k), static_cast<long long>(b.bram18k));
+    }
+    std::printf("| **total** | **%lld** | **%lld** | **%lld** | **%lld** | **%lld** | **%lld** |\n",
+                static_cast<long long>(fl.total.dsp), static_cast<long long>(fx.total.dsp),
+                static_cast<long long>(fl.total.lut), static_cast<long long>(fx.total.lut),
+                static_cast<long long>(fl.total.bram18k), static_cast<long long>(fx.total.bram18k));
+    std::printf("\nfixed / float: DSP %.0f %%, LUT %.0f %%, BRAM18K %.0f %%\n",
+                100.0 * static_cast<double>(fx.total.dsp) / static_cast<double>(fl.total.dsp),
+                100.0 * static_cast<double>(fx.total.lut) / static_cast<double>(fl.total.lut),
+                100.0 * static_cast<double>(fx.total.bram18k) /
+                    static_cast<double>(fl.total.bram18k));
     return fdm::cli::kOk;
   });
 }

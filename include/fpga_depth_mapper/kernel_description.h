@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "hw/kernel/datapath.h"
+
 namespace fdm {
 
 /// How a unit is clocked (paper section 4.2).
@@ -35,6 +37,9 @@ struct OperatorCounts {
   int fcmp = 0;  ///< compare, min / max
   int fconv = 0;  ///< int <-> float conversions
   int imul = 0;  ///< integer multiplies wider than 18 bits (addresses)
+  // Integer operators of the fixed datapath (hw/kernel/fixed_scan.h):
+  int iadd = 0;      ///< add / subtract / compare / rounding add, up to 32 bits
+  int imul_dsp = 0;  ///< multiply that fits one DSP48E1 (up to 25 x 18 bits)
 };
 
 struct UnitDescription {
@@ -68,6 +73,7 @@ struct KernelDescription {
   int max_height;
   int patch_radius;   ///< gradient check window lead (rows and columns)
   int filter_radius;  ///< fill holes / regularize window lead
+  Datapath datapath = Datapath::kFloat;  ///< the arithmetic the operator counts are for
   std::vector<UnitDescription> units;
   std::vector<FifoDescription> fifos;
   std::vector<ArrayDescription> arrays;
@@ -84,6 +90,11 @@ KernelDescription DescribeKernel();
 /// scale with it; the FIFOs and operators do not). Throws
 /// std::invalid_argument for sizes below kMinWidth x kMinHeight.
 KernelDescription DescribeKernel(int max_width, int max_height);
+
+/// The same on the given datapath (hw/kernel/datapath.h): the fixed one
+/// replaces the float operators of Subpixel Intensity and the Loop
+/// Processing Unit by integer ones; structure, FIFOs and arrays are shared.
+KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapath);
 
 }  // namespace fdm
 

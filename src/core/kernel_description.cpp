@@ -46,11 +46,16 @@ OperatorCounts Ops(int fadd, int fmul, int fdiv, int fsqrt, int fcmp, int fconv,
 KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
 
 KernelDescription DescribeKernel(int max_width, int max_height) {
+  return DescribeKernel(max_width, max_height, Datapath::kFloat);
+}
+
+KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapath) {
   if (max_width < kMinWidth || max_height < kMinHeight) {
     throw std::invalid_argument("DescribeKernel: maximum image size " + std::to_string(max_width) +
                                 "x" + std::to_string(max_height) + " below the minimum");
   }
   KernelDescription k;
+  k.datapath = datapath;
   k.max_width = max_width;
   k.max_height = max_height;
   k.patch_radius = kPatchRadius;
@@ -93,6 +98,28 @@ KernelDescription DescribeKernel(int max_width, int max_height) {
       {"RegularizeFilter", UnitRate::kSlow, 60, Ops(75, 50, 26, 0, 50, 2, 0)},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
+  if (datapath == Datapath::kFixed) {
+    // The fixed scan pipeline (hw/kernel/fixed_scan.h), counted the same way.
+    for (UnitDescription& u : k.units) {
+      if (u.name == "SubpixelIntensity") {
+        // Per sample: dx, dy to Q0.10 (2 float->int conversions, 2 rounding
+        // adds), two horizontal lerps and one vertical (3 multiplies of at
+        // most 11 x 19 bits, 6 adds), the rounding to Q8.6.
+        u.ops = Ops(0, 0, 0, 0, 0, 2, 0);
+        u.ops.iadd = 9;
+        u.ops.imul_dsp = 3;
+      } else if (u.name == "LoopProcessingUnit") {
+        // Per sample: 5 residuals (15 bits), 5 squares and the 5 products of
+        // the dot product (15 x 15 bits), two 4-add trees (31 / 32 bits),
+        // best and second-best compares; per point the keyframe pattern into
+        // Q8.6 (5 conversions) and the result out to float (6 conversions),
+        // instantiated since a point takes one iteration of the II=1 loop.
+        u.ops = Ops(0, 0, 0, 0, 0, 11, 0);
+        u.ops.iadd = 15;
+        u.ops.imul_dsp = 10;
+      }
+    }
+  }
   // FIFOs: every channel of hw/kernel/stream_depths.h with its declared
   // depth; the token width is the size of the struct it carries.
   auto token_bits = [](const std::string& name) -> int {

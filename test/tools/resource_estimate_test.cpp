@@ -67,6 +67,45 @@ TEST(ResourceEstimate, FollowsTheKernelsConstants) {
             e.total.bram18k);
 }
 
+TEST(ResourceEstimate, IntegerOperatorsOfTheFixedDatapath) {
+  KernelDescription k;
+  k.max_width = 64;
+  k.max_height = 32;
+  UnitDescription fast{"Fast", UnitRate::kFast, 10, {}};
+  fast.ops.iadd = 3;      // 3 carry chains of 32 LUT, no DSP
+  fast.ops.imul_dsp = 4;  // 4 DSP48E1 + 10 LUT each
+  UnitDescription slow{"Slow", UnitRate::kSlow, 10, {}};
+  slow.ops.imul_dsp = 6;  // N = 5: 2 shared multipliers
+  k.units = {fast, slow};
+  const ResourceEstimate e = EstimateResources(k, ResourceConfig{});
+  EXPECT_EQ(e.lines[0].dsp, 4);
+  EXPECT_EQ(e.lines[0].lut, 3 * 32 + 4 * 10 + 1500);
+  EXPECT_EQ(e.lines[1].dsp, 2);
+}
+
+TEST(ResourceEstimate, FixedDatapathChangesOnlyTheScanArithmetic) {
+  const KernelDescription fl = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFloat);
+  const KernelDescription fx = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed);
+  EXPECT_EQ(fx.datapath, Datapath::kFixed);
+  const ResourceEstimate a = EstimateResources(fl, ResourceConfig{});
+  const ResourceEstimate b = EstimateResources(fx, ResourceConfig{});
+  ASSERT_EQ(a.lines.size(), b.lines.size());
+  for (size_t i = 0; i < a.lines.size(); ++i) {
+    const bool scan = a.lines[i].name == "SubpixelIntensity" || a.lines[i].name == "LoopProcessingUnit";
+    if (scan) {
+      EXPECT_LT(b.lines[i].dsp, a.lines[i].dsp) << a.lines[i].name;
+      EXPECT_EQ(fx.unit(a.lines[i].name).ops.fadd + fx.unit(a.lines[i].name).ops.fmul, 0);
+    } else {
+      EXPECT_EQ(b.lines[i].dsp, a.lines[i].dsp) << a.lines[i].name;
+      EXPECT_EQ(b.lines[i].lut, a.lines[i].lut) << a.lines[i].name;
+      EXPECT_EQ(b.lines[i].bram18k, a.lines[i].bram18k) << a.lines[i].name;
+    }
+  }
+  EXPECT_LT(b.total.dsp, a.total.dsp);
+  // The default description is the float one.
+  EXPECT_EQ(EstimateResources(DescribeKernel(), ResourceConfig{}).total.dsp, a.total.dsp);
+}
+
 }  // namespace
 }  // namespace fdm
 

@@ -32,6 +32,11 @@ constexpr OperatorCost kFsqrt{0, 500};
 constexpr OperatorCost kFcmp{0, 70};
 constexpr OperatorCost kFconv{0, 200};
 constexpr OperatorCost kImul{2, 20};
+// Integer operators of the fixed datapath: an adder / comparator of up to
+// 32 bits is a carry chain of one LUT per bit; a multiply of up to 25 x 18
+// bits is one DSP48E1 (plus a few LUTs of operand registers).
+constexpr OperatorCost kIadd{0, 32};
+constexpr OperatorCost kImulDsp{1, 10};
 
 // Control, operand multiplexers and pipeline registers' share of LUTs:
 // a flat amount per unit plus 25 % of its operators' LUTs per extra cycle of
@@ -90,6 +95,8 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     add(u.ops.fcmp, kFcmp);
     add(u.ops.fconv, kFconv);
     add(u.ops.imul, kImul);
+    add(u.ops.iadd, kIadd);
+    add(u.ops.imul_dsp, kImulDsp);
     l.lut += l.lut * std::min(100, 25 * (share - 1)) / 100 + kUnitControlLut;
     e.lines.push_back(l);
   }
