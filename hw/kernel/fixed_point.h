@@ -142,7 +142,7 @@ constexpr int LeadingZeros32(uint32_t v) {
 /// every 16-bit d and at random 32-bit d). Callers test d = 0 first.
 constexpr Reciprocal ReciprocalOf(uint32_t d) {
   const int lz = LeadingZeros32(d);
-  const int e = 31 - lz;        // d in [2^e, 2^(e+1))
+  const int e = 31 - lz;       // d in [2^e, 2^(e+1))
   const uint32_t m = d << lz;  // Q1.31: m in [1, 2)
   const int index =
       static_cast<int>((m >> (31 - kReciprocalLutBits)) & ((1u << kReciprocalLutBits) - 1u));

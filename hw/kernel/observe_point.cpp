@@ -65,10 +65,11 @@ MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& poi
   stereo.idepth = 0.0f;
   stereo.var = 0.0f;
   stereo.epl_length = 0.0f;
+  LpuResult lpu_result{};
   if (epl.scan) {
     // Generate Scan Points -> Cache Request Handler -> Subpixel Intensity ->
     // Loop Processing Unit, one sample at a time.
-    const LpuResult lpu_result =
+    lpu_result =
         in.derived.fixed
             ? ScanLine<FixedLoopProcessor, int32_t>(epl.setup, [&](float sx, float sy) {
                 return FixedInterpolateCachedPixels(
@@ -84,6 +85,10 @@ MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& poi
   }
   // Depth Integration.
   IntegrateDepth(p, epl.action, epl.scan, stereo, epl.max_grad, &epl.point);
+  if (in.probe != nullptr) {
+    in.probe->Observed(ObservedQuantities{x, y, &point, &checked, &epl,
+                                          epl.scan ? &lpu_result : nullptr, &stereo, &epl.point});
+  }
   return epl.point;
 }
 

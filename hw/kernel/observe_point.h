@@ -14,8 +14,29 @@
 #include "kernel_types.h"
 #include "map_point.h"
 #include "param_block.h"
+#include "stream_tokens.h"
 
 namespace fdm {
+
+/// What the units computed for one observed point (one that passed the
+/// gradient check): a range recorder's view (tools/record_ranges.cpp).
+struct ObservedQuantities {
+  int x, y;
+  const MapPoint* before;       ///< the point as it came in
+  const CheckedPoint* checked;  ///< after the gradient check (max gradient, action)
+  const EplPoint* epl;          ///< the epipolar line unit's output (setup valid if scan)
+  const LpuResult* lpu;         ///< the scan's result, nullptr without a scan
+  const StereoResult* stereo;   ///< New Depth's result (status kOk: idepth, var valid)
+  const MapPoint* after;        ///< after Depth Integration
+};
+
+/// Receives every observed point (host side only: the parallel emulation's
+/// path, never synthesized; no backend sets one).
+class ObserveProbe {
+ public:
+  virtual ~ObserveProbe() = default;
+  virtual void Observed(const ObservedQuantities& q) = 0;
+};
 
 /// What one observe pass over a band reads.
 struct ObserveInputs {
@@ -24,6 +45,7 @@ struct ObserveInputs {
   const uint8_t* keyframe_image;  ///< width*height
   const uint8_t* frame_image;     ///< width*height (the frame cache)
   const float* max_grad;          ///< ComputeMaxGradients of the keyframe image
+  ObserveProbe* probe = nullptr;  ///< optional recorder of the intermediate quantities
 };
 
 /// Observes map point (x, y) (in = the point before the update); returns the

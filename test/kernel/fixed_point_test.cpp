@@ -19,8 +19,8 @@ TEST(FixedPoint, ShiftRightRoundsToNearestTiesAwayFromZero) {
   EXPECT_EQ(fx::ShiftRightRound(5, 1), 3);    // 2.5 -> 3
   EXPECT_EQ(fx::ShiftRightRound(-5, 1), -3);  // -2.5 -> -3
   EXPECT_EQ(fx::ShiftRightRound(4, 1), 2);
-  EXPECT_EQ(fx::ShiftRightRound(7, 2), 2);    // 1.75 -> 2
-  EXPECT_EQ(fx::ShiftRightRound(5, 2), 1);    // 1.25 -> 1
+  EXPECT_EQ(fx::ShiftRightRound(7, 2), 2);  // 1.75 -> 2
+  EXPECT_EQ(fx::ShiftRightRound(5, 2), 1);  // 1.25 -> 1
   EXPECT_EQ(fx::ShiftRightRound(-5, 2), -1);
   EXPECT_EQ(fx::ShiftRightRound(-7, 2), -2);
   // Against the double reference over a range of values and shifts.
@@ -48,9 +48,9 @@ TEST(FixedPoint, FromFloatRoundsAndSaturates) {
   EXPECT_EQ(fx::FromFloat(1.5f, 0, 16), 2);
   EXPECT_EQ(fx::FromFloat(-1.5f, 0, 16), -2);
   EXPECT_EQ(fx::FromFloat(0.49999997f, 0, 16), 0);
-  EXPECT_EQ(fx::FromFloat(3.140625f, 6, 16), 201);  // exact in Q.6
+  EXPECT_EQ(fx::FromFloat(3.140625f, 6, 16), 201);   // exact in Q.6
   EXPECT_EQ(fx::FromFloat(1.0f / 3.0f, 6, 16), 21);  // 21.33 -> 21
-  EXPECT_EQ(fx::FromFloat(1000.0f, 6, 16), 32767);    // saturates
+  EXPECT_EQ(fx::FromFloat(1000.0f, 6, 16), 32767);   // saturates
   EXPECT_EQ(fx::FromFloat(-1000.0f, 6, 16), -32768);
   EXPECT_EQ(fx::FromFloat(std::numeric_limits<float>::quiet_NaN(), 6, 16), 0);
   EXPECT_EQ(fx::FromFloat(std::numeric_limits<float>::infinity(), 6, 16), 32767);
@@ -122,7 +122,8 @@ TEST(FixedPoint, ReciprocalByTableAndNewtonStep) {
     ASSERT_LT(RelativeReciprocalError(d), std::ldexp(1.0, -13)) << d;
   }
   // In a format: 1/3 in Q.16 and 1/1 in Q.20, rounded.
-  EXPECT_NEAR(static_cast<double>(fx::ReciprocalFixed(3, 16)), 65536.0 / 3.0, 65536.0 / 3.0 / 8192.0);
+  EXPECT_NEAR(static_cast<double>(fx::ReciprocalFixed(3, 16)), 65536.0 / 3.0,
+              65536.0 / 3.0 / 8192.0);
   EXPECT_NEAR(static_cast<double>(fx::ReciprocalFixed(1, 20)), 1048576.0, 1048576.0 / 8192.0);
   EXPECT_EQ(fx::ReciprocalFixed(0, 20), fx::MaxSigned(62));
 }

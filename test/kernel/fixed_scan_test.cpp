@@ -31,7 +31,8 @@ TEST(FixedScan, BilinearIsTheRoundedInterpolationWithQuantizedWeights) {
     const double top = p[0] + fx * (p[1] - p[0]);
     const double bottom = p[2] + fx * (p[3] - p[2]);
     const double v = (top + fy * (bottom - top)) * 64.0;  // exact in double
-    const int64_t expected = static_cast<int64_t>(v >= 0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5));
+    const int64_t expected =
+        static_cast<int64_t>(v >= 0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5));
     ASSERT_EQ(FixedBilinear(p[0], p[1], p[2], p[3], wx, wy), expected);
   }
   // Integer positions give the pixel exactly; the corners of the weights too.
@@ -70,12 +71,16 @@ bool SameFloat(float a, float b) {
 }
 
 void ExpectSameResult(const LpuResult& f, const LpuResult& q, int trial) {
-  EXPECT_TRUE(SameFloat(f.best_err, q.best_err)) << trial << ": " << f.best_err << " " << q.best_err;
-  EXPECT_TRUE(SameFloat(f.second_err, q.second_err)) << trial << ": " << f.second_err << " " << q.second_err;
+  EXPECT_TRUE(SameFloat(f.best_err, q.best_err))
+      << trial << ": " << f.best_err << " " << q.best_err;
+  EXPECT_TRUE(SameFloat(f.second_err, q.second_err))
+      << trial << ": " << f.second_err << " " << q.second_err;
   EXPECT_EQ(f.loop_best, q.loop_best) << trial;
   EXPECT_EQ(f.loop_second, q.loop_second) << trial;
-  EXPECT_TRUE(SameFloat(f.best_err_pre, q.best_err_pre)) << trial << ": " << f.best_err_pre << " " << q.best_err_pre;
-  EXPECT_TRUE(SameFloat(f.best_err_post, q.best_err_post)) << trial << ": " << f.best_err_post << " " << q.best_err_post;
+  EXPECT_TRUE(SameFloat(f.best_err_pre, q.best_err_pre))
+      << trial << ": " << f.best_err_pre << " " << q.best_err_pre;
+  EXPECT_TRUE(SameFloat(f.best_err_post, q.best_err_post))
+      << trial << ": " << f.best_err_post << " " << q.best_err_post;
   EXPECT_TRUE(SameFloat(f.best_diff_err_pre, q.best_diff_err_pre))
       << trial << ": " << f.best_diff_err_pre << " " << q.best_diff_err_pre;
   EXPECT_TRUE(SameFloat(f.best_diff_err_post, q.best_diff_err_post))
