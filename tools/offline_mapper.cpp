@@ -97,7 +97,7 @@ void AddFlags(CLI::App& app, Args* a) {
       ->type_name("float|fixed");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--threads", a->backend.threads,
-                 "emulation threads, 0 = all cores, at most the cores")
+                 "emulation and tracker threads, 0 = all cores, at most the cores")
       ->type_name("N")
       ->check(CLI::Validator(
           [cores](std::string& v) -> std::string {
@@ -260,6 +260,11 @@ int Run(const Args& args) {
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
   fdm::SetDatapath(args.datapath, &options.params);
   options.pose_mode = args.poses;
+  // The tracker (refine / track) runs on as many threads as the emulation.
+  options.tracker.threads =
+      args.backend.threads > 0
+          ? args.backend.threads
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
   fdm::DepthMapper mapper(camera, options, backend);
