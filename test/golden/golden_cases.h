@@ -48,8 +48,15 @@ struct CaseSpec {
   bool fixed = false;    ///< the fixed datapath (kOptionFixedDatapath)
 };
 
+/// Case `c` renamed, on the fixed datapath (hw/kernel/datapath.h).
+inline CaseSpec OnFixedDatapath(CaseSpec c, const char* name) {
+  c.name = name;
+  c.fixed = true;
+  return c;
+}
+
 inline std::vector<CaseSpec> Cases() {
-  return {
+  std::vector<CaseSpec> cases = {
       {"create_64x48", 64, 48, 1, 2.0f, {0.1f, 0.01f, 0.0f}, 0.0f, MapKind::kEmpty, 0.0f},
       {"update_64x48", 64, 48, 2, 2.5f, {0.08f, -0.02f, 0.03f}, 0.01f, MapKind::kNoisyPlane, 30.0f},
       {"rotation_64x48", 64, 48, 3, 2.0f, {0.002f, 0.0f, 0.0f}, 0.03f, MapKind::kNoisyPlane, 0.0f},
@@ -63,22 +70,13 @@ inline std::vector<CaseSpec> Cases() {
        0.005f,
        MapKind::kNoisyPlane,
        12.0f},
-      // The same inputs on the fixed datapath (hw/kernel/datapath.h).
-      {"create_64x48_fixed", 64, 48, 1, 2.0f, {0.1f, 0.01f, 0.0f}, 0.0f, MapKind::kEmpty, 0.0f,
-       true},
-      {"update_64x48_fixed", 64, 48, 2, 2.5f, {0.08f, -0.02f, 0.03f}, 0.01f, MapKind::kNoisyPlane,
-       30.0f, true},
-      {"update_640x480_fixed",
-       640,
-       480,
-       5,
-       3.0f,
-       {0.05f, 0.01f, 0.02f},
-       0.005f,
-       MapKind::kNoisyPlane,
-       12.0f,
-       true},
   };
+  // The same inputs on the fixed datapath (the filters-only and rotation
+  // cases scan nothing, so they would repeat the float output).
+  cases.push_back(OnFixedDatapath(cases[0], "create_64x48_fixed"));
+  cases.push_back(OnFixedDatapath(cases[1], "update_64x48_fixed"));
+  cases.push_back(OnFixedDatapath(cases[4], "update_640x480_fixed"));
+  return cases;
 }
 
 struct Inputs {
