@@ -88,6 +88,9 @@ class ParamsTest(unittest.TestCase):
     def test_bad_pose_mode(self):
         self.expect_rejected("_pose_mode:=slam", "pose_mode", "slam")
 
+    def test_bad_datapath(self):
+        self.expect_rejected("_datapath:=double", "datapath", "double")
+
     def test_track_with_empty_init(self):
         self.expect_rejected(["_pose_mode:=track", "_init_mode:=empty"], "init mode random")
 
