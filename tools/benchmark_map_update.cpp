@@ -11,8 +11,22 @@
 //
 //   benchmark_map_update --dataset DIR [--frame N=20] [--repeats R=5]
 //       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]
+//
+// With --sequence it times every map update of the sequence instead: the
+// mapper runs the whole dataset once; each update's request goes to every
+// configuration in turn (parallel at each thread count; dataflow and
+// concurrent on every --slow-every-th update, at the design point's sizes
+// only; with --counters also parallel with the per-point workload counters
+// on), each output is compared byte for byte with the first configuration's,
+// and the table gives median, p95, p99 and max per update plus the keyframe
+// creation times (finalize + propagation + filters) of the mapper.
+//
+//   benchmark_map_update --sequence --dataset DIR [--frames N] [--threads-list 1,2,4]
+//       [--modes parallel,dataflow,concurrent] [--slow-every K=10] [--counters]
+//       [--label NAME] [--markdown FILE]
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -83,6 +97,13 @@ struct Args {
   int frame = 20, repeats = 5;
   std::vector<int> threads = {1, 2, 4};
   bool device_model = true;
+  // --sequence
+  bool sequence = false;
+  int frames = 0;  // 0 = all
+  std::vector<std::string> modes = {"parallel", "dataflow", "concurrent"};
+  int slow_every = 10;
+  bool counters = false;
+  std::string label;
 };
 
 const char kUsage[] =
@@ -92,7 +113,17 @@ const char kUsage[] =
     "update (default 20), records that update and times it R times (default 5)\n"
     "on the dataflow emulation, the concurrent emulation (one thread per dataflow\n"
     "process, bounded FIFOs), the parallel emulation at each thread count and\n"
-    "the device model; checks that all outputs are byte-identical.\n";
+    "the device model; checks that all outputs are byte-identical.\n"
+    "\n"
+    "       benchmark_map_update --sequence --dataset DIR [--frames N]\n"
+    "       [--threads-list 1,2,4] [--modes parallel,dataflow,concurrent]\n"
+    "       [--slow-every K] [--counters] [--label NAME] [--markdown FILE]\n"
+    "Times every map update of the sequence (first N frames) on each\n"
+    "configuration: parallel at each thread count; dataflow and concurrent on\n"
+    "every K-th update (default 10) and only at sizes up to the design point;\n"
+    "--counters adds parallel with the per-point workload counters on (at the\n"
+    "second thread count, or the first). Prints median, p95, p99 and max per\n"
+    "update and the keyframe creation times; outputs are checked byte-identical.\n";
 
 [[noreturn]] void Usage(const std::string& error) {
   std::cerr << "error: " << error << "\n" << kUsage;
@@ -136,6 +167,28 @@ Args ParseArgs(int argc, char** argv) {
       a.device_model = false;
     } else if (f == "--markdown") {
       a.markdown = value();
+    } else if (f == "--sequence") {
+      a.sequence = true;
+    } else if (f == "--frames") {
+      a.frames = ParsePositive(f, value());
+    } else if (f == "--modes") {
+      a.modes.clear();
+      std::stringstream s(value());
+      std::string item;
+      while (std::getline(s, item, ',')) {
+        try {
+          fdm::ParseEmulationMode(item);
+        } catch (const std::invalid_argument& e) {
+          Usage(e.what());
+        }
+        a.modes.push_back(item);
+      }
+    } else if (f == "--slow-every") {
+      a.slow_every = ParsePositive(f, value());
+    } else if (f == "--counters") {
+      a.counters = true;
+    } else if (f == "--label") {
+      a.label = value();
     } else {
       Usage("unknown flag '" + f + "'");
     }
@@ -185,11 +238,179 @@ Timing TimeBackend(const std::string& name, fdm::MapUpdateBackend& backend,
   return t;
 }
 
+
+// ---- --sequence ----
+
+// Nearest-rank percentile (q in (0, 1]) of a non-empty sample.
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  size_t rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
+  rank = std::max<size_t>(1, std::min(rank, v.size()));
+  return v[rank - 1];
+}
+
+// One timed configuration of the sequence benchmark.
+struct SequenceConfig {
+  std::string mode;  // parallel / dataflow / concurrent
+  int threads = 0;   // parallel only
+  bool counters = false;
+  bool slow = false;  // timed on every slow_every-th update only
+  std::unique_ptr<fdm::EmulationBackend> backend;
+  std::vector<double> ms;
+  bool identical = true;
+  std::string Name() const {
+    std::string n = mode;
+    if (mode == "parallel") n += " x" + std::to_string(threads);
+    if (counters) n += ", workload counters on";
+    return n;
+  }
+};
+
+// The mapper's backend: runs each request on every configuration (the first
+// one's output goes back to the mapper) and keeps the update times.
+class SequenceBackend : public fdm::MapUpdateBackend {
+ public:
+  SequenceBackend(std::vector<SequenceConfig>* configs, int slow_every)
+      : configs_(configs), slow_every_(slow_every) {}
+  std::string Name() const override { return configs_->front().backend->Name(); }
+  fdm::ImageSizeLimit size_limit() const override { return fdm::ImageSizeLimit::kSoftware; }
+  fdm::MapUpdateResult Update(const fdm::MapUpdateRequest& request,
+                              fdm::MapPoint* map_out) override {
+    const size_t n = static_cast<size_t>(request.params->width) * request.params->height;
+    const bool slow_turn = (updates_ % slow_every_) == slow_every_ / 2;
+    fdm::MapUpdateResult first;
+    for (size_t c = 0; c < configs_->size(); ++c) {
+      SequenceConfig& cfg = (*configs_)[c];
+      if (cfg.slow && !slow_turn) continue;
+      fdm::MapPoint* out = map_out;
+      if (c > 0) {
+        scratch_.resize(n);
+        std::memset(static_cast<void*>(scratch_.data()), 0xA5, n * sizeof(fdm::MapPoint));
+        out = scratch_.data();
+      }
+      const fdm::MapUpdateResult r = cfg.backend->Update(request, out);
+      cfg.ms.push_back(r.wall_ms);
+      if (c == 0) {
+        first = r;
+      } else if (std::memcmp(out, map_out, n * sizeof(fdm::MapPoint)) != 0) {
+        cfg.identical = false;
+      }
+    }
+    ++updates_;
+    std::fprintf(stderr, "\r  update %d", updates_);
+    return first;
+  }
+
+ private:
+  std::vector<SequenceConfig>* configs_;
+  int slow_every_;
+  int updates_ = 0;
+  std::vector<fdm::MapPoint> scratch_;
+};
+
+int RunSequence(const Args& args) {
+  fdm::TumDataset dataset(args.dataset);
+  const fdm::PinholeCamera& camera = dataset.camera();
+  const bool fits_design_point =
+      fdm::ImageSizeProblem(camera.width, camera.height, fdm::ImageSizeLimit::kDesignPoint).empty();
+  std::vector<SequenceConfig> configs;
+  auto add = [&](const std::string& mode, int threads, bool counters) {
+    SequenceConfig c;
+    c.mode = mode;
+    c.threads = threads;
+    c.counters = counters;
+    c.slow = mode != "parallel";
+    c.backend.reset(new fdm::EmulationBackend(fdm::ParseEmulationMode(mode), threads));
+    // Update times only: the cycle simulation runs after the timed part and
+    // is switched off (with it the parallel mode's workload counters), except
+    // for the configuration that measures the counters.
+    c.backend->set_model_hardware(counters);
+    configs.push_back(std::move(c));
+  };
+  const bool parallel = std::find(args.modes.begin(), args.modes.end(), "parallel") !=
+                        args.modes.end();
+  if (parallel) {
+    for (int t : args.threads) add("parallel", t, false);
+    if (args.counters) add("parallel", args.threads.size() > 1 ? args.threads[1] : args.threads[0],
+                           true);
+  }
+  for (const std::string& m : args.modes) {
+    if (m == "parallel") continue;
+    if (!fits_design_point) {
+      std::fprintf(stderr, "%s skipped: %dx%d exceeds the design point\n", m.c_str(),
+                   camera.width, camera.height);
+      continue;
+    }
+    add(m, 1, false);
+  }
+  if (configs.empty() || configs.front().slow) {
+    throw std::runtime_error("--sequence needs the parallel mode (it drives the mapper)");
+  }
+
+  auto backend = std::make_shared<SequenceBackend>(&configs, args.slow_every);
+  fdm::DepthMapper mapper(camera, fdm::MappingOptions{}, backend);
+  std::vector<double> keyframe_ms;
+  int n = static_cast<int>(dataset.size());
+  if (args.frames > 0) n = std::min(n, args.frames);
+  for (int i = 0; i < n; ++i) {
+    fdm::Frame f;
+    f.timestamp = dataset.frames()[i].timestamp;
+    f.image = dataset.LoadImage(i);
+    f.camera_to_world = dataset.frames()[i].camera_to_world;
+    const fdm::FrameResult r = mapper.ProcessFrame(f);
+    // The first frame's keyframe is initialized, not created from another.
+    if (r.new_keyframe && i > 0) keyframe_ms.push_back(r.keyframe_ms);
+  }
+  std::fprintf(stderr, "\n");
+
+  const std::string label = args.label.empty()
+                                ? std::to_string(camera.width) + "x" + std::to_string(camera.height)
+                                : args.label;
+  std::ostringstream md;
+  char line[320];
+  md << "| size | configuration | updates | median ms | p95 ms | p99 ms | max ms | output identical |\n";
+  md << "|---|---|---:|---:|---:|---:|---:|---|\n";
+  bool all_identical = true;
+  for (const SequenceConfig& c : configs) {
+    if (c.ms.empty()) continue;
+    std::snprintf(line, sizeof line, "| %s | %s | %zu | %.1f | %.1f | %.1f | %.1f | %s |\n",
+                  label.c_str(), c.Name().c_str(), c.ms.size(), Percentile(c.ms, 0.5),
+                  Percentile(c.ms, 0.95), Percentile(c.ms, 0.99),
+                  *std::max_element(c.ms.begin(), c.ms.end()),
+                  &c == &configs.front() ? "(reference)" : (c.identical ? "yes" : "NO"));
+    md << line;
+    all_identical = all_identical && c.identical;
+  }
+  md << "\n";
+  if (keyframe_ms.empty()) {
+    md << "Keyframe creation (" << label << "): no keyframe was created after the first.\n";
+  } else {
+    std::snprintf(line, sizeof line,
+                  "Keyframe creation (%s, finalize + propagation + filters): %zu keyframes, "
+                  "median %.1f ms, max %.1f ms.\n",
+                  label.c_str(), keyframe_ms.size(), Percentile(keyframe_ms, 0.5),
+                  *std::max_element(keyframe_ms.begin(), keyframe_ms.end()));
+    md << line;
+  }
+  std::cout << md.str();
+  if (!args.markdown.empty()) {
+    std::ofstream f(args.markdown);
+    f << md.str();
+    if (!f) throw std::runtime_error("cannot write " + args.markdown);
+  }
+  if (!all_identical) {
+    std::cerr << "error: an output differs from the reference configuration's\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const Args args = ParseArgs(argc, argv);
   try {
+    if (args.sequence) return RunSequence(args);
     fdm::TumDataset dataset(args.dataset);
     // 1. Run the mapper up to the recorded update.
     auto recorder = std::make_shared<RecordingBackend>(

@@ -39,9 +39,13 @@ class EmulationBackend : public MapUpdateBackend {
   ImageSizeLimit size_limit() const override;
   MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override;
   /// Whether Update fills MapUpdateResult::modelled_hw_ms from the cycle
-  /// simulation (default on). The simulation costs CPU time of the order of
-  /// the update itself; a caller that models the hardware itself (the device
-  /// model's engine) or does not need the figure switches it off (0 then).
+  /// simulation (default on). The simulation runs after the timed update
+  /// (outside MapUpdateResult::wall_ms), on the calling thread, and costs
+  /// more CPU than the update itself (BENCHMARKS.md "Profile": ~2.8x the
+  /// parallel update's instructions on a room sequence); a caller that models
+  /// the hardware itself (the device model's engine) or does not need the
+  /// figure switches it off (0 then). Off, the parallel mode also skips the
+  /// per-point workload counters that feed the simulation.
   void set_model_hardware(bool on);
 
  private:

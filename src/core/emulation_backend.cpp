@@ -142,7 +142,10 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   PrepareParallel(width, height);
-  workload.Reset(width, height);
+  // The per-point workload counters feed only the cycle simulation: without
+  // it the points are observed without recording.
+  const bool record_workload = model_hardware;
+  if (record_workload) workload.Reset(width, height);
 
   ObserveInputs in;
   in.params = &p;
@@ -176,8 +179,12 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
         switch (static_cast<RowPass>(task >> 28)) {
           case kObservePass:
             ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y, y + 1);
-            ObserveRowsRecording(in, r.map_in, observed.data(), y, y + 1, &worker_steps[worker],
-                                 &workload);
+            if (record_workload) {
+              ObserveRowsRecording(in, r.map_in, observed.data(), y, y + 1,
+                                   &worker_steps[worker], &workload);
+            } else {
+              ObserveRows(in, r.map_in, observed.data(), y, y + 1, &worker_steps[worker]);
+            }
             observed_done[y].store(1, std::memory_order_release);
             break;
           case kFillHolesPass:
