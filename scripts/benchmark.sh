@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#
+# The BENCHMARKS.md figures in one run: renders what it needs, then
+#   1. the sequence benchmark (benchmark_map_update --sequence) of a rendered
+#      room sequence at 320x240, 640x480, 752x480 and 1280x720: per update
+#      median, p95, p99 and max of parallel x1/x2/x4, dataflow and concurrent
+#      (every 10th update, design-point sizes only), the workload counters'
+#      cost (640x480) and the keyframe creation times;
+#   2. the real-time replay (scripts/replay_latency.py): a rendered 30 fps
+#      640x480 bag replayed at rate 1.0 through launch/replay.launch at 2
+#      threads with every output subscribed, with the default parameters and
+#      with ~model_hardware_time off (the cycle simulation runs on the node's
+#      thread after every update).
+# Prints the markdown tables and writes them to OUT/benchmark.md (default
+# OUT = $FDM_WS/benchmark). Run it on an idle machine: it measures wall time.
+# About 5-8 minutes on 2 idle cores (the build, if needed, not included).
+#
+# usage: scripts/benchmark.sh [OUT]
+#   FDM_BENCH_FRAMES  frames per sequence (default 30)
+#   FDM_BENCH_SIZES   sizes (default "320x240 640x480 752x480 1280x720"; empty: none)
+#   FDM_BENCH_REPLAY  0 skips the replay (default 1)
+#   FDM_BENCH_BUILD   0 skips the build (default 1)
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+out="${1:-$FDM_WS/benchmark}"
+frames="${FDM_BENCH_FRAMES:-30}"
+sizes="${FDM_BENCH_SIZES-320x240 640x480 752x480 1280x720}"
+mkdir -p "$out"
+out="$(cd "$out" && pwd)"
+
+if [ "${FDM_BENCH_BUILD:-1}" != "0" ]; then
+  fdm_install_deps
+  fdm_build benchmark_map_update render_dataset tum_to_bag mapping_node
+fi
+bin="$FDM_WS/devel/lib/fpga_depth_mapper"
+for b in benchmark_map_update render_dataset tum_to_bag mapping_node; do
+  [ -x "$bin/$b" ] || { fdm_log "error: $bin/$b is missing (build it or unset FDM_BENCH_BUILD)"; exit 1; }
+done
+start=$(date +%s)
+md="$out/benchmark.md"
+{
+  echo "# benchmark.sh, $(date -u '+%Y-%m-%d %H:%M UTC')"
+  echo
+  echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')," \
+       "load average at the start: $(cut -d' ' -f1-3 /proc/loadavg); commit $(git -C "$FDM_REPO" rev-parse --short HEAD)."
+  echo
+  echo "## Per update (rendered room sequence, $frames frames, poses given)"
+  echo
+} > "$md"
+
+for size in $sizes; do
+  w="${size%x*}"; h="${size#*x}"
+  seq="$out/room_${size}"
+  if [ ! -f "$seq/rgb.txt" ]; then
+    fdm_log "rendering room ${size}, $frames frames"
+    rm -rf "$seq"
+    "$bin/render_dataset" --scene room --frames "$frames" --width "$w" --height "$h" \
+      --threads "$(nproc)" --out "$seq" > "$out/render_${size}.log" 2>&1
+  fi
+  counters=()
+  if [ "$size" = "640x480" ]; then counters=(--counters); fi
+  fdm_log "sequence benchmark ${size}"
+  "$bin/benchmark_map_update" --sequence --dataset "$seq" --frames "$frames" \
+    --threads-list 1,2,4 --modes parallel,dataflow,concurrent --slow-every 10 "${counters[@]}" \
+    --label "$size" --markdown "$out/sequence_${size}.md" 2> "$out/sequence_${size}.log"
+  cat "$out/sequence_${size}.md" >> "$md"
+  echo >> "$md"
+done
+
+if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
+  # 60 frames at 30 fps, 640x480, stamps from 1700000000 s (ROS time 0 is "no time").
+  bag="$out/room_640x480_60.bag"
+  if [ ! -f "$bag" ]; then
+    fdm_log "rendering the replay bag (room 640x480, 60 frames, 30 fps)"
+    tmp="$out/replay_seq"
+    rm -rf "$tmp"
+    "$bin/render_dataset" --scene room --frames 60 --fps 30 --start-time 1700000000 \
+      --threads "$(nproc)" --out "$tmp" > "$out/render_replay.log" 2>&1
+    "$bin/tum_to_bag" --dataset "$tmp" --out "$bag" >> "$out/render_replay.log" 2>&1
+  fi
+  # shellcheck disable=SC1091
+  set +u; source "$FDM_WS/devel/setup.bash"; set -u
+  {
+    echo "## Real-time replay (room 640x480, 60 frames at 30 fps, rate 1.0, 2 threads, all outputs subscribed)"
+    echo
+  } >> "$md"
+  fdm_log "replay, default parameters"
+  python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$bag" --threads 2 --rate 1.0 \
+    --label "defaults" --markdown "$out/replay_default.md" > "$out/replay_default.log" 2>&1 \
+    || { fdm_log "replay failed: $out/replay_default.log"; tail -20 "$out/replay_default.log" >&2; }
+  fdm_log "replay, ~model_hardware_time false"
+  python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$bag" --threads 2 --rate 1.0 \
+    --param model_hardware_time=false --label "model_hardware_time false" \
+    --markdown "$out/replay_nomodel.md" > "$out/replay_nomodel.log" 2>&1 \
+    || { fdm_log "replay failed: $out/replay_nomodel.log"; tail -20 "$out/replay_nomodel.log" >&2; }
+  for f in "$out/replay_default.md" "$out/replay_nomodel.md"; do
+    [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
+  done
+fi
+
+echo "Total benchmark time: $(( $(date +%s) - start )) s." >> "$md"
+cat "$md"
+fdm_log "tables written to $md"

@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+# Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+"""Real-time figure of the node: replays a bag through launch/replay.launch
+with every output of the node subscribed and measures
+
+  - the share of the bag's frames the node mapped (a MappingStats message
+    with mapped = true for the frame's stamp; the first frame of a sequence
+    and the frames that become keyframes are processed but not "mapped") and
+    the share it processed at all (any MappingStats for the stamp; the rest
+    were dropped by the node's queue of one);
+  - the latency from the image to the frame's outputs: wall time from this
+    listener receiving the image to it receiving the frame's MappingStats
+    (published after depth, points, keyframe of that frame), mean, p99, max;
+    beside it the node's own latency_ms (image stamp to publication, in the
+    replay's simulated time, 10 ms clock granularity).
+
+Standard library, rospy and rosbag only (no numpy). Needs a sourced
+workspace (devel/setup.bash) for the fpga_depth_mapper messages.
+
+usage: replay_latency.py --bag BAG [--threads 2] [--rate 1.0]
+                         [--param NAME=VALUE ...] [--label TEXT] [--markdown FILE]
+"""
+import argparse
+import math
+import os
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import rosbag
+import rosgraph
+import rospkg
+import rospy
+from rospy.msg import AnyMsg
+
+NODE = "/mapping_node"
+IMAGE_TOPIC = "/camera/image_raw"
+
+
+def header_stamp(raw):
+    """Stamp of a serialized message whose first field is a std_msgs/Header."""
+    _seq, secs, nsecs = struct.unpack_from("<III", raw, 0)
+    return secs * 1000000000 + nsecs
+
+
+def percentile(values, q):
+    """Nearest-rank percentile, q in (0, 1]."""
+    v = sorted(values)
+    rank = max(1, min(len(v), int(math.ceil(q * len(v)))))
+    return v[rank - 1]
+
+
+class Listener:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.image_wall = {}    # stamp -> wall time the image arrived
+        self.stats_wall = {}    # stamp -> (wall time, mapped, node latency ms)
+        self.output_counts = {}
+        self.subscribers = []
+
+    def on_image(self, msg):
+        now = time.monotonic()
+        with self.lock:
+            self.image_wall.setdefault(header_stamp(msg._buff), now)
+
+    def on_stats(self, msg):
+        now = time.monotonic()
+        stamp = msg.header.stamp.to_nsec()
+        with self.lock:
+            self.stats_wall.setdefault(stamp, (now, bool(msg.mapped), float(msg.latency_ms)))
+
+    def on_output(self, topic):
+        def callback(_msg):
+            with self.lock:
+                self.output_counts[topic] = self.output_counts.get(topic, 0) + 1
+        return callback
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--bag", required=True)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--rate", type=float, default=1.0)
+    ap.add_argument("--delay", type=float, default=5.0,
+                    help="s between the node's start and the bag's first message")
+    ap.add_argument("--param", action="append", default=[],
+                    help="extra ~parameter of the node, NAME=VALUE (YAML value)")
+    ap.add_argument("--label", default="")
+    ap.add_argument("--markdown", default="")
+    args = ap.parse_args()
+
+    # A master of our own on a free port: never another session's roscore.
+    with socket.socket() as sock:
+        sock.bind(("localhost", 0))
+        port = sock.getsockname()[1]
+    os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
+
+    bag = rosbag.Bag(args.bag)
+    bag_images = bag.get_message_count(topic_filters=[IMAGE_TOPIC])
+    info = bag.get_type_and_topic_info().topics.get(IMAGE_TOPIC)
+    bag.close()
+    if bag_images == 0:
+        sys.exit("replay_latency: %s has no %s messages" % (args.bag, IMAGE_TOPIC))
+    fps = info.frequency if info and info.frequency else float("nan")
+
+    package = rospkg.RosPack().get_path("fpga_depth_mapper")
+    params = os.path.join(package, "config", "mapping.yaml")
+    tmp = None
+    if args.param:
+        tmp = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
+        with open(params) as f:
+            tmp.write(f.read() + "\n")
+        for p in args.param:
+            name, _, value = p.partition("=")
+            if not name or not value:
+                sys.exit("replay_latency: --param needs NAME=VALUE, got '%s'" % p)
+            tmp.write("%s: %s\n" % (name, value))
+        tmp.close()
+        params = tmp.name
+
+    cmd = ["roslaunch", "-p", str(port), "fpga_depth_mapper", "replay.launch", "bag:=" + os.path.abspath(args.bag),
+           "threads:=%d" % args.threads, "rate:=%g" % args.rate, "delay:=%g" % args.delay,
+           "backend:=emulation", "params:=" + params]
+    log = open(os.path.join(tempfile.gettempdir(), "replay_latency_roslaunch.log"), "w")
+    launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    listener = Listener()
+    try:
+        deadline = time.monotonic() + 30
+        while not rosgraph.is_master_online():
+            if launch.poll() is not None or time.monotonic() > deadline:
+                sys.exit("replay_latency: roslaunch did not bring up a master (log: %s)" % log.name)
+            time.sleep(0.1)
+        from fpga_depth_mapper.msg import MappingStats  # needs the sourced workspace
+        rospy.init_node("replay_latency", anonymous=True, disable_signals=True)
+        listener.subscribers.append(
+            rospy.Subscriber(IMAGE_TOPIC, AnyMsg, listener.on_image, tcp_nodelay=True,
+                             queue_size=100))
+        listener.subscribers.append(
+            rospy.Subscriber(NODE + "/stats", MappingStats, listener.on_stats, tcp_nodelay=True,
+                             queue_size=100))
+        # Every other output of the node, as it appears (AnyMsg: no
+        # deserialization here, but the node serializes and sends each one).
+        subscribed = {NODE + "/stats"}
+        while launch.poll() is None:
+            try:
+                topics = rospy.get_published_topics(NODE)
+            except Exception:  # master going down at the end
+                topics = []
+            for topic, _type in topics:
+                if topic not in subscribed:
+                    subscribed.add(topic)
+                    listener.subscribers.append(
+                        rospy.Subscriber(topic, AnyMsg, listener.on_output(topic),
+                                         tcp_nodelay=True, queue_size=10))
+            time.sleep(0.2)
+    finally:
+        if launch.poll() is None:
+            os.killpg(launch.pid, signal.SIGINT)
+            launch.wait(timeout=30)
+        log.close()
+        if tmp is not None:
+            os.unlink(tmp.name)
+
+    with listener.lock:
+        images = dict(listener.image_wall)
+        stats = dict(listener.stats_wall)
+        outputs = dict(listener.output_counts)
+    processed = len(stats)
+    mapped = sum(1 for v in stats.values() if v[1])
+    lat = [(stats[s][0] - images[s]) * 1e3 for s in stats if s in images]
+    node_lat = [v[2] for v in stats.values()]
+    label = args.label or os.path.basename(args.bag)
+    lines = [
+        "| run | frames in bag | images received | processed | mapped | mapped share "
+        "| latency mean ms | latency p99 ms | latency max ms | node latency_ms mean / p99 |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    if lat:
+        lines.append(
+            "| %s | %d (%.0f fps, rate %g, %d threads) | %d | %d | %d | %.1f %% | %.1f | %.1f | %.1f "
+            "| %.1f / %.1f |" % (
+                label, bag_images, fps, args.rate, args.threads, len(images), processed, mapped,
+                100.0 * mapped / bag_images, sum(lat) / len(lat), percentile(lat, 0.99), max(lat),
+                sum(node_lat) / len(node_lat), percentile(node_lat, 0.99)))
+    else:
+        lines.append("| %s | %d | %d | %d | %d | %.1f %% | - | - | - | - |" % (
+            label, bag_images, len(images), processed, mapped, 100.0 * mapped / bag_images))
+    text = "\n".join(lines) + "\n\nOutputs received: " + ", ".join(
+        "%s %d" % (t, n) for t, n in sorted(outputs.items())) + "\n"
+    print(text)
+    if args.markdown:
+        with open(args.markdown, "w") as f:
+            f.write(text)
+    if not stats:
+        sys.exit("replay_latency: no MappingStats received (roslaunch log: %s)" % log.name)
+
+
+if __name__ == "__main__":
+    main()
