@@ -27,12 +27,14 @@
   <depend>image_transport</depend>
   <depend>image_geometry</depend>
   <depend>message_filters</depend>
+  <depend>nav_msgs</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
+  <build_depend>libcli11-dev</build_depend>
 
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>

@@ -10,7 +10,7 @@
 // byte-identical to the dataflow emulation's.
 //
 //   benchmark_map_update --dataset DIR [--frame N=20] [--repeats R=5]
-//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]
+//       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE] [--datapath float|fixed]
 //
 // With --sequence it times every map update of the sequence instead: the
 // mapper runs the whole dataset once; each update's request goes to every
@@ -23,7 +23,8 @@
 //
 //   benchmark_map_update --sequence --dataset DIR [--frames N] [--threads-list 1,2,4]
 //       [--modes parallel,dataflow,concurrent] [--slow-every K=10] [--counters]
-//       [--label NAME] [--markdown FILE]
+//       [--label NAME] [--markdown FILE] [--datapath float|fixed]
+
 
 #include <algorithm>
 #include <cmath>
@@ -38,12 +39,14 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/cycle_simulation.h"
-#include "fpga_depth_mapper/scan_workload.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/param_domain.h"
+#include "fpga_depth_mapper/scan_workload.h"
 
 namespace {
 
@@ -97,6 +100,7 @@ struct Args {
   int frame = 20, repeats = 5;
   std::vector<int> threads = {1, 2, 4};
   bool device_model = true;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
   // --sequence
   bool sequence = false;
   int frames = 0;  // 0 = all
@@ -106,95 +110,51 @@ struct Args {
   std::string label;
 };
 
-const char kUsage[] =
-    "usage: benchmark_map_update --dataset DIR [--frame N] [--repeats R]\n"
-    "       [--threads-list 1,2,4] [--no-device-model] [--markdown FILE]\n"
-    "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map\n"
-    "update (default 20), records that update and times it R times (default 5)\n"
-    "on the dataflow emulation, the concurrent emulation (one thread per dataflow\n"
-    "process, bounded FIFOs), the parallel emulation at each thread count and\n"
-    "the device model; checks that all outputs are byte-identical.\n"
-    "\n"
-    "       benchmark_map_update --sequence --dataset DIR [--frames N]\n"
-    "       [--threads-list 1,2,4] [--modes parallel,dataflow,concurrent]\n"
-    "       [--slow-every K] [--counters] [--label NAME] [--markdown FILE]\n"
-    "Times every map update of the sequence (first N frames) on each\n"
-    "configuration: parallel at each thread count; dataflow and concurrent on\n"
-    "every K-th update (default 10) and only at sizes up to the design point;\n"
-    "--counters adds parallel with the per-point workload counters on (at the\n"
-    "second thread count, or the first). Prints median, p95, p99 and max per\n"
-    "update and the keyframe creation times; outputs are checked byte-identical.\n";
-
-[[noreturn]] void Usage(const std::string& error) {
-  std::cerr << "error: " << error << "\n" << kUsage;
-  std::exit(2);
-}
-
-int ParsePositive(const std::string& flag, const std::string& value) {
-  try {
-    size_t used = 0;
-    const int v = std::stoi(value, &used);
-    if (used == value.size() && v > 0) return v;
-  } catch (const std::exception&) {
-  }
-  Usage(flag + " needs a positive integer, got '" + value + "'");
-}
-
-Args ParseArgs(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string f = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) Usage(f + " needs a value");
-      return argv[++i];
-    };
-    if (f == "--help" || f == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (f == "--dataset") {
-      a.dataset = value();
-    } else if (f == "--frame") {
-      a.frame = ParsePositive(f, value());
-    } else if (f == "--repeats") {
-      a.repeats = ParsePositive(f, value());
-    } else if (f == "--threads-list") {
-      a.threads.clear();
-      std::stringstream s(value());
-      std::string item;
-      while (std::getline(s, item, ',')) a.threads.push_back(ParsePositive(f, item));
-    } else if (f == "--no-device-model") {
-      a.device_model = false;
-    } else if (f == "--markdown") {
-      a.markdown = value();
-    } else if (f == "--sequence") {
-      a.sequence = true;
-    } else if (f == "--frames") {
-      a.frames = ParsePositive(f, value());
-    } else if (f == "--modes") {
-      a.modes.clear();
-      std::stringstream s(value());
-      std::string item;
-      while (std::getline(s, item, ',')) {
-        try {
-          fdm::ParseEmulationMode(item);
-        } catch (const std::invalid_argument& e) {
-          Usage(e.what());
-        }
-        a.modes.push_back(item);
-      }
-    } else if (f == "--slow-every") {
-      a.slow_every = ParsePositive(f, value());
-    } else if (f == "--counters") {
-      a.counters = true;
-    } else if (f == "--label") {
-      a.label = value();
-    } else {
-      Usage("unknown flag '" + f + "'");
-    }
-  }
-  if (a.dataset.empty()) Usage("--dataset is required");
-  return a;
+// The command line into `a`.
+void AddFlags(CLI::App& app, Args* a) {
+  app.add_option("--dataset", a->dataset, "TUM-layout dataset")->required()->type_name("DIR");
+  app.add_option("--frame", a->frame, "the map update recorded and timed")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_option("--repeats", a->repeats, "timed runs per backend")
+      ->type_name("R")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_option("--threads-list", a->threads, "thread counts of the parallel emulation")
+      ->type_name("1,2,4")
+      ->delimiter(',')
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false)
+      ->check(CLI::Range(1, 1 << 16));
+  app.add_flag(
+      "--no-device-model", [a](int64_t) { a->device_model = false; },
+      "do not time the device model");
+  app.add_option("--markdown", a->markdown, "the table as Markdown")->type_name("FILE");
+  fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
+                      "the kernel's arithmetic of the recorded update", "float")
+      ->type_name("float|fixed");
+  app.add_flag("--sequence", a->sequence,
+               "time every map update of the sequence instead of one (median, p95, p99, max; "
+               "keyframe creation times)");
+  app.add_option("--frames", a->frames, "--sequence: the first N frames (default all)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_option("--modes", a->modes,
+                 "--sequence: emulation modes; dataflow and concurrent run every K-th update and "
+                 "only at sizes up to the design point")
+      ->type_name("parallel,dataflow,concurrent")
+      ->delimiter(',')
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false)
+      ->check(CLI::IsMember({"parallel", "dataflow", "concurrent"}));
+  app.add_option("--slow-every", a->slow_every,
+                 "--sequence: dataflow and concurrent time every K-th update")
+      ->type_name("K")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_flag("--counters", a->counters,
+               "--sequence: also time parallel with the per-point workload counters on (at the "
+               "second thread count, or the first)");
+  app.add_option("--label", a->label, "--sequence: the size column (default WxH)")
+      ->type_name("NAME");
 }
 
 struct Timing {
@@ -237,7 +197,6 @@ Timing TimeBackend(const std::string& name, fdm::MapUpdateBackend& backend,
   t.min_ms = *std::min_element(ms.begin(), ms.end());
   return t;
 }
-
 
 // ---- --sequence ----
 
@@ -308,7 +267,7 @@ class SequenceBackend : public fdm::MapUpdateBackend {
   std::vector<fdm::MapPoint> scratch_;
 };
 
-int RunSequence(const Args& args) {
+fdm::cli::ExitCode RunSequence(const Args& args) {
   fdm::TumDataset dataset(args.dataset);
   const fdm::PinholeCamera& camera = dataset.camera();
   const bool fits_design_point =
@@ -348,7 +307,9 @@ int RunSequence(const Args& args) {
   }
 
   auto backend = std::make_shared<SequenceBackend>(&configs, args.slow_every);
-  fdm::DepthMapper mapper(camera, fdm::MappingOptions{}, backend);
+  fdm::MappingOptions mapping;
+  fdm::SetDatapath(args.datapath, &mapping.params);
+  fdm::DepthMapper mapper(camera, mapping, backend);
   std::vector<double> keyframe_ms;
   int n = static_cast<int>(dataset.size());
   if (args.frames > 0) n = std::min(n, args.frames);
@@ -400,23 +361,34 @@ int RunSequence(const Args& args) {
   }
   if (!all_identical) {
     std::cerr << "error: an output differs from the reference configuration's\n";
-    return 1;
+    return fdm::cli::kRuntimeError;
   }
-  return 0;
+  return fdm::cli::kOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args args = ParseArgs(argc, argv);
-  try {
+  Args args;
+  auto app = fdm::cli::MakeApp(
+      "benchmark_map_update",
+      "Runs the mapper on DIR (TUM layout) with the emulation until its N-th map update, records "
+      "that update and times it R times on the dataflow emulation, the concurrent emulation (one "
+      "thread per dataflow process, bounded FIFOs), the parallel emulation at each thread count "
+      "and the device model; checks that all outputs are byte-identical. With --sequence it times "
+      "every map update of the sequence on each configuration instead (parallel per thread count; "
+      "dataflow and concurrent every K-th update) and prints median, p95, p99 and max per update "
+      "and the keyframe creation times.");
+  AddFlags(*app, &args);
+  return fdm::cli::Main(*app, argc, argv, [&] {
     if (args.sequence) return RunSequence(args);
     fdm::TumDataset dataset(args.dataset);
     // 1. Run the mapper up to the recorded update.
     auto recorder = std::make_shared<RecordingBackend>(
-        std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0),
-        args.frame - 1);
-    fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions{}, recorder);
+        std::make_shared<fdm::EmulationBackend>(fdm::EmulationMode::kParallel, 0), args.frame - 1);
+    fdm::MappingOptions mapping;
+    fdm::SetDatapath(args.datapath, &mapping.params);
+    fdm::DepthMapper mapper(dataset.camera(), mapping, recorder);
     const int n = static_cast<int>(dataset.size());
     for (int i = 0; i < n && !recorder->recorded().valid; ++i) {
       fdm::Frame f;
@@ -442,17 +414,17 @@ int main(int argc, char** argv) {
 
     // 3. Time every backend.
     std::vector<Timing> timings;
-    timings.push_back(TimeBackend("emulation dataflow", dataflow, request, reference,
-                                  args.repeats));
+    timings.push_back(
+        TimeBackend("emulation dataflow", dataflow, request, reference, args.repeats));
     {
       fdm::EmulationBackend concurrent(fdm::EmulationMode::kConcurrent);
-      timings.push_back(TimeBackend("emulation concurrent", concurrent, request, reference,
-                                    args.repeats));
+      timings.push_back(
+          TimeBackend("emulation concurrent", concurrent, request, reference, args.repeats));
     }
     for (int t : args.threads) {
       fdm::EmulationBackend parallel(fdm::EmulationMode::kParallel, t);
-      timings.push_back(TimeBackend("emulation parallel x" + std::to_string(t), parallel,
-                                    request, reference, args.repeats));
+      timings.push_back(TimeBackend("emulation parallel x" + std::to_string(t), parallel, request,
+                                    reference, args.repeats));
     }
     if (args.device_model) {
       fdm::BackendOptions o;
@@ -494,12 +466,9 @@ int main(int argc, char** argv) {
     for (const Timing& t : timings) {
       if (!t.identical) {
         std::cerr << "error: " << t.name << " output differs from the dataflow emulation\n";
-        return 1;
+        return fdm::cli::kRuntimeError;
       }
     }
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "benchmark_map_update: " << e.what() << "\n";
-    return 1;
-  }
+    return fdm::cli::kOk;
+  });
 }

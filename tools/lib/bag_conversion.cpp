@@ -19,10 +19,13 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <opencv2/imgcodecs.hpp>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include "cli.h"
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/pose.h"
 
@@ -53,37 +56,13 @@ ros::Time RecordTime(const ros::Time& stamp) { return std::max(stamp, ros::TIME_
 
 }  // namespace
 
-bool SetTopicFlag(const std::string& flag, const std::string& value, BagTopics* topics) {
-  std::string* field = nullptr;
-  if (flag == "--frame-id") field = &topics->frame_id;
-  if (flag == "--world-frame") field = &topics->world_frame;
-  if (flag == "--image-topic") field = &topics->image;
-  if (flag == "--camera-info-topic") field = &topics->camera_info;
-  if (flag == "--depth-topic") field = &topics->depth;
-  if (flag == "--tf-topic") field = &topics->tf;
-  if (!field) return false;
-  *field = value;
-  return true;
-}
-
-std::string TopicFlagsUsage() {
-  const BagTopics d;
-  return "  --frame-id F           camera optical frame (default " + d.frame_id +
-         ")\n"
-         "  --world-frame W        world frame (default " +
-         d.world_frame +
-         ")\n"
-         "  --image-topic T        (default " +
-         d.image +
-         ")\n"
-         "  --camera-info-topic T  (default " +
-         d.camera_info +
-         ")\n"
-         "  --depth-topic T        ground-truth depth (default " +
-         d.depth +
-         ")\n"
-         "  --tf-topic T           (default " +
-         d.tf + ")\n";
+void AddTopicFlags(CLI::App& app, BagTopics* topics) {
+  app.add_option("--frame-id", topics->frame_id, "camera optical frame")->type_name("F");
+  app.add_option("--world-frame", topics->world_frame, "world frame")->type_name("W");
+  app.add_option("--image-topic", topics->image, "image topic")->type_name("T");
+  app.add_option("--camera-info-topic", topics->camera_info, "camera_info topic")->type_name("T");
+  app.add_option("--depth-topic", topics->depth, "ground-truth depth topic")->type_name("T");
+  app.add_option("--tf-topic", topics->tf, "tf topic")->type_name("T");
 }
 
 // ---- camera_info ---------------------------------------------------------
@@ -145,6 +124,12 @@ PinholeCamera FromCameraInfo(const sensor_msgs::CameraInfo& info) {
 
 void ValidateBagCompression(const std::string& name) { ParseCompression(name); }
 
+void ValidateBagImageFormat(const std::string& name) {
+  if (name != "raw" && name != "jpeg" && name != "png") {
+    throw BagOptionError("image format '" + name + "': expected raw, jpeg or png");
+  }
+}
+
 namespace {
 
 ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
@@ -155,6 +140,11 @@ ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
 ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::string& bag_file,
                                   const TumToBagOptions& options) {
   const rosbag::compression::CompressionType compression = ParseCompression(options.compression);
+  ValidateBagImageFormat(options.image_format);
+  if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
+    throw BagOptionError("jpeg quality " + std::to_string(options.jpeg_quality) +
+                         ": expected 1..100");
+  }
   DatasetOptions dataset_options;
   dataset_options.association_tolerance = options.association_tolerance;
   dataset_options.undistort = false;  // raw images; camera_info carries D
@@ -226,7 +216,19 @@ ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
     const ros::Time record = RecordTime(header.stamp);
 
     const cv::Mat grey = dataset.LoadImage(i);
-    bag.write(topics.image, record, *cv_bridge::CvImage(header, "mono8", grey).toImageMsg());
+    if (options.image_format == "raw") {
+      bag.write(topics.image, record, *cv_bridge::CvImage(header, "mono8", grey).toImageMsg());
+    } else {
+      sensor_msgs::CompressedImage c;
+      c.header = header;
+      c.format = "mono8; " + options.image_format + " compressed mono8";
+      std::vector<int> params;
+      if (options.image_format == "jpeg") params = {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality};
+      if (!cv::imencode(options.image_format == "jpeg" ? ".jpg" : ".png", grey, c.data, params)) {
+        Fail(f.image_path, "OpenCV cannot encode it as " + options.image_format);
+      }
+      bag.write(topics.image + "/compressed", record, c);
+    }
 
     info.header = header;
     bag.write(topics.camera_info, record, info);
