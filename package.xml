@@ -34,6 +34,8 @@
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <build_depend>libcli11-dev</build_depend>
+  <depend>yaml-cpp</depend>
+  <depend>libssl-dev</depend>
 
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>

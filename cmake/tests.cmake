@@ -6,7 +6,10 @@
 # rostest files are added in cmake/rostests.cmake.
 # FDM_SOURCE_DIR lets tests find test/data and ../shared/data without
 # environment variables.
-set(FDM_TEST_DEFS FDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# FDM_GOLDEN_LIBCRYPTO: the golden vectors' SHA-256 by libcrypto
+# (test/golden/sha256_libcrypto.h; the HLS testbench keeps its own).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+set(FDM_TEST_DEFS FDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" FDM_GOLDEN_LIBCRYPTO)
 
 function(fdm_add_test_dir dir lib)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/${dir}/*_test.cpp)
@@ -14,7 +17,7 @@ function(fdm_add_test_dir dir lib)
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${dir}_${name} ${src})
     if(TARGET ${dir}_${name})
-      target_link_libraries(${dir}_${name} ${lib})
+      target_link_libraries(${dir}_${name} ${lib} OpenSSL::Crypto)
       target_compile_definitions(${dir}_${name} PRIVATE ${FDM_TEST_DEFS})
       target_include_directories(${dir}_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
     endif()

@@ -29,7 +29,7 @@ FDM_DEB_PACKAGES=(
   librostest-dev python3-rostest python3-rosbag python3-geometry-msgs python3-sensor-msgs python3-tf2-msgs python3-std-srvs python3-diagnostic-msgs
   libopencv-dev libeigen3-dev libgtest-dev googletest catkin-lint
   clang libclang-rt-14-dev
-  libcli11-dev
+  libcli11-dev libyaml-cpp-dev libssl-dev
 )
 
 fdm_log() { printf '\033[1m[fdm]\033[0m %s\n' "$*" >&2; }

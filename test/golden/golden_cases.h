@@ -12,6 +12,9 @@
 // the expected output map and its number of valid points. A changed input
 // hash means the generator changed; a changed output hash means the kernel's
 // arithmetic changed. Regenerate with `tb_map_update --write-manifest FILE`.
+// The hashes are libcrypto's where the build links it (FDM_GOLDEN_LIBCRYPTO),
+// else the self-contained golden/sha256.h's (the HLS testbench); the two
+// agree (test/core/sha256_test.cpp).
 #ifndef FPGA_DEPTH_MAPPER_TEST_GOLDEN_GOLDEN_CASES_H_
 #define FPGA_DEPTH_MAPPER_TEST_GOLDEN_GOLDEN_CASES_H_
 
@@ -23,7 +26,11 @@
 #include <vector>
 
 #include "golden/plane_scene.h"
+#if defined(FDM_GOLDEN_LIBCRYPTO)
+#include "golden/sha256_libcrypto.h"
+#else
 #include "golden/sha256.h"
+#endif
 #include "hw/kernel/map_point.h"
 #include "hw/kernel/param_block.h"
 
@@ -123,8 +130,14 @@ inline Inputs Generate(const CaseSpec& c) {
   return in;
 }
 
+#if defined(FDM_GOLDEN_LIBCRYPTO)
+using GoldenSha256 = LibcryptoSha256;
+#else
+using GoldenSha256 = Sha256;
+#endif
+
 inline std::string InputSha(const Inputs& in) {
-  Sha256 s;
+  GoldenSha256 s;
   s.Update(&in.params, sizeof(ParamBlock));
   s.Update(in.map.data(), in.map.size() * sizeof(MapPoint));
   s.Update(in.keyframe.data(), in.keyframe.size());
@@ -133,7 +146,7 @@ inline std::string InputSha(const Inputs& in) {
 }
 
 inline std::string MapSha(const MapPoint* map, size_t n) {
-  return Sha256::Of(map, n * sizeof(MapPoint));
+  return GoldenSha256::Of(map, n * sizeof(MapPoint));
 }
 
 inline std::string Hex(const void* data, size_t size) {

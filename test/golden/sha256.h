@@ -1,7 +1,10 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 //
 // SHA-256 (FIPS 180-4), header-only and dependency-free, for the golden
-// vectors (test/golden) and the HLS C-simulation testbench (hw/csim).
+// vectors in the HLS C-simulation testbench (hw/csim: Vitis HLS csim and the
+// static ARM cross builds link no libcrypto). Every other build hashes with
+// libcrypto (sha256_libcrypto.h); test/core/sha256_test.cpp checks that the
+// two agree.
 #ifndef FPGA_DEPTH_MAPPER_TEST_GOLDEN_SHA256_H_
 #define FPGA_DEPTH_MAPPER_TEST_GOLDEN_SHA256_H_
 

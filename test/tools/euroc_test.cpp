@@ -155,6 +155,44 @@ TEST_F(EurocTest, SensorYamlWithAndWithoutDirective) {
   }
 }
 
+// sensor.yaml is read by yaml-cpp: any YAML layout of the same keys is
+// accepted (block sequences, flow mappings), and what YAML forbids or the
+// file must not contain is an error naming the file and the line.
+TEST_F(EurocTest, SensorYamlIsFullYaml) {
+  const std::string yaml = SensorYaml(false);
+  std::string block = yaml;
+  const std::string flow = "intrinsics: [12.5, 12.25, 7.75, 5.5]";
+  ASSERT_NE(block.find(flow), std::string::npos);
+  block.replace(block.find(flow), flow.size(),
+                "intrinsics:\n  - 12.5\n  - 12.25\n  - 7.75 # cu\n  - 5.5");
+  const std::string rows = "T_BS:\n  cols: 4\n  rows: 4\n";
+  ASSERT_NE(block.find(rows), std::string::npos);
+  block.replace(block.find(rows), rows.size(), "T_BS:\n  {cols: 4, rows: 4,\n");
+  block.replace(block.find("]\n\n# Camera"), 2, "]}\n");
+  Write(M("cam0/sensor.yaml"), block);
+  const CameraSensor s = ReadCameraSensor(M("cam0/sensor.yaml"));
+  EXPECT_EQ(s.camera.fx, 12.5);
+  EXPECT_EQ(s.camera.cy, 5.5);
+  EXPECT_LT((s.camera_to_body.matrix() - KnownExtrinsic().matrix()).cwiseAbs().maxCoeff(), 1e-12);
+
+  Write(M("cam0/sensor.yaml"), yaml + "rate_hz: 30\n");
+  ExpectError([&] { ReadCameraSensor(M("cam0/sensor.yaml")); },
+              {M("cam0/sensor.yaml") + ":", "duplicate key 'rate_hz'"});
+  Write(M("cam0/sensor.yaml"), "- 1\n- 2\n");
+  ExpectError([&] { ReadCameraSensor(M("cam0/sensor.yaml")); },
+              {M("cam0/sensor.yaml") + ":1: ", "expected a mapping"});
+  Write(M("cam0/sensor.yaml"), "rate_hz: 20\n  resolution: [2, 2]\n");
+  ExpectError([&] { ReadCameraSensor(M("cam0/sensor.yaml")); },
+              {M("cam0/sensor.yaml") + ":2: ", "not valid YAML"});
+  std::string nested = yaml;
+  nested.replace(nested.find(flow), flow.size(), "intrinsics: [12.5, [12.25], 7.75, 5.5]");
+  Write(M("cam0/sensor.yaml"), nested);
+  ExpectError([&] { ReadCameraSensor(M("cam0/sensor.yaml")); },
+              {M("cam0/sensor.yaml") + ":18: ", "intrinsics must be a sequence of numbers"});
+  Write(M("cam0/sensor.yaml"), "");
+  ExpectError([&] { ReadCameraSensor(M("cam0/sensor.yaml")); }, {"missing key 'T_BS.data'"});
+}
+
 TEST_F(EurocTest, ComposedPosesAreInterpolatedBodyTimesExtrinsic) {
   WriteSequence(true);
   const std::string out = dir_ + "/tum";
@@ -251,7 +289,7 @@ TEST_F(EurocTest, BadInputNamesFileAndLine) {
               {M("cam0/sensor.yaml") + ":4: ", "expected 'key: value'"});
   Write(M("cam0/sensor.yaml"), "T_BS:\n  data: [1, 0, 0,\n");
   ExpectError([&] { ReadCameraSensor(M("cam0/sensor.yaml")); },
-              {M("cam0/sensor.yaml") + ":2: ", "unterminated"});
+              {M("cam0/sensor.yaml") + ":3: ", "not valid YAML", "end of sequence flow"});
 
   Write(M("cam0/data.csv"), "#timestamp [ns],filename\n100,a.png\n100,b.png\n");
   ExpectError([&] { ReadImageList(M("cam0/data.csv")); },

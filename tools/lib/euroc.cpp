@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
 #include <opencv2/imgcodecs.hpp>
 
 namespace fdm {
@@ -30,17 +31,6 @@ std::string Trim(const std::string& s) {
   if (b == std::string::npos) return "";
   const size_t e = s.find_last_not_of(" \t\r\n");
   return s.substr(b, e - b + 1);
-}
-
-std::string StripComment(const std::string& s) {
-  const size_t h = s.find('#');
-  return h == std::string::npos ? s : s.substr(0, h);
-}
-
-int Indent(const std::string& s) {
-  int n = 0;
-  while (n < static_cast<int>(s.size()) && (s[n] == ' ' || s[n] == '\t')) ++n;
-  return n;
 }
 
 double ParseDouble(const std::string& file, int line, const std::string& text,
@@ -89,95 +79,102 @@ void ForEachCsvRow(const std::string& file, Row row) {
   if (in.bad()) FailFile(file, "read error");
 }
 
-/// "[a, b, c]" -> numbers; `line` is the line of the key (for messages).
-std::vector<double> ParseSequence(const std::string& file, int line, const std::string& key,
-                                  const std::string& value) {
-  const std::string v = Trim(value);
-  if (v.size() < 2 || v.front() != '[' || v.back() != ']') {
-    Fail(file, line, key + " must be a [ ... ] sequence, got '" + v + "'");
-  }
-  std::vector<double> out;
-  const std::string inner = Trim(v.substr(1, v.size() - 2));
-  if (inner.empty()) return out;
-  for (const std::string& f : SplitCsv(inner)) out.push_back(ParseDouble(file, line, f, key));
-  return out;
-}
-
+/// A value of sensor.yaml and the line (1-based) it starts on.
 struct YamlValue {
-  std::string text;
+  YAML::Node node;
   int line = 0;
 };
 
-std::map<std::string, YamlValue> ParseSimpleYaml(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) FailFile(file, "cannot open file");
-  std::map<std::string, YamlValue> values;
-  std::string text, parent, open_key;
-  int parent_indent = -1, number = 0, open_line = 0;
-  std::string open_value;
-  while (std::getline(in, text)) {
-    ++number;
-    if (!open_key.empty()) {  // continuing a flow sequence
-      open_value += " " + Trim(StripComment(text));
-      if (open_value.find(']') != std::string::npos) {
-        values[open_key] = {Trim(open_value), open_line};
-        open_key.clear();
-      }
-      continue;
+int LineOf(const YAML::Node& node) { return node.Mark().line + 1; }
+
+/// Flattens the mappings of `node` into `values` with dotted keys
+/// ("T_BS.data"); sequences and scalars are leaves.
+void Flatten(const std::string& file, const YAML::Node& node, const std::string& prefix, int depth,
+             std::map<std::string, YamlValue>* values) {
+  constexpr int kMaxDepth = 4;
+  for (const auto& entry : node) {
+    const YAML::Node& key = entry.first;
+    const YAML::Node& value = entry.second;
+    if (!key.IsScalar() || key.Scalar().empty()) {
+      Fail(file, LineOf(key), "expected 'key: value' with a plain key");
     }
-    if (number == 1 && text.rfind("%YAML", 0) == 0) continue;  // directive (any version)
-    const std::string line = StripComment(text);
-    const std::string t = Trim(line);
-    if (t.empty() || t == "---" || t == "...") continue;
-    if (t[0] == '%') Fail(file, number, "unexpected directive '" + t + "'");
-    const size_t colon = t.find(':');
-    if (colon == std::string::npos || colon == 0) {
-      Fail(file, number, "expected 'key: value', got '" + t + "'");
+    const std::string full = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
+    if (values->count(full) != 0) Fail(file, LineOf(key), "duplicate key '" + full + "'");
+    if (value.IsNull()) {
+      Fail(file, LineOf(key), "'" + full + "' has no value (expected 'key: value')");
     }
-    const std::string key = Trim(t.substr(0, colon));
-    const std::string value = Trim(t.substr(colon + 1));
-    const int indent = Indent(line);
-    std::string full;
-    if (indent == 0) {
-      parent.clear();
-      full = key;
-    } else {
-      if (parent.empty() || indent <= parent_indent) {
-        Fail(file, number, "indented key '" + key + "' without a parent key");
-      }
-      full = parent + "." + key;
+    (*values)[full] = {value, LineOf(key)};
+    if (value.IsMap()) {
+      if (depth + 1 >= kMaxDepth) Fail(file, LineOf(key), "'" + full + "' is nested too deeply");
+      Flatten(file, value, full, depth + 1, values);
     }
-    if (values.count(full) != 0) Fail(file, number, "duplicate key '" + full + "'");
-    if (value.empty()) {
-      if (indent != 0)
-        Fail(file, number, "only one level of nesting is supported ('" + full + "')");
-      parent = key;
-      parent_indent = indent;
-      values[full] = {"", number};
-      continue;
-    }
-    if (value[0] == '[' && value.find(']') == std::string::npos) {
-      open_key = full;
-      open_value = value;
-      open_line = number;
-      continue;
-    }
-    values[full] = {value, number};
   }
-  if (!open_key.empty()) Fail(file, open_line, "unterminated sequence for '" + open_key + "'");
+}
+
+/// sensor.yaml parsed with yaml-cpp: a mapping, keys flattened. EuRoC's
+/// files may start with OpenCV's "%YAML:1.0", which is not a YAML
+/// directive; it is dropped (its line kept, so that line numbers hold).
+std::map<std::string, YamlValue> ParseYamlFile(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) FailFile(file, "cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) FailFile(file, "read error");
+  std::string text = buffer.str();
+  constexpr size_t kMaxBytes = 1 << 20;
+  if (text.size() > kMaxBytes) FailFile(file, "larger than 1 MiB: not a sensor.yaml");
+  if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "#");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    Fail(file, e.mark.line + 1, "not valid YAML: " + e.msg);
+  }
+  std::map<std::string, YamlValue> values;
+  if (root.IsNull()) return values;  // empty: every key is missing
+  if (!root.IsMap()) Fail(file, LineOf(root), "expected a mapping of 'key: value' lines");
+  Flatten(file, root, "", 0, &values);
   return values;
+}
+
+/// A scalar's text, a sequence as "[a, b, c]", a mapping as "{...}".
+std::string Text(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  if (node.IsSequence()) {
+    std::string out = "[";
+    for (size_t i = 0; i < node.size(); ++i) out += (i ? ", " : "") + Text(node[i]);
+    return out + "]";
+  }
+  return "{...}";
+}
+
+/// A flow or block sequence of numbers; `line` is the line of the key.
+std::vector<double> ParseSequence(const std::string& file, int line, const std::string& key,
+                                  const YAML::Node& value) {
+  if (!value.IsSequence()) {
+    Fail(file, line, key + " must be a [ ... ] sequence, got '" + Text(value) + "'");
+  }
+  std::vector<double> out;
+  for (const YAML::Node& element : value) {
+    if (!element.IsScalar()) {
+      Fail(file, LineOf(element),
+           key + " must be a sequence of numbers, got '" + Text(element) + "'");
+    }
+    out.push_back(ParseDouble(file, LineOf(element), element.Scalar(), key));
+  }
+  return out;
 }
 
 }  // namespace
 
 std::map<std::string, std::string> ReadSimpleYaml(const std::string& file) {
   std::map<std::string, std::string> out;
-  for (const auto& [key, value] : ParseSimpleYaml(file)) out[key] = value.text;
+  for (const auto& [key, value] : ParseYamlFile(file)) out[key] = Text(value.node);
   return out;
 }
 
 CameraSensor ReadCameraSensor(const std::string& file) {
-  const auto values = ParseSimpleYaml(file);
+  const auto values = ParseYamlFile(file);
   auto line_of = [&](const std::string& key) {
     auto it = values.find(key);
     return it == values.end() ? 0 : it->second.line;
@@ -185,8 +182,9 @@ CameraSensor ReadCameraSensor(const std::string& file) {
   auto get = [&](const std::string& key) {
     auto it = values.find(key);
     if (it == values.end()) FailFile(file, "missing key '" + key + "'");
-    return it->second.text;
+    return it->second.node;
   };
+  auto text = [&](const std::string& key) { return Text(get(key)); };
   auto seq = [&](const std::string& key, size_t n_min, size_t n_max) {
     const int line = line_of(key);
     std::vector<double> v = ParseSequence(file, line, key, get(key));
@@ -201,10 +199,10 @@ CameraSensor ReadCameraSensor(const std::string& file) {
 
   CameraSensor s;
   const std::vector<double> t = seq("T_BS.data", 16, 16);
-  if (values.count("T_BS.rows") && values.at("T_BS.rows").text != "4") {
+  if (values.count("T_BS.rows") && text("T_BS.rows") != "4") {
     Fail(file, line_of("T_BS.rows"), "T_BS.rows must be 4");
   }
-  if (values.count("T_BS.cols") && values.at("T_BS.cols").text != "4") {
+  if (values.count("T_BS.cols") && text("T_BS.cols") != "4") {
     Fail(file, line_of("T_BS.cols"), "T_BS.cols must be 4");
   }
   Eigen::Matrix4d m;
@@ -235,7 +233,7 @@ CameraSensor ReadCameraSensor(const std::string& file) {
   s.camera.width = static_cast<int>(res[0]);
   s.camera.height = static_cast<int>(res[1]);
   const std::string model =
-      values.count("distortion_model") ? values.at("distortion_model").text : "radial-tangential";
+      values.count("distortion_model") ? text("distortion_model") : "radial-tangential";
   if (model != "radial-tangential" && model != "radtan" && model != "plumb_bob") {
     Fail(file, line_of("distortion_model"),
          "unsupported distortion_model '" + model + "' (only radial-tangential)");
@@ -243,7 +241,7 @@ CameraSensor ReadCameraSensor(const std::string& file) {
   const std::vector<double> d = seq("distortion_coefficients", 4, 5);
   s.camera.distortion = Distortion{d[0], d[1], d[2], d[3], d.size() == 5 ? d[4] : 0.0};
   if (values.count("rate_hz")) {
-    s.rate_hz = ParseDouble(file, line_of("rate_hz"), values.at("rate_hz").text, "rate_hz");
+    s.rate_hz = ParseDouble(file, line_of("rate_hz"), text("rate_hz"), "rate_hz");
   }
   try {
     s.camera.Validate();

@@ -11,6 +11,7 @@
 // The camera-to-world pose of cam0 at an image stamp is T_WB(t) * T_BS, with
 // T_WB interpolated between the two ground-truth samples around t (linear
 // position, slerp rotation). Errors throw fdm::DatasetError with "file:line: ".
+// sensor.yaml is parsed by yaml-cpp (Debian: libyaml-cpp-dev).
 #ifndef FPGA_DEPTH_MAPPER_TOOLS_LIB_EUROC_H_
 #define FPGA_DEPTH_MAPPER_TOOLS_LIB_EUROC_H_
 
@@ -27,11 +28,11 @@
 namespace fdm {
 namespace euroc {
 
-/// The subset of the EuRoC "simple yaml" used by sensor.yaml: top-level
-/// `key: value` and one level of nested keys (`T_BS: / data: [...]`), flow
-/// sequences that may span lines, `#` comments, and a `%YAML:1.0` directive or
-/// `---` marker (both ignored). Keys are returned dotted ("T_BS.data"), values
-/// as their raw text with sequences kept in brackets.
+/// The keys of a EuRoC yaml file (read with yaml-cpp; OpenCV's leading
+/// "%YAML:1.0" is accepted): a mapping whose nested mappings are flattened to
+/// dotted keys ("T_BS.data"), values as text with sequences as "[a, b, c]".
+/// Errors (not YAML, duplicate keys, keys without a value) name the file and
+/// the line.
 std::map<std::string, std::string> ReadSimpleYaml(const std::string& file);
 
 struct CameraSensor {
