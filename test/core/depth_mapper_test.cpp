@@ -12,48 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "core/plane_frames.h"
 #include "fpga_depth_mapper/emulation_backend.h"
 
 namespace fdm {
 namespace {
-
-constexpr double kPlaneDepth = 2.0;
-
-PinholeCamera TestCamera() {
-  PinholeCamera c;
-  c.fx = c.fy = 100;
-  c.cx = 63.5;
-  c.cy = 47.5;
-  c.width = 128;
-  c.height = 96;
-  return c;
-}
-
-double PlaneTexture(double X, double Y) {
-  return 128 + 50 * std::sin(12 * X) * std::cos(10 * Y) + 35 * std::sin(31 * X + 17 * Y) +
-         20 * std::cos(23 * Y - 7 * X);
-}
-
-// Camera at (x_cam, 0, 0) looking along +z at the plane z = kPlaneDepth,
-// 2x2 supersampled.
-Frame PlaneFrame(const PinholeCamera& c, double timestamp, double x_cam) {
-  Frame f;
-  f.timestamp = timestamp;
-  f.image = cv::Mat(c.height, c.width, CV_8UC1);
-  for (int y = 0; y < c.height; ++y) {
-    for (int x = 0; x < c.width; ++x) {
-      double sum = 0;
-      for (double sy : {-0.25, 0.25})
-        for (double sx : {-0.25, 0.25})
-          sum += PlaneTexture(x_cam + (x + sx - c.cx) / c.fx * kPlaneDepth,
-                              (y + sy - c.cy) / c.fy * kPlaneDepth);
-      f.image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(std::lround(sum / 4));
-    }
-  }
-  f.camera_to_world = Pose::Identity();
-  f.camera_to_world.translation() = Eigen::Vector3d(x_cam, 0, 0);
-  return f;
-}
 
 std::shared_ptr<MapUpdateBackend> Emulation() {
   return std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2);

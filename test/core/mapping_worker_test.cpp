@@ -1,0 +1,253 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// The core side of the node's threads (src/ros/mapping.cpp), driven the way
+// the node drives it, without ROS:
+//   - the worker thread maps frames (DepthMapper::ProcessFrame on the
+//     parallel emulation, its own thread pool) and archives each replaced
+//     keyframe, under the mapper mutex;
+//   - ~save_map takes a snapshot under that mutex (the archive's shared
+//     vertices, the current keyframe) and writes it without the mutex while
+//     the worker goes on mapping: the keyframes it holds must stay immutable;
+//   - ~reset destroys the mapper and clears the archive under the mutex;
+//   - the diagnostics read the counters.
+// Run under ThreadSanitizer by scripts/run_sanitizers.sh (zero reports),
+// and as a plain test. ResetReturnsTheMemory measures the RSS that ~reset
+// gives back (issue: "~reset does not return memory").
+#include <malloc.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/plane_frames.h"
+#include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/keyframe_archive.h"
+#include "fpga_depth_mapper/map_io.h"
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define FDM_SANITIZED_BUILD 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define FDM_SANITIZED_BUILD 1
+#endif
+#endif
+
+namespace fdm {
+namespace {
+
+// The node's map state and its mutex (Mapping::mapper_mutex_).
+struct NodeState {
+  std::mutex mutex;
+  std::unique_ptr<DepthMapper> mapper;
+  KeyframeArchive archive{ArchiveOptions{}};
+  std::shared_ptr<MapUpdateBackend> backend;
+  PinholeCamera camera;
+  MappingOptions options;
+  std::atomic<int> mapped{0}, resets{0}, saves{0};
+  std::atomic<long> saved_points{0};
+
+  // Mapping::ProcessInput: one frame on the worker thread.
+  void Map(const Frame& frame) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!mapper) mapper = std::make_unique<DepthMapper>(camera, options, backend);
+    const FrameResult r = mapper->ProcessFrame(frame);
+    if (r.mapped) ++mapped;
+    if (r.new_keyframe) {
+      const auto all = mapper->all_keyframes();
+      if (all.size() >= 2) archive.Add(*all[all.size() - 2], mapper->camera());
+    }
+  }
+
+  // Mapping::OnSaveMap: the snapshot under the lock, the vertices without it.
+  void Save() {
+    KeyframeArchive::Snapshot snapshot;
+    std::shared_ptr<const Keyframe> current;
+    PinholeCamera cam;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      snapshot = archive.TakeSnapshot();
+      if (mapper) {
+        current = mapper->current_keyframe();
+        cam = mapper->camera();
+      }
+    }
+    std::vector<float> vertices;
+    if (current) {
+      AppendPlyVertices(*current, cam, &vertices);
+      const cv::Mat depth = current->DepthMeters();  // as ~depth publishes it
+      EXPECT_EQ(depth.cols, cam.width);
+    }
+    long floats = static_cast<long>(vertices.size());
+    for (const auto& part : snapshot.parts) floats += static_cast<long>(part->size());
+    saved_points += floats;
+    ++saves;
+  }
+
+  // Mapping::ResetLocked.
+  void Reset() {
+    std::lock_guard<std::mutex> lock(mutex);
+    mapper.reset();
+    archive.Clear();
+    ++resets;
+    malloc_trim(0);
+  }
+};
+
+TEST(MappingWorker, WorkerSaveMapResetAndDiagnosticsRunConcurrently) {
+  NodeState node;
+  node.camera = TestCamera();
+  node.backend = std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2);
+  node.options.init_mode = InitMode::kRandom;
+  node.options.max_keyframes = 2;  // the node's kMapperKeyframes
+  constexpr int kFrames = 36;
+  std::vector<Frame> frames;
+  for (int i = 0; i < kFrames; ++i) {
+    // Far enough apart that keyframes change (archive grows) now and then.
+    frames.push_back(PlaneFrame(node.camera, 1.0 + 0.05 * i, 0.02 * (i % 12)));
+  }
+
+  // The node's single-slot queue: the newest frame wins.
+  std::mutex queue_mutex;
+  std::condition_variable queue_cv;
+  std::unique_ptr<Frame> pending;
+  bool stop = false;
+  std::atomic<int> dropped{0};
+  std::thread worker([&] {
+    while (true) {
+      std::unique_ptr<Frame> f;
+      {
+        std::unique_lock<std::mutex> lock(queue_mutex);
+        queue_cv.wait(lock, [&] { return stop || pending; });
+        if (!pending) return;
+        f = std::move(pending);
+      }
+      try {
+        node.Map(*f);
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "frame at " << f->timestamp << ": " << e.what();
+      }
+    }
+  });
+  std::atomic<bool> done{false};
+  std::thread services([&] {
+    int n = 0;
+    while (!done) {
+      node.Save();
+      if (++n % 4 == 0) node.Reset();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  std::thread diagnostics([&] {
+    long seen = 0;
+    while (!done) {
+      seen += node.mapped + node.resets + node.saves + dropped;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    EXPECT_GE(seen, 0);
+  });
+  // The image callback.
+  for (const Frame& f : frames) {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex);
+      if (pending) ++dropped;
+      pending = std::make_unique<Frame>(f);
+    }
+    queue_cv.notify_one();
+    std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  }
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    stop = true;
+  }
+  queue_cv.notify_all();
+  worker.join();
+  done = true;
+  services.join();
+  diagnostics.join();
+  EXPECT_GT(node.mapped.load(), 0);
+  EXPECT_GT(node.saves.load(), 0);
+  EXPECT_GT(node.resets.load(), 0);
+  EXPECT_GT(dropped.load() + node.mapped.load(), 0);
+}
+
+long RssKb() {
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return -1;
+  long pages = 0, resident = 0;
+  const int n = std::fscanf(f, "%ld %ld", &pages, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * (sysconf(_SC_PAGESIZE) / 1024) : -1;
+}
+
+// A finalized 640x480 keyframe with every point published (the archive's
+// worst case: 20 bytes per point).
+Keyframe DenseKeyframe(const PinholeCamera& c, int id) {
+  Keyframe kf;
+  kf.id = id;
+  kf.timestamp = id;
+  kf.image = cv::Mat(c.height, c.width, CV_8UC1, cv::Scalar(100));
+  kf.camera_to_world = Pose::Identity();
+  MapPoint p{};
+  p.idepth = p.idepth_smoothed = 0.5f + 0.001f * id;
+  p.idepth_var = p.idepth_var_smoothed = 0.01f;
+  p.validity_counter = 10;
+  p.flags = kPointFlagValid;
+  kf.map.assign(static_cast<size_t>(c.width) * c.height, p);
+  return kf;
+}
+
+// ~reset gives the map's memory back: the RSS after the reset returns to
+// within a quarter of what the map had added (the map here adds ~100 MB:
+// 16 archived keyframes of 6 MB and the mapper's own keyframes).
+TEST(MappingWorker, ResetReturnsTheMemory) {
+#ifdef FDM_SANITIZED_BUILD
+  GTEST_SKIP() << "RSS is not meaningful under a sanitizer (quarantine, shadow memory)";
+#endif
+  PinholeCamera c;
+  c.fx = c.fy = 500;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.width = 640;
+  c.height = 480;
+  malloc_trim(0);
+  const long before = RssKb();
+  ASSERT_GT(before, 0);
+
+  NodeState node;
+  node.camera = c;
+  node.backend = std::make_shared<EmulationBackend>(EmulationMode::kDataflow, 1);
+  {
+    std::lock_guard<std::mutex> lock(node.mutex);
+    for (int i = 0; i < 16; ++i) node.archive.Add(DenseKeyframe(c, i), c);
+  }
+  // The mapper's own keyframe: two frames of the plane (a keyframe, one update).
+  node.Map(PlaneFrame(c, 1.0, 0.0));
+  node.Map(PlaneFrame(c, 1.05, 0.01));
+  const long full = RssKb();
+  const long added = full - before;
+  ASSERT_GT(added, 80 * 1024) << "the map added only " << added << " kB";
+
+  node.Reset();
+  const long after = RssKb();
+  const long kept = after - before;
+  std::printf("RSS: before %ld kB, with the map %ld kB (+%ld), after ~reset %ld kB (+%ld)\n",
+              before, full, added, after, kept);
+  EXPECT_LT(kept, added / 4) << "~reset kept " << kept << " of " << added << " kB";
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
