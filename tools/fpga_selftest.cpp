@@ -12,7 +12,7 @@
 //   fpga_selftest [--backend device-model|fpga|emulation] [--manifest FILE]
 //                 [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]
 //                 [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]
-//                 [--inject-fault FAULT]
+//                 [--inject-fault FAULT] [--datapath float|fixed]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -27,6 +27,7 @@
 
 #include "cli.h"
 #include "fpga_depth_mapper/backend_factory.h"
+#include "fpga_depth_mapper/param_domain.h"
 #include "golden/golden_cases.h"
 #include "src/driver/device_model.h"
 #include "src/driver/fpga_backend.h"
@@ -43,6 +44,7 @@ struct Args {
   std::string udmabuf_name = "udmabuf0";
   std::set<std::string> cases;
   std::string fault;
+  std::string datapath;  // empty: the vectors of both datapaths
 };
 
 /// The repository root, from this file's path (tools/fpga_selftest.cpp).
@@ -102,6 +104,13 @@ void AddFlags(CLI::App& app, Args* a) {
                  "see the failure path")
       ->type_name("F")
       ->check(fdm::cli::Checked([](const std::string& f) { fdm::ParseModelFault(f); }));
+  fdm::cli::AddParsed(
+      app, "--datapath", &a->datapath,
+      [](const std::string& d) { return std::string(fdm::DatapathName(fdm::ParseDatapath(d))); },
+      "only the vectors of this datapath (a core synthesized with DATAPATH=fixed runs the fixed "
+      "ones)",
+      "both")
+      ->type_name("float|fixed");
 }
 
 std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* note) {
@@ -162,9 +171,13 @@ int Run(Args args) {
   int failures = 0, run = 0;
   for (const fdm::golden::ManifestEntry& e : entries) {
     if (!args.cases.empty() && !args.cases.count(e.name)) continue;
-    ++run;
     auto spec = std::find_if(specs.begin(), specs.end(),
                              [&e](const fdm::golden::CaseSpec& c) { return e.name == c.name; });
+    if (!args.datapath.empty() && spec != specs.end() &&
+        spec->fixed != (args.datapath == "fixed")) {
+      continue;
+    }
+    ++run;
     std::string verdict, detail;
     double mean_ms = 0, modelled_ms = 0;
     if (spec == specs.end()) {
