@@ -44,6 +44,8 @@ find_package(catkin REQUIRED COMPONENTS ${FDM_CATKIN_COMPONENTS})
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Eigen3 REQUIRED)
 find_package(Threads REQUIRED)
+# The golden vectors' SHA-256 (tests, fpga_selftest): libcrypto.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 add_message_files(FILES Keyframe.msg MappingStats.msg)
 add_service_files(FILES SaveMap.srv)

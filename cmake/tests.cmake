@@ -8,7 +8,6 @@
 # environment variables.
 # FDM_GOLDEN_LIBCRYPTO: the golden vectors' SHA-256 by libcrypto
 # (test/golden/sha256_libcrypto.h; the HLS testbench keeps its own).
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 set(FDM_TEST_DEFS FDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" FDM_GOLDEN_LIBCRYPTO)
 
 function(fdm_add_test_dir dir lib)

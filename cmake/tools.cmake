@@ -24,7 +24,6 @@ endforeach()
 # own includes are relative to test/.
 # Its SHA-256 is libcrypto's (test/golden/sha256_libcrypto.h).
 if(TARGET fpga_selftest)
-  find_package(OpenSSL REQUIRED COMPONENTS Crypto)
   target_include_directories(fpga_selftest PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
   target_compile_definitions(fpga_selftest PRIVATE FDM_GOLDEN_LIBCRYPTO)
   target_link_libraries(fpga_selftest OpenSSL::Crypto)
