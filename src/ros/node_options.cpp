@@ -310,6 +310,11 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "tracker_min_good_per_all", &t.min_good_per_all);
   ReadDouble(pnh, "tracker_min_good_per_all_absmin", &t.min_good_per_all_absmin);
   ReadDouble(pnh, "tracker_min_good_per_good", &t.min_good_per_good);
+  // The tracker (refine / track) runs on as many threads as the emulation,
+  // as in offline_mapper.
+  t.threads = o.backend.threads > 0
+                  ? o.backend.threads
+                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   // The map's bound.
   ReadInt(pnh, "max_keyframes", &o.archive.max_keyframes);
