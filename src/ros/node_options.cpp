@@ -312,9 +312,12 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "tracker_min_good_per_good", &t.min_good_per_good);
   // The tracker (refine / track) runs on as many threads as the emulation,
   // as in offline_mapper.
-  t.threads = o.backend.threads > 0
-                  ? o.backend.threads
-                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Clamped to the tracker's domain: ~threads itself is checked (against
+  // the cores) with the backend's options, which names the parameter.
+  t.threads = std::clamp(o.backend.threads > 0
+                             ? o.backend.threads
+                             : static_cast<int>(std::thread::hardware_concurrency()),
+                         1, 256);
 
   // The map's bound.
   ReadInt(pnh, "max_keyframes", &o.archive.max_keyframes);

@@ -139,10 +139,13 @@ TEST(MappingWorker, WorkerSaveMapResetAndDiagnosticsRunConcurrently) {
   });
   std::atomic<bool> done{false};
   std::thread services([&] {
+    // Every other call resets. The worker holds the mutex for most of the
+    // run and std::mutex is not fair, so under load only a few calls get
+    // through while frames arrive: go on until one reset has run.
     int n = 0;
-    while (!done) {
+    while (!done || node.resets.load() == 0) {
       node.Save();
-      if (++n % 4 == 0) node.Reset();
+      if (n++ % 2 == 0) node.Reset();
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   });
