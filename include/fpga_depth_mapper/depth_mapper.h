@@ -143,7 +143,9 @@ struct FrameResult {
 
 /// Not thread-safe: calls must be serialized. Keyframes handed out
 /// (current_keyframe, all_keyframes) are never modified afterwards: while a
-/// caller holds one, the mapper works on a copy.
+/// caller holds one, the mapper works on a copy. A holder may read it on any
+/// thread without a lock; dropping it (a release) orders those reads before
+/// the mapper reuses its memory.
 class DepthMapper {
  public:
   /// camera: undistorted pinhole of the frames. Throws std::invalid_argument

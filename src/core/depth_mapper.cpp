@@ -19,6 +19,7 @@
 // would on the rescaled keyframe.
 #include "fpga_depth_mapper/depth_mapper.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -183,6 +184,13 @@ struct DepthMapper::Impl {
   std::shared_ptr<MapUpdateBackend> backend;
 
   std::vector<std::shared_ptr<Keyframe>> keyframes;  // oldest first; back() is current
+  // Handed-out references to back() still held (Lease). A holder may read
+  // it on another thread without any lock (~save_map does); its release
+  // store, paired with WritableCurrent's acquire load, orders those reads
+  // before the mapper reuses the map buffer. shared_ptr::use_count() alone
+  // would not: it is a relaxed load (a data race under TSan, and on ARM).
+  std::shared_ptr<std::atomic<int>> current_leases = std::make_shared<std::atomic<int>>(0);
+  std::shared_ptr<const Keyframe> Lease() const;
   std::vector<MapPoint> scratch;                      // second map buffer
   bool has_last = false;
   double last_timestamp = 0;
@@ -228,12 +236,26 @@ struct DepthMapper::Impl {
 
 Keyframe& DepthMapper::Impl::WritableCurrent() {
   std::shared_ptr<Keyframe>& slot = keyframes.back();
-  if (slot.use_count() > 1) slot = std::make_shared<Keyframe>(*slot);
+  if (current_leases->load(std::memory_order_acquire) > 0 || slot.use_count() > 1) {
+    slot = std::make_shared<Keyframe>(*slot);
+    current_leases = std::make_shared<std::atomic<int>>(0);
+  }
   return *slot;
+}
+
+std::shared_ptr<const Keyframe> DepthMapper::Impl::Lease() const {
+  const std::shared_ptr<Keyframe>& slot = keyframes.back();
+  std::shared_ptr<std::atomic<int>> leases = current_leases;
+  leases->fetch_add(1, std::memory_order_relaxed);  // the caller serializes with the mapper
+  return std::shared_ptr<const Keyframe>(
+      slot.get(), [keep = slot, leases = std::move(leases)](const Keyframe*) {
+        leases->fetch_sub(1, std::memory_order_release);
+      });
 }
 
 void DepthMapper::Impl::PushKeyframe(std::shared_ptr<Keyframe> kf) {
   keyframes.push_back(std::move(kf));
+  current_leases = std::make_shared<std::atomic<int>>(0);
   if (options.max_keyframes > 0 && keyframes.size() > static_cast<size_t>(options.max_keyframes)) {
     keyframes.erase(keyframes.begin(),
                     keyframes.end() - static_cast<std::ptrdiff_t>(options.max_keyframes));
@@ -617,6 +639,7 @@ void DepthMapper::Reset() {
   Impl& m = *impl_;
   // Release the memory, not only the contents.
   std::vector<std::shared_ptr<Keyframe>>().swap(m.keyframes);
+  m.current_leases = std::make_shared<std::atomic<int>>(0);
   std::vector<MapPoint>().swap(m.scratch);
   m.has_last = false;
   m.last_timestamp = 0;
@@ -643,11 +666,15 @@ MapUpdateBackend& DepthMapper::backend() { return *impl_->backend; }
 
 std::shared_ptr<const Keyframe> DepthMapper::current_keyframe() const {
   if (impl_->keyframes.empty()) return nullptr;
-  return impl_->keyframes.back();
+  return impl_->Lease();
 }
 
 std::vector<std::shared_ptr<const Keyframe>> DepthMapper::all_keyframes() const {
-  return {impl_->keyframes.begin(), impl_->keyframes.end()};
+  // Only the current keyframe is ever written again: the older ones are
+  // shared as they are.
+  std::vector<std::shared_ptr<const Keyframe>> all(impl_->keyframes.begin(), impl_->keyframes.end());
+  if (!all.empty()) all.back() = impl_->Lease();
+  return all;
 }
 
 }  // namespace fdm

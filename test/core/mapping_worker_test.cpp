@@ -17,7 +17,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
+#include <cstring>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -180,6 +182,53 @@ TEST(MappingWorker, WorkerSaveMapResetAndDiagnosticsRunConcurrently) {
   EXPECT_GT(node.saves.load(), 0);
   EXPECT_GT(node.resets.load(), 0);
   EXPECT_GT(dropped.load() + node.mapped.load(), 0);
+}
+
+// A keyframe handed out (current_keyframe) and read on another thread with
+// no lock, as ~save_map does, is never written again: the mapper copies it
+// while it is held, and reuses its map buffer only after the holder has let
+// go, ordered by the release. The holder here signals with a relaxed flag
+// only, so under TSan nothing but the mapper's own synchronization orders
+// its reads before the updates that reuse the buffer (shared_ptr's
+// use_count() alone did not: a relaxed load; the race CI's TSan run found).
+TEST(MappingWorker, HandedOutKeyframeIsNeverWrittenAndItsBufferReusedOnlyAfterRelease) {
+  const PinholeCamera c = TestCamera();
+  MappingOptions options;
+  options.init_mode = InitMode::kRandom;
+  DepthMapper mapper(c, options, std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2));
+  double t = 1.0;
+  ASSERT_TRUE(mapper.ProcessFrame(PlaneFrame(c, t, 0.0)).new_keyframe);
+
+  // Held across updates: its contents stay as they were.
+  std::shared_ptr<const Keyframe> held = mapper.current_keyframe();
+  const std::vector<MapPoint> at_lease = held->map;
+  for (int i = 1; i <= 2; ++i) {
+    t += 0.05;
+    ASSERT_TRUE(mapper.ProcessFrame(PlaneFrame(c, t, 0.002 * i)).mapped);
+  }
+  ASSERT_EQ(held->map.size(), at_lease.size());
+  EXPECT_EQ(std::memcmp(held->map.data(), at_lease.data(), at_lease.size() * sizeof(MapPoint)), 0)
+      << "the mapper wrote into a keyframe it had handed out";
+  EXPECT_NE(mapper.current_keyframe().get(), held.get()) << "updates went into the held keyframe";
+  held.reset();
+
+  // Read on another thread, released there; the mapper goes on at once.
+  std::atomic<bool> released{false};
+  std::atomic<double> sum{0};
+  std::thread reader([lease = mapper.current_keyframe(), &released, &sum]() mutable {
+    double s = 0;
+    for (const MapPoint& p : lease->map) s += p.idepth;
+    sum.store(s, std::memory_order_relaxed);
+    lease.reset();
+    released.store(true, std::memory_order_relaxed);
+  });
+  while (!released.load(std::memory_order_relaxed)) std::this_thread::yield();
+  for (int i = 3; i <= 5; ++i) {
+    t += 0.05;
+    ASSERT_TRUE(mapper.ProcessFrame(PlaneFrame(c, t, 0.002 * i)).mapped);
+  }
+  reader.join();
+  EXPECT_TRUE(std::isfinite(sum.load()));
 }
 
 long RssKb() {
