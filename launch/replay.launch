@@ -17,6 +17,7 @@
   <arg name="params" default="$(find fpga_depth_mapper)/config/mapping.yaml"/>
   <arg name="pose_mode" default="given" doc="given | refine | track (a bag without /tf: images only)"/>
   <arg name="image_transport" default="raw" doc="raw | compressed (image_topic/compressed)"/>
+  <arg name="launch_prefix" default="" doc="prefix of the node's command, e.g. a profiler (perf record -g)"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -30,6 +31,7 @@
     <arg name="pose_mode" value="$(arg pose_mode)"/>
     <arg name="image_transport" value="$(arg image_transport)"/>
     <arg name="node_name" value="mapping_node"/>
+    <arg name="launch_prefix" value="$(arg launch_prefix)"/>
   </include>
 
   <node pkg="rosbag" type="play" name="rosbag_play" required="true" output="screen"

@@ -5,8 +5,20 @@ string backend              # e.g. emulation/parallel, fpga, device-model
 uint32 keyframe_id
 bool mapped                 # a map update ran on this frame
 float32 update_ms           # host wall time of the map update
-float32 frame_ms            # host wall time of the whole frame (update, keyframe work)
-float32 modelled_hw_ms      # cycle model of the accelerator at its clock
+float32 frame_ms            # host wall time of the mapper on this frame (update, keyframe work, tracking)
+float32 input_ms            # host wall time of the input: image conversion, rectification, downscaling
+float32 pose_ms             # host wall time of the pose lookup (tf2 / pose / odom, waits included)
+float32 publish_ms          # host wall time of building and publishing this frame's outputs
+# The cycle simulation of the accelerator (~model_hardware_time) runs on its
+# own low-priority thread, off the mapping thread, newest update first:
+# modelled_hw_ms is the figure of the latest update simulated so far, that of
+# the frame stamped modelled_hw_stamp (0 before the first and with
+# ~model_hardware_time false). Updates submitted while the simulation was busy
+# with another one are skipped (unmodelled_updates).
+float32 modelled_hw_ms      # cycle model of the accelerator at its clock (of modelled_hw_stamp's update)
+time modelled_hw_stamp      # stamp of the frame whose update modelled_hw_ms is
+uint64 modelled_updates     # updates simulated (total)
+uint64 unmodelled_updates   # updates skipped by the simulation (total)
 uint32 points_scanned       # points with an epipolar scan
 uint32 scan_steps           # total scan steps
 uint32 valid_points         # valid points in the keyframe after the update

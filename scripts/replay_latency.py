@@ -18,7 +18,8 @@ Standard library, rospy and rosbag only (no numpy). Needs a sourced
 workspace (devel/setup.bash) for the fpga_depth_mapper messages.
 
 usage: replay_latency.py --bag BAG [--threads 2] [--rate 1.0]
-                         [--param NAME=VALUE ...] [--label TEXT] [--markdown FILE]
+                         [--param NAME=VALUE ...] [--launch-prefix CMD]
+                         [--label TEXT] [--markdown FILE]
 """
 import argparse
 import math
@@ -60,6 +61,8 @@ class Listener:
         self.lock = threading.Lock()
         self.image_wall = {}    # stamp -> wall time the image arrived
         self.stats_wall = {}    # stamp -> (wall time, mapped, node latency ms)
+        self.stages = []        # per MappingStats: the node's stage times (ms)
+        self.modelled = (0, 0, 0)  # last (modelled_updates, unmodelled_updates, frames with a figure)
         self.output_counts = {}
         self.subscribers = []
 
@@ -73,6 +76,11 @@ class Listener:
         stamp = msg.header.stamp.to_nsec()
         with self.lock:
             self.stats_wall.setdefault(stamp, (now, bool(msg.mapped), float(msg.latency_ms)))
+            self.stages.append({"input": msg.input_ms, "pose": msg.pose_ms,
+                                "mapper": msg.frame_ms, "update": msg.update_ms,
+                                "publish": msg.publish_ms, "mapped": bool(msg.mapped)})
+            self.modelled = (msg.modelled_updates, msg.unmodelled_updates,
+                             self.modelled[2] + (1 if msg.modelled_hw_ms > 0 else 0))
 
     def on_output(self, topic):
         def callback(_msg):
@@ -90,6 +98,9 @@ def main():
                     help="s between the node's start and the bag's first message")
     ap.add_argument("--param", action="append", default=[],
                     help="extra ~parameter of the node, NAME=VALUE (YAML value)")
+    ap.add_argument("--launch-prefix", default="",
+                    help="prefix of the node's command (replay.launch launch_prefix), e.g. "
+                         "'perf record -g -o FILE' to profile the node on the replay")
     ap.add_argument("--label", default="")
     ap.add_argument("--markdown", default="")
     args = ap.parse_args()
@@ -126,6 +137,8 @@ def main():
     cmd = ["roslaunch", "-p", str(port), "fpga_depth_mapper", "replay.launch", "bag:=" + os.path.abspath(args.bag),
            "threads:=%d" % args.threads, "rate:=%g" % args.rate, "delay:=%g" % args.delay,
            "backend:=emulation", "params:=" + params]
+    if args.launch_prefix:
+        cmd.append("launch_prefix:=" + args.launch_prefix)
     log = open(os.path.join(tempfile.gettempdir(), "replay_latency_roslaunch.log"), "w")
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     listener = Listener()
@@ -170,6 +183,8 @@ def main():
         images = dict(listener.image_wall)
         stats = dict(listener.stats_wall)
         outputs = dict(listener.output_counts)
+        stages = list(listener.stages)
+        modelled = listener.modelled
     processed = len(stats)
     mapped = sum(1 for v in stats.values() if v[1])
     lat = [(stats[s][0] - images[s]) * 1e3 for s in stats if s in images]
@@ -190,7 +205,26 @@ def main():
     else:
         lines.append("| %s | %d | %d | %d | %d | %.1f %% | - | - | - | - |" % (
             label, bag_images, len(images), processed, mapped, 100.0 * mapped / bag_images))
-    text = "\n".join(lines) + "\n\nOutputs received: " + ", ".join(
+    # The node's own stage times (~stats: wall time on the mapping thread).
+    lines += ["", "| run | node stage (ms, wall, ~stats) | input | pose | mapper (frame_ms) "
+              "| of it map update (mapped frames) | publish | sum |",
+              "|---|---|---:|---:|---:|---:|---:|---:|"]
+    if stages:
+        def col(name, rows):
+            v = [r[name] for r in rows]
+            return (sum(v) / len(v), percentile(v, 0.99)) if v else (float("nan"), float("nan"))
+        mapped_rows = [r for r in stages if r["mapped"]]
+        sums = [r["input"] + r["pose"] + r["mapper"] + r["publish"] for r in stages]
+        for k, label_k in ((0, "mean"), (1, "p99")):
+            lines.append("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |" % (
+                label, label_k, col("input", stages)[k], col("pose", stages)[k],
+                col("mapper", stages)[k], col("update", mapped_rows)[k],
+                col("publish", stages)[k],
+                (sum(sums) / len(sums)) if k == 0 else percentile(sums, 0.99)))
+    text = "\n".join(lines) + "\n\nCycle simulation (off the mapping thread): %d updates simulated, " \
+        "%d skipped; %d of the %d MappingStats carry a modelled time.\n" % (
+            modelled[0], modelled[1], modelled[2], len(stages))
+    text += "\nOutputs received: " + ", ".join(
         "%s %d" % (t, n) for t, n in sorted(outputs.items())) + "\n"
     print(text)
     if args.markdown:

@@ -25,9 +25,14 @@ struct BackendOptions {
   double timeout_ms = 500.0;          ///< per-update wait before the fallback
   int max_failures = 3;               ///< consecutive failures before staying on the emulation
   bool cross_check = false;           ///< compare every hardware result with the emulation
-  /// Fill MapUpdateResult::modelled_hw_ms from the cycle simulation (CPU
-  /// time of the order of an update; off: 0).
+  /// Fill MapUpdateResult::modelled_hw_ms from the cycle simulation (off:
+  /// 0). It costs ~2.8x the parallel update's instructions, single-threaded
+  /// (BENCHMARKS.md "Profile"), on the calling thread unless deferred.
   bool model_hardware = true;
+  /// With model_hardware: hand the workload out (MapUpdateResult::workload)
+  /// instead of simulating it in Update, for a caller that simulates it on
+  /// another thread (the node). Outputs are the same either way.
+  bool defer_hardware_model = false;
   /// device-model only (soak and fault tests): inject this fault (a
   /// ModelFault name, e.g. "garbage") into every model_fault_every-th update.
   std::string model_fault;

@@ -47,6 +47,12 @@ class EmulationBackend : public MapUpdateBackend {
   /// figure switches it off (0 then). Off, the parallel mode also skips the
   /// per-point workload counters that feed the simulation.
   void set_model_hardware(bool on);
+  /// With the model on: record the workload but do not simulate it; Update
+  /// hands it out in MapUpdateResult::workload (modelled_hw_ms stays 0) so
+  /// that the caller runs ModelledHardwareMs off its real-time path (the
+  /// node: HardwareModelWorker). Same workload, same figure as inline.
+  /// Handed-out workloads are recycled once released. Default off.
+  void set_defer_hardware_model(bool on);
 
  private:
   struct Impl;

@@ -20,6 +20,15 @@ namespace fdm {
 /// finite smoothed inverse depth.
 bool IsPublishedPoint(const MapPoint& p);
 
+/// The published images of a keyframe (CV_32FC1, NaN where unknown) and
+/// the number of published points.
+struct KeyframeImages {
+  cv::Mat depth;     ///< metres (Keyframe::DepthMeters)
+  cv::Mat idepth;    ///< smoothed inverse depth (Keyframe::InverseDepth)
+  cv::Mat variance;  ///< its variance (Keyframe::InverseDepthVariance)
+  int valid = 0;     ///< Keyframe::CountValid
+};
+
 struct Keyframe {
   int id = -1;
   double timestamp = 0;
@@ -41,6 +50,9 @@ struct Keyframe {
   /// Smoothed inverse depth and variance (CV_32FC1, NaN where unknown).
   cv::Mat InverseDepth() const;
   cv::Mat InverseDepthVariance() const;
+  /// The four above in one pass over the map (the node publishes them all
+  /// every frame; each alone reads the whole 24-byte-per-pixel map).
+  KeyframeImages PublishedImages() const;
   /// Mean smoothed inverse depth of the published points (0 if none).
   double ComputeMeanIdepth() const;
 };

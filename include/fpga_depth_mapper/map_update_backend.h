@@ -17,6 +17,8 @@
 
 namespace fdm {
 
+struct ScanWorkload;  // scan_workload.h
+
 /// Inputs of one update. All arrays are params.width * params.height long.
 struct MapUpdateRequest {
   const ParamBlock* params = nullptr;
@@ -29,6 +31,11 @@ struct MapUpdateResult {
   UpdateStats stats{};
   double wall_ms = 0;           ///< host wall time of the update
   double modelled_hw_ms = 0;    ///< cycle model of the accelerator at its clock, 0 if none
+  /// With the cycle simulation deferred (EmulationBackend::
+  /// set_defer_hardware_model, BackendOptions::defer_hardware_model): the
+  /// update's per-point workload, for the caller to run ModelledHardwareMs
+  /// on a thread of its choice (modelled_hw_ms is then 0). Null otherwise.
+  std::shared_ptr<const ScanWorkload> workload;
   bool fell_back = false;       ///< the hardware failed and the emulation redid the update
   std::string backend;          ///< who produced the map ("emulation/dataflow", "fpga", ...)
   std::string note;             ///< what went wrong, if fell_back

@@ -60,6 +60,7 @@ struct EmulationBackend::Impl {
   EmulationMode mode;
   int threads;
   bool model_hardware = true;  // fill modelled_hw_ms from the cycle simulation
+  bool defer_model = false;    // ... or hand the workload out (MapUpdateResult::workload)
   std::mutex mutex;  // one update at a time per backend (the scratch is shared)
   // The parallel mode: its workers, created once, and its scratch, reused
   // across updates (reallocated only when the image size changes).
@@ -74,6 +75,14 @@ struct EmulationBackend::Impl {
   std::vector<UpdateStats> worker_stats;
   std::vector<uint32_t> worker_steps;
   ScanWorkload workload;  // of the last update, for the cycle simulation
+  // Workload buffers handed out with a deferred model, back here once released.
+  struct WorkloadPool {
+    std::mutex mutex;
+    std::vector<std::unique_ptr<ScanWorkload>> free;
+  };
+  std::shared_ptr<WorkloadPool> workload_pool = std::make_shared<WorkloadPool>();
+  // Hands `workload` out and puts a recycled buffer (or an empty one) in its place.
+  std::shared_ptr<const ScanWorkload> HandOutWorkload();
 
   void PrepareParallel(int width, int height);
   void RunParallel(const MapUpdateRequest& r, MapPoint* map_out, UpdateStats* stats);
@@ -105,6 +114,27 @@ constexpr uint32_t EncodeTask(RowPass pass, int row) {
 struct SweepAborted {};  // another worker failed: stop waiting
 
 }  // namespace
+
+std::shared_ptr<const ScanWorkload> EmulationBackend::Impl::HandOutWorkload() {
+  std::unique_ptr<ScanWorkload> buffer;
+  {
+    std::lock_guard<std::mutex> lock(workload_pool->mutex);
+    if (!workload_pool->free.empty()) {
+      buffer = std::move(workload_pool->free.back());
+      workload_pool->free.pop_back();
+    }
+  }
+  if (!buffer) buffer = std::make_unique<ScanWorkload>();
+  std::swap(*buffer, workload);  // the next update records into the recycled vectors
+  std::weak_ptr<WorkloadPool> home = workload_pool;
+  return std::shared_ptr<const ScanWorkload>(buffer.release(), [home](const ScanWorkload* w) {
+    std::unique_ptr<ScanWorkload> owned(const_cast<ScanWorkload*>(w));
+    if (auto pool = home.lock()) {
+      std::lock_guard<std::mutex> lock(pool->mutex);
+      pool->free.push_back(std::move(owned));
+    }
+  });
+}
 
 void EmulationBackend::Impl::PrepareParallel(int width, int height) {
   const size_t n = static_cast<size_t>(width) * height;
@@ -283,13 +313,22 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   if (impl_->mode != EmulationMode::kParallel) {
     impl_->workload = RecordScanWorkload(request, impl_->threads);
   }
-  result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
+  if (impl_->defer_model) {
+    result.workload = impl_->HandOutWorkload();
+  } else {
+    result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
+  }
   return result;
 }
 
 void EmulationBackend::set_model_hardware(bool on) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->model_hardware = on;
+}
+
+void EmulationBackend::set_defer_hardware_model(bool on) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->defer_model = on;
 }
 
 }  // namespace fdm

@@ -62,6 +62,32 @@ cv::Mat Keyframe::InverseDepthVariance() const {
   return PublishedImage(*this, [](const MapPoint& p) { return p.idepth_var_smoothed; });
 }
 
+KeyframeImages Keyframe::PublishedImages() const {
+  CheckMapSize(*this);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  KeyframeImages out;
+  out.depth = cv::Mat(height(), width(), CV_32FC1, cv::Scalar(nan));
+  out.idepth = cv::Mat(height(), width(), CV_32FC1, cv::Scalar(nan));
+  out.variance = cv::Mat(height(), width(), CV_32FC1, cv::Scalar(nan));
+  int valid = 0;
+  for (int y = 0; y < height(); ++y) {
+    float* depth = out.depth.ptr<float>(y);
+    float* idepth = out.idepth.ptr<float>(y);
+    float* variance = out.variance.ptr<float>(y);
+    const MapPoint* points = map.data() + static_cast<size_t>(y) * width();
+    for (int x = 0; x < width(); ++x) {
+      const MapPoint& p = points[x];
+      if (!IsPublishedPoint(p)) continue;
+      depth[x] = 1.0f / p.idepth_smoothed;
+      idepth[x] = p.idepth_smoothed;
+      variance[x] = p.idepth_var_smoothed;
+      ++valid;
+    }
+  }
+  out.valid = valid;
+  return out;
+}
+
 double Keyframe::ComputeMeanIdepth() const {
   CheckMapSize(*this);
   double sum = 0;

@@ -30,6 +30,7 @@ FpgaBackendOptions FpgaOptionsFrom(const BackendOptions& o, const std::string& n
   f.fallback_mode = o.mode;
   f.fallback_threads = o.threads;
   f.model_hardware = o.model_hardware;
+  f.defer_hardware_model = o.defer_hardware_model;
   return f;
 }
 
@@ -67,6 +68,7 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
     if (note) *note = "emulation (" + ToString(options.mode) + ")";
     auto emulation = std::make_shared<EmulationBackend>(options.mode, options.threads);
     emulation->set_model_hardware(options.model_hardware);
+    emulation->set_defer_hardware_model(options.defer_hardware_model);
     return emulation;
   }
   if (b == "device-model") {

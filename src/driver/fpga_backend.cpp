@@ -52,6 +52,7 @@ FpgaBackend::FpgaBackend(std::shared_ptr<DeviceIo> io, std::shared_ptr<DmaMemory
     auto emulation =
         std::make_shared<EmulationBackend>(options_.fallback_mode, options_.fallback_threads);
     emulation->set_model_hardware(options_.model_hardware);
+    emulation->set_defer_hardware_model(options_.defer_hardware_model);
     fallback_ = emulation;
   }
   if (dma_->phys_addr() % kDmaAlignment != 0) {
@@ -244,7 +245,11 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
       // The cycle simulation over the workload the output map shows (the
       // fabric returns no per-point steps: scanned flags and the total steps,
       // scan_workload.h).
-      if (options_.model_hardware) {
+      if (options_.model_hardware && options_.defer_hardware_model) {
+        result.workload = std::make_shared<const ScanWorkload>(ApproximateWorkloadFromMap(
+            static_cast<int>(request.params->width), static_cast<int>(request.params->height),
+            map_out, result.stats));
+      } else if (options_.model_hardware) {
         result.modelled_hw_ms = ModelledHardwareMsFromMap(*request.params, map_out, result.stats);
       }
       result.wall_ms = MsSince(t0);

@@ -48,6 +48,9 @@ struct FpgaBackendOptions {
   EmulationMode fallback_mode = EmulationMode::kParallel;
   int fallback_threads = 0;
   bool model_hardware = true;  ///< modelled_hw_ms from the cycle simulation (off: 0)
+  /// With model_hardware: the workload in MapUpdateResult::workload instead
+  /// of the simulation in Update (BackendOptions::defer_hardware_model).
+  bool defer_hardware_model = false;
 };
 
 struct FpgaCounters {

@@ -145,6 +145,9 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
     }
   }
 
+  if (options_.backend.model_hardware) {
+    hardware_model_ = std::make_unique<HardwareModelWorker>();
+  }
   worker_ = std::thread([this] { WorkerLoop(); });
 
   // Image + camera_info, paired by stamp.
@@ -369,6 +372,8 @@ void Mapping::WorkerLoop() {
 void Mapping::ProcessInput(const Input& input) {
   const std_msgs::Header& header = input.header;
   const double stamp = header.stamp.toSec();
+  StageTimes times;
+  const ros::WallTime input_start = ros::WallTime::now();
 
   cv::Mat mono;
   try {
@@ -422,6 +427,7 @@ void Mapping::ProcessInput(const Input& input) {
   } catch (const std::exception& e) {
     throw FrameRejected(Reject::kImage, e.what());
   }
+  times.input = (ros::WallTime::now() - input_start).toSec() * 1e3;
 
   // Time. A stamp far ahead of the clock is refused: mapped, it would make
   // every later frame look like a jump back, and its transform would make
@@ -477,7 +483,11 @@ void Mapping::ProcessInput(const Input& input) {
   frame.timestamp = stamp;
   frame.image = rectified;
   // track: images only (the pose is ignored).
-  if (mapping_options_.pose_mode != PoseMode::kTrack) frame.camera_to_world = LookupPose(header);
+  if (mapping_options_.pose_mode != PoseMode::kTrack) {
+    const ros::WallTime pose_start = ros::WallTime::now();
+    frame.camera_to_world = LookupPose(header);
+    times.pose = (ros::WallTime::now() - pose_start).toSec() * 1e3;
+  }
 
   if (!mapper_) {
     mapper_ = std::make_unique<DepthMapper>(mapping_camera_, mapping_options_, backend_);
@@ -503,7 +513,13 @@ void Mapping::ProcessInput(const Input& input) {
   } catch (const std::exception& e) {
     throw FrameRejected(Reject::kMapping, e.what());
   }
-  const double update_wall_ms = (ros::WallTime::now() - start).toSec() * 1e3;
+  times.mapper = (ros::WallTime::now() - start).toSec() * 1e3;
+  // The cycle simulation of this update, on its own thread (the backend
+  // handed the workload out instead of simulating it here).
+  if (hardware_model_ && result.update.workload) {
+    hardware_model_->Submit(stamp, std::move(result.update.workload));
+  }
+  result.update.workload.reset();
   last_stamp_ = stamp;
   have_last_stamp_ = true;
   ReportPoseOutcome(header, result);
@@ -525,7 +541,7 @@ void Mapping::ProcessInput(const Input& input) {
       keyframe_headers_.erase(keyframe_headers_.begin());
     }
   }
-  PublishOutputs(input, result, update_wall_ms);
+  PublishOutputs(input, result, times);
 }
 
 void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result) {
@@ -671,16 +687,25 @@ std_msgs::Header Mapping::KeyframeHeader(const Keyframe& keyframe) const {
 }
 
 void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
-                             double update_wall_ms) {
+                             const StageTimes& times) {
+  const ros::WallTime publish_start = ros::WallTime::now();
   const PinholeCamera& camera = mapper_->camera();
   const bool want_keyframe =
       depth_pub_.getNumSubscribers() > 0 || depth_color_pub_.getNumSubscribers() > 0 ||
       depth_info_pub_.getNumSubscribers() > 0 || variance_pub_.getNumSubscribers() > 0 ||
       points_pub_.getNumSubscribers() > 0 || keyframe_pub_.getNumSubscribers() > 0;
+  // A lease on the current keyframe, released before the next frame (held
+  // across ProcessFrame, it would make the mapper copy the map).
+  const std::shared_ptr<const Keyframe> current = mapper_->current_keyframe();
   // refine: the map is carried into ~world_frame (a copy) only if wanted.
-  std::shared_ptr<const Keyframe> keyframe = mapper_->current_keyframe();
-  const int valid_points = keyframe ? keyframe->CountValid() : 0;
-  if (want_keyframe) keyframe = InWorldLocked(keyframe);
+  const std::shared_ptr<const Keyframe> keyframe = want_keyframe ? InWorldLocked(current) : current;
+  // Every output's images in one pass over the map (each output alone would
+  // read the whole 24-byte-per-pixel map again).
+  KeyframeImages images;
+  if (keyframe && want_keyframe) images = keyframe->PublishedImages();
+  const int valid_points = !current ? 0
+                           : (want_keyframe && keyframe == current) ? images.valid
+                                                                    : current->CountValid();
 
   if (keyframe && want_keyframe) {
     std_msgs::Header kf_header = KeyframeHeader(*keyframe);
@@ -688,25 +713,24 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
     const bool want_depth =
         depth_pub_.getNumSubscribers() > 0 || depth_color_pub_.getNumSubscribers() > 0;
     if (want_depth || depth_info_pub_.getNumSubscribers() > 0) {
-      const cv::Mat depth = keyframe->DepthMeters();
       // camera_info first: a synchronizing consumer then has it when the depth arrives.
       depth_info_pub_.publish(ToCameraInfoMsg(camera, kf_header));
-      depth_pub_.publish(ToFloatImageMsg(depth, kf_header));
+      depth_pub_.publish(ToFloatImageMsg(images.depth, kf_header));
       if (depth_color_pub_.getNumSubscribers() > 0) {
         cv_bridge::CvImage color(kf_header, sensor_msgs::image_encodings::BGR8,
-                                 DepthToColor(depth, options_.depth_color_min,
+                                 DepthToColor(images.depth, options_.depth_color_min,
                                               options_.depth_color_max));
         depth_color_pub_.publish(color.toImageMsg());
       }
     }
     if (variance_pub_.getNumSubscribers() > 0) {
-      variance_pub_.publish(ToFloatImageMsg(keyframe->InverseDepthVariance(), kf_header));
+      variance_pub_.publish(ToFloatImageMsg(images.variance, kf_header));
     }
     if (points_pub_.getNumSubscribers() > 0) {
       std_msgs::Header points_header = kf_header;
       if (options_.points_in_world) points_header.frame_id = options_.world_frame;
-      points_pub_.publish(ToPointCloudMsg(*keyframe, camera, options_.points, points_header,
-                                          options_.points_in_world));
+      points_pub_.publish(ToPointCloudMsg(*keyframe, images, camera, options_.points,
+                                          points_header, options_.points_in_world));
     }
     if (keyframe_pub_.getNumSubscribers() > 0) {
       if (result.new_keyframe) {
@@ -720,7 +744,8 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
           keyframe_pub_.publish(ToKeyframeMsg(previous, camera, options_.world_frame, h));
         }
       }
-      keyframe_pub_.publish(ToKeyframeMsg(*keyframe, camera, options_.world_frame, kf_header));
+      keyframe_pub_.publish(
+          ToKeyframeMsg(*keyframe, images, camera, options_.world_frame, kf_header));
     }
   }
 
@@ -747,8 +772,28 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   stats->keyframe_id = static_cast<uint32_t>(std::max(0, result.keyframe_id));
   stats->mapped = result.mapped;
   stats->update_ms = static_cast<float>(result.mapped ? result.update.wall_ms : 0.0);
-  stats->frame_ms = static_cast<float>(update_wall_ms);
-  stats->modelled_hw_ms = static_cast<float>(result.update.modelled_hw_ms);
+  stats->frame_ms = static_cast<float>(times.mapper);
+  stats->input_ms = static_cast<float>(times.input);
+  stats->pose_ms = static_cast<float>(times.pose);
+  if (hardware_model_) {
+    const HardwareModelWorker::Figure figure = hardware_model_->latest();
+    const HardwareModelWorker::Counts counts = hardware_model_->counts();
+    if (figure.valid) {
+      stats->modelled_hw_ms = static_cast<float>(figure.ms);
+      stats->modelled_hw_stamp.fromSec(figure.key);
+    }
+    stats->modelled_updates = counts.modelled;
+    stats->unmodelled_updates = counts.skipped;
+    if (counts.failed > model_failures_reported_) {
+      model_failures_reported_ = counts.failed;
+      NODELET_WARN_THROTTLE(kWarnPeriod, "cycle simulation failed on %lu updates so far",
+                            static_cast<unsigned long>(counts.failed));
+    }
+  }
+  if (result.update.modelled_hw_ms > 0) {  // a backend that simulated inline: this frame's
+    stats->modelled_hw_ms = static_cast<float>(result.update.modelled_hw_ms);
+    stats->modelled_hw_stamp = input.header.stamp;
+  }
   stats->points_scanned = result.update.stats.points_scanned;
   stats->scan_steps = result.update.stats.scan_steps;
   stats->valid_points = static_cast<uint32_t>(valid_points);
@@ -768,6 +813,7 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   stats->lost_frames = lost_;
   stats->refine_fell_back = refine_fell_back_;
   stats->rejected_poses = rejected_poses_;
+  stats->publish_ms = static_cast<float>((ros::WallTime::now() - publish_start).toSec() * 1e3);
   stats_pub_.publish(stats);
 }
 
@@ -904,6 +950,11 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
              archive_evicted_.load());
   status.add("keyframes on disk", archive_on_disk_.load());
   status.add("evict failures", evict_failures_.load());
+  if (hardware_model_) {
+    const HardwareModelWorker::Counts counts = hardware_model_->counts();
+    status.add("hardware model: updates simulated", counts.modelled);
+    status.add("hardware model: updates skipped (simulation busy)", counts.skipped);
+  }
   status.addf("latency mean (s)", "%.4f", mean_latency);
   status.addf("latency max (s)", "%.4f", latency_max_);
   status.addf("latency last (s)", "%.4f", last_latency_);

@@ -38,6 +38,7 @@
 
 #include "fpga_depth_mapper/SaveMap.h"
 #include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/hardware_model_worker.h"
 #include "fpga_depth_mapper/keyframe_archive.h"
 #include "fpga_depth_mapper/map_update_backend.h"
 #include "msg_conversion.h"
@@ -119,7 +120,11 @@ class Mapping {
   // The keyframe carried into ~world_frame (refine: DepthMapper::world_from_map).
   std::shared_ptr<const Keyframe> InWorldLocked(std::shared_ptr<const Keyframe> keyframe) const;
   void ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result);
-  void PublishOutputs(const Input& input, const FrameResult& result, double update_wall_ms);
+  // Wall times of one frame's stages (ms), for ~stats.
+  struct StageTimes {
+    double input = 0, pose = 0, mapper = 0;
+  };
+  void PublishOutputs(const Input& input, const FrameResult& result, const StageTimes& times);
   std_msgs::Header KeyframeHeader(const Keyframe& keyframe) const;
   void ResetLocked(const std::string& why);
   // Empties tf2's buffer (after a time jump or a far-future stamp, whose
@@ -208,6 +213,11 @@ class Mapping {
   uint64_t latency_count_ = 0;
   double last_latency_ = 0;
   std::string last_backend_, last_fallback_note_, last_reject_;
+
+  // The cycle simulation of each update's workload (~model_hardware_time),
+  // off the mapping thread; null with it off.
+  std::unique_ptr<HardwareModelWorker> hardware_model_;
+  uint64_t model_failures_reported_ = 0;  // worker thread only
 
   std::thread worker_;  // last: started when everything else exists
 };

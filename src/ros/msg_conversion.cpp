@@ -322,8 +322,20 @@ bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, in
 sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
                                             const PointFilterOptions& filter,
                                             const std_msgs::Header& header, bool in_world) {
-  const cv::Mat idepth = keyframe.InverseDepth();
-  const cv::Mat variance = keyframe.InverseDepthVariance();
+  return ToPointCloudMsg(keyframe, keyframe.PublishedImages(), camera, filter, header, in_world);
+}
+
+sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                                            const PinholeCamera& camera,
+                                            const PointFilterOptions& filter,
+                                            const std_msgs::Header& header, bool in_world) {
+  const cv::Mat& idepth = images.idepth;
+  const cv::Mat& variance = images.variance;
+  if (variance.size() != idepth.size() || idepth.type() != CV_32FC1 ||
+      variance.type() != CV_32FC1) {
+    throw std::invalid_argument("ToPointCloudMsg: keyframe " + std::to_string(keyframe.id) +
+                                " images of different sizes or not CV_32FC1");
+  }
   if (idepth.cols != camera.width || idepth.rows != camera.height) {
     std::ostringstream s;
     s << "keyframe " << keyframe.id << " is " << idepth.cols << "x" << idepth.rows
@@ -381,6 +393,13 @@ fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
                                              const PinholeCamera& camera,
                                              const std::string& world_frame,
                                              const std_msgs::Header& header) {
+  return ToKeyframeMsg(keyframe, keyframe.PublishedImages(), camera, world_frame, header);
+}
+
+fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                                             const PinholeCamera& camera,
+                                             const std::string& world_frame,
+                                             const std_msgs::Header& header) {
   auto msg = boost::make_shared<fpga_depth_mapper::Keyframe>();
   msg->header = header;
   msg->id = static_cast<uint32_t>(keyframe.id);
@@ -393,8 +412,8 @@ fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
   msg->cy = static_cast<float>(camera.cy);
   msg->width = static_cast<uint32_t>(camera.width);
   msg->height = static_cast<uint32_t>(camera.height);
-  const cv::Mat idepth = keyframe.InverseDepth();
-  const cv::Mat variance = keyframe.InverseDepthVariance();
+  const cv::Mat& idepth = images.idepth;
+  const cv::Mat& variance = images.variance;
   const size_t n = static_cast<size_t>(camera.width) * camera.height;
   if (idepth.total() != n || variance.total() != n || !idepth.isContinuous() ||
       !variance.isContinuous()) {
@@ -403,7 +422,7 @@ fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
   }
   msg->inverse_depth.assign(idepth.ptr<float>(), idepth.ptr<float>() + n);
   msg->inverse_depth_variance.assign(variance.ptr<float>(), variance.ptr<float>() + n);
-  msg->valid_points = static_cast<uint32_t>(keyframe.CountValid());
+  msg->valid_points = static_cast<uint32_t>(images.valid);
   return msg;
 }
 

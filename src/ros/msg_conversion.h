@@ -104,9 +104,20 @@ bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, in
 sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
                                             const PointFilterOptions& filter,
                                             const std_msgs::Header& header, bool in_world = true);
+/// The same from the keyframe's images (Keyframe::PublishedImages), which
+/// the node extracts once per frame for all its outputs.
+sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                                            const PinholeCamera& camera,
+                                            const PointFilterOptions& filter,
+                                            const std_msgs::Header& header, bool in_world = true);
 
 /// header: stamp of the keyframe image, its optical frame.
 fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
+                                             const PinholeCamera& camera,
+                                             const std::string& world_frame,
+                                             const std_msgs::Header& header);
+/// The same from the keyframe's images (Keyframe::PublishedImages).
+fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe, const KeyframeImages& images,
                                              const PinholeCamera& camera,
                                              const std::string& world_frame,
                                              const std_msgs::Header& header);

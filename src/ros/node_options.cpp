@@ -213,6 +213,9 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadInt(pnh, "threads", &o.backend.threads);
   ReadInt(pnh, "downscale", &o.downscale);
   ReadBool(pnh, "model_hardware_time", &o.backend.model_hardware);
+  // The node never simulates on its mapping thread: the backend hands the
+  // workload out and Mapping's HardwareModelWorker simulates it.
+  o.backend.defer_hardware_model = true;
   ReadString(pnh, "uio_name", &o.backend.uio_name);
   ReadString(pnh, "udmabuf_name", &o.backend.udmabuf_name);
   ReadDouble(pnh, "timeout_ms", &o.backend.timeout_ms);

@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/hardware_model_worker.h"
 #include "golden/plane_scene.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/hls_stream_shim.h"
@@ -148,6 +150,43 @@ TEST_P(EmulationModesTest, ModelledHardwareTimeCanBeSwitchedOff) {
   EXPECT_GT(ra.modelled_hw_ms, 0.0);
   EXPECT_EQ(rb.modelled_hw_ms, 0.0);
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MapPoint)), 0);
+}
+
+// Deferred (the node): the workload is handed out instead of simulated; the
+// map is the same, and simulating the workload later gives exactly the
+// inline figure, also on its own thread (HardwareModelWorker). A released
+// workload's buffer is recycled without changing the next update's figure.
+TEST_P(EmulationModesTest, DeferredModelHandsOutTheSameWorkload) {
+  Scene s = MakePlaneScene(64, 48, 2.0f, 0.05f, 3);
+  EmulationBackend inline_model(GetParam().mode, GetParam().threads);
+  EmulationBackend deferred(GetParam().mode, GetParam().threads);
+  deferred.set_defer_hardware_model(true);
+  HardwareModelWorker worker(false);
+  std::vector<MapPoint> a(s.map.size()), b(s.map.size());
+  for (int update = 0; update < 3; ++update) {
+    const MapUpdateResult ra = inline_model.Update(s.Request(), a.data());
+    const MapUpdateResult rb = deferred.Update(s.Request(), b.data());
+    ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MapPoint)), 0);
+    EXPECT_EQ(ra.workload, nullptr);
+    ASSERT_NE(rb.workload, nullptr);
+    EXPECT_EQ(rb.modelled_hw_ms, 0.0);
+    ASSERT_GT(ra.modelled_hw_ms, 0.0);
+    EXPECT_EQ(ModelledHardwareMs(*rb.workload), ra.modelled_hw_ms);
+    worker.Submit(100.0 + update, rb.workload);
+    ASSERT_TRUE(worker.WaitIdle(60.0));
+    const HardwareModelWorker::Figure f = worker.latest();
+    ASSERT_TRUE(f.valid);
+    EXPECT_EQ(f.key, 100.0 + update);
+    EXPECT_EQ(f.ms, ra.modelled_hw_ms);
+    s.map = a;  // the next update refines this one's map
+  }
+  EXPECT_EQ(worker.counts().modelled, 3u);
+  EXPECT_EQ(worker.counts().failed, 0u);
+  // Off wins over deferred: no workload, no figure.
+  deferred.set_model_hardware(false);
+  const MapUpdateResult off = deferred.Update(s.Request(), b.data());
+  EXPECT_EQ(off.workload, nullptr);
+  EXPECT_EQ(off.modelled_hw_ms, 0.0);
 }
 
 TEST_P(EmulationModesTest, FifosAreEmptyAfterEveryUpdate) {

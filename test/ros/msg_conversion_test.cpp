@@ -256,6 +256,50 @@ TEST(KeyframeMsg, ArraysAndPose) {
   EXPECT_DOUBLE_EQ(msg->pose.position.x, 1.0);
 }
 
+bool SameBytes(const cv::Mat& a, const cv::Mat& b) {
+  return a.type() == b.type() && a.size() == b.size() && a.isContinuous() && b.isContinuous() &&
+         std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+}
+
+// The node extracts every output's images in one pass (PublishedImages):
+// byte for byte (NaN included) what the per-image functions give, on a map
+// with every kind of point (invalid, negative, zero, NaN, inf, unsmoothed).
+TEST(KeyframeImages, OnePassEqualsTheSeparateImages) {
+  PinholeCamera cam;
+  cam.fx = cam.fy = 20;
+  cam.cx = 10;
+  cam.cy = 8;
+  cam.width = 20;
+  cam.height = 16;
+  Keyframe kf = PlaneKeyframe(cam);
+  const float odd[] = {-0.5f, 0.0f, std::numeric_limits<float>::quiet_NaN(),
+                       std::numeric_limits<float>::infinity(), 1e-30f, -1.0f};
+  for (size_t i = 0; i < kf.map.size(); i += 3) {
+    MapPoint& p = kf.map[i];
+    if (i % 2 == 0) p.idepth_smoothed = odd[(i / 3) % 6];
+    if (i % 5 == 0) p.idepth_var_smoothed = odd[(i / 5) % 6];
+    if (i % 7 == 0) p.idepth_smoothed = 0.25f + 1e-3f * static_cast<float>(i);
+  }
+  const KeyframeImages images = kf.PublishedImages();
+  EXPECT_TRUE(SameBytes(images.depth, kf.DepthMeters()));
+  EXPECT_TRUE(SameBytes(images.idepth, kf.InverseDepth()));
+  EXPECT_TRUE(SameBytes(images.variance, kf.InverseDepthVariance()));
+  EXPECT_EQ(images.valid, kf.CountValid());
+  EXPECT_GT(images.valid, 0);
+  EXPECT_LT(images.valid, cam.width * cam.height);
+  // And the messages built from them are the ones built from the keyframe.
+  std_msgs::Header h;
+  h.frame_id = "world";
+  const PointFilterOptions filter;
+  EXPECT_EQ(ToPointCloudMsg(kf, images, cam, filter, h)->data,
+            ToPointCloudMsg(kf, cam, filter, h)->data);
+  const auto a = ToKeyframeMsg(kf, images, cam, "world", h);
+  const auto b = ToKeyframeMsg(kf, cam, "world", h);
+  EXPECT_EQ(std::memcmp(a->inverse_depth.data(), b->inverse_depth.data(),
+                        a->inverse_depth.size() * sizeof(float)), 0);
+  EXPECT_EQ(a->valid_points, static_cast<uint32_t>(kf.CountValid()));
+}
+
 TEST(PoseBuffer, NearestWithinTolerance) {
   PoseBuffer b(3);
   Pose p = Pose::Identity();

@@ -208,6 +208,34 @@ TEST(Replay, StatsAreWellFormed) {
   EXPECT_EQ(g.emulation.stats.back()->fallbacks, 0u);
 }
 
+// The cycle simulation runs off the mapping thread (HardwareModelWorker):
+// ~stats carry the latest figure with the stamp of the update it belongs
+// to, a frame the node mapped before; with ~model_hardware_time false none.
+TEST(Replay, ModelledHardwareTimeAppearsOnlyWhenEnabled) {
+  ASSERT_FALSE(g.emulation.stats.empty());
+  std::set<ros::Time> mapped;
+  size_t with_figure = 0;
+  for (const auto& s : g.emulation.stats) {
+    if (s->mapped) mapped.insert(s->header.stamp);
+    if (s->modelled_hw_ms <= 0) continue;
+    ++with_figure;
+    ASSERT_TRUE(std::isfinite(s->modelled_hw_ms));
+    // 320x240 at 100 MHz: the slow path alone is 76800 points x 5 cycles.
+    ASSERT_GT(s->modelled_hw_ms, 3.0f);
+    ASSERT_TRUE(mapped.count(s->modelled_hw_stamp))
+        << "frame " << s->header.stamp << ": modelled_hw_stamp " << s->modelled_hw_stamp
+        << " is not a frame mapped so far";
+    ASSERT_LE(s->modelled_hw_stamp, s->header.stamp);
+  }
+  EXPECT_GT(with_figure, 0u) << "no ~stats carried a modelled hardware time";
+  EXPECT_GT(g.emulation.stats.back()->modelled_updates, 0u);
+  ASSERT_FALSE(g.device.stats.empty());
+  for (const auto& s : g.device.stats) {
+    ASSERT_EQ(s->modelled_hw_ms, 0.0f) << "model_hardware_time false, frame " << s->header.stamp;
+    ASSERT_EQ(s->modelled_updates, 0u);
+  }
+}
+
 TEST(Replay, PointCloudXyzConsumesDepthAndCameraInfo) {
   ASSERT_FALSE(g.xyz.empty()) << "depth_image_proc/point_cloud_xyz published nothing";
   const auto& cloud = *g.xyz.back();
@@ -230,6 +258,7 @@ TEST(Replay, PointCloudXyzConsumesDepthAndCameraInfo) {
   EXPECT_NEAR(static_cast<double>(finite), static_cast<double>(known), 0.2 * known);
 }
 
+// Also: the cycle simulation on (emulation) or off (device model) changes no output.
 TEST(Replay, DeviceModelGivesTheSameDepthAsEmulation) {
   ASSERT_FALSE(g.device.stats.empty()) << "mapping_device published no stats";
   ASSERT_FALSE(g.emulation.stats.empty());
