@@ -184,13 +184,14 @@ TEST(MappingWorker, WorkerSaveMapResetAndDiagnosticsRunConcurrently) {
   EXPECT_GT(dropped.load() + node.mapped.load(), 0);
 }
 
-// A keyframe handed out (current_keyframe) and read on another thread with
-// no lock, as ~save_map does, is never written again: the mapper copies it
-// while it is held, and reuses its map buffer only after the holder has let
-// go, ordered by the release. The holder here signals with a relaxed flag
-// only, so under TSan nothing but the mapper's own synchronization orders
-// its reads before the updates that reuse the buffer (shared_ptr's
-// use_count() alone did not: a relaxed load; the race CI's TSan run found).
+// A keyframe handed out (current_keyframe) is never written while it is
+// held: the mapper copies it. Once released on another thread, which read it
+// without a lock as ~save_map does, the mapper may reuse its map buffer; the
+// lease's release orders those reads before the reuse. (The race this fixed,
+// ~save_map's reads against the next update's writes after a relaxed
+// use_count() check, showed in WorkerSaveMapResetAndDiagnosticsRunConcurrently
+// under TSan about once in 25 runs under load; this test drives the same
+// hand-out and reuse in a fixed order.)
 TEST(MappingWorker, HandedOutKeyframeIsNeverWrittenAndItsBufferReusedOnlyAfterRelease) {
   const PinholeCamera c = TestCamera();
   MappingOptions options;
@@ -212,23 +213,36 @@ TEST(MappingWorker, HandedOutKeyframeIsNeverWrittenAndItsBufferReusedOnlyAfterRe
   EXPECT_NE(mapper.current_keyframe().get(), held.get()) << "updates went into the held keyframe";
   held.reset();
 
-  // Read on another thread, released there; the mapper goes on at once.
-  std::atomic<bool> released{false};
-  std::atomic<double> sum{0};
-  std::thread reader([lease = mapper.current_keyframe(), &released, &sum]() mutable {
-    double s = 0;
-    for (const MapPoint& p : lease->map) s += p.idepth;
-    sum.store(s, std::memory_order_relaxed);
+  // Read on another thread (one that runs already, as the node's service
+  // threads do), released there; the mapper goes on at once.
+  std::atomic<bool> handed{false}, released{false};
+  std::atomic<int> published{0}, finite{0};
+  std::shared_ptr<const Keyframe> lease;
+  std::thread reader([&]() {
+    while (!handed.load(std::memory_order_acquire)) std::this_thread::yield();
+    // Every field, as ~save_map and ~depth read them.
+    const cv::Mat depth = lease->DepthMeters();
+    published.store(cv::countNonZero(depth > 0), std::memory_order_relaxed);
+    int n = 0;
+    for (const MapPoint& p : lease->map) {
+      const float sum = p.idepth + p.idepth_var + p.idepth_smoothed + p.idepth_var_smoothed +
+                        p.validity_counter + p.blacklisted + p.skip_updates + p.outcome;
+      n += p.valid() && std::isfinite(sum);
+    }
+    finite.store(n, std::memory_order_relaxed);
     lease.reset();
     released.store(true, std::memory_order_relaxed);
   });
+  lease = mapper.current_keyframe();
+  handed.store(true, std::memory_order_release);
   while (!released.load(std::memory_order_relaxed)) std::this_thread::yield();
   for (int i = 3; i <= 5; ++i) {
     t += 0.05;
     ASSERT_TRUE(mapper.ProcessFrame(PlaneFrame(c, t, 0.002 * i)).mapped);
   }
   reader.join();
-  EXPECT_TRUE(std::isfinite(sum.load()));
+  EXPECT_GT(published.load(), 0);
+  EXPECT_GT(finite.load(), 0);
 }
 
 long RssKb() {
