@@ -3,6 +3,8 @@
 // mapping_node: hosts fpga_depth_mapper/MappingNodelet in its own process
 // (as image_proc's node does), with its remappings and private parameters.
 // Bad parameters end the process with exit code 2 and the reason.
+#include <malloc.h>
+
 #include <exception>
 #include <string>
 
@@ -14,6 +16,15 @@
 #include "node_options.h"
 
 int main(int argc, char** argv) {
+  // Every frame allocates and frees buffers of megabytes (the published
+  // images, point cloud and keyframe messages and their serializations, ~11 MB
+  // at 640x480). glibc maps such blocks freshly and unmaps them on free, or
+  // trims the heap, so each frame faulted its pages in again (BENCHMARKS.md
+  // "The node's per-frame path"). Keep them in the heap for reuse instead;
+  // ~reset still gives the memory back (malloc_trim). The process is ours
+  // alone: a nodelet in a shared manager leaves the manager's allocator as it is.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);   // glibc's largest: blocks below come from the heap
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);  // trim only beyond 256 MB free at the top
   ros::init(argc, argv, "mapping_node");
   // Lives until the end: destroying the last NodeHandle shuts ROS down
   // (and rosconsole with it).
