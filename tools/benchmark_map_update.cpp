@@ -309,6 +309,9 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
   auto backend = std::make_shared<SequenceBackend>(&configs, args.slow_every);
   fdm::MappingOptions mapping;
   fdm::SetDatapath(args.datapath, &mapping.params);
+  // Keyframe creation's filters on the second thread count of the list (2 by
+  // default), as offline_mapper and the node run them on ~threads.
+  mapping.threads = args.threads.size() > 1 ? args.threads[1] : args.threads[0];
   fdm::DepthMapper mapper(camera, mapping, backend);
   std::vector<double> keyframe_ms;
   int n = static_cast<int>(dataset.size());
@@ -347,9 +350,9 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
     md << "Keyframe creation (" << label << "): no keyframe was created after the first.\n";
   } else {
     std::snprintf(line, sizeof line,
-                  "Keyframe creation (%s, finalize + propagation + filters): %zu keyframes, "
-                  "median %.1f ms, max %.1f ms.\n",
-                  label.c_str(), keyframe_ms.size(), Percentile(keyframe_ms, 0.5),
+                  "Keyframe creation (%s, finalize + propagation + filters, %d threads): %zu "
+                  "keyframes, median %.1f ms, max %.1f ms.\n",
+                  label.c_str(), mapping.threads, keyframe_ms.size(), Percentile(keyframe_ms, 0.5),
                   *std::max_element(keyframe_ms.begin(), keyframe_ms.end()));
     md << line;
   }

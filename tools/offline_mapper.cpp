@@ -266,11 +266,13 @@ int Run(const Args& args) {
   options.params.tracking_residual = static_cast<float>(args.tracking_residual);
   fdm::SetDatapath(args.datapath, &options.params);
   options.pose_mode = args.poses;
-  // The tracker (refine / track) runs on as many threads as the emulation.
+  // The tracker (refine / track) and keyframe creation run on as many
+  // threads as the emulation.
   options.tracker.threads =
       args.backend.threads > 0
           ? args.backend.threads
           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  options.threads = options.tracker.threads;  // keyframe creation's filters too
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
   options.tracker.min_level = args.tracker_min_level;

@@ -103,6 +103,12 @@ struct MappingOptions {
   /// frames put the depth 2.5 % off, on the later ones 1.3 %).
   bool refine_align_after_first_keyframe = true;
 
+  /// Threads (the caller's included) of keyframe creation's filter passes
+  /// (max gradients, regularize, fill holes of finalization and
+  /// propagation), on a pool the mapper keeps; the maps are byte-identical
+  /// at any value. offline_mapper and the node use the emulation's ~threads.
+  int threads = 1;
+
   /// Keep at most this many keyframes in all_keyframes() (the oldest
   /// finalized ones are dropped; each holds a 24-byte-per-pixel map), 0 = all.
   /// The offline mapper keeps all; a live node should bound it.

@@ -15,6 +15,14 @@
 // LSD-SLAM then rescales the new keyframe to mean inverse depth 1. We do NOT:
 // poses are metric, and so are the maps.
 // All arithmetic is single precision, as LSD-SLAM's.
+//
+// The filter passes (max gradients, regularize, fill holes) run over row
+// bands on a ThreadPool when one is given: every output row of a pass is a
+// function of the pass's input alone, and the bands are separated by the
+// pool's barrier, so the maps are byte-identical at any thread count. The
+// workers compute in the calling thread's floating-point environment. The
+// warp stays on the calling thread (its merges depend on the order of the
+// source points).
 #ifndef FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_
 #define FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_
 
@@ -28,6 +36,16 @@
 #include "hw/kernel/param_block.h"
 
 namespace fdm {
+
+class ThreadPool;
+
+/// Scratch of keyframe creation (max gradients, the second map buffer): a
+/// caller that keeps one across keyframes (DepthMapper) allocates it once per
+/// image size. Its contents between calls are unspecified.
+struct KeyframeFilterScratch {
+  std::vector<float> max_grad;
+  std::vector<MapPoint> map;
+};
 
 struct PropagationOptions {
   float max_diff_constant = 40.0f * 40.0f;  ///< MAX_DIFF_CONSTANT
@@ -51,6 +69,8 @@ struct PropagationStats {
 /// Max gradient of an 8-bit image (LSD-SLAM's buildMaxGradients, computed
 /// by the kernel's ComputeMaxGradients): width*height floats.
 std::vector<float> MaxGradients(const cv::Mat& image);
+/// The same into *max_grad (resized), on the pool's threads if one is given.
+void MaxGradients(const cv::Mat& image, ThreadPool* pool, std::vector<float>* max_grad);
 
 /// The forward warp. source_map / source_image: the old keyframe (CV_8UC1);
 /// new_image / new_max_grad: the new keyframe; new_from_old: X_new = T * X_old;
@@ -65,16 +85,20 @@ PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Ma
 
 /// WarpDepth, then regularize(true), fill holes, regularize(false) over the
 /// new keyframe (params: the filter thresholds; size and intrinsics are set
-/// from the images and camera).
+/// from the images and camera). pool: the filters' threads (nullptr: the
+/// calling thread); scratch: reused buffers (nullptr: allocated per call).
+/// The result does not depend on either.
 PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
                                 const cv::Mat& source_image, const cv::Mat& new_image,
                                 const Pose& new_from_old, const PinholeCamera& camera,
                                 const ParamBlock& params, const PropagationOptions& options,
-                                std::vector<MapPoint>* target);
+                                std::vector<MapPoint>* target, ThreadPool* pool = nullptr,
+                                KeyframeFilterScratch* scratch = nullptr);
 
-/// finalizeKeyFrame: fill holes, then regularize(false), in place.
-void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
-                         std::vector<MapPoint>* map);
+/// finalizeKeyFrame: fill holes, then regularize(false), in place; pool and
+/// scratch as in PropagateDepth.
+void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params, std::vector<MapPoint>* map,
+                         ThreadPool* pool = nullptr, KeyframeFilterScratch* scratch = nullptr);
 
 }  // namespace fdm
 

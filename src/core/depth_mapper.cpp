@@ -30,6 +30,7 @@
 #include "fpga_depth_mapper/depth_propagation.h"
 #include "fpga_depth_mapper/keyframe_selection.h"
 #include "fpga_depth_mapper/param_domain.h"
+#include "fpga_depth_mapper/thread_pool.h"
 
 namespace fdm {
 
@@ -135,7 +136,7 @@ const char* ToString(PoseOutcome outcome) {
 }
 
 void MappingOptions::Validate() const {
-  auto bad = [](const std::string& name, double v, const char* need) {
+  auto bad = [](const std::string& name, double v, const std::string& need) {
     std::ostringstream s;
     s << "MappingOptions." << name << " = " << v << ": must be " << need;
     throw std::invalid_argument(s.str());
@@ -163,6 +164,9 @@ void MappingOptions::Validate() const {
   finite_nonneg("min_frame_interval", min_frame_interval);
   finite_nonneg("reset_on_time_jump_back", reset_on_time_jump_back);
   if (max_keyframes < 0) bad("max_keyframes", max_keyframes, ">= 0 (0 = keep all)");
+  if (threads < 1 || threads > ThreadPool::kMaxThreads) {
+    bad("threads", threads, "in [1, " + std::to_string(ThreadPool::kMaxThreads) + "]");
+  }
   ValidateThresholds(params);
   tracker.Validate();
   finite_pos("refine_max_translation", refine_max_translation);
@@ -192,6 +196,11 @@ struct DepthMapper::Impl {
   std::shared_ptr<std::atomic<int>> current_leases = std::make_shared<std::atomic<int>>(0);
   std::shared_ptr<const Keyframe> Lease() const;
   std::vector<MapPoint> scratch;                      // second map buffer
+  // Keyframe creation: the filters' threads (options.threads > 1) and
+  // buffers, kept across keyframes.
+  std::unique_ptr<ThreadPool> filter_pool;
+  KeyframeFilterScratch filter_scratch;
+  void SetFilterThreads(int threads);
   bool has_last = false;
   double last_timestamp = 0;
   int next_id = 0;
@@ -233,6 +242,12 @@ struct DepthMapper::Impl {
   Keyframe& WritableCurrent();
   void PushKeyframe(std::shared_ptr<Keyframe> kf);
 };
+
+void DepthMapper::Impl::SetFilterThreads(int threads) {
+  const int current = filter_pool ? filter_pool->size() : 1;
+  if (threads == current) return;
+  filter_pool.reset(threads > 1 ? new ThreadPool(threads) : nullptr);
+}
 
 Keyframe& DepthMapper::Impl::WritableCurrent() {
   std::shared_ptr<Keyframe>& slot = keyframes.back();
@@ -387,6 +402,7 @@ DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& opti
   impl_->options = options;
   impl_->backend = std::move(backend);
   impl_->tracker.reset(new SE3Tracker(camera, options.tracker));
+  impl_->SetFilterThreads(options.threads);
 }
 
 DepthMapper::~DepthMapper() = default;
@@ -580,10 +596,10 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     // propagation and its filters.
     const ParamBlock params = m.ScaledParams();
     std::vector<MapPoint> finalized = kf.map;
-    FinalizeKeyframeMap(kf.image, params, &finalized);
+    FinalizeKeyframeMap(kf.image, params, &finalized, m.filter_pool.get(), &m.filter_scratch);
     auto next = m.MakeKeyframe(frame);
     PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera, params,
-                   PropOptions(m.options), &next->map);
+                   PropOptions(m.options), &next->map, m.filter_pool.get(), &m.filter_scratch);
     next->mean_idepth = next->ComputeMeanIdepth();
     next->id = m.next_id++;
     Keyframe& old = m.WritableCurrent();
@@ -630,7 +646,7 @@ void DepthMapper::Finish() {
   if (m.keyframes.empty()) return;
   if (m.keyframes.back()->finalized) return;
   Keyframe& kf = m.WritableCurrent();
-  FinalizeKeyframeMap(kf.image, m.ScaledParams(), &kf.map);
+  FinalizeKeyframeMap(kf.image, m.ScaledParams(), &kf.map, m.filter_pool.get(), &m.filter_scratch);
   kf.mean_idepth = kf.ComputeMeanIdepth();
   kf.finalized = true;
 }
@@ -641,6 +657,7 @@ void DepthMapper::Reset() {
   std::vector<std::shared_ptr<Keyframe>>().swap(m.keyframes);
   m.current_leases = std::make_shared<std::atomic<int>>(0);
   std::vector<MapPoint>().swap(m.scratch);
+  m.filter_scratch = KeyframeFilterScratch();  // releases the buffers
   m.has_last = false;
   m.last_timestamp = 0;
   m.scale = 0;
@@ -657,6 +674,7 @@ Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
   impl_->tracker.reset(new SE3Tracker(impl_->camera, options.tracker));
+  impl_->SetFilterThreads(options.threads);
   impl_->options = options;
 }
 

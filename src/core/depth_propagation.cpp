@@ -1,10 +1,15 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "fpga_depth_mapper/depth_propagation.h"
 
+#include <algorithm>
+#include <atomic>
+#include <cfenv>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
+#include "fpga_depth_mapper/thread_pool.h"
 #include "hw/kernel/map_filters.h"
 
 namespace fdm {
@@ -41,6 +46,64 @@ ParamBlock FilterParams(const ParamBlock& params, const PinholeCamera& camera) {
   return p;
 }
 
+// Rows per band of a filter pass on the pool: small enough to balance two
+// threads over the uneven density of a map, large enough that taking a band
+// (one atomic increment) costs nothing against its ~8 x 640 points.
+constexpr int kBandRows = 8;
+
+// The calling thread's floating-point environment on a pool worker for one
+// job (the pool's threads keep whatever environment they were created with).
+class FpEnvironmentScope {
+ public:
+  FpEnvironmentScope(const std::fenv_t& env, bool apply) : apply_(apply) {
+    if (!apply_) return;
+    std::fegetenv(&saved_);
+    std::fesetenv(&env);
+  }
+  ~FpEnvironmentScope() {
+    if (apply_) std::fesetenv(&saved_);
+  }
+  FpEnvironmentScope(const FpEnvironmentScope&) = delete;
+  FpEnvironmentScope& operator=(const FpEnvironmentScope&) = delete;
+
+ private:
+  bool apply_;
+  std::fenv_t saved_;
+};
+
+// band(y_begin, y_end) over [0, height) in bands of kBandRows, taken from an
+// atomic counter by the pool's workers; returns when all are done. Without a
+// pool (or with one thread) one call over all rows on this thread.
+void ForRowBands(ThreadPool* pool, int height, const std::function<void(int, int)>& band) {
+  if (pool == nullptr || pool->size() == 1 || height <= kBandRows) {
+    band(0, height);
+    return;
+  }
+  std::fenv_t env;
+  std::fegetenv(&env);
+  const int bands = (height + kBandRows - 1) / kBandRows;
+  std::atomic<int> next{0};
+  pool->Run([&](int worker) {
+    const FpEnvironmentScope scope(env, worker != 0);
+    for (int b = next.fetch_add(1, std::memory_order_relaxed); b < bands;
+         b = next.fetch_add(1, std::memory_order_relaxed)) {
+      band(b * kBandRows, std::min(height, (b + 1) * kBandRows));
+    }
+  });
+}
+
+void RegularizeMapOn(ThreadPool* pool, const ParamBlock& p, const MapPoint* in, MapPoint* out,
+                     bool remove_occlusions) {
+  ForRowBands(pool, static_cast<int>(p.height),
+              [&](int y0, int y1) { RegularizeRows(p, in, out, remove_occlusions, y0, y1); });
+}
+
+void FillHolesMapOn(ThreadPool* pool, const ParamBlock& p, const float* max_grad,
+                    const MapPoint* in, MapPoint* out) {
+  ForRowBands(pool, static_cast<int>(p.height),
+              [&](int y0, int y1) { FillHolesRows(p, max_grad, in, out, y0, y1); });
+}
+
 int CountValidPoints(const std::vector<MapPoint>& map) {
   int n = 0;
   for (const MapPoint& p : map) n += p.valid() ? 1 : 0;
@@ -50,10 +113,19 @@ int CountValidPoints(const std::vector<MapPoint>& map) {
 }  // namespace
 
 std::vector<float> MaxGradients(const cv::Mat& image) {
-  CheckImage(image, "image", image.cols, image.rows);
-  std::vector<float> max_grad(static_cast<size_t>(image.cols) * image.rows);
-  ComputeMaxGradients(image.ptr<uint8_t>(), image.cols, image.rows, max_grad.data());
+  std::vector<float> max_grad;
+  MaxGradients(image, nullptr, &max_grad);
   return max_grad;
+}
+
+void MaxGradients(const cv::Mat& image, ThreadPool* pool, std::vector<float>* max_grad) {
+  CheckImage(image, "image", image.cols, image.rows);
+  max_grad->resize(static_cast<size_t>(image.cols) * image.rows);
+  const uint8_t* img = image.ptr<uint8_t>();
+  float* out = max_grad->data();
+  ForRowBands(pool, image.rows, [&](int y0, int y1) {
+    ComputeMaxGradientsRows(img, image.cols, image.rows, out, y0, y1);
+  });
 }
 
 PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Mat& source_image,
@@ -153,24 +225,29 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
                                 const cv::Mat& source_image, const cv::Mat& new_image,
                                 const Pose& new_from_old, const PinholeCamera& camera,
                                 const ParamBlock& params, const PropagationOptions& options,
-                                std::vector<MapPoint>* target) {
-  const std::vector<float> max_grad = MaxGradients(new_image);
-  PropagationStats st = WarpDepth(source_map, source_image, new_image, max_grad, new_from_old,
+                                std::vector<MapPoint>* target, ThreadPool* pool,
+                                KeyframeFilterScratch* scratch) {
+  KeyframeFilterScratch local;
+  KeyframeFilterScratch& s = scratch != nullptr ? *scratch : local;
+  MaxGradients(new_image, pool, &s.max_grad);
+  PropagationStats st = WarpDepth(source_map, source_image, new_image, s.max_grad, new_from_old,
                                   camera, params, options, target);
   const ParamBlock p = FilterParams(params, camera);
-  std::vector<MapPoint> tmp(target->size());
-  RegularizeMap(p, target->data(), tmp.data(), /*remove_occlusions=*/true);
-  FillHolesMapWithGradients(p, max_grad.data(), tmp.data(), target->data());
-  RegularizeMap(p, target->data(), tmp.data(), /*remove_occlusions=*/false);
-  target->swap(tmp);
+  s.map.resize(target->size());
+  RegularizeMapOn(pool, p, target->data(), s.map.data(), /*remove_occlusions=*/true);
+  FillHolesMapOn(pool, p, s.max_grad.data(), s.map.data(), target->data());
+  RegularizeMapOn(pool, p, target->data(), s.map.data(), /*remove_occlusions=*/false);
+  target->swap(s.map);  // the buffers trade places: no copy
   st.valid_after = CountValidPoints(*target);
   return st;
 }
 
-void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
-                         std::vector<MapPoint>* map) {
-  const std::vector<float> max_grad = MaxGradients(image);
-  if (map->size() != max_grad.size()) {
+void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params, std::vector<MapPoint>* map,
+                         ThreadPool* pool, KeyframeFilterScratch* scratch) {
+  KeyframeFilterScratch local;
+  KeyframeFilterScratch& s = scratch != nullptr ? *scratch : local;
+  MaxGradients(image, pool, &s.max_grad);
+  if (map->size() != s.max_grad.size()) {
     std::ostringstream s;
     s << __FILE__ << ":" << __LINE__ << ": FinalizeKeyframeMap: map has " << map->size()
       << " points for a " << image.cols << "x" << image.rows << " image";
@@ -179,9 +256,9 @@ void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
   ParamBlock p = params;
   p.width = static_cast<uint32_t>(image.cols);
   p.height = static_cast<uint32_t>(image.rows);
-  std::vector<MapPoint> tmp(map->size());
-  FillHolesMapWithGradients(p, max_grad.data(), map->data(), tmp.data());
-  RegularizeMap(p, tmp.data(), map->data(), /*remove_occlusions=*/false);
+  s.map.resize(map->size());
+  FillHolesMapOn(pool, p, s.max_grad.data(), map->data(), s.map.data());
+  RegularizeMapOn(pool, p, s.map.data(), map->data(), /*remove_occlusions=*/false);
 }
 
 }  // namespace fdm

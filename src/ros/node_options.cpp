@@ -318,6 +318,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
                              ? o.backend.threads
                              : static_cast<int>(std::thread::hardware_concurrency()),
                          1, 256);
+  m.threads = t.threads;  // keyframe creation's filters too
 
   // The map's bound.
   ReadInt(pnh, "max_keyframes", &o.archive.max_keyframes);

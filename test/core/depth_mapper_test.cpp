@@ -219,6 +219,37 @@ TEST(DepthMapperTest, MaxKeyframesBoundsTheStore) {
   EXPECT_THROW(mapper.SetOptions(o), std::invalid_argument);
 }
 
+// MappingOptions::threads runs keyframe creation's filters on a pool: every
+// keyframe (finalized and propagated) is byte-identical at 1, 2 and 3.
+TEST(DepthMapperTest, KeyframesAreByteIdenticalAtAnyFilterThreadCount) {
+  const PinholeCamera c = TestCamera();
+  std::vector<std::vector<MapPoint>> reference;
+  for (int threads : {1, 2, 3}) {
+    MappingOptions o;
+    o.threads = threads;
+    DepthMapper mapper(c, o, Emulation());
+    for (int i = 0; i < 24; ++i) mapper.ProcessFrame(PlaneFrame(c, 1.0 + 0.05 * i, 0.02 * i));
+    mapper.Finish();
+    const auto kfs = mapper.all_keyframes();
+    ASSERT_GE(kfs.size(), 2u);
+    if (reference.empty()) {
+      for (const auto& kf : kfs) reference.push_back(kf->map);
+      continue;
+    }
+    ASSERT_EQ(kfs.size(), reference.size()) << threads << " threads";
+    for (size_t k = 0; k < kfs.size(); ++k) {
+      ASSERT_EQ(kfs[k]->map.size(), reference[k].size());
+      EXPECT_EQ(std::memcmp(kfs[k]->map.data(), reference[k].data(),
+                            reference[k].size() * sizeof(MapPoint)),
+                0)
+          << "keyframe " << k << ", " << threads << " threads";
+    }
+  }
+  MappingOptions o;
+  o.threads = 0;
+  ExpectInvalid([&] { DepthMapper(c, o, Emulation()); }, "threads");
+}
+
 TEST(DepthMapperTest, EmptyStartConvergesOnAPlaneAndMakesKeyframes) {
   const PinholeCamera c = TestCamera();
   DepthMapper mapper(c, MappingOptions(), Emulation());

@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <random>
+
+#include "fpga_depth_mapper/thread_pool.h"
 
 namespace fdm {
 namespace {
@@ -262,6 +266,68 @@ TEST(DepthPropagationTest, FinalizeFillsAHoleAndSmooths) {
   EXPECT_NEAR(filled.idepth, 0.8f, 1e-6f);
   EXPECT_NEAR(filled.idepth_smoothed, 0.8f, 1e-6f);
   EXPECT_TRUE(map[10 * c.width + 10].flags & kPointFlagSmoothed);
+}
+
+bool SameBytes(const std::vector<MapPoint>& a, const std::vector<MapPoint>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(MapPoint)) == 0;
+}
+
+// Keyframe creation's filter passes on a pool of 1, 2 and 3 threads (rows in
+// bands taken dynamically; 117 rows: the last band is short), with and
+// without reused scratch, against the calling thread alone: byte for byte.
+TEST(DepthPropagationTest, FiltersOnThePoolAreByteIdenticalAtAnyThreadCount) {
+  PlaneCase pc(0.15);
+  pc.camera = Camera(203, 117, 190);
+  pc.old_image = RenderPlane(pc.camera, pc.depth_old);
+  pc.new_image = RenderPlane(pc.camera, pc.depth_new);
+  const PinholeCamera& c = pc.camera;
+  // A map with holes, outliers and a spread of variances and validities, so
+  // that every filter branch (smooth, remove, occlusion, fill) is taken.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<MapPoint> source(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+  for (MapPoint& m : source) {
+    const float r = u(rng);
+    if (r < 0.25f) continue;  // hole
+    const float idepth = r < 0.3f ? 0.5f + 3.0f * u(rng) : 0.5f * (1.0f + 0.05f * u(rng));
+    const float validity = static_cast<float>(static_cast<int>(9 * u(rng)));
+    m = Published(idepth, 0.001f + 0.05f * u(rng), validity);
+    m.blacklisted = static_cast<int8_t>(-static_cast<int>(3 * u(rng)));
+  }
+  const ParamBlock params = DefaultParamBlock();
+
+  std::vector<MapPoint> finalized_ref = source, propagated_ref;
+  FinalizeKeyframeMap(pc.old_image, params, &finalized_ref);
+  const PropagationStats st_ref =
+      PropagateDepth(finalized_ref, pc.old_image, pc.new_image, pc.new_from_old, c, params,
+                     PropagationOptions(), &propagated_ref);
+  ASSERT_GT(st_ref.merged + st_ref.created, 1000);
+  int filled = 0, removed = 0;
+  for (const MapPoint& m : propagated_ref) {
+    filled += (m.flags & kPointFlagFilledHole) ? 1 : 0;
+    removed += (m.flags & kPointFlagRegRemoved) ? 1 : 0;
+  }
+  ASSERT_GT(filled, 0);
+  ASSERT_GT(removed, 0);
+
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    KeyframeFilterScratch scratch;
+    for (int round = 0; round < 2; ++round) {  // the second reuses the scratch
+      SCOPED_TRACE("threads " + std::to_string(threads) + " round " + std::to_string(round));
+      std::vector<MapPoint> finalized = source, propagated;
+      FinalizeKeyframeMap(pc.old_image, params, &finalized, &pool, &scratch);
+      EXPECT_TRUE(SameBytes(finalized, finalized_ref));
+      const PropagationStats st =
+          PropagateDepth(finalized, pc.old_image, pc.new_image, pc.new_from_old, c, params,
+                         PropagationOptions(), &propagated, &pool, &scratch);
+      EXPECT_TRUE(SameBytes(propagated, propagated_ref));
+      EXPECT_EQ(st.valid_after, st_ref.valid_after);
+      std::vector<float> grad;
+      MaxGradients(pc.new_image, &pool, &grad);
+      EXPECT_EQ(grad, MaxGradients(pc.new_image));
+    }
+  }
 }
 
 TEST(DepthPropagationTest, RejectsMismatchedSizes) {
