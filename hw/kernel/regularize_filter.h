@@ -19,6 +19,36 @@ inline bool InRegularizeRegion(int x, int y, int width, int height) {
   return x >= 2 && x < width - 2 && y >= 2 && y < height - 2;
 }
 
+/// The sums of the filter over a window, in LSD-SLAM's order.
+struct RegularizeSums {
+  float sum;       ///< sum of idepth / (var + dist)
+  float val_sum;   ///< sum of the validity counters
+  float sum_ivar;  ///< sum of 1 / (var + dist)
+  int32_t num_occluding;
+  int32_t num_not_occluding;
+};
+
+/// The filter's decision for a valid centre from its window's sums:
+/// invalidated for lack of validity (or, with remove_occlusions, when more
+/// neighbours occlude it than agree), else the smoothed values.
+inline MapPoint RegularizeFromSums(const ParamBlock& p, const MapPoint& centre,
+                                   const RegularizeSums& s, bool remove_occlusions) {
+  MapPoint out = centre;
+  if (s.val_sum < p.val_sum_min_for_keep) {
+    out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
+    out.blacklisted = DecrementBlacklist(out.blacklisted);
+    return out;
+  }
+  if (remove_occlusions && s.num_occluding > s.num_not_occluding) {
+    out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
+    return out;
+  }
+  out.idepth_smoothed = Unzero(s.sum / s.sum_ivar);
+  out.idepth_var_smoothed = 1.0f / s.sum_ivar;
+  out.flags = static_cast<uint8_t>(out.flags | kPointFlagSmoothed);
+  return out;
+}
+
 /// The filter for the centre of a window (of the map before the filter).
 /// Invalid centres are returned unchanged. remove_occlusions is LSD-SLAM's
 /// removeOcclusions; validityTH is p.val_sum_min_for_keep.
@@ -30,11 +60,7 @@ inline MapPoint RegularizeWindow(const ParamBlock& p, const Window& window,
   const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
   if (!centre.valid()) return centre;
 
-  float sum = 0.0f;
-  float val_sum = 0.0f;
-  float sum_ivar = 0.0f;
-  int32_t num_occluding = 0;
-  int32_t num_not_occluding = 0;
+  RegularizeSums sums = {0.0f, 0.0f, 0.0f, 0, 0};
   // LSD-SLAM's order: dx outer, dy inner.
 Loop_Dx:
   for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
@@ -44,32 +70,18 @@ Loop_Dx:
       if (!s.valid()) continue;
       const float diff = s.idepth - centre.idepth;
       if (p.diff_fac_smoothing * diff * diff > s.idepth_var + centre.idepth_var) {
-        if (remove_occlusions && s.idepth > centre.idepth) ++num_occluding;
+        if (remove_occlusions && s.idepth > centre.idepth) ++sums.num_occluding;
         continue;
       }
-      val_sum += s.validity_counter;
-      if (remove_occlusions) ++num_not_occluding;
+      sums.val_sum += s.validity_counter;
+      if (remove_occlusions) ++sums.num_not_occluding;
       const float dist_fac = static_cast<float>(dx * dx + dy * dy) * p.reg_dist_var;
       const float ivar = 1.0f / (s.idepth_var + dist_fac);
-      sum += s.idepth * ivar;
-      sum_ivar += ivar;
+      sums.sum += s.idepth * ivar;
+      sums.sum_ivar += ivar;
     }
   }
-
-  MapPoint out = centre;
-  if (val_sum < p.val_sum_min_for_keep) {
-    out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
-    out.blacklisted = DecrementBlacklist(out.blacklisted);
-    return out;
-  }
-  if (remove_occlusions && num_occluding > num_not_occluding) {
-    out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
-    return out;
-  }
-  out.idepth_smoothed = Unzero(sum / sum_ivar);
-  out.idepth_var_smoothed = 1.0f / sum_ivar;
-  out.flags = static_cast<uint8_t>(out.flags | kPointFlagSmoothed);
-  return out;
+  return RegularizeFromSums(p, centre, sums, remove_occlusions);
 }
 
 inline MapPoint RegularizePoint(const ParamBlock& p, const MapWindow& window,

@@ -6,12 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "golden/plane_scene.h"
 #include "hw/kernel/fill_holes_filter.h"
+#include "hw/kernel/fp_environment.h"
 #include "hw/kernel/gradient_check.h"
 #include "hw/kernel/hls_stream_shim.h"
 #include "hw/kernel/map_filters.h"
@@ -200,6 +204,96 @@ std::vector<float> TwoPassMaxGradients(const std::vector<uint8_t>& img, int w, i
     }
   }
   return m;
+}
+
+// The whole-map regularize (the host's lane-vector path for interior rows)
+// against the per-point filter read in place, byte for byte, on maps built
+// to hit every branch and every awkward value: holes, near-equal and
+// far-apart neighbours (occluding and not), zero, negative, tiny (subnormal
+// after the products), huge, infinite and NaN inverse depths and variances,
+// validity sums around the threshold, widths that leave lanes and tiles
+// partly filled; with and without occlusion removal, with and without the
+// kernel's subnormal flushing.
+std::string Describe(const MapPoint& m) {
+  char b[200];
+  std::snprintf(b, sizeof(b), "{%a %a %a %a %a b%d s%d f%d o%d}", m.idepth, m.idepth_var,
+                m.idepth_smoothed, m.idepth_var_smoothed, m.validity_counter, m.blacklisted,
+                m.skip_updates, m.flags, m.outcome);
+  return b;
+}
+
+// Byte for byte, except that a NaN may carry any sign and payload: which
+// operand's NaN an addition propagates depends on the operand order the
+// compiler picks for a commutative operation (x86 returns the first), in the
+// scalar code as in the vector code. Maps never hold NaN in practice (the
+// update rejects non-finite geometry); the NaN inputs here check the lanes'
+// masking, not NaN payloads.
+bool SameUpToNanPayload(const MapPoint& a, const MapPoint& b) {
+  const float fa[] = {a.idepth, a.idepth_var, a.idepth_smoothed, a.idepth_var_smoothed,
+                      a.validity_counter};
+  const float fb[] = {b.idepth, b.idepth_var, b.idepth_smoothed, b.idepth_var_smoothed,
+                      b.validity_counter};
+  for (int k = 0; k < 5; ++k) {
+    if (std::isnan(fa[k]) && std::isnan(fb[k])) continue;
+    if (std::memcmp(&fa[k], &fb[k], sizeof(float)) != 0) return false;
+  }
+  return a.blacklisted == b.blacklisted && a.skip_updates == b.skip_updates && a.flags == b.flags &&
+         a.outcome == b.outcome;
+}
+
+TEST(RegularizeFilter, WholeMapEqualsThePerPointFilterOnAdversarialMaps) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const float specials[] = {0.0f,  -0.0f,    1e-39f,    -1e-39f, 1e-20f, 3e38f,
+                            -2.0f, INFINITY, -INFINITY, NAN,     1e-10f, 0.5f};
+  const int sizes[][2] = {{5, 5}, {9, 7}, {37, 11}, {131, 9}, {136, 6}, {263, 13}};
+  for (const auto& size : sizes) {
+    const int w = size[0], h = size[1];
+    ParamBlock p = DefaultParamBlock();
+    p.width = static_cast<uint32_t>(w);
+    p.height = static_cast<uint32_t>(h);
+    for (int trial = 0; trial < 6; ++trial) {
+      std::vector<MapPoint> in(static_cast<size_t>(w) * h, EmptyMapPoint());
+      const float density = trial == 0 ? 1.0f : 0.3f + 0.6f * u(rng);
+      for (MapPoint& m : in) {
+        m.idepth = u(rng);  // invalid points carry values too: they must not count
+        m.idepth_var = u(rng);
+        m.validity_counter = static_cast<float>(static_cast<int>(12 * u(rng)));
+        m.blacklisted = static_cast<int8_t>(static_cast<int>(256 * u(rng)) - 128);
+        m.flags = static_cast<uint8_t>(static_cast<int>(32 * u(rng)) & ~kPointFlagValid);
+        if (u(rng) >= density) continue;
+        m.flags |= kPointFlagValid;
+        const float r = u(rng);
+        m.idepth = r < 0.7f ? 0.5f + 0.02f * u(rng) : 0.2f + 2.0f * u(rng);
+        m.idepth_var = 0.0005f + 0.01f * u(rng);
+        if (u(rng) < 0.08f) m.idepth = specials[static_cast<int>(12 * u(rng)) % 12];
+        if (u(rng) < 0.08f) m.idepth_var = specials[static_cast<int>(12 * u(rng)) % 12];
+      }
+      for (bool occlusions : {false, true}) {
+        for (bool flush : {false, true}) {
+          std::vector<MapPoint> ref(in.size()), got(in.size());
+          {
+            std::unique_ptr<KernelFpEnvironment> env(flush ? new KernelFpEnvironment : nullptr);
+            for (int y = 0; y < h; ++y) {
+              for (int x = 0; x < w; ++x) {
+                const size_t i = static_cast<size_t>(y) * w + x;
+                ref[i] = InRegularizeRegion(x, y, w, h)
+                             ? RegularizeWindow(p, MapView{in.data() + i, w}, occlusions)
+                             : in[i];
+              }
+            }
+            RegularizeMap(p, in.data(), got.data(), occlusions);
+          }
+          for (size_t i = 0; i < in.size(); ++i) {
+            ASSERT_TRUE(SameUpToNanPayload(ref[i], got[i]))
+                << w << "x" << h << " trial " << trial << " occlusions " << occlusions << " flush "
+                << flush << " at (" << i % w << ", " << i / w << "): expected " << Describe(ref[i])
+                << ", got " << Describe(got[i]);
+          }
+        }
+      }
+    }
+  }
 }
 
 TEST(GradientCheck, MaxGradientFromRowBuffersEqualsTheTwoPassDefinition) {
