@@ -156,8 +156,10 @@ struct FramePyramid {
   struct Level {
     int width = 0, height = 0;
     cv::Mat image;  ///< CV_32FC1
-    cv::Mat gx, gy; ///< central differences, CV_32FC1 (0 at the border); empty below
-                    ///< first_gradient_level
+    /// CV_32FC4 (intensity, gx, gy, 0): gx, gy central differences (0 at the
+    /// border), interleaved so that one bilinear sample reads all three;
+    /// empty below first_gradient_level
+    cv::Mat igg;
   };
   std::vector<Level> levels;
   /// image: CV_8UC1. Throws std::invalid_argument on a wrong type.

@@ -42,13 +42,25 @@ cv::Mat Downsample(const cv::Mat& src) {
   return dst;
 }
 
-// Bilinear sample of a CV_32FC1 at (u, v); the caller keeps (u, v) inside.
-inline float Bilinear(const cv::Mat& m, float u, float v) {
+// Bilinear sample at (u, v) of the interleaved (intensity, gx, gy, 0) image
+// (CV_32FC4): the weights once for the three channels, each channel the same
+// arithmetic as a single-channel bilinear sample. The caller keeps (u, v)
+// inside.
+struct Sample {
+  float intensity, gx, gy;
+};
+// data, stride: the image's first element and its row stride in floats.
+inline Sample Bilinear3(const float* data, size_t stride, float u, float v) {
   const int x = static_cast<int>(u), y = static_cast<int>(v);
   const float dx = u - static_cast<float>(x), dy = v - static_cast<float>(y);
-  const float* r0 = m.ptr<float>(y) + x;
-  const float* r1 = m.ptr<float>(y + 1) + x;
-  return (1 - dy) * ((1 - dx) * r0[0] + dx * r0[1]) + dy * ((1 - dx) * r1[0] + dx * r1[1]);
+  const float* r0 = data + static_cast<size_t>(y) * stride + 4 * static_cast<size_t>(x);
+  const float* r1 = r0 + stride;
+  const float ex = 1 - dx, ey = 1 - dy;
+  float out[3];
+  for (int c = 0; c < 3; ++c) {
+    out[c] = ey * (ex * r0[c] + dx * r0[4 + c]) + dy * (ex * r1[c] + dx * r1[4 + c]);
+  }
+  return {out[0], out[1], out[2]};
 }
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -63,18 +75,26 @@ constexpr size_t kBlockPoints = 2048;
 struct WarpPoint {
   float qx, qy, qz, r, gx, gy, weight;
 };
+// Block b's points in view are points[b * kBlockPoints, + count): one
+// buffer per WarpBuffer, allocated once for the finest level (Reserve), so
+// no iteration allocates.
 struct WarpBlock {
-  std::vector<WarpPoint> p;
+  size_t count = 0;
   int good = 0, bad = 0;
   double usage = 0, error = 0;
-  double acc[21], bb[6];
+  double acc[36], bb[6];
 };
 struct WarpBuffer {
+  std::vector<WarpPoint> points;
   std::vector<WarpBlock> blocks;
   size_t n = 0;  // points in view
   int good = 0, bad = 0;
   double usage = 0;
   size_t size() const { return n; }
+  void Reserve(size_t reference_points) {
+    if (points.size() < reference_points) points.resize(reference_points);
+    blocks.reserve((reference_points + kBlockPoints - 1) / kBlockPoints);
+  }
 };
 
 // fn(block) for every block, on the pool's threads if there is one.
@@ -105,11 +125,15 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   const float noise2 = static_cast<float>(o.camera_pixel_noise2);
   const float var_weight = static_cast<float>(o.var_weight);
   const float huber_half = static_cast<float>(o.huber_d / 2);
+  const float* igg = img.igg.ptr<float>(0);
+  const size_t stride = img.igg.step1();
   const size_t n = ref.points.size();
+  buf->Reserve(n);
   buf->blocks.resize((n + kBlockPoints - 1) / kBlockPoints);
   ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
     WarpBlock& blk = buf->blocks[b];
-    blk.p.clear();
+    WarpPoint* out = buf->points.data() + b * kBlockPoints;
+    size_t count = 0;
     blk.good = blk.bad = 0;
     blk.usage = 0;
     double error = 0;
@@ -121,9 +145,9 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
       const float u = fx * q.x() / q.z() + cx;
       const float v = fy * q.y() / q.z() + cy;
       if (!(u > 1 && v > 1 && u < umax && v < vmax)) continue;
-      const float intensity = Bilinear(img.image, u, v);
-      const float ix = Bilinear(img.gx, u, v), iy = Bilinear(img.gy, u, v);
-      const float r = intensity - ref.intensity[i];
+      const Sample sample = Bilinear3(igg, stride, u, v);
+      const float ix = sample.gx, iy = sample.gy;
+      const float r = sample.intensity - ref.intensity[i];
       const float gx = ix * fx, gy = iy * fy;
       // Weight: the depth variance propagated through the warp, Huber.
       const float px = q.x(), py = q.y(), pz = q.z(), d = 1.0f / p.z();
@@ -135,7 +159,7 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
       const float weighted = std::fabs(r * std::sqrt(w_p));
       const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
       error += static_cast<double>(w_h * w_p * r * r);
-      blk.p.push_back({px, py, pz, r, gx, gy, w_h * w_p});
+      out[count++] = {px, py, pz, r, gx, gy, w_h * w_p};
       const float depth_change = p.z() / q.z();
       blk.usage += depth_change < 1 ? depth_change : 1;
       if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
@@ -145,12 +169,13 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
       }
     }
     blk.error = error;
+    blk.count = count;
   });
   buf->n = 0;
   buf->good = buf->bad = 0;
   buf->usage = 0;
   for (const WarpBlock& blk : buf->blocks) {
-    buf->n += blk.p.size();
+    buf->n += blk.count;
     buf->good += blk.good;
     buf->bad += blk.bad;
     buf->usage += blk.usage;
@@ -166,11 +191,12 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
 void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
   ForBlocks(pool, buf->blocks.size(), [&](size_t blk_index) {
     WarpBlock& blk = buf->blocks[blk_index];
-    double* acc = blk.acc;
-    double* bb = blk.bb;
-    std::fill(acc, acc + 21, 0.0);
-    std::fill(bb, bb + 6, 0.0);
-    for (const WarpPoint& p : blk.p) {
+    // The full 6x6 in fixed-size loops (the compiler vectorizes them); the
+    // upper triangle is read, each of its sums in point order as before.
+    double acc[36] = {0}, bb[6] = {0};
+    const WarpPoint* points = buf->points.data() + blk_index * kBlockPoints;
+    for (size_t i = 0; i < blk.count; ++i) {
+      const WarpPoint& p = points[i];
       const double z = 1.0 / p.qz;
       const double px = p.qx, py = p.qy;
       const double gx = p.gx, gy = p.gy;
@@ -183,25 +209,25 @@ void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
       j[4] = (1 + px * px * zz) * gx + px * py * zz * gy;
       j[5] = (-py * gx + px * gy) * z;
       const double w = p.weight;
-      int k = 0;
+      const double pr = p.r;
       for (int r = 0; r < 6; ++r) {
         const double wr = w * j[r];
-        for (int c = r; c < 6; ++c) acc[k++] += wr * j[c];
-        bb[r] += wr * p.r;
+        for (int c = 0; c < 6; ++c) acc[6 * r + c] += wr * j[c];
+        bb[r] += wr * pr;
       }
     }
+    std::copy(acc, acc + 36, blk.acc);
+    std::copy(bb, bb + 6, blk.bb);
   });
-  double acc[21] = {0}, bb[6] = {0};
+  double acc[36] = {0}, bb[6] = {0};
   for (const WarpBlock& blk : buf->blocks) {
-    for (int k = 0; k < 21; ++k) acc[k] += blk.acc[k];
+    for (int k = 0; k < 36; ++k) acc[k] += blk.acc[k];
     for (int r = 0; r < 6; ++r) bb[r] += blk.bb[r];
   }
-  int k = 0;
   for (int r = 0; r < 6; ++r) {
     for (int c = r; c < 6; ++c) {
-      (*a)(r, c) = acc[k];
-      (*a)(c, r) = acc[k];
-      ++k;
+      (*a)(r, c) = acc[6 * r + c];
+      (*a)(c, r) = acc[6 * r + c];
     }
     (*b)[r] = bb[r];
   }
@@ -338,17 +364,18 @@ FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradi
     lv.width = lv.image.cols;
     lv.height = lv.image.rows;
     if (l < first_gradient_level) continue;
-    lv.gx = cv::Mat::zeros(lv.height, lv.width, CV_32FC1);
-    lv.gy = cv::Mat::zeros(lv.height, lv.width, CV_32FC1);
-    for (int y = 1; y + 1 < lv.height; ++y) {
-      const float* up = lv.image.ptr<float>(y - 1);
+    // (intensity, gx, gy, 0) per pixel: one bilinear sample reads all three.
+    lv.igg = cv::Mat::zeros(lv.height, lv.width, CV_32FC4);
+    for (int y = 0; y < lv.height; ++y) {
       const float* row = lv.image.ptr<float>(y);
+      float* out = lv.igg.ptr<float>(y);
+      for (int x = 0; x < lv.width; ++x) out[4 * x] = row[x];
+      if (y == 0 || y + 1 == lv.height) continue;
+      const float* up = lv.image.ptr<float>(y - 1);
       const float* down = lv.image.ptr<float>(y + 1);
-      float* gx = lv.gx.ptr<float>(y);
-      float* gy = lv.gy.ptr<float>(y);
       for (int x = 1; x + 1 < lv.width; ++x) {
-        gx[x] = 0.5f * (row[x + 1] - row[x - 1]);
-        gy[x] = 0.5f * (down[x] - up[x]);
+        out[4 * x + 1] = 0.5f * (row[x + 1] - row[x - 1]);
+        out[4 * x + 2] = 0.5f * (down[x] - up[x]);
       }
     }
   }
@@ -482,6 +509,8 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
 
   Pose pose = initial;
   WarpBuffer buf, next;
+  buf.Reserve(reference.level(o.min_level).points.size());
+  next.Reserve(reference.level(o.min_level).points.size());
   double last_error = 0;
   for (int lvl = o.max_level - 1; lvl >= o.min_level; --lvl) {
     const TrackingReference::Level& ref = reference.level(lvl);
