@@ -3,7 +3,8 @@
 #   test/ros/*.test       rostests; their checkers are test/ros/*_check.{cpp,py}
 #   roslaunch_add_file_check for every shipped launch file
 # The rostests replay a small rendered bag made at build time of `tests`
-# (test/ros/make_test_bag.sh: render_dataset + tum_to_bag).
+# (test/ros/make_test_bag.sh: render_dataset + tum_to_bag, and
+# add_poses_to_bag for the /tf of the images-only bag).
 find_package(rostest REQUIRED)
 find_package(roslaunch REQUIRED)
 
@@ -17,16 +18,18 @@ foreach(src ${FDM_ROS_UNIT_TESTS})
   endif()
 endforeach()
 
-if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
+if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add_poses_to_bag)
   set(FDM_ROS_TEST_BAG ${CMAKE_CURRENT_BINARY_DIR}/test_ros/room_320x240.bag)
   set(FDM_ROS_TEST_JPEG_BAG ${CMAKE_CURRENT_BINARY_DIR}/test_ros/room_320x240_jpeg.bag)
-  add_custom_command(OUTPUT ${FDM_ROS_TEST_BAG} ${FDM_ROS_TEST_JPEG_BAG}
+  set(FDM_ROS_TEST_GT_BAG ${CMAKE_CURRENT_BINARY_DIR}/test_ros/room_320x240_added_poses.bag)
+  add_custom_command(OUTPUT ${FDM_ROS_TEST_BAG} ${FDM_ROS_TEST_JPEG_BAG} ${FDM_ROS_TEST_GT_BAG}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
-      $<TARGET_FILE:render_dataset> $<TARGET_FILE:tum_to_bag> ${FDM_ROS_TEST_BAG}
-      ${FDM_ROS_TEST_JPEG_BAG}
-    DEPENDS render_dataset tum_to_bag ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
+      $<TARGET_FILE:render_dataset> $<TARGET_FILE:tum_to_bag> $<TARGET_FILE:add_poses_to_bag>
+      ${FDM_ROS_TEST_BAG} ${FDM_ROS_TEST_JPEG_BAG} ${FDM_ROS_TEST_GT_BAG}
+    DEPENDS render_dataset tum_to_bag add_poses_to_bag
+      ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_test_bag.sh
     COMMENT "Rendering the rostest bag ${FDM_ROS_TEST_BAG}")
-  add_custom_target(fdm_ros_test_bag DEPENDS ${FDM_ROS_TEST_BAG})
+  add_custom_target(fdm_ros_test_bag DEPENDS ${FDM_ROS_TEST_BAG} ${FDM_ROS_TEST_GT_BAG})
   add_dependencies(tests fdm_ros_test_bag mapping_node)
 
   # Replay: depth, points, keyframes, stats, accuracy against the bag's
@@ -40,8 +43,9 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag)
     add_rostest(test/ros/replay.test ARGS bag:=${FDM_ROS_TEST_BAG}
       DEPENDENCIES ros_replay_check fdm_ros_test_bag mapping_node)
   endif()
-  # hztest: ~depth for nearly every frame.
-  add_rostest(test/ros/replay_hz.test ARGS bag:=${FDM_ROS_TEST_BAG}
+  # hztest: ~depth for nearly every frame, from the bag whose /tf
+  # add_poses_to_bag wrote (the node's tf input path with the tool's poses).
+  add_rostest(test/ros/replay_hz.test ARGS bag:=${FDM_ROS_TEST_GT_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
   # Bad ~parameters end the node with a clear message.
   add_rostest(test/ros/params.test DEPENDENCIES mapping_node)

@@ -2,12 +2,12 @@
 //
 // bag_to_tum: writes a TUM-layout dataset folder from a rosbag's image,
 // camera_info, /tf and (optional) depth topics. See tools/lib/bag_conversion.h.
-#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 
 #include "cli.h"
+#include "progress.h"
 #include "lib/bag_conversion.h"
 
 int main(int argc, char** argv) {
@@ -27,13 +27,7 @@ int main(int argc, char** argv) {
       ->check(fdm::cli::kNonNegative);
   fdm::AddTopicFlags(*app, &options.topics);
   return fdm::cli::Main(*app, argc, argv, [&] {
-    options.progress = [](size_t done, size_t total) {
-      if (done == total || done % 25 == 0) {
-        std::fprintf(stderr, "\r[bag_to_tum] image %zu/%zu (%3.0f%%)", done, total,
-                     total ? 100.0 * done / total : 100.0);
-        if (done == total) std::fprintf(stderr, "\n");
-      }
-    };
+    options.progress = fdm::cli::ProgressLine("bag_to_tum", "image");
     const fdm::ConversionSummary s = fdm::ConvertBagToTum(bag, out, options);
     std::cout << "bag_to_tum: wrote " << s.frames << " frames (" << s.depth_frames
               << " with depth) to " << out;

@@ -8,11 +8,11 @@
 //
 // Exit status: 0 on success, 1 on unusable input, 2 for bad arguments.
 #include <chrono>
-#include <cstdio>
 #include <iostream>
 #include <string>
 
 #include "cli.h"
+#include "progress.h"
 #include "lib/euroc.h"
 
 int main(int argc, char** argv) {
@@ -37,13 +37,7 @@ int main(int argc, char** argv) {
       ->check(fdm::cli::kNonNegative);
   return fdm::cli::Main(*app, argc, argv, [&] {
     const auto t0 = std::chrono::steady_clock::now();
-    options.progress = [](size_t done, size_t total) {
-      if (done % 10 == 0 || done == total) {
-        std::fprintf(stderr, "\reuroc_to_tum: %zu / %zu frames (%3.0f%%)", done, total,
-                     100.0 * static_cast<double>(done) / static_cast<double>(total));
-        if (done == total) std::fprintf(stderr, "\n");
-      }
-    };
+    options.progress = fdm::cli::ProgressLine("euroc_to_tum", "frame", 10);
     const fdm::euroc::ConvertReport r = fdm::euroc::ConvertEurocToTum(euroc_dir, out_dir, options);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "euroc_to_tum: read " << r.mav0 << " (" << r.images_listed

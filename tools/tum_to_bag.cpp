@@ -3,12 +3,12 @@
 // tum_to_bag: writes a TUM-layout dataset folder as a rosbag (mono8 images,
 // raw or as JPEG / PNG CompressedImage, camera_info, /tf world -> camera optical frame, optional 32FC1 GT depth).
 // See tools/lib/bag_conversion.h for the bag contents.
-#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 
 #include "cli.h"
+#include "progress.h"
 #include "lib/bag_conversion.h"
 
 int main(int argc, char** argv) {
@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   app->add_flag(
       "--no-depth", [&](int64_t) { options.write_depth = false; },
       "do not write the ground-truth depth topic");
+  app->add_flag(
+      "--no-poses", [&](int64_t) { options.write_poses = false; },
+      "do not write /tf (images and camera_info only: --poses track, or add_poses_to_bag)");
   app->add_option("--compression", options.compression, "chunk compression: none, lz4 or bz2")
       ->type_name("C")
       ->check(fdm::cli::Checked(fdm::ValidateBagCompression));
@@ -46,13 +49,7 @@ int main(int argc, char** argv) {
       ->check(fdm::cli::kNonNegative);
   fdm::AddTopicFlags(*app, &options.topics);
   return fdm::cli::Main(*app, argc, argv, [&] {
-    options.progress = [](size_t done, size_t total) {
-      if (done == total || done % 25 == 0) {
-        std::fprintf(stderr, "\r[tum_to_bag] frame %zu/%zu (%3.0f%%)", done, total,
-                     100.0 * done / total);
-        if (done == total) std::fprintf(stderr, "\n");
-      }
-    };
+    options.progress = fdm::cli::ProgressLine("tum_to_bag", "frame");
     const fdm::ConversionSummary s = fdm::ConvertTumToBag(dataset, out, options);
     std::cout << "tum_to_bag: wrote " << s.frames << " frames (" << s.depth_frames
               << " with depth) to " << out;

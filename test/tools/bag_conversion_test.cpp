@@ -24,6 +24,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fpga_depth_mapper/dataset.h"
+#include "tool_test_util.h"
 
 namespace fdm {
 namespace {
@@ -31,38 +32,10 @@ namespace {
 namespace fs = std::filesystem;
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "fdm_bag_test_XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& rel) const { return (fs::path(path_) / rel).string(); }
+using testing_util::ErrorOf;
+using testing_util::TempDir;
 
- private:
-  std::string path_;
-};
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
-std::string ReadFile(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  EXPECT_TRUE(in) << file;
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using testing_util::ReadFile;
 
 /// The data lines of a list file (comments dropped: they name the writer).
 std::vector<std::string> DataLines(const std::string& file) {

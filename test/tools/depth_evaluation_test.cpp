@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "fpga_depth_mapper/dataset.h"
+#include "tool_test_util.h"
 
 namespace fdm {
 namespace {
@@ -25,34 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-/// A fresh temporary folder, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "fdm_eval_test_XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& rel) const { return (fs::path(path_) / rel).string(); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing_util::ErrorOf;
+using testing_util::TempDir;
 
 // ---- EvaluateDepth on hand-made maps ----
 

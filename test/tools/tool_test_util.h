@@ -14,8 +14,11 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -95,6 +98,41 @@ inline ToolRun RunTool(const std::string& tool, const std::vector<std::string>& 
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.term_signal = WTERMSIG(status);
   return r;
+}
+
+/// A fresh temporary folder (fdm_<tag>_XXXXXX), removed at the end of the test.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag = "test") {
+    std::string tmpl =
+        (std::filesystem::temp_directory_path() / ("fdm_" + tag + "_XXXXXX")).string();
+    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string operator/(const std::string& rel) const {
+    return (std::filesystem::path(path_) / rel).string();
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// The message of the exception `f` throws, or "" if it throws none.
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline std::string ReadFile(const std::string& file) {

@@ -137,19 +137,9 @@ ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
 
 }  // namespace
 
-ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::string& bag_file,
-                                  const TumToBagOptions& options) {
-  const rosbag::compression::CompressionType compression = ParseCompression(options.compression);
-  ValidateBagImageFormat(options.image_format);
-  if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
-    throw BagOptionError("jpeg quality " + std::to_string(options.jpeg_quality) +
-                         ": expected 1..100");
-  }
-  DatasetOptions dataset_options;
-  dataset_options.association_tolerance = options.association_tolerance;
-  dataset_options.undistort = false;  // raw images; camera_info carries D
-  const TumDataset dataset(dataset_dir, dataset_options);
-
+void WriteBagAtomically(const std::string& bag_file, const std::string& compression,
+                        const std::function<void(rosbag::Bag&)>& write) {
+  const rosbag::compression::CompressionType type = ParseCompression(compression);
   // The bag is written under a temporary name and renamed when complete: a
   // failure (full disk, bad frame) leaves no valid-looking partial bag.
   const std::string temp = bag_file + ".tmp-" + std::to_string(::getpid());
@@ -166,15 +156,14 @@ ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::str
       // Deliberately not deleted (see above).
     }
   };
-  ConversionSummary summary;
   try {
     try {
       bag->open(temp, rosbag::bagmode::Write);
-      bag->setCompression(compression);
+      bag->setCompression(type);
     } catch (const rosbag::BagException& e) {
       Fail(bag_file, std::string("cannot open for writing: ") + e.what());
     }
-    summary = WriteTumBag(dataset, *bag, options);
+    write(*bag);
     bag->close();
   } catch (const rosbag::BagException& e) {
     discard();
@@ -189,6 +178,60 @@ ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::str
     ::unlink(temp.c_str());
     Fail(bag_file, "cannot rename the temporary bag into place: " + why);
   }
+}
+
+void OpenBagForReading(rosbag::Bag& bag, const std::string& bag_file) {
+  try {
+    bag.open(bag_file, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    Fail(bag_file, std::string("cannot open bag: ") + e.what());
+  }
+}
+
+std::map<std::string, std::string> BagTopicTypes(const rosbag::Bag& bag) {
+  std::map<std::string, std::string> types;
+  rosbag::View all(bag);
+  for (const rosbag::ConnectionInfo* c : all.getConnections()) types[c->topic] = c->datatype;
+  return types;
+}
+
+geometry_msgs::TransformStamped ToTransformStamped(const Pose& child_to_parent,
+                                                   const ros::Time& stamp,
+                                                   const std::string& parent,
+                                                   const std::string& child) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  const Eigen::Vector3d p = child_to_parent.translation();
+  Eigen::Quaterniond q(child_to_parent.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  t.transform.translation.x = p.x();
+  t.transform.translation.y = p.y();
+  t.transform.translation.z = p.z();
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  t.transform.rotation.w = q.w();
+  return t;
+}
+
+ConversionSummary ConvertTumToBag(const std::string& dataset_dir, const std::string& bag_file,
+                                  const TumToBagOptions& options) {
+  ValidateBagCompression(options.compression);
+  ValidateBagImageFormat(options.image_format);
+  if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
+    throw BagOptionError("jpeg quality " + std::to_string(options.jpeg_quality) +
+                         ": expected 1..100");
+  }
+  DatasetOptions dataset_options;
+  dataset_options.association_tolerance = options.association_tolerance;
+  dataset_options.undistort = false;  // raw images; camera_info carries D
+  const TumDataset dataset(dataset_dir, dataset_options);
+  ConversionSummary summary;
+  WriteBagAtomically(bag_file, options.compression,
+                     [&](rosbag::Bag& bag) { summary = WriteTumBag(dataset, bag, options); });
   return summary;
 }
 
@@ -233,24 +276,13 @@ ConversionSummary WriteTumBag(const TumDataset& dataset, rosbag::Bag& bag,
     info.header = header;
     bag.write(topics.camera_info, record, info);
 
-    geometry_msgs::TransformStamped t;
-    t.header = header;
-    t.header.frame_id = topics.world_frame;
-    t.child_frame_id = topics.frame_id;
-    const Eigen::Vector3d p = f.camera_to_world.translation();
-    Eigen::Quaterniond q(f.camera_to_world.linear());
-    q.normalize();
-    if (q.w() < 0) q.coeffs() = -q.coeffs();
-    t.transform.translation.x = p.x();
-    t.transform.translation.y = p.y();
-    t.transform.translation.z = p.z();
-    t.transform.rotation.x = q.x();
-    t.transform.rotation.y = q.y();
-    t.transform.rotation.z = q.z();
-    t.transform.rotation.w = q.w();
-    tf2_msgs::TFMessage tf;
-    tf.transforms.push_back(t);
-    bag.write(topics.tf, record, tf);
+    if (options.write_poses) {
+      tf2_msgs::TFMessage tf;
+      tf.transforms.push_back(ToTransformStamped(f.camera_to_world, header.stamp,
+                                                 topics.world_frame, topics.frame_id));
+      tf.transforms.back().header.seq = header.seq;
+      bag.write(topics.tf, record, tf);
+    }
 
     if (options.write_depth && !f.depth_path.empty()) {
       const cv::Mat depth = dataset.LoadDepth(i);
@@ -457,18 +489,8 @@ ConversionSummary ConvertBagToTum(const std::string& bag_file, const std::string
                                   const BagToTumOptions& options) {
   const BagTopics& topics = options.topics;
   rosbag::Bag bag;
-  try {
-    bag.open(bag_file, rosbag::bagmode::Read);
-  } catch (const rosbag::BagException& e) {
-    Fail(bag_file, std::string("cannot open bag: ") + e.what());
-  }
-
-  // Which topics the bag has, with their types.
-  std::map<std::string, std::string> types;
-  {
-    rosbag::View all(bag);
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) types[c->topic] = c->datatype;
-  }
+  OpenBagForReading(bag, bag_file);
+  const std::map<std::string, std::string> types = BagTopicTypes(bag);
   auto listing = [&] {
     std::string s;
     for (const auto& [topic, type] : types)

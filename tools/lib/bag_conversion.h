@@ -25,16 +25,23 @@
 
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/time.h>
 #include <sensor_msgs/CameraInfo.h>
 
 #include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/pose.h"
 
 namespace CLI {
 class App;
 }  // namespace CLI
+namespace rosbag {
+class Bag;
+}  // namespace rosbag
 
 namespace fdm {
 
@@ -77,6 +84,7 @@ using ProgressCallback = std::function<void(size_t, size_t)>;
 struct TumToBagOptions {
   BagTopics topics;
   bool write_depth = true;              ///< write GT depth when the dataset has some
+  bool write_poses = true;              ///< false: no /tf (images only, e.g. for add_poses_to_bag)
   double association_tolerance = 0.02;  ///< s, image <-> pose / depth
   std::string compression = "none";     ///< none | lz4 | bz2
   /// raw (sensor_msgs/Image) | jpeg | png (sensor_msgs/CompressedImage on
@@ -105,6 +113,29 @@ struct ConversionSummary {
 /// throws BagConversionError for another distortion model or a bad K.
 sensor_msgs::CameraInfo ToCameraInfo(const PinholeCamera& camera);
 PinholeCamera FromCameraInfo(const sensor_msgs::CameraInfo& info);
+
+/// Writes `bag_file` atomically: `write` fills a bag opened under a
+/// temporary name beside it (with the given compression: none, lz4, bz2),
+/// which is renamed into place when complete; on any failure it is removed
+/// and the exception passed on (rosbag's as BagConversionError naming
+/// `bag_file`). An existing `bag_file` is replaced only on success.
+void WriteBagAtomically(const std::string& bag_file, const std::string& compression,
+                        const std::function<void(rosbag::Bag&)>& write);
+
+/// Opens `bag_file` for reading; BagConversionError "<file>: cannot open
+/// bag: ..." otherwise.
+void OpenBagForReading(rosbag::Bag& bag, const std::string& bag_file);
+
+/// The topics of an open bag with their message types.
+std::map<std::string, std::string> BagTopicTypes(const rosbag::Bag& bag);
+
+/// The transform parent <- child (child_to_parent: the child frame's pose in
+/// the parent frame, e.g. camera-to-world) as a message, with the quaternion
+/// normalized and w >= 0.
+geometry_msgs::TransformStamped ToTransformStamped(const Pose& child_to_parent,
+                                                   const ros::Time& stamp,
+                                                   const std::string& parent,
+                                                   const std::string& child);
 
 /// Writes the frames of the dataset that have a pose to `bag_file`.
 /// Throws DatasetError (dataset problems) or BagConversionError.
