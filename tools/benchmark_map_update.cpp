@@ -31,7 +31,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -40,6 +39,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "fpga_depth_mapper/atomic_file.h"
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/dataset.h"
@@ -49,6 +49,13 @@
 #include "fpga_depth_mapper/scan_workload.h"
 
 namespace {
+
+/// The result table on stdout and, if `file` is given, in `file`, written
+/// atomically (a failed write leaves no partial table; FileWriteError).
+void PrintTable(const std::string& markdown, const std::string& file) {
+  std::cout << markdown;
+  if (!file.empty()) fdm::WriteFileAtomically(file, markdown);
+}
 
 // A copy of one update request with owned buffers.
 struct RecordedRequest {
@@ -353,12 +360,7 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
                   *std::max_element(keyframe_ms.begin(), keyframe_ms.end()));
     md << line;
   }
-  std::cout << md.str();
-  if (!args.markdown.empty()) {
-    std::ofstream f(args.markdown);
-    f << md.str();
-    if (!f) throw std::runtime_error("cannot write " + args.markdown);
-  }
+  PrintTable(md.str(), args.markdown);
   if (!all_identical) {
     std::cerr << "error: an output differs from the reference configuration's\n";
     return fdm::cli::kRuntimeError;
@@ -457,12 +459,7 @@ int main(int argc, char** argv) {
                   model.fifo_full_cycles / 1e5, model.memory_bound_cycles / 1e5, model.total_ms,
                   base / model.total_ms);
     md << line;
-    std::cout << md.str();
-    if (!args.markdown.empty()) {
-      std::ofstream f(args.markdown);
-      f << md.str();
-      if (!f) throw std::runtime_error("cannot write " + args.markdown);
-    }
+    PrintTable(md.str(), args.markdown);
     for (const Timing& t : timings) {
       if (!t.identical) {
         std::cerr << "error: " << t.name << " output differs from the dataflow emulation\n";
