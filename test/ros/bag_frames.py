@@ -9,6 +9,8 @@ import time
 import rosbag
 import rospy
 from rosgraph_msgs.msg import Log
+from sensor_msgs.msg import CameraInfo
+from tf2_msgs.msg import TFMessage
 
 
 def read_frames(bag, image_topic="/camera/image_raw", camera_info_topic="/camera/camera_info"):
@@ -27,6 +29,35 @@ def read_frames(bag, image_topic="/camera/image_raw", camera_info_topic="/camera
                 for t in msg.transforms:
                     poses[t.header.stamp] = t
     return [(images[s], infos[s], poses[s]) for s in sorted(images) if s in infos and s in poses]
+
+
+class FramePublisher:
+    """Publishes frames (image, camera_info, TransformStamped) to a node under
+    test on wall time: the image on `image_topic` (of `image_type`), the
+    camera_info on `info_topic`, the transform on /tf first. Waits until
+    `subscribers` nodes have subscribed to the image; stamps are then
+    `base` (the time it started) + an offset."""
+
+    def __init__(self, image_type, image_topic="/test/image", info_topic="/test/camera_info",
+                 subscribers=1, timeout=30.0):
+        self.image_pub = rospy.Publisher(image_topic, image_type, queue_size=5)
+        self.info_pub = rospy.Publisher(info_topic, CameraInfo, queue_size=5)
+        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=10)
+        deadline = time.time() + timeout
+        while time.time() < deadline and self.image_pub.get_num_connections() < subscribers:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        self.base = rospy.Time.now()
+
+    def publish(self, image, info, transform, offset):
+        """Stamps the three messages (modified in place) base + offset
+        (rospy.Duration) and publishes them, the transform 20 ms ahead."""
+        stamp = self.base + offset
+        image.header.stamp = info.header.stamp = transform.header.stamp = stamp
+        self.tf_pub.publish(TFMessage([transform]))
+        time.sleep(0.02)
+        self.info_pub.publish(info)
+        self.image_pub.publish(image)
 
 
 class WarningLog:

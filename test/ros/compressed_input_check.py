@@ -12,10 +12,9 @@ import unittest
 import rospy
 import rostest
 from fpga_depth_mapper.msg import MappingStats
-from sensor_msgs.msg import CameraInfo, CompressedImage
-from tf2_msgs.msg import TFMessage
+from sensor_msgs.msg import CompressedImage
 
-from bag_frames import WarningLog, read_frames
+from bag_frames import FramePublisher, WarningLog, read_frames
 
 PKG = "fpga_depth_mapper"
 NODE = "/mapping_compressed"
@@ -37,26 +36,14 @@ class CompressedInputTest(unittest.TestCase):
 
         log = WarningLog([NODE])
         rospy.Subscriber(NODE + "/stats", MappingStats, on_stats, queue_size=50)
-        image_pub = rospy.Publisher("/test/image/compressed", CompressedImage, queue_size=5)
-        info_pub = rospy.Publisher("/test/camera_info", CameraInfo, queue_size=5)
-        tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=10)
-        deadline = time.time() + 30
-        while time.time() < deadline and image_pub.get_num_connections() < 1:
-            time.sleep(0.1)
-        time.sleep(1.0)
-        base = rospy.Time.now()
+        out = FramePublisher(CompressedImage, image_topic="/test/image/compressed")
         t0 = frames[0][0].header.stamp
 
         def publish(index, data=None):
             img, inf, tr = (copy.deepcopy(m) for m in frames[index])
-            stamp = base + (img.header.stamp - t0)
-            img.header.stamp = inf.header.stamp = tr.header.stamp = stamp
             if data is not None:
                 img.data = data
-            tf_pub.publish(TFMessage([tr]))
-            time.sleep(0.02)
-            info_pub.publish(inf)
-            image_pub.publish(img)
+            out.publish(img, inf, tr, img.header.stamp - t0)
             time.sleep(PERIOD)
 
         def mapped_since(t):

@@ -18,9 +18,8 @@ import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
-from tf2_msgs.msg import TFMessage
 
-from bag_frames import WarningLog, read_frames
+from bag_frames import FramePublisher, WarningLog, read_frames
 
 PKG = "fpga_depth_mapper"
 FACTOR = 4
@@ -80,24 +79,10 @@ class ImageSizeTest(unittest.TestCase):
         for node in depth:
             rospy.Subscriber(node + "/depth", Image, on_depth, callback_args=node, queue_size=20)
         rospy.Subscriber("/mapping_down/camera_info", CameraInfo, on_info, queue_size=20)
-        image_pub = rospy.Publisher("/test/image", Image, queue_size=5)
-        info_pub = rospy.Publisher("/test/camera_info", CameraInfo, queue_size=5)
-        tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=10)
-        deadline = time.time() + 30
-        while time.time() < deadline and image_pub.get_num_connections() < 2:
-            time.sleep(0.1)
-        time.sleep(1.0)
-        base = rospy.Time.now()
+        out = FramePublisher(Image, subscribers=2)
         for s in stamps:
             img, inf = upscale(frames[s], infos[s])
-            stamp = base + rospy.Duration((s - stamps[0]).to_sec())
-            img.header.stamp = inf.header.stamp = stamp
-            tr = copy.deepcopy(poses[s])
-            tr.header.stamp = stamp
-            tf_pub.publish(TFMessage([tr]))
-            time.sleep(0.02)
-            info_pub.publish(inf)
-            image_pub.publish(img)
+            out.publish(img, inf, copy.deepcopy(poses[s]), s - stamps[0])
             time.sleep(PERIOD)
         time.sleep(2.0)
         errors = log.since(0, "/mapping_full", "")
