@@ -9,9 +9,11 @@
 #      cost (640x480) and the keyframe creation times;
 #   2. the real-time replay (scripts/replay_latency.py): a rendered 30 fps
 #      640x480 bag replayed at rate 1.0 through launch/replay.launch at 2
-#      threads with every output subscribed, with the default parameters and
-#      with ~model_hardware_time off (the cycle simulation runs on the node's
-#      thread after every update).
+#      threads with every output subscribed, with the default parameters (the
+#      cycle simulation on its own idle-priority thread) and with
+#      ~model_hardware_time off (no simulation): frames processed and mapped,
+#      latency, the node's stage times from ~stats; with perf installed also
+#      the node's page faults and CPU time of the second run (perf stat).
 # Prints the markdown tables and writes them to OUT/benchmark.md (default
 # OUT = $FDM_WS/benchmark). Run it on an idle machine: it measures wall time.
 # About 5-8 minutes on 2 idle cores (the build, if needed, not included).
@@ -30,7 +32,9 @@ out="$(cd "$out" && pwd)"
 
 if [ "${FDM_BENCH_BUILD:-1}" != "0" ]; then
   fdm_install_deps
-  fdm_build benchmark_map_update render_dataset tum_to_bag mapping_node
+  # The Python messages too: replay_latency.py reads ~stats with them.
+  fdm_build benchmark_map_update render_dataset tum_to_bag mapping_node \
+    fpga_depth_mapper_generate_messages_py
 fi
 bin="$FDM_WS/devel/lib/fpga_depth_mapper"
 for b in benchmark_map_update render_dataset tum_to_bag mapping_node; do
@@ -89,10 +93,25 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
     --label "defaults" --markdown "$out/replay_default.md" > "$out/replay_default.log" 2>&1 \
     || { fdm_log "replay failed: $out/replay_default.log"; tail -20 "$out/replay_default.log" >&2; }
   fdm_log "replay, ~model_hardware_time false"
+  # perf stat (software counters only) around the node: page faults and CPU time.
+  prefix=()
+  rm -f "$out/replay_nomodel.perfstat"
+  if command -v perf > /dev/null 2>&1; then
+    prefix=(--launch-prefix "perf stat -e page-faults,task-clock -o $out/replay_nomodel.perfstat")
+  fi
   python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$bag" --threads 2 --rate 1.0 \
-    --param model_hardware_time=false --label "model_hardware_time false" \
+    --param model_hardware_time=false --label "model_hardware_time false" "${prefix[@]}" \
     --markdown "$out/replay_nomodel.md" > "$out/replay_nomodel.log" 2>&1 \
     || { fdm_log "replay failed: $out/replay_nomodel.log"; tail -20 "$out/replay_nomodel.log" >&2; }
+  if [ -f "$out/replay_nomodel.perfstat" ]; then
+    {
+      echo "perf stat of the node in the run above (start-up included):"
+      echo
+      grep -E "page-faults|task-clock|seconds (user|sys)" "$out/replay_nomodel.perfstat" \
+        | sed -E 's/^ +/    /'
+      echo
+    } >> "$out/replay_nomodel.md"
+  fi
   for f in "$out/replay_default.md" "$out/replay_nomodel.md"; do
     [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
   done
