@@ -39,7 +39,9 @@ TEST(HardwareModelWorker, GivesTheInlineFigureWithItsKey) {
 // Submitted faster than simulated: every workload is either simulated or
 // skipped (replaced while waiting), and the last one is always simulated.
 TEST(HardwareModelWorker, NewestWinsAndNothingIsLost) {
-  HardwareModelWorker worker;  // low priority, as the node runs it
+  // Normal priority: at idle priority a loaded (or sanitized) test machine
+  // may leave the worker no CPU for a long time (LowPriorityWorkerRuns).
+  HardwareModelWorker worker(false);
   constexpr int kSubmitted = 20;
   for (int i = 0; i < kSubmitted; ++i) worker.Submit(i, Workload(160, 120, 3 + i % 5));
   ASSERT_TRUE(worker.WaitIdle(120.0));
@@ -51,6 +53,18 @@ TEST(HardwareModelWorker, NewestWinsAndNothingIsLost) {
   worker.Submit(99, nullptr);  // ignored
   ASSERT_TRUE(worker.WaitIdle(10.0));
   EXPECT_EQ(worker.counts().modelled + worker.counts().skipped, static_cast<uint64_t>(kSubmitted));
+}
+
+// As the node runs it: at idle priority (SCHED_IDLE, or nice 19: both are
+// granted without privileges), it still gets to a small simulation.
+TEST(HardwareModelWorker, LowPriorityWorkerRuns) {
+  HardwareModelWorker worker;
+  const auto w = Workload(16, 12, 2);
+  worker.Submit(7, w);
+  ASSERT_TRUE(worker.WaitIdle(300.0));
+  EXPECT_TRUE(worker.lowered_priority());
+  EXPECT_EQ(worker.latest().key, 7.0);
+  EXPECT_EQ(worker.latest().ms, ModelledHardwareMs(*w));
 }
 
 TEST(HardwareModelWorker, FailureIsCountedNotThrown) {
