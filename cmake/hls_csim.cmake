@@ -20,3 +20,8 @@ catkin_run_tests_target(hls_csim tb_map_update hls_csim-tb_map_update.xml
 catkin_run_tests_target(hls_csim tb_map_update_concurrent hls_csim-tb_map_update_concurrent.xml
   COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --concurrent --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_concurrent.xml"
   DEPENDENCIES tb_map_update)
+# The same vectors through the parallel emulation's row form (its host
+# vector paths); scripts/cross_check_arm.sh runs it on armhf and arm64 too.
+catkin_run_tests_target(hls_csim tb_map_update_rows hls_csim-tb_map_update_rows.xml
+  COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --rows --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_rows.xml"
+  DEPENDENCIES tb_map_update)

@@ -2,8 +2,9 @@
 # Portability and bit-exactness on the boards' CPUs: cross-compiles the
 # accelerator source with the HLS C-simulation testbench for the Zynq-7000
 # (armhf, Cortex-A9) and the Zynq UltraScale+ (arm64, Cortex-A53) and runs the
-# golden vectors under qemu user emulation. The output maps must hash to the
-# same SHA-256 as on x86-64 (test/golden/manifest.txt).
+# golden vectors under qemu user emulation, through the top function and
+# through the parallel emulation's row form (tb_map_update --rows). The output
+# maps must hash to the same SHA-256 as on x86-64 (test/golden/manifest.txt).
 #
 # Writes a JUnit file per architecture into $1 (default: $FDM_WS/cross) so the
 # results join the rest in catkin_test_results.
@@ -33,6 +34,14 @@ for arch in armhf arm64; do
     fdm_log "$arch: golden vectors bit-exact"
   else
     fdm_log "$arch: golden vector MISMATCH"
+    rc=1
+  fi
+  # The parallel emulation's row form (its host vector paths) on the same vectors.
+  if "$qemu" "$bin" "$FDM_REPO/test/golden/manifest.txt" --rows \
+      --junit "$out/results/cross-$arch-rows.xml"; then
+    fdm_log "$arch: golden vectors bit-exact in the row form"
+  else
+    fdm_log "$arch: golden vector MISMATCH in the row form"
     rc=1
   fi
 done

@@ -6,13 +6,18 @@
 // any mismatch. Builds with g++ (here, a catkin test) and in Vitis HLS csim /
 // cosim (hw/hls/run_hls.tcl passes the manifest path as its argument).
 //
-//   tb_map_update MANIFEST [--junit FILE] [--concurrent] [--datapath float|fixed]   check
+//   tb_map_update MANIFEST [--junit FILE] [--concurrent | --rows] [--datapath float|fixed]   check
 //   tb_map_update --write-manifest FILE [--why TEXT]      regenerate the expected hashes
 //                 (keeps the file's "# change:" history, appends TEXT to it)
 // --concurrent (g++ shim only): every dataflow process on its own thread,
 // FIFOs bounded at their STREAM depths, deadlocks reported (the nearest
 // thing to cosim without the tools). --datapath: only the vectors of that
 // datapath (co-simulation of a core synthesized with one; default: all).
+// --rows (g++ only): the parallel emulation's row form of the update instead
+// of the top function -- max gradients, observe, fill holes and regularize
+// over whole rows (map_filters.h, observe_point.h), with the host's vector
+// paths -- so the golden vectors check it on every CPU this runs on
+// (scripts/cross_check_arm.sh: armhf and arm64 under qemu).
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -23,6 +28,13 @@
 #include "golden/golden_cases.h"
 #include "hw/kernel/fdm_stream.h"
 #include "hw/kernel/map_update_top.h"
+#if !defined(__SYNTHESIS__)
+#include "hw/kernel/derived_params.h"
+#include "hw/kernel/fp_environment.h"
+#include "hw/kernel/map_filters.h"
+#include "hw/kernel/observe_point.h"
+#include "hw/kernel/pack_output.h"
+#endif
 
 namespace {
 
@@ -38,6 +50,34 @@ std::vector<fdm::MapPoint> RunTop(const fdm::golden::Inputs& in, fdm::UpdateStat
                       stats);
   return out;
 }
+
+#if !defined(__SYNTHESIS__)
+// The update as the parallel emulation computes it (EmulationBackend's
+// kParallel on one thread), pass after pass over all rows.
+std::vector<fdm::MapPoint> RunRows(const fdm::golden::Inputs& in, fdm::UpdateStats* stats) {
+  const fdm::KernelFpEnvironment fp_env;
+  const fdm::ParamBlock& p = in.params;
+  const int width = static_cast<int>(p.width), height = static_cast<int>(p.height);
+  const size_t n = in.map.size();
+  std::vector<float> max_grad(n);
+  std::vector<fdm::MapPoint> observed(n), filled(n), out(n);
+  fdm::ComputeMaxGradientsRows(in.keyframe.data(), width, height, max_grad.data(), 0, height);
+  fdm::ObserveInputs oi;
+  oi.params = &p;
+  oi.derived = fdm::ComputeDerivedParams(p);
+  oi.keyframe_image = in.keyframe.data();
+  oi.frame_image = in.frame.data();
+  oi.max_grad = max_grad.data();
+  uint32_t steps = 0;
+  fdm::ObserveRows(oi, in.map.data(), observed.data(), 0, height, &steps);
+  fdm::FillHolesRows(p, max_grad.data(), observed.data(), filled.data(), 0, height);
+  fdm::RegularizeRows(p, filled.data(), out.data(), false, 0, height);
+  *stats = fdm::EmptyStats();
+  for (const fdm::MapPoint& m : out) fdm::AccumulatePointStats(m, stats);
+  fdm::FinishStats(p, steps, stats);
+  return out;
+}
+#endif
 
 #if !defined(__SYNTHESIS__) && !defined(FDM_USE_XILINX_HLS_STREAM)
 std::vector<fdm::MapPoint> RunTopConcurrent(const fdm::golden::Inputs& in,
@@ -103,6 +143,7 @@ int main(int argc, char** argv) {
   }
   std::string junit;
   bool concurrent = false;
+  bool rows = false;
   std::string datapath;
   bool usage = argc < 2;
   for (int i = 2; i < argc && !usage; ++i) {
@@ -110,6 +151,8 @@ int main(int argc, char** argv) {
       junit = argv[++i];
     } else if (std::strcmp(argv[i], "--concurrent") == 0) {
       concurrent = true;
+    } else if (std::strcmp(argv[i], "--rows") == 0) {
+      rows = true;
     } else if (std::strcmp(argv[i], "--datapath") == 0 && i + 1 < argc &&
                (std::strcmp(argv[i + 1], "float") == 0 || std::strcmp(argv[i + 1], "fixed") == 0)) {
       datapath = argv[++i];
@@ -123,10 +166,17 @@ int main(int argc, char** argv) {
     return 2;
   }
 #endif
+#if defined(__SYNTHESIS__)
+  if (rows) {
+    std::fprintf(stderr, "--rows runs host code: not under synthesis\n");
+    return 2;
+  }
+#endif
+  if (concurrent && rows) usage = true;
   if (usage) {
     std::fprintf(stderr,
-                 "usage: %s MANIFEST [--junit FILE] [--concurrent] [--datapath float|fixed] | "
-                 "--write-manifest FILE\n",
+                 "usage: %s MANIFEST [--junit FILE] [--concurrent | --rows] "
+                 "[--datapath float|fixed] | --write-manifest FILE\n",
                  argv[0]);
     return 2;
   }
@@ -154,6 +204,11 @@ int main(int argc, char** argv) {
     } else {
       fdm::UpdateStats stats;
       std::vector<fdm::MapPoint> out;
+#if !defined(__SYNTHESIS__)
+      if (rows) {
+        out = RunRows(in, &stats);
+      } else
+#endif
 #if !defined(__SYNTHESIS__) && !defined(FDM_USE_XILINX_HLS_STREAM)
       if (concurrent) {
         try {
