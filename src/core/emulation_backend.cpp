@@ -65,6 +65,10 @@ struct EmulationBackend::Impl {
   // across updates (reallocated only when the image size changes).
   std::unique_ptr<ThreadPool> pool;
   std::vector<float> max_grad;
+  // The keyframe image max_grad was computed from (a keyframe's updates all
+  // share it: the max gradients are computed on its first update only).
+  std::vector<uint8_t> max_grad_image;
+  bool max_grad_valid = false;
   std::vector<MapPoint> observed;
   std::vector<MapPoint> filled;
   std::vector<uint32_t> tasks;  // the row tasks of one update in ticket order
@@ -142,6 +146,13 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   PrepareParallel(width, height);
+  // The max gradients are a function of the keyframe image alone: reused
+  // while it is unchanged (compared byte for byte, ~0.1 % of their cost).
+  const size_t pixels = static_cast<size_t>(width) * height;
+  const bool reuse_max_grad =
+      max_grad_valid && max_grad_image.size() == pixels &&
+      std::memcmp(max_grad_image.data(), r.keyframe_image, pixels) == 0;
+  max_grad_valid = false;  // until this update has computed them
   // The per-point workload counters feed only the cycle simulation: without
   // it the points are observed without recording.
   const bool record_workload = model_hardware;
@@ -178,7 +189,9 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
         const int y = static_cast<int>(task & 0x0FFFFFFFu);
         switch (static_cast<RowPass>(task >> 28)) {
           case kObservePass:
-            ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y, y + 1);
+            if (!reuse_max_grad) {
+              ComputeMaxGradientsRows(r.keyframe_image, width, height, max_grad.data(), y, y + 1);
+            }
             if (record_workload) {
               ObserveRowsRecording(in, r.map_in, observed.data(), y, y + 1,
                                    &worker_steps[worker], &workload);
@@ -209,6 +222,8 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
     }
   };
   pool->Run(sweep);
+  if (!reuse_max_grad) max_grad_image.assign(r.keyframe_image, r.keyframe_image + pixels);
+  max_grad_valid = true;
 
   *stats = EmptyStats();
   uint32_t total_steps = 0;

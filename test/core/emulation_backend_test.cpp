@@ -150,6 +150,31 @@ TEST_P(EmulationModesTest, ModelledHardwareTimeCanBeSwitchedOff) {
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MapPoint)), 0);
 }
 
+// A backend serves keyframe after keyframe: whatever it keeps from one update
+// to the next (the parallel mode reuses the max gradients while the keyframe
+// image is unchanged) must never leak into another keyframe's update, even
+// when the new keyframe image arrives in the same buffer (a flat patch, then
+// a flat left half: no gradient there, so no new depth; stale gradients would
+// scan them).
+TEST_P(EmulationModesTest, ReusedBackendEqualsAFreshOneAcrossKeyframes) {
+  Scene s = MakePlaneScene(96, 64, 2.0f, 0.05f, 3);
+  auto reused = Backend();
+  std::vector<MapPoint> out(s.map.size()), fresh_out(s.map.size());
+  for (int step = 0; step < 4; ++step) {
+    for (int y = 0; y < 64; ++y) {
+      for (int x = 0; x < 96; ++x) {
+        const bool flat = (step == 2 && x >= 40 && x < 56 && y >= 20 && y < 36) ||
+                          (step == 3 && x < 48);
+        if (flat) s.keyframe[static_cast<size_t>(y) * 96 + x] = 128;
+      }
+    }
+    reused->Update(s.Request(), out.data());
+    Backend()->Update(s.Request(), fresh_out.data());
+    ASSERT_EQ(std::memcmp(out.data(), fresh_out.data(), out.size() * sizeof(MapPoint)), 0)
+        << "step " << step;
+  }
+}
+
 TEST_P(EmulationModesTest, FifosAreEmptyAfterEveryUpdate) {
   Scene s = MakePlaneScene(64, 48, 2.0f, 0.05f, 3);
   std::vector<MapPoint> out(s.map.size());
