@@ -28,6 +28,13 @@ class LoopProcessor {
   LpuResult result() const;
 
  private:
+  /// The dot product of this step's and the previous step's residuals (NaN
+  /// at the first step), in LSD-SLAM's order.
+  float DiffErr() const {
+    return e_a_[0] * e_b_[0] + e_a_[1] * e_b_[1] + e_a_[2] * e_b_[2] + e_a_[3] * e_b_[3] +
+           e_a_[4] * e_b_[4];
+  }
+
   float real_[5];  // keyframe pattern m2, m1, 0, p1, p2
   float val_[4];   // new-frame samples m2, m1, 0, p1 at cp
   float e_a_[5];   // residuals of even steps
@@ -93,10 +100,10 @@ Loop_Residuals:
       e_b_[i] = e[i];
     }
   }
-  const float diff_err = e_a_[0] * e_b_[0] + e_a_[1] * e_b_[1] + e_a_[2] * e_b_[2] +
-                         e_a_[3] * e_b_[3] + e_a_[4] * e_b_[4];
-
+  // Only a new best match and the step after it keep the dot product: it is
+  // computed there (the same expression; on the CPU most steps skip it).
   if (ee < r_.best_err) {
+    const float diff_err = DiffErr();
     r_.second_err = r_.best_err;
     r_.loop_second = r_.loop_best;
     r_.best_err = ee;
@@ -109,7 +116,7 @@ Loop_Residuals:
   } else {
     if (best_was_last_) {
       r_.best_err_post = ee;
-      r_.best_diff_err_post = diff_err;
+      r_.best_diff_err_post = DiffErr();
       best_was_last_ = false;
     }
     if (ee < r_.second_err) {
