@@ -1,6 +1,8 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "depth_integration.h"
 
+#include "datapath.h"
+#include "fixed_slow_path.h"
 #include "hls_pragma.h"
 
 namespace fdm {
@@ -89,7 +91,9 @@ uint8_t SkipUpdatesAfter(const ParamBlock& p, float epl_length) {
 
 void IntegrateDepth(const ParamBlock& p, PointAction action, bool scanned,
                     const StereoResult& stereo, float max_grad, MapPoint* point) {
-  if (action == PointAction::kCreate) {
+  if (DatapathOf(p) == Datapath::kFixed) {
+    FixedIntegrateDepth(p, action, stereo, max_grad, point);
+  } else if (action == PointAction::kCreate) {
     Create(p, stereo, point);
   } else if (action == PointAction::kUpdate) {
     Update(p, stereo, max_grad, point);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "derived_params.h"
+#include "fixed_slow_path.h"
 #include "hls_pragma.h"
 #include "subpixel_intensity.h"
 
@@ -199,13 +200,8 @@ StereoStatus SetupLineStereo(const DerivedParams& d, const ParamBlock& p, int u,
 }
 
 EplPoint EpipolarLinePoint(const DerivedParams& d, const ParamBlock& p, const CheckedPoint& in) {
-  EplPoint out;
-  out.point = in.point;
-  out.max_grad = in.max_grad;
-  out.action = in.action;
-  out.scan = false;
-  out.status = StereoStatus::kOk;
-  out.setup = ScanSetup{};
+  if (d.fixed) return FixedEpipolarLinePoint(d, p, in);
+  EplPoint out = UnscannedEplPoint(in);
   if (in.action == PointAction::kNone) return out;
 
   float epxn = 0.0f;

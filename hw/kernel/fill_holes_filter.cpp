@@ -1,16 +1,40 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "fill_holes_filter.h"
 
+#include "datapath.h"
+#include "fixed_point.h"
 #include "hls_pragma.h"
 
 namespace fdm {
+namespace {
+
+/// The new hypothesis at a hole: the weighted mean's inverse depth, the
+/// centre's outcome and scanned flag kept.
+MapPoint FilledHole(const ParamBlock& p, const MapPoint& centre, float mean_idepth) {
+  MapPoint filled = MakeHypothesis(Unzero(mean_idepth), p.var_random_init_initial, 0.0f);
+  filled.outcome = centre.outcome;
+  filled.flags = static_cast<uint8_t>(filled.flags | (centre.flags & kPointFlagScanned) |
+                                      kPointFlagFilledHole);
+  return filled;
+}
+
+}  // namespace
+
+HoleQuotients PointQuotients(const ParamBlock& p, const MapPoint& s) {
+  if (DatapathOf(p) != Datapath::kFixed) return PointQuotients(s);
+  const fx::Bfp inv_var = fx::BfpReciprocal(fx::BfpFromFloat(s.idepth_var));
+  HoleQuotients q;
+  q.idepth_over_var = fx::BfpToFloat(fx::BfpFromFloat(s.idepth) * inv_var);
+  q.inv_var = fx::BfpToFloat(inv_var);
+  return q;
+}
 
 MapPoint FillHolesPoint(const ParamBlock& p, const MapWindow& window, float max_grad) {
   QuotientWindow quotients;
   if (FillHolesCandidate(p, window.p[kFilterRadius][kFilterRadius], max_grad)) {
     for (int r = 0; r < kFilterSize; ++r) {
       for (int c = 0; c < kFilterSize; ++c) {
-        quotients.p[r][c] = window.p[r][c].valid() ? PointQuotients(window.p[r][c]) : HoleQuotients{};
+        quotients.p[r][c] = window.p[r][c].valid() ? PointQuotients(p, window.p[r][c]) : HoleQuotients{};
       }
     }
   }
@@ -36,6 +60,19 @@ Loop_ValiditySum:
                       val > p.val_sum_min_for_unblacklist;
   if (!create) return centre;
 
+  if (DatapathOf(p) == Datapath::kFixed) {
+    // The weighted mean in fx::Bfp: 2 x 25 adds and one division.
+    fx::Bfp sum_idepth = fx::BfpZero();
+    fx::Bfp sum_ivar = fx::BfpZero();
+    for (int r = 0; r < kFilterSize; ++r) {
+      for (int c = 0; c < kFilterSize; ++c) {
+        if (!window.p[r][c].valid()) continue;
+        sum_idepth = sum_idepth + fx::BfpFromFloat(quotients.p[r][c].idepth_over_var);
+        sum_ivar = sum_ivar + fx::BfpFromFloat(quotients.p[r][c].inv_var);
+      }
+    }
+    return FilledHole(p, centre, fx::BfpToFloat(sum_idepth / sum_ivar));
+  }
   float sum_idepth_obs = 0.0f;
   float sum_ivar_obs = 0.0f;
 Loop_WeightedMean:
@@ -46,12 +83,7 @@ Loop_WeightedMean:
       sum_ivar_obs += quotients.p[r][c].inv_var;
     }
   }
-  MapPoint filled =
-      MakeHypothesis(Unzero(sum_idepth_obs / sum_ivar_obs), p.var_random_init_initial, 0.0f);
-  filled.outcome = centre.outcome;
-  filled.flags = static_cast<uint8_t>(filled.flags | (centre.flags & kPointFlagScanned) |
-                                      kPointFlagFilledHole);
-  return filled;
+  return FilledHole(p, centre, sum_idepth_obs / sum_ivar_obs);
 }
 
 void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
@@ -93,7 +125,7 @@ Loop_Rows:
         if (yi < height) token = in.read();
         s.Push(xi, token.point);
         // 2 fdiv per point, once (only valid points' quotients are read).
-        q.Push(xi, token.point.valid() ? PointQuotients(token.point) : HoleQuotients{});
+        q.Push(xi, token.point.valid() ? PointQuotients(p, token.point) : HoleQuotients{});
         grad_in = grad_line[0][xi];
         grad_line[0][xi] = grad_line[1][xi];
         grad_line[1][xi] = token.max_grad;

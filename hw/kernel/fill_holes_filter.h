@@ -40,6 +40,10 @@ inline HoleQuotients PointQuotients(const MapPoint& s) {
   q.inv_var = 1.0f / s.idepth_var;
   return q;
 }
+/// PointQuotients on the parameter block's datapath: on `fixed` one
+/// fx::BfpReciprocal and one Bfp multiply (FixedPointQuotients), held as
+/// floats (exact: 17 significant bits).
+HoleQuotients PointQuotients(const ParamBlock& p, const MapPoint& s);
 struct QuotientWindow {
   HoleQuotients p[kFilterSize][kFilterSize];
 };

@@ -18,6 +18,7 @@
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_FIXED_POINT_H_
 
 #include <cstdint>
+#include <cstring>
 
 namespace fdm {
 namespace fx {
@@ -164,6 +165,233 @@ constexpr int64_t ReciprocalFixed(uint32_t d, int frac_bits) {
   const int shift = kReciprocalFracBits + r.exponent - frac_bits;
   if (shift <= 0) return static_cast<int64_t>(r.mantissa) << (-shift);
   return ShiftRightRound(static_cast<int64_t>(r.mantissa), shift);
+}
+
+/// ---------------------------------------------------------------------
+/// Block floating point: the slow path's number format (hw/README.md,
+/// "Fixed-point datapath"). The slow-path quantities span many octaves
+/// (inverse-depth variance 2.8e-7 ... 1343, epipolar length 4e-5 ... 2.7e6
+/// px, EKF gain 1e-5 ... 1, measured with record_ranges), where a plain
+/// fixed point would need 33-37 bits. Each value is an 18-bit signed
+/// mantissa with its own exponent, value = m * 2^e, normalized so that
+/// 2^16 <= |m| < 2^17 (or m = 0): 17 significant bits (relative step
+/// 2^-17 = 7.6e-6) in the width of one DSP48E1 multiplier port (18 x 18
+/// bits, one DSP per product). The operators are integer: a multiply is
+/// one 18 x 18 product and a normalizing shift; an add aligns the smaller
+/// operand by the exponent difference (a barrel shifter with 20 guard
+/// bits), adds, and renormalizes (leading-zero count, shift, round to
+/// nearest, ties away from zero); the reciprocal is the 64-entry table of
+/// ReciprocalOf plus two Newton steps on 18-bit operands; the square root is fx::SqrtRound on the
+/// mantissa with an even exponent. No IEEE rounding mode or subnormal enters: the same bits on
+/// every platform. LSD-SLAM's float sentinels survive as flags: NaN (a flag; every compare with it
+/// is false, every operation on it gives NaN, as IEEE) and +-inf (the largest exponent,
+/// kBfpInfExponent; it compares above every finite value). Values below 2^-149 flush to zero.
+
+/// Mantissa width in bits, sign included.
+constexpr int kBfpMantissaBits = 18;
+/// |m| lies in [kBfpNormMin, 2 * kBfpNormMin) for a nonzero value.
+constexpr int32_t kBfpNormMin = int32_t{1} << (kBfpMantissaBits - 2);
+/// The exponent of +-inf (and of every value at or above 2^128).
+constexpr int32_t kBfpInfExponent = 128 - (kBfpMantissaBits - 2);
+/// The smallest exponent of a nonzero value (2^-149, float's smallest).
+constexpr int32_t kBfpMinExponent = -149 - (kBfpMantissaBits - 2);
+/// Guard bits of the aligning adder: the smaller operand is rounded to 3
+/// bits below the larger one's last mantissa bit before the add (exact for
+/// exponent differences up to 3, where cancellation can remove more than
+/// one leading bit).
+constexpr int kBfpGuardBits = 3;
+
+struct Bfp {
+  int32_t m;  ///< signed mantissa, 18 bits
+  int32_t e;  ///< exponent (9 bits in hardware)
+  bool nan;   ///< not a number
+};
+
+/// A zero, a NaN, +-inf.
+constexpr Bfp BfpZero() { return Bfp{0, 0, false}; }
+constexpr Bfp BfpNan() { return Bfp{0, 0, true}; }
+constexpr Bfp BfpInf(bool negative) {
+  return Bfp{negative ? -(2 * kBfpNormMin - 1) : 2 * kBfpNormMin - 1, kBfpInfExponent, false};
+}
+constexpr bool BfpIsInf(const Bfp& a) { return !a.nan && a.e == kBfpInfExponent && a.m != 0; }
+
+/// Bit length of v > 0 (a priority encoder).
+constexpr int BitLength64(uint64_t v) {
+  int n = 0;
+  for (int b = 63; b >= 0; --b) {
+    if ((v >> b) & 1u) {
+      n = b + 1;
+      break;
+    }
+  }
+  return n;
+}
+
+/// v * 2^e normalized to the mantissa width, rounded to nearest (ties away
+/// from zero); saturates to +-inf at kBfpInfExponent and flushes to zero
+/// below kBfpMinExponent. |v| < 2^62.
+constexpr Bfp BfpNormalize(int64_t v, int32_t e) {
+  if (v == 0) return BfpZero();
+  const bool neg = v < 0;
+  int64_t a = neg ? -v : v;
+  const int target = kBfpMantissaBits - 1;  // bit length of a normalized |m|
+  const int len = BitLength64(static_cast<uint64_t>(a));
+  if (len > target) {
+    const int s = len - target;
+    a = ShiftRightRound(a, s);
+    e += s;
+    if (a == 2 * int64_t{kBfpNormMin}) {  // rounding carried into a new bit
+      a >>= 1;
+      e += 1;
+    }
+  } else if (len < target) {
+    a <<= (target - len);
+    e -= (target - len);
+  }
+  if (e >= kBfpInfExponent) return BfpInf(neg);
+  if (e < kBfpMinExponent) return BfpZero();
+  return Bfp{static_cast<int32_t>(neg ? -a : a), e, false};
+}
+
+/// A float as a Bfp: its 24-bit significand rounded to 17 bits (the
+/// conversion at the slow path's input edge; integer operations on the
+/// IEEE fields).
+inline Bfp BfpFromFloat(float f) {
+  uint32_t bits = 0;
+  std::memcpy(&bits, &f, sizeof bits);
+  const bool neg = (bits >> 31) != 0;
+  const int32_t ef = static_cast<int32_t>((bits >> 23) & 0xFFu);
+  const int64_t frac = static_cast<int64_t>(bits & 0x7FFFFFu);
+  if (ef == 0xFF) return frac != 0 ? BfpNan() : BfpInf(neg);
+  const int64_t sig = ef == 0 ? frac : (frac | (int64_t{1} << 23));
+  const int32_t e = (ef == 0 ? 1 : ef) - 150;
+  return BfpNormalize(neg ? -sig : sig, e);
+}
+
+/// A Bfp as a float (exact: 17 significant bits; the output edge). Values
+/// below float's smallest normal, 2^-126, flush to zero.
+inline float BfpToFloat(const Bfp& a) {
+  if (a.nan) {
+    const uint32_t q = 0x7FC00000u;
+    float f;
+    std::memcpy(&f, &q, sizeof f);
+    return f;
+  }
+  if (a.m == 0) return 0.0f;
+  const bool neg = a.m < 0;
+  const uint32_t mag = static_cast<uint32_t>(neg ? -a.m : a.m);
+  const int32_t biased = a.e + (kBfpMantissaBits - 2) + 127;
+  uint32_t bits;
+  if (a.e >= kBfpInfExponent) {
+    bits = 0xFFu << 23;
+  } else if (biased <= 0) {
+    bits = 0;
+  } else {
+    bits = (static_cast<uint32_t>(biased) << 23) |
+           ((mag - static_cast<uint32_t>(kBfpNormMin)) << (23 - (kBfpMantissaBits - 2)));
+  }
+  if (neg) bits |= 0x80000000u;
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+/// A small integer (|v| < 2^62) as a Bfp.
+constexpr Bfp BfpFromInt(int64_t v) { return BfpNormalize(v, 0); }
+
+constexpr Bfp operator-(const Bfp& a) { return Bfp{-a.m, a.e, a.nan}; }
+
+/// Product: one 18 x 18 multiply and a normalization.
+constexpr Bfp operator*(const Bfp& a, const Bfp& b) {
+  if (a.nan || b.nan) return BfpNan();
+  if (BfpIsInf(a) || BfpIsInf(b)) {
+    if (a.m == 0 || b.m == 0) return BfpNan();  // 0 * inf
+    return BfpInf((a.m < 0) != (b.m < 0));
+  }
+  return BfpNormalize(int64_t{a.m} * b.m, a.e + b.e);
+}
+
+/// Sum: the smaller exponent's mantissa shifted right by the exponent
+/// difference (kBfpGuardBits guard bits, rounded), an add and a
+/// normalization.
+constexpr Bfp operator+(const Bfp& a, const Bfp& b) {
+  if (a.nan || b.nan) return BfpNan();
+  if (BfpIsInf(a) || BfpIsInf(b)) {
+    if (BfpIsInf(a) && BfpIsInf(b) && (a.m < 0) != (b.m < 0)) return BfpNan();  // inf - inf
+    return BfpIsInf(a) ? a : b;
+  }
+  if (a.m == 0) return b;
+  if (b.m == 0) return a;
+  const Bfp& big = a.e >= b.e ? a : b;
+  const Bfp& small = a.e >= b.e ? b : a;
+  const int d = big.e - small.e;
+  const int64_t hi = int64_t{big.m} << kBfpGuardBits;
+  const int64_t lo_full = int64_t{small.m} << kBfpGuardBits;
+  const int64_t lo =
+      d == 0 ? lo_full : (d > kBfpMantissaBits + kBfpGuardBits ? 0 : ShiftRightRound(lo_full, d));
+  return BfpNormalize(hi + lo, big.e - kBfpGuardBits);
+}
+
+constexpr Bfp operator-(const Bfp& a, const Bfp& b) { return a + (-b); }
+
+/// a < b (false when either is NaN, as IEEE): the sign of the difference.
+constexpr bool operator<(const Bfp& a, const Bfp& b) {
+  if (a.nan || b.nan) return false;
+  if (BfpIsInf(a) || BfpIsInf(b)) {
+    if (BfpIsInf(a) && BfpIsInf(b)) return a.m < b.m;
+    return BfpIsInf(a) ? a.m < 0 : b.m > 0;
+  }
+  return (a - b).m < 0;
+}
+constexpr bool operator>(const Bfp& a, const Bfp& b) { return b < a; }
+
+/// Fractional bits of the slow path's reciprocal iterate (Q1.17, 18 bits).
+constexpr int kBfpReciprocalFracBits = kBfpMantissaBits - 1;
+/// Newton steps of the slow path's reciprocal: the 64-entry table gives
+/// about 7 bits, each step doubles them (7 -> 14 -> 17, the iterate's
+/// width).
+constexpr int kBfpReciprocalNewtonSteps = 2;
+
+/// 1/a: the mantissa m in [1, 2) (Q1.16) indexes the 64 x 13-bit table of
+/// ReciprocalOf (its top 6 fraction bits), then kBfpReciprocalNewtonSteps
+/// Newton steps y <- y * (2 - m * y) on 18-bit operands (two 18 x 18
+/// products per step, one DSP48E1 each); 1/0 = +inf, 1/inf = 0, as IEEE.
+constexpr Bfp BfpReciprocal(const Bfp& a) {
+  if (a.nan) return BfpNan();
+  if (a.m == 0) return BfpInf(false);
+  if (BfpIsInf(a)) return BfpZero();
+  const bool neg = a.m < 0;
+  const int64_t mag = neg ? -int64_t{a.m} : int64_t{a.m};  // Q1.16 in [1, 2)
+  const int norm = kBfpMantissaBits - 2;                   // 16
+  const int index = static_cast<int>((mag >> (norm - kReciprocalLutBits)) &
+                                     ((int64_t{1} << kReciprocalLutBits) - 1));
+  int64_t y = int64_t{ReciprocalLutEntry(index)}
+              << (kBfpReciprocalFracBits - kReciprocalLutFracBits);  // Q1.17
+  for (int i = 0; i < kBfpReciprocalNewtonSteps; ++i) {
+    const int64_t my = (mag * y) >> norm;  // Q1.17, about 1
+    const int64_t corr = (int64_t{2} << kBfpReciprocalFracBits) - my;
+    y = ShiftRightRound(y * corr, kBfpReciprocalFracBits);
+  }
+  // 1/a = y * 2^-17 * 2^-(e + 16).
+  return BfpNormalize(neg ? -y : y, -kBfpReciprocalFracBits - norm - a.e);
+}
+
+/// a / b as a * (1/b): the divider of the slow path.
+constexpr Bfp operator/(const Bfp& a, const Bfp& b) { return a * BfpReciprocal(b); }
+
+/// sqrt(a): fx::SqrtRound of the mantissa shifted left by 20 (plus one for
+/// an odd exponent), half the exponent; sqrt of a negative value is NaN.
+/// The root has 18-19 bits, so the restoring square root needs 19 of
+/// SqrtFloor's iterations in hardware (the leading ones find nothing).
+constexpr Bfp BfpSqrt(const Bfp& a) {
+  if (a.nan || a.m < 0) return BfpNan();
+  if (a.m == 0) return BfpZero();
+  if (BfpIsInf(a)) return a;
+  const int odd = (a.e % 2 + 2) % 2;
+  const int pre = 20;  // the root gets 18-19 bits, one more than the mantissa
+  const uint64_t v = static_cast<uint64_t>(a.m) << (pre + odd);
+  const int32_t e = (a.e - odd - pre) / 2;
+  return BfpNormalize(static_cast<int64_t>(SqrtRound(v)), e);
 }
 
 }  // namespace fx

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "derived_params.h"
+#include "fixed_slow_path.h"
 #include "hls_pragma.h"
 
 namespace fdm {
@@ -51,6 +52,7 @@ bool SubpixelStereo(const float inc[2], LpuResult* r) {
 
 StereoResult NewDepth(const DerivedParams& d, const ParamBlock& p, const ScanSetup& s,
                       const LpuResult& lpu_in) {
+  if (d.fixed) return FixedNewDepth(d, p, s, lpu_in);
   StereoResult out;
   out.status = StereoStatus::kOk;
   out.idepth = 0.0f;

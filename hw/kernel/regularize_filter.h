@@ -7,7 +7,9 @@
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_REGULARIZE_FILTER_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_REGULARIZE_FILTER_H_
 
+#include "datapath.h"
 #include "fdm_stream.h"
+#include "fixed_slow_path.h"
 #include "kernel_types.h"
 #include "map_point.h"
 #include "param_block.h"
@@ -27,6 +29,7 @@ inline bool InRegularizeRegion(int x, int y, int width, int height) {
 template <typename Window>
 inline MapPoint RegularizeWindow(const ParamBlock& p, const Window& window,
                                  bool remove_occlusions) {
+  if (DatapathOf(p) == Datapath::kFixed) return FixedRegularizeWindow(p, window, remove_occlusions);
   const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
   if (!centre.valid()) return centre;
 

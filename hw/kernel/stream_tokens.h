@@ -46,6 +46,19 @@ struct EplPoint {
   ScanSetup setup;
 };
 
+/// The point as it leaves the Epipolar Line unit before any check: not
+/// scanned, status kOk, an empty setup.
+inline EplPoint UnscannedEplPoint(const CheckedPoint& in) {
+  EplPoint out;
+  out.point = in.point;
+  out.max_grad = in.max_grad;
+  out.action = in.action;
+  out.scan = false;
+  out.status = StereoStatus::kOk;
+  out.setup = ScanSetup{};
+  return out;
+}
+
 /// One sample position on the new frame for the Cache Request Handler.
 struct ScanPoint {
   float x, y;  ///< where to interpolate the new frame

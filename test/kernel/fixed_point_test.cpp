@@ -5,6 +5,7 @@
 // square root and the LUT + Newton reciprocal.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -126,6 +127,125 @@ TEST(FixedPoint, ReciprocalByTableAndNewtonStep) {
               65536.0 / 3.0 / 8192.0);
   EXPECT_NEAR(static_cast<double>(fx::ReciprocalFixed(1, 20)), 1048576.0, 1048576.0 / 8192.0);
   EXPECT_EQ(fx::ReciprocalFixed(0, 20), fx::MaxSigned(62));
+}
+
+// Block floating point (fx::Bfp), the slow path's format.
+
+double BfpValue(const fx::Bfp& a) { return std::ldexp(static_cast<double>(a.m), a.e); }
+
+bool Normalized(const fx::Bfp& a) {
+  const int32_t mag = a.m < 0 ? -a.m : a.m;
+  return a.m == 0 || (mag >= fx::kBfpNormMin && mag < 2 * fx::kBfpNormMin);
+}
+
+TEST(Bfp, FloatEdgesRoundTo17BitsAndBack) {
+  // Floats with at most 17 significant bits convert exactly both ways.
+  for (float v : {1.0f, -1.0f, 0.5f, 3.0f, 255.0f, 131071.0f, 1e-10f * 0.0f, 0.25f, -6.0f}) {
+    EXPECT_EQ(fx::BfpToFloat(fx::BfpFromFloat(v)), v) << v;
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> mant(1.0, 2.0);
+  std::uniform_int_distribution<int> ex(-120, 120);
+  for (int i = 0; i < 20000; ++i) {
+    const float v = static_cast<float>(std::ldexp(mant(rng), ex(rng)) * (i % 2 ? -1 : 1));
+    const fx::Bfp b = fx::BfpFromFloat(v);
+    ASSERT_TRUE(Normalized(b));
+    EXPECT_LE(std::fabs(BfpValue(b) - v), std::fabs(v) * std::ldexp(1.0, -17)) << v;
+    // The output edge is exact.
+    EXPECT_EQ(static_cast<double>(fx::BfpToFloat(b)), BfpValue(b));
+  }
+  EXPECT_TRUE(fx::BfpFromFloat(std::numeric_limits<float>::quiet_NaN()).nan);
+  EXPECT_TRUE(std::isnan(fx::BfpToFloat(fx::BfpNan())));
+  EXPECT_EQ(fx::BfpToFloat(fx::BfpFromFloat(std::numeric_limits<float>::infinity())),
+            std::numeric_limits<float>::infinity());
+  EXPECT_EQ(fx::BfpToFloat(fx::BfpFromFloat(-std::numeric_limits<float>::infinity())),
+            -std::numeric_limits<float>::infinity());
+  EXPECT_EQ(fx::BfpToFloat(fx::BfpFromFloat(0.0f)), 0.0f);
+}
+
+TEST(Bfp, NormalizeRoundsTiesAwayAndCarries) {
+  // 2^17 - 1/2 rounds up into a new bit: mantissa 2^16, exponent + 1.
+  const fx::Bfp b = fx::BfpNormalize((int64_t{1} << 18) - 1, -1);
+  EXPECT_EQ(b.m, fx::kBfpNormMin);
+  EXPECT_EQ(BfpValue(b), 131072.0);
+  EXPECT_EQ(BfpValue(fx::BfpNormalize(-((int64_t{1} << 18) - 1), -1)), -131072.0);
+  EXPECT_EQ(BfpValue(fx::BfpFromInt(3)), 3.0);
+  EXPECT_EQ(fx::BfpFromInt(0).m, 0);
+}
+
+TEST(Bfp, ArithmeticAgainstDouble) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> mant(1.0, 2.0);
+  std::uniform_int_distribution<int> ex(-40, 40);
+  const double tol = std::ldexp(1.0, -16);
+  for (int i = 0; i < 50000; ++i) {
+    const fx::Bfp a =
+        fx::BfpFromFloat(static_cast<float>(std::ldexp(mant(rng), ex(rng)) * (i % 3 ? 1 : -1)));
+    const fx::Bfp b =
+        fx::BfpFromFloat(static_cast<float>(std::ldexp(mant(rng), ex(rng)) * (i % 5 ? 1 : -1)));
+    const double x = BfpValue(a);
+    const double y = BfpValue(b);
+    const fx::Bfp p = a * b;
+    ASSERT_TRUE(Normalized(p));
+    EXPECT_LE(std::fabs(BfpValue(p) - x * y), std::fabs(x * y) * std::ldexp(1.0, -17));
+    const fx::Bfp s = a + b;
+    ASSERT_TRUE(Normalized(s));
+    // The sum is rounded to 17 bits, the aligned smaller operand to 3 bits
+    // below the larger one's last bit (2^-20 of it).
+    EXPECT_LE(std::fabs(BfpValue(s) - (x + y)),
+              std::fabs(x + y) * std::ldexp(1.0, -17) +
+                  std::max(std::fabs(x), std::fabs(y)) * std::ldexp(1.0, -20))
+        << x << " + " << y;
+    EXPECT_EQ(a < b, x < y) << x << " < " << y;
+    EXPECT_EQ(a > b, x > y);
+    const fx::Bfp q = a / b;
+    // The reciprocal (< 2^-16) and the product's rounding (2^-17).
+    EXPECT_LE(std::fabs(BfpValue(q) - x / y), std::fabs(x / y) * 2 * tol) << x << " / " << y;
+    const fx::Bfp r = fx::BfpSqrt(fx::BfpFromFloat(static_cast<float>(std::fabs(x))));
+    EXPECT_LE(std::fabs(BfpValue(r) - std::sqrt(std::fabs(x))), std::sqrt(std::fabs(x)) * tol);
+  }
+}
+
+TEST(Bfp, ReciprocalOverEveryMantissa) {
+  // LUT + two Newton steps on 18-bit operands: within 2^-16 of 1/m for
+  // every normalized mantissa (and the sign and exponent carry over).
+  double worst = 0.0;
+  for (int32_t m = fx::kBfpNormMin; m < 2 * fx::kBfpNormMin; ++m) {
+    for (int32_t sign : {1, -1}) {
+      const fx::Bfp a{sign * m, -3, false};
+      const double x = BfpValue(a);
+      const double rel = std::fabs(BfpValue(fx::BfpReciprocal(a)) * x - 1.0);
+      worst = std::max(worst, rel);
+    }
+  }
+  EXPECT_LT(worst, std::ldexp(1.0, -16));
+  EXPECT_GT(worst, 0.0);  // not exact: the test can fail
+}
+
+TEST(Bfp, SentinelsBehaveAsIeee) {
+  const fx::Bfp nan = fx::BfpNan();
+  const fx::Bfp one = fx::BfpFromInt(1);
+  const fx::Bfp zero = fx::BfpZero();
+  const fx::Bfp inf = fx::BfpInf(false);
+  EXPECT_FALSE(nan < one);
+  EXPECT_FALSE(one < nan);
+  EXPECT_FALSE(nan > zero);
+  EXPECT_TRUE((nan + one).nan);
+  EXPECT_TRUE((nan * one).nan);
+  EXPECT_TRUE((zero * inf).nan);
+  EXPECT_TRUE((inf - inf).nan);
+  EXPECT_TRUE(fx::BfpSqrt(-one).nan);
+  EXPECT_TRUE(fx::BfpIsInf(fx::BfpReciprocal(zero)));
+  EXPECT_EQ(fx::BfpReciprocal(inf).m, 0);
+  EXPECT_TRUE(inf > fx::BfpFromFloat(3e38f));
+  EXPECT_TRUE(-inf < fx::BfpFromFloat(-3e38f));
+  EXPECT_TRUE(fx::BfpIsInf(inf + one));
+  EXPECT_EQ(fx::BfpToFloat(inf * -one), -std::numeric_limits<float>::infinity());
+  // Overflow saturates to inf, underflow flushes to zero.
+  const fx::Bfp big = fx::BfpFromFloat(1e30f);
+  EXPECT_TRUE(fx::BfpIsInf(big * big));
+  const fx::Bfp tiny = fx::BfpFromFloat(1e-30f);
+  EXPECT_EQ((tiny * tiny).m, 0);
 }
 
 }  // namespace
