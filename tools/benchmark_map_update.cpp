@@ -47,6 +47,7 @@
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "fpga_depth_mapper/param_domain.h"
 #include "fpga_depth_mapper/scan_workload.h"
+#include "hw/kernel/kernel_config.h"
 
 namespace {
 
@@ -410,7 +411,8 @@ int main(int argc, char** argv) {
     std::vector<fdm::MapPoint> reference(request.map_in.size());
     const fdm::MapUpdateResult ref = dataflow.Update(request.View(), reference.data());
     const fdm::CycleSimResult model = fdm::SimulateUpdateExplained(
-        fdm::CycleSimConfig{}, fdm::RecordScanWorkload(request.View(), 2));
+        fdm::CycleSimConfig{}, fdm::RecordScanWorkload(request.View(), 2),
+        fdm::DescribeKernel(fdm::kMaxWidth, fdm::kMaxHeight, args.datapath));
 
     // 3. Time every backend.
     std::vector<Timing> timings;

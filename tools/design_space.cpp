@@ -12,6 +12,11 @@
 //                             most updates (paper's Fig. "heatmap")
 //   OUT/latency_violin.png    per-update latency: the emulation on this CPU
 //                             and the modelled hardware at 100 / 125 MHz
+// With --datapath fixed the emulation maps on the fixed datapath and the
+// simulation takes its units' pipeline depths (kernel_description.h), and
+// design_space.md ends with the fit table: per N the resource estimate
+// (lib/resource_estimate.h) at the dataset's image size, whether it fits a
+// Z-7020 / Z-7045, and the modelled update time.
 // Figures are drawn with OpenCV.
 #include <algorithm>
 #include <atomic>
@@ -38,7 +43,11 @@
 #include "fpga_depth_mapper/dataset.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/kernel_description.h"
+#include "fpga_depth_mapper/param_domain.h"
 #include "fpga_depth_mapper/scan_workload.h"
+#include "hw/kernel/kernel_config.h"
+#include "lib/resource_estimate.h"
 
 namespace {
 
@@ -47,6 +56,7 @@ struct Args {
   std::string out;
   int frames = 0;
   int threads = 2;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
 };
 
 // The command line into `a`.
@@ -75,6 +85,9 @@ void AddFlags(CLI::App& app, Args* a) {
   app.add_option("--threads", a->threads, "emulation and simulation threads")
       ->type_name("T")
       ->check(CLI::Range(1, 1024));
+  fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
+                      "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
+      ->type_name("float|fixed");
 }
 
 struct UpdateRecord {
@@ -108,17 +121,22 @@ class RecordingBackend : public fdm::MapUpdateBackend {
 struct DatasetRun {
   std::string name;
   int width = 0, height = 0;
+  fdm::Datapath datapath = fdm::Datapath::kFloat;
   std::vector<UpdateRecord> updates;
 };
 
-DatasetRun MapDataset(const std::string& name, const std::string& dir, int frames, int threads) {
+DatasetRun MapDataset(const std::string& name, const std::string& dir, int frames, int threads,
+                      fdm::Datapath datapath) {
   const fdm::TumDataset dataset(dir);
   DatasetRun run;
   run.name = name;
   run.width = dataset.camera().width;
   run.height = dataset.camera().height;
+  run.datapath = datapath;
   auto backend = std::make_shared<RecordingBackend>(threads, &run.updates);
-  fdm::DepthMapper mapper(dataset.camera(), fdm::MappingOptions(), backend);
+  fdm::MappingOptions options;
+  fdm::SetDatapath(datapath, &options.params);
+  fdm::DepthMapper mapper(dataset.camera(), options, backend);
   const size_t total =
       frames > 0 ? std::min(dataset.size(), static_cast<size_t>(frames)) : dataset.size();
   for (size_t i = 0; i < total; ++i) {
@@ -158,10 +176,46 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig& c, int threads) {
+  const fdm::KernelDescription kernel =
+      fdm::DescribeKernel(fdm::kMaxWidth, fdm::kMaxHeight, run.datapath);
   std::vector<double> ms(run.updates.size());
-  ParallelFor(run.updates.size(), threads,
-              [&](size_t i) { ms[i] = fdm::SimulateUpdate(c, run.updates[i].workload).total_ms; });
+  ParallelFor(run.updates.size(), threads, [&](size_t i) {
+    ms[i] = fdm::SimulateUpdate(c, run.updates[i].workload, kernel).total_ms;
+  });
   return ms;
+}
+
+// The fit table: per N the resource estimate at the dataset's image size
+// (declared FIFOs), which Zynq devices it fits, and the modelled median
+// update time at 100 MHz (declared FIFOs).
+std::string FitTable(const DatasetRun& run, int threads) {
+  std::ostringstream md;
+  md << "| N | BRAM18K | DSP | LUT | Z-7020 | Z-7045 | median ms (100 MHz) | fps |\n"
+        "|---:|---:|---:|---:|---|---|---:|---:|\n";
+  const fdm::KernelDescription kernel = fdm::DescribeKernel(run.width, run.height, run.datapath);
+  for (int n = 3; n <= 16; n = n < 8 ? n + 1 : n * 2) {
+    fdm::ResourceConfig rc;
+    rc.slow_ii = n;
+    const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, rc);
+    auto fits = [&](const char* device) {
+      for (const fdm::Device& d : fdm::ZynqDevices()) {
+        if (d.name == device) {
+          return e.total.bram18k <= d.bram18k && e.total.dsp <= d.dsp && e.total.lut <= d.lut;
+        }
+      }
+      throw std::logic_error(std::string("no device ") + device);
+    };
+    fdm::CycleSimConfig c;
+    c.slow_ii = n;
+    const double median = Percentile(ModelledMs(run, c, threads), 0.5);
+    char line[200];
+    std::snprintf(line, sizeof line, "| %d | %lld | %lld | %lld | %s | %s | %.3f | %.1f |\n", n,
+                  static_cast<long long>(e.total.bram18k), static_cast<long long>(e.total.dsp),
+                  static_cast<long long>(e.total.lut), fits("Z-7020") ? "fits" : "no",
+                  fits("Z-7045") ? "fits" : "no", median, 1000.0 / median);
+    md << line;
+  }
+  return md.str();
 }
 
 // ------------------------------------------------------------- design space
@@ -367,7 +421,7 @@ int Run(const Args& args) {
   }
   std::vector<DatasetRun> runs;
   for (const auto& d : args.datasets) {
-    runs.push_back(MapDataset(d.first, d.second, args.frames, args.threads));
+    runs.push_back(MapDataset(d.first, d.second, args.frames, args.threads, args.datapath));
     if (runs.back().updates.empty()) throw std::runtime_error(d.second + ": no map updates");
   }
   std::ostringstream md;
@@ -375,6 +429,7 @@ int Run(const Args& args) {
   md << "Generated by `design_space";
   for (const auto& d : args.datasets) md << " --dataset " << d.first << "=...";
   if (args.frames > 0) md << " --frames " << args.frames;
+  md << " --datapath " << fdm::DatapathName(args.datapath);
   md << "`. Ports 0.8 GB/s each, the declared FIFO depths unless stated. "
         "\"depth 99 %\": the smallest slow/fast boundary FIFO depth (points_epl, "
         "points_bypass, points_scanned) with which 99 % of the updates finish within 1 ms of "
@@ -431,6 +486,9 @@ int Run(const Args& args) {
       }
       md << "\n";
     }
+    md << "\nFit (" << fdm::DatapathName(run.datapath) << " datapath; resource estimate at "
+       << run.width << "x" << run.height << ", declared FIFOs; estimate_resources):\n\n"
+       << FitTable(run, args.threads);
     md << "\n![scan heatmap](scan_heatmap_" << run.name << ".png)\n\n";
     DrawHeatmap(run, args.out + "/scan_heatmap_" + run.name + ".png");
   }

@@ -112,11 +112,14 @@ CycleSimResult SimulateUpdateExplained(const CycleSimConfig& config, const ScanW
 
 /// What the backends report as MapUpdateResult::modelled_hw_ms: the
 /// simulation at the paper's design point (CycleSimConfig{}: N = 5,
-/// 100 MHz, 0.8 GB/s ports, the declared FIFO depths) over `workload`.
-double ModelledHardwareMs(const ScanWorkload& workload);
+/// 100 MHz, 0.8 GB/s ports, the declared FIFO depths) over `workload`, with
+/// the units' pipeline depths of the given datapath (the fixed one's
+/// reciprocal and square-root stages, kernel_description.h).
+double ModelledHardwareMs(const ScanWorkload& workload, Datapath datapath = Datapath::kFloat);
 
 /// The same from an output map and its stats, for backends without a
-/// per-point workload (ApproximateWorkloadFromMap).
+/// per-point workload (ApproximateWorkloadFromMap); the datapath is the
+/// parameter block's.
 double ModelledHardwareMsFromMap(const ParamBlock& params, const MapPoint* map_out,
                                  const UpdateStats& stats);
 

@@ -40,6 +40,14 @@ struct OperatorCounts {
   // Integer operators of the fixed datapath (hw/kernel/fixed_scan.h):
   int iadd = 0;      ///< add / subtract / compare / rounding add, up to 32 bits
   int imul_dsp = 0;  ///< multiply that fits one DSP48E1 (up to 25 x 18 bits)
+  // Block-floating-point operators of the fixed slow path (fx::Bfp,
+  // hw/kernel/fixed_point.h: 18-bit mantissa, own exponent):
+  int badd = 0;    ///< add / subtract: align, add, renormalize
+  int bmul = 0;    ///< multiply: one 18 x 18 product, renormalize
+  int brecip = 0;  ///< reciprocal: 64-entry table, two Newton steps (4 products)
+  int bsqrt = 0;   ///< square root: 19-step restoring square root of the mantissa
+  int bcmp = 0;    ///< compare
+  int bconv = 0;   ///< float <-> Bfp or Bfp -> fixed at the unit's edges
 };
 
 struct UnitDescription {
@@ -95,6 +103,12 @@ KernelDescription DescribeKernel(int max_width, int max_height);
 /// replaces the float operators of Subpixel Intensity and the Loop
 /// Processing Unit by integer ones; structure, FIFOs and arrays are shared.
 KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapath);
+
+/// Pipeline depth in cycles of the fixed datapath's reciprocal (table and
+/// Newton steps) and square root (one stage per root bit): the terms they
+/// add to the fixed units' latencies in the cycle simulation.
+int FixedReciprocalCycles();
+int FixedSqrtCycles();
 
 }  // namespace fdm
 

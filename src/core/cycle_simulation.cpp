@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hw/kernel/kernel_config.h"
+
 namespace fdm {
 
 void CycleSimConfig::Validate() const {
@@ -588,15 +590,17 @@ CycleSimResult SimulateUpdateExplained(const CycleSimConfig& config, const ScanW
   return r;
 }
 
-double ModelledHardwareMs(const ScanWorkload& workload) {
-  return SimulateUpdate(CycleSimConfig{}, workload).total_ms;
+double ModelledHardwareMs(const ScanWorkload& workload, Datapath datapath) {
+  return SimulateUpdate(CycleSimConfig{}, workload, DescribeKernel(kMaxWidth, kMaxHeight, datapath))
+      .total_ms;
 }
 
 double ModelledHardwareMsFromMap(const ParamBlock& params, const MapPoint* map_out,
                                  const UpdateStats& stats) {
   return ModelledHardwareMs(ApproximateWorkloadFromMap(static_cast<int>(params.width),
                                                        static_cast<int>(params.height), map_out,
-                                                       stats));
+                                                       stats),
+                            DatapathOf(params));
 }
 
 }  // namespace fdm

@@ -283,7 +283,7 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   if (impl_->mode != EmulationMode::kParallel) {
     impl_->workload = RecordScanWorkload(request, impl_->threads);
   }
-  result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
+  result.modelled_hw_ms = ModelledHardwareMs(impl_->workload, DatapathOf(*request.params));
   return result;
 }
 

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 
+#include "hw/kernel/fixed_point.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/kernel_types.h"
 #include "hw/kernel/map_point.h"
@@ -41,7 +42,46 @@ OperatorCounts Ops(int fadd, int fmul, int fdiv, int fsqrt, int fcmp, int fconv,
   return o;
 }
 
+// Pipeline stages of the fixed datapath's block-floating-point operators
+// (fx::Bfp, hw/kernel/fixed_point.h), all fully pipelined (II = 1):
+// add: align, add, leading-zero count, normalize (4); multiply: DSP48E1
+// with input and output registers (3); compare (1); edge conversion (2);
+// reciprocal: the table (1) and per Newton step two products (3 each) and
+// the subtract / rounding (1 each); square root: one stage per result bit
+// of the mantissa's 19-bit root (fixed_point.h's restoring square root)
+// and the normalization (2).
+constexpr int kBaddCycles = 4;
+constexpr int kBmulCycles = 3;
+constexpr int kBcmpCycles = 1;
+constexpr int kBconvCycles = 2;
+constexpr int kBrecipCycles = 1 + fx::kBfpReciprocalNewtonSteps * (2 * kBmulCycles + 2);
+constexpr int kBsqrtCycles = 19 + 2;
+
+/// A fixed slow unit's operators: block-floating-point counts (fx::Bfp)
+/// beside the float / integer ones in `base`.
+OperatorCounts BfpOps(OperatorCounts base, int bmul, int badd, int brecip, int bsqrt, int bcmp,
+                      int bconv) {
+  base.bmul = bmul;
+  base.badd = badd;
+  base.brecip = brecip;
+  base.bsqrt = bsqrt;
+  base.bcmp = bcmp;
+  base.bconv = bconv;
+  return base;
+}
+
+/// The pipeline depth of a fixed unit from the operators on its longest
+/// dependency chain (counted from the source like the operator counts).
+/// Same argument order as BfpOps.
+int FixedLatency(int bmul, int badd, int brecip, int bsqrt, int bcmp, int bconv) {
+  return badd * kBaddCycles + bmul * kBmulCycles + brecip * kBrecipCycles +
+         bsqrt * kBsqrtCycles + bcmp * kBcmpCycles + bconv * kBconvCycles;
+}
+
 }  // namespace
+
+int FixedReciprocalCycles() { return kBrecipCycles; }
+int FixedSqrtCycles() { return kBsqrtCycles; }
 
 KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
 
@@ -99,7 +139,12 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
   if (datapath == Datapath::kFixed) {
-    // The fixed scan pipeline (hw/kernel/fixed_scan.h), counted the same way.
+    // Block-floating-point counts below in the order BfpOps takes them:
+    // mul, add, reciprocal, sqrt, compare, edge conversion.
+    // The fixed scan pipeline (hw/kernel/fixed_scan.h) and slow path
+    // (fixed_slow_path.cpp, fill_holes_filter.cpp), counted the same way.
+    // GradientCheck and the Scan Point Generator / Cache Request Handler
+    // are the float datapath's on both.
     for (UnitDescription& u : k.units) {
       if (u.name == "SubpixelIntensity") {
         // Per sample: dx, dy to Q0.10 (2 float->int conversions, 2 rounding
@@ -117,6 +162,61 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         u.ops = Ops(0, 0, 0, 0, 0, 11, 0);
         u.ops.iadd = 15;
         u.ops.imul_dsp = 10;
+      } else if (u.name == "EpipolarLineUnit") {
+        // The slow path in fx::Bfp (hw/kernel/fixed_slow_path.cpp), per
+        // point, every branch counted: makeAndCheckEPL (16 mul, 7 add,
+        // 3 reciprocals, 1 sqrt, 3 compares), the search range (2 mul,
+        // 2 add, 1 sqrt, 2 compares), the line setup (K^-1 p, p_inf, p_real,
+        // rescale, near / far points and their normalization, length,
+        // crop, step, pad, the four border corrections: 61 mul, 58 add,
+        // 9 reciprocals, 1 sqrt, 29 compares); the five pattern samples as
+        // Q.10 positions and FixedBilinear (10 edge shifts, 15 multiplies,
+        // 45 adds), the integer gradients, 15 edge conversions.
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 79, 67, 12, 3, 34, 29);
+        u.ops.imul_dsp = 15;
+        u.ops.iadd = 51;
+        // Longest chain: the direction (2 mul-add pairs, sqrt, reciprocal,
+        // 2 mul), rescale, near point and its normalization (reciprocal),
+        // length (sqrt, reciprocal), crop, step, pad, two border
+        // corrections (a reciprocal each) and the final length test.
+        u.latency = FixedLatency(22, 19, 6, 2, 3, 2);
+      } else if (u.name == "NewDepthUnit") {
+        // Match checks, sub-pixel refinement (both sides: 12 mul, 16 add,
+        // 2 reciprocals), gradient along the line and its check (1 sqrt),
+        // triangulation on both branches (26 mul, 12 add, 4 reciprocals),
+        // photometric and geometric disparity errors and the variance;
+        // 23 token fields in, 2 out.
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 64, 45, 9, 1, 5, 25);
+        // Longest chain: sub-pixel step (2 add, reciprocal, 2 mul, add),
+        // old_x, nominator and its square, alpha (reciprocal), its square
+        // and the variance sum.
+        u.latency = FixedLatency(7, 7, 2, 0, 1, 2);
+      } else if (u.name == "DepthIntegration") {
+        // Create, failure, consistency test, the EKF update (one
+        // reciprocal: the gain), validity cap, skip count; 9 map / stereo
+        // fields in, 4 out, 3 truncations to integers.
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 12, 9, 1, 0, 16, 16);
+        // Consistency test, then the EKF update: gain (reciprocal), the
+        // fused inverse depth, UNZERO.
+        u.latency = FixedLatency(4, 4, 1, 0, 3, 2);
+      } else if (u.name == "FillHolesFilter") {
+        // The quotients once per point (1 reciprocal, 1 mul), the two
+        // 25-term sums and the mean (1 reciprocal, 1 mul); the window holds
+        // the quotients' 17-bit values (floats in the emulation, exact). The
+        // validity sum and its thresholds are the float datapath's.
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 25, 2, 0), 2, 50, 2, 0, 0, 4);
+        // The quotients as a point enters (conversion, reciprocal, mul), the
+        // 25-term adder tree (5 levels), the mean (reciprocal, mul).
+        u.latency = FixedLatency(2, 5, 2, 0, 1, 3);
+      } else if (u.name == "RegularizeFilter") {
+        // Per neighbour (25): compatibility test (3 add, 2 mul, 1 compare),
+        // occlusion compare, validity sum, weight 1 / (var + dist) (1 add,
+        // 1 reciprocal), the two weighted sums (1 mul, 2 add), 3 fields in;
+        // then the threshold, 1 / sum_ivar and the mean.
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 2, 0, 0), 76, 150, 26, 0, 51, 79);
+        // Per neighbour the weight (add, reciprocal) and product, the
+        // 25-term adder tree (5 levels), 1 / sum_ivar and the mean.
+        u.latency = FixedLatency(2, 6, 2, 0, 1, 2);
       }
     }
   }

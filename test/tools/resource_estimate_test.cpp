@@ -3,6 +3,10 @@
 // The resource estimate against hand-computed figures for a small config.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "fpga_depth_mapper/kernel_description.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/stream_depths.h"
@@ -12,7 +16,7 @@ namespace fdm {
 namespace {
 
 TEST(ResourceEstimate, BramAspectRatios) {
-  EXPECT_EQ(Bram18k(8, 2048, false), 1);     // 2K x 9
+  EXPECT_EQ(Bram18k(8, 2048, false), 1);  // 2K x 9
   EXPECT_EQ(Bram18k(8, 2049, false), 2);
   EXPECT_EQ(Bram18k(8, 2049, true), 2);      // 4096 deep: 4K x 4 twice
   EXPECT_EQ(Bram18k(192, 1024, false), 11);  // 1K x 18: ceil(192/18)
@@ -45,9 +49,9 @@ TEST(ResourceEstimate, SmallHandComputedKernel) {
   EXPECT_EQ(e.lines[0].lut, (440 + 800) * 2 + 1500);
   EXPECT_EQ(e.lines[1].dsp, 6);
   EXPECT_EQ(e.lines[1].lut, 200 + 1500);
-  EXPECT_EQ(e.lines[2].bram18k, 6);   // 100 bits x 1024: 1K x 18, ceil(100/18) = 6
-  EXPECT_EQ(e.lines[3].lut, 32);      // SRL: 32 bits x 1
-  EXPECT_EQ(e.lines[4].bram18k, 4);   // 4 banks of 512 x 8: one block each
+  EXPECT_EQ(e.lines[2].bram18k, 6);  // 100 bits x 1024: 1K x 18, ceil(100/18) = 6
+  EXPECT_EQ(e.lines[3].lut, 32);     // SRL: 32 bits x 1
+  EXPECT_EQ(e.lines[4].bram18k, 4);  // 4 banks of 512 x 8: one block each
   EXPECT_EQ(e.total.dsp, 10);
   EXPECT_EQ(e.total.bram18k, 10);
   // A shallower boundary FIFO: 100 bits x 256 -> 512 x 36: 3 blocks.
@@ -83,22 +87,42 @@ TEST(ResourceEstimate, IntegerOperatorsOfTheFixedDatapath) {
   EXPECT_EQ(e.lines[1].dsp, 2);
 }
 
-TEST(ResourceEstimate, FixedDatapathChangesOnlyTheScanArithmetic) {
+TEST(ResourceEstimate, BlockFloatingPointOperators) {
+  KernelDescription k;
+  k.max_width = 64;
+  k.max_height = 32;
+  UnitDescription slow{"Slow", UnitRate::kSlow, 10, {}};
+  slow.ops.bmul = 10;   // N = 5: 2 shared 18 x 18 multipliers, 1 DSP each
+  slow.ops.brecip = 5;  // 1 shared reciprocal: 4 DSP (two Newton steps)
+  slow.ops.badd = 5;    // 1 shared adder: LUTs only
+  slow.ops.bsqrt = 1;   // LUTs only
+  k.units = {slow};
+  const ResourceEstimate e = EstimateResources(k, ResourceConfig{});
+  EXPECT_EQ(e.lines[0].dsp, 2 + 4);
+}
+
+TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
   const KernelDescription fl = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFloat);
   const KernelDescription fx = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed);
   EXPECT_EQ(fx.datapath, Datapath::kFixed);
   const ResourceEstimate a = EstimateResources(fl, ResourceConfig{});
   const ResourceEstimate b = EstimateResources(fx, ResourceConfig{});
   ASSERT_EQ(a.lines.size(), b.lines.size());
+  const std::vector<std::string> fixed_units = {
+      "SubpixelIntensity", "LoopProcessingUnit", "EpipolarLineUnit", "NewDepthUnit",
+      "DepthIntegration",  "FillHolesFilter",    "RegularizeFilter"};
   for (size_t i = 0; i < a.lines.size(); ++i) {
-    const bool scan = a.lines[i].name == "SubpixelIntensity" || a.lines[i].name == "LoopProcessingUnit";
-    if (scan) {
-      EXPECT_LT(b.lines[i].dsp, a.lines[i].dsp) << a.lines[i].name;
-      EXPECT_EQ(fx.unit(a.lines[i].name).ops.fadd + fx.unit(a.lines[i].name).ops.fmul, 0);
+    const std::string& name = a.lines[i].name;
+    if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
+      EXPECT_LT(b.lines[i].dsp, a.lines[i].dsp) << name;
+      EXPECT_EQ(fx.unit(name).ops.fadd + fx.unit(name).ops.fmul + fx.unit(name).ops.fdiv +
+                    fx.unit(name).ops.fsqrt,
+                0)
+          << name;
     } else {
-      EXPECT_EQ(b.lines[i].dsp, a.lines[i].dsp) << a.lines[i].name;
-      EXPECT_EQ(b.lines[i].lut, a.lines[i].lut) << a.lines[i].name;
-      EXPECT_EQ(b.lines[i].bram18k, a.lines[i].bram18k) << a.lines[i].name;
+      EXPECT_EQ(b.lines[i].dsp, a.lines[i].dsp) << name;
+      EXPECT_EQ(b.lines[i].lut, a.lines[i].lut) << name;
+      EXPECT_EQ(b.lines[i].bram18k, a.lines[i].bram18k) << name;
     }
   }
   EXPECT_LT(b.total.dsp, a.total.dsp);

@@ -37,6 +37,26 @@ constexpr OperatorCost kImul{2, 20};
 // bits is one DSP48E1 (plus a few LUTs of operand registers).
 constexpr OperatorCost kIadd{0, 32};
 constexpr OperatorCost kImulDsp{1, 10};
+// Block-floating-point operators of the fixed slow path (fx::Bfp: 18-bit
+// mantissa, 9-bit exponent), built from the integer operators above:
+// - add: exponent subtract (9) and swap (2 x 18 mux, ~20), aligning barrel
+//   shifter (21 bits x 5 levels in 4:1 muxes, ~60), 22-bit adder,
+//   leading-zero count (~15), normalizing shifter (~60), rounding add (18):
+//   ~210 LUT;
+// - multiply: one 18 x 18 DSP48E1, exponent add, 1-bit normalize and
+//   rounding add: 1 DSP + ~50 LUT;
+// - reciprocal: the 64 x 13-bit table in LUTs (~20), two Newton steps of two
+//   18 x 19-bit products (4 DSP48E1) and their subtract / rounding adds:
+//   4 DSP + ~150 LUT;
+// - square root: 19 stages of a 20-bit compare-subtract: ~420 LUT;
+// - compare: sign, exponent and mantissa (27 bits): ~30 LUT;
+// - edge conversion (float fields <-> mantissa / exponent, rounding): ~60 LUT.
+constexpr OperatorCost kBadd{0, 210};
+constexpr OperatorCost kBmul{1, 50};
+constexpr OperatorCost kBrecip{4, 150};
+constexpr OperatorCost kBsqrt{0, 420};
+constexpr OperatorCost kBcmp{0, 30};
+constexpr OperatorCost kBconv{0, 60};
 
 // Control, operand multiplexers and pipeline registers' share of LUTs:
 // a flat amount per unit plus 25 % of its operators' LUTs per extra cycle of
@@ -97,6 +117,12 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     add(u.ops.imul, kImul);
     add(u.ops.iadd, kIadd);
     add(u.ops.imul_dsp, kImulDsp);
+    add(u.ops.badd, kBadd);
+    add(u.ops.bmul, kBmul);
+    add(u.ops.brecip, kBrecip);
+    add(u.ops.bsqrt, kBsqrt);
+    add(u.ops.bcmp, kBcmp);
+    add(u.ops.bconv, kBconv);
     l.lut += l.lut * std::min(100, 25 * (share - 1)) / 100 + kUnitControlLut;
     e.lines.push_back(l);
   }
