@@ -31,7 +31,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -40,6 +39,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "fpga_depth_mapper/atomic_file.h"
 #include "fpga_depth_mapper/backend_factory.h"
 #include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/dataset.h"
@@ -50,6 +50,13 @@
 #include "hw/kernel/kernel_config.h"
 
 namespace {
+
+/// The result table on stdout and, if `file` is given, in `file`, written
+/// atomically (a failed write leaves no partial table; FileWriteError).
+void PrintTable(const std::string& markdown, const std::string& file) {
+  std::cout << markdown;
+  if (!file.empty()) fdm::WriteFileAtomically(file, markdown);
+}
 
 // A copy of one update request with owned buffers.
 struct RecordedRequest {
@@ -310,6 +317,9 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
   auto backend = std::make_shared<SequenceBackend>(&configs, args.slow_every);
   fdm::MappingOptions mapping;
   fdm::SetDatapath(args.datapath, &mapping.params);
+  // Keyframe creation's filters on the second thread count of the list (2 by
+  // default), as offline_mapper and the node run them on ~threads.
+  mapping.threads = args.threads.size() > 1 ? args.threads[1] : args.threads[0];
   fdm::DepthMapper mapper(camera, mapping, backend);
   std::vector<double> keyframe_ms;
   int n = static_cast<int>(dataset.size());
@@ -348,18 +358,13 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
     md << "Keyframe creation (" << label << "): no keyframe was created after the first.\n";
   } else {
     std::snprintf(line, sizeof line,
-                  "Keyframe creation (%s, finalize + propagation + filters): %zu keyframes, "
-                  "median %.1f ms, max %.1f ms.\n",
-                  label.c_str(), keyframe_ms.size(), Percentile(keyframe_ms, 0.5),
+                  "Keyframe creation (%s, finalize + propagation + filters, %d threads): %zu "
+                  "keyframes, median %.1f ms, max %.1f ms.\n",
+                  label.c_str(), mapping.threads, keyframe_ms.size(), Percentile(keyframe_ms, 0.5),
                   *std::max_element(keyframe_ms.begin(), keyframe_ms.end()));
     md << line;
   }
-  std::cout << md.str();
-  if (!args.markdown.empty()) {
-    std::ofstream f(args.markdown);
-    f << md.str();
-    if (!f) throw std::runtime_error("cannot write " + args.markdown);
-  }
+  PrintTable(md.str(), args.markdown);
   if (!all_identical) {
     std::cerr << "error: an output differs from the reference configuration's\n";
     return fdm::cli::kRuntimeError;
@@ -459,12 +464,7 @@ int main(int argc, char** argv) {
                   model.fifo_full_cycles / 1e5, model.memory_bound_cycles / 1e5, model.total_ms,
                   base / model.total_ms);
     md << line;
-    std::cout << md.str();
-    if (!args.markdown.empty()) {
-      std::ofstream f(args.markdown);
-      f << md.str();
-      if (!f) throw std::runtime_error("cannot write " + args.markdown);
-    }
+    PrintTable(md.str(), args.markdown);
     for (const Timing& t : timings) {
       if (!t.identical) {
         std::cerr << "error: " << t.name << " output differs from the dataflow emulation\n";
