@@ -331,7 +331,7 @@ MapUpdateResult EmulationBackend::Update(const MapUpdateRequest& request, MapPoi
   if (impl_->defer_model) {
     result.workload = impl_->HandOutWorkload();
   } else {
-    result.modelled_hw_ms = ModelledHardwareMs(impl_->workload);
+    result.modelled_hw_ms = ModelledHardwareMs(impl_->workload, DatapathOf(*request.params));
   }
   return result;
 }
