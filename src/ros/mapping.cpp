@@ -3,6 +3,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -372,7 +373,16 @@ void Mapping::ProcessInput(const Input& input) {
 
   cv::Mat mono;
   try {
-    mono = input.image ? ToMono8(*input.image) : CompressedToMono8(*input.compressed);
+    if (input.image) {
+      mono = ToMono8(*input.image);
+    } else {
+      // The stream's declared size is bounded before decoding: by the
+      // camera_info it must match (checked below), at most kMaxCompressedPixels.
+      const size_t info_pixels = static_cast<size_t>(input.info->width) * input.info->height;
+      mono = CompressedToMono8(*input.compressed, info_pixels > 0
+                                                      ? std::min(info_pixels, kMaxCompressedPixels)
+                                                      : kMaxCompressedPixels);
+    }
   } catch (const std::exception& e) {
     throw FrameRejected(Reject::kImage, e.what());
   }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 
@@ -75,7 +76,73 @@ cv::Mat ToMono8(const sensor_msgs::Image& image) {
   return mono;
 }
 
-cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image) {
+namespace {
+
+constexpr uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
+
+uint32_t BigEndian(const std::vector<uint8_t>& d, size_t at, int bytes) {
+  uint32_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | d[at + static_cast<size_t>(i)];
+  return v;
+}
+
+/// A JPEG start-of-frame marker (SOF0..SOF15 but DHT, JPG and DAC).
+bool IsStartOfFrame(uint8_t marker) {
+  return marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc;
+}
+
+}  // namespace
+
+cv::Size CompressedImageSize(const std::vector<uint8_t>& d) {
+  uint32_t width = 0, height = 0;
+  if (d.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, d.begin())) {
+    // The first chunk is IHDR: length, "IHDR", width, height (big-endian).
+    if (d.size() < 24 || !std::equal(d.begin() + 12, d.begin() + 16, "IHDR")) {
+      throw std::invalid_argument("PNG stream without its IHDR header");
+    }
+    width = BigEndian(d, 16, 4);
+    height = BigEndian(d, 20, 4);
+  } else if (d.size() >= 2 && d[0] == 0xff && d[1] == 0xd8) {
+    // Marker segments up to the frame header: FF, marker, 16-bit length
+    // (counting itself), payload; each step advances by at least 2 bytes.
+    size_t i = 2;
+    while (true) {
+      while (i < d.size() && d[i] == 0xff && i + 1 < d.size() && d[i + 1] == 0xff) ++i;  // fill
+      if (i + 4 > d.size() || d[i] != 0xff) {
+        throw std::invalid_argument("JPEG stream without a frame header (SOF) before byte " +
+                                    std::to_string(i));
+      }
+      const uint8_t marker = d[i + 1];
+      if (marker == 0x01 || (marker >= 0xd0 && marker <= 0xd7)) {  // TEM, RSTn: no length
+        i += 2;
+        continue;
+      }
+      if (marker == 0xd9 || marker == 0xda) {
+        throw std::invalid_argument("JPEG stream without a frame header (SOF) before its scan");
+      }
+      const size_t length = BigEndian(d, i + 2, 2);
+      if (length < 2) throw std::invalid_argument("JPEG marker segment of length < 2");
+      if (IsStartOfFrame(marker)) {
+        // length, precision, height, width.
+        if (i + 9 > d.size()) throw std::invalid_argument("JPEG frame header cut short");
+        height = BigEndian(d, i + 5, 2);
+        width = BigEndian(d, i + 7, 2);
+        break;
+      }
+      i += 2 + length;
+    }
+  } else {
+    throw std::invalid_argument("neither a JPEG nor a PNG stream (bad signature)");
+  }
+  if (width == 0 || height == 0 || width > static_cast<uint32_t>(INT32_MAX) ||
+      height > static_cast<uint32_t>(INT32_MAX)) {
+    throw std::invalid_argument("the stream declares a size of " + std::to_string(width) + "x" +
+                                std::to_string(height));
+  }
+  return cv::Size(static_cast<int>(width), static_cast<int>(height));
+}
+
+cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image, size_t max_pixels) {
   const std::string& format = image.format;
   if (format.find("compressedDepth") != std::string::npos) {
     throw std::invalid_argument("compressed image format \"" + format +
@@ -89,7 +156,6 @@ cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image) {
                                 "\" not supported (jpeg and png are)");
   }
   const std::vector<uint8_t>& d = image.data;
-  static const uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
   const bool is_jpeg = d.size() >= 4 && d[0] == 0xff && d[1] == 0xd8;
   const bool is_png = d.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, d.begin());
   std::ostringstream what;
@@ -105,6 +171,18 @@ cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image) {
       eoi = d[i - 1] == 0xff && d[i] == 0xd9;
     }
     if (!eoi) throw std::invalid_argument(what.str() + "truncated JPEG (no end-of-image marker)");
+  }
+  cv::Size declared;
+  try {
+    declared = CompressedImageSize(d);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(what.str() + e.what());
+  }
+  if (static_cast<uint64_t>(declared.width) * static_cast<uint64_t>(declared.height) >
+      max_pixels) {
+    throw std::invalid_argument(what.str() + "declares " + std::to_string(declared.width) + "x" +
+                                std::to_string(declared.height) + ", more than the " +
+                                std::to_string(max_pixels) + " pixels allowed: not decoded");
   }
   cv::Mat mono;
   try {

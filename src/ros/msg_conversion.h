@@ -35,14 +35,27 @@ namespace fdm {
 /// rgb8 or bgr8. Throws for any other encoding, a step/size mismatch.
 cv::Mat ToMono8(const sensor_msgs::Image& image);
 
+/// The largest CompressedImage decoded, in pixels (8192 x 8192): a stream
+/// may declare any size up to 65535 x 65535 (JPEG) or 2^31 (PNG) in a few
+/// bytes, and the decoder allocates it before it finds the data missing.
+constexpr size_t kMaxCompressedPixels = size_t{1} << 26;
+
+/// Width and height that a JPEG (its SOFn frame header) or PNG (its IHDR
+/// chunk) stream declares, read from the header without decoding. Throws
+/// std::invalid_argument when the stream is neither, the header is missing
+/// or cut, or a dimension is 0.
+cv::Size CompressedImageSize(const std::vector<uint8_t>& data);
+
 /// 8-bit grey image (CV_8UC1) decoded from a JPEG or PNG CompressedImage
 /// (image_transport's compressed format: "jpeg", "png", "bgr8; jpeg
 /// compressed bgr8", ...; colour is converted to grey, 16-bit PNG keeps its
 /// upper 8 bits). Throws std::invalid_argument for another format (e.g.
 /// compressedDepth), data that is not a complete JPEG / PNG stream
-/// (checked by its signature and, for JPEG, its end marker) or that OpenCV
-/// cannot decode.
-cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image);
+/// (checked by its signature and, for JPEG, its end marker), a declared
+/// size (CompressedImageSize) above `max_pixels`, refused before anything
+/// is allocated, or data that OpenCV cannot decode.
+cv::Mat CompressedToMono8(const sensor_msgs::CompressedImage& image,
+                          size_t max_pixels = kMaxCompressedPixels);
 
 /// Rectifies images of one camera_info (image_geometry): the mapper sees
 /// the undistorted pinhole of the projection matrix P.

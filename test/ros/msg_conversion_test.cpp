@@ -383,6 +383,57 @@ TEST(CompressedToMono8, RejectsMalformedDataAndOtherFormats) {
   expect_rejected(other, "not supported");
 }
 
+/// `c` with the size its header declares replaced by width x height (the
+/// data after the header untouched: such a stream cannot be decoded).
+sensor_msgs::CompressedImage ClaimSize(sensor_msgs::CompressedImage c, uint32_t width,
+                                       uint32_t height) {
+  auto put = [&](size_t at, uint32_t v, int bytes) {
+    for (int i = bytes - 1; i >= 0; --i, v >>= 8) c.data[at + static_cast<size_t>(i)] = v & 0xff;
+  };
+  if (c.data[0] == 0x89) {  // PNG: IHDR at byte 8, width and height from 16
+    put(16, width, 4);
+    put(20, height, 4);
+    return c;
+  }
+  for (size_t i = 2; i + 9 < c.data.size(); i += 2 + ((c.data[i + 2] << 8) | c.data[i + 3])) {
+    if (c.data[i + 1] == 0xc0) {  // SOF0: length, precision, height, width
+      put(i + 5, height, 2);
+      put(i + 7, width, 2);
+      return c;
+    }
+  }
+  ADD_FAILURE() << "no SOF0 in the JPEG";
+  return c;
+}
+
+TEST(CompressedToMono8, TheDeclaredSizeIsBoundedBeforeDecoding) {
+  const cv::Mat grey(24, 32, CV_8UC1, cv::Scalar(90));
+  const sensor_msgs::CompressedImage png = Encode(grey, ".png", "png");
+  const sensor_msgs::CompressedImage jpeg = Encode(grey, ".jpg", "jpeg");
+  EXPECT_EQ(CompressedImageSize(png.data), cv::Size(32, 24));
+  EXPECT_EQ(CompressedImageSize(jpeg.data), cv::Size(32, 24));
+  for (const sensor_msgs::CompressedImage& c : {png, jpeg}) {
+    // 60000 x 60000 (3.6 GB grey): refused from the header, nothing decoded.
+    const sensor_msgs::CompressedImage huge = ClaimSize(c, 60000, 60000);
+    EXPECT_EQ(CompressedImageSize(huge.data), cv::Size(60000, 60000));
+    try {
+      CompressedToMono8(huge);
+      ADD_FAILURE() << c.format << ": a 60000x60000 stream was decoded";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("declares 60000x60000, more than the 67108864 pixels"),
+                std::string::npos)
+          << e.what();
+    }
+    // The bound is the caller's (the node: its camera_info's size).
+    EXPECT_THROW(CompressedToMono8(c, 32 * 24 - 1), std::invalid_argument) << c.format;
+    EXPECT_EQ(CompressedToMono8(c, 32 * 24).size(), grey.size()) << c.format;
+    // A declared dimension of 0 or a header cut short.
+    EXPECT_THROW(CompressedImageSize(ClaimSize(c, 0, 24).data), std::invalid_argument);
+    std::vector<uint8_t> cut(c.data.begin(), c.data.begin() + 12);
+    EXPECT_THROW(CompressedImageSize(cut), std::invalid_argument) << c.format;
+  }
+}
+
 TEST(TransformMsg, CarriesThePoseAndFrames) {
   Pose p = Pose::Identity();
   p.translation() = Eigen::Vector3d(1, 2, 3);
