@@ -101,7 +101,11 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   if (track) {
     tracked_pose_pub_ =
         pnh_.advertise<geometry_msgs::PoseStamped>(ros_node::kTrackedPoseTopic, 10);
-    if (options_.publish_tf) tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+    if (options_.publish_tf) {
+      tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+      tf_watch_sub_ = nh_.subscribe("/tf", 100, &Mapping::OnForeignTf, this);
+      tf_static_watch_sub_ = nh_.subscribe("/tf_static", 100, &Mapping::OnForeignTf, this);
+    }
   }
   reset_srv_ = pnh_.advertiseService(ros_node::kResetService, &Mapping::OnReset, this);
   save_srv_ = pnh_.advertiseService(ros_node::kSaveMapService, &Mapping::OnSaveMap, this);
@@ -200,9 +204,39 @@ Mapping::~Mapping() {
 
 void Mapping::OnRawImage(const std_msgs::Header& header) {
   std::lock_guard<std::mutex> lock(watch_mutex_);
+  last_image_frame_ = header.frame_id;
   last_raw_image_ = ros::WallTime::now();
   last_raw_image_stamp_ = header.stamp.toSec();
   ++raw_images_;
+}
+
+void Mapping::OnForeignTf(const ros::MessageEvent<tf2_msgs::TFMessage const>& event) {
+  try {
+    const std::string publisher = event.getPublisherName();
+    if (publisher == ros::this_node::getName()) return;  // our own tracked pose
+    std::string camera;
+    {
+      std::lock_guard<std::mutex> lock(watch_mutex_);
+      camera = last_image_frame_;
+    }
+    if (camera.empty()) return;
+    const auto strip = [](const std::string& f) { return !f.empty() && f[0] == '/' ? f.substr(1) : f; };
+    for (const geometry_msgs::TransformStamped& t : event.getMessage()->transforms) {
+      if (strip(t.child_frame_id) != strip(camera)) continue;
+      NODELET_WARN_THROTTLE(kWarnPeriod,
+                            "tf from %s already gives the camera frame \"%s\" the parent \"%s\": "
+                            "the tracked pose this node publishes as %s -> %s is a second parent "
+                            "(a tf frame has one parent; lookups through it become ambiguous). "
+                            "Set ~publish_tf:=false (the pose stays on ~pose), or remove the "
+                            "other transform (e.g. a bag's /tf: rosbag filter, or "
+                            "tum_to_bag --no-poses)",
+                            publisher.c_str(), camera.c_str(), t.header.frame_id.c_str(),
+                            options_.world_frame.c_str(), camera.c_str());
+      return;
+    }
+  } catch (const std::exception& e) {
+    NODELET_WARN_THROTTLE(kWarnPeriod, "tf watch: %s", e.what());
+  }
 }
 
 void Mapping::OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info) {
@@ -229,11 +263,14 @@ void Mapping::CheckCameraInfo() {
                           image_sub_.getTopic().c_str(), nh_.resolveName("camera_info").c_str(),
                           options_.camera_info_timeout);
   } else {
+    const double ahead = last_raw_info_stamp_ - last_raw_image_stamp_;
     NODELET_WARN_THROTTLE(kWarnPeriod,
-                          "camera_info stamps do not match the image stamps (last image %.6f, "
-                          "last camera_info %.6f): frames are paired by exact stamp, nothing is "
-                          "mapped",
-                          last_raw_image_stamp_, last_raw_info_stamp_);
+                          "camera_info stamps do not match the image stamps: the last camera_info "
+                          "(%.6f) is stamped %.6f s %s the last image (%.6f); frames are paired "
+                          "by equal stamps (message_filters' exact-time synchronizer), nothing is "
+                          "mapped: stamp camera_info with its image's header stamp",
+                          last_raw_info_stamp_, std::abs(ahead), ahead >= 0 ? "ahead of" : "behind",
+                          last_raw_image_stamp_);
   }
 }
 

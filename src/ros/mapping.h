@@ -32,6 +32,7 @@
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
@@ -98,6 +99,9 @@ class Mapping {
   void OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info);
   // Warns when images arrive without a camera_info of the same stamp.
   void CheckCameraInfo();
+  // track with ~publish_tf: warns when another publisher gives the camera
+  // frame a parent (the tracked tf would be its second parent).
+  void OnForeignTf(const ros::MessageEvent<tf2_msgs::TFMessage const>& event);
   void OnPose(const geometry_msgs::PoseStampedConstPtr& pose);
   void OnOdometry(const nav_msgs::OdometryConstPtr& odometry);
   // Checks the frame of a pose message, converts and buffers it; false (and
@@ -157,6 +161,7 @@ class Mapping {
   ros::Publisher depth_pub_, depth_info_pub_, variance_pub_, points_pub_, keyframe_pub_, stats_pub_;
   ros::Publisher tracked_pose_pub_;  // pose_mode track
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;  // track and ~publish_tf
+  ros::Subscriber tf_watch_sub_, tf_static_watch_sub_;  // OnForeignTf
   ros::ServiceServer reset_srv_, save_srv_;
   diagnostic_updater::Updater updater_;
   double rate_min_, rate_max_;  // referenced by frequency_
@@ -207,6 +212,7 @@ class Mapping {
   std::mutex watch_mutex_;
   ros::WallTime last_raw_image_, last_raw_info_, last_paired_;
   double last_raw_image_stamp_ = 0, last_raw_info_stamp_ = 0;
+  std::string last_image_frame_;  // the camera frame of the latest image
   uint64_t raw_images_ = 0, raw_infos_ = 0;
   std::mutex diag_mutex_;
   double latency_sum_ = 0, latency_max_ = 0;  // s, since the last diagnostics update

@@ -204,12 +204,13 @@ class BadInputTest(unittest.TestCase):
             self.expect_warning(since, node, "ahead of the clock", "a stamp an hour ahead")
         self.expect_resumes(since, "a stamp an hour ahead")
 
-        # No camera_info, then camera_info with other stamps: a warning each.
-        # (Stamped late, not early: camera_infos ahead of the images would
-        # hold the exact-time synchronizer's queue until the images catch up.)
+        # No camera_info, then camera_info with other stamps, behind and ahead
+        # of the images: a warning each, naming the offset and the way out.
         for what, kwargs, text in (
                 ("a missing camera_info", {"send_info": False}, "no camera_info"),
-                ("mis-stamped camera_info", {"info_shift": -0.37}, "do not match the image stamps")):
+                ("camera_info stamped behind", {"info_shift": -0.37}, "0.370000 s behind"),
+                ("camera_info stamped ahead", {"info_shift": 0.37},
+                 "0.370000 s ahead of the last image")):
             since = time.time()
             for _ in range(14):  # 3.5 s, beyond ~camera_info_timeout (2 s)
                 self.publish(self.next, **kwargs)

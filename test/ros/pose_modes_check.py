@@ -145,6 +145,7 @@ class PoseModesTest(unittest.TestCase):
          ext.transform.translation.z) = BODY_FROM_CAMERA[0]
         (ext.transform.rotation.x, ext.transform.rotation.y, ext.transform.rotation.z,
          ext.transform.rotation.w) = BODY_FROM_CAMERA[1]
+        ext_since = time.time()
         self.static_pub.publish(TFMessage([ext]))
         time.sleep(0.5)
         since = time.time()
@@ -152,6 +153,10 @@ class PoseModesTest(unittest.TestCase):
             self.publish(i)
         time.sleep(1.0)
 
+        # The extrinsic gives camera_optical a parent (body): mapping_track,
+        # which publishes world -> camera_optical, names the second parent.
+        self.expect_warning(ext_since, TRACK, "second parent", "a second parent of the camera")
+        self.expect_warning(ext_since, TRACK, 'the parent "body"', "a second parent of the camera")
         track = self.rec.stats_since(0, TRACK)
         tracked = [s for s in track if s.pose_outcome == "tracked"]
         self.assertGreaterEqual(len(tracked), 15, "track: %d of %d frames tracked"
