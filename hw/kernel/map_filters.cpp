@@ -3,6 +3,7 @@
 // Host-side whole-map passes built from the kernel's per-point functions.
 #include "map_filters.h"
 
+#include "datapath.h"
 #include "fill_holes_filter.h"
 #include "gradient_check.h"
 #include "kernel_config.h"
@@ -275,9 +276,12 @@ void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
                         int y_end) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
+  // The lane path is the float filter's; the fixed datapath's regularize
+  // (FixedRegularizeWindow, inside RegularizeWindow) runs per point.
+  const bool lanes = DatapathOf(p) == Datapath::kFloat;
   for (int y = y_begin; y < y_end; ++y) {
 #if defined(__GNUC__) && !defined(__SYNTHESIS__)
-    if (y >= kFilterRadius && y < height - kFilterRadius) {
+    if (lanes && y >= kFilterRadius && y < height - kFilterRadius) {
       RegularizeRowVector<kRemoveOcclusions>(p, in, out, y);
       continue;
     }
