@@ -195,8 +195,11 @@ TEST(Replay, StatsAreWellFormed) {
     ASSERT_FALSE(s->backend.empty());
     ASSERT_TRUE(std::isfinite(s->latency_ms));
     // ROS (sim) time: /clock advances in steps (100 Hz wall at play rate
-    // 0.2: 2 ms), so "now" may trail the stamp by a few ms.
-    ASSERT_GE(s->latency_ms, -10.0f);
+    // 0.2: 2 ms) and arrives on its own connection, so "now" may trail the
+    // stamp: by a few ms, by more when the player is descheduled on a loaded
+    // machine (-12.7 ms seen at a load average of 12). Not wildly: 0.5 s
+    // of wall time at this rate.
+    ASSERT_GE(s->latency_ms, -100.0f);
     if (s->mapped) {
       ++mapped;
       ASSERT_GT(s->update_ms, 0.0f);
