@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "fpga_depth_mapper/scan_workload.h"
+#include "hw/kernel/datapath.h"
 
 namespace fdm {
 
@@ -50,8 +51,11 @@ class HardwareModelWorker {
   HardwareModelWorker(const HardwareModelWorker&) = delete;
   HardwareModelWorker& operator=(const HardwareModelWorker&) = delete;
 
-  /// Queues `workload` (null: ignored) under `key`; never blocks on a simulation.
-  void Submit(double key, std::shared_ptr<const ScanWorkload> workload);
+  /// Queues `workload` (null: ignored) under `key`, to be simulated with the
+  /// units of `datapath` (the update's, DatapathOf its parameter block);
+  /// never blocks on a simulation.
+  void Submit(double key, std::shared_ptr<const ScanWorkload> workload,
+              Datapath datapath = Datapath::kFloat);
   Figure latest() const;
   Counts counts() const;
   /// Whether the worker runs at a lowered priority (the system may refuse).
@@ -67,6 +71,7 @@ class HardwareModelWorker {
   mutable std::condition_variable cv_;  // work arrived, stop, or idle
   std::shared_ptr<const ScanWorkload> pending_;
   double pending_key_ = 0;
+  Datapath pending_datapath_ = Datapath::kFloat;
   bool busy_ = false;
   bool stop_ = false;
   bool lowered_ = false;

@@ -44,7 +44,8 @@ HardwareModelWorker::~HardwareModelWorker() {
   if (thread_.joinable()) thread_.join();
 }
 
-void HardwareModelWorker::Submit(double key, std::shared_ptr<const ScanWorkload> workload) {
+void HardwareModelWorker::Submit(double key, std::shared_ptr<const ScanWorkload> workload,
+                                 Datapath datapath) {
   if (!workload) return;
   std::shared_ptr<const ScanWorkload> replaced;  // released outside the lock
   {
@@ -54,6 +55,7 @@ void HardwareModelWorker::Submit(double key, std::shared_ptr<const ScanWorkload>
     replaced = std::move(pending_);
     pending_ = std::move(workload);
     pending_key_ = key;
+    pending_datapath_ = datapath;
   }
   cv_.notify_all();
 }
@@ -88,12 +90,13 @@ void HardwareModelWorker::Loop() {
     if (stop_) return;
     std::shared_ptr<const ScanWorkload> workload = std::move(pending_);
     const double key = pending_key_;
+    const Datapath datapath = pending_datapath_;
     busy_ = true;
     lock.unlock();
     bool ok = true;
     double ms = 0;
     try {
-      ms = ModelledHardwareMs(*workload);
+      ms = ModelledHardwareMs(*workload, datapath);
     } catch (const std::exception&) {
       ok = false;  // counted; the caller sees it in counts().failed
     }

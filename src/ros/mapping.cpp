@@ -564,7 +564,8 @@ void Mapping::ProcessInput(const Input& input) {
   // The cycle simulation of this update, on its own thread (the backend
   // handed the workload out instead of simulating it here).
   if (hardware_model_ && result.update.workload) {
-    hardware_model_->Submit(stamp, std::move(result.update.workload));
+    hardware_model_->Submit(stamp, std::move(result.update.workload),
+                            DatapathOf(mapper_->options().params));
   }
   result.update.workload.reset();
   last_stamp_ = stamp;
