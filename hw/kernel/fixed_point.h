@@ -35,6 +35,11 @@ constexpr int64_t MaxSigned(int bits) { return (int64_t{1} << (bits - 1)) - 1; }
 /// The smallest value of a signed `bits`-wide integer.
 constexpr int64_t MinSigned(int bits) { return -(int64_t{1} << (bits - 1)); }
 
+/// v * 2^s for 0 <= s < 63: the left shift of a signed value, which C++17
+/// leaves undefined for a negative v, written as the multiplication it is
+/// (the same bits; compilers emit the shift, HLS wires).
+constexpr int64_t ShiftLeft(int64_t v, int s) { return v * (int64_t{1} << s); }
+
 /// v saturated to a signed `bits`-wide integer.
 constexpr int64_t SaturateSigned(int64_t v, int bits) {
   return v > MaxSigned(bits) ? MaxSigned(bits) : (v < MinSigned(bits) ? MinSigned(bits) : v);
@@ -163,7 +168,7 @@ constexpr int64_t ReciprocalFixed(uint32_t d, int frac_bits) {
   if (d == 0) return MaxSigned(62);
   const Reciprocal r = ReciprocalOf(d);
   const int shift = kReciprocalFracBits + r.exponent - frac_bits;
-  if (shift <= 0) return static_cast<int64_t>(r.mantissa) << (-shift);
+  if (shift <= 0) return ShiftLeft(static_cast<int64_t>(r.mantissa), -shift);
   return ShiftRightRound(static_cast<int64_t>(r.mantissa), shift);
 }
 
@@ -245,7 +250,7 @@ constexpr Bfp BfpNormalize(int64_t v, int32_t e) {
       e += 1;
     }
   } else if (len < target) {
-    a <<= (target - len);
+    a = ShiftLeft(a, target - len);
     e -= (target - len);
   }
   if (e >= kBfpInfExponent) return BfpInf(neg);
@@ -325,8 +330,8 @@ constexpr Bfp operator+(const Bfp& a, const Bfp& b) {
   const Bfp& big = a.e >= b.e ? a : b;
   const Bfp& small = a.e >= b.e ? b : a;
   const int d = big.e - small.e;
-  const int64_t hi = int64_t{big.m} << kBfpGuardBits;
-  const int64_t lo_full = int64_t{small.m} << kBfpGuardBits;
+  const int64_t hi = ShiftLeft(big.m, kBfpGuardBits);
+  const int64_t lo_full = ShiftLeft(small.m, kBfpGuardBits);
   const int64_t lo =
       d == 0 ? lo_full : (d > kBfpMantissaBits + kBfpGuardBits ? 0 : ShiftRightRound(lo_full, d));
   return BfpNormalize(hi + lo, big.e - kBfpGuardBits);

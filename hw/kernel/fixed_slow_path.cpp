@@ -41,7 +41,7 @@ Bfp Dot3(const Bfp a[3], const float b[3]) {
 int64_t ToFixed(const Bfp& v, int frac_bits) {
   if (v.nan || v.m == 0) return 0;
   const int s = v.e + frac_bits;
-  if (s >= 0) return int64_t{v.m} << (s > 40 ? 40 : s);
+  if (s >= 0) return fx::ShiftLeft(v.m, s > 40 ? 40 : s);
   return -s >= 62 ? 0 : fx::ShiftRightRound(v.m, -s);
 }
 
