@@ -32,7 +32,10 @@ TEST(GoldenOnDeviceModel, EveryVectorMatchesItsSha256) {
     auto model = std::make_shared<DeviceModel>(m);
     FpgaBackendOptions f;
     f.name = "device-model";
-    f.timeout_ms = 60000;
+    // A hang guard only: the fixed datapath's VGA vector emulates every
+    // block-floating-point operator and takes ~50 s under ASan+UBSan, so 60 s
+    // timed out in CI; a hang still fails, after 10 minutes.
+    f.timeout_ms = 600000;
     return std::make_pair(model, std::make_unique<FpgaBackend>(model, model->dma(), f));
   };
   auto top = make(false);
