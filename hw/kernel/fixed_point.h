@@ -83,6 +83,44 @@ inline float ToFloat(int64_t q, int frac_bits) {
   return static_cast<float>(q) * (1.0f / PowerOfTwo(frac_bits));
 }
 
+/// FromFloat computed on the IEEE fields with integer operations only (the
+/// hardware form of the input edge: the 24-bit significand shifted by its
+/// exponent plus `frac_bits`, rounded to nearest, ties away from zero, and
+/// saturated to a signed `bits`-wide integer, bits <= 62; NaN gives 0).
+/// Equal to FromFloat for every float (tested).
+inline int64_t FromFloatBits(float v, int frac_bits, int bits) {
+  uint32_t u = 0;
+  std::memcpy(&u, &v, sizeof u);
+  const bool neg = (u >> 31) != 0;
+  const int32_t ef = static_cast<int32_t>((u >> 23) & 0xFFu);
+  const int64_t frac = static_cast<int64_t>(u & 0x7FFFFFu);
+  if (ef == 0xFF) return frac != 0 ? 0 : (neg ? MinSigned(bits) : MaxSigned(bits));
+  const int64_t sig = ef == 0 ? frac : (frac | (int64_t{1} << 23));
+  // |v| * 2^frac_bits = sig * 2^shift.
+  const int shift = (ef == 0 ? 1 : ef) - 150 + frac_bits;
+  int64_t mag;
+  if (sig == 0 || shift < -40) {
+    mag = 0;  // below half an LSB (sig < 2^24)
+  } else if (shift < 0) {
+    mag = ShiftRightRound(sig, -shift);
+  } else if (shift <= 62 - 24) {
+    mag = ShiftLeft(sig, shift);
+  } else {
+    mag = MaxSigned(63);  // saturates below
+  }
+  return neg ? (mag > -MinSigned(bits) ? MinSigned(bits) : -mag)
+             : (mag > MaxSigned(bits) ? MaxSigned(bits) : mag);
+}
+
+/// v < 0 on the IEEE fields (sign set, neither zero nor NaN): the float
+/// compare with zero as a fixed edge's sign test.
+inline bool FloatBitsNegative(float v) {
+  uint32_t u = 0;
+  std::memcpy(&u, &v, sizeof u);
+  const uint32_t mag = u & 0x7FFFFFFFu;
+  return (u >> 31) != 0 && mag != 0 && mag <= 0x7F800000u;
+}
+
 /// floor(sqrt(v)): the restoring bit-by-bit square root, one result bit per
 /// iteration (32 iterations of a compare and a subtract; pipelined, one
 /// stage per bit).

@@ -37,7 +37,7 @@
 namespace fdm {
 
 /// Fractional bits of a bilinear weight (Q0.10: 1/1024 pixel).
-constexpr int kBilinearWeightBits = 10;
+constexpr int kBilinearWeightBits = kSampleWeightBits;
 /// Fractional bits of an intensity sample and of the keyframe pattern (Q8.6).
 constexpr int kSampleFracBits = 6;
 /// Fractional bits of the SSD and the residual dot products (Q21.12).

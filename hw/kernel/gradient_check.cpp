@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "datapath.h"
 #include "hls_pragma.h"
 
 namespace fdm {
@@ -25,6 +26,22 @@ Loop_Columns:
     best = column > best ? column : best;
   }
   return best;
+}
+
+float FixedMaxGradientFromPatch(const KeyframePatch& patch) {
+  int32_t best = 0;
+Loop_Columns:
+  for (int dx = -1; dx <= 1; ++dx) {
+  Loop_Rows:
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int r = kPatchRadius + dy;
+      const int c = kPatchRadius + dx;
+      const int32_t g = SquaredGradient4(patch.px[r][c - 1], patch.px[r][c + 1],
+                                         patch.px[r - 1][c], patch.px[r + 1][c]);
+      best = g > best ? g : best;
+    }
+  }
+  return HalfSqrtToFloat(static_cast<uint32_t>(best));
 }
 
 PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* point) {
@@ -54,6 +71,7 @@ void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,
                    hls::stream<MapPoint>& points_in, hls::stream<CheckedPoint>& points_out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
+  const bool fixed = DatapathOf(p) == Datapath::kFixed;
   // Line buffers: line[r][x] holds keyframe row yi-8+r at column x (r = 0..7,
   // oldest first), shifted up one row per column as the new pixel arrives;
   // the 9x9 window is a shift register of the last 9 columns. Every index
@@ -122,8 +140,9 @@ Loop_Rows:
               inside ? window.px[dy + kPatchRadius][dx + kPatchRadius] : static_cast<uint8_t>(0);
         }
       }
-      out.max_grad =
-          InMaxGradientRegion(xo, yo, width, height) ? MaxGradientFromPatch(out.patch) : 0.0f;
+      out.max_grad = !InMaxGradientRegion(xo, yo, width, height) ? 0.0f
+                     : fixed ? FixedMaxGradientFromPatch(out.patch)
+                             : MaxGradientFromPatch(out.patch);
       if (InObservedRegion(xo, yo, width, height)) {
         out.action = CheckPointFitness(p, out.max_grad, &out.point);
       } else {

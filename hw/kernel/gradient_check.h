@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "fdm_stream.h"
+#include "fixed_point.h"
 #include "kernel_types.h"
 #include "map_point.h"
 #include "param_block.h"
@@ -25,6 +26,31 @@ inline float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t 
   return std::sqrt(gx * gx + gy * gy);
 }
 
+/// The fixed datapath's gradient measure: 4|g|^2 = (right-left)^2 +
+/// (down-up)^2, an integer in [0, 2*255^2] = [0, 130050] (17 bits; two
+/// 9-bit squares and one add). It orders the points as |g| does.
+inline int32_t SquaredGradient4(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+  const int32_t gx = static_cast<int32_t>(right) - left;
+  const int32_t gy = static_cast<int32_t>(down) - up;
+  return gx * gx + gy * gy;
+}
+
+/// sqrt(s)/2 for an integer s in [0, 2^17) as the float nearest to it, in
+/// integer operations: s normalized by an even shift 2k into [2^60, 2^62)
+/// (a leading-zero count), the restoring square root (fx::SqrtFloor: a
+/// 31-bit root), rounded to 24 significant bits (the root has 31: one
+/// rounding add), then scaled by 2^-(k+1) into the float token. Ties cannot
+/// occur (sqrt(s) is an integer, whose root ends in k >= 22 zero bits, or
+/// irrational), so this is IEEE's correctly rounded sqrtf(s/4): bit for bit
+/// the float datapath's GradientMagnitude (tested for every s).
+inline float HalfSqrtToFloat(uint32_t s) {
+  if (s == 0) return 0.0f;
+  const int k = (62 - fx::BitLength64(s)) / 2;
+  const uint32_t root = fx::SqrtFloor(static_cast<uint64_t>(s) << (2 * k));
+  const int64_t rounded = fx::ShiftRightRound(static_cast<int64_t>(root), 7);
+  return fx::ToFloat(rounded, k + 1 - 7);
+}
+
 /// Where LSD-SLAM's maxGradients is defined: 2 <= x < w-2, 2 <= y < h-2.
 inline bool InMaxGradientRegion(int x, int y, int width, int height) {
   return x >= 2 && x < width - 2 && y >= 2 && y < height - 2;
@@ -38,6 +64,13 @@ inline bool InObservedRegion(int x, int y, int width, int height) {
 /// Max of GradientMagnitude over the 3x3 neighbourhood of the patch centre
 /// (needs the patch pixels within +-2 of the centre).
 float MaxGradientFromPatch(const KeyframePatch& patch);
+
+/// MaxGradientFromPatch on the fixed datapath: the max of SquaredGradient4
+/// over the 3x3 neighbourhood (integer compares), then one
+/// HalfSqrtToFloat. The same float as MaxGradientFromPatch (sqrt is
+/// monotonic and the root correctly rounded), so the host's
+/// ComputeMaxGradients serves both datapaths.
+float FixedMaxGradientFromPatch(const KeyframePatch& patch);
 
 /// The fitness decision of LSD-SLAM's observeDepthRow for one point in the
 /// observed region. May change the point: invalidates it when a hypothesis

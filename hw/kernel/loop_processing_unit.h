@@ -42,7 +42,7 @@ class LoopProcessor {
   float ee_last_;
   ScanFixed q_ = {};  // positions of the steps
   bool best_was_last_;
-  LpuResult r_;
+  LpuResult r_{};  // set by Start (zero before: no uninitialized read after an empty scan)
 };
 
 // Inline: the emulation's scan loop calls Step once per sample.

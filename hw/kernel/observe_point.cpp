@@ -20,12 +20,12 @@ namespace {
 // datapath (Processor: LoopProcessor on float samples, FixedLoopProcessor
 // on Q8.6 samples).
 template <typename Processor, typename Value, typename Interpolate>
-LpuResult ScanLine(const ScanSetup& setup, Interpolate interpolate) {
+LpuResult ScanLine(const ScanSetup& setup, bool fixed, Interpolate interpolate) {
   Processor lpu;
   Value init[4];
   int index = 0;
-  GenerateScanPoints(setup, [&](float sx, float sy, bool /*last*/) {
-    const Value value = interpolate(sx, sy);
+  GenerateScanPositions(setup, fixed, [&](int32_t qx, int32_t qy, bool /*last*/) {
+    const Value value = interpolate(qx, qy);
     if (index < 4) {
       init[index] = value;
       if (index == 3) lpu.Start(setup, init[0], init[1], init[2], init[3]);
@@ -71,13 +71,15 @@ MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& poi
     // Loop Processing Unit, one sample at a time.
     lpu_result =
         in.derived.fixed
-            ? ScanLine<FixedLoopProcessor, int32_t>(epl.setup, [&](float sx, float sy) {
-                return FixedInterpolateCachedPixels(
-                    FetchCachedPixels(in.frame_image, width, height, sx, sy));
-              })
-            : ScanLine<LoopProcessor, float>(epl.setup, [&](float sx, float sy) {
-                return InterpolateCachedPixels(
-                    FetchCachedPixels(in.frame_image, width, height, sx, sy));
+            ? ScanLine<FixedLoopProcessor, int32_t>(
+                  epl.setup, true,
+                  [&](int32_t qx, int32_t qy) {
+                    return FixedInterpolateCachedPixels(FetchCachedPixelsAt(
+                        in.frame_image, width, FixedSampleAt(width, height, qx, qy)));
+                  })
+            : ScanLine<LoopProcessor, float>(epl.setup, false, [&](int32_t qx, int32_t qy) {
+                return InterpolateCachedPixels(FetchCachedPixels(
+                    in.frame_image, width, height, FromScanFixed(qx), FromScanFixed(qy)));
               });
     *scan_steps += static_cast<uint32_t>(lpu_result.steps);
     // New Depth Calculation, Subpixel Stereo.

@@ -1,12 +1,12 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "scan_point_generator.h"
 
+#include "datapath.h"
 #include "hls_pragma.h"
 
 namespace fdm {
 
-CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, float x, float y) {
-  const SampleAddress a = SampleAt(width, height, x, y);
+CachedPixels FetchBankedPixels(const FrameCache& cache, int width, const SampleAddress& a) {
   const int half_width = (width + 1) / 2;
   // One read per bank: bank (r, c) holds the one pixel of the 2x2 block
   // whose row has parity r and column parity c.
@@ -39,10 +39,10 @@ Loop_BankRows:
 void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples) {
   const int n = static_cast<int>(p.width * p.height);
+  const bool fixed = DatapathOf(p) == Datapath::kFixed;
   int consumed = 0;
   bool scanning = false;
-  int j = 0;
-  ScanFixed q = {};
+  ScanWalker walker(ScanFixed{});
 Loop_Generate:
   for (int t = 0; t < kMaxPixels + kMaxSampleTokens; ++t) {
     // clang-format off
@@ -55,28 +55,23 @@ Loop_Generate:
       bypass.write(point);
       ++consumed;
       if (point.scan) {
-        q = MakeScanFixed(point.setup);
-        j = 0;
+        walker = ScanWalker(fixed ? MakeScanFixedBits(point.setup) : MakeScanFixed(point.setup));
         scanning = true;
       }
       continue;
     }
-    const ScanSample sample = ScanSampleAt(q, j);
+    const ScanSample sample = walker.Next();
     ScanPoint s;
-    s.x = sample.x;
-    s.y = sample.y;
+    s.qx = sample.qx;
+    s.qy = sample.qy;
     s.last = sample.last;
     s.end = false;
     samples.write(s);
-    if (sample.last) {
-      scanning = false;
-    } else {
-      ++j;
-    }
+    if (sample.last) scanning = false;
   }
   ScanPoint end;
-  end.x = 0.0f;
-  end.y = 0.0f;
+  end.qx = 0;
+  end.qy = 0;
   end.last = true;
   end.end = true;
   samples.write(end);
@@ -86,6 +81,7 @@ void CacheRequestHandler(const ParamBlock& p, const FrameCache& frame_cache,
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
+  const bool fixed = DatapathOf(p) == Datapath::kFixed;
 Loop_Requests:
   for (int i = 0; i < kMaxSampleTokens; ++i) {
     // clang-format off
@@ -99,7 +95,12 @@ Loop_Requests:
       c.end = true;
       c.last = true;
     } else {
-      c = FetchBankedPixels(frame_cache, width, height, s.x, s.y);
+      // The float datapath takes the position as a float (its FromScanFixed
+      // rounding), the fixed one splits the Q11.20 integer.
+      const SampleAddress a =
+          fixed ? FixedSampleAt(width, height, s.qx, s.qy)
+                : SampleAt(width, height, FromScanFixed(s.qx), FromScanFixed(s.qy));
+      c = FetchBankedPixels(frame_cache, width, a);
       c.last = s.last;
     }
     out.write(c);

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "fdm_stream.h"
+#include "fixed_point.h"
 #include "frame_cache.h"
 #include "hls_pragma.h"
 #include "kernel_config.h"
@@ -59,6 +60,20 @@ inline ScanFixed MakeScanFixed(const ScanSetup& s) {
   return q;
 }
 
+/// MakeScanFixed on the fixed datapath: the conversion on the IEEE fields
+/// with integer operations (fx::FromFloatBits: shift, round, saturate; the
+/// sign from the sign bit). The same values as MakeScanFixed (tested).
+inline ScanFixed MakeScanFixedBits(const ScanSetup& s) {
+  ScanFixed q;
+  for (int a = 0; a < 2; ++a) {
+    q.p_far[a] = static_cast<int32_t>(fx::FromFloatBits(s.p_far[a], kScanFracBits, 32));
+    q.inc[a] = static_cast<int32_t>(fx::FromFloatBits(s.inc[a], kScanFracBits, 32));
+    q.p_close[a] = static_cast<int32_t>(fx::FromFloatBits(s.p_close[a], kScanFracBits, 32));
+    q.inc_negative[a] = fx::FloatBitsNegative(s.inc[a]);
+  }
+  return q;
+}
+
 /// LSD-SLAM's loop condition on cp: it has not passed p_close in either
 /// coordinate. (The first step always runs.)
 inline bool ScanContinues(const ScanFixed& q, int32_t cpx, int32_t cpy) {
@@ -73,38 +88,65 @@ inline void ScanPosition(const ScanFixed& q, int k, float* x, float* y) {
 }
 
 /// Sample j of the scan: j = 0..3 are cp-2inc, cp-inc, cp, cp+inc at
-/// cp = p_far; j = 4 + k is cp+2inc of step k. `last` marks the last step:
-/// after step k, cp = p_far + (k+1)*inc must not have passed p_close, and
-/// at most kMaxScanSteps steps run.
+/// cp = p_far; j = 4 + k is cp+2inc of step k, all in Q11.20. `last` marks
+/// the last step: after step k, cp = p_far + (k+1)*inc must not have passed
+/// p_close, and at most kMaxScanSteps steps run.
 struct ScanSample {
-  float x, y;
+  int32_t qx, qy;
   bool last;
 };
-inline ScanSample ScanSampleAt(const ScanFixed& q, int j) {
-  ScanSample s;
-  ScanPosition(q, j - 2, &s.x, &s.y);
-  s.last = false;
-  if (j >= 4) {
-    const int k = j - 4;
-    const int32_t cpx = q.p_far[0] + (k + 1) * q.inc[0];
-    const int32_t cpy = q.p_far[1] + (k + 1) * q.inc[1];
-    s.last = !(k + 1 < kMaxScanSteps && ScanContinues(q, cpx, cpy));
+/// The samples of one scan in order, by accumulation: sample j lies at
+/// p_far + (j-2)*inc, reached by one integer add per coordinate and sample
+/// (exact, so equal to the product form), and cp of the end test is the
+/// sample minus inc. Integer adds and compares only (II = 1).
+class ScanWalker {
+ public:
+  explicit ScanWalker(const ScanFixed& q)
+      : q_(q), x_(q.p_far[0] - q.inc[0] - q.inc[0]), y_(q.p_far[1] - q.inc[1] - q.inc[1]) {}
+  ScanSample Next() {
+    ScanSample s;
+    s.qx = x_;
+    s.qy = y_;
+    s.last = false;
+    if (j_ >= 4) {
+      const int k = j_ - 4;
+      s.last = !(k + 1 < kMaxScanSteps && ScanContinues(q_, x_ - q_.inc[0], y_ - q_.inc[1]));
+    }
+    x_ += q_.inc[0];
+    y_ += q_.inc[1];
+    ++j_;
+    return s;
   }
-  return s;
-}
 
-/// Calls emit(x, y, last) for every sample position of the scan, in order
-/// (ScanSampleAt), up to the last step. Returns the steps.
+ private:
+  ScanFixed q_;
+  int32_t x_, y_;
+  int j_ = 0;
+};
+
+/// Calls emit(qx, qy, last) for every sample position of the scan (Q11.20),
+/// in order, up to the last step; the setup converted by MakeScanFixedBits
+/// on the fixed datapath, MakeScanFixed on the float one (the same values).
+/// Returns the steps.
 template <typename Emit>
-int GenerateScanPoints(const ScanSetup& setup, Emit emit) {
-  const ScanFixed q = MakeScanFixed(setup);
+int GenerateScanPositions(const ScanSetup& setup, bool fixed, Emit emit) {
+  ScanWalker walker(fixed ? MakeScanFixedBits(setup) : MakeScanFixed(setup));
 Loop_ScanPoints:
   for (int j = 0; j < kMaxScanSteps + 4; ++j) {
-    const ScanSample s = ScanSampleAt(q, j);
-    emit(s.x, s.y, s.last);
+    const ScanSample s = walker.Next();
+    emit(s.qx, s.qy, s.last);
     if (s.last) return j - 3;
   }
   return kMaxScanSteps;
+}
+
+/// GenerateScanPoints with the positions as floats (the float datapath's
+/// FromScanFixed at the Cache Request Handler's input).
+template <typename Emit>
+int GenerateScanPoints(const ScanSetup& setup, Emit emit) {
+  return GenerateScanPositions(setup, false, [&](int32_t qx, int32_t qy, bool last) {
+    emit(FromScanFixed(qx), FromScanFixed(qy), last);
+  });
 }
 
 /// Where a sample reads: the top-left pixel (cx, cy) of the 2x2 block
@@ -126,11 +168,36 @@ inline SampleAddress SampleAt(int width, int height, float x, float y) {
   return a;
 }
 
-/// The four frame pixels around (x, y) from a plain image (stride = width):
-/// the parallel emulation's per-point path.
-inline CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x,
-                                      float y) {
-  const SampleAddress a = SampleAt(width, height, x, y);
+/// Fractional bits of the fixed datapath's bilinear weights (Q0.10; the
+/// Subpixel Intensity's kBilinearWeightBits).
+constexpr int kSampleWeightBits = 10;
+
+/// SampleAt on the fixed datapath, from the Q11.20 position: the integer
+/// part by a shift, the 20-bit fraction rounded to the Q0.10 weight
+/// (0 ... 1024; 1024 keeps the pixel and weighs its neighbour fully, as
+/// float's fraction rounding does), handed on exactly as w * 2^-10 in the
+/// token's float field. Positions below zero are clamped to pixel 0 with
+/// weight 0 (the segment checks never produce them; the clamp guards the
+/// memory).
+inline SampleAddress FixedSampleAt(int width, int height, int32_t qx, int32_t qy) {
+  const int32_t x = qx < 0 ? 0 : qx;
+  const int32_t y = qy < 0 ? 0 : qy;
+  const int ix = static_cast<int>(x >> kScanFracBits);
+  const int iy = static_cast<int>(y >> kScanFracBits);
+  const int32_t mask = (int32_t{1} << kScanFracBits) - 1;
+  SampleAddress a;
+  a.dx = fx::ToFloat(fx::ShiftRightRound(x & mask, kScanFracBits - kSampleWeightBits),
+                     kSampleWeightBits);
+  a.dy = fx::ToFloat(fx::ShiftRightRound(y & mask, kScanFracBits - kSampleWeightBits),
+                     kSampleWeightBits);
+  a.cx = ix > width - 2 ? width - 2 : ix;
+  a.cy = iy > height - 2 ? height - 2 : iy;
+  return a;
+}
+
+/// The four frame pixels of a sample address from a plain image
+/// (stride = width): the parallel emulation's per-point path.
+inline CachedPixels FetchCachedPixelsAt(const uint8_t* frame, int width, const SampleAddress& a) {
   CachedPixels c;
   c.dx = a.dx;
   c.dy = a.dy;
@@ -144,10 +211,20 @@ inline CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int heigh
   return c;
 }
 
+/// The four frame pixels around (x, y) from a plain image.
+inline CachedPixels FetchCachedPixels(const uint8_t* frame, int width, int height, float x,
+                                      float y) {
+  return FetchCachedPixelsAt(frame, width, SampleAt(width, height, x, y));
+}
+
 /// The same four pixels from the 2-D banked frame cache (one read per bank):
-/// the Cache Request Handler's path. Equal to FetchCachedPixels on the image
-/// the cache was loaded from (tested).
-CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, float x, float y);
+/// the Cache Request Handler's path. Equal to FetchCachedPixelsAt on the
+/// image the cache was loaded from (tested).
+CachedPixels FetchBankedPixels(const FrameCache& cache, int width, const SampleAddress& a);
+inline CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int height, float x,
+                                      float y) {
+  return FetchBankedPixels(cache, width, SampleAt(width, height, x, y));
+}
 
 /// Generate Scan Points: forwards every point on `bypass` (to the Loop
 /// Processing Unit) and the sample positions of scanning points on `samples`,

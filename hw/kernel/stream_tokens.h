@@ -61,7 +61,7 @@ inline EplPoint UnscannedEplPoint(const CheckedPoint& in) {
 
 /// One sample position on the new frame for the Cache Request Handler.
 struct ScanPoint {
-  float x, y;  ///< where to interpolate the new frame
+  int32_t qx, qy;  ///< where to interpolate the new frame (Q11.20, ScanFixed)
   bool last;   ///< last sample of this point's scan
   bool end;    ///< end of the update (no sample; terminates the fast-rate units)
 };

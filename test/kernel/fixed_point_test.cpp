@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -64,6 +65,46 @@ TEST(FixedPoint, FromFloatRoundsAndSaturates) {
     const double expected = x >= 0 ? std::floor(x + 0.5) : -std::floor(-x + 0.5);
     ASSERT_EQ(fx::FromFloat(v, 6, 24), static_cast<int64_t>(expected)) << v;
   }
+}
+
+TEST(FixedPoint, FromFloatBitsEqualsFromFloatOnEveryKindOfFloat) {
+  // The integer conversion on the IEEE fields gives FromFloat's result:
+  // specials, zeros, subnormals, ties, saturation, and random bit patterns
+  // over the whole float range, for several formats.
+  const float inf = std::numeric_limits<float>::infinity();
+  const float specials[] = {0.0f,  -0.0f,   0.5f,         -0.5f,  1.5f,         -2.5f,
+                            1e-45f, -1e-45f, 1e-39f,       1e30f,  -1e30f,       inf,
+                            -inf,   std::numeric_limits<float>::quiet_NaN(), 2047.9999f,
+                            -1.0f,  0.9999999f, 1048575.5f, 8388607.5f, 16777215.0f};
+  const int formats[][2] = {{0, 16}, {6, 16}, {10, 12}, {20, 32}, {12, 62}, {30, 40}};
+  for (const auto& f : formats) {
+    for (float v : specials) {
+      ASSERT_EQ(fx::FromFloatBits(v, f[0], f[1]), fx::FromFloat(v, f[0], f[1]))
+          << v << " Q." << f[0] << " in " << f[1] << " bits";
+    }
+  }
+  std::mt19937 rng(11);
+  for (int i = 0; i < 400000; ++i) {
+    const uint32_t u = static_cast<uint32_t>(rng());
+    float v;
+    std::memcpy(&v, &u, sizeof v);
+    const auto& f = formats[i % 6];
+    ASSERT_EQ(fx::FromFloatBits(v, f[0], f[1]), fx::FromFloat(v, f[0], f[1]))
+        << v << " Q." << f[0] << " in " << f[1] << " bits";
+  }
+  // Scan positions: Q11.20 of floats in [-2048, 2048).
+  std::uniform_real_distribution<float> pos(-2048.0f, 2047.0f);
+  for (int i = 0; i < 200000; ++i) {
+    const float v = pos(rng);
+    ASSERT_EQ(fx::FromFloatBits(v, 20, 32), fx::FromFloat(v, 20, 32)) << v;
+  }
+}
+
+TEST(FixedPoint, FloatBitsNegativeIsTheCompareWithZero) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float values[] = {0.0f, -0.0f, 1e-45f, -1e-45f, -1.0f, 3.0f, -std::numeric_limits<float>::infinity(),
+                          std::numeric_limits<float>::infinity(), nan, -nan};
+  for (float v : values) EXPECT_EQ(fx::FloatBitsNegative(v), v < 0.0f) << v;
 }
 
 TEST(FixedPoint, ToFloatScalesExactly) {

@@ -128,6 +128,34 @@ TEST(GradientCheck, MagnitudeByHand) {
   EXPECT_FLOAT_EQ(GradientMagnitude(10, 16, 4, 12), 5.0f);
 }
 
+TEST(GradientCheck, FixedMagnitudeIsTheFloatOneBitForBit) {
+  // Every value 4|g|^2 can take (two squares of differences in [-255, 255]):
+  // the integer root rounded to 24 bits is IEEE's sqrtf of the exact |g|^2.
+  for (uint32_t s = 0; s <= 2u * 255u * 255u; ++s) {
+    const float expected = std::sqrt(static_cast<float>(s) * 0.25f);
+    const float got = HalfSqrtToFloat(s);
+    uint32_t a, b;
+    std::memcpy(&a, &expected, sizeof a);
+    std::memcpy(&b, &got, sizeof b);
+    ASSERT_EQ(a, b) << "4|g|^2 = " << s;
+  }
+  EXPECT_EQ(SquaredGradient4(0, 255, 255, 0), 2 * 255 * 255);
+  EXPECT_EQ(SquaredGradient4(10, 14, 7, 4), 16 + 9);
+  // The fixed 3x3 max over random patches equals the float one.
+  uint32_t state = 12345u;
+  for (int t = 0; t < 20000; ++t) {
+    KeyframePatch patch;
+    for (int r = 0; r < kPatchSize; ++r) {
+      for (int c = 0; c < kPatchSize; ++c) {
+        state = state * 1664525u + 1013904223u;
+        // Mostly smooth patches with some edges, and the full range.
+        patch.px[r][c] = static_cast<uint8_t>(t % 3 == 0 ? (state >> 24) : 100 + ((state >> 24) & 15));
+      }
+    }
+    ASSERT_EQ(FixedMaxGradientFromPatch(patch), MaxGradientFromPatch(patch)) << t;
+  }
+}
+
 TEST(GradientCheck, FitnessDecisions) {
   const ParamBlock p = DefaultParamBlock();  // create 5, decrease 5, min_blacklist -1
   MapPoint valid = MakeHypothesis(0.5f, 0.01f, 10.0f);
@@ -282,6 +310,83 @@ TEST(ScanPointGenerator, SamplesAlongTheSegment) {
   // A single step always runs.
   s.p_close[0] = 9.0f;
   EXPECT_EQ(GenerateScanPoints(s, [](float, float, bool) {}), 1);
+}
+
+TEST(ScanPointGenerator, FixedConversionAndAccumulationEqualTheProductForm) {
+  // MakeScanFixedBits (integer, on the IEEE fields) equals MakeScanFixed,
+  // and the walker's accumulated positions equal p_far + (j-2)*inc with
+  // the same end test, on random segments.
+  uint32_t state = 99u;
+  auto uniform = [&](float lo, float hi) {
+    state = state * 1664525u + 1013904223u;
+    return lo + (hi - lo) * static_cast<float>(state >> 8) / 16777216.0f;
+  };
+  for (int t = 0; t < 20000; ++t) {
+    ScanSetup s{};
+    for (int a = 0; a < 2; ++a) {
+      s.p_far[a] = uniform(5.0f, 700.0f);
+      s.inc[a] = t % 17 == 0 ? (a == 0 ? -0.0f : 0.0f) : uniform(-1.0f, 1.0f);
+      s.p_close[a] = s.p_far[a] + s.inc[a] * uniform(0.0f, 120.0f);
+    }
+    const ScanFixed q = MakeScanFixed(s);
+    const ScanFixed b = MakeScanFixedBits(s);
+    for (int a = 0; a < 2; ++a) {
+      ASSERT_EQ(q.p_far[a], b.p_far[a]);
+      ASSERT_EQ(q.inc[a], b.inc[a]);
+      ASSERT_EQ(q.p_close[a], b.p_close[a]);
+      ASSERT_EQ(q.inc_negative[a], b.inc_negative[a]);
+    }
+    std::vector<int32_t> got;
+    const int steps = GenerateScanPositions(s, true, [&](int32_t x, int32_t y, bool last) {
+      got.push_back(x);
+      got.push_back(y);
+      got.push_back(last ? 1 : 0);
+    });
+    std::vector<int32_t> expected;
+    for (int j = 0; j < kMaxScanSteps + 4; ++j) {
+      bool last = false;
+      if (j >= 4) {
+        const int k = j - 4;
+        last = !(k + 1 < kMaxScanSteps &&
+                 ScanContinues(q, q.p_far[0] + (k + 1) * q.inc[0], q.p_far[1] + (k + 1) * q.inc[1]));
+      }
+      expected.push_back(q.p_far[0] + (j - 2) * q.inc[0]);
+      expected.push_back(q.p_far[1] + (j - 2) * q.inc[1]);
+      expected.push_back(last ? 1 : 0);
+      if (last) {
+        ASSERT_EQ(steps, j - 3);
+        break;
+      }
+    }
+    ASSERT_EQ(got, expected) << t;
+  }
+}
+
+TEST(CacheRequestHandler, FixedAddressSplitsTheQ1120Position) {
+  // Integer part by a shift, the fraction rounded to Q0.10 (1024 at the
+  // top end), the same clamps as the float address.
+  const int32_t one = 1 << kScanFracBits;
+  SampleAddress a = FixedSampleAt(40, 30, 12 * one + one / 4, 7 * one + (one >> 11));
+  EXPECT_EQ(a.cx, 12);
+  EXPECT_EQ(a.cy, 7);
+  EXPECT_EQ(a.dx, 0.25f);
+  EXPECT_EQ(a.dy, 1.0f / 1024.0f);  // 2^-11 rounds up (ties away) to 2^-10
+  a = FixedSampleAt(40, 30, 3 * one + one - 1, 50 * one);
+  EXPECT_EQ(a.cx, 3);
+  EXPECT_EQ(a.dx, 1.0f);  // rounds to the full weight, pixel kept
+  EXPECT_EQ(a.cy, 28);    // clamped to height - 2
+  a = FixedSampleAt(40, 30, -5, 0);
+  EXPECT_EQ(a.cx, 0);
+  EXPECT_EQ(a.dx, 0.0f);
+  // Within half a Q0.10 step of the float address's fraction.
+  uint32_t state = 5u;
+  for (int t = 0; t < 100000; ++t) {
+    state = state * 1664525u + 1013904223u;
+    const int32_t qx = static_cast<int32_t>(state % (600u << kScanFracBits)) + 2 * one;
+    const SampleAddress f = SampleAt(640, 480, FromScanFixed(qx), 5.0f);
+    const SampleAddress x = FixedSampleAt(640, 480, qx, 5 * one);
+    ASSERT_LE(std::abs((x.cx + x.dx) - (f.cx + f.dx)), 0.5f / 1024.0f + 1e-4f) << qx;
+  }
 }
 
 TEST(LoopProcessingUnit, BestAndSecondBestByHand) {
