@@ -143,10 +143,42 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     // mul, add, reciprocal, sqrt, compare, edge conversion.
     // The fixed scan pipeline (hw/kernel/fixed_scan.h) and slow path
     // (fixed_slow_path.cpp, fill_holes_filter.cpp), counted the same way.
-    // GradientCheck and the Scan Point Generator / Cache Request Handler
-    // are the float datapath's on both.
     for (UnitDescription& u : k.units) {
-      if (u.name == "SubpixelIntensity") {
+      if (u.name == "GradientCheck") {
+        // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
+        // subtracts of 8-bit pixels, 2 squares of 9 x 9 bits, one 17-bit
+        // add each), their max (8 compares), the root: normalizing shift
+        // (an edge conversion's shifter), 31 stages of the restoring square
+        // root (a compare-subtract of up to 33 bits each) and the rounding
+        // add, the float token's exponent / mantissa (1 conversion); the
+        // fitness compares of the token against the two thresholds.
+        u.ops = Ops(0, 0, 0, 0, 2, 0, 0);
+        u.ops.iadd = 27 + 8 + 32;
+        u.ops.imul_dsp = 18;
+        u.ops.bconv = 2;
+        // Subtract, square, add, the 4-level max tree, the shift, 31 root
+        // stages, the rounding add and the conversion.
+        u.latency = 1 + kBmulCycles + 1 + 4 + kBconvCycles + 31 + 1 + kBconvCycles;
+      } else if (u.name == "ScanPointGenerator") {
+        // Per point the setup's 6 fields to Q11.20 on their IEEE fields
+        // (shift, round, saturate: 6 edge conversions) and the first sample
+        // p_far - 2 inc (4 adds); per sample the two accumulators, cp =
+        // sample - inc, the two compares against p_close and the step
+        // counter (increment, compare): integer adds only.
+        u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
+        u.ops.iadd = 4 + 8;
+        u.ops.bconv = 6;
+      } else if (u.name == "CacheRequestHandler") {
+        // Per sample: clamps below zero and at width-2 / height-2 (4
+        // compares), the Q0.10 weights rounded from the Q11.20 fraction
+        // (2 rounding adds), the bank parities (2 adds), the two row
+        // addresses (y/2) * (width/2), 8 x 9 bits, one DSP48E1 each, and the
+        // weights into the token (2 conversions).
+        u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
+        u.ops.iadd = 8;
+        u.ops.imul_dsp = 2;
+        u.ops.bconv = 2;
+      } else if (u.name == "SubpixelIntensity") {
         // Per sample: dx, dy to Q0.10 (2 float->int conversions, 2 rounding
         // adds), two horizontal lerps and one vertical (3 multiplies of at
         // most 11 x 19 bits, 6 adds), the rounding to Q8.6.

@@ -109,8 +109,9 @@ TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
   const ResourceEstimate b = EstimateResources(fx, ResourceConfig{});
   ASSERT_EQ(a.lines.size(), b.lines.size());
   const std::vector<std::string> fixed_units = {
-      "SubpixelIntensity", "LoopProcessingUnit", "EpipolarLineUnit", "NewDepthUnit",
-      "DepthIntegration",  "FillHolesFilter",    "RegularizeFilter"};
+      "GradientCheck",    "ScanPointGenerator", "CacheRequestHandler", "SubpixelIntensity",
+      "LoopProcessingUnit", "EpipolarLineUnit", "NewDepthUnit",        "DepthIntegration",
+      "FillHolesFilter",  "RegularizeFilter"};
   for (size_t i = 0; i < a.lines.size(); ++i) {
     const std::string& name = a.lines[i].name;
     if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
@@ -126,6 +127,8 @@ TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
     }
   }
   EXPECT_LT(b.total.dsp, a.total.dsp);
+  // Issue 12's target: the fixed datapath's DSPs at most 40 % of float's.
+  EXPECT_LE(b.total.dsp * 10, a.total.dsp * 4) << b.total.dsp << " of " << a.total.dsp;
   // The default description is the float one.
   EXPECT_EQ(EstimateResources(DescribeKernel(), ResourceConfig{}).total.dsp, a.total.dsp);
 }
