@@ -6,7 +6,7 @@ Replays frames of the rendered test bag on wall time with fresh stamps to
 mapping_track (~pose_mode track, images only) and mapping_odom (~pose_mode
 refine, nav_msgs/Odometry of the frame "body", camera extrinsic from tf).
 Phases: no extrinsic yet; good frames (track publishes ~pose and tf, odom
-maps); NaN odometry; blank frames (the tracker fails: lost, not mapped).
+maps); NaN odometry; odometry in other frames; blank frames (the tracker fails: lost, not mapped).
 """
 import copy
 import math
@@ -215,6 +215,22 @@ class PoseModesTest(unittest.TestCase):
             self.publish(i, odom_override=nan_odometry)
         self.expect_warning(since, ODOM, "invalid odometry", "NaN odometry")
 
+        # 3b. Odometry in another world frame, or of another child frame:
+        # dropped with a warning naming the expected parameter, counted.
+        def other_world(o):
+            o.header.frame_id = "map"
+
+        def other_child(o):
+            o.child_frame_id = "imu"
+
+        since = time.time()
+        for i, override in ((26, other_world), (27, other_world), (28, other_child)):
+            self.publish(i, odom_override=override)
+        self.expect_warning(since, ODOM, 'odometry in frame "map", expected ~world_frame',
+                            "odometry in another world frame")
+        self.expect_warning(since, ODOM, 'odometry of child_frame_id "imu", expected ~body_frame',
+                            "odometry of another child frame")
+
         # 4. Blank frames: the tracker fails; counted as lost, not mapped.
         since = time.time()
         for i in range(29, 32):
@@ -232,7 +248,8 @@ class PoseModesTest(unittest.TestCase):
         odom = self.rec.stats_since(since, ODOM)
         self.assertTrue([s for s in odom if s.mapped],
                         "mapping_odom did not resume after NaN odometry")
-        self.assertEqual(odom[-1].rejected_poses, 3, "the NaN odometry messages not counted")
+        self.assertEqual(odom[-1].rejected_poses, 6,
+                         "the NaN and wrong-frame odometry messages not counted")
 
 
 if __name__ == "__main__":
