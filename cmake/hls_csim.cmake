@@ -25,3 +25,20 @@ catkin_run_tests_target(hls_csim tb_map_update_concurrent hls_csim-tb_map_update
 catkin_run_tests_target(hls_csim tb_map_update_rows hls_csim-tb_map_update_rows.xml
   COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --rows --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_rows.xml"
   DEPENDENCIES tb_map_update)
+# The golden vectors through the kernel built for the 640x480 design point
+# (FDM_MAX_WIDTH=640, FDM_MAX_HEIGHT=480: a frame cache of 4 x 76,800 bytes):
+# the maximum image size is a real parameter of the build, and the largest
+# vector (update_640x480) fills it exactly (dataflow mode).
+add_executable(tb_map_update_vga ${CMAKE_CURRENT_SOURCE_DIR}/hw/csim/tb_map_update.cpp)
+target_link_libraries(tb_map_update_vga fdm_kernel_vga)
+target_include_directories(tb_map_update_vga PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_SOURCE_DIR}/test)
+target_compile_options(tb_map_update_vga PRIVATE -ffp-contract=off -fno-fast-math)
+set_target_properties(tb_map_update_vga PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+if(TARGET tests)
+  add_dependencies(tests tb_map_update_vga)
+endif()
+catkin_run_tests_target(hls_csim tb_map_update_vga hls_csim-tb_map_update_vga.xml
+  COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update_vga> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_vga.xml"
+  DEPENDENCIES tb_map_update_vga)

@@ -57,6 +57,7 @@ struct Args {
   int frames = 0;
   int threads = 2;
   fdm::Datapath datapath = fdm::Datapath::kFloat;
+  bool fit_only = false;
 };
 
 // The command line into `a`.
@@ -85,6 +86,9 @@ void AddFlags(CLI::App& app, Args* a) {
   app.add_option("--threads", a->threads, "emulation and simulation threads")
       ->type_name("T")
       ->check(CLI::Range(1, 1024));
+  app.add_flag("--fit-only", a->fit_only,
+               "skip the N x clock table with its FIFO-depth searches (the slow part): "
+               "design point, fit table, figures");
   fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
                       "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
       ->type_name("float|fixed");
@@ -185,35 +189,108 @@ std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig&
   return ms;
 }
 
-// The fit table: per N the resource estimate at the dataset's image size
-// (declared FIFOs), which Zynq devices it fits, and the modelled median
-// update time at 100 MHz (declared FIFOs).
+// The fit table: per design point (N, scan pipelines, boundary FIFO depth)
+// the resource estimate at the dataset's image size (the kernel built for
+// that maximum, hw/kernel/kernel_config.h), which Zynq devices it fits, and
+// the modelled median update time and fps at 100 / 125 / 150 MHz over the
+// dataset's updates; then per device and clock the fastest point that fits,
+// or, if none does, the one closest to fitting (smallest largest share of a
+// resource) and what it lacks.
+constexpr double kFitClocks[] = {100.0, 125.0, 150.0};
+
 std::string FitTable(const DatasetRun& run, int threads) {
   std::ostringstream md;
-  md << "| N | BRAM18K | DSP | LUT | Z-7020 | Z-7045 | median ms (100 MHz) | fps |\n"
-        "|---:|---:|---:|---:|---|---|---:|---:|\n";
+  md << "| N | scan pipelines | boundary FIFOs | BRAM18K | DSP | LUT | Z-7020 | Z-7045 |";
+  for (double mhz : kFitClocks) md << " ms @ " << mhz << " MHz | fps |";
+  md << "\n|---:|---:|---:|---:|---:|---:|---|---|";
+  for (size_t i = 0; i < sizeof(kFitClocks) / sizeof(kFitClocks[0]); ++i) md << "---:|---:|";
+  md << "\n";
   const fdm::KernelDescription kernel = fdm::DescribeKernel(run.width, run.height, run.datapath);
-  for (int n = 3; n <= 16; n = n < 8 ? n + 1 : n * 2) {
-    fdm::ResourceConfig rc;
-    rc.slow_ii = n;
-    const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, rc);
-    auto fits = [&](const char* device) {
-      for (const fdm::Device& d : fdm::ZynqDevices()) {
-        if (d.name == device) {
-          return e.total.bram18k <= d.bram18k && e.total.dsp <= d.dsp && e.total.lut <= d.lut;
+  const int declared = kernel.fifo("points_epl").depth;
+  struct Point {
+    int n, lanes, depth;
+    fdm::ResourceEstimate e;
+    double fps[3];
+  };
+  std::vector<Point> points;
+  for (int lanes = 1; lanes <= fdm::kMaxScanPipelines; ++lanes) {
+    for (int n : {4, 5, 6, 8, 10, 12, 16}) {
+      for (int depth : {32, declared}) {
+        fdm::ResourceConfig rc;
+        rc.slow_ii = n;
+        rc.scan_pipelines = lanes;
+        rc.decoupling_depth = depth;
+        Point pt{n, lanes, depth, fdm::EstimateResources(kernel, rc), {0, 0, 0}};
+        char line[256];
+        std::snprintf(line, sizeof line, "| %d | %d | %d | %lld | %lld | %lld |", n, lanes, depth,
+                      static_cast<long long>(pt.e.total.bram18k),
+                      static_cast<long long>(pt.e.total.dsp),
+                      static_cast<long long>(pt.e.total.lut));
+        md << line;
+        for (const fdm::Device& d : fdm::ZynqDevices()) {
+          if (d.name == "Z-7020") md << (pt.e.Fits(d) ? " fits |" : " no |");
+        }
+        for (const fdm::Device& d : fdm::ZynqDevices()) {
+          if (d.name == "Z-7045") md << (pt.e.Fits(d) ? " fits |" : " no |");
+        }
+        for (size_t ci = 0; ci < 3; ++ci) {
+          fdm::CycleSimConfig c;
+          c.slow_ii = n;
+          c.clock_mhz = kFitClocks[ci];
+          c.scan_pipelines = lanes;
+          c.decoupling_depth = depth;
+          const double median = Percentile(ModelledMs(run, c, threads), 0.5);
+          pt.fps[ci] = 1000.0 / median;
+          std::snprintf(line, sizeof line, " %.2f | %.1f |", median, pt.fps[ci]);
+          md << line;
+        }
+        md << "\n";
+        points.push_back(pt);
+      }
+    }
+  }
+  md << "\n";
+  for (const fdm::Device& d : fdm::ZynqDevices()) {
+    for (size_t ci = 0; ci < 3; ++ci) {
+      const Point* best = nullptr;
+      const Point* closest = nullptr;
+      double closest_share = 0;
+      for (const Point& pt : points) {
+        if (pt.e.Fits(d)) {
+          if (best == nullptr || pt.fps[ci] > best->fps[ci]) best = &pt;
+          continue;
+        }
+        const double share = std::max(
+            {static_cast<double>(pt.e.total.bram18k) / static_cast<double>(d.bram18k),
+             static_cast<double>(pt.e.total.dsp) / static_cast<double>(d.dsp),
+             static_cast<double>(pt.e.total.lut) / static_cast<double>(d.lut)});
+        if (closest == nullptr || share < closest_share ||
+            (share == closest_share && pt.fps[ci] > closest->fps[ci])) {
+          closest = &pt;
+          closest_share = share;
         }
       }
-      throw std::logic_error(std::string("no device ") + device);
-    };
-    fdm::CycleSimConfig c;
-    c.slow_ii = n;
-    const double median = Percentile(ModelledMs(run, c, threads), 0.5);
-    char line[200];
-    std::snprintf(line, sizeof line, "| %d | %lld | %lld | %lld | %s | %s | %.3f | %.1f |\n", n,
-                  static_cast<long long>(e.total.bram18k), static_cast<long long>(e.total.dsp),
-                  static_cast<long long>(e.total.lut), fits("Z-7020") ? "fits" : "no",
-                  fits("Z-7045") ? "fits" : "no", median, 1000.0 / median);
-    md << line;
+      char line[400];
+      if (best != nullptr) {
+        std::snprintf(line, sizeof line,
+                      "- %s at %.0f MHz: fastest fitting point N = %d, %d scan pipeline(s), "
+                      "boundary FIFOs %d: median %.1f fps\n",
+                      d.name.c_str(), kFitClocks[ci], best->n, best->lanes, best->depth,
+                      best->fps[ci]);
+      } else {
+        std::snprintf(line, sizeof line,
+                      "- %s at %.0f MHz: no point fits; closest N = %d, %d scan pipeline(s), "
+                      "boundary FIFOs %d (BRAM18K %lld / %lld, DSP %lld / %lld, LUT %lld / "
+                      "%lld): median %.1f fps\n",
+                      d.name.c_str(), kFitClocks[ci], closest->n, closest->lanes, closest->depth,
+                      static_cast<long long>(closest->e.total.bram18k),
+                      static_cast<long long>(d.bram18k),
+                      static_cast<long long>(closest->e.total.dsp), static_cast<long long>(d.dsp),
+                      static_cast<long long>(closest->e.total.lut), static_cast<long long>(d.lut),
+                      closest->fps[ci]);
+      }
+      md << line;
+    }
   }
   return md.str();
 }
@@ -430,6 +507,7 @@ int Run(const Args& args) {
   for (const auto& d : args.datasets) md << " --dataset " << d.first << "=...";
   if (args.frames > 0) md << " --frames " << args.frames;
   md << " --datapath " << fdm::DatapathName(args.datapath);
+  if (args.fit_only) md << " --fit-only";
   md << "`. Ports 0.8 GB/s each, the declared FIFO depths unless stated. "
         "\"depth 99 %\": the smallest slow/fast boundary FIFO depth (points_epl, "
         "points_bypass, points_scanned) with which 99 % of the updates finish within 1 ms of "
@@ -469,25 +547,28 @@ int Run(const Args& args) {
           }());
       md << line;
     }
-    md << "| N (cycles/point) | 100 MHz fps (median) | within 1 ms | depth 99 % | 125 MHz fps | "
-          "within 1 ms | depth 99 % | 150 MHz fps | within 1 ms | depth 99 % |\n"
-          "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-    for (int n = 3; n <= 8; ++n) {
-      md << "| " << n << " |";
-      for (double mhz : {100.0, 125.0, 150.0}) {
-        const TableCell cell = Cell(run, n, mhz, args.threads);
-        char c[96];
-        std::snprintf(c, sizeof c, " %.1f | %.0f %% | %s |", 1000.0 / cell.median_ms,
-                      100.0 * cell.share_declared,
-                      cell.depth > 0 ? std::to_string(cell.depth).c_str() : "-");
-        md << c;
-        std::fprintf(stderr, "  N %d, %.0f MHz: median %.3f ms, depth %d\n", n, mhz, cell.median_ms,
-                     cell.depth);
+    if (!args.fit_only) {
+      md << "| N (cycles/point) | 100 MHz fps (median) | within 1 ms | depth 99 % | 125 MHz fps | "
+            "within 1 ms | depth 99 % | 150 MHz fps | within 1 ms | depth 99 % |\n"
+            "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      for (int n = 3; n <= 8; ++n) {
+        md << "| " << n << " |";
+        for (double mhz : {100.0, 125.0, 150.0}) {
+          const TableCell cell = Cell(run, n, mhz, args.threads);
+          char c[96];
+          std::snprintf(c, sizeof c, " %.1f | %.0f %% | %s |", 1000.0 / cell.median_ms,
+                        100.0 * cell.share_declared,
+                        cell.depth > 0 ? std::to_string(cell.depth).c_str() : "-");
+          md << c;
+          std::fprintf(stderr, "  N %d, %.0f MHz: median %.3f ms, depth %d\n", n, mhz, cell.median_ms,
+                       cell.depth);
+        }
+        md << "\n";
       }
-      md << "\n";
     }
     md << "\nFit (" << fdm::DatapathName(run.datapath) << " datapath; resource estimate at "
-       << run.width << "x" << run.height << ", declared FIFOs; estimate_resources):\n\n"
+       << run.width << "x" << run.height << " (estimate_resources --max-size " << run.width
+       << "x" << run.height << "), boundary FIFOs 32 or as declared):\n\n"
        << FitTable(run, args.threads);
     md << "\n![scan heatmap](scan_heatmap_" << run.name << ".png)\n\n";
     DrawHeatmap(run, args.out + "/scan_heatmap_" + run.name + ".png");

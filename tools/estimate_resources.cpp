@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   fdm::ResourceConfig config;
   const fdm::KernelDescription built = fdm::DescribeKernel();
   int width = built.max_width, height = built.max_height;
-  bool no_pow2 = false;
+  bool pow2 = false;
   fdm::Datapath datapath = fdm::Datapath::kFloat;
   auto app = fdm::cli::MakeApp(
       "estimate_resources",
@@ -59,18 +59,24 @@ int main(int argc, char** argv) {
                   "depth of the slow/fast boundary FIFOs (0: as declared)")
       ->type_name("D")
       ->check(CLI::Range(0, 1 << 24));
-  app->add_flag("--no-pow2", no_pow2, "BRAM depths not rounded up to a power of two");
+  app->add_flag("--pow2", pow2,
+                "BRAM depths rounded up to a power of two, as HLS's csynth report counts them "
+                "(default: exact depths in whole blocks, as Vivado builds them)");
+  app->add_option("--scan-pipelines", config.scan_pipelines,
+                  "scan pipelines (Generate Scan Points .. Loop Processing Unit), 1 or 2")
+      ->type_name("P")
+      ->check(CLI::Range(1, 2));
   fdm::cli::AddParsed(*app, "--datapath", &datapath, fdm::ParseDatapath,
                       "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
       ->type_name("float|fixed");
   return fdm::cli::Main(*app, argc, argv, [&] {
-    config.pow2_depth = !no_pow2;
+    config.pow2_depth = pow2;
     const fdm::KernelDescription kernel = fdm::DescribeKernel(width, height, datapath);
     const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, config);
     std::printf(
-        "# Resource ESTIMATE (not synthesis): %s datapath, max image %dx%d, N = %d, boundary "
-        "FIFOs %s, BRAM depth %s\n\n",
-        fdm::DatapathName(datapath), width, height, config.slow_ii,
+        "# Resource ESTIMATE (not synthesis): %s datapath, max image %dx%d, N = %d, %d scan "
+        "pipeline(s), boundary FIFOs %s, BRAM depth %s\n\n",
+        fdm::DatapathName(datapath), width, height, config.slow_ii, config.scan_pipelines,
         config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
                                     : "as declared",
         config.pow2_depth ? "rounded to 2^k" : "exact");

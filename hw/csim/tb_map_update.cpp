@@ -240,6 +240,8 @@ int main(int argc, char** argv) {
   int failures = 0;
   if (!junit.empty() && !WriteJunit(junit, outcomes)) ++failures;
   for (const Outcome& o : outcomes) failures += o.pass ? 0 : 1;
+  std::printf("kernel built for images up to %dx%d (FDM_MAX_WIDTH x FDM_MAX_HEIGHT)\n",
+              fdm::kMaxWidth, fdm::kMaxHeight);
   std::printf("%d of %zu golden vectors passed\n", static_cast<int>(outcomes.size()) - failures,
               outcomes.size());
   return failures == 0 ? 0 : 1;

@@ -19,6 +19,10 @@
 #               pipeline, hw/kernel/fixed_scan.h): defines FDM_DATAPATH_FIXED,
 #               so synthesis keeps one datapath; C simulation runs the golden
 #               vectors of both, co-simulation those of the chosen one
+#   MAX_SIZE [752x480]  the design point's maximum image size (defines
+#               FDM_MAX_WIDTH / FDM_MAX_HEIGHT, hw/kernel/kernel_config.h): it
+#               sizes the frame cache and the row buffers; 640x480 for the
+#               Zynq-7020 point (hw/README.md "Resource estimate")
 #
 # Not run in this repository's CI: it needs a Vitis HLS installation. The
 # same testbench builds and passes with g++ in `catkin_make run_tests`.
@@ -36,6 +40,10 @@ set export_ip [env_or EXPORT 0]
 set part [env_or PART xc7z045ffg900-2]
 set clock_ns [env_or CLOCK_NS 10]
 set datapath [env_or DATAPATH float]
+set max_size [env_or MAX_SIZE 752x480]
+if {![regexp {^([0-9]+)x([0-9]+)$} $max_size -> max_width max_height]} {
+  error "MAX_SIZE must be WxH, not '$max_size'"
+}
 if {$datapath ne "float" && $datapath ne "fixed"} {
   error "DATAPATH must be float or fixed, not '$datapath'"
 }
@@ -43,6 +51,9 @@ if {$datapath ne "float" && $datapath ne "fixed"} {
 set cflags "-std=c++14 -I$root -ffp-contract=off"
 if {$datapath eq "fixed"} { append cflags " -DFDM_DATAPATH_FIXED" }
 set tbflags "-std=c++14 -I$root -I$root/test -ffp-contract=off"
+set sizeflags " -DFDM_MAX_WIDTH=$max_width -DFDM_MAX_HEIGHT=$max_height"
+append cflags $sizeflags
+append tbflags $sizeflags
 
 open_project -reset fdm_map_update
 set_top map_update_top

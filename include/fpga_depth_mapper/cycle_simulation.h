@@ -51,6 +51,9 @@
 
 namespace fdm {
 
+/// Scan pipelines the frame cache can serve without a second copy.
+constexpr int kMaxScanPipelines = 2;
+
 struct CycleSimConfig {
   double clock_mhz = 100.0;          ///< fabric clock (paper: 100 MHz beside the tracking core)
   int slow_ii = 5;                   ///< N: cycles per point of the slow-rate units
@@ -59,6 +62,13 @@ struct CycleSimConfig {
   int memory_latency = 40;           ///< cycles from a read request to its data, or a write to its response
   int decoupling_depth = 0;          ///< >0: depth of the slow/fast boundary FIFOs instead of the declared ones
   int burst_buffer_points = 42;      ///< m_axi read/write buffer: 2 bursts of 64 beats of 8 bytes
+  /// Scan pipelines (Generate Scan Points to Loop Processing Unit, with
+  /// their FIFOs): point i goes to pipeline i % scan_pipelines and the
+  /// results are merged back in raster order. At most kMaxScanPipelines:
+  /// each pipeline reads the four frame-cache banks through one port of the
+  /// dual-port BRAMs (the cache is loaded before the region, so both ports
+  /// are free for reads); a third would need a second copy of the cache.
+  int scan_pipelines = 1;
   // Counterfactuals for the stall breakdown (SimulateUpdateExplained).
   bool unbounded_fifos = false;
   bool unlimited_memory = false;  ///< map ports at one point per cycle (the cache load unchanged)

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -24,6 +23,9 @@ void CycleSimConfig::Validate() const {
   if (memory_latency < 0) bad("memory_latency must be >= 0");
   if (decoupling_depth < 0) bad("decoupling_depth must be >= 0");
   if (burst_buffer_points < 1) bad("burst_buffer_points must be >= 1");
+  if (scan_pipelines < 1 || scan_pipelines > kMaxScanPipelines) {
+    bad("scan_pipelines must be 1 or 2 (the frame cache's two ports)");
+  }
 }
 
 const UnitActivity& CycleSimResult::unit(const std::string& name) const {
@@ -146,13 +148,20 @@ class Process {
 
 // A per-point unit with a window lead: n + lead iterations; iteration i
 // reads in_a[i] (i < n), reads in_b[i - lead] and writes out[i - lead]
-// (i >= lead). lead = 0 is a plain per-point unit.
+// (i >= lead). lead = 0 is a plain per-point unit. With several scan
+// pipelines (SetLanes) point j is read from in_b lane j % lanes, or written
+// to out lane j % lanes: the round-robin demultiplexer in front of the scan
+// pipelines and the multiplexer behind them, which keep raster order.
 class WindowProcess : public Process {
  public:
   WindowProcess(std::string name, int latency, int64_t n, int64_t lead, int64_t ii, int in_a,
                 int in_b, int out_a, int out_b)
-      : Process(std::move(name), latency), n_(n), lead_(lead), ii_(ii), in_a_(in_a), in_b_(in_b),
-        out_a_(out_a), out_b_(out_b) {}
+      : Process(std::move(name), latency), n_(n), lead_(lead), ii_(ii), in_a_(in_a),
+        in_b_{in_b}, out_a_{out_a}, out_b_(out_b) {}
+  void SetLanes(std::vector<int> in_b, std::vector<int> out_a) {
+    in_b_ = std::move(in_b);
+    out_a_ = std::move(out_a);
+  }
   bool Peek(Firing* f) override {
     if (i_ >= n_ + lead_) return false;
     *f = Firing{};
@@ -162,8 +171,11 @@ class WindowProcess : public Process {
       if (out_b_ >= 0) f->Write(out_b_);
     }
     if (i_ >= lead_) {
-      if (in_b_ >= 0) f->Read(in_b_);
-      if (out_a_ >= 0) f->Write(out_a_);
+      const int64_t j = i_ - lead_;
+      const int in_b = in_b_[static_cast<size_t>(j % static_cast<int64_t>(in_b_.size()))];
+      const int out_a = out_a_[static_cast<size_t>(j % static_cast<int64_t>(out_a_.size()))];
+      if (in_b >= 0) f->Read(in_b);
+      if (out_a >= 0) f->Write(out_a);
     }
     return true;
   }
@@ -171,26 +183,30 @@ class WindowProcess : public Process {
 
  private:
   int64_t n_, lead_, ii_, i_ = 0;
-  int in_a_, in_b_, out_a_, out_b_;
+  int in_a_;
+  std::vector<int> in_b_, out_a_;
+  int out_b_;
 };
 
 // Generate Scan Points: per point one firing reading it and forwarding it on
 // the bypass, and one firing per sample (the first sample shares the
-// point's firing: a flattened loop); then the end token.
+// point's firing: a flattened loop); then the end token. A pipeline takes
+// the points first, first + stride, ... (stride = the number of scan
+// pipelines).
 class ScanGenProcess : public Process {
  public:
   ScanGenProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int in,
-                 int bypass, int samples)
-      : Process(std::move(name), latency), w_(w), one_(one_cycle), in_(in), bypass_(bypass),
-        samples_(samples) {}
+                 int bypass, int samples, size_t first = 0, size_t stride = 1)
+      : Process(std::move(name), latency), w_(w), one_(one_cycle), p_(first), stride_(stride),
+        in_(in), bypass_(bypass), samples_(samples) {}
   bool Peek(Firing* f) override {
-    const size_t n = w_.points();
-    if (p_ > n) return false;
-    *f = Firing{};
-    if (p_ == n) {  // end token
+    if (p_ >= w_.points()) {
+      if (ended_) return false;
+      *f = Firing{};  // end token
       f->Write(samples_);
       return true;
     }
+    *f = Firing{};
     if (s_ == 0) {
       f->Read(in_);
       f->Write(bypass_);
@@ -199,14 +215,14 @@ class ScanGenProcess : public Process {
     return true;
   }
   void Pop() override {
-    if (p_ == w_.points()) {
-      ++p_;
+    if (p_ >= w_.points()) {
+      ended_ = true;
       return;
     }
     ++s_;
     if (!Scanned() || s_ >= w_.FastCycles(p_)) {
       s_ = 0;
-      ++p_;
+      p_ += stride_;
     }
   }
 
@@ -214,7 +230,8 @@ class ScanGenProcess : public Process {
   bool Scanned() const { return !one_ && w_.scanned[p_]; }
   const ScanWorkload& w_;
   bool one_;
-  size_t p_ = 0;
+  size_t p_, stride_;
+  bool ended_ = false;
   int s_ = 0;
   int in_, bypass_, samples_;
 };
@@ -240,21 +257,22 @@ class SampleProcess : public Process {
 
 // Loop Processing Unit: per point reads the bypass token (with its first
 // sample), one sample per cycle, writes the result with the last sample;
-// then reads the end token.
+// then reads the end token. Points first, first + stride, ... as its Generate
+// Scan Points.
 class LpuProcess : public Process {
  public:
   LpuProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int bypass,
-             int samples, int out)
-      : Process(std::move(name), latency), w_(w), one_(one_cycle), bypass_(bypass),
-        samples_(samples), out_(out) {}
+             int samples, int out, size_t first = 0, size_t stride = 1)
+      : Process(std::move(name), latency), w_(w), one_(one_cycle), p_(first), stride_(stride),
+        bypass_(bypass), samples_(samples), out_(out) {}
   bool Peek(Firing* f) override {
-    const size_t n = w_.points();
-    if (p_ > n) return false;
-    *f = Firing{};
-    if (p_ == n) {
+    if (p_ >= w_.points()) {
+      if (ended_) return false;
+      *f = Firing{};
       f->Read(samples_);
       return true;
     }
+    *f = Firing{};
     const bool scanned = !one_ && w_.scanned[p_];
     const int cycles = scanned ? w_.FastCycles(p_) : 1;
     if (s_ == 0) f->Read(bypass_);
@@ -263,22 +281,23 @@ class LpuProcess : public Process {
     return true;
   }
   void Pop() override {
-    if (p_ == w_.points()) {
-      ++p_;
+    if (p_ >= w_.points()) {
+      ended_ = true;
       return;
     }
     const bool scanned = !one_ && w_.scanned[p_];
     ++s_;
     if (s_ >= (scanned ? w_.FastCycles(p_) : 1)) {
       s_ = 0;
-      ++p_;
+      p_ += stride_;
     }
   }
 
  private:
   const ScanWorkload& w_;
   bool one_;
-  size_t p_ = 0;
+  size_t p_, stride_;
+  bool ended_ = false;
   int s_ = 0;
   int bypass_, samples_, out_;
 };
@@ -302,8 +321,8 @@ class Network {
     return static_cast<int>(fifos_.size()) - 1;
   }
   /// `ins` and `outs`: the FIFOs the process reads and writes.
-  void AddProcess(std::unique_ptr<Process> p, std::initializer_list<int> ins,
-                  std::initializer_list<int> outs) {
+  void AddProcess(std::unique_ptr<Process> p, const std::vector<int>& ins,
+                  const std::vector<int>& outs) {
     const int u = static_cast<int>(procs_.size());
     for (int f : ins) {
       if (f >= 0) consumer_[static_cast<size_t>(f)] = u;
@@ -479,10 +498,14 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
   const double clock_hz = c.clock_mhz * 1e6;
   const double bpc = std::min<double>(c.port_bytes_per_beat, c.port_bytes_per_s / clock_hz);
   const double map_bpc = c.unlimited_memory ? static_cast<double>(sizeof(MapPoint)) : bpc;
-  int64_t samples = 0;
+  // Scan pipelines (CycleSimConfig::scan_pipelines): point i goes to
+  // pipeline i % lanes; each has its own Generate Scan Points, Cache Request
+  // Handler, Subpixel Intensity and Loop Processing Unit with their FIFOs.
+  const size_t lanes = static_cast<size_t>(c.scan_pipelines);
+  std::vector<int64_t> samples(lanes, 0);
   if (!c.scans_take_one_cycle) {
     for (size_t i = 0; i < w.points(); ++i) {
-      if (w.scanned[i]) samples += w.FastCycles(i);
+      if (w.scanned[i]) samples[i % lanes] += w.FastCycles(i);
     }
   }
 
@@ -492,18 +515,24 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
     const FifoDescription& f = k.fifo(name);
     return (f.decoupling && c.decoupling_depth > 0) ? c.decoupling_depth : f.depth;
   };
+  auto lane_name = [&](const std::string& name, size_t l) {
+    return l == 0 ? name : name + " (pipeline " + std::to_string(l + 1) + ")";
+  };
   const int64_t burst = c.unbounded_fifos ? 0 : c.burst_buffer_points;
   const int map_in = net.AddFifo("map_in_burst", burst);
   const int kf_in = net.AddFifo("keyframe_burst", burst);
   const int kf_pixels = net.AddFifo("kf_pixels", depth("kf_pixels"));
   const int unpacked = net.AddFifo("points_unpacked", depth("points_unpacked"));
   const int checked = net.AddFifo("points_checked", depth("points_checked"));
-  const int epl = net.AddFifo("points_epl", depth("points_epl"));
-  const int bypass = net.AddFifo("points_bypass", depth("points_bypass"));
-  const int scan_points = net.AddFifo("scan_points", depth("scan_points"));
-  const int cached = net.AddFifo("cached_pixels", depth("cached_pixels"));
-  const int samp = net.AddFifo("samples", depth("samples"));
-  const int scanned = net.AddFifo("points_scanned", depth("points_scanned"));
+  std::vector<int> epl, bypass, scan_points, cached, samp, scanned;
+  for (size_t l = 0; l < lanes; ++l) {
+    epl.push_back(net.AddFifo(lane_name("points_epl", l), depth("points_epl")));
+    bypass.push_back(net.AddFifo(lane_name("points_bypass", l), depth("points_bypass")));
+    scan_points.push_back(net.AddFifo(lane_name("scan_points", l), depth("scan_points")));
+    cached.push_back(net.AddFifo(lane_name("cached_pixels", l), depth("cached_pixels")));
+    samp.push_back(net.AddFifo(lane_name("samples", l), depth("samples")));
+    scanned.push_back(net.AddFifo(lane_name("points_scanned", l), depth("points_scanned")));
+  }
   const int dpt = net.AddFifo("points_depth", depth("points_depth"));
   const int integ = net.AddFifo("points_integrated", depth("points_integrated"));
   const int filled = net.AddFifo("points_filled", depth("points_filled"));
@@ -525,26 +554,33 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
   net.AddProcess(std::make_unique<WindowProcess>("GradientCheck", lat("GradientCheck"), n,
                                                  lead_patch, N, kf_pixels, unpacked, checked, -1),
                  {kf_pixels, unpacked}, {checked});
-  net.AddProcess(std::make_unique<WindowProcess>("EpipolarLineUnit", lat("EpipolarLineUnit"), n,
-                                                 0, N, -1, checked, epl, -1),
-                 {checked}, {epl});
-  net.AddProcess(std::make_unique<ScanGenProcess>("ScanPointGenerator", lat("ScanPointGenerator"),
-                                                  w, c.scans_take_one_cycle, epl, bypass,
-                                                  scan_points),
-                 {epl}, {bypass, scan_points});
-  net.AddProcess(std::make_unique<SampleProcess>(
-                     "CacheRequestHandler", lat("CacheRequestHandler"), samples + 1, scan_points,
-                     cached),
-                 {scan_points}, {cached});
-  net.AddProcess(std::make_unique<SampleProcess>("SubpixelIntensity", lat("SubpixelIntensity"),
-                                                 samples + 1, cached, samp),
-                 {cached}, {samp});
-  net.AddProcess(std::make_unique<LpuProcess>("LoopProcessingUnit", lat("LoopProcessingUnit"), w,
-                                              c.scans_take_one_cycle, bypass, samp, scanned),
-                 {bypass, samp}, {scanned});
-  net.AddProcess(std::make_unique<WindowProcess>("NewDepthUnit", lat("NewDepthUnit"), n, 0, N,
-                                                 -1, scanned, dpt, -1),
-                 {scanned}, {dpt});
+  auto epl_unit = std::make_unique<WindowProcess>("EpipolarLineUnit", lat("EpipolarLineUnit"), n,
+                                                  0, N, -1, checked, epl[0], -1);
+  epl_unit->SetLanes({checked}, epl);
+  net.AddProcess(std::move(epl_unit), {checked}, epl);
+  for (size_t l = 0; l < lanes; ++l) {
+    net.AddProcess(std::make_unique<ScanGenProcess>(
+                       lane_name("ScanPointGenerator", l), lat("ScanPointGenerator"), w,
+                       c.scans_take_one_cycle, epl[l], bypass[l], scan_points[l], l, lanes),
+                   {epl[l]}, {bypass[l], scan_points[l]});
+    net.AddProcess(std::make_unique<SampleProcess>(lane_name("CacheRequestHandler", l),
+                                                   lat("CacheRequestHandler"), samples[l] + 1,
+                                                   scan_points[l], cached[l]),
+                   {scan_points[l]}, {cached[l]});
+    net.AddProcess(std::make_unique<SampleProcess>(lane_name("SubpixelIntensity", l),
+                                                   lat("SubpixelIntensity"), samples[l] + 1,
+                                                   cached[l], samp[l]),
+                   {cached[l]}, {samp[l]});
+    net.AddProcess(std::make_unique<LpuProcess>(lane_name("LoopProcessingUnit", l),
+                                                lat("LoopProcessingUnit"), w,
+                                                c.scans_take_one_cycle, bypass[l], samp[l],
+                                                scanned[l], l, lanes),
+                   {bypass[l], samp[l]}, {scanned[l]});
+  }
+  auto new_depth = std::make_unique<WindowProcess>("NewDepthUnit", lat("NewDepthUnit"), n, 0, N,
+                                                   -1, scanned[0], dpt, -1);
+  new_depth->SetLanes(scanned, {dpt});
+  net.AddProcess(std::move(new_depth), scanned, {dpt});
   net.AddProcess(std::make_unique<WindowProcess>("DepthIntegration", lat("DepthIntegration"), n,
                                                  0, N, -1, dpt, integ, -1),
                  {dpt}, {integ});

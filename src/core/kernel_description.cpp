@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 
+#include "hw/kernel/fill_holes_filter.h"
 #include "hw/kernel/fixed_point.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/kernel_types.h"
@@ -250,19 +251,26 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     f.decoupling = name == "points_epl" || name == "points_bypass" || name == "points_scanned";
     k.fifos.push_back(f);
   }
-  // On-chip arrays: the frame cache (loaded before the dataflow region, so
-  // no ping-pong; 2-D banked by row and column parity so that the four
-  // pixels of a bilinear sample come from four banks in one cycle) and the
-  // row buffers of the windowed units (one bank per window row).
+  // On-chip arrays as the kernel declares them: the frame cache
+  // (frame_cache.h: uint8_t[2][2][(W/2)*(H/2)], loaded before the dataflow
+  // region, so no ping-pong; 2-D banked by row and column parity so that the
+  // four pixels of a bilinear sample come from four banks in one cycle) and
+  // the line buffers of the windowed units, one bank per buffered row
+  // (ARRAY_PARTITION complete dim = 1): Gradient Check's 8 keyframe rows
+  // (gradient_check.cpp), the filters' 4 map-point rows (WindowShifter,
+  // kernel_types.h), fill holes' 4 rows of its quotients (HoleQuotients)
+  // and 2 rows of the delayed max gradient (fill_holes_filter.cpp).
   const int pixels = max_width * max_height;
+  const int map_rows = kFilterSize - 1;
   k.arrays = {
       {"frame_cache", "CacheRequestHandler", 8, pixels, 4, 1},
-      {"keyframe_rows", "GradientCheck", 8, kPatchSize * max_width, kPatchSize, 1},
-      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
-       kFilterSize, 1},
-      {"max_grad_rows", "FillHolesFilter", 32, kFilterSize * max_width, kFilterSize, 1},
-      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
-       kFilterSize, 1},
+      {"keyframe_rows", "GradientCheck", 8, (kPatchSize - 1) * max_width, kPatchSize - 1, 1},
+      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), map_rows * max_width, map_rows, 1},
+      {"fill_quotient_rows", "FillHolesFilter", Bits(sizeof(HoleQuotients)), map_rows * max_width,
+       map_rows, 1},
+      {"max_grad_rows", "FillHolesFilter", 32, kFilterRadius * max_width, kFilterRadius, 1},
+      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), map_rows * max_width,
+       map_rows, 1},
   };
   return k;
 }

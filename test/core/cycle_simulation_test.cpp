@@ -115,6 +115,51 @@ TEST(CycleSimulation, SmallFifosStallOnBursts) {
   EXPECT_LT(rd.scan_bound_cycles, 3 * 1920);
 }
 
+TEST(CycleSimulation, TwoScanPipelinesHalveAScanBoundUpdate) {
+  // Every point scanned with 12 cycles (4 initial samples + 8 steps) at
+  // N = 5: one pipeline needs 12 cycles per point, scan bound; two take
+  // alternate points, 6 cycles per point each, and only just bind.
+  CycleSimConfig c;
+  c.port_bytes_per_s = 10e9;  // keep the map ports out of it
+  const ScanWorkload w = Regular(160, 40, 1, 8);
+  const CycleSimResult one = SimulateUpdateExplained(c, w);
+  c.scan_pipelines = 2;
+  const CycleSimResult two = SimulateUpdateExplained(c, w);
+  const int64_t points = 160 * 40;
+  EXPECT_GT(one.total_cycles, points * 12);
+  EXPECT_LT(one.total_cycles, points * 12 + 20000);  // + cache load, window leads, latencies
+  EXPECT_GT(two.total_cycles, points * 6);
+  EXPECT_LT(two.total_cycles, points * 6 + 20000);
+  EXPECT_GT(one.scan_bound_cycles, points * (12 - 5));
+  EXPECT_LT(two.scan_bound_cycles, points * (6 - 5) + 3000);
+  // Each pipeline took half of the points and of the samples (+ its end token).
+  EXPECT_EQ(two.unit("CacheRequestHandler").busy_cycles, points / 2 * 12 + 1);
+  EXPECT_EQ(two.unit("CacheRequestHandler (pipeline 2)").busy_cycles, points / 2 * 12 + 1);
+  EXPECT_EQ(two.unit("LoopProcessingUnit").firings + two.unit("LoopProcessingUnit (pipeline 2)").firings,
+            one.unit("LoopProcessingUnit").firings + 1);
+  EXPECT_EQ(two.total_cycles, two.ideal_cycles() + two.scan_bound_cycles +
+                                  two.fifo_full_cycles + two.memory_bound_cycles);
+}
+
+TEST(CycleSimulation, TwoScanPipelinesDoNotSlowASlowPathBoundUpdate) {
+  // The paper's row load is bound by the slow units: a second pipeline
+  // changes nothing but the tail (the round-robin merge keeps raster order).
+  const ScanWorkload w = Regular(640, 48, 4, 7);
+  CycleSimConfig c;
+  const int64_t one = SimulateUpdate(c, w).total_cycles;
+  c.scan_pipelines = 2;
+  const int64_t two = SimulateUpdate(c, w).total_cycles;
+  EXPECT_LE(two, one);
+  EXPECT_GT(two, one - 100);
+  // Shallow boundary FIFOs with two pipelines: no deadlock.
+  c.decoupling_depth = 2;
+  EXPECT_NO_THROW(SimulateUpdate(c, w));
+  c.scan_pipelines = 3;  // the frame cache has two ports
+  EXPECT_THROW(SimulateUpdate(c, w), std::invalid_argument);
+  c.scan_pipelines = 0;
+  EXPECT_THROW(SimulateUpdate(c, w), std::invalid_argument);
+}
+
 TEST(CycleSimulation, SlowMemoryBindsTheUpdate) {
   CycleSimConfig c;
   c.port_bytes_per_s = 0.2e9;  // 2 bytes per cycle: a map point every 12 cycles

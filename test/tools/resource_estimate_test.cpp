@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fpga_depth_mapper/kernel_description.h"
+#include "hw/kernel/fill_holes_filter.h"
+#include "hw/kernel/frame_cache.h"
 #include "hw/kernel/kernel_config.h"
+#include "hw/kernel/kernel_types.h"
 #include "hw/kernel/stream_depths.h"
 #include "lib/resource_estimate.h"
 
@@ -128,6 +132,78 @@ TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
   EXPECT_LT(b.total.dsp, a.total.dsp);
   // The default description is the float one.
   EXPECT_EQ(EstimateResources(DescribeKernel(), ResourceConfig{}).total.dsp, a.total.dsp);
+}
+
+int64_t ArrayBram(const ResourceEstimate& e, const std::string& array) {
+  for (const ResourceLine& l : e.lines) {
+    if (l.name == "array " + array) return l.bram18k;
+  }
+  ADD_FAILURE() << "no array " << array;
+  return -1;
+}
+
+const ArrayDescription& Array(const KernelDescription& k, const std::string& name) {
+  for (const ArrayDescription& a : k.arrays) {
+    if (a.name == name) return a;
+  }
+  throw std::out_of_range("no array " + name);
+}
+
+TEST(ResourceEstimate, ArraysAreTheKernelsDeclarations) {
+  // Bytes of the description's arrays = sizeof the kernel's arrays, at the
+  // size this binary's kernel is built for.
+  const KernelDescription k = DescribeKernel();
+  auto bytes = [&](const std::string& name) {
+    const ArrayDescription& a = Array(k, name);
+    return static_cast<size_t>(a.depth) * static_cast<size_t>(a.width_bits) / 8;
+  };
+  EXPECT_EQ(bytes("frame_cache"), sizeof(FrameCache));
+  EXPECT_EQ(Array(k, "frame_cache").banks, 4);
+  EXPECT_EQ(bytes("regularize_rows"), sizeof(MapWindowShifter::line));
+  EXPECT_EQ(Array(k, "regularize_rows").banks, kFilterSize - 1);
+  EXPECT_EQ(bytes("fill_rows"), sizeof(MapWindowShifter::line));
+  EXPECT_EQ(bytes("fill_quotient_rows"),
+            sizeof(WindowShifter<HoleQuotients, QuotientWindow>::line));
+  EXPECT_EQ(Array(k, "keyframe_rows").banks, kPatchSize - 1);
+  EXPECT_EQ(Array(k, "max_grad_rows").banks, kFilterRadius);
+}
+
+TEST(ResourceEstimate, FrameCacheAtTheDesignPointsImageSize) {
+  // The 640x480 build (FDM_MAX_WIDTH / FDM_MAX_HEIGHT): four banks of
+  // 320 x 240 = 76,800 bytes, each ceil(76800 / 2048) = 38 blocks of 2K x 9;
+  // HLS's power-of-two count rounds each to 128K x 8 = 64 blocks.
+  const KernelDescription k = DescribeKernel(640, 480);
+  ResourceConfig c;
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 38);
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "keyframe_rows"), 8);   // 640 x 8: 2K x 9
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "regularize_rows"), 4 * 11);  // 192 bits: 1K x 18
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "fill_quotient_rows"), 4 * 4);
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "max_grad_rows"), 2 * 2);
+  c.pow2_depth = true;
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 64);
+}
+
+TEST(ResourceEstimate, TwoScanPipelinesDoubleTheFastUnitsAndTheirFifos) {
+  const KernelDescription k = DescribeKernel(640, 480, Datapath::kFixed);
+  ResourceConfig c;
+  const ResourceEstimate one = EstimateResources(k, c);
+  c.scan_pipelines = 2;
+  const ResourceEstimate two = EstimateResources(k, c);
+  ASSERT_EQ(one.lines.size(), two.lines.size());
+  for (size_t i = 0; i < one.lines.size(); ++i) {
+    const std::string& name = one.lines[i].name;
+    const bool doubled = name == "ScanPointGenerator" || name == "CacheRequestHandler" ||
+                         name == "SubpixelIntensity" || name == "LoopProcessingUnit" ||
+                         name == "FIFO points_epl" || name == "FIFO points_bypass" ||
+                         name == "FIFO scan_points" || name == "FIFO cached_pixels" ||
+                         name == "FIFO samples" || name == "FIFO points_scanned";
+    const int f = doubled ? 2 : 1;
+    EXPECT_EQ(two.lines[i].dsp, f * one.lines[i].dsp) << name;
+    EXPECT_EQ(two.lines[i].lut, f * one.lines[i].lut) << name;
+    EXPECT_EQ(two.lines[i].bram18k, f * one.lines[i].bram18k) << name;
+  }
+  c.scan_pipelines = 3;
+  EXPECT_THROW(EstimateResources(k, c), std::invalid_argument);
 }
 
 }  // namespace

@@ -98,6 +98,15 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
   if (c.decoupling_depth < 0) {
     throw std::invalid_argument("EstimateResources: decoupling_depth must be >= 0");
   }
+  if (c.scan_pipelines < 1 || c.scan_pipelines > 2) {
+    throw std::invalid_argument("EstimateResources: scan_pipelines must be 1 or 2");
+  }
+  auto fast = [&](const std::string& unit) {
+    for (const UnitDescription& u : k.units) {
+      if (u.name == unit) return u.rate == UnitRate::kFast;
+    }
+    return false;
+  };
   ResourceEstimate e;
   for (const UnitDescription& u : k.units) {
     ResourceLine l;
@@ -124,6 +133,10 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     add(u.ops.bcmp, kBcmp);
     add(u.ops.bconv, kBconv);
     l.lut += l.lut * std::min(100, 25 * (share - 1)) / 100 + kUnitControlLut;
+    if (u.rate == UnitRate::kFast) {
+      l.dsp *= c.scan_pipelines;
+      l.lut *= c.scan_pipelines;
+    }
     e.lines.push_back(l);
   }
   for (const FifoDescription& f : k.fifos) {
@@ -134,6 +147,10 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
       l.lut = static_cast<int64_t>(f.width_bits) * CeilDiv(depth, 32);  // SRLC32E per bit
     } else {
       l.bram18k = Bram18k(f.width_bits, depth, c.pow2_depth);
+    }
+    if (fast(f.producer) || fast(f.consumer)) {
+      l.lut *= c.scan_pipelines;
+      l.bram18k *= c.scan_pipelines;
     }
     e.lines.push_back(l);
   }

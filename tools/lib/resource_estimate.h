@@ -32,7 +32,17 @@ Device PaperTotals();
 struct ResourceConfig {
   int slow_ii = 5;            ///< N: a slow unit shares each operator over N cycles
   int decoupling_depth = 0;   ///< >0: depth of the slow/fast boundary FIFOs instead of the declared
-  bool pow2_depth = true;     ///< HLS rounds a BRAM's depth up to a power of two (paper, footnote)
+  /// Round a BRAM's depth up to a power of two. Off by default: Vivado
+  /// builds a memory of any depth from whole blocks in the aspect ratio that
+  /// needs fewest (a 76,800 x 8 cache bank: 38 blocks of 2K x 9, cascaded by
+  /// an address decode), which is the post-implementation figure a device
+  /// has to hold; HLS's csynth report (the paper's footnote) counts the
+  /// rounded depth, this flag gives that figure.
+  bool pow2_depth = false;
+  /// Scan pipelines (cycle_simulation.h's CycleSimConfig::scan_pipelines):
+  /// the fast-rate units and every FIFO they read or write are built this
+  /// many times; the frame cache is shared (one port per pipeline).
+  int scan_pipelines = 1;
 };
 
 struct ResourceLine {
