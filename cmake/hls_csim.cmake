@@ -25,10 +25,12 @@ catkin_run_tests_target(hls_csim tb_map_update_concurrent hls_csim-tb_map_update
 catkin_run_tests_target(hls_csim tb_map_update_rows hls_csim-tb_map_update_rows.xml
   COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --rows --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_rows.xml"
   DEPENDENCIES tb_map_update)
-# The golden vectors through the kernel built for the 640x480 design point
-# (FDM_MAX_WIDTH=640, FDM_MAX_HEIGHT=480: a frame cache of 4 x 76,800 bytes):
-# the maximum image size is a real parameter of the build, and the largest
-# vector (update_640x480) fills it exactly (dataflow mode).
+# The golden vectors through the kernel built for the Zynq-7020 design point
+# (FDM_MAX_WIDTH=640, FDM_MAX_HEIGHT=480: a frame cache of 4 x 76,800 bytes;
+# every FIFO 32 deep): the maximum image size and the depths are real
+# parameters of the build, the largest vector (update_640x480) fills the
+# cache exactly, and the concurrent run (FIFOs bounded at those depths,
+# blocking) shows the shallow FIFOs do not deadlock.
 add_executable(tb_map_update_vga ${CMAKE_CURRENT_SOURCE_DIR}/hw/csim/tb_map_update.cpp)
 target_link_libraries(tb_map_update_vga fdm_kernel_vga)
 target_include_directories(tb_map_update_vga PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
@@ -41,4 +43,7 @@ if(TARGET tests)
 endif()
 catkin_run_tests_target(hls_csim tb_map_update_vga hls_csim-tb_map_update_vga.xml
   COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update_vga> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_vga.xml"
+  DEPENDENCIES tb_map_update_vga)
+catkin_run_tests_target(hls_csim tb_map_update_vga_concurrent hls_csim-tb_map_update_vga_concurrent.xml
+  COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && $<TARGET_FILE:tb_map_update_vga> ${CMAKE_CURRENT_SOURCE_DIR}/test/golden/manifest.txt --concurrent --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_csim-tb_map_update_vga_concurrent.xml"
   DEPENDENCIES tb_map_update_vga)

@@ -179,9 +179,8 @@ double Percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig& c, int threads) {
-  const fdm::KernelDescription kernel =
-      fdm::DescribeKernel(fdm::kMaxWidth, fdm::kMaxHeight, run.datapath);
+std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig& c, int threads,
+                               const fdm::KernelDescription& kernel) {
   std::vector<double> ms(run.updates.size());
   ParallelFor(run.updates.size(), threads, [&](size_t i) {
     ms[i] = fdm::SimulateUpdate(c, run.updates[i].workload, kernel).total_ms;
@@ -189,9 +188,15 @@ std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig&
   return ms;
 }
 
-// The fit table: per design point (N, scan pipelines, boundary FIFO depth)
-// the resource estimate at the dataset's image size (the kernel built for
-// that maximum, hw/kernel/kernel_config.h), which Zynq devices it fits, and
+std::vector<double> ModelledMs(const DatasetRun& run, const fdm::CycleSimConfig& c, int threads) {
+  return ModelledMs(run, c, threads,
+                    fdm::DescribeKernel(fdm::kMaxWidth, fdm::kMaxHeight, run.datapath));
+}
+
+// The fit table: per design point (N, scan pipelines, FIFO depths: as
+// declared, or every FIFO 32 deep) the resource estimate at the dataset's
+// image size (the kernel built for that maximum and those depths,
+// hw/kernel/kernel_config.h, stream_depths.h), which Zynq devices it fits, and
 // the modelled median update time and fps at 100 / 125 / 150 MHz over the
 // dataset's updates; then per device and clock the fastest point that fits,
 // or, if none does, the one closest to fitting (smallest largest share of a
@@ -200,29 +205,37 @@ constexpr double kFitClocks[] = {100.0, 125.0, 150.0};
 
 std::string FitTable(const DatasetRun& run, int threads) {
   std::ostringstream md;
-  md << "| N | scan pipelines | boundary FIFOs | BRAM18K | DSP | LUT | Z-7020 | Z-7045 |";
+  md << "| N | scan pipelines | FIFOs (boundary / others) | BRAM18K | DSP | LUT | Z-7020 | "
+        "Z-7045 |";
   for (double mhz : kFitClocks) md << " ms @ " << mhz << " MHz | fps |";
   md << "\n|---:|---:|---:|---:|---:|---:|---|---|";
   for (size_t i = 0; i < sizeof(kFitClocks) / sizeof(kFitClocks[0]); ++i) md << "---:|---:|";
   md << "\n";
-  const fdm::KernelDescription kernel = fdm::DescribeKernel(run.width, run.height, run.datapath);
-  const int declared = kernel.fifo("points_epl").depth;
+  const fdm::KernelDescription declared =
+      fdm::DescribeKernel(run.width, run.height, run.datapath);
+  fdm::KernelDescription shallow = declared;
+  fdm::SetFifoDepths(32, 32, &shallow);
+  const fdm::KernelDescription* const variants[] = {&shallow, &declared};
   struct Point {
-    int n, lanes, depth;
+    int n, lanes;
+    std::string depth;
     fdm::ResourceEstimate e;
     double fps[3];
   };
   std::vector<Point> points;
   for (int lanes = 1; lanes <= fdm::kMaxScanPipelines; ++lanes) {
     for (int n : {4, 5, 6, 8, 10, 12, 16}) {
-      for (int depth : {32, declared}) {
+      for (const fdm::KernelDescription* kernel : variants) {
         fdm::ResourceConfig rc;
         rc.slow_ii = n;
         rc.scan_pipelines = lanes;
-        rc.decoupling_depth = depth;
-        Point pt{n, lanes, depth, fdm::EstimateResources(kernel, rc), {0, 0, 0}};
+        const std::string depth =
+            std::to_string(kernel->fifo("points_epl").depth) + " / " +
+            std::to_string(kernel->fifo("points_checked").depth);
+        Point pt{n, lanes, depth, fdm::EstimateResources(*kernel, rc), {0, 0, 0}};
         char line[256];
-        std::snprintf(line, sizeof line, "| %d | %d | %d | %lld | %lld | %lld |", n, lanes, depth,
+        std::snprintf(line, sizeof line, "| %d | %d | %s | %lld | %lld | %lld |", n, lanes,
+                      depth.c_str(),
                       static_cast<long long>(pt.e.total.bram18k),
                       static_cast<long long>(pt.e.total.dsp),
                       static_cast<long long>(pt.e.total.lut));
@@ -238,8 +251,7 @@ std::string FitTable(const DatasetRun& run, int threads) {
           c.slow_ii = n;
           c.clock_mhz = kFitClocks[ci];
           c.scan_pipelines = lanes;
-          c.decoupling_depth = depth;
-          const double median = Percentile(ModelledMs(run, c, threads), 0.5);
+          const double median = Percentile(ModelledMs(run, c, threads, *kernel), 0.5);
           pt.fps[ci] = 1000.0 / median;
           std::snprintf(line, sizeof line, " %.2f | %.1f |", median, pt.fps[ci]);
           md << line;
@@ -274,15 +286,16 @@ std::string FitTable(const DatasetRun& run, int threads) {
       if (best != nullptr) {
         std::snprintf(line, sizeof line,
                       "- %s at %.0f MHz: fastest fitting point N = %d, %d scan pipeline(s), "
-                      "boundary FIFOs %d: median %.1f fps\n",
-                      d.name.c_str(), kFitClocks[ci], best->n, best->lanes, best->depth,
+                      "FIFOs %s: median %.1f fps\n",
+                      d.name.c_str(), kFitClocks[ci], best->n, best->lanes, best->depth.c_str(),
                       best->fps[ci]);
       } else {
         std::snprintf(line, sizeof line,
                       "- %s at %.0f MHz: no point fits; closest N = %d, %d scan pipeline(s), "
-                      "boundary FIFOs %d (BRAM18K %lld / %lld, DSP %lld / %lld, LUT %lld / "
+                      "FIFOs %s (BRAM18K %lld / %lld, DSP %lld / %lld, LUT %lld / "
                       "%lld): median %.1f fps\n",
-                      d.name.c_str(), kFitClocks[ci], closest->n, closest->lanes, closest->depth,
+                      d.name.c_str(), kFitClocks[ci], closest->n, closest->lanes,
+                      closest->depth.c_str(),
                       static_cast<long long>(closest->e.total.bram18k),
                       static_cast<long long>(d.bram18k),
                       static_cast<long long>(closest->e.total.dsp), static_cast<long long>(d.dsp),
@@ -568,7 +581,9 @@ int Run(const Args& args) {
     }
     md << "\nFit (" << fdm::DatapathName(run.datapath) << " datapath; resource estimate at "
        << run.width << "x" << run.height << " (estimate_resources --max-size " << run.width
-       << "x" << run.height << "), boundary FIFOs 32 or as declared):\n\n"
+       << "x" << run.height << "); FIFOs \"boundary / others\": the three slow/fast "
+          "boundary FIFOs and all the others, as declared or every one 32 deep (the "
+          "kernel's FDM_DEPTH_BOUNDARY / FDM_DEPTH_LOCAL)):\n\n"
        << FitTable(run, args.threads);
     md << "\n![scan heatmap](scan_heatmap_" << run.name << ".png)\n\n";
     DrawHeatmap(run, args.out + "/scan_heatmap_" + run.name + ".png");

@@ -59,6 +59,12 @@ int main(int argc, char** argv) {
                   "depth of the slow/fast boundary FIFOs (0: as declared)")
       ->type_name("D")
       ->check(CLI::Range(0, 1 << 24));
+  int local_depth = 0;
+  app->add_option("--local-depth", local_depth,
+                  "depth of the same-rate FIFOs, every FIFO but the three at the slow/fast "
+                  "boundary (0: as declared; stream_depths.h FDM_DEPTH_LOCAL)")
+      ->type_name("D")
+      ->check(CLI::Range(0, 1 << 24));
   app->add_flag("--pow2", pow2,
                 "BRAM depths rounded up to a power of two, as HLS's csynth report counts them "
                 "(default: exact depths in whole blocks, as Vivado builds them)");
@@ -71,14 +77,20 @@ int main(int argc, char** argv) {
       ->type_name("float|fixed");
   return fdm::cli::Main(*app, argc, argv, [&] {
     config.pow2_depth = pow2;
-    const fdm::KernelDescription kernel = fdm::DescribeKernel(width, height, datapath);
+    auto describe = [&](int w, int h, fdm::Datapath d, int local) {
+      fdm::KernelDescription k = fdm::DescribeKernel(w, h, d);
+      fdm::SetFifoDepths(0, local, &k);
+      return k;
+    };
+    const fdm::KernelDescription kernel = describe(width, height, datapath, local_depth);
     const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, config);
     std::printf(
         "# Resource ESTIMATE (not synthesis): %s datapath, max image %dx%d, N = %d, %d scan "
-        "pipeline(s), boundary FIFOs %s, BRAM depth %s\n\n",
+        "pipeline(s), boundary FIFOs %s, other FIFOs %s, BRAM depth %s\n\n",
         fdm::DatapathName(datapath), width, height, config.slow_ii, config.scan_pipelines,
         config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
                                     : "as declared",
+        local_depth > 0 ? std::to_string(local_depth).c_str() : "as declared",
         config.pow2_depth ? "rounded to 2^k" : "exact");
     std::printf("| part | BRAM18K | DSP | LUT |\n|---|---:|---:|---:|\n");
     for (const fdm::ResourceLine& l : e.lines) {
@@ -102,21 +114,26 @@ int main(int argc, char** argv) {
 
     // Which design points fit.
     std::printf("\n## Design points (estimate; \"fits\" = every resource within the device)\n\n");
-    std::printf("| max image | boundary FIFOs | N | BRAM18K | DSP | LUT |");
+    std::printf("| max image | FIFOs (boundary / others) | N | BRAM18K | DSP | LUT |");
     for (const fdm::Device& d : fdm::ZynqDevices()) std::printf(" %s |", d.name.c_str());
     std::printf("\n|---|---:|---:|---:|---:|---:|");
     for (size_t i = 0; i < fdm::ZynqDevices().size(); ++i) std::printf("---|");
     std::printf("\n");
     const int sizes[][2] = {{320, 240}, {640, 480}, {752, 480}};
+    // Every FIFO 32 deep (shift registers), or the boundary at 256 / 1024
+    // with the others as declared.
+    const int depths[][2] = {{32, 32}, {256, 0}, {1024, 0}};
     for (const auto& s : sizes) {
-      for (int depth : {32, 256, 1024}) {
-        for (int n : {5, 8, 16}) {
+      for (const auto& depth : depths) {
+        for (int n : {5, 8, 10, 12, 16}) {
           fdm::ResourceConfig c = config;
-          c.decoupling_depth = depth;
+          c.decoupling_depth = depth[0];
           c.slow_ii = n;
           const fdm::ResourceEstimate p =
-              fdm::EstimateResources(fdm::DescribeKernel(s[0], s[1], datapath), c);
-          std::printf("| %dx%d | %d | %d | %lld | %lld | %lld |", s[0], s[1], depth, n,
+              fdm::EstimateResources(describe(s[0], s[1], datapath, depth[1]), c);
+          const std::string others = depth[1] > 0 ? std::to_string(depth[1]) : "declared";
+          std::printf("| %dx%d | %d / %s | %d | %lld | %lld | %lld |", s[0], s[1], depth[0],
+                      others.c_str(), n,
                       static_cast<long long>(p.total.bram18k), static_cast<long long>(p.total.dsp),
                       static_cast<long long>(p.total.lut));
           for (const fdm::Device& d : fdm::ZynqDevices()) {
@@ -129,10 +146,10 @@ int main(int argc, char** argv) {
 
     // The two datapaths side by side (the units whose arithmetic differs,
     // and the totals), at this configuration.
-    const fdm::ResourceEstimate fl =
-        fdm::EstimateResources(fdm::DescribeKernel(width, height, fdm::Datapath::kFloat), config);
-    const fdm::ResourceEstimate fx =
-        fdm::EstimateResources(fdm::DescribeKernel(width, height, fdm::Datapath::kFixed), config);
+    const fdm::ResourceEstimate fl = fdm::EstimateResources(
+        describe(width, height, fdm::Datapath::kFloat, local_depth), config);
+    const fdm::ResourceEstimate fx = fdm::EstimateResources(
+        describe(width, height, fdm::Datapath::kFixed, local_depth), config);
     std::printf("\n## float vs fixed datapath (estimate)\n\n");
     std::printf("| part | float DSP | fixed DSP | float LUT | fixed LUT | float BRAM18K | fixed BRAM18K |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|\n");

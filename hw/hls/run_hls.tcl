@@ -23,6 +23,11 @@
 #               FDM_MAX_WIDTH / FDM_MAX_HEIGHT, hw/kernel/kernel_config.h): it
 #               sizes the frame cache and the row buffers; 640x480 for the
 #               Zynq-7020 point (hw/README.md "Resource estimate")
+#   BOUNDARY_DEPTH [1024]  depth of the slow/fast boundary FIFOs
+#               (FDM_DEPTH_BOUNDARY, hw/kernel/stream_depths.h)
+#   LOCAL_DEPTH [64]  depth of the same-rate FIFOs (FDM_DEPTH_LOCAL; with
+#               scan_points set to it too when given); the Zynq-7020 point:
+#               MAX_SIZE=640x480 BOUNDARY_DEPTH=32 LOCAL_DEPTH=32
 #
 # Not run in this repository's CI: it needs a Vitis HLS installation. The
 # same testbench builds and passes with g++ in `catkin_make run_tests`.
@@ -52,6 +57,12 @@ set cflags "-std=c++14 -I$root -ffp-contract=off"
 if {$datapath eq "fixed"} { append cflags " -DFDM_DATAPATH_FIXED" }
 set tbflags "-std=c++14 -I$root -I$root/test -ffp-contract=off"
 set sizeflags " -DFDM_MAX_WIDTH=$max_width -DFDM_MAX_HEIGHT=$max_height"
+if {[info exists ::env(BOUNDARY_DEPTH)]} {
+  append sizeflags " -DFDM_DEPTH_BOUNDARY=$::env(BOUNDARY_DEPTH)"
+}
+if {[info exists ::env(LOCAL_DEPTH)]} {
+  append sizeflags " -DFDM_DEPTH_LOCAL=$::env(LOCAL_DEPTH) -DFDM_DEPTH_SCAN_POINTS=$::env(LOCAL_DEPTH)"
+}
 append cflags $sizeflags
 append tbflags $sizeflags
 

@@ -17,24 +17,63 @@
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_STREAM_DEPTHS_H_
 
 // clang-format off
+// Every depth may be set by the build (-D, hw/hls/run_hls.tcl BOUNDARY_DEPTH /
+// LOCAL_DEPTH): a design point chooses them with its maximum image size
+// (kernel_config.h). FDM_DEPTH_BOUNDARY sets the three slow/fast boundary
+// FIFOs, FDM_DEPTH_LOCAL the same-rate ones (both ends one token per point,
+// or per sample inside the scan pipeline), which only need to cover the
+// pipeline latency between their ends. The defaults are the Z-7045 build's.
+#ifndef FDM_DEPTH_BOUNDARY
+#define FDM_DEPTH_BOUNDARY 1024
+#endif
+#ifndef FDM_DEPTH_LOCAL
+#define FDM_DEPTH_LOCAL 64
+#endif
 // Input Unpack leads the keyframe pixels by kPatchRadius rows + kPatchRadius
 // pixels; Gradient Check consumes both in step, so both stay shallow.
-#define FDM_DEPTH_KF_PIXELS 64
-#define FDM_DEPTH_POINTS_UNPACKED 64
-#define FDM_DEPTH_POINTS_CHECKED 64
+#ifndef FDM_DEPTH_KF_PIXELS
+#define FDM_DEPTH_KF_PIXELS FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_POINTS_UNPACKED
+#define FDM_DEPTH_POINTS_UNPACKED FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_POINTS_CHECKED
+#define FDM_DEPTH_POINTS_CHECKED FDM_DEPTH_LOCAL
+#endif
 // The slow/fast-rate boundary: deep FIFOs absorb the variable scan load.
-#define FDM_DEPTH_POINTS_EPL 1024
-#define FDM_DEPTH_POINTS_BYPASS 1024
+#ifndef FDM_DEPTH_POINTS_EPL
+#define FDM_DEPTH_POINTS_EPL FDM_DEPTH_BOUNDARY
+#endif
+#ifndef FDM_DEPTH_POINTS_BYPASS
+#define FDM_DEPTH_POINTS_BYPASS FDM_DEPTH_BOUNDARY
+#endif
+// (pragma values must be literals after expansion: no arithmetic here)
+#ifndef FDM_DEPTH_SCAN_POINTS
 #define FDM_DEPTH_SCAN_POINTS 256
-#define FDM_DEPTH_CACHED_PIXELS 64
-#define FDM_DEPTH_SAMPLES 64
-#define FDM_DEPTH_POINTS_SCANNED 1024
-#define FDM_DEPTH_POINTS_DEPTH 64
-#define FDM_DEPTH_POINTS_INTEGRATED 64
+#endif
+#ifndef FDM_DEPTH_CACHED_PIXELS
+#define FDM_DEPTH_CACHED_PIXELS FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_SAMPLES
+#define FDM_DEPTH_SAMPLES FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_POINTS_SCANNED
+#define FDM_DEPTH_POINTS_SCANNED FDM_DEPTH_BOUNDARY
+#endif
+#ifndef FDM_DEPTH_POINTS_DEPTH
+#define FDM_DEPTH_POINTS_DEPTH FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_POINTS_INTEGRATED
+#define FDM_DEPTH_POINTS_INTEGRATED FDM_DEPTH_LOCAL
+#endif
 // One token per update (Depth Integration's step total for Pack Output).
 #define FDM_DEPTH_SCAN_STEPS 2
-#define FDM_DEPTH_POINTS_FILLED 64
-#define FDM_DEPTH_POINTS_REGULARIZED 64
+#ifndef FDM_DEPTH_POINTS_FILLED
+#define FDM_DEPTH_POINTS_FILLED FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_POINTS_REGULARIZED
+#define FDM_DEPTH_POINTS_REGULARIZED FDM_DEPTH_LOCAL
+#endif
 // clang-format on
 
 namespace fdm {

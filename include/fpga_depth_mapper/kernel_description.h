@@ -104,6 +104,13 @@ KernelDescription DescribeKernel(int max_width, int max_height);
 /// Processing Unit by integer ones; structure, FIFOs and arrays are shared.
 KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapath);
 
+/// The FIFO depths of another build of the kernel (hw/kernel/stream_depths.h:
+/// FDM_DEPTH_BOUNDARY, FDM_DEPTH_LOCAL): `boundary` > 0 sets the slow/fast
+/// boundary FIFOs, `local` > 0 every other FIFO with a token per point or per
+/// sample (not the per-update scan_steps). Throws std::invalid_argument for
+/// a negative depth.
+void SetFifoDepths(int boundary, int local, KernelDescription* kernel);
+
 /// Pipeline depth in cycles of the fixed datapath's reciprocal (table and
 /// Newton steps) and square root (one stage per root bit): the terms they
 /// add to the fixed units' latencies in the cycle simulation.

@@ -82,6 +82,20 @@ int FixedLatency(int bmul, int badd, int brecip, int bsqrt, int bcmp, int bconv)
 }  // namespace
 
 int FixedReciprocalCycles() { return kBrecipCycles; }
+
+void SetFifoDepths(int boundary, int local, KernelDescription* k) {
+  if (boundary < 0 || local < 0) {
+    throw std::invalid_argument("SetFifoDepths: negative depth (boundary " +
+                                std::to_string(boundary) + ", local " + std::to_string(local) + ")");
+  }
+  for (FifoDescription& f : k->fifos) {
+    if (f.decoupling) {
+      if (boundary > 0) f.depth = boundary;
+    } else if (f.name != "scan_steps") {
+      if (local > 0) f.depth = local;
+    }
+  }
+}
 int FixedSqrtCycles() { return kBsqrtCycles; }
 
 KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
