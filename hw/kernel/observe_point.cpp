@@ -95,12 +95,17 @@ MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& poi
 void ObserveRows(const ObserveInputs& in, const MapPoint* map_in, MapPoint* map_out, int y_begin,
                  int y_end, uint32_t* scan_steps) {
   const int width = in.derived.width;
+  // Counted locally and added once: *scan_steps may share a cache line with
+  // another thread's counter (a store per point there made the threads'
+  // caches trade the line).
+  uint32_t steps = 0;
   for (int y = y_begin; y < y_end; ++y) {
     for (int x = 0; x < width; ++x) {
       const int i = y * width + x;
-      map_out[i] = ObservePoint(in, x, y, map_in[i], scan_steps);
+      map_out[i] = ObservePoint(in, x, y, map_in[i], &steps);
     }
   }
+  *scan_steps += steps;
 }
 
 }  // namespace fdm

@@ -76,8 +76,14 @@ struct EmulationBackend::Impl {
   std::unique_ptr<std::atomic<uint8_t>[]> observed_done;  // per row
   std::unique_ptr<std::atomic<uint8_t>[]> filled_done;    // per row
   int rows_allocated = 0;
-  std::vector<UpdateStats> worker_stats;
-  std::vector<uint32_t> worker_steps;
+  // Per worker, each on cache lines of its own: the workers add to them
+  // per point and per row, and counters of two workers on one line made
+  // their caches trade it (issue 9: the 1 -> 2 thread scaling).
+  struct alignas(64) WorkerTally {
+    UpdateStats stats;
+    uint32_t steps;
+  };
+  std::vector<WorkerTally> tallies;
   ScanWorkload workload;  // of the last update, for the cycle simulation
   // Workload buffers handed out with a deferred model, back here once released.
   struct WorkloadPool {
@@ -166,8 +172,11 @@ void EmulationBackend::Impl::PrepareParallel(int width, int height) {
     filled_done[y].store(0, std::memory_order_relaxed);
   }
   const size_t workers = static_cast<size_t>(pool->size());
-  worker_stats.assign(workers, EmptyStats());
-  worker_steps.assign(workers, 0);
+  tallies.resize(workers);
+  for (WorkerTally& t : tallies) {
+    t.stats = EmptyStats();
+    t.steps = 0;
+  }
 }
 
 void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* map_out,
@@ -224,9 +233,9 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
             }
             if (record_workload) {
               ObserveRowsRecording(in, r.map_in, observed.data(), y, y + 1,
-                                   &worker_steps[worker], &workload);
+                                   &tallies[worker].steps, &workload);
             } else {
-              ObserveRows(in, r.map_in, observed.data(), y, y + 1, &worker_steps[worker]);
+              ObserveRows(in, r.map_in, observed.data(), y, y + 1, &tallies[worker].steps);
             }
             observed_done[y].store(1, std::memory_order_release);
             break;
@@ -239,7 +248,8 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
             wait_rows(filled_done.get(), y);
             RegularizeRows(p, filled.data(), map_out, false, y, y + 1);
             const MapPoint* row = map_out + static_cast<size_t>(y) * width;
-            for (int x = 0; x < width; ++x) AccumulatePointStats(row[x], &worker_stats[worker]);
+            UpdateStats& row_stats = tallies[worker].stats;
+            for (int x = 0; x < width; ++x) AccumulatePointStats(row[x], &row_stats);
             break;
           }
         }
@@ -257,9 +267,9 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
 
   *stats = EmptyStats();
   uint32_t total_steps = 0;
-  for (size_t w = 0; w < worker_stats.size(); ++w) {
-    MergeStats(worker_stats[w], stats);
-    total_steps += worker_steps[w];
+  for (const WorkerTally& t : tallies) {
+    MergeStats(t.stats, stats);
+    total_steps += t.steps;
   }
   FinishStats(p, total_steps, stats);
 }
