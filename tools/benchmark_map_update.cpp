@@ -292,6 +292,10 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
     // is switched off (with it the parallel mode's workload counters), except
     // for the configuration that measures the counters.
     c.backend->set_model_hardware(counters);
+    // The counters' configuration hands its workload out (as the node does)
+    // instead of simulating it here: the simulation (~3x an update's
+    // instructions) would only evict the caches before the next update.
+    if (counters) c.backend->set_defer_hardware_model(true);
     configs.push_back(std::move(c));
   };
   const bool parallel = std::find(args.modes.begin(), args.modes.end(), "parallel") !=
@@ -352,6 +356,43 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
                   &c == &configs.front() ? "(reference)" : (c.identical ? "yes" : "NO"));
     md << line;
     all_identical = all_identical && c.identical;
+  }
+  md << "\n";
+  // Paired ratios: each update is timed on every parallel configuration one
+  // after the other, so the ratio of an update's two times is less exposed to
+  // the machine's drift than the ratio of two medians.
+  auto paired = [&](const SequenceConfig& a, const SequenceConfig& b) {
+    std::vector<double> r;
+    for (size_t i = 0; i < std::min(a.ms.size(), b.ms.size()); ++i) {
+      if (b.ms[i] > 0) r.push_back(a.ms[i] / b.ms[i]);
+    }
+    return r.empty() ? 0.0 : Percentile(r, 0.5);
+  };
+  const SequenceConfig* one_thread = nullptr;
+  for (const SequenceConfig& c : configs) {
+    if (c.mode == "parallel" && c.threads == 1 && !c.counters) one_thread = &c;
+  }
+  for (const SequenceConfig& c : configs) {
+    if (c.slow || c.ms.empty()) continue;
+    if (c.counters) {
+      for (const SequenceConfig& base : configs) {
+        if (base.mode == c.mode && base.threads == c.threads && !base.counters) {
+          std::snprintf(line, sizeof line,
+                        "Workload counters (%s, paired per update, median of %zu): %s / %s = "
+                        "%.3f (%+.1f %%).\n",
+                        label.c_str(), c.ms.size(), c.Name().c_str(), base.Name().c_str(),
+                        paired(c, base), 100.0 * (paired(c, base) - 1.0));
+          md << line;
+        }
+      }
+    } else if (one_thread != nullptr && &c != one_thread) {
+      std::snprintf(line, sizeof line,
+                    "Thread scaling (%s, paired per update, median of %zu): %s / %s = %.2fx "
+                    "(ratio of the medians %.2fx).\n",
+                    label.c_str(), c.ms.size(), one_thread->Name().c_str(), c.Name().c_str(),
+                    paired(*one_thread, c), Percentile(one_thread->ms, 0.5) / Percentile(c.ms, 0.5));
+      md << line;
+    }
   }
   md << "\n";
   if (keyframe_ms.empty()) {
