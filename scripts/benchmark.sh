@@ -117,6 +117,42 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
   done
 fi
 
+# Issue 9's figures from the per-update tables above (BENCHMARKS.md "Issue 9
+# targets"): parallel x2 against the issue's LSD-SLAM reference, p99 / median,
+# keyframe creation, the paired 1 -> 2 thread ratio, the counters' cost, and
+# time against pixel count (x2 medians relative to the smallest size).
+if [ -n "$sizes" ]; then
+  python3 - "$out" $sizes >> "$md" <<'PY'
+import re, sys
+out, sizes = sys.argv[1], sys.argv[2:]
+lsd_ms = 16.3  # issue 9: LSD-SLAM's median update, room-like 640x480, 2 threads
+rows, base = [], None
+print("## Issue 9 figures (from the tables above)\n")
+print("| size | x2 median ms | vs LSD-SLAM 16.3 ms | p99 / median | 1 -> 2 threads (paired) "
+      "| keyframe creation ms | pixels vs smallest | x2 time vs smallest | counters |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---|")
+for size in sizes:
+    try:
+        text = open(f"{out}/sequence_{size}.md").read()
+    except OSError:
+        continue
+    w, h = (int(v) for v in size.split("x"))
+    m = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \| [\d.]+ \| ([\d.]+) \|", text)
+    if not m:
+        continue
+    med, p99 = float(m.group(1)), float(m.group(2))
+    scal = re.search(r"parallel x1 / parallel x2 = ([\d.]+)x", text)
+    kf = re.search(r"Keyframe creation .*median ([\d.]+) ms", text)
+    cnt = re.search(r"= [\d.]+ \(([+-][\d.]+ %)\)", text)
+    if base is None:
+        base = (w * h, med)
+    print(f"| {size} | {med:.1f} | {med / lsd_ms:.2f}x | {p99 / med:.1f}x | "
+          f"{scal.group(1) + 'x' if scal else '-'} | {kf.group(1) if kf else '-'} | "
+          f"{w * h / base[0]:.2f}x | {med / base[1]:.2f}x | {cnt.group(1) if cnt else '-'} |")
+print()
+PY
+fi
+
 echo "Total benchmark time: $(( $(date +%s) - start )) s." >> "$md"
 cat "$md"
 fdm_log "tables written to $md"

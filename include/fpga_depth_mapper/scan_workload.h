@@ -44,6 +44,10 @@ struct ScanWorkload {
 
   /// Resizes to width*height points without scans.
   void Reset(int w, int h);
+  /// Resizes to width*height points, contents unspecified: for a recorder
+  /// that writes every point (ObserveRowsRecording over all rows), which then
+  /// neither clears nor touches the buffers twice.
+  void Resize(int w, int h);
   size_t points() const { return steps.size(); }
   uint64_t total_steps() const;
   uint64_t scanned_points() const;

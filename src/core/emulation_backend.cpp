@@ -195,7 +195,8 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
   // The per-point workload counters feed only the cycle simulation: without
   // it the points are observed without recording.
   const bool record_workload = model_hardware;
-  if (record_workload) workload.Reset(width, height);
+  // Every point of every row is written by the observe pass below.
+  if (record_workload) workload.Resize(width, height);
 
   ObserveInputs in;
   in.params = &p;

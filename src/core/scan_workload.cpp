@@ -20,6 +20,14 @@ void ScanWorkload::Reset(int w, int h) {
   scanned.assign(n, 0);
 }
 
+void ScanWorkload::Resize(int w, int h) {
+  width = w;
+  height = h;
+  const size_t n = static_cast<size_t>(std::max(w, 0)) * static_cast<size_t>(std::max(h, 0));
+  steps.resize(n);
+  scanned.resize(n);
+}
+
 uint64_t ScanWorkload::total_steps() const {
   uint64_t s = 0;
   for (uint16_t v : steps) s += v;

@@ -16,6 +16,7 @@
 #include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "fpga_depth_mapper/hardware_model_worker.h"
+#include "fpga_depth_mapper/scan_workload.h"
 #include "golden/plane_scene.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/hls_stream_shim.h"
@@ -175,6 +176,36 @@ TEST_P(EmulationModesTest, ReusedBackendEqualsAFreshOneAcrossKeyframes) {
     ASSERT_EQ(std::memcmp(out.data(), fresh_out.data(), out.size() * sizeof(MapPoint)), 0)
         << "step " << step;
   }
+}
+
+// The handed-out workload is the per-point one of RecordScanWorkload, also
+// when it was recorded into a recycled buffer (the parallel mode does not
+// clear it: every point is written). A textured keyframe (scans), then two
+// flat ones (no scan anywhere), so that the buffers trade places and a flat
+// update records into the textured one's (a point left unwritten would keep
+// its steps).
+TEST_P(EmulationModesTest, HandedOutWorkloadEqualsTheRecordedOneInRecycledBuffers) {
+  Scene textured = MakePlaneScene(64, 48, 2.0f, 0.05f, 5);
+  Scene flat = textured;
+  std::fill(flat.keyframe.begin(), flat.keyframe.end(), 128);
+  EmulationBackend backend(GetParam().mode, GetParam().threads);
+  backend.set_defer_hardware_model(true);
+  std::vector<MapPoint> out(textured.map.size());
+  uint64_t scanned_total = 0;
+  for (int update = 0; update < 6; ++update) {
+    const Scene& s = update % 3 == 0 ? textured : flat;
+    MapUpdateResult r = backend.Update(s.Request(), out.data());
+    ASSERT_NE(r.workload, nullptr);
+    const ScanWorkload expected = RecordScanWorkload(s.Request(), 1);
+    EXPECT_EQ(r.workload->width, expected.width);
+    EXPECT_EQ(r.workload->height, expected.height);
+    EXPECT_EQ(r.workload->steps, expected.steps) << "update " << update;
+    EXPECT_EQ(r.workload->scanned, expected.scanned) << "update " << update;
+    scanned_total += expected.scanned_points();
+    if (update % 3 != 0) EXPECT_EQ(expected.scanned_points(), 0u);
+    r.workload.reset();  // back to the backend's pool for a later update
+  }
+  EXPECT_GT(scanned_total, 0u);
 }
 
 // Deferred (the node): the workload is handed out instead of simulated; the
