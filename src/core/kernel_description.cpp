@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 
+#include "hw/kernel/fill_holes_filter.h"
 #include "hw/kernel/fixed_point.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/kernel_types.h"
@@ -81,6 +82,20 @@ int FixedLatency(int bmul, int badd, int brecip, int bsqrt, int bcmp, int bconv)
 }  // namespace
 
 int FixedReciprocalCycles() { return kBrecipCycles; }
+
+void SetFifoDepths(int boundary, int local, KernelDescription* k) {
+  if (boundary < 0 || local < 0) {
+    throw std::invalid_argument("SetFifoDepths: negative depth (boundary " +
+                                std::to_string(boundary) + ", local " + std::to_string(local) + ")");
+  }
+  for (FifoDescription& f : k->fifos) {
+    if (f.decoupling) {
+      if (boundary > 0) f.depth = boundary;
+    } else if (f.name != "scan_steps") {
+      if (local > 0) f.depth = local;
+    }
+  }
+}
 int FixedSqrtCycles() { return kBsqrtCycles; }
 
 KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
@@ -143,10 +158,42 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     // mul, add, reciprocal, sqrt, compare, edge conversion.
     // The fixed scan pipeline (hw/kernel/fixed_scan.h) and slow path
     // (fixed_slow_path.cpp, fill_holes_filter.cpp), counted the same way.
-    // GradientCheck and the Scan Point Generator / Cache Request Handler
-    // are the float datapath's on both.
     for (UnitDescription& u : k.units) {
-      if (u.name == "SubpixelIntensity") {
+      if (u.name == "GradientCheck") {
+        // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
+        // subtracts of 8-bit pixels, 2 squares of 9 x 9 bits, one 17-bit
+        // add each), their max (8 compares), the root: normalizing shift
+        // (an edge conversion's shifter), 31 stages of the restoring square
+        // root (a compare-subtract of up to 33 bits each) and the rounding
+        // add, the float token's exponent / mantissa (1 conversion); the
+        // fitness compares of the token against the two thresholds.
+        u.ops = Ops(0, 0, 0, 0, 2, 0, 0);
+        u.ops.iadd = 27 + 8 + 32;
+        u.ops.imul_dsp = 18;
+        u.ops.bconv = 2;
+        // Subtract, square, add, the 4-level max tree, the shift, 31 root
+        // stages, the rounding add and the conversion.
+        u.latency = 1 + kBmulCycles + 1 + 4 + kBconvCycles + 31 + 1 + kBconvCycles;
+      } else if (u.name == "ScanPointGenerator") {
+        // Per point the setup's 6 fields to Q11.20 on their IEEE fields
+        // (shift, round, saturate: 6 edge conversions) and the first sample
+        // p_far - 2 inc (4 adds); per sample the two accumulators, cp =
+        // sample - inc, the two compares against p_close and the step
+        // counter (increment, compare): integer adds only.
+        u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
+        u.ops.iadd = 4 + 8;
+        u.ops.bconv = 6;
+      } else if (u.name == "CacheRequestHandler") {
+        // Per sample: clamps below zero and at width-2 / height-2 (4
+        // compares), the Q0.10 weights rounded from the Q11.20 fraction
+        // (2 rounding adds), the bank parities (2 adds), the two row
+        // addresses (y/2) * (width/2), 8 x 9 bits, one DSP48E1 each, and the
+        // weights into the token (2 conversions).
+        u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
+        u.ops.iadd = 8;
+        u.ops.imul_dsp = 2;
+        u.ops.bconv = 2;
+      } else if (u.name == "SubpixelIntensity") {
         // Per sample: dx, dy to Q0.10 (2 float->int conversions, 2 rounding
         // adds), two horizontal lerps and one vertical (3 multiplies of at
         // most 11 x 19 bits, 6 adds), the rounding to Q8.6.
@@ -250,19 +297,26 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     f.decoupling = name == "points_epl" || name == "points_bypass" || name == "points_scanned";
     k.fifos.push_back(f);
   }
-  // On-chip arrays: the frame cache (loaded before the dataflow region, so
-  // no ping-pong; 2-D banked by row and column parity so that the four
-  // pixels of a bilinear sample come from four banks in one cycle) and the
-  // row buffers of the windowed units (one bank per window row).
+  // On-chip arrays as the kernel declares them: the frame cache
+  // (frame_cache.h: uint8_t[2][2][(W/2)*(H/2)], loaded before the dataflow
+  // region, so no ping-pong; 2-D banked by row and column parity so that the
+  // four pixels of a bilinear sample come from four banks in one cycle) and
+  // the line buffers of the windowed units, one bank per buffered row
+  // (ARRAY_PARTITION complete dim = 1): Gradient Check's 8 keyframe rows
+  // (gradient_check.cpp), the filters' 4 map-point rows (WindowShifter,
+  // kernel_types.h), fill holes' 4 rows of its quotients (HoleQuotients)
+  // and 2 rows of the delayed max gradient (fill_holes_filter.cpp).
   const int pixels = max_width * max_height;
+  const int map_rows = kFilterSize - 1;
   k.arrays = {
       {"frame_cache", "CacheRequestHandler", 8, pixels, 4, 1},
-      {"keyframe_rows", "GradientCheck", 8, kPatchSize * max_width, kPatchSize, 1},
-      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
-       kFilterSize, 1},
-      {"max_grad_rows", "FillHolesFilter", 32, kFilterSize * max_width, kFilterSize, 1},
-      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), kFilterSize * max_width,
-       kFilterSize, 1},
+      {"keyframe_rows", "GradientCheck", 8, (kPatchSize - 1) * max_width, kPatchSize - 1, 1},
+      {"fill_rows", "FillHolesFilter", Bits(sizeof(MapPoint)), map_rows * max_width, map_rows, 1},
+      {"fill_quotient_rows", "FillHolesFilter", Bits(sizeof(HoleQuotients)), map_rows * max_width,
+       map_rows, 1},
+      {"max_grad_rows", "FillHolesFilter", 32, kFilterRadius * max_width, kFilterRadius, 1},
+      {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), map_rows * max_width,
+       map_rows, 1},
   };
   return k;
 }
