@@ -8,7 +8,8 @@ float32 update_ms           # host wall time of the map update
 float32 frame_ms            # host wall time of the mapper on this frame (update, keyframe work, tracking)
 float32 input_ms            # host wall time of the input: image conversion, rectification, downscaling
 float32 pose_ms             # host wall time of the pose lookup (tf2 / pose / odom, waits included)
-float32 publish_ms          # host wall time of building and publishing this frame's outputs
+float32 output_ms           # host wall time on the mapping thread of extracting this frame's outputs from the map (one pass) and handing them over
+float32 publish_ms          # host wall time on the publishing thread of building and publishing this frame's outputs
 # The cycle simulation of the accelerator (~model_hardware_time) runs on its
 # own low-priority thread, off the mapping thread, newest update first:
 # modelled_hw_ms is the figure of the latest update simulated so far, that of

@@ -19,9 +19,15 @@ workspace (devel/setup.bash) for the fpga_depth_mapper messages.
 
 usage: replay_latency.py --bag BAG [--threads 2] [--rate 1.0]
                          [--param NAME=VALUE ...] [--launch-prefix CMD]
-                         [--label TEXT] [--markdown FILE]
+                         [--label TEXT] [--markdown FILE] [--digest FILE]
+
+--digest FILE writes one line per received output message: topic, header
+stamp (ns) and the MD5 of its serialized bytes after the header's seq (the
+publisher's counter): two builds' outputs for the same frames compare with
+`join` on the first two columns.
 """
 import argparse
+import hashlib
 import math
 import os
 import signal
@@ -65,6 +71,7 @@ class Listener:
         self.modelled = (0, 0, 0)  # last (modelled_updates, unmodelled_updates, frames with a figure)
         self.output_counts = {}
         self.subscribers = []
+        self.digests = None     # [(topic, stamp ns, md5)] with --digest
 
     def on_image(self, msg):
         now = time.monotonic()
@@ -83,9 +90,14 @@ class Listener:
                              self.modelled[2] + (1 if msg.modelled_hw_ms > 0 else 0))
 
     def on_output(self, topic):
-        def callback(_msg):
+        def callback(msg):
+            digest = None
+            if self.digests is not None and len(msg._buff) >= 12:
+                digest = (topic, header_stamp(msg._buff), hashlib.md5(msg._buff[4:]).hexdigest())
             with self.lock:
                 self.output_counts[topic] = self.output_counts.get(topic, 0) + 1
+                if digest:
+                    self.digests.append(digest)
         return callback
 
 
@@ -103,6 +115,8 @@ def main():
                          "'perf record -g -o FILE' to profile the node on the replay")
     ap.add_argument("--label", default="")
     ap.add_argument("--markdown", default="")
+    ap.add_argument("--digest", default="",
+                    help="file for the MD5 of every output message (topic, stamp, md5)")
     args = ap.parse_args()
 
     # A master of our own on a free port: never another session's roscore.
@@ -142,6 +156,8 @@ def main():
     log = open(os.path.join(tempfile.gettempdir(), "replay_latency_roslaunch.log"), "w")
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     listener = Listener()
+    if args.digest:
+        listener.digests = []
     try:
         deadline = time.monotonic() + 30
         while not rosgraph.is_master_online():
@@ -230,6 +246,10 @@ def main():
     if args.markdown:
         with open(args.markdown, "w") as f:
             f.write(text)
+    if args.digest:
+        with open(args.digest, "w") as f:
+            for topic, stamp, md5 in listener.digests:  # arrival order
+                f.write("%s %d %s\n" % (topic, stamp, md5))
     if not stats:
         sys.exit("replay_latency: no MappingStats received (roslaunch log: %s)" % log.name)
 

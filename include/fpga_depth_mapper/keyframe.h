@@ -53,6 +53,9 @@ struct Keyframe {
   /// The four above in one pass over the map (the node publishes them all
   /// every frame; each alone reads the whole 24-byte-per-pixel map).
   KeyframeImages PublishedImages() const;
+  /// The same into `out`, reusing its buffers when they have the size and
+  /// type already and are not shared (the node's per-frame outputs).
+  void PublishedImages(KeyframeImages* out) const;
   /// Mean smoothed inverse depth of the published points (0 if none).
   double ComputeMeanIdepth() const;
 };

@@ -63,29 +63,41 @@ cv::Mat Keyframe::InverseDepthVariance() const {
 }
 
 KeyframeImages Keyframe::PublishedImages() const {
-  CheckMapSize(*this);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   KeyframeImages out;
-  out.depth = cv::Mat(height(), width(), CV_32FC1, cv::Scalar(nan));
-  out.idepth = cv::Mat(height(), width(), CV_32FC1, cv::Scalar(nan));
-  out.variance = cv::Mat(height(), width(), CV_32FC1, cv::Scalar(nan));
+  PublishedImages(&out);
+  return out;
+}
+
+void Keyframe::PublishedImages(KeyframeImages* out) const {
+  CheckMapSize(*this);
+  if (!out) throw std::invalid_argument("Keyframe::PublishedImages: null output");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // A buffer shared with someone else is replaced, never written.
+  for (cv::Mat* m : {&out->depth, &out->idepth, &out->variance}) {
+    if (m->u && m->u->refcount > 1) m->release();
+    m->create(height(), width(), CV_32FC1);
+  }
   int valid = 0;
   for (int y = 0; y < height(); ++y) {
-    float* depth = out.depth.ptr<float>(y);
-    float* idepth = out.idepth.ptr<float>(y);
-    float* variance = out.variance.ptr<float>(y);
+    float* depth = out->depth.ptr<float>(y);
+    float* idepth = out->idepth.ptr<float>(y);
+    float* variance = out->variance.ptr<float>(y);
     const MapPoint* points = map.data() + static_cast<size_t>(y) * width();
     for (int x = 0; x < width(); ++x) {
       const MapPoint& p = points[x];
-      if (!IsPublishedPoint(p)) continue;
+      if (!IsPublishedPoint(p)) {
+        depth[x] = nan;
+        idepth[x] = nan;
+        variance[x] = nan;
+        continue;
+      }
       depth[x] = 1.0f / p.idepth_smoothed;
       idepth[x] = p.idepth_smoothed;
       variance[x] = p.idepth_var_smoothed;
       ++valid;
     }
   }
-  out.valid = valid;
-  return out;
+  out->valid = valid;
 }
 
 double Keyframe::ComputeMeanIdepth() const {

@@ -113,7 +113,10 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   updater_.setHardwareID(backend_->Name());
   updater_.add("mapping", this, &Mapping::Diagnose);
   updater_.add(frequency_);
-  diag_timer_ = pnh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+  // A wall-clock timer: roscpp serves timers on ROS time by polling every
+  // millisecond under use_sim_time (a replay), a thread of its own the node
+  // does not need otherwise.
+  diag_timer_ = pnh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
     try {
       CheckCameraInfo();
       updater_.update();
@@ -153,6 +156,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   if (options_.backend.model_hardware) {
     hardware_model_ = std::make_unique<HardwareModelWorker>();
   }
+  publisher_ = std::thread([this] { PublishLoop(); });
   worker_ = std::thread([this] { WorkerLoop(); });
 
   // Image + camera_info, paired by stamp.
@@ -200,6 +204,13 @@ Mapping::~Mapping() {
   queue_cv_.notify_all();
   pose_cv_.notify_all();
   if (worker_.joinable()) worker_.join();
+  // Then the publishing thread, once it has published what the worker handed it.
+  {
+    std::lock_guard<std::mutex> lock(out_mutex_);
+    out_stop_ = true;
+  }
+  out_cv_.notify_all();
+  if (publisher_.joinable()) publisher_.join();
 }
 
 void Mapping::OnRawImage(const std_msgs::Header& header) {
@@ -589,7 +600,7 @@ void Mapping::ProcessInput(const Input& input) {
       keyframe_headers_.erase(keyframe_headers_.begin());
     }
   }
-  PublishOutputs(input, result, times);
+  PrepareOutputs(input, result, times);
 }
 
 void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result) {
@@ -734,85 +745,98 @@ std_msgs::Header Mapping::KeyframeHeader(const Keyframe& keyframe) const {
   return header;
 }
 
-void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
-                             const StageTimes& times) {
-  const ros::WallTime publish_start = ros::WallTime::now();
-  const PinholeCamera& camera = mapper_->camera();
-  const bool want_keyframe =
-      depth_pub_.getNumSubscribers() > 0 || depth_color_pub_.getNumSubscribers() > 0 ||
-      depth_info_pub_.getNumSubscribers() > 0 || variance_pub_.getNumSubscribers() > 0 ||
-      points_pub_.getNumSubscribers() > 0 || keyframe_pub_.getNumSubscribers() > 0;
-  // A lease on the current keyframe, released before the next frame (held
-  // across ProcessFrame, it would make the mapper copy the map).
-  const std::shared_ptr<const Keyframe> current = mapper_->current_keyframe();
-  // refine: the map is carried into ~world_frame (a copy) only if wanted.
-  const std::shared_ptr<const Keyframe> keyframe = want_keyframe ? InWorldLocked(current) : current;
-  // Every output's images in one pass over the map (each output alone would
-  // read the whole 24-byte-per-pixel map again).
-  KeyframeImages images;
-  if (keyframe && want_keyframe) images = keyframe->PublishedImages();
-  const int valid_points = !current ? 0
-                           : (want_keyframe && keyframe == current) ? images.valid
-                                                                    : current->CountValid();
+namespace {
 
-  if (keyframe && want_keyframe) {
-    std_msgs::Header kf_header = KeyframeHeader(*keyframe);
-    if (kf_header.frame_id.empty()) kf_header.frame_id = input.header.frame_id;
-    const bool want_depth =
-        depth_pub_.getNumSubscribers() > 0 || depth_color_pub_.getNumSubscribers() > 0;
-    if (want_depth || depth_info_pub_.getNumSubscribers() > 0) {
-      // camera_info first: a synchronizing consumer then has it when the depth arrives.
-      depth_info_pub_.publish(ToCameraInfoMsg(camera, kf_header));
-      depth_pub_.publish(ToFloatImageMsg(images.depth, kf_header));
-      if (depth_color_pub_.getNumSubscribers() > 0) {
-        cv_bridge::CvImage color(kf_header, sensor_msgs::image_encodings::BGR8,
-                                 DepthToColor(images.depth, options_.depth_color_min,
-                                              options_.depth_color_max));
-        depth_color_pub_.publish(color.toImageMsg());
-      }
+// The message in `msg` to fill again, or a new one if someone else (an
+// intra-process subscriber) still holds it: published messages are never
+// modified.
+template <typename M>
+M& Refillable(boost::shared_ptr<M>* msg) {
+  if (!*msg || msg->use_count() > 1) *msg = boost::make_shared<M>();
+  return **msg;
+}
+
+}  // namespace
+
+void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
+                             const StageTimes& times) {
+  const ros::WallTime prepare_start = ros::WallTime::now();
+  std::unique_ptr<Outputs> out;
+  {
+    // Wait for room: the outputs of every processed frame are published.
+    std::unique_lock<std::mutex> lock(out_mutex_);
+    out_room_cv_.wait(lock, [this] { return out_queue_.size() < kMaxQueuedOutputs; });
+    if (!out_free_.empty()) {
+      out = std::move(out_free_.back());
+      out_free_.pop_back();
     }
-    if (variance_pub_.getNumSubscribers() > 0) {
-      variance_pub_.publish(ToFloatImageMsg(images.variance, kf_header));
-    }
-    if (points_pub_.getNumSubscribers() > 0) {
-      std_msgs::Header points_header = kf_header;
-      if (options_.points_in_world) points_header.frame_id = options_.world_frame;
-      points_pub_.publish(ToPointCloudMsg(*keyframe, images, camera, options_.points,
-                                          points_header, options_.points_in_world));
-    }
-    if (keyframe_pub_.getNumSubscribers() > 0) {
-      if (result.new_keyframe) {
-        // The keyframe this one replaced, in its final state.
+  }
+  if (!out) out = std::make_unique<Outputs>();
+  out->depth_info = depth_info_pub_.getNumSubscribers() > 0;
+  out->depth = depth_pub_.getNumSubscribers() > 0;
+  out->color = depth_color_pub_.getNumSubscribers() > 0;
+  out->variance = variance_pub_.getNumSubscribers() > 0;
+  out->points = points_pub_.getNumSubscribers() > 0;
+  out->keyframe = keyframe_pub_.getNumSubscribers() > 0;
+  out->previous.reset();
+  const bool want_keyframe =
+      out->depth || out->color || out->depth_info || out->variance || out->points || out->keyframe;
+  out->camera = mapper_->camera();
+  int valid_points = 0;
+  bool have_keyframe = false;
+  {
+    // A lease on the current keyframe, released here, before the next
+    // frame (held across ProcessFrame, it would make the mapper copy the map).
+    const std::shared_ptr<const Keyframe> current = mapper_->current_keyframe();
+    // refine: the map is carried into ~world_frame (a copy) only if wanted.
+    const std::shared_ptr<const Keyframe> keyframe =
+        want_keyframe ? InWorldLocked(current) : current;
+    have_keyframe = keyframe && want_keyframe;
+    // Every output's images in one pass over the map (each output alone
+    // would read the whole 24-byte-per-pixel map again), into the recycled
+    // buffers.
+    if (have_keyframe) keyframe->PublishedImages(&out->images);
+    valid_points = !current                                 ? 0
+                   : (have_keyframe && keyframe == current) ? out->images.valid
+                                                            : current->CountValid();
+    if (have_keyframe) {
+      // What the point cloud and the keyframe message take of the keyframe
+      // besides its images (the image copied: the lease ends here).
+      Keyframe& meta = out->current;
+      meta.id = keyframe->id;
+      meta.timestamp = keyframe->timestamp;
+      keyframe->image.copyTo(meta.image);
+      meta.camera_to_world = keyframe->camera_to_world;
+      meta.num_frames_tracked = keyframe->num_frames_tracked;
+      meta.num_mapped = keyframe->num_mapped;
+      meta.mean_idepth = keyframe->mean_idepth;
+      meta.finalized = keyframe->finalized;
+      out->kf_header = KeyframeHeader(*keyframe);
+      if (out->kf_header.frame_id.empty()) out->kf_header.frame_id = input.header.frame_id;
+      out->points_header = out->kf_header;
+      if (options_.points_in_world) out->points_header.frame_id = options_.world_frame;
+      if (out->keyframe && result.new_keyframe) {
+        // The keyframe this one replaced, in its final state (never modified
+        // again: held without a lease).
         const auto all = mapper_->all_keyframes();
         if (all.size() >= 2) {
-          const std::shared_ptr<const Keyframe> previous_kf = InWorldLocked(all[all.size() - 2]);
-          const Keyframe& previous = *previous_kf;
-          std_msgs::Header h = KeyframeHeader(previous);
-          if (h.frame_id.empty()) h.frame_id = kf_header.frame_id;
-          keyframe_pub_.publish(ToKeyframeMsg(previous, camera, options_.world_frame, h));
+          out->previous = InWorldLocked(all[all.size() - 2]);
+          out->previous_header = KeyframeHeader(*out->previous);
+          if (out->previous_header.frame_id.empty()) {
+            out->previous_header.frame_id = out->kf_header.frame_id;
+          }
         }
       }
-      keyframe_pub_.publish(
-          ToKeyframeMsg(*keyframe, images, camera, options_.world_frame, kf_header));
     }
   }
-
-  // Latency: the frame's stamp to now (ROS time: sim time on replay).
-  const double latency = (ros::Time::now() - input.header.stamp).toSec();
-  if (result.mapped) {
-    ++mapped_;
-    frequency_.tick();
-    if (result.update.fell_back) ++fallbacks_;
+  if (!have_keyframe) {
+    out->depth = out->depth_info = out->color = out->variance = out->points = out->keyframe =
+        false;
   }
-  {
-    std::lock_guard<std::mutex> lock(diag_mutex_);
-    latency_sum_ += latency;
-    latency_max_ = std::max(latency_max_, latency);
-    ++latency_count_;
-    last_latency_ = latency;
-    if (result.mapped && !result.update.backend.empty()) last_backend_ = result.update.backend;
-    if (result.update.fell_back) last_fallback_note_ = result.update.note;
-  }
+  out->mapped = result.mapped;
+  out->fell_back = result.update.fell_back;
+  out->backend = result.update.backend;
+  out->note = result.update.note;
 
   auto stats = boost::make_shared<fpga_depth_mapper::MappingStats>();
   stats->header = input.header;
@@ -823,21 +847,6 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   stats->frame_ms = static_cast<float>(times.mapper);
   stats->input_ms = static_cast<float>(times.input);
   stats->pose_ms = static_cast<float>(times.pose);
-  if (hardware_model_) {
-    const HardwareModelWorker::Figure figure = hardware_model_->latest();
-    const HardwareModelWorker::Counts counts = hardware_model_->counts();
-    if (figure.valid) {
-      stats->modelled_hw_ms = static_cast<float>(figure.ms);
-      stats->modelled_hw_stamp.fromSec(figure.key);
-    }
-    stats->modelled_updates = counts.modelled;
-    stats->unmodelled_updates = counts.skipped;
-    if (counts.failed > model_failures_reported_) {
-      model_failures_reported_ = counts.failed;
-      NODELET_WARN_THROTTLE(kWarnPeriod, "cycle simulation failed on %lu updates so far",
-                            static_cast<unsigned long>(counts.failed));
-    }
-  }
   if (result.update.modelled_hw_ms > 0) {  // a backend that simulated inline: this frame's
     stats->modelled_hw_ms = static_cast<float>(result.update.modelled_hw_ms);
     stats->modelled_hw_stamp = input.header.stamp;
@@ -845,11 +854,7 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
   stats->points_scanned = result.update.stats.points_scanned;
   stats->scan_steps = result.update.stats.scan_steps;
   stats->valid_points = static_cast<uint32_t>(valid_points);
-  stats->fallbacks = fallbacks_;
-  stats->dropped_frames = dropped_;
-  stats->rejected_frames = rejected_;
   stats->new_keyframe = result.new_keyframe;
-  stats->latency_ms = static_cast<float>(latency * 1e3);
   stats->pose_outcome = ToString(result.pose_outcome);
   stats->tracking_ran = result.tracking_ran;
   if (result.tracking_ran) {
@@ -858,11 +863,116 @@ void Mapping::PublishOutputs(const Input& input, const FrameResult& result,
     stats->tracking_residual = static_cast<float>(result.tracking.residual);
     stats->tracking_usage = static_cast<float>(result.tracking.point_usage);
   }
-  stats->lost_frames = lost_;
-  stats->refine_fell_back = refine_fell_back_;
-  stats->rejected_poses = rejected_poses_;
-  stats->publish_ms = static_cast<float>((ros::WallTime::now() - publish_start).toSec() * 1e3);
-  stats_pub_.publish(stats);
+  out->stats = stats;
+  stats->output_ms = static_cast<float>((ros::WallTime::now() - prepare_start).toSec() * 1e3);
+  {
+    std::lock_guard<std::mutex> lock(out_mutex_);
+    out_queue_.push_back(std::move(out));
+  }
+  out_cv_.notify_one();
+}
+
+void Mapping::PublishLoop() {
+  while (true) {
+    std::unique_ptr<Outputs> out;
+    {
+      std::unique_lock<std::mutex> lock(out_mutex_);
+      // Stopping drains the queue: the frames processed are all published.
+      out_cv_.wait(lock, [this] { return out_stop_ || !out_queue_.empty(); });
+      if (out_queue_.empty()) return;
+      out = std::move(out_queue_.front());
+      out_queue_.pop_front();
+    }
+    out_room_cv_.notify_one();
+    try {
+      PublishFrame(*out);
+    } catch (const std::exception& e) {
+      NODELET_WARN_THROTTLE(kWarnPeriod, "publishing: %s; outputs of the frame lost", e.what());
+    }
+    out->stats.reset();
+    out->previous.reset();
+    std::lock_guard<std::mutex> lock(out_mutex_);
+    out_free_.push_back(std::move(out));
+  }
+}
+
+void Mapping::PublishFrame(Outputs& out) {
+  const ros::WallTime publish_start = ros::WallTime::now();
+  const PinholeCamera& camera = out.camera;
+  const std_msgs::Header& kf_header = out.kf_header;
+  if (out.depth || out.color || out.depth_info) {
+    // camera_info first: a synchronizing consumer then has it when the depth arrives.
+    depth_info_pub_.publish(ToCameraInfoMsg(camera, kf_header));
+    FillFloatImageMsg(out.images.depth, kf_header, &Refillable(&depth_msg_));
+    depth_pub_.publish(depth_msg_);
+    if (out.color) {
+      FillDepthColorMsg(out.images.depth, options_.depth_color_min, options_.depth_color_max,
+                        kf_header, &Refillable(&color_msg_));
+      depth_color_pub_.publish(color_msg_);
+    }
+  }
+  if (out.variance) {
+    FillFloatImageMsg(out.images.variance, kf_header, &Refillable(&variance_msg_));
+    variance_pub_.publish(variance_msg_);
+  }
+  if (out.points) {
+    FillPointCloudMsg(out.current, out.images, camera, options_.points, out.points_header,
+                      options_.points_in_world, &Refillable(&points_msg_), &kept_points_);
+    points_pub_.publish(points_msg_);
+  }
+  if (out.keyframe) {
+    if (out.previous) {
+      out.previous->PublishedImages(&previous_images_);
+      FillKeyframeMsg(*out.previous, previous_images_, camera, options_.world_frame,
+                      out.previous_header, &Refillable(&previous_msg_));
+      keyframe_pub_.publish(previous_msg_);
+    }
+    FillKeyframeMsg(out.current, out.images, camera, options_.world_frame, kf_header,
+                    &Refillable(&keyframe_msg_));
+    keyframe_pub_.publish(keyframe_msg_);
+  }
+
+  // Latency: the frame's stamp to now (ROS time: sim time on replay).
+  fpga_depth_mapper::MappingStats& stats = *out.stats;
+  const double latency = (ros::Time::now() - stats.header.stamp).toSec();
+  if (out.mapped) {
+    ++mapped_;
+    frequency_.tick();
+    if (out.fell_back) ++fallbacks_;
+  }
+  {
+    std::lock_guard<std::mutex> lock(diag_mutex_);
+    latency_sum_ += latency;
+    latency_max_ = std::max(latency_max_, latency);
+    ++latency_count_;
+    last_latency_ = latency;
+    if (out.mapped && !out.backend.empty()) last_backend_ = out.backend;
+    if (out.fell_back) last_fallback_note_ = out.note;
+  }
+  if (hardware_model_) {
+    const HardwareModelWorker::Figure figure = hardware_model_->latest();
+    const HardwareModelWorker::Counts counts = hardware_model_->counts();
+    if (figure.valid && !(stats.modelled_hw_ms > 0)) {
+      stats.modelled_hw_ms = static_cast<float>(figure.ms);
+      stats.modelled_hw_stamp.fromSec(figure.key);
+    }
+    stats.modelled_updates = counts.modelled;
+    stats.unmodelled_updates = counts.skipped;
+    if (counts.failed > model_failures_reported_) {
+      model_failures_reported_ = counts.failed;
+      NODELET_WARN_THROTTLE(kWarnPeriod, "cycle simulation failed on %lu updates so far",
+                            static_cast<unsigned long>(counts.failed));
+    }
+  }
+  stats.fallbacks = fallbacks_;
+  stats.dropped_frames = dropped_;
+  stats.rejected_frames = rejected_;
+  stats.latency_ms = static_cast<float>(latency * 1e3);
+  stats.lost_frames = lost_;
+  stats.refine_fell_back = refine_fell_back_;
+  stats.rejected_poses = rejected_poses_;
+  stats.publish_ms = static_cast<float>((ros::WallTime::now() - publish_start).toSec() * 1e3);
+  stats_pub_.publish(out.stats);
 }
 
 void Mapping::ResetLocked(const std::string& why) {

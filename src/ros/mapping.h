@@ -13,6 +13,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -37,6 +38,8 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "fpga_depth_mapper/Keyframe.h"
+#include "fpga_depth_mapper/MappingStats.h"
 #include "fpga_depth_mapper/SaveMap.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/hardware_model_worker.h"
@@ -128,7 +131,26 @@ class Mapping {
   struct StageTimes {
     double input = 0, pose = 0, mapper = 0;
   };
-  void PublishOutputs(const Input& input, const FrameResult& result, const StageTimes& times);
+  // One frame's outputs: extracted from the map on the mapping thread
+  // (PrepareOutputs, one pass over the map), built into messages and
+  // published in order by the publishing thread (PublishLoop), the stats
+  // last. Recycled with their buffers.
+  struct Outputs {
+    bool depth = false, depth_info = false, color = false, variance = false, points = false,
+         keyframe = false;  // wanted (subscribed) when the frame was processed
+    std_msgs::Header kf_header, points_header;
+    PinholeCamera camera;
+    Keyframe current;  ///< the current keyframe without its map (id, pose, image, ...)
+    KeyframeImages images;
+    std::shared_ptr<const Keyframe> previous;  ///< new keyframe: the replaced one, final
+    std_msgs::Header previous_header;
+    fpga_depth_mapper::MappingStatsPtr stats;  ///< all but latency_ms and publish_ms
+    bool mapped = false, fell_back = false;
+    std::string backend, note;
+  };
+  void PrepareOutputs(const Input& input, const FrameResult& result, const StageTimes& times);
+  void PublishLoop();
+  void PublishFrame(Outputs& out);
   std_msgs::Header KeyframeHeader(const Keyframe& keyframe) const;
   void ResetLocked(const std::string& why);
   // Empties tf2's buffer (after a time jump or a far-future stamp, whose
@@ -166,7 +188,7 @@ class Mapping {
   diagnostic_updater::Updater updater_;
   double rate_min_, rate_max_;  // referenced by frequency_
   diagnostic_updater::FrequencyStatus frequency_;
-  ros::Timer diag_timer_;
+  ros::WallTimer diag_timer_;
 
   // Queue of one, filled by OnImage, emptied by the worker.
   std::mutex queue_mutex_;
@@ -223,8 +245,27 @@ class Mapping {
   // The cycle simulation of each update's workload (~model_hardware_time),
   // off the mapping thread; null with it off.
   std::unique_ptr<HardwareModelWorker> hardware_model_;
-  uint64_t model_failures_reported_ = 0;  // worker thread only
+  uint64_t model_failures_reported_ = 0;  // publishing thread only
 
+  // Outputs handed from the mapping thread to the publishing thread: a
+  // bounded FIFO (the mapping thread waits when it is full, so every
+  // processed frame's outputs are published, in order) and the free list.
+  static constexpr size_t kMaxQueuedOutputs = 2;
+  std::mutex out_mutex_;
+  std::condition_variable out_cv_;       // publishing thread: an Outputs queued, or stop
+  std::condition_variable out_room_cv_;  // mapping thread: room in the queue
+  std::deque<std::unique_ptr<Outputs>> out_queue_;
+  std::vector<std::unique_ptr<Outputs>> out_free_;
+  bool out_stop_ = false;
+  // The publishing thread's messages, refilled in place while no one else
+  // (an intra-process subscriber) holds them.
+  sensor_msgs::ImagePtr depth_msg_, variance_msg_, color_msg_;
+  sensor_msgs::PointCloud2Ptr points_msg_;
+  fpga_depth_mapper::KeyframePtr keyframe_msg_, previous_msg_;
+  std::vector<int> kept_points_;
+  KeyframeImages previous_images_;
+
+  std::thread publisher_;  // before the worker, which hands it the outputs
   std::thread worker_;  // last: started when everything else exists
 };
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -316,7 +317,39 @@ sensor_msgs::ImagePtr ToFloatImageMsg(const cv::Mat& image, const std_msgs::Head
     throw std::invalid_argument("ToFloatImageMsg: expected CV_32FC1, got type " +
                                 std::to_string(image.type()));
   }
-  return cv_bridge::CvImage(header, enc::TYPE_32FC1, image).toImageMsg();
+  auto msg = boost::make_shared<sensor_msgs::Image>();
+  FillFloatImageMsg(image, header, msg.get());
+  return msg;
+}
+
+namespace {
+
+// The fields of an image message of `rows` x `cols` pixels of `pixel_bytes`
+// (what cv_bridge::CvImage::toImageMsg sets); data resized, not cleared.
+void SetImageMsgLayout(const std_msgs::Header& header, const std::string& encoding, int rows,
+                       int cols, size_t pixel_bytes, sensor_msgs::Image* msg) {
+  msg->header = header;
+  msg->height = static_cast<uint32_t>(rows);
+  msg->width = static_cast<uint32_t>(cols);
+  msg->encoding = encoding;
+  msg->is_bigendian = false;  // cv_bridge: the host's order (little-endian targets only)
+  msg->step = static_cast<uint32_t>(cols * pixel_bytes);
+  msg->data.resize(static_cast<size_t>(msg->step) * static_cast<size_t>(rows));
+}
+
+}  // namespace
+
+void FillFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header,
+                       sensor_msgs::Image* msg) {
+  if (image.type() != CV_32FC1) {
+    throw std::invalid_argument("FillFloatImageMsg: expected CV_32FC1, got type " +
+                                std::to_string(image.type()));
+  }
+  SetImageMsgLayout(header, enc::TYPE_32FC1, image.rows, image.cols, sizeof(float), msg);
+  const size_t row_bytes = static_cast<size_t>(image.cols) * sizeof(float);
+  for (int y = 0; y < image.rows; ++y) {
+    std::memcpy(msg->data.data() + static_cast<size_t>(y) * row_bytes, image.ptr(y), row_bytes);
+  }
 }
 
 sensor_msgs::CameraInfoPtr ToCameraInfoMsg(const PinholeCamera& camera,
@@ -333,42 +366,82 @@ sensor_msgs::CameraInfoPtr ToCameraInfoMsg(const PinholeCamera& camera,
   return info;
 }
 
-cv::Mat DepthToColor(const cv::Mat& depth, double min_depth, double max_depth) {
+namespace {
+
+void CheckDepthColorInput(const cv::Mat& depth, double min_depth, double max_depth,
+                          const char* what) {
   if (depth.type() != CV_32FC1) {
-    throw std::invalid_argument("DepthToColor: expected CV_32FC1, got type " +
+    throw std::invalid_argument(std::string(what) + ": expected CV_32FC1, got type " +
                                 std::to_string(depth.type()));
   }
   if (!(min_depth > 0) || !(max_depth > min_depth)) {
     std::ostringstream s;
-    s << "DepthToColor: bad scale [" << min_depth << ", " << max_depth << "]";
+    s << what << ": bad scale [" << min_depth << ", " << max_depth << "]";
     throw std::invalid_argument(s.str());
   }
-  cv::Mat level(depth.size(), CV_8UC1);
-  cv::Mat valid(depth.size(), CV_8UC1);
+}
+
+// OpenCV's jet colour map as a table: cv::applyColorMap is a lookup of each
+// level in this table.
+const cv::Mat& JetTable() {
+  static const cv::Mat table = [] {
+    cv::Mat ramp(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(i) = static_cast<uint8_t>(i);
+    cv::Mat color;
+    cv::applyColorMap(ramp, color, cv::COLORMAP_JET);
+    return color;
+  }();
+  return table;
+}
+
+// One row of the preview: black where the depth is not finite or <= 0,
+// else the jet colour of its level (255 red at min_depth, 0 blue at max_depth).
+void DepthColorRow(const float* d, int cols, double min_depth, double max_depth, uint8_t* bgr) {
+  const cv::Vec3b* table = JetTable().ptr<cv::Vec3b>(0);
   const double scale = 255.0 / (max_depth - min_depth);
-  for (int y = 0; y < depth.rows; ++y) {
-    const float* d = depth.ptr<float>(y);
-    uint8_t* l = level.ptr<uint8_t>(y);
-    uint8_t* v = valid.ptr<uint8_t>(y);
-    for (int x = 0; x < depth.cols; ++x) {
-      const bool ok = std::isfinite(d[x]) && d[x] > 0;
-      v[x] = ok ? 255 : 0;
-      // Jet: 255 is red (near), 0 blue (far).
-      const double s = ok ? (max_depth - d[x]) * scale : 0.0;
-      l[x] = static_cast<uint8_t>(std::lround(std::min(255.0, std::max(0.0, s))));
+  for (int x = 0; x < cols; ++x) {
+    uint8_t* out = bgr + 3 * static_cast<size_t>(x);
+    if (!(std::isfinite(d[x]) && d[x] > 0)) {
+      out[0] = out[1] = out[2] = 0;
+      continue;
     }
+    const double s = (max_depth - d[x]) * scale;
+    const cv::Vec3b& c = table[std::lround(std::min(255.0, std::max(0.0, s)))];
+    out[0] = c[0];
+    out[1] = c[1];
+    out[2] = c[2];
   }
-  cv::Mat color;
-  cv::applyColorMap(level, color, cv::COLORMAP_JET);
-  cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC3);
-  color.copyTo(out, valid);
+}
+
+}  // namespace
+
+cv::Mat DepthToColor(const cv::Mat& depth, double min_depth, double max_depth) {
+  CheckDepthColorInput(depth, min_depth, max_depth, "DepthToColor");
+  cv::Mat out(depth.size(), CV_8UC3);
+  for (int y = 0; y < depth.rows; ++y) {
+    DepthColorRow(depth.ptr<float>(y), depth.cols, min_depth, max_depth, out.ptr<uint8_t>(y));
+  }
   return out;
 }
 
-bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, int y,
-                       double mean_depth, const PointFilterOptions& filter) {
-  const float id = idepth.at<float>(y, x);
-  const float var = variance.at<float>(y, x);
+void FillDepthColorMsg(const cv::Mat& depth, double min_depth, double max_depth,
+                       const std_msgs::Header& header, sensor_msgs::Image* msg) {
+  CheckDepthColorInput(depth, min_depth, max_depth, "FillDepthColorMsg");
+  SetImageMsgLayout(header, enc::BGR8, depth.rows, depth.cols, 3, msg);
+  for (int y = 0; y < depth.rows; ++y) {
+    DepthColorRow(depth.ptr<float>(y), depth.cols, min_depth, max_depth,
+                  msg->data.data() + static_cast<size_t>(y) * msg->step);
+  }
+}
+
+namespace {
+
+// PassesPointFilter on raw rows (continuous images of cols x rows).
+inline bool PointPasses(const float* idepth, const float* variance, int cols, int rows, int x,
+                        int y, double mean_depth, const PointFilterOptions& filter) {
+  const size_t at = static_cast<size_t>(y) * cols + x;
+  const float id = idepth[at];
+  const float var = variance[at];
   if (!(id > 0) || !std::isfinite(var)) return false;
   const double depth = 1.0 / id;
   const double depth4 = depth * depth * depth * depth;
@@ -383,10 +456,13 @@ bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, in
     // counts it) agreeing within twice the point's variance.
     int support = 0;
     for (int dy = -1; dy <= 1; ++dy) {
+      const int ny = y + dy;
+      if (ny < 0 || ny >= rows) continue;
+      const float* row = idepth + static_cast<size_t>(ny) * cols;
       for (int dx = -1; dx <= 1; ++dx) {
-        const int nx = x + dx, ny = y + dy;
-        if (nx < 0 || ny < 0 || nx >= idepth.cols || ny >= idepth.rows) continue;
-        const float n = idepth.at<float>(ny, nx);
+        const int nx = x + dx;
+        if (nx < 0 || nx >= cols) continue;
+        const float n = row[nx];
         if (!(n > 0)) continue;
         const double diff = n - id;
         if (diff * diff <= 2.0 * var) ++support;
@@ -395,6 +471,28 @@ bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, in
     if (support < filter.min_near_support) return false;
   }
   return true;
+}
+
+void CheckFilterImages(const cv::Mat& idepth, const cv::Mat& variance, const char* what) {
+  if (variance.size() != idepth.size() || idepth.type() != CV_32FC1 ||
+      variance.type() != CV_32FC1 || !idepth.isContinuous() || !variance.isContinuous()) {
+    throw std::invalid_argument(std::string(what) +
+                                ": inverse depth and variance of different sizes, not CV_32FC1 "
+                                "or not continuous");
+  }
+}
+
+}  // namespace
+
+bool PassesPointFilter(const cv::Mat& idepth, const cv::Mat& variance, int x, int y,
+                       double mean_depth, const PointFilterOptions& filter) {
+  CheckFilterImages(idepth, variance, "PassesPointFilter");
+  if (x < 0 || y < 0 || x >= idepth.cols || y >= idepth.rows) {
+    throw std::invalid_argument("PassesPointFilter: (" + std::to_string(x) + ", " +
+                                std::to_string(y) + ") outside the image");
+  }
+  return PointPasses(idepth.ptr<float>(), variance.ptr<float>(), idepth.cols, idepth.rows, x, y,
+                     mean_depth, filter);
 }
 
 sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const PinholeCamera& camera,
@@ -407,64 +505,82 @@ sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const Keyf
                                             const PinholeCamera& camera,
                                             const PointFilterOptions& filter,
                                             const std_msgs::Header& header, bool in_world) {
+  auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();
+  std::vector<int> kept;
+  FillPointCloudMsg(keyframe, images, camera, filter, header, in_world, cloud.get(), &kept);
+  return cloud;
+}
+
+void FillPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                       const PinholeCamera& camera, const PointFilterOptions& filter,
+                       const std_msgs::Header& header, bool in_world,
+                       sensor_msgs::PointCloud2* cloud, std::vector<int>* kept) {
   const cv::Mat& idepth = images.idepth;
   const cv::Mat& variance = images.variance;
-  if (variance.size() != idepth.size() || idepth.type() != CV_32FC1 ||
-      variance.type() != CV_32FC1) {
-    throw std::invalid_argument("ToPointCloudMsg: keyframe " + std::to_string(keyframe.id) +
-                                " images of different sizes or not CV_32FC1");
-  }
+  CheckFilterImages(idepth, variance, ("ToPointCloudMsg: keyframe " + std::to_string(keyframe.id)).c_str());
   if (idepth.cols != camera.width || idepth.rows != camera.height) {
     std::ostringstream s;
     s << "keyframe " << keyframe.id << " is " << idepth.cols << "x" << idepth.rows
       << ", camera " << camera.width << "x" << camera.height;
     throw std::invalid_argument(s.str());
   }
+  if (keyframe.image.type() != CV_8UC1 || keyframe.image.size() != idepth.size()) {
+    throw std::invalid_argument("ToPointCloudMsg: keyframe " + std::to_string(keyframe.id) +
+                                " image not CV_8UC1 of the map's size");
+  }
+  const int cols = idepth.cols, rows = idepth.rows;
+  const float* id = idepth.ptr<float>();
+  const float* var = variance.ptr<float>();
   const double mean_depth = keyframe.mean_idepth > 0 ? 1.0 / keyframe.mean_idepth : 0.0;
-  std::vector<int> kept;
-  kept.reserve(static_cast<size_t>(camera.width) * camera.height / 4);
-  for (int y = 0; y < idepth.rows; ++y) {
-    for (int x = 0; x < idepth.cols; ++x) {
-      if (PassesPointFilter(idepth, variance, x, y, mean_depth, filter)) {
-        kept.push_back(y * idepth.cols + x);
+  kept->clear();
+  kept->reserve(static_cast<size_t>(cols) * rows / 4);
+  for (int y = 0; y < rows; ++y) {
+    const float* row = id + static_cast<size_t>(y) * cols;
+    for (int x = 0; x < cols; ++x) {
+      if (!(row[x] > 0)) continue;  // PointPasses' first test, without the call
+      if (PointPasses(id, var, cols, rows, x, y, mean_depth, filter)) {
+        kept->push_back(y * cols + x);
       }
     }
   }
 
-  auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();
+  // x y z intensity variance, float32 each (the layout PointCloud2Modifier
+  // gives these five fields).
+  constexpr int kFields = 5;
+  constexpr uint32_t kPointStep = kFields * sizeof(float);
+  static const char* const kNames[kFields] = {"x", "y", "z", "intensity", "variance"};
   cloud->header = header;
-  sensor_msgs::PointCloud2Modifier modifier(*cloud);
-  modifier.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
-                                sensor_msgs::PointField::FLOAT32, "z", 1,
-                                sensor_msgs::PointField::FLOAT32, "intensity", 1,
-                                sensor_msgs::PointField::FLOAT32, "variance", 1,
-                                sensor_msgs::PointField::FLOAT32);
-  modifier.resize(kept.size());
+  cloud->fields.resize(kFields);
+  for (int f = 0; f < kFields; ++f) {
+    sensor_msgs::PointField& field = cloud->fields[static_cast<size_t>(f)];
+    field.name = kNames[f];
+    field.offset = static_cast<uint32_t>(f * sizeof(float));
+    field.datatype = sensor_msgs::PointField::FLOAT32;
+    field.count = 1;
+  }
   cloud->height = 1;
-  cloud->width = static_cast<uint32_t>(kept.size());
+  cloud->width = static_cast<uint32_t>(kept->size());
+  cloud->is_bigendian = false;
+  cloud->point_step = kPointStep;
+  cloud->row_step = cloud->width * kPointStep;
   cloud->is_dense = true;
+  cloud->data.resize(static_cast<size_t>(cloud->row_step));
 
-  sensor_msgs::PointCloud2Iterator<float> it_x(*cloud, "x");
-  sensor_msgs::PointCloud2Iterator<float> it_y(*cloud, "y");
-  sensor_msgs::PointCloud2Iterator<float> it_z(*cloud, "z");
-  sensor_msgs::PointCloud2Iterator<float> it_i(*cloud, "intensity");
-  sensor_msgs::PointCloud2Iterator<float> it_v(*cloud, "variance");
   const Eigen::Isometry3d T_out_cam =
       in_world ? keyframe.camera_to_world : Eigen::Isometry3d::Identity();
-  for (int idx : kept) {
-    const int x = idx % idepth.cols, y = idx / idepth.cols;
-    const double depth = 1.0 / idepth.at<float>(y, x);
+  uint8_t* out = cloud->data.data();
+  for (int idx : *kept) {
+    const int x = idx % cols, y = idx / cols;
+    const double depth = 1.0 / id[idx];
     const Eigen::Vector3d p_cam((x - camera.cx) / camera.fx * depth,
                                 (y - camera.cy) / camera.fy * depth, depth);
     const Eigen::Vector3d p_out = T_out_cam * p_cam;
-    *it_x = static_cast<float>(p_out.x());
-    *it_y = static_cast<float>(p_out.y());
-    *it_z = static_cast<float>(p_out.z());
-    *it_i = static_cast<float>(keyframe.image.at<uint8_t>(y, x));
-    *it_v = variance.at<float>(y, x);
-    ++it_x, ++it_y, ++it_z, ++it_i, ++it_v;
+    const float point[kFields] = {static_cast<float>(p_out.x()), static_cast<float>(p_out.y()),
+                                  static_cast<float>(p_out.z()),
+                                  static_cast<float>(keyframe.image.at<uint8_t>(y, x)), var[idx]};
+    std::memcpy(out, point, sizeof(point));
+    out += kPointStep;
   }
-  return cloud;
 }
 
 fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
@@ -479,6 +595,21 @@ fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe, const Key
                                              const std::string& world_frame,
                                              const std_msgs::Header& header) {
   auto msg = boost::make_shared<fpga_depth_mapper::Keyframe>();
+  FillKeyframeMsg(keyframe, images, camera, world_frame, header, msg.get());
+  return msg;
+}
+
+void FillKeyframeMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                     const PinholeCamera& camera, const std::string& world_frame,
+                     const std_msgs::Header& header, fpga_depth_mapper::Keyframe* msg) {
+  const cv::Mat& idepth = images.idepth;
+  const cv::Mat& variance = images.variance;
+  const size_t n = static_cast<size_t>(camera.width) * camera.height;
+  if (idepth.total() != n || variance.total() != n || idepth.type() != CV_32FC1 ||
+      variance.type() != CV_32FC1 || !idepth.isContinuous() || !variance.isContinuous()) {
+    throw std::invalid_argument("keyframe " + std::to_string(keyframe.id) +
+                                " maps do not match the camera size");
+  }
   msg->header = header;
   msg->id = static_cast<uint32_t>(keyframe.id);
   msg->finalized = keyframe.finalized;
@@ -490,18 +621,9 @@ fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe, const Key
   msg->cy = static_cast<float>(camera.cy);
   msg->width = static_cast<uint32_t>(camera.width);
   msg->height = static_cast<uint32_t>(camera.height);
-  const cv::Mat& idepth = images.idepth;
-  const cv::Mat& variance = images.variance;
-  const size_t n = static_cast<size_t>(camera.width) * camera.height;
-  if (idepth.total() != n || variance.total() != n || !idepth.isContinuous() ||
-      !variance.isContinuous()) {
-    throw std::invalid_argument("keyframe " + std::to_string(keyframe.id) +
-                                " maps do not match the camera size");
-  }
   msg->inverse_depth.assign(idepth.ptr<float>(), idepth.ptr<float>() + n);
   msg->inverse_depth_variance.assign(variance.ptr<float>(), variance.ptr<float>() + n);
   msg->valid_points = static_cast<uint32_t>(images.valid);
-  return msg;
 }
 
 }  // namespace fdm

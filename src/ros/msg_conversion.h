@@ -7,6 +7,7 @@
 #define FPGA_DEPTH_MAPPER_SRC_ROS_MSG_CONVERSION_H_
 
 #include <string>
+#include <vector>
 
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Transform.h>
@@ -96,6 +97,10 @@ geometry_msgs::TransformStamped ToTransformMsg(const Pose& child_to_parent,
 
 /// 32FC1 image message (deep copy) of a CV_32FC1 matrix.
 sensor_msgs::ImagePtr ToFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header);
+/// The same into `msg`, reusing its data buffer (what cv_bridge's
+/// toImageMsg gives, byte for byte).
+void FillFloatImageMsg(const cv::Mat& image, const std_msgs::Header& header,
+                       sensor_msgs::Image* msg);
 
 /// Camera info of an undistorted pinhole (plumb_bob, D = 0, P = [K | 0]).
 sensor_msgs::CameraInfoPtr ToCameraInfoMsg(const PinholeCamera& camera,
@@ -104,6 +109,10 @@ sensor_msgs::CameraInfoPtr ToCameraInfoMsg(const PinholeCamera& camera,
 /// bgr8 preview of a depth map (CV_32FC1 m): fixed jet scale, red at
 /// min_depth, blue at max_depth (clamped), black where not finite or <= 0.
 cv::Mat DepthToColor(const cv::Mat& depth, double min_depth, double max_depth);
+/// The same preview as a bgr8 image message, written into `msg` in one pass
+/// (reusing its data buffer).
+void FillDepthColorMsg(const cv::Mat& depth, double min_depth, double max_depth,
+                       const std_msgs::Header& header, sensor_msgs::Image* msg);
 
 /// True if the point at (x, y) passes the LSD-SLAM viewer filter.
 /// idepth / variance: CV_32FC1, NaN where invalid; mean_depth in m.
@@ -124,6 +133,13 @@ sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const Keyf
                                             const PointFilterOptions& filter,
                                             const std_msgs::Header& header, bool in_world = true);
 
+/// The same into `cloud`, reusing its data buffer; `kept`: scratch for the
+/// indices of the kept points (reused too).
+void FillPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                       const PinholeCamera& camera, const PointFilterOptions& filter,
+                       const std_msgs::Header& header, bool in_world,
+                       sensor_msgs::PointCloud2* cloud, std::vector<int>* kept);
+
 /// header: stamp of the keyframe image, its optical frame.
 fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,
                                              const PinholeCamera& camera,
@@ -134,6 +150,10 @@ fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe, const Key
                                              const PinholeCamera& camera,
                                              const std::string& world_frame,
                                              const std_msgs::Header& header);
+/// The same into `msg`, reusing its arrays.
+void FillKeyframeMsg(const Keyframe& keyframe, const KeyframeImages& images,
+                     const PinholeCamera& camera, const std::string& world_frame,
+                     const std_msgs::Header& header, fpga_depth_mapper::Keyframe* msg);
 
 }  // namespace fdm
 

@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include <cv_bridge/cv_bridge.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -298,6 +299,167 @@ TEST(KeyframeImages, OnePassEqualsTheSeparateImages) {
   EXPECT_EQ(std::memcmp(a->inverse_depth.data(), b->inverse_depth.data(),
                         a->inverse_depth.size() * sizeof(float)), 0);
   EXPECT_EQ(a->valid_points, static_cast<uint32_t>(kf.CountValid()));
+}
+
+// The conversions before the node built its messages in place (kept here as
+// the reference): cv_bridge's image message, applyColorMap's preview, the
+// point cloud through PointCloud2Modifier and its iterators.
+cv::Mat ReferenceDepthToColor(const cv::Mat& depth, double min_depth, double max_depth) {
+  cv::Mat level(depth.size(), CV_8UC1);
+  cv::Mat valid(depth.size(), CV_8UC1);
+  const double scale = 255.0 / (max_depth - min_depth);
+  for (int y = 0; y < depth.rows; ++y) {
+    for (int x = 0; x < depth.cols; ++x) {
+      const float d = depth.at<float>(y, x);
+      const bool ok = std::isfinite(d) && d > 0;
+      valid.at<uint8_t>(y, x) = ok ? 255 : 0;
+      const double s = ok ? (max_depth - d) * scale : 0.0;
+      level.at<uint8_t>(y, x) =
+          static_cast<uint8_t>(std::lround(std::min(255.0, std::max(0.0, s))));
+    }
+  }
+  cv::Mat color;
+  cv::applyColorMap(level, color, cv::COLORMAP_JET);
+  cv::Mat out = cv::Mat::zeros(depth.size(), CV_8UC3);
+  color.copyTo(out, valid);
+  return out;
+}
+
+sensor_msgs::PointCloud2 ReferenceCloud(const Keyframe& kf, const KeyframeImages& images,
+                                        const PinholeCamera& camera,
+                                        const PointFilterOptions& filter,
+                                        const std_msgs::Header& header, bool in_world) {
+  const double mean_depth = kf.mean_idepth > 0 ? 1.0 / kf.mean_idepth : 0.0;
+  std::vector<int> kept;
+  for (int y = 0; y < images.idepth.rows; ++y) {
+    for (int x = 0; x < images.idepth.cols; ++x) {
+      if (PassesPointFilter(images.idepth, images.variance, x, y, mean_depth, filter)) {
+        kept.push_back(y * images.idepth.cols + x);
+      }
+    }
+  }
+  sensor_msgs::PointCloud2 cloud;
+  cloud.header = header;
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1,
+                                sensor_msgs::PointField::FLOAT32, "z", 1,
+                                sensor_msgs::PointField::FLOAT32, "intensity", 1,
+                                sensor_msgs::PointField::FLOAT32, "variance", 1,
+                                sensor_msgs::PointField::FLOAT32);
+  modifier.resize(kept.size());
+  cloud.height = 1;
+  cloud.width = static_cast<uint32_t>(kept.size());
+  cloud.is_dense = true;
+  sensor_msgs::PointCloud2Iterator<float> ix(cloud, "x"), iy(cloud, "y"), iz(cloud, "z"),
+      ii(cloud, "intensity"), iv(cloud, "variance");
+  const Eigen::Isometry3d t = in_world ? kf.camera_to_world : Eigen::Isometry3d::Identity();
+  for (int idx : kept) {
+    const int x = idx % images.idepth.cols, y = idx / images.idepth.cols;
+    const double depth = 1.0 / images.idepth.at<float>(y, x);
+    const Eigen::Vector3d p = t * Eigen::Vector3d((x - camera.cx) / camera.fx * depth,
+                                                  (y - camera.cy) / camera.fy * depth, depth);
+    *ix = static_cast<float>(p.x());
+    *iy = static_cast<float>(p.y());
+    *iz = static_cast<float>(p.z());
+    *ii = static_cast<float>(kf.image.at<uint8_t>(y, x));
+    *iv = images.variance.at<float>(y, x);
+    ++ix, ++iy, ++iz, ++ii, ++iv;
+  }
+  return cloud;
+}
+
+// The serialized bytes of a message (NaN compares unequal, its bytes do not).
+template <typename M>
+std::vector<uint8_t> Bytes(const M& msg) {
+  std::vector<uint8_t> bytes(ros::serialization::serializationLength(msg));
+  ros::serialization::OStream stream(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  ros::serialization::serialize(stream, msg);
+  return bytes;
+}
+
+// A keyframe of varied depths and variances, odd values included.
+Keyframe NoisyKeyframe(const PinholeCamera& cam, uint32_t seed) {
+  Keyframe kf = PlaneKeyframe(cam);
+  cv::RNG rng(seed);
+  cv::randu(kf.image, cv::Scalar(0), cv::Scalar(256));
+  const float odd[] = {-0.5f, 0.0f, std::numeric_limits<float>::quiet_NaN(),
+                       std::numeric_limits<float>::infinity(), 1e-30f, 1e30f};
+  // (a huge inverse depth would make the mean depth ~0 and filter every point)
+  const float odd_idepth[] = {-0.5f, 0.0f, std::numeric_limits<float>::quiet_NaN(),
+                              std::numeric_limits<float>::infinity(), 1e-30f, 3.0f};
+  for (size_t i = 0; i < kf.map.size(); ++i) {
+    MapPoint& p = kf.map[i];
+    if (!p.valid()) continue;
+    // A slanted plane with noise; neighbours agree within twice the
+    // variance for some points and not for others.
+    const int x = static_cast<int>(i % static_cast<size_t>(cam.width));
+    p.idepth_smoothed = 0.4f + 0.001f * static_cast<float>(x) + rng.uniform(-1e-4f, 1e-4f);
+    p.idepth_var_smoothed = std::pow(10.0f, rng.uniform(-7.5f, -4.5f));
+    if (i % 37 == 0) p.idepth_smoothed = odd_idepth[(i / 37) % 6];
+    if (i % 41 == 0) p.idepth_var_smoothed = odd[(i / 41) % 6];
+  }
+  kf.mean_idepth = kf.ComputeMeanIdepth();
+  kf.camera_to_world = Pose(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()));
+  kf.camera_to_world.translation() = Eigen::Vector3d(0.3, -1.2, 2.5);
+  return kf;
+}
+
+TEST(InPlaceOutputs, EqualTheReferenceConversions) {
+  PinholeCamera cam;
+  cam.fx = 180;
+  cam.fy = 175;
+  cam.cx = 31.5;
+  cam.cy = 23.5;
+  cam.width = 64;
+  cam.height = 48;
+  std_msgs::Header h;
+  h.frame_id = "world";
+  h.stamp.fromSec(12.5);
+  // One set of reused messages over keyframes of different contents: a
+  // message filled again must not keep anything of its previous contents.
+  sensor_msgs::Image depth_msg, color_msg;
+  sensor_msgs::PointCloud2 cloud;
+  fpga_depth_mapper::Keyframe kf_msg;
+  std::vector<int> kept;
+  KeyframeImages images;
+  int clouds_with_points = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    const Keyframe kf = NoisyKeyframe(cam, seed);
+    kf.PublishedImages(&images);
+    const KeyframeImages fresh = kf.PublishedImages();
+    EXPECT_TRUE(SameBytes(images.depth, fresh.depth));
+    EXPECT_TRUE(SameBytes(images.idepth, fresh.idepth));
+    EXPECT_TRUE(SameBytes(images.variance, fresh.variance));
+    EXPECT_EQ(images.valid, fresh.valid);
+
+    const sensor_msgs::ImagePtr bridge =
+        cv_bridge::CvImage(h, enc::TYPE_32FC1, images.depth).toImageMsg();
+    FillFloatImageMsg(images.depth, h, &depth_msg);
+    EXPECT_EQ(Bytes(depth_msg), Bytes(*bridge));
+
+    for (const auto& scale : {std::make_pair(0.5, 8.0), std::make_pair(0.7, 1.3)}) {
+      const cv::Mat reference = ReferenceDepthToColor(images.depth, scale.first, scale.second);
+      EXPECT_TRUE(SameBytes(DepthToColor(images.depth, scale.first, scale.second), reference));
+      FillDepthColorMsg(images.depth, scale.first, scale.second, h, &color_msg);
+      EXPECT_EQ(Bytes(color_msg), Bytes(*cv_bridge::CvImage(h, enc::BGR8, reference).toImageMsg()));
+    }
+
+    PointFilterOptions filter;
+    if (seed % 3 == 0) filter.min_near_support = 0;
+    if (seed % 2 == 0) filter.max_scaled_depth_var = 1e9;
+    const bool in_world = seed % 2 == 1;
+    FillPointCloudMsg(kf, images, cam, filter, h, in_world, &cloud, &kept);
+    const sensor_msgs::PointCloud2 reference = ReferenceCloud(kf, images, cam, filter, h, in_world);
+    EXPECT_EQ(Bytes(cloud), Bytes(reference)) << "seed " << seed;
+    EXPECT_EQ(Bytes(*ToPointCloudMsg(kf, images, cam, filter, h, in_world)), Bytes(reference));
+    if (reference.width > static_cast<uint32_t>(images.valid) / 4) ++clouds_with_points;
+
+    FillKeyframeMsg(kf, images, cam, "world", h, &kf_msg);
+    EXPECT_EQ(Bytes(kf_msg), Bytes(*ToKeyframeMsg(kf, images, cam, "world", h)));
+    EXPECT_EQ(std::memcmp(kf_msg.inverse_depth.data(), images.idepth.data,
+                          images.idepth.total() * sizeof(float)), 0);
+  }
+  EXPECT_GE(clouds_with_points, 4);  // the comparison saw real clouds
 }
 
 TEST(PoseBuffer, NearestWithinTolerance) {
