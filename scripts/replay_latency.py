@@ -83,8 +83,10 @@ class Listener:
         stamp = msg.header.stamp.to_nsec()
         with self.lock:
             self.stats_wall.setdefault(stamp, (now, bool(msg.mapped), float(msg.latency_ms)))
+            # output_ms: 0 from a node before the publishing thread (none then).
             self.stages.append({"input": msg.input_ms, "pose": msg.pose_ms,
                                 "mapper": msg.frame_ms, "update": msg.update_ms,
+                                "output": getattr(msg, "output_ms", 0.0),
                                 "publish": msg.publish_ms, "mapped": bool(msg.mapped)})
             self.modelled = (msg.modelled_updates, msg.unmodelled_updates,
                              self.modelled[2] + (1 if msg.modelled_hw_ms > 0 else 0))
@@ -125,6 +127,8 @@ def main():
         port = sock.getsockname()[1]
     os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
 
+    with open("/proc/loadavg") as f:
+        load_at_start = " ".join(f.read().split()[:3])
     bag = rosbag.Bag(args.bag)
     bag_images = bag.get_message_count(topic_filters=[IMAGE_TOPIC])
     info = bag.get_type_and_topic_info().topics.get(IMAGE_TOPIC)
@@ -221,25 +225,30 @@ def main():
     else:
         lines.append("| %s | %d | %d | %d | %d | %.1f %% | - | - | - | - |" % (
             label, bag_images, len(images), processed, mapped, 100.0 * mapped / bag_images))
-    # The node's own stage times (~stats: wall time on the mapping thread).
+    # The node's own stage times (~stats, wall time): the mapping thread's
+    # (input, pose, mapper, output: handing the frame's images to the
+    # publishing thread) and the publishing thread's (publish).
     lines += ["", "| run | node stage (ms, wall, ~stats) | input | pose | mapper (frame_ms) "
-              "| of it map update (mapped frames) | publish | sum |",
-              "|---|---|---:|---:|---:|---:|---:|---:|"]
+              "| of it map update (mapped frames) | output | mapping thread sum "
+              "| publish (publishing thread) |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     if stages:
         def col(name, rows):
             v = [r[name] for r in rows]
             return (sum(v) / len(v), percentile(v, 0.99)) if v else (float("nan"), float("nan"))
         mapped_rows = [r for r in stages if r["mapped"]]
-        sums = [r["input"] + r["pose"] + r["mapper"] + r["publish"] for r in stages]
+        sums = [r["input"] + r["pose"] + r["mapper"] + r["output"] for r in stages]
         for k, label_k in ((0, "mean"), (1, "p99")):
-            lines.append("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |" % (
+            lines.append("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |" % (
                 label, label_k, col("input", stages)[k], col("pose", stages)[k],
                 col("mapper", stages)[k], col("update", mapped_rows)[k],
-                col("publish", stages)[k],
-                (sum(sums) / len(sums)) if k == 0 else percentile(sums, 0.99)))
+                col("output", stages)[k],
+                (sum(sums) / len(sums)) if k == 0 else percentile(sums, 0.99),
+                col("publish", stages)[k]))
     text = "\n".join(lines) + "\n\nCycle simulation (off the mapping thread): %d updates simulated, " \
         "%d skipped; %d of the %d MappingStats carry a modelled time.\n" % (
             modelled[0], modelled[1], modelled[2], len(stages))
+    text += "\nLoad average at the start of this replay: %s.\n" % load_at_start
     text += "\nOutputs received: " + ", ".join(
         "%s %d" % (t, n) for t, n in sorted(outputs.items())) + "\n"
     print(text)
