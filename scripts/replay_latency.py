@@ -19,9 +19,15 @@ workspace (devel/setup.bash) for the fpga_depth_mapper messages.
 
 usage: replay_latency.py --bag BAG [--threads 2] [--rate 1.0]
                          [--param NAME=VALUE ...] [--launch-prefix CMD]
-                         [--label TEXT] [--markdown FILE]
+                         [--label TEXT] [--markdown FILE] [--digest FILE]
+
+--digest FILE writes one line per received output message: topic, header
+stamp (ns) and the MD5 of its serialized bytes after the header's seq (the
+publisher's counter): two builds' outputs for the same frames compare with
+`join` on the first two columns.
 """
 import argparse
+import hashlib
 import math
 import os
 import signal
@@ -65,6 +71,7 @@ class Listener:
         self.modelled = (0, 0, 0)  # last (modelled_updates, unmodelled_updates, frames with a figure)
         self.output_counts = {}
         self.subscribers = []
+        self.digests = None     # [(topic, stamp ns, md5)] with --digest
 
     def on_image(self, msg):
         now = time.monotonic()
@@ -76,16 +83,23 @@ class Listener:
         stamp = msg.header.stamp.to_nsec()
         with self.lock:
             self.stats_wall.setdefault(stamp, (now, bool(msg.mapped), float(msg.latency_ms)))
+            # output_ms: 0 from a node before the publishing thread (none then).
             self.stages.append({"input": msg.input_ms, "pose": msg.pose_ms,
                                 "mapper": msg.frame_ms, "update": msg.update_ms,
+                                "output": getattr(msg, "output_ms", 0.0),
                                 "publish": msg.publish_ms, "mapped": bool(msg.mapped)})
             self.modelled = (msg.modelled_updates, msg.unmodelled_updates,
                              self.modelled[2] + (1 if msg.modelled_hw_ms > 0 else 0))
 
     def on_output(self, topic):
-        def callback(_msg):
+        def callback(msg):
+            digest = None
+            if self.digests is not None and len(msg._buff) >= 12:
+                digest = (topic, header_stamp(msg._buff), hashlib.md5(msg._buff[4:]).hexdigest())
             with self.lock:
                 self.output_counts[topic] = self.output_counts.get(topic, 0) + 1
+                if digest:
+                    self.digests.append(digest)
         return callback
 
 
@@ -103,6 +117,8 @@ def main():
                          "'perf record -g -o FILE' to profile the node on the replay")
     ap.add_argument("--label", default="")
     ap.add_argument("--markdown", default="")
+    ap.add_argument("--digest", default="",
+                    help="file for the MD5 of every output message (topic, stamp, md5)")
     args = ap.parse_args()
 
     # A master of our own on a free port: never another session's roscore.
@@ -111,6 +127,8 @@ def main():
         port = sock.getsockname()[1]
     os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
 
+    with open("/proc/loadavg") as f:
+        load_at_start = " ".join(f.read().split()[:3])
     bag = rosbag.Bag(args.bag)
     bag_images = bag.get_message_count(topic_filters=[IMAGE_TOPIC])
     info = bag.get_type_and_topic_info().topics.get(IMAGE_TOPIC)
@@ -142,6 +160,8 @@ def main():
     log = open(os.path.join(tempfile.gettempdir(), "replay_latency_roslaunch.log"), "w")
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     listener = Listener()
+    if args.digest:
+        listener.digests = []
     try:
         deadline = time.monotonic() + 30
         while not rosgraph.is_master_online():
@@ -205,31 +225,40 @@ def main():
     else:
         lines.append("| %s | %d | %d | %d | %d | %.1f %% | - | - | - | - |" % (
             label, bag_images, len(images), processed, mapped, 100.0 * mapped / bag_images))
-    # The node's own stage times (~stats: wall time on the mapping thread).
+    # The node's own stage times (~stats, wall time): the mapping thread's
+    # (input, pose, mapper, output: handing the frame's images to the
+    # publishing thread) and the publishing thread's (publish).
     lines += ["", "| run | node stage (ms, wall, ~stats) | input | pose | mapper (frame_ms) "
-              "| of it map update (mapped frames) | publish | sum |",
-              "|---|---|---:|---:|---:|---:|---:|---:|"]
+              "| of it map update (mapped frames) | output | mapping thread sum "
+              "| publish (publishing thread) |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     if stages:
         def col(name, rows):
             v = [r[name] for r in rows]
             return (sum(v) / len(v), percentile(v, 0.99)) if v else (float("nan"), float("nan"))
         mapped_rows = [r for r in stages if r["mapped"]]
-        sums = [r["input"] + r["pose"] + r["mapper"] + r["publish"] for r in stages]
+        sums = [r["input"] + r["pose"] + r["mapper"] + r["output"] for r in stages]
         for k, label_k in ((0, "mean"), (1, "p99")):
-            lines.append("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |" % (
+            lines.append("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |" % (
                 label, label_k, col("input", stages)[k], col("pose", stages)[k],
                 col("mapper", stages)[k], col("update", mapped_rows)[k],
-                col("publish", stages)[k],
-                (sum(sums) / len(sums)) if k == 0 else percentile(sums, 0.99)))
+                col("output", stages)[k],
+                (sum(sums) / len(sums)) if k == 0 else percentile(sums, 0.99),
+                col("publish", stages)[k]))
     text = "\n".join(lines) + "\n\nCycle simulation (off the mapping thread): %d updates simulated, " \
         "%d skipped; %d of the %d MappingStats carry a modelled time.\n" % (
             modelled[0], modelled[1], modelled[2], len(stages))
+    text += "\nLoad average at the start of this replay: %s.\n" % load_at_start
     text += "\nOutputs received: " + ", ".join(
         "%s %d" % (t, n) for t, n in sorted(outputs.items())) + "\n"
     print(text)
     if args.markdown:
         with open(args.markdown, "w") as f:
             f.write(text)
+    if args.digest:
+        with open(args.digest, "w") as f:
+            for topic, stamp, md5 in listener.digests:  # arrival order
+                f.write("%s %d %s\n" % (topic, stamp, md5))
     if not stats:
         sys.exit("replay_latency: no MappingStats received (roslaunch log: %s)" % log.name)
 
