@@ -26,7 +26,10 @@ namespace fdm {
 namespace {
 
 constexpr double kWarnPeriod = 2.0;  // s between repeats of one kind of warning
-constexpr uint32_t kInputQueue = 5;  // synchronizer queues (the mapping queue is one)
+constexpr uint32_t kInputQueue = 5;  // subscriber queues (the mapping queue is one)
+// Images waiting for their camera_info, and camera_infos kept for pairing
+// (StampPairing; the wait is also bounded by ~camera_info_timeout).
+constexpr size_t kPairingImages = 32, kPairingInfos = 64;
 
 }  // namespace
 
@@ -159,28 +162,22 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   publisher_ = std::thread([this] { PublishLoop(); });
   worker_ = std::thread([this] { WorkerLoop(); });
 
-  // Image + camera_info, paired by stamp.
+  // Image + camera_info, paired by stamp (StampPairing: the camera_info of
+  // the image's stamp, else the latest one stamped before it).
+  const int64_t pairing_window = static_cast<int64_t>(options_.camera_info_timeout * 1e9);
+  pairing_ = std::make_unique<Pairing>(kPairingImages, kPairingInfos, pairing_window,
+                                       pairing_window);
   std::string image_topic = nh_.resolveName(ros_node::kImageTopic);
   info_sub_.subscribe(nh_, "camera_info", kInputQueue);
   if (options_.image_input == ImageInput::kRaw) {
     image_sub_.subscribe(it_, ros_node::kImageTopic, kInputQueue);
-    sync_ = std::make_unique<
-        message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>(
-        image_sub_, info_sub_, kInputQueue);
-    sync_->registerCallback(&Mapping::OnImage, this);
-    image_sub_.registerCallback(
-        [this](const sensor_msgs::ImageConstPtr& image) { OnRawImage(image->header); });
+    image_sub_.registerCallback(&Mapping::OnImage, this);
   } else {
     image_topic += ros_node::kCompressedSuffix;
     compressed_sub_.subscribe(nh_, image_topic, kInputQueue);
-    compressed_sync_ = std::make_unique<
-        message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>(
-        compressed_sub_, info_sub_, kInputQueue);
-    compressed_sync_->registerCallback(&Mapping::OnCompressedImage, this);
-    compressed_sub_.registerCallback(
-        [this](const sensor_msgs::CompressedImageConstPtr& image) { OnRawImage(image->header); });
+    compressed_sub_.registerCallback(&Mapping::OnCompressedImage, this);
   }
-  info_sub_.registerCallback(&Mapping::OnRawInfo, this);
+  info_sub_.registerCallback(&Mapping::OnInfo, this);
 
   NODELET_INFO("mapping: backend %s%s%s%s, pose mode %s, poses from %s, world frame \"%s\"; "
                "image %s (%s), camera_info %s",
@@ -192,8 +189,6 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
 }
 
 Mapping::~Mapping() {
-  sync_.reset();
-  compressed_sync_.reset();
   image_sub_.unsubscribe();
   compressed_sub_.unsubscribe();
   info_sub_.unsubscribe();
@@ -277,37 +272,63 @@ void Mapping::CheckCameraInfo() {
     const double ahead = last_raw_info_stamp_ - last_raw_image_stamp_;
     NODELET_WARN_THROTTLE(kWarnPeriod,
                           "camera_info stamps do not match the image stamps: the last camera_info "
-                          "(%.6f) is stamped %.6f s %s the last image (%.6f); frames are paired "
-                          "by equal stamps (message_filters' exact-time synchronizer), nothing is "
-                          "mapped: stamp camera_info with its image's header stamp",
+                          "(%.6f) is stamped %.6f s %s the last image (%.6f); each image is "
+                          "mapped with the latest camera_info stamped before it (within %.1f s, "
+                          "~camera_info_timeout): stamp camera_info with its image's header stamp",
                           last_raw_info_stamp_, std::abs(ahead), ahead >= 0 ? "ahead of" : "behind",
-                          last_raw_image_stamp_);
+                          last_raw_image_stamp_, options_.camera_info_timeout);
   }
 }
 
-void Mapping::OnImage(const sensor_msgs::ImageConstPtr& image,
-                      const sensor_msgs::CameraInfoConstPtr& info) {
-  auto input = std::make_unique<Input>();
+void Mapping::OnImage(const sensor_msgs::ImageConstPtr& image) {
+  OnRawImage(image->header);
+  auto input = std::make_shared<Input>();
   input->header = image->header;
   input->image = image;
-  input->info = info;
-  Enqueue(std::move(input));
+  AddImage(std::move(input));
 }
 
-void Mapping::OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
-                                const sensor_msgs::CameraInfoConstPtr& info) {
-  auto input = std::make_unique<Input>();
+void Mapping::OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image) {
+  OnRawImage(image->header);
+  auto input = std::make_shared<Input>();
   input->header = image->header;
   input->compressed = image;
-  input->info = info;
-  Enqueue(std::move(input));
+  AddImage(std::move(input));
+}
+
+void Mapping::AddImage(std::shared_ptr<Input> input) {
+  std::vector<Pairing::Pair> pairs;
+  {
+    std::lock_guard<std::mutex> lock(pairing_mutex_);
+    const int64_t stamp = static_cast<int64_t>(input->header.stamp.toNSec());
+    pairs = pairing_->AddImage(stamp, std::move(input));
+  }
+  Deliver(std::move(pairs));
+}
+
+void Mapping::OnInfo(const sensor_msgs::CameraInfoConstPtr& info) {
+  OnRawInfo(info);
+  std::vector<Pairing::Pair> pairs;
+  {
+    std::lock_guard<std::mutex> lock(pairing_mutex_);
+    pairs = pairing_->AddInfo(static_cast<int64_t>(info->header.stamp.toNSec()), info);
+  }
+  Deliver(std::move(pairs));
+}
+
+void Mapping::Deliver(std::vector<Pairing::Pair> pairs) {
+  for (Pairing::Pair& pair : pairs) {
+    auto input = std::make_unique<Input>(*pair.image);
+    input->info = pair.info;
+    if (pair.exact) {
+      std::lock_guard<std::mutex> lock(watch_mutex_);
+      last_paired_ = ros::WallTime::now();
+    }
+    Enqueue(std::move(input));
+  }
 }
 
 void Mapping::Enqueue(std::unique_ptr<Input> input) {
-  {
-    std::lock_guard<std::mutex> lock(watch_mutex_);
-    last_paired_ = ros::WallTime::now();
-  }
   try {
     input->received = ros::WallTime::now();
     ++received_;

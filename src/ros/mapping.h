@@ -26,7 +26,6 @@
 #include <image_transport/image_transport.h>
 #include <image_transport/subscriber_filter.h>
 #include <message_filters/subscriber.h>
-#include <message_filters/time_synchronizer.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -48,6 +47,7 @@
 #include "msg_conversion.h"
 #include "node_options.h"
 #include "pose_buffer.h"
+#include "stamp_pairing.h"
 
 #ifdef FDM_HAVE_DYNAMIC_RECONFIGURE
 #include <dynamic_reconfigure/server.h>
@@ -92,12 +92,16 @@ class Mapping {
   // For the NODELET_* logging macros.
   const std::string& getName() const { return name_; }
 
-  void OnImage(const sensor_msgs::ImageConstPtr& image,
-               const sensor_msgs::CameraInfoConstPtr& info);
-  void OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image,
-                         const sensor_msgs::CameraInfoConstPtr& info);
+  // Every image and camera_info as it arrives: paired by stamp (pairing_),
+  // the pairs go to Enqueue.
+  void OnImage(const sensor_msgs::ImageConstPtr& image);
+  void OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image);
+  void OnInfo(const sensor_msgs::CameraInfoConstPtr& info);
+  using Pairing = ros_node::StampPairing<std::shared_ptr<Input>, sensor_msgs::CameraInfoConstPtr>;
+  void AddImage(std::shared_ptr<Input> input);
+  void Deliver(std::vector<Pairing::Pair> pairs);
   void Enqueue(std::unique_ptr<Input> input);
-  // Every image and camera_info as it arrives (before pairing by stamp).
+  // The camera_info watch's view of every image and camera_info.
   void OnRawImage(const std_msgs::Header& header);
   void OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info);
   // Warns when images arrive without a camera_info of the same stamp.
@@ -169,11 +173,10 @@ class Mapping {
   image_transport::SubscriberFilter image_sub_;
   message_filters::Subscriber<sensor_msgs::CompressedImage> compressed_sub_;
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
-  std::unique_ptr<message_filters::TimeSynchronizer<sensor_msgs::Image, sensor_msgs::CameraInfo>>
-      sync_;
-  std::unique_ptr<
-      message_filters::TimeSynchronizer<sensor_msgs::CompressedImage, sensor_msgs::CameraInfo>>
-      compressed_sync_;
+  // Images with their camera_info by stamp (the latest camera_info stamped
+  // before an image when none has its stamp: StampPairing).
+  std::mutex pairing_mutex_;
+  std::unique_ptr<Pairing> pairing_;
   ros::Subscriber pose_sub_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -232,7 +235,7 @@ class Mapping {
       archive_on_disk_{0};
   // camera_info watch (OnRawImage / OnRawInfo / OnImage, read by the timer).
   std::mutex watch_mutex_;
-  ros::WallTime last_raw_image_, last_raw_info_, last_paired_;
+  ros::WallTime last_raw_image_, last_raw_info_, last_paired_;  // last_paired_: an exact pair
   double last_raw_image_stamp_ = 0, last_raw_info_stamp_ = 0;
   std::string last_image_frame_;  // the camera frame of the latest image
   uint64_t raw_images_ = 0, raw_infos_ = 0;

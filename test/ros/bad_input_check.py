@@ -206,28 +206,26 @@ class BadInputTest(unittest.TestCase):
 
         # No camera_info, then camera_info with other stamps, behind and ahead
         # of the images: a warning each, naming the offset and the way out.
-        for what, kwargs, text in (
-                ("a missing camera_info", {"send_info": False}, "no camera_info"),
-                ("camera_info stamped behind", {"info_shift": -0.37}, "0.370000 s behind")):
+        # Mis-stamped camera_info still maps every frame (with the latest
+        # camera_info stamped before the image); camera_info stamped ahead
+        # used to stall message_filters' exact-time synchronizer (it kept the
+        # future camera_infos and evicted every current image until the
+        # images passed those stamps) and with it the mapping, for good.
+        for what, kwargs, text, maps in (
+                ("a missing camera_info", {"send_info": False}, "no camera_info", False),
+                ("camera_info stamped behind", {"info_shift": -0.37}, "0.370000 s behind", True),
+                ("camera_info stamped ahead", {"info_shift": 0.37},
+                 "0.370000 s ahead of the last image", True)):
             since = time.time()
             for _ in range(14):  # 3.5 s, beyond ~camera_info_timeout (2 s)
                 self.publish(self.next, **kwargs)
                 self.next += 1
             for node in NODES:
                 self.expect_warning(since, node, text, what)
+                if maps:
+                    self.assertGreaterEqual(self.rec.depth_since(since, node), 8,
+                                            "%s: frames with %s were not mapped" % (node, what))
             self.expect_resumes(since, what)
-
-        # camera_info stamped ahead of the images: named in the warning. (Last,
-        # and no resume expected: the exact-time synchronizer keeps the future
-        # camera_infos as its newest tuples and evicts every current one until
-        # the images pass those stamps.)
-        since = time.time()
-        for _ in range(14):
-            self.publish(self.next, info_shift=0.37)
-            self.next += 1
-        for node in NODES:
-            self.expect_warning(since, node, "0.370000 s ahead of the last image",
-                                "camera_info stamped ahead")
 
         # Both nodes are still alive and mapping.
         for node in NODES:
