@@ -258,8 +258,8 @@ constexpr Bfp BfpInf(bool negative) {
 }
 constexpr bool BfpIsInf(const Bfp& a) { return !a.nan && a.e == kBfpInfExponent && a.m != 0; }
 
-/// Bit length of v > 0 (a priority encoder).
-constexpr int BitLength64(uint64_t v) {
+/// Bit length of v (0 for 0): a priority encoder, the form synthesis sees.
+constexpr int BitLength64Serial(uint64_t v) {
   int n = 0;
   for (int b = 63; b >= 0; --b) {
     if ((v >> b) & 1u) {
@@ -268,6 +268,18 @@ constexpr int BitLength64(uint64_t v) {
     }
   }
   return n;
+}
+
+/// Bit length of v (0 for 0). In the g++ / clang emulation a count of
+/// leading zeros (one instruction on x86-64, ARMv7 and AArch64) gives the
+/// same number as the serial priority encoder (tested for every length);
+/// every Bfp result is normalized through it.
+constexpr int BitLength64(uint64_t v) {
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+  return v == 0 ? 0 : 64 - __builtin_clzll(static_cast<unsigned long long>(v));
+#else
+  return BitLength64Serial(v);
+#endif
 }
 
 /// v * 2^e normalized to the mantissa width, rounded to nearest (ties away

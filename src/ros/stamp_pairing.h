@@ -8,8 +8,12 @@
 // camera_info stamped before it, within max_offset; "none does" is known
 // once a camera_info stamped after the image arrives after it (camera_info
 // comes in stamp order; one that was there before the image, e.g. from a
-// stream stamped ahead, proves nothing about the image's own). So camera_info stamped ahead of or behind the images
-// still maps every frame, with the offset reported (Pair::exact false), and
+// stream stamped ahead, proves nothing about the image's own). Once a pair
+// was inexact, the stream is taken as mis-stamped: each image pairs at once
+// with the latest camera_info stamped before it, without that wait (which
+// would delay every frame by the offset), until a camera_info with an
+// image's stamp arrives again. So camera_info stamped ahead of or behind the
+// images still maps every frame, with the offset reported (Pair::exact false), and
 // a message_filters exact-time synchronizer's stall is gone: it kept the
 // future camera_infos as its newest tuples and evicted every current image
 // until the images passed those stamps.
@@ -51,6 +55,8 @@ class StampPairing {
   std::vector<Pair> AddImage(int64_t stamp, ImageT image) {
     if (JumpedBack(stamp)) Clear();
     images_.push_back({stamp, std::move(image), false});
+    recent_images_.push_back(stamp);
+    if (recent_images_.size() > kRecentImages) recent_images_.pop_front();
     // Bounded wait: by depth and by stamp span.
     while (images_.size() > max_images_ ||
            (!images_.empty() && stamp - images_.front().stamp > max_wait_)) {
@@ -72,12 +78,17 @@ class StampPairing {
     }
     while (infos_.size() > max_infos_) infos_.pop_front();
     for (Stamped& s : images_) s.later_info |= stamp > s.stamp;
+    for (const int64_t t : recent_images_) {
+      if (t == stamp) mismatched_ = false;  // the stamps match again
+    }
     return Resolve();
   }
 
   void Clear() {
     images_.clear();
     infos_.clear();
+    recent_images_.clear();
+    mismatched_ = false;
   }
   uint64_t dropped() const { return dropped_; }
   size_t waiting() const { return images_.size(); }
@@ -112,7 +123,7 @@ class StampPairing {
         before = &s;
       }
       const bool exact = before != nullptr && before->stamp == t;
-      if (!exact && !it->later_info) {
+      if (!exact && !it->later_info && !(mismatched_ && before != nullptr)) {
         ++it;  // its own camera_info may still come
         continue;
       }
@@ -123,6 +134,7 @@ class StampPairing {
         p.image_stamp = t;
         p.info_stamp = before->stamp;
         p.exact = exact;
+        mismatched_ = !exact;
         out.push_back(std::move(p));
       } else {
         ++dropped_;  // no camera_info near enough before it
@@ -132,10 +144,13 @@ class StampPairing {
     return out;
   }
 
+  static constexpr size_t kRecentImages = 8;
   size_t max_images_, max_infos_;
   int64_t max_wait_, max_offset_;
   std::deque<Stamped> images_;
   std::deque<StampedInfo> infos_;  // ascending stamps
+  std::deque<int64_t> recent_images_;  // the last image stamps seen
+  bool mismatched_ = false;            // the last pair was not exact
   uint64_t dropped_ = 0;
 };
 

@@ -17,6 +17,27 @@
 namespace fdm {
 namespace {
 
+// The emulation's count-leading-zeros bit length equals the serial priority
+// encoder that synthesis builds: 0, every power of two, its neighbours, and
+// random words of every length.
+TEST(FixedPoint, BitLengthEqualsTheSerialPriorityEncoder) {
+  EXPECT_EQ(fx::BitLength64(0), 0);
+  EXPECT_EQ(fx::BitLength64Serial(0), 0);
+  static_assert(fx::BitLength64(1) == 1 && fx::BitLength64(~uint64_t{0}) == 64, "constexpr");
+  for (int b = 0; b < 64; ++b) {
+    const uint64_t p = uint64_t{1} << b;
+    for (const uint64_t v : {p, p - 1, p + 1, p | (p >> 1)}) {
+      EXPECT_EQ(fx::BitLength64(v), fx::BitLength64Serial(v)) << v;
+    }
+    EXPECT_EQ(fx::BitLength64(p), b + 1);
+  }
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 100000; ++i) {
+    const uint64_t v = rng() >> (i % 64);
+    ASSERT_EQ(fx::BitLength64(v), fx::BitLength64Serial(v)) << v;
+  }
+}
+
 TEST(FixedPoint, ShiftRightRoundsToNearestTiesAwayFromZero) {
   EXPECT_EQ(fx::ShiftRightRound(5, 1), 3);    // 2.5 -> 3
   EXPECT_EQ(fx::ShiftRightRound(-5, 1), -3);  // -2.5 -> -3

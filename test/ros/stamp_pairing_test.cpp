@@ -69,26 +69,46 @@ TEST(StampPairing, CameraInfoAheadPairsWithTheLatestNotAhead) {
     EXPECT_LT(x.info_stamp, x.image_stamp);
     EXPECT_LT(x.image_stamp - x.info_stamp, kPeriod + 1);  // the latest one before it
   }
-  // Stamps fixed: exact pairs at once.
+  // Stamps fixed: exact pairs again. The first image, still taken as
+  // mis-stamped, pairs at once with the latest camera_info before it; its
+  // own camera_info ends that, and every later image waits for its own.
   const auto fixed = Stream(&p, 60, 10, 0);
   ASSERT_EQ(fixed.size(), 10u);
-  for (const auto& x : fixed) EXPECT_TRUE(x.exact);
+  EXPECT_FALSE(fixed[0].exact);
+  for (size_t i = 1; i < fixed.size(); ++i) EXPECT_TRUE(fixed[i].exact) << i;
+  EXPECT_EQ(p.waiting(), 0u);
 }
 
-TEST(StampPairing, CameraInfoBehindPairsOnceANewerOneArrives) {
+TEST(StampPairing, CameraInfoBehindPairsOnceANewerOneArrivesThenAtOnce) {
   Pairing p = Make();
   const int64_t shift = -370 * kMs;
-  const auto pairs = Stream(&p, 0, 60, shift);
-  // An image waits until a camera_info stamped after it proves that its own
-  // will not come: the last ones are still waiting.
-  const size_t waiting = p.waiting();
-  EXPECT_EQ(pairs.size() + waiting, 60u);
-  EXPECT_GE(waiting, static_cast<size_t>(370 * kMs / kPeriod) - 1);
-  for (const auto& x : pairs) {
-    EXPECT_FALSE(x.exact);
-    EXPECT_LE(x.info_stamp, x.image_stamp);
-    EXPECT_LT(x.image_stamp - x.info_stamp, kPeriod + 1);
+  std::vector<size_t> delivered;  // pairs delivered after each frame
+  std::vector<Pairing::Pair> pairs;
+  for (int i = 0; i < 60; ++i) {
+    auto got = Stream(&p, i, 1, shift);
+    delivered.push_back(got.size());
+    pairs.insert(pairs.end(), got.begin(), got.end());
   }
+  // The first images wait until a camera_info stamped after them proves
+  // that their own will not come (the offset, 12 frames); from the first
+  // inexact pair on, each image pairs as it arrives: nothing waits, none
+  // is lost, and the frames are not delayed by the offset.
+  const int proof = static_cast<int>(370 * kMs / kPeriod) + 1;
+  for (int i = 0; i < proof - 1; ++i) EXPECT_EQ(delivered[i], 0u) << i;
+  for (int i = proof + 1; i < 60; ++i) EXPECT_EQ(delivered[i], 1u) << i;
+  EXPECT_EQ(pairs.size(), 60u);
+  EXPECT_EQ(p.waiting(), 0u);
+  EXPECT_EQ(p.dropped(), 0u);
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    EXPECT_EQ(pairs[i].image, "image" + std::to_string(i));  // in order
+    EXPECT_FALSE(pairs[i].exact);
+    EXPECT_LE(pairs[i].info_stamp, pairs[i].image_stamp);
+    EXPECT_LE(pairs[i].image_stamp - pairs[i].info_stamp, 370 * kMs + kPeriod);
+  }
+  // Stamps fixed: exact pairs again after at most one.
+  const auto fixed = Stream(&p, 60, 10, 0);
+  ASSERT_EQ(fixed.size(), 10u);
+  for (size_t i = 1; i < fixed.size(); ++i) EXPECT_TRUE(fixed[i].exact) << i;
 }
 
 TEST(StampPairing, NoCameraInfoDropsImagesBoundedAndPairsNothing) {
