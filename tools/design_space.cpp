@@ -213,8 +213,11 @@ std::string FitTable(const DatasetRun& run, int threads) {
   md << "\n";
   const fdm::KernelDescription declared =
       fdm::DescribeKernel(run.width, run.height, run.datapath);
+  // The Zynq-7020 build: every FIFO 32 deep, in distributed RAM
+  // (run_hls.tcl BOUNDARY_DEPTH=32 LOCAL_DEPTH=32 FIFO_STORAGE=lutram).
   fdm::KernelDescription shallow = declared;
   fdm::SetFifoDepths(32, 32, &shallow);
+  fdm::SetFifoStorage(fdm::FifoStorage::kLutram, &shallow);
   const fdm::KernelDescription* const variants[] = {&shallow, &declared};
   struct Point {
     int n, lanes;
@@ -231,7 +234,8 @@ std::string FitTable(const DatasetRun& run, int threads) {
         rc.scan_pipelines = lanes;
         const std::string depth =
             std::to_string(kernel->fifo("points_epl").depth) + " / " +
-            std::to_string(kernel->fifo("points_checked").depth);
+            std::to_string(kernel->fifo("points_checked").depth) +
+            (kernel->fifo("points_epl").storage == fdm::FifoStorage::kLutram ? " LUTRAM" : "");
         Point pt{n, lanes, depth, fdm::EstimateResources(*kernel, rc), {0, 0, 0}};
         char line[256];
         std::snprintf(line, sizeof line, "| %d | %d | %s | %lld | %lld | %lld |", n, lanes,

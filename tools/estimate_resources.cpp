@@ -72,26 +72,34 @@ int main(int argc, char** argv) {
                   "scan pipelines (Generate Scan Points .. Loop Processing Unit), 1 or 2")
       ->type_name("P")
       ->check(CLI::Range(1, 2));
+  fdm::FifoStorage storage = fdm::FifoStorage::kAuto;
+  fdm::cli::AddParsed(*app, "--fifo-storage", &storage, fdm::ParseFifoStorage,
+                      "where the FIFOs are stored: auto (shift registers if shallow, else BRAM) "
+                      "or lutram (distributed RAM, hw/kernel/stream_depths.h "
+                      "FDM_FIFO_STORAGE_LUTRAM)",
+                      "auto")
+      ->type_name("auto|lutram");
   fdm::cli::AddParsed(*app, "--datapath", &datapath, fdm::ParseDatapath,
                       "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
       ->type_name("float|fixed");
   return fdm::cli::Main(*app, argc, argv, [&] {
     config.pow2_depth = pow2;
-    auto describe = [&](int w, int h, fdm::Datapath d, int local) {
+    auto describe = [&](int w, int h, fdm::Datapath d, int local, fdm::FifoStorage st) {
       fdm::KernelDescription k = fdm::DescribeKernel(w, h, d);
       fdm::SetFifoDepths(0, local, &k);
+      fdm::SetFifoStorage(st, &k);
       return k;
     };
-    const fdm::KernelDescription kernel = describe(width, height, datapath, local_depth);
+    const fdm::KernelDescription kernel = describe(width, height, datapath, local_depth, storage);
     const fdm::ResourceEstimate e = fdm::EstimateResources(kernel, config);
     std::printf(
         "# Resource ESTIMATE (not synthesis): %s datapath, max image %dx%d, N = %d, %d scan "
-        "pipeline(s), boundary FIFOs %s, other FIFOs %s, BRAM depth %s\n\n",
+        "pipeline(s), boundary FIFOs %s, other FIFOs %s, FIFO storage %s, BRAM depth %s\n\n",
         fdm::DatapathName(datapath), width, height, config.slow_ii, config.scan_pipelines,
         config.decoupling_depth > 0 ? std::to_string(config.decoupling_depth).c_str()
                                     : "as declared",
         local_depth > 0 ? std::to_string(local_depth).c_str() : "as declared",
-        config.pow2_depth ? "rounded to 2^k" : "exact");
+        fdm::FifoStorageName(storage), config.pow2_depth ? "rounded to 2^k" : "exact");
     std::printf("| part | BRAM18K | DSP | LUT |\n|---|---:|---:|---:|\n");
     for (const fdm::ResourceLine& l : e.lines) {
       if (l.bram18k == 0 && l.dsp == 0 && l.lut == 0) continue;
@@ -120,19 +128,27 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < fdm::ZynqDevices().size(); ++i) std::printf("---|");
     std::printf("\n");
     const int sizes[][2] = {{320, 240}, {640, 480}, {752, 480}};
-    // Every FIFO 32 deep (shift registers), or the boundary at 256 / 1024
-    // with the others as declared.
-    const int depths[][2] = {{32, 32}, {256, 0}, {1024, 0}};
+    // Every FIFO 32 deep (shift registers, or distributed RAM), or the
+    // boundary at 256 / 1024 with the others as declared.
+    struct Fifos {
+      int boundary, local;
+      fdm::FifoStorage storage;
+    };
+    const Fifos depths[] = {{32, 32, fdm::FifoStorage::kAuto},
+                            {32, 32, fdm::FifoStorage::kLutram},
+                            {256, 0, fdm::FifoStorage::kAuto},
+                            {1024, 0, fdm::FifoStorage::kAuto}};
     for (const auto& s : sizes) {
-      for (const auto& depth : depths) {
+      for (const Fifos& depth : depths) {
         for (int n : {5, 8, 10, 12, 16}) {
           fdm::ResourceConfig c = config;
-          c.decoupling_depth = depth[0];
+          c.decoupling_depth = depth.boundary;
           c.slow_ii = n;
-          const fdm::ResourceEstimate p =
-              fdm::EstimateResources(describe(s[0], s[1], datapath, depth[1]), c);
-          const std::string others = depth[1] > 0 ? std::to_string(depth[1]) : "declared";
-          std::printf("| %dx%d | %d / %s | %d | %lld | %lld | %lld |", s[0], s[1], depth[0],
+          const fdm::ResourceEstimate p = fdm::EstimateResources(
+              describe(s[0], s[1], datapath, depth.local, depth.storage), c);
+          std::string others = depth.local > 0 ? std::to_string(depth.local) : "declared";
+          if (depth.storage == fdm::FifoStorage::kLutram) others += " LUTRAM";
+          std::printf("| %dx%d | %d / %s | %d | %lld | %lld | %lld |", s[0], s[1], depth.boundary,
                       others.c_str(), n,
                       static_cast<long long>(p.total.bram18k), static_cast<long long>(p.total.dsp),
                       static_cast<long long>(p.total.lut));
@@ -147,9 +163,9 @@ int main(int argc, char** argv) {
     // The two datapaths side by side (the units whose arithmetic differs,
     // and the totals), at this configuration.
     const fdm::ResourceEstimate fl = fdm::EstimateResources(
-        describe(width, height, fdm::Datapath::kFloat, local_depth), config);
+        describe(width, height, fdm::Datapath::kFloat, local_depth, storage), config);
     const fdm::ResourceEstimate fx = fdm::EstimateResources(
-        describe(width, height, fdm::Datapath::kFixed, local_depth), config);
+        describe(width, height, fdm::Datapath::kFixed, local_depth, storage), config);
     std::printf("\n## float vs fixed datapath (estimate)\n\n");
     std::printf("| part | float DSP | fixed DSP | float LUT | fixed LUT | float BRAM18K | fixed BRAM18K |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|\n");

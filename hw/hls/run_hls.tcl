@@ -27,7 +27,10 @@
 #               (FDM_DEPTH_BOUNDARY, hw/kernel/stream_depths.h)
 #   LOCAL_DEPTH [64]  depth of the same-rate FIFOs (FDM_DEPTH_LOCAL; with
 #               scan_points set to it too when given); the Zynq-7020 point:
-#               MAX_SIZE=640x480 BOUNDARY_DEPTH=32 LOCAL_DEPTH=32
+#               MAX_SIZE=640x480 BOUNDARY_DEPTH=32 LOCAL_DEPTH=32 FIFO_STORAGE=lutram
+#   FIFO_STORAGE [auto]  auto (HLS picks shift registers or BRAM per FIFO) or
+#               lutram (every FIFO in distributed RAM, FDM_FIFO_STORAGE_LUTRAM,
+#               hw/kernel/stream_depths.h: for builds whose FIFOs are shallow)
 #
 # Not run in this repository's CI: it needs a Vitis HLS installation. The
 # same testbench builds and passes with g++ in `catkin_make run_tests`.
@@ -62,6 +65,12 @@ if {[info exists ::env(BOUNDARY_DEPTH)]} {
 }
 if {[info exists ::env(LOCAL_DEPTH)]} {
   append sizeflags " -DFDM_DEPTH_LOCAL=$::env(LOCAL_DEPTH) -DFDM_DEPTH_SCAN_POINTS=$::env(LOCAL_DEPTH)"
+}
+set fifo_storage [env_or FIFO_STORAGE auto]
+if {$fifo_storage eq "lutram"} {
+  append sizeflags " -DFDM_FIFO_STORAGE_LUTRAM=1"
+} elseif {$fifo_storage ne "auto"} {
+  error "FIFO_STORAGE must be auto or lutram, not '$fifo_storage'"
 }
 append cflags $sizeflags
 append tbflags $sizeflags

@@ -74,6 +74,16 @@
 #ifndef FDM_DEPTH_POINTS_REGULARIZED
 #define FDM_DEPTH_POINTS_REGULARIZED FDM_DEPTH_LOCAL
 #endif
+// FIFO storage of the region's streams: 0 (default) leaves the choice to
+// Vitis HLS (shift registers, SRLC32E, for a shallow FIFO, BRAM for a deep
+// one); 1 binds every stream to distributed RAM (BIND_STORAGE type = fifo
+// impl = lutram, fdm_stream.h): a 7-series SLICEM LUT as RAM32M holds a
+// 32 x 6 simple-dual-port RAM in 4 LUTs (2/3 LUT per bit of a 32-deep FIFO,
+// an SRL 1 LUT per bit), as RAM64M 64 x 3 in 4 LUTs. The Zynq-7020 build
+// (hw/hls/run_hls.tcl FIFO_STORAGE=lutram, every FIFO 32 deep) sets it.
+#ifndef FDM_FIFO_STORAGE_LUTRAM
+#define FDM_FIFO_STORAGE_LUTRAM 0
+#endif
 // clang-format on
 
 namespace fdm {

@@ -57,6 +57,13 @@ struct UnitDescription {
   OperatorCounts ops;
 };
 
+/// Where a FIFO's words are stored (hw/kernel/stream_depths.h
+/// FDM_FIFO_STORAGE_LUTRAM).
+enum class FifoStorage {
+  kAuto,    ///< the HLS default: shift registers (SRL) if shallow, else BRAM
+  kLutram,  ///< BIND_STORAGE impl = lutram: distributed RAM (RAM32M / RAM64M)
+};
+
 struct FifoDescription {
   std::string name;      ///< the hls::stream in map_update_top
   std::string producer;  ///< unit names
@@ -64,6 +71,7 @@ struct FifoDescription {
   int width_bits;  ///< token width (sizeof the token struct * 8)
   int depth;       ///< the STREAM pragma's depth
   bool decoupling;  ///< at the slow/fast-rate boundary (the design space varies these)
+  FifoStorage storage = FifoStorage::kAuto;  ///< the build's binding
 };
 
 /// An on-chip array (BRAM or registers) of one unit.
@@ -110,6 +118,14 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
 /// sample (not the per-update scan_steps). Throws std::invalid_argument for
 /// a negative depth.
 void SetFifoDepths(int boundary, int local, KernelDescription* kernel);
+
+/// The FIFO storage of another build (FDM_FIFO_STORAGE_LUTRAM): every FIFO.
+void SetFifoStorage(FifoStorage storage, KernelDescription* kernel);
+
+/// "auto" or "lutram"; ParseFifoStorage throws std::invalid_argument naming
+/// anything else.
+const char* FifoStorageName(FifoStorage storage);
+FifoStorage ParseFifoStorage(const std::string& name);
 
 /// Pipeline depth in cycles of the fixed datapath's reciprocal (table and
 /// Newton steps) and square root (one stage per root bit): the terms they

@@ -98,6 +98,20 @@ void SetFifoDepths(int boundary, int local, KernelDescription* k) {
 }
 int FixedSqrtCycles() { return kBsqrtCycles; }
 
+void SetFifoStorage(FifoStorage storage, KernelDescription* k) {
+  for (FifoDescription& f : k->fifos) f.storage = storage;
+}
+
+const char* FifoStorageName(FifoStorage storage) {
+  return storage == FifoStorage::kLutram ? "lutram" : "auto";
+}
+
+FifoStorage ParseFifoStorage(const std::string& name) {
+  if (name == "auto") return FifoStorage::kAuto;
+  if (name == "lutram") return FifoStorage::kLutram;
+  throw std::invalid_argument("FIFO storage must be auto or lutram, not '" + name + "'");
+}
+
 KernelDescription DescribeKernel() { return DescribeKernel(kMaxWidth, kMaxHeight); }
 
 KernelDescription DescribeKernel(int max_width, int max_height) {
@@ -295,6 +309,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     // The slow/fast-rate boundary (stream_depths.h): the FIFOs that absorb
     // the variable scan load.
     f.decoupling = name == "points_epl" || name == "points_bypass" || name == "points_scanned";
+    f.storage = FDM_FIFO_STORAGE_LUTRAM ? FifoStorage::kLutram : FifoStorage::kAuto;
     k.fifos.push_back(f);
   }
   // On-chip arrays as the kernel declares them: the frame cache

@@ -33,6 +33,41 @@ TEST(ResourceEstimate, BramAspectRatios) {
   EXPECT_FALSE(FifoInSrl(192, 64));
 }
 
+TEST(ResourceEstimate, FifosInDistributedRam) {
+  // RAM32M: 32 x 6 in 4 LUTs; 5-bit pointer + full / empty: 7.
+  EXPECT_EQ(LutramFifoLut(6, 32), 4 + 7);
+  EXPECT_EQ(LutramFifoLut(192, 32), 4 * 32 + 7);  // a map point: 128 LUT, an SRL 192
+  EXPECT_EQ(LutramFifoLut(7, 2), 4 * 2 + 3);
+  // RAM64M: 64 x 3 in 4 LUTs; 128 deep: two banks and a 1-LUT mux per bit.
+  EXPECT_EQ(LutramFifoLut(3, 64), 4 + 8);
+  EXPECT_EQ(LutramFifoLut(6, 128), 2 * 4 * 2 + 6 + 9);
+  EXPECT_EQ(LutramFifoLut(0, 32), 0);
+  // The binding reaches the estimate: every FIFO in LUTs, none in BRAM,
+  // fewer LUTs than the shift registers of the same 32-deep FIFOs.
+  KernelDescription k = DescribeKernel(640, 480, Datapath::kFixed);
+  SetFifoDepths(32, 32, &k);
+  const ResourceEstimate srl = EstimateResources(k, ResourceConfig{});
+  SetFifoStorage(FifoStorage::kLutram, &k);
+  const ResourceEstimate lutram = EstimateResources(k, ResourceConfig{});
+  int64_t srl_lut = 0;
+  int64_t lutram_lut = 0;
+  for (size_t i = 0; i < srl.lines.size(); ++i) {
+    if (srl.lines[i].name.rfind("FIFO ", 0) != 0) continue;
+    EXPECT_EQ(lutram.lines[i].bram18k, 0) << lutram.lines[i].name;
+    EXPECT_EQ(lutram.lines[i].lut, LutramFifoLut(k.fifo(srl.lines[i].name.substr(5)).width_bits,
+                                                 k.fifo(srl.lines[i].name.substr(5)).depth));
+    srl_lut += srl.lines[i].lut;
+    lutram_lut += lutram.lines[i].lut;
+  }
+  EXPECT_LT(lutram_lut * 10, srl_lut * 7) << lutram_lut << " vs " << srl_lut;
+  EXPECT_EQ(ParseFifoStorage("lutram"), FifoStorage::kLutram);
+  EXPECT_STREQ(FifoStorageName(FifoStorage::kAuto), "auto");
+  EXPECT_THROW(ParseFifoStorage("bram"), std::invalid_argument);
+  // This binary's kernel is the default build: HLS's choice.
+  EXPECT_EQ(DescribeKernel().fifo("points_epl").storage,
+            FDM_FIFO_STORAGE_LUTRAM ? FifoStorage::kLutram : FifoStorage::kAuto);
+}
+
 TEST(ResourceEstimate, SmallHandComputedKernel) {
   KernelDescription k;
   k.max_width = 64;

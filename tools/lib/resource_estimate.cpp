@@ -93,6 +93,16 @@ bool FifoInSrl(int width_bits, int depth) {
   return depth <= 32 || static_cast<int64_t>(width_bits) * depth <= 1024;
 }
 
+int64_t LutramFifoLut(int width_bits, int depth) {
+  if (width_bits <= 0 || depth <= 0) return 0;
+  int pointer_bits = 1;
+  while ((int64_t{1} << pointer_bits) < depth) ++pointer_bits;
+  const int64_t control = pointer_bits + 2;  // the second counter, full / empty
+  if (depth <= 32) return 4 * CeilDiv(width_bits, 6) + control;  // RAM32M: 32 x 6
+  const int64_t banks = CeilDiv(depth, 64);                         // RAM64M: 64 x 3
+  return banks * 4 * CeilDiv(width_bits, 3) + (banks - 1) * width_bits + control;
+}
+
 ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceConfig& c) {
   if (c.slow_ii < 1) throw std::invalid_argument("EstimateResources: slow_ii must be >= 1");
   if (c.decoupling_depth < 0) {
@@ -143,7 +153,9 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     ResourceLine l;
     l.name = "FIFO " + f.name;
     const int depth = (f.decoupling && c.decoupling_depth > 0) ? c.decoupling_depth : f.depth;
-    if (FifoInSrl(f.width_bits, depth)) {
+    if (f.storage == FifoStorage::kLutram) {
+      l.lut = LutramFifoLut(f.width_bits, depth);
+    } else if (FifoInSrl(f.width_bits, depth)) {
       l.lut = static_cast<int64_t>(f.width_bits) * CeilDiv(depth, 32);  // SRLC32E per bit
     } else {
       l.bram18k = Bram18k(f.width_bits, depth, c.pow2_depth);

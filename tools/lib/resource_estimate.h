@@ -69,6 +69,14 @@ int64_t Bram18k(int width_bits, int64_t depth, bool pow2);
 /// at most 32 deep, or at most 1024 bits in all.
 bool FifoInSrl(int width_bits, int depth);
 
+/// LUTs of a FIFO bound to distributed RAM (FifoStorage::kLutram), 7-series
+/// SLICEM primitives (UG474, "Distributed RAM"): up to 32 deep a RAM32M, a
+/// 32 x 6 simple-dual-port RAM in 4 LUTs; deeper, RAM64M (64 x 3 in 4 LUTs)
+/// per 64 words plus one LUT per bit and extra bank for the read mux; and
+/// the second pointer (read and write address counters, where an SRL FIFO
+/// has one) with the full / empty compare.
+int64_t LutramFifoLut(int width_bits, int depth);
+
 ResourceEstimate EstimateResources(const KernelDescription& kernel, const ResourceConfig& config);
 
 }  // namespace fdm
