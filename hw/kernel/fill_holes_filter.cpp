@@ -45,17 +45,22 @@ MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& windo
                                      const QuotientWindow& quotients, float max_grad) {
   const MapPoint& centre = window.p[kFilterRadius][kFilterRadius];
   if (!FillHolesCandidate(p, centre, max_grad)) return centre;
-
-  // Validity sum over the window (LSD-SLAM's validity integral buffer):
-  // integer-truncated counters of valid points.
+  // Validity sum over the window, column by column (ColumnValidity).
   int32_t val = 0;
 Loop_ValiditySum:
-  for (int r = 0; r < kFilterSize; ++r) {
-    for (int c = 0; c < kFilterSize; ++c) {
-      const MapPoint& s = window.p[r][c];
-      if (s.valid()) val += static_cast<int32_t>(s.validity_counter);
-    }
+  for (int c = 0; c < kFilterSize; ++c) {
+    MapPoint column[kFilterSize];
+    for (int r = 0; r < kFilterSize; ++r) column[r] = window.p[r][c];
+    val += ColumnValidity(column);
   }
+  return FillHolesPointWithSums(p, window, quotients, max_grad, val);
+}
+
+MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
+                                const QuotientWindow& quotients, float max_grad,
+                                int32_t val) {
+  const MapPoint& centre = window.p[kFilterRadius][kFilterRadius];
+  if (!FillHolesCandidate(p, centre, max_grad)) return centre;
   const bool create = (centre.blacklisted >= p.min_blacklist && val > p.val_sum_min_for_create) ||
                       val > p.val_sum_min_for_unblacklist;
   if (!create) return centre;
@@ -97,6 +102,10 @@ void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
   WindowShifter<HoleQuotients, QuotientWindow> q;
   float grad_line[kFilterRadius][kMaxWidth];
   float grad_delay[kFilterRadius + 1];
+  // The validity sums of the window's 5 columns (ColumnValidity), shifted
+  // with the window: each point's counter is truncated once per column it
+  // enters, the window's sum is 4 adds.
+  int32_t column_validity[kFilterSize] = {0, 0, 0, 0, 0};
   // clang-format off
   FDM_HLS(ARRAY_PARTITION variable = s.line complete dim = 1)
   FDM_HLS(ARRAY_PARTITION variable = s.window.p complete dim = 0)
@@ -104,6 +113,7 @@ void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
   FDM_HLS(ARRAY_PARTITION variable = q.window.p complete dim = 0)
   FDM_HLS(ARRAY_PARTITION variable = grad_line complete dim = 1)
   FDM_HLS(ARRAY_PARTITION variable = grad_delay complete dim = 0)
+  FDM_HLS(ARRAY_PARTITION variable = column_validity complete dim = 0)
   // clang-format on
 
 Loop_Rows:
@@ -133,6 +143,10 @@ Loop_Rows:
         s.PushOutside(EmptyMapPoint());
         q.PushOutside(HoleQuotients{});
       }
+      MapPoint column[kFilterSize];
+      for (int r = 0; r < kFilterSize; ++r) column[r] = s.window.p[r][kFilterSize - 1];
+      for (int c = 0; c < kFilterSize - 1; ++c) column_validity[c] = column_validity[c + 1];
+      column_validity[kFilterSize - 1] = ColumnValidity(column);
       for (int k = 0; k < kFilterRadius; ++k) grad_delay[k] = grad_delay[k + 1];
       grad_delay[kFilterRadius] = grad_in;
       const int xo = xi - kFilterRadius;
@@ -144,7 +158,9 @@ Loop_Rows:
         out.write(centre);
         continue;
       }
-      out.write(FillHolesPointWithQuotients(p, s.window, q.window, max_grad));
+      int32_t validity_sum = 0;
+      for (int c = 0; c < kFilterSize; ++c) validity_sum += column_validity[c];
+      out.write(FillHolesPointWithSums(p, s.window, q.window, max_grad, validity_sum));
     }
   }
 }

@@ -53,6 +53,27 @@ struct QuotientWindow {
 MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& window,
                                      const QuotientWindow& quotients, float max_grad);
 
+/// A point's share of the window's validity sum (LSD-SLAM's validity
+/// integral buffer): its integer-truncated counter if valid, else 0.
+inline int32_t PointValidity(const MapPoint& s) {
+  return s.valid() ? static_cast<int32_t>(s.validity_counter) : 0;
+}
+
+/// The validity sum of one window column (5 points, top to bottom): the
+/// streaming unit sums each column once as it enters the window and the
+/// window's sum from its 5 column sums (integer adds: the same sum as the
+/// 25 terms in any order).
+inline int32_t ColumnValidity(const MapPoint column[kFilterSize]) {
+  int32_t v = 0;
+  for (int r = 0; r < kFilterSize; ++r) v += PointValidity(column[r]);
+  return v;
+}
+
+/// FillHolesPointWithQuotients with the window's validity sum given.
+MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
+                                const QuotientWindow& quotients, float max_grad,
+                                int32_t validity_sum);
+
 /// True if FillHolesPoint can change the centre at all (it is invalid and has
 /// enough gradient): lets callers skip building the window.
 inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, float max_grad) {

@@ -41,19 +41,55 @@ StereoResult FixedNewDepth(const DerivedParams& d, const ParamBlock& p, const Sc
 void FixedIntegrateDepth(const ParamBlock& p, PointAction action, const StereoResult& stereo,
                          float max_grad, MapPoint* point);
 
-/// The Regularize filter's window (RegularizeWindow) on the fixed
-/// datapath: the compatibility test, the inverse-variance weights (one
-/// reciprocal per neighbour) and the weighted sums in fx::Bfp; the validity
-/// sum is an integer (the counters hold integers).
-template <typename Window>
-inline MapPoint FixedRegularizeWindow(const ParamBlock& p, const Window& window,
-                                      bool remove_occlusions) {
-  const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
-  if (!centre.valid()) return centre;
-  const fx::Bfp diff_fac = fx::BfpFromFloat(p.diff_fac_smoothing);
+/// What the fixed Regularize filter reads of a window point, in fx::Bfp:
+/// converted once as the point enters the unit's 5x5 window register
+/// (RegularizeFilter), not once per use.
+struct FixedRegularizeInput {
+  fx::Bfp idepth;
+  fx::Bfp var;
+  fx::Bfp validity;
+  bool valid;
+};
+inline FixedRegularizeInput FixedRegularizeInputOf(const MapPoint& s) {
+  FixedRegularizeInput in;
+  in.valid = s.valid();
+  in.idepth = fx::BfpFromFloat(s.idepth);
+  in.var = fx::BfpFromFloat(s.idepth_var);
+  in.validity = fx::BfpFromFloat(s.validity_counter);
+  return in;
+}
+
+/// The fixed Regularize filter's per-update constants, converted once per
+/// update: the compatibility factor, the keep threshold and the distance
+/// term dist_fac = (dx^2 + dy^2) * reg_dist_var per squared distance 0..8
+/// (the 5x5 window has 6 distinct ones).
+struct FixedRegularizeConstants {
+  fx::Bfp diff_fac;
+  fx::Bfp val_sum_min;
+  fx::Bfp dist_fac[2 * kFilterRadius * kFilterRadius + 1];
+};
+inline FixedRegularizeConstants MakeFixedRegularizeConstants(const ParamBlock& p) {
+  FixedRegularizeConstants k;
+  k.diff_fac = fx::BfpFromFloat(p.diff_fac_smoothing);
+  k.val_sum_min = fx::BfpFromFloat(p.val_sum_min_for_keep);
   const fx::Bfp dist_var = fx::BfpFromFloat(p.reg_dist_var);
-  const fx::Bfp c_idepth = fx::BfpFromFloat(centre.idepth);
-  const fx::Bfp c_var = fx::BfpFromFloat(centre.idepth_var);
+  for (int d2 = 0; d2 <= 2 * kFilterRadius * kFilterRadius; ++d2) {
+    k.dist_fac[d2] = fx::BfpFromInt(d2) * dist_var;
+  }
+  return k;
+}
+
+/// The fixed Regularize filter for the centre of a window whose points'
+/// inputs are given: `inputs.at(r, c)` is the FixedRegularizeInput of the
+/// point at row r, column c (FixedRegularizeInputOf of it). The
+/// compatibility test, the inverse-variance weights (one reciprocal per
+/// neighbour) and the weighted sums in fx::Bfp.
+template <typename Inputs>
+inline MapPoint FixedRegularizeCentre(const ParamBlock& p, const FixedRegularizeConstants& k,
+                                      const MapPoint& centre, const Inputs& inputs,
+                                      bool remove_occlusions) {
+  if (!centre.valid()) return centre;
+  const FixedRegularizeInput c = inputs.at(kFilterRadius, kFilterRadius);
   fx::Bfp sum = fx::BfpZero();
   fx::Bfp sum_ivar = fx::BfpZero();
   fx::Bfp val_sum = fx::BfpZero();
@@ -63,25 +99,22 @@ Loop_Dx:
   for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
   Loop_Dy:
     for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
-      const MapPoint& s = window.at(dy + kFilterRadius, dx + kFilterRadius);
-      if (!s.valid()) continue;
-      const fx::Bfp s_idepth = fx::BfpFromFloat(s.idepth);
-      const fx::Bfp s_var = fx::BfpFromFloat(s.idepth_var);
-      const fx::Bfp diff = s_idepth - c_idepth;
-      if (diff_fac * diff * diff > s_var + c_var) {
-        if (remove_occlusions && s_idepth > c_idepth) ++num_occluding;
+      const FixedRegularizeInput s = inputs.at(dy + kFilterRadius, dx + kFilterRadius);
+      if (!s.valid) continue;
+      const fx::Bfp diff = s.idepth - c.idepth;
+      if (k.diff_fac * diff * diff > s.var + c.var) {
+        if (remove_occlusions && s.idepth > c.idepth) ++num_occluding;
         continue;
       }
-      val_sum = val_sum + fx::BfpFromFloat(s.validity_counter);
+      val_sum = val_sum + s.validity;
       if (remove_occlusions) ++num_not_occluding;
-      const fx::Bfp dist_fac = fx::BfpFromInt(dx * dx + dy * dy) * dist_var;
-      const fx::Bfp ivar = fx::BfpReciprocal(s_var + dist_fac);
-      sum = sum + s_idepth * ivar;
+      const fx::Bfp ivar = fx::BfpReciprocal(s.var + k.dist_fac[dx * dx + dy * dy]);
+      sum = sum + s.idepth * ivar;
       sum_ivar = sum_ivar + ivar;
     }
   }
   MapPoint out = centre;
-  if (val_sum < fx::BfpFromFloat(p.val_sum_min_for_keep)) {
+  if (val_sum < k.val_sum_min) {
     out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
     out.blacklisted = DecrementBlacklist(out.blacklisted);
     return out;
@@ -95,6 +128,33 @@ Loop_Dx:
   out.idepth_var_smoothed = fx::BfpToFloat(var_smoothed);
   out.flags = static_cast<uint8_t>(out.flags | kPointFlagSmoothed);
   return out;
+}
+
+/// The 5x5 window of FixedRegularizeInput the streaming unit keeps beside
+/// its map-point window: p[dy + 2][dx + 2].
+struct FixedRegularizeInputWindow {
+  FixedRegularizeInput p[kFilterSize][kFilterSize];
+  const FixedRegularizeInput& at(int r, int c) const { return p[r][c]; }
+};
+
+/// A map window's points converted where they are read (host side: the
+/// row form over a map in place, and tests).
+template <typename Window>
+struct FixedRegularizeInputsOf {
+  const Window& window;
+  FixedRegularizeInput at(int r, int c) const { return FixedRegularizeInputOf(window.at(r, c)); }
+};
+
+/// The Regularize filter's window (RegularizeWindow) on the fixed
+/// datapath, every point converted where it is read: the same operations
+/// on the same operands as the streaming unit's, so the same bits.
+template <typename Window>
+inline MapPoint FixedRegularizeWindow(const ParamBlock& p, const Window& window,
+                                      bool remove_occlusions) {
+  const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
+  if (!centre.valid()) return centre;
+  return FixedRegularizeCentre(p, MakeFixedRegularizeConstants(p), centre,
+                               FixedRegularizeInputsOf<Window>{window}, remove_occlusions);
 }
 
 }  // namespace fdm

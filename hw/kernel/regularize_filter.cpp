@@ -9,10 +9,19 @@ void RegularizeFilter(const ParamBlock& p, hls::stream<MapPoint>& in,
                       hls::stream<MapPoint>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
+  const bool fixed = DatapathOf(p) == Datapath::kFixed;
   MapWindowShifter s;  // line buffers + 5x5 shift register (kernel_types.h)
+  // The fixed datapath: the window's points in fx::Bfp (FixedRegularizeInput),
+  // a second 5x5 shift register beside the map points'. Each column is
+  // converted as it enters the window (5 points, 3 fields each, per point
+  // instead of 25 x 3 per window), the per-update constants once.
+  FixedRegularizeInputWindow fixed_window;
+  const FixedRegularizeConstants constants = MakeFixedRegularizeConstants(p);
   // clang-format off
   FDM_HLS(ARRAY_PARTITION variable = s.line complete dim = 1)
   FDM_HLS(ARRAY_PARTITION variable = s.window.p complete dim = 0)
+  FDM_HLS(ARRAY_PARTITION variable = fixed_window.p complete dim = 0)
+  FDM_HLS(ARRAY_PARTITION variable = constants.dist_fac complete dim = 0)
   // clang-format on
 
 Loop_Rows:
@@ -31,6 +40,16 @@ Loop_Rows:
       } else {
         s.PushOutside(EmptyMapPoint());
       }
+      if (fixed) {
+      Loop_ShiftFixedWindow:
+        for (int r = 0; r < kFilterSize; ++r) {
+          for (int c = 0; c < kFilterSize - 1; ++c) {
+            fixed_window.p[r][c] = fixed_window.p[r][c + 1];
+          }
+          fixed_window.p[r][kFilterSize - 1] =
+              FixedRegularizeInputOf(s.window.p[r][kFilterSize - 1]);
+        }
+      }
       const int xo = xi - kFilterRadius;
       const int yo = yi - kFilterRadius;
       if (xo < 0 || yo < 0) continue;
@@ -39,7 +58,8 @@ Loop_Rows:
         out.write(centre);
         continue;
       }
-      out.write(RegularizePoint(p, s.window, false));
+      out.write(fixed ? FixedRegularizeCentre(p, constants, centre, fixed_window, false)
+                      : RegularizePoint(p, s.window, false));
     }
   }
 }

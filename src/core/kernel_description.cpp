@@ -160,13 +160,18 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
       // Create / EKF fuse / fail, validity and blacklist updates.
       {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
-      // 5x5 validity sum and weighted mean of the neighbours; the quotients
-      // once per point (2 fdiv, fill_holes_filter.cpp).
-      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 25, 2, 0)},
+      // 5x5 weighted mean of the neighbours; the quotients once per point
+      // (2 fdiv, fill_holes_filter.cpp); the validity sum from the 5 column
+      // sums (ColumnValidity: the entering column's 5 counters truncated to
+      // integers and summed, 4 adds; the window's sum, 4 adds).
+      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 0, 2 + 5, 0)},
       // 5x5: difference test, inverse-variance weights, weighted sums.
       {"RegularizeFilter", UnitRate::kSlow, 60, Ops(75, 50, 26, 0, 50, 2, 0)},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
+  for (UnitDescription& u : k.units) {
+    if (u.name == "FillHolesFilter") u.ops.iadd = 4 + 4;
+  }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:
     // mul, add, reciprocal, sqrt, compare, edge conversion.
@@ -264,17 +269,23 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // The quotients once per point (1 reciprocal, 1 mul), the two
         // 25-term sums and the mean (1 reciprocal, 1 mul); the window holds
         // the quotients' 17-bit values (floats in the emulation, exact). The
-        // validity sum and its thresholds are the float datapath's.
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 25, 2, 0), 2, 50, 2, 0, 0, 4);
+        // validity sum (column sums) and its thresholds are the float
+        // datapath's.
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 2 + 5, 0), 2, 50, 2, 0, 0, 4);
+        u.ops.iadd = 4 + 4;
         // The quotients as a point enters (conversion, reciprocal, mul), the
         // 25-term adder tree (5 levels), the mean (reciprocal, mul).
         u.latency = FixedLatency(2, 5, 2, 0, 1, 3);
       } else if (u.name == "RegularizeFilter") {
-        // Per neighbour (25): compatibility test (3 add, 2 mul, 1 compare),
-        // occlusion compare, validity sum, weight 1 / (var + dist) (1 add,
-        // 1 reciprocal), the two weighted sums (1 mul, 2 add), 3 fields in;
-        // then the threshold, 1 / sum_ivar and the mean.
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 2, 0, 0), 76, 150, 26, 0, 51, 79);
+        // Per neighbour (25): compatibility test (2 add, 2 mul, 1 compare),
+        // validity sum (1 add), weight 1 / (var + dist) (1 add,
+        // 1 reciprocal; dist = (dx^2 + dy^2) reg_dist_var from the
+        // per-update table), the two weighted sums (1 mul, 2 add); then the
+        // threshold, 1 / sum_ivar and the mean (1 mul, 2 fields out). The
+        // streaming unit runs without remove_occlusions (no occlusion
+        // compares). Its inputs are converted as a column enters the
+        // window: 5 points x 3 fields (FixedRegularizeInputOf).
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 2, 0, 0), 51, 150, 26, 0, 26, 5 * 3 + 2);
         // Per neighbour the weight (add, reciprocal) and product, the
         // 25-term adder tree (5 levels), 1 / sum_ivar and the mean.
         u.latency = FixedLatency(2, 6, 2, 0, 1, 2);
