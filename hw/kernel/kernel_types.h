@@ -20,10 +20,14 @@
 namespace fdm {
 
 /// Keyframe rows/columns within +-kPatchRadius of a point are held for it:
-/// the 5-point pattern reaches 2*gradient_sample_dist*rescale < 2.8 pixels
-/// (rescale < 1.4, gradient_sample_dist <= 1) plus one for bilinear
-/// interpolation, the gradients one.
-constexpr int kPatchRadius = 4;
+/// the 5-point pattern reaches offsets of magnitude 2*gradient_sample_dist*
+/// rescale < 2.8 pixels (rescale < 1.4 is checked before the pattern is
+/// sampled, gradient_sample_dist <= 1), so a bilinear sample's four pixels
+/// lie at integer offsets floor(-2.8) = -3 ... floor(2.8) + 1 = 3; the
+/// gradients need one. Radius 3 (a 7 x 7 patch of 49 bytes in the
+/// CheckedPoint token, 6 keyframe rows in Gradient Check) holds every pixel
+/// the pattern can read; the patch used to be 9 x 9 (81 bytes, 8 rows).
+constexpr int kPatchRadius = 3;
 constexpr int kPatchSize = 2 * kPatchRadius + 1;
 /// Largest gradient_sample_dist the patch supports (validated by the host).
 constexpr float kMaxGradientSampleDist = 1.0f;
