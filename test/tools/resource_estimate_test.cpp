@@ -213,12 +213,38 @@ TEST(ResourceEstimate, FrameCacheAtTheDesignPointsImageSize) {
   const KernelDescription k = DescribeKernel(640, 480);
   ResourceConfig c;
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 38);
-  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "keyframe_rows"), 8);   // 640 x 8: 2K x 9
+  EXPECT_EQ(ArrayBram(EstimateResources(k, c), "keyframe_rows"), 6);   // 6 rows of 640 x 8: 2K x 9
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "regularize_rows"), 4 * 11);  // 192 bits: 1K x 18
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "fill_quotient_rows"), 4 * 4);
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "max_grad_rows"), 2 * 2);
   c.pow2_depth = true;
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 64);
+}
+
+TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN12) {
+  // Issue 12's fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs
+  // N = 12 at 125 MHz (hw/README.md "Fit"); the build: the kernel for
+  // 640x480, every FIFO 32 deep in distributed RAM (run_hls.tcl
+  // MAX_SIZE=640x480 BOUNDARY_DEPTH=32 LOCAL_DEPTH=32 FIFO_STORAGE=lutram
+  // DATAPATH=fixed). Fails if the design grows back.
+  KernelDescription k = DescribeKernel(640, 480, Datapath::kFixed);
+  SetFifoDepths(32, 32, &k);
+  SetFifoStorage(FifoStorage::kLutram, &k);
+  ResourceConfig c;
+  c.slow_ii = 12;
+  const ResourceEstimate e = EstimateResources(k, c);
+  const Device z7020 = ZynqDevices()[1];
+  ASSERT_EQ(z7020.name, "Z-7020");
+  EXPECT_TRUE(e.Fits(z7020)) << "BRAM18K " << e.total.bram18k << ", DSP " << e.total.dsp
+                             << ", LUT " << e.total.lut;
+  // In shift registers the same point does not fit (the LUTs of the FIFOs).
+  SetFifoStorage(FifoStorage::kAuto, &k);
+  EXPECT_FALSE(EstimateResources(k, c).Fits(z7020));
+  // The fixed Regularize filter converts each window column once (5 points,
+  // 3 fields) and its 2 results; the distance terms come from a per-update
+  // table.
+  EXPECT_EQ(k.unit("RegularizeFilter").ops.bconv, 17);
+  EXPECT_EQ(k.unit("RegularizeFilter").ops.bmul, 51);
 }
 
 TEST(ResourceEstimate, TwoScanPipelinesDoubleTheFastUnitsAndTheirFifos) {
