@@ -142,7 +142,12 @@ struct FixedRegularizeInputWindow {
 template <typename Window>
 struct FixedRegularizeInputsOf {
   const Window& window;
-  FixedRegularizeInput at(int r, int c) const { return FixedRegularizeInputOf(window.at(r, c)); }
+  FixedRegularizeInput at(int r, int c) const {
+    const MapPoint& s = window.at(r, c);
+    // An invalid point's fields are never read: not converted.
+    if (!s.valid()) return FixedRegularizeInput{fx::BfpZero(), fx::BfpZero(), fx::BfpZero(), false};
+    return FixedRegularizeInputOf(s);
+  }
 };
 
 /// The Regularize filter's window (RegularizeWindow) on the fixed
