@@ -10,6 +10,7 @@
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "golden/plane_scene.h"
 #include "fpga_depth_mapper/scan_workload.h"
+#include "hw/kernel/kernel_types.h"
 
 namespace fdm {
 namespace {
@@ -53,8 +54,9 @@ TEST(CycleSimulation, PaperDesignPointIsSlowPathBoundNear16Ms) {
   EXPECT_EQ(r.slow_path_cycles, 640 * 480 * 5);
   // Frame cache: 307200 bytes at 8 bytes per cycle + latency.
   EXPECT_EQ(r.cache_load_cycles, 38400 + 40);
-  // Fill: the three windows' leads at N per iteration plus latencies.
-  const int64_t leads = (4 * 640 + 4) + 2 * (2 * 640 + 2);
+  // Fill: the three windows' leads at N per iteration plus latencies (the
+  // keyframe patch's radius, the filters' 2).
+  const int64_t leads = (kPatchRadius * 640 + kPatchRadius) + 2 * (2 * 640 + 2);
   EXPECT_GE(r.fill_cycles, leads * 5);
   EXPECT_LE(r.fill_cycles, leads * 5 + 2000);
   EXPECT_EQ(r.total_cycles, r.ideal_cycles() + r.scan_bound_cycles + r.memory_bound_cycles);

@@ -132,10 +132,16 @@ ParamBlock SizedParams(int width, int height) {
   return p;
 }
 
-TEST(Filters, StreamingUnitsEqualTheWholeMapFunctions) {
+// On both datapaths: the fixed streaming Regularize converts each window
+// column as it enters its window (FixedRegularizeInputWindow), the
+// whole-map one every point where it reads it (FixedRegularizeWindow).
+class FiltersOnDatapath : public testing::TestWithParam<bool> {};
+
+TEST_P(FiltersOnDatapath, StreamingUnitsEqualTheWholeMapFunctions) {
   const int width = 53;
   const int height = 37;
-  const ParamBlock p = SizedParams(width, height);
+  ParamBlock p = SizedParams(width, height);
+  if (GetParam()) p.options |= kOptionFixedDatapath;
   const scene::Camera cam{width, height, 40.0f, 40.0f, 26.0f, 18.0f};
   const std::vector<uint8_t> kf = scene::KeyframeImage(cam, 4);
   std::vector<float> grad(kf.size());
@@ -180,6 +186,11 @@ TEST(Filters, StreamingUnitsEqualTheWholeMapFunctions) {
   // Border rows and columns are copies.
   EXPECT_EQ(std::memcmp(&regularized[0], &filled[0], sizeof(MapPoint)), 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Filters, FiltersOnDatapath, testing::Values(false, true),
+                         [](const testing::TestParamInfo<bool>& info) {
+                           return std::string(info.param ? "Fixed" : "Float");
+                         });
 
 // LSD-SLAM's two passes spelled out: |g| image, vertical max, horizontal max.
 std::vector<float> TwoPassMaxGradients(const std::vector<uint8_t>& img, int w, int h) {

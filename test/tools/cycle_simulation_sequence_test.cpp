@@ -14,6 +14,7 @@
 #include "fpga_depth_mapper/cycle_simulation.h"
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "hw/kernel/kernel_types.h"
 #include "lib/renderer.h"
 
 namespace fdm {
@@ -45,13 +46,17 @@ TEST(CycleSimulationSequence, RenderedDeskAtTheDesignPointIsNear16Ms) {
   const double median = sorted[sorted.size() / 2];
   std::printf("desk 640x480: %zu updates, modelled median %.3f ms, min %.3f, max %.3f\n",
               sorted.size(), median, sorted.front(), sorted.back());
-  // The ideal at 640x480 is 16.01 ms (cache load 0.38 + 307200*5 cycles +
-  // window leads 0.26); the paper's ~16.2 ms is a board measurement that
-  // also holds the driver's start and interrupt and DDR contention, which
-  // the model leaves out. 0.5 ms: half the paper's own "within 1 ms" band.
+  // The ideal at 640x480 and 100 MHz is 15.97 ms (cache load 0.38 +
+  // 307200*5 cycles + the windows' leads at 5 cycles each, 0.22: the 7x7
+  // patch's 3*640+3 and the two filters' 2*640+2); the paper's ~16.2 ms is
+  // a board measurement that also holds the driver's start and interrupt
+  // and DDR contention, which the model leaves out. 0.5 ms: half the
+  // paper's own "within 1 ms" band.
   EXPECT_NEAR(median, 16.2, 0.5);
   // No update is faster than the ideal.
-  EXPECT_GE(sorted.front(), 16.0);
+  const double leads = (kPatchRadius * 640 + kPatchRadius) + 2 * (2 * 640 + 2);
+  const double ideal_ms = (640.0 * 480.0 / 8.0 + 40.0 + 640.0 * 480.0 * 5.0 + leads * 5.0) / 1e5;
+  EXPECT_GE(sorted.front(), ideal_ms);
 }
 
 }  // namespace
