@@ -51,7 +51,7 @@ Loop_ValiditySum:
   for (int c = 0; c < kFilterSize; ++c) {
     MapPoint column[kFilterSize];
     for (int r = 0; r < kFilterSize; ++r) column[r] = window.p[r][c];
-    val += ColumnValidity(column);
+    val += ColumnValidity(column, 0);
   }
   return FillHolesPointWithSums(p, window, quotients, max_grad, val);
 }
@@ -101,7 +101,7 @@ void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
   MapWindowShifter s;
   WindowShifter<HoleQuotients, QuotientWindow> q;
   float grad_line[kFilterRadius][kMaxWidth];
-  float grad_delay[kFilterRadius + 1];
+  float grad_delay[kFilterRadius + 1] = {0.0f, 0.0f, 0.0f};
   // The validity sums of the window's 5 columns (ColumnValidity), shifted
   // with the window: each point's counter is truncated once per column it
   // enters, the window's sum is 4 adds.
@@ -146,7 +146,7 @@ Loop_Rows:
       MapPoint column[kFilterSize];
       for (int r = 0; r < kFilterSize; ++r) column[r] = s.window.p[r][kFilterSize - 1];
       for (int c = 0; c < kFilterSize - 1; ++c) column_validity[c] = column_validity[c + 1];
-      column_validity[kFilterSize - 1] = ColumnValidity(column);
+      column_validity[kFilterSize - 1] = ColumnValidity(column, yi - (kFilterSize - 1));
       for (int k = 0; k < kFilterRadius; ++k) grad_delay[k] = grad_delay[k + 1];
       grad_delay[kFilterRadius] = grad_in;
       const int xo = xi - kFilterRadius;

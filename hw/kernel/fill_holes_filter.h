@@ -59,13 +59,14 @@ inline int32_t PointValidity(const MapPoint& s) {
   return s.valid() ? static_cast<int32_t>(s.validity_counter) : 0;
 }
 
-/// The validity sum of one window column (5 points, top to bottom): the
-/// streaming unit sums each column once as it enters the window and the
-/// window's sum from its 5 column sums (integer adds: the same sum as the
-/// 25 terms in any order).
-inline int32_t ColumnValidity(const MapPoint column[kFilterSize]) {
+/// The validity sum of one window column (5 points, top to bottom, the
+/// first at map row `first_row`; rows above the map, not yet held by the
+/// streaming unit's line buffers, count 0): the streaming unit sums each
+/// column once as it enters the window and the window's sum from its 5
+/// column sums (integer adds: the same sum as the 25 terms in any order).
+inline int32_t ColumnValidity(const MapPoint column[kFilterSize], int first_row) {
   int32_t v = 0;
-  for (int r = 0; r < kFilterSize; ++r) v += PointValidity(column[r]);
+  for (int r = 0; r < kFilterSize; ++r) v += first_row + r >= 0 ? PointValidity(column[r]) : 0;
   return v;
 }
 

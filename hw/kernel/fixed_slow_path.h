@@ -85,9 +85,8 @@ inline FixedRegularizeConstants MakeFixedRegularizeConstants(const ParamBlock& p
 /// compatibility test, the inverse-variance weights (one reciprocal per
 /// neighbour) and the weighted sums in fx::Bfp.
 template <typename Inputs>
-inline MapPoint FixedRegularizeCentre(const ParamBlock& p, const FixedRegularizeConstants& k,
-                                      const MapPoint& centre, const Inputs& inputs,
-                                      bool remove_occlusions) {
+inline MapPoint FixedRegularizeCentre(const FixedRegularizeConstants& k, const MapPoint& centre,
+                                      const Inputs& inputs, bool remove_occlusions) {
   if (!centre.valid()) return centre;
   const FixedRegularizeInput c = inputs.at(kFilterRadius, kFilterRadius);
   fx::Bfp sum = fx::BfpZero();
@@ -158,7 +157,7 @@ inline MapPoint FixedRegularizeWindow(const ParamBlock& p, const Window& window,
                                       bool remove_occlusions) {
   const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
   if (!centre.valid()) return centre;
-  return FixedRegularizeCentre(p, MakeFixedRegularizeConstants(p), centre,
+  return FixedRegularizeCentre(MakeFixedRegularizeConstants(p), centre,
                                FixedRegularizeInputsOf<Window>{window}, remove_occlusions);
 }
 

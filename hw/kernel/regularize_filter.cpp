@@ -58,7 +58,7 @@ Loop_Rows:
         out.write(centre);
         continue;
       }
-      out.write(fixed ? FixedRegularizeCentre(p, constants, centre, fixed_window, false)
+      out.write(fixed ? FixedRegularizeCentre(constants, centre, fixed_window, false)
                       : RegularizePoint(p, s.window, false));
     }
   }
