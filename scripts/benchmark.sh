@@ -13,7 +13,18 @@
 #      cycle simulation on its own idle-priority thread) and with
 #      ~model_hardware_time off (no simulation): frames processed and mapped,
 #      latency, the node's stage times from ~stats; with perf installed also
-#      the node's page faults and CPU time of the second run (perf stat).
+#      the node's page faults and CPU time of the second run (perf stat);
+#   3. the tracker (issue 11): offline_mapper --poses track and --poses refine
+#      (noisy poses, render_dataset --pose-jitter 0.3,0.003) on a rendered
+#      640x480 desk sequence at 1 and 2 threads, without the cycle simulation:
+#      tracking time per frame (the whole step: keyframe reference, frame
+#      pyramid, Levenberg-Marquardt), the map update and their sum per mapped
+#      frame, median and p95, and whether the trajectory and the keyframes are
+#      the same at 2 threads as at 1;
+#   4. the node replay with tracking: a 150-frame 30 fps 640x480 room bag at
+#      rate 1.0, 2 threads, no cycle simulation, pose_mode refine (noisy /tf)
+#      and track (images only) with depth, camera_info, points and pose
+#      subscribed (what a robot takes), track also with every output.
 # Prints the markdown tables and writes them to OUT/benchmark.md (default
 # OUT = $FDM_WS/benchmark). Run it on an idle machine: it measures wall time.
 # About 5-8 minutes on 2 idle cores (the build, if needed, not included).
@@ -21,7 +32,8 @@
 # usage: scripts/benchmark.sh [OUT]
 #   FDM_BENCH_FRAMES  frames per sequence (default 30)
 #   FDM_BENCH_SIZES   sizes (default "320x240 640x480 752x480 1280x720"; empty: none)
-#   FDM_BENCH_REPLAY  0 skips the replay (default 1)
+#   FDM_BENCH_REPLAY  0 skips the replays (default 1)
+#   FDM_BENCH_TRACKER 0 skips the offline tracker runs (default 1)
 #   FDM_BENCH_BUILD   0 skips the build (default 1)
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 out="${1:-$FDM_WS/benchmark}"
@@ -33,11 +45,11 @@ out="$(cd "$out" && pwd)"
 if [ "${FDM_BENCH_BUILD:-1}" != "0" ]; then
   fdm_install_deps
   # The Python messages too: replay_latency.py reads ~stats with them.
-  fdm_build benchmark_map_update render_dataset tum_to_bag mapping_node \
+  fdm_build benchmark_map_update render_dataset tum_to_bag mapping_node offline_mapper \
     fpga_depth_mapper_generate_messages_py
 fi
 bin="$FDM_WS/devel/lib/fpga_depth_mapper"
-for b in benchmark_map_update render_dataset tum_to_bag mapping_node; do
+for b in benchmark_map_update render_dataset tum_to_bag mapping_node offline_mapper; do
   [ -x "$bin/$b" ] || { fdm_log "error: $bin/$b is missing (build it or unset FDM_BENCH_BUILD)"; exit 1; }
 done
 start=$(date +%s)
@@ -113,6 +125,108 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
     } >> "$out/replay_nomodel.md"
   fi
   for f in "$out/replay_default.md" "$out/replay_nomodel.md"; do
+    [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
+  done
+fi
+
+if [ "${FDM_BENCH_TRACKER:-1}" != "0" ]; then
+  # 40 frames of the desk (0.65 deg per frame, depths 0.5-2 m) with mocap-like
+  # noisy poses; the images are exact, so track (which ignores the poses)
+  # runs on the same data set.
+  desk="$out/desk_640x480_noisy"
+  if [ ! -f "$desk/rgb.txt" ]; then
+    fdm_log "rendering desk 640x480, 40 frames, noisy poses"
+    rm -rf "$desk"
+    "$bin/render_dataset" --scene desk --frames 40 --pose-jitter 0.3,0.003 \
+      --threads "$(nproc)" --out "$desk" > "$out/render_desk.log" 2>&1
+  fi
+  for poses in track refine; do
+    for t in 1 2; do
+      fdm_log "offline_mapper --poses $poses --threads $t"
+      "$bin/offline_mapper" --dataset "$desk" --out "$out/tracker_${poses}_$t" --poses "$poses" \
+        --threads "$t" --no-hardware-model --no-preview --quiet --force \
+        > "$out/tracker_${poses}_$t.log" 2>&1 \
+        || { fdm_log "offline_mapper failed: $out/tracker_${poses}_$t.log"; tail -5 "$out/tracker_${poses}_$t.log" >&2; }
+    done
+  done
+  python3 - "$out" >> "$md" <<'PY'
+import csv, filecmp, math, os, sys
+out = sys.argv[1]
+def pct(v, q):
+    v = sorted(v)
+    return v[max(1, min(len(v), int(math.ceil(q * len(v))))) - 1] if v else float("nan")
+def same(a, b, name):
+    pa, pb = os.path.join(a, name), os.path.join(b, name)
+    return os.path.exists(pa) and os.path.exists(pb) and filecmp.cmp(pa, pb, shallow=False)
+print("## Tracker (issue 11: desk 640x480, 40 frames, offline_mapper --no-hardware-model)\n")
+print("Per mapped frame from stats.csv: `tracking_ms` (the whole tracking step: the keyframe's "
+      "reference, the frame pyramid, Levenberg-Marquardt on levels 4..1) and `update_ms` (the map "
+      "update); track ignores the poses, refine starts from the noisy ones "
+      "(`--pose-jitter 0.3,0.003`).\n")
+print("| poses | threads | mapped frames | tracked / fell back / lost | tracking median ms | tracking p95 ms "
+      "| update median ms | tracking + update median ms | tracking + update p95 ms | same as 1 thread |")
+print("|---|---:|---:|---|---:|---:|---:|---:|---:|---|")
+for poses in ("track", "refine"):
+    for t in (1, 2):
+        d = os.path.join(out, "tracker_%s_%d" % (poses, t))
+        try:
+            rows = list(csv.DictReader(open(os.path.join(d, "stats.csv"))))
+        except OSError:
+            print("| %s | %d | (failed) | | | | | | | |" % (poses, t))
+            continue
+        tr = [float(r["tracking_ms"]) for r in rows if r["tracking_ms"]]
+        up = [float(r["update_ms"]) for r in rows]
+        both = [float(r["update_ms"]) + float(r["tracking_ms"] or 0) for r in rows]
+        summary = open(os.path.join(out, "tracker_%s_%d.log" % (poses, t))).read()
+        def field(name):
+            for tok in summary.split():
+                if tok.startswith(name + "="):
+                    return tok.split("=", 1)[1]
+            return "?"
+        if t == 1:
+            ident = "(reference)"
+        else:
+            ref = os.path.join(out, "tracker_%s_1" % poses)
+            ok = same(ref, d, "trajectory.txt") and same(ref, d, "keyframes.txt") and \
+                same(ref, d, "map.ply")
+            ident = "yes (trajectory, keyframes, map)" if ok else "**no**"
+        print("| %s | %d | %d | %s / %s / %s | %.2f | %.2f | %.1f | %.1f | %.1f | %s |" % (
+            poses, t, len(rows), field("tracked"), field("refine_fell_back"), field("lost"),
+            pct(tr, 0.5), pct(tr, 0.95), pct(up, 0.5), pct(both, 0.5), pct(both, 0.95), ident))
+print()
+PY
+fi
+
+if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
+  # 150 frames (5 s) so that the start (the first keyframe's wide searches,
+  # ~120 ms updates) does not dominate; noisy poses for refine, none for track.
+  seq150="$out/room_640x480_150"
+  if [ ! -f "$out/room_640x480_150_images.bag" ]; then
+    fdm_log "rendering the tracking replay bags (room 640x480, 150 frames, 30 fps, noisy poses)"
+    rm -rf "$seq150"
+    "$bin/render_dataset" --scene room --frames 150 --fps 30 --start-time 1700000000 \
+      --pose-jitter 0.3,0.003 --threads "$(nproc)" --out "$seq150" > "$out/render_replay150.log" 2>&1
+    "$bin/tum_to_bag" --dataset "$seq150" --out "$out/room_640x480_150_noisy.bag" \
+      >> "$out/render_replay150.log" 2>&1
+    "$bin/tum_to_bag" --dataset "$seq150" --out "$out/room_640x480_150_images.bag" --no-poses \
+      >> "$out/render_replay150.log" 2>&1
+    rm -rf "$seq150"
+  fi
+  {
+    echo "## Real-time replay with tracking (room 640x480, 150 frames at 30 fps, rate 1.0, 2 threads, ~model_hardware_time false)"
+    echo
+  } >> "$md"
+  robot=depth,camera_info,points,pose
+  for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose" \
+             "track|room_640x480_150_images.bag|all|track, all outputs"; do
+    IFS='|' read -r mode rbag outputs label <<< "$run"
+    f="$out/replay_${mode}_${outputs%%,*}.md"
+    fdm_log "replay, pose_mode $mode, outputs $outputs"
+    python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$out/$rbag" --threads 2 --rate 1.0 \
+      --pose-mode "$mode" --outputs "$outputs" --param model_hardware_time=false \
+      --label "$label" --markdown "$f" > "${f%.md}.log" 2>&1 \
+      || { fdm_log "replay failed: ${f%.md}.log"; tail -20 "${f%.md}.log" >&2; }
     [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
   done
 fi

@@ -14,10 +14,19 @@ with every output of the node subscribed and measures
     beside it the node's own latency_ms (image stamp to publication, in the
     replay's simulated time, 10 ms clock granularity).
 
+--outputs LIST subscribes only to those outputs of the node (names under
+/mapping_node, e.g. depth,camera_info,points,pose) instead of every one: the
+node builds no message nobody subscribes to, so this is the figure for a
+robot that takes depth, points and pose and not the debug images.
+--pose-mode refine|track runs the node with that ~pose_mode (replay.launch
+pose_mode); a third table then gives the tracker's time per tracked frame
+from ~stats, the pose outcomes and the frames the node's queue dropped.
+
 Standard library, rospy and rosbag only (no numpy). Needs a sourced
 workspace (devel/setup.bash) for the fpga_depth_mapper messages.
 
 usage: replay_latency.py --bag BAG [--threads 2] [--rate 1.0]
+                         [--pose-mode given|refine|track] [--outputs LIST]
                          [--param NAME=VALUE ...] [--launch-prefix CMD]
                          [--label TEXT] [--markdown FILE] [--digest FILE]
 
@@ -69,6 +78,9 @@ class Listener:
         self.stats_wall = {}    # stamp -> (wall time, mapped, node latency ms)
         self.stages = []        # per MappingStats: the node's stage times (ms)
         self.modelled = (0, 0, 0)  # last (modelled_updates, unmodelled_updates, frames with a figure)
+        self.tracking_ms = []   # per MappingStats with tracking_ran
+        self.outcomes = {}      # pose_outcome -> count
+        self.dropped = 0        # last dropped_frames (the node's queue of one)
         self.output_counts = {}
         self.subscribers = []
         self.digests = None     # [(topic, stamp ns, md5)] with --digest
@@ -90,6 +102,10 @@ class Listener:
                                 "publish": msg.publish_ms, "mapped": bool(msg.mapped)})
             self.modelled = (msg.modelled_updates, msg.unmodelled_updates,
                              self.modelled[2] + (1 if msg.modelled_hw_ms > 0 else 0))
+            if msg.tracking_ran:
+                self.tracking_ms.append(float(msg.tracking_ms))
+            self.outcomes[msg.pose_outcome] = self.outcomes.get(msg.pose_outcome, 0) + 1
+            self.dropped = max(self.dropped, int(msg.dropped_frames))
 
     def on_output(self, topic):
         def callback(msg):
@@ -115,6 +131,11 @@ def main():
     ap.add_argument("--launch-prefix", default="",
                     help="prefix of the node's command (replay.launch launch_prefix), e.g. "
                          "'perf record -g -o FILE' to profile the node on the replay")
+    ap.add_argument("--pose-mode", default="given", choices=("given", "refine", "track"),
+                    help="the node's ~pose_mode (replay.launch pose_mode)")
+    ap.add_argument("--outputs", default="all",
+                    help="outputs to subscribe to besides stats, comma-separated names under "
+                         "%s (e.g. depth,camera_info,points,pose), or all" % NODE)
     ap.add_argument("--label", default="")
     ap.add_argument("--markdown", default="")
     ap.add_argument("--digest", default="",
@@ -154,7 +175,7 @@ def main():
 
     cmd = ["roslaunch", "-p", str(port), "fpga_depth_mapper", "replay.launch", "bag:=" + os.path.abspath(args.bag),
            "threads:=%d" % args.threads, "rate:=%g" % args.rate, "delay:=%g" % args.delay,
-           "backend:=emulation", "params:=" + params]
+           "backend:=emulation", "params:=" + params, "pose_mode:=" + args.pose_mode]
     if args.launch_prefix:
         cmd.append("launch_prefix:=" + args.launch_prefix)
     log = open(os.path.join(tempfile.gettempdir(), "replay_latency_roslaunch.log"), "w")
@@ -176,16 +197,19 @@ def main():
         listener.subscribers.append(
             rospy.Subscriber(NODE + "/stats", MappingStats, listener.on_stats, tcp_nodelay=True,
                              queue_size=100))
-        # Every other output of the node, as it appears (AnyMsg: no
-        # deserialization here, but the node serializes and sends each one).
+        # Every other output of the node (or those of --outputs), as it
+        # appears (AnyMsg: no deserialization here, but the node serializes
+        # and sends each one).
         subscribed = {NODE + "/stats"}
+        wanted = None if args.outputs == "all" else {
+            NODE + "/" + name.strip() for name in args.outputs.split(",") if name.strip()}
         while launch.poll() is None:
             try:
                 topics = rospy.get_published_topics(NODE)
             except Exception:  # master going down at the end
                 topics = []
             for topic, _type in topics:
-                if topic not in subscribed:
+                if topic not in subscribed and (wanted is None or topic in wanted):
                     subscribed.add(topic)
                     listener.subscribers.append(
                         rospy.Subscriber(topic, AnyMsg, listener.on_output(topic),
@@ -205,6 +229,9 @@ def main():
         outputs = dict(listener.output_counts)
         stages = list(listener.stages)
         modelled = listener.modelled
+        tracking_ms = list(listener.tracking_ms)
+        outcomes = dict(listener.outcomes)
+        dropped = listener.dropped
     processed = len(stats)
     mapped = sum(1 for v in stats.values() if v[1])
     lat = [(stats[s][0] - images[s]) * 1e3 for s in stats if s in images]
@@ -248,6 +275,20 @@ def main():
     text = "\n".join(lines) + "\n\nCycle simulation (off the mapping thread): %d updates simulated, " \
         "%d skipped; %d of the %d MappingStats carry a modelled time.\n" % (
             modelled[0], modelled[1], modelled[2], len(stages))
+    if args.pose_mode != "given":
+        # The tracker's time per tracked frame (part of frame_ms above) and
+        # what happened to the poses of the frames that reached the mapper.
+        text += "\n| run | pose_mode | frames tracked | tracking ms mean | tracking ms p99 " \
+            "| tracked | refine fell back | lost | first | dropped by the node's queue |\n" \
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+        if tracking_ms:
+            text += "| %s | %s | %d | %.1f | %.1f | %d | %d | %d | %d | %d |\n" % (
+                label, args.pose_mode, len(tracking_ms), sum(tracking_ms) / len(tracking_ms),
+                percentile(tracking_ms, 0.99), outcomes.get("tracked", 0),
+                outcomes.get("refine_fell_back", 0), outcomes.get("lost", 0),
+                outcomes.get("first", 0), dropped)
+        else:
+            text += "| %s | %s | 0 | - | - | - | - | - | - | %d |\n" % (label, args.pose_mode, dropped)
     text += "\nLoad average at the start of this replay: %s.\n" % load_at_start
     text += "\nOutputs received: " + ", ".join(
         "%s %d" % (t, n) for t, n in sorted(outputs.items())) + "\n"
