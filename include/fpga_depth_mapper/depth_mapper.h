@@ -144,6 +144,8 @@ struct FrameResult {
   Pose camera_to_world = Pose::Identity();
   PoseOutcome pose_outcome = PoseOutcome::kGiven;
   bool tracking_ran = false;     ///< refine / track: the tracker ran (tracking valid)
+  /// tracking.ms: the whole tracking step of this frame (the keyframe's
+  /// TrackingReference, the frame's pyramid and SE3Tracker::Track).
   TrackingResult tracking;
 };
 

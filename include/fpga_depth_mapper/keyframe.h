@@ -4,6 +4,7 @@
 #ifndef FPGA_DEPTH_MAPPER_KEYFRAME_H_
 #define FPGA_DEPTH_MAPPER_KEYFRAME_H_
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -17,8 +18,12 @@ namespace fdm {
 
 /// A point that is published (counted in density, written to depth maps and
 /// point clouds): valid, with a smoothed value (variance > 0) and a positive,
-/// finite smoothed inverse depth.
-bool IsPublishedPoint(const MapPoint& p);
+/// finite smoothed inverse depth. Inline: it is called per pixel (the
+/// tracker's reference, point usage, the published images).
+inline bool IsPublishedPoint(const MapPoint& p) {
+  return p.valid() && p.idepth_var_smoothed > 0.0f && p.idepth_smoothed > 0.0f &&
+         std::isfinite(p.idepth_smoothed) && std::isfinite(p.idepth_var_smoothed);
+}
 
 /// The published images of a keyframe (CV_32FC1, NaN where unknown) and
 /// the number of published points.

@@ -133,9 +133,11 @@ class TrackingReference {
   /// camera: the undistorted camera of the keyframe image. Uses the
   /// published points (IsPublishedPoint) with their smoothed inverse depth
   /// and variance. Levels below first_level get no points (they are not
-  /// tracked on: TrackerOptions::min_level).
+  /// tracked on: TrackerOptions::min_level). pool: the 2x2 merges of the
+  /// inverse depth in row bands on its threads (not reentrant: no other Run
+  /// on it meanwhile); the same reference at any thread count.
   TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera, int levels,
-                    int first_level = 0);
+                    int first_level = 0, ThreadPool* pool = nullptr);
   /// Points at a level: position in keyframe coordinates, intensity, variance
   /// of the inverse depth.
   struct Level {

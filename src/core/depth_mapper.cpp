@@ -486,9 +486,15 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
   } else {
     init_map = last_used;
   }
+  // The keyframe's reference is built anew per frame: the last update
+  // changed its depth. Its merges run on the filters' pool (the same result
+  // at any thread count). tracking.ms is the whole step: reference, the
+  // frame's pyramid and Track.
+  const auto tracking_start = std::chrono::steady_clock::now();
   const TrackingReference reference(kf, camera, options.tracker.max_level,
-                                    options.tracker.min_level);
+                                    options.tracker.min_level, filter_pool.get());
   result->tracking = tracker->Track(reference, frame.image, init_map.inverse() * kf.camera_to_world);
+  result->tracking.ms = MsSince(tracking_start);
   result->tracking_ran = true;
   const TrackingResult& t = result->tracking;
   const Pose tracked_map = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
@@ -578,13 +584,19 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
 
   const Keyframe& kf = *m.keyframes.back();
   const KeyframeSelectionOptions selection = SelectionOptions(m.options);
-  KeyframeDecision decision = DecideKeyframe(kf, m.camera, frame.camera_to_world,
-                                             static_cast<int>(m.keyframes.size()), selection);
-  if (usage >= 0) {  // the tracker's pointUsage, as LSD-SLAM
+  KeyframeDecision decision;
+  if (usage >= 0) {
+    // The tracker's pointUsage, as LSD-SLAM: DecideKeyframe's own usage (a
+    // projection of every map point, ~26 M instructions at 640x480) is not
+    // needed; the same score and threshold.
     decision.usage = usage;
     decision.score = KeyframeScore((kf.camera_to_world.inverse() * frame.camera_to_world).translation(),
                                    kf.mean_idepth, usage, selection);
+    decision.threshold = KeyframeScoreThreshold(static_cast<int>(m.keyframes.size()), selection);
     decision.new_keyframe = kf.num_mapped >= selection.min_updates && decision.score > decision.threshold;
+  } else {
+    decision = DecideKeyframe(kf, m.camera, frame.camera_to_world,
+                              static_cast<int>(m.keyframes.size()), selection);
   }
   result.keyframe_score = decision.score;
   result.point_usage = decision.usage;

@@ -8,11 +8,6 @@
 
 namespace fdm {
 
-bool IsPublishedPoint(const MapPoint& p) {
-  return p.valid() && p.idepth_var_smoothed > 0.0f && p.idepth_smoothed > 0.0f &&
-         std::isfinite(p.idepth_smoothed) && std::isfinite(p.idepth_var_smoothed);
-}
-
 namespace {
 
 void CheckMapSize(const Keyframe& kf) {

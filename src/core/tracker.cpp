@@ -381,8 +381,62 @@ FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradi
   }
 }
 
+namespace {
+
+// fn(y0, y1) for bands of `rows` rows, on the pool's threads if there is one.
+// Each band writes its own rows only, so the result does not depend on the
+// threads.
+void ForRowBands(ThreadPool* pool, int rows, const std::function<void(int, int)>& fn) {
+  constexpr int kBand = 8;
+  const int bands = (rows + kBand - 1) / kBand;
+  auto band = [&](int b) { fn(b * kBand, std::min(rows, (b + 1) * kBand)); };
+  if (pool == nullptr || bands < 2) {
+    for (int b = 0; b < bands; ++b) band(b);
+    return;
+  }
+  std::atomic<int> next(0);
+  pool->Run([&](int) {
+    for (int b = next++; b < bands; b = next++) band(b);
+  });
+}
+
+// buildIDepthAndIDepthVar's 2x2 merge into rows [y0, y1) of the next level
+// (width nw): the inverse-variance weighted mean, variance = count / sum of
+// inverse variances; -1 where no source has a variance. at(s, &d, &v) reads
+// source pixel s of the finer level (v <= 0: none).
+template <class At>
+void MergeRows(const At& at, int lw, int nw, int y0, int y1, float* nd, float* nv) {
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < nw; ++x) {
+      double ivar_sum = 0, idepth_sum = 0;
+      int count = 0;
+      for (int k = 0; k < 4; ++k) {
+        const size_t s = static_cast<size_t>(2 * y + k / 2) * lw + (2 * x + k % 2);
+        float d, v;
+        at(s, &d, &v);
+        if (v > 0) {
+          const double ivar = 1.0 / v;
+          ivar_sum += ivar;
+          idepth_sum += ivar * d;
+          ++count;
+        }
+      }
+      const size_t di = static_cast<size_t>(y) * nw + x;
+      if (count > 0) {
+        nd[di] = static_cast<float>(idepth_sum / ivar_sum);
+        nv[di] = static_cast<float>(count / ivar_sum);
+      } else {
+        nd[di] = -1;
+        nv[di] = -1;
+      }
+    }
+  }
+}
+
+}  // namespace
+
 TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera,
-                                     int num_levels, int first_level) {
+                                     int num_levels, int first_level, ThreadPool* pool) {
   if (num_levels < 1 || num_levels > kTrackerMaxLevels) {
     throw std::invalid_argument("TrackingReference: levels must be in [1, 6]");
   }
@@ -399,40 +453,36 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
   for (int l = 1; l < num_levels; ++l) {
     images[static_cast<size_t>(l)] = Downsample(images[static_cast<size_t>(l - 1)]);
   }
-  // Inverse depth and variance pyramid (-1 = none).
-  std::vector<float> idepth(static_cast<size_t>(w) * h, -1), var(idepth.size(), -1);
-  for (size_t i = 0; i < idepth.size(); ++i) {
-    const MapPoint& p = keyframe.map[i];
-    if (IsPublishedPoint(p)) {
-      idepth[i] = p.idepth_smoothed;
-      var[i] = p.idepth_var_smoothed;
-    }
-  }
+  // Level 0's inverse depth and variance are the published points of the
+  // map (variance > 0 exactly there), read in place; the coarser levels'
+  // are merged per 2x2 block (-1 = none), in row bands on the pool.
+  const MapPoint* map = keyframe.map.data();
+  auto at_map = [map](size_t s, float* d, float* v) {
+    const MapPoint& p = map[s];
+    const bool published = IsPublishedPoint(p);
+    *d = published ? p.idepth_smoothed : -1.0f;
+    *v = published ? p.idepth_var_smoothed : -1.0f;
+  };
+  std::vector<float> idepth, var, nd, nv;
   int lw = w, lh = h;
   levels_.resize(static_cast<size_t>(num_levels));
   for (int l = 0; l < num_levels; ++l) {
     if (l > 0) {
       const int nw = lw / 2, nh = lh / 2;
-      std::vector<float> nd(static_cast<size_t>(nw) * nh, -1), nv(nd.size(), -1);
-      for (int y = 0; y < nh; ++y) {
-        for (int x = 0; x < nw; ++x) {
-          double ivar_sum = 0, idepth_sum = 0;
-          int count = 0;
-          for (int k = 0; k < 4; ++k) {
-            const size_t s = static_cast<size_t>(2 * y + k / 2) * lw + (2 * x + k % 2);
-            if (var[s] > 0) {
-              const double ivar = 1.0 / var[s];
-              ivar_sum += ivar;
-              idepth_sum += ivar * idepth[s];
-              ++count;
-            }
-          }
-          if (count > 0) {
-            const size_t di = static_cast<size_t>(y) * nw + x;
-            nd[di] = static_cast<float>(idepth_sum / ivar_sum);
-            nv[di] = static_cast<float>(count / ivar_sum);
-          }
-        }
+      nd.resize(static_cast<size_t>(nw) * nh);
+      nv.resize(nd.size());
+      float* pd = nd.data();
+      float* pv = nv.data();
+      if (l == 1) {
+        ForRowBands(pool, nh, [&](int y0, int y1) { MergeRows(at_map, lw, nw, y0, y1, pd, pv); });
+      } else {
+        const float* sd = idepth.data();
+        const float* sv = var.data();
+        auto at_level = [sd, sv](size_t s, float* d, float* v) {
+          *d = sd[s];
+          *v = sv[s];
+        };
+        ForRowBands(pool, nh, [&](int y0, int y1) { MergeRows(at_level, lw, nw, y0, y1, pd, pv); });
       }
       idepth.swap(nd);
       var.swap(nv);
@@ -445,15 +495,26 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
     LevelIntrinsics(camera, l, &lv.fx, &lv.fy, &lv.cx, &lv.cy);
     if (l < first_level) continue;  // no points below the finest level tracked
     const cv::Mat& img = images[static_cast<size_t>(l)];
+    lv.points.reserve(static_cast<size_t>(lw) * lh / 2);
+    lv.intensity.reserve(lv.points.capacity());
+    lv.idepth_var.reserve(lv.points.capacity());
     for (int y = 0; y < lh; ++y) {
+      const float* row = img.ptr<float>(y);
       for (int x = 0; x < lw; ++x) {
         const size_t i = static_cast<size_t>(y) * lw + x;
-        if (!(var[i] > 0 && idepth[i] > 0 && std::isfinite(idepth[i]))) continue;
-        const float z = 1.0f / idepth[i];
+        float d, v;
+        if (l == 0) {
+          at_map(i, &d, &v);
+        } else {
+          d = idepth[i];
+          v = var[i];
+        }
+        if (!(v > 0 && d > 0 && std::isfinite(d))) continue;
+        const float z = 1.0f / d;
         lv.points.emplace_back(static_cast<float>((x - lv.cx) / lv.fx) * z,
                                static_cast<float>((y - lv.cy) / lv.fy) * z, z);
-        lv.intensity.push_back(img.at<float>(y, x));
-        lv.idepth_var.push_back(var[i]);
+        lv.intensity.push_back(row[x]);
+        lv.idepth_var.push_back(v);
       }
     }
   }
