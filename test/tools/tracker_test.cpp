@@ -13,6 +13,7 @@
 
 #include "fpga_depth_mapper/tracking_model.h"
 #include "fpga_depth_mapper/depth_propagation.h"
+#include "fpga_depth_mapper/thread_pool.h"
 #include "fpga_depth_mapper/tracker.h"
 #include "lib/renderer.h"
 
@@ -110,6 +111,105 @@ TEST_F(TrackerTest, ReferenceHasSemiDensePointsOnEveryLevel) {
   for (int l = 0; l < reference_->levels(); ++l) {
     const auto& lv = reference_->level(l);
     EXPECT_GT(lv.points.size(), static_cast<size_t>(lv.width * lv.height / 4)) << "level " << l;
+  }
+}
+
+// buildIDepthAndIDepthVar written out plainly (the reference's first
+// implementation: a full-resolution inverse depth and variance image, then
+// the 2x2 merges level by level): the points of level `level`.
+struct PlainLevel {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<float> intensity, idepth_var;
+};
+PlainLevel PlainReferenceLevel(const Keyframe& kf, const PinholeCamera& camera, int level) {
+  int w = kf.width(), h = kf.height();
+  std::vector<float> d(static_cast<size_t>(w) * h, -1), v(d.size(), -1);
+  for (size_t i = 0; i < d.size(); ++i) {
+    if (IsPublishedPoint(kf.map[i])) {
+      d[i] = kf.map[i].idepth_smoothed;
+      v[i] = kf.map[i].idepth_var_smoothed;
+    }
+  }
+  cv::Mat img;
+  kf.image.convertTo(img, CV_32FC1);
+  for (int l = 1; l <= level; ++l) {
+    const int nw = w / 2, nh = h / 2;
+    std::vector<float> nd(static_cast<size_t>(nw) * nh, -1), nv(nd.size(), -1);
+    cv::Mat nimg(nh, nw, CV_32FC1);
+    for (int y = 0; y < nh; ++y) {
+      for (int x = 0; x < nw; ++x) {
+        nimg.at<float>(y, x) = 0.25f * (img.at<float>(2 * y, 2 * x) + img.at<float>(2 * y, 2 * x + 1) +
+                                        img.at<float>(2 * y + 1, 2 * x) +
+                                        img.at<float>(2 * y + 1, 2 * x + 1));
+        double ivar_sum = 0, idepth_sum = 0;
+        int count = 0;
+        for (int k = 0; k < 4; ++k) {
+          const size_t s = static_cast<size_t>(2 * y + k / 2) * w + (2 * x + k % 2);
+          if (v[s] > 0) {
+            ivar_sum += 1.0 / v[s];
+            idepth_sum += (1.0 / v[s]) * d[s];
+            ++count;
+          }
+        }
+        if (count > 0) {
+          nd[static_cast<size_t>(y) * nw + x] = static_cast<float>(idepth_sum / ivar_sum);
+          nv[static_cast<size_t>(y) * nw + x] = static_cast<float>(count / ivar_sum);
+        }
+      }
+    }
+    d.swap(nd);
+    v.swap(nv);
+    img = nimg;
+    w = nw;
+    h = nh;
+  }
+  double fx, fy, cx, cy;
+  LevelIntrinsics(camera, level, &fx, &fy, &cx, &cy);
+  PlainLevel out;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const size_t i = static_cast<size_t>(y) * w + x;
+      if (!(v[i] > 0 && d[i] > 0 && std::isfinite(d[i]))) continue;
+      const float z = 1.0f / d[i];
+      out.points.emplace_back(static_cast<float>((x - cx) / fx) * z,
+                              static_cast<float>((y - cy) / fy) * z, z);
+      out.intensity.push_back(img.at<float>(y, x));
+      out.idepth_var.push_back(v[i]);
+    }
+  }
+  return out;
+}
+
+TEST_F(TrackerTest, ReferenceEqualsThePlainPyramidAtAnyThreadCount) {
+  // Varied variances and points that are not published (no smoothed value,
+  // invalid), so that the merges weigh and skip.
+  Keyframe kf = *keyframe_;
+  for (size_t i = 0; i < kf.map.size(); ++i) {
+    MapPoint& m = kf.map[i];
+    if (!m.valid()) continue;
+    if (i % 7 == 0) m.idepth_var_smoothed = 0;          // valid, not published
+    if (i % 11 == 0) m = EmptyMapPoint();               // invalid
+    if (m.valid()) m.idepth_var_smoothed *= 1.0f + static_cast<float>(i % 13);
+  }
+  ThreadPool two(2), three(3);
+  for (int first : {0, 1}) {
+    const TrackingReference serial(kf, camera_, 5, first);
+    const TrackingReference on_two(kf, camera_, 5, first, &two);
+    const TrackingReference on_three(kf, camera_, 5, first, &three);
+    for (int l = first; l < 5; ++l) {
+      const PlainLevel plain = PlainReferenceLevel(kf, camera_, l);
+      for (const TrackingReference* r : {&serial, &on_two, &on_three}) {
+        const auto& lv = r->level(l);
+        ASSERT_EQ(lv.points.size(), plain.points.size()) << "level " << l << " first " << first;
+        ASSERT_GT(lv.points.size(), 0u);
+        EXPECT_EQ(0, std::memcmp(lv.points.data(), plain.points.data(),
+                                 plain.points.size() * sizeof(Eigen::Vector3f)))
+            << "level " << l;
+        EXPECT_EQ(lv.intensity, plain.intensity) << "level " << l;
+        EXPECT_EQ(lv.idepth_var, plain.idepth_var) << "level " << l;
+      }
+    }
+    if (first == 1) EXPECT_TRUE(serial.level(0).points.empty());
   }
 }
 
