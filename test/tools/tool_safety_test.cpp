@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -206,6 +207,39 @@ TEST_F(OfflineMapperSafety, AWriteFailureLeavesNoTruncatedFile) {
   EXPECT_FALSE(fs::exists(out + "/map.ply"));
   EXPECT_TRUE(fs::exists(out + "/keyframes.txt"));  // written as keyframes were finalized
   ExpectOnlyCompleteFiles(out);
+}
+
+TEST_F(OfflineMapperSafety, NoHardwareModelGivesTheSameMapsAndNoModelledTime) {
+  const std::string with = Path("model_on"), without = Path("model_off");
+  ToolRun r = Map(Dataset(), with, {"--frames", "12", "--no-preview"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = Map(Dataset(), without, {"--frames", "12", "--no-preview", "--no-hardware-model"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* name : {"map.ply", "keyframes.txt", "trajectory.txt"}) {
+    EXPECT_EQ(ReadFile(with + "/" + name), ReadFile(without + "/" + name)) << name;
+  }
+  // stats.csv column 4 is modelled_hw_ms: positive with the model, 0 without.
+  auto modelled = [](const std::string& csv) {
+    std::vector<double> v;
+    std::istringstream lines(csv);
+    std::string line;
+    std::getline(lines, line);  // header
+    while (std::getline(lines, line)) {
+      std::istringstream fields(line);
+      std::string f;
+      for (int i = 0; i < 4; ++i) std::getline(fields, f, ',');
+      v.push_back(std::stod(f));
+    }
+    return v;
+  };
+  const std::vector<double> on = modelled(ReadFile(with + "/stats.csv"));
+  const std::vector<double> off = modelled(ReadFile(without + "/stats.csv"));
+  ASSERT_EQ(on.size(), off.size());
+  ASSERT_FALSE(on.empty());
+  for (size_t i = 0; i < on.size(); ++i) {
+    EXPECT_GT(on[i], 0) << "update " << i;
+    EXPECT_EQ(off[i], 0) << "update " << i;
+  }
 }
 
 TEST_F(OfflineMapperSafety, ThreadsAboveTheCoreCountAreABadArgument) {
