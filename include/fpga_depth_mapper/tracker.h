@@ -195,6 +195,11 @@ class SE3Tracker {
   PinholeCamera camera_;
   TrackerOptions options_;
   std::shared_ptr<ThreadPool> pool_;  ///< options_.threads > 1; Track is not reentrant then
+  /// The warped points' buffers, kept from one Track to the next (about 2 MB
+  /// each at 640x480, which a fresh allocation would fault in per frame); a
+  /// Track that finds them in use by another call uses buffers of its own.
+  struct Scratch;
+  std::shared_ptr<Scratch> scratch_;
 };
 
 }  // namespace fdm

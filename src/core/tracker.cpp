@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <functional>
+#include <mutex>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -520,8 +521,13 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
   }
 }
 
+struct SE3Tracker::Scratch {
+  std::mutex mutex;
+  WarpBuffer buf, next;
+};
+
 SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options)
-    : camera_(camera), options_(options) {
+    : camera_(camera), options_(options), scratch_(std::make_shared<Scratch>()) {
   camera.Validate();
   options.Validate();
   if (options.threads > 1) pool_ = std::make_shared<ThreadPool>(options.threads);
@@ -569,7 +575,12 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
   }
 
   Pose pose = initial;
-  WarpBuffer buf, next;
+  // Every field of a buffer is written before it is read (WarpResiduals,
+  // NormalEquations): reused buffers give the same result as fresh ones.
+  std::unique_lock<std::mutex> scratch_lock(scratch_->mutex, std::try_to_lock);
+  WarpBuffer own_buf, own_next;
+  WarpBuffer& buf = scratch_lock.owns_lock() ? scratch_->buf : own_buf;
+  WarpBuffer& next = scratch_lock.owns_lock() ? scratch_->next : own_next;
   buf.Reserve(reference.level(o.min_level).points.size());
   next.Reserve(reference.level(o.min_level).points.size());
   double last_error = 0;
