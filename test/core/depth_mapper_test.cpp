@@ -250,6 +250,54 @@ TEST(DepthMapperTest, KeyframesAreByteIdenticalAtAnyFilterThreadCount) {
   ExpectInvalid([&] { DepthMapper(c, o, Emulation()); }, "threads");
 }
 
+TEST(DepthMapperTest, TrackModeIsByteIdenticalAtAnyThreadCount) {
+  // The tracker's blocks, its reference's row bands on the mapper's pool and
+  // its kept buffers: the same poses and maps at 1, 2 and 3 threads (level 0
+  // tracked too, so that the 128x96 frames give several blocks of points).
+  const PinholeCamera c = TestCamera();
+  std::vector<Pose> reference_poses;
+  std::vector<std::vector<MapPoint>> reference_maps;
+  for (int threads : {1, 2, 3}) {
+    MappingOptions o;
+    o.pose_mode = PoseMode::kTrack;
+    o.init_mode = InitMode::kRandom;
+    o.threads = threads;
+    o.tracker.threads = threads;
+    o.tracker.min_level = 0;
+    DepthMapper mapper(c, o, Emulation());
+    std::vector<Pose> poses;
+    int tracked = 0;
+    for (int i = 0; i < 16; ++i) {
+      const FrameResult r = mapper.ProcessFrame(PlaneFrame(c, 1.0 + 0.05 * i, 0.01 * i));
+      poses.push_back(r.camera_to_world);
+      tracked += r.pose_outcome == PoseOutcome::kTracked ? 1 : 0;
+      if (i > 0) EXPECT_TRUE(r.tracking_ran) << "frame " << i;
+    }
+    EXPECT_GT(tracked, 10) << threads << " threads";
+    mapper.Finish();
+    const auto kfs = mapper.all_keyframes();
+    if (reference_poses.empty()) {
+      reference_poses = poses;
+      for (const auto& kf : kfs) reference_maps.push_back(kf->map);
+      continue;
+    }
+    for (size_t i = 0; i < poses.size(); ++i) {
+      EXPECT_EQ(std::memcmp(poses[i].matrix().data(), reference_poses[i].matrix().data(),
+                            16 * sizeof(double)),
+                0)
+          << "frame " << i << ", " << threads << " threads";
+    }
+    ASSERT_EQ(kfs.size(), reference_maps.size()) << threads << " threads";
+    for (size_t k = 0; k < kfs.size(); ++k) {
+      ASSERT_EQ(kfs[k]->map.size(), reference_maps[k].size());
+      EXPECT_EQ(std::memcmp(kfs[k]->map.data(), reference_maps[k].data(),
+                            reference_maps[k].size() * sizeof(MapPoint)),
+                0)
+          << "keyframe " << k << ", " << threads << " threads";
+    }
+  }
+}
+
 TEST(DepthMapperTest, EmptyStartConvergesOnAPlaneAndMakesKeyframes) {
   const PinholeCamera c = TestCamera();
   DepthMapper mapper(c, MappingOptions(), Emulation());
