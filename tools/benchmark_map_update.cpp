@@ -477,6 +477,7 @@ int main(int argc, char** argv) {
     if (args.device_model) {
       fdm::BackendOptions o;
       o.backend = "device-model";
+      o.datapath = args.datapath;
       std::shared_ptr<fdm::MapUpdateBackend> dm = fdm::CreateBackend(o);
       timings.push_back(TimeBackend("device model", *dm, request, reference, args.repeats));
     }

@@ -6,6 +6,11 @@
 // compares each output map's SHA-256 with the manifest. Prints pass/fail
 // per vector and the time per update; exits non-zero on any failure (a
 // fallback to the emulation is a failure: the fabric did not produce it).
+// Prints the core's identification (datapath, maximum size, scan pipelines:
+// the words of its stats block, hw/kernel/core_id.h) and, without
+// --datapath, skips the vectors of a datapath the core does not compute (a
+// bitstream is one or the other); with --datapath a core lacking it is
+// refused at open.
 // Exit codes: 0 all vectors pass, 1 a vector failed or the device cannot be
 // opened, 2 bad arguments.
 //
@@ -13,12 +18,14 @@
 //                 [--repeat N] [--mode dataflow|concurrent|parallel] [--timeout-ms T]
 //                 [--uio-name NAME] [--udmabuf-name NAME] [--cases a,b,...]
 //                 [--inject-fault FAULT] [--datapath float|fixed]
+//                 [--device-model-datapath float|fixed]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -45,7 +52,13 @@ struct Args {
   std::set<std::string> cases;
   std::string fault;
   std::string datapath;  // empty: the vectors of both datapaths
+  std::optional<fdm::Datapath> model_datapath;  // the device model's build; unset: both
 };
+
+std::optional<fdm::Datapath> Expected(const Args& a) {
+  if (a.datapath.empty()) return std::nullopt;
+  return fdm::ParseDatapath(a.datapath);
+}
 
 /// The repository root, from this file's path (tools/fpga_selftest.cpp).
 std::string SourceRoot() {
@@ -111,12 +124,18 @@ void AddFlags(CLI::App& app, Args* a) {
       "ones)",
       "both")
       ->type_name("float|fixed");
+  fdm::cli::AddParsed(app, "--device-model-datapath", &a->model_datapath, fdm::ParseDatapath,
+                      "device model only: stand in for a core built with this datapath only (as "
+                      "a bitstream); its identification says so",
+                      "both, as the emulation")
+      ->type_name("float|fixed");
 }
 
 std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* note) {
   if (a.backend == "device-model") {
     // Built here rather than by CreateBackend so that faults can be injected.
     fdm::DeviceModelOptions m;
+    m.built_datapath = a.model_datapath;
     if (a.mode != fdm::EmulationMode::kDataflow) {
       m.engine = std::make_shared<fdm::EmulationBackend>(a.mode, 0);
     }
@@ -127,6 +146,7 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
     f.timeout_ms = a.fault.empty() ? 60000.0 : 300.0;  // the model computes in software
     f.max_failures = 0;  // never give up: every vector is tried on the "hardware"
     f.fallback_mode = a.mode;
+    f.datapath = Expected(a);
     *note =
         std::string("device model running ") +
         (m.engine ? "the " + fdm::ToString(a.mode) + " emulation" : std::string("map_update_top")) +
@@ -140,6 +160,7 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
   o.udmabuf_name = a.udmabuf_name;
   o.timeout_ms = a.timeout_ms;
   o.max_failures = 1000000;  // keep trying the fabric for every vector
+  o.datapath = Expected(a);
   return fdm::CreateBackend(o, note);
 }
 
@@ -147,6 +168,9 @@ std::shared_ptr<fdm::MapUpdateBackend> MakeBackend(const Args& a, std::string* n
 int Run(Args args) {
   if (!args.fault.empty() && args.backend != "device-model") {
     throw fdm::cli::BadArgs("--inject-fault needs --backend device-model");
+  }
+  if (args.model_datapath && args.backend != "device-model") {
+    throw fdm::cli::BadArgs("--device-model-datapath needs --backend device-model");
   }
   if (args.manifest.empty()) args.manifest = SourceRoot() + "/test/golden/manifest.txt";
   std::vector<fdm::golden::ManifestEntry> entries;
@@ -166,15 +190,31 @@ int Run(Args args) {
   }
   std::cout << "fpga_selftest: " << entries.size() << " golden vectors from " << args.manifest
             << "\nbackend: " << note << "\n";
+  const auto* fpga_backend = dynamic_cast<const fdm::FpgaBackend*>(backend.get());
+  if (fpga_backend) {
+    std::cout << "core: "
+              << (fpga_backend->hardware_disabled()
+                      ? "not identified (hardware disabled)"
+                      : fpga_backend->core().Describe())
+              << "\n";
+  }
 
   const std::vector<fdm::golden::CaseSpec> specs = fdm::golden::Cases();
-  int failures = 0, run = 0;
+  int failures = 0, run = 0, skipped = 0;
   for (const fdm::golden::ManifestEntry& e : entries) {
     if (!args.cases.empty() && !args.cases.count(e.name)) continue;
     auto spec = std::find_if(specs.begin(), specs.end(),
                              [&e](const fdm::golden::CaseSpec& c) { return e.name == c.name; });
     if (!args.datapath.empty() && spec != specs.end() &&
         spec->fixed != (args.datapath == "fixed")) {
+      continue;
+    }
+    if (spec != specs.end() && fpga_backend && !fpga_backend->hardware_disabled() &&
+        !fpga_backend->core().Computes(spec->fixed ? fdm::Datapath::kFixed
+                                                   : fdm::Datapath::kFloat)) {
+      ++skipped;  // only without --datapath: with it, such a core was refused at open
+      std::cout << "SKIP " << e.name << "  the core computes the "
+                << fdm::DatapathsText(fpga_backend->core().datapaths) << " datapath only\n";
       continue;
     }
     ++run;
@@ -245,7 +285,9 @@ int Run(Args args) {
     return fdm::cli::kBadArguments;
   }
   std::cout << (failures == 0 ? "ALL PASS" : "FAILED") << ": " << run - failures << "/" << run
-            << " vectors\n";
+            << " vectors";
+  if (skipped > 0) std::cout << " (" << skipped << " of another datapath skipped)";
+  std::cout << "\n";
   return failures == 0 ? fdm::cli::kOk : fdm::cli::kRuntimeError;
 }
 

@@ -5,7 +5,7 @@
 //
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
-//                  [--datapath float|fixed]
+//                  [--datapath float|fixed] [--device-model-datapath float|fixed]
 //                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
 //                  [--poses given|refine|track]
 //
@@ -95,6 +95,13 @@ void AddFlags(CLI::App& app, Args* a) {
       ->type_name("dataflow|concurrent|parallel");
   fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
                       "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
+      ->type_name("float|fixed");
+  fdm::cli::AddParsed(app, "--device-model-datapath", &a->backend.model_datapath,
+                      fdm::ParseDatapath,
+                      "--backend device-model: the model stands in for a core built with this "
+                      "datapath only (a --datapath it lacks is refused at open, as a board's "
+                      "bitstream would be)",
+                      "both, as the emulation")
       ->type_name("float|fixed");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--threads", a->backend.threads,
@@ -186,6 +193,9 @@ void CheckArgs(Args* a) {
   if (a->downscale > 1 && a->init == fdm::InitMode::kGroundTruth) {
     throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
   }
+  if (a->backend.model_datapath && a->backend.backend != "device-model") {
+    throw BadArgs("--device-model-datapath needs --backend device-model");
+  }
 }
 
 // The signal that asked to stop (SIGINT / SIGTERM), 0 = none.
@@ -251,7 +261,9 @@ int Run(const Args& args) {
   const size_t total =
       args.frames > 0 ? std::min(dataset.size(), static_cast<size_t>(args.frames)) : dataset.size();
   std::string note;
-  std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(args.backend, &note);
+  fdm::BackendOptions backend_options = args.backend;
+  backend_options.datapath = args.datapath;  // the fpga / device-model core must compute it
+  std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(backend_options, &note);
   if (!note.empty() && !args.quiet) std::cerr << "backend: " << note << "\n";
   const fdm::PinholeCamera camera = dataset.camera().Downscaled(args.downscale);
   const std::string size_problem =

@@ -1,6 +1,7 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "pack_output.h"
 
+#include "core_id.h"
 #include "hls_pragma.h"
 
 namespace fdm {
@@ -14,9 +15,10 @@ UpdateStats EmptyStats() {
   s.valid_points = 0;
   s.holes_filled = 0;
   s.reg_removed = 0;
-  s.reserved0 = 0;
+  s.core_id = 0;
   for (int i = 0; i < kMaxOutcomeCounters; ++i) s.outcome_counts[i] = 0;
-  for (int i = 0; i < 24; ++i) s.reserved[i] = 0;
+  s.core_max_size = 0;
+  for (int i = 0; i < 23; ++i) s.reserved[i] = 0;
   return s;
 }
 
@@ -41,6 +43,8 @@ void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* s) {
   s->magic = kUpdateStatsMagic;
   s->points_in = p.width * p.height;
   s->scan_steps = scan_steps;
+  s->core_id = kBuiltCoreId;
+  s->core_max_size = kBuiltCoreMaxSize;
 }
 
 void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,

@@ -24,7 +24,8 @@ void AccumulatePointStats(const MapPoint& point, UpdateStats* stats);
 /// Adds b's counters to a (the parallel emulation sums its bands).
 void MergeStats(const UpdateStats& b, UpdateStats* a);
 
-/// Sets magic, points_in and scan_steps once all points are counted.
+/// Sets magic, points_in and scan_steps once all points are counted, and
+/// the core's identification words (core_id.h).
 void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* stats);
 
 /// The streaming unit: map_out in 64-bit words, 3 per point (axi_words.h).

@@ -9,10 +9,12 @@
 #define FPGA_DEPTH_MAPPER_BACKEND_FACTORY_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "fpga_depth_mapper/map_update_backend.h"
+#include "hw/kernel/datapath.h"
 
 namespace fdm {
 
@@ -33,6 +35,19 @@ struct BackendOptions {
   /// instead of simulating it in Update, for a caller that simulates it on
   /// another thread (the node). Outputs are the same either way.
   bool defer_hardware_model = false;
+  /// The datapath of the caller's updates (the parameter block's): the fpga
+  /// and device-model backends read the core's identification at open and
+  /// refuse a core that does not compute it, or was built for another
+  /// maximum image size, or has no identification (CoreMismatchError, a
+  /// DriverError: "auto" then runs on the emulation and says why). Unset:
+  /// any core; an update of a datapath the core lacks runs on the emulation.
+  std::optional<Datapath> datapath;
+  /// device-model only: the build the model stands in for (unset: both
+  /// datapaths, as the emulation; 0: this build's maximum size), to see a
+  /// mismatch without a board.
+  std::optional<Datapath> model_datapath;
+  int model_max_width = 0;
+  int model_max_height = 0;
   /// device-model only (soak and fault tests): inject this fault (a
   /// ModelFault name, e.g. "garbage") into every model_fault_every-th update.
   std::string model_fault;
@@ -41,8 +56,11 @@ struct BackendOptions {
 
 /// Throws std::invalid_argument for an unknown backend name, and
 /// std::runtime_error (with the device path and the fix) when "fpga" is
-/// asked for and the device cannot be opened. "auto" never throws for a
-/// missing device: it returns the emulation and says why in *note.
+/// asked for and the device cannot be opened or its core does not fit
+/// (same for "device-model"). "auto" never throws for a missing or
+/// mismatched device: it returns the emulation and says why in *note. For
+/// the fpga and device-model backends *note ends with the core's
+/// identification ("core: float datapath, max 752x480, ...").
 std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options,
                                                 std::string* note = nullptr);
 

@@ -31,7 +31,13 @@ FpgaBackendOptions FpgaOptionsFrom(const BackendOptions& o, const std::string& n
   f.fallback_threads = o.threads;
   f.model_hardware = o.model_hardware;
   f.defer_hardware_model = o.defer_hardware_model;
+  f.datapath = o.datapath;
   return f;
+}
+
+std::string CoreNote(const FpgaBackend& b) {
+  return ", core: " + (b.hardware_disabled() ? std::string("not identified (hardware disabled)")
+                                             : b.core().Describe());
 }
 
 // The device-model backend with a fault injected into every k-th update.
@@ -54,7 +60,7 @@ class PeriodicFaultBackend : public MapUpdateBackend {
   uint64_t updates_ = 0;
 };
 
-std::shared_ptr<MapUpdateBackend> OpenFpga(const BackendOptions& o) {
+std::shared_ptr<FpgaBackend> OpenFpga(const BackendOptions& o) {
   std::shared_ptr<UioDevice> uio = UioDevice::Open(o.uio_name, UioPaths(), regs::kWindowBytes);
   std::shared_ptr<DmaBuffer> dma = DmaBuffer::Open(o.udmabuf_name);
   return std::make_shared<FpgaBackend>(uio, dma, FpgaOptionsFrom(o, "fpga"));
@@ -73,6 +79,9 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
   }
   if (b == "device-model") {
     DeviceModelOptions m;
+    m.built_datapath = options.model_datapath;
+    m.built_max_width = options.model_max_width;
+    m.built_max_height = options.model_max_height;
     if (options.mode != EmulationMode::kDataflow) {
       auto engine = std::make_shared<EmulationBackend>(options.mode, options.threads);
       // The FPGA backend models the update from the output map, as on a board.
@@ -94,6 +103,7 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
               std::to_string(static_cast<int>(f.timeout_ms)) + " ms)";
     }
     auto backend = std::make_shared<FpgaBackend>(model, model->dma(), f);
+    if (note) *note += CoreNote(*backend);
     if (options.model_fault_every > 0) {
       const ModelFault fault = ParseModelFault(options.model_fault);
       if (note) {
@@ -108,15 +118,19 @@ std::shared_ptr<MapUpdateBackend> CreateBackend(const BackendOptions& options, s
   if (b == "fpga") {
     // DriverError is a std::runtime_error naming the device file and the fix.
     auto backend = OpenFpga(options);
-    if (note)
-      *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')";
+    if (note) {
+      *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')" +
+              CoreNote(*backend);
+    }
     return backend;
   }
   if (b == "auto") {
     try {
       auto backend = OpenFpga(options);
-      if (note)
-        *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name + "')";
+      if (note) {
+        *note = "fpga (UIO '" + options.uio_name + "', u-dma-buf '" + options.udmabuf_name +
+                "')" + CoreNote(*backend);
+      }
       return backend;
     } catch (const DriverError& e) {
       if (note)

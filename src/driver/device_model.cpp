@@ -6,13 +6,16 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
+#include "hw/kernel/core_id.h"
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/map_update_top.h"
 #include "src/driver/dma_layout.h"
@@ -147,6 +150,15 @@ const char* ToString(ModelFault f) {
 }
 
 DeviceModel::DeviceModel(const DeviceModelOptions& options) : options_(options) {
+  if (options_.built_max_width == 0) options_.built_max_width = kMaxWidth;
+  if (options_.built_max_height == 0) options_.built_max_height = kMaxHeight;
+  if (options_.built_max_width < kMinWidth || options_.built_max_width > 0xFFFF ||
+      options_.built_max_height < kMinHeight || options_.built_max_height > 0xFFFF) {
+    throw std::invalid_argument("device model: built maximum size " +
+                                std::to_string(options_.built_max_width) + "x" +
+                                std::to_string(options_.built_max_height) + " outside [" +
+                                std::to_string(kMinWidth) + ", 65535]");
+  }
   const size_t bytes = options_.dma_bytes != 0 ? options_.dma_bytes : DmaBytesForMaxImage();
   dma_ = std::make_shared<SimulatedDmaBuffer>(bytes, options_.dma_phys_addr, options_.dma_coherent);
   int sv[2];
@@ -443,8 +455,9 @@ void DeviceModel::RunJob(const Job& job) {
     std::lock_guard<std::mutex> lock(mu_);
     ++counters_.bus_errors;
   } else if (params.magic != kParamBlockMagic || params.width < uint32_t(kMinWidth) ||
-             params.width > uint32_t(kMaxWidth) || params.height < uint32_t(kMinHeight) ||
-             params.height > uint32_t(kMaxHeight)) {
+             params.width > uint32_t(std::min(kMaxWidth, options_.built_max_width)) ||
+             params.height < uint32_t(kMinHeight) ||
+             params.height > uint32_t(std::min(kMaxHeight, options_.built_max_height))) {
     std::lock_guard<std::mutex> lock(mu_);
     ++counters_.bad_params;
     ok = false;
@@ -453,6 +466,13 @@ void DeviceModel::RunJob(const Job& job) {
   std::vector<MapPoint> map_in(pixels), map_out(pixels);
   std::vector<uint8_t> keyframe(pixels), frame(pixels);
   UpdateStats stats{};
+  if (ok && options_.built_datapath) {  // a synthesized core computes its own datapath
+    if (*options_.built_datapath == Datapath::kFixed) {
+      params.options |= kOptionFixedDatapath;
+    } else {
+      params.options &= ~kOptionFixedDatapath;
+    }
+  }
   if (ok) {
     ok = dma_->DeviceRead(arg(regs::Arg::kMapIn), map_in.data(), pixels * sizeof(MapPoint)) &&
          dma_->DeviceRead(arg(regs::Arg::kKeyframeImage), keyframe.data(), pixels) &&
@@ -483,6 +503,15 @@ void DeviceModel::RunJob(const Job& job) {
     } else {
       RunMapUpdateTop(map_in.data(), map_out.data(), keyframe.data(), frame.data(), &params, &stats);
     }
+    // The words of the build the model stands in for.
+    stats.core_id = !options_.identification ? 0u
+                    : options_.built_datapath
+                        ? CoreIdWord(DatapathBit(*options_.built_datapath), kScanPipelines)
+                        : kBuiltCoreId;
+    stats.core_max_size = options_.identification
+                              ? CoreMaxSizeWord(uint32_t(options_.built_max_width),
+                                                uint32_t(options_.built_max_height))
+                              : 0u;
   }
   if (job.fault == ModelFault::kSlow && WaitAbortedFor(job.generation, options_.slow_ms)) {
     std::lock_guard<std::mutex> lock(mu_);

@@ -33,11 +33,13 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "fpga_depth_mapper/map_update_backend.h"
+#include "hw/kernel/datapath.h"
 #include "src/driver/device_io.h"
 #include "src/driver/register_map.h"
 
@@ -114,6 +116,20 @@ struct DeviceModelOptions {
   /// byte-identical and faster on many cores).
   std::shared_ptr<MapUpdateBackend> engine;
   double slow_ms = 300.0;  ///< extra latency of ModelFault::kSlow
+  /// The build the model stands in for, as its identification words say
+  /// (hw/kernel/core_id.h). Unset: both datapaths, each update computed
+  /// with the parameter block's (as the emulation and C-simulation do).
+  /// Set: that datapath only, whatever the parameter block says (as a
+  /// synthesized core, which ignores kOptionFixedDatapath).
+  std::optional<Datapath> built_datapath;
+  /// Maximum image size of the build (FDM_MAX_WIDTH / FDM_MAX_HEIGHT);
+  /// 0: kMaxWidth / kMaxHeight. Larger parameter blocks hang the core (a
+  /// bad parameter block); the model never computes beyond kMax*.
+  int built_max_width = 0;
+  int built_max_height = 0;
+  /// false: the identification words are written as 0 (a bitstream built
+  /// before they existed).
+  bool identification = true;
 };
 
 struct ModelCounters {

@@ -74,6 +74,13 @@ class DeviceStatusError : public DriverError {
   using DriverError::DriverError;
 };
 
+/// The core is not the build the driver needs (its identification words,
+/// core_identification.h: another datapath or maximum image size, or none).
+class CoreMismatchError : public DriverError {
+ public:
+  using DriverError::DriverError;
+};
+
 /// Throws the right DriverError subclass for a failed open() of `path`
 /// (errno `err`), naming the device file, the udev rule on EACCES/EPERM,
 /// and `what_device` ("UIO device 'fdm_map_update'").

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "fpga_depth_mapper/cycle_simulation.h"
+#include "hw/kernel/datapath.h"
+#include "hw/kernel/kernel_config.h"
 #include "src/driver/dma_buffer.h"
 #include "src/driver/driver_error.h"
 #include "src/driver/output_check.h"
@@ -71,7 +73,68 @@ FpgaBackend::FpgaBackend(std::shared_ptr<DeviceIo> io, std::shared_ptr<DmaMemory
   if (!control_.Reset()) {
     Disable("the accelerator on " + io_->Describe() + " is not idle after a reset (AP_CTRL=" +
             std::to_string(control_.ReadStatus().raw) + ")");
+  } else {
+    Identify();
   }
+}
+
+void FpgaBackend::Identify() {
+  // The smallest update the core runs: an empty map on black images (no
+  // point is created or scanned), with the asked datapath's bit.
+  ParamBlock p = DefaultParamBlock();
+  p.width = static_cast<uint32_t>(kMinWidth);
+  p.height = static_cast<uint32_t>(kMinHeight);
+  p.fx = p.fy = static_cast<float>(kMinWidth);
+  p.cx = p.cy = 0.5f * static_cast<float>(kMinWidth - 1);
+  if (options_.datapath == Datapath::kFixed) p.options |= kOptionFixedDatapath;
+  const size_t pixels = static_cast<size_t>(kMinWidth) * static_cast<size_t>(kMinHeight);
+  const std::vector<MapPoint> map_in(pixels, EmptyMapPoint());
+  const std::vector<uint8_t> image(pixels, 0);
+  std::vector<MapPoint> map_out(pixels);
+  MapUpdateRequest request;
+  request.params = &p;
+  request.map_in = map_in.data();
+  request.keyframe_image = image.data();
+  request.frame_image = image.data();
+  const std::string what = "the identification update at open on " + io_->Describe();
+  try {
+    CheckCapacity(kMinWidth, kMinHeight);
+  } catch (const DmaBufferTooSmallError& e) {
+    Disable(what + " cannot run: " + e.what());
+    return;
+  }
+  const DmaLayout layout = ComputeDmaLayout(kMinWidth, kMinHeight);
+  MapUpdateResult result;
+  std::string detail;
+  FailKind kind;
+  try {
+    kind = RunOnHardware(request, layout, map_out.data(), &result, &detail);
+  } catch (const std::runtime_error& e) {
+    kind = FailKind::kDriverError;
+    detail = e.what();
+  }
+  slot_valid_[0] = slot_valid_[1] = false;  // the next update stages its own buffers
+  input_slot_ = 0;
+  if (kind != FailKind::kNone) {
+    bool idle = false;
+    try {
+      idle = control_.Reset();
+    } catch (const std::runtime_error& e) {
+      detail += std::string("; reset failed: ") + e.what();
+    }
+    Disable(what + " failed (" + KindText(static_cast<int>(kind)) + ": " + detail + ")" +
+            (idle ? "" : "; the core does not return to idle after a reset"));
+    return;
+  }
+  core_ = DecodeCoreIdentification(result.stats);
+  CoreExpectation expected;
+  expected.datapath = options_.datapath;
+  const std::string mismatch = CoreMismatch(core_, expected);
+  if (!mismatch.empty()) {
+    throw CoreMismatchError("the accelerator on " + io_->Describe() + " is not usable: " + mismatch,
+                            io_->Describe());
+  }
+  identified_ = true;
 }
 
 FpgaBackend::~FpgaBackend() = default;
@@ -162,21 +225,34 @@ FpgaBackend::FailKind FpgaBackend::RunOnHardware(const MapUpdateRequest& request
   UpdateStats stats;
   std::memcpy(&stats, base + l.stats.offset, sizeof(stats));
   const MapPoint* hw_map = reinterpret_cast<const MapPoint*>(base + l.map[out].offset);
-  const std::string problem = CheckUpdateOutput(stats, hw_map, pixels);
+  std::string problem = CheckUpdateOutput(stats, hw_map, pixels);
+  if (problem.empty() && identified_ &&
+      (stats.core_id != core_.id_word || stats.core_max_size != core_.max_size_word)) {
+    UpdateStats now{};
+    now.core_id = stats.core_id;
+    now.core_max_size = stats.core_max_size;
+    problem = "the core's identification changed since open (a bitstream reloaded?): " +
+              core_.Describe() + " then, " + DecodeCoreIdentification(now).Describe() + " now";
+  }
   if (!problem.empty()) {
     slot_valid_[out] = false;
     *detail = problem;
     return FailKind::kSanity;
   }
-  if (options_.cross_check) {
+  if (options_.cross_check && identified_) {
     {
       std::lock_guard<std::mutex> lock(counters_mu_);
       ++counters_.cross_checks;
     }
     std::vector<MapPoint> ref(pixels);
     const MapUpdateResult emu = fallback_->Update(request, ref.data());
+    // The emulation computes both datapaths and says so in its
+    // identification words; the counters must agree.
+    UpdateStats emu_stats = emu.stats;
+    emu_stats.core_id = stats.core_id;
+    emu_stats.core_max_size = stats.core_max_size;
     if (std::memcmp(ref.data(), hw_map, map_bytes) != 0 ||
-        std::memcmp(&emu.stats, &stats, sizeof(stats)) != 0) {
+        std::memcmp(&emu_stats, &stats, sizeof(stats)) != 0) {
       size_t first = 0;
       while (first < pixels && std::memcmp(&ref[first], &hw_map[first], sizeof(MapPoint)) == 0) {
         ++first;
@@ -227,7 +303,16 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
   MapUpdateResult result;
   std::string note;
   FailKind kind = FailKind::kNone;
-  if (disabled_reason_.empty()) {
+  const Datapath datapath = DatapathOf(*request.params);
+  if (disabled_reason_.empty() && !core_.Computes(datapath)) {
+    {
+      std::lock_guard<std::mutex> c(counters_mu_);
+      ++counters_.unsupported_datapath;
+    }
+    note = std::string("the core computes the ") + DatapathsText(core_.datapaths) +
+           " datapath only, this update asks for " + DatapathName(datapath) +
+           ": run on the emulation (" + core_.Describe() + ")";
+  } else if (disabled_reason_.empty()) {
     if (layout_.width != w || layout_.height != h) {
       layout_ = ComputeDmaLayout(w, h);
       slot_valid_[0] = slot_valid_[1] = false;
@@ -304,7 +389,7 @@ MapUpdateResult FpgaBackend::Update(const MapUpdateRequest& request, MapPoint* m
     if (!disabled_reason_.empty()) {
       note += "; hardware now disabled, staying on the emulation (" + disabled_reason_ + ")";
     }
-  } else {
+  } else if (note.empty()) {
     note = "hardware disabled, running on the emulation: " + disabled_reason_;
   }
 

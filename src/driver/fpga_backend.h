@@ -2,7 +2,16 @@
 //
 // The map-update backend that runs the accelerator (on the board through
 // UioDevice + DmaBuffer, here through the DeviceModel) with the emulation as
-// the safety net:
+// the safety net.
+//
+// At open it runs one identification update (kMinWidth x kMinHeight, an
+// empty map) and reads the core's identification words from its stats
+// block (core_identification.h): a core that does not compute the asked
+// datapath, was built for another maximum image size, or has no
+// identification (a bitstream built before it) is refused with
+// CoreMismatchError naming both; a core that fails the identification
+// update (timeout, bad status, bad output) is not used (hardware_disabled).
+// Every update then:
 //
 //   1. stage inputs in DMA memory (dma_layout.h) and sync them for the
 //      device; poison the stats block; hand the output map to the device
@@ -29,11 +38,13 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "fpga_depth_mapper/map_update_backend.h"
 #include "src/driver/accelerator_control.h"
+#include "src/driver/core_identification.h"
 #include "src/driver/device_io.h"
 #include "src/driver/dma_layout.h"
 
@@ -51,6 +62,10 @@ struct FpgaBackendOptions {
   /// With model_hardware: the workload in MapUpdateResult::workload instead
   /// of the simulation in Update (BackendOptions::defer_hardware_model).
   bool defer_hardware_model = false;
+  /// The datapath of the caller's updates: a core that does not compute it
+  /// is refused at open. Unset: any core; an update whose datapath the
+  /// core does not compute runs on the emulation (said in its note).
+  std::optional<Datapath> datapath;
 };
 
 struct FpgaCounters {
@@ -64,6 +79,7 @@ struct FpgaCounters {
   uint64_t cross_check_mismatches = 0;
   uint64_t driver_errors = 0;
   uint64_t input_reuses = 0;  ///< updates whose input map needed no copy
+  uint64_t unsupported_datapath = 0;  ///< updates run on the emulation: the core lacks their datapath
   uint64_t consecutive_failures = 0;
   bool hardware_disabled = false;
   std::string last_failure;  ///< note of the last failure, "" if none
@@ -72,8 +88,9 @@ struct FpgaCounters {
 
 class FpgaBackend : public MapUpdateBackend {
  public:
-  /// Throws DmaAlignmentError if dma's physical address is not aligned, and
-  /// DriverError if the register window is too small. `fallback` defaults to
+  /// Throws DmaAlignmentError if dma's physical address is not aligned,
+  /// DriverError if the register window is too small, CoreMismatchError if
+  /// the core's identification does not fit (see above). `fallback` defaults to
   /// EmulationBackend(options.fallback_mode, options.fallback_threads).
   FpgaBackend(std::shared_ptr<DeviceIo> io, std::shared_ptr<DmaMemory> dma,
               const FpgaBackendOptions& options = FpgaBackendOptions(),
@@ -90,11 +107,17 @@ class FpgaBackend : public MapUpdateBackend {
   FpgaCounters counters() const;
   bool hardware_disabled() const;
   const DmaMemory& dma() const { return *dma_; }
+  /// The core's identification read at open (present == false if the
+  /// identification update failed and the hardware is disabled).
+  const CoreIdentification& core() const { return core_; }
 
  private:
   enum class FailKind { kNone, kTimeout, kBadStatus, kSanity, kMismatch, kDriverError };
   FailKind RunOnHardware(const MapUpdateRequest& request, const DmaLayout& layout,
                          MapPoint* map_out, MapUpdateResult* result, std::string* detail);
+  /// The identification update at open: fills core_, throws
+  /// CoreMismatchError, or disables the hardware if the core fails it.
+  void Identify();
   void Disable(const std::string& reason);
 
   std::shared_ptr<DeviceIo> io_;
@@ -108,6 +131,8 @@ class FpgaBackend : public MapUpdateBackend {
   int input_slot_ = 0;
   bool slot_valid_[2] = {false, false};  ///< CPU view == device view == a map we staged or read
   std::string disabled_reason_;
+  CoreIdentification core_;
+  bool identified_ = false;  ///< core_ known: every update's stats must repeat it
 
   mutable std::mutex counters_mu_;
   FpgaCounters counters_;

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "fpga_depth_mapper/param_domain.h"
+#include "hw/kernel/kernel_config.h"
 #include "src/driver/device_model.h"
 
 namespace fdm {
@@ -163,14 +164,30 @@ void NodeOptions::Validate() const {
       throw std::invalid_argument(std::string("option device_model_fault: ") + e.what());
     }
   }
+  if (backend.model_datapath || backend.model_max_width != 0 || backend.model_max_height != 0) {
+    Require(backend.backend == "device-model", "device_model_datapath / device_model_max_width",
+            "\"" + backend.backend + "\"", "need backend device-model");
+  }
+  Require(backend.model_max_width == 0 ||
+              (backend.model_max_width >= kMinWidth && backend.model_max_width <= 0xFFFF),
+          "device_model_max_width", backend.model_max_width, "must be 0 (the build's) or in [16, 65535]");
+  Require(backend.model_max_height == 0 ||
+              (backend.model_max_height >= kMinHeight && backend.model_max_height <= 0xFFFF),
+          "device_model_max_height", backend.model_max_height,
+          "must be 0 (the build's) or in [16, 65535]");
   Require(mapping.max_keyframes == kMapperKeyframes, "mapping.max_keyframes", mapping.max_keyframes,
           "must be kMapperKeyframes (the archive bounds the map: ~max_keyframes)");
   Require(std::isfinite(max_stamp_ahead) && max_stamp_ahead > 0, "max_stamp_ahead",
           max_stamp_ahead, "must be > 0 s");
   Require(std::isfinite(reset_on_time_jump_forward) && reset_on_time_jump_forward > 0,
           "reset_on_time_jump_forward", reset_on_time_jump_forward, "must be > 0 s");
-  Require(std::isfinite(camera_info_timeout) && camera_info_timeout > 0, "camera_info_timeout",
-          camera_info_timeout, "must be > 0 s");
+  // The pairing window is camera_info_timeout in int64 nanoseconds
+  // (mapping.cpp): an hour bounds it far inside the range.
+  Require(std::isfinite(camera_info_timeout) && camera_info_timeout > 0 &&
+              camera_info_timeout <= kMaxCameraInfoTimeout,
+          "camera_info_timeout", camera_info_timeout, "must be in (0, 3600] s");
+  Require(std::isfinite(tf_timeout) && tf_timeout <= kMaxTfTimeout, "tf_timeout", tf_timeout,
+          "must be in [0, 60] s");
   Require(!backend.uio_name.empty(), "uio_name", "\"\"", "must not be empty");
   Require(!backend.udmabuf_name.empty(), "udmabuf_name", "\"\"", "must not be empty");
   Require(backend.timeout_ms > 0, "timeout_ms", backend.timeout_ms, "must be > 0");
@@ -179,7 +196,7 @@ void NodeOptions::Validate() const {
           "must be a non-empty tf2 frame id without a leading slash");
   Require(!body_frame.empty() && body_frame[0] != '/', "body_frame", "\"" + body_frame + "\"",
           "must be a non-empty tf2 frame id without a leading slash");
-  Require(tf_timeout >= 0, "tf_timeout", tf_timeout, "must be >= 0 s");
+  Require(tf_timeout >= 0, "tf_timeout", tf_timeout, "must be in [0, 60] s");
   Require(pose_tolerance >= 0, "pose_tolerance", pose_tolerance, "must be >= 0 s");
   Require(pose_buffer_size >= 1, "pose_buffer_size", pose_buffer_size, "must be >= 1");
   Require(downscale >= 1 && downscale <= 64, "downscale", downscale, "must be in [1, 64]");
@@ -223,6 +240,17 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadBool(pnh, "cross_check", &o.backend.cross_check);
   ReadString(pnh, "device_model_fault", &o.backend.model_fault);
   ReadInt(pnh, "device_model_fault_every", &o.backend.model_fault_every);
+  std::string model_datapath;  // "": both datapaths, as the emulation
+  ReadString(pnh, "device_model_datapath", &model_datapath);
+  if (!model_datapath.empty()) {
+    try {
+      o.backend.model_datapath = ParseDatapath(model_datapath);
+    } catch (const std::invalid_argument& e) {
+      throw BadParam(pnh, "device_model_datapath", e.what());
+    }
+  }
+  ReadInt(pnh, "device_model_max_width", &o.backend.model_max_width);
+  ReadInt(pnh, "device_model_max_height", &o.backend.model_max_height);
 
   // Algorithm thresholds.
   ParamBlock& p = o.mapping.params;
@@ -240,6 +268,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadString(pnh, "datapath", &datapath);
   try {
     SetDatapath(ParseDatapath(datapath), &p);
+    o.backend.datapath = ParseDatapath(datapath);  // the core must compute it
   } catch (const std::invalid_argument& e) {
     throw BadParam(pnh, "datapath", e.what());
   }

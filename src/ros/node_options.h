@@ -52,6 +52,10 @@ struct PointFilterOptions {
 
 /// Keyframes the node's DepthMapper keeps (the current and the previous one).
 constexpr int kMapperKeyframes = 2;
+/// s: bounds of ~camera_info_timeout and ~tf_timeout (ros::Duration and the
+/// pairing window's int64 nanoseconds stay far inside their range).
+constexpr double kMaxCameraInfoTimeout = 3600.0;
+constexpr double kMaxTfTimeout = 60.0;
 
 struct NodeOptions {
   /// mapping.max_keyframes is always kMapperKeyframes: the mapper keeps the
@@ -73,7 +77,7 @@ struct NodeOptions {
   /// (a jump back beyond mapping.reset_on_time_jump_back does the same).
   double reset_on_time_jump_forward = 60.0;
   /// s: images without a camera_info of the same stamp for this long give a
-  /// warning.
+  /// warning; also the pairing window (int64 ns). In (0, kMaxCameraInfoTimeout].
   double camera_info_timeout = 2.0;
 
   std::string world_frame = "world";  ///< frame of poses, ~points, ~keyframe

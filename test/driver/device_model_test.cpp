@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "driver_test_util.h"
+#include "hw/kernel/core_id.h"
 #include "hw/kernel/map_update_top.h"
 #include "src/driver/accelerator_control.h"
 #include "src/driver/device_model.h"
@@ -34,13 +35,17 @@ constexpr int kH = 24;
 /// pointer registers, as a driver would.
 class ModelFixture : public ::testing::Test {
  protected:
-  void SetUp() override {
-    DeviceModelOptions o;
+  void SetUp() override { Build(DeviceModelOptions(), false); }
+
+  /// A model of options `o` with the inputs staged (the parameter block
+  /// asking for the fixed datapath if `fixed`).
+  void Build(DeviceModelOptions o, bool fixed) {
     o.dma_bytes = ComputeDmaLayout(kW, kH).total;
     o.slow_ms = 150;
     model_.reset(new DeviceModel(o));
     layout_ = ComputeDmaLayout(kW, kH);
     in_ = RandomInputs(kW, kH, 11);
+    if (fixed) in_.params.options |= kOptionFixedDatapath;
     SimulatedDmaBuffer& dma = *model_->dma();
     uint8_t* b = dma.data();
     std::memcpy(b + layout_.params.offset, &in_.params, sizeof(ParamBlock));
@@ -103,6 +108,44 @@ class ModelFixture : public ::testing::Test {
   std::vector<MapPoint> ref_map_;
   UpdateStats ref_stats_{};
 };
+
+TEST_F(ModelFixture, ABuiltDatapathIsComputedWhateverTheParameterBlockSays) {
+  // A float-only build asked for the fixed datapath computes float, as a
+  // synthesized core ignores kOptionFixedDatapath, and says so in its words.
+  DeviceModelOptions o;
+  o.built_datapath = Datapath::kFloat;
+  Build(o, true);
+  const std::vector<MapPoint> fixed_ref = ref_map_;  // the top function follows the bit
+  ParamBlock float_params = in_.params;
+  float_params.options &= ~kOptionFixedDatapath;
+  std::vector<MapPoint> float_ref(in_.pixels());
+  UpdateStats float_stats{};
+  RunMapUpdateTop(in_.map.data(), float_ref.data(), in_.keyframe.data(), in_.frame.data(),
+                  &float_params, &float_stats);
+  ASSERT_NE(std::memcmp(fixed_ref.data(), float_ref.data(), fixed_ref.size() * sizeof(MapPoint)),
+            0);
+  model_->Write32(regs::kApCtrl, regs::kApStart);
+  ASSERT_TRUE(PollDone() & regs::kApDone);
+  const std::vector<MapPoint> out = DeviceMapOut();
+  EXPECT_EQ(std::memcmp(out.data(), float_ref.data(), out.size() * sizeof(MapPoint)), 0);
+  const UpdateStats s = DeviceStats();
+  EXPECT_EQ(s.core_id, CoreIdWord(DatapathBit(Datapath::kFloat), kScanPipelines));
+  EXPECT_EQ(s.core_max_size, kBuiltCoreMaxSize);
+  EXPECT_EQ(s.valid_points, float_stats.valid_points);
+}
+
+TEST_F(ModelFixture, ABuiltMaximumBelowTheImageHangsTheCore) {
+  DeviceModelOptions o;
+  o.built_max_width = kW - 2;  // the 32x24 update exceeds the build
+  o.identification = false;
+  Build(o, false);
+  model_->Write32(regs::kApCtrl, regs::kApStart);
+  EXPECT_FALSE(PollDone(100) & regs::kApDone);
+  EXPECT_EQ(model_->counters().bad_params, 1u);
+  DeviceModelOptions bad;
+  bad.built_max_width = 8;  // below kMinWidth
+  EXPECT_THROW(DeviceModel model(bad), std::invalid_argument);
+}
 
 TEST_F(ModelFixture, ResetStateIsIdle) {
   EXPECT_EQ(model_->Read32(regs::kApCtrl), regs::kApIdle);

@@ -96,9 +96,10 @@ TEST_P(BackendVariants, ChainedUpdatesAreByteIdenticalToTheEmulation) {
   EXPECT_EQ(c.hardware_ok, 4u);
   EXPECT_EQ(c.fallbacks, 0u);
   EXPECT_EQ(c.input_reuses, 3u);  // the written buffer became the next input
-  EXPECT_EQ(rig.model->counters().runs_completed, 4u);
+  // The identification update at open, then the four.
+  EXPECT_EQ(rig.model->counters().runs_completed, 5u);
   if (std::get<1>(GetParam()) == WaitMode::kInterrupt) {
-    EXPECT_EQ(c.control.interrupts, 4u);
+    EXPECT_EQ(c.control.interrupts, 5u);
     EXPECT_EQ(c.control.missed_interrupts, 0u);
   } else {
     EXPECT_EQ(rig.model->counters().interrupts, 0u);
@@ -241,7 +242,7 @@ TEST(FpgaBackend, StaysOnTheEmulationAfterMaxFailures) {
   }
   EXPECT_TRUE(rig.backend->hardware_disabled());
   const uint64_t runs = rig.model->counters().runs_started;
-  EXPECT_EQ(runs, 2u);
+  EXPECT_EQ(runs, 3u);  // the identification at open and the two failures
   rig.model->ClearFaults();
   const MapUpdateResult r = rig.backend->Update(in.Request(), out.data());
   EXPECT_TRUE(r.fell_back);
@@ -314,7 +315,7 @@ TEST(FpgaBackend, ConcurrentUpdatesAreSerializedAndCorrect) {
   for (auto& th : threads) th.join();
   for (int t = 0; t < 3; ++t) EXPECT_EQ(fell[t], 0) << "thread " << t;
   EXPECT_EQ(rig.model->counters().starts_while_busy, 0u);  // never started while running
-  EXPECT_EQ(rig.model->counters().runs_completed, 6u);
+  EXPECT_EQ(rig.model->counters().runs_completed, 7u);  // with the identification at open
 }
 
 TEST(FpgaBackend, BufferTooSmallNamesBothSizesAndFallsBack) {
@@ -341,7 +342,7 @@ TEST(FpgaBackend, BufferTooSmallNamesBothSizesAndFallsBack) {
   EXPECT_NE(r.note.find("65536 bytes"), std::string::npos) << r.note;
   EXPECT_TRUE(SameBytes(out, Emulate(in)));
   EXPECT_TRUE(rig.backend->hardware_disabled());
-  EXPECT_EQ(rig.model->counters().runs_started, 0u);
+  EXPECT_EQ(rig.model->counters().runs_started, 1u);  // the (16x16) identification only
 }
 
 TEST(FpgaBackend, UnalignedDmaAddressIsRejected) {
@@ -371,7 +372,7 @@ TEST(FpgaBackend, InvalidRequestThrowsAndLeavesOutputUntouched) {
   EXPECT_THROW(rig.backend->Update(in.Request(), nullptr), MapUpdateError);
   EXPECT_THROW(rig.backend->Update(in.Request(), const_cast<MapPoint*>(in.map.data())),
                MapUpdateError);
-  EXPECT_EQ(rig.model->counters().runs_started, 0u);
+  EXPECT_EQ(rig.model->counters().runs_started, 1u);  // the identification at open only
 }
 
 }  // namespace
