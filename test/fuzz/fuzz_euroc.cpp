@@ -14,7 +14,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
-  const std::string file = fdm::fuzz::WriteInput(data + 1, size - 1, "euroc");
+  const fdm::fuzz::InputFile file = fdm::fuzz::WriteInput(data + 1, size - 1, "euroc");
   try {
     switch (data[0] % 3) {
       case 0: {

@@ -11,13 +11,27 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 namespace fdm {
 namespace fuzz {
 
-/// Writes data to a temporary file (the same one per process and tag) and
-/// returns its name.
-inline std::string WriteInput(const uint8_t* data, size_t size, const std::string& tag) {
+/// The temporary input file of one run, removed when the run ends (a
+/// crashing run leaves it; libFuzzer keeps its own copy of the input).
+class InputFile {
+ public:
+  explicit InputFile(std::string path) : path_(std::move(path)) {}
+  ~InputFile() { std::remove(path_.c_str()); }
+  InputFile(const InputFile&) = delete;
+  InputFile& operator=(const InputFile&) = delete;
+  operator const std::string&() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// Writes data to a temporary file (the same name per process and tag).
+inline InputFile WriteInput(const uint8_t* data, size_t size, const std::string& tag) {
   const char* dir = std::getenv("TMPDIR");
   const std::string file = std::string(dir ? dir : "/tmp") + "/fdm_fuzz_" +
                            std::to_string(::getpid()) + "_" + tag;
@@ -25,7 +39,7 @@ inline std::string WriteInput(const uint8_t* data, size_t size, const std::strin
   if (f == nullptr) std::abort();
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
   std::fclose(f);
-  return file;
+  return InputFile(file);
 }
 
 }  // namespace fuzz

@@ -525,6 +525,31 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
   EXPECT_NO_THROW(b.Validate());
   b.mapping.refine_max_rotation_deg = 0;
   expect_named(b, "refine_max_rotation_deg");
+  // Times that become int64 nanoseconds or a ros::Duration: bounded.
+  for (double t : {-1.0, 0.0, 3600.5, 1e12, std::numeric_limits<double>::infinity()}) {
+    b = o;
+    b.camera_info_timeout = t;
+    expect_named(b, "camera_info_timeout");
+  }
+  b = o;
+  b.camera_info_timeout = kMaxCameraInfoTimeout;
+  EXPECT_NO_THROW(b.Validate());
+  for (double t : {-0.1, 61.0, 1e10, std::numeric_limits<double>::quiet_NaN()}) {
+    b = o;
+    b.tf_timeout = t;
+    expect_named(b, "tf_timeout");
+  }
+  // The device model's build: only for the device model, sizes in range.
+  b = o;
+  b.backend.model_datapath = Datapath::kFloat;
+  expect_named(b, "device_model_datapath");
+  b.backend.backend = "device-model";
+  EXPECT_NO_THROW(b.Validate());
+  b.backend.model_max_width = 8;
+  expect_named(b, "device_model_max_width");
+  b.backend.model_max_width = 640;
+  b.backend.model_max_height = 70000;
+  expect_named(b, "device_model_max_height");
 }
 
 sensor_msgs::CompressedImage Encode(const cv::Mat& image, const std::string& ext,

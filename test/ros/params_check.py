@@ -113,6 +113,16 @@ class ParamsTest(unittest.TestCase):
     def test_missing_device(self):
         self.expect_rejected("_backend:=fpga", "fdm_map_update")
 
+    # The core's identification at open: a device model standing in for a
+    # float-only bitstream refuses ~datapath fixed, naming both.
+    def test_core_of_another_datapath(self):
+        self.expect_rejected(["_backend:=device-model", "_datapath:=fixed",
+                              "_device_model_datapath:=float"],
+                             "built with the float datapath, but the fixed datapath was asked for")
+
+    def test_huge_camera_info_timeout(self):
+        self.expect_rejected("_camera_info_timeout:=1.0e+12", "camera_info_timeout", "(0, 3600]")
+
 
 if __name__ == "__main__":
     rostest.rosrun(PKG, "params_check", ParamsTest, sys.argv)

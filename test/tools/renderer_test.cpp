@@ -21,19 +21,18 @@
 
 #include "fpga_depth_mapper/dataset.h"
 #include "lib/renderer.h"
+#include "tools/tool_test_util.h"
 
 namespace fdm {
 namespace render {
 namespace {
 
-std::string TempDir(const std::string& tag) {
-  std::string pattern = "/tmp/fdm_renderer_" + tag + "_XXXXXX";
-  std::vector<char> buf(pattern.begin(), pattern.end());
-  buf.push_back('\0');
-  const char* dir = mkdtemp(buf.data());
-  if (!dir) throw std::runtime_error("mkdtemp failed for " + pattern);
-  return dir;
-}
+/// A fresh folder /tmp/fdm_renderer_<tag>_XXXXXX, removed when the test ends.
+class TempDir : public testing_util::TempDir {
+ public:
+  explicit TempDir(const std::string& tag) : testing_util::TempDir("renderer_" + tag) {}
+  operator std::string() const { return path(); }
+};
 
 std::string ReadBytes(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
@@ -281,11 +280,12 @@ TEST(RendererDataset, SameJobWritesByteIdenticalFilesInTheTumLayout) {
   job.height = 120;
   job.seed = 5;
   job.render.noise_sigma = 1.5;
-  job.out = TempDir("det_a");
+  const TempDir det_a("det_a"), det_b("det_b");
+  job.out = det_a;
   const DatasetSummary s = RenderDataset(job, nullptr);
   EXPECT_EQ(s.frames, 3);
   const std::string first = job.out;
-  job.out = TempDir("det_b");
+  job.out = det_b;
   job.preview = job.out + "/preview.png";
   RenderDataset(job, nullptr);
   const TumDataset da(first), db(job.out);
@@ -318,7 +318,8 @@ TEST(RendererDataset, WarpingWithGroundTruthReproducesTheNextFrames) {
     job.frames = 4;
     job.width = 160;
     job.height = 120;
-    job.out = TempDir(std::string("warp_") + scene);
+    const TempDir out(std::string("warp_") + scene);
+    job.out = out;
     RenderDataset(job, nullptr);
     const TumDataset ds(job.out);
     ASSERT_EQ(ds.size(), 4u);
@@ -357,12 +358,13 @@ TEST(RendererPoseNoise, JitterHasTheStatedSigmaAndLeavesTheImagesExact) {
   job.width = 80;
   job.height = 60;
   job.render.supersample = 1;
-  job.out = TempDir("noise_exact");
+  const TempDir exact_dir("noise_exact"), jitter_dir("noise_jitter");
+  job.out = exact_dir;
   RenderDataset(job, nullptr);
   const std::string exact = job.out;
   job.pose_noise.jitter_rotation_deg = 0.3;
   job.pose_noise.jitter_translation_m = 0.003;
-  job.out = TempDir("noise_jitter");
+  job.out = jitter_dir;
   RenderDataset(job, nullptr);
   const TumDataset a(exact), b(job.out);
   ASSERT_EQ(a.size(), b.size());
@@ -503,7 +505,8 @@ TEST(RenderDatasetCli, BadFlagsExitWithCode2) {
     const int status = std::system((exe + " " + args + " > /dev/null 2>&1").c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };
-  const std::string out = TempDir("cli");
+  const TempDir out_dir("cli");
+  const std::string out = out_dir;
   EXPECT_EQ(run("--scene kitchen --out " + out), 2);
   EXPECT_EQ(run("--scene desk"), 2);
   EXPECT_EQ(run("--scene desk --out " + out + " --frames 0"), 2);
@@ -515,7 +518,8 @@ TEST(RenderDatasetCli, BadFlagsExitWithCode2) {
   EXPECT_EQ(run("--scene corridor --out " + out + " --frames 2 --width 64 --height 48"), 0);
   EXPECT_EQ(TumDataset(out).size(), 2u);
   EXPECT_EQ(access((out + "/exposure.txt").c_str(), F_OK), -1) << "no drift, no exposure.txt";
-  const std::string drift = TempDir("cli_drift");
+  const TempDir drift_dir("cli_drift");
+  const std::string drift = drift_dir;
   EXPECT_EQ(run("--scene desk --out " + drift +
                 " --frames 2 --width 64 --height 48 "
                 "--exposure-drift 0.2 --noise 1 --motion-blur 2 --supersample 1"),
