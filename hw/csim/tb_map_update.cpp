@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "golden/golden_cases.h"
+#include "hw/kernel/core_id.h"
 #include "hw/kernel/fdm_stream.h"
 #include "hw/kernel/map_update_top.h"
 #if !defined(__SYNTHESIS__)
@@ -232,6 +233,15 @@ int main(int argc, char** argv) {
         o = {c.name, false,
              "stats: valid_points " + std::to_string(stats.valid_points) +
                  " != " + std::to_string(expected->valid_points)};
+      } else if (stats.core_id != fdm::kBuiltCoreId ||
+                 stats.core_max_size != fdm::kBuiltCoreMaxSize) {
+        // The identification words the driver checks at open (core_id.h).
+        char words[128];
+        std::snprintf(words, sizeof(words),
+                      "stats: core_id 0x%08x, core_max_size 0x%08x != this build's 0x%08x, 0x%08x",
+                      stats.core_id, stats.core_max_size, fdm::kBuiltCoreId,
+                      fdm::kBuiltCoreMaxSize);
+        o = {c.name, false, words};
       }
     }
     std::printf("[%s] %s %s\n", o.pass ? "PASS" : "FAIL", c.name, o.message.c_str());

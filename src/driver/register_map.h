@@ -30,6 +30,14 @@
 // 0x40 : params          bits 31..0    0x44 : params bits 63..32          0x48 : reserved
 // 0x4c : stats           bits 31..0    0x50 : stats bits 63..32           0x54 : reserved
 // (SC = Self Clear, COR = Clear on Read, TOW = Toggle on Write, COH = Clear on Handshake)
+//
+// The core's identification is not a register: an HLS s_axilite block has
+// no constant read-only register (an output scalar holds a value only once
+// the core has run), so the core writes two words into every stats block
+// instead (hw/kernel/update_stats.h: core_id at byte 28, core_max_size at
+// byte 160, formerly reserved and zero; encoding in hw/kernel/core_id.h),
+// and FpgaBackend runs one small identification update at open to read
+// them (src/driver/core_identification.h). The register map is unchanged.
 #ifndef FPGA_DEPTH_MAPPER_SRC_DRIVER_REGISTER_MAP_H_
 #define FPGA_DEPTH_MAPPER_SRC_DRIVER_REGISTER_MAP_H_
 
