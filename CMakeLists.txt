@@ -41,7 +41,7 @@ set(FDM_CATKIN_COMPONENTS
   tf2_ros
 )
 find_package(catkin REQUIRED COMPONENTS ${FDM_CATKIN_COMPONENTS})
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d video)
 find_package(Eigen3 REQUIRED)
 find_package(Threads REQUIRED)
 # The golden vectors' SHA-256 (tests, fpga_selftest): libcrypto.

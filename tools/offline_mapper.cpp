@@ -6,7 +6,7 @@
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
 //                  [--datapath float|fixed]
-//                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
+//                  [--init empty|random|gt|two-view] [--init-from-gt-depth] [--seed S] [--downscale N]
 //                  [--poses given|refine|track]
 //
 // Poses come from the dataset's groundtruth.txt and are metric (--poses
@@ -61,6 +61,8 @@ struct Args {
   fdm::PoseMode poses = fdm::PoseMode::kGiven;
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
   int tracker_min_level = 1;
+  double two_view_min_flow = fdm::TwoViewOptions().min_median_flow_px;
+  int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
   fdm::Datapath datapath = fdm::Datapath::kFloat;
@@ -131,9 +133,11 @@ void AddFlags(CLI::App& app, Args* a) {
         return fdm::ParseInitMode(v);
       },
       "first keyframe: empty (the full-range search creates hypotheses), random "
-      "(LSD-SLAM), gt (from GT depth, evaluation aid)",
+      "(LSD-SLAM), gt (from GT depth, evaluation aid), two-view (refine / track: the relative "
+      "pose of the first frame and a later one with enough parallax, the first keyframe mapped "
+      "from it; the frames in between are not mapped)",
       "empty")
-      ->type_name("empty|random|gt");
+      ->type_name("empty|random|gt|two-view");
   app.add_flag(
       "--init-from-gt-depth",
       [a](int64_t) {
@@ -159,6 +163,15 @@ void AddFlags(CLI::App& app, Args* a) {
                  "refine: a tracked pose farther from the given one is not used, deg")
       ->type_name("DEG")
       ->check(fdm::cli::kPositive);
+  app.add_option("--two-view-min-flow", a->two_view_min_flow,
+                 "--init two-view: median corner flow before the two-view geometry is tried, px")
+      ->type_name("PX")
+      ->check(fdm::cli::kNonNegative);
+  app.add_option("--two-view-passes", a->two_view_passes,
+                 "--init two-view: re-track the second view against the new first keyframe and "
+                 "map it again, this many times")
+      ->type_name("N")
+      ->check(CLI::Range(0, 10));
   app.add_option("--tracker-min-level", a->tracker_min_level,
                  "refine / track: finest pyramid level tracked on (LSD-SLAM: 1, half "
                  "resolution; 0 = full resolution, more accurate, about 4x the points)")
@@ -276,6 +289,8 @@ int Run(const Args& args) {
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
   options.tracker.min_level = args.tracker_min_level;
+  options.two_view.min_median_flow_px = args.two_view_min_flow;
+  options.two_view_refine_passes = args.two_view_passes;
   fdm::DepthMapper mapper(camera, options, backend);
 
   fdm::OutputOptions out_options;
@@ -293,7 +308,7 @@ int Run(const Args& args) {
   Progress progress(total, args.quiet);
   std::vector<double> update_ms, update_cpu_ms, tracking_ms;
   std::vector<fdm::TimedPose> trajectory;
-  size_t tracked = 0, refine_fell_back = 0, lost = 0;
+  size_t tracked = 0, refine_fell_back = 0, lost = 0, initializing = 0;
   double last_ms = 0;
   size_t fallbacks = 0, skipped = 0, processed = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -327,6 +342,21 @@ int Run(const Args& args) {
     tracked += r.pose_outcome == fdm::PoseOutcome::kTracked ? 1 : 0;
     refine_fell_back += r.pose_outcome == fdm::PoseOutcome::kRefineFellBack ? 1 : 0;
     lost += r.pose_outcome == fdm::PoseOutcome::kLost ? 1 : 0;
+    initializing += r.pose_outcome == fdm::PoseOutcome::kInitializing ? 1 : 0;
+    if (r.pose_outcome == fdm::PoseOutcome::kTwoView) {
+      // The first view became the first keyframe now: its line first.
+      const auto first = mapper.all_keyframes().front();
+      trajectory.push_back({first->timestamp, first->camera_to_world});
+      if (!args.quiet) {
+        std::fprintf(stderr,
+                     "\noffline_mapper: two-view initialization: frames %.6f -> %.6f (%d frames), "
+                     "%d corners tracked, %d inliers, median flow %.1f px, parallax %.2f deg, "
+                     "homography ratio %.3f\n",
+                     first->timestamp, frame.timestamp, r.two_view.frames, r.two_view.tracked,
+                     r.two_view.inliers, r.two_view.median_flow_px, r.two_view.median_parallax_deg,
+                     r.two_view.homography_ratio);
+      }
+    }
     if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});
     if (r.new_keyframe && args.poses != fdm::PoseMode::kRefine) {
       // The keyframe this one replaced is final: write it now, so that an
@@ -361,7 +391,7 @@ int Run(const Args& args) {
       row.pose_outcome = fdm::ToString(r.pose_outcome);
       writer.AddStats(row);
     }
-    progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, Density(*kf));
+    progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, kf ? Density(*kf) : 0.0);
   }
   progress.End();
   mapper.Finish();
@@ -396,13 +426,13 @@ int Run(const Args& args) {
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
       "fallbacks=%zu skipped_frames=%zu seconds=%.1f backend=%s poses=%s tracked=%zu "
-      "refine_fell_back=%zu lost=%zu median_tracking_ms=%.2f map_scale=%.6f out=%s%s\n",
+      "refine_fell_back=%zu lost=%zu initializing=%zu median_tracking_ms=%.2f map_scale=%.6f out=%s%s\n",
       processed, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
       fallbacks, skipped, seconds, backend->Name().c_str(), fdm::ToString(args.poses).c_str(),
-      tracked, refine_fell_back, lost, Percentile(tracking_ms, 0.5), world_from_map.scale,
+      tracked, refine_fell_back, lost, initializing, Percentile(tracking_ms, 0.5), world_from_map.scale,
       args.out.c_str(), g_stop_signal != 0 ? " interrupted=1" : "");
   if (skipped > 0) {
     std::cerr << "offline_mapper: warning: " << skipped << " unreadable frame(s) skipped\n";

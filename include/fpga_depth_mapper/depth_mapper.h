@@ -19,6 +19,7 @@
 #include "fpga_depth_mapper/map_update_backend.h"
 #include "fpga_depth_mapper/pose.h"
 #include "fpga_depth_mapper/tracker.h"
+#include "fpga_depth_mapper/two_view_init.h"
 #include "hw/kernel/param_block.h"
 
 namespace fdm {
@@ -27,8 +28,13 @@ enum class InitMode {
   kEmpty,        ///< no hypotheses: the full-range search creates them (default; metric poses)
   kRandom,       ///< LSD-SLAM's random initialization around inverse depth 1
   kGroundTruth,  ///< from Frame::gt_depth (an evaluation aid)
+  /// refine / track: the relative pose of the first frame and a later one
+  /// with enough parallax (TwoViewInitializer), then the first keyframe
+  /// mapped from empty with that frame; the frames in between stay out of
+  /// the map (PoseOutcome::kInitializing)
+  kTwoView,
 };
-/// "empty" / "random" / "gt"; throws std::invalid_argument otherwise.
+/// "empty" / "random" / "gt" / "two-view"; throws std::invalid_argument otherwise.
 InitMode ParseInitMode(const std::string& name);
 std::string ToString(InitMode mode);
 
@@ -49,6 +55,13 @@ enum class PoseOutcome {
   kTracked,          ///< refine or track: the tracked pose was used
   kRefineFellBack,   ///< refine: tracking failed or left the prior; the given pose was used
   kLost,             ///< tracking failed (and refine had no alignment yet); not mapped
+  /// init mode two-view: the frame was handed to the initializer before it
+  /// succeeded (the first frame, which becomes the first keyframe, and the
+  /// frames up to the second view); not mapped, no pose
+  kInitializing,
+  /// init mode two-view: the second view; its pose from the initializer
+  /// (refined by tracking), mapped into the new first keyframe
+  kTwoView,
 };
 const char* ToString(PoseOutcome outcome);
 
@@ -77,6 +90,11 @@ struct MappingOptions {
   InitMode init_mode = InitMode::kEmpty;
   uint32_t random_seed = 1;
   float var_gt_init_initial = 0.01f * 0.01f;  ///< VAR_GT_INIT_INITIAL
+  /// InitMode::kTwoView: the initializer, and how often the second view's
+  /// pose is re-tracked against the first keyframe's new depth and the
+  /// keyframe mapped again from empty with it (0 = the two-view pose as is).
+  TwoViewOptions two_view;
+  int two_view_refine_passes = 0;
 
   /// Frames whose timestamp is not after the previous one's by more than
   /// this are rejected as stale (s); a jump back by more than
@@ -127,6 +145,7 @@ struct Frame {
 };
 
 struct FrameResult {
+  double timestamp = 0;          ///< of the frame
   bool mapped = false;           ///< a map update ran
   bool new_keyframe = false;     ///< this frame became the new keyframe
   int keyframe_id = -1;          ///< current keyframe after this frame
@@ -145,6 +164,8 @@ struct FrameResult {
   PoseOutcome pose_outcome = PoseOutcome::kGiven;
   bool tracking_ran = false;     ///< refine / track: the tracker ran (tracking valid)
   TrackingResult tracking;
+  bool two_view_ran = false;     ///< init mode two-view: the initializer ran (two_view valid)
+  TwoViewResult two_view;
 };
 
 /// Not thread-safe: calls must be serialized. Keyframes handed out

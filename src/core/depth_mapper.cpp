@@ -96,7 +96,9 @@ InitMode ParseInitMode(const std::string& name) {
   if (name == "empty") return InitMode::kEmpty;
   if (name == "random") return InitMode::kRandom;
   if (name == "gt") return InitMode::kGroundTruth;
-  throw std::invalid_argument("unknown init mode '" + name + "' (expected empty, random or gt)");
+  if (name == "two-view") return InitMode::kTwoView;
+  throw std::invalid_argument("unknown init mode '" + name +
+                              "' (expected empty, random, gt or two-view)");
 }
 
 std::string ToString(InitMode mode) {
@@ -104,6 +106,7 @@ std::string ToString(InitMode mode) {
     case InitMode::kEmpty: return "empty";
     case InitMode::kRandom: return "random";
     case InitMode::kGroundTruth: return "gt";
+    case InitMode::kTwoView: return "two-view";
   }
   return "?";
 }
@@ -131,6 +134,8 @@ const char* ToString(PoseOutcome outcome) {
     case PoseOutcome::kTracked: return "tracked";
     case PoseOutcome::kRefineFellBack: return "refine_fell_back";
     case PoseOutcome::kLost: return "lost";
+    case PoseOutcome::kInitializing: return "initializing";
+    case PoseOutcome::kTwoView: return "two_view";
   }
   return "?";
 }
@@ -174,7 +179,22 @@ void MappingOptions::Validate() const {
   if (pose_mode != PoseMode::kGiven && init_mode == InitMode::kEmpty) {
     throw std::invalid_argument(
         "MappingOptions: pose modes refine and track need a first keyframe with depth to track "
-        "against: init mode random (LSD-SLAM) or gt, not empty");
+        "against: init mode random (LSD-SLAM), two-view or gt, not empty");
+  }
+  two_view.Validate();
+  if (init_mode == InitMode::kTwoView) {
+    if (pose_mode == PoseMode::kGiven) {
+      throw std::invalid_argument(
+          "MappingOptions: init mode two-view estimates the first poses: pose mode refine or "
+          "track, not given");
+    }
+    if (min_updates_per_keyframe < 1) {
+      bad("min_updates_per_keyframe", min_updates_per_keyframe,
+          ">= 1 with init mode two-view (the second view's update must not make a keyframe)");
+    }
+  }
+  if (two_view_refine_passes < 0 || two_view_refine_passes > 10) {
+    bad("two_view_refine_passes", two_view_refine_passes, "in [0, 10]");
   }
   if (refine_min_alignment_frames < 3) {
     bad("refine_min_alignment_frames", refine_min_alignment_frames, ">= 3");
@@ -216,6 +236,14 @@ struct DepthMapper::Impl {
   std::unique_ptr<SE3Tracker> tracker;
   bool has_used = false, has_prev_used = false;
   Pose last_used = Pose::Identity(), prev_used = Pose::Identity(), last_given = Pose::Identity();
+
+  // InitMode::kTwoView: the initializer and its first frame until the
+  // first keyframe exists.
+  std::unique_ptr<TwoViewInitializer> two_view;
+  Frame two_view_first;
+  // Hands `frame` to the initializer; on success creates the first keyframe.
+  FrameResult TwoViewFrame(const Frame& frame, FrameResult result);
+  void StartTwoView(const Frame& frame, FrameResult* result);
 
   // The map side of ProcessFrame for a frame whose pose is decided; usage
   // >= 0 replaces the projected point usage of keyframe selection (the
@@ -318,6 +346,7 @@ std::vector<MapPoint> DepthMapper::Impl::InitialMap(const Frame& frame,
   const ParamBlock& p = options.params;
   switch (options.init_mode) {
     case InitMode::kEmpty:
+    case InitMode::kTwoView:
       break;  // the full-range search of the first updates creates the hypotheses
     case InitMode::kRandom: {
       // initializeRandomly: around inverse depth 1 (LSD-SLAM's scale).
@@ -402,6 +431,7 @@ DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& opti
   impl_->options = options;
   impl_->backend = std::move(backend);
   impl_->tracker.reset(new SE3Tracker(camera, options.tracker));
+  impl_->two_view.reset(new TwoViewInitializer(camera, options.two_view));
   impl_->SetFilterThreads(options.threads);
 }
 
@@ -415,6 +445,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     FDM_FAIL(s.str());
   }
   FrameResult result;
+  result.timestamp = frame.timestamp;
   bool do_reset = false;
   if (m.has_last) {
     const double dt = frame.timestamp - m.last_timestamp;
@@ -439,6 +470,12 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
 
   result.camera_to_world = frame.camera_to_world;
   if (m.options.pose_mode == PoseMode::kGiven) return m.MapFrame(frame, -1, result);
+  if (m.options.init_mode == InitMode::kTwoView && m.keyframes.empty()) {
+    result = m.TwoViewFrame(frame, result);
+    m.has_last = true;
+    m.last_timestamp = frame.timestamp;
+    return result;
+  }
   double usage = -1;
   if (!m.PoseFrame(frame, &result, &usage)) {
     m.has_last = true;
@@ -455,6 +492,106 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   m.has_used = true;
   m.last_given = given;
   return result;
+}
+
+void DepthMapper::Impl::StartTwoView(const Frame& frame, FrameResult* result) {
+  result->two_view.status = two_view->Start(frame.image);
+  if (two_view->started()) {
+    two_view_first.timestamp = frame.timestamp;
+    two_view_first.image = OwnedImage(frame.image);
+    two_view_first.camera_to_world = frame.camera_to_world;
+  }
+}
+
+FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult result) {
+  result.pose_outcome = PoseOutcome::kInitializing;
+  if (!two_view->started()) {
+    StartTwoView(frame, &result);
+    return result;
+  }
+  result.two_view = two_view->Add(frame.image);
+  result.two_view_ran = true;
+  const TwoViewResult tv = result.two_view;
+  if (IsTerminal(tv.status)) {
+    StartTwoView(frame, &result);  // ORB-SLAM's restart: this frame is the new first one
+    result.two_view.status = tv.status;
+    return result;
+  }
+  if (!tv.ok()) return result;
+
+  // The scale: refine from the given camera centres (the Sim3 onto the
+  // given poses absorbs the rest), track at mean inverse depth 1 (LSD-SLAM).
+  const bool refine = options.pose_mode == PoseMode::kRefine;
+  double baseline = tv.mean_idepth;
+  const double given_baseline =
+      (frame.camera_to_world.translation() - two_view_first.camera_to_world.translation()).norm();
+  if (refine && given_baseline > 0) baseline = given_baseline;
+  Pose frame_from_first = tv.second_from_first;
+  frame_from_first.translation() *= baseline;
+  const double first_scale = tv.mean_idepth / baseline;
+
+  Frame first = two_view_first;
+  first.camera_to_world = Pose::Identity();  // the map frame's origin
+  Frame second = frame;
+  const int first_id = next_id;
+  auto start_first_keyframe = [&]() {
+    std::vector<std::shared_ptr<Keyframe>>().swap(keyframes);
+    next_id = first_id;
+    FrameResult unused;
+    MapFrame(first, -1, unused);
+    scale = first_scale;
+  };
+  FrameResult mapped;
+  for (int pass = 0;; ++pass) {
+    // The first keyframe from empty, its first update with the second view
+    // (the full-range search on every pixel).
+    start_first_keyframe();
+    second.camera_to_world = Orthonormalized(frame_from_first.inverse());
+    mapped = MapFrame(second, -1, result);
+    if (pass >= options.two_view_refine_passes) break;
+    const Keyframe& kf = *keyframes.back();
+    const TrackingReference reference(kf, camera, options.tracker.max_level,
+                                      options.tracker.min_level);
+    const TrackingResult t = tracker->Track(reference, frame.image, frame_from_first);
+    if (!t.ok()) break;
+    frame_from_first = Orthonormalized(t.frame_from_keyframe);
+  }
+  const Pose second_pose = second.camera_to_world;
+
+  // The tracking state: the second view's pose and a velocity of the mean
+  // motion per frame since the first.
+  const Eigen::AngleAxisd aa(second_pose.linear());
+  auto between = [&](double f) {  // the pose a share f of the way from the first to the second
+    Pose p = Pose::Identity();
+    p.linear() = Eigen::AngleAxisd(aa.angle() * f, aa.axis()).toRotationMatrix();
+    p.translation() = second_pose.translation() * f;
+    return p;
+  };
+  last_used = second_pose;
+  prev_used = Orthonormalized(between(1.0 - 1.0 / std::max(tv.frames, 1)));
+  has_used = has_prev_used = true;
+  last_given = frame.camera_to_world;
+  if (refine) {
+    // Every frame counts for the Sim3: the first keyframe's depth is not
+    // LSD-SLAM's random one.
+    align_map = {Pose::Identity()};
+    align_given = {two_view_first.camera_to_world};
+    align_first = {false};
+    align_first_id = -1;
+    aligned = false;
+  }
+
+  if (refine) {
+    align_map.push_back(second_pose);
+    align_given.push_back(frame.camera_to_world);
+    align_first.push_back(false);
+    UpdateAlignment();
+  }
+  mapped.pose_outcome = PoseOutcome::kTwoView;
+  mapped.camera_to_world = second_pose;
+  two_view->Reset();
+  two_view_first = Frame();
+  return mapped;
 }
 
 bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, double* usage) {
@@ -667,6 +804,8 @@ void DepthMapper::Reset() {
   m.align_first.clear();
   m.aligned = false;
   m.world_from_map = Sim3();
+  m.two_view->Reset();
+  m.two_view_first = Frame();
 }
 
 Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
@@ -674,6 +813,7 @@ Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
   impl_->tracker.reset(new SE3Tracker(impl_->camera, options.tracker));
+  impl_->two_view.reset(new TwoViewInitializer(impl_->camera, options.two_view));  // starts over
   impl_->SetFilterThreads(options.threads);
   impl_->options = options;
 }

@@ -636,6 +636,15 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
                           static_cast<unsigned long>(lost_.load()));
     return;
   }
+  if (result.pose_outcome == PoseOutcome::kInitializing) {
+    // ~init_mode two-view before it succeeds: no pose yet, not mapped.
+    NODELET_INFO_THROTTLE(kWarnPeriod,
+                          "two-view initialization at %.6f: %s (%d frames, median flow %.1f px); "
+                          "frame not mapped",
+                          header.stamp.toSec(), ToString(result.two_view.status),
+                          result.two_view.frames, result.two_view.median_flow_px);
+    return;
+  }
   if (result.pose_outcome == PoseOutcome::kRefineFellBack) {
     ++refine_fell_back_;
     const std::string why = result.tracking.ok()

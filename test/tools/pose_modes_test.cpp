@@ -70,10 +70,13 @@ struct MappingRun {
 };
 
 MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threads = 2,
-                int blank_frame = -1) {
+                int blank_frame = -1, InitMode init = InitMode::kRandom) {
   MappingOptions options;
   options.pose_mode = mode;
-  if (mode != PoseMode::kGiven) options.init_mode = InitMode::kRandom;
+  if (mode != PoseMode::kGiven) options.init_mode = init;
+  // The model selection's sigma in pixels of 640x480 (the default's size):
+  // at 320x240 a pixel spans twice the angle.
+  options.two_view.pixel_sigma = 0.5;
   options.tracker.threads = threads;
   DepthMapper mapper(seq.camera, options,
                      std::make_shared<EmulationBackend>(EmulationMode::kParallel, threads));
@@ -87,6 +90,10 @@ MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threa
     f.camera_to_world = mode == PoseMode::kTrack ? Pose::Identity()
                                                  : (noisy ? seq.noisy[i] : seq.exact[i]);
     const FrameResult r = mapper.ProcessFrame(f);
+    if (r.pose_outcome == PoseOutcome::kTwoView) {  // the first view is the first keyframe now
+      const auto first = mapper.all_keyframes().front();
+      run.trajectory.push_back({first->timestamp, first->camera_to_world});
+    }
     if (r.mapped || r.new_keyframe) run.trajectory.push_back({f.timestamp, r.camera_to_world});
     run.results.push_back(r);
   }
@@ -142,6 +149,34 @@ TEST(PoseModes, RefineOnNoisyPosesBeatsGivenByFar) {
   EXPECT_GT(refine.density, exact.density - 0.10);
   EXPECT_LT(ate.ate_rmse, 0.025);  // m, against the exact poses (measured 1.4 cm)
   EXPECT_GE(Count(refine_run, PoseOutcome::kTracked), 50);
+}
+
+TEST(PoseModes, RefineWithTwoViewInitBeatsTheRandomStart) {
+  const Sequence& seq = Room();
+  const MappingRun random_run = MapSequence(seq, PoseMode::kRefine, true);
+  const MappingRun two_view_run =
+      MapSequence(seq, PoseMode::kRefine, true, 2, -1, InitMode::kTwoView);
+  const DepthErrorStats random = Pooled(seq, random_run), two_view = Pooled(seq, two_view_run);
+  std::printf("POSE_MODES room 320x240 refine, noise 0.3deg/3mm: random init median=%.5f "
+              "within10=%.4f density=%.4f | two-view init median=%.5f within10=%.4f "
+              "density=%.4f initializing=%d tracked=%d fell_back=%d lost=%d\n",
+              random.median_rel_error, random.within10, random.density,
+              two_view.median_rel_error, two_view.within10, two_view.density,
+              Count(two_view_run, PoseOutcome::kInitializing),
+              Count(two_view_run, PoseOutcome::kTracked),
+              Count(two_view_run, PoseOutcome::kRefineFellBack),
+              Count(two_view_run, PoseOutcome::kLost));
+  ASSERT_EQ(Count(two_view_run, PoseOutcome::kTwoView), 1);
+  EXPECT_GE(Count(two_view_run, PoseOutcome::kInitializing), 2);
+  EXPECT_EQ(Count(two_view_run, PoseOutcome::kLost), 0);
+  // The trajectory starts at the first view (the first keyframe).
+  EXPECT_EQ(two_view_run.trajectory.front().timestamp, seq.stamps[0]);
+  // Measured: random 2.84 % / 91.1 % within 10 %, two-view 1.13 % / 98.7 %
+  // (initialized at the 12th frame).
+  EXPECT_GT(random.median_rel_error, 0.02);
+  EXPECT_LT(two_view.median_rel_error, 0.02);
+  EXPECT_LT(random.within10, 0.95);
+  EXPECT_GT(two_view.within10, 0.95);
 }
 
 TEST(PoseModes, TrackFromImagesAloneAfterSim3) {

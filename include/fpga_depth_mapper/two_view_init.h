@@ -1,0 +1,115 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Two-view initialization of the first keyframe (no ROS): corners of the
+// first frame tracked frame to frame (pyramidal Lucas-Kanade with a
+// forward-backward check) until their median flow is large enough, then the
+// relative pose of the first and the current frame from the essential
+// matrix (five-point RANSAC, cheirality), with ORB-SLAM's model selection:
+// a homography that explains the correspondences as well as the essential
+// matrix (a pure rotation, a planar scene) is refused, as is a median
+// triangulation angle below a minimum. The translation has unit length; the
+// caller fixes the scale. A failure is a status, never an exception.
+#ifndef FPGA_DEPTH_MAPPER_TWO_VIEW_INIT_H_
+#define FPGA_DEPTH_MAPPER_TWO_VIEW_INIT_H_
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/pose.h"
+
+namespace fdm {
+
+struct TwoViewOptions {
+  // Corners of the first frame (cv::goodFeaturesToTrack).
+  int max_features = 1000;
+  double feature_quality = 0.01;       ///< relative to the strongest corner
+  double min_feature_distance = 8.0;   ///< pixels between corners
+  int min_features = 60;               ///< fewer in the first frame: kTooFewFeatures
+  // Pyramidal Lucas-Kanade from frame to frame.
+  int klt_window = 11;                 ///< pixels (odd; larger windows straddle depth edges)
+  int klt_levels = 3;                  ///< pyramid levels above the image
+  double max_forward_backward_px = 0.5;///< forward-then-backward round trip error
+  int min_tracked = 50;                ///< fewer left: kLostFeatures
+  // When to try the two-view geometry.
+  int min_frames = 2;                  ///< frames after the first before trying
+  int max_frames = 40;                 ///< no success by then: kTooManyFrames
+  double min_median_flow_px = 15.0;    ///< median displacement before trying
+  // Geometry.
+  double ransac_threshold_px = 1.0;    ///< essential matrix inlier distance
+  double ransac_confidence = 0.999;
+  double pixel_sigma = 1.0;            ///< sigma of the model-selection scores (px)
+  double max_homography_ratio = 0.40;  ///< ORB-SLAM's RH = SH / (SH + SF) above: refused
+  double min_parallax_deg = 1.0;       ///< median triangulation angle
+  double min_inlier_share = 0.6;       ///< cheirality-passing inliers / tracked
+  int min_inliers = 40;
+  /// Throws std::invalid_argument naming the first bad option.
+  void Validate() const;
+};
+
+enum class TwoViewStatus {
+  kOk,                  ///< a relative pose with enough parallax
+  kNotStarted,          ///< Add before a successful Start
+  kTooFewFeatures,      ///< the first frame has too few corners (restart on another frame)
+  kLostFeatures,        ///< too few corners survived the tracking (restart)
+  kNeedMoreMotion,      ///< median flow below the minimum (or too few frames): keep adding
+  kHomography,          ///< a homography explains the motion: rotation or planar (keep adding)
+  kTooLittleParallax,   ///< median triangulation angle below the minimum (keep adding)
+  kTooFewInliers,       ///< the essential matrix or cheirality left too few points (keep adding)
+  kTooManyFrames,       ///< max_frames reached without success (restart)
+};
+const char* ToString(TwoViewStatus status);
+/// The initializer cannot succeed from this first frame any more: restart.
+bool IsTerminal(TwoViewStatus status);
+
+struct TwoViewResult {
+  TwoViewStatus status = TwoViewStatus::kNotStarted;
+  bool ok() const { return status == TwoViewStatus::kOk; }
+  /// X_second = second_from_first * X_first; |translation| = 1. Valid if ok.
+  Pose second_from_first = Pose::Identity();
+  int frames = 0;                  ///< frames added since Start
+  int tracked = 0;                 ///< corners tracked into this frame
+  int inliers = 0;                 ///< essential inliers passing cheirality
+  double median_flow_px = 0;
+  double homography_ratio = 0;     ///< RH (0 until tried)
+  double median_parallax_deg = 0;  ///< of the inliers (0 until tried)
+  /// Mean inverse depth of the triangulated inliers in the first camera, in
+  /// the unit of the translation (valid if ok).
+  double mean_idepth = 0;
+};
+
+/// The geometry step alone, on correspondences (pixels) of two frames.
+TwoViewResult EstimateTwoView(const std::vector<cv::Point2f>& first,
+                              const std::vector<cv::Point2f>& second,
+                              const PinholeCamera& camera, const TwoViewOptions& options);
+
+/// Deterministic: OpenCV's RANSAC draws from its own fixed-seed generator,
+/// and the corner and flow computations are per pixel / per point.
+class TwoViewInitializer {
+ public:
+  /// Throws std::invalid_argument on bad options or camera.
+  TwoViewInitializer(const PinholeCamera& camera, const TwoViewOptions& options = {});
+  /// Starts over with `image` (CV_8UC1, camera size) as the first frame:
+  /// kNeedMoreMotion on success, kTooFewFeatures otherwise. Throws
+  /// std::invalid_argument on a wrong image size or type.
+  TwoViewStatus Start(const cv::Mat& image);
+  /// Tracks the corners into the next frame and tries the geometry.
+  TwoViewResult Add(const cv::Mat& image);
+  bool started() const { return started_; }
+  void Reset() { started_ = false; }
+  const TwoViewOptions& options() const { return options_; }
+
+ private:
+  void CheckImage(const cv::Mat& image) const;
+  PinholeCamera camera_;
+  TwoViewOptions options_;
+  bool started_ = false;
+  int frames_ = 0;
+  std::vector<cv::Mat> first_pyramid_, previous_pyramid_;
+  std::vector<cv::Point2f> first_, current_;
+};
+
+}  // namespace fdm
+
+#endif  // FPGA_DEPTH_MAPPER_TWO_VIEW_INIT_H_
