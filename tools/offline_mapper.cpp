@@ -12,8 +12,9 @@
 // Poses come from the dataset's groundtruth.txt and are metric (--poses
 // given, default), are refined against the keyframe by direct tracking with
 // the given pose as prior (refine), or are tracked from the images alone
-// (track: groundtruth.txt may be absent; LSD-SLAM's random first keyframe,
-// arbitrary scale). Keyframes are not rescaled. Ground-truth depth is read
+// (track: groundtruth.txt may be absent; arbitrary scale). Both start with a
+// two-view initialization of the first keyframe (--init two-view) unless
+// --init random (LSD-SLAM) or gt is given. Keyframes are not rescaled. Ground-truth depth is read
 // only with --init gt.
 // The output folder is never the input dataset nor a folder that is not an
 // earlier output (marker file); --force replaces an earlier output. Every
@@ -152,7 +153,7 @@ void AddFlags(CLI::App& app, Args* a) {
                       "given (groundtruth.txt as it is), refine (direct tracking against the "
                       "keyframe, the given pose as prior; the map starts as LSD-SLAM's and is "
                       "aligned to the given poses by a Sim3), track (images only; groundtruth.txt "
-                      "may be absent); both default to --init random",
+                      "may be absent); both default to --init two-view",
                       "given")
       ->type_name("given|refine|track");
   app.add_option("--refine-max-translation", a->refine_max_translation,
@@ -190,11 +191,14 @@ void AddFlags(CLI::App& app, Args* a) {
 }
 
 void CheckArgs(Args* a) {
-  if (a->poses != fdm::PoseMode::kGiven && !a->init_given) a->init = fdm::InitMode::kRandom;
+  if (a->poses != fdm::PoseMode::kGiven && !a->init_given) a->init = fdm::InitMode::kTwoView;
   if (a->poses != fdm::PoseMode::kGiven && a->init == fdm::InitMode::kEmpty) {
     throw BadArgs(
-        "--poses refine and track need --init random or gt (an empty first keyframe "
+        "--poses refine and track need --init two-view, random or gt (an empty first keyframe "
         "has no depth to track against)");
+  }
+  if (a->poses == fdm::PoseMode::kGiven && a->init == fdm::InitMode::kTwoView) {
+    throw BadArgs("--init two-view estimates the first poses: it needs --poses refine or track");
   }
   if (a->downscale > 1 && a->init == fdm::InitMode::kGroundTruth) {
     throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
