@@ -5,15 +5,16 @@
 //
 //   offline_mapper --dataset DIR --out OUT [--backend emulation|device-model|fpga]
 //                  [--mode dataflow|concurrent|parallel] [--threads N] [--frames N] [--dump-raw]
-//                  [--datapath float|fixed]
-//                  [--init empty|random|gt] [--init-from-gt-depth] [--seed S] [--downscale N]
+//                  [--datapath float|fixed] [--device-model-datapath float|fixed]
+//                  [--init empty|random|gt|two-view] [--init-from-gt-depth] [--seed S] [--downscale N]
 //                  [--poses given|refine|track]
 //
 // Poses come from the dataset's groundtruth.txt and are metric (--poses
 // given, default), are refined against the keyframe by direct tracking with
 // the given pose as prior (refine), or are tracked from the images alone
-// (track: groundtruth.txt may be absent; LSD-SLAM's random first keyframe,
-// arbitrary scale). Keyframes are not rescaled. Ground-truth depth is read
+// (track: groundtruth.txt may be absent; arbitrary scale). Both start with a
+// two-view initialization of the first keyframe (--init two-view) unless
+// --init random (LSD-SLAM) or gt is given. Keyframes are not rescaled. Ground-truth depth is read
 // only with --init gt.
 // The output folder is never the input dataset nor a folder that is not an
 // earlier output (marker file); --force replaces an earlier output. Every
@@ -61,6 +62,8 @@ struct Args {
   fdm::PoseMode poses = fdm::PoseMode::kGiven;
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
   int tracker_min_level = 1;
+  double two_view_min_flow = fdm::TwoViewOptions().min_median_flow_px;
+  int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
   fdm::Datapath datapath = fdm::Datapath::kFloat;
@@ -96,6 +99,13 @@ void AddFlags(CLI::App& app, Args* a) {
   fdm::cli::AddParsed(app, "--datapath", &a->datapath, fdm::ParseDatapath,
                       "the kernel's arithmetic (hw/README.md \"Fixed-point datapath\")", "float")
       ->type_name("float|fixed");
+  fdm::cli::AddParsed(app, "--device-model-datapath", &a->backend.model_datapath,
+                      fdm::ParseDatapath,
+                      "--backend device-model: the model stands in for a core built with this "
+                      "datapath only (a --datapath it lacks is refused at open, as a board's "
+                      "bitstream would be)",
+                      "both, as the emulation")
+      ->type_name("float|fixed");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--threads", a->backend.threads,
                  "emulation and tracker threads, 0 = all cores, at most the cores")
@@ -123,6 +133,10 @@ void AddFlags(CLI::App& app, Args* a) {
   app.add_flag("--dump-raw", a->dump_raw, "write the final map buffers raw/<ts>.map (DMA format)");
   app.add_flag(
       "--no-preview", [a](int64_t) { a->previews = false; }, "write no preview/ PNGs");
+  app.add_flag(
+      "--no-hardware-model", [a](int64_t) { a->backend.model_hardware = false; },
+      "no cycle simulation after each update (stats.csv modelled_hw_ms 0; the maps are the "
+      "same): it costs ~2.8x the update on the mapping thread, which the node runs elsewhere");
   app.add_flag("--quiet", a->quiet, "no progress output");
   fdm::cli::AddParsed(
       app, "--init", &a->init,
@@ -131,9 +145,11 @@ void AddFlags(CLI::App& app, Args* a) {
         return fdm::ParseInitMode(v);
       },
       "first keyframe: empty (the full-range search creates hypotheses), random "
-      "(LSD-SLAM), gt (from GT depth, evaluation aid)",
+      "(LSD-SLAM), gt (from GT depth, evaluation aid), two-view (refine / track: the relative "
+      "pose of the first frame and a later one with enough parallax, the first keyframe mapped "
+      "from it; the frames in between are not mapped)",
       "empty")
-      ->type_name("empty|random|gt");
+      ->type_name("empty|random|gt|two-view");
   app.add_flag(
       "--init-from-gt-depth",
       [a](int64_t) {
@@ -148,7 +164,7 @@ void AddFlags(CLI::App& app, Args* a) {
                       "given (groundtruth.txt as it is), refine (direct tracking against the "
                       "keyframe, the given pose as prior; the map starts as LSD-SLAM's and is "
                       "aligned to the given poses by a Sim3), track (images only; groundtruth.txt "
-                      "may be absent); both default to --init random",
+                      "may be absent); both default to --init two-view",
                       "given")
       ->type_name("given|refine|track");
   app.add_option("--refine-max-translation", a->refine_max_translation,
@@ -159,6 +175,15 @@ void AddFlags(CLI::App& app, Args* a) {
                  "refine: a tracked pose farther from the given one is not used, deg")
       ->type_name("DEG")
       ->check(fdm::cli::kPositive);
+  app.add_option("--two-view-min-flow", a->two_view_min_flow,
+                 "--init two-view: median corner flow before the two-view geometry is tried, px")
+      ->type_name("PX")
+      ->check(fdm::cli::kNonNegative);
+  app.add_option("--two-view-passes", a->two_view_passes,
+                 "--init two-view: re-track the second view against the new first keyframe and "
+                 "map it again, this many times")
+      ->type_name("N")
+      ->check(CLI::Range(0, 10));
   app.add_option("--tracker-min-level", a->tracker_min_level,
                  "refine / track: finest pyramid level tracked on (LSD-SLAM: 1, half "
                  "resolution; 0 = full resolution, more accurate, about 4x the points)")
@@ -177,14 +202,20 @@ void AddFlags(CLI::App& app, Args* a) {
 }
 
 void CheckArgs(Args* a) {
-  if (a->poses != fdm::PoseMode::kGiven && !a->init_given) a->init = fdm::InitMode::kRandom;
+  if (a->poses != fdm::PoseMode::kGiven && !a->init_given) a->init = fdm::InitMode::kTwoView;
   if (a->poses != fdm::PoseMode::kGiven && a->init == fdm::InitMode::kEmpty) {
     throw BadArgs(
-        "--poses refine and track need --init random or gt (an empty first keyframe "
+        "--poses refine and track need --init two-view, random or gt (an empty first keyframe "
         "has no depth to track against)");
+  }
+  if (a->poses == fdm::PoseMode::kGiven && a->init == fdm::InitMode::kTwoView) {
+    throw BadArgs("--init two-view estimates the first poses: it needs --poses refine or track");
   }
   if (a->downscale > 1 && a->init == fdm::InitMode::kGroundTruth) {
     throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
+  }
+  if (a->backend.model_datapath && a->backend.backend != "device-model") {
+    throw BadArgs("--device-model-datapath needs --backend device-model");
   }
 }
 
@@ -251,7 +282,9 @@ int Run(const Args& args) {
   const size_t total =
       args.frames > 0 ? std::min(dataset.size(), static_cast<size_t>(args.frames)) : dataset.size();
   std::string note;
-  std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(args.backend, &note);
+  fdm::BackendOptions backend_options = args.backend;
+  backend_options.datapath = args.datapath;  // the fpga / device-model core must compute it
+  std::shared_ptr<fdm::MapUpdateBackend> backend = fdm::CreateBackend(backend_options, &note);
   if (!note.empty() && !args.quiet) std::cerr << "backend: " << note << "\n";
   const fdm::PinholeCamera camera = dataset.camera().Downscaled(args.downscale);
   const std::string size_problem =
@@ -276,6 +309,8 @@ int Run(const Args& args) {
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
   options.tracker.min_level = args.tracker_min_level;
+  options.two_view.min_median_flow_px = args.two_view_min_flow;
+  options.two_view_refine_passes = args.two_view_passes;
   fdm::DepthMapper mapper(camera, options, backend);
 
   fdm::OutputOptions out_options;
@@ -293,7 +328,7 @@ int Run(const Args& args) {
   Progress progress(total, args.quiet);
   std::vector<double> update_ms, update_cpu_ms, tracking_ms;
   std::vector<fdm::TimedPose> trajectory;
-  size_t tracked = 0, refine_fell_back = 0, lost = 0;
+  size_t tracked = 0, refine_fell_back = 0, lost = 0, initializing = 0;
   double last_ms = 0;
   size_t fallbacks = 0, skipped = 0, processed = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -327,6 +362,21 @@ int Run(const Args& args) {
     tracked += r.pose_outcome == fdm::PoseOutcome::kTracked ? 1 : 0;
     refine_fell_back += r.pose_outcome == fdm::PoseOutcome::kRefineFellBack ? 1 : 0;
     lost += r.pose_outcome == fdm::PoseOutcome::kLost ? 1 : 0;
+    initializing += r.pose_outcome == fdm::PoseOutcome::kInitializing ? 1 : 0;
+    if (r.pose_outcome == fdm::PoseOutcome::kTwoView) {
+      // The first view became the first keyframe now: its line first.
+      const auto first = mapper.all_keyframes().front();
+      trajectory.push_back({first->timestamp, first->camera_to_world});
+      if (!args.quiet) {
+        std::fprintf(stderr,
+                     "\noffline_mapper: two-view initialization: frames %.6f -> %.6f (%d frames), "
+                     "%d corners tracked, %d inliers, median flow %.1f px, parallax %.2f deg, "
+                     "homography ratio %.3f\n",
+                     first->timestamp, frame.timestamp, r.two_view.frames, r.two_view.tracked,
+                     r.two_view.inliers, r.two_view.median_flow_px, r.two_view.median_parallax_deg,
+                     r.two_view.homography_ratio);
+      }
+    }
     if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});
     if (r.new_keyframe && args.poses != fdm::PoseMode::kRefine) {
       // The keyframe this one replaced is final: write it now, so that an
@@ -361,7 +411,7 @@ int Run(const Args& args) {
       row.pose_outcome = fdm::ToString(r.pose_outcome);
       writer.AddStats(row);
     }
-    progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, Density(*kf));
+    progress.Show(i + 1, mapper.all_keyframes().size(), last_ms, kf ? Density(*kf) : 0.0);
   }
   progress.End();
   mapper.Finish();
@@ -396,13 +446,13 @@ int Run(const Args& args) {
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
       "fallbacks=%zu skipped_frames=%zu seconds=%.1f backend=%s poses=%s tracked=%zu "
-      "refine_fell_back=%zu lost=%zu median_tracking_ms=%.2f map_scale=%.6f out=%s%s\n",
+      "refine_fell_back=%zu lost=%zu initializing=%zu median_tracking_ms=%.2f map_scale=%.6f out=%s%s\n",
       processed, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
       fallbacks, skipped, seconds, backend->Name().c_str(), fdm::ToString(args.poses).c_str(),
-      tracked, refine_fell_back, lost, Percentile(tracking_ms, 0.5), world_from_map.scale,
+      tracked, refine_fell_back, lost, initializing, Percentile(tracking_ms, 0.5), world_from_map.scale,
       args.out.c_str(), g_stop_signal != 0 ? " interrupted=1" : "");
   if (skipped > 0) {
     std::cerr << "offline_mapper: warning: " << skipped << " unreadable frame(s) skipped\n";

@@ -133,9 +133,11 @@ class TrackingReference {
   /// camera: the undistorted camera of the keyframe image. Uses the
   /// published points (IsPublishedPoint) with their smoothed inverse depth
   /// and variance. Levels below first_level get no points (they are not
-  /// tracked on: TrackerOptions::min_level).
+  /// tracked on: TrackerOptions::min_level). pool: the 2x2 merges of the
+  /// inverse depth in row bands on its threads (not reentrant: no other Run
+  /// on it meanwhile); the same reference at any thread count.
   TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera, int levels,
-                    int first_level = 0);
+                    int first_level = 0, ThreadPool* pool = nullptr);
   /// Points at a level: position in keyframe coordinates, intensity, variance
   /// of the inverse depth.
   struct Level {
@@ -193,6 +195,11 @@ class SE3Tracker {
   PinholeCamera camera_;
   TrackerOptions options_;
   std::shared_ptr<ThreadPool> pool_;  ///< options_.threads > 1; Track is not reentrant then
+  /// The warped points' buffers, kept from one Track to the next (about 2 MB
+  /// each at 640x480, which a fresh allocation would fault in per frame); a
+  /// Track that finds them in use by another call uses buffers of its own.
+  struct Scratch;
+  std::shared_ptr<Scratch> scratch_;
 };
 
 }  // namespace fdm
