@@ -41,7 +41,8 @@ set(FDM_CATKIN_COMPONENTS
   tf2_ros
 )
 find_package(catkin REQUIRED COMPONENTS ${FDM_CATKIN_COMPONENTS})
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d video)
+include(cmake/opencv_components.cmake)
+find_package(OpenCV REQUIRED COMPONENTS ${FDM_OPENCV_COMPONENTS})
 find_package(Eigen3 REQUIRED)
 find_package(Threads REQUIRED)
 # The golden vectors' SHA-256 (tests, fpga_selftest): libcrypto.
