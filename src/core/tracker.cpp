@@ -390,14 +390,9 @@ namespace {
 void ForRowBands(ThreadPool* pool, int rows, const std::function<void(int, int)>& fn) {
   constexpr int kBand = 8;
   const int bands = (rows + kBand - 1) / kBand;
-  auto band = [&](int b) { fn(b * kBand, std::min(rows, (b + 1) * kBand)); };
-  if (pool == nullptr || bands < 2) {
-    for (int b = 0; b < bands; ++b) band(b);
-    return;
-  }
-  std::atomic<int> next(0);
-  pool->Run([&](int) {
-    for (int b = next++; b < bands; b = next++) band(b);
+  ForBlocks(pool, static_cast<size_t>(bands), [&](size_t b) {
+    const int y0 = static_cast<int>(b) * kBand;
+    fn(y0, std::min(rows, y0 + kBand));
   });
 }
 
