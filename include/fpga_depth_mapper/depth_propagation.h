@@ -20,12 +20,22 @@
 // bands on a ThreadPool when one is given: every output row of a pass is a
 // function of the pass's input alone, and the bands are separated by the
 // pool's barrier, so the maps are byte-identical at any thread count. The
-// workers compute in the calling thread's floating-point environment. The
-// warp stays on the calling thread (its merges depend on the order of the
-// source points).
+// workers compute in the calling thread's floating-point environment.
+//
+// The warp runs on the pool too, in two passes (WarpDepth): every source
+// point's projection, colour check and variance are a function of that point
+// alone (pass 1, over source-row bands; each band lists the points that
+// land, in source order, grouped by the target-row band they land in); the
+// merges into the target (pass 2, over target-row bands) then apply each
+// band's points in source order, taking the source bands in order. Two points
+// landing on one target pixel are in one target band, so they merge in the
+// order LSD-SLAM's serial loop merges them: the same occlusions, the same
+// fused values, bit for bit (WarpDepthSerial is that loop, kept as the
+// reference the tests compare against).
 #ifndef FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_
 #define FPGA_DEPTH_MAPPER_DEPTH_PROPAGATION_H_
 
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -39,12 +49,30 @@ namespace fdm {
 
 class ThreadPool;
 
-/// Scratch of keyframe creation (max gradients, the second map buffer): a
-/// caller that keeps one across keyframes (DepthMapper) allocates it once per
-/// image size. Its contents between calls are unspecified.
+/// One source point of the warp that lands in the new keyframe (WarpDepth's
+/// pass 1): its target pixel, inverse depth and inflated variance there, and
+/// the source's validity counter.
+struct WarpedPoint {
+  int32_t target;
+  float idepth;
+  float var;
+  float validity;
+};
+
+/// Scratch of keyframe creation (max gradients, the second map buffer, the
+/// warp's lists): a caller that keeps one across keyframes (DepthMapper)
+/// allocates it once per image size. max_grad_image is the image whose max
+/// gradients max_grad holds (a copy): keyframe finalization reuses them from
+/// the keyframe's propagation when the image is byte-identical. Otherwise the
+/// contents between calls are unspecified.
 struct KeyframeFilterScratch {
   std::vector<float> max_grad;
+  cv::Mat max_grad_image;
   std::vector<MapPoint> map;
+  std::vector<WarpedPoint> warped;  ///< per source band, its landing points in source order
+  std::vector<int32_t> order;       ///< per source band, their positions grouped by target band
+  std::vector<int32_t> band_start;  ///< [source band][target band]: the groups' bounds in order
+  std::vector<int32_t> band_fill;
 };
 
 struct PropagationOptions {
@@ -76,12 +104,25 @@ void MaxGradients(const cv::Mat& image, ThreadPool* pool, std::vector<float>* ma
 /// new_image / new_max_grad: the new keyframe; new_from_old: X_new = T * X_old;
 /// params: min_abs_grad_decrease and the validity caps are read.
 /// *target is resized to width*height and wiped first (all invalid,
-/// blacklist 0), as LSD-SLAM does.
+/// blacklist 0), as LSD-SLAM does. pool: the two passes' threads (nullptr:
+/// the calling thread); scratch: reused buffers (nullptr: allocated per
+/// call). The result does not depend on either.
 PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Mat& source_image,
                            const cv::Mat& new_image, const std::vector<float>& new_max_grad,
                            const Pose& new_from_old, const PinholeCamera& camera,
                            const ParamBlock& params, const PropagationOptions& options,
-                           std::vector<MapPoint>* target);
+                           std::vector<MapPoint>* target, ThreadPool* pool = nullptr,
+                           KeyframeFilterScratch* scratch = nullptr);
+
+/// LSD-SLAM's propagateDepth loop as it is: the source points in raster
+/// order, each merged into the target at once, on the calling thread. The
+/// reference WarpDepth is byte-identical to (tested on maps whose points
+/// collide across rows and bands).
+PropagationStats WarpDepthSerial(const std::vector<MapPoint>& source_map,
+                                 const cv::Mat& source_image, const cv::Mat& new_image,
+                                 const std::vector<float>& new_max_grad, const Pose& new_from_old,
+                                 const PinholeCamera& camera, const ParamBlock& params,
+                                 const PropagationOptions& options, std::vector<MapPoint>* target);
 
 /// WarpDepth, then regularize(true), fill holes, regularize(false) over the
 /// new keyframe (params: the filter thresholds; size and intrinsics are set
@@ -98,6 +139,11 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
 /// finalizeKeyFrame: fill holes, then regularize(false), in place; pool and
 /// scratch as in PropagateDepth.
 void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params, std::vector<MapPoint>* map,
+                         ThreadPool* pool = nullptr, KeyframeFilterScratch* scratch = nullptr);
+/// The same from `map` into *finalized (resized; `map` is left as it is):
+/// no copy of the map first.
+void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
+                         const std::vector<MapPoint>& map, std::vector<MapPoint>* finalized,
                          ThreadPool* pool = nullptr, KeyframeFilterScratch* scratch = nullptr);
 
 }  // namespace fdm

@@ -740,12 +740,15 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
   const Pose frame_from_keyframe = frame.camera_to_world.inverse() * kf.camera_to_world;
 
   if (decision.new_keyframe) {
-    // finalizeKeyFrame on a copy, then propagate; commit only at the end.
-    // Both in the old keyframe's scale, as LSD-SLAM rescales only after
-    // propagation and its filters.
+    // finalizeKeyFrame into a second buffer (the update's spare: no copy of
+    // the map), then propagate; commit only at the end. Both in the old
+    // keyframe's scale, as LSD-SLAM rescales only after propagation and its
+    // filters.
     const ParamBlock params = m.ScaledParams();
-    std::vector<MapPoint> finalized = kf.map;
-    FinalizeKeyframeMap(kf.image, params, &finalized, m.filter_pool.get(), &m.filter_scratch);
+    std::vector<MapPoint> finalized;
+    finalized.swap(m.scratch);
+    FinalizeKeyframeMap(kf.image, params, kf.map, &finalized, m.filter_pool.get(),
+                        &m.filter_scratch);
     auto next = m.MakeKeyframe(frame);
     PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera, params,
                    PropOptions(m.options), &next->map, m.filter_pool.get(), &m.filter_scratch);
@@ -753,6 +756,7 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     next->id = m.next_id++;
     Keyframe& old = m.WritableCurrent();
     old.map.swap(finalized);
+    m.scratch.swap(finalized);  // the old map's buffer is the next update's spare
     old.mean_idepth = old.ComputeMeanIdepth();
     old.finalized = true;
     m.PushKeyframe(next);

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cfenv>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <sstream>
 #include <stdexcept>
@@ -104,11 +105,6 @@ void FillHolesMapOn(ThreadPool* pool, const ParamBlock& p, const float* max_grad
               [&](int y0, int y1) { FillHolesRows(p, max_grad, in, out, y0, y1); });
 }
 
-int CountValidPoints(const std::vector<MapPoint>& map) {
-  int n = 0;
-  for (const MapPoint& p : map) n += p.valid() ? 1 : 0;
-  return n;
-}
 
 }  // namespace
 
@@ -128,95 +124,265 @@ void MaxGradients(const cv::Mat& image, ThreadPool* pool, std::vector<float>* ma
   });
 }
 
+namespace {
+
+// What WarpDepth's loop needs of the geometry, the images and the options.
+struct WarpSetup {
+  int w = 0, h = 0;
+  float fx = 0, fy = 0, cx = 0, cy = 0, fxi = 0, fyi = 0, cxi = 0, cyi = 0;
+  Eigen::Matrix3f r;
+  Eigen::Vector3f t;
+  const MapPoint* source = nullptr;
+  const uint8_t* old_img = nullptr;
+  const uint8_t* new_img = nullptr;
+  const float* new_max_grad = nullptr;
+  float min_abs_grad_decrease = 0;
+  float max_validity = 0;
+  PropagationOptions options;
+};
+
+WarpSetup MakeWarpSetup(const std::vector<MapPoint>& source_map, const cv::Mat& source_image,
+                        const cv::Mat& new_image, const std::vector<float>& new_max_grad,
+                        const Pose& new_from_old, const PinholeCamera& camera,
+                        const ParamBlock& params, const PropagationOptions& options) {
+  WarpSetup s;
+  s.w = camera.width;
+  s.h = camera.height;
+  const size_t n = static_cast<size_t>(s.w) * s.h;
+  CheckImage(source_image, "source image", s.w, s.h);
+  CheckImage(new_image, "new image", s.w, s.h);
+  if (source_map.size() != n || new_max_grad.size() != n) {
+    std::ostringstream e;
+    e << __FILE__ << ":" << __LINE__ << ": WarpDepth: source map has " << source_map.size()
+      << " points and max gradients " << new_max_grad.size() << " values, expected " << n;
+    throw std::invalid_argument(e.str());
+  }
+  s.fx = static_cast<float>(camera.fx);
+  s.fy = static_cast<float>(camera.fy);
+  s.cx = static_cast<float>(camera.cx);
+  s.cy = static_cast<float>(camera.cy);
+  s.fxi = 1.0f / s.fx;
+  s.fyi = 1.0f / s.fy;
+  s.cxi = -s.cx / s.fx;
+  s.cyi = -s.cy / s.fy;
+  s.r = new_from_old.linear().cast<float>();
+  s.t = new_from_old.translation().cast<float>();
+  s.source = source_map.data();
+  s.old_img = source_image.ptr<uint8_t>();
+  s.new_img = new_image.ptr<uint8_t>();
+  s.new_max_grad = new_max_grad.data();
+  s.min_abs_grad_decrease = params.min_abs_grad_decrease;
+  s.max_validity = params.validity_counter_max + params.validity_counter_max_variable;
+  s.options = options;
+  return s;
+}
+
+// The source point at (x, y) (valid) into the new keyframe: out of bounds,
+// colour removed, or landing (*out filled). A function of that point alone.
+enum class WarpOutcome { kLands, kOutOfBounds, kColorRemoved };
+
+WarpOutcome WarpSourcePoint(const WarpSetup& s, int x, int y, const MapPoint& src,
+                            WarpedPoint* out) {
+  const int w = s.w, h = s.h;
+  const Eigen::Vector3f pn =
+      (s.r * Eigen::Vector3f(x * s.fxi + s.cxi, y * s.fyi + s.cyi, 1.0f)) / src.idepth_smoothed +
+      s.t;
+  const float new_idepth = 1.0f / pn[2];
+  const float u_new = pn[0] * new_idepth * s.fx + s.cx;
+  const float v_new = pn[1] * new_idepth * s.fy + s.cy;
+  // Still inside the image (NaN fails these comparisons too)?
+  if (!(u_new > 2.1f && v_new > 2.1f && u_new < w - 3.1f && v_new < h - 3.1f) ||
+      !std::isfinite(new_idepth)) {
+    return WarpOutcome::kOutOfBounds;
+  }
+  const int new_idx = static_cast<int>(u_new + 0.5f) + static_cast<int>(v_new + 0.5f) * w;
+  const float dest_abs_grad = s.new_max_grad[new_idx];
+  // No tracker residual mask: colour consistency instead (LSD-SLAM's
+  // trackingWasGood == 0 branch).
+  const float source_color = s.old_img[x + y * w];
+  const float dest_color = Interpolate(s.new_img, u_new, v_new, w);
+  const float residual = dest_color - source_color;
+  if (residual * residual /
+              (s.options.max_diff_constant +
+               s.options.max_diff_grad_mult * dest_abs_grad * dest_abs_grad) > 1.0f ||
+      dest_abs_grad < s.min_abs_grad_decrease) {
+    return WarpOutcome::kColorRemoved;
+  }
+  // Near points (large inverse depth) get a larger variance increase.
+  float ratio4 = new_idepth / src.idepth_smoothed;
+  ratio4 *= ratio4;
+  ratio4 *= ratio4;
+  out->target = new_idx;
+  out->idepth = new_idepth;
+  out->var = ratio4 * src.idepth_var;
+  out->validity = src.validity_counter;
+  return WarpOutcome::kLands;
+}
+
+// The landing point merged into its target pixel (occlusion, EKF-style
+// fusion or creation), as LSD-SLAM's loop does it.
+void MergeWarpedPoint(const WarpSetup& s, const WarpedPoint& wp, MapPoint* target,
+                      PropagationStats* st) {
+  MapPoint& dst = target[wp.target];
+  const float new_idepth = wp.idepth, new_var = wp.var;
+  if (dst.valid()) {
+    const float diff = dst.idepth - new_idepth;
+    if (s.options.diff_fac_prop_merge * diff * diff > new_var + dst.idepth_var) {
+      if (new_idepth < dst.idepth) {  // behind the one already there
+        ++st->occluded;
+        return;
+      }
+      ++st->occluding;  // in front: replaces it
+      dst.flags = static_cast<uint8_t>(dst.flags & ~kPointFlagValid);
+    }
+  }
+  if (!dst.valid()) {
+    dst = MakeHypothesis(new_idepth, new_var, wp.validity);
+    ++st->created;
+  } else {
+    const float wgt = new_var / (dst.idepth_var + new_var);
+    const float merged_idepth = wgt * dst.idepth + (1.0f - wgt) * new_idepth;
+    int merged_validity = static_cast<int>(wp.validity + dst.validity_counter);
+    if (merged_validity > s.max_validity) merged_validity = static_cast<int>(s.max_validity);
+    dst = MakeHypothesis(merged_idepth, 1.0f / (1.0f / dst.idepth_var + 1.0f / new_var),
+                         static_cast<float>(merged_validity));
+    ++st->merged;
+  }
+}
+
+void AddStats(const PropagationStats& b, PropagationStats* st) {
+  st->attempts += b.attempts;
+  st->out_of_bounds += b.out_of_bounds;
+  st->color_removed += b.color_removed;
+  st->occluded += b.occluded;
+  st->occluding += b.occluding;
+  st->merged += b.merged;
+  st->created += b.created;
+  st->valid_after_warp += b.valid_after_warp;
+  st->valid_after += b.valid_after;
+}
+
+int CountValidRows(const MapPoint* map, int width, int y_begin, int y_end) {
+  int n = 0;
+  const MapPoint* end = map + static_cast<size_t>(y_end) * width;
+  for (const MapPoint* p = map + static_cast<size_t>(y_begin) * width; p != end; ++p) {
+    n += p->valid() ? 1 : 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+PropagationStats WarpDepthSerial(const std::vector<MapPoint>& source_map,
+                                 const cv::Mat& source_image, const cv::Mat& new_image,
+                                 const std::vector<float>& new_max_grad, const Pose& new_from_old,
+                                 const PinholeCamera& camera, const ParamBlock& params,
+                                 const PropagationOptions& options, std::vector<MapPoint>* target) {
+  const WarpSetup s = MakeWarpSetup(source_map, source_image, new_image, new_max_grad,
+                                    new_from_old, camera, params, options);
+  target->assign(source_map.size(), EmptyMapPoint());  // wipe: all invalid, blacklist 0
+  PropagationStats st;
+  for (int y = 0; y < s.h; ++y) {
+    for (int x = 0; x < s.w; ++x) {
+      const MapPoint& src = source_map[static_cast<size_t>(y) * s.w + x];
+      if (!src.valid()) continue;
+      ++st.attempts;
+      WarpedPoint wp;
+      switch (WarpSourcePoint(s, x, y, src, &wp)) {
+        case WarpOutcome::kOutOfBounds: ++st.out_of_bounds; break;
+        case WarpOutcome::kColorRemoved: ++st.color_removed; break;
+        case WarpOutcome::kLands: MergeWarpedPoint(s, wp, target->data(), &st); break;
+      }
+    }
+  }
+  st.valid_after_warp = CountValidRows(target->data(), s.w, 0, s.h);
+  st.valid_after = st.valid_after_warp;
+  return st;
+}
+
 PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Mat& source_image,
                            const cv::Mat& new_image, const std::vector<float>& new_max_grad,
                            const Pose& new_from_old, const PinholeCamera& camera,
                            const ParamBlock& params, const PropagationOptions& options,
-                           std::vector<MapPoint>* target) {
-  const int w = camera.width, h = camera.height;
-  const size_t n = static_cast<size_t>(w) * h;
-  CheckImage(source_image, "source image", w, h);
-  CheckImage(new_image, "new image", w, h);
-  if (source_map.size() != n || new_max_grad.size() != n) {
-    std::ostringstream s;
-    s << __FILE__ << ":" << __LINE__ << ": WarpDepth: source map has " << source_map.size()
-      << " points and max gradients " << new_max_grad.size() << " values, expected " << n;
-    throw std::invalid_argument(s.str());
-  }
-  target->assign(n, EmptyMapPoint());  // wipe: all invalid, blacklist 0
+                           std::vector<MapPoint>* target, ThreadPool* pool,
+                           KeyframeFilterScratch* scratch) {
+  const WarpSetup s = MakeWarpSetup(source_map, source_image, new_image, new_max_grad,
+                                    new_from_old, camera, params, options);
+  KeyframeFilterScratch local;
+  KeyframeFilterScratch& sc = scratch != nullptr ? *scratch : local;
+  const int w = s.w, h = s.h;
+  const size_t n = source_map.size();
+  // Bands of kBandRows rows, the same for sources and targets: band b's
+  // points (at most kBandRows * w) have the slots from b * kBandRows * w.
+  const int bands = (h + kBandRows - 1) / kBandRows;
+  const size_t band_slots = static_cast<size_t>(kBandRows) * w;
+  const size_t table = static_cast<size_t>(bands) + 1;  // per source band: bounds per target band
+  sc.warped.resize(n);
+  sc.order.resize(n);
+  sc.band_start.resize(static_cast<size_t>(bands) * table);
+  sc.band_fill.resize(static_cast<size_t>(bands) * table);
+  std::vector<PropagationStats> source_stats(static_cast<size_t>(bands));
+  std::vector<PropagationStats> target_stats(static_cast<size_t>(bands));
+  const int target_band_pixels = kBandRows * w;  // target index / this = its target band
 
-  const float fx = static_cast<float>(camera.fx), fy = static_cast<float>(camera.fy);
-  const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
-  const float fxi = 1.0f / fx, fyi = 1.0f / fy, cxi = -cx / fx, cyi = -cy / fy;
-  const Eigen::Matrix3f r = new_from_old.linear().cast<float>();
-  const Eigen::Vector3f t = new_from_old.translation().cast<float>();
-  const uint8_t* old_img = source_image.ptr<uint8_t>();
-  const uint8_t* new_img = new_image.ptr<uint8_t>();
-  const float max_validity = params.validity_counter_max + params.validity_counter_max_variable;
-
-  PropagationStats st;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const MapPoint& src = source_map[static_cast<size_t>(y) * w + x];
-      if (!src.valid()) continue;
-      ++st.attempts;
-      const Eigen::Vector3f pn =
-          (r * Eigen::Vector3f(x * fxi + cxi, y * fyi + cyi, 1.0f)) / src.idepth_smoothed + t;
-      const float new_idepth = 1.0f / pn[2];
-      const float u_new = pn[0] * new_idepth * fx + cx;
-      const float v_new = pn[1] * new_idepth * fy + cy;
-      // Still inside the image (NaN fails these comparisons too)?
-      if (!(u_new > 2.1f && v_new > 2.1f && u_new < w - 3.1f && v_new < h - 3.1f) ||
-          !std::isfinite(new_idepth)) {
-        ++st.out_of_bounds;
-        continue;
-      }
-      const int new_idx = static_cast<int>(u_new + 0.5f) + static_cast<int>(v_new + 0.5f) * w;
-      const float dest_abs_grad = new_max_grad[new_idx];
-      // No tracker residual mask: colour consistency instead (LSD-SLAM's
-      // trackingWasGood == 0 branch).
-      const float source_color = old_img[x + y * w];
-      const float dest_color = Interpolate(new_img, u_new, v_new, w);
-      const float residual = dest_color - source_color;
-      if (residual * residual /
-                  (options.max_diff_constant +
-                   options.max_diff_grad_mult * dest_abs_grad * dest_abs_grad) > 1.0f ||
-          dest_abs_grad < params.min_abs_grad_decrease) {
-        ++st.color_removed;
-        continue;
-      }
-      MapPoint& dst = (*target)[new_idx];
-      // Near points (large inverse depth) get a larger variance increase.
-      float ratio4 = new_idepth / src.idepth_smoothed;
-      ratio4 *= ratio4;
-      ratio4 *= ratio4;
-      const float new_var = ratio4 * src.idepth_var;
-      if (dst.valid()) {
-        const float diff = dst.idepth - new_idepth;
-        if (options.diff_fac_prop_merge * diff * diff > new_var + dst.idepth_var) {
-          if (new_idepth < dst.idepth) {  // behind the one already there
-            ++st.occluded;
-            continue;
+  // Pass 1: per source band, the points that land, in source order, and their
+  // positions grouped by target band (a stable counting sort).
+  ForRowBands(pool, h, [&](int y_begin, int y_end) {
+    for (int b = y_begin / kBandRows; b * kBandRows < y_end; ++b) {
+      PropagationStats& st = source_stats[static_cast<size_t>(b)];
+      WarpedPoint* warped = sc.warped.data() + static_cast<size_t>(b) * band_slots;
+      int32_t* start = sc.band_start.data() + static_cast<size_t>(b) * table;
+      int32_t* fill = sc.band_fill.data() + static_cast<size_t>(b) * table;
+      std::fill(start, start + table, 0);
+      int count = 0;
+      const int y1 = std::min(h, (b + 1) * kBandRows);
+      for (int y = b * kBandRows; y < y1; ++y) {
+        const MapPoint* row = s.source + static_cast<size_t>(y) * w;
+        for (int x = 0; x < w; ++x) {
+          if (!row[x].valid()) continue;
+          ++st.attempts;
+          switch (WarpSourcePoint(s, x, y, row[x], &warped[count])) {
+            case WarpOutcome::kOutOfBounds: ++st.out_of_bounds; break;
+            case WarpOutcome::kColorRemoved: ++st.color_removed; break;
+            case WarpOutcome::kLands:
+              ++start[warped[count].target / target_band_pixels + 1];
+              ++count;
+              break;
           }
-          ++st.occluding;  // in front: replaces it
-          dst.flags = static_cast<uint8_t>(dst.flags & ~kPointFlagValid);
         }
       }
-      if (!dst.valid()) {
-        dst = MakeHypothesis(new_idepth, new_var, src.validity_counter);
-        ++st.created;
-      } else {
-        const float wgt = new_var / (dst.idepth_var + new_var);
-        const float merged_idepth = wgt * dst.idepth + (1.0f - wgt) * new_idepth;
-        int merged_validity = static_cast<int>(src.validity_counter + dst.validity_counter);
-        if (merged_validity > max_validity) merged_validity = static_cast<int>(max_validity);
-        dst = MakeHypothesis(merged_idepth, 1.0f / (1.0f / dst.idepth_var + 1.0f / new_var),
-                             static_cast<float>(merged_validity));
-        ++st.merged;
-      }
+      for (int t = 0; t < bands; ++t) start[t + 1] += start[t];
+      std::copy(start, start + table, fill);
+      int32_t* order = sc.order.data() + static_cast<size_t>(b) * band_slots;
+      for (int k = 0; k < count; ++k) order[fill[warped[k].target / target_band_pixels]++] = k;
     }
-  }
-  st.valid_after_warp = CountValidPoints(*target);
+  });
+
+  // Pass 2: per target band, wipe its rows, then merge the points landing in
+  // it: source bands in order, each band's in source order.
+  target->resize(n);
+  MapPoint* out = target->data();
+  ForRowBands(pool, h, [&](int y_begin, int y_end) {
+    for (int t = y_begin / kBandRows; t * kBandRows < y_end; ++t) {
+      PropagationStats& st = target_stats[static_cast<size_t>(t)];
+      const int y0 = t * kBandRows, y1 = std::min(h, (t + 1) * kBandRows);
+      std::fill(out + static_cast<size_t>(y0) * w, out + static_cast<size_t>(y1) * w,
+                EmptyMapPoint());  // wipe: all invalid, blacklist 0
+      for (int b = 0; b < bands; ++b) {
+        const int32_t* start = sc.band_start.data() + static_cast<size_t>(b) * table;
+        const WarpedPoint* warped = sc.warped.data() + static_cast<size_t>(b) * band_slots;
+        const int32_t* order = sc.order.data() + static_cast<size_t>(b) * band_slots;
+        for (int32_t k = start[t]; k < start[t + 1]; ++k) {
+          MergeWarpedPoint(s, warped[order[k]], out, &st);
+        }
+      }
+      st.valid_after_warp = CountValidRows(out, w, y0, y1);
+    }
+  });
+
+  PropagationStats st;
+  for (const PropagationStats& b : source_stats) AddStats(b, &st);
+  for (const PropagationStats& b : target_stats) AddStats(b, &st);
   st.valid_after = st.valid_after_warp;
   return st;
 }
@@ -230,35 +396,85 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
   KeyframeFilterScratch local;
   KeyframeFilterScratch& s = scratch != nullptr ? *scratch : local;
   MaxGradients(new_image, pool, &s.max_grad);
+  new_image.copyTo(s.max_grad_image);  // the new keyframe's: its finalization reuses them
   PropagationStats st = WarpDepth(source_map, source_image, new_image, s.max_grad, new_from_old,
-                                  camera, params, options, target);
+                                  camera, params, options, target, pool, &s);
   const ParamBlock p = FilterParams(params, camera);
   s.map.resize(target->size());
   RegularizeMapOn(pool, p, target->data(), s.map.data(), /*remove_occlusions=*/true);
   FillHolesMapOn(pool, p, s.max_grad.data(), s.map.data(), target->data());
-  RegularizeMapOn(pool, p, target->data(), s.map.data(), /*remove_occlusions=*/false);
+  // The last pass counts the valid points of its rows while they are at hand.
+  std::atomic<int> valid{0};
+  const int w = static_cast<int>(p.width);
+  ForRowBands(pool, static_cast<int>(p.height), [&](int y0, int y1) {
+    RegularizeRows(p, target->data(), s.map.data(), /*remove_occlusions=*/false, y0, y1);
+    valid.fetch_add(CountValidRows(s.map.data(), w, y0, y1), std::memory_order_relaxed);
+  });
   target->swap(s.map);  // the buffers trade places: no copy
-  st.valid_after = CountValidPoints(*target);
+  st.valid_after = valid.load();
   return st;
 }
+
+namespace {
+
+// The max gradients of `image` in s->max_grad: those already there when they
+// are of this image (its propagation computed them), else computed.
+const std::vector<float>& KeyframeMaxGradients(const cv::Mat& image, ThreadPool* pool,
+                                               KeyframeFilterScratch* s) {
+  CheckImage(image, "image", image.cols, image.rows);
+  const cv::Mat& known = s->max_grad_image;
+  const size_t bytes = static_cast<size_t>(image.cols) * image.rows;
+  if (known.type() == CV_8UC1 && known.isContinuous() && known.cols == image.cols &&
+      known.rows == image.rows && s->max_grad.size() == bytes &&
+      std::memcmp(known.ptr<uint8_t>(), image.ptr<uint8_t>(), bytes) == 0) {
+    return s->max_grad;
+  }
+  MaxGradients(image, pool, &s->max_grad);
+  image.copyTo(s->max_grad_image);
+  return s->max_grad;
+}
+
+void Finalize(const cv::Mat& image, const ParamBlock& params, const MapPoint* in, size_t size,
+              MapPoint* out, ThreadPool* pool, KeyframeFilterScratch* s) {
+  const std::vector<float>& max_grad = KeyframeMaxGradients(image, pool, s);
+  ParamBlock p = params;
+  p.width = static_cast<uint32_t>(image.cols);
+  p.height = static_cast<uint32_t>(image.rows);
+  s->map.resize(size);
+  FillHolesMapOn(pool, p, max_grad.data(), in, s->map.data());  // reads all of `in` first
+  RegularizeMapOn(pool, p, s->map.data(), out, /*remove_occlusions=*/false);
+}
+
+void CheckFinalizeSize(const cv::Mat& image, size_t size) {
+  if (size != static_cast<size_t>(image.cols) * image.rows) {
+    std::ostringstream s;
+    s << __FILE__ << ":" << __LINE__ << ": FinalizeKeyframeMap: map has " << size
+      << " points for a " << image.cols << "x" << image.rows << " image";
+    throw std::invalid_argument(s.str());
+  }
+}
+
+}  // namespace
 
 void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params, std::vector<MapPoint>* map,
                          ThreadPool* pool, KeyframeFilterScratch* scratch) {
   KeyframeFilterScratch local;
-  KeyframeFilterScratch& s = scratch != nullptr ? *scratch : local;
-  MaxGradients(image, pool, &s.max_grad);
-  if (map->size() != s.max_grad.size()) {
-    std::ostringstream s;
-    s << __FILE__ << ":" << __LINE__ << ": FinalizeKeyframeMap: map has " << map->size()
-      << " points for a " << image.cols << "x" << image.rows << " image";
-    throw std::invalid_argument(s.str());
+  CheckFinalizeSize(image, map->size());
+  Finalize(image, params, map->data(), map->size(), map->data(), pool,
+           scratch != nullptr ? scratch : &local);
+}
+
+void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
+                         const std::vector<MapPoint>& map, std::vector<MapPoint>* finalized,
+                         ThreadPool* pool, KeyframeFilterScratch* scratch) {
+  KeyframeFilterScratch local;
+  CheckFinalizeSize(image, map.size());
+  if (finalized == &map) {
+    throw std::invalid_argument("FinalizeKeyframeMap: map and finalized must differ");
   }
-  ParamBlock p = params;
-  p.width = static_cast<uint32_t>(image.cols);
-  p.height = static_cast<uint32_t>(image.rows);
-  s.map.resize(map->size());
-  FillHolesMapOn(pool, p, s.max_grad.data(), map->data(), s.map.data());
-  RegularizeMapOn(pool, p, s.map.data(), map->data(), /*remove_occlusions=*/false);
+  finalized->resize(map.size());
+  Finalize(image, params, map.data(), map.size(), finalized->data(), pool,
+           scratch != nullptr ? scratch : &local);
 }
 
 }  // namespace fdm

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -328,6 +329,139 @@ TEST(DepthPropagationTest, FiltersOnThePoolAreByteIdenticalAtAnyThreadCount) {
       EXPECT_EQ(grad, MaxGradients(pc.new_image));
     }
   }
+}
+
+// The warp on the pool (pass 1 over source-row bands, pass 2 over target-row
+// bands) against LSD-SLAM's serial loop, byte for byte and counter for
+// counter: a random map shrunk and rolled into the new keyframe, so that many
+// target pixels receive points from several source rows and bands (and from
+// rows of different target bands' sources), some consistent (merged, where
+// the order decides the fused value's rounding) and some not (occlusion).
+TEST(DepthPropagationTest, WarpOnThePoolMergesInTheSerialOrder) {
+  const PinholeCamera c = Camera(203, 117, 190);  // 117 rows: the last band is short
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  // One noisy image for both keyframes: gradient everywhere, and most
+  // landing points pass the colour check (a residual of at most 60).
+  cv::Mat image(c.height, c.width, CV_8UC1);
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      image.at<uint8_t>(y, x) = static_cast<uint8_t>(100 + static_cast<int>(60 * u(rng)));
+    }
+  }
+  std::vector<MapPoint> source(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+  for (MapPoint& m : source) {
+    const float r = u(rng);
+    if (r < 0.15f) continue;  // hole
+    // Mostly one surface (consistent: merged), some far outliers (occlusion).
+    const float idepth = r < 0.35f ? 0.3f + 0.4f * u(rng) : 1.0f + 0.01f * u(rng);
+    m = Published(idepth, 0.002f + 0.02f * u(rng), static_cast<float>(static_cast<int>(12 * u(rng))));
+  }
+  // Back 0.6 m (the image shrinks: several sources per target pixel) and
+  // rolled by 25 degrees (source rows cross target bands).
+  Pose new_from_old = Pose::Identity();
+  new_from_old.linear() = Eigen::AngleAxisd(25 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  new_from_old.translation() = Eigen::Vector3d(0.02, -0.01, 0.6);
+  const ParamBlock params = DefaultParamBlock();
+  const std::vector<float> grad = MaxGradients(image);
+
+  std::vector<MapPoint> ref;
+  const PropagationStats st_ref = WarpDepthSerial(source, image, image, grad, new_from_old, c,
+                                                  params, PropagationOptions(), &ref);
+  EXPECT_GT(st_ref.merged, 1000);
+  EXPECT_GT(st_ref.occluded, 100);
+  EXPECT_GT(st_ref.occluding, 100);
+  EXPECT_GT(st_ref.created, 1000);
+  EXPECT_GT(st_ref.out_of_bounds, 100);
+  EXPECT_GT(st_ref.color_removed, 10);
+
+  // Target pixels that points from two or more 8-row source bands reach, and
+  // those reached from source rows that lie in another band than the target
+  // row (projected in double here: a check of the case's coverage only).
+  std::vector<int> first_band(source.size(), -1);
+  int multi_band = 0, other_band = 0;
+  const Eigen::Matrix3d rot = new_from_old.linear();
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = 0; x < c.width; ++x) {
+      const MapPoint& m = source[static_cast<size_t>(y) * c.width + x];
+      if (!m.valid()) continue;
+      const Eigen::Vector3d pn =
+          rot * Eigen::Vector3d((x - c.cx) / c.fx, (y - c.cy) / c.fy, 1.0) / m.idepth_smoothed +
+          new_from_old.translation();
+      const double un = pn.x() / pn.z() * c.fx + c.cx, vn = pn.y() / pn.z() * c.fy + c.cy;
+      if (!(un > 2.1 && vn > 2.1 && un < c.width - 3.1 && vn < c.height - 3.1)) continue;
+      const int tx = static_cast<int>(un + 0.5), ty = static_cast<int>(vn + 0.5);
+      int& band = first_band[static_cast<size_t>(ty) * c.width + tx];
+      if (band >= 0 && band != y / 8) ++multi_band;
+      if (band < 0) band = y / 8;
+      if (ty / 8 != y / 8) ++other_band;
+    }
+  }
+  EXPECT_GT(multi_band, 500);
+  EXPECT_GT(other_band, 5000);
+
+  auto same_stats = [](const PropagationStats& a, const PropagationStats& b) {
+    return a.attempts == b.attempts && a.out_of_bounds == b.out_of_bounds &&
+           a.color_removed == b.color_removed && a.occluded == b.occluded &&
+           a.occluding == b.occluding && a.merged == b.merged && a.created == b.created &&
+           a.valid_after_warp == b.valid_after_warp && a.valid_after == b.valid_after;
+  };
+  {
+    std::vector<MapPoint> target(7, Published(3.0f, 0.1f, 1.0f));  // stale contents are wiped
+    const PropagationStats st = WarpDepth(source, image, image, grad, new_from_old, c, params,
+                                          PropagationOptions(), &target);
+    EXPECT_TRUE(SameBytes(target, ref));
+    EXPECT_TRUE(same_stats(st, st_ref));
+  }
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    KeyframeFilterScratch scratch;
+    for (int round = 0; round < 2; ++round) {  // the second reuses the scratch and the target
+      SCOPED_TRACE("threads " + std::to_string(threads) + " round " + std::to_string(round));
+      std::vector<MapPoint> target = ref;
+      if (round == 1) std::reverse(target.begin(), target.end());
+      const PropagationStats st = WarpDepth(source, image, image, grad, new_from_old, c, params,
+                                            PropagationOptions(), &target, &pool, &scratch);
+      EXPECT_TRUE(SameBytes(target, ref));
+      EXPECT_TRUE(same_stats(st, st_ref));
+    }
+  }
+}
+
+// Finalizing into a second buffer is finalizing in place, the source left as
+// it is; the max gradients kept from a propagation of the same image are the
+// ones computed anew, and an image that is not the same is not taken for it.
+TEST(DepthPropagationTest, FinalizeIntoASecondBufferAndReusedGradientsAreTheSame) {
+  PlaneCase pc(0.15);
+  const PinholeCamera& c = pc.camera;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<MapPoint> map(static_cast<size_t>(c.width) * c.height, EmptyMapPoint());
+  for (MapPoint& m : map) {
+    if (u(rng) < 0.3f) continue;
+    m = Published(0.5f + 0.02f * u(rng), 0.001f + 0.01f * u(rng), static_cast<float>(static_cast<int>(9 * u(rng))));
+  }
+  const ParamBlock params = DefaultParamBlock();
+  std::vector<MapPoint> in_place = map;
+  FinalizeKeyframeMap(pc.old_image, params, &in_place);
+  ThreadPool pool(2);
+  KeyframeFilterScratch scratch;
+  std::vector<MapPoint> propagated, finalized;
+  // The propagation leaves the new image's max gradients in the scratch.
+  PropagateDepth(map, pc.new_image, pc.old_image, pc.new_from_old.inverse(), c, params,
+                 PropagationOptions(), &propagated, &pool, &scratch);
+  const std::vector<MapPoint> untouched = map;
+  FinalizeKeyframeMap(pc.old_image, params, map, &finalized, &pool, &scratch);  // reused
+  EXPECT_TRUE(SameBytes(finalized, in_place));
+  EXPECT_TRUE(SameBytes(map, untouched));
+  EXPECT_EQ(scratch.max_grad, MaxGradients(pc.old_image));
+  // Another image of the same size: its own gradients, not the kept ones.
+  std::vector<MapPoint> other_ref = map, other;
+  FinalizeKeyframeMap(pc.new_image, params, &other_ref);
+  FinalizeKeyframeMap(pc.new_image, params, map, &other, &pool, &scratch);
+  EXPECT_TRUE(SameBytes(other, other_ref));
+  EXPECT_EQ(scratch.max_grad, MaxGradients(pc.new_image));
+  EXPECT_THROW(FinalizeKeyframeMap(pc.old_image, params, map, &map), std::invalid_argument);
 }
 
 TEST(DepthPropagationTest, RejectsMismatchedSizes) {
