@@ -29,14 +29,19 @@ HoleQuotients PointQuotients(const ParamBlock& p, const MapPoint& s) {
   return q;
 }
 
+void WindowQuotients(const ParamBlock& p, const MapWindow& window, QuotientWindow* quotients) {
+  for (int r = 0; r < kFilterSize; ++r) {
+    for (int c = 0; c < kFilterSize; ++c) {
+      quotients->p[r][c] =
+          window.p[r][c].valid() ? PointQuotients(p, window.p[r][c]) : HoleQuotients{};
+    }
+  }
+}
+
 MapPoint FillHolesPoint(const ParamBlock& p, const MapWindow& window, float max_grad) {
   QuotientWindow quotients;
   if (FillHolesCandidate(p, window.p[kFilterRadius][kFilterRadius], max_grad)) {
-    for (int r = 0; r < kFilterSize; ++r) {
-      for (int c = 0; c < kFilterSize; ++c) {
-        quotients.p[r][c] = window.p[r][c].valid() ? PointQuotients(p, window.p[r][c]) : HoleQuotients{};
-      }
-    }
+    WindowQuotients(p, window, &quotients);
   }
   return FillHolesPointWithQuotients(p, window, quotients, max_grad);
 }
@@ -61,9 +66,7 @@ MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
                                 int32_t val) {
   const MapPoint& centre = window.p[kFilterRadius][kFilterRadius];
   if (!FillHolesCandidate(p, centre, max_grad)) return centre;
-  const bool create = (centre.blacklisted >= p.min_blacklist && val > p.val_sum_min_for_create) ||
-                      val > p.val_sum_min_for_unblacklist;
-  if (!create) return centre;
+  if (!FillHolesCreates(p, centre, val)) return centre;
 
   if (DatapathOf(p) == Datapath::kFixed) {
     // The weighted mean in fx::Bfp: 2 x 25 adds and one division.

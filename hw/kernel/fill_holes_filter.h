@@ -48,6 +48,9 @@ struct QuotientWindow {
   HoleQuotients p[kFilterSize][kFilterSize];
 };
 
+/// PointQuotients of every valid point of the window (zero for the others).
+void WindowQuotients(const ParamBlock& p, const MapWindow& window, QuotientWindow* quotients);
+
 /// FillHolesPoint with the window's quotients given (PointQuotients of each
 /// window point; only the valid points' are read).
 MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& window,
@@ -68,6 +71,14 @@ inline int32_t ColumnValidity(const MapPoint column[kFilterSize], int first_row)
   int32_t v = 0;
   for (int r = 0; r < kFilterSize; ++r) v += first_row + r >= 0 ? PointValidity(column[r]) : 0;
   return v;
+}
+
+/// True if a hole candidate (FillHolesCandidate) whose window has this
+/// validity sum becomes a hypothesis: LSD-SLAM's create condition, the only
+/// decision of the filter after the candidate check.
+inline bool FillHolesCreates(const ParamBlock& p, const MapPoint& centre, int32_t validity_sum) {
+  return (centre.blacklisted >= p.min_blacklist && validity_sum > p.val_sum_min_for_create) ||
+         validity_sum > p.val_sum_min_for_unblacklist;
 }
 
 /// FillHolesPointWithQuotients with the window's validity sum given.

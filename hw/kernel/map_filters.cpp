@@ -83,6 +83,7 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   MapWindow window;
+  QuotientWindow quotients;
   for (int y = y_begin; y < y_end; ++y) {
     for (int x = 0; x < width; ++x) {
       const int i = y * width + x;
@@ -90,8 +91,21 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
         out[i] = in[i];
         continue;
       }
+      // FillHolesPoint, its decision first: the window's validity sum (an
+      // integer sum, the same in any order) read in place, and the window
+      // and its quotients (50 divisions) only for a hole that is filled.
+      int32_t validity_sum = 0;
+      for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
+        const MapPoint* row = in + (y + dy) * width + x;
+        for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) validity_sum += PointValidity(row[dx]);
+      }
+      if (!FillHolesCreates(p, in[i], validity_sum)) {
+        out[i] = in[i];
+        continue;
+      }
       GatherWindow(in, width, x, y, &window);
-      out[i] = FillHolesPoint(p, window, max_grad[i]);
+      WindowQuotients(p, window, &quotients);
+      out[i] = FillHolesPointWithSums(p, window, quotients, max_grad[i], validity_sum);
     }
   }
 }
