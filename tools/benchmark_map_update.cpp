@@ -116,6 +116,7 @@ struct Args {
   int slow_every = 10;
   bool counters = false;
   std::string label;
+  std::string per_update;  // --sequence: CSV of every update
 };
 
 // The command line into `a`.
@@ -163,6 +164,11 @@ void AddFlags(CLI::App& app, Args* a) {
                "second thread count, or the first)");
   app.add_option("--label", a->label, "--sequence: the size column (default WxH)")
       ->type_name("NAME");
+  app.add_option("--per-update", a->per_update,
+                 "--sequence: every update as a CSV row (its keyframe, its number on that "
+                 "keyframe, scanned points, scan steps, points created and updated, the time "
+                 "of each configuration), to find the outliers")
+      ->type_name("FILE.csv");
 }
 
 struct Timing {
@@ -245,6 +251,8 @@ class SequenceBackend : public fdm::MapUpdateBackend {
                               fdm::MapPoint* map_out) override {
     const size_t n = static_cast<size_t>(request.params->width) * request.params->height;
     const bool slow_turn = (updates_ % slow_every_) == slow_every_ / 2;
+    std::vector<size_t> times;  // each configuration's updates timed before this one
+    for (const SequenceConfig& c : *configs_) times.push_back(c.ms.size());
     fdm::MapUpdateResult first;
     for (size_t c = 0; c < configs_->size(); ++c) {
       SequenceConfig& cfg = (*configs_)[c];
@@ -259,13 +267,37 @@ class SequenceBackend : public fdm::MapUpdateBackend {
       cfg.ms.push_back(r.wall_ms);
       if (c == 0) {
         first = r;
+        const fdm::UpdateStats& st = r.stats;
+        char row[200];
+        std::snprintf(row, sizeof row, "%d,%d,%u,%u,%u,%u", updates_ + 1,
+                      static_cast<int>(request.params->num_mapped_on_keyframe), st.points_scanned,
+                      st.scan_steps,
+                      st.outcome_counts[static_cast<int>(fdm::PointOutcome::kCreated)],
+                      st.outcome_counts[static_cast<int>(fdm::PointOutcome::kUpdated)]);
+        rows_.push_back(row);
       } else if (std::memcmp(out, map_out, n * sizeof(fdm::MapPoint)) != 0) {
         cfg.identical = false;
       }
     }
+    for (size_t c = 0; c < configs_->size(); ++c) {
+      const SequenceConfig& cfg = (*configs_)[c];
+      char ms[32];
+      std::snprintf(ms, sizeof ms, ",%.2f", cfg.ms.size() > times[c] ? cfg.ms.back() : 0.0);
+      rows_.back() += ms;
+    }
     ++updates_;
     std::fprintf(stderr, "\r  update %d", updates_);
     return first;
+  }
+
+  /// --per-update: a header, then one row per update (times 0 where a
+  /// configuration skipped the update).
+  std::string Csv() const {
+    std::string csv = "update,update_on_keyframe,points_scanned,scan_steps,created,updated";
+    for (const SequenceConfig& c : *configs_) csv += ",ms " + c.Name();
+    csv += "\n";
+    for (const std::string& r : rows_) csv += r + "\n";
+    return csv;
   }
 
  private:
@@ -273,6 +305,7 @@ class SequenceBackend : public fdm::MapUpdateBackend {
   int slow_every_;
   int updates_ = 0;
   std::vector<fdm::MapPoint> scratch_;
+  std::vector<std::string> rows_;
 };
 
 fdm::cli::ExitCode RunSequence(const Args& args) {
@@ -406,6 +439,7 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
     md << line;
   }
   PrintTable(md.str(), args.markdown);
+  if (!args.per_update.empty()) fdm::WriteFileAtomically(args.per_update, backend->Csv());
   if (!all_identical) {
     std::cerr << "error: an output differs from the reference configuration's\n";
     return fdm::cli::kRuntimeError;

@@ -61,8 +61,9 @@ struct Keyframe {
   /// The same into `out`, reusing its buffers when they have the size and
   /// type already and are not shared (the node's per-frame outputs).
   void PublishedImages(KeyframeImages* out) const;
-  /// Mean smoothed inverse depth of the published points (0 if none).
-  double ComputeMeanIdepth() const;
+  /// Mean smoothed inverse depth of the published points (0 if none); their
+  /// number (CountValid) into *published if given, from the same pass.
+  double ComputeMeanIdepth(int* published = nullptr) const;
 };
 
 /// The keyframe in the frame of `world_from_map`: pose carried over, every

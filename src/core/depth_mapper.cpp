@@ -752,7 +752,8 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     auto next = m.MakeKeyframe(frame);
     PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera, params,
                    PropOptions(m.options), &next->map, m.filter_pool.get(), &m.filter_scratch);
-    next->mean_idepth = next->ComputeMeanIdepth();
+    int propagated = 0;
+    next->mean_idepth = next->ComputeMeanIdepth(&propagated);
     next->id = m.next_id++;
     Keyframe& old = m.WritableCurrent();
     old.map.swap(finalized);
@@ -766,7 +767,7 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     result.new_keyframe = true;
     result.keyframe_id = next->id;
     result.keyframe_ms = MsSince(t0);
-    result.propagated_points = next->CountValid();
+    result.propagated_points = propagated;
     return result;
   }
 

@@ -95,7 +95,7 @@ void Keyframe::PublishedImages(KeyframeImages* out) const {
   out->valid = valid;
 }
 
-double Keyframe::ComputeMeanIdepth() const {
+double Keyframe::ComputeMeanIdepth(int* published) const {
   CheckMapSize(*this);
   double sum = 0;
   int64_t n = 0;
@@ -105,6 +105,7 @@ double Keyframe::ComputeMeanIdepth() const {
       ++n;
     }
   }
+  if (published != nullptr) *published = static_cast<int>(n);
   return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }
 
