@@ -9,7 +9,8 @@
 #   3. ThreadSanitizer: the threaded tests (concurrent and parallel
 #      emulation, device model, FPGA backend with its interrupt thread, the
 #      node's worker / ~save_map / ~reset threads on the core:
-#      core_mapping_worker_test).
+#      core_mapping_worker_test; keyframe creation's warp and filters on
+#      the pool: core_depth_propagation_test).
 # Any sanitizer report, failed test or fuzz finding fails. Writes one JUnit
 # file per check into $1 (default $FDM_WS/sanitize/results); exit code != 0
 # on any failure. New fuzz inputs go to $FDM_WS/sanitize/corpus, never into
@@ -101,7 +102,7 @@ if configure_build address -DFDM_ROS_DEVEL_INCLUDE="$FDM_WS/devel/include"; then
 fi
 
 # 3: ThreadSanitizer on the threaded parts.
-tsan_tests="kernel_concurrent_dataflow_test;core_emulation_bitexact_test;core_emulation_backend_test;core_mapping_worker_test;core_depth_mapper_test;driver_device_model_test;driver_fpga_backend_test;driver_core_identification_test"
+tsan_tests="kernel_concurrent_dataflow_test;core_emulation_bitexact_test;core_emulation_backend_test;core_mapping_worker_test;core_depth_mapper_test;core_depth_propagation_test;driver_device_model_test;driver_fpga_backend_test;driver_core_identification_test"
 if configure_build thread -DFDM_TSAN_TESTS="$tsan_tests"; then
   dir="$root/build-thread"
   for t in ${tsan_tests//;/ }; do
