@@ -114,6 +114,13 @@ struct MappingOptions {
   /// this distance (m); before, tracking runs as in track mode.
   int refine_min_alignment_frames = 10;
   double refine_min_alignment_path = 0.05;
+  /// refine (before the alignment) and track: the constant-velocity prior
+  /// of the tracker extrapolates the last relative motion (between the last
+  /// two frames used) over the time since the last frame, scaled along its
+  /// screw by the ratio of the stamp gaps (ConstantVelocityPrior): a frame
+  /// after two dropped ones starts from three frames' motion. The ratio is
+  /// clamped to [0, motion_prior_max_scale]; > 0.
+  double motion_prior_max_scale = 5.0;
   /// refine: once the frames tracked against later keyframes meet the two
   /// conditions above, the Sim3 is fitted on those alone: the frames of the
   /// first keyframe are tracked against LSD-SLAM's random depth while it
@@ -163,12 +170,30 @@ struct FrameResult {
   Pose camera_to_world = Pose::Identity();
   PoseOutcome pose_outcome = PoseOutcome::kGiven;
   bool tracking_ran = false;     ///< refine / track: the tracker ran (tracking valid)
+  /// The tracker's initial camera_to_world (the prior: constant velocity,
+  /// or the given pose's motion), in the mapper's frame; valid if tracking_ran.
+  Pose tracking_prior = Pose::Identity();
   /// tracking.ms: the whole tracking step of this frame (the keyframe's
   /// TrackingReference, the frame's pyramid and SE3Tracker::Track).
   TrackingResult tracking;
   bool two_view_ran = false;     ///< init mode two-view: the initializer ran (two_view valid)
   TwoViewResult two_view;
 };
+
+/// The rigid motion `motion` scaled along its screw: exp(scale * log(motion))
+/// in se(3) (scale 2 is the motion twice, 0.5 half of it; scale 1 returns
+/// `motion`). Rotations up to just below 180 degrees.
+Pose ScaledMotion(const Pose& motion, double scale);
+
+/// The constant-velocity prior of refine / track: the camera_to_world
+/// `last` (at the last frame) moved on by the relative motion from
+/// `previous` to `last` (last_interval s apart), scaled to `interval` s (the
+/// time since the last frame): ScaledMotion by interval / last_interval,
+/// clamped to [0, max_scale]. Equal intervals give last * previous^-1 *
+/// last. Throws std::invalid_argument unless last_interval > 0, interval >=
+/// 0 and max_scale > 0 (finite).
+Pose ConstantVelocityPrior(const Pose& last, const Pose& previous, double last_interval,
+                           double interval, double max_scale);
 
 /// Not thread-safe: calls must be serialized. Keyframes handed out
 /// (current_keyframe, all_keyframes) are never modified afterwards: while a

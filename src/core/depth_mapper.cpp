@@ -176,6 +176,7 @@ void MappingOptions::Validate() const {
   tracker.Validate();
   finite_pos("refine_max_translation", refine_max_translation);
   finite_pos("refine_max_rotation_deg", refine_max_rotation_deg);
+  finite_pos("motion_prior_max_scale", motion_prior_max_scale);
   if (pose_mode != PoseMode::kGiven && init_mode == InitMode::kEmpty) {
     throw std::invalid_argument(
         "MappingOptions: pose modes refine and track need a first keyframe with depth to track "
@@ -236,6 +237,9 @@ struct DepthMapper::Impl {
   std::unique_ptr<SE3Tracker> tracker;
   bool has_used = false, has_prev_used = false;
   Pose last_used = Pose::Identity(), prev_used = Pose::Identity(), last_given = Pose::Identity();
+  // The stamp of last_used and the time from prev_used to it (s; the
+  // constant-velocity prior scales that motion to the gap before each frame).
+  double last_used_time = 0, velocity_interval = 0;
 
   // InitMode::kTwoView: the initializer and its first frame until the
   // first keyframe exists.
@@ -488,6 +492,8 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   result = m.MapFrame(posed, usage, result);
   m.prev_used = m.last_used;
   m.has_prev_used = m.has_used;
+  m.velocity_interval = m.has_used ? frame.timestamp - m.last_used_time : 0;
+  m.last_used_time = frame.timestamp;
   m.last_used = result.camera_to_world;
   m.has_used = true;
   m.last_given = given;
@@ -570,6 +576,8 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   last_used = second_pose;
   prev_used = Orthonormalized(between(1.0 - 1.0 / std::max(tv.frames, 1)));
   has_used = has_prev_used = true;
+  last_used_time = frame.timestamp;
+  velocity_interval = (frame.timestamp - two_view_first.timestamp) / std::max(tv.frames, 1);
   last_given = frame.camera_to_world;
   if (refine) {
     // Every frame counts for the Sim3: the first keyframe's depth is not
@@ -619,7 +627,10 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
     delta.translation() /= world_from_map.scale;
     init_map = Orthonormalized(last_used * delta);
   } else if (has_prev_used) {
-    init_map = Orthonormalized(last_used * (prev_used.inverse() * last_used));  // constant velocity
+    // Constant velocity over the real gap (frames dropped upstream).
+    init_map = ConstantVelocityPrior(last_used, prev_used, velocity_interval,
+                                     frame.timestamp - last_used_time,
+                                     options.motion_prior_max_scale);
   } else {
     init_map = last_used;
   }
@@ -633,6 +644,7 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
   result->tracking = tracker->Track(reference, frame.image, init_map.inverse() * kf.camera_to_world);
   result->tracking.ms = MsSince(tracking_start);
   result->tracking_ran = true;
+  result->tracking_prior = init_map;
   const TrackingResult& t = result->tracking;
   const Pose tracked_map = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
   // LSD-SLAM: lost if diverged, or not good once the initialization phase is over.
@@ -811,6 +823,7 @@ void DepthMapper::Reset() {
   m.last_timestamp = 0;
   m.scale = 0;
   m.has_used = m.has_prev_used = false;
+  m.last_used_time = m.velocity_interval = 0;
   m.align_map.clear();
   m.align_given.clear();
   m.align_first.clear();
@@ -821,6 +834,46 @@ void DepthMapper::Reset() {
 }
 
 Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
+
+namespace {
+
+// se(3) logarithm, the inverse of Se3Exp: (translation part v, rotation part omega).
+Eigen::Matrix<double, 6, 1> Se3Log(const Pose& motion) {
+  const Eigen::AngleAxisd aa(motion.linear());
+  const Eigen::Vector3d w = aa.axis() * aa.angle();
+  const double theta = aa.angle(), theta2 = theta * theta;
+  Eigen::Matrix3d wx;
+  wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  // V^-1 = I - wx / 2 + d * wx^2, d = (1 - theta sin / (2 (1 - cos))) / theta^2.
+  const double d = theta < 1e-4 ? 1.0 / 12 + theta2 / 720
+                                : (1 - theta * std::sin(theta) / (2 * (1 - std::cos(theta)))) /
+                                      theta2;
+  Eigen::Matrix<double, 6, 1> xi;
+  xi.head<3>() = (Eigen::Matrix3d::Identity() - 0.5 * wx + d * wx * wx) * motion.translation();
+  xi.tail<3>() = w;
+  return xi;
+}
+
+}  // namespace
+
+Pose ScaledMotion(const Pose& motion, double scale) {
+  if (scale == 1) return motion;
+  return Orthonormalized(Se3Exp(scale * Se3Log(motion)));
+}
+
+Pose ConstantVelocityPrior(const Pose& last, const Pose& previous, double last_interval,
+                           double interval, double max_scale) {
+  if (!(std::isfinite(last_interval) && last_interval > 0) ||
+      !(std::isfinite(interval) && interval >= 0) || !(std::isfinite(max_scale) && max_scale > 0)) {
+    std::ostringstream s;
+    s << "ConstantVelocityPrior: needs last_interval > 0 (got " << last_interval
+      << " s), interval >= 0 (" << interval << " s) and max_scale > 0 (" << max_scale << ")";
+    throw std::invalid_argument(s.str());
+  }
+  const double scale = std::min(interval / last_interval, max_scale);
+  const Pose motion = previous.inverse() * last;  // the last frame in the previous one's
+  return Orthonormalized(last * ScaledMotion(motion, scale));
+}
 
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();

@@ -26,7 +26,7 @@ namespace fdm {
 namespace {
 
 constexpr double kWarnPeriod = 2.0;  // s between repeats of one kind of warning
-constexpr uint32_t kInputQueue = 5;  // subscriber queues (the mapping queue is one)
+constexpr uint32_t kInputQueue = 5;  // subscriber queues (the mapping queue: ~queue_size)
 // Images waiting for their camera_info, and camera_infos kept for pairing
 // (StampPairing; the wait is also bounded by ~camera_info_timeout).
 constexpr size_t kPairingImages = 32, kPairingInfos = 64;
@@ -334,8 +334,14 @@ void Mapping::Enqueue(std::unique_ptr<Input> input) {
     ++received_;
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
-      if (pending_) ++dropped_;  // the newest frame wins
-      pending_ = std::move(input);
+      // Full: the oldest waiting frame goes (with ~queue_size 1 the newest
+      // frame wins).
+      while (pending_.size() >= static_cast<size_t>(options_.queue_size)) {
+        pending_.pop_front();
+        ++dropped_;
+      }
+      pending_.push_back(std::move(input));
+      if (pending_.size() > queue_peak_) queue_peak_ = pending_.size();
     }
     queue_cv_.notify_one();
   } catch (const std::exception& e) {
@@ -399,9 +405,10 @@ void Mapping::WorkerLoop() {
     std::unique_ptr<Input> input;
     {
       std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_cv_.wait(lock, [this] { return stop_ || pending_; });
+      queue_cv_.wait(lock, [this] { return stop_ || !pending_.empty(); });
       if (stop_) return;
-      input = std::move(pending_);
+      input = std::move(pending_.front());
+      pending_.pop_front();
     }
     try {
       ProcessInput(*input);
@@ -637,13 +644,57 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
     return;
   }
   if (result.pose_outcome == PoseOutcome::kInitializing) {
-    // ~init_mode two-view before it succeeds: no pose yet, not mapped.
+    // ~init_mode two-view before it succeeds: no pose, no map yet; ~stats
+    // says pose_outcome "initializing", the diagnostics the start's state.
+    ++initializing_;
+    initializing_headers_.push_back(header);  // one of them becomes the first keyframe
+    while (initializing_headers_.size() > kMaxInitializingHeaders) initializing_headers_.pop_front();
+    const TwoViewResult& tv = result.two_view;
+    std::ostringstream s;
+    s << "two-view start (~init_mode two-view): " << ToString(tv.status);
+    if (result.two_view_ran) {
+      s << ", " << tv.frames << " frames after the first view, median corner flow " << std::fixed
+        << std::setprecision(1) << tv.median_flow_px << " px (needs "
+        << mapping_options_.two_view.min_median_flow_px << ", ~two_view_min_flow)";
+      if (tv.median_parallax_deg > 0) s << ", parallax " << tv.median_parallax_deg << " deg";
+    } else {
+      s << ", this frame is the first view";
+    }
+    if (IsTerminal(tv.status)) s << "; started over from this frame";
+    const std::string state = s.str();
+    {
+      std::lock_guard<std::mutex> lock(diag_mutex_);
+      two_view_state_ = state;
+    }
     NODELET_INFO_THROTTLE(kWarnPeriod,
-                          "two-view initialization at %.6f: %s (%d frames, median flow %.1f px); "
-                          "frame not mapped",
-                          header.stamp.toSec(), ToString(result.two_view.status),
-                          result.two_view.frames, result.two_view.median_flow_px);
+                          "%s at %.6f; frame not mapped, no pose yet (%lu frames so far; the "
+                          "camera must move sideways for parallax)",
+                          state.c_str(), header.stamp.toSec(),
+                          static_cast<unsigned long>(initializing_.load()));
     return;
+  }
+  if (result.pose_outcome == PoseOutcome::kTwoView) {
+    // The first view is the first keyframe now: its exact header, and in
+    // track its pose (the map's origin) before the second view's.
+    const std::shared_ptr<const Keyframe> first = mapper_->current_keyframe();
+    std_msgs::Header first_header;
+    first_header.stamp.fromSec(first ? first->timestamp : 0);
+    first_header.frame_id = header.frame_id;
+    for (const std_msgs::Header& h : initializing_headers_) {
+      if (first && h.stamp.toSec() == first->timestamp) first_header = h;
+    }
+    initializing_headers_.clear();
+    if (first) keyframe_headers_[first->id] = first_header;
+    {
+      std::lock_guard<std::mutex> lock(diag_mutex_);
+      two_view_state_.clear();
+    }
+    const TwoViewResult& tv = result.two_view;
+    NODELET_INFO("two-view start done at %.6f, %d frames after the first view (%.6f): median "
+                 "flow %.1f px, parallax %.2f deg, %d inliers; first keyframe made, tracking",
+                 header.stamp.toSec(), tv.frames, first_header.stamp.toSec(), tv.median_flow_px,
+                 tv.median_parallax_deg, tv.inliers);
+    if (mode == PoseMode::kTrack && first) PublishTrackedPose(first_header, first->camera_to_world);
   }
   if (result.pose_outcome == PoseOutcome::kRefineFellBack) {
     ++refine_fell_back_;
@@ -659,15 +710,19 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
                           static_cast<unsigned long>(refine_fell_back_.load()));
   }
   if (mode != PoseMode::kTrack) return;
+  PublishTrackedPose(header, result.camera_to_world);
+}
+
+void Mapping::PublishTrackedPose(const std_msgs::Header& header, const Pose& camera_to_world) {
   // track: the map frame is ~world_frame (world_from_map is the identity).
   std_msgs::Header world = header;
   world.frame_id = options_.world_frame;
   auto pose = boost::make_shared<geometry_msgs::PoseStamped>();
   pose->header = world;
-  pose->pose = ToPoseMsg(result.camera_to_world);
+  pose->pose = ToPoseMsg(camera_to_world);
   tracked_pose_pub_.publish(pose);
   if (tf_broadcaster_ && !header.frame_id.empty()) {
-    tf_broadcaster_->sendTransform(ToTransformMsg(result.camera_to_world, world, header.frame_id));
+    tf_broadcaster_->sendTransform(ToTransformMsg(camera_to_world, world, header.frame_id));
   }
 }
 
@@ -1011,6 +1066,11 @@ void Mapping::ResetLocked(const std::string& why) {
   archive_.Clear();
   UpdateArchiveFiguresLocked();
   std::map<int, std_msgs::Header>().swap(keyframe_headers_);
+  initializing_headers_.clear();
+  {
+    std::lock_guard<std::mutex> lock(diag_mutex_);
+    two_view_state_.clear();
+  }
   have_last_stamp_ = false;
   ++resets_;
   // Give the freed keyframes back to the system.
@@ -1111,7 +1171,10 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   }
   if (received_ > 0 && mapped_ == 0) {
     status.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN,
-                        "frames received but none mapped: " + last_reject_);
+                        "frames received but none mapped: " +
+                            (two_view_state_.empty() ? last_reject_ : two_view_state_));
+  } else if (!two_view_state_.empty()) {  // started over after a reset
+    status.mergeSummary(diagnostic_msgs::DiagnosticStatus::OK, two_view_state_);
   }
   status.add("backend", backend_->Name());
   status.add("backend in use", last_backend_);
@@ -1120,8 +1183,13 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("frames received", received_.load());
   status.add("frames mapped", mapped_.load());
   status.add("frames dropped (mapper busy)", dropped_.load());
+  status.add("queue size (~queue_size)", options_.queue_size);
+  status.add("queue peak (frames waiting)", queue_peak_.load());
   status.add("frames rejected (bad input)", rejected_.load());
   status.add("pose mode", ToString(options_.mapping.pose_mode));
+  status.add("init mode", ToString(options_.mapping.init_mode));
+  status.add("frames of the two-view start (not mapped)", initializing_.load());
+  status.add("two-view start", two_view_state_.empty() ? std::string("-") : two_view_state_);
   status.add("frames lost (tracking failed, not mapped)", lost_.load());
   status.add("frames refined with the given pose (refine fell back)", refine_fell_back_.load());
   status.add("pose messages rejected (invalid)", rejected_poses_.load());

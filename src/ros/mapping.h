@@ -4,7 +4,8 @@
 // mapping_node): subscribes to image (raw, or JPEG / PNG CompressedImage) +
 // camera_info, takes poses from tf2, a PoseStamped topic or an Odometry
 // topic with the camera extrinsic from tf2 (or none: ~pose_mode track), runs the DepthMapper on its own worker thread with a
-// queue of one (the newest frame wins, drops are counted) and publishes
+// queue of ~queue_size frames (default one: the newest frame wins; when
+// full the oldest waiting frame is dropped, counted) and publishes
 // depth, variance, colour preview, points, keyframes, stats and diagnostics.
 // Every callback catches: a bad frame is dropped with a throttled warning.
 #ifndef FPGA_DEPTH_MAPPER_SRC_ROS_MAPPING_H_
@@ -131,6 +132,8 @@ class Mapping {
   // The keyframe carried into ~world_frame (refine: DepthMapper::world_from_map).
   std::shared_ptr<const Keyframe> InWorldLocked(std::shared_ptr<const Keyframe> keyframe) const;
   void ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result);
+  // track: ~pose and (~publish_tf) tf ~world_frame -> header.frame_id.
+  void PublishTrackedPose(const std_msgs::Header& header, const Pose& camera_to_world);
   // Wall times of one frame's stages (ms), for ~stats.
   struct StageTimes {
     double input = 0, pose = 0, mapper = 0;
@@ -193,10 +196,10 @@ class Mapping {
   diagnostic_updater::FrequencyStatus frequency_;
   ros::WallTimer diag_timer_;
 
-  // Queue of one, filled by OnImage, emptied by the worker.
+  // Queue of ~queue_size frames, filled by Enqueue, emptied by the worker.
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
-  std::unique_ptr<Input> pending_;
+  std::deque<std::unique_ptr<Input>> pending_;
   bool stop_ = false;
 
   // Poses of the `pose` topic (camera) or the `odom` topic (~body_frame).
@@ -216,6 +219,10 @@ class Mapping {
   std::map<int, std_msgs::Header> keyframe_headers_;  // exact stamps and frames
   double last_stamp_ = 0;
   bool have_last_stamp_ = false;
+  // ~init_mode two-view: the headers of the frames handed to the start (the
+  // first keyframe's exact stamp when it succeeds).
+  static constexpr size_t kMaxInitializingHeaders = 128;
+  std::deque<std_msgs::Header> initializing_headers_;
 
   // dynamic_reconfigure: the callback stores, the worker copies.
   std::mutex config_mutex_;
@@ -229,7 +236,7 @@ class Mapping {
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
       resets_{0}, tf_clears_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
-      rejected_poses_{0};
+      rejected_poses_{0}, initializing_{0}, queue_peak_{0};
   // The archive's figures for the diagnostics (which must not take mapper_mutex_).
   std::atomic<uint64_t> archive_keyframes_{0}, archive_bytes_{0}, archive_evicted_{0},
       archive_on_disk_{0};
@@ -244,6 +251,7 @@ class Mapping {
   uint64_t latency_count_ = 0;
   double last_latency_ = 0;
   std::string last_backend_, last_fallback_note_, last_reject_;
+  std::string two_view_state_;  // ~init_mode two-view: the start's last status ("" once done)
 
   // The cycle simulation of each update's workload (~model_hardware_time),
   // off the mapping thread; null with it off.

@@ -199,6 +199,9 @@ void NodeOptions::Validate() const {
   Require(tf_timeout >= 0, "tf_timeout", tf_timeout, "must be in [0, 60] s");
   Require(pose_tolerance >= 0, "pose_tolerance", pose_tolerance, "must be >= 0 s");
   Require(pose_buffer_size >= 1, "pose_buffer_size", pose_buffer_size, "must be >= 1");
+  const std::string queue_range = "must be in [1, " + std::to_string(kMaxQueueSize) + "] frames";
+  Require(queue_size >= 1 && queue_size <= kMaxQueueSize, "queue_size", queue_size,
+          queue_range.c_str());
   Require(downscale >= 1 && downscale <= 64, "downscale", downscale, "must be in [1, 64]");
   Require(depth_color_min > 0, "depth_color_min", depth_color_min, "must be > 0 m");
   Require(depth_color_max > depth_color_min, "depth_color_max", depth_color_max,
@@ -303,8 +306,9 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "max_stamp_ahead", &o.max_stamp_ahead);
   ReadDouble(pnh, "camera_info_timeout", &o.camera_info_timeout);
 
-  // Pose mode and the tracker of refine / track. LSD-SLAM's start (a random
-  // first keyframe around inverse depth 1) is the default init there.
+  // Pose mode and the tracker of refine / track. Their default init is
+  // offline_mapper's: the two-view start (TwoViewInitializer), not
+  // LSD-SLAM's random first keyframe (~init_mode random).
   std::string pose_mode = ToString(m.pose_mode);
   ReadString(pnh, "pose_mode", &pose_mode);
   try {
@@ -313,8 +317,13 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
     throw BadParam(pnh, "pose_mode", e.what());
   }
   if (m.pose_mode != PoseMode::kGiven && !pnh.hasParam("init_mode")) {
-    m.init_mode = InitMode::kRandom;
+    m.init_mode = InitMode::kTwoView;
   }
+  ReadDouble(pnh, "two_view_min_flow", &m.two_view.min_median_flow_px);
+  ReadInt(pnh, "two_view_max_frames", &m.two_view.max_frames);
+  ReadDouble(pnh, "two_view_pixel_sigma", &m.two_view.pixel_sigma);
+  ReadInt(pnh, "two_view_refine_passes", &m.two_view_refine_passes);
+  ReadDouble(pnh, "motion_prior_max_scale", &m.motion_prior_max_scale);
   ReadDouble(pnh, "refine_max_translation", &m.refine_max_translation);
   ReadDouble(pnh, "refine_max_rotation_deg", &m.refine_max_rotation_deg);
   ReadInt(pnh, "refine_min_alignment_frames", &m.refine_min_alignment_frames);
@@ -391,6 +400,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "tf_timeout", &o.tf_timeout);
   ReadDouble(pnh, "pose_tolerance", &o.pose_tolerance);
   ReadInt(pnh, "pose_buffer_size", &o.pose_buffer_size);
+  ReadInt(pnh, "queue_size", &o.queue_size);
   ReadDouble(pnh, "depth_color_min", &o.depth_color_min);
   ReadDouble(pnh, "depth_color_max", &o.depth_color_max);
   ReadDouble(pnh, "points_max_scaled_depth_var", &o.points.max_scaled_depth_var);

@@ -56,6 +56,8 @@ constexpr int kMapperKeyframes = 2;
 /// pairing window's int64 nanoseconds stay far inside their range).
 constexpr double kMaxCameraInfoTimeout = 3600.0;
 constexpr double kMaxTfTimeout = 60.0;
+/// Frames: bound of ~queue_size (each waiting frame holds its image).
+constexpr int kMaxQueueSize = 64;
 
 struct NodeOptions {
   /// mapping.max_keyframes is always kMapperKeyframes: the mapper keeps the
@@ -96,6 +98,12 @@ struct NodeOptions {
   double tf_timeout = 0.1;         ///< s to wait for the image's transform
   double pose_tolerance = 0.005;   ///< s between image and nearest PoseStamped
   int pose_buffer_size = 400;      ///< PoseStamped messages kept
+  /// Frames waiting for the mapping thread, in [1, kMaxQueueSize]. When the
+  /// queue is full the oldest waiting frame is dropped (counted): 1 is the
+  /// newest frame only (lowest latency); a few more carry short spikes of
+  /// the mapping thread (keyframe creation, a slow update) without drops
+  /// when its mean keeps up, at the latency of the frames waiting.
+  int queue_size = 1;
   /// Integer factor the (rectified) images are downscaled by before mapping,
   /// intrinsics scaled to match (PinholeCamera::Downscaled): a camera larger
   /// than the accelerator's design point runs on it. Outputs are published

@@ -11,6 +11,7 @@
 // emulation and tracker threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -231,6 +232,53 @@ TEST(PoseModes, SameTrajectoryAtOneAndFourThreads) {
     EXPECT_EQ(0, std::memcmp(a.keyframes[k]->map.data(), b.keyframes[k]->map.data(),
                              a.keyframes[k]->map.size() * sizeof(MapPoint)));
   }
+}
+
+// The node's queue drops frames the mapper cannot keep up with: the
+// constant-velocity prior must span the real stamp gap (ConstantVelocityPrior),
+// not one frame's motion whatever the gap.
+TEST(PoseModes, TrackPriorSpansTheGapOfDroppedFrames) {
+  const Sequence& all = Room();
+  Sequence seq;
+  seq.camera = all.camera;
+  // Gaps of 1, 3, 1, 2, 4, 1, ... frames (a busy mapper's drops).
+  const int gaps[] = {1, 3, 1, 2, 4, 1, 1, 3};
+  for (size_t i = 0, g = 0; i < all.images.size(); i += gaps[g++ % 8]) {
+    seq.stamps.push_back(all.stamps[i]);
+    seq.images.push_back(all.images[i]);
+    seq.depths.push_back(all.depths[i]);
+    seq.exact.push_back(all.exact[i]);
+    seq.noisy.push_back(all.noisy[i]);
+  }
+  const MappingRun run = MapSequence(seq, PoseMode::kTrack, false);
+  const MappingOptions defaults;
+  double err_scaled = 0, err_one_frame = 0;
+  int compared = 0;
+  for (size_t i = 2; i < run.results.size(); ++i) {
+    const FrameResult &r = run.results[i], &a = run.results[i - 1], &b = run.results[i - 2];
+    const auto used = [](const FrameResult& x) {
+      return x.pose_outcome == PoseOutcome::kTracked || x.pose_outcome == PoseOutcome::kFirst;
+    };
+    EXPECT_NE(r.pose_outcome, PoseOutcome::kLost) << "frame " << i;
+    if (!r.tracking_ran || !used(a) || !used(b)) continue;
+    // The prior the mapper used is the stamp-scaled one.
+    const Pose expected =
+        ConstantVelocityPrior(a.camera_to_world, b.camera_to_world, seq.stamps[i - 1] - seq.stamps[i - 2],
+                              seq.stamps[i] - seq.stamps[i - 1], defaults.motion_prior_max_scale);
+    EXPECT_LT((r.tracking_prior.matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12)
+        << "frame " << i;
+    // And it is closer to where the frame was tracked than one frame's motion.
+    const Pose one_frame = a.camera_to_world * (b.camera_to_world.inverse() * a.camera_to_world);
+    err_scaled += (r.tracking_prior.translation() - r.camera_to_world.translation()).norm();
+    err_one_frame += (one_frame.translation() - r.camera_to_world.translation()).norm();
+    ++compared;
+  }
+  std::printf("POSE_MODES track with dropped frames: %zu of %zu frames, %d priors compared, mean "
+              "prior error %.5f (stamp-scaled) vs %.5f (one frame's motion), map units\n",
+              seq.stamps.size(), all.stamps.size(), compared, err_scaled / std::max(compared, 1),
+              err_one_frame / std::max(compared, 1));
+  EXPECT_GE(compared, 10);
+  EXPECT_LT(err_scaled, 0.5 * err_one_frame);
 }
 
 TEST(PoseModes, OptionsAreValidated) {
