@@ -94,6 +94,18 @@ class ParamsTest(unittest.TestCase):
     def test_track_with_empty_init(self):
         self.expect_rejected(["_pose_mode:=track", "_init_mode:=empty"], "init mode random")
 
+    def test_bad_queue_size(self):
+        self.expect_rejected("_queue_size:=0", "queue_size", "0", "must be in [1, 64] frames")
+        self.expect_rejected("_queue_size:=65", "queue_size", "65")
+        self.expect_rejected("_queue_size:=2.5", "queue_size", "an integer")
+
+    def test_bad_two_view_options(self):
+        self.expect_rejected(["_pose_mode:=track", "_two_view_min_flow:=-1"], "min_median_flow_px")
+        self.expect_rejected(["_pose_mode:=track", "_motion_prior_max_scale:=0"],
+                             "motion_prior_max_scale")
+        # The two-view start needs refine or track.
+        self.expect_rejected("_init_mode:=two-view", "init mode two-view", "not given")
+
     def test_bad_refine_threshold(self):
         self.expect_rejected("_refine_max_translation:=0", "refine_max_translation")
 

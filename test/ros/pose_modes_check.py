@@ -46,7 +46,8 @@ class Recorder:
                              queue_size=100)
         rospy.Subscriber(TRACK + "/pose", PoseStamped, self._append, callback_args=self.poses,
                          queue_size=100)
-        rospy.Subscriber("/tf", TFMessage, self._on_tf, queue_size=100)
+        # mapping_track's tf (pose_modes.test remaps its /tf).
+        rospy.Subscriber("/test/track_tf", TFMessage, self._on_tf, queue_size=100)
         rospy.Subscriber(ODOM + "/keyframe", Keyframe, self._append, callback_args=self.keyframes,
                          queue_size=100)
 
@@ -159,7 +160,21 @@ class PoseModesTest(unittest.TestCase):
         self.expect_warning(ext_since, TRACK, 'the parent "body"', "a second parent of the camera")
         track = self.rec.stats_since(0, TRACK)
         tracked = [s for s in track if s.pose_outcome == "tracked"]
-        self.assertGreaterEqual(len(tracked), 15, "track: %d of %d frames tracked"
+        for node, stats in ((TRACK, track), (ODOM, self.rec.stats_since(since, ODOM))):
+            outcomes = {}
+            for s in stats:
+                outcomes[s.pose_outcome] = outcomes.get(s.pose_outcome, 0) + 1
+            print("POSE_MODES %s: %d frames, %d mapped, outcomes %s" % (
+                node, len(stats), sum(1 for s in stats if s.mapped), sorted(outcomes.items())))
+        # The two-view start (~init_mode's default): its frames are in
+        # ~stats as "initializing", not mapped, without a pose; once it
+        # succeeds (measured: 11 frames after the first, 14 tracked after
+        # it) the first view is the map's origin.
+        initializing = [s for s in track if s.pose_outcome == "initializing"]
+        self.assertTrue(initializing, "track: no two-view start (init_mode random?)")
+        self.assertFalse([s for s in initializing if s.mapped])
+        self.assertEqual(len([s for s in track if s.pose_outcome == "two_view"]), 1)
+        self.assertGreaterEqual(len(tracked), 10, "track: %d of %d frames tracked"
                                 % (len(tracked), len(track)))
         for s in tracked:
             # (a frame that becomes the new keyframe is not a map update)
@@ -175,6 +190,14 @@ class PoseModesTest(unittest.TestCase):
         self.assertGreaterEqual(len(tf), len(tracked))
         self.assertTrue(all(p.header.frame_id == "world" for p in poses))
         self.assertTrue(all(t.header.frame_id == "world" for t in tf))
+        # A pose for the first view (at the origin) and none for the others
+        # of the start.
+        self.assertEqual(poses[0].header.stamp, initializing[0].header.stamp)
+        origin = poses[0].pose.position
+        self.assertEqual((origin.x, origin.y, origin.z), (0.0, 0.0, 0.0))
+        posed = set(q.header.stamp for q in poses)
+        self.assertFalse([s for s in initializing[1:] if s.header.stamp in posed],
+                         "track: a pose published for a frame of the two-view start")
         # Its path points the way the camera went (scale is arbitrary):
         # ~pose is relative to the first frame, the map's origin.
         last = poses[-1]
@@ -186,6 +209,25 @@ class PoseModesTest(unittest.TestCase):
         norms = math.sqrt(sum(a * a for a in gt_rel)) * math.sqrt(sum(a * a for a in tracked_rel))
         self.assertGreater(dot / norms, 0.95, "track: path direction off (%s vs %s)"
                            % (tracked_rel, gt_rel))
+        # The trajectory's shape: ~pose lives in the first frame's camera
+        # frame (its origin and axes), so only the scale is free; the error
+        # after the least-squares scale, against the ground truth's path.
+        rel = [pose_compose(pose_inverse(self.gt_pose(poses[0].header.stamp)),
+                            self.gt_pose(q.header.stamp))[0] for q in poses]
+        est = [(q.pose.position.x, q.pose.position.y, q.pose.position.z) for q in poses]
+        scale = (sum(sum(a * b for a, b in zip(e, g)) for e, g in zip(est, rel)) /
+                 sum(sum(a * a for a in e) for e in est))
+        errors = [math.sqrt(sum((scale * a - b) ** 2 for a, b in zip(e, g)))
+                  for e, g in zip(est, rel)]
+        rmse = math.sqrt(sum(x * x for x in errors) / len(errors))
+        path = sum(math.sqrt(sum((a - b) ** 2 for a, b in zip(rel[i], rel[i - 1])))
+                   for i in range(1, len(rel)))
+        print("POSE_MODES track: %d poses, path %.4f m, error after the scale: rmse %.5f m "
+              "(%.2f %% of the path), max %.5f m" % (len(poses), path, rmse, 100 * rmse / path,
+                                                    max(errors)))
+        # Measured: 1.26 % with the two-view start, 10.6 % with the random one.
+        self.assertLess(rmse / path, 0.03, "track: trajectory %.2f %% of the path off after the "
+                        "scale" % (100 * rmse / path))
         # tf carries the same pose as ~pose.
         same = [t for t in tf if t.header.stamp == last.header.stamp]
         self.assertTrue(same)
@@ -202,6 +244,10 @@ class PoseModesTest(unittest.TestCase):
         diff = pose_compose(pose_inverse(gt), ((kp.position.x, kp.position.y, kp.position.z),
                                                (kp.orientation.x, kp.orientation.y,
                                                 kp.orientation.z, kp.orientation.w)))
+        print("POSE_MODES odom: %d keyframes, the last (%d) %.5f m and %.3f deg off its "
+              "ground-truth pose" % (len(self.rec.keyframes), keyframe.id,
+                                     math.sqrt(sum(c * c for c in diff[0])),
+                                     rotation_angle_deg(diff[1])))
         self.assertLess(math.sqrt(sum(c * c for c in diff[0])), 0.02,
                         "keyframe %d off its ground-truth position" % keyframe.id)
         self.assertLess(rotation_angle_deg(diff[1]), 1.0)
