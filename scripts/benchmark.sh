@@ -24,7 +24,8 @@
 #   4. the node replay with tracking: a 150-frame 30 fps 640x480 room bag at
 #      rate 1.0, 2 threads, no cycle simulation, pose_mode refine (noisy /tf)
 #      and track (images only) with depth, camera_info, points and pose
-#      subscribed (what a robot takes), track also with every output.
+#      subscribed (what a robot takes), track also with every output, and
+#      track with ~queue_size 1 and 8 at rate 1.0 and 0.5 (the node's queue).
 # Prints the markdown tables and writes them to OUT/benchmark.md (default
 # OUT = $FDM_WS/benchmark). Run it on an idle machine: it measures wall time.
 # About 5-8 minutes on 2 idle cores (the build, if needed, not included).
@@ -217,15 +218,21 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
     echo
   } >> "$md"
   robot=depth,camera_info,points,pose
-  for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose" \
-             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose" \
-             "track|room_640x480_150_images.bag|all|track, all outputs"; do
-    IFS='|' read -r mode rbag outputs label <<< "$run"
-    f="$out/replay_${mode}_${outputs%%,*}.md"
-    fdm_log "replay, pose_mode $mode, outputs $outputs"
-    python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$out/$rbag" --threads 2 --rate 1.0 \
+  # The node's queue: ~queue_size 1 (default, the newest frame wins) and 8
+  # (short spikes carried), each at rate 1.0 and at rate 0.5 (where the
+  # mapping thread's mean keeps up), one after the other in this run.
+  for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose|1|1.0" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose|1|1.0" \
+             "track|room_640x480_150_images.bag|all|track, all outputs|1|1.0" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, queue 8|8|1.0" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, rate 0.5|1|0.5" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, rate 0.5, queue 8|8|0.5"; do
+    IFS='|' read -r mode rbag outputs label queue rate <<< "$run"
+    f="$out/replay_${mode}_${outputs%%,*}_q${queue}_r${rate}.md"
+    fdm_log "replay, pose_mode $mode, outputs $outputs, queue_size $queue, rate $rate"
+    python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$out/$rbag" --threads 2 --rate "$rate" \
       --pose-mode "$mode" --outputs "$outputs" --param model_hardware_time=false \
-      --label "$label" --markdown "$f" > "${f%.md}.log" 2>&1 \
+      --param queue_size="$queue" --label "$label" --markdown "$f" > "${f%.md}.log" 2>&1 \
       || { fdm_log "replay failed: ${f%.md}.log"; tail -20 "${f%.md}.log" >&2; }
     [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
   done

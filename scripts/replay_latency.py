@@ -7,7 +7,7 @@ with every output of the node subscribed and measures
     with mapped = true for the frame's stamp; the first frame of a sequence
     and the frames that become keyframes are processed but not "mapped") and
     the share it processed at all (any MappingStats for the stamp; the rest
-    were dropped by the node's queue of one);
+    were dropped by the node's queue, ~queue_size);
   - the latency from the image to the frame's outputs: wall time from this
     listener receiving the image to it receiving the frame's MappingStats
     (published after depth, points, keyframe of that frame), mean, p99, max;
@@ -80,7 +80,7 @@ class Listener:
         self.modelled = (0, 0, 0)  # last (modelled_updates, unmodelled_updates, frames with a figure)
         self.tracking_ms = []   # per MappingStats with tracking_ran
         self.outcomes = {}      # pose_outcome -> count
-        self.dropped = 0        # last dropped_frames (the node's queue of one)
+        self.dropped = 0        # last dropped_frames (the node's queue)
         self.output_counts = {}
         self.subscribers = []
         self.digests = None     # [(topic, stamp ns, md5)] with --digest
@@ -278,17 +278,22 @@ def main():
     if args.pose_mode != "given":
         # The tracker's time per tracked frame (part of frame_ms above) and
         # what happened to the poses of the frames that reached the mapper.
+        # first: LSD-SLAM's random start; initializing / two_view: the
+        # two-view start's frames (not mapped) and its second view.
         text += "\n| run | pose_mode | frames tracked | tracking ms mean | tracking ms p99 " \
-            "| tracked | refine fell back | lost | first | dropped by the node's queue |\n" \
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+            "| tracked | refine fell back | lost | first | initializing / two_view " \
+            "| dropped by the node's queue |\n" \
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|\n"
+        start = "%d / %d" % (outcomes.get("initializing", 0), outcomes.get("two_view", 0))
         if tracking_ms:
-            text += "| %s | %s | %d | %.1f | %.1f | %d | %d | %d | %d | %d |\n" % (
+            text += "| %s | %s | %d | %.1f | %.1f | %d | %d | %d | %d | %s | %d |\n" % (
                 label, args.pose_mode, len(tracking_ms), sum(tracking_ms) / len(tracking_ms),
                 percentile(tracking_ms, 0.99), outcomes.get("tracked", 0),
                 outcomes.get("refine_fell_back", 0), outcomes.get("lost", 0),
-                outcomes.get("first", 0), dropped)
+                outcomes.get("first", 0), start, dropped)
         else:
-            text += "| %s | %s | 0 | - | - | - | - | - | - | %d |\n" % (label, args.pose_mode, dropped)
+            text += "| %s | %s | 0 | - | - | - | - | - | - | %s | %d |\n" % (
+                label, args.pose_mode, start, dropped)
     text += "\nLoad average at the start of this replay: %s.\n" % load_at_start
     text += "\nOutputs received: " + ", ".join(
         "%s %d" % (t, n) for t, n in sorted(outputs.items())) + "\n"
