@@ -6,7 +6,8 @@ Replays frames of the rendered test bag on wall time with fresh stamps to
 mapping_track (~pose_mode track, images only) and mapping_odom (~pose_mode
 refine, nav_msgs/Odometry of the frame "body", camera extrinsic from tf).
 Phases: no extrinsic yet; good frames (track publishes ~pose and tf, odom
-maps); NaN odometry; odometry in other frames; blank frames (the tracker fails: lost, not mapped).
+maps); NaN odometry; odometry in other frames; blank frames (the tracker fails: lost, not mapped);
+~reset of mapping_track (its two-view start begins again).
 """
 import copy
 import math
@@ -21,6 +22,7 @@ from fpga_depth_mapper.msg import Keyframe, MappingStats
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image
+from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 
 from bag_frames import (WarningLog, pose_compose, pose_inverse, pose_of_transform, read_frames,
@@ -73,7 +75,7 @@ class PoseModesTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("pose_modes_check")
         cls.frames = read_frames(rospy.get_param("~bag"))
-        assert len(cls.frames) >= 36, "%d usable frames" % len(cls.frames)
+        assert len(cls.frames) >= 38, "%d usable frames" % len(cls.frames)
         cls.t0 = cls.frames[0][0].header.stamp
         cls.log = WarningLog([TRACK, ODOM])
         cls.rec = Recorder()
@@ -296,6 +298,18 @@ class PoseModesTest(unittest.TestCase):
                         "mapping_odom did not resume after NaN odometry")
         self.assertEqual(odom[-1].rejected_poses, 6,
                          "the NaN and wrong-frame odometry messages not counted")
+
+        # 5. ~reset: mapping_track's two-view start begins again.
+        rospy.wait_for_service(TRACK + "/reset", timeout=10)
+        self.assertTrue(rospy.ServiceProxy(TRACK + "/reset", Trigger)().success)
+        since = time.time()
+        for i in range(36, min(len(self.frames), 39)):
+            self.publish(i)
+        time.sleep(0.5)
+        after = self.rec.stats_since(since, TRACK)
+        self.assertGreaterEqual(len(after), 2)
+        self.assertTrue(all(s.pose_outcome == "initializing" and not s.mapped for s in after),
+                        "track after ~reset: %s" % [s.pose_outcome for s in after])
 
 
 if __name__ == "__main__":
