@@ -29,6 +29,7 @@ usage: replay_latency.py --bag BAG [--threads 2] [--rate 1.0]
                          [--pose-mode given|refine|track] [--outputs LIST]
                          [--param NAME=VALUE ...] [--launch-prefix CMD]
                          [--label TEXT] [--markdown FILE] [--digest FILE]
+                         [--trajectory FILE]
 
 --digest FILE writes one line per received output message: topic, header
 stamp (ns) and the MD5 of its serialized bytes after the header's seq (the
@@ -138,6 +139,9 @@ def main():
                          "%s (e.g. depth,camera_info,points,pose), or all" % NODE)
     ap.add_argument("--label", default="")
     ap.add_argument("--markdown", default="")
+    ap.add_argument("--trajectory", default="",
+                    help="file for the node's ~pose (track) in TUM format, one line per pose "
+                         "(evaluate_trajectory takes it)")
     ap.add_argument("--digest", default="",
                     help="file for the MD5 of every output message (topic, stamp, md5)")
     args = ap.parse_args()
@@ -197,6 +201,18 @@ def main():
         listener.subscribers.append(
             rospy.Subscriber(NODE + "/stats", MappingStats, listener.on_stats, tcp_nodelay=True,
                              queue_size=100))
+        poses = []
+        if args.trajectory:
+            from geometry_msgs.msg import PoseStamped
+
+            def on_pose(msg):
+                p, q = msg.pose.position, msg.pose.orientation
+                with listener.lock:
+                    poses.append("%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f" % (
+                        msg.header.stamp.to_sec(), p.x, p.y, p.z, q.x, q.y, q.z, q.w))
+            listener.subscribers.append(
+                rospy.Subscriber(NODE + "/pose", PoseStamped, on_pose, tcp_nodelay=True,
+                                 queue_size=100))
         # Every other output of the node (or those of --outputs), as it
         # appears (AnyMsg: no deserialization here, but the node serializes
         # and sends each one).
@@ -301,6 +317,11 @@ def main():
     if args.markdown:
         with open(args.markdown, "w") as f:
             f.write(text)
+    if args.trajectory:
+        with open(args.trajectory, "w") as f:
+            f.write("# timestamp tx ty tz qx qy qz qw (the node's ~pose)\n")
+            for line in sorted(poses, key=lambda l: float(l.split()[0])):
+                f.write(line + "\n")
     if args.digest:
         with open(args.digest, "w") as f:
             for topic, stamp, md5 in listener.digests:  # arrival order

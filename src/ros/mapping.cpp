@@ -336,7 +336,10 @@ void Mapping::Enqueue(std::unique_ptr<Input> input) {
       std::lock_guard<std::mutex> lock(queue_mutex_);
       // Full: the oldest waiting frame goes (with ~queue_size 1 the newest
       // frame wins).
-      while (pending_.size() >= static_cast<size_t>(options_.queue_size)) {
+      // The two-view start and the frames right after it: in order.
+      const size_t capacity = in_order_left_ > 0 ? static_cast<size_t>(kMaxQueueSize)
+                                                 : static_cast<size_t>(options_.queue_size);
+      while (pending_.size() >= capacity) {
         pending_.pop_front();
         ++dropped_;
       }
@@ -577,6 +580,9 @@ void Mapping::ProcessInput(const Input& input) {
 
   if (!mapper_) {
     mapper_ = std::make_unique<DepthMapper>(mapping_camera_, mapping_options_, backend_);
+    if (mapping_options_.init_mode == InitMode::kTwoView) {
+      in_order_left_ = options_.start_frames_in_order;
+    }
     NODELET_INFO("mapping %s%s", mapping_camera_.ToString().c_str(),
                  options_.downscale > 1
                      ? (" (downscaled by " + std::to_string(options_.downscale) + ")").c_str()
@@ -635,6 +641,7 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
   const PoseMode mode = mapping_options_.pose_mode;
   if (result.pose_outcome == PoseOutcome::kLost) {
     ++lost_;
+    if (in_order_left_ > 0) --in_order_left_;
     NODELET_WARN_THROTTLE(kWarnPeriod,
                           "tracking lost at %.6f (%s, residual %.2f, usage %.2f); frame not mapped "
                           "(%lu lost so far)",
@@ -696,6 +703,7 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
                  tv.median_parallax_deg, tv.inliers);
     if (mode == PoseMode::kTrack && first) PublishTrackedPose(first_header, first->camera_to_world);
   }
+  if (result.pose_outcome != PoseOutcome::kTwoView && in_order_left_ > 0) --in_order_left_;
   if (result.pose_outcome == PoseOutcome::kRefineFellBack) {
     ++refine_fell_back_;
     const std::string why = result.tracking.ok()

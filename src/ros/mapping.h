@@ -237,6 +237,9 @@ class Mapping {
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
       resets_{0}, tf_clears_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
       rejected_poses_{0}, initializing_{0}, queue_peak_{0};
+  // ~init_mode two-view: frames still to be tracked in order after the
+  // start (~start_frames_in_order); while > 0, Enqueue drops nothing.
+  std::atomic<int> in_order_left_{0};
   // The archive's figures for the diagnostics (which must not take mapper_mutex_).
   std::atomic<uint64_t> archive_keyframes_{0}, archive_bytes_{0}, archive_evicted_{0},
       archive_on_disk_{0};

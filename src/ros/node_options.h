@@ -104,6 +104,12 @@ struct NodeOptions {
   /// the mapping thread (keyframe creation, a slow update) without drops
   /// when its mean keeps up, at the latency of the frames waiting.
   int queue_size = 1;
+  /// ~init_mode two-view: from the start until this many frames are tracked
+  /// after it, no frame is dropped (the queue holds up to kMaxQueueSize):
+  /// the young first keyframe needs small steps (measured on a rendered desk
+  /// with every third frame dropped from the start: 10.8 % ATE, against
+  /// 0.14 % with its first 10 frames in order). 0 = off; in [0, 1000].
+  int start_frames_in_order = 5;
   /// Integer factor the (rectified) images are downscaled by before mapping,
   /// intrinsics scaled to match (PinholeCamera::Downscaled): a camera larger
   /// than the accelerator's design point runs on it. Outputs are published

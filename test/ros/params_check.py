@@ -98,6 +98,7 @@ class ParamsTest(unittest.TestCase):
         self.expect_rejected("_queue_size:=0", "queue_size", "0", "must be in [1, 64] frames")
         self.expect_rejected("_queue_size:=65", "queue_size", "65")
         self.expect_rejected("_queue_size:=2.5", "queue_size", "an integer")
+        self.expect_rejected("_start_frames_in_order:=-1", "start_frames_in_order")
 
     def test_bad_two_view_options(self):
         self.expect_rejected(["_pose_mode:=track", "_two_view_min_flow:=-1"], "min_median_flow_px")
