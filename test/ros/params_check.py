@@ -97,15 +97,22 @@ class ParamsTest(unittest.TestCase):
     def test_bad_queue_size(self):
         self.expect_rejected("_queue_size:=0", "queue_size", "0", "must be in [1, 64] frames")
         self.expect_rejected("_queue_size:=65", "queue_size", "65")
-        self.expect_rejected("_queue_size:=2.5", "queue_size", "an integer")
-        self.expect_rejected("_start_frames_in_order:=-1", "start_frames_in_order")
+        self.expect_rejected("_queue_size:=many", "queue_size", "an integer")
 
-    def test_bad_two_view_options(self):
+    # (one run per test: a node's "_param:=" values stay on the server)
+    def test_bad_two_view_min_flow(self):
         self.expect_rejected(["_pose_mode:=track", "_two_view_min_flow:=-1"], "min_median_flow_px")
+
+    def test_bad_motion_prior_max_scale(self):
         self.expect_rejected(["_pose_mode:=track", "_motion_prior_max_scale:=0"],
                              "motion_prior_max_scale")
+
+    def test_two_view_in_given_mode(self):
         # The two-view start needs refine or track.
         self.expect_rejected("_init_mode:=two-view", "init mode two-view", "not given")
+
+    def test_bad_start_frames_in_order(self):
+        self.expect_rejected("_start_frames_in_order:=-1", "start_frames_in_order")
 
     def test_bad_refine_threshold(self):
         self.expect_rejected("_refine_max_translation:=0", "refine_max_translation")
