@@ -78,10 +78,12 @@ append tbflags $sizeflags
 open_project -reset fdm_map_update
 set_top map_update_top
 foreach src [glob -directory $root/hw/kernel *.cpp] {
-  # map_filters.cpp and observe_point.cpp are host-side helpers of the
-  # emulation (whole-map passes); they are not part of the accelerator.
+  # map_filters.cpp, observe_point.cpp and scan_lanes.cpp are host-side
+  # helpers of the emulation (whole-map passes, scans in vector lanes); they
+  # are not part of the accelerator.
   set name [file tail $src]
-  if {$name eq "map_filters.cpp" || $name eq "observe_point.cpp"} { continue }
+  if {$name eq "map_filters.cpp" || $name eq "observe_point.cpp" ||
+      $name eq "scan_lanes.cpp"} { continue }
   add_files $src -cflags $cflags
 }
 add_files -tb $root/hw/csim/tb_map_update.cpp -cflags $tbflags

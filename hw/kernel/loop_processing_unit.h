@@ -17,126 +17,172 @@
 
 namespace fdm {
 
+/// The lane operations of the scan step for one scan: plain float / int32 /
+/// bool (the accelerator's form; selects are multiplexers). The host's
+/// vector form (several scans in the lanes of GCC/Clang vector types,
+/// scan_lanes.cpp) provides the same members over vector types.
+struct ScalarLanes {
+  typedef float F;
+  typedef int32_t I;
+  typedef bool M;
+  static F Select(M m, F a, F b) { return m ? a : b; }
+  static I Select(M m, I a, I b) { return m ? a : b; }
+  static M Select(M m, M a, M b) { return m ? a : b; }
+  static M And(M a, M b) { return a && b; }
+  static M Not(M a) { return !a; }
+  static F SplatF(float v) { return v; }
+  static I SplatI(int32_t v) { return v; }
+};
+
+/// The scan state of the Loop Processing Unit, over lanes `L` (ScalarLanes:
+/// one scan; the host's vector lanes: one scan per lane). Step is LSD-SLAM's
+/// doLineStereo loop body as IEEE operations in a fixed order, its branches
+/// written as selects, so every lane computes what the scalar step computes,
+/// bit for bit: the lane type changes how many scans run, never an
+/// operation or its order.
+template <typename L>
+struct LpuLanes {
+  typedef typename L::F F;
+  typedef typename L::I I;
+  typedef typename L::M M;
+  F real[5];   // keyframe pattern m2, m1, 0, p1, p2
+  F val[4];    // new-frame samples m2, m1, 0, p1 at cp
+  F e_a[5];    // residuals of even steps
+  F e_b[5];    // residuals of odd steps
+  F ee_last;
+  M best_was_last;
+  F best_err, second_err;
+  I loop_best, loop_second;
+  F best_err_pre, best_err_post, best_diff_err_pre, best_diff_err_post;
+  I steps;
+
+  /// One scan step on the new cp+2inc sample, in the lanes where `commit`
+  /// holds (the others keep their state).
+  void Step(F val_p2, M commit);
+};
+
+template <typename L>
+inline void LpuLanes<L>::Step(F val_p2, M commit) {
+  const I loop = steps;
+  // Residuals of this step (p2, p1, 0, m1, m2), accumulated in that order
+  // (the sum starts from 0.0f as LSD-SLAM's does).
+  F e[5];
+  e[0] = val_p2 - real[4];
+  F ee = 0.0f + e[0] * e[0];
+  e[1] = val[3] - real[3];
+  ee = ee + e[1] * e[1];
+  e[2] = val[2] - real[2];
+  ee = ee + e[2] * e[2];
+  e[3] = val[1] - real[1];
+  ee = ee + e[3] * e[3];
+  e[4] = val[0] - real[0];
+  ee = ee + e[4] * e[4];
+  // LSD-SLAM alternates two residual sets by loop parity; the dot product of
+  // this step's and the previous step's residuals (NaN at the first step).
+  const M even = (loop & L::SplatI(1)) == L::SplatI(0);
+  const M to_a = L::And(commit, even);
+  const M to_b = L::And(commit, L::Not(even));
+Loop_Residuals:
+  for (int i = 0; i < 5; ++i) {
+    e_a[i] = L::Select(to_a, e[i], e_a[i]);
+    e_b[i] = L::Select(to_b, e[i], e_b[i]);
+  }
+  // Kept only on a new best match and the step after it (computed on every
+  // step: the same expression, so the same value where it is kept).
+  const F diff_err = e_a[0] * e_b[0] + e_a[1] * e_b[1] + e_a[2] * e_b[2] + e_a[3] * e_b[3] +
+                     e_a[4] * e_b[4];
+  const M better = ee < best_err;
+  const M new_best = L::And(commit, better);
+  const M not_best = L::And(commit, L::Not(better));
+  // The step after a new best records its error; a new second best (both
+  // can happen on one step).
+  const M post = L::And(not_best, best_was_last);
+  const M new_second = L::And(not_best, ee < second_err);
+  second_err = L::Select(new_best, best_err, L::Select(new_second, ee, second_err));
+  loop_second = L::Select(new_best, loop_best, L::Select(new_second, loop, loop_second));
+  best_err = L::Select(new_best, ee, best_err);
+  loop_best = L::Select(new_best, loop, loop_best);
+  best_err_pre = L::Select(new_best, ee_last, best_err_pre);
+  best_diff_err_pre = L::Select(new_best, diff_err, best_diff_err_pre);
+  const F minus_one = L::SplatF(-1.0f);
+  best_err_post = L::Select(new_best, minus_one, L::Select(post, ee, best_err_post));
+  best_diff_err_post =
+      L::Select(new_best, minus_one, L::Select(post, diff_err, best_diff_err_post));
+  best_was_last = L::Select(commit, better, best_was_last);
+  ee_last = L::Select(commit, ee, ee_last);
+  val[0] = L::Select(commit, val[1], val[0]);
+  val[1] = L::Select(commit, val[2], val[1]);
+  val[2] = L::Select(commit, val[3], val[2]);
+  val[3] = L::Select(commit, val_p2, val[3]);
+  steps = L::Select(commit, loop + L::SplatI(1), steps);
+}
+
 /// The scan state of one point: Start with the four samples before the
 /// first step, then one Step per scan step with the new cp+2inc sample.
 class LoopProcessor {
  public:
   void Start(const ScanSetup& setup, float val_m2, float val_m1, float val_0, float val_p1);
-  void Step(float val_p2);
+  void Step(float val_p2) { s_.Step(val_p2, true); }
   /// The result; best_x/best_y are the step's position p_far + loop_best*inc
   /// in the scan's fixed point (scan_point_generator.h), -1 if none.
   LpuResult result() const;
+  /// The state after Start (the host's vector lanes start each lane from it).
+  const LpuLanes<ScalarLanes>& state() const { return s_; }
+  /// The result of a scan whose state is `s` (a lane's, back from the vector
+  /// lanes) with positions `q`.
+  static LpuResult ResultOf(const LpuLanes<ScalarLanes>& s, const ScanFixed& q);
 
  private:
-  /// The dot product of this step's and the previous step's residuals (NaN
-  /// at the first step), in LSD-SLAM's order.
-  float DiffErr() const {
-    return e_a_[0] * e_b_[0] + e_a_[1] * e_b_[1] + e_a_[2] * e_b_[2] + e_a_[3] * e_b_[3] +
-           e_a_[4] * e_b_[4];
-  }
-
-  float real_[5];  // keyframe pattern m2, m1, 0, p1, p2
-  float val_[4];   // new-frame samples m2, m1, 0, p1 at cp
-  float e_a_[5];   // residuals of even steps
-  float e_b_[5];   // residuals of odd steps
-  float ee_last_;
-  ScanFixed q_ = {};  // positions of the steps
-  bool best_was_last_;
-  LpuResult r_{};  // set by Start (zero before: no uninitialized read after an empty scan)
+  LpuLanes<ScalarLanes> s_ = {};  // zero before Start: no uninitialized read after an empty scan
+  ScanFixed q_ = {};              // positions of the steps
 };
 
 // Inline: the emulation's scan loop calls Step once per sample.
 inline void LoopProcessor::Start(const ScanSetup& setup, float val_m2, float val_m1, float val_0,
-                          float val_p1) {
+                                 float val_p1) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int i = 0; i < 5; ++i) {
-    real_[i] = setup.real_val[i];
-    e_a_[i] = nan;
-    e_b_[i] = nan;
+    s_.real[i] = setup.real_val[i];
+    s_.e_a[i] = nan;
+    s_.e_b[i] = nan;
   }
-  val_[0] = val_m2;
-  val_[1] = val_m1;
-  val_[2] = val_0;
-  val_[3] = val_p1;
-  ee_last_ = -1.0f;
+  s_.val[0] = val_m2;
+  s_.val[1] = val_m1;
+  s_.val[2] = val_0;
+  s_.val[3] = val_p1;
+  s_.ee_last = -1.0f;
   q_ = MakeScanFixed(setup);
-  best_was_last_ = false;
+  s_.best_was_last = false;
   // LSD-SLAM initialises the errors with 1e50, which is +inf in float.
-  r_.best_err = std::numeric_limits<float>::infinity();
-  r_.second_err = std::numeric_limits<float>::infinity();
-  r_.loop_best = -1;
-  r_.loop_second = -1;
-  r_.best_err_pre = nan;
-  r_.best_err_post = nan;
-  r_.best_diff_err_pre = nan;
-  r_.best_diff_err_post = nan;
-  r_.best_x = -1.0f;
-  r_.best_y = -1.0f;
-  r_.steps = 0;
+  s_.best_err = std::numeric_limits<float>::infinity();
+  s_.second_err = std::numeric_limits<float>::infinity();
+  s_.loop_best = -1;
+  s_.loop_second = -1;
+  s_.best_err_pre = nan;
+  s_.best_err_post = nan;
+  s_.best_diff_err_pre = nan;
+  s_.best_diff_err_post = nan;
+  s_.steps = 0;
 }
 
-inline void LoopProcessor::Step(float val_p2) {
-  const int loop = r_.steps;
-  // Residuals of this step (p2, p1, 0, m1, m2), accumulated in that order.
-  float e[5];
-  float ee = 0.0f;
-  e[0] = val_p2 - real_[4];
-  ee += e[0] * e[0];
-  e[1] = val_[3] - real_[3];
-  ee += e[1] * e[1];
-  e[2] = val_[2] - real_[2];
-  ee += e[2] * e[2];
-  e[3] = val_[1] - real_[1];
-  ee += e[3] * e[3];
-  e[4] = val_[0] - real_[0];
-  ee += e[4] * e[4];
-  // LSD-SLAM alternates two residual sets by loop parity; the dot product of
-  // this step's and the previous step's residuals (NaN at the first step).
-Loop_Residuals:
-  for (int i = 0; i < 5; ++i) {
-    if (loop % 2 == 0) {
-      e_a_[i] = e[i];
-    } else {
-      e_b_[i] = e[i];
-    }
-  }
-  // Only a new best match and the step after it keep the dot product: it is
-  // computed there (the same expression; on the CPU most steps skip it).
-  if (ee < r_.best_err) {
-    const float diff_err = DiffErr();
-    r_.second_err = r_.best_err;
-    r_.loop_second = r_.loop_best;
-    r_.best_err = ee;
-    r_.loop_best = loop;
-    r_.best_err_pre = ee_last_;
-    r_.best_diff_err_pre = diff_err;
-    r_.best_err_post = -1.0f;
-    r_.best_diff_err_post = -1.0f;
-    best_was_last_ = true;
-  } else {
-    if (best_was_last_) {
-      r_.best_err_post = ee;
-      r_.best_diff_err_post = DiffErr();
-      best_was_last_ = false;
-    }
-    if (ee < r_.second_err) {
-      r_.second_err = ee;
-      r_.loop_second = loop;
-    }
-  }
-  ee_last_ = ee;
-  val_[0] = val_[1];
-  val_[1] = val_[2];
-  val_[2] = val_[3];
-  val_[3] = val_p2;
-  r_.steps = loop + 1;
-}
-
-inline LpuResult LoopProcessor::result() const {
-  LpuResult r = r_;
-  if (r.loop_best >= 0) ScanPosition(q_, r.loop_best, &r.best_x, &r.best_y);
+inline LpuResult LoopProcessor::ResultOf(const LpuLanes<ScalarLanes>& s, const ScanFixed& q) {
+  LpuResult r;
+  r.best_err = s.best_err;
+  r.second_err = s.second_err;
+  r.loop_best = s.loop_best;
+  r.loop_second = s.loop_second;
+  r.best_err_pre = s.best_err_pre;
+  r.best_err_post = s.best_err_post;
+  r.best_diff_err_pre = s.best_diff_err_pre;
+  r.best_diff_err_post = s.best_diff_err_post;
+  r.best_x = -1.0f;
+  r.best_y = -1.0f;
+  r.steps = s.steps;
+  if (r.loop_best >= 0) ScanPosition(q, r.loop_best, &r.best_x, &r.best_y);
   return r;
 }
+
+inline LpuResult LoopProcessor::result() const { return ResultOf(s_, q_); }
 
 /// The streaming unit: every point from the bypass; for scanning points the
 /// samples up to the one marked last; finally the end token. One flattened

@@ -16,9 +16,11 @@
 namespace fdm {
 
 /// dxdy*p11 + (dy-dxdy)*p01 + (dx-dxdy)*p10 + (1-dx-dy+dxdy)*p00, summed
-/// left to right, dxdy = dx*dy.
-inline float Bilinear(float p00, float p10, float p01, float p11, float dx, float dy) {
-  const float dxdy = dx * dy;
+/// left to right, dxdy = dx*dy. T: float, or the host's float vector lanes
+/// (scan_lanes.cpp: one sample per lane, the same operations).
+template <typename T>
+inline T Bilinear(T p00, T p10, T p01, T p11, T dx, T dy) {
+  const T dxdy = dx * dy;
   return dxdy * p11 + (dy - dxdy) * p01 + (dx - dxdy) * p10 + (1.0f - dx - dy + dxdy) * p00;
 }
 

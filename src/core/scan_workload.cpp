@@ -42,24 +42,15 @@ uint64_t ScanWorkload::scanned_points() const {
 
 void ObserveRowsRecording(const ObserveInputs& in, const MapPoint* map_in, MapPoint* map_out,
                           int y_begin, int y_end, uint32_t* scan_steps, ScanWorkload* workload) {
-  const int width = in.derived.width;
-  uint16_t* const point_steps = workload->steps.data();
+  const size_t width = static_cast<size_t>(in.derived.width);
+  // ObserveRows writes each point's steps (and sums them locally: *scan_steps
+  // may share a cache line with another thread's counter).
+  ObserveRows(in, map_in, map_out, y_begin, y_end, scan_steps, workload->steps.data());
   uint8_t* const point_scanned = workload->scanned.data();
-  // Summed locally and added once (as ObserveRows does): *scan_steps may
-  // share a cache line with another thread's counter.
-  uint32_t total = 0;
-  for (int y = y_begin; y < y_end; ++y) {
-    for (int x = 0; x < width; ++x) {
-      const size_t i = static_cast<size_t>(y) * width + x;
-      uint32_t steps = 0;
-      const MapPoint observed = ObservePoint(in, x, y, map_in[i], &steps);
-      map_out[i] = observed;
-      point_steps[i] = static_cast<uint16_t>(steps);
-      point_scanned[i] = (observed.flags & kPointFlagScanned) ? 1 : 0;
-      total += steps;
-    }
+  for (size_t i = static_cast<size_t>(y_begin) * width; i < static_cast<size_t>(y_end) * width;
+       ++i) {
+    point_scanned[i] = (map_out[i].flags & kPointFlagScanned) ? 1 : 0;
   }
-  *scan_steps += total;
 }
 
 ScanWorkload RecordScanWorkload(const MapUpdateRequest& request, int threads) {
