@@ -21,4 +21,14 @@
 #pragma GCC diagnostic ignored "-Wunused-label"
 #endif
 
+// FDM_LANE_INLINE: always inlined on the host. The functions that the host's
+// vector lanes instantiate (scan_lanes.cpp) take vectors by value; its AVX2
+// copy must inline them, not call a copy compiled for the baseline ISA (a
+// 32-byte vector argument is passed differently there). Nothing under HLS.
+#if !defined(__SYNTHESIS__) && defined(__GNUC__)
+#define FDM_LANE_INLINE __attribute__((always_inline)) inline
+#else
+#define FDM_LANE_INLINE inline
+#endif
+
 #endif  // FPGA_DEPTH_MAPPER_HW_KERNEL_HLS_PRAGMA_H_

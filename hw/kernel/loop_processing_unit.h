@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "fdm_stream.h"
+#include "hls_pragma.h"
 #include "scan_point_generator.h"
 #include "kernel_types.h"
 #include "param_block.h"
@@ -45,10 +46,9 @@ struct LpuLanes {
   typedef typename L::F F;
   typedef typename L::I I;
   typedef typename L::M M;
-  F real[5];   // keyframe pattern m2, m1, 0, p1, p2
-  F val[4];    // new-frame samples m2, m1, 0, p1 at cp
-  F e_a[5];    // residuals of even steps
-  F e_b[5];    // residuals of odd steps
+  F real[5];    // keyframe pattern m2, m1, 0, p1, p2
+  F val[4];     // new-frame samples m2, m1, 0, p1 at cp
+  F e_last[5];  // the previous step's residuals (NaN before the first step)
   F ee_last;
   M best_was_last;
   F best_err, second_err;
@@ -56,13 +56,12 @@ struct LpuLanes {
   F best_err_pre, best_err_post, best_diff_err_pre, best_diff_err_post;
   I steps;
 
-  /// One scan step on the new cp+2inc sample, in the lanes where `commit`
-  /// holds (the others keep their state).
-  void Step(F val_p2, M commit);
+  /// One scan step on the new cp+2inc sample.
+  void Step(F val_p2);
 };
 
 template <typename L>
-inline void LpuLanes<L>::Step(F val_p2, M commit) {
+FDM_LANE_INLINE void LpuLanes<L>::Step(F val_p2) {
   const I loop = steps;
   // Residuals of this step (p2, p1, 0, m1, m2), accumulated in that order
   // (the sum starts from 0.0f as LSD-SLAM's does).
@@ -77,44 +76,39 @@ inline void LpuLanes<L>::Step(F val_p2, M commit) {
   ee = ee + e[3] * e[3];
   e[4] = val[0] - real[0];
   ee = ee + e[4] * e[4];
-  // LSD-SLAM alternates two residual sets by loop parity; the dot product of
-  // this step's and the previous step's residuals (NaN at the first step).
-  const M even = (loop & L::SplatI(1)) == L::SplatI(0);
-  const M to_a = L::And(commit, even);
-  const M to_b = L::And(commit, L::Not(even));
-Loop_Residuals:
-  for (int i = 0; i < 5; ++i) {
-    e_a[i] = L::Select(to_a, e[i], e_a[i]);
-    e_b[i] = L::Select(to_b, e[i], e_b[i]);
-  }
-  // Kept only on a new best match and the step after it (computed on every
-  // step: the same expression, so the same value where it is kept).
-  const F diff_err = e_a[0] * e_b[0] + e_a[1] * e_b[1] + e_a[2] * e_b[2] + e_a[3] * e_b[3] +
-                     e_a[4] * e_b[4];
+  // The dot product of this step's and the previous step's residuals (NaN
+  // at the first step), summed over the five in LSD-SLAM's order. LSD-SLAM
+  // keeps two residual sets by loop parity and multiplies even by odd; each
+  // product here is the same two factors (IEEE multiplication commutes; a
+  // residual is never NaN, so not even a NaN payload can differ). Kept only
+  // on a new best match and the step after it (computed on every step: the
+  // same expression, so the same value where it is kept).
+  const F diff_err = e[0] * e_last[0] + e[1] * e_last[1] + e[2] * e_last[2] +
+                     e[3] * e_last[3] + e[4] * e_last[4];
   const M better = ee < best_err;
-  const M new_best = L::And(commit, better);
-  const M not_best = L::And(commit, L::Not(better));
+  const M not_best = L::Not(better);
   // The step after a new best records its error; a new second best (both
   // can happen on one step).
   const M post = L::And(not_best, best_was_last);
   const M new_second = L::And(not_best, ee < second_err);
-  second_err = L::Select(new_best, best_err, L::Select(new_second, ee, second_err));
-  loop_second = L::Select(new_best, loop_best, L::Select(new_second, loop, loop_second));
-  best_err = L::Select(new_best, ee, best_err);
-  loop_best = L::Select(new_best, loop, loop_best);
-  best_err_pre = L::Select(new_best, ee_last, best_err_pre);
-  best_diff_err_pre = L::Select(new_best, diff_err, best_diff_err_pre);
+  second_err = L::Select(better, best_err, L::Select(new_second, ee, second_err));
+  loop_second = L::Select(better, loop_best, L::Select(new_second, loop, loop_second));
+  best_err = L::Select(better, ee, best_err);
+  loop_best = L::Select(better, loop, loop_best);
+  best_err_pre = L::Select(better, ee_last, best_err_pre);
+  best_diff_err_pre = L::Select(better, diff_err, best_diff_err_pre);
   const F minus_one = L::SplatF(-1.0f);
-  best_err_post = L::Select(new_best, minus_one, L::Select(post, ee, best_err_post));
-  best_diff_err_post =
-      L::Select(new_best, minus_one, L::Select(post, diff_err, best_diff_err_post));
-  best_was_last = L::Select(commit, better, best_was_last);
-  ee_last = L::Select(commit, ee, ee_last);
-  val[0] = L::Select(commit, val[1], val[0]);
-  val[1] = L::Select(commit, val[2], val[1]);
-  val[2] = L::Select(commit, val[3], val[2]);
-  val[3] = L::Select(commit, val_p2, val[3]);
-  steps = L::Select(commit, loop + L::SplatI(1), steps);
+  best_err_post = L::Select(better, minus_one, L::Select(post, ee, best_err_post));
+  best_diff_err_post = L::Select(better, minus_one, L::Select(post, diff_err, best_diff_err_post));
+  best_was_last = better;
+  ee_last = ee;
+Loop_Residuals:
+  for (int i = 0; i < 5; ++i) e_last[i] = e[i];
+  val[0] = val[1];
+  val[1] = val[2];
+  val[2] = val[3];
+  val[3] = val_p2;
+  steps = loop + L::SplatI(1);
 }
 
 /// The scan state of one point: Start with the four samples before the
@@ -122,7 +116,7 @@ Loop_Residuals:
 class LoopProcessor {
  public:
   void Start(const ScanSetup& setup, float val_m2, float val_m1, float val_0, float val_p1);
-  void Step(float val_p2) { s_.Step(val_p2, true); }
+  void Step(float val_p2) { s_.Step(val_p2); }
   /// The result; best_x/best_y are the step's position p_far + loop_best*inc
   /// in the scan's fixed point (scan_point_generator.h), -1 if none.
   LpuResult result() const;
@@ -143,8 +137,7 @@ inline void LoopProcessor::Start(const ScanSetup& setup, float val_m2, float val
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int i = 0; i < 5; ++i) {
     s_.real[i] = setup.real_val[i];
-    s_.e_a[i] = nan;
-    s_.e_b[i] = nan;
+    s_.e_last[i] = nan;
   }
   s_.val[0] = val_m2;
   s_.val[1] = val_m1;

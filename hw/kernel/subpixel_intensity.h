@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "fdm_stream.h"
+#include "hls_pragma.h"
 #include "kernel_types.h"
 #include "param_block.h"
 #include "stream_tokens.h"
@@ -19,7 +20,7 @@ namespace fdm {
 /// left to right, dxdy = dx*dy. T: float, or the host's float vector lanes
 /// (scan_lanes.cpp: one sample per lane, the same operations).
 template <typename T>
-inline T Bilinear(T p00, T p10, T p01, T p11, T dx, T dy) {
+FDM_LANE_INLINE T Bilinear(T p00, T p10, T p01, T p11, T dx, T dy) {
   const T dxdy = dx * dy;
   return dxdy * p11 + (dy - dxdy) * p01 + (dx - dxdy) * p10 + (1.0f - dx - dy + dxdy) * p00;
 }

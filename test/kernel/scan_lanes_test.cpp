@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -109,6 +110,9 @@ void CheckAllWidths(const std::vector<uint8_t>& image, const std::vector<ScanSet
   int widths[4];
   const int count = ScanLaneWidths(widths, 4);
   ASSERT_GE(count, 1);
+  std::string list;
+  for (int w = 0; w < count; ++w) list += " " + std::to_string(widths[w]);
+  ::testing::Test::RecordProperty("lane_widths", list);
   for (int w = 0; w <= count; ++w) {
     const int lanes = w < count ? widths[w] : 0;  // and the default choice
     std::vector<LpuResult> got(setups.size());
