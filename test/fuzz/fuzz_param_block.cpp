@@ -5,8 +5,12 @@
 // domains (ValidateThresholds) and the per-update checks (ValidateRequest)
 // may accept it or throw; a block both accept must run through the
 // emulation (dataflow) without a crash or UB, on a textured keyframe and
-// frame, from an empty map and from a map with hypotheses.
+// frame, from an empty map and from a map with hypotheses, and the parallel
+// emulation (its scans in vector lanes on the float datapath) must give the
+// same bytes.
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -64,6 +68,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   fdm::EmulationBackend backend(fdm::EmulationMode::kDataflow, 1);
-  backend.Update(request, map_out.data());
+  const fdm::MapUpdateResult dataflow = backend.Update(request, map_out.data());
+  fdm::EmulationBackend parallel(fdm::EmulationMode::kParallel, 2);
+  std::vector<fdm::MapPoint> parallel_out(kW * kH);
+  const fdm::MapUpdateResult lanes = parallel.Update(request, parallel_out.data());
+  if (std::memcmp(map_out.data(), parallel_out.data(), map_out.size() * sizeof(fdm::MapPoint)) != 0 ||
+      std::memcmp(&dataflow.stats, &lanes.stats, sizeof(dataflow.stats)) != 0) {
+    std::fprintf(stderr, "parallel emulation differs from dataflow\n");
+    std::abort();
+  }
   return 0;
 }
