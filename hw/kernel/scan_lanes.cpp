@@ -1,0 +1,136 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+#include "scan_lanes.h"
+
+// The lane operations take and return vectors by value; inside the AVX2
+// copy they are always inlined (FDM_LANE_INLINE), so the ABI note about
+// 32-byte vectors does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+#include <stdexcept>
+#include <string>
+
+#include "loop_processing_unit.h"
+#include "subpixel_intensity.h"
+
+namespace fdm {
+
+float FrameSampleFloat(const uint8_t* frame, int width, int height, int32_t qx, int32_t qy) {
+  return InterpolateCachedPixels(
+      FetchCachedPixels(frame, width, height, FromScanFixed(qx), FromScanFixed(qy)));
+}
+
+LpuResult ScanPointFloat(const uint8_t* frame, int width, int height, const ScanSetup& setup) {
+  return ScanLine<LoopProcessor, float>(setup, false, [&](int32_t qx, int32_t qy) {
+    return FrameSampleFloat(frame, width, height, qx, qy);
+  });
+}
+
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+namespace {
+
+// N scans in the lanes of GCC/Clang vector types (SSE on x86-64, NEON on
+// arm64; on armhf, whose NEON is not IEEE, the compiler lowers them to
+// scalar VFP). Masks are -1 / 0 per lane, as vector compares give them.
+typedef float LaneF4 __attribute__((vector_size(16)));
+typedef int32_t LaneI4 __attribute__((vector_size(16)));
+typedef float LaneF8 __attribute__((vector_size(32)));
+typedef int32_t LaneI8 __attribute__((vector_size(32)));
+template <int N>
+struct LaneTypes;
+template <>
+struct LaneTypes<4> {
+  typedef LaneF4 F;
+  typedef LaneI4 I;
+};
+template <>
+struct LaneTypes<8> {
+  typedef LaneF8 F;
+  typedef LaneI8 I;
+};
+
+template <int N>
+struct VectorLanes {
+  typedef typename LaneTypes<N>::F F;
+  typedef typename LaneTypes<N>::I I;
+  typedef I M;
+  // m ? a : b per lane, bit for bit.
+  FDM_LANE_INLINE static F Select(M m, F a, F b) {
+    return reinterpret_cast<F>((reinterpret_cast<I>(a) & m) | (reinterpret_cast<I>(b) & ~m));
+  }
+  FDM_LANE_INLINE static I Select(M m, I a, I b) { return (a & m) | (b & ~m); }
+  FDM_LANE_INLINE static M And(M a, M b) { return a & b; }
+  FDM_LANE_INLINE static M Not(M a) { return ~a; }
+  FDM_LANE_INLINE static F SplatF(float v) { return F{} + v; }
+  FDM_LANE_INLINE static I SplatI(int32_t v) { return I{} + v; }
+  FDM_LANE_INLINE static bool Any(M m) {
+    int32_t any = 0;
+    for (int k = 0; k < N; ++k) any |= m[k];
+    return any != 0;
+  }
+};
+
+// The lanes for the baseline ISA (SSE2 on x86-64, NEON on arm64, VFP on
+// armhf) and, on x86-64 with GCC, the same source for AVX2 (chosen at run
+// time): the same operations, wider vectors.
+namespace baseline {
+#include "scan_lanes_impl.inc"
+}  // namespace baseline
+#if defined(__x86_64__) && !defined(__clang__)
+#define FDM_SCAN_LANES_AVX2 1
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+#include "scan_lanes_impl.inc"
+// Outside the pragma's functions nothing may run AVX2 code: the dispatch
+// below calls this only where the CPU has AVX2.
+void ScanPoints8(const uint8_t* frame, int width, int height, const ScanSetup* const* setups,
+                 int n, LpuResult* results) {
+  ScanPointsLanes<8>(frame, width, height, setups, n, results);
+}
+}  // namespace avx2
+#pragma GCC pop_options
+bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+#endif
+
+}  // namespace
+#endif
+
+int ScanLaneWidths(int* widths, int max_widths) {
+  int count = 0;
+  if (count < max_widths) widths[count++] = 1;
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+  if (count < max_widths) widths[count++] = 4;
+#endif
+#if defined(FDM_SCAN_LANES_AVX2)
+  if (CpuHasAvx2() && count < max_widths) widths[count++] = 8;
+#endif
+  return count;
+}
+
+void ScanPointsFloat(const uint8_t* frame, int width, int height, const ScanSetup* const* setups,
+                     int n, LpuResult* results, int lanes) {
+#if defined(FDM_SCAN_LANES_AVX2)
+  static const bool kAvx2 = CpuHasAvx2();  // a property of the CPU, set once
+  if ((lanes == 0 && kAvx2) || (lanes == 8 && kAvx2)) {
+    avx2::ScanPoints8(frame, width, height, setups, n, results);
+    return;
+  }
+#endif
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+  if (lanes == 0 || lanes == 4) {
+    baseline::ScanPointsLanes<4>(frame, width, height, setups, n, results);
+    return;
+  }
+#else
+  if (lanes == 0) lanes = 1;
+#endif
+  if (lanes != 1) {
+    throw std::invalid_argument("ScanPointsFloat: " + std::to_string(lanes) +
+                                " lanes not available on this CPU");
+  }
+  for (int j = 0; j < n; ++j) results[j] = ScanPointFloat(frame, width, height, *setups[j]);
+}
+
+}  // namespace fdm
