@@ -371,10 +371,10 @@ int Run(const Args& args) {
         std::fprintf(stderr,
                      "\noffline_mapper: two-view initialization: frames %.6f -> %.6f (%d frames), "
                      "%d corners tracked, %d inliers, median flow %.1f px, parallax %.2f deg, "
-                     "homography ratio %.3f\n",
+                     "homography ratio %.3f, largest disparity %.1f px\n",
                      first->timestamp, frame.timestamp, r.two_view.frames, r.two_view.tracked,
                      r.two_view.inliers, r.two_view.median_flow_px, r.two_view.median_parallax_deg,
-                     r.two_view.homography_ratio);
+                     r.two_view.homography_ratio, r.two_view.max_disparity_px);
       }
     }
     if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});

@@ -77,6 +77,11 @@ struct TwoViewResult {
   /// Mean inverse depth of the triangulated inliers in the first camera, in
   /// the unit of the translation (valid if ok).
   double mean_idepth = 0;
+  /// The largest disparity of the inliers in the second image (pixels):
+  /// the distance from where the first view's ray through the point lands
+  /// at infinity (rotation only) to the point. A depth search along the
+  /// epipolar line from infinity must reach this far (valid if ok).
+  double max_disparity_px = 0;
 };
 
 /// The geometry step alone, on correspondences (pixels) of two frames.

@@ -31,10 +31,15 @@
 #include "fpga_depth_mapper/keyframe_selection.h"
 #include "fpga_depth_mapper/param_domain.h"
 #include "fpga_depth_mapper/thread_pool.h"
+#include "hw/kernel/kernel_types.h"
 
 namespace fdm {
 
 namespace {
+
+// The two-view start's first update searches this many times the inliers'
+// largest disparity (DepthMapper::Impl::TwoViewFrame).
+constexpr double kFirstUpdateCropMargin = 1.25;
 
 [[noreturn]] void Fail(const char* file, int line, const std::string& what) {
   std::ostringstream s;
@@ -241,6 +246,9 @@ struct DepthMapper::Impl {
   // first keyframe exists.
   std::unique_ptr<TwoViewInitializer> two_view;
   Frame two_view_first;
+  // > 0: the max_epl_length_crop of the next update (the two-view start's
+  // first one), then back to the options' value.
+  float first_update_crop = 0;
   // Hands `frame` to the initializer; on success creates the first keyframe.
   FrameResult TwoViewFrame(const Frame& frame, FrameResult result);
   void StartTwoView(const Frame& frame, FrameResult* result);
@@ -398,6 +406,7 @@ std::shared_ptr<Keyframe> DepthMapper::Impl::MakeKeyframe(const Frame& frame) {
 ParamBlock DepthMapper::Impl::UpdateParams(const Keyframe& kf,
                                            const Pose& frame_from_keyframe) const {
   ParamBlock p = ScaledParams();
+  if (first_update_crop > 0) p.max_epl_length_crop = first_update_crop;
   p.width = static_cast<uint32_t>(camera.width);
   p.height = static_cast<uint32_t>(camera.height);
   p.fx = static_cast<float>(camera.fx);
@@ -541,13 +550,35 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
     MapFrame(first, -1, unused);
     scale = first_scale;
   };
+  // The first update creates every hypothesis with a search from infinity
+  // along the epipolar line, cropped to max_epl_length_crop pixels
+  // (LSD-SLAM's MAX_EPL_LENGTH_CROP, 30 px, meant for 640x480 and the small
+  // baselines of its frame-to-frame updates). The two-view baseline is wide:
+  // its disparities reach past the crop on near points and at larger image
+  // sizes (1280x720 room: most of the image; the search then matched
+  // something within 30 px and the map was wrong everywhere), so this one
+  // update searches as far as the inliers' largest disparity with a margin,
+  // within the kernel's scan bound.
+  const ParamBlock& lsd = options.params;
+  const float kernel_crop = (static_cast<float>(kMaxScanSteps) - 5.0f - lsd.min_epl_length_crop) *
+                            lsd.gradient_sample_dist;
+  const float crop = std::min(
+      kernel_crop, std::max(lsd.max_epl_length_crop,
+                            static_cast<float>(kFirstUpdateCropMargin * tv.max_disparity_px)));
   FrameResult mapped;
   for (int pass = 0;; ++pass) {
     // The first keyframe from empty, its first update with the second view
     // (the full-range search on every pixel).
     start_first_keyframe();
     second.camera_to_world = Orthonormalized(frame_from_first.inverse());
-    mapped = MapFrame(second, -1, result);
+    first_update_crop = crop;
+    try {
+      mapped = MapFrame(second, -1, result);
+    } catch (...) {
+      first_update_crop = 0;
+      throw;
+    }
+    first_update_crop = 0;
     if (pass >= options.two_view_refine_passes) break;
     const Keyframe& kf = *keyframes.back();
     const TrackingReference reference(kf, camera, options.tracker.max_level,

@@ -185,7 +185,8 @@ TwoViewResult EstimateTwoView(const std::vector<cv::Point2f>& first,
   const cv::Vec3d tv(t.at<double>(0), t.at<double>(1), t.at<double>(2));
   const cv::Vec3d c2 = -(rm.t() * tv);  // second camera's centre in the first
   std::vector<double> parallax;
-  double sum_idepth = 0;
+  double sum_idepth = 0, max_disparity = 0;
+  const cv::Matx33d k_rot_kinv = k * rm * kinv;  // a first-view pixel at infinity, in the second
   int n = 0;
   points4.convertTo(points4, CV_64F);
   for (int i = 0; i < points4.cols; ++i) {
@@ -199,6 +200,12 @@ TwoViewResult EstimateTwoView(const std::vector<cv::Point2f>& first,
     const double c = x.dot(ray2) / (cv::norm(x) * cv::norm(ray2));
     parallax.push_back(std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / M_PI);
     sum_idepth += 1.0 / x[2];
+    const cv::Point2f& pa = first[static_cast<size_t>(i)];
+    const cv::Vec3d inf = k_rot_kinv * cv::Vec3d(pa.x, pa.y, 1);
+    if (inf[2] > 1e-12) {
+      const cv::Point2f& pb = second[static_cast<size_t>(i)];
+      max_disparity = std::max(max_disparity, std::hypot(inf[0] / inf[2] - pb.x, inf[1] / inf[2] - pb.y));
+    }
     ++n;
   }
   r.median_parallax_deg = Median(parallax);
@@ -211,6 +218,7 @@ TwoViewResult EstimateTwoView(const std::vector<cv::Point2f>& first,
     return r;
   }
   r.mean_idepth = sum_idepth / n;
+  r.max_disparity_px = max_disparity;
   Pose pose = Pose::Identity();
   Eigen::Matrix3d re;
   for (int i = 0; i < 3; ++i) {

@@ -34,31 +34,33 @@ struct Sequence {
   std::vector<Pose> exact, noisy;
 };
 
+// The room at 30 fps with mocap-like noise on the given poses.
+Sequence RenderRoom(int width, int height, int frames) {
+  Sequence s;
+  const double fps = 30;
+  const render::SceneSetup setup = render::BuildScene("room", 1, frames / fps);
+  s.camera = render::DefaultCamera(width, height);
+  render::RenderOptions ro;
+  ro.threads = 2;
+  const render::Renderer renderer(setup.scene, s.camera, ro);
+  render::PoseNoise noise;
+  noise.jitter_rotation_deg = 0.3;
+  noise.jitter_translation_m = 0.003;
+  render::PoseNoiseGenerator gen(noise, 1);
+  for (int i = 0; i < frames; ++i) {
+    const double t = 1 + i / fps;
+    const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, t - 1);
+    s.stamps.push_back(t);
+    s.images.push_back(rf.image);
+    s.depths.push_back(rf.depth);
+    s.exact.push_back(rf.camera_to_world);
+    s.noisy.push_back(gen.Apply(rf.camera_to_world, 1 / fps));
+  }
+  return s;
+}
+
 const Sequence& Room() {
-  static const Sequence* seq = [] {
-    auto* s = new Sequence;
-    const int frames = 60;
-    const double fps = 30;
-    const render::SceneSetup setup = render::BuildScene("room", 1, frames / fps);
-    s->camera = render::DefaultCamera(320, 240);
-    render::RenderOptions ro;
-    ro.threads = 2;
-    const render::Renderer renderer(setup.scene, s->camera, ro);
-    render::PoseNoise noise;
-    noise.jitter_rotation_deg = 0.3;
-    noise.jitter_translation_m = 0.003;
-    render::PoseNoiseGenerator gen(noise, 1);
-    for (int i = 0; i < frames; ++i) {
-      const double t = 1 + i / fps;
-      const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, t - 1);
-      s->stamps.push_back(t);
-      s->images.push_back(rf.image);
-      s->depths.push_back(rf.depth);
-      s->exact.push_back(rf.camera_to_world);
-      s->noisy.push_back(gen.Apply(rf.camera_to_world, 1 / fps));
-    }
-    return s;
-  }();
+  static const Sequence* seq = new Sequence(RenderRoom(320, 240, 60));
   return *seq;
 }
 
@@ -70,13 +72,13 @@ struct MappingRun {
 };
 
 MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threads = 2,
-                int blank_frame = -1, InitMode init = InitMode::kRandom) {
+                int blank_frame = -1, InitMode init = InitMode::kRandom, double pixel_sigma = 0.5) {
   MappingOptions options;
   options.pose_mode = mode;
   if (mode != PoseMode::kGiven) options.init_mode = init;
   // The model selection's sigma in pixels of 640x480 (the default's size):
   // at 320x240 a pixel spans twice the angle.
-  options.two_view.pixel_sigma = 0.5;
+  options.two_view.pixel_sigma = pixel_sigma;
   options.tracker.threads = threads;
   DepthMapper mapper(seq.camera, options,
                      std::make_shared<EmulationBackend>(EmulationMode::kParallel, threads));
@@ -177,6 +179,37 @@ TEST(PoseModes, RefineWithTwoViewInitBeatsTheRandomStart) {
   EXPECT_LT(two_view.median_rel_error, 0.02);
   EXPECT_LT(random.within10, 0.95);
   EXPECT_GT(two_view.within10, 0.95);
+}
+
+TEST(PoseModes, TwoViewStartAbove640x480) {
+  // 1280x720: the two-view start comes at a baseline whose disparities
+  // reach past LSD-SLAM's 30 px epipolar crop (at 640x480 only the near
+  // points do). The first update searched 30 px from infinity and put the
+  // whole first keyframe at wrong depths (35 % median error, then a Sim3
+  // scale of 0.009); it must search as far as the two-view geometry says.
+  const Sequence seq = RenderRoom(1280, 720, 8);
+  const MappingRun run =
+      MapSequence(seq, PoseMode::kRefine, false, 2, -1, InitMode::kTwoView, 1.0);
+  int start = -1;
+  for (size_t i = 0; i < run.results.size(); ++i) {
+    if (run.results[i].pose_outcome == PoseOutcome::kTwoView) start = static_cast<int>(i);
+  }
+  ASSERT_GE(start, 0) << "no two-view start in 8 frames";
+  const TwoViewResult& tv = run.results[start].two_view;
+  ASSERT_FALSE(run.keyframes.empty());
+  DepthErrorAccumulator acc;
+  acc.Add(cv::Mat(run.keyframes.front()->DepthMeters()), seq.depths[0]);
+  const DepthErrorStats first = acc.Stats();
+  std::printf("POSE_MODES room 1280x720 refine, exact poses: two-view start at frame %d (flow "
+              "%.1f px, largest disparity %.1f px), first keyframe after %d updates: median=%.5f "
+              "within10=%.4f density=%.4f, Sim3 scale %.5f\n",
+              start, tv.median_flow_px, tv.max_disparity_px, run.keyframes.front()->num_mapped,
+              first.median_rel_error, first.within10, first.density, run.world_from_map.scale);
+  EXPECT_GT(tv.max_disparity_px, 30.0);  // the case this is about
+  EXPECT_LT(first.median_rel_error, 0.03);
+  EXPECT_GT(first.within10, 0.9);
+  EXPECT_GT(first.density, 0.5);
+  EXPECT_NEAR(run.world_from_map.scale, 1.0, 0.05);
 }
 
 TEST(PoseModes, TrackFromImagesAloneAfterSim3) {

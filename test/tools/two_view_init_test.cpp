@@ -171,6 +171,7 @@ TEST(TwoViewInit, GeometryOnExactCorrespondencesIsExact) {
   const cv::Mat depth = renderer.RenderDepth(p0);
   const Pose rel = p8.inverse() * p0;
   std::vector<cv::Point2f> a, b;
+  double max_disparity = 0;  // from the point at infinity (rotation only) to the point
   for (int y = 5; y < 235; y += 9) {
     for (int x = 5; x < 315; x += 9) {
       const float d = depth.at<float>(y, x);
@@ -181,6 +182,9 @@ TEST(TwoViewInit, GeometryOnExactCorrespondencesIsExact) {
       if (q.z() <= 0 || u < 0 || v < 0 || u > 319 || v > 239) continue;
       a.emplace_back(x, y);
       b.emplace_back(static_cast<float>(u), static_cast<float>(v));
+      const Eigen::Vector3d r = rel.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1);
+      max_disparity = std::max(max_disparity, std::hypot(cam.fx * r.x() / r.z() + cam.cx - u,
+                                                         cam.fy * r.y() / r.z() + cam.cy - v));
     }
   }
   const TwoViewResult r = EstimateTwoView(a, b, cam, TwoViewOptions());
@@ -197,6 +201,9 @@ TEST(TwoViewInit, GeometryOnExactCorrespondencesIsExact) {
     sum += 1.0 / depth.at<float>(static_cast<int>(a[i].y), static_cast<int>(a[i].x));
   }
   EXPECT_NEAR(r.mean_idepth, sum / a.size() * rel.translation().norm(), 0.02 * r.mean_idepth);
+  // The search length the mapper's first update needs.
+  EXPECT_GT(max_disparity, 5.0);
+  EXPECT_NEAR(r.max_disparity_px, max_disparity, 0.01 * max_disparity);
 }
 
 }  // namespace
