@@ -62,7 +62,7 @@ struct Args {
   fdm::PoseMode poses = fdm::PoseMode::kGiven;
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
   int tracker_min_level = 1;
-  double two_view_min_flow = fdm::TwoViewOptions().min_median_flow_px;
+  double two_view_min_flow = fdm::TwoViewOptions().min_median_flow;
   int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
@@ -176,8 +176,10 @@ void AddFlags(CLI::App& app, Args* a) {
       ->type_name("DEG")
       ->check(fdm::cli::kPositive);
   app.add_option("--two-view-min-flow", a->two_view_min_flow,
-                 "--init two-view: median corner flow before the two-view geometry is tried, px")
-      ->type_name("PX")
+                 "--init two-view: median corner flow before the two-view geometry is tried, in "
+                 "focal lengths (pixels / fx, the same motion at any image size; 0.048 is 25 px at "
+                 "640x480)")
+      ->type_name("F")
       ->check(fdm::cli::kNonNegative);
   app.add_option("--two-view-passes", a->two_view_passes,
                  "--init two-view: re-track the second view against the new first keyframe and "
@@ -309,7 +311,7 @@ int Run(const Args& args) {
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
   options.tracker.min_level = args.tracker_min_level;
-  options.two_view.min_median_flow_px = args.two_view_min_flow;
+  options.two_view.min_median_flow = args.two_view_min_flow;
   options.two_view_refine_passes = args.two_view_passes;
   fdm::DepthMapper mapper(camera, options, backend);
 

@@ -35,8 +35,15 @@ struct TwoViewOptions {
   // When to try the two-view geometry.
   int min_frames = 2;                  ///< frames after the first before trying
   int max_frames = 40;                 ///< no success by then: kTooManyFrames
-  double min_median_flow_px = 15.0;    ///< median displacement before trying
+  /// Median displacement before trying, in focal lengths (pixels / fx,
+  /// about radians: the same motion at any image size; 0.048 = 25 px at
+  /// 640x480's fx of 525). Earlier starts (15 px) left the desk's map 0.6 %
+  /// off in scale, from the less certain relative pose of the narrower
+  /// baseline.
+  double min_median_flow = 0.048;
   // Geometry.
+  // The measurement noise of the flow is per pixel (the tracking's sub-pixel
+  // precision), so these two stay in pixels at any image size.
   double ransac_threshold_px = 1.0;    ///< essential matrix inlier distance
   double ransac_confidence = 0.999;
   double pixel_sigma = 1.0;            ///< sigma of the model-selection scores (px)

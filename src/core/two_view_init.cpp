@@ -119,7 +119,7 @@ void TwoViewOptions::Validate() const {
   if (min_tracked < 8) bad("min_tracked", min_tracked, ">= 8");
   if (min_frames < 1) bad("min_frames", min_frames, ">= 1");
   if (max_frames < min_frames) bad("max_frames", max_frames, ">= min_frames");
-  nonneg("min_median_flow_px", min_median_flow_px);
+  nonneg("min_median_flow", min_median_flow);
   pos("ransac_threshold_px", ransac_threshold_px);
   if (!(ransac_confidence > 0 && ransac_confidence < 1)) {
     bad("ransac_confidence", ransac_confidence, "in (0, 1)");
@@ -308,7 +308,7 @@ TwoViewResult TwoViewInitializer::Add(const cv::Mat& image) {
   flow.reserve(current_.size());
   for (size_t i = 0; i < current_.size(); ++i) flow.push_back(cv::norm(current_[i] - first_[i]));
   r.median_flow_px = Median(flow);
-  if (r.frames >= options_.min_frames && r.median_flow_px >= options_.min_median_flow_px) {
+  if (r.frames >= options_.min_frames && r.median_flow_px >= options_.min_median_flow * camera_.fx) {
     // The chained frame-to-frame tracks drift; the geometry takes them
     // aligned once more directly from the first frame, starting at the
     // chained positions (those that fail keep theirs out).

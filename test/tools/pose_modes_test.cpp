@@ -173,8 +173,8 @@ TEST(PoseModes, RefineWithTwoViewInitBeatsTheRandomStart) {
   EXPECT_EQ(Count(two_view_run, PoseOutcome::kLost), 0);
   // The trajectory starts at the first view (the first keyframe).
   EXPECT_EQ(two_view_run.trajectory.front().timestamp, seq.stamps[0]);
-  // Measured: random 2.84 % / 91.1 % within 10 %, two-view 1.13 % / 98.7 %
-  // (initialized at the 12th frame).
+  // Measured: random 2.84 % / 91.1 % within 10 %, two-view 0.95 % / 98.7 %
+  // (initialized at the 12th frame; before the first update searched past 30 px: 1.13 %).
   EXPECT_GT(random.median_rel_error, 0.02);
   EXPECT_LT(two_view.median_rel_error, 0.02);
   EXPECT_LT(random.within10, 0.95);

@@ -91,7 +91,7 @@ TEST(TwoViewInit, RecoversTheRelativePoseOfRenderedScenes) {
                 scene, run.index, run.result.tracked, run.result.inliers,
                 run.result.median_flow_px, run.result.median_parallax_deg,
                 run.result.homography_ratio, rot, dir);
-    // Measured: rotation 0.078 / 0.049 / 0.016 deg, direction 0.69 / 0.76 /
+    // Measured: rotation 0.078 / 0.100 / 0.016 deg, direction 0.69 / 0.16 /
     // 0.22 deg (room / desk / corridor).
     EXPECT_LT(rot, 0.2) << scene;
     EXPECT_LT(dir, 2.0) << scene;
@@ -118,7 +118,7 @@ TEST(TwoViewInit, RefusesAPureRotation) {
 TEST(TwoViewInit, TooLittleMotionIsNotAccepted) {
   const Frames f = Render("room", 4);
   TwoViewOptions options;
-  options.min_median_flow_px = 0;  // try the geometry on every frame
+  options.min_median_flow = 0;  // try the geometry on every frame
   options.min_frames = 1;
   TwoViewInitializer init(f.camera, options);
   ASSERT_EQ(init.Start(f.images[0]), TwoViewStatus::kNeedMoreMotion);
