@@ -31,7 +31,13 @@ struct TwoViewOptions {
   int klt_window = 11;                 ///< pixels (odd; larger windows straddle depth edges)
   int klt_levels = 3;                  ///< pyramid levels above the image
   double max_forward_backward_px = 0.5;///< forward-then-backward round trip error
-  int min_tracked = 50;                ///< fewer left: kLostFeatures
+  /// Fewer left: kLostFeatures, and the caller starts over from the
+  /// current frame. ORB-SLAM's MonocularInitialization takes a new reference
+  /// below 100 matches: a reference that has lost most of its corners (the
+  /// camera turned away) rarely gets enough inliers any more (EuRoC MH_05's
+  /// lift-off: with 50, 17 frames of too_few_inliers on 50-60 corners; with
+  /// 100 the start comes 28 frames earlier).
+  int min_tracked = 100;
   // When to try the two-view geometry.
   int min_frames = 2;                  ///< frames after the first before trying
   int max_frames = 40;                 ///< no success by then: kTooManyFrames
