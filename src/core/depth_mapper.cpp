@@ -560,8 +560,11 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   // update searches as far as the inliers' largest disparity with a margin,
   // within the kernel's scan bound.
   const ParamBlock& lsd = options.params;
-  const float kernel_crop = (static_cast<float>(kMaxScanSteps) - 5.0f - lsd.min_epl_length_crop) *
-                            lsd.gradient_sample_dist;
+  // The longest crop whose scan fits kMaxScanSteps (MaxScanStepsFor), in
+  // whole pixels so that rounding cannot tip it over.
+  const float kernel_crop = std::floor(
+      (static_cast<float>(kMaxScanSteps) - 5.0f - lsd.min_epl_length_crop) *
+      lsd.gradient_sample_dist);
   const float crop = std::min(
       kernel_crop, std::max(lsd.max_epl_length_crop,
                             static_cast<float>(kFirstUpdateCropMargin * tv.max_disparity_px)));

@@ -204,7 +204,8 @@ TwoViewResult EstimateTwoView(const std::vector<cv::Point2f>& first,
     const cv::Vec3d inf = k_rot_kinv * cv::Vec3d(pa.x, pa.y, 1);
     if (inf[2] > 1e-12) {
       const cv::Point2f& pb = second[static_cast<size_t>(i)];
-      max_disparity = std::max(max_disparity, std::hypot(inf[0] / inf[2] - pb.x, inf[1] / inf[2] - pb.y));
+      max_disparity =
+          std::max(max_disparity, std::hypot(inf[0] / inf[2] - pb.x, inf[1] / inf[2] - pb.y));
     }
     ++n;
   }
@@ -308,7 +309,8 @@ TwoViewResult TwoViewInitializer::Add(const cv::Mat& image) {
   flow.reserve(current_.size());
   for (size_t i = 0; i < current_.size(); ++i) flow.push_back(cv::norm(current_[i] - first_[i]));
   r.median_flow_px = Median(flow);
-  if (r.frames >= options_.min_frames && r.median_flow_px >= options_.min_median_flow * camera_.fx) {
+  const double min_flow_px = options_.min_median_flow * camera_.fx;
+  if (r.frames >= options_.min_frames && r.median_flow_px >= min_flow_px) {
     // The chained frame-to-frame tracks drift; the geometry takes them
     // aligned once more directly from the first frame, starting at the
     // chained positions (those that fail keep theirs out).

@@ -182,7 +182,8 @@ TEST(TwoViewInit, GeometryOnExactCorrespondencesIsExact) {
       if (q.z() <= 0 || u < 0 || v < 0 || u > 319 || v > 239) continue;
       a.emplace_back(x, y);
       b.emplace_back(static_cast<float>(u), static_cast<float>(v));
-      const Eigen::Vector3d r = rel.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1);
+      const Eigen::Vector3d r =
+          rel.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1);
       max_disparity = std::max(max_disparity, std::hypot(cam.fx * r.x() / r.z() + cam.cx - u,
                                                          cam.fy * r.y() / r.z() + cam.cy - v));
     }
