@@ -662,7 +662,9 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
     if (result.two_view_ran) {
       s << ", " << tv.frames << " frames after the first view, median corner flow " << std::fixed
         << std::setprecision(1) << tv.median_flow_px << " px (needs "
-        << mapping_options_.two_view.min_median_flow_px << ", ~two_view_min_flow)";
+        << mapping_options_.two_view.min_median_flow * mapping_camera_.fx << " px, ~two_view_min_flow "
+        << std::setprecision(3) << mapping_options_.two_view.min_median_flow << " focal lengths)"
+        << std::setprecision(1);
       if (tv.median_parallax_deg > 0) s << ", parallax " << tv.median_parallax_deg << " deg";
     } else {
       s << ", this frame is the first view";

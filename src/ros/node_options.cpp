@@ -321,7 +321,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   if (m.pose_mode != PoseMode::kGiven && !pnh.hasParam("init_mode")) {
     m.init_mode = InitMode::kTwoView;
   }
-  ReadDouble(pnh, "two_view_min_flow", &m.two_view.min_median_flow_px);
+  ReadDouble(pnh, "two_view_min_flow", &m.two_view.min_median_flow);  // focal lengths
   ReadInt(pnh, "two_view_max_frames", &m.two_view.max_frames);
   ReadDouble(pnh, "two_view_pixel_sigma", &m.two_view.pixel_sigma);
   ReadInt(pnh, "two_view_refine_passes", &m.two_view_refine_passes);

@@ -101,7 +101,7 @@ class ParamsTest(unittest.TestCase):
 
     # (one run per test: a node's "_param:=" values stay on the server)
     def test_bad_two_view_min_flow(self):
-        self.expect_rejected(["_pose_mode:=track", "_two_view_min_flow:=-1"], "min_median_flow_px")
+        self.expect_rejected(["_pose_mode:=track", "_two_view_min_flow:=-1"], "min_median_flow")
 
     def test_bad_motion_prior_max_scale(self):
         self.expect_rejected(["_pose_mode:=track", "_motion_prior_max_scale:=0"],
