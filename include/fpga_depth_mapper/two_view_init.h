@@ -31,12 +31,25 @@ struct TwoViewOptions {
   int klt_window = 11;                 ///< pixels (odd; larger windows straddle depth edges)
   int klt_levels = 3;                  ///< pyramid levels above the image
   double max_forward_backward_px = 0.5;///< forward-then-backward round trip error
-  int min_tracked = 50;                ///< fewer left: kLostFeatures
+  /// Fewer left: kLostFeatures, and the caller starts over from the
+  /// current frame. ORB-SLAM's MonocularInitialization takes a new reference
+  /// below 100 matches: a reference that has lost most of its corners (the
+  /// camera turned away) rarely gets enough inliers any more (EuRoC MH_05's
+  /// lift-off: with 50, 17 frames of too_few_inliers on 50-60 corners; with
+  /// 100 the start comes 28 frames earlier).
+  int min_tracked = 100;
   // When to try the two-view geometry.
   int min_frames = 2;                  ///< frames after the first before trying
   int max_frames = 40;                 ///< no success by then: kTooManyFrames
-  double min_median_flow_px = 15.0;    ///< median displacement before trying
+  /// Median displacement before trying, in focal lengths (pixels / fx,
+  /// about radians: the same motion at any image size; 0.048 = 25 px at
+  /// 640x480's fx of 525). Earlier starts (15 px) left the desk's map 0.6 %
+  /// off in scale, from the less certain relative pose of the narrower
+  /// baseline.
+  double min_median_flow = 0.048;
   // Geometry.
+  // The measurement noise of the flow is per pixel (the tracking's sub-pixel
+  // precision), so these two stay in pixels at any image size.
   double ransac_threshold_px = 1.0;    ///< essential matrix inlier distance
   double ransac_confidence = 0.999;
   double pixel_sigma = 1.0;            ///< sigma of the model-selection scores (px)
@@ -77,6 +90,11 @@ struct TwoViewResult {
   /// Mean inverse depth of the triangulated inliers in the first camera, in
   /// the unit of the translation (valid if ok).
   double mean_idepth = 0;
+  /// The largest disparity of the inliers in the second image (pixels):
+  /// the distance from where the first view's ray through the point lands
+  /// at infinity (rotation only) to the point. A depth search along the
+  /// epipolar line from infinity must reach this far (valid if ok).
+  double max_disparity_px = 0;
 };
 
 /// The geometry step alone, on correspondences (pixels) of two frames.
