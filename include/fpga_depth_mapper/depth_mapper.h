@@ -123,8 +123,11 @@ struct MappingOptions {
 
   /// Threads (the caller's included) of keyframe creation's filter passes
   /// (max gradients, regularize, fill holes of finalization and
-  /// propagation), on a pool the mapper keeps; the maps are byte-identical
-  /// at any value. offline_mapper and the node use the emulation's ~threads.
+  /// propagation) and of the tracker's reference, on a pool the mapper keeps
+  /// (the backend's, MapUpdateBackend::thread_pool, when it has this many
+  /// threads; the tracker runs on it too when TrackerOptions::threads is the
+  /// same); the maps are byte-identical at any value. offline_mapper and the
+  /// node use the emulation's ~threads.
   int threads = 1;
 
   /// Keep at most this many keyframes in all_keyframes() (the oldest

@@ -38,6 +38,8 @@ class EmulationBackend : public MapUpdateBackend {
   /// kSoftware in parallel mode; kDesignPoint in dataflow and concurrent.
   ImageSizeLimit size_limit() const override;
   MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) override;
+  /// The parallel mode's pool (null in dataflow and concurrent).
+  std::shared_ptr<ThreadPool> thread_pool() const override;
   /// Whether Update fills MapUpdateResult::modelled_hw_ms from the cycle
   /// simulation (default on). The simulation runs after the timed update
   /// (outside MapUpdateResult::wall_ms), on the calling thread, and costs

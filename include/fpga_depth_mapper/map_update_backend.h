@@ -17,6 +17,8 @@
 
 namespace fdm {
 
+class ThreadPool;
+
 struct ScanWorkload;  // scan_workload.h
 
 /// Inputs of one update. All arrays are params.width * params.height long.
@@ -81,6 +83,11 @@ class MapUpdateBackend {
   /// (which must not alias map_in). Throws MapUpdateError on invalid input
   /// with map_out untouched; never leaves map_out half written on failure.
   virtual MapUpdateResult Update(const MapUpdateRequest& request, MapPoint* map_out) = 0;
+  /// The worker threads Update runs on, for a caller whose own parallel work
+  /// alternates with the updates (DepthMapper's tracker and keyframe filters
+  /// share them instead of keeping a second pool of the same size); null if
+  /// the backend has none. ThreadPool::Run serializes its users.
+  virtual std::shared_ptr<ThreadPool> thread_pool() const { return nullptr; }
 };
 
 }  // namespace fdm

@@ -138,13 +138,13 @@ class TrackingReference {
   /// on it meanwhile); the same reference at any thread count.
   TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera, int levels,
                     int first_level = 0, ThreadPool* pool = nullptr);
-  /// Points at a level: position in keyframe coordinates, intensity, variance
-  /// of the inverse depth.
+  /// Points at a level: position in keyframe coordinates, its inverse depth
+  /// (1 / z), intensity, variance of the inverse depth.
   struct Level {
     int width = 0, height = 0;
     double fx = 0, fy = 0, cx = 0, cy = 0;
     std::vector<Eigen::Vector3f> points;
-    std::vector<float> intensity, idepth_var;
+    std::vector<float> idepth, intensity, idepth_var;
   };
   const Level& level(int l) const { return levels_[l]; }
   int levels() const { return static_cast<int>(levels_.size()); }
@@ -164,8 +164,10 @@ struct FramePyramid {
     cv::Mat igg;
   };
   std::vector<Level> levels;
-  /// image: CV_8UC1. Throws std::invalid_argument on a wrong type.
-  FramePyramid(const cv::Mat& image, int levels, int first_gradient_level = 0);
+  /// image: CV_8UC1. Throws std::invalid_argument on a wrong type. pool:
+  /// the levels in row bands on its threads (the same pyramid at any count).
+  FramePyramid(const cv::Mat& image, int levels, int first_gradient_level = 0,
+               ThreadPool* pool = nullptr);
 };
 
 /// Camera intrinsics of pyramid level `level` (LSD-SLAM: f / 2^l,
@@ -178,13 +180,17 @@ Pose Se3Exp(const Eigen::Matrix<double, 6, 1>& xi);
 
 class SE3Tracker {
  public:
-  /// Throws std::invalid_argument on bad options or camera.
-  SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options = {});
+  /// Throws std::invalid_argument on bad options or camera. pool: the
+  /// threads to run on instead of a pool of options.threads of its own (the
+  /// same result at any count; DepthMapper shares its pool with the map
+  /// update this way); null = its own pool if options.threads > 1.
+  SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options = {},
+             std::shared_ptr<ThreadPool> pool = nullptr);
   /// Aligns `frame_image` (CV_8UC1, camera size) to the reference, starting
   /// at `initial_frame_from_keyframe`. Never throws for image content; a
   /// failed track is a status. Throws std::invalid_argument for a wrong
   /// image size or type or a reference built with too few levels. With
-  /// TrackerOptions::threads > 1, calls must not overlap (one pool).
+  /// a pool, overlapping calls take turns on it.
   TrackingResult Track(const TrackingReference& reference, const cv::Mat& frame_image,
                        const Pose& initial_frame_from_keyframe) const;
   TrackingResult Track(const TrackingReference& reference, const FramePyramid& frame,
@@ -194,7 +200,7 @@ class SE3Tracker {
  private:
   PinholeCamera camera_;
   TrackerOptions options_;
-  std::shared_ptr<ThreadPool> pool_;  ///< options_.threads > 1; Track is not reentrant then
+  std::shared_ptr<ThreadPool> pool_;  ///< given, or its own if options_.threads > 1
   /// The warped points' buffers, kept from one Track to the next (about 2 MB
   /// each at 640x480, which a fresh allocation would fault in per frame); a
   /// Track that finds them in use by another call uses buffers of its own.

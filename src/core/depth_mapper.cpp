@@ -216,11 +216,16 @@ struct DepthMapper::Impl {
   std::shared_ptr<std::atomic<int>> current_leases = std::make_shared<std::atomic<int>>(0);
   std::shared_ptr<const Keyframe> Lease() const;
   std::vector<MapPoint> scratch;                      // second map buffer
-  // Keyframe creation: the filters' threads (options.threads > 1) and
+  // The threads of keyframe creation's filters, of the tracker and of its
+  // reference (options.threads > 1): the backend's own pool when it has
+  // one of that size (the map update, the tracking and the filters never
+  // run at the same time), else one of the mapper's. And the filters'
   // buffers, kept across keyframes.
-  std::unique_ptr<ThreadPool> filter_pool;
+  std::shared_ptr<ThreadPool> filter_pool;
   KeyframeFilterScratch filter_scratch;
-  void SetFilterThreads(int threads);
+  // Sets filter_pool for options.threads and makes the tracker (on that
+  // pool if options.tracker.threads is the same count).
+  void SetThreads(const MappingOptions& options);
   bool has_last = false;
   double last_timestamp = 0;
   int next_id = 0;
@@ -271,10 +276,23 @@ struct DepthMapper::Impl {
   void PushKeyframe(std::shared_ptr<Keyframe> kf);
 };
 
-void DepthMapper::Impl::SetFilterThreads(int threads) {
+void DepthMapper::Impl::SetThreads(const MappingOptions& o) {
+  const int threads = o.threads;
   const int current = filter_pool ? filter_pool->size() : 1;
-  if (threads == current) return;
-  filter_pool.reset(threads > 1 ? new ThreadPool(threads) : nullptr);
+  if (threads != current) {
+    std::shared_ptr<ThreadPool> shared = backend->thread_pool();
+    if (threads <= 1) {
+      filter_pool.reset();
+    } else if (shared && shared->size() == threads) {
+      filter_pool = std::move(shared);
+    } else {
+      filter_pool = std::make_shared<ThreadPool>(threads);
+    }
+  }
+  tracker.reset(new SE3Tracker(camera, o.tracker,
+                               filter_pool && filter_pool->size() == o.tracker.threads
+                                   ? filter_pool
+                                   : nullptr));
 }
 
 Keyframe& DepthMapper::Impl::WritableCurrent() {
@@ -430,9 +448,8 @@ DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& opti
   impl_->camera = camera;
   impl_->options = options;
   impl_->backend = std::move(backend);
-  impl_->tracker.reset(new SE3Tracker(camera, options.tracker));
   impl_->two_view.reset(new TwoViewInitializer(camera, options.two_view));
-  impl_->SetFilterThreads(options.threads);
+  impl_->SetThreads(options);
 }
 
 DepthMapper::~DepthMapper() = default;
@@ -551,7 +568,7 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
     if (pass >= options.two_view_refine_passes) break;
     const Keyframe& kf = *keyframes.back();
     const TrackingReference reference(kf, camera, options.tracker.max_level,
-                                      options.tracker.min_level);
+                                      options.tracker.min_level, filter_pool.get());
     const TrackingResult t = tracker->Track(reference, frame.image, frame_from_first);
     if (!t.ok()) break;
     frame_from_first = Orthonormalized(t.frame_from_keyframe);
@@ -624,7 +641,7 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
     init_map = last_used;
   }
   // The keyframe's reference is built anew per frame: the last update
-  // changed its depth. Its merges run on the filters' pool (the same result
+  // changed its depth. It is built on the mapper's pool (the same result
   // at any thread count). tracking.ms is the whole step: reference, the
   // frame's pyramid and Track.
   const auto tracking_start = std::chrono::steady_clock::now();
@@ -824,9 +841,8 @@ Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
 
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
-  impl_->tracker.reset(new SE3Tracker(impl_->camera, options.tracker));
   impl_->two_view.reset(new TwoViewInitializer(impl_->camera, options.two_view));  // starts over
-  impl_->SetFilterThreads(options.threads);
+  impl_->SetThreads(options);
   impl_->options = options;
 }
 

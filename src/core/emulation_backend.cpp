@@ -64,7 +64,7 @@ struct EmulationBackend::Impl {
   std::mutex mutex;  // one update at a time per backend (the scratch is shared)
   // The parallel mode: its workers, created once, and its scratch, reused
   // across updates (reallocated only when the image size changes).
-  std::unique_ptr<ThreadPool> pool;
+  std::shared_ptr<ThreadPool> pool;
   std::vector<float> max_grad;
   // The keyframe image max_grad was computed from (a keyframe's updates all
   // share it: the max gradients are computed on its first update only).
@@ -287,6 +287,8 @@ EmulationBackend::EmulationBackend(EmulationMode mode, int threads) : impl_(new 
 }
 
 EmulationBackend::~EmulationBackend() = default;
+
+std::shared_ptr<ThreadPool> EmulationBackend::thread_pool() const { return impl_->pool; }
 
 ImageSizeLimit EmulationBackend::size_limit() const {
   // dataflow and concurrent run map_update_top with its fixed on-chip buffers.

@@ -1,10 +1,42 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "fpga_depth_mapper/thread_pool.h"
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace fdm {
+
+namespace {
+
+// How long a worker waits for the next job, and the caller for the end of
+// its job, busily before sleeping on the condition variable.
+constexpr std::chrono::microseconds kSpin(50);
+
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#elif defined(__aarch64__) || defined(__arm__)
+  asm volatile("yield");
+#endif
+}
+
+// Spins until done() or kSpin has passed; returns done().
+template <class Done>
+bool SpinUntil(const Done& done) {
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0;; ++k) {
+    if (done()) return true;
+    CpuRelax();
+    if ((k & 63) == 63 && std::chrono::steady_clock::now() - start > kSpin) return done();
+  }
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   if (threads < 1 || threads > kMaxThreads) {
@@ -38,11 +70,12 @@ void ThreadPool::WorkerLoop(int worker) {
   uint64_t seen = 0;
   for (;;) {
     const std::function<void(int)>* job = nullptr;
+    SpinUntil([&] { return generation_.load(std::memory_order_acquire) != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      wake_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
       if (stop_) return;
-      seen = generation_;
+      seen = generation_.load(std::memory_order_relaxed);
       job = job_;
     }
     std::exception_ptr error;
@@ -54,18 +87,19 @@ void ThreadPool::WorkerLoop(int worker) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (error && !error_) error_ = error;
-      if (--pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) done_.notify_one();
     }
   }
 }
 
 void ThreadPool::Run(const std::function<void(int)>& fn) {
+  std::lock_guard<std::mutex> run_lock(run_mutex_);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = &fn;
     error_ = nullptr;
-    pending_ = static_cast<int>(workers_.size());
-    ++generation_;
+    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
   }
   wake_.notify_all();
   std::exception_ptr error;
@@ -74,8 +108,9 @@ void ThreadPool::Run(const std::function<void(int)>& fn) {
   } catch (...) {
     error = std::current_exception();
   }
+  SpinUntil([&] { return pending_.load(std::memory_order_acquire) == 0; });
   std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [&] { return pending_ == 0; });
+  done_.wait(lock, [&] { return pending_.load(std::memory_order_relaxed) == 0; });
   job_ = nullptr;
   if (!error) error = error_;
   error_ = nullptr;

@@ -28,19 +28,27 @@ namespace {
   throw std::invalid_argument(s.str());
 }
 
-// 2x2 mean (odd sizes drop the last row / column, as w >> 1).
-cv::Mat Downsample(const cv::Mat& src) {
-  const int w = src.cols / 2, h = src.rows / 2;
-  cv::Mat dst(h, w, CV_32FC1);
-  for (int y = 0; y < h; ++y) {
+// Rows [y0, y1) of the 2x2 mean of src into dst (odd sizes drop the last
+// row / column, as w >> 1).
+void DownsampleRows(const cv::Mat& src, cv::Mat* dst, int y0, int y1) {
+  const int w = dst->cols;
+  for (int y = y0; y < y1; ++y) {
     const float* a = src.ptr<float>(2 * y);
     const float* b = src.ptr<float>(2 * y + 1);
-    float* d = dst.ptr<float>(y);
+    float* d = dst->ptr<float>(y);
     for (int x = 0; x < w; ++x) {
       d[x] = 0.25f * (a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1]);
     }
   }
-  return dst;
+}
+
+// Rows [y0, y1) of an 8-bit image as float (exact).
+void ConvertRows(const cv::Mat& src, cv::Mat* dst, int y0, int y1) {
+  for (int y = y0; y < y1; ++y) {
+    const uint8_t* s = src.ptr<uint8_t>(y);
+    float* d = dst->ptr<float>(y);
+    for (int x = 0; x < src.cols; ++x) d[x] = static_cast<float>(s[x]);
+  }
 }
 
 // Bilinear sample at (u, v) of the interleaved (intensity, gx, gy, 0) image
@@ -107,6 +115,28 @@ void ForBlocks(ThreadPool* pool, size_t blocks, const std::function<void(size_t)
   std::atomic<size_t> next(0);
   pool->Run([&](int) {
     for (size_t b = next++; b < blocks; b = next++) fn(b);
+  });
+}
+
+// Rows [y0, y1) of a band: fn(y0, y1).
+using RowFn = std::function<void(int, int)>;
+constexpr int kBandRows = 8;
+int RowBands(int rows) { return (rows + kBandRows - 1) / kBandRows; }
+
+// Two independent sets of row bands in one Run of the pool (fewer wake-ups):
+// a over rows [0, rows_a), b over rows [0, rows_b) (0 = none). Each band
+// writes its own rows only, so the result does not depend on the threads.
+void ForRowBands2(ThreadPool* pool, int rows_a, const RowFn& a, int rows_b, const RowFn& b) {
+  const size_t bands_a = static_cast<size_t>(RowBands(rows_a));
+  const size_t bands_b = static_cast<size_t>(RowBands(rows_b));
+  ForBlocks(pool, bands_a + bands_b, [&](size_t i) {
+    const bool first = i < bands_a;
+    const int y0 = static_cast<int>(first ? i : i - bands_a) * kBandRows;
+    if (first) {
+      a(y0, std::min(rows_a, y0 + kBandRows));
+    } else {
+      b(y0, std::min(rows_b, y0 + kBandRows));
+    }
   });
 }
 
@@ -192,8 +222,7 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
 void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
   ForBlocks(pool, buf->blocks.size(), [&](size_t blk_index) {
     WarpBlock& blk = buf->blocks[blk_index];
-    // The full 6x6 in fixed-size loops (the compiler vectorizes them); the
-    // upper triangle is read, each of its sums in point order as before.
+    // The upper triangle (the 21 sums A needs), each in point order.
     double acc[36] = {0}, bb[6] = {0};
     const WarpPoint* points = buf->points.data() + blk_index * kBlockPoints;
     for (size_t i = 0; i < blk.count; ++i) {
@@ -213,7 +242,7 @@ void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
       const double pr = p.r;
       for (int r = 0; r < 6; ++r) {
         const double wr = w * j[r];
-        for (int c = 0; c < 6; ++c) acc[6 * r + c] += wr * j[c];
+        for (int c = r; c < 6; ++c) acc[6 * r + c] += wr * j[c];
         bb[r] += wr * pr;
       }
     }
@@ -349,7 +378,8 @@ Pose Se3Exp(const Vec6& xi) {
   return t;
 }
 
-FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradient_level) {
+FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradient_level,
+                           ThreadPool* pool) {
   if (image.empty() || image.type() != CV_8UC1) {
     throw std::invalid_argument("FramePyramid: image must be CV_8UC1");
   }
@@ -357,44 +387,53 @@ FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradi
   levels.resize(static_cast<size_t>(num_levels));
   for (int l = 0; l < num_levels; ++l) {
     Level& lv = levels[static_cast<size_t>(l)];
-    if (l == 0) {
-      image.convertTo(lv.image, CV_32FC1);
-    } else {
-      lv.image = Downsample(levels[static_cast<size_t>(l - 1)].image);
-    }
-    lv.width = lv.image.cols;
-    lv.height = lv.image.rows;
-    if (l < first_gradient_level) continue;
-    // (intensity, gx, gy, 0) per pixel: one bilinear sample reads all three.
-    lv.igg = cv::Mat::zeros(lv.height, lv.width, CV_32FC4);
-    for (int y = 0; y < lv.height; ++y) {
+    lv.width = l == 0 ? image.cols : levels[static_cast<size_t>(l - 1)].width / 2;
+    lv.height = l == 0 ? image.rows : levels[static_cast<size_t>(l - 1)].height / 2;
+    lv.image.create(lv.height, lv.width, CV_32FC1);
+    if (l >= first_gradient_level) lv.igg.create(lv.height, lv.width, CV_32FC4);
+  }
+  // (intensity, gx, gy, 0) per pixel of rows [y0, y1) of level l: one
+  // bilinear sample reads all three; gx, gy 0 at the border.
+  auto gradients = [this](int l, int y0, int y1) {
+    Level& lv = levels[static_cast<size_t>(l)];
+    for (int y = y0; y < y1; ++y) {
       const float* row = lv.image.ptr<float>(y);
       float* out = lv.igg.ptr<float>(y);
-      for (int x = 0; x < lv.width; ++x) out[4 * x] = row[x];
-      if (y == 0 || y + 1 == lv.height) continue;
-      const float* up = lv.image.ptr<float>(y - 1);
-      const float* down = lv.image.ptr<float>(y + 1);
-      for (int x = 1; x + 1 < lv.width; ++x) {
-        out[4 * x + 1] = 0.5f * (row[x + 1] - row[x - 1]);
-        out[4 * x + 2] = 0.5f * (down[x] - up[x]);
+      const bool border_row = y == 0 || y + 1 == lv.height;
+      const float* up = lv.image.ptr<float>(border_row ? y : y - 1);
+      const float* down = lv.image.ptr<float>(border_row ? y : y + 1);
+      for (int x = 0; x < lv.width; ++x) {
+        const bool border = border_row || x == 0 || x + 1 == lv.width;
+        out[4 * x] = row[x];
+        out[4 * x + 1] = border ? 0.0f : 0.5f * (row[x + 1] - row[x - 1]);
+        out[4 * x + 2] = border ? 0.0f : 0.5f * (down[x] - up[x]);
+        out[4 * x + 3] = 0.0f;
       }
     }
+  };
+  // One Run per level: its image rows (from the finer level, complete) and
+  // the finer level's gradients (its image complete); the last level's
+  // gradients in a Run of their own.
+  for (int l = 0; l <= num_levels; ++l) {
+    const int g = l - 1;  // the level whose gradients this Run computes
+    const int image_rows = l < num_levels ? levels[static_cast<size_t>(l)].height : 0;
+    const int gradient_rows =
+        g >= 0 && g >= first_gradient_level ? levels[static_cast<size_t>(g)].height : 0;
+    ForRowBands2(
+        pool, image_rows,
+        [&](int y0, int y1) {
+          if (l == 0) {
+            ConvertRows(image, &levels[0].image, y0, y1);
+          } else {
+            DownsampleRows(levels[static_cast<size_t>(l - 1)].image,
+                           &levels[static_cast<size_t>(l)].image, y0, y1);
+          }
+        },
+        gradient_rows, [&](int y0, int y1) { gradients(g, y0, y1); });
   }
 }
 
 namespace {
-
-// fn(y0, y1) for bands of `rows` rows, on the pool's threads if there is one.
-// Each band writes its own rows only, so the result does not depend on the
-// threads.
-void ForRowBands(ThreadPool* pool, int rows, const std::function<void(int, int)>& fn) {
-  constexpr int kBand = 8;
-  const int bands = (rows + kBand - 1) / kBand;
-  ForBlocks(pool, static_cast<size_t>(bands), [&](size_t b) {
-    const int y0 = static_cast<int>(b) * kBand;
-    fn(y0, std::min(rows, y0 + kBand));
-  });
-}
 
 // buildIDepthAndIDepthVar's 2x2 merge into rows [y0, y1) of the next level
 // (width nw): the inverse-variance weighted mean, variance = count / sum of
@@ -429,6 +468,9 @@ void MergeRows(const At& at, int lw, int nw, int y0, int y1, float* nd, float* n
   }
 }
 
+// A reference point: inverse depth and variance usable.
+inline bool IsReferencePoint(float d, float v) { return v > 0 && d > 0 && std::isfinite(d); }
+
 }  // namespace
 
 TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera,
@@ -444,14 +486,9 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
   if (first_level < 0 || first_level >= num_levels) {
     throw std::invalid_argument("TrackingReference: first_level must be in [0, levels)");
   }
-  std::vector<cv::Mat> images(static_cast<size_t>(num_levels));
-  keyframe.image.convertTo(images[0], CV_32FC1);
-  for (int l = 1; l < num_levels; ++l) {
-    images[static_cast<size_t>(l)] = Downsample(images[static_cast<size_t>(l - 1)]);
-  }
   // Level 0's inverse depth and variance are the published points of the
   // map (variance > 0 exactly there), read in place; the coarser levels'
-  // are merged per 2x2 block (-1 = none), in row bands on the pool.
+  // are merged per 2x2 block (-1 = none).
   const MapPoint* map = keyframe.map.data();
   auto at_map = [map](size_t s, float* d, float* v) {
     const MapPoint& p = map[s];
@@ -459,60 +496,112 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
     *d = published ? p.idepth_smoothed : -1.0f;
     *v = published ? p.idepth_var_smoothed : -1.0f;
   };
-  std::vector<float> idepth, var, nd, nv;
-  int lw = w, lh = h;
+  std::vector<cv::Mat> images(static_cast<size_t>(num_levels));
+  std::vector<std::vector<float>> idepth(static_cast<size_t>(num_levels)),
+      var(static_cast<size_t>(num_levels));
+  std::vector<std::vector<size_t>> band_points(static_cast<size_t>(num_levels));
   levels_.resize(static_cast<size_t>(num_levels));
   for (int l = 0; l < num_levels; ++l) {
-    if (l > 0) {
-      const int nw = lw / 2, nh = lh / 2;
-      nd.resize(static_cast<size_t>(nw) * nh);
-      nv.resize(nd.size());
-      float* pd = nd.data();
-      float* pv = nv.data();
-      if (l == 1) {
-        ForRowBands(pool, nh, [&](int y0, int y1) { MergeRows(at_map, lw, nw, y0, y1, pd, pv); });
-      } else {
-        const float* sd = idepth.data();
-        const float* sv = var.data();
-        auto at_level = [sd, sv](size_t s, float* d, float* v) {
-          *d = sd[s];
-          *v = sv[s];
-        };
-        ForRowBands(pool, nh, [&](int y0, int y1) { MergeRows(at_level, lw, nw, y0, y1, pd, pv); });
-      }
-      idepth.swap(nd);
-      var.swap(nv);
-      lw = nw;
-      lh = nh;
-    }
     Level& lv = levels_[static_cast<size_t>(l)];
-    lv.width = lw;
-    lv.height = lh;
+    lv.width = l == 0 ? w : levels_[static_cast<size_t>(l - 1)].width / 2;
+    lv.height = l == 0 ? h : levels_[static_cast<size_t>(l - 1)].height / 2;
     LevelIntrinsics(camera, l, &lv.fx, &lv.fy, &lv.cx, &lv.cy);
-    if (l < first_level) continue;  // no points below the finest level tracked
-    const cv::Mat& img = images[static_cast<size_t>(l)];
-    lv.points.reserve(static_cast<size_t>(lw) * lh / 2);
-    lv.intensity.reserve(lv.points.capacity());
-    lv.idepth_var.reserve(lv.points.capacity());
-    for (int y = 0; y < lh; ++y) {
-      const float* row = img.ptr<float>(y);
+    images[static_cast<size_t>(l)].create(lv.height, lv.width, CV_32FC1);
+    if (l > 0) {
+      idepth[static_cast<size_t>(l)].resize(static_cast<size_t>(lv.width) * lv.height);
+      var[static_cast<size_t>(l)].resize(idepth[static_cast<size_t>(l)].size());
+    }
+    band_points[static_cast<size_t>(l)].assign(static_cast<size_t>(RowBands(lv.height)), 0);
+  }
+  // fn(x, y, d, v) for every reference point of rows [y0, y1) of level l,
+  // in raster order.
+  auto for_points = [&](int l, int y0, int y1, auto&& fn) {
+    const int lw = levels_[static_cast<size_t>(l)].width;
+    const float* ld = l > 0 ? idepth[static_cast<size_t>(l)].data() : nullptr;
+    const float* lv = l > 0 ? var[static_cast<size_t>(l)].data() : nullptr;
+    for (int y = y0; y < y1; ++y) {
       for (int x = 0; x < lw; ++x) {
         const size_t i = static_cast<size_t>(y) * lw + x;
         float d, v;
         if (l == 0) {
           at_map(i, &d, &v);
         } else {
-          d = idepth[i];
-          v = var[i];
+          d = ld[i];
+          v = lv[i];
         }
-        if (!(v > 0 && d > 0 && std::isfinite(d))) continue;
-        const float z = 1.0f / d;
-        lv.points.emplace_back(static_cast<float>((x - lv.cx) / lv.fx) * z,
-                               static_cast<float>((y - lv.cy) / lv.fy) * z, z);
-        lv.intensity.push_back(row[x]);
-        lv.idepth_var.push_back(v);
+        if (IsReferencePoint(d, v)) fn(x, y, d, v);
       }
     }
+  };
+  // Stage A of level l (rows [y0, y1)): its image and merged depth from the
+  // finer level (complete), and its points counted per band.
+  auto stage_a = [&](int l, int y0, int y1) {
+    Level& lv = levels_[static_cast<size_t>(l)];
+    if (l == 0) {
+      ConvertRows(keyframe.image, &images[0], y0, y1);
+    } else {
+      DownsampleRows(images[static_cast<size_t>(l - 1)], &images[static_cast<size_t>(l)], y0, y1);
+      float* nd = idepth[static_cast<size_t>(l)].data();
+      float* nv = var[static_cast<size_t>(l)].data();
+      const int fw = levels_[static_cast<size_t>(l - 1)].width;
+      if (l == 1) {
+        MergeRows(at_map, fw, lv.width, y0, y1, nd, nv);
+      } else {
+        const float* sd = idepth[static_cast<size_t>(l - 1)].data();
+        const float* sv = var[static_cast<size_t>(l - 1)].data();
+        auto at_level = [sd, sv](size_t s, float* d, float* v) {
+          *d = sd[s];
+          *v = sv[s];
+        };
+        MergeRows(at_level, fw, lv.width, y0, y1, nd, nv);
+      }
+    }
+    if (l < first_level) return;  // no points below the finest level tracked
+    size_t count = 0;
+    for_points(l, y0, y1, [&](int, int, float, float) { ++count; });
+    band_points[static_cast<size_t>(l)][static_cast<size_t>(y0 / kBandRows)] = count;
+  };
+  // Stage B of level l: its points written at their band's offset (raster
+  // order, as a serial scan).
+  std::vector<std::vector<size_t>> band_offset(static_cast<size_t>(num_levels));
+  auto stage_b = [&](int l, int y0, int y1) {
+    Level& lv = levels_[static_cast<size_t>(l)];
+    const cv::Mat& img = images[static_cast<size_t>(l)];
+    size_t k = band_offset[static_cast<size_t>(l)][static_cast<size_t>(y0 / kBandRows)];
+    for_points(l, y0, y1, [&](int x, int y, float d, float v) {
+      const float z = 1.0f / d;
+      lv.points[k] = Eigen::Vector3f(static_cast<float>((x - lv.cx) / lv.fx) * z,
+                                     static_cast<float>((y - lv.cy) / lv.fy) * z, z);
+      lv.idepth[k] = 1.0f / z;
+      lv.intensity[k] = img.ptr<float>(y)[x];
+      lv.idepth_var[k] = v;
+      ++k;
+    });
+  };
+  // Run l: stage B of level l - 1 and stage A of level l (both read level
+  // l - 1's complete arrays only); between the Runs, the bands' offsets.
+  for (int l = 0; l <= num_levels; ++l) {
+    const int b = l - 1;
+    const bool b_points = b >= first_level;
+    if (b_points) {
+      Level& lv = levels_[static_cast<size_t>(b)];
+      std::vector<size_t>& offset = band_offset[static_cast<size_t>(b)];
+      offset.resize(band_points[static_cast<size_t>(b)].size());
+      size_t total = 0;
+      for (size_t i = 0; i < offset.size(); ++i) {
+        offset[i] = total;
+        total += band_points[static_cast<size_t>(b)][i];
+      }
+      lv.points.resize(total);
+      lv.idepth.resize(total);
+      lv.intensity.resize(total);
+      lv.idepth_var.resize(total);
+    }
+    ForRowBands2(
+        pool, l < num_levels ? levels_[static_cast<size_t>(l)].height : 0,
+        [&](int y0, int y1) { stage_a(l, y0, y1); },
+        b_points ? levels_[static_cast<size_t>(b)].height : 0,
+        [&](int y0, int y1) { stage_b(b, y0, y1); });
   }
 }
 
@@ -521,11 +610,13 @@ struct SE3Tracker::Scratch {
   WarpBuffer buf, next;
 };
 
-SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options)
-    : camera_(camera), options_(options), scratch_(std::make_shared<Scratch>()) {
+SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options,
+                       std::shared_ptr<ThreadPool> pool)
+    : camera_(camera), options_(options), pool_(std::move(pool)),
+      scratch_(std::make_shared<Scratch>()) {
   camera.Validate();
   options.Validate();
-  if (options.threads > 1) pool_ = std::make_shared<ThreadPool>(options.threads);
+  if (!pool_ && options.threads > 1) pool_ = std::make_shared<ThreadPool>(options.threads);
 }
 
 TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::Mat& frame_image,
@@ -536,7 +627,8 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::M
                                 std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height));
   }
-  return Track(reference, FramePyramid(frame_image, options_.max_level, options_.min_level),
+  return Track(reference,
+               FramePyramid(frame_image, options_.max_level, options_.min_level, pool_.get()),
                initial);
 }
 
