@@ -113,7 +113,9 @@ struct TrackingResult {
   /// the track failed before any step.
   Pose frame_from_keyframe = Pose::Identity();
   double residual = 0;      ///< final weighted error (calcWeightsAndResidual) at the finest level
-  double point_usage = 0;   ///< LSD-SLAM pointUsage at the final pose
+  /// LSD-SLAM pointUsage at the final pose; it and the good and bad points
+  /// are counted on the finest level only (0 if the track ended before it)
+  double point_usage = 0;
   int good_points = 0;      ///< at the finest level and final pose
   int bad_points = 0;
   int reference_points = 0; ///< reference points at the finest level

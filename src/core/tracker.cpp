@@ -12,6 +12,7 @@
 #include <mutex>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -81,12 +82,23 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // depend on how many threads computed the blocks.
 constexpr size_t kBlockPoints = 2048;
 
-struct WarpPoint {
-  float qx, qy, qz, r, gx, gy, weight;
-};
-// Block b's points in view are points[b * kBlockPoints, + count): one
-// buffer per WarpBuffer, allocated once for the finest level (Reserve), so
-// no iteration allocates.
+// Four floats in one register (GCC / Clang vector extension: SSE on x86-64,
+// NEON on ARM); element-wise arithmetic, each lane rounded as a float.
+typedef float Lanes __attribute__((vector_size(16)));
+constexpr int kLanes = 4;
+static_assert(kBlockPoints % kLanes == 0, "blocks hold whole groups of lanes");
+inline Lanes LoadLanes(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// The warped points in view, structure of arrays (the normal equations read
+// them four at a time): the point in the frame, the residual, the weighted
+// gradient (fx Ix, fy Iy) and the weight w_h w_p. Block b's points are
+// [b * kBlockPoints, + count), padded by the normal equations to a multiple
+// of kLanes; the arrays are sized once for the finest level (Reserve), so no
+// iteration allocates.
 struct WarpBlock {
   size_t count = 0;
   int good = 0, bad = 0;
@@ -94,15 +106,19 @@ struct WarpBlock {
   double acc[36], bb[6];
 };
 struct WarpBuffer {
-  std::vector<WarpPoint> points;
+  std::vector<float> qx, qy, qz, r, gx, gy, w;
   std::vector<WarpBlock> blocks;
   size_t n = 0;  // points in view
   int good = 0, bad = 0;
   double usage = 0;
   size_t size() const { return n; }
   void Reserve(size_t reference_points) {
-    if (points.size() < reference_points) points.resize(reference_points);
-    blocks.reserve((reference_points + kBlockPoints - 1) / kBlockPoints);
+    const size_t blocks_needed = (reference_points + kBlockPoints - 1) / kBlockPoints;
+    const size_t capacity = blocks_needed * kBlockPoints;
+    if (qx.size() < capacity) {
+      for (std::vector<float>* v : {&qx, &qy, &qz, &r, &gx, &gy, &w}) v->resize(capacity);
+    }
+    blocks.reserve(blocks_needed);
   }
 };
 
@@ -141,10 +157,11 @@ void ForRowBands2(ThreadPool* pool, int rows_a, const RowFn& a, int rows_b, cons
 }
 
 // calcResidualAndBuffers and calcWeightsAndResidual in one pass: returns the
-// weighted error sum(w_h w_p r^2) / n.
+// weighted error sum(w_h w_p r^2) / n. quality: also the usage and the good
+// and bad points (only the finest level's reach the result; 0 otherwise).
 double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Level& img,
-                     const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
-                     WarpBuffer* buf) {
+                     const Pose& frame_from_keyframe, const TrackerOptions& o, bool quality,
+                     ThreadPool* pool, WarpBuffer* buf) {
   const Eigen::Matrix3f rot = frame_from_keyframe.linear().cast<float>();
   const Eigen::Vector3f t = frame_from_keyframe.translation().cast<float>();
   const float fx = static_cast<float>(ref.fx), fy = static_cast<float>(ref.fy);
@@ -163,7 +180,14 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   buf->blocks.resize((n + kBlockPoints - 1) / kBlockPoints);
   ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
     WarpBlock& blk = buf->blocks[b];
-    WarpPoint* out = buf->points.data() + b * kBlockPoints;
+    const size_t first = b * kBlockPoints;
+    float* out_qx = buf->qx.data() + first;
+    float* out_qy = buf->qy.data() + first;
+    float* out_qz = buf->qz.data() + first;
+    float* out_r = buf->r.data() + first;
+    float* out_gx = buf->gx.data() + first;
+    float* out_gy = buf->gy.data() + first;
+    float* out_w = buf->w.data() + first;
     size_t count = 0;
     blk.good = blk.bad = 0;
     blk.usage = 0;
@@ -181,7 +205,7 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
       const float r = sample.intensity - ref.intensity[i];
       const float gx = ix * fx, gy = iy * fy;
       // Weight: the depth variance propagated through the warp, Huber.
-      const float px = q.x(), py = q.y(), pz = q.z(), d = 1.0f / p.z();
+      const float px = q.x(), py = q.y(), pz = q.z(), d = ref.idepth[i];
       const float den = pz * pz * d;
       const float g0 = (tx * pz - tz * px) / den;
       const float g1 = (ty * pz - tz * py) / den;
@@ -190,7 +214,15 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
       const float weighted = std::fabs(r * std::sqrt(w_p));
       const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
       error += static_cast<double>(w_h * w_p * r * r);
-      out[count++] = {px, py, pz, r, gx, gy, w_h * w_p};
+      out_qx[count] = px;
+      out_qy[count] = py;
+      out_qz[count] = pz;
+      out_r[count] = r;
+      out_gx[count] = gx;
+      out_gy[count] = gy;
+      out_w[count] = w_h * w_p;
+      ++count;
+      if (!quality) continue;
       const float depth_change = p.z() / q.z();
       blk.usage += depth_change < 1 ? depth_change : 1;
       if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
@@ -216,43 +248,59 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   return buf->n > 0 ? sum / static_cast<double>(buf->n) : 0.0;
 }
 
-// calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi).
-// Upper triangle accumulated in double, per block in reference order, the
-// blocks added in order.
+// calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi), in
+// float as LSD-SLAM, four points at a time: lane k of a block sums its
+// points k, k + 4, ...; the lanes' sums are added in lane order in double,
+// the blocks' in block order (the same sums at any thread count).
 void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
   ForBlocks(pool, buf->blocks.size(), [&](size_t blk_index) {
     WarpBlock& blk = buf->blocks[blk_index];
-    // The upper triangle (the 21 sums A needs), each in point order.
-    double acc[36] = {0}, bb[6] = {0};
-    const WarpPoint* points = buf->points.data() + blk_index * kBlockPoints;
-    for (size_t i = 0; i < blk.count; ++i) {
-      const WarpPoint& p = points[i];
-      const double z = 1.0 / p.qz;
-      const double px = p.qx, py = p.qy;
-      const double gx = p.gx, gy = p.gy;
-      const double zz = z * z;
-      double j[6];
+    const size_t first = blk_index * kBlockPoints;
+    const size_t padded = (blk.count + kLanes - 1) / kLanes * kLanes;
+    for (size_t i = first + blk.count; i < first + padded; ++i) {  // weight 0: adds nothing
+      buf->qx[i] = buf->qy[i] = buf->r[i] = buf->gx[i] = buf->gy[i] = buf->w[i] = 0;
+      buf->qz[i] = 1;
+    }
+    Lanes acc[21], bb[6];
+    for (Lanes& v : acc) v = Lanes{0, 0, 0, 0};
+    for (Lanes& v : bb) v = Lanes{0, 0, 0, 0};
+    for (size_t i = first; i < first + padded; i += kLanes) {
+      const Lanes px = LoadLanes(&buf->qx[i]), py = LoadLanes(&buf->qy[i]);
+      const Lanes z = 1.0f / LoadLanes(&buf->qz[i]);
+      const Lanes gx = LoadLanes(&buf->gx[i]), gy = LoadLanes(&buf->gy[i]);
+      const Lanes w = LoadLanes(&buf->w[i]), res = LoadLanes(&buf->r[i]);
+      const Lanes zz = z * z;
+      Lanes j[6];
       j[0] = z * gx;
       j[1] = z * gy;
       j[2] = -(px * gx + py * gy) * zz;
-      j[3] = -px * py * zz * gx - (1 + py * py * zz) * gy;
-      j[4] = (1 + px * px * zz) * gx + px * py * zz * gy;
+      j[3] = -px * py * zz * gx - (1.0f + py * py * zz) * gy;
+      j[4] = (1.0f + px * px * zz) * gx + px * py * zz * gy;
       j[5] = (-py * gx + px * gy) * z;
-      const double w = p.weight;
-      const double pr = p.r;
+      int k = 0;
       for (int r = 0; r < 6; ++r) {
-        const double wr = w * j[r];
-        for (int c = r; c < 6; ++c) acc[6 * r + c] += wr * j[c];
-        bb[r] += wr * pr;
+        const Lanes wr = w * j[r];
+        for (int c = r; c < 6; ++c) acc[k++] += wr * j[c];
+        bb[r] += wr * res;
       }
     }
-    std::copy(acc, acc + 36, blk.acc);
-    std::copy(bb, bb + 6, blk.bb);
+    auto sum = [](const Lanes& v) {
+      double s = 0;
+      for (int l = 0; l < kLanes; ++l) s += static_cast<double>(v[l]);
+      return s;
+    };
+    int k = 0;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c) blk.acc[6 * r + c] = sum(acc[k++]);
+      blk.bb[r] = sum(bb[r]);
+    }
   });
   double acc[36] = {0}, bb[6] = {0};
   for (const WarpBlock& blk : buf->blocks) {
-    for (int k = 0; k < 36; ++k) acc[k] += blk.acc[k];
-    for (int r = 0; r < 6; ++r) bb[r] += blk.bb[r];
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c) acc[6 * r + c] += blk.acc[6 * r + c];
+      bb[r] += blk.bb[r];
+    }
   }
   for (int r = 0; r < 6; ++r) {
     for (int c = r; c < 6; ++c) {
@@ -677,7 +725,8 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     const double min_in_view = o.min_good_per_all_absmin * img.width * img.height;
     result.stop[lvl] = StopReason::kFailed;
     result.final_stop = StopReason::kFailed;
-    last_error = WarpResiduals(ref, img, pose, o, pool_.get(), &buf);
+    const bool quality = lvl == o.min_level;
+    last_error = WarpResiduals(ref, img, pose, o, quality, pool_.get(), &buf);
     result.point_passes += static_cast<int64_t>(ref.points.size());
     if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
       return finish(TrackingStatus::kDiverged);
@@ -704,7 +753,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
           return finish(TrackingStatus::kDegenerate);
         }
         const Pose candidate = Orthonormalized(Se3Exp(inc) * pose);
-        const double error = WarpResiduals(ref, img, candidate, o, pool_.get(), &next);
+        const double error = WarpResiduals(ref, img, candidate, o, quality, pool_.get(), &next);
         result.point_passes += static_cast<int64_t>(ref.points.size());
         if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
           result.iterations[lvl] = iteration;
@@ -738,9 +787,11 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     result.final_stop = stop;
     result.frame_from_keyframe = pose;
     result.residual = last_error;
-    result.good_points = buf.good;
-    result.bad_points = buf.bad;
-    result.point_usage = buf.usage / static_cast<double>(ref.points.size());
+    if (quality) {
+      result.good_points = buf.good;
+      result.bad_points = buf.bad;
+      result.point_usage = buf.usage / static_cast<double>(ref.points.size());
+    }
   }
   const FramePyramid::Level& finest = frame.levels[static_cast<size_t>(o.min_level)];
   const double good = result.good_points, bad = result.bad_points;
