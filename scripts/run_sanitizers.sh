@@ -101,7 +101,7 @@ if configure_build address -DFDM_ROS_DEVEL_INCLUDE="$FDM_WS/devel/include"; then
 fi
 
 # 3: ThreadSanitizer on the threaded parts.
-tsan_tests="kernel_concurrent_dataflow_test;core_emulation_bitexact_test;core_emulation_backend_test;core_mapping_worker_test;core_depth_mapper_test;driver_device_model_test;driver_fpga_backend_test;driver_core_identification_test"
+tsan_tests="kernel_concurrent_dataflow_test;core_thread_pool_test;core_emulation_bitexact_test;core_emulation_backend_test;core_mapping_worker_test;core_depth_mapper_test;driver_device_model_test;driver_fpga_backend_test;driver_core_identification_test"
 if configure_build thread -DFDM_TSAN_TESTS="$tsan_tests"; then
   dir="$root/build-thread"
   for t in ${tsan_tests//;/ }; do

@@ -31,12 +31,18 @@
 //     over all reference points (keyframe selection's usage term).
 //
 // Not in this tracker: LSD-SLAM's affine lighting estimation (off by
-// default in LSD-SLAM as well) and the SSE/NEON variants.
+// default in LSD-SLAM as well) and LSD-SLAM's hand-written SSE/NEON
+// variants (the normal equations here are built four points at a time in
+// float, as LSD-SLAM's SSE path, with the compiler's vector extension).
 //
 // Determinism: the reference points are cut into fixed blocks of 2048 (in
-// raster order); every sum is taken per block in double and the blocks' sums
-// are added in block order, whichever thread computed a block. The same
-// input gives the same pose bit for bit at any TrackerOptions::threads.
+// raster order); the error and usage are summed per block in double, the
+// normal equations per block in four float lanes (lane k: the block's
+// points k, k + 4, ...) whose sums are added in lane order in double; the
+// blocks' sums are added in block order, whichever thread computed a block.
+// The same input gives the same pose bit for bit at any thread count. The
+// keyframe's reference and the frame's pyramid are built in row bands (each
+// band writes its own rows), also on the pool.
 #ifndef FPGA_DEPTH_MAPPER_TRACKER_H_
 #define FPGA_DEPTH_MAPPER_TRACKER_H_
 

@@ -14,6 +14,7 @@
 
 #include "core/plane_frames.h"
 #include "fpga_depth_mapper/emulation_backend.h"
+#include "fpga_depth_mapper/thread_pool.h"
 
 namespace fdm {
 namespace {
@@ -248,6 +249,29 @@ TEST(DepthMapperTest, KeyframesAreByteIdenticalAtAnyFilterThreadCount) {
   MappingOptions o;
   o.threads = 0;
   ExpectInvalid([&] { DepthMapper(c, o, Emulation()); }, "threads");
+}
+
+TEST(DepthMapperTest, TrackerAndFiltersShareTheBackendsPool) {
+  // A backend with a pool of options.threads: the mapper's filters and its
+  // tracker run on it (no second pool); another count: a pool of their own.
+  for (int threads : {2, 3}) {
+    auto backend = std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2);
+    const std::shared_ptr<ThreadPool> pool = backend->thread_pool();
+    ASSERT_TRUE(pool);
+    const long before = pool.use_count();
+    MappingOptions o;
+    o.pose_mode = PoseMode::kTrack;
+    o.init_mode = InitMode::kRandom;
+    o.threads = threads;
+    o.tracker.threads = threads;
+    DepthMapper mapper(TestCamera(), o, backend);
+    EXPECT_EQ(pool.use_count(), threads == 2 ? before + 2 : before) << threads << " threads";
+    o.threads = 1;  // SetOptions: no pool for the mapper, the tracker's own of 2
+    o.tracker.threads = 2;
+    mapper.SetOptions(o);
+    EXPECT_EQ(pool.use_count(), before) << threads << " threads";
+  }
+  EXPECT_FALSE(EmulationBackend(EmulationMode::kDataflow).thread_pool());
 }
 
 TEST(DepthMapperTest, TrackModeIsByteIdenticalAtAnyThreadCount) {

@@ -77,6 +77,27 @@ TEST(ThreadPool, ExceptionReachesCallerAndPoolStaysUsable) {
   EXPECT_EQ(calls.load(), 3);
 }
 
+TEST(ThreadPool, RunsFromTwoThreadsTakeTurns) {
+  // A pool shared by two users (DepthMapper's update and tracker): their
+  // jobs never overlap, and each job still reaches every worker once.
+  ThreadPool pool(3);
+  std::atomic<int> inside{0}, overlaps{0}, calls{0};
+  auto user = [&] {
+    for (int job = 0; job < 300; ++job) {
+      pool.Run([&](int) {
+        if (inside.fetch_add(1) >= pool.size()) overlaps.fetch_add(1);
+        calls.fetch_add(1);
+        inside.fetch_sub(1);
+      });
+    }
+  };
+  std::thread other(user);
+  user();
+  other.join();
+  EXPECT_EQ(overlaps.load(), 0);
+  EXPECT_EQ(calls.load(), 2 * 300 * 3);
+}
+
 }  // namespace
 }  // namespace fdm
 
