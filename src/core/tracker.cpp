@@ -170,6 +170,9 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   const float mdc = static_cast<float>(o.max_diff_constant);
   const float mdg = static_cast<float>(o.max_diff_grad_mult);
   const float tx = t.x(), ty = t.y(), tz = t.z();
+  const float r00 = rot(0, 0), r01 = rot(0, 1), r02 = rot(0, 2);
+  const float r10 = rot(1, 0), r11 = rot(1, 1), r12 = rot(1, 2);
+  const float r20 = rot(2, 0), r21 = rot(2, 1), r22 = rot(2, 2);
   const float noise2 = static_cast<float>(o.camera_pixel_noise2);
   const float var_weight = static_cast<float>(o.var_weight);
   const float huber_half = static_cast<float>(o.huber_d / 2);
@@ -193,42 +196,66 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
     blk.usage = 0;
     double error = 0;
     const size_t end = std::min(n, (b + 1) * kBlockPoints);
-    for (size_t i = b * kBlockPoints; i < end; ++i) {
-      const Eigen::Vector3f& p = ref.points[i];
-      const Eigen::Vector3f q = rot * p + t;
-      if (!(q.z() > 0)) continue;
-      const float u = fx * q.x() / q.z() + cx;
-      const float v = fy * q.y() / q.z() + cy;
-      if (!(u > 1 && v > 1 && u < umax && v < vmax)) continue;
-      const Sample sample = Bilinear3(igg, stride, u, v);
-      const float ix = sample.gx, iy = sample.gy;
-      const float r = sample.intensity - ref.intensity[i];
-      const float gx = ix * fx, gy = iy * fy;
+    const Eigen::Vector3f* points = ref.points.data();
+    // Four points at a time: the transform, the projection and the weights
+    // in lanes (each lane the same float operations as one point alone),
+    // the bilinear samples and the in-order sums and stores per point.
+    for (size_t i0 = first; i0 < end; i0 += kLanes) {
+      Lanes px, py, pz, pd, pi, pv;
+      for (int l = 0; l < kLanes; ++l) {
+        const size_t i = std::min(i0 + static_cast<size_t>(l), end - 1);
+        px[l] = points[i].x();
+        py[l] = points[i].y();
+        pz[l] = points[i].z();
+        pd[l] = ref.idepth[i];
+        pi[l] = ref.intensity[i];
+        pv[l] = ref.idepth_var[i];
+      }
+      // The order of Eigen's rot * p + t (its reduction pairs the last two).
+      const Lanes qx = r00 * px + (r01 * py + r02 * pz) + tx;
+      const Lanes qy = r10 * px + (r11 * py + r12 * pz) + ty;
+      const Lanes qz = r20 * px + (r21 * py + r22 * pz) + tz;
+      const Lanes u = fx * qx / qz + cx;
+      const Lanes v = fy * qy / qz + cy;
+      bool in_view[kLanes];
+      Lanes si, ix, iy;
+      for (int l = 0; l < kLanes; ++l) {
+        in_view[l] = i0 + static_cast<size_t>(l) < end && qz[l] > 0 && u[l] > 1 && v[l] > 1 &&
+                     u[l] < umax && v[l] < vmax;
+        const Sample sample = in_view[l] ? Bilinear3(igg, stride, u[l], v[l]) : Sample{0, 0, 1};
+        si[l] = sample.intensity;
+        ix[l] = sample.gx;
+        iy[l] = sample.gy;
+      }
+      const Lanes r = si - pi;
+      const Lanes gx = ix * fx, gy = iy * fy;
       // Weight: the depth variance propagated through the warp, Huber.
-      const float px = q.x(), py = q.y(), pz = q.z(), d = ref.idepth[i];
-      const float den = pz * pz * d;
-      const float g0 = (tx * pz - tz * px) / den;
-      const float g1 = (ty * pz - tz * py) / den;
-      const float drdd = gx * g0 + gy * g1;
-      const float w_p = 1.0f / (noise2 + var_weight * ref.idepth_var[i] * drdd * drdd);
-      const float weighted = std::fabs(r * std::sqrt(w_p));
-      const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
-      error += static_cast<double>(w_h * w_p * r * r);
-      out_qx[count] = px;
-      out_qy[count] = py;
-      out_qz[count] = pz;
-      out_r[count] = r;
-      out_gx[count] = gx;
-      out_gy[count] = gy;
-      out_w[count] = w_h * w_p;
-      ++count;
-      if (!quality) continue;
-      const float depth_change = p.z() / q.z();
-      blk.usage += depth_change < 1 ? depth_change : 1;
-      if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
-        ++blk.good;
-      } else {
-        ++blk.bad;
+      const Lanes den = qz * qz * pd;
+      const Lanes g0 = (tx * qz - tz * qx) / den;
+      const Lanes g1 = (ty * qz - tz * qy) / den;
+      const Lanes drdd = gx * g0 + gy * g1;
+      const Lanes w_p = 1.0f / (noise2 + var_weight * pv * drdd * drdd);
+      for (int l = 0; l < kLanes; ++l) {
+        if (!in_view[l]) continue;
+        const float weighted = std::fabs(r[l] * std::sqrt(w_p[l]));
+        const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
+        error += static_cast<double>(w_h * w_p[l] * r[l] * r[l]);
+        out_qx[count] = qx[l];
+        out_qy[count] = qy[l];
+        out_qz[count] = qz[l];
+        out_r[count] = r[l];
+        out_gx[count] = gx[l];
+        out_gy[count] = gy[l];
+        out_w[count] = w_h * w_p[l];
+        ++count;
+        if (!quality) continue;
+        const float depth_change = pz[l] / qz[l];
+        blk.usage += depth_change < 1 ? depth_change : 1;
+        if (r[l] * r[l] / (mdc + mdg * (ix[l] * ix[l] + iy[l] * iy[l])) < 1) {
+          ++blk.good;
+        } else {
+          ++blk.bad;
+        }
       }
     }
     blk.error = error;
