@@ -87,6 +87,9 @@ void ThreadPool::WorkerLoop(int worker) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (error && !error_) error_ = error;
+      // This thread's reference to the exception is dropped before the
+      // caller can see the job done (it may rethrow and free it at once).
+      error = nullptr;
       if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) done_.notify_one();
     }
   }
