@@ -12,6 +12,7 @@
 #include <mutex>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -28,19 +29,27 @@ namespace {
   throw std::invalid_argument(s.str());
 }
 
-// 2x2 mean (odd sizes drop the last row / column, as w >> 1).
-cv::Mat Downsample(const cv::Mat& src) {
-  const int w = src.cols / 2, h = src.rows / 2;
-  cv::Mat dst(h, w, CV_32FC1);
-  for (int y = 0; y < h; ++y) {
+// Rows [y0, y1) of the 2x2 mean of src into dst (odd sizes drop the last
+// row / column, as w >> 1).
+void DownsampleRows(const cv::Mat& src, cv::Mat* dst, int y0, int y1) {
+  const int w = dst->cols;
+  for (int y = y0; y < y1; ++y) {
     const float* a = src.ptr<float>(2 * y);
     const float* b = src.ptr<float>(2 * y + 1);
-    float* d = dst.ptr<float>(y);
+    float* d = dst->ptr<float>(y);
     for (int x = 0; x < w; ++x) {
       d[x] = 0.25f * (a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1]);
     }
   }
-  return dst;
+}
+
+// Rows [y0, y1) of an 8-bit image as float (exact).
+void ConvertRows(const cv::Mat& src, cv::Mat* dst, int y0, int y1) {
+  for (int y = y0; y < y1; ++y) {
+    const uint8_t* s = src.ptr<uint8_t>(y);
+    float* d = dst->ptr<float>(y);
+    for (int x = 0; x < src.cols; ++x) d[x] = static_cast<float>(s[x]);
+  }
 }
 
 // Bilinear sample at (u, v) of the interleaved (intensity, gx, gy, 0) image
@@ -73,12 +82,23 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // depend on how many threads computed the blocks.
 constexpr size_t kBlockPoints = 2048;
 
-struct WarpPoint {
-  float qx, qy, qz, r, gx, gy, weight;
-};
-// Block b's points in view are points[b * kBlockPoints, + count): one
-// buffer per WarpBuffer, allocated once for the finest level (Reserve), so
-// no iteration allocates.
+// Four floats in one register (GCC / Clang vector extension: SSE on x86-64,
+// NEON on ARM); element-wise arithmetic, each lane rounded as a float.
+typedef float Lanes __attribute__((vector_size(16)));
+constexpr int kLanes = 4;
+static_assert(kBlockPoints % kLanes == 0, "blocks hold whole groups of lanes");
+inline Lanes LoadLanes(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// The warped points in view, structure of arrays (the normal equations read
+// them four at a time): the point in the frame, the residual, the weighted
+// gradient (fx Ix, fy Iy) and the weight w_h w_p. Block b's points are
+// [b * kBlockPoints, + count), padded by the normal equations to a multiple
+// of kLanes; the arrays are sized once for the finest level (Reserve), so no
+// iteration allocates.
 struct WarpBlock {
   size_t count = 0;
   int good = 0, bad = 0;
@@ -86,15 +106,19 @@ struct WarpBlock {
   double acc[36], bb[6];
 };
 struct WarpBuffer {
-  std::vector<WarpPoint> points;
+  std::vector<float> qx, qy, qz, r, gx, gy, w;
   std::vector<WarpBlock> blocks;
   size_t n = 0;  // points in view
   int good = 0, bad = 0;
   double usage = 0;
   size_t size() const { return n; }
   void Reserve(size_t reference_points) {
-    if (points.size() < reference_points) points.resize(reference_points);
-    blocks.reserve((reference_points + kBlockPoints - 1) / kBlockPoints);
+    const size_t blocks_needed = (reference_points + kBlockPoints - 1) / kBlockPoints;
+    const size_t capacity = blocks_needed * kBlockPoints;
+    if (qx.size() < capacity) {
+      for (std::vector<float>* v : {&qx, &qy, &qz, &r, &gx, &gy, &w}) v->resize(capacity);
+    }
+    blocks.reserve(blocks_needed);
   }
 };
 
@@ -110,11 +134,34 @@ void ForBlocks(ThreadPool* pool, size_t blocks, const std::function<void(size_t)
   });
 }
 
+// Rows [y0, y1) of a band: fn(y0, y1).
+using RowFn = std::function<void(int, int)>;
+constexpr int kBandRows = 8;
+int RowBands(int rows) { return (rows + kBandRows - 1) / kBandRows; }
+
+// Two independent sets of row bands in one Run of the pool (fewer wake-ups):
+// a over rows [0, rows_a), b over rows [0, rows_b) (0 = none). Each band
+// writes its own rows only, so the result does not depend on the threads.
+void ForRowBands2(ThreadPool* pool, int rows_a, const RowFn& a, int rows_b, const RowFn& b) {
+  const size_t bands_a = static_cast<size_t>(RowBands(rows_a));
+  const size_t bands_b = static_cast<size_t>(RowBands(rows_b));
+  ForBlocks(pool, bands_a + bands_b, [&](size_t i) {
+    const bool first = i < bands_a;
+    const int y0 = static_cast<int>(first ? i : i - bands_a) * kBandRows;
+    if (first) {
+      a(y0, std::min(rows_a, y0 + kBandRows));
+    } else {
+      b(y0, std::min(rows_b, y0 + kBandRows));
+    }
+  });
+}
+
 // calcResidualAndBuffers and calcWeightsAndResidual in one pass: returns the
-// weighted error sum(w_h w_p r^2) / n.
+// weighted error sum(w_h w_p r^2) / n. quality: also the usage and the good
+// and bad points (only the finest level's reach the result; 0 otherwise).
 double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Level& img,
-                     const Pose& frame_from_keyframe, const TrackerOptions& o, ThreadPool* pool,
-                     WarpBuffer* buf) {
+                     const Pose& frame_from_keyframe, const TrackerOptions& o, bool quality,
+                     ThreadPool* pool, WarpBuffer* buf) {
   const Eigen::Matrix3f rot = frame_from_keyframe.linear().cast<float>();
   const Eigen::Vector3f t = frame_from_keyframe.translation().cast<float>();
   const float fx = static_cast<float>(ref.fx), fy = static_cast<float>(ref.fy);
@@ -123,6 +170,9 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   const float mdc = static_cast<float>(o.max_diff_constant);
   const float mdg = static_cast<float>(o.max_diff_grad_mult);
   const float tx = t.x(), ty = t.y(), tz = t.z();
+  const float r00 = rot(0, 0), r01 = rot(0, 1), r02 = rot(0, 2);
+  const float r10 = rot(1, 0), r11 = rot(1, 1), r12 = rot(1, 2);
+  const float r20 = rot(2, 0), r21 = rot(2, 1), r22 = rot(2, 2);
   const float noise2 = static_cast<float>(o.camera_pixel_noise2);
   const float var_weight = static_cast<float>(o.var_weight);
   const float huber_half = static_cast<float>(o.huber_d / 2);
@@ -133,40 +183,79 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   buf->blocks.resize((n + kBlockPoints - 1) / kBlockPoints);
   ForBlocks(pool, buf->blocks.size(), [&](size_t b) {
     WarpBlock& blk = buf->blocks[b];
-    WarpPoint* out = buf->points.data() + b * kBlockPoints;
+    const size_t first = b * kBlockPoints;
+    float* out_qx = buf->qx.data() + first;
+    float* out_qy = buf->qy.data() + first;
+    float* out_qz = buf->qz.data() + first;
+    float* out_r = buf->r.data() + first;
+    float* out_gx = buf->gx.data() + first;
+    float* out_gy = buf->gy.data() + first;
+    float* out_w = buf->w.data() + first;
     size_t count = 0;
     blk.good = blk.bad = 0;
     blk.usage = 0;
     double error = 0;
     const size_t end = std::min(n, (b + 1) * kBlockPoints);
-    for (size_t i = b * kBlockPoints; i < end; ++i) {
-      const Eigen::Vector3f& p = ref.points[i];
-      const Eigen::Vector3f q = rot * p + t;
-      if (!(q.z() > 0)) continue;
-      const float u = fx * q.x() / q.z() + cx;
-      const float v = fy * q.y() / q.z() + cy;
-      if (!(u > 1 && v > 1 && u < umax && v < vmax)) continue;
-      const Sample sample = Bilinear3(igg, stride, u, v);
-      const float ix = sample.gx, iy = sample.gy;
-      const float r = sample.intensity - ref.intensity[i];
-      const float gx = ix * fx, gy = iy * fy;
+    const Eigen::Vector3f* points = ref.points.data();
+    // Four points at a time: the transform, the projection and the weights
+    // in lanes (each lane the same float operations as one point alone),
+    // the bilinear samples and the in-order sums and stores per point.
+    for (size_t i0 = first; i0 < end; i0 += kLanes) {
+      Lanes px, py, pz, pd, pi, pv;
+      for (int l = 0; l < kLanes; ++l) {
+        const size_t i = std::min(i0 + static_cast<size_t>(l), end - 1);
+        px[l] = points[i].x();
+        py[l] = points[i].y();
+        pz[l] = points[i].z();
+        pd[l] = ref.idepth[i];
+        pi[l] = ref.intensity[i];
+        pv[l] = ref.idepth_var[i];
+      }
+      // The order of Eigen's rot * p + t (its reduction pairs the last two).
+      const Lanes qx = r00 * px + (r01 * py + r02 * pz) + tx;
+      const Lanes qy = r10 * px + (r11 * py + r12 * pz) + ty;
+      const Lanes qz = r20 * px + (r21 * py + r22 * pz) + tz;
+      const Lanes u = fx * qx / qz + cx;
+      const Lanes v = fy * qy / qz + cy;
+      bool in_view[kLanes];
+      Lanes si, ix, iy;
+      for (int l = 0; l < kLanes; ++l) {
+        in_view[l] = i0 + static_cast<size_t>(l) < end && qz[l] > 0 && u[l] > 1 && v[l] > 1 &&
+                     u[l] < umax && v[l] < vmax;
+        const Sample sample = in_view[l] ? Bilinear3(igg, stride, u[l], v[l]) : Sample{0, 0, 1};
+        si[l] = sample.intensity;
+        ix[l] = sample.gx;
+        iy[l] = sample.gy;
+      }
+      const Lanes r = si - pi;
+      const Lanes gx = ix * fx, gy = iy * fy;
       // Weight: the depth variance propagated through the warp, Huber.
-      const float px = q.x(), py = q.y(), pz = q.z(), d = 1.0f / p.z();
-      const float den = pz * pz * d;
-      const float g0 = (tx * pz - tz * px) / den;
-      const float g1 = (ty * pz - tz * py) / den;
-      const float drdd = gx * g0 + gy * g1;
-      const float w_p = 1.0f / (noise2 + var_weight * ref.idepth_var[i] * drdd * drdd);
-      const float weighted = std::fabs(r * std::sqrt(w_p));
-      const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
-      error += static_cast<double>(w_h * w_p * r * r);
-      out[count++] = {px, py, pz, r, gx, gy, w_h * w_p};
-      const float depth_change = p.z() / q.z();
-      blk.usage += depth_change < 1 ? depth_change : 1;
-      if (r * r / (mdc + mdg * (ix * ix + iy * iy)) < 1) {
-        ++blk.good;
-      } else {
-        ++blk.bad;
+      const Lanes den = qz * qz * pd;
+      const Lanes g0 = (tx * qz - tz * qx) / den;
+      const Lanes g1 = (ty * qz - tz * qy) / den;
+      const Lanes drdd = gx * g0 + gy * g1;
+      const Lanes w_p = 1.0f / (noise2 + var_weight * pv * drdd * drdd);
+      for (int l = 0; l < kLanes; ++l) {
+        if (!in_view[l]) continue;
+        const float weighted = std::fabs(r[l] * std::sqrt(w_p[l]));
+        const float w_h = weighted < huber_half ? 1.0f : huber_half / weighted;
+        error += static_cast<double>(w_h * w_p[l] * r[l] * r[l]);
+        out_qx[count] = qx[l];
+        out_qy[count] = qy[l];
+        out_qz[count] = qz[l];
+        out_r[count] = r[l];
+        out_gx[count] = gx[l];
+        out_gy[count] = gy[l];
+        out_w[count] = w_h * w_p[l];
+        ++count;
+        if (!quality) continue;
+        const float depth_change = pz[l] / qz[l];
+        blk.usage += depth_change < 1 ? depth_change : 1;
+        if (r[l] * r[l] / (mdc + mdg * (ix[l] * ix[l] + iy[l] * iy[l])) < 1) {
+          ++blk.good;
+        } else {
+          ++blk.bad;
+        }
       }
     }
     blk.error = error;
@@ -186,44 +275,59 @@ double WarpResiduals(const TrackingReference::Level& ref, const FramePyramid::Le
   return buf->n > 0 ? sum / static_cast<double>(buf->n) : 0.0;
 }
 
-// calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi).
-// Upper triangle accumulated in double, per block in reference order, the
-// blocks added in order.
+// calculateWarpUpdate: A = sum w J J^T, b = sum w J r (J = dr / dxi), in
+// float as LSD-SLAM, four points at a time: lane k of a block sums its
+// points k, k + 4, ...; the lanes' sums are added in lane order in double,
+// the blocks' in block order (the same sums at any thread count).
 void NormalEquations(ThreadPool* pool, WarpBuffer* buf, Mat6* a, Vec6* b) {
   ForBlocks(pool, buf->blocks.size(), [&](size_t blk_index) {
     WarpBlock& blk = buf->blocks[blk_index];
-    // The full 6x6 in fixed-size loops (the compiler vectorizes them); the
-    // upper triangle is read, each of its sums in point order as before.
-    double acc[36] = {0}, bb[6] = {0};
-    const WarpPoint* points = buf->points.data() + blk_index * kBlockPoints;
-    for (size_t i = 0; i < blk.count; ++i) {
-      const WarpPoint& p = points[i];
-      const double z = 1.0 / p.qz;
-      const double px = p.qx, py = p.qy;
-      const double gx = p.gx, gy = p.gy;
-      const double zz = z * z;
-      double j[6];
+    const size_t first = blk_index * kBlockPoints;
+    const size_t padded = (blk.count + kLanes - 1) / kLanes * kLanes;
+    for (size_t i = first + blk.count; i < first + padded; ++i) {  // weight 0: adds nothing
+      buf->qx[i] = buf->qy[i] = buf->r[i] = buf->gx[i] = buf->gy[i] = buf->w[i] = 0;
+      buf->qz[i] = 1;
+    }
+    Lanes acc[21], bb[6];
+    for (Lanes& v : acc) v = Lanes{0, 0, 0, 0};
+    for (Lanes& v : bb) v = Lanes{0, 0, 0, 0};
+    for (size_t i = first; i < first + padded; i += kLanes) {
+      const Lanes px = LoadLanes(&buf->qx[i]), py = LoadLanes(&buf->qy[i]);
+      const Lanes z = 1.0f / LoadLanes(&buf->qz[i]);
+      const Lanes gx = LoadLanes(&buf->gx[i]), gy = LoadLanes(&buf->gy[i]);
+      const Lanes w = LoadLanes(&buf->w[i]), res = LoadLanes(&buf->r[i]);
+      const Lanes zz = z * z;
+      Lanes j[6];
       j[0] = z * gx;
       j[1] = z * gy;
       j[2] = -(px * gx + py * gy) * zz;
-      j[3] = -px * py * zz * gx - (1 + py * py * zz) * gy;
-      j[4] = (1 + px * px * zz) * gx + px * py * zz * gy;
+      j[3] = -px * py * zz * gx - (1.0f + py * py * zz) * gy;
+      j[4] = (1.0f + px * px * zz) * gx + px * py * zz * gy;
       j[5] = (-py * gx + px * gy) * z;
-      const double w = p.weight;
-      const double pr = p.r;
+      int k = 0;
       for (int r = 0; r < 6; ++r) {
-        const double wr = w * j[r];
-        for (int c = 0; c < 6; ++c) acc[6 * r + c] += wr * j[c];
-        bb[r] += wr * pr;
+        const Lanes wr = w * j[r];
+        for (int c = r; c < 6; ++c) acc[k++] += wr * j[c];
+        bb[r] += wr * res;
       }
     }
-    std::copy(acc, acc + 36, blk.acc);
-    std::copy(bb, bb + 6, blk.bb);
+    auto sum = [](const Lanes& v) {
+      double s = 0;
+      for (int l = 0; l < kLanes; ++l) s += static_cast<double>(v[l]);
+      return s;
+    };
+    int k = 0;
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c) blk.acc[6 * r + c] = sum(acc[k++]);
+      blk.bb[r] = sum(bb[r]);
+    }
   });
   double acc[36] = {0}, bb[6] = {0};
   for (const WarpBlock& blk : buf->blocks) {
-    for (int k = 0; k < 36; ++k) acc[k] += blk.acc[k];
-    for (int r = 0; r < 6; ++r) bb[r] += blk.bb[r];
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r; c < 6; ++c) acc[6 * r + c] += blk.acc[6 * r + c];
+      bb[r] += blk.bb[r];
+    }
   }
   for (int r = 0; r < 6; ++r) {
     for (int c = r; c < 6; ++c) {
@@ -349,7 +453,8 @@ Pose Se3Exp(const Vec6& xi) {
   return t;
 }
 
-FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradient_level) {
+FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradient_level,
+                           ThreadPool* pool) {
   if (image.empty() || image.type() != CV_8UC1) {
     throw std::invalid_argument("FramePyramid: image must be CV_8UC1");
   }
@@ -357,44 +462,53 @@ FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradi
   levels.resize(static_cast<size_t>(num_levels));
   for (int l = 0; l < num_levels; ++l) {
     Level& lv = levels[static_cast<size_t>(l)];
-    if (l == 0) {
-      image.convertTo(lv.image, CV_32FC1);
-    } else {
-      lv.image = Downsample(levels[static_cast<size_t>(l - 1)].image);
-    }
-    lv.width = lv.image.cols;
-    lv.height = lv.image.rows;
-    if (l < first_gradient_level) continue;
-    // (intensity, gx, gy, 0) per pixel: one bilinear sample reads all three.
-    lv.igg = cv::Mat::zeros(lv.height, lv.width, CV_32FC4);
-    for (int y = 0; y < lv.height; ++y) {
+    lv.width = l == 0 ? image.cols : levels[static_cast<size_t>(l - 1)].width / 2;
+    lv.height = l == 0 ? image.rows : levels[static_cast<size_t>(l - 1)].height / 2;
+    lv.image.create(lv.height, lv.width, CV_32FC1);
+    if (l >= first_gradient_level) lv.igg.create(lv.height, lv.width, CV_32FC4);
+  }
+  // (intensity, gx, gy, 0) per pixel of rows [y0, y1) of level l: one
+  // bilinear sample reads all three; gx, gy 0 at the border.
+  auto gradients = [this](int l, int y0, int y1) {
+    Level& lv = levels[static_cast<size_t>(l)];
+    for (int y = y0; y < y1; ++y) {
       const float* row = lv.image.ptr<float>(y);
       float* out = lv.igg.ptr<float>(y);
-      for (int x = 0; x < lv.width; ++x) out[4 * x] = row[x];
-      if (y == 0 || y + 1 == lv.height) continue;
-      const float* up = lv.image.ptr<float>(y - 1);
-      const float* down = lv.image.ptr<float>(y + 1);
-      for (int x = 1; x + 1 < lv.width; ++x) {
-        out[4 * x + 1] = 0.5f * (row[x + 1] - row[x - 1]);
-        out[4 * x + 2] = 0.5f * (down[x] - up[x]);
+      const bool border_row = y == 0 || y + 1 == lv.height;
+      const float* up = lv.image.ptr<float>(border_row ? y : y - 1);
+      const float* down = lv.image.ptr<float>(border_row ? y : y + 1);
+      for (int x = 0; x < lv.width; ++x) {
+        const bool border = border_row || x == 0 || x + 1 == lv.width;
+        out[4 * x] = row[x];
+        out[4 * x + 1] = border ? 0.0f : 0.5f * (row[x + 1] - row[x - 1]);
+        out[4 * x + 2] = border ? 0.0f : 0.5f * (down[x] - up[x]);
+        out[4 * x + 3] = 0.0f;
       }
     }
+  };
+  // One Run per level: its image rows (from the finer level, complete) and
+  // the finer level's gradients (its image complete); the last level's
+  // gradients in a Run of their own.
+  for (int l = 0; l <= num_levels; ++l) {
+    const int g = l - 1;  // the level whose gradients this Run computes
+    const int image_rows = l < num_levels ? levels[static_cast<size_t>(l)].height : 0;
+    const int gradient_rows =
+        g >= 0 && g >= first_gradient_level ? levels[static_cast<size_t>(g)].height : 0;
+    ForRowBands2(
+        pool, image_rows,
+        [&](int y0, int y1) {
+          if (l == 0) {
+            ConvertRows(image, &levels[0].image, y0, y1);
+          } else {
+            DownsampleRows(levels[static_cast<size_t>(l - 1)].image,
+                           &levels[static_cast<size_t>(l)].image, y0, y1);
+          }
+        },
+        gradient_rows, [&](int y0, int y1) { gradients(g, y0, y1); });
   }
 }
 
 namespace {
-
-// fn(y0, y1) for bands of `rows` rows, on the pool's threads if there is one.
-// Each band writes its own rows only, so the result does not depend on the
-// threads.
-void ForRowBands(ThreadPool* pool, int rows, const std::function<void(int, int)>& fn) {
-  constexpr int kBand = 8;
-  const int bands = (rows + kBand - 1) / kBand;
-  ForBlocks(pool, static_cast<size_t>(bands), [&](size_t b) {
-    const int y0 = static_cast<int>(b) * kBand;
-    fn(y0, std::min(rows, y0 + kBand));
-  });
-}
 
 // buildIDepthAndIDepthVar's 2x2 merge into rows [y0, y1) of the next level
 // (width nw): the inverse-variance weighted mean, variance = count / sum of
@@ -429,6 +543,9 @@ void MergeRows(const At& at, int lw, int nw, int y0, int y1, float* nd, float* n
   }
 }
 
+// A reference point: inverse depth and variance usable.
+inline bool IsReferencePoint(float d, float v) { return v > 0 && d > 0 && std::isfinite(d); }
+
 }  // namespace
 
 TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCamera& camera,
@@ -444,14 +561,9 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
   if (first_level < 0 || first_level >= num_levels) {
     throw std::invalid_argument("TrackingReference: first_level must be in [0, levels)");
   }
-  std::vector<cv::Mat> images(static_cast<size_t>(num_levels));
-  keyframe.image.convertTo(images[0], CV_32FC1);
-  for (int l = 1; l < num_levels; ++l) {
-    images[static_cast<size_t>(l)] = Downsample(images[static_cast<size_t>(l - 1)]);
-  }
   // Level 0's inverse depth and variance are the published points of the
   // map (variance > 0 exactly there), read in place; the coarser levels'
-  // are merged per 2x2 block (-1 = none), in row bands on the pool.
+  // are merged per 2x2 block (-1 = none).
   const MapPoint* map = keyframe.map.data();
   auto at_map = [map](size_t s, float* d, float* v) {
     const MapPoint& p = map[s];
@@ -459,60 +571,112 @@ TrackingReference::TrackingReference(const Keyframe& keyframe, const PinholeCame
     *d = published ? p.idepth_smoothed : -1.0f;
     *v = published ? p.idepth_var_smoothed : -1.0f;
   };
-  std::vector<float> idepth, var, nd, nv;
-  int lw = w, lh = h;
+  std::vector<cv::Mat> images(static_cast<size_t>(num_levels));
+  std::vector<std::vector<float>> idepth(static_cast<size_t>(num_levels)),
+      var(static_cast<size_t>(num_levels));
+  std::vector<std::vector<size_t>> band_points(static_cast<size_t>(num_levels));
   levels_.resize(static_cast<size_t>(num_levels));
   for (int l = 0; l < num_levels; ++l) {
-    if (l > 0) {
-      const int nw = lw / 2, nh = lh / 2;
-      nd.resize(static_cast<size_t>(nw) * nh);
-      nv.resize(nd.size());
-      float* pd = nd.data();
-      float* pv = nv.data();
-      if (l == 1) {
-        ForRowBands(pool, nh, [&](int y0, int y1) { MergeRows(at_map, lw, nw, y0, y1, pd, pv); });
-      } else {
-        const float* sd = idepth.data();
-        const float* sv = var.data();
-        auto at_level = [sd, sv](size_t s, float* d, float* v) {
-          *d = sd[s];
-          *v = sv[s];
-        };
-        ForRowBands(pool, nh, [&](int y0, int y1) { MergeRows(at_level, lw, nw, y0, y1, pd, pv); });
-      }
-      idepth.swap(nd);
-      var.swap(nv);
-      lw = nw;
-      lh = nh;
-    }
     Level& lv = levels_[static_cast<size_t>(l)];
-    lv.width = lw;
-    lv.height = lh;
+    lv.width = l == 0 ? w : levels_[static_cast<size_t>(l - 1)].width / 2;
+    lv.height = l == 0 ? h : levels_[static_cast<size_t>(l - 1)].height / 2;
     LevelIntrinsics(camera, l, &lv.fx, &lv.fy, &lv.cx, &lv.cy);
-    if (l < first_level) continue;  // no points below the finest level tracked
-    const cv::Mat& img = images[static_cast<size_t>(l)];
-    lv.points.reserve(static_cast<size_t>(lw) * lh / 2);
-    lv.intensity.reserve(lv.points.capacity());
-    lv.idepth_var.reserve(lv.points.capacity());
-    for (int y = 0; y < lh; ++y) {
-      const float* row = img.ptr<float>(y);
+    images[static_cast<size_t>(l)].create(lv.height, lv.width, CV_32FC1);
+    if (l > 0) {
+      idepth[static_cast<size_t>(l)].resize(static_cast<size_t>(lv.width) * lv.height);
+      var[static_cast<size_t>(l)].resize(idepth[static_cast<size_t>(l)].size());
+    }
+    band_points[static_cast<size_t>(l)].assign(static_cast<size_t>(RowBands(lv.height)), 0);
+  }
+  // fn(x, y, d, v) for every reference point of rows [y0, y1) of level l,
+  // in raster order.
+  auto for_points = [&](int l, int y0, int y1, auto&& fn) {
+    const int lw = levels_[static_cast<size_t>(l)].width;
+    const float* ld = l > 0 ? idepth[static_cast<size_t>(l)].data() : nullptr;
+    const float* lv = l > 0 ? var[static_cast<size_t>(l)].data() : nullptr;
+    for (int y = y0; y < y1; ++y) {
       for (int x = 0; x < lw; ++x) {
         const size_t i = static_cast<size_t>(y) * lw + x;
         float d, v;
         if (l == 0) {
           at_map(i, &d, &v);
         } else {
-          d = idepth[i];
-          v = var[i];
+          d = ld[i];
+          v = lv[i];
         }
-        if (!(v > 0 && d > 0 && std::isfinite(d))) continue;
-        const float z = 1.0f / d;
-        lv.points.emplace_back(static_cast<float>((x - lv.cx) / lv.fx) * z,
-                               static_cast<float>((y - lv.cy) / lv.fy) * z, z);
-        lv.intensity.push_back(row[x]);
-        lv.idepth_var.push_back(v);
+        if (IsReferencePoint(d, v)) fn(x, y, d, v);
       }
     }
+  };
+  // Stage A of level l (rows [y0, y1)): its image and merged depth from the
+  // finer level (complete), and its points counted per band.
+  auto stage_a = [&](int l, int y0, int y1) {
+    Level& lv = levels_[static_cast<size_t>(l)];
+    if (l == 0) {
+      ConvertRows(keyframe.image, &images[0], y0, y1);
+    } else {
+      DownsampleRows(images[static_cast<size_t>(l - 1)], &images[static_cast<size_t>(l)], y0, y1);
+      float* nd = idepth[static_cast<size_t>(l)].data();
+      float* nv = var[static_cast<size_t>(l)].data();
+      const int fw = levels_[static_cast<size_t>(l - 1)].width;
+      if (l == 1) {
+        MergeRows(at_map, fw, lv.width, y0, y1, nd, nv);
+      } else {
+        const float* sd = idepth[static_cast<size_t>(l - 1)].data();
+        const float* sv = var[static_cast<size_t>(l - 1)].data();
+        auto at_level = [sd, sv](size_t s, float* d, float* v) {
+          *d = sd[s];
+          *v = sv[s];
+        };
+        MergeRows(at_level, fw, lv.width, y0, y1, nd, nv);
+      }
+    }
+    if (l < first_level) return;  // no points below the finest level tracked
+    size_t count = 0;
+    for_points(l, y0, y1, [&](int, int, float, float) { ++count; });
+    band_points[static_cast<size_t>(l)][static_cast<size_t>(y0 / kBandRows)] = count;
+  };
+  // Stage B of level l: its points written at their band's offset (raster
+  // order, as a serial scan).
+  std::vector<std::vector<size_t>> band_offset(static_cast<size_t>(num_levels));
+  auto stage_b = [&](int l, int y0, int y1) {
+    Level& lv = levels_[static_cast<size_t>(l)];
+    const cv::Mat& img = images[static_cast<size_t>(l)];
+    size_t k = band_offset[static_cast<size_t>(l)][static_cast<size_t>(y0 / kBandRows)];
+    for_points(l, y0, y1, [&](int x, int y, float d, float v) {
+      const float z = 1.0f / d;
+      lv.points[k] = Eigen::Vector3f(static_cast<float>((x - lv.cx) / lv.fx) * z,
+                                     static_cast<float>((y - lv.cy) / lv.fy) * z, z);
+      lv.idepth[k] = 1.0f / z;
+      lv.intensity[k] = img.ptr<float>(y)[x];
+      lv.idepth_var[k] = v;
+      ++k;
+    });
+  };
+  // Run l: stage B of level l - 1 and stage A of level l (both read level
+  // l - 1's complete arrays only); between the Runs, the bands' offsets.
+  for (int l = 0; l <= num_levels; ++l) {
+    const int b = l - 1;
+    const bool b_points = b >= first_level;
+    if (b_points) {
+      Level& lv = levels_[static_cast<size_t>(b)];
+      std::vector<size_t>& offset = band_offset[static_cast<size_t>(b)];
+      offset.resize(band_points[static_cast<size_t>(b)].size());
+      size_t total = 0;
+      for (size_t i = 0; i < offset.size(); ++i) {
+        offset[i] = total;
+        total += band_points[static_cast<size_t>(b)][i];
+      }
+      lv.points.resize(total);
+      lv.idepth.resize(total);
+      lv.intensity.resize(total);
+      lv.idepth_var.resize(total);
+    }
+    ForRowBands2(
+        pool, l < num_levels ? levels_[static_cast<size_t>(l)].height : 0,
+        [&](int y0, int y1) { stage_a(l, y0, y1); },
+        b_points ? levels_[static_cast<size_t>(b)].height : 0,
+        [&](int y0, int y1) { stage_b(b, y0, y1); });
   }
 }
 
@@ -521,11 +685,13 @@ struct SE3Tracker::Scratch {
   WarpBuffer buf, next;
 };
 
-SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options)
-    : camera_(camera), options_(options), scratch_(std::make_shared<Scratch>()) {
+SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& options,
+                       std::shared_ptr<ThreadPool> pool)
+    : camera_(camera), options_(options), pool_(std::move(pool)),
+      scratch_(std::make_shared<Scratch>()) {
   camera.Validate();
   options.Validate();
-  if (options.threads > 1) pool_ = std::make_shared<ThreadPool>(options.threads);
+  if (!pool_ && options.threads > 1) pool_ = std::make_shared<ThreadPool>(options.threads);
 }
 
 TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::Mat& frame_image,
@@ -536,7 +702,8 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::M
                                 std::to_string(camera_.width) + "x" +
                                 std::to_string(camera_.height));
   }
-  return Track(reference, FramePyramid(frame_image, options_.max_level, options_.min_level),
+  return Track(reference,
+               FramePyramid(frame_image, options_.max_level, options_.min_level, pool_.get()),
                initial);
 }
 
@@ -585,7 +752,8 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     const double min_in_view = o.min_good_per_all_absmin * img.width * img.height;
     result.stop[lvl] = StopReason::kFailed;
     result.final_stop = StopReason::kFailed;
-    last_error = WarpResiduals(ref, img, pose, o, pool_.get(), &buf);
+    const bool quality = lvl == o.min_level;
+    last_error = WarpResiduals(ref, img, pose, o, quality, pool_.get(), &buf);
     result.point_passes += static_cast<int64_t>(ref.points.size());
     if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
       return finish(TrackingStatus::kDiverged);
@@ -612,7 +780,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
           return finish(TrackingStatus::kDegenerate);
         }
         const Pose candidate = Orthonormalized(Se3Exp(inc) * pose);
-        const double error = WarpResiduals(ref, img, candidate, o, pool_.get(), &next);
+        const double error = WarpResiduals(ref, img, candidate, o, quality, pool_.get(), &next);
         result.point_passes += static_cast<int64_t>(ref.points.size());
         if (static_cast<double>(next.size()) < min_in_view || next.size() == 0) {
           result.iterations[lvl] = iteration;
@@ -646,9 +814,11 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     result.final_stop = stop;
     result.frame_from_keyframe = pose;
     result.residual = last_error;
-    result.good_points = buf.good;
-    result.bad_points = buf.bad;
-    result.point_usage = buf.usage / static_cast<double>(ref.points.size());
+    if (quality) {
+      result.good_points = buf.good;
+      result.bad_points = buf.bad;
+      result.point_usage = buf.usage / static_cast<double>(ref.points.size());
+    }
   }
   const FramePyramid::Level& finest = frame.levels[static_cast<size_t>(o.min_level)];
   const double good = result.good_points, bad = result.bad_points;
