@@ -119,7 +119,12 @@ void TwoViewOptions::Validate() const {
   if (min_tracked < 8) bad("min_tracked", min_tracked, ">= 8");
   if (min_frames < 1) bad("min_frames", min_frames, ">= 1");
   if (max_frames < min_frames) bad("max_frames", max_frames, ">= min_frames");
-  nonneg("min_median_flow", min_median_flow);
+  if (!(std::isfinite(min_median_flow) && min_median_flow >= 0 && min_median_flow <= 0.5)) {
+    // In focal lengths since the gate stopped being in pixels: a value in
+    // pixels (15, 25) would wait for a flow of many image widths, forever.
+    bad("min_median_flow", min_median_flow,
+        "in [0, 0.5] focal lengths (median corner flow / fx; 0.048 = 25 px at fx 525), not pixels");
+  }
   pos("ransac_threshold_px", ransac_threshold_px);
   if (!(ransac_confidence > 0 && ransac_confidence < 1)) {
     bad("ransac_confidence", ransac_confidence, "in (0, 1)");

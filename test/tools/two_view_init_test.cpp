@@ -148,6 +148,18 @@ TEST(TwoViewInit, BlankImagesAndBadInput) {
   bad = TwoViewOptions();
   bad.max_frames = 0;
   EXPECT_THROW(TwoViewInitializer(camera, bad), std::invalid_argument);
+  // The flow gate is in focal lengths: a gate in pixels (the old unit) is
+  // refused with the unit named, rather than never starting.
+  bad = TwoViewOptions();
+  bad.min_median_flow = 15;
+  try {
+    bad.Validate();
+    ADD_FAILURE() << "min_median_flow = 15 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("focal lengths"), std::string::npos) << e.what();
+  }
+  bad.min_median_flow = 0.5;
+  EXPECT_NO_THROW(bad.Validate());
 }
 
 TEST(TwoViewInit, Deterministic) {
