@@ -2,8 +2,10 @@
 #include "mapping.h"
 
 #include <malloc.h>
+#include <pthread.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -30,6 +32,16 @@ constexpr uint32_t kInputQueue = 5;  // subscriber queues (the mapping queue: ~q
 // Images waiting for their camera_info, and camera_infos kept for pairing
 // (StampPairing; the wait is also bounded by ~camera_info_timeout).
 constexpr size_t kPairingImages = 32, kPairingInfos = 64;
+
+// Names the calling thread (top -H, perf, /proc/<pid>/task/*/comm; at most
+// 15 characters). Cosmetic: a failure is ignored.
+void NameThisThread(const char* name) { pthread_setname_np(pthread_self(), name); }
+
+// Seconds on a monotonic clock (the frame queue's ages).
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 
 }  // namespace
 
@@ -159,8 +171,14 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   if (options_.backend.model_hardware) {
     hardware_model_ = std::make_unique<HardwareModelWorker>();
   }
-  publisher_ = std::thread([this] { PublishLoop(); });
-  worker_ = std::thread([this] { WorkerLoop(); });
+  publisher_ = std::thread([this] {
+    NameThisThread("fdm_publish");
+    PublishLoop();
+  });
+  worker_ = std::thread([this] {
+    NameThisThread("fdm_mapping");
+    WorkerLoop();
+  });
 
   // Image + camera_info, paired by stamp (StampPairing: the camera_info of
   // the image's stamp, else the latest one stamped before it).
@@ -335,15 +353,11 @@ void Mapping::Enqueue(std::unique_ptr<Input> input) {
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
       // Full: the oldest waiting frame goes (with ~queue_size 1 the newest
-      // frame wins).
-      // The two-view start and the frames right after it: in order.
+      // frame wins). The two-view start and the frames right after it: in
+      // order (up to kMaxQueueSize, no age bound).
       const size_t capacity = in_order_left_ > 0 ? static_cast<size_t>(kMaxQueueSize)
                                                  : static_cast<size_t>(options_.queue_size);
-      while (pending_.size() >= capacity) {
-        pending_.pop_front();
-        ++dropped_;
-      }
-      pending_.push_back(std::move(input));
+      dropped_ += pending_.Push(std::move(input), SteadySeconds(), capacity);
       if (pending_.size() > queue_peak_) queue_peak_ = pending_.size();
     }
     queue_cv_.notify_one();
@@ -410,8 +424,13 @@ void Mapping::WorkerLoop() {
       std::unique_lock<std::mutex> lock(queue_mutex_);
       queue_cv_.wait(lock, [this] { return stop_ || !pending_.empty(); });
       if (stop_) return;
-      input = std::move(pending_.front());
-      pending_.pop_front();
+      // Frames that waited longer than ~queue_max_age go when a newer one
+      // waits (not while the start's frames are kept in order).
+      const double max_age = in_order_left_ > 0 ? 0.0 : options_.queue_max_age;
+      size_t too_old = 0;
+      pending_.Pop(SteadySeconds(), max_age, &input, &too_old);
+      dropped_ += too_old;
+      dropped_too_old_ += too_old;
     }
     try {
       ProcessInput(*input);
@@ -1193,7 +1212,9 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("frames received", received_.load());
   status.add("frames mapped", mapped_.load());
   status.add("frames dropped (mapper busy)", dropped_.load());
+  status.add("frames dropped after waiting longer than ~queue_max_age", dropped_too_old_.load());
   status.add("queue size (~queue_size)", options_.queue_size);
+  status.add("queue age bound (~queue_max_age, s)", options_.queue_max_age);
   status.add("queue peak (frames waiting)", queue_peak_.load());
   status.add("frames rejected (bad input)", rejected_.load());
   status.add("pose mode", ToString(options_.mapping.pose_mode));

@@ -4,8 +4,9 @@
 // mapping_node): subscribes to image (raw, or JPEG / PNG CompressedImage) +
 // camera_info, takes poses from tf2, a PoseStamped topic or an Odometry
 // topic with the camera extrinsic from tf2 (or none: ~pose_mode track), runs the DepthMapper on its own worker thread with a
-// queue of ~queue_size frames (default one: the newest frame wins; when
-// full the oldest waiting frame is dropped, counted) and publishes
+// queue of ~queue_size frames (when full the oldest waiting frame is
+// dropped, counted; a frame that waited longer than ~queue_max_age is dropped
+// when a newer one waits: FrameQueue) and publishes
 // depth, variance, colour preview, points, keyframes, stats and diagnostics.
 // Every callback catches: a bad frame is dropped with a throttled warning.
 #ifndef FPGA_DEPTH_MAPPER_SRC_ROS_MAPPING_H_
@@ -45,6 +46,7 @@
 #include "fpga_depth_mapper/hardware_model_worker.h"
 #include "fpga_depth_mapper/keyframe_archive.h"
 #include "fpga_depth_mapper/map_update_backend.h"
+#include "frame_queue.h"
 #include "msg_conversion.h"
 #include "node_options.h"
 #include "pose_buffer.h"
@@ -199,7 +201,7 @@ class Mapping {
   // Queue of ~queue_size frames, filled by Enqueue, emptied by the worker.
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
-  std::deque<std::unique_ptr<Input>> pending_;
+  ros_node::FrameQueue<std::unique_ptr<Input>> pending_;
   bool stop_ = false;
 
   // Poses of the `pose` topic (camera) or the `odom` topic (~body_frame).
@@ -236,7 +238,8 @@ class Mapping {
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
       resets_{0}, tf_clears_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
-      rejected_poses_{0}, initializing_{0}, queue_peak_{0};
+      rejected_poses_{0}, initializing_{0}, queue_peak_{0},
+      dropped_too_old_{0};  // of dropped_: waited longer than ~queue_max_age
   // ~init_mode two-view: frames still to be tracked in order after the
   // start (~start_frames_in_order); while > 0, Enqueue drops nothing.
   std::atomic<int> in_order_left_{0};

@@ -202,6 +202,8 @@ void NodeOptions::Validate() const {
   const std::string queue_range = "must be in [1, " + std::to_string(kMaxQueueSize) + "] frames";
   Require(queue_size >= 1 && queue_size <= kMaxQueueSize, "queue_size", queue_size,
           queue_range.c_str());
+  Require(std::isfinite(queue_max_age) && queue_max_age >= 0 && queue_max_age <= kMaxQueueAge,
+          "queue_max_age", queue_max_age, "must be in [0, 10] s (0: no bound)");
   Require(start_frames_in_order >= 0 && start_frames_in_order <= 1000, "start_frames_in_order",
           start_frames_in_order, "must be in [0, 1000] frames");
   Require(downscale >= 1 && downscale <= 64, "downscale", downscale, "must be in [1, 64]");
@@ -403,6 +405,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "pose_tolerance", &o.pose_tolerance);
   ReadInt(pnh, "pose_buffer_size", &o.pose_buffer_size);
   ReadInt(pnh, "queue_size", &o.queue_size);
+  ReadDouble(pnh, "queue_max_age", &o.queue_max_age);
   ReadInt(pnh, "start_frames_in_order", &o.start_frames_in_order);
   ReadDouble(pnh, "depth_color_min", &o.depth_color_min);
   ReadDouble(pnh, "depth_color_max", &o.depth_color_max);

@@ -58,6 +58,8 @@ constexpr double kMaxCameraInfoTimeout = 3600.0;
 constexpr double kMaxTfTimeout = 60.0;
 /// Frames: bound of ~queue_size (each waiting frame holds its image).
 constexpr int kMaxQueueSize = 64;
+/// s: bound of ~queue_max_age.
+constexpr double kMaxQueueAge = 10.0;
 
 struct NodeOptions {
   /// mapping.max_keyframes is always kMapperKeyframes: the mapper keeps the
@@ -100,10 +102,19 @@ struct NodeOptions {
   int pose_buffer_size = 400;      ///< PoseStamped messages kept
   /// Frames waiting for the mapping thread, in [1, kMaxQueueSize]. When the
   /// queue is full the oldest waiting frame is dropped (counted): 1 is the
-  /// newest frame only (lowest latency); a few more carry short spikes of
-  /// the mapping thread (keyframe creation, a slow update) without drops
-  /// when its mean keeps up, at the latency of the frames waiting.
-  int queue_size = 1;
+  /// newest frame only (lowest latency). The default 8 (267 ms at 30 fps)
+  /// carries a keyframe creation and the new keyframe's first update (about
+  /// 100 ms each at 640x480, back to back: 6-7 frames arrive meanwhile)
+  /// without a drop when the mapping thread's mean keeps up; queue_max_age
+  /// bounds the wait.
+  int queue_size = 8;
+  /// s a frame may wait for the mapping thread: an older one is dropped
+  /// (counted) when a newer one waits, so the latency stays bounded (at most
+  /// this plus one frame's processing) and a machine that cannot keep up
+  /// maps the newest frames, at any frame rate. 0 = no bound (the length
+  /// only); in [0, kMaxQueueAge]. The default 0.25 s lets the 8 frames of a
+  /// 30 fps camera wait and keeps the latency below ~max_latency (0.5 s).
+  double queue_max_age = 0.25;
   /// ~init_mode two-view: from the start until this many frames are tracked
   /// after it, no frame is dropped (the queue holds up to kMaxQueueSize):
   /// the young first keyframe needs small steps (measured on a rendered desk

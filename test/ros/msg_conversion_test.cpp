@@ -539,6 +539,17 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
     b.tf_timeout = t;
     expect_named(b, "tf_timeout");
   }
+  for (double t : {-0.1, kMaxQueueAge + 0.1, std::numeric_limits<double>::quiet_NaN(),
+                   std::numeric_limits<double>::infinity()}) {
+    b = o;
+    b.queue_max_age = t;
+    expect_named(b, "queue_max_age");
+  }
+  for (double t : {0.0, kMaxQueueAge}) {
+    b = o;
+    b.queue_max_age = t;
+    EXPECT_NO_THROW(b.Validate());
+  }
   // The device model's build: only for the device model, sizes in range.
   b = o;
   b.backend.model_datapath = Datapath::kFloat;

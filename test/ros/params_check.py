@@ -100,6 +100,13 @@ class ParamsTest(unittest.TestCase):
         self.expect_rejected("_queue_size:=many", "queue_size", "an integer")
 
     # (one run per test: a node's "_param:=" values stay on the server)
+    def test_negative_queue_max_age(self):
+        self.expect_rejected("_queue_max_age:=-0.1", "queue_max_age", "-0.1",
+                             "must be in [0, 10] s (0: no bound)")
+
+    def test_huge_queue_max_age(self):
+        self.expect_rejected("_queue_max_age:=11", "queue_max_age", "11")
+
     def test_bad_two_view_min_flow(self):
         self.expect_rejected(["_pose_mode:=track", "_two_view_min_flow:=-1"], "min_median_flow")
 
