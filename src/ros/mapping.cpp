@@ -599,6 +599,7 @@ void Mapping::ProcessInput(const Input& input) {
 
   if (!mapper_) {
     mapper_ = std::make_unique<DepthMapper>(mapping_camera_, mapping_options_, backend_);
+    ++map_generation_;
     if (mapping_options_.init_mode == InitMode::kTwoView) {
       in_order_left_ = options_.start_frames_in_order;
     }
@@ -925,8 +926,17 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
       meta.num_mapped = keyframe->num_mapped;
       meta.mean_idepth = keyframe->mean_idepth;
       meta.finalized = keyframe->finalized;
+      KeyframeSignature& sig = out->signature;
+      sig.generation = map_generation_;
+      sig.id = keyframe->id;
+      sig.num_mapped = keyframe->num_mapped;
+      sig.finalized = keyframe->finalized;
+      sig.mean_idepth = keyframe->mean_idepth;
+      sig.camera_to_world = keyframe->camera_to_world.matrix();
       out->kf_header = KeyframeHeader(*keyframe);
       if (out->kf_header.frame_id.empty()) out->kf_header.frame_id = input.header.frame_id;
+      sig.stamp = out->kf_header.stamp;
+      sig.frame_id = out->kf_header.frame_id;
       out->points_header = out->kf_header;
       if (options_.points_in_world) out->points_header.frame_id = options_.world_frame;
       if (out->keyframe && result.new_keyframe) {
@@ -1014,24 +1024,39 @@ void Mapping::PublishFrame(Outputs& out) {
   const ros::WallTime publish_start = ros::WallTime::now();
   const PinholeCamera& camera = out.camera;
   const std_msgs::Header& kf_header = out.kf_header;
+  // A message built from the same keyframe state is published again as it
+  // is (a frame that did not change the keyframe: not mapped, lost).
+  const KeyframeSignature& sig = out.signature;
   if (out.depth || out.color || out.depth_info) {
     // camera_info first: a synchronizing consumer then has it when the depth arrives.
     depth_info_pub_.publish(ToCameraInfoMsg(camera, kf_header));
-    FillFloatImageMsg(out.images.depth, kf_header, &Refillable(&depth_msg_));
+    if (!(depth_msg_ && depth_built_ == sig)) {
+      FillFloatImageMsg(out.images.depth, kf_header, &Refillable(&depth_msg_));
+      depth_built_ = sig;
+    }
     depth_pub_.publish(depth_msg_);
     if (out.color) {
-      FillDepthColorMsg(out.images.depth, options_.depth_color_min, options_.depth_color_max,
-                        kf_header, &Refillable(&color_msg_));
+      if (!(color_msg_ && color_built_ == sig)) {
+        FillDepthColorMsg(out.images.depth, options_.depth_color_min, options_.depth_color_max,
+                          kf_header, &Refillable(&color_msg_));
+        color_built_ = sig;
+      }
       depth_color_pub_.publish(color_msg_);
     }
   }
   if (out.variance) {
-    FillFloatImageMsg(out.images.variance, kf_header, &Refillable(&variance_msg_));
+    if (!(variance_msg_ && variance_built_ == sig)) {
+      FillFloatImageMsg(out.images.variance, kf_header, &Refillable(&variance_msg_));
+      variance_built_ = sig;
+    }
     variance_pub_.publish(variance_msg_);
   }
   if (out.points) {
-    FillPointCloudMsg(out.current, out.images, camera, options_.points, out.points_header,
-                      options_.points_in_world, &Refillable(&points_msg_), &kept_points_);
+    if (!(points_msg_ && points_built_ == sig)) {
+      FillPointCloudMsg(out.current, out.images, camera, options_.points, out.points_header,
+                        options_.points_in_world, &Refillable(&points_msg_));
+      points_built_ = sig;
+    }
     points_pub_.publish(points_msg_);
   }
   if (out.keyframe) {
@@ -1041,8 +1066,11 @@ void Mapping::PublishFrame(Outputs& out) {
                       out.previous_header, &Refillable(&previous_msg_));
       keyframe_pub_.publish(previous_msg_);
     }
-    FillKeyframeMsg(out.current, out.images, camera, options_.world_frame, kf_header,
-                    &Refillable(&keyframe_msg_));
+    if (!(keyframe_msg_ && keyframe_built_ == sig)) {
+      FillKeyframeMsg(out.current, out.images, camera, options_.world_frame, kf_header,
+                      &Refillable(&keyframe_msg_));
+      keyframe_built_ = sig;
+    }
     keyframe_pub_.publish(keyframe_msg_);
   }
 

@@ -144,12 +144,31 @@ class Mapping {
   // (PrepareOutputs, one pass over the map), built into messages and
   // published in order by the publishing thread (PublishLoop), the stats
   // last. Recycled with their buffers.
+  // What a keyframe's published messages are made of: equal signatures,
+  // equal messages (the publishing thread then publishes the message it
+  // built before again instead of building it anew).
+  struct KeyframeSignature {
+    uint64_t generation = 0;  ///< map_generation_: ids restart after a reset
+    int id = -1, num_mapped = 0;
+    bool finalized = false;
+    double mean_idepth = 0;
+    Eigen::Matrix4d camera_to_world = Eigen::Matrix4d::Zero();
+    ros::Time stamp;       ///< of the messages' header (KeyframeHeader)
+    std::string frame_id;  ///< of the same
+    bool operator==(const KeyframeSignature& o) const {
+      return generation == o.generation && id == o.id && num_mapped == o.num_mapped &&
+             stamp == o.stamp && frame_id == o.frame_id &&
+             finalized == o.finalized && mean_idepth == o.mean_idepth &&
+             camera_to_world == o.camera_to_world;
+    }
+  };
   struct Outputs {
     bool depth = false, depth_info = false, color = false, variance = false, points = false,
          keyframe = false;  // wanted (subscribed) when the frame was processed
     std_msgs::Header kf_header, points_header;
     PinholeCamera camera;
     Keyframe current;  ///< the current keyframe without its map (id, pose, image, ...)
+    KeyframeSignature signature;  ///< of `current` with its map
     KeyframeImages images;
     std::shared_ptr<const Keyframe> previous;  ///< new keyframe: the replaced one, final
     std_msgs::Header previous_header;
@@ -215,6 +234,7 @@ class Mapping {
   PinholeCamera mapping_camera_;  ///< rectifier_'s camera downscaled by ~downscale
   std::string size_problem_;      ///< non-empty: the backend cannot map this camera
   std::unique_ptr<DepthMapper> mapper_;
+  uint64_t map_generation_ = 0;  // mappers made so far (KeyframeSignature)
   KeyframeArchive archive_;  // the finalized keyframes, compact and bounded
   MappingOptions mapping_options_;
   bool tf_suspect_ = false;  // cleared tf after a future stamp: clear again on the next failure
@@ -279,7 +299,8 @@ class Mapping {
   sensor_msgs::ImagePtr depth_msg_, variance_msg_, color_msg_;
   sensor_msgs::PointCloud2Ptr points_msg_;
   fpga_depth_mapper::KeyframePtr keyframe_msg_, previous_msg_;
-  std::vector<int> kept_points_;
+  // The keyframe state each message was last built from.
+  KeyframeSignature depth_built_, color_built_, variance_built_, points_built_, keyframe_built_;
   KeyframeImages previous_images_;
 
   std::thread publisher_;  // before the worker, which hands it the outputs

@@ -506,15 +506,14 @@ sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const Keyf
                                             const PointFilterOptions& filter,
                                             const std_msgs::Header& header, bool in_world) {
   auto cloud = boost::make_shared<sensor_msgs::PointCloud2>();
-  std::vector<int> kept;
-  FillPointCloudMsg(keyframe, images, camera, filter, header, in_world, cloud.get(), &kept);
+  FillPointCloudMsg(keyframe, images, camera, filter, header, in_world, cloud.get());
   return cloud;
 }
 
 void FillPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
                        const PinholeCamera& camera, const PointFilterOptions& filter,
                        const std_msgs::Header& header, bool in_world,
-                       sensor_msgs::PointCloud2* cloud, std::vector<int>* kept) {
+                       sensor_msgs::PointCloud2* cloud) {
   const cv::Mat& idepth = images.idepth;
   const cv::Mat& variance = images.variance;
   CheckFilterImages(idepth, variance, ("ToPointCloudMsg: keyframe " + std::to_string(keyframe.id)).c_str());
@@ -524,25 +523,16 @@ void FillPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
       << ", camera " << camera.width << "x" << camera.height;
     throw std::invalid_argument(s.str());
   }
-  if (keyframe.image.type() != CV_8UC1 || keyframe.image.size() != idepth.size()) {
+  if (keyframe.image.type() != CV_8UC1 || keyframe.image.size() != idepth.size() ||
+      !keyframe.image.isContinuous()) {
     throw std::invalid_argument("ToPointCloudMsg: keyframe " + std::to_string(keyframe.id) +
                                 " image not CV_8UC1 of the map's size");
   }
   const int cols = idepth.cols, rows = idepth.rows;
   const float* id = idepth.ptr<float>();
   const float* var = variance.ptr<float>();
+  const uint8_t* intensity = keyframe.image.ptr<uint8_t>();
   const double mean_depth = keyframe.mean_idepth > 0 ? 1.0 / keyframe.mean_idepth : 0.0;
-  kept->clear();
-  kept->reserve(static_cast<size_t>(cols) * rows / 4);
-  for (int y = 0; y < rows; ++y) {
-    const float* row = id + static_cast<size_t>(y) * cols;
-    for (int x = 0; x < cols; ++x) {
-      if (!(row[x] > 0)) continue;  // PointPasses' first test, without the call
-      if (PointPasses(id, var, cols, rows, x, y, mean_depth, filter)) {
-        kept->push_back(y * cols + x);
-      }
-    }
-  }
 
   // x y z intensity variance, float32 each (the layout PointCloud2Modifier
   // gives these five fields).
@@ -559,28 +549,43 @@ void FillPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
     field.count = 1;
   }
   cloud->height = 1;
-  cloud->width = static_cast<uint32_t>(kept->size());
   cloud->is_bigendian = false;
   cloud->point_step = kPointStep;
-  cloud->row_step = cloud->width * kPointStep;
   cloud->is_dense = true;
-  cloud->data.resize(static_cast<size_t>(cloud->row_step));
 
+  // One pass: each kept point is written straight into the message's
+  // (reused) buffer, sized for the map's valid points (every point kept has
+  // one; grown should a caller's count be short), then cut to the kept ones.
+  size_t capacity = static_cast<size_t>(std::max(images.valid, 0));
+  if (cloud->data.size() < capacity * kPointStep) cloud->data.resize(capacity * kPointStep);
+  capacity = cloud->data.size() / kPointStep;
+  size_t kept = 0;
   const Eigen::Isometry3d T_out_cam =
       in_world ? keyframe.camera_to_world : Eigen::Isometry3d::Identity();
-  uint8_t* out = cloud->data.data();
-  for (int idx : *kept) {
-    const int x = idx % cols, y = idx / cols;
-    const double depth = 1.0 / id[idx];
-    const Eigen::Vector3d p_cam((x - camera.cx) / camera.fx * depth,
-                                (y - camera.cy) / camera.fy * depth, depth);
-    const Eigen::Vector3d p_out = T_out_cam * p_cam;
-    const float point[kFields] = {static_cast<float>(p_out.x()), static_cast<float>(p_out.y()),
-                                  static_cast<float>(p_out.z()),
-                                  static_cast<float>(keyframe.image.at<uint8_t>(y, x)), var[idx]};
-    std::memcpy(out, point, sizeof(point));
-    out += kPointStep;
+  for (int y = 0; y < rows; ++y) {
+    const float* row = id + static_cast<size_t>(y) * cols;
+    for (int x = 0; x < cols; ++x) {
+      if (!(row[x] > 0)) continue;  // PointPasses' first test, without the call
+      if (!PointPasses(id, var, cols, rows, x, y, mean_depth, filter)) continue;
+      if (kept == capacity) {
+        capacity = std::max<size_t>(2 * capacity, 1024);
+        cloud->data.resize(capacity * kPointStep);
+      }
+      const size_t idx = static_cast<size_t>(y) * cols + x;
+      const double depth = 1.0 / id[idx];
+      const Eigen::Vector3d p_cam((x - camera.cx) / camera.fx * depth,
+                                  (y - camera.cy) / camera.fy * depth, depth);
+      const Eigen::Vector3d p_out = T_out_cam * p_cam;
+      const float point[kFields] = {static_cast<float>(p_out.x()), static_cast<float>(p_out.y()),
+                                    static_cast<float>(p_out.z()),
+                                    static_cast<float>(intensity[idx]), var[idx]};
+      std::memcpy(cloud->data.data() + kept * kPointStep, point, sizeof(point));
+      ++kept;
+    }
   }
+  cloud->width = static_cast<uint32_t>(kept);
+  cloud->row_step = cloud->width * kPointStep;
+  cloud->data.resize(static_cast<size_t>(cloud->row_step));
 }
 
 fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,

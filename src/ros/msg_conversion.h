@@ -133,12 +133,12 @@ sensor_msgs::PointCloud2Ptr ToPointCloudMsg(const Keyframe& keyframe, const Keyf
                                             const PointFilterOptions& filter,
                                             const std_msgs::Header& header, bool in_world = true);
 
-/// The same into `cloud`, reusing its data buffer; `kept`: scratch for the
-/// indices of the kept points (reused too).
+/// The same into `cloud` in one pass over the images, each point written
+/// straight into its data buffer (reused: sized for images.valid points).
 void FillPointCloudMsg(const Keyframe& keyframe, const KeyframeImages& images,
                        const PinholeCamera& camera, const PointFilterOptions& filter,
                        const std_msgs::Header& header, bool in_world,
-                       sensor_msgs::PointCloud2* cloud, std::vector<int>* kept);
+                       sensor_msgs::PointCloud2* cloud);
 
 /// header: stamp of the keyframe image, its optical frame.
 fpga_depth_mapper::KeyframePtr ToKeyframeMsg(const Keyframe& keyframe,

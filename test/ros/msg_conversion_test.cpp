@@ -420,7 +420,6 @@ TEST(InPlaceOutputs, EqualTheReferenceConversions) {
   sensor_msgs::Image depth_msg, color_msg;
   sensor_msgs::PointCloud2 cloud;
   fpga_depth_mapper::Keyframe kf_msg;
-  std::vector<int> kept;
   KeyframeImages images;
   int clouds_with_points = 0;
   for (uint32_t seed = 1; seed <= 6; ++seed) {
@@ -448,7 +447,7 @@ TEST(InPlaceOutputs, EqualTheReferenceConversions) {
     if (seed % 3 == 0) filter.min_near_support = 0;
     if (seed % 2 == 0) filter.max_scaled_depth_var = 1e9;
     const bool in_world = seed % 2 == 1;
-    FillPointCloudMsg(kf, images, cam, filter, h, in_world, &cloud, &kept);
+    FillPointCloudMsg(kf, images, cam, filter, h, in_world, &cloud);
     const sensor_msgs::PointCloud2 reference = ReferenceCloud(kf, images, cam, filter, h, in_world);
     EXPECT_EQ(Bytes(cloud), Bytes(reference)) << "seed " << seed;
     EXPECT_EQ(Bytes(*ToPointCloudMsg(kf, images, cam, filter, h, in_world)), Bytes(reference));
