@@ -7,6 +7,7 @@
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_LOOP_PROCESSING_UNIT_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_LOOP_PROCESSING_UNIT_H_
 
+#include <cmath>
 #include <limits>
 
 #include "fdm_stream.h"
@@ -31,8 +32,12 @@ struct ScalarLanes {
   static M Select(M m, M a, M b) { return m ? a : b; }
   static M And(M a, M b) { return a && b; }
   static M Not(M a) { return !a; }
+  static M Or(M a, M b) { return a || b; }
   static F SplatF(float v) { return v; }
   static I SplatI(int32_t v) { return v; }
+  static F ToFloat(I v) { return static_cast<float>(v); }
+  static I Truncate(F v) { return static_cast<int32_t>(v); }
+  static F Sqrt(F v) { return std::sqrt(v); }
 };
 
 /// The scan state of the Loop Processing Unit, over lanes `L` (ScalarLanes:

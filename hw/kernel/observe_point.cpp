@@ -63,53 +63,70 @@ MapPoint ObserveAfterScan(const ObserveInputs& in, int x, int y, const MapPoint&
 }
 
 // ObserveRows on the float datapath without a probe: the points of a chunk
-// of the rows go through the units before the scan, their scans run
-// together in vector lanes (ScanPointsFloat), then each goes through the
-// units after the scan. Per point the same functions as ObservePoint, so
-// the same results; the chunk bounds the scratch (on the stack: no
-// allocation, any image width).
+// of the rows go through Input Unpack and the Keypoint and Gradient Check
+// one by one, then through the Epipolar Line and 5-Point Unit together in
+// vector lanes (EpipolarLinePointsFloat: the keyframe pixels read from the
+// image, no patch copy), their scans run together in vector lanes
+// (ScanPointsFloat), then each goes through the units after the scan. Per
+// point the same operations as ObservePoint, so the same results; the chunk
+// bounds the scratch (on the stack: no allocation, any image width).
 constexpr int kLaneChunk = 256;
 
 void ObserveRowsInLanes(const ObserveInputs& in, const MapPoint* map_in, MapPoint* map_out,
                         int y_begin, int y_end, uint32_t* scan_steps, uint16_t* point_steps) {
+  const ParamBlock& p = *in.params;
   const int width = in.derived.width;
   const int height = in.derived.height;
-  const int begin = y_begin * width;
-  const int end = y_end * width;
   EplPoint epl[kLaneChunk];
-  int index[kLaneChunk];        // map index of each pending point
+  int index[kLaneChunk];  // map index of each pending point
+  int32_t xs[kLaneChunk];
+  int32_t ys[kLaneChunk];
   const ScanSetup* setups[kLaneChunk];
-  int scan_of[kLaneChunk];      // the pending point's scan, -1 if none
+  int scan_of[kLaneChunk];  // the pending point's scan, -1 if none
   LpuResult results[kLaneChunk];
   uint32_t steps = 0;
-  int i = begin;
-  while (i < end) {
+  int y = y_begin;
+  int x = 0;
+  while (y < y_end) {
     int pending = 0;
-    int scans = 0;
-    for (; i < end && pending < kLaneChunk; ++i) {
-      const int y = i / width;
-      const int x = i - y * width;
-      CheckedPoint checked;
-      MapPoint done;
-      if (!ObserveBeforeScan(in, x, y, map_in[i], &checked, &epl[pending], &done)) {
-        map_out[i] = done;
+    for (; y < y_end && pending < kLaneChunk; x = x + 1 < width ? x + 1 : (++y, 0)) {
+      const int i = y * width + x;
+      // Input Unpack, Keypoint and Gradient Check (ObserveBeforeScan's).
+      MapPoint point = UnpackPoint(map_in[i]);
+      const float max_grad = in.max_grad[i];
+      const PointAction action = InObservedRegion(x, y, width, height)
+                                     ? CheckPointFitness(p, max_grad, &point)
+                                     : PointAction::kNone;
+      if (action == PointAction::kNone) {
+        map_out[i] = point;
         if (point_steps != nullptr) point_steps[i] = 0;
         continue;
       }
+      // UnscannedEplPoint's fields (the setup is written where it scans).
+      EplPoint& e = epl[pending];
+      e.point = point;
+      e.max_grad = max_grad;
+      e.action = action;
+      e.scan = false;
+      e.status = StereoStatus::kOk;
       index[pending] = i;
-      if (epl[pending].scan) {
-        scan_of[pending] = scans;
-        setups[scans++] = &epl[pending].setup;
-      } else {
-        scan_of[pending] = -1;
-      }
+      xs[pending] = x;
+      ys[pending] = y;
       ++pending;
+    }
+    EpipolarLinePointsFloat(in.derived, p, in.keyframe_image, xs, ys, epl, pending);
+    int scans = 0;
+    for (int j = 0; j < pending; ++j) {
+      if (epl[j].scan) {
+        scan_of[j] = scans;
+        setups[scans++] = &epl[j].setup;
+      } else {
+        scan_of[j] = -1;
+      }
     }
     ScanPointsFloat(in.frame_image, width, height, setups, scans, results);
     for (int j = 0; j < pending; ++j) {
       const int k = index[j];
-      const int y = k / width;
-      const int x = k - y * width;
       const LpuResult none{};
       const LpuResult& lpu_result = scan_of[j] >= 0 ? results[scan_of[j]] : none;
       const uint32_t point_step_count = static_cast<uint32_t>(lpu_result.steps);
@@ -117,7 +134,7 @@ void ObserveRowsInLanes(const ObserveInputs& in, const MapPoint* map_in, MapPoin
       if (point_steps != nullptr) point_steps[k] = static_cast<uint16_t>(point_step_count);
       // The probe is never set here (ObserveRows takes the per-point path).
       CheckedPoint unused;
-      map_out[k] = ObserveAfterScan(in, x, y, map_in[k], unused, &epl[j], lpu_result);
+      map_out[k] = ObserveAfterScan(in, xs[j], ys[j], map_in[k], unused, &epl[j], lpu_result);
     }
   }
   *scan_steps += steps;

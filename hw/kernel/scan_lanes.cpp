@@ -11,7 +11,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "epipolar_line_unit.h"
 #include "loop_processing_unit.h"
+#include "gradient_check.h"
 #include "subpixel_intensity.h"
 
 namespace fdm {
@@ -62,12 +64,63 @@ struct VectorLanes {
   FDM_LANE_INLINE static I Select(M m, I a, I b) { return (a & m) | (b & ~m); }
   FDM_LANE_INLINE static M And(M a, M b) { return a & b; }
   FDM_LANE_INLINE static M Not(M a) { return ~a; }
+  FDM_LANE_INLINE static M Or(M a, M b) { return a | b; }
   FDM_LANE_INLINE static F SplatF(float v) { return F{} + v; }
   FDM_LANE_INLINE static I SplatI(int32_t v) { return I{} + v; }
+  FDM_LANE_INLINE static F ToFloat(I v) { return __builtin_convertvector(v, F); }
+  // Truncation toward zero per lane (cvttps2dq / fcvtzs, as the scalar
+  // cast); only ever given values inside int32.
+  FDM_LANE_INLINE static I Truncate(F v) { return __builtin_convertvector(v, I); }
+  // IEEE square root per lane (correctly rounded, as std::sqrt).
+  FDM_LANE_INLINE static F Sqrt(F v) {
+    F r;
+    for (int k = 0; k < N; ++k) r[k] = __builtin_sqrtf(v[k]);
+    return r;
+  }
   FDM_LANE_INLINE static bool Any(M m) {
     int32_t any = 0;
     for (int k = 0; k < N; ++k) any |= m[k];
     return any != 0;
+  }
+};
+
+// The keyframe pixels of the Epipolar Line unit's lanes, read from the whole
+// keyframe image: lane k's patch pixel (c, r) is image[base[k] + r*width + c]
+// with base = (y - kPatchRadius)*width + x - kPatchRadius -- the pixel
+// ExtractKeyframePatch copies there for a point of the observed region (its
+// patch lies inside the image). Outside the ISA namespaces, as VectorLanes:
+// the unit's templates (epipolar_line_unit.h, baseline ISA) inline it.
+template <typename V>
+struct ImageLanePixels {
+  typedef typename V::F F;
+  typedef typename V::I I;
+  static constexpr int kN = static_cast<int>(sizeof(I) / sizeof(int32_t));
+  const uint8_t* image;
+  int width;
+  I base;
+  FDM_LANE_INLINE F Centre(int dx, int dy) const {
+    const uint8_t* p = image + (kPatchRadius + dy) * width + kPatchRadius + dx;
+    int32_t v[kN];
+    for (int k = 0; k < kN; ++k) v[k] = p[base[k]];
+    I iv;
+    __builtin_memcpy(&iv, v, sizeof(iv));
+    return __builtin_convertvector(iv, F);
+  }
+  FDM_LANE_INLINE void Quad(I c, I r, F* p00, F* p10, F* p01, F* p11) const {
+    const I index = base + r * width + c;
+    int32_t top_pair[kN], bottom_pair[kN];
+    for (int k = 0; k < kN; ++k) {
+      const uint8_t* p = image + index[k];
+      top_pair[k] = p[0] | (p[1] << 8);
+      bottom_pair[k] = p[width] | (p[width + 1] << 8);
+    }
+    I top, bottom;
+    __builtin_memcpy(&top, top_pair, sizeof(top));
+    __builtin_memcpy(&bottom, bottom_pair, sizeof(bottom));
+    *p00 = __builtin_convertvector(top & 255, F);
+    *p10 = __builtin_convertvector(top >> 8, F);
+    *p01 = __builtin_convertvector(bottom & 255, F);
+    *p11 = __builtin_convertvector(bottom >> 8, F);
   }
 };
 
@@ -88,6 +141,10 @@ namespace avx2 {
 void ScanPoints8(const uint8_t* frame, int width, int height, const ScanSetup* const* setups,
                  int n, LpuResult* results) {
   ScanPointsLanes<8>(frame, width, height, setups, n, results);
+}
+void EpipolarLinePoints8(const DerivedParams& d, const ParamBlock& p, const uint8_t* keyframe,
+                         const int32_t* x, const int32_t* y, EplPoint* epl, int n) {
+  EpipolarLinePointsLanes<8>(d, p, keyframe, x, y, epl, n);
 }
 }  // namespace avx2
 #pragma GCC pop_options
@@ -131,6 +188,46 @@ void ScanPointsFloat(const uint8_t* frame, int width, int height, const ScanSetu
                                 " lanes not available on this CPU");
   }
   for (int j = 0; j < n; ++j) results[j] = ScanPointFloat(frame, width, height, *setups[j]);
+}
+
+}  // namespace fdm
+
+namespace fdm {
+
+void EpipolarLinePointsFloat(const DerivedParams& d, const ParamBlock& p, const uint8_t* keyframe,
+                             const int32_t* x, const int32_t* y, EplPoint* epl, int n,
+                             int lanes) {
+#if defined(FDM_SCAN_LANES_AVX2)
+  static const bool kAvx2 = CpuHasAvx2();  // a property of the CPU, set once
+  if ((lanes == 0 && kAvx2) || (lanes == 8 && kAvx2)) {
+    avx2::EpipolarLinePoints8(d, p, keyframe, x, y, epl, n);
+    return;
+  }
+#endif
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+  if (lanes == 0 || lanes == 4) {
+    baseline::EpipolarLinePointsLanes<4>(d, p, keyframe, x, y, epl, n);
+    return;
+  }
+#else
+  if (lanes == 0) lanes = 1;
+#endif
+  if (lanes != 1) {
+    throw std::invalid_argument("EpipolarLinePointsFloat: " + std::to_string(lanes) +
+                                " lanes not available on this CPU");
+  }
+  const int width = d.width;
+  const int height = d.height;
+  for (int j = 0; j < n; ++j) {
+    CheckedPoint c;
+    c.point = epl[j].point;
+    c.max_grad = epl[j].max_grad;
+    c.x = static_cast<uint16_t>(x[j]);
+    c.y = static_cast<uint16_t>(y[j]);
+    c.action = epl[j].action;
+    ExtractKeyframePatch(keyframe, width, height, x[j], y[j], &c.patch);
+    epl[j] = EpipolarLinePoint(d, p, c);
+  }
 }
 
 }  // namespace fdm

@@ -15,7 +15,9 @@
 #include <cstdint>
 
 #include "kernel_types.h"
+#include "param_block.h"
 #include "scan_point_generator.h"
+#include "stream_tokens.h"
 
 namespace fdm {
 
@@ -56,6 +58,20 @@ LpuResult ScanPointFloat(const uint8_t* frame, int width, int height, const Scan
 /// (the tests: every width the CPU runs must agree). Host only.
 void ScanPointsFloat(const uint8_t* frame, int width, int height, const ScanSetup* const* setups,
                      int n, LpuResult* results, int lanes = 0);
+
+/// The Epipolar Line and 5-Point Unit (EpipolarLinePoint) on the float
+/// datapath for the points epl[0..n), several at a time in vector lanes
+/// (EpipolarLineLanes over the vector lanes, the keyframe pixels read from
+/// the whole image instead of a patch copy). On entry epl[j] holds the
+/// point after the gradient check as UnscannedEplPoint makes it (point,
+/// max_grad, action kCreate or kUpdate, scan false, status kOk) and
+/// (x[j], y[j]) lies in the observed region; on return epl[j] is what
+/// EpipolarLinePoint gives, bit for bit (the setup where it scans; the setup
+/// of a point that does not scan is not defined). `lanes` as for
+/// ScanPointsFloat. Host only.
+void EpipolarLinePointsFloat(const DerivedParams& d, const ParamBlock& p, const uint8_t* keyframe,
+                             const int32_t* x, const int32_t* y, EplPoint* epl, int n,
+                             int lanes = 0);
 
 /// The lane widths ScanPointsFloat runs on this CPU (1 always; 4; 8 where AVX2
 /// is available), for the tests.

@@ -165,3 +165,59 @@ void ScanPointsLanes(const uint8_t* frame, int width, int height, const ScanSetu
   }
 }
 
+
+// Lane k of the unit's vector state as one point's.
+template <typename V>
+EplLanes<ScalarLanes> GetEplLane(const EplLanes<V>& v, int k) {
+  EplLanes<ScalarLanes> s;
+  s.alive = v.alive[k] != 0;
+  s.outcome = v.outcome[k];
+  s.status = v.status[k];
+  s.epxn = v.epxn[k];
+  s.epyn = v.epyn[k];
+  s.min_idepth = v.min_idepth[k];
+  s.prior_idepth = v.prior_idepth[k];
+  s.max_idepth = v.max_idepth[k];
+  s.kinv_p[0] = v.kinv_p[0][k];
+  s.kinv_p[1] = v.kinv_p[1][k];
+  s.rescale_factor = v.rescale_factor[k];
+  for (int i = 0; i < 5; ++i) s.real_val[i] = v.real_val[i][k];
+  s.kf_gx = v.kf_gx[k];
+  s.kf_gy = v.kf_gy[k];
+  for (int a = 0; a < 2; ++a) {
+    s.p_far[a] = v.p_far[a][k];
+    s.p_close[a] = v.p_close[a][k];
+    s.inc[a] = v.inc[a][k];
+  }
+  s.epl_length = v.epl_length[k];
+  return s;
+}
+
+// The Epipolar Line and 5-Point Unit for N points at a time; a last group
+// short of N repeats its last point in the spare lanes (never read).
+template <int N>
+void EpipolarLinePointsLanes(const DerivedParams& d, const ParamBlock& p,
+                             const uint8_t* keyframe, const int32_t* x, const int32_t* y,
+                             EplPoint* epl, int n) {
+  typedef VectorLanes<N> V;
+  typedef typename V::F F;
+  typedef typename V::I I;
+  const int width = d.width;
+  for (int j0 = 0; j0 < n; j0 += N) {
+    const int count = n - j0 < N ? n - j0 : N;
+    I xv, yv, update;
+    F idepth_smoothed, idepth_var_smoothed;
+    for (int k = 0; k < N; ++k) {
+      const int j = j0 + (k < count ? k : count - 1);
+      xv[k] = x[j];
+      yv[k] = y[j];
+      update[k] = epl[j].action == PointAction::kUpdate ? -1 : 0;
+      idepth_smoothed[k] = epl[j].point.idepth_smoothed;
+      idepth_var_smoothed[k] = epl[j].point.idepth_var_smoothed;
+    }
+    const ImageLanePixels<V> px{keyframe, width, (yv - kPatchRadius) * width + xv - kPatchRadius};
+    EplLanes<V> s;
+    EpipolarLineLanes<V>(d, p, xv, yv, update, idepth_smoothed, idepth_var_smoothed, px, &s);
+    for (int k = 0; k < count; ++k) FinishEplPoint(GetEplLane(s, k), &epl[j0 + k]);
+  }
+}
