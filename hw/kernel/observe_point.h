@@ -5,8 +5,8 @@
 // EpipolarLinePoint, GenerateScanPoints + FetchCachedPixels +
 // InterpolateCachedPixels, LoopProcessor, NewDepth, IntegrateDepth), called
 // in sequence without FIFOs. The parallel emulation runs it over row bands
-// (ObserveRows: on the float datapath with the scans of many points in
-// vector lanes); its result equals the dataflow pipeline's before the
+// (ObserveRows: on the float datapath with the epipolar line units and the
+// scans of many points in vector lanes); its result equals the dataflow pipeline's before the
 // filters bit for bit.
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_OBSERVE_POINT_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_OBSERVE_POINT_H_
@@ -58,8 +58,9 @@ MapPoint ObservePoint(const ObserveInputs& in, int x, int y, const MapPoint& poi
 /// ObservePoint for every point of rows [y_begin, y_end): map_out[i] from
 /// map_in[i]; adds the scan steps to *scan_steps and, if point_steps is not
 /// null, writes each point's steps to point_steps[i]. On the float datapath
-/// without a probe the scans of up to 256 points at a time run in vector
-/// lanes (scan_lanes.h: the same results bit for bit).
+/// without a probe the Epipolar Line units and the scans of up to 256 points
+/// at a time run in vector lanes (scan_lanes.h: the same results bit for
+/// bit).
 void ObserveRows(const ObserveInputs& in, const MapPoint* map_in, MapPoint* map_out, int y_begin,
                  int y_end, uint32_t* scan_steps, uint16_t* point_steps = nullptr);
 

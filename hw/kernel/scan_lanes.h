@@ -8,7 +8,8 @@
 // order -- the same integer positions (ScanWalker), the same float
 // conversion and bilinear interpolation, the same LpuLanes::Step -- so every
 // result equals ScanLine's bit for bit; a lane whose scan ends is refilled
-// with the next scan setup of the queue.
+// with the next scan setup of the queue. Likewise the Epipolar Line and
+// 5-Point Unit of many points (EpipolarLineLanes over the same lanes).
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_SCAN_LANES_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_SCAN_LANES_H_
 
