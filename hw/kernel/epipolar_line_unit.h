@@ -153,6 +153,25 @@ FDM_LANE_INLINE typename L::M OutsideBoxLanes(typename L::F x, typename L::F y, 
   return L::Or(L::Or(x <= border, x >= width - border), L::Or(y <= border, y >= height - border));
 }
 
+/// doLineStereo's move of a near point outside the image along the line onto
+/// the border of coordinate `a` (extent: the width or height): if
+/// p_close[a] <= border, or else >= extent - border, both coordinates move
+/// by to_add * inc with to_add = (border or extent - border, - p_close[a]) /
+/// inc[a].
+template <typename L>
+FDM_LANE_INLINE void MoveOntoBorderLanes(int a, float border, float extent, typename L::F incx,
+                                         typename L::F incy, typename L::F p_close[2]) {
+  typedef typename L::F F;
+  typedef typename L::M M;
+  const M low = p_close[a] <= border;
+  const M high = L::And(L::Not(low), p_close[a] >= extent - border);
+  const F to_add =
+      L::Select(low, border - p_close[a], extent - border - p_close[a]) / (a == 0 ? incx : incy);
+  const M move = L::Or(low, high);
+  p_close[0] = L::Select(move, p_close[0] + to_add * incx, p_close[0]);
+  p_close[1] = L::Select(move, p_close[1] + to_add * incy, p_close[1]);
+}
+
 /// doLineStereo up to its scan loop (SetupLineStereo) per lane, from
 /// s->epxn, epyn, min/prior/max_idepth: rescale factor, 5-point keyframe
 /// pattern, near/far points, cropping, padding and border handling.
@@ -258,24 +277,8 @@ FDM_LANE_INLINE void SetupLineStereoLanes(const DerivedParams& d, const ParamBlo
   // The near point outside: moved onto the border along the line, first in
   // x, then in y (a point inside the box takes neither branch).
   const M close_outside = OutsideBoxLanes<L>(p_close[0], p_close[1], border, width, height);
-  {
-    const M low = p_close[0] <= border;
-    const M high = L::And(L::Not(low), p_close[0] >= width - border);
-    const F to_add =
-        L::Select(low, border - p_close[0], width - border - p_close[0]) / incx;
-    const M move = L::Or(low, high);
-    p_close[0] = L::Select(move, p_close[0] + to_add * incx, p_close[0]);
-    p_close[1] = L::Select(move, p_close[1] + to_add * incy, p_close[1]);
-  }
-  {
-    const M low = p_close[1] <= border;
-    const M high = L::And(L::Not(low), p_close[1] >= height - border);
-    const F to_add =
-        L::Select(low, border - p_close[1], height - border - p_close[1]) / incy;
-    const M move = L::Or(low, high);
-    p_close[0] = L::Select(move, p_close[0] + to_add * incx, p_close[0]);
-    p_close[1] = L::Select(move, p_close[1] + to_add * incy, p_close[1]);
-  }
+  MoveOntoBorderLanes<L>(0, border, width, incx, incy, p_close);
+  MoveOntoBorderLanes<L>(1, border, height, incx, incy, p_close);
   const F fincx = p_close[0] - p_far[0];
   const F fincy = p_close[1] - p_far[1];
   const F new_epl_length = L::Sqrt(fincx * fincx + fincy * fincy);

@@ -64,13 +64,22 @@ std::vector<uint8_t> KeyframeImage(std::mt19937* rng) {
   return image;
 }
 
+// The default parameters for a 160x120 camera at rest.
+ParamBlock Camera() {
+  ParamBlock p = DefaultParamBlock();
+  p.width = kWidth;
+  p.height = kHeight;
+  p.fx = p.fy = 131.25f;
+  p.cx = 79.5f;
+  p.cy = 59.5f;
+  return p;
+}
+
 // A relative pose of a random kind: a small motion, a pure rotation (no
 // baseline), sideways or forward motion, a huge or tiny one, the new frame
 // behind the keyframe, NaN / inf.
 ParamBlock RandomParams(std::mt19937* rng) {
-  ParamBlock p = DefaultParamBlock();
-  p.width = kWidth;
-  p.height = kHeight;
+  ParamBlock p = Camera();
   std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
   p.fx = 131.25f + 20.0f * unit(*rng);
   p.fy = 131.25f + 20.0f * unit(*rng);
@@ -252,12 +261,7 @@ TEST(EplLanes, SegmentsClippedAtEveryBorder) {
     const float along = motion % 2 == 0 ? 1.0f : -1.0f;
     const float across = 0.3f * unit(rng);
     const float dir[2] = {motion % 4 < 2 ? along : across, motion % 4 < 2 ? across : along};
-    ParamBlock p = DefaultParamBlock();
-    p.width = kWidth;
-    p.height = kHeight;
-    p.fx = p.fy = 131.25f;
-    p.cx = 79.5f;
-    p.cy = 59.5f;
+    ParamBlock p = Camera();
     p.t[0] = 0.05f * dir[0];
     p.t[1] = 0.05f * dir[1];
     std::vector<Case> cases;
@@ -305,14 +309,11 @@ TEST(EplLanes, EachLaneReadsItsOwnPixels) {
   std::mt19937 rng(3);
   std::vector<uint8_t> image(static_cast<size_t>(kWidth) * kHeight);
   for (int y = 0; y < kHeight; ++y) {
-    for (int x = 0; x < kWidth; ++x) image[static_cast<size_t>(y) * kWidth + x] = static_cast<uint8_t>((x * 3) % 256);
+    for (int x = 0; x < kWidth; ++x) {
+      image[static_cast<size_t>(y) * kWidth + x] = static_cast<uint8_t>((x * 3) % 256);
+    }
   }
-  ParamBlock p = DefaultParamBlock();
-  p.width = kWidth;
-  p.height = kHeight;
-  p.fx = p.fy = 131.25f;
-  p.cx = 79.5f;
-  p.cy = 59.5f;
+  ParamBlock p = Camera();
   p.t[0] = 0.05f;  // scans towards +x: 30 px right of each point
   const DerivedParams d = ComputeDerivedParams(p);
   std::vector<Case> cases(8, RandomCase(&rng));
