@@ -39,6 +39,7 @@ set(FDM_CATKIN_COMPONENTS
   tf2_geometry_msgs
   tf2_msgs
   tf2_ros
+  topic_tools
 )
 find_package(catkin REQUIRED COMPONENTS ${FDM_CATKIN_COMPONENTS})
 include(cmake/opencv_components.cmake)
@@ -78,6 +79,7 @@ catkin_package(
     tf2_geometry_msgs
     tf2_msgs
     tf2_ros
+    topic_tools
   DEPENDS EIGEN3 OpenCV
 )
 

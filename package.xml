@@ -23,6 +23,7 @@
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
   <depend>tf2_msgs</depend>
+  <depend>topic_tools</depend>
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>image_geometry</depend>

@@ -2,6 +2,8 @@
 #   fdm_ros       SHARED: the Mapping component, conversions, options and the
 #                 nodelet fpga_depth_mapper/MappingNodelet (nodelet_plugins.xml)
 #   mapping_node  the node, hosting the nodelet through nodelet::Loader
+#   replay_probe  the measuring subscriber of scripts/replay_latency.py
+#                 (topic_tools::ShapeShifter, MD5 by libcrypto)
 # src/ros/*_main.cpp are executables, every other src/ros/*.cpp is the library.
 file(GLOB FDM_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/*.cpp)
 list(FILTER FDM_ROS_SOURCES EXCLUDE REGEX "_main\\.cpp$")
@@ -27,7 +29,12 @@ if(FDM_ROS_SOURCES)
   add_executable(mapping_node ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/mapping_node_main.cpp)
   target_link_libraries(mapping_node fdm_ros)
 
-  install(TARGETS fdm_ros mapping_node
+  find_package(CLI11 CONFIG REQUIRED)
+  add_executable(replay_probe ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/replay_probe_main.cpp)
+  target_link_libraries(replay_probe ${catkin_LIBRARIES} CLI11::CLI11 OpenSSL::Crypto)
+  add_dependencies(replay_probe ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+
+  install(TARGETS fdm_ros mapping_node replay_probe
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

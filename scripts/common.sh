@@ -24,7 +24,7 @@ FDM_DEB_PACKAGES=(
   libroscpp-dev librosbag-dev libtf2-ros-dev libtf2-geometry-msgs-dev
   libcv-bridge-dev libimage-transport-dev libimage-geometry-dev
   libnodelet-dev libdiagnostic-updater-dev libpcl-conversions-dev
-  libdepth-image-proc-dev libstd-srvs-dev libnav-msgs-dev
+  libdepth-image-proc-dev libstd-srvs-dev libnav-msgs-dev libtopic-tools-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   librostest-dev python3-rostest python3-rosbag python3-geometry-msgs python3-sensor-msgs python3-tf2-msgs python3-std-srvs python3-diagnostic-msgs python3-nav-msgs
   libopencv-dev libeigen3-dev libgtest-dev googletest catkin-lint
