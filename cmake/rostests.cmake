@@ -60,6 +60,10 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add
   # JPEG bag maps; malformed compressed data is refused with a warning.
   add_rostest(test/ros/compressed_input.test ARGS bag:=${FDM_ROS_TEST_JPEG_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # The benchmark's measurement: replay_probe records the bag's bytes, and
+  # scripts/replay_latency.py's tables and files on a replay of the bag.
+  add_rostest(test/ros/replay_latency.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node replay_probe)
   # A camera beyond the design point: refused with the way out; ~downscale maps it.
   add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)

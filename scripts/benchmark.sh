@@ -24,8 +24,11 @@
 #   4. the node replay with tracking: a 150-frame 30 fps 640x480 room bag at
 #      rate 1.0, 2 threads, no cycle simulation, pose_mode refine (noisy /tf)
 #      and track (images only) with depth, camera_info, points and pose
-#      subscribed (what a robot takes), track also with every output, and
-#      track with ~queue_size 1 and 8 at rate 1.0 and 0.5 (the node's queue).
+#      subscribed (what a robot takes), track also with every output and with
+#      only the pose (the node's upper bound: no image output built), and
+#      track with ~queue_size 1 and 8 at rate 1.0 and 0.5 (the node's queue);
+#      per run the frame shares (mapped of all, entered the map after the
+#      start, dropped) and the CPU time per frame of each process.
 # Prints the markdown tables and writes them to OUT/benchmark.md (default
 # OUT = $FDM_WS/benchmark). Run it on an idle machine: it measures wall time.
 # About 5-8 minutes on 2 idle cores (the build, if needed, not included).
@@ -45,12 +48,12 @@ out="$(cd "$out" && pwd)"
 
 if [ "${FDM_BENCH_BUILD:-1}" != "0" ]; then
   fdm_install_deps
-  # The Python messages too: replay_latency.py reads ~stats with them.
+  # replay_probe: replay_latency.py's C++ subscriber.
   fdm_build benchmark_map_update render_dataset tum_to_bag mapping_node offline_mapper \
-    fpga_depth_mapper_generate_messages_py
+    replay_probe
 fi
 bin="$FDM_WS/devel/lib/fpga_depth_mapper"
-for b in benchmark_map_update render_dataset tum_to_bag mapping_node offline_mapper; do
+for b in benchmark_map_update render_dataset tum_to_bag mapping_node offline_mapper replay_probe; do
   [ -x "$bin/$b" ] || { fdm_log "error: $bin/$b is missing (build it or unset FDM_BENCH_BUILD)"; exit 1; }
 done
 start=$(date +%s)
@@ -224,6 +227,7 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
   for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose|1|1.0" \
              "track|room_640x480_150_images.bag|$robot|track, depth+points+pose|1|1.0" \
              "track|room_640x480_150_images.bag|all|track, all outputs|1|1.0" \
+             "track|room_640x480_150_images.bag|pose|track, pose only (upper bound)|1|1.0" \
              "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, queue 8|8|1.0" \
              "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, rate 0.5|1|0.5" \
              "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, rate 0.5, queue 8|8|0.5"; do

@@ -366,9 +366,11 @@ def main():
         stats.setdefault(int(r["stamp_ns"]), row)
         stages.append(row)
     outputs_count = {}
+    outputs_bytes = {}
     digests = []  # (topic, stamp ns, md5) in arrival order
     for r in records.get("output", []):
         outputs_count[r["topic"]] = outputs_count.get(r["topic"], 0) + 1
+        outputs_bytes[r["topic"]] = outputs_bytes.get(r["topic"], 0) + int(r["bytes"])
         if r["md5"] != "-":
             digests.append((r["topic"], int(r["stamp_ns"]), r["md5"]))
     poses = ["%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f" % (
@@ -493,7 +495,9 @@ def main():
                 label, args.pose_mode, start, dropped)
     text += "\nLoad average at the start of this replay: %s.\n" % load_at_start
     text += "\nOutputs received: " + ", ".join(
-        "%s %d" % (t, n) for t, n in sorted(outputs_count.items())) + "\n"
+        "%s %d (%.1f MB)" % (t, n, outputs_bytes[t] / 1e6) for t, n in sorted(outputs_count.items()))
+    text += "; images %d (%.1f MB).\n" % (
+        len(records.get("image", [])), sum(int(r["bytes"]) for r in records.get("image", [])) / 1e6)
     print(text)
     if args.markdown:
         with open(args.markdown, "w") as f:

@@ -25,6 +25,7 @@
 //
 // usage: replay_probe --out FILE [--node /mapping_node] [--image /camera/image_raw]
 //                     [--outputs all|none|NAME,...] [--digest] [--pose]
+#include <malloc.h>
 #include <openssl/evp.h>
 
 #include <atomic>
@@ -255,6 +256,11 @@ class Probe {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Each message is a fresh buffer of megabytes in roscpp (and one more in
+  // ShapeShifter): glibc would map and unmap each one and fault its pages
+  // in again. Keep them in the heap for reuse (as mapping_node does).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ros::init(argc, argv, "replay_probe",
             ros::init_options::AnonymousName | ros::init_options::NoSigintHandler);
   ProbeOptions options;
