@@ -29,7 +29,7 @@ if(FDM_ROS_SOURCES)
   add_executable(mapping_node ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/mapping_node_main.cpp)
   target_link_libraries(mapping_node fdm_ros)
 
-  find_package(CLI11 CONFIG REQUIRED)
+  # (CLI11::CLI11: found in cmake/tools.cmake, resolved when generating.)
   add_executable(replay_probe ${CMAKE_CURRENT_SOURCE_DIR}/src/ros/replay_probe_main.cpp)
   target_link_libraries(replay_probe ${catkin_LIBRARIES} CLI11::CLI11 OpenSSL::Crypto)
   add_dependencies(replay_probe ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
