@@ -145,6 +145,9 @@ class CpuSampler:
                 if pid not in self.members and ppid in self.members:
                     self.members[pid] = comm
                     grown = True
+        for pid in self.members:  # the name after exec (a fresh fork is still "roslaunch")
+            if pid in parent:
+                self.members[pid] = parent[pid][1]
 
     def sample(self):
         now = time.monotonic()
