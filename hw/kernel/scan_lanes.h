@@ -8,14 +8,17 @@
 // order -- the same integer positions (ScanWalker), the same float
 // conversion and bilinear interpolation, the same LpuLanes::Step -- so every
 // result equals ScanLine's bit for bit; a lane whose scan ends is refilled
-// with the next scan setup of the queue.
+// with the next scan setup of the queue. Likewise the Epipolar Line and
+// 5-Point Unit of many points (EpipolarLineLanes over the same lanes).
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_SCAN_LANES_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_SCAN_LANES_H_
 
 #include <cstdint>
 
 #include "kernel_types.h"
+#include "param_block.h"
 #include "scan_point_generator.h"
+#include "stream_tokens.h"
 
 namespace fdm {
 
@@ -56,6 +59,20 @@ LpuResult ScanPointFloat(const uint8_t* frame, int width, int height, const Scan
 /// (the tests: every width the CPU runs must agree). Host only.
 void ScanPointsFloat(const uint8_t* frame, int width, int height, const ScanSetup* const* setups,
                      int n, LpuResult* results, int lanes = 0);
+
+/// The Epipolar Line and 5-Point Unit (EpipolarLinePoint) on the float
+/// datapath for the points epl[0..n), several at a time in vector lanes
+/// (EpipolarLineLanes over the vector lanes, the keyframe pixels read from
+/// the whole image instead of a patch copy). On entry epl[j] holds the
+/// point after the gradient check as UnscannedEplPoint makes it (point,
+/// max_grad, action kCreate or kUpdate, scan false, status kOk) and
+/// (x[j], y[j]) lies in the observed region; on return epl[j] is what
+/// EpipolarLinePoint gives, bit for bit (the setup where it scans; the setup
+/// of a point that does not scan is not defined). `lanes` as for
+/// ScanPointsFloat. Host only.
+void EpipolarLinePointsFloat(const DerivedParams& d, const ParamBlock& p, const uint8_t* keyframe,
+                             const int32_t* x, const int32_t* y, EplPoint* epl, int n,
+                             int lanes = 0);
 
 /// The lane widths ScanPointsFloat runs on this CPU (1 always; 4; 8 where AVX2
 /// is available), for the tests.
