@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "host_lanes.h"
 #include "loop_processing_unit.h"
 #include "subpixel_intensity.h"
 
@@ -91,7 +92,7 @@ void ScanPoints8(const uint8_t* frame, int width, int height, const ScanSetup* c
 }
 }  // namespace avx2
 #pragma GCC pop_options
-bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+bool CpuHasAvx2() { return HostCpuHasAvx2(); }
 #endif
 
 }  // namespace
