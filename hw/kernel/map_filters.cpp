@@ -3,9 +3,21 @@
 // Host-side whole-map passes built from the kernel's per-point functions.
 #include "map_filters.h"
 
+// The lane functions take and return vectors by value; inside the AVX2 copy
+// they are always inlined (FDM_LANE_INLINE), so the ABI note about 32-byte
+// vectors does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+#include <stdexcept>
+#include <string>
+
 #include "datapath.h"
 #include "fill_holes_filter.h"
 #include "gradient_check.h"
+#include "hls_pragma.h"
+#include "host_lanes.h"
 #include "kernel_config.h"
 #include "kernel_types.h"
 #include "regularize_filter.h"
@@ -161,23 +173,29 @@ void RegularizeRowScalar(const ParamBlock& p, const MapPoint* in, MapPoint* out,
 }
 
 #if defined(__GNUC__) && !defined(__SYNTHESIS__)
-// The host's vector path: RegularizeWindow for kLanes adjacent centres at
-// once, in GCC/Clang vector types (SSE on x86-64, NEON on arm64; on armhf,
-// where NEON is not IEEE, the compiler lowers them to scalar VFP). Every lane
-// performs the scalar filter's operations on its own centre in the same order
-// -- the same products, the same sums in LSD-SLAM's dx-outer, dy-inner order,
-// one division per neighbour -- and a neighbour that the scalar filter skips
-// (invalid, or incompatible) leaves the lane's sums untouched by a bitwise
-// select, so each lane's sums are bit-identical to RegularizeWindow's
-// (no reassociation; -ffp-contract=off keeps products and sums apart). The
-// decision per lane is RegularizeFromSums itself.
-constexpr int kLanes = 4;
-typedef float LaneF __attribute__((vector_size(4 * kLanes)));
-typedef int32_t LaneI __attribute__((vector_size(4 * kLanes)));
+// The host's lane path (map_filters_lanes.inc): RegularizeWindow for several
+// adjacent centres at once in GCC/Clang vector types, 4 lanes on the baseline
+// ISA, 8 with AVX2 on x86-64 (chosen at run time, host_lanes.h).
+typedef float LaneF4 __attribute__((vector_size(16)));
+typedef int32_t LaneI4 __attribute__((vector_size(16)));
+typedef float LaneF8 __attribute__((vector_size(32)));
+typedef int32_t LaneI8 __attribute__((vector_size(32)));
+template <int kLanes>
+struct RegularizeLanes;
+template <>
+struct RegularizeLanes<4> {
+  typedef LaneF4 F;
+  typedef LaneI4 I;
+};
+template <>
+struct RegularizeLanes<8> {
+  typedef LaneF8 F;
+  typedef LaneI8 I;
+};
 
-// Columns of one tile of outputs (a multiple of kLanes); the tile's five
-// input rows are transposed into per-field arrays first (structure of arrays,
-// so a lane vector is one load).
+// Columns of one tile of outputs (a multiple of every lane width); the
+// tile's five input rows are transposed into per-field arrays first
+// (structure of arrays, so a lane vector is one load).
 constexpr int kTileColumns = 128;
 constexpr int kTileInput = kTileColumns + 2 * kFilterRadius;
 
@@ -188,135 +206,98 @@ struct RegularizeTile {
   int32_t valid[kFilterSize][kTileInput];  // -1 valid, 0 not
 };
 
-inline LaneF LoadF(const float* v) {
-  LaneF r;
-  __builtin_memcpy(&r, v, sizeof(r));
-  return r;
+namespace baseline {
+#include "map_filters_lanes.inc"
+}  // namespace baseline
+#if defined(FDM_HOST_AVX2_LANES)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+#include "map_filters_lanes.inc"
+// Outside the pragma nothing may run AVX2 code: RegularizeRowsWith calls
+// these only where the CPU has AVX2.
+int RegularizeRow8(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y,
+                   bool remove_occlusions) {
+  return remove_occlusions ? RegularizeRowLanes<8, true>(p, in, out, y)
+                           : RegularizeRowLanes<8, false>(p, in, out, y);
 }
-inline LaneI LoadI(const int32_t* v) {
-  LaneI r;
-  __builtin_memcpy(&r, v, sizeof(r));
-  return r;
-}
-// m ? b : a per lane, bit for bit (m is -1 or 0 per lane).
-inline LaneF Select(LaneI m, LaneF b, LaneF a) {
-  return reinterpret_cast<LaneF>((reinterpret_cast<LaneI>(a) & ~m) |
-                                 (reinterpret_cast<LaneI>(b) & m));
+}  // namespace avx2
+#pragma GCC pop_options
+#endif
+#endif
+
+// Whether RegularizeRows runs `lanes` lanes on this CPU.
+bool RunsRegularizeLanes(int lanes) {
+  if (lanes == 1) return true;
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+  if (lanes == 4) return true;
+#endif
+#if defined(FDM_HOST_AVX2_LANES)
+  if (lanes == 8) return HostCpuHasAvx2();
+#endif
+  return false;
 }
 
-template <bool kRemoveOcclusions>
-void RegularizeRowVector(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y) {
-  const int width = static_cast<int>(p.width);
-  const int x_end = width - kFilterRadius;   // the region: kFilterRadius <= x < x_end
-  float dist_fac[kFilterSize][kFilterSize];  // [dx][dy], as the scalar filter computes it
-  for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
-    for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
-      dist_fac[dx + kFilterRadius][dy + kFilterRadius] =
-          static_cast<float>(dx * dx + dy * dy) * p.reg_dist_var;
-    }
+// The lane width RegularizeRows runs for `lanes` (0: the widest this CPU
+// runs); throws for a width the CPU does not run.
+int RegularizeLaneWidth(int lanes) {
+  if (lanes == 0) return RunsRegularizeLanes(8) ? 8 : RunsRegularizeLanes(4) ? 4 : 1;
+  if (!RunsRegularizeLanes(lanes)) {
+    throw std::invalid_argument("RegularizeRows: " + std::to_string(lanes) +
+                                " lanes not available on this CPU");
   }
-  const float diff_fac = p.diff_fac_smoothing;
-  RegularizeTile t;
-  int x0 = kFilterRadius;
-  for (; x0 + kLanes <= x_end; x0 += kTileColumns) {
-    int x1 = x0 + kTileColumns;
-    if (x1 > x_end) x1 = x0 + (x_end - x0) / kLanes * kLanes;
-    // Input columns x0-2 .. x1+1 of rows y-2 .. y+2.
-    const int n_in = x1 - x0 + 2 * kFilterRadius;
-    for (int r = 0; r < kFilterSize; ++r) {
-      const MapPoint* row = in + (y - kFilterRadius + r) * width + (x0 - kFilterRadius);
-      for (int j = 0; j < n_in; ++j) {
-        t.idepth[r][j] = row[j].idepth;
-        t.var[r][j] = row[j].idepth_var;
-        t.validity[r][j] = row[j].validity_counter;
-        t.valid[r][j] = row[j].valid() ? -1 : 0;
-      }
-    }
-    for (int x = x0; x < x1; x += kLanes) {
-      const int j = x - x0;  // tile column of the window's left edge
-      const LaneI c_valid = LoadI(&t.valid[kFilterRadius][j + kFilterRadius]);
-      const int i = y * width + x;
-      bool any = false;
-      for (int k = 0; k < kLanes; ++k) any = any || c_valid[k] != 0;
-      if (!any) {
-        for (int k = 0; k < kLanes; ++k) out[i + k] = in[i + k];
-        continue;
-      }
-      const LaneF c_idepth = LoadF(&t.idepth[kFilterRadius][j + kFilterRadius]);
-      const LaneF c_var = LoadF(&t.var[kFilterRadius][j + kFilterRadius]);
-      LaneF sum = {}, val_sum = {}, sum_ivar = {};
-      LaneI num_occluding = {}, num_not_occluding = {};
-      for (int dx = 0; dx < kFilterSize; ++dx) {
-        for (int dy = 0; dy < kFilterSize; ++dy) {
-          const LaneI s_valid = LoadI(&t.valid[dy][j + dx]);
-          const LaneF s_idepth = LoadF(&t.idepth[dy][j + dx]);
-          const LaneF s_var = LoadF(&t.var[dy][j + dx]);
-          const LaneF diff = s_idepth - c_idepth;
-          const LaneI incompatible = diff_fac * diff * diff > s_var + c_var;
-          const LaneI use = s_valid & ~incompatible;
-          if (kRemoveOcclusions) {
-            num_occluding -= s_valid & incompatible & (s_idepth > c_idepth);
-            num_not_occluding -= use;
-          }
-          val_sum = Select(use, val_sum + LoadF(&t.validity[dy][j + dx]), val_sum);
-          const LaneF ivar = 1.0f / (s_var + dist_fac[dx][dy]);
-          sum = Select(use, sum + s_idepth * ivar, sum);
-          sum_ivar = Select(use, sum_ivar + ivar, sum_ivar);
-        }
-      }
-      for (int k = 0; k < kLanes; ++k) {
-        if (c_valid[k] == 0) {
-          out[i + k] = in[i + k];
-          continue;
-        }
-        const RegularizeSums sums = {sum[k], val_sum[k], sum_ivar[k], num_occluding[k],
-                                     num_not_occluding[k]};
-        out[i + k] = RegularizeFromSums(p, in[i + k], sums, kRemoveOcclusions);
-      }
-    }
-    if (x1 < x0 + kTileColumns) {
-      x0 = x1;
-      break;
-    }
-  }
-  // Outside the region and the last columns that fill no lane vector.
-  RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, kFilterRadius);
-  RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, x0, width);
+  return lanes;
 }
-#endif
 
 template <bool kRemoveOcclusions>
 void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,
-                        int y_end) {
+                        int y_end, int lanes) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   // The lane path is the float filter's; the fixed datapath's regularize
   // (FixedRegularizeWindow, inside RegularizeWindow) runs per point.
-  const bool lanes = DatapathOf(p) == Datapath::kFloat;
+  if (DatapathOf(p) != Datapath::kFloat) lanes = 1;
   for (int y = y_begin; y < y_end; ++y) {
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
-    if (lanes && y >= kFilterRadius && y < height - kFilterRadius) {
-      RegularizeRowVector<kRemoveOcclusions>(p, in, out, y);
+    if (lanes == 1 || y < kFilterRadius || y >= height - kFilterRadius) {
+      RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, width);
       continue;
     }
+    int x_rest = kFilterRadius;
+#if defined(FDM_HOST_AVX2_LANES)
+    if (lanes == 8) x_rest = avx2::RegularizeRow8(p, in, out, y, kRemoveOcclusions);
 #endif
-    RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, width);
+#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+    if (lanes == 4) x_rest = baseline::RegularizeRowLanes<4, kRemoveOcclusions>(p, in, out, y);
+#endif
+    // Outside the region and the last columns that fill no lane vector.
+    RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, kFilterRadius);
+    RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, x_rest, width);
   }
 }
 
 }  // namespace
 
 void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
-                    int y_begin, int y_end) {
+                    int y_begin, int y_end, int lanes) {
+  const int width = RegularizeLaneWidth(lanes);
   if (remove_occlusions) {
-    RegularizeRowsWith<true>(p, in, out, y_begin, y_end);
+    RegularizeRowsWith<true>(p, in, out, y_begin, y_end, width);
   } else {
-    RegularizeRowsWith<false>(p, in, out, y_begin, y_end);
+    RegularizeRowsWith<false>(p, in, out, y_begin, y_end, width);
   }
 }
 
-void RegularizeMap(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions) {
-  RegularizeRows(p, in, out, remove_occlusions, 0, static_cast<int>(p.height));
+void RegularizeMap(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
+                   int lanes) {
+  RegularizeRows(p, in, out, remove_occlusions, 0, static_cast<int>(p.height), lanes);
+}
+
+int RegularizeLaneWidths(int* widths, int max_widths) {
+  int count = 0;
+  for (int lanes : {1, 4, 8}) {
+    if (count < max_widths && RunsRegularizeLanes(lanes)) widths[count++] = lanes;
+  }
+  return count;
 }
 
 }  // namespace fdm

@@ -46,7 +46,15 @@ void FillHolesMapWithGradients(const ParamBlock& p, const float* max_grad, const
 /// (kPointFlagRegRemoved when for lack of validity). The accelerator uses
 /// remove_occlusions = false; the core uses true after propagation.
 /// in and out must not alias.
-void RegularizeMap(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions);
+///
+/// On the host the float datapath's interior rows run several centres at
+/// once in vector lanes (map_filters_lanes.inc), each lane bit-identical to
+/// the per-point filter: `lanes` 0 takes the widest the CPU runs (8 with AVX2
+/// on x86-64, chosen at run time, else 4); 1 runs the per-point filter; 4 and
+/// 8 force a width (the tests: every width the CPU runs must agree); a width
+/// the CPU does not run throws std::invalid_argument.
+void RegularizeMap(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
+                   int lanes = 0);
 
 // Row-band versions (rows [y_begin, y_end) of the output; the input is the
 // whole map). Used by the parallel emulation; the whole-map functions above
@@ -54,7 +62,10 @@ void RegularizeMap(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool 
 void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* in, MapPoint* out,
                    int y_begin, int y_end);
 void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
-                    int y_begin, int y_end);
+                    int y_begin, int y_end, int lanes = 0);
+/// The lane widths RegularizeRows runs on this CPU (1 always; 4; 8 where AVX2
+/// is available), for the tests.
+int RegularizeLaneWidths(int* widths, int max_widths);
 void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float* max_grad,
                              int y_begin, int y_end);
 

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -257,7 +258,19 @@ TEST(RegularizeFilter, WholeMapEqualsThePerPointFilterOnAdversarialMaps) {
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   const float specials[] = {0.0f,  -0.0f,    1e-39f,    -1e-39f, 1e-20f, 3e38f,
                             -2.0f, INFINITY, -INFINITY, NAN,     1e-10f, 0.5f};
-  const int sizes[][2] = {{5, 5}, {9, 7}, {37, 11}, {131, 9}, {136, 6}, {263, 13}};
+  const int sizes[][2] = {{5, 5}, {9, 7}, {37, 11}, {131, 9}, {136, 6}, {263, 13}, {143, 7}};
+  // Every lane width this CPU runs (1: the per-point filter row by row; 4;
+  // 8 with AVX2), each forced.
+  int widths[3];
+  const int num_widths = RegularizeLaneWidths(widths, 3);
+  ASSERT_GE(num_widths, 1);
+  {
+    ParamBlock p = DefaultParamBlock();
+    p.width = 9;
+    p.height = 7;
+    std::vector<MapPoint> in(63, EmptyMapPoint()), out(63);
+    EXPECT_THROW(RegularizeMap(p, in.data(), out.data(), false, 3), std::invalid_argument);
+  }
   for (const auto& size : sizes) {
     const int w = size[0], h = size[1];
     ParamBlock p = DefaultParamBlock();
@@ -293,13 +306,18 @@ TEST(RegularizeFilter, WholeMapEqualsThePerPointFilterOnAdversarialMaps) {
                              : in[i];
               }
             }
-            RegularizeMap(p, in.data(), got.data(), occlusions);
           }
-          for (size_t i = 0; i < in.size(); ++i) {
-            ASSERT_TRUE(SameUpToNanPayload(ref[i], got[i]))
-                << w << "x" << h << " trial " << trial << " occlusions " << occlusions << " flush "
-                << flush << " at (" << i % w << ", " << i / w << "): expected " << Describe(ref[i])
-                << ", got " << Describe(got[i]);
+          for (int k = 0; k < num_widths; ++k) {
+            {
+              std::unique_ptr<KernelFpEnvironment> env(flush ? new KernelFpEnvironment : nullptr);
+              RegularizeMap(p, in.data(), got.data(), occlusions, widths[k]);
+            }
+            for (size_t i = 0; i < in.size(); ++i) {
+              ASSERT_TRUE(SameUpToNanPayload(ref[i], got[i]))
+                  << w << "x" << h << " trial " << trial << " lanes " << widths[k]
+                  << " occlusions " << occlusions << " flush " << flush << " at (" << i % w << ", "
+                  << i / w << "): expected " << Describe(ref[i]) << ", got " << Describe(got[i]);
+            }
           }
         }
       }
