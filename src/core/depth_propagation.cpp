@@ -7,10 +7,13 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "fpga_depth_mapper/thread_pool.h"
+#include "hw/kernel/kernel_types.h"
 #include "hw/kernel/map_filters.h"
 
 namespace fdm {
@@ -93,18 +96,70 @@ void ForRowBands(ThreadPool* pool, int height, const std::function<void(int, int
   });
 }
 
-void RegularizeMapOn(ThreadPool* pool, const ParamBlock& p, const MapPoint* in, MapPoint* out,
-                     bool remove_occlusions) {
-  ForRowBands(pool, static_cast<int>(p.height),
-              [&](int y0, int y1) { RegularizeRows(p, in, out, remove_occlusions, y0, y1); });
-}
+// One pass of a band pipeline: band(b, y_begin, y_end) writes the rows of
+// band b of its output.
+using BandStage = std::function<void(int, int, int)>;
 
-void FillHolesMapOn(ThreadPool* pool, const ParamBlock& p, const float* max_grad,
-                    const MapPoint* in, MapPoint* out) {
-  ForRowBands(pool, static_cast<int>(p.height),
-              [&](int y0, int y1) { FillHolesRows(p, max_grad, in, out, y0, y1); });
-}
+// Bands apart in the pipeline's order between a stage and the next, so that
+// a task's inputs were most likely finished a step earlier (no waiting).
+constexpr int kPipelineLag = 2;
+static_assert(kBandRows >= kFilterRadius, "a filter's band reads only its neighbour bands");
 
+// The passes `stages` over [0, height) in bands of kBandRows, fused into one
+// pipeline instead of pass after pass: stage s of band b runs after stage
+// s-1 of bands b-1, b and b+1 (a filter reads kFilterRadius <= kBandRows rows
+// either side), so the map streams through all the stages a few bands apart
+// while it is in cache, and the pool is started once. The tasks are taken
+// from an atomic counter in a fixed order -- step i: stage s of band
+// i - kPipelineLag * s -- in which every task comes after the tasks it waits
+// for, so some task can always run (the earliest unfinished one); a worker
+// whose task's inputs are not done yet yields until they are.
+// Every band's output is a function of its inputs alone, so the result is
+// the passes' one after the other at any thread count. A stage may write in
+// place the buffer the stage before it read: the only readers of that
+// buffer's band b are that stage's bands b-1..b+1, which band b waits for.
+// The stages must not throw (a waiting worker would wait forever).
+void ForBandPipeline(ThreadPool* pool, int height, const std::vector<BandStage>& stages) {
+  const int bands = (height + kBandRows - 1) / kBandRows;
+  const int num_stages = static_cast<int>(stages.size());
+  const int steps = bands + kPipelineLag * (num_stages - 1);
+  auto run = [&](int k) {  // the task of number k, if it is one
+    const int stage = k % num_stages;
+    const int band = k / num_stages - kPipelineLag * stage;
+    if (band < 0 || band >= bands) return false;
+    stages[static_cast<size_t>(stage)](band, band * kBandRows,
+                                       std::min(height, (band + 1) * kBandRows));
+    return true;
+  };
+  if (pool == nullptr || pool->size() == 1 || bands <= 1) {
+    for (int k = 0; k < steps * num_stages; ++k) run(k);  // the order satisfies every wait
+    return;
+  }
+  std::unique_ptr<std::atomic<bool>[]> done(
+      new std::atomic<bool>[static_cast<size_t>(num_stages) * bands]);
+  for (int k = 0; k < num_stages * bands; ++k) done[k].store(false, std::memory_order_relaxed);
+  std::fenv_t env;
+  std::fegetenv(&env);
+  std::atomic<int> next{0};
+  const int tasks = steps * num_stages;
+  pool->Run([&](int worker) {
+    const FpEnvironmentScope scope(env, worker != 0);
+    for (int k = next.fetch_add(1, std::memory_order_relaxed); k < tasks;
+         k = next.fetch_add(1, std::memory_order_relaxed)) {
+      const int stage = k % num_stages;
+      const int band = k / num_stages - kPipelineLag * stage;
+      if (band < 0 || band >= bands) continue;
+      if (stage > 0) {
+        const std::atomic<bool>* before = &done[static_cast<size_t>(stage - 1) * bands];
+        for (int b = std::max(0, band - 1); b <= std::min(bands - 1, band + 1); ++b) {
+          while (!before[b].load(std::memory_order_acquire)) std::this_thread::yield();
+        }
+      }
+      run(k);
+      done[static_cast<size_t>(stage) * bands + band].store(true, std::memory_order_release);
+    }
+  });
+}
 
 }  // namespace
 
@@ -300,6 +355,110 @@ PropagationStats WarpDepthSerial(const std::vector<MapPoint>& source_map,
   return st;
 }
 
+namespace {
+
+// WarpDepth's two passes over bands of kBandRows rows, the same for sources
+// and targets: SourcePass over the source bands, then MergeBand for each
+// target band (a pass of its own, or the first stage of PropagateDepth's
+// pipeline). Band b's landing points (at most kBandRows * w) have the
+// scratch slots from b * kBandRows * w.
+class BandWarp {
+ public:
+  BandWarp(const WarpSetup& s, KeyframeFilterScratch* sc)
+      : s_(s),
+        sc_(*sc),
+        bands_((s.h + kBandRows - 1) / kBandRows),
+        band_slots_(static_cast<size_t>(kBandRows) * s.w),
+        table_(static_cast<size_t>(bands_) + 1),
+        target_band_pixels_(kBandRows * s.w),
+        source_stats_(static_cast<size_t>(bands_)),
+        target_stats_(static_cast<size_t>(bands_)) {
+    const size_t n = static_cast<size_t>(s.w) * s.h;
+    sc_.warped.resize(n);
+    sc_.order.resize(n);
+    sc_.band_start.resize(static_cast<size_t>(bands_) * table_);
+    sc_.band_fill.resize(static_cast<size_t>(bands_) * table_);
+  }
+
+  // Pass 1: per source band, the points that land, in source order, and their
+  // positions grouped by target band (a stable counting sort).
+  void SourcePass(ThreadPool* pool) {
+    ForRowBands(pool, s_.h, [&](int y_begin, int y_end) {
+      for (int b = y_begin / kBandRows; b * kBandRows < y_end; ++b) SourceBand(b);
+    });
+  }
+
+  // Pass 2 for target band t: wipe its rows of `out`, then merge the points
+  // landing in it: source bands in order, each band's in source order.
+  void MergeBand(int t, MapPoint* out) {
+    const int w = s_.w;
+    PropagationStats& st = target_stats_[static_cast<size_t>(t)];
+    const int y0 = t * kBandRows, y1 = std::min(s_.h, (t + 1) * kBandRows);
+    std::fill(out + static_cast<size_t>(y0) * w, out + static_cast<size_t>(y1) * w,
+              EmptyMapPoint());  // wipe: all invalid, blacklist 0
+    for (int b = 0; b < bands_; ++b) {
+      const int32_t* start = sc_.band_start.data() + static_cast<size_t>(b) * table_;
+      const WarpedPoint* warped = sc_.warped.data() + static_cast<size_t>(b) * band_slots_;
+      const int32_t* order = sc_.order.data() + static_cast<size_t>(b) * band_slots_;
+      for (int32_t k = start[t]; k < start[t + 1]; ++k) {
+        MergeWarpedPoint(s_, warped[order[k]], out, &st);
+      }
+    }
+    st.valid_after_warp = CountValidRows(out, w, y0, y1);
+  }
+
+  // The counters of both passes (valid_after = valid_after_warp).
+  PropagationStats Stats() const {
+    PropagationStats st;
+    for (const PropagationStats& b : source_stats_) AddStats(b, &st);
+    for (const PropagationStats& b : target_stats_) AddStats(b, &st);
+    st.valid_after = st.valid_after_warp;
+    return st;
+  }
+
+ private:
+  void SourceBand(int b) {
+    const int w = s_.w;
+    PropagationStats& st = source_stats_[static_cast<size_t>(b)];
+    WarpedPoint* warped = sc_.warped.data() + static_cast<size_t>(b) * band_slots_;
+    int32_t* start = sc_.band_start.data() + static_cast<size_t>(b) * table_;
+    int32_t* fill = sc_.band_fill.data() + static_cast<size_t>(b) * table_;
+    std::fill(start, start + table_, 0);
+    int count = 0;
+    const int y1 = std::min(s_.h, (b + 1) * kBandRows);
+    for (int y = b * kBandRows; y < y1; ++y) {
+      const MapPoint* row = s_.source + static_cast<size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        if (!row[x].valid()) continue;
+        ++st.attempts;
+        switch (WarpSourcePoint(s_, x, y, row[x], &warped[count])) {
+          case WarpOutcome::kOutOfBounds: ++st.out_of_bounds; break;
+          case WarpOutcome::kColorRemoved: ++st.color_removed; break;
+          case WarpOutcome::kLands:
+            ++start[warped[count].target / target_band_pixels_ + 1];
+            ++count;
+            break;
+        }
+      }
+    }
+    for (int t = 0; t < bands_; ++t) start[t + 1] += start[t];
+    std::copy(start, start + table_, fill);
+    int32_t* order = sc_.order.data() + static_cast<size_t>(b) * band_slots_;
+    for (int k = 0; k < count; ++k) order[fill[warped[k].target / target_band_pixels_]++] = k;
+  }
+
+  const WarpSetup& s_;
+  KeyframeFilterScratch& sc_;
+  const int bands_;
+  const size_t band_slots_;
+  const size_t table_;  // per source band: bounds per target band
+  const int target_band_pixels_;  // target index / this = its target band
+  std::vector<PropagationStats> source_stats_;
+  std::vector<PropagationStats> target_stats_;
+};
+
+}  // namespace
+
 PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Mat& source_image,
                            const cv::Mat& new_image, const std::vector<float>& new_max_grad,
                            const Pose& new_from_old, const PinholeCamera& camera,
@@ -309,82 +468,12 @@ PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Ma
   const WarpSetup s = MakeWarpSetup(source_map, source_image, new_image, new_max_grad,
                                     new_from_old, camera, params, options);
   KeyframeFilterScratch local;
-  KeyframeFilterScratch& sc = scratch != nullptr ? *scratch : local;
-  const int w = s.w, h = s.h;
-  const size_t n = source_map.size();
-  // Bands of kBandRows rows, the same for sources and targets: band b's
-  // points (at most kBandRows * w) have the slots from b * kBandRows * w.
-  const int bands = (h + kBandRows - 1) / kBandRows;
-  const size_t band_slots = static_cast<size_t>(kBandRows) * w;
-  const size_t table = static_cast<size_t>(bands) + 1;  // per source band: bounds per target band
-  sc.warped.resize(n);
-  sc.order.resize(n);
-  sc.band_start.resize(static_cast<size_t>(bands) * table);
-  sc.band_fill.resize(static_cast<size_t>(bands) * table);
-  std::vector<PropagationStats> source_stats(static_cast<size_t>(bands));
-  std::vector<PropagationStats> target_stats(static_cast<size_t>(bands));
-  const int target_band_pixels = kBandRows * w;  // target index / this = its target band
-
-  // Pass 1: per source band, the points that land, in source order, and their
-  // positions grouped by target band (a stable counting sort).
-  ForRowBands(pool, h, [&](int y_begin, int y_end) {
-    for (int b = y_begin / kBandRows; b * kBandRows < y_end; ++b) {
-      PropagationStats& st = source_stats[static_cast<size_t>(b)];
-      WarpedPoint* warped = sc.warped.data() + static_cast<size_t>(b) * band_slots;
-      int32_t* start = sc.band_start.data() + static_cast<size_t>(b) * table;
-      int32_t* fill = sc.band_fill.data() + static_cast<size_t>(b) * table;
-      std::fill(start, start + table, 0);
-      int count = 0;
-      const int y1 = std::min(h, (b + 1) * kBandRows);
-      for (int y = b * kBandRows; y < y1; ++y) {
-        const MapPoint* row = s.source + static_cast<size_t>(y) * w;
-        for (int x = 0; x < w; ++x) {
-          if (!row[x].valid()) continue;
-          ++st.attempts;
-          switch (WarpSourcePoint(s, x, y, row[x], &warped[count])) {
-            case WarpOutcome::kOutOfBounds: ++st.out_of_bounds; break;
-            case WarpOutcome::kColorRemoved: ++st.color_removed; break;
-            case WarpOutcome::kLands:
-              ++start[warped[count].target / target_band_pixels + 1];
-              ++count;
-              break;
-          }
-        }
-      }
-      for (int t = 0; t < bands; ++t) start[t + 1] += start[t];
-      std::copy(start, start + table, fill);
-      int32_t* order = sc.order.data() + static_cast<size_t>(b) * band_slots;
-      for (int k = 0; k < count; ++k) order[fill[warped[k].target / target_band_pixels]++] = k;
-    }
-  });
-
-  // Pass 2: per target band, wipe its rows, then merge the points landing in
-  // it: source bands in order, each band's in source order.
-  target->resize(n);
+  BandWarp warp(s, scratch != nullptr ? scratch : &local);
+  warp.SourcePass(pool);
+  target->resize(source_map.size());
   MapPoint* out = target->data();
-  ForRowBands(pool, h, [&](int y_begin, int y_end) {
-    for (int t = y_begin / kBandRows; t * kBandRows < y_end; ++t) {
-      PropagationStats& st = target_stats[static_cast<size_t>(t)];
-      const int y0 = t * kBandRows, y1 = std::min(h, (t + 1) * kBandRows);
-      std::fill(out + static_cast<size_t>(y0) * w, out + static_cast<size_t>(y1) * w,
-                EmptyMapPoint());  // wipe: all invalid, blacklist 0
-      for (int b = 0; b < bands; ++b) {
-        const int32_t* start = sc.band_start.data() + static_cast<size_t>(b) * table;
-        const WarpedPoint* warped = sc.warped.data() + static_cast<size_t>(b) * band_slots;
-        const int32_t* order = sc.order.data() + static_cast<size_t>(b) * band_slots;
-        for (int32_t k = start[t]; k < start[t + 1]; ++k) {
-          MergeWarpedPoint(s, warped[order[k]], out, &st);
-        }
-      }
-      st.valid_after_warp = CountValidRows(out, w, y0, y1);
-    }
-  });
-
-  PropagationStats st;
-  for (const PropagationStats& b : source_stats) AddStats(b, &st);
-  for (const PropagationStats& b : target_stats) AddStats(b, &st);
-  st.valid_after = st.valid_after_warp;
-  return st;
+  ForBandPipeline(pool, s.h, {[&](int t, int, int) { warp.MergeBand(t, out); }});
+  return warp.Stats();
 }
 
 PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
@@ -397,21 +486,34 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
   KeyframeFilterScratch& s = scratch != nullptr ? *scratch : local;
   MaxGradients(new_image, pool, &s.max_grad);
   new_image.copyTo(s.max_grad_image);  // the new keyframe's: its finalization reuses them
-  PropagationStats st = WarpDepth(source_map, source_image, new_image, s.max_grad, new_from_old,
-                                  camera, params, options, target, pool, &s);
+  const WarpSetup ws = MakeWarpSetup(source_map, source_image, new_image, s.max_grad,
+                                     new_from_old, camera, params, options);
+  BandWarp warp(ws, &s);
+  warp.SourcePass(pool);
   const ParamBlock p = FilterParams(params, camera);
-  s.map.resize(target->size());
-  RegularizeMapOn(pool, p, target->data(), s.map.data(), /*remove_occlusions=*/true);
-  FillHolesMapOn(pool, p, s.max_grad.data(), s.map.data(), target->data());
-  // The last pass counts the valid points of its rows while they are at hand.
-  std::atomic<int> valid{0};
-  const int w = static_cast<int>(p.width);
-  ForRowBands(pool, static_cast<int>(p.height), [&](int y0, int y1) {
-    RegularizeRows(p, target->data(), s.map.data(), /*remove_occlusions=*/false, y0, y1);
-    valid.fetch_add(CountValidRows(s.map.data(), w, y0, y1), std::memory_order_relaxed);
-  });
+  const int w = static_cast<int>(p.width), h = static_cast<int>(p.height);
+  target->resize(source_map.size());
+  s.map.resize(source_map.size());
+  MapPoint* t = target->data();  // the warp's output, then fill holes'
+  MapPoint* m = s.map.data();    // the first regularize's output, then the last's
+  const float* max_grad = s.max_grad.data();
+  std::vector<int> valid(static_cast<size_t>((h + kBandRows - 1) / kBandRows), 0);
+  // The warp's merge, regularize(true), fill holes, regularize(false) as one
+  // band pipeline; the last pass counts the valid points of its rows while
+  // they are at hand.
+  ForBandPipeline(
+      pool, h,
+      {[&](int b, int, int) { warp.MergeBand(b, t); },
+       [&](int, int y0, int y1) { RegularizeRows(p, t, m, /*remove_occlusions=*/true, y0, y1); },
+       [&](int, int y0, int y1) { FillHolesRows(p, max_grad, m, t, y0, y1); },
+       [&](int b, int y0, int y1) {
+         RegularizeRows(p, t, m, /*remove_occlusions=*/false, y0, y1);
+         valid[static_cast<size_t>(b)] = CountValidRows(m, w, y0, y1);
+       }});
   target->swap(s.map);  // the buffers trade places: no copy
-  st.valid_after = valid.load();
+  PropagationStats st = warp.Stats();
+  st.valid_after = 0;
+  for (int v : valid) st.valid_after += v;
   return st;
 }
 
@@ -441,8 +543,15 @@ void Finalize(const cv::Mat& image, const ParamBlock& params, const MapPoint* in
   p.width = static_cast<uint32_t>(image.cols);
   p.height = static_cast<uint32_t>(image.rows);
   s->map.resize(size);
-  FillHolesMapOn(pool, p, max_grad.data(), in, s->map.data());  // reads all of `in` first
-  RegularizeMapOn(pool, p, s->map.data(), out, /*remove_occlusions=*/false);
+  MapPoint* filled = s->map.data();
+  // Fill holes, regularize as one band pipeline; `out` may be `in`: band b of
+  // the regularize writes it after the fill holes of bands b-1..b+1, the
+  // only ones that read it.
+  ForBandPipeline(pool, image.rows,
+                  {[&](int, int y0, int y1) { FillHolesRows(p, max_grad.data(), in, filled, y0, y1); },
+                   [&](int, int y0, int y1) {
+                     RegularizeRows(p, filled, out, /*remove_occlusions=*/false, y0, y1);
+                   }});
 }
 
 void CheckFinalizeSize(const cv::Mat& image, size_t size) {

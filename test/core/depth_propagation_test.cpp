@@ -10,6 +10,7 @@
 #include <random>
 
 #include "fpga_depth_mapper/thread_pool.h"
+#include "hw/kernel/map_filters.h"
 
 namespace fdm {
 namespace {
@@ -310,6 +311,32 @@ TEST(DepthPropagationTest, FiltersOnThePoolAreByteIdenticalAtAnyThreadCount) {
   }
   ASSERT_GT(filled, 0);
   ASSERT_GT(removed, 0);
+
+  // The band pipeline against the passes one after the other over the whole
+  // map (fails when a band runs before the rows it reads are final, e.g.
+  // without the lag between the stages).
+  {
+    ParamBlock p = params;
+    p.width = static_cast<uint32_t>(c.width);
+    p.height = static_cast<uint32_t>(c.height);
+    p.fx = static_cast<float>(c.fx);
+    p.fy = static_cast<float>(c.fy);
+    p.cx = static_cast<float>(c.cx);
+    p.cy = static_cast<float>(c.cy);
+    const size_t n = source.size();
+    std::vector<MapPoint> a(n), b(n);
+    FillHolesMapWithGradients(p, MaxGradients(pc.old_image).data(), source.data(), a.data());
+    RegularizeMap(p, a.data(), b.data(), false);
+    EXPECT_TRUE(SameBytes(b, finalized_ref));
+    const std::vector<float> new_grad = MaxGradients(pc.new_image);
+    std::vector<MapPoint> warped;
+    WarpDepthSerial(finalized_ref, pc.old_image, pc.new_image, new_grad, pc.new_from_old, c,
+                    params, PropagationOptions(), &warped);
+    RegularizeMap(p, warped.data(), a.data(), true);
+    FillHolesMapWithGradients(p, new_grad.data(), a.data(), b.data());
+    RegularizeMap(p, b.data(), a.data(), false);
+    EXPECT_TRUE(SameBytes(a, propagated_ref));
+  }
 
   for (int threads : {1, 2, 3}) {
     ThreadPool pool(threads);
