@@ -45,6 +45,11 @@ float GradientAt(const uint8_t* image, int width, int x, int y) {
 
 void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float* max_grad,
                              int y_begin, int y_end) {
+  const bool buffered = width <= kMaxWidth;
+  // |g| of the rows y-1 .. y+1 (row r in ring[r % 3]), each row computed
+  // once per band instead of once for each of the three output rows it is in.
+  float ring[3][kMaxWidth];
+  int next_row = 0;  // the rows below it are in the ring (those from y-1 on)
   for (int y = y_begin; y < y_end; ++y) {
     float* out = max_grad + y * width;
     if (y < 2 || y >= height - 2) {
@@ -54,13 +59,17 @@ void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float*
     // LSD-SLAM's two passes fused per row: for each column the max of |g|
     // over rows y-1..y+1, then the max over three columns.
     float column_max[kMaxWidth];
-    const bool buffered = width <= kMaxWidth;
     for (int x = 0; x < width; ++x) out[x] = 0.0f;
     if (buffered) {
+      for (int r = next_row > y - 1 ? next_row : y - 1; r <= y + 1; ++r) {
+        float* g = ring[r % 3];
+        for (int x = 1; x < width - 1; ++x) g[x] = GradientAt(image, width, x, r);
+      }
+      next_row = y + 2;
       for (int x = 1; x < width - 1; ++x) {
         float m = 0.0f;
         for (int dy = -1; dy <= 1; ++dy) {
-          const float g = GradientAt(image, width, x, y + dy);
+          const float g = ring[(y + dy) % 3][x];
           m = g > m ? g : m;
         }
         column_max[x] = m;

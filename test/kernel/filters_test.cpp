@@ -5,6 +5,7 @@
 // against LSD-SLAM's two-pass definition, and the hls::stream shim.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -336,6 +337,14 @@ TEST(GradientCheck, MaxGradientFromRowBuffersEqualsTheTwoPassDefinition) {
 
     std::vector<float> whole(img.size());
     ComputeMaxGradients(img.data(), w, h, whole.data());
+    // In bands (each band computes the gradient rows it reads itself).
+    for (int band : {1, 2, 3, 5, 8}) {
+      std::vector<float> banded(img.size(), -1.0f);
+      for (int y = 0; y < h; y += band) {
+        ComputeMaxGradientsRows(img.data(), w, h, banded.data(), y, std::min(h, y + band));
+      }
+      ASSERT_EQ(banded, expected) << "bands of " << band << " rows";
+    }
     hls::stream<uint8_t> pixels("pixels");
     hls::stream<MapPoint> points("points");
     hls::stream<CheckedPoint> out("out");
