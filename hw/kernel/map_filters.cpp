@@ -47,7 +47,8 @@ void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float*
                              int y_begin, int y_end) {
   const bool buffered = width <= kMaxWidth;
   // |g| of the rows y-1 .. y+1 (row r in ring[r % 3]), each row computed
-  // once per band instead of once for each of the three output rows it is in.
+  // once per band of several rows instead of once for each of the three
+  // output rows it is in.
   float ring[3][kMaxWidth];
   int next_row = 0;  // the rows below it are in the ring (those from y-1 on)
   for (int y = y_begin; y < y_end; ++y) {
@@ -60,7 +61,16 @@ void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float*
     // over rows y-1..y+1, then the max over three columns.
     float column_max[kMaxWidth];
     for (int x = 0; x < width; ++x) out[x] = 0.0f;
-    if (buffered) {
+    if (buffered && y_end - y_begin == 1) {  // one row (the emulation's calls): no ring
+      for (int x = 1; x < width - 1; ++x) {
+        float m = 0.0f;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const float g = GradientAt(image, width, x, y + dy);
+          m = g > m ? g : m;
+        }
+        column_max[x] = m;
+      }
+    } else if (buffered) {
       for (int r = next_row > y - 1 ? next_row : y - 1; r <= y + 1; ++r) {
         float* g = ring[r % 3];
         for (int x = 1; x < width - 1; ++x) g[x] = GradientAt(image, width, x, r);
