@@ -316,13 +316,9 @@ TEST(DepthPropagationTest, FiltersOnThePoolAreByteIdenticalAtAnyThreadCount) {
   // map (fails when a band runs before the rows it reads are final, e.g.
   // without the lag between the stages).
   {
-    ParamBlock p = params;
+    ParamBlock p = params;  // the filters read the size and thresholds only
     p.width = static_cast<uint32_t>(c.width);
     p.height = static_cast<uint32_t>(c.height);
-    p.fx = static_cast<float>(c.fx);
-    p.fy = static_cast<float>(c.fy);
-    p.cx = static_cast<float>(c.cx);
-    p.cy = static_cast<float>(c.cy);
     const size_t n = source.size();
     std::vector<MapPoint> a(n), b(n);
     FillHolesMapWithGradients(p, MaxGradients(pc.old_image).data(), source.data(), a.data());
