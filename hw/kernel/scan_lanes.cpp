@@ -12,6 +12,7 @@
 #include <string>
 
 #include "epipolar_line_unit.h"
+#include "host_lanes.h"
 #include "loop_processing_unit.h"
 #include "gradient_check.h"
 #include "subpixel_intensity.h"
@@ -148,7 +149,7 @@ void EpipolarLinePoints8(const DerivedParams& d, const ParamBlock& p, const uint
 }
 }  // namespace avx2
 #pragma GCC pop_options
-bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+bool CpuHasAvx2() { return HostCpuHasAvx2(); }
 #endif
 
 }  // namespace
