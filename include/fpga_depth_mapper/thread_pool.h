@@ -11,6 +11,17 @@
 // uneven). The first exception thrown by any call is rethrown by Run after
 // all calls have finished.
 //
+// RunShared(fn) is for work that the calls share out among themselves (every
+// user in this package: rows, bands or blocks taken from an atomic counter
+// until none is left): fn(0) runs on the calling thread and fn(worker) on
+// each worker that joins the job before fn(0) has returned; Run returns when
+// those have finished. A worker not yet scheduled when the caller runs out
+// of work is not waited for (it finds the job closed and never calls fn), so
+// on a machine whose cores are busy with other threads (the node's
+// publishing thread, a bag player) a job costs its work, not the time until
+// the kernel gets around to waking the last worker. Which thread did which
+// share cannot change a result the callers compute by share.
+//
 // One pool may be shared by several users (DepthMapper's map update, its
 // tracker and its keyframe filters): Runs from different threads take turns
 // (one job at a time); a Run from inside a job of the same pool would wait
@@ -53,8 +64,19 @@ class ThreadPool {
   /// the same pool from inside fn).
   void Run(const std::function<void(int)>& fn);
 
+  /// fn(0) on the calling thread and fn(worker) on each worker that joins
+  /// before fn(0) returns (see above); waits for those. Same rules as Run.
+  void RunShared(const std::function<void(int)>& fn);
+
  private:
   void WorkerLoop(int worker);
+  void RunJob(const std::function<void(int)>& fn, bool shared);
+
+  /// entry_: the job's generation (high 32 bits), kClosed, and the workers
+  /// that joined it (low bits). A worker joins by a compare-and-swap that
+  /// fails once the job is closed or another job has started.
+  static constexpr uint64_t kClosed = uint64_t{1} << 31;
+  static constexpr uint64_t kJoinedMask = kClosed - 1;
 
   std::vector<std::thread> workers_;
   std::mutex run_mutex_;  ///< one Run at a time
@@ -67,6 +89,10 @@ class ThreadPool {
   /// Workers (besides 0) still running the current job (written under
   /// mutex_; read without it while spinning).
   std::atomic<int> pending_{0};
+  std::atomic<uint64_t> entry_{0};
+  /// Workers that joined a RunShared job and finished it (under mutex_).
+  std::atomic<int> finished_{0};
+  bool shared_ = false;  ///< the current job is a RunShared one (under mutex_)
   bool stop_ = false;
   std::exception_ptr error_;
 };

@@ -262,7 +262,7 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
       throw;
     }
   };
-  pool->Run(sweep);
+  pool->RunShared(sweep);
   if (!reuse_max_grad) max_grad_image.assign(r.keyframe_image, r.keyframe_image + pixels);
   max_grad_valid = true;
 

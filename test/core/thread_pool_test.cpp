@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -96,6 +97,78 @@ TEST(ThreadPool, RunsFromTwoThreadsTakeTurns) {
   other.join();
   EXPECT_EQ(overlaps.load(), 0);
   EXPECT_EQ(calls.load(), 2 * 300 * 3);
+}
+
+// RunShared: the work shared out by an atomic counter is done exactly once
+// per job, the caller is one of the calls, no call ever runs after RunShared
+// has returned (a worker that wakes late finds the job closed), and the pool
+// goes on serving jobs of both kinds. Tiny jobs make late workers common.
+TEST(ThreadPool, RunSharedDoesTheWorkOnceAndNoCallOutlivesTheJob) {
+  for (int size : {1, 2, 3}) {
+    ThreadPool pool(size);
+    std::atomic<int> late{0}, caller_calls{0};
+    for (int job = 0; job < 3000; ++job) {
+      constexpr int kItems = 7;
+      std::vector<std::atomic<int>> done(kItems);
+      for (auto& d : done) d.store(0);
+      std::atomic<int> next{0};
+      std::atomic<bool> returned{false};
+      const std::thread::id caller = std::this_thread::get_id();
+      pool.RunShared([&](int worker) {
+        if (returned.load()) late.fetch_add(1);
+        if (worker == 0) {
+          EXPECT_EQ(std::this_thread::get_id(), caller);
+          caller_calls.fetch_add(1);
+        }
+        for (int i = next.fetch_add(1); i < kItems; i = next.fetch_add(1)) done[i].fetch_add(1);
+      });
+      returned.store(true);
+      for (int i = 0; i < kItems; ++i) ASSERT_EQ(done[i].load(), 1) << "size " << size << " job " << job;
+      if (job % 100 == 0) {  // a Run in between still reaches every worker
+        std::atomic<int> calls{0};
+        pool.Run([&](int) { calls.fetch_add(1); });
+        ASSERT_EQ(calls.load(), size);
+      }
+    }
+    EXPECT_EQ(caller_calls.load(), 3000);
+    // `returned` of a finished job is read by no call of a later job (each
+    // job has its own); a late call of the same job would have counted.
+    EXPECT_EQ(late.load(), 0);
+  }
+}
+
+// A job whose caller finishes while a worker is still busy with its share
+// waits for that worker (and its result); an exception in a worker that
+// joined reaches the caller.
+TEST(ThreadPool, RunSharedWaitsForWorkersThatJoined) {
+  ThreadPool pool(2);
+  for (int job = 0; job < 50; ++job) {
+    std::atomic<int> next{0}, finished{0};
+    pool.RunShared([&](int) {
+      for (int i = next.fetch_add(1); i < 2; i = next.fetch_add(1)) {
+        if (i == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        finished.fetch_add(1);
+      }
+    });
+    ASSERT_EQ(finished.load(), 2) << job;
+  }
+  int thrown = 0;
+  for (int job = 0; job < 200; ++job) {
+    try {
+      pool.RunShared([&](int worker) {
+        if (worker == 1) throw std::runtime_error("worker 1");
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+      });
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "worker 1");
+      ++thrown;
+    }
+  }
+  // Worker 1 joins most of these jobs (the caller sleeps 0.5 ms first).
+  EXPECT_GT(thrown, 0);
+  std::atomic<int> calls{0};
+  pool.Run([&](int) { calls.fetch_add(1); });
+  EXPECT_EQ(calls.load(), 2);
 }
 
 }  // namespace
