@@ -26,7 +26,8 @@
 #      and track (images only) with depth, camera_info, points and pose
 #      subscribed (what a robot takes), track also with every output and with
 #      only the pose (the node's upper bound: no image output built), and
-#      track with ~queue_size 1 and 8 at rate 1.0 and 0.5 (the node's queue);
+#      track with ~queue_size 1 (session 7's default, every spike dropped)
+#      beside the defaults (~queue_size 8, ~queue_max_age 0.25 s);
 #      per run the frame shares (mapped of all, entered the map after the
 #      start, dropped) and the CPU time per frame of each process.
 # Prints the markdown tables and writes them to OUT/benchmark.md (default
@@ -221,22 +222,22 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
     echo
   } >> "$md"
   robot=depth,camera_info,points,pose
-  # The node's queue: ~queue_size 1 (default, the newest frame wins) and 8
-  # (short spikes carried), each at rate 1.0 and at rate 0.5 (where the
-  # mapping thread's mean keeps up), one after the other in this run.
-  for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose|1|1.0" \
-             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose|1|1.0" \
-             "track|room_640x480_150_images.bag|all|track, all outputs|1|1.0" \
-             "track|room_640x480_150_images.bag|pose|track, pose only (upper bound)|1|1.0" \
-             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, queue 8|8|1.0" \
-             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, rate 0.5|1|0.5" \
-             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, rate 0.5, queue 8|8|0.5"; do
+  # The node's defaults (~queue_size 8, ~queue_max_age 0.25 s: a keyframe
+  # spike is carried, a backlog older than 0.25 s is dropped), and
+  # ~queue_size 1 (session 7's default: the newest frame wins) to compare.
+  for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose||1.0" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose||1.0" \
+             "track|room_640x480_150_images.bag|all|track, all outputs||1.0" \
+             "track|room_640x480_150_images.bag|pose|track, pose only (upper bound)||1.0" \
+             "track|room_640x480_150_images.bag|$robot|track, depth+points+pose, queue 1|1|1.0"; do
     IFS='|' read -r mode rbag outputs label queue rate <<< "$run"
-    f="$out/replay_${mode}_${outputs%%,*}_q${queue}_r${rate}.md"
-    fdm_log "replay, pose_mode $mode, outputs $outputs, queue_size $queue, rate $rate"
+    f="$out/replay_${mode}_${outputs%%,*}_q${queue:-default}_r${rate}.md"
+    fdm_log "replay, pose_mode $mode, outputs $outputs, queue_size ${queue:-default}, rate $rate"
+    queue_param=()
+    [ -n "$queue" ] && queue_param=(--param queue_size="$queue")
     python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$out/$rbag" --threads 2 --rate "$rate" \
       --pose-mode "$mode" --outputs "$outputs" --param model_hardware_time=false \
-      --param queue_size="$queue" --label "$label" --markdown "$f" > "${f%.md}.log" 2>&1 \
+      "${queue_param[@]}" --label "$label" --markdown "$f" > "${f%.md}.log" 2>&1 \
       || { fdm_log "replay failed: ${f%.md}.log"; tail -20 "${f%.md}.log" >&2; }
     [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
   done
