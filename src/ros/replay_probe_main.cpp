@@ -301,6 +301,8 @@ int main(int argc, char** argv) {
     spinner.stop();  // joins: no callback from here on
     probe.Finish();
   } catch (const std::exception& e) {
+    // On stderr as well: after a SIGTERM, rosconsole may no longer print.
+    std::fprintf(stderr, "replay_probe: %s\n", e.what());
     ROS_FATAL("replay_probe: %s", e.what());
     return 1;
   }
