@@ -28,8 +28,15 @@ uint64 dropped_frames       # frames dropped because the mapper was busy (total)
 uint64 rejected_frames      # frames dropped for bad input (total)
 bool new_keyframe           # this frame became a new keyframe
 float32 latency_ms          # the frame's stamp to the depth publish (ROS time)
-# Pose (~pose_mode): given | first | tracked | refine_fell_back | lost
+# Pose (~pose_mode): given | first | tracked | refine_fell_back | lost |
+# initializing | two_view
 string pose_outcome
+# "" or why the frame was not used at all: dark | saturated | low_texture
+# (MappingOptions::dark_level, saturated_level, min_keyframe_gradient_share)
+string skipped
+# Why the map has no point yet ("" once it has): e.g. "every frame was
+# skipped: 30 dark, ..." or the two-view start's best attempt
+string start_state
 bool tracking_ran           # refine / track: the tracker ran on this frame
 string tracking_status      # good | poor_quality | diverged | no_reference | degenerate ("" if not run)
 float32 tracking_ms         # host wall time of the tracking

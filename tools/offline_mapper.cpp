@@ -61,6 +61,8 @@ struct Args {
   bool init_given = false;
   fdm::PoseMode poses = fdm::PoseMode::kGiven;
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
+  std::string refine_scale = "keyframe";
+  double refine_scale_memory = fdm::MappingOptions().refine_scale_memory;
   int tracker_min_level = 1;
   double two_view_min_flow = fdm::TwoViewOptions().min_median_flow;
   int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
@@ -171,6 +173,17 @@ void AddFlags(CLI::App& app, Args* a) {
                  "refine: a tracked pose farther from the given one is not used, m")
       ->type_name("M")
       ->check(fdm::cli::kPositive);
+  app.add_option("--refine-scale", a->refine_scale,
+                 "refine: where the map's scale comes from: keyframe (each keyframe's depth "
+                 "scaled to fit its frames' given baselines), baseline (each tracked frame keeps "
+                 "the given distance to its keyframe) or map (the tracked poses as they are)")
+      ->type_name("keyframe|baseline|map")
+      ->check(CLI::IsMember({"keyframe", "baseline", "map"}));
+  app.add_option("--refine-scale-memory", a->refine_scale_memory,
+                 "refine, --refine-scale keyframe: weight of the earlier keyframes' frames in "
+                 "each keyframe's scale fit (0 = its own frames alone)")
+      ->type_name("W")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--refine-max-rotation", a->refine_max_rotation,
                  "refine: a tracked pose farther from the given one is not used, deg")
       ->type_name("DEG")
@@ -204,14 +217,16 @@ void AddFlags(CLI::App& app, Args* a) {
 }
 
 void CheckArgs(Args* a) {
-  if (a->poses != fdm::PoseMode::kGiven && !a->init_given) a->init = fdm::InitMode::kTwoView;
-  if (a->poses != fdm::PoseMode::kGiven && a->init == fdm::InitMode::kEmpty) {
+  if (a->poses == fdm::PoseMode::kTrack && !a->init_given) a->init = fdm::InitMode::kTwoView;
+  if (a->poses == fdm::PoseMode::kTrack && a->init == fdm::InitMode::kEmpty) {
     throw BadArgs(
-        "--poses refine and track need --init two-view, random or gt (an empty first keyframe "
-        "has no depth to track against)");
+        "--poses track needs --init two-view, random or gt (an empty first keyframe has no "
+        "depth to track against)");
   }
-  if (a->poses == fdm::PoseMode::kGiven && a->init == fdm::InitMode::kTwoView) {
-    throw BadArgs("--init two-view estimates the first poses: it needs --poses refine or track");
+  if (a->poses != fdm::PoseMode::kTrack && a->init == fdm::InitMode::kTwoView) {
+    throw BadArgs(
+        "--init two-view estimates the first poses from the images: it needs --poses track "
+        "(given and refine start at once from the given poses)");
   }
   if (a->downscale > 1 && a->init == fdm::InitMode::kGroundTruth) {
     throw BadArgs("--init gt reads full-resolution depth: it cannot be combined with --downscale");
@@ -310,6 +325,10 @@ int Run(const Args& args) {
   options.threads = options.tracker.threads;  // keyframe creation's filters too
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
+  options.refine_scale_memory = args.refine_scale_memory;
+  options.refine_scale = args.refine_scale == "map"        ? fdm::MappingOptions::RefineScale::kMap
+                         : args.refine_scale == "baseline" ? fdm::MappingOptions::RefineScale::kBaseline
+                                                           : fdm::MappingOptions::RefineScale::kKeyframe;
   options.tracker.min_level = args.tracker_min_level;
   options.two_view.min_median_flow = args.two_view_min_flow;
   options.two_view_refine_passes = args.two_view_passes;
@@ -380,10 +399,15 @@ int Run(const Args& args) {
       }
     }
     if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});
-    if (r.new_keyframe && args.poses != fdm::PoseMode::kRefine) {
+    if (r.replaced_stale_keyframe && !args.quiet) {
+      std::fprintf(stderr,
+                   "\noffline_mapper: frame %zu: the keyframe had no points after %d updates; "
+                   "this frame replaces it\n",
+                   i, options.stale_keyframe_updates);
+    }
+    if (r.new_keyframe && !r.replaced_stale_keyframe) {
       // The keyframe this one replaced is final: write it now, so that an
-      // interrupted run keeps it. (refine: the map's fit onto the given
-      // poses changes until the end, so its keyframes are written then.)
+      // interrupted run keeps it.
       const auto all = mapper.all_keyframes();
       if (all.size() >= 2) writer.AddKeyframe(*all[all.size() - 2]);
     }
@@ -417,17 +441,7 @@ int Run(const Args& args) {
   }
   progress.End();
   mapper.Finish();
-  // refine: the map was built in the tracker's frame; carry keyframes and
-  // trajectory into the frame of the given poses (identity otherwise).
-  const fdm::Sim3 world_from_map = mapper.world_from_map();
-  std::vector<std::shared_ptr<const fdm::Keyframe>> keyframes = mapper.all_keyframes();
-  if (!world_from_map.IsIdentity()) {
-    for (auto& kf : keyframes) {
-      kf = std::make_shared<const fdm::Keyframe>(fdm::TransformKeyframe(*kf, world_from_map));
-    }
-    for (fdm::TimedPose& p : trajectory)
-      p.camera_to_world = world_from_map.Apply(p.camera_to_world);
-  }
+  const std::vector<std::shared_ptr<const fdm::Keyframe>> keyframes = mapper.all_keyframes();
   for (size_t k = writer.keyframes_written(); k < keyframes.size(); ++k) {
     writer.AddKeyframe(*keyframes[k]);
   }
@@ -439,6 +453,7 @@ int Run(const Args& args) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+  const fdm::StartReport& report = mapper.start_report();
   int64_t valid = 0, pixels = 0;
   for (const auto& kf : keyframes) {
     valid += kf->CountValid();
@@ -448,21 +463,37 @@ int Run(const Args& args) {
       "SUMMARY frames=%zu keyframes=%zu updates=%zu median_update_ms=%.2f p95_update_ms=%.2f "
       "median_update_cpu_ms=%.2f density_last=%.4f density_pooled=%.4f ply_points=%lld "
       "fallbacks=%zu skipped_frames=%zu seconds=%.1f backend=%s poses=%s tracked=%zu "
-      "refine_fell_back=%zu lost=%zu initializing=%zu median_tracking_ms=%.2f map_scale=%.6f out=%s%s\n",
+      "refine_fell_back=%zu lost=%zu initializing=%zu median_tracking_ms=%.2f dark=%d "
+      "saturated=%d low_texture=%d stale_keyframes=%d out=%s%s\n",
       processed, keyframes.size(), update_ms.size(), Percentile(update_ms, 0.5),
       Percentile(update_ms, 0.95), Percentile(update_cpu_ms, 0.5),
       keyframes.empty() ? 0.0 : Density(*keyframes.back()),
       pixels ? static_cast<double>(valid) / pixels : 0.0, static_cast<long long>(vertices),
       fallbacks, skipped, seconds, backend->Name().c_str(), fdm::ToString(args.poses).c_str(),
-      tracked, refine_fell_back, lost, initializing, Percentile(tracking_ms, 0.5), world_from_map.scale,
-      args.out.c_str(), g_stop_signal != 0 ? " interrupted=1" : "");
+      tracked, refine_fell_back, lost, initializing, Percentile(tracking_ms, 0.5), report.dark,
+      report.saturated, report.low_texture, report.stale_keyframes, args.out.c_str(),
+      g_stop_signal != 0 ? " interrupted=1" : "");
   if (skipped > 0) {
     std::cerr << "offline_mapper: warning: " << skipped << " unreadable frame(s) skipped\n";
+  }
+  if (report.dark + report.saturated + report.low_texture > 0) {
+    std::cerr << "offline_mapper: warning: " << report.dark << " dark, " << report.saturated
+              << " saturated and " << report.low_texture
+              << " low-texture frame(s) skipped (not mapped)\n";
   }
   if (g_stop_signal != 0) {
     std::cerr << "offline_mapper: interrupted by signal " << g_stop_signal << " after "
               << processed + skipped << " of " << total << " frames; outputs written\n";
     return 128 + g_stop_signal;
+  }
+  if (valid == 0) {
+    // Never an empty map reported as success.
+    std::cerr << "offline_mapper: error: the map is empty: "
+              << (processed == 0 ? "every one of the " + std::to_string(total) +
+                                       " frames was unreadable (warnings above)"
+                                 : report.Explain())
+              << "; outputs written to " << args.out << "\n";
+    return 1;
   }
   return 0;
 }

@@ -28,10 +28,10 @@ enum class InitMode {
   kEmpty,        ///< no hypotheses: the full-range search creates them (default; metric poses)
   kRandom,       ///< LSD-SLAM's random initialization around inverse depth 1
   kGroundTruth,  ///< from Frame::gt_depth (an evaluation aid)
-  /// refine / track: the relative pose of the first frame and a later one
-  /// with enough parallax (TwoViewInitializer), then the first keyframe
-  /// mapped from empty with that frame; the frames in between stay out of
-  /// the map (PoseOutcome::kInitializing)
+  /// track: the relative pose of the first frame and a later one with
+  /// enough parallax (TwoViewInitializer), then the first keyframe mapped
+  /// from empty with that frame; the frames in between stay out of the map
+  /// (PoseOutcome::kInitializing)
   kTwoView,
 };
 /// "empty" / "random" / "gt" / "two-view"; throws std::invalid_argument otherwise.
@@ -41,7 +41,9 @@ std::string ToString(InitMode mode);
 /// Where the pose of a frame comes from.
 enum class PoseMode {
   kGiven,   ///< Frame::camera_to_world as it is (default)
-  kRefine,  ///< tracked against the keyframe with the given pose as prior
+  /// tracked against the keyframe with the given motion as prior, in the
+  /// given poses' metric frame from the first frame on
+  kRefine,
   kTrack,   ///< tracked from images alone; Frame::camera_to_world is ignored
 };
 /// "given" / "refine" / "track"; throws std::invalid_argument otherwise.
@@ -50,11 +52,13 @@ std::string ToString(PoseMode mode);
 
 /// What happened to the pose of a frame.
 enum class PoseOutcome {
-  kGiven,            ///< pose mode given: the given pose was used
-  kFirst,            ///< the first frame (keyframe) of refine or track: the map's origin
+  /// pose mode given: the given pose was used; refine: the keyframe had no
+  /// depth to track against yet (its first update), the given motion was used
+  kGiven,
+  kFirst,            ///< the first frame (keyframe) of refine or track
   kTracked,          ///< refine or track: the tracked pose was used
-  kRefineFellBack,   ///< refine: tracking failed or left the prior; the given pose was used
-  kLost,             ///< tracking failed (and refine had no alignment yet); not mapped
+  kRefineFellBack,   ///< refine: tracking failed or left the prior; the given motion was used
+  kLost,             ///< track: tracking failed; not mapped
   /// init mode two-view: the frame was handed to the initializer before it
   /// succeeded (the first frame, which becomes the first keyframe, and the
   /// frames up to the second view); not mapped, no pose
@@ -105,28 +109,64 @@ struct MappingOptions {
   /// Pose source (PoseMode) and the tracker of refine and track.
   PoseMode pose_mode = PoseMode::kGiven;
   TrackerOptions tracker;
-  /// refine: a tracked pose farther than this from the given one (camera
-  /// centre distance, m; rotation angle, degrees) is not used.
+  /// refine: a tracked pose farther than this from its prior (the given
+  /// motion since the last frame, from the last pose used: camera centre
+  /// distance, m; rotation angle, degrees) is not used.
   double refine_max_translation = 0.05;
   double refine_max_rotation_deg = 2.0;
-  /// refine: the Sim3 from the map frame onto the given poses is fitted
-  /// once this many frames are tracked and the given camera centres span
-  /// this distance (m); before, tracking runs as in track mode.
-  int refine_min_alignment_frames = 10;
-  double refine_min_alignment_path = 0.05;
-  /// refine (before the alignment) and track: the constant-velocity prior
-  /// of the tracker extrapolates the last relative motion (between the last
-  /// two frames used) over the time since the last frame, scaled along its
-  /// screw by the ratio of the stamp gaps (ConstantVelocityPrior): a frame
-  /// after two dropped ones starts from three frames' motion. The ratio is
-  /// clamped to [0, motion_prior_max_scale]; > 0.
+  /// refine: where the map's scale comes from. kKeyframe (default): the
+  /// frames are tracked as they are, and when a keyframe is done its depth
+  /// (and with it the next keyframe's, its pose's distance to the old one)
+  /// is scaled by the least-squares fit of its frames' given translations
+  /// from the keyframe onto the tracked ones (sum g.t / sum t.t over every
+  /// frame tracked on it: the baselines of many frames, the longest weigh
+  /// most), within [1 / refine_max_scale_step, refine_max_scale_step] and
+  /// only once sum t.t reaches refine_min_scale_baseline^2. kBaseline: each
+  /// tracked frame keeps the given poses' distance to its keyframe (the
+  /// tracker corrects rotation and direction only). kMap: the tracked pose
+  /// as it is (the scale of the first updates' given baselines).
+  enum class RefineScale { kKeyframe, kBaseline, kMap };
+  RefineScale refine_scale = RefineScale::kKeyframe;
+  double refine_max_scale_step = 1.25;
+  /// refine with init empty: the first keyframe's frames are mapped with the
+  /// given poses (outcome given) and handed to the two-view initializer
+  /// (`two_view`); when it finds a relative pose with enough parallax, the
+  /// first keyframe is mapped anew from empty with that frame at the images'
+  /// relative pose and the given baseline length (outcome two_view), and
+  /// tracking starts; also when it gives up or a second keyframe exists. The
+  /// first frames' small disparities are swamped by a given pose's jitter
+  /// (0.3 deg is 2.7 px at 640x480); the images' wide-baseline pose is not.
+  bool refine_two_view_start = true;
+  /// kKeyframe: the weight the earlier keyframes' frames keep in the next
+  /// fit (their sums times this at each new keyframe; 0 = each keyframe's
+  /// own frames alone), in [0, 1].
+  double refine_scale_memory = 1.0;
+  double refine_min_scale_baseline = 0.02;
+  /// track: the constant-velocity prior of the tracker extrapolates the
+  /// last relative motion (between the last two frames used) over the time
+  /// since the last frame, scaled along its screw by the ratio of the stamp
+  /// gaps (ConstantVelocityPrior): a frame after two dropped ones starts
+  /// from three frames' motion. The ratio is clamped to [0,
+  /// motion_prior_max_scale]; > 0.
   double motion_prior_max_scale = 5.0;
-  /// refine: once the frames tracked against later keyframes meet the two
-  /// conditions above, the Sim3 is fitted on those alone: the frames of the
-  /// first keyframe are tracked against LSD-SLAM's random depth while it
-  /// converges, and their scale is not the map's (room: the fit on all
-  /// frames put the depth 2.5 % off, on the later ones 1.3 %).
-  bool refine_align_after_first_keyframe = true;
+
+  /// Frames the camera cannot map are skipped before anything else
+  /// (FrameResult::skipped): a share of at least max_clipped_share of the
+  /// pixels at or below dark_level is dark, at or above saturated_level
+  /// saturated. A frame becomes a keyframe only with at least
+  /// min_keyframe_gradient_share of its pixels above the map update's
+  /// creation gradient (min_abs_grad_create): a frame of too little texture
+  /// is mapped into the current keyframe as any other frame, or skipped if
+  /// there is none yet. A keyframe that holds fewer than
+  /// min_keyframe_valid_points valid points after stale_keyframe_updates
+  /// updates is replaced by the next frame that can be one (given, refine:
+  /// an empty keyframe at that frame's pose).
+  int dark_level = 8;
+  int saturated_level = 247;
+  double max_clipped_share = 0.95;
+  double min_keyframe_gradient_share = 0.01;
+  int min_keyframe_valid_points = 100;
+  int stale_keyframe_updates = 10;
 
   /// Threads (the caller's included) of keyframe creation's filter passes
   /// (max gradients, regularize, fill holes of finalization and
@@ -154,8 +194,20 @@ struct Frame {
   cv::Mat gt_depth;  ///< CV_32FC1 metres, only read with InitMode::kGroundTruth
 };
 
+/// Why a frame was not used at all (FrameResult::skipped).
+enum class FrameSkip {
+  kNone,
+  kDark,        ///< MappingOptions::max_clipped_share of the pixels at or below dark_level
+  kSaturated,   ///< the same at or above saturated_level
+  kLowTexture,  ///< no keyframe yet and too few gradient pixels to become one
+};
+const char* ToString(FrameSkip skip);
+
 struct FrameResult {
   double timestamp = 0;          ///< of the frame
+  /// Not used (no pose, no update, no keyframe) and why; the mapper's state
+  /// is as before the frame but for the counts of start_report().
+  FrameSkip skipped = FrameSkip::kNone;
   bool mapped = false;           ///< a map update ran
   bool new_keyframe = false;     ///< this frame became the new keyframe
   int keyframe_id = -1;          ///< current keyframe after this frame
@@ -181,6 +233,27 @@ struct FrameResult {
   TrackingResult tracking;
   bool two_view_ran = false;     ///< init mode two-view: the initializer ran (two_view valid)
   TwoViewResult two_view;
+  /// A keyframe with fewer than MappingOptions::min_keyframe_valid_points
+  /// after stale_keyframe_updates updates was replaced by this frame.
+  bool replaced_stale_keyframe = false;
+};
+
+/// What the mapper has seen since the last reset, for "why is there no map".
+struct StartReport {
+  int frames = 0;                ///< frames processed
+  int dark = 0, saturated = 0, low_texture = 0;  ///< skipped (FrameSkip)
+  int keyframes = 0;             ///< keyframes created
+  int updates = 0;               ///< map updates run
+  int stale_keyframes = 0;       ///< replaced (FrameResult::replaced_stale_keyframe)
+  int lost = 0;                  ///< track: frames lost
+  /// init mode two-view: the best attempt so far (largest median flow; its
+  /// homography ratio and parallax) and the last status.
+  int two_view_attempts = 0;
+  double best_flow_px = 0, best_flow_gate_px = 0;
+  double best_homography_ratio = 0, best_parallax_deg = 0;
+  TwoViewStatus last_two_view = TwoViewStatus::kNotStarted;
+  /// One sentence naming why no map point exists yet ("" once one exists).
+  std::string Explain() const;
 };
 
 /// The rigid motion `motion` scaled along its screw: exp(scale * log(motion))
@@ -232,12 +305,10 @@ class DepthMapper {
   const PinholeCamera& camera() const;
   MapUpdateBackend& backend();
 
-  /// The similarity from the mapper's frame to the world of the given poses:
-  /// identity in modes given and track; in refine, where the map starts as
-  /// LSD-SLAM's does (random first keyframe at inverse depth 1, arbitrary
-  /// scale), the fit of the tracked poses onto the given ones (AlignPoses). Keyframes and FrameResult::camera_to_world are in the mapper's
-  /// frame; TransformKeyframe / Sim3::Apply carry them into the world.
-  Sim3 world_from_map() const;
+  /// The state of the start: what the frames so far did, for a caller that
+  /// must say why nothing was mapped (offline_mapper's exit, the node's
+  /// diagnostics).
+  const StartReport& start_report() const;
 
   /// The keyframe being refined, or nullptr before the first frame.
   std::shared_ptr<const Keyframe> current_keyframe() const;

@@ -70,6 +70,10 @@ struct Keyframe {
 /// inverse depth divided by the scale and every variance by its square.
 Keyframe TransformKeyframe(const Keyframe& keyframe, const Sim3& world_from_map);
 
+/// Every depth of `map` times `scale` (> 0): inverse depths divided by it,
+/// variances by its square (the smoothed ones where they are set).
+void ScaleMapDepth(float scale, std::vector<MapPoint>* map);
+
 }  // namespace fdm
 
 #endif  // FPGA_DEPTH_MAPPER_KEYFRAME_H_

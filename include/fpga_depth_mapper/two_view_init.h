@@ -40,12 +40,20 @@ struct TwoViewOptions {
   int min_tracked = 100;
   // When to try the two-view geometry.
   int min_frames = 2;                  ///< frames after the first before trying
-  int max_frames = 40;                 ///< no success by then: kTooManyFrames
+  /// No success by then and the median flow no longer growing (by
+  /// flow_growth over the last growth_window frames): kTooManyFrames. A
+  /// reference whose flow still grows is kept: a slow camera gets its
+  /// parallax later, never a restart that throws it away.
+  int max_frames = 40;
+  int growth_window = 10;
+  double flow_growth = 1.1;
   /// Median displacement before trying, in focal lengths (pixels / fx,
   /// about radians: the same motion at any image size; 0.048 = 25 px at
-  /// 640x480's fx of 525). Earlier starts (15 px) left the desk's map 0.6 %
-  /// off in scale, from the less certain relative pose of the narrower
-  /// baseline.
+  /// 640x480's fx of 525). A floor: what accepts a view is the parallax,
+  /// the inliers and the model selection. Earlier starts (15 px) left the
+  /// desk's map 0.6 % off in scale in track, from the less certain relative
+  /// pose of the narrower baseline; refine takes its scale from the given
+  /// poses.
   double min_median_flow = 0.048;
   // Geometry.
   // The measurement noise of the flow is per pixel (the tracking's sub-pixel
@@ -124,6 +132,7 @@ class TwoViewInitializer {
   TwoViewOptions options_;
   bool started_ = false;
   int frames_ = 0;
+  std::vector<double> flow_history_;  // median flow per frame since Start
   std::vector<cv::Mat> first_pyramid_, previous_pyramid_;
   std::vector<cv::Point2f> first_, current_;
 };

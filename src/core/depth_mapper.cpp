@@ -145,6 +145,54 @@ const char* ToString(PoseOutcome outcome) {
   return "?";
 }
 
+const char* ToString(FrameSkip skip) {
+  switch (skip) {
+    case FrameSkip::kNone: return "none";
+    case FrameSkip::kDark: return "dark";
+    case FrameSkip::kSaturated: return "saturated";
+    case FrameSkip::kLowTexture: return "low_texture";
+  }
+  return "?";
+}
+
+std::string StartReport::Explain() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(1);
+  if (frames == 0) return "no frame was processed";
+  const int skipped = dark + saturated + low_texture;
+  if (skipped == frames) {
+    s << "every frame was skipped: " << dark << " dark, " << saturated << " saturated, "
+      << low_texture << " with too little texture to become a keyframe";
+    return s.str();
+  }
+  if (keyframes == 0 && two_view_attempts > 0) {
+    s << "the two-view start never succeeded in " << two_view_attempts << " frames (last: "
+      << ToString(last_two_view) << "): best median flow " << best_flow_px << " px of the "
+      << best_flow_gate_px << " px gate";
+    s.precision(2);
+    s << ", homography ratio " << best_homography_ratio
+      << (best_homography_ratio > 0.45 ? " (planar or a pure rotation)" : "");
+    s.precision(1);
+    s << ", parallax " << best_parallax_deg << " deg";
+    if (skipped > 0) s << "; " << skipped << " frames skipped (dark, saturated, no texture)";
+    return s.str();
+  }
+  if (keyframes == 0) {
+    s << "no keyframe was created from " << frames << " frames (" << skipped << " skipped)";
+    return s.str();
+  }
+  s << keyframes << " keyframes and " << updates << " updates from " << frames
+    << " frames hold no valid point";
+  if (skipped > 0) {
+    s << "; skipped: " << dark << " dark, " << saturated << " saturated, " << low_texture
+      << " low texture";
+  }
+  if (stale_keyframes > 0) s << "; " << stale_keyframes << " empty keyframes replaced";
+  if (lost > 0) s << "; " << lost << " frames lost by the tracker";
+  return s.str();
+}
+
 void MappingOptions::Validate() const {
   auto bad = [](const std::string& name, double v, const std::string& need) {
     std::ostringstream s;
@@ -182,17 +230,36 @@ void MappingOptions::Validate() const {
   finite_pos("refine_max_translation", refine_max_translation);
   finite_pos("refine_max_rotation_deg", refine_max_rotation_deg);
   finite_pos("motion_prior_max_scale", motion_prior_max_scale);
-  if (pose_mode != PoseMode::kGiven && init_mode == InitMode::kEmpty) {
+  if (!(std::isfinite(refine_max_scale_step) && refine_max_scale_step >= 1)) {
+    bad("refine_max_scale_step", refine_max_scale_step, "finite and >= 1");
+  }
+  finite_nonneg("refine_min_scale_baseline", refine_min_scale_baseline);
+  if (!(refine_scale_memory >= 0 && refine_scale_memory <= 1)) {
+    bad("refine_scale_memory", refine_scale_memory, "in [0, 1]");
+  }
+  if (dark_level < 0 || dark_level > 254) bad("dark_level", dark_level, "in [0, 254]");
+  if (saturated_level <= dark_level || saturated_level > 255) {
+    bad("saturated_level", saturated_level, "in (dark_level, 255]");
+  }
+  if (!(max_clipped_share > 0 && max_clipped_share <= 1)) {
+    bad("max_clipped_share", max_clipped_share, "in (0, 1]");
+  }
+  if (!(min_keyframe_gradient_share >= 0 && min_keyframe_gradient_share < 1)) {
+    bad("min_keyframe_gradient_share", min_keyframe_gradient_share, "in [0, 1)");
+  }
+  if (min_keyframe_valid_points < 0) bad("min_keyframe_valid_points", min_keyframe_valid_points, ">= 0");
+  if (stale_keyframe_updates < 1) bad("stale_keyframe_updates", stale_keyframe_updates, ">= 1");
+  if (pose_mode == PoseMode::kTrack && init_mode == InitMode::kEmpty) {
     throw std::invalid_argument(
-        "MappingOptions: pose modes refine and track need a first keyframe with depth to track "
-        "against: init mode random (LSD-SLAM), two-view or gt, not empty");
+        "MappingOptions: pose mode track needs a first keyframe with depth to track against: "
+        "init mode two-view or random (LSD-SLAM), not empty");
   }
   two_view.Validate();
   if (init_mode == InitMode::kTwoView) {
-    if (pose_mode == PoseMode::kGiven) {
+    if (pose_mode != PoseMode::kTrack) {
       throw std::invalid_argument(
-          "MappingOptions: init mode two-view estimates the first poses: pose mode refine or "
-          "track, not given");
+          "MappingOptions: init mode two-view estimates the first poses from the images: pose "
+          "mode track (given and refine start at once from the given poses)");
     }
     if (min_updates_per_keyframe < 1) {
       bad("min_updates_per_keyframe", min_updates_per_keyframe,
@@ -202,10 +269,6 @@ void MappingOptions::Validate() const {
   if (two_view_refine_passes < 0 || two_view_refine_passes > 10) {
     bad("two_view_refine_passes", two_view_refine_passes, "in [0, 10]");
   }
-  if (refine_min_alignment_frames < 3) {
-    bad("refine_min_alignment_frames", refine_min_alignment_frames, ">= 3");
-  }
-  finite_nonneg("refine_min_alignment_path", refine_min_alignment_path);
 }
 
 struct DepthMapper::Impl {
@@ -261,23 +324,47 @@ struct DepthMapper::Impl {
   // Hands `frame` to the initializer; on success creates the first keyframe.
   FrameResult TwoViewFrame(const Frame& frame, FrameResult result);
   void StartTwoView(const Frame& frame, FrameResult* result);
+  // The first update's search length after a two-view relative pose.
+  float FirstUpdateCrop(const TwoViewResult& tv) const;
+  // The longest first-update search the kernel's scan bound allows (px).
+  float KernelCrop() const;
+  // refine: while the first keyframe is young, its frames are mapped with the
+  // given poses and handed to the initializer; once it finds a wide-baseline
+  // relative pose, the keyframe is mapped anew from it (true: `result` is
+  // that update). Tracking starts after that, or once the initializer gives
+  // up (or when refine_two_view_start is false).
+  bool refine_two_view = false;
+  bool RefineTwoView(const Frame& frame, FrameResult* result);
 
   // The map side of ProcessFrame for a frame whose pose is decided; usage
   // >= 0 replaces the projected point usage of keyframe selection (the
   // tracker's pointUsage).
   FrameResult MapFrame(const Frame& frame, double usage, FrameResult result);
-  // Tracks `frame` for refine / track; fills result's pose fields and
-  // returns the pose to map with, or false if the frame is lost.
-  bool PoseFrame(const Frame& frame, FrameResult* result, double* usage);
-  // refine: the map frame is the tracker's (LSD-SLAM's random first keyframe,
-  // arbitrary scale); world_from_map is the Sim3 of the tracked poses onto
-  // the given ones (AlignPoses), refitted with every tracked frame.
-  std::vector<Pose> align_map, align_given;
-  std::vector<bool> align_first;  // the frame was tracked against the first keyframe
-  int align_first_id = 0;
-  bool aligned = false;
-  Sim3 world_from_map;
-  void UpdateAlignment();
+  // Tracks `frame` for track; fills result's pose fields and returns the
+  // pose to map with, or false if the frame is lost.
+  bool TrackFrame(const Frame& frame, FrameResult* result, double* usage);
+  // refine: the same against the keyframe from the given motion; always a
+  // pose to map with (the tracked one, or the given motion).
+  void RefineFrame(const Frame& frame, FrameResult* result, double* usage);
+  // The given pose of the frame being mapped, and of the current keyframe's
+  // frame (refine keeps the given baseline length to it).
+  Pose frame_given = Pose::Identity(), keyframe_given = Pose::Identity();
+  // refine (RefineScale::kKeyframe): sums g.t and t.t of the frames
+  // tracked on the current keyframe (given and tracked translations from
+  // it), and the scale they give (1 until enough).
+  double scale_gt = 0, scale_tt = 0;
+  double KeyframeScaleFit() const;
+  // Valid points of the current keyframe after its last change.
+  int current_valid = 0;
+  StartReport report;
+  // FrameSkip for the exposure of `image` (dark or saturated), kNone if fine.
+  FrameSkip Exposure(const cv::Mat& image) const;
+  // The image has enough texture to become a keyframe.
+  bool KeyframeTexture(const cv::Mat& image) const;
+  // A new keyframe without depth at the frame's pose (the first one, or the
+  // replacement of an empty one).
+  FrameResult StartKeyframe(const Frame& frame, FrameResult result,
+                            std::chrono::steady_clock::time_point t0);
 
   void ValidateFrame(const Frame& frame, bool first) const;
   std::shared_ptr<Keyframe> MakeKeyframe(const Frame& frame);
@@ -497,8 +584,18 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     Reset();  // a bag loop: start over
     result.reset = true;
   }
+  ++m.report.frames;
 
   result.camera_to_world = frame.camera_to_world;
+  m.frame_given = frame.camera_to_world;
+  result.skipped = m.Exposure(frame.image);
+  if (result.skipped != FrameSkip::kNone) {
+    (result.skipped == FrameSkip::kDark ? m.report.dark : m.report.saturated) += 1;
+    result.keyframe_id = m.keyframes.empty() ? -1 : m.keyframes.back()->id;
+    m.has_last = true;
+    m.last_timestamp = frame.timestamp;
+    return result;
+  }
   if (m.options.pose_mode == PoseMode::kGiven) return m.MapFrame(frame, -1, result);
   if (m.options.init_mode == InitMode::kTwoView && m.keyframes.empty()) {
     result = m.TwoViewFrame(frame, result);
@@ -507,7 +604,16 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
     return result;
   }
   double usage = -1;
-  if (!m.PoseFrame(frame, &result, &usage)) {
+  if (m.options.pose_mode == PoseMode::kRefine) {
+    m.RefineFrame(frame, &result, &usage);
+    if (m.refine_two_view && m.keyframes.size() == 1 && m.RefineTwoView(frame, &result)) {
+      m.last_used = result.camera_to_world;
+      m.last_given = frame.camera_to_world;
+      m.has_used = true;
+      return result;
+    }
+  } else if (!m.TrackFrame(frame, &result, &usage)) {
+    ++m.report.lost;
     m.has_last = true;
     m.last_timestamp = frame.timestamp;
     return result;
@@ -516,6 +622,7 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   posed.camera_to_world = result.camera_to_world;
   const Pose given = frame.camera_to_world;
   result = m.MapFrame(posed, usage, result);
+  if (result.skipped != FrameSkip::kNone) return result;  // not used: no pose history
   m.prev_used = m.last_used;
   m.has_prev_used = m.has_used;
   m.velocity_interval = m.has_used ? frame.timestamp - m.last_used_time : 0;
@@ -524,6 +631,93 @@ FrameResult DepthMapper::ProcessFrame(const Frame& frame) {
   m.has_used = true;
   m.last_given = given;
   return result;
+}
+
+float DepthMapper::Impl::KernelCrop() const {
+  const ParamBlock& lsd = options.params;
+  // The longest crop whose scan fits kMaxScanSteps (MaxScanStepsFor), in
+  // whole pixels so that rounding cannot tip it over.
+  return std::floor((static_cast<float>(kMaxScanSteps) - 5.0f - lsd.min_epl_length_crop) *
+                    lsd.gradient_sample_dist);
+}
+
+float DepthMapper::Impl::FirstUpdateCrop(const TwoViewResult& tv) const {
+  const ParamBlock& lsd = options.params;
+  const float kernel_crop = KernelCrop();
+  return std::min(kernel_crop,
+                  std::max(lsd.max_epl_length_crop,
+                           static_cast<float>(kFirstUpdateCropMargin * tv.max_disparity_px)));
+}
+
+bool DepthMapper::Impl::RefineTwoView(const Frame& frame, FrameResult* result) {
+  if (!refine_two_view) return false;
+  const Keyframe& first = *keyframes.back();
+  if (!two_view->started()) {
+    // The first keyframe's image is the initializer's first frame.
+    if (two_view->Start(first.image) != TwoViewStatus::kNeedMoreMotion) {
+      refine_two_view = false;
+      return false;
+    }
+  }
+  result->two_view = two_view->Add(frame.image);
+  result->two_view_ran = true;
+  const TwoViewResult& tv = result->two_view;
+  if (IsTerminal(tv.status)) {
+    // No wide-baseline relative pose from this keyframe: its depth stays the
+    // given poses' and tracking starts.
+    refine_two_view = false;
+    two_view->Reset();
+    return false;
+  }
+  const double baseline = (first.camera_to_world.inverse() * frame.camera_to_world).translation().norm();
+  if (!tv.ok() || !(baseline > 0)) return false;
+  // The first keyframe's depth anew from empty, its first update with this
+  // frame at the images' relative pose and the given poses' baseline length
+  // (the wide baseline's relative pose from the images is better than the
+  // given one, whose jitter swamps the first frames' small disparities).
+  if (tv.max_disparity_px > KernelCrop()) {
+    // The first update could not search as far as this view's near points:
+    // the given poses' depth stays (a real motion-capture pose, TUM
+    // fr3_teddy: 137 px at the 25 px flow gate, and the re-map was worse).
+    refine_two_view = false;
+    two_view->Reset();
+    return false;
+  }
+  Frame first_frame;
+  first_frame.timestamp = first.timestamp;
+  first_frame.image = first.image;
+  first_frame.camera_to_world = first.camera_to_world;
+  const Pose first_given = keyframe_given;
+  const int first_id = first.id;
+  keyframes.clear();
+  current_leases = std::make_shared<std::atomic<int>>(0);
+  next_id = first_id;
+  --report.keyframes;
+  scale_gt = scale_tt = 0;  // the frames tracked on the old depth say nothing of the new one's scale
+  const Pose frame_given_now = frame_given;
+  frame_given = first_given;
+  FrameResult unused;
+  MapFrame(first_frame, -1, unused);
+  frame_given = frame_given_now;
+  Pose second_from_first = tv.second_from_first;
+  second_from_first.translation() *= baseline;
+  Frame second = frame;
+  second.camera_to_world = Orthonormalized(first_frame.camera_to_world * second_from_first.inverse());
+  first_update_crop = FirstUpdateCrop(tv);
+  FrameResult mapped;
+  try {
+    mapped = MapFrame(second, -1, *result);
+  } catch (...) {
+    first_update_crop = 0;
+    throw;
+  }
+  first_update_crop = 0;
+  mapped.pose_outcome = PoseOutcome::kTwoView;
+  mapped.camera_to_world = second.camera_to_world;
+  *result = mapped;
+  refine_two_view = false;
+  two_view->Reset();
+  return true;
 }
 
 void DepthMapper::Impl::StartTwoView(const Frame& frame, FrameResult* result) {
@@ -544,6 +738,14 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   result.two_view = two_view->Add(frame.image);
   result.two_view_ran = true;
   const TwoViewResult tv = result.two_view;
+  ++report.two_view_attempts;
+  report.last_two_view = tv.status;
+  if (tv.median_flow_px >= report.best_flow_px) {
+    report.best_flow_px = tv.median_flow_px;
+    report.best_homography_ratio = tv.homography_ratio;
+    report.best_parallax_deg = tv.median_parallax_deg;
+  }
+  report.best_flow_gate_px = two_view->options().min_median_flow * camera.fx;
   if (IsTerminal(tv.status)) {
     StartTwoView(frame, &result);  // ORB-SLAM's restart: this frame is the new first one
     result.two_view.status = tv.status;
@@ -551,13 +753,8 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   }
   if (!tv.ok()) return result;
 
-  // The scale: refine from the given camera centres (the Sim3 onto the
-  // given poses absorbs the rest), track at mean inverse depth 1 (LSD-SLAM).
-  const bool refine = options.pose_mode == PoseMode::kRefine;
-  double baseline = tv.mean_idepth;
-  const double given_baseline =
-      (frame.camera_to_world.translation() - two_view_first.camera_to_world.translation()).norm();
-  if (refine && given_baseline > 0) baseline = given_baseline;
+  // The scale: mean inverse depth 1 (LSD-SLAM).
+  const double baseline = tv.mean_idepth;
   Pose frame_from_first = tv.second_from_first;
   frame_from_first.translation() *= baseline;
   const double first_scale = tv.mean_idepth / baseline;
@@ -582,15 +779,7 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   // something within 30 px and the map was wrong everywhere), so this one
   // update searches as far as the inliers' largest disparity with a margin,
   // within the kernel's scan bound.
-  const ParamBlock& lsd = options.params;
-  // The longest crop whose scan fits kMaxScanSteps (MaxScanStepsFor), in
-  // whole pixels so that rounding cannot tip it over.
-  const float kernel_crop = std::floor(
-      (static_cast<float>(kMaxScanSteps) - 5.0f - lsd.min_epl_length_crop) *
-      lsd.gradient_sample_dist);
-  const float crop = std::min(
-      kernel_crop, std::max(lsd.max_epl_length_crop,
-                            static_cast<float>(kFirstUpdateCropMargin * tv.max_disparity_px)));
+  const float crop = FirstUpdateCrop(tv);
   FrameResult mapped;
   for (int pass = 0;; ++pass) {
     // The first keyframe from empty, its first update with the second view
@@ -630,22 +819,6 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   last_used_time = frame.timestamp;
   velocity_interval = (frame.timestamp - two_view_first.timestamp) / std::max(tv.frames, 1);
   last_given = frame.camera_to_world;
-  if (refine) {
-    // Every frame counts for the Sim3: the first keyframe's depth is not
-    // LSD-SLAM's random one.
-    align_map = {Pose::Identity()};
-    align_given = {two_view_first.camera_to_world};
-    align_first = {false};
-    align_first_id = -1;
-    aligned = false;
-  }
-
-  if (refine) {
-    align_map.push_back(second_pose);
-    align_given.push_back(frame.camera_to_world);
-    align_first.push_back(false);
-    UpdateAlignment();
-  }
   mapped.pose_outcome = PoseOutcome::kTwoView;
   mapped.camera_to_world = second_pose;
   two_view->Reset();
@@ -653,31 +826,17 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   return mapped;
 }
 
-bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, double* usage) {
-  const bool refine = options.pose_mode == PoseMode::kRefine;
+bool DepthMapper::Impl::TrackFrame(const Frame& frame, FrameResult* result, double* usage) {
   if (keyframes.empty()) {
-    // LSD-SLAM's start: the first keyframe at the origin of the map frame
-    // with its random depth; refine aligns the map frame to the given poses.
+    // LSD-SLAM's start (init mode random): the first keyframe at the origin
+    // of the map frame with its random depth.
     result->pose_outcome = PoseOutcome::kFirst;
     result->camera_to_world = Pose::Identity();
-    if (refine) {
-      align_map.assign(1, Pose::Identity());
-      align_given.assign(1, frame.camera_to_world);
-      align_first.assign(1, true);
-      align_first_id = next_id;  // the id MapFrame gives the first keyframe
-      aligned = false;
-    }
     return true;
   }
   const Keyframe& kf = *keyframes.back();
   Pose init_map;
-  if (refine && aligned) {
-    // The given pose's motion since the last frame, in the map's scale,
-    // from the last pose used.
-    Pose delta = last_given.inverse() * frame.camera_to_world;
-    delta.translation() /= world_from_map.scale;
-    init_map = Orthonormalized(last_used * delta);
-  } else if (has_prev_used) {
+  if (has_prev_used) {
     // Constant velocity over the real gap (frames dropped upstream).
     init_map = ConstantVelocityPrior(last_used, prev_used, velocity_interval,
                                      frame.timestamp - last_used_time,
@@ -702,29 +861,12 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
   const bool failed = t.status == TrackingStatus::kDiverged ||
                       t.status == TrackingStatus::kDegenerate ||
                       t.status == TrackingStatus::kNoReference;
-  bool good = !failed &&
-              (static_cast<int>(keyframes.size()) <= options.initialization_phase_count || t.ok());
-  if (refine && good && aligned) {
-    const Pose diff = frame.camera_to_world.inverse() * world_from_map.Apply(tracked_map);
-    const double angle_deg = Eigen::AngleAxisd(diff.linear()).angle() * 180.0 / M_PI;
-    good = diff.translation().norm() <= options.refine_max_translation &&
-           angle_deg <= options.refine_max_rotation_deg;
-  }
+  const bool good =
+      !failed && (static_cast<int>(keyframes.size()) <= options.initialization_phase_count || t.ok());
   if (good) {
     result->camera_to_world = tracked_map;
     result->pose_outcome = PoseOutcome::kTracked;
     *usage = t.point_usage;
-    if (refine) {
-      align_map.push_back(tracked_map);
-      align_given.push_back(frame.camera_to_world);
-      align_first.push_back(kf.id == align_first_id);
-      UpdateAlignment();
-    }
-    return true;
-  }
-  if (refine && aligned) {
-    result->camera_to_world = world_from_map.Inverse().Apply(frame.camera_to_world);
-    result->pose_outcome = PoseOutcome::kRefineFellBack;
     return true;
   }
   result->camera_to_world = tracked_map;
@@ -734,52 +876,168 @@ bool DepthMapper::Impl::PoseFrame(const Frame& frame, FrameResult* result, doubl
   return false;
 }
 
-void DepthMapper::Impl::UpdateAlignment() {
-  // Enough frames, and a path long enough against the pose noise; the
-  // frames of later keyframes alone as soon as they are enough.
-  auto enough = [&](const std::vector<Pose>& given) {
-    if (static_cast<int>(given.size()) < options.refine_min_alignment_frames) return false;
-    double extent = 0;
-    for (const Pose& g : given) {
-      extent = std::max(extent, (g.translation() - given[0].translation()).norm());
-    }
-    return extent >= options.refine_min_alignment_path;
-  };
-  std::vector<Pose> later_map, later_given;
-  if (options.refine_align_after_first_keyframe) {
-    for (size_t i = 0; i < align_map.size(); ++i) {
-      if (align_first[i]) continue;
-      later_map.push_back(align_map[i]);
-      later_given.push_back(align_given[i]);
+void DepthMapper::Impl::RefineFrame(const Frame& frame, FrameResult* result, double* usage) {
+  if (keyframes.empty()) {
+    // The first keyframe at its given pose: the map is in the given poses'
+    // frame and scale from the start.
+    result->pose_outcome = PoseOutcome::kFirst;
+    result->camera_to_world = frame.camera_to_world;
+    refine_two_view = options.refine_two_view_start && options.init_mode == InitMode::kEmpty;
+    two_view->Reset();
+    return;
+  }
+  const Keyframe& kf = *keyframes.back();
+  // The prior: the given motion since the last frame used, from the pose
+  // used for it (the given poses' jitter relative to the keyframe is what
+  // the tracker corrects; their absolute drift is not the map's concern).
+  const Pose prior = has_used ? Orthonormalized(last_used * (last_given.inverse() * frame.camera_to_world))
+                              : frame.camera_to_world;
+  result->camera_to_world = prior;
+  if (keyframes.size() > 1) refine_two_view = false;
+  result->pose_outcome = PoseOutcome::kRefineFellBack;
+  const auto tracking_start = std::chrono::steady_clock::now();
+  const TrackingReference reference(kf, camera, options.tracker.max_level,
+                                    options.tracker.min_level, filter_pool.get());
+  result->tracking = tracker->Track(reference, frame.image, prior.inverse() * kf.camera_to_world);
+  result->tracking.ms = MsSince(tracking_start);
+  result->tracking_ran = true;
+  result->tracking_prior = prior;
+  const TrackingResult& t = result->tracking;
+  if (t.status == TrackingStatus::kNoReference) {
+    // The keyframe has no depth yet (its first update is this frame's).
+    result->pose_outcome = PoseOutcome::kGiven;
+    return;
+  }
+  const bool failed = t.status == TrackingStatus::kDiverged ||
+                      t.status == TrackingStatus::kDegenerate;
+  if (failed || !(static_cast<int>(keyframes.size()) <= options.initialization_phase_count || t.ok())) {
+    return;
+  }
+  Pose keyframe_from_frame = Orthonormalized(t.frame_from_keyframe.inverse());
+  if (options.refine_scale == MappingOptions::RefineScale::kBaseline) {
+    // The tracked direction of travel, the given length.
+    const double given_length = (keyframe_given.inverse() * frame.camera_to_world).translation().norm();
+    const double tracked_length = keyframe_from_frame.translation().norm();
+    if (tracked_length > 1e-9) {
+      keyframe_from_frame.translation() *= given_length / tracked_length;
     }
   }
-  const bool later = enough(later_given);
-  if (!later && !enough(align_given)) return;
-  try {
-    world_from_map = later ? AlignPoses(later_map, later_given) : AlignPoses(align_map, align_given);
-    aligned = true;
-  } catch (const std::invalid_argument&) {
-    // degenerate so far: keep the previous alignment
+  const Pose tracked = Orthonormalized(kf.camera_to_world * keyframe_from_frame);
+  const Pose diff = prior.inverse() * tracked;
+  const Eigen::Vector3d given_t = (keyframe_given.inverse() * frame.camera_to_world).translation();
+  const double angle_deg = Eigen::AngleAxisd(diff.linear()).angle() * 180.0 / M_PI;
+  if (diff.translation().norm() > options.refine_max_translation ||
+      angle_deg > options.refine_max_rotation_deg) {
+    return;
   }
+  result->camera_to_world = tracked;
+  result->pose_outcome = PoseOutcome::kTracked;
+  *usage = t.point_usage;
+  scale_gt += given_t.dot(keyframe_from_frame.translation());
+  scale_tt += keyframe_from_frame.translation().squaredNorm();
+}
+
+double DepthMapper::Impl::KeyframeScaleFit() const {
+  if (options.pose_mode != PoseMode::kRefine ||
+      options.refine_scale != MappingOptions::RefineScale::kKeyframe) {
+    return 1;
+  }
+  const double min_tt = options.refine_min_scale_baseline * options.refine_min_scale_baseline;
+  if (!(scale_tt >= min_tt) || !(scale_tt > 0) || !(scale_gt > 0)) return 1;
+  const double s = scale_gt / scale_tt, bound = options.refine_max_scale_step;
+  return std::min(bound, std::max(1.0 / bound, s));
+}
+
+FrameSkip DepthMapper::Impl::Exposure(const cv::Mat& image) const {
+  size_t dark = 0, saturated = 0;
+  const int dl = options.dark_level, sl = options.saturated_level;
+  for (int y = 0; y < image.rows; ++y) {
+    const uint8_t* row = image.ptr<uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x) {
+      dark += row[x] <= dl;
+      saturated += row[x] >= sl;
+    }
+  }
+  const double n = static_cast<double>(image.total());
+  if (dark >= options.max_clipped_share * n) return FrameSkip::kDark;
+  if (saturated >= options.max_clipped_share * n) return FrameSkip::kSaturated;
+  if (dark + saturated >= options.max_clipped_share * n) {
+    return dark >= saturated ? FrameSkip::kDark : FrameSkip::kSaturated;
+  }
+  return FrameSkip::kNone;
+}
+
+bool DepthMapper::Impl::KeyframeTexture(const cv::Mat& image) const {
+  if (options.min_keyframe_gradient_share <= 0) return true;
+  // LSD-SLAM's central-difference gradient, on every second row and column.
+  const float threshold = options.params.min_abs_grad_create;
+  const float t2 = 4.0f * threshold * threshold;  // (2 g)^2
+  size_t strong = 0, samples = 0;
+  for (int y = 1; y + 1 < image.rows; y += 2) {
+    const uint8_t* up = image.ptr<uint8_t>(y - 1);
+    const uint8_t* row = image.ptr<uint8_t>(y);
+    const uint8_t* down = image.ptr<uint8_t>(y + 1);
+    for (int x = 1; x + 1 < image.cols; x += 2) {
+      const float gx = static_cast<float>(row[x + 1]) - static_cast<float>(row[x - 1]);
+      const float gy = static_cast<float>(down[x]) - static_cast<float>(up[x]);
+      strong += gx * gx + gy * gy > t2;
+      ++samples;
+    }
+  }
+  return samples > 0 &&
+         static_cast<double>(strong) >= options.min_keyframe_gradient_share * static_cast<double>(samples);
+}
+
+FrameResult DepthMapper::Impl::StartKeyframe(const Frame& frame, FrameResult result,
+                                             std::chrono::steady_clock::time_point t0) {
+  auto kf = MakeKeyframe(frame);
+  kf->map = InitialMap(frame, kf->image);
+  kf->mean_idepth = kf->ComputeMeanIdepth(&current_valid);
+  kf->id = next_id++;
+  PushKeyframe(kf);
+  keyframe_given = frame_given;
+  ++report.keyframes;
+  scale = kf->mean_idepth;
+  has_last = true;
+  last_timestamp = frame.timestamp;
+  result.new_keyframe = true;
+  result.keyframe_id = kf->id;
+  result.keyframe_ms = MsSince(t0);
+  result.propagated_points = current_valid;
+  return result;
 }
 
 FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameResult result) {
   Impl& m = *this;
   const auto t0 = std::chrono::steady_clock::now();
+  // A keyframe without depth (InitMode kEmpty) comes only from a frame with
+  // texture to map: a blank first keyframe would never be replaced.
+  const bool starts_empty = options.init_mode == InitMode::kEmpty ||
+                            options.init_mode == InitMode::kTwoView;
   if (m.keyframes.empty()) {
-    auto kf = m.MakeKeyframe(frame);
-    kf->map = m.InitialMap(frame, kf->image);
-    kf->mean_idepth = kf->ComputeMeanIdepth();
-    kf->id = m.next_id++;
-    m.PushKeyframe(kf);
-    m.scale = kf->mean_idepth;
-    m.has_last = true;
-    m.last_timestamp = frame.timestamp;
-    result.new_keyframe = true;
-    result.keyframe_id = kf->id;
-    result.keyframe_ms = MsSince(t0);
-    result.propagated_points = kf->CountValid();
-    return result;
+    if (starts_empty && !m.KeyframeTexture(frame.image)) {
+      result.skipped = FrameSkip::kLowTexture;
+      ++m.report.low_texture;
+      m.has_last = true;
+      m.last_timestamp = frame.timestamp;
+      return result;
+    }
+    return m.StartKeyframe(frame, result, t0);
+  }
+  {
+    // A keyframe that has not got its points after several updates (a
+    // frame of little texture, a dark one that passed the exposure check)
+    // is replaced by this frame if it can be a keyframe (the poses are given:
+    // track has nothing to re-start from).
+    const Keyframe& cur = *m.keyframes.back();
+    if (options.pose_mode != PoseMode::kTrack && cur.num_mapped >= options.stale_keyframe_updates &&
+        m.current_valid < options.min_keyframe_valid_points && m.KeyframeTexture(frame.image)) {
+      m.keyframes.pop_back();
+      m.current_leases = std::make_shared<std::atomic<int>>(0);
+      ++m.report.stale_keyframes;
+      result.replaced_stale_keyframe = true;
+      return m.StartKeyframe(frame, result, t0);
+    }
   }
 
   const Keyframe& kf = *m.keyframes.back();
@@ -802,6 +1060,16 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
   result.point_usage = decision.usage;
   const Pose frame_from_keyframe = frame.camera_to_world.inverse() * kf.camera_to_world;
 
+  // A frame with too little texture does not become a keyframe (its update
+  // is harmless: little is observed in it).
+  if (decision.new_keyframe && !m.KeyframeTexture(frame.image)) decision.new_keyframe = false;
+  // refine: the first keyframe stays while the two-view start may still
+  // re-map it (its reference is this keyframe's image), for at most
+  // two_view.max_frames updates.
+  if (decision.new_keyframe && m.refine_two_view && m.keyframes.size() == 1 &&
+      kf.num_mapped < m.options.two_view.max_frames) {
+    decision.new_keyframe = false;
+  }
   if (decision.new_keyframe) {
     // finalizeKeyFrame into a second buffer (the update's spare: no copy of
     // the map), then propagate; commit only at the end. Both in the old
@@ -815,6 +1083,20 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     auto next = m.MakeKeyframe(frame);
     PropagateDepth(finalized, kf.image, next->image, frame_from_keyframe, m.camera, params,
                    PropOptions(m.options), &next->map, m.filter_pool.get(), &m.filter_scratch);
+    // refine: both maps, and the new keyframe's distance to the old one, in
+    // the scale its frames' given baselines fit.
+    const double fit = m.KeyframeScaleFit();
+    if (fit != 1) {
+      ScaleMapDepth(static_cast<float>(fit), &finalized);
+      ScaleMapDepth(static_cast<float>(fit), &next->map);
+      Pose keyframe_from_next = frame_from_keyframe.inverse();
+      keyframe_from_next.translation() *= fit;
+      next->camera_to_world = Orthonormalized(kf.camera_to_world * keyframe_from_next);
+      result.camera_to_world = next->camera_to_world;
+    }
+    // The frames so far, in the new scale, weigh in the next fit.
+    m.scale_gt *= m.options.refine_scale_memory * fit;
+    m.scale_tt *= m.options.refine_scale_memory * fit * fit;
     int propagated = 0;
     next->mean_idepth = next->ComputeMeanIdepth(&propagated);
     next->id = m.next_id++;
@@ -824,6 +1106,9 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     old.mean_idepth = old.ComputeMeanIdepth();
     old.finalized = true;
     m.PushKeyframe(next);
+    m.keyframe_given = m.frame_given;
+    m.current_valid = propagated;
+    ++m.report.keyframes;
     m.scale = next->mean_idepth;
     m.has_last = true;
     m.last_timestamp = frame.timestamp;
@@ -848,7 +1133,8 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
   out.num_frames_tracked += 1;
   out.num_mapped += 1;
   out.finalized = false;
-  out.mean_idepth = out.ComputeMeanIdepth();
+  out.mean_idepth = out.ComputeMeanIdepth(&m.current_valid);
+  ++m.report.updates;
   if (!(m.scale > 0)) m.scale = out.mean_idepth;
   m.has_last = true;
   m.last_timestamp = frame.timestamp;
@@ -864,6 +1150,9 @@ void DepthMapper::Finish() {
   if (m.keyframes.back()->finalized) return;
   Keyframe& kf = m.WritableCurrent();
   FinalizeKeyframeMap(kf.image, m.ScaledParams(), &kf.map, m.filter_pool.get(), &m.filter_scratch);
+  const double fit = m.KeyframeScaleFit();
+  if (fit != 1) ScaleMapDepth(static_cast<float>(fit), &kf.map);
+  m.scale_gt = m.scale_tt = 0;
   kf.mean_idepth = kf.ComputeMeanIdepth();
   kf.finalized = true;
 }
@@ -880,16 +1169,15 @@ void DepthMapper::Reset() {
   m.scale = 0;
   m.has_used = m.has_prev_used = false;
   m.last_used_time = m.velocity_interval = 0;
-  m.align_map.clear();
-  m.align_given.clear();
-  m.align_first.clear();
-  m.aligned = false;
-  m.world_from_map = Sim3();
+  m.current_valid = 0;
+  m.refine_two_view = false;
+  m.scale_gt = m.scale_tt = 0;
+  m.report = StartReport();
   m.two_view->Reset();
   m.two_view_first = Frame();
 }
 
-Sim3 DepthMapper::world_from_map() const { return impl_->world_from_map; }
+const StartReport& DepthMapper::start_report() const { return impl_->report; }
 
 namespace {
 

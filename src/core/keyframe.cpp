@@ -112,15 +112,19 @@ double Keyframe::ComputeMeanIdepth(int* published) const {
 Keyframe TransformKeyframe(const Keyframe& keyframe, const Sim3& world_from_map) {
   Keyframe k = keyframe;
   k.camera_to_world = world_from_map.Apply(keyframe.camera_to_world);
-  const float s = static_cast<float>(world_from_map.scale), s2 = s * s;
-  for (MapPoint& p : k.map) {
+  ScaleMapDepth(static_cast<float>(world_from_map.scale), &k.map);
+  k.mean_idepth = keyframe.mean_idepth / world_from_map.scale;
+  return k;
+}
+
+void ScaleMapDepth(float scale, std::vector<MapPoint>* map) {
+  const float s = scale, s2 = s * s;
+  for (MapPoint& p : *map) {
     p.idepth /= s;
     p.idepth_var /= s2;
     if (p.idepth_smoothed != -1.0f) p.idepth_smoothed /= s;
     if (p.idepth_var_smoothed > 0) p.idepth_var_smoothed /= s2;
   }
-  k.mean_idepth = keyframe.mean_idepth / world_from_map.scale;
-  return k;
 }
 
 }  // namespace fdm

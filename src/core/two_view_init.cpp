@@ -119,6 +119,8 @@ void TwoViewOptions::Validate() const {
   if (min_tracked < 8) bad("min_tracked", min_tracked, ">= 8");
   if (min_frames < 1) bad("min_frames", min_frames, ">= 1");
   if (max_frames < min_frames) bad("max_frames", max_frames, ">= min_frames");
+  if (growth_window < 1) bad("growth_window", growth_window, ">= 1");
+  if (!(flow_growth >= 1 && std::isfinite(flow_growth))) bad("flow_growth", flow_growth, ">= 1");
   if (!(std::isfinite(min_median_flow) && min_median_flow >= 0 && min_median_flow <= 0.5)) {
     // In focal lengths since the gate stopped being in pixels: a value in
     // pixels (15, 25) would wait for a flow of many image widths, forever.
@@ -258,6 +260,7 @@ TwoViewStatus TwoViewInitializer::Start(const cv::Mat& image) {
   CheckImage(image);
   started_ = false;
   frames_ = 0;
+  flow_history_.clear();
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(image, corners, options_.max_features, options_.feature_quality,
                           options_.min_feature_distance);
@@ -338,9 +341,17 @@ TwoViewResult TwoViewInitializer::Add(const cv::Mat& image) {
   } else {
     r.status = TwoViewStatus::kNeedMoreMotion;
   }
+  flow_history_.push_back(r.median_flow_px);
   if (r.frames >= options_.max_frames) {
-    r.status = TwoViewStatus::kTooManyFrames;
-    started_ = false;
+    // Over the last growth_window frames (all of them while fewer).
+    const size_t n = flow_history_.size();
+    const size_t w = std::min(static_cast<size_t>(options_.growth_window), n - 1);
+    const bool growing =
+        w > 0 && flow_history_[n - 1] > options_.flow_growth * flow_history_[n - 1 - w];
+    if (!growing) {
+      r.status = TwoViewStatus::kTooManyFrames;
+      started_ = false;
+    }
   }
   return r;
 }

@@ -351,6 +351,13 @@ void Mapping::Enqueue(std::unique_ptr<Input> input) {
     input->received = ros::WallTime::now();
     ++received_;
     {
+      std::lock_guard<std::mutex> lock(diag_mutex_);
+      if (!progress_clock_started_) {
+        last_progress_ = input->received;
+        progress_clock_started_ = true;
+      }
+    }
+    {
       std::lock_guard<std::mutex> lock(queue_mutex_);
       // Full: the oldest waiting frame goes (with ~queue_size 1 the newest
       // frame wins). The two-view start and the frames right after it: in
@@ -640,9 +647,9 @@ void Mapping::ProcessInput(const Input& input) {
     keyframe_headers_[result.keyframe_id] = header;
     // The keyframe this one replaced is final: into the archive, compact.
     const auto all = mapper_->all_keyframes();
-    if (all.size() >= 2) {
+    if (all.size() >= 2 && !result.replaced_stale_keyframe) {
       try {
-        archive_.Add(*InWorldLocked(all[all.size() - 2]), mapper_->camera());
+        archive_.Add(*all[all.size() - 2], mapper_->camera());
       } catch (const std::exception& e) {
         ++evict_failures_;
         NODELET_WARN_THROTTLE(kWarnPeriod, "map archive: %s", e.what());
@@ -659,6 +666,27 @@ void Mapping::ProcessInput(const Input& input) {
 
 void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result) {
   const PoseMode mode = mapping_options_.pose_mode;
+  {
+    const std::shared_ptr<const Keyframe> current = mapper_->current_keyframe();
+    const bool has_points = current && current->mean_idepth > 0;
+    std::lock_guard<std::mutex> lock(diag_mutex_);
+    start_state_ = has_points ? std::string() : mapper_->start_report().Explain();
+  }
+  if (result.skipped != FrameSkip::kNone) {
+    ++skipped_;
+    NODELET_WARN_THROTTLE(kWarnPeriod,
+                          "frame at %.6f skipped: %s (~dark_level %d, ~saturated_level %d, "
+                          "~max_clipped_share %.2f; %lu skipped so far)",
+                          header.stamp.toSec(), ToString(result.skipped),
+                          mapping_options_.dark_level, mapping_options_.saturated_level,
+                          mapping_options_.max_clipped_share,
+                          static_cast<unsigned long>(skipped_.load()));
+    return;
+  }
+  if (result.replaced_stale_keyframe) {
+    NODELET_WARN("keyframe without points after %d updates replaced by the frame at %.6f",
+                 mapping_options_.stale_keyframe_updates, header.stamp.toSec());
+  }
   if (result.pose_outcome == PoseOutcome::kLost) {
     ++lost_;
     if (in_order_left_ > 0) --in_order_left_;
@@ -744,7 +772,7 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
 }
 
 void Mapping::PublishTrackedPose(const std_msgs::Header& header, const Pose& camera_to_world) {
-  // track: the map frame is ~world_frame (world_from_map is the identity).
+  // track: the map frame is ~world_frame.
   std_msgs::Header world = header;
   world.frame_id = options_.world_frame;
   auto pose = boost::make_shared<geometry_msgs::PoseStamped>();
@@ -754,14 +782,6 @@ void Mapping::PublishTrackedPose(const std_msgs::Header& header, const Pose& cam
   if (tf_broadcaster_ && !header.frame_id.empty()) {
     tf_broadcaster_->sendTransform(ToTransformMsg(camera_to_world, world, header.frame_id));
   }
-}
-
-std::shared_ptr<const Keyframe> Mapping::InWorldLocked(
-    std::shared_ptr<const Keyframe> keyframe) const {
-  if (!keyframe || !mapper_) return keyframe;
-  const Sim3 world_from_map = mapper_->world_from_map();
-  if (world_from_map.IsIdentity()) return keyframe;
-  return std::make_shared<const Keyframe>(TransformKeyframe(*keyframe, world_from_map));
 }
 
 Pose Mapping::LookupExtrinsic(const std_msgs::Header& image) {
@@ -903,9 +923,7 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
     // A lease on the current keyframe, released here, before the next
     // frame (held across ProcessFrame, it would make the mapper copy the map).
     const std::shared_ptr<const Keyframe> current = mapper_->current_keyframe();
-    // refine: the map is carried into ~world_frame (a copy) only if wanted.
-    const std::shared_ptr<const Keyframe> keyframe =
-        want_keyframe ? InWorldLocked(current) : current;
+    const std::shared_ptr<const Keyframe>& keyframe = current;
     have_keyframe = keyframe && want_keyframe;
     // Every output's images in one pass over the map (each output alone
     // would read the whole 24-byte-per-pixel map again), into the recycled
@@ -944,7 +962,7 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
         // again: held without a lease).
         const auto all = mapper_->all_keyframes();
         if (all.size() >= 2) {
-          out->previous = InWorldLocked(all[all.size() - 2]);
+          out->previous = all[all.size() - 2];
           out->previous_header = KeyframeHeader(*out->previous);
           if (out->previous_header.frame_id.empty()) {
             out->previous_header.frame_id = out->kf_header.frame_id;
@@ -980,6 +998,11 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
   stats->valid_points = static_cast<uint32_t>(valid_points);
   stats->new_keyframe = result.new_keyframe;
   stats->pose_outcome = ToString(result.pose_outcome);
+  stats->skipped = result.skipped == FrameSkip::kNone ? std::string() : ToString(result.skipped);
+  {
+    std::lock_guard<std::mutex> lock(diag_mutex_);
+    stats->start_state = start_state_;
+  }
   stats->tracking_ran = result.tracking_ran;
   if (result.tracking_ran) {
     stats->tracking_status = ToString(result.tracking.status);
@@ -1084,6 +1107,7 @@ void Mapping::PublishFrame(Outputs& out) {
   }
   {
     std::lock_guard<std::mutex> lock(diag_mutex_);
+    if (out.mapped) last_progress_ = ros::WallTime::now();
     latency_sum_ += latency;
     latency_max_ = std::max(latency_max_, latency);
     ++latency_count_;
@@ -1182,7 +1206,7 @@ bool Mapping::OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
       }
       snapshot = archive_.TakeSnapshot();
       if (mapper_) {
-        current = InWorldLocked(mapper_->current_keyframe());
+        current = mapper_->current_keyframe();
         camera = mapper_->camera();
       }
     }
@@ -1226,10 +1250,17 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
     status.mergeSummaryf(diagnostic_msgs::DiagnosticStatus::WARN, "latency %.3f s > %.3f s",
                          mean_latency, options_.max_latency);
   }
-  if (received_ > 0 && mapped_ == 0) {
+  const std::string why = !start_state_.empty()      ? start_state_
+                          : !two_view_state_.empty() ? two_view_state_
+                                                     : last_reject_;
+  const double stalled = progress_clock_started_ ? (ros::WallTime::now() - last_progress_).toSec() : 0;
+  if (received_ > 0 && stalled > options_.stall_warn_s) {
+    status.mergeSummaryf(diagnostic_msgs::DiagnosticStatus::ERROR,
+                         "nothing mapped for %.0f s (~stall_warn_s %.0f): %s", stalled,
+                         options_.stall_warn_s, why.c_str());
+  } else if (received_ > 0 && mapped_ == 0) {
     status.mergeSummary(diagnostic_msgs::DiagnosticStatus::WARN,
-                        "frames received but none mapped: " +
-                            (two_view_state_.empty() ? last_reject_ : two_view_state_));
+                        "frames received but none mapped yet: " + why);
   } else if (!two_view_state_.empty()) {  // started over after a reset
     status.mergeSummary(diagnostic_msgs::DiagnosticStatus::OK, two_view_state_);
   }
@@ -1245,6 +1276,8 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("queue age bound (~queue_max_age, s)", options_.queue_max_age);
   status.add("queue peak (frames waiting)", queue_peak_.load());
   status.add("frames rejected (bad input)", rejected_.load());
+  status.add("frames skipped (dark, saturated, no texture)", skipped_.load());
+  status.add("why no map", start_state_.empty() ? std::string("-") : start_state_);
   status.add("pose mode", ToString(options_.mapping.pose_mode));
   status.add("init mode", ToString(options_.mapping.init_mode));
   status.add("frames of the two-view start (not mapped)", initializing_.load());

@@ -131,8 +131,6 @@ class Mapping {
   Pose NearestBufferedPose(double t, const std::string& topic);
   // The camera's pose in ~body_frame (pose_source odom).
   Pose LookupExtrinsic(const std_msgs::Header& image);
-  // The keyframe carried into ~world_frame (refine: DepthMapper::world_from_map).
-  std::shared_ptr<const Keyframe> InWorldLocked(std::shared_ptr<const Keyframe> keyframe) const;
   void ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result);
   // track: ~pose and (~publish_tf) tf ~world_frame -> header.frame_id.
   void PublishTrackedPose(const std_msgs::Header& header, const Pose& camera_to_world);
@@ -258,7 +256,7 @@ class Mapping {
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
       resets_{0}, tf_clears_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
-      rejected_poses_{0}, initializing_{0}, queue_peak_{0},
+      rejected_poses_{0}, initializing_{0}, queue_peak_{0}, skipped_{0},
       dropped_too_old_{0};  // of dropped_: waited longer than ~queue_max_age
   // ~init_mode two-view: frames still to be tracked in order after the
   // start (~start_frames_in_order); while > 0, Enqueue drops nothing.
@@ -278,6 +276,12 @@ class Mapping {
   double last_latency_ = 0;
   std::string last_backend_, last_fallback_note_, last_reject_;
   std::string two_view_state_;  // ~init_mode two-view: the start's last status ("" once done)
+  // Why the map has no point yet (StartReport::Explain; "" once it has), and
+  // the wall time of the last mapped frame (or of the first frame received
+  // since): ~stall_warn_s without progress is a diagnostics ERROR.
+  std::string start_state_;
+  ros::WallTime last_progress_;
+  bool progress_clock_started_ = false;
 
   // The cycle simulation of each update's workload (~model_hardware_time),
   // off the mapping thread; null with it off.

@@ -220,6 +220,8 @@ void NodeOptions::Validate() const {
   Require(expected_rate_max > expected_rate_min, "expected_rate_max", expected_rate_max,
           "must be > expected_rate_min");
   Require(max_latency > 0, "max_latency", max_latency, "must be > 0 s");
+  Require(std::isfinite(stall_warn_s) && stall_warn_s > 0, "stall_warn_s", stall_warn_s,
+          "must be finite and > 0 s");
 }
 
 NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
@@ -310,9 +312,10 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "max_stamp_ahead", &o.max_stamp_ahead);
   ReadDouble(pnh, "camera_info_timeout", &o.camera_info_timeout);
 
-  // Pose mode and the tracker of refine / track. Their default init is
+  // Pose mode and the tracker of refine / track. track's default init is
   // offline_mapper's: the two-view start (TwoViewInitializer), not
-  // LSD-SLAM's random first keyframe (~init_mode random).
+  // LSD-SLAM's random first keyframe (~init_mode random); refine starts at
+  // once from the given poses (init empty).
   std::string pose_mode = ToString(m.pose_mode);
   ReadString(pnh, "pose_mode", &pose_mode);
   try {
@@ -320,7 +323,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   } catch (const std::invalid_argument& e) {
     throw BadParam(pnh, "pose_mode", e.what());
   }
-  if (m.pose_mode != PoseMode::kGiven && !pnh.hasParam("init_mode")) {
+  if (m.pose_mode == PoseMode::kTrack && !pnh.hasParam("init_mode")) {
     m.init_mode = InitMode::kTwoView;
   }
   ReadDouble(pnh, "two_view_min_flow", &m.two_view.min_median_flow);  // focal lengths
@@ -330,8 +333,26 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "motion_prior_max_scale", &m.motion_prior_max_scale);
   ReadDouble(pnh, "refine_max_translation", &m.refine_max_translation);
   ReadDouble(pnh, "refine_max_rotation_deg", &m.refine_max_rotation_deg);
-  ReadInt(pnh, "refine_min_alignment_frames", &m.refine_min_alignment_frames);
-  ReadDouble(pnh, "refine_min_alignment_path", &m.refine_min_alignment_path);
+  std::string refine_scale = "keyframe";
+  ReadString(pnh, "refine_scale", &refine_scale);
+  if (refine_scale == "keyframe") {
+    m.refine_scale = MappingOptions::RefineScale::kKeyframe;
+  } else if (refine_scale == "baseline") {
+    m.refine_scale = MappingOptions::RefineScale::kBaseline;
+  } else if (refine_scale == "map") {
+    m.refine_scale = MappingOptions::RefineScale::kMap;
+  } else {
+    throw BadParam(pnh, "refine_scale", "\"" + refine_scale + "\": expected keyframe, baseline or map");
+  }
+  ReadDouble(pnh, "refine_scale_memory", &m.refine_scale_memory);
+  ReadBool(pnh, "refine_two_view_start", &m.refine_two_view_start);
+  // Frames the camera cannot map, and keyframes that got no points.
+  ReadInt(pnh, "dark_level", &m.dark_level);
+  ReadInt(pnh, "saturated_level", &m.saturated_level);
+  ReadDouble(pnh, "max_clipped_share", &m.max_clipped_share);
+  ReadDouble(pnh, "min_keyframe_gradient_share", &m.min_keyframe_gradient_share);
+  ReadInt(pnh, "min_keyframe_valid_points", &m.min_keyframe_valid_points);
+  ReadInt(pnh, "stale_keyframe_updates", &m.stale_keyframe_updates);
   TrackerOptions& t = m.tracker;
   ReadInt(pnh, "tracker_min_level", &t.min_level);
   ReadInt(pnh, "tracker_max_level", &t.max_level);
@@ -415,6 +436,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "expected_rate_min", &o.expected_rate_min);
   ReadDouble(pnh, "expected_rate_max", &o.expected_rate_max);
   ReadDouble(pnh, "max_latency", &o.max_latency);
+  ReadDouble(pnh, "stall_warn_s", &o.stall_warn_s);
 
   try {
     o.Validate();

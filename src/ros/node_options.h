@@ -135,6 +135,9 @@ struct NodeOptions {
   double expected_rate_min = 5.0;   ///< Hz of map updates, below: warning
   double expected_rate_max = 120.0; ///< Hz, above: warning
   double max_latency = 0.5;         ///< s image stamp -> depth publish, above: warning
+  /// Wall s during which frames arrive and none is mapped (nothing started,
+  /// every frame skipped or lost): diagnostics ERROR naming why.
+  double stall_warn_s = 10.0;
 
   /// Throws std::invalid_argument naming the first bad option (includes
   /// MappingOptions::Validate()).

@@ -519,11 +519,14 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
   expect_named(b, "body_frame");
   b = o;
   b.mapping.pose_mode = PoseMode::kTrack;  // with the empty first keyframe
-  expect_named(b, "init mode random");
+  expect_named(b, "init mode two-view or random");
   b.mapping.init_mode = InitMode::kRandom;
   EXPECT_NO_THROW(b.Validate());
   b.mapping.refine_max_rotation_deg = 0;
   expect_named(b, "refine_max_rotation_deg");
+  b = o;
+  b.stall_warn_s = 0;
+  expect_named(b, "stall_warn_s");
   // Times that become int64 nanoseconds or a ros::Duration: bounded.
   for (double t : {-1.0, 0.0, 3600.5, 1e12, std::numeric_limits<double>::infinity()}) {
     b = o;

@@ -69,14 +69,16 @@ struct MappingRun {
   std::vector<FrameResult> results;
   std::vector<std::shared_ptr<const Keyframe>> keyframes;  // in the frame of the given poses
   std::vector<TimedPose> trajectory;                       // likewise
-  Sim3 world_from_map;
 };
 
+// init: refine's (empty: its default start) or track's (empty here means
+// LSD-SLAM's random start, which these track tests use).
 MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threads = 2,
-                int blank_frame = -1, InitMode init = InitMode::kRandom, double pixel_sigma = 0.5) {
+                int blank_frame = -1, InitMode init = InitMode::kEmpty, double pixel_sigma = 0.5) {
   MappingOptions options;
   options.pose_mode = mode;
-  if (mode != PoseMode::kGiven) options.init_mode = init;
+  if (mode == PoseMode::kTrack) options.init_mode = init == InitMode::kEmpty ? InitMode::kRandom : init;
+  if (mode == PoseMode::kRefine) options.init_mode = init;
   // The model selection's sigma in pixels of 640x480 (the default's size):
   // at 320x240 a pixel spans twice the angle.
   options.two_view.pixel_sigma = pixel_sigma;
@@ -93,7 +95,8 @@ MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threa
     f.camera_to_world = mode == PoseMode::kTrack ? Pose::Identity()
                                                  : (noisy ? seq.noisy[i] : seq.exact[i]);
     const FrameResult r = mapper.ProcessFrame(f);
-    if (r.pose_outcome == PoseOutcome::kTwoView) {  // the first view is the first keyframe now
+    if (mode == PoseMode::kTrack && r.pose_outcome == PoseOutcome::kTwoView) {
+      // the first view is the first keyframe now
       const auto first = mapper.all_keyframes().front();
       run.trajectory.push_back({first->timestamp, first->camera_to_world});
     }
@@ -101,11 +104,7 @@ MappingRun MapSequence(const Sequence& seq, PoseMode mode, bool noisy, int threa
     run.results.push_back(r);
   }
   mapper.Finish();
-  run.world_from_map = mapper.world_from_map();
-  for (const auto& kf : mapper.all_keyframes()) {
-    run.keyframes.push_back(std::make_shared<const Keyframe>(TransformKeyframe(*kf, run.world_from_map)));
-  }
-  for (TimedPose& p : run.trajectory) p.camera_to_world = run.world_from_map.Apply(p.camera_to_world);
+  run.keyframes = mapper.all_keyframes();
   return run;
 }
 
@@ -138,59 +137,77 @@ TEST(PoseModes, RefineOnNoisyPosesBeatsGivenByFar) {
   const TrajectoryEvaluation ate = EvaluateTrajectory(refine_run.trajectory, Exact(seq), 1e-3, false);
   std::printf("POSE_MODES room 320x240 noise 0.3deg/3mm: exact-given density=%.4f median=%.5f "
               "within10=%.4f | noisy-given density=%.4f median=%.5f within10=%.4f | refine "
-              "density=%.4f median=%.5f within10=%.4f tracked=%d fell_back=%d lost=%d "
-              "ate_se3=%.5f m scale=%.5f\n",
+              "density=%.4f median=%.5f within10=%.4f tracked=%d fell_back=%d given=%d "
+              "two_view=%d ate_se3=%.5f m\n",
               exact.density, exact.median_rel_error, exact.within10,
               given.density, given.median_rel_error, given.within10, refine.density,
               refine.median_rel_error, refine.within10, Count(refine_run, PoseOutcome::kTracked),
-              Count(refine_run, PoseOutcome::kRefineFellBack), Count(refine_run, PoseOutcome::kLost),
-              ate.ate_rmse, refine_run.world_from_map.scale);
+              Count(refine_run, PoseOutcome::kRefineFellBack), Count(refine_run, PoseOutcome::kGiven),
+              Count(refine_run, PoseOutcome::kTwoView), ate.ate_rmse);
   EXPECT_GT(given.median_rel_error, 0.10);  // the noise really hurts given poses
-  // Measured: 6.7 % median, 85 % within 10 % (noisy given: 23 %, 30 %).
-  EXPECT_LT(refine.median_rel_error, 0.10);
-  EXPECT_GT(refine.within10, 0.75);
+  // Measured: 3.2 % median, 98.6 % within 10 % (noisy given: 23.6 %, 29.8 %;
+  // the 640x480 figures are in docs/pose_modes.md). The ATE (4.2 cm) is
+  // that of the frames before the two-view re-map, tracked against the
+  // first keyframe's depth from the jittered given poses.
+  EXPECT_LT(refine.median_rel_error, 0.05);
+  EXPECT_GT(refine.within10, 0.95);
   EXPECT_GT(refine.density, exact.density - 0.10);
-  EXPECT_LT(ate.ate_rmse, 0.025);  // m, against the exact poses (measured 1.4 cm)
-  EXPECT_GE(Count(refine_run, PoseOutcome::kTracked), 50);
+  EXPECT_LT(ate.ate_rmse, 0.06);  // m, against the exact poses
+  EXPECT_GE(Count(refine_run, PoseOutcome::kTracked), 40);
 }
 
-TEST(PoseModes, RefineWithTwoViewInitBeatsTheRandomStart) {
+// Refine starts at once in the given poses' frame: every frame has a pose
+// and is mapped (none initializing), the first keyframe sits at the first
+// given pose, the two-view relative pose re-maps the first keyframe once.
+TEST(PoseModes, RefineStartsAtOnceInTheGivenFrame) {
   const Sequence& seq = Room();
-  const MappingRun random_run = MapSequence(seq, PoseMode::kRefine, true);
-  const MappingRun two_view_run =
-      MapSequence(seq, PoseMode::kRefine, true, 2, -1, InitMode::kTwoView);
-  const DepthErrorStats random = Pooled(seq, random_run), two_view = Pooled(seq, two_view_run);
-  std::printf("POSE_MODES room 320x240 refine, noise 0.3deg/3mm: random init median=%.5f "
-              "within10=%.4f density=%.4f | two-view init median=%.5f within10=%.4f "
-              "density=%.4f initializing=%d tracked=%d fell_back=%d lost=%d\n",
-              random.median_rel_error, random.within10, random.density,
-              two_view.median_rel_error, two_view.within10, two_view.density,
-              Count(two_view_run, PoseOutcome::kInitializing),
-              Count(two_view_run, PoseOutcome::kTracked),
-              Count(two_view_run, PoseOutcome::kRefineFellBack),
-              Count(two_view_run, PoseOutcome::kLost));
-  ASSERT_EQ(Count(two_view_run, PoseOutcome::kTwoView), 1);
-  EXPECT_GE(Count(two_view_run, PoseOutcome::kInitializing), 2);
-  EXPECT_EQ(Count(two_view_run, PoseOutcome::kLost), 0);
-  // The trajectory starts at the first view (the first keyframe).
-  EXPECT_EQ(two_view_run.trajectory.front().timestamp, seq.stamps[0]);
-  // Measured: random 2.84 % / 91.1 % within 10 %, two-view 0.95 % / 98.7 %
-  // (initialized at the 12th frame; before the first update searched past 30 px: 1.13 %).
-  EXPECT_GT(random.median_rel_error, 0.02);
-  EXPECT_LT(two_view.median_rel_error, 0.02);
-  EXPECT_LT(random.within10, 0.95);
-  EXPECT_GT(two_view.within10, 0.95);
+  const MappingRun run = MapSequence(seq, PoseMode::kRefine, true);
+  EXPECT_EQ(Count(run, PoseOutcome::kInitializing), 0);
+  EXPECT_EQ(Count(run, PoseOutcome::kLost), 0);
+  EXPECT_EQ(Count(run, PoseOutcome::kTwoView), 1);
+  ASSERT_EQ(run.results.front().pose_outcome, PoseOutcome::kFirst);
+  EXPECT_TRUE(run.results.front().new_keyframe);
+  EXPECT_EQ(run.trajectory.size(), seq.stamps.size());  // every frame mapped or a keyframe
+  ASSERT_FALSE(run.keyframes.empty());
+  EXPECT_LT((run.keyframes.front()->camera_to_world.matrix() - seq.noisy[0].matrix())
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
+  // Without the two-view re-map the first keyframe's depth comes from the
+  // jittered given poses alone, and tracking against it locks the error in.
+  MappingOptions o;
+  o.pose_mode = PoseMode::kRefine;
+  o.refine_two_view_start = false;
+  o.two_view.pixel_sigma = 0.5;
+  o.tracker.threads = 2;
+  DepthMapper plain(seq.camera, o, std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2));
+  MappingRun without;
+  for (size_t i = 0; i < seq.images.size(); ++i) {
+    Frame f;
+    f.timestamp = seq.stamps[i];
+    f.image = seq.images[i];
+    f.camera_to_world = seq.noisy[i];
+    without.results.push_back(plain.ProcessFrame(f));
+  }
+  plain.Finish();
+  without.keyframes = plain.all_keyframes();
+  const DepthErrorStats with_start = Pooled(seq, run), no_start = Pooled(seq, without);
+  std::printf("POSE_MODES room 320x240 refine, noise 0.3deg/3mm: with the two-view re-map "
+              "median=%.5f within10=%.4f | without median=%.5f within10=%.4f\n",
+              with_start.median_rel_error, with_start.within10, no_start.median_rel_error,
+              no_start.within10);
+  EXPECT_EQ(Count(without, PoseOutcome::kTwoView), 0);
+  EXPECT_LT(with_start.median_rel_error, no_start.median_rel_error);
 }
 
 TEST(PoseModes, TwoViewStartAbove640x480) {
-  // 1280x720: the two-view start comes at a baseline whose disparities
-  // reach past LSD-SLAM's 30 px epipolar crop (at 640x480 only the near
-  // points do). The first update searched 30 px from infinity and put the
-  // whole first keyframe at wrong depths (35 % median error, then a Sim3
-  // scale of 0.009); it must search as far as the two-view geometry says.
+  // 1280x720: the two-view re-map of refine's first keyframe comes at a
+  // baseline whose disparities reach past LSD-SLAM's 30 px epipolar crop (at
+  // 640x480 only the near points do). The first update searched 30 px from
+  // infinity and put the whole first keyframe at wrong depths (35 % median
+  // error); it must search as far as the two-view geometry says.
   const Sequence seq = RenderRoom(1280, 720, 8);
-  const MappingRun run =
-      MapSequence(seq, PoseMode::kRefine, false, 2, -1, InitMode::kTwoView, 1.0);
+  const MappingRun run = MapSequence(seq, PoseMode::kRefine, false, 2, -1, InitMode::kEmpty, 1.0);
   int start = -1;
   for (size_t i = 0; i < run.results.size(); ++i) {
     if (run.results[i].pose_outcome == PoseOutcome::kTwoView) start = static_cast<int>(i);
@@ -201,16 +218,15 @@ TEST(PoseModes, TwoViewStartAbove640x480) {
   DepthErrorAccumulator acc;
   acc.Add(cv::Mat(run.keyframes.front()->DepthMeters()), seq.depths[0]);
   const DepthErrorStats first = acc.Stats();
-  std::printf("POSE_MODES room 1280x720 refine, exact poses: two-view start at frame %d (flow "
+  std::printf("POSE_MODES room 1280x720 refine, exact poses: two-view re-map at frame %d (flow "
               "%.1f px, largest disparity %.1f px), first keyframe after %d updates: median=%.5f "
-              "within10=%.4f density=%.4f, Sim3 scale %.5f\n",
+              "within10=%.4f density=%.4f\n",
               start, tv.median_flow_px, tv.max_disparity_px, run.keyframes.front()->num_mapped,
-              first.median_rel_error, first.within10, first.density, run.world_from_map.scale);
+              first.median_rel_error, first.within10, first.density);
   EXPECT_GT(tv.max_disparity_px, 30.0);  // the case this is about
   EXPECT_LT(first.median_rel_error, 0.03);
   EXPECT_GT(first.within10, 0.9);
   EXPECT_GT(first.density, 0.5);
-  EXPECT_NEAR(run.world_from_map.scale, 1.0, 0.05);
 }
 
 TEST(PoseModes, TrackFromImagesAloneAfterSim3) {
@@ -323,6 +339,14 @@ TEST(PoseModes, OptionsAreValidated) {
   EXPECT_NO_THROW(o.Validate());
   o.refine_max_translation = 0;
   EXPECT_THROW(o.Validate(), std::invalid_argument);
+  MappingOptions r;
+  r.pose_mode = PoseMode::kRefine;
+  EXPECT_NO_THROW(r.Validate());  // refine starts from empty at the given poses
+  r.init_mode = InitMode::kTwoView;
+  EXPECT_THROW(r.Validate(), std::invalid_argument);  // two-view is track's start
+  r.init_mode = InitMode::kEmpty;
+  r.refine_scale_memory = 1.5;
+  EXPECT_THROW(r.Validate(), std::invalid_argument);
   EXPECT_EQ(ParsePoseMode("refine"), PoseMode::kRefine);
   EXPECT_THROW(ParsePoseMode("tracked"), std::invalid_argument);
 }

@@ -106,13 +106,36 @@ TEST(TwoViewInit, RefusesAPureRotation) {
   options.max_frames = 24;
   const InitRun run = Initialize(f, options);
   EXPECT_FALSE(run.result.ok());
-  EXPECT_EQ(run.result.status, TwoViewStatus::kTooManyFrames);
+  // The flow keeps growing as the camera turns, so the reference is kept
+  // (no restart past max_frames); every try is refused.
+  EXPECT_FALSE(IsTerminal(run.result.status)) << ToString(run.result.status);
   // It did try the geometry (the flow is large) and refused it as such.
   int refused = 0;
   for (TwoViewStatus s : run.statuses) {
     refused += s == TwoViewStatus::kHomography || s == TwoViewStatus::kTooLittleParallax;
   }
   EXPECT_GT(refused, 0);
+}
+
+// max_frames restarts only a reference whose flow has stopped growing: a
+// camera that stands still starts over, a slow one keeps its reference and
+// gets its parallax later.
+TEST(TwoViewInit, RestartsOnlyWhenTheFlowStopsGrowing) {
+  const Frames moving = Render("room", 25);
+  TwoViewOptions options;
+  options.pixel_sigma = 0.5;  // pixels of 640x480 (see above)
+  options.max_frames = 4;  // far below the ~11 frames this motion needs
+  const InitRun slow = Initialize(moving, options);
+  std::string trail;
+  for (TwoViewStatus st : slow.statuses) trail += std::string(ToString(st)) + " ";
+  EXPECT_TRUE(slow.result.ok()) << trail << "at frame " << slow.index;
+  EXPECT_GT(slow.index, options.max_frames);
+  Frames still = moving;
+  for (cv::Mat& image : still.images) image = moving.images[0];
+  options.max_frames = 12;
+  const InitRun standing = Initialize(still, options);
+  EXPECT_EQ(standing.result.status, TwoViewStatus::kTooManyFrames);
+  EXPECT_EQ(standing.index, options.max_frames);
 }
 
 TEST(TwoViewInit, TooLittleMotionIsNotAccepted) {

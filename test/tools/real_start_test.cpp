@@ -1,0 +1,260 @@
+// Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
+//
+// Real cameras and real poses:
+//   - refine on the real TUM fr3_teddy frames (motion-capture poses, the
+//     sensor's depth as ground truth) beats given and meets its figures;
+//   - frames the camera cannot map (dark, saturated, no texture) are
+//     skipped and counted, and the rest of the run maps as without them;
+//   - a keyframe that gets no points is replaced;
+//   - offline_mapper never reports an empty map as success.
+#include <gtest/gtest.h>
+
+#include <climits>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <filesystem>
+#include <system_error>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "fpga_depth_mapper/dataset.h"
+#include "fpga_depth_mapper/depth_mapper.h"
+#include "fpga_depth_mapper/emulation_backend.h"
+#include "lib/depth_evaluation.h"
+#include "lib/renderer.h"
+#include "tools/tool_test_util.h"
+
+namespace fdm {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace testing_util;  // NOLINT(build/namespaces): the tool runners
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+std::string TeddyFolder() {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(
+      fs::path(FDM_SOURCE_DIR) / ".." / "shared" / "data" / "tum_fr3_teddy", ec);
+  return ec ? std::string(FDM_SOURCE_DIR) + "/../shared/data/tum_fr3_teddy" : p.string();
+}
+
+struct MapRun {
+  std::vector<FrameResult> results;
+  std::vector<std::shared_ptr<const Keyframe>> keyframes;
+  StartReport report;
+};
+
+DepthErrorStats Pooled(const std::vector<std::shared_ptr<const Keyframe>>& keyframes,
+                       const std::map<double, cv::Mat>& gt) {
+  DepthErrorAccumulator acc;
+  for (const auto& kf : keyframes) acc.Add(cv::Mat(kf->DepthMeters()), gt.at(kf->timestamp));
+  return acc.Stats();
+}
+
+MapRun MapTum(const TumDataset& data, PoseMode mode) {
+  MappingOptions o;
+  o.pose_mode = mode;
+  o.threads = 2;
+  o.tracker.threads = 2;
+  DepthMapper mapper(data.camera(), o, std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2));
+  MapRun run;
+  for (size_t i = 0; i < data.size(); ++i) {
+    Frame f;
+    f.timestamp = data.frames()[i].timestamp;
+    f.image = data.LoadImage(i);
+    f.camera_to_world = data.frames()[i].camera_to_world;
+    run.results.push_back(mapper.ProcessFrame(f));
+  }
+  mapper.Finish();
+  run.keyframes = mapper.all_keyframes();
+  run.report = mapper.start_report();
+  return run;
+}
+
+TEST(RealStart, TeddyRefineBeatsGivenOnRealPoses) {
+  const std::string folder = TeddyFolder();
+  if (!fs::exists(folder + "/rgb.txt")) {
+    GTEST_SKIP() << "real data folder " << folder << " not present; skipping";
+  }
+  const TumDataset data(folder);
+  ASSERT_TRUE(data.has_depth());
+  std::map<double, cv::Mat> gt;
+  for (size_t i = 0; i < data.size(); ++i) gt[data.frames()[i].timestamp] = data.LoadDepth(i);
+  const MapRun given = MapTum(data, PoseMode::kGiven);
+  const MapRun refine = MapTum(data, PoseMode::kRefine);
+  const DepthErrorStats g = Pooled(given.keyframes, gt), r = Pooled(refine.keyframes, gt);
+  int initializing = 0, tracked = 0;
+  for (const FrameResult& x : refine.results) {
+    initializing += x.pose_outcome == PoseOutcome::kInitializing ? 1 : 0;
+    tracked += x.pose_outcome == PoseOutcome::kTracked ? 1 : 0;
+  }
+  std::printf("REAL_START teddy (129 real frames, mocap poses, sensor depth): given median=%.5f "
+              "within10=%.4f density=%.4f | refine median=%.5f within10=%.4f density=%.4f "
+              "tracked=%d keyframes=%zu\n",
+              g.median_rel_error, g.within10, g.density, r.median_rel_error, r.within10,
+              r.density, tracked, refine.keyframes.size());
+  EXPECT_EQ(initializing, 0);
+  EXPECT_GE(tracked, 110);
+  // Measured: given 4.02 % / 74.6 % / 0.2234; refine 2.36 % / 83.8 % / 0.2277
+  // (offline_mapper + evaluate_depth on the written maps: 3.92 / 75.8 and 2.32 / 85.1).
+  EXPECT_LT(r.median_rel_error, g.median_rel_error);
+  EXPECT_LT(r.median_rel_error, 0.028);
+  EXPECT_GT(r.within10, 0.83);
+  EXPECT_GE(r.density, g.density - 0.005);
+}
+
+struct Room {
+  PinholeCamera camera;
+  std::vector<double> stamps;
+  std::vector<cv::Mat> images, depths;
+  std::vector<Pose> poses;
+};
+
+const Room& RoomSequence() {
+  static const Room* room = [] {
+    auto* s = new Room;
+    const double fps = 30;
+    const int frames = 60;
+    const render::SceneSetup setup = render::BuildScene("room", 1, frames / fps);
+    s->camera = render::DefaultCamera(320, 240);
+    render::RenderOptions ro;
+    ro.threads = 2;
+    const render::Renderer renderer(setup.scene, s->camera, ro);
+    for (int i = 0; i < frames; ++i) {
+      const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, i / fps);
+      s->stamps.push_back(1 + i / fps);
+      s->images.push_back(rf.image);
+      s->depths.push_back(rf.depth);
+      s->poses.push_back(rf.camera_to_world);
+    }
+    return s;
+  }();
+  return *room;
+}
+
+// Frames i in `replaced` get the image `value` (0 black, 255 saturated,
+// 128 uniform grey: no texture).
+MapRun MapRoom(const std::map<int, int>& replaced, const MappingOptions& base = {}) {
+  const Room& room = RoomSequence();
+  MappingOptions o = base;
+  DepthMapper mapper(room.camera, o, std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2));
+  MapRun run;
+  for (size_t i = 0; i < room.images.size(); ++i) {
+    Frame f;
+    f.timestamp = room.stamps[i];
+    const auto it = replaced.find(static_cast<int>(i));
+    f.image = it == replaced.end()
+                  ? room.images[i]
+                  : cv::Mat(room.camera.height, room.camera.width, CV_8UC1, cv::Scalar(it->second));
+    f.camera_to_world = room.poses[i];
+    run.results.push_back(mapper.ProcessFrame(f));
+  }
+  mapper.Finish();
+  run.keyframes = mapper.all_keyframes();
+  run.report = mapper.start_report();
+  return run;
+}
+
+double Density(const MapRun& run) {
+  const Room& room = RoomSequence();
+  std::map<double, cv::Mat> gt;
+  for (size_t i = 0; i < room.stamps.size(); ++i) gt[room.stamps[i]] = room.depths[i];
+  return Pooled(run.keyframes, gt).density;
+}
+
+TEST(RealStart, DarkAndSaturatedFramesAreSkippedAndTheRestMapsAsWithoutThem) {
+  const MapRun clean = MapRoom({});
+  std::map<int, int> bad = {{0, 0}};                    // a black first frame (lens cap)
+  for (int i = 20; i < 30; ++i) bad[i] = 0;             // 10 black frames mid-run
+  for (int i = 35; i < 45; ++i) bad[i] = 255;           // 10 saturated ones
+  const MapRun run = MapRoom(bad);
+  EXPECT_EQ(run.report.dark, 11);
+  EXPECT_EQ(run.report.saturated, 10);
+  for (const auto& [i, value] : bad) {
+    const FrameResult& r = run.results[i];
+    EXPECT_EQ(r.skipped, value == 0 ? FrameSkip::kDark : FrameSkip::kSaturated) << "frame " << i;
+    EXPECT_FALSE(r.mapped || r.new_keyframe) << "frame " << i;
+  }
+  EXPECT_TRUE(run.results[1].new_keyframe);  // the first usable frame starts the map
+  const double d_clean = Density(clean), d_bad = Density(run);
+  std::printf("REAL_START room 320x240 given: density clean %.4f, with 11 dark and 10 saturated "
+              "frames %.4f (keyframes %zu / %zu)\n",
+              d_clean, d_bad, clean.keyframes.size(), run.keyframes.size());
+  EXPECT_NEAR(d_bad, d_clean, 0.02);
+}
+
+TEST(RealStart, AFrameWithoutTextureNeverBecomesAKeyframe) {
+  const MapRun run = MapRoom({{0, 128}, {1, 128}});
+  EXPECT_EQ(run.results[0].skipped, FrameSkip::kLowTexture);
+  EXPECT_EQ(run.results[1].skipped, FrameSkip::kLowTexture);
+  EXPECT_TRUE(run.results[2].new_keyframe);
+  EXPECT_EQ(run.report.low_texture, 2);
+  EXPECT_GT(Density(run), 0.5);
+}
+
+TEST(RealStart, AKeyframeWithoutPointsIsReplaced) {
+  MappingOptions o;
+  o.min_keyframe_valid_points = INT_MAX;  // no keyframe ever has enough: each is replaced
+  o.stale_keyframe_updates = 3;
+  const MapRun run = MapRoom({}, o);
+  // Frame 0 starts the first keyframe, frames 1-3 update it, frame 4 replaces it.
+  EXPECT_FALSE(run.results[3].replaced_stale_keyframe);
+  EXPECT_TRUE(run.results[4].replaced_stale_keyframe);
+  EXPECT_TRUE(run.results[4].new_keyframe);
+  EXPECT_GE(run.report.stale_keyframes, 10);
+  // Replaced keyframes are dropped, not kept as empty ones.
+  EXPECT_LE(static_cast<int>(run.keyframes.size()), run.report.keyframes - run.report.stale_keyframes);
+}
+
+TEST(RealStart, StartReportNamesWhyNothingWasMapped) {
+  std::map<int, int> dark;
+  for (int i = 0; i < 60; ++i) dark[i] = i % 2 ? 0 : 255;
+  const MapRun run = MapRoom(dark);
+  EXPECT_TRUE(run.keyframes.empty());
+  const std::string why = run.report.Explain();
+  EXPECT_NE(why.find("every frame was skipped: 30 dark, 30 saturated"), std::string::npos) << why;
+}
+
+// offline_mapper: a run that maps nothing exits 1 naming the cause; the
+// same data with usable frames exits 0.
+TEST(RealStart, OfflineMapperNeverReportsAnEmptyMapAsSuccess) {
+  if (!ToolBuilt("render_dataset") || !ToolBuilt("offline_mapper")) {
+    GTEST_SKIP() << "tools not built next to the test";
+  }
+  const TempDir dir("real_start_tools");
+  const std::string dataset = dir / "dataset";
+  ToolRun r = RunTool("render_dataset", {"--scene", "room", "--frames", "6", "--width", "160",
+                                         "--height", "120", "--out", dataset});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunTool("offline_mapper", {"--dataset", dataset, "--out", dir / "ok", "--no-preview"});
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Every image black (a lens cap).
+  for (const auto& entry : fs::directory_iterator(dataset + "/rgb")) {
+    cv::imwrite(entry.path().string(), cv::Mat(120, 160, CV_8UC1, cv::Scalar(0)));
+  }
+  for (const char* mode : {"given", "refine"}) {
+    r = RunTool("offline_mapper", {"--dataset", dataset, "--out", dir / (std::string("black_") + mode),
+                                   "--poses", mode, "--no-preview"});
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_TRUE(Has(r.output, "the map is empty: every frame was skipped: 6 dark")) << r.output;
+  }
+  r = RunTool("offline_mapper", {"--dataset", dataset, "--out", dir / "black_track", "--poses",
+                                 "track", "--no-preview"});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(Has(r.output, "the map is empty")) << r.output;
+}
+
+}  // namespace
+}  // namespace fdm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
