@@ -10,6 +10,9 @@ function(fdm_csim_testbench target kernel_library)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                              ${CMAKE_CURRENT_SOURCE_DIR}/test)
   target_compile_options(${target} PRIVATE -ffp-contract=off -fno-fast-math)
+  # --rows: the parallel emulation's row passes, which the catkin build links
+  # (fdm_kernel); the Vitis file set (hw/hls/run_hls.tcl) leaves them out.
+  target_compile_definitions(${target} PRIVATE FDM_TB_ROWS=1)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
   if(TARGET tests)
@@ -45,3 +48,12 @@ fdm_csim_run(tb_map_update_rows tb_map_update --rows)
 fdm_csim_testbench(tb_map_update_vga fdm_kernel_vga)
 fdm_csim_run(tb_map_update_vga tb_map_update_vga)
 fdm_csim_run(tb_map_update_vga_concurrent tb_map_update_vga --concurrent)
+
+# What g++ can check of the Vitis HLS flow (hw/hls/vitis_flow_check.py): the
+# testbench built from exactly run_hls.tcl's file set and -cflags and run as
+# csim_design runs it; a co-simulation stand-in (the core as synthesized,
+# every m_axi buffer at its declared depth, AddressSanitizer); every m_axi
+# port <= 1024 bits; one writer and one reader per channel of the DATAFLOW
+# region. Needs tclsh and g++ only.
+catkin_run_tests_target(hls_flow vitis_flow_check hls_flow-vitis_flow_check.xml
+  COMMAND "mkdir -p ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME} && python3 ${CMAKE_CURRENT_SOURCE_DIR}/hw/hls/vitis_flow_check.py --build ${CMAKE_CURRENT_BINARY_DIR}/vitis_flow --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/hls_flow-vitis_flow_check.xml")

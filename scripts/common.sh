@@ -28,7 +28,7 @@ FDM_DEB_PACKAGES=(
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   librostest-dev python3-rostest python3-rosbag python3-geometry-msgs python3-sensor-msgs python3-tf2-msgs python3-std-srvs python3-diagnostic-msgs python3-nav-msgs
   libopencv-dev libeigen3-dev libgtest-dev googletest catkin-lint
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev tcl
   libcli11-dev libyaml-cpp-dev libssl-dev
 )
 

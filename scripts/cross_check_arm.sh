@@ -25,7 +25,7 @@ for arch in armhf arm64; do
   bin="$out/tb_map_update_$arch"
   fdm_log "cross-compiling the kernel testbench for $arch ($cxx)"
   # shellcheck disable=SC2086
-  "$cxx" -std=c++17 -O2 -static -pthread -Wall -Wextra -ffp-contract=off -fno-fast-math $flags \
+  "$cxx" -std=c++17 -O2 -static -pthread -Wall -Wextra -ffp-contract=off -fno-fast-math -DFDM_TB_ROWS=1 $flags \
     -I"$FDM_REPO" -I"$FDM_REPO/test" "$FDM_REPO"/hw/kernel/*.cpp "$FDM_REPO/hw/csim/tb_map_update.cpp" \
     -o "$bin"
   fdm_log "running the golden vectors on $arch under $qemu"

@@ -13,12 +13,19 @@
 // FIFOs bounded at their STREAM depths, deadlocks reported (the nearest
 // thing to cosim without the tools). --datapath: only the vectors of that
 // datapath (co-simulation of a core synthesized with one; default: all).
-// --rows (g++ only): the parallel emulation's row form of the update instead
+// --synthesized-core (co-simulation, with --datapath): expect the
+// identification the synthesized core writes (one datapath) instead of the
+// C model's (both).
+// Every buffer handed to the top function has exactly the depth its
+// INTERFACE pragma declares (port_depths.h), as co-simulation's wrapper
+// copies that many elements in and out of each pointer.
+// --rows (g++ only, a build with FDM_TB_ROWS=1): the parallel emulation's row form of the update instead
 // of the top function -- max gradients, observe, fill holes and regularize
 // over whole rows (map_filters.h, observe_point.h), with the host's vector
 // paths -- so the golden vectors check it on every CPU this runs on
 // (scripts/cross_check_arm.sh: armhf and arm64 under qemu).
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <fstream>
@@ -29,7 +36,13 @@
 #include "hw/kernel/core_id.h"
 #include "hw/kernel/fdm_stream.h"
 #include "hw/kernel/map_update_top.h"
-#if !defined(__SYNTHESIS__)
+#include "hw/kernel/port_depths.h"
+#if defined(FDM_TB_ROWS) && FDM_TB_ROWS && !defined(__SYNTHESIS__)
+#define FDM_TB_HAS_ROWS 1
+#else
+#define FDM_TB_HAS_ROWS 0
+#endif
+#if FDM_TB_HAS_ROWS
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/fp_environment.h"
 #include "hw/kernel/map_filters.h"
@@ -45,14 +58,33 @@ struct Outcome {
   std::string message;
 };
 
+// The top function on buffers of exactly the pragmas' depths (port_depths.h).
 std::vector<fdm::MapPoint> RunTop(const fdm::golden::Inputs& in, fdm::UpdateStats* stats) {
+  std::vector<fdm::AxiWord> map_in(fdm::kPortDepthMap, 0), map_out(fdm::kPortDepthMap, 0);
+  std::vector<fdm::AxiWord> keyframe(fdm::kPortDepthImage, 0), frame(fdm::kPortDepthImage, 0);
+  std::vector<uint32_t> params(fdm::kPortDepthBlock, 0), stats_words(fdm::kPortDepthBlock, 0);
+  const size_t map_bytes = in.map.size() * sizeof(fdm::MapPoint);
+  if (map_bytes > map_in.size() * sizeof(fdm::AxiWord) ||
+      in.keyframe.size() > keyframe.size() * sizeof(fdm::AxiWord) ||
+      in.frame.size() > frame.size() * sizeof(fdm::AxiWord)) {
+    std::fprintf(stderr, "a vector exceeds the ports' declared depths (port_depths.h)\n");
+    std::exit(2);
+  }
+  static_assert(sizeof(fdm::ParamBlock) == fdm::kPortDepthBlock * 4, "params: 64 words");
+  static_assert(sizeof(fdm::UpdateStats) == fdm::kPortDepthBlock * 4, "stats: 64 words");
+  std::memcpy(map_in.data(), in.map.data(), map_bytes);
+  std::memcpy(keyframe.data(), in.keyframe.data(), in.keyframe.size());
+  std::memcpy(frame.data(), in.frame.data(), in.frame.size());
+  std::memcpy(params.data(), &in.params, sizeof(fdm::ParamBlock));
+  fdm::map_update_top(map_in.data(), map_out.data(), keyframe.data(), frame.data(), params.data(),
+                      stats_words.data());
   std::vector<fdm::MapPoint> out(in.map.size(), fdm::EmptyMapPoint());
-  fdm::RunMapUpdateTop(in.map.data(), out.data(), in.keyframe.data(), in.frame.data(), &in.params,
-                      stats);
+  std::memcpy(out.data(), map_out.data(), map_bytes);
+  std::memcpy(stats, stats_words.data(), sizeof(fdm::UpdateStats));
   return out;
 }
 
-#if !defined(__SYNTHESIS__)
+#if FDM_TB_HAS_ROWS
 // The update as the parallel emulation computes it (EmulationBackend's
 // kParallel on one thread), pass after pass over all rows.
 std::vector<fdm::MapPoint> RunRows(const fdm::golden::Inputs& in, fdm::UpdateStats* stats) {
@@ -145,6 +177,7 @@ int main(int argc, char** argv) {
   std::string junit;
   bool concurrent = false;
   bool rows = false;
+  bool synthesized_core = false;
   std::string datapath;
   bool usage = argc < 2;
   for (int i = 2; i < argc && !usage; ++i) {
@@ -154,6 +187,8 @@ int main(int argc, char** argv) {
       concurrent = true;
     } else if (std::strcmp(argv[i], "--rows") == 0) {
       rows = true;
+    } else if (std::strcmp(argv[i], "--synthesized-core") == 0) {
+      synthesized_core = true;
     } else if (std::strcmp(argv[i], "--datapath") == 0 && i + 1 < argc &&
                (std::strcmp(argv[i + 1], "float") == 0 || std::strcmp(argv[i + 1], "fixed") == 0)) {
       datapath = argv[++i];
@@ -167,17 +202,26 @@ int main(int argc, char** argv) {
     return 2;
   }
 #endif
-#if defined(__SYNTHESIS__)
+#if !FDM_TB_HAS_ROWS
   if (rows) {
-    std::fprintf(stderr, "--rows runs host code: not under synthesis\n");
+    std::fprintf(stderr, "--rows runs host code: a g++ build with FDM_TB_ROWS=1 only\n");
     return 2;
   }
 #endif
   if (concurrent && rows) usage = true;
+  if (synthesized_core && (datapath.empty() || rows)) usage = true;
+  // The identification the core under test writes: the C model's (both
+  // datapaths), or the synthesized core's (the one of --datapath).
+  const uint32_t expected_core_id =
+      synthesized_core
+          ? fdm::CoreIdWord(fdm::DatapathBit(datapath == "fixed" ? fdm::Datapath::kFixed
+                                                                 : fdm::Datapath::kFloat),
+                            fdm::kScanPipelines)
+          : fdm::kBuiltCoreId;
   if (usage) {
     std::fprintf(stderr,
                  "usage: %s MANIFEST [--junit FILE] [--concurrent | --rows] "
-                 "[--datapath float|fixed] | --write-manifest FILE\n",
+                 "[--datapath float|fixed [--synthesized-core]] | --write-manifest FILE\n",
                  argv[0]);
     return 2;
   }
@@ -205,7 +249,7 @@ int main(int argc, char** argv) {
     } else {
       fdm::UpdateStats stats;
       std::vector<fdm::MapPoint> out;
-#if !defined(__SYNTHESIS__)
+#if FDM_TB_HAS_ROWS
       if (rows) {
         out = RunRows(in, &stats);
       } else
@@ -233,13 +277,13 @@ int main(int argc, char** argv) {
         o = {c.name, false,
              "stats: valid_points " + std::to_string(stats.valid_points) +
                  " != " + std::to_string(expected->valid_points)};
-      } else if (stats.core_id != fdm::kBuiltCoreId ||
+      } else if (stats.core_id != expected_core_id ||
                  stats.core_max_size != fdm::kBuiltCoreMaxSize) {
         // The identification words the driver checks at open (core_id.h).
         char words[128];
         std::snprintf(words, sizeof(words),
                       "stats: core_id 0x%08x, core_max_size 0x%08x != this build's 0x%08x, 0x%08x",
-                      stats.core_id, stats.core_max_size, fdm::kBuiltCoreId,
+                      stats.core_id, stats.core_max_size, expected_core_id,
                       fdm::kBuiltCoreMaxSize);
         o = {c.name, false, words};
       }

@@ -32,8 +32,10 @@
 #               lutram (every FIFO in distributed RAM, FDM_FIFO_STORAGE_LUTRAM,
 #               hw/kernel/stream_depths.h: for builds whose FIFOs are shallow)
 #
-# Not run in this repository's CI: it needs a Vitis HLS installation. The
-# same testbench builds and passes with g++ in `catkin_make run_tests`.
+# Not run in this repository's CI: it needs a Vitis HLS installation. What
+# g++ can check of this flow, from this file's own file set and flags, runs
+# in CI: hw/hls/vitis_flow_check.py (csim build and run, a co-simulation
+# stand-in, the m_axi widths and the dataflow region's channels).
 
 proc env_or {name default} {
   if {[info exists ::env($name)]} { return $::env($name) }
@@ -98,7 +100,9 @@ config_dataflow -default_channel fifo -fifo_depth 64
 set argv "$root/test/golden/manifest.txt"
 if {$csim} { csim_design -argv $argv }
 if {$csynth} { csynth_design }
-if {$cosim} { cosim_design -argv "$argv --datapath $datapath" -trace_level none }
+# co-simulation: the vectors of the synthesized datapath, whose core writes
+# that one datapath in its identification (hw/kernel/core_id.h)
+if {$cosim} { cosim_design -argv "$argv --datapath $datapath --synthesized-core" -trace_level none }
 if {$export_ip} {
   export_design -format ip_catalog -vendor fpga_depth_mapper -library hls -version 1.0 \
       -description "LSD-SLAM keyframe map update (Boikos & Bouganis, ARC 2019)"

@@ -71,6 +71,25 @@ inline void WriteWord(AxiWord* port, int i, AxiWord w) {
 #endif
 }
 
+/// 32-bit words of the parameter and statistics blocks.
+inline uint32_t ReadWord32(const uint32_t* port, int i) {
+#if defined(__SYNTHESIS__)
+  return port[i];
+#else
+  uint32_t w;
+  std::memcpy(&w, reinterpret_cast<const unsigned char*>(port) + static_cast<long>(i) * 4, 4);
+  return w;
+#endif
+}
+
+inline void WriteWord32(uint32_t* port, int i, uint32_t w) {
+#if defined(__SYNTHESIS__)
+  port[i] = w;
+#else
+  std::memcpy(reinterpret_cast<unsigned char*>(port) + static_cast<long>(i) * 4, &w, 4);
+#endif
+}
+
 inline uint32_t FloatBits(float f) {
   uint32_t u;
   std::memcpy(&u, &f, 4);

@@ -41,9 +41,9 @@ constexpr uint32_t kAllDatapaths = 3u;
 
 /// The datapaths this build computes.
 constexpr uint32_t BuiltDatapaths() {
-#if defined(__SYNTHESIS__) && defined(FDM_DATAPATH_FIXED)
+#if FDM_CORE_AS_SYNTHESIZED && defined(FDM_DATAPATH_FIXED)
   return DatapathBit(Datapath::kFixed);
-#elif defined(__SYNTHESIS__)
+#elif FDM_CORE_AS_SYNTHESIZED
   return DatapathBit(Datapath::kFloat);
 #else
   return kAllDatapaths;
@@ -57,6 +57,16 @@ constexpr uint32_t CoreIdWord(uint32_t datapaths, uint32_t scan_pipelines) {
 
 constexpr uint32_t CoreMaxSizeWord(uint32_t max_width, uint32_t max_height) {
   return ((max_width & 0xFFFFu) << 16) | (max_height & 0xFFFFu);
+}
+
+/// The datapath bit a core synthesized from these flags writes
+/// (FDM_DATAPATH_FIXED or not), whatever this build computes.
+constexpr uint32_t SynthesizedDatapaths() {
+#if defined(FDM_DATAPATH_FIXED)
+  return DatapathBit(Datapath::kFixed);
+#else
+  return DatapathBit(Datapath::kFloat);
+#endif
 }
 
 /// This build's two words.

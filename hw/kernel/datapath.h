@@ -18,6 +18,16 @@
 
 #include "param_block.h"
 
+// FDM_CORE_AS_SYNTHESIZED: the core computes as the synthesized one (one
+// datapath, from FDM_DATAPATH_FIXED) and identifies itself so. True under
+// Vitis synthesis; a g++ build defines FDM_SYNTHESIZED_CORE=1 to stand in for
+// the RTL of co-simulation (hw/hls/vitis_flow_check.py).
+#if defined(__SYNTHESIS__) || (defined(FDM_SYNTHESIZED_CORE) && FDM_SYNTHESIZED_CORE)
+#define FDM_CORE_AS_SYNTHESIZED 1
+#else
+#define FDM_CORE_AS_SYNTHESIZED 0
+#endif
+
 namespace fdm {
 
 enum class Datapath : uint8_t {
@@ -27,10 +37,10 @@ enum class Datapath : uint8_t {
 
 /// The datapath of an update with this parameter block.
 inline Datapath DatapathOf(const ParamBlock& p) {
-#if defined(__SYNTHESIS__) && defined(FDM_DATAPATH_FIXED)
+#if FDM_CORE_AS_SYNTHESIZED && defined(FDM_DATAPATH_FIXED)
   (void)p;
   return Datapath::kFixed;
-#elif defined(__SYNTHESIS__)
+#elif FDM_CORE_AS_SYNTHESIZED
   (void)p;
   return Datapath::kFloat;
 #else

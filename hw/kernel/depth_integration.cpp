@@ -101,7 +101,7 @@ void IntegrateDepth(const ParamBlock& p, PointAction action, bool scanned,
   if (scanned) point->flags = static_cast<uint8_t>(point->flags | kPointFlagScanned);
 }
 
-void DepthIntegration(const ParamBlock& p, hls::stream<DepthPoint>& in,
+void DepthIntegration(const ParamBlock p, hls::stream<DepthPoint>& in,
                       hls::stream<IntegratedPoint>& out, hls::stream<uint32_t>& scan_steps) {
   const int n = static_cast<int>(p.width * p.height);
   uint32_t total_steps = 0;

@@ -31,7 +31,7 @@ void IntegrateDepth(const ParamBlock& p, PointAction action, bool scanned,
 
 /// The streaming unit; after the last point writes the total scan steps of
 /// the update on scan_steps.
-void DepthIntegration(const ParamBlock& p, hls::stream<DepthPoint>& in,
+void DepthIntegration(const ParamBlock p, hls::stream<DepthPoint>& in,
                       hls::stream<IntegratedPoint>& out, hls::stream<uint32_t>& scan_steps);
 
 }  // namespace fdm

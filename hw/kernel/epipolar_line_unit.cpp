@@ -83,9 +83,8 @@ EplPoint EpipolarLinePoint(const DerivedParams& d, const ParamBlock& p, const Ch
   return out;
 }
 
-void EpipolarLineUnit(const ParamBlock& p, hls::stream<CheckedPoint>& in,
+void EpipolarLineUnit(const ParamBlock p, const DerivedParams d, hls::stream<CheckedPoint>& in,
                       hls::stream<EplPoint>& out) {
-  const DerivedParams d = ComputeDerivedParams(p);
   const int n = static_cast<int>(p.width * p.height);
 Loop_Points:
   for (int i = 0; i < n; ++i) {

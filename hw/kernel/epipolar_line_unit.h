@@ -369,7 +369,7 @@ StereoStatus SetupLineStereo(const DerivedParams& d, const ParamBlock& p, int u,
 EplPoint EpipolarLinePoint(const DerivedParams& d, const ParamBlock& p, const CheckedPoint& in);
 
 /// The streaming unit: one EplPoint per CheckedPoint.
-void EpipolarLineUnit(const ParamBlock& p, hls::stream<CheckedPoint>& in,
+void EpipolarLineUnit(const ParamBlock p, const DerivedParams d, hls::stream<CheckedPoint>& in,
                       hls::stream<EplPoint>& out);
 
 }  // namespace fdm

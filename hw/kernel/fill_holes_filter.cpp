@@ -94,7 +94,7 @@ Loop_WeightedMean:
   return FilledHole(p, centre, sum_idepth_obs / sum_ivar_obs);
 }
 
-void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
+void FillHolesFilter(const ParamBlock p, hls::stream<IntegratedPoint>& in,
                      hls::stream<MapPoint>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);

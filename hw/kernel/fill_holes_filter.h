@@ -95,7 +95,7 @@ inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, floa
 /// The streaming unit: line buffers and shift-register windows of the map
 /// points and of their quotients; output lags the input by kFilterRadius
 /// rows and columns.
-void FillHolesFilter(const ParamBlock& p, hls::stream<IntegratedPoint>& in,
+void FillHolesFilter(const ParamBlock p, hls::stream<IntegratedPoint>& in,
                      hls::stream<MapPoint>& out);
 
 }  // namespace fdm

@@ -10,7 +10,10 @@ namespace fdm {
 
 float MaxGradientFromPatch(const KeyframePatch& patch) {
   // Column by column (x-1, x, x+1): the max over the three rows, then the max
-  // of the three columns. Max is exact, so any order equals LSD-SLAM's.
+  // of the three columns, of |g|^2; then one square root. Max is exact, so
+  // any order equals LSD-SLAM's, and IEEE sqrtf is correctly rounded, hence
+  // monotone: sqrtf(max |g|^2) == max sqrtf(|g|^2) bit for bit (one fsqrt
+  // instead of nine).
   float best = 0.0f;
 Loop_Columns:
   for (int dx = -1; dx <= 1; ++dx) {
@@ -19,13 +22,13 @@ Loop_Columns:
     for (int dy = -1; dy <= 1; ++dy) {
       const int r = kPatchRadius + dy;
       const int c = kPatchRadius + dx;
-      const float g = GradientMagnitude(patch.px[r][c - 1], patch.px[r][c + 1], patch.px[r - 1][c],
-                                        patch.px[r + 1][c]);
-      column = g > column ? g : column;
+      const float g2 = SquaredGradientMagnitude(patch.px[r][c - 1], patch.px[r][c + 1],
+                                                patch.px[r - 1][c], patch.px[r + 1][c]);
+      column = g2 > column ? g2 : column;
     }
     best = column > best ? column : best;
   }
-  return best;
+  return std::sqrt(best);
 }
 
 float FixedMaxGradientFromPatch(const KeyframePatch& patch) {
@@ -67,7 +70,7 @@ PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* poi
   return PointAction::kUpdate;
 }
 
-void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,
+void GradientCheck(const ParamBlock p, hls::stream<uint8_t>& kf_pixels,
                    hls::stream<MapPoint>& points_in, hls::stream<CheckedPoint>& points_out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);

@@ -20,10 +20,13 @@ namespace fdm {
 
 /// |g| = sqrtf(gx^2 + gy^2) with the half central differences
 /// gx = 0.5*(right-left), gy = 0.5*(down-up) (LSD-SLAM's gradient image).
-inline float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+inline float SquaredGradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
   const float gx = 0.5f * (static_cast<float>(right) - static_cast<float>(left));
   const float gy = 0.5f * (static_cast<float>(down) - static_cast<float>(up));
-  return std::sqrt(gx * gx + gy * gy);
+  return gx * gx + gy * gy;
+}
+inline float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+  return std::sqrt(SquaredGradientMagnitude(left, right, up, down));
 }
 
 /// The fixed datapath's gradient measure: 4|g|^2 = (right-left)^2 +
@@ -106,7 +109,7 @@ inline void ExtractKeyframePatch(const uint8_t* image, int width, int height, in
 /// CheckedPoint (max gradient, action, patch) in raster order out. Holds
 /// kPatchSize keyframe rows; output lags the pixel input by kPatchRadius rows
 /// and columns.
-void GradientCheck(const ParamBlock& p, hls::stream<uint8_t>& kf_pixels,
+void GradientCheck(const ParamBlock p, hls::stream<uint8_t>& kf_pixels,
                    hls::stream<MapPoint>& points_in, hls::stream<CheckedPoint>& points_out);
 
 }  // namespace fdm

@@ -1,12 +1,24 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "input_unpack.h"
 
+#include <cstring>
+
 #include "hls_pragma.h"
 #include "kernel_types.h"
 
 namespace fdm {
 
-ParamBlock ReadParams(const ParamBlock* params) { return *params; }
+ParamBlock ReadParams(const uint32_t* params) {
+  uint32_t words[kParamBlockWords];
+Loop_ParamWords:
+  for (int i = 0; i < kParamBlockWords; ++i) {
+    FDM_HLS(PIPELINE II = 1)
+    words[i] = ReadWord32(params, i);
+  }
+  ParamBlock p;
+  std::memcpy(&p, words, sizeof(p));
+  return p;
+}
 
 void LoadFrameCache(const ParamBlock& p, const AxiWord* frame_image, FrameCache& cache) {
   const int width = static_cast<int>(p.width);
@@ -45,7 +57,7 @@ Loop_FrameCache:
   }
 }
 
-void InputUnpack(const ParamBlock& p, const AxiWord* map_in, const AxiWord* keyframe_image,
+void InputUnpack(const ParamBlock p, const AxiWord* map_in, const AxiWord* keyframe_image,
                  hls::stream<uint8_t>& kf_pixels, hls::stream<MapPoint>& points) {
   const int width = static_cast<int>(p.width);
   const int n = static_cast<int>(p.width * p.height);

@@ -32,7 +32,9 @@ inline MapPoint UnpackPoint(const MapPoint& in) {
 /// Reads *params once, before the dataflow region: every unit then takes
 /// this register copy (a read-only scalar argument of the region), not a
 /// FIFO of its own.
-ParamBlock ReadParams(const ParamBlock* params);
+/// The parameter block from its 64 32-bit words (one burst of gmem_param).
+constexpr int kParamBlockWords = static_cast<int>(sizeof(ParamBlock) / 4);
+ParamBlock ReadParams(const uint32_t* params);
 
 // LoadFrameCache (frame_cache.h) runs before the dataflow region
 // (map_update_top), so the Cache Request Handler reads a finished cache in
@@ -41,7 +43,7 @@ ParamBlock ReadParams(const ParamBlock* params);
 
 /// The Input Memory Controller + Unpack unit.
 /// map_in: 3 words per point; keyframe_image: 8 pixels per word (axi_words.h).
-void InputUnpack(const ParamBlock& p, const AxiWord* map_in, const AxiWord* keyframe_image,
+void InputUnpack(const ParamBlock p, const AxiWord* map_in, const AxiWord* keyframe_image,
                  hls::stream<uint8_t>& kf_pixels, hls::stream<MapPoint>& points);
 
 }  // namespace fdm

@@ -11,7 +11,7 @@
 
 namespace fdm {
 
-void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
+void LoopProcessingUnit(const ParamBlock p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out) {
   const int n = static_cast<int>(p.width * p.height);
   const bool fixed = DatapathOf(p) == Datapath::kFixed;

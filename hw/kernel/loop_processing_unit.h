@@ -186,7 +186,7 @@ inline LpuResult LoopProcessor::result() const { return ResultOf(s_, q_); }
 /// samples up to the one marked last; finally the end token. One flattened
 /// loop (II = 1): each iteration takes either the next point or one sample,
 /// so a scanned point costs no pipeline drain.
-void LoopProcessingUnit(const ParamBlock& p, hls::stream<EplPoint>& points,
+void LoopProcessingUnit(const ParamBlock p, hls::stream<EplPoint>& points,
                         hls::stream<Sample>& samples, hls::stream<ScannedPoint>& out);
 
 }  // namespace fdm

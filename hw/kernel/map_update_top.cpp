@@ -8,6 +8,7 @@
 
 #include "dataflow_region.h"
 #include "depth_integration.h"
+#include "derived_params.h"
 #include "epipolar_line_unit.h"
 #include "fdm_stream.h"
 #include "fill_holes_filter.h"
@@ -18,6 +19,7 @@
 #include "loop_processing_unit.h"
 #include "new_depth.h"
 #include "pack_output.h"
+#include "port_depths.h"
 #include "regularize_filter.h"
 #include "scan_point_generator.h"
 #include "stream_depths.h"
@@ -33,8 +35,13 @@ namespace {
 // image ports (read only by Input Unpack); its outputs are written only by
 // Pack Output. Canonical form (UG1399): one producer and one consumer per
 // channel, no bypass of a process, no array shared between processes.
-void MapUpdateDataflow(const ParamBlock& p, const AxiWord* map_in, const AxiWord* keyframe_image,
-                       const FrameCache& frame_cache, AxiWord* map_out, UpdateStats* stats) {
+//
+// The parameters come in by value (scalars to Vitis, which may go to any
+// number of processes); the derived pose terms are computed before the
+// region, so no process reads an array of the parameter block.
+void MapUpdateDataflow(const ParamBlock p, const DerivedParams d, const AxiWord* map_in,
+                       const AxiWord* keyframe_image, const FrameCache& frame_cache,
+                       AxiWord* map_out, uint32_t* stats) {
   // clang-format off
   FDM_HLS(INLINE off)
   FDM_HLS(DATAFLOW)
@@ -73,12 +80,12 @@ void MapUpdateDataflow(const ParamBlock& p, const AxiWord* map_in, const AxiWord
   FDM_DATAFLOW_PROCESS(region, InputUnpack, p, map_in, keyframe_image, kf_pixels,
                        points_unpacked);
   FDM_DATAFLOW_PROCESS(region, GradientCheck, p, kf_pixels, points_unpacked, points_checked);
-  FDM_DATAFLOW_PROCESS(region, EpipolarLineUnit, p, points_checked, points_epl);
+  FDM_DATAFLOW_PROCESS(region, EpipolarLineUnit, p, d, points_checked, points_epl);
   FDM_DATAFLOW_PROCESS(region, ScanPointGenerator, p, points_epl, points_bypass, scan_points);
   FDM_DATAFLOW_PROCESS(region, CacheRequestHandler, p, frame_cache, scan_points, cached_pixels);
   FDM_DATAFLOW_PROCESS(region, SubpixelIntensity, p, cached_pixels, samples);
   FDM_DATAFLOW_PROCESS(region, LoopProcessingUnit, p, points_bypass, samples, points_scanned);
-  FDM_DATAFLOW_PROCESS(region, NewDepthUnit, p, points_scanned, points_depth);
+  FDM_DATAFLOW_PROCESS(region, NewDepthUnit, p, d, points_scanned, points_depth);
   FDM_DATAFLOW_PROCESS(region, DepthIntegration, p, points_depth, points_integrated,
                        scan_steps);
   FDM_DATAFLOW_PROCESS(region, FillHolesFilter, p, points_integrated, points_filled);
@@ -90,18 +97,20 @@ void MapUpdateDataflow(const ParamBlock& p, const AxiWord* map_in, const AxiWord
 }  // namespace
 
 void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyframe_image,
-                    const AxiWord* frame_image, const ParamBlock* params, UpdateStats* stats) {
+                    const AxiWord* frame_image, const uint32_t* params, uint32_t* stats) {
   // clang-format off
   // m_axi masters of 64-bit words (axi_words.h: 3 words per 24-byte map
   // point, 8 pixels per image word; the DDR bytes are the DMA format); map in,
   // map out, images and the small blocks on their own bundles so the burst
-  // reads and writes overlap. Depths: 752x480 points x 3, pixels / 8.
-  FDM_HLS(INTERFACE m_axi port = map_in offset = slave bundle = gmem_map_in depth = 1082880 max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = map_out offset = slave bundle = gmem_map_out depth = 1082880 max_write_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = keyframe_image offset = slave bundle = gmem_image depth = 45120 max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = frame_image offset = slave bundle = gmem_image depth = 45120 max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = params offset = slave bundle = gmem_param depth = 1)
-  FDM_HLS(INTERFACE m_axi port = stats offset = slave bundle = gmem_param depth = 1)
+  // reads and writes overlap. The two 256-byte blocks as 32-bit words: a
+  // struct port would be aggregated to 2048 bits, beyond AXI4's 1024.
+  // Depths (port_depths.h): 752x480 points x 3, pixels / 8, 64 words.
+  FDM_HLS(INTERFACE m_axi port = map_in offset = slave bundle = gmem_map_in depth = FDM_PORT_DEPTH_MAP max_read_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = map_out offset = slave bundle = gmem_map_out depth = FDM_PORT_DEPTH_MAP max_write_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = keyframe_image offset = slave bundle = gmem_image depth = FDM_PORT_DEPTH_IMAGE max_read_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = frame_image offset = slave bundle = gmem_image depth = FDM_PORT_DEPTH_IMAGE max_read_burst_length = 64)
+  FDM_HLS(INTERFACE m_axi port = params offset = slave bundle = gmem_param depth = FDM_PORT_DEPTH_BLOCK)
+  FDM_HLS(INTERFACE m_axi port = stats offset = slave bundle = gmem_param depth = FDM_PORT_DEPTH_BLOCK)
   // s_axilite "control" (register_offsets.h):
   //   0x00 ctrl  0x04 GIE  0x08 IER  0x0C ISR
   FDM_HLS(INTERFACE s_axilite port = map_in bundle = control)          // 0x10 lo, 0x14 hi
@@ -122,6 +131,7 @@ void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyf
   // object under synthesis. fp_environment.h.)
   const KernelFpEnvironment fp_env;
   const ParamBlock p = ReadParams(params);
+  const DerivedParams d = ComputeDerivedParams(p);
   FrameCache frame_cache;
   // clang-format off
   // 4 pixels per sample per cycle: 2-D banks by row and column parity
@@ -131,7 +141,7 @@ void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyf
   FDM_HLS(BIND_STORAGE variable = frame_cache type = ram_t2p impl = bram)
   // clang-format on
   LoadFrameCache(p, frame_image, frame_cache);
-  MapUpdateDataflow(p, map_in, keyframe_image, frame_cache, map_out, stats);
+  MapUpdateDataflow(p, d, map_in, keyframe_image, frame_cache, map_out, stats);
 }
 
 }  // namespace fdm

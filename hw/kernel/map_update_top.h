@@ -13,8 +13,10 @@
 //                   only; never aliases map_in)
 //   keyframe_image  width*height uint8 (8 per word), the keyframe image
 //   frame_image     width*height uint8 (8 per word), the new frame (cached on chip)
-//   params          one ParamBlock
-//   stats           one UpdateStats, written last
+//   params          one ParamBlock as 64 32-bit words
+//   stats           one UpdateStats as 64 32-bit words, written last
+// (the two blocks on 32-bit ports: a 256-byte struct port would be
+// aggregated to a 2048-bit m_axi bus, wider than AXI4 allows)
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_MAP_UPDATE_TOP_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_MAP_UPDATE_TOP_H_
 
@@ -29,17 +31,19 @@
 namespace fdm {
 
 void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyframe_image,
-                    const AxiWord* frame_image, const ParamBlock* params, UpdateStats* stats);
+                    const AxiWord* frame_image, const uint32_t* params, uint32_t* stats);
 
 /// The top function on the C++ types of the DMA buffers (C-simulation and
 /// emulation callers). The kernel reads and writes the words byte-wise
-/// (memcpy) in C-simulation, so any MapPoint / uint8_t buffer will do.
+/// (memcpy) in C-simulation, so any MapPoint / uint8_t / ParamBlock /
+/// UpdateStats buffer will do.
 inline void RunMapUpdateTop(const MapPoint* map_in, MapPoint* map_out,
                             const uint8_t* keyframe_image, const uint8_t* frame_image,
                             const ParamBlock* params, UpdateStats* stats) {
   map_update_top(reinterpret_cast<const AxiWord*>(map_in), reinterpret_cast<AxiWord*>(map_out),
                  reinterpret_cast<const AxiWord*>(keyframe_image),
-                 reinterpret_cast<const AxiWord*>(frame_image), params, stats);
+                 reinterpret_cast<const AxiWord*>(frame_image),
+                 reinterpret_cast<const uint32_t*>(params), reinterpret_cast<uint32_t*>(stats));
 }
 
 }  // namespace fdm

@@ -127,9 +127,8 @@ StereoResult NewDepth(const DerivedParams& d, const ParamBlock& p, const ScanSet
   return out;
 }
 
-void NewDepthUnit(const ParamBlock& p, hls::stream<ScannedPoint>& in,
+void NewDepthUnit(const ParamBlock p, const DerivedParams d, hls::stream<ScannedPoint>& in,
                   hls::stream<DepthPoint>& out) {
-  const DerivedParams d = ComputeDerivedParams(p);
   const int n = static_cast<int>(p.width * p.height);
 Loop_Points:
   for (int i = 0; i < n; ++i) {

@@ -26,7 +26,7 @@ StereoResult NewDepth(const DerivedParams& d, const ParamBlock& p, const ScanSet
                       const LpuResult& lpu);
 
 /// The streaming unit: one DepthPoint per ScannedPoint.
-void NewDepthUnit(const ParamBlock& p, hls::stream<ScannedPoint>& in,
+void NewDepthUnit(const ParamBlock p, const DerivedParams d, hls::stream<ScannedPoint>& in,
                   hls::stream<DepthPoint>& out);
 
 }  // namespace fdm

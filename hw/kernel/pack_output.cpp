@@ -1,6 +1,8 @@
 // Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #include "pack_output.h"
 
+#include <cstring>
+
 #include "core_id.h"
 #include "hls_pragma.h"
 
@@ -47,8 +49,8 @@ void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* s) {
   s->core_max_size = kBuiltCoreMaxSize;
 }
 
-void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,
-                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, UpdateStats* stats_out) {
+void PackOutput(const ParamBlock p, hls::stream<MapPoint>& in,
+                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, uint32_t* stats_out) {
   const int n = static_cast<int>(p.width * p.height);
   UpdateStats stats = EmptyStats();
 Loop_Points:
@@ -66,7 +68,15 @@ Loop_Points:
     for (int b = 0; b < kWordsPerMapPoint; ++b) WriteWord(map_out, kWordsPerMapPoint * i + b, w[b]);
   }
   FinishStats(p, scan_steps.read(), &stats);
-  *stats_out = stats;
+  // The block as 64 32-bit words (one burst of gmem_param).
+  constexpr int kStatsWords = static_cast<int>(sizeof(UpdateStats) / 4);
+  uint32_t words[kStatsWords];
+  std::memcpy(words, &stats, sizeof(stats));
+Loop_StatsWords:
+  for (int i = 0; i < kStatsWords; ++i) {
+    FDM_HLS(PIPELINE II = 1)
+    WriteWord32(stats_out, i, words[i]);
+  }
 }
 
 }  // namespace fdm

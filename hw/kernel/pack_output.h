@@ -29,8 +29,8 @@ void MergeStats(const UpdateStats& b, UpdateStats* a);
 void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* stats);
 
 /// The streaming unit: map_out in 64-bit words, 3 per point (axi_words.h).
-void PackOutput(const ParamBlock& p, hls::stream<MapPoint>& in,
-                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, UpdateStats* stats_out);
+void PackOutput(const ParamBlock p, hls::stream<MapPoint>& in,
+                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, uint32_t* stats_out);
 
 }  // namespace fdm
 

@@ -5,7 +5,7 @@
 
 namespace fdm {
 
-void RegularizeFilter(const ParamBlock& p, hls::stream<MapPoint>& in,
+void RegularizeFilter(const ParamBlock p, hls::stream<MapPoint>& in,
                       hls::stream<MapPoint>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);

@@ -95,7 +95,7 @@ inline MapPoint RegularizePoint(const ParamBlock& p, const MapWindow& window,
 /// The streaming unit (remove_occlusions = false, as in the map update), with
 /// kFilterSize map rows in row buffers; output lags by kFilterRadius rows and
 /// columns.
-void RegularizeFilter(const ParamBlock& p, hls::stream<MapPoint>& in,
+void RegularizeFilter(const ParamBlock p, hls::stream<MapPoint>& in,
                       hls::stream<MapPoint>& out);
 
 }  // namespace fdm

@@ -36,7 +36,7 @@ Loop_BankRows:
   return out;
 }
 
-void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
+void ScanPointGenerator(const ParamBlock p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples) {
   const int n = static_cast<int>(p.width * p.height);
   const bool fixed = DatapathOf(p) == Datapath::kFixed;
@@ -77,7 +77,7 @@ Loop_Generate:
   samples.write(end);
 }
 
-void CacheRequestHandler(const ParamBlock& p, const FrameCache& frame_cache,
+void CacheRequestHandler(const ParamBlock p, const FrameCache& frame_cache,
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);

@@ -230,12 +230,12 @@ inline CachedPixels FetchBankedPixels(const FrameCache& cache, int width, int he
 /// Processing Unit) and the sample positions of scanning points on `samples`,
 /// then the end token. One flattened loop (II = 1): each iteration either
 /// takes the next point or emits one sample of the current scan.
-void ScanPointGenerator(const ParamBlock& p, hls::stream<EplPoint>& in,
+void ScanPointGenerator(const ParamBlock p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples);
 
 /// Cache Request Handler: sample positions in, cached pixels out, until the
 /// end token. frame_cache holds the new frame (frame_cache.h).
-void CacheRequestHandler(const ParamBlock& p, const FrameCache& frame_cache,
+void CacheRequestHandler(const ParamBlock p, const FrameCache& frame_cache,
                          hls::stream<ScanPoint>& in, hls::stream<CachedPixels>& out);
 
 }  // namespace fdm

@@ -7,7 +7,7 @@
 
 namespace fdm {
 
-void SubpixelIntensity(const ParamBlock& p, hls::stream<CachedPixels>& in,
+void SubpixelIntensity(const ParamBlock p, hls::stream<CachedPixels>& in,
                        hls::stream<Sample>& out) {
   const bool fixed = DatapathOf(p) == Datapath::kFixed;
 Loop_Samples:

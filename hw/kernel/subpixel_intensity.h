@@ -52,7 +52,7 @@ inline float InterpolatePatch(const KeyframePatch& patch, int u, int v, float x,
 
 /// The streaming unit: CachedPixels in, Sample out, until the end token;
 /// float or fixed (Sample::q) by the parameter block's datapath.
-void SubpixelIntensity(const ParamBlock& p, hls::stream<CachedPixels>& in,
+void SubpixelIntensity(const ParamBlock p, hls::stream<CachedPixels>& in,
                        hls::stream<Sample>& out);
 
 }  // namespace fdm
