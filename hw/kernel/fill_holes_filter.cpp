@@ -119,52 +119,59 @@ void FillHolesFilter(const ParamBlock p, hls::stream<IntegratedPoint>& in,
   FDM_HLS(ARRAY_PARTITION variable = column_validity complete dim = 0)
   // clang-format on
 
-Loop_Rows:
-  for (int yi = 0; yi < height + kFilterRadius; ++yi) {
+  // One flattened loop over the window positions, row by row: no pipeline
+  // drain at the end of each row; the iterations and their order are the
+  // rows x columns ones.
+  const int rows = height + kFilterRadius;
+  const int cols = width + kFilterRadius;
+  int row = 0;
+  int col = 0;
+Loop_Window:
+  for (int i = 0; i < rows * cols; ++i) {
     // clang-format off
-    FDM_HLS(LOOP_TRIPCOUNT min = 18 max = 482)
+    FDM_HLS(LOOP_TRIPCOUNT min = 324 max = 363428)
+    FDM_HLS(PIPELINE II = 5)
     // clang-format on
-  Loop_Columns:
-    for (int xi = 0; xi < width + kFilterRadius; ++xi) {
-      // clang-format off
-      FDM_HLS(LOOP_TRIPCOUNT min = 18 max = 754)
-      FDM_HLS(PIPELINE II = 5)
-      // clang-format on
-      float grad_in = 0.0f;  // gradient of row yi-2 at column xi
-      if (xi < width) {
-        IntegratedPoint token;
-        token.point = EmptyMapPoint();
-        token.max_grad = 0.0f;
-        if (yi < height) token = in.read();
-        s.Push(xi, token.point);
-        // 2 fdiv per point, once (only valid points' quotients are read).
-        q.Push(xi, token.point.valid() ? PointQuotients(p, token.point) : HoleQuotients{});
-        grad_in = grad_line[0][xi];
-        grad_line[0][xi] = grad_line[1][xi];
-        grad_line[1][xi] = token.max_grad;
-      } else {
-        s.PushOutside(EmptyMapPoint());
-        q.PushOutside(HoleQuotients{});
-      }
-      MapPoint column[kFilterSize];
-      for (int r = 0; r < kFilterSize; ++r) column[r] = s.window.p[r][kFilterSize - 1];
-      for (int c = 0; c < kFilterSize - 1; ++c) column_validity[c] = column_validity[c + 1];
-      column_validity[kFilterSize - 1] = ColumnValidity(column, yi - (kFilterSize - 1));
-      for (int k = 0; k < kFilterRadius; ++k) grad_delay[k] = grad_delay[k + 1];
-      grad_delay[kFilterRadius] = grad_in;
-      const int xo = xi - kFilterRadius;
-      const int yo = yi - kFilterRadius;
-      if (xo < 0 || yo < 0) continue;
-      const MapPoint centre = s.centre();
-      const float max_grad = grad_delay[0];
-      if (!InFillHolesRegion(xo, yo, width, height) || !FillHolesCandidate(p, centre, max_grad)) {
-        out.write(centre);
-        continue;
-      }
-      int32_t validity_sum = 0;
-      for (int c = 0; c < kFilterSize; ++c) validity_sum += column_validity[c];
-      out.write(FillHolesPointWithSums(p, s.window, q.window, max_grad, validity_sum));
+    const int yi = row;
+    const int xi = col;
+    if (++col == cols) {
+      col = 0;
+      ++row;
     }
+    float grad_in = 0.0f;  // gradient of row yi-2 at column xi
+    if (xi < width) {
+      IntegratedPoint token;
+      token.point = EmptyMapPoint();
+      token.max_grad = 0.0f;
+      if (yi < height) token = in.read();
+      s.Push(xi, token.point);
+      // 2 fdiv per point, once (only valid points' quotients are read).
+      q.Push(xi, token.point.valid() ? PointQuotients(p, token.point) : HoleQuotients{});
+      grad_in = grad_line[0][xi];
+      grad_line[0][xi] = grad_line[1][xi];
+      grad_line[1][xi] = token.max_grad;
+    } else {
+      s.PushOutside(EmptyMapPoint());
+      q.PushOutside(HoleQuotients{});
+    }
+    MapPoint column[kFilterSize];
+    for (int r = 0; r < kFilterSize; ++r) column[r] = s.window.p[r][kFilterSize - 1];
+    for (int c = 0; c < kFilterSize - 1; ++c) column_validity[c] = column_validity[c + 1];
+    column_validity[kFilterSize - 1] = ColumnValidity(column, yi - (kFilterSize - 1));
+    for (int k = 0; k < kFilterRadius; ++k) grad_delay[k] = grad_delay[k + 1];
+    grad_delay[kFilterRadius] = grad_in;
+    const int xo = xi - kFilterRadius;
+    const int yo = yi - kFilterRadius;
+    if (xo < 0 || yo < 0) continue;
+    const MapPoint centre = s.centre();
+    const float max_grad = grad_delay[0];
+    if (!InFillHolesRegion(xo, yo, width, height) || !FillHolesCandidate(p, centre, max_grad)) {
+      out.write(centre);
+      continue;
+    }
+    int32_t validity_sum = 0;
+    for (int c = 0; c < kFilterSize; ++c) validity_sum += column_validity[c];
+    out.write(FillHolesPointWithSums(p, s.window, q.window, max_grad, validity_sum));
   }
 }
 

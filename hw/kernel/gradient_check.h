@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "fdm_stream.h"
 #include "fixed_point.h"
@@ -47,6 +48,25 @@ inline int32_t SquaredGradient4(uint8_t left, uint8_t right, uint8_t up, uint8_t
 /// irrational), so this is IEEE's correctly rounded sqrtf(s/4): bit for bit
 /// the float datapath's GradientMagnitude (tested for every s).
 inline float HalfSqrtToFloat(uint32_t s) {
+  if (s == 0) return 0.0f;
+  const int k = (62 - fx::BitLength64(s)) / 2;
+  const uint32_t root = fx::SqrtFloor(static_cast<uint64_t>(s) << (2 * k));
+  const int64_t rounded = fx::ShiftRightRound(static_cast<int64_t>(root), 7);
+  // rounded * 2^(6-k) assembled as IEEE fields, no run-time power of two or
+  // division: s << 2k has 61 or 62 bits, so root >= 2^30 and rounded lies in
+  // [2^23, 2^24]; the biased exponent of rounded * 2^(6-k) is 127 + 23 + 6 - k,
+  // the significand rounded - 2^23 (rounded = 2^24 carries into the exponent).
+  // Equal to fx::ToFloat(rounded, k - 6) for every s (tested).
+  const uint32_t bits = (static_cast<uint32_t>(127 + 23 + 6 - k) << 23) +
+                        static_cast<uint32_t>(rounded - (int64_t{1} << 23));
+  float out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
+/// The former form of HalfSqrtToFloat (fx::ToFloat with the run-time
+/// scaling), kept for the test that pins the two equal.
+inline float HalfSqrtToFloatByScaling(uint32_t s) {
   if (s == 0) return 0.0f;
   const int k = (62 - fx::BitLength64(s)) / 2;
   const uint32_t root = fx::SqrtFloor(static_cast<uint64_t>(s) << (2 * k));

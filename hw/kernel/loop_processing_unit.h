@@ -8,6 +8,8 @@
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_LOOP_PROCESSING_UNIT_H_
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "fdm_stream.h"
@@ -38,6 +40,16 @@ struct ScalarLanes {
   static F ToFloat(I v) { return static_cast<float>(v); }
   static I Truncate(F v) { return static_cast<int32_t>(v); }
   static F Sqrt(F v) { return std::sqrt(v); }
+  /// a < b for a, b in [+0, +inf] (no NaN, no negative, no -0): the IEEE
+  /// bit patterns ordered as unsigned integers are the values' order, so an
+  /// integer comparator replaces the float one (closes the best-error
+  /// recurrence in one cycle); bit-exact by that order.
+  static M LessNonNegative(F a, F b) {
+    uint32_t ua, ub;
+    std::memcpy(&ua, &a, sizeof ua);
+    std::memcpy(&ub, &b, sizeof ub);
+    return ua < ub;
+  }
 };
 
 /// The scan state of the Loop Processing Unit, over lanes `L` (ScalarLanes:
@@ -90,12 +102,14 @@ FDM_LANE_INLINE void LpuLanes<L>::Step(F val_p2) {
   // same expression, so the same value where it is kept).
   const F diff_err = e[0] * e_last[0] + e[1] * e_last[1] + e[2] * e_last[2] +
                      e[3] * e_last[3] + e[4] * e_last[4];
-  const M better = ee < best_err;
+  // ee, best_err and second_err lie in [+0, +inf]: ee is a sum of squares
+  // starting from +0.0f of finite residuals, the errors start at +inf.
+  const M better = L::LessNonNegative(ee, best_err);
   const M not_best = L::Not(better);
   // The step after a new best records its error; a new second best (both
   // can happen on one step).
   const M post = L::And(not_best, best_was_last);
-  const M new_second = L::And(not_best, ee < second_err);
+  const M new_second = L::And(not_best, L::LessNonNegative(ee, second_err));
   second_err = L::Select(better, best_err, L::Select(new_second, ee, second_err));
   loop_second = L::Select(better, loop_best, L::Select(new_second, loop, loop_second));
   best_err = L::Select(better, ee, best_err);

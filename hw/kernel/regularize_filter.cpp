@@ -24,43 +24,50 @@ void RegularizeFilter(const ParamBlock p, hls::stream<MapPoint>& in,
   FDM_HLS(ARRAY_PARTITION variable = constants.dist_fac complete dim = 0)
   // clang-format on
 
-Loop_Rows:
-  for (int yi = 0; yi < height + kFilterRadius; ++yi) {
+  // One flattened loop over the window positions, row by row: no pipeline
+  // drain at the end of each row; the iterations and their order are the
+  // rows x columns ones.
+  const int rows = height + kFilterRadius;
+  const int cols = width + kFilterRadius;
+  int row = 0;
+  int col = 0;
+Loop_Window:
+  for (int i = 0; i < rows * cols; ++i) {
     // clang-format off
-    FDM_HLS(LOOP_TRIPCOUNT min = 18 max = 482)
+    FDM_HLS(LOOP_TRIPCOUNT min = 324 max = 363428)
+    FDM_HLS(PIPELINE II = 5)
     // clang-format on
-  Loop_Columns:
-    for (int xi = 0; xi < width + kFilterRadius; ++xi) {
-      // clang-format off
-      FDM_HLS(LOOP_TRIPCOUNT min = 18 max = 754)
-      FDM_HLS(PIPELINE II = 5)
-      // clang-format on
-      if (xi < width) {
-        s.Push(xi, yi < height ? in.read() : EmptyMapPoint());
-      } else {
-        s.PushOutside(EmptyMapPoint());
-      }
-      if (fixed) {
-      Loop_ShiftFixedWindow:
-        for (int r = 0; r < kFilterSize; ++r) {
-          for (int c = 0; c < kFilterSize - 1; ++c) {
-            fixed_window.p[r][c] = fixed_window.p[r][c + 1];
-          }
-          fixed_window.p[r][kFilterSize - 1] =
-              FixedRegularizeInputOf(s.window.p[r][kFilterSize - 1]);
-        }
-      }
-      const int xo = xi - kFilterRadius;
-      const int yo = yi - kFilterRadius;
-      if (xo < 0 || yo < 0) continue;
-      const MapPoint centre = s.centre();
-      if (!InRegularizeRegion(xo, yo, width, height) || !centre.valid()) {
-        out.write(centre);
-        continue;
-      }
-      out.write(fixed ? FixedRegularizeCentre(constants, centre, fixed_window, false)
-                      : RegularizePoint(p, s.window, false));
+    const int yi = row;
+    const int xi = col;
+    if (++col == cols) {
+      col = 0;
+      ++row;
     }
+    if (xi < width) {
+      s.Push(xi, yi < height ? in.read() : EmptyMapPoint());
+    } else {
+      s.PushOutside(EmptyMapPoint());
+    }
+    if (fixed) {
+    Loop_ShiftFixedWindow:
+      for (int r = 0; r < kFilterSize; ++r) {
+        for (int c = 0; c < kFilterSize - 1; ++c) {
+          fixed_window.p[r][c] = fixed_window.p[r][c + 1];
+        }
+        fixed_window.p[r][kFilterSize - 1] =
+            FixedRegularizeInputOf(s.window.p[r][kFilterSize - 1]);
+      }
+    }
+    const int xo = xi - kFilterRadius;
+    const int yo = yi - kFilterRadius;
+    if (xo < 0 || yo < 0) continue;
+    const MapPoint centre = s.centre();
+    if (!InRegularizeRegion(xo, yo, width, height) || !centre.valid()) {
+      out.write(centre);
+      continue;
+    }
+    out.write(fixed ? FixedRegularizeCentre(constants, centre, fixed_window, false)
+                    : RegularizePoint(p, s.window, false));
   }
 }
 

@@ -78,6 +78,12 @@ struct VectorLanes {
     for (int k = 0; k < N; ++k) r[k] = __builtin_sqrtf(v[k]);
     return r;
   }
+  // a < b for non-negative non-NaN lanes, on the bit patterns (as the
+  // scalar ScalarLanes::LessNonNegative; below 2^31, signed order is the
+  // unsigned one).
+  FDM_LANE_INLINE static M LessNonNegative(F a, F b) {
+    return reinterpret_cast<I>(a) < reinterpret_cast<I>(b);
+  }
   FDM_LANE_INLINE static bool Any(M m) {
     int32_t any = 0;
     for (int k = 0; k < N; ++k) any |= m[k];

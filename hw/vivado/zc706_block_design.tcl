@@ -115,7 +115,10 @@ foreach {bundle hp} $hp_of_bundle {
   connect_bd_intf_net [get_bd_intf_pins map_update_top_0/m_axi_$bundle] [get_bd_intf_pins sc_$bundle/S00_AXI]
   connect_bd_intf_net [get_bd_intf_pins sc_$bundle/M00_AXI] [get_bd_intf_pins ps7/$hp]
   connect_bd_net $clk [get_bd_pins sc_$bundle/aclk]
-  connect_bd_net [get_bd_pins sys_reset/interconnect_aresetn] [get_bd_pins sc_$bundle/aresetn]
+  # The core's reset (system reset AND the GPIO) resets its SmartConnects
+  # too: a core reset in the middle of a burst leaves no half transaction in
+  # the interconnect to hang the HP port.
+  connect_bd_net [get_bd_pins fdm_reset_and/Res] [get_bd_pins sc_$bundle/aresetn]
 }
 
 # --- Interrupt: ap_done (the core's `interrupt` pin) -> IRQ_F2P[0] (SPI 29).

@@ -107,6 +107,13 @@ TEST(HwCollateral, VivadoBlockDesignMatchesTheOverlay) {
     ++bundles;
   }
   EXPECT_GE(bundles, 4);
+  // The GPIO reset takes the core's SmartConnects with it (the same net as
+  // ap_rst_n), not only the core.
+  EXPECT_NE(tcl.find("[get_bd_pins fdm_reset_and/Res] [get_bd_pins map_update_top_0/ap_rst_n]"),
+            std::string::npos);
+  EXPECT_NE(tcl.find("[get_bd_pins fdm_reset_and/Res] [get_bd_pins sc_$bundle/aresetn]"),
+            std::string::npos);
+  EXPECT_EQ(tcl.find("interconnect_aresetn] [get_bd_pins sc_"), std::string::npos);
   EXPECT_NE(tcl.find("NOT RUN HERE"), std::string::npos);
 }
 

@@ -139,6 +139,13 @@ TEST(GradientCheck, FixedMagnitudeIsTheFloatOneBitForBit) {
     std::memcpy(&b, &got, sizeof b);
     ASSERT_EQ(a, b) << "4|g|^2 = " << s;
   }
+  // The float assembled from its IEEE fields equals the run-time scaling's
+  // (fx::ToFloat) over the whole 32-bit range (sampled above 2^20).
+  for (uint64_t s = 0; s <= 0xFFFFFFFFull; s += (s < (1u << 20) ? 1 : 65521)) {
+    const float by_fields = HalfSqrtToFloat(static_cast<uint32_t>(s));
+    const float by_scaling = HalfSqrtToFloatByScaling(static_cast<uint32_t>(s));
+    ASSERT_EQ(std::memcmp(&by_fields, &by_scaling, sizeof by_fields), 0) << "s = " << s;
+  }
   EXPECT_EQ(SquaredGradient4(0, 255, 255, 0), 2 * 255 * 255);
   EXPECT_EQ(SquaredGradient4(10, 14, 7, 4), 16 + 9);
   // The fixed 3x3 max over random patches equals the float one.
