@@ -6,6 +6,7 @@
 #include "derived_params.h"
 #include "fixed_slow_path.h"
 #include "hls_pragma.h"
+#include "scan_point_generator.h"
 #include "subpixel_intensity.h"
 
 namespace fdm {
@@ -92,7 +93,17 @@ Loop_Points:
     FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
     FDM_HLS(PIPELINE II = 5)
     // clang-format on
-    out.write(EpipolarLinePoint(d, p, in.read()));
+    const CheckedPoint point = in.read();
+    // The 7x7 patch as 49 registers: the 5-point pattern's bilinear samples
+    // read it at run-time positions (20 reads per point), which a BRAM's two
+    // ports would serve in 10 cycles.
+    FDM_HLS(ARRAY_PARTITION variable = point.patch.px complete dim = 0)
+    EplPoint e = EpipolarLinePoint(d, p, point);
+    // The scan's start, step and end in Q11.20 here, at II = 5, so that
+    // Generate Scan Points' II = 1 loop starts a scan from integers (no float
+    // conversion between reading a point and knowing its first sample).
+    if (e.scan) e.scan_fixed = d.fixed ? MakeScanFixedBits(e.setup) : MakeScanFixed(e.setup);
+    out.write(e);
   }
 }
 

@@ -104,13 +104,16 @@ void map_update_top(const AxiWord* map_in, AxiWord* map_out, const AxiWord* keyf
   // map out, images and the small blocks on their own bundles so the burst
   // reads and writes overlap. The two 256-byte blocks as 32-bit words: a
   // struct port would be aggregated to 2048 bits, beyond AXI4's 1024.
-  // Depths (port_depths.h): 752x480 points x 3, pixels / 8, 64 words.
-  FDM_HLS(INTERFACE m_axi port = map_in offset = slave bundle = gmem_map_in depth = FDM_PORT_DEPTH_MAP max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = map_out offset = slave bundle = gmem_map_out depth = FDM_PORT_DEPTH_MAP max_write_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = keyframe_image offset = slave bundle = gmem_image depth = FDM_PORT_DEPTH_IMAGE max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = frame_image offset = slave bundle = gmem_image depth = FDM_PORT_DEPTH_IMAGE max_read_burst_length = 64)
-  FDM_HLS(INTERFACE m_axi port = params offset = slave bundle = gmem_param depth = FDM_PORT_DEPTH_BLOCK)
-  FDM_HLS(INTERFACE m_axi port = stats offset = slave bundle = gmem_param depth = FDM_PORT_DEPTH_BLOCK)
+  // Depths (port_depths.h): 752x480 points x 3, pixels / 8, 64 words. Four
+  // bursts outstanding per direction (the adapter buffers 4 x 64 beats, 2
+  // BRAM18K at 64 bits, instead of the default 16: 4 more than cover the HP
+  // ports' latency at one beat per cycle).
+  FDM_HLS(INTERFACE m_axi port = map_in offset = slave bundle = gmem_map_in depth = FDM_PORT_DEPTH_MAP max_read_burst_length = 64 num_read_outstanding = 4)
+  FDM_HLS(INTERFACE m_axi port = map_out offset = slave bundle = gmem_map_out depth = FDM_PORT_DEPTH_MAP max_write_burst_length = 64 num_write_outstanding = 4)
+  FDM_HLS(INTERFACE m_axi port = keyframe_image offset = slave bundle = gmem_image depth = FDM_PORT_DEPTH_IMAGE max_read_burst_length = 64 num_read_outstanding = 4)
+  FDM_HLS(INTERFACE m_axi port = frame_image offset = slave bundle = gmem_image depth = FDM_PORT_DEPTH_IMAGE max_read_burst_length = 64 num_read_outstanding = 4)
+  FDM_HLS(INTERFACE m_axi port = params offset = slave bundle = gmem_param depth = FDM_PORT_DEPTH_BLOCK num_read_outstanding = 4 num_write_outstanding = 4)
+  FDM_HLS(INTERFACE m_axi port = stats offset = slave bundle = gmem_param depth = FDM_PORT_DEPTH_BLOCK num_read_outstanding = 4 num_write_outstanding = 4)
   // s_axilite "control" (register_offsets.h):
   //   0x00 ctrl  0x04 GIE  0x08 IER  0x0C ISR
   FDM_HLS(INTERFACE s_axilite port = map_in bundle = control)          // 0x10 lo, 0x14 hi

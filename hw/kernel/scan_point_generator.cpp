@@ -39,7 +39,6 @@ Loop_BankRows:
 void ScanPointGenerator(const ParamBlock p, hls::stream<EplPoint>& in,
                         hls::stream<EplPoint>& bypass, hls::stream<ScanPoint>& samples) {
   const int n = static_cast<int>(p.width * p.height);
-  const bool fixed = DatapathOf(p) == Datapath::kFixed;
   int consumed = 0;
   bool scanning = false;
   ScanWalker walker(ScanFixed{});
@@ -55,7 +54,8 @@ Loop_Generate:
       bypass.write(point);
       ++consumed;
       if (point.scan) {
-        walker = ScanWalker(fixed ? MakeScanFixedBits(point.setup) : MakeScanFixed(point.setup));
+        // Converted by the Epipolar Line unit (EplPoint::scan_fixed).
+        walker = ScanWalker(point.scan_fixed);
         scanning = true;
       }
       continue;

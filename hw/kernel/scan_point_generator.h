@@ -22,22 +22,6 @@
 
 namespace fdm {
 
-/// Scan positions in fixed point: Q11.20 in int32 (positions < 2048 px,
-/// resolution 2^-20 px), converted from the float setup once per point
-/// (rounded to nearest). Sample j of a scan lies at p_far + (j-2)*inc,
-/// an integer multiply-add of the sample counter: no loop-carried float
-/// recurrence (LSD-SLAM accumulates cp += inc in float, whose adder latency
-/// would bound the scan's II), and the loop exit is an integer compare.
-/// A deliberate change from LSD-SLAM's float positions (below 1e-4 px over
-/// the longest scan; hw/README.md).
-constexpr int kScanFracBits = 20;
-constexpr float kScanFixedOne = 1048576.0f;  // 2^20
-struct ScanFixed {
-  int32_t p_far[2];
-  int32_t inc[2];
-  int32_t p_close[2];
-  bool inc_negative[2];  ///< the sign of the float step (LSD-SLAM's incx < 0)
-};
 /// Round to nearest (half away from zero), exactly: v * 2^20 is exact; below
 /// 2^23 its truncation and the remainder are exact, above it is an integer.
 /// (Truncation would shorten every step by up to 1 LSB, a bias that lets

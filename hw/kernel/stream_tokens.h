@@ -34,6 +34,23 @@ struct CheckedPoint {
   KeyframePatch patch;
 };
 
+/// Scan positions in fixed point: Q11.20 in int32 (positions < 2048 px,
+/// resolution 2^-20 px), converted from the float setup once per point
+/// (rounded to nearest). Sample j of a scan lies at p_far + (j-2)*inc,
+/// an integer multiply-add of the sample counter: no loop-carried float
+/// recurrence (LSD-SLAM accumulates cp += inc in float, whose adder latency
+/// would bound the scan's II), and the loop exit is an integer compare.
+/// A deliberate change from LSD-SLAM's float positions (below 1e-4 px over
+/// the longest scan; hw/README.md).
+constexpr int kScanFracBits = 20;
+constexpr float kScanFixedOne = 1048576.0f;  // 2^20
+struct ScanFixed {
+  int32_t p_far[2];
+  int32_t inc[2];
+  int32_t p_close[2];
+  bool inc_negative[2];  ///< the sign of the float step (LSD-SLAM's incx < 0)
+};
+
 /// A map point after the epipolar line checks: either scan (setup valid) or
 /// not (status says why for a create/update, outcome set on the point for
 /// checks that fail before the stereo).
@@ -44,6 +61,11 @@ struct EplPoint {
   bool scan;
   StereoStatus status;
   ScanSetup setup;
+  /// The setup's scan positions in Q11.20 (MakeScanFixed / MakeScanFixedBits,
+  /// scan_point_generator.h), converted by the Epipolar Line unit's process
+  /// so that Generate Scan Points starts a scan from integers only; zero for
+  /// a point without a scan.
+  ScanFixed scan_fixed;
 };
 
 /// The point as it leaves the Epipolar Line unit before any check: not
@@ -56,6 +78,7 @@ inline EplPoint UnscannedEplPoint(const CheckedPoint& in) {
   out.scan = false;
   out.status = StereoStatus::kOk;
   out.setup = ScanSetup{};
+  out.scan_fixed = ScanFixed{};
   return out;
 }
 
