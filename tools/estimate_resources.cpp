@@ -100,24 +100,24 @@ int main(int argc, char** argv) {
                                     : "as declared",
         local_depth > 0 ? std::to_string(local_depth).c_str() : "as declared",
         fdm::FifoStorageName(storage), config.pow2_depth ? "rounded to 2^k" : "exact");
-    std::printf("| part | BRAM18K | DSP | LUT |\n|---|---:|---:|---:|\n");
+    std::printf("| part | BRAM18K | DSP | LUT | FF |\n|---|---:|---:|---:|---:|\n");
     for (const fdm::ResourceLine& l : e.lines) {
       if (l.bram18k == 0 && l.dsp == 0 && l.lut == 0) continue;
-      std::printf("| %s | %lld | %lld | %lld |\n", l.name.c_str(),
+      std::printf("| %s | %lld | %lld | %lld | %lld |\n", l.name.c_str(),
                   static_cast<long long>(l.bram18k), static_cast<long long>(l.dsp),
-                  static_cast<long long>(l.lut));
+                  static_cast<long long>(l.lut), static_cast<long long>(l.ff));
     }
-    std::printf("| **estimate total** | **%lld** | **%lld** | **%lld** |\n",
+    std::printf("| **estimate total** | **%lld** | **%lld** | **%lld** | **%lld** |\n",
                 static_cast<long long>(e.total.bram18k), static_cast<long long>(e.total.dsp),
-                static_cast<long long>(e.total.lut));
+                static_cast<long long>(e.total.lut), static_cast<long long>(e.total.ff));
     const fdm::Device paper = fdm::PaperTotals();
-    std::printf("| %s | %lld | %lld | %lld |\n", paper.name.c_str(),
+    std::printf("| %s | %lld | %lld | %lld | - |\n", paper.name.c_str(),
                 static_cast<long long>(paper.bram18k), static_cast<long long>(paper.dsp),
                 static_cast<long long>(paper.lut));
     for (const fdm::Device& d : fdm::ZynqDevices()) {
-      std::printf("| %s available | %lld | %lld | %lld |\n", d.name.c_str(),
+      std::printf("| %s available | %lld | %lld | %lld | %lld |\n", d.name.c_str(),
                   static_cast<long long>(d.bram18k), static_cast<long long>(d.dsp),
-                  static_cast<long long>(d.lut));
+                  static_cast<long long>(d.lut), static_cast<long long>(d.ff));
     }
 
     // Which design points fit.

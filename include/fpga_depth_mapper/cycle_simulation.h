@@ -32,9 +32,9 @@
 //    columns their window runs ahead), as a flattened shift-register window
 //    does; so a row costs width*N cycles and each window adds its lead once.
 //  - fast units: one sample per cycle; a point without a scan passes in one
-//    cycle; a scanned point holds the pipeline for steps + 4 cycles (four
-//    initial samples, then one per step: the paper's "initialisation steps at
-//    one step per cycle", and its 11-cycle average scan, see hw/README.md).
+//    cycle; a scanned point holds the pipeline for steps + 5 cycles (the
+//    iteration that loads the point, four initial samples, then one per
+//    step: the kernel's Loop_Generate / Loop_Scan, see hw/README.md).
 //  - memory: each m_axi bundle is its own 64-bit HP port at
 //    port_bytes_per_s (0.8 GB/s: 8 bytes per cycle at 100 MHz), with a
 //    fixed latency; map points are 24 bytes, pixels 1 byte.
@@ -53,6 +53,15 @@ namespace fdm {
 
 /// Scan pipelines the frame cache can serve without a second copy.
 constexpr int kMaxScanPipelines = 2;
+
+/// Initiation intervals of the kernel's loops the model follows (their
+/// PIPELINE pragmas in hw/kernel/): Input Unpack's Loop_Stream and Pack
+/// Output's Loop_Points move a 24-byte map point as 3 beats (II = 3);
+/// LoadFrameCache's Loop_FrameCache stores one 8-pixel word per 2 cycles.
+constexpr int kUnpackII = 3;
+constexpr int kPackII = 3;
+constexpr int kFrameCacheLoadII = 2;
+constexpr int kFrameCacheLoadBytesPerCycle = 8 / kFrameCacheLoadII;
 
 struct CycleSimConfig {
   double clock_mhz = 100.0;          ///< fabric clock (paper: 100 MHz beside the tracking core)

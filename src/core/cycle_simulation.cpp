@@ -162,7 +162,19 @@ class WindowProcess : public Process {
     in_b_ = std::move(in_b);
     out_a_ = std::move(out_a);
   }
+  /// A windowed unit's flattened Loop_Window over the padded
+  /// (width + r) x (height + r) positions: position (xi, yi) reads the
+  /// entering pixel / point if xi < width and yi < height, and emits the
+  /// centre (xi - r, yi - r) if both are >= 0 (gradient_check.cpp,
+  /// fill_holes_filter.cpp, regularize_filter.cpp).
+  void SetPaddedWindow(int64_t width, int64_t height, int64_t r) {
+    cols_ = width + r;
+    width_ = width;
+    height_ = height;
+    r_ = r;
+  }
   bool Peek(Firing* f) override {
+    if (cols_ > 0) return PeekPadded(f);
     if (i_ >= n_ + lead_) return false;
     *f = Firing{};
     f->ii = ii_;
@@ -179,18 +191,42 @@ class WindowProcess : public Process {
     }
     return true;
   }
-  void Pop() override { ++i_; }
+  void Pop() override {
+    if (cols_ > 0 && emits_) ++j_;
+    ++i_;
+  }
 
  private:
+  bool PeekPadded(Firing* f) {
+    if (i_ >= cols_ * (height_ + r_)) return false;
+    *f = Firing{};
+    f->ii = ii_;
+    const int64_t xi = i_ % cols_, yi = i_ / cols_;
+    if (xi < width_ && yi < height_) {
+      if (in_a_ >= 0) f->Read(in_a_);
+      if (out_b_ >= 0) f->Write(out_b_);
+    }
+    emits_ = xi >= r_ && yi >= r_;
+    if (emits_) {
+      const int in_b = in_b_[static_cast<size_t>(j_ % static_cast<int64_t>(in_b_.size()))];
+      const int out_a = out_a_[static_cast<size_t>(j_ % static_cast<int64_t>(out_a_.size()))];
+      if (in_b >= 0) f->Read(in_b);
+      if (out_a >= 0) f->Write(out_a);
+    }
+    return true;
+  }
   int64_t n_, lead_, ii_, i_ = 0;
   int in_a_;
   std::vector<int> in_b_, out_a_;
   int out_b_;
+  int64_t cols_ = 0, width_ = 0, height_ = 0, r_ = 0, j_ = 0;
+  bool emits_ = false;
 };
 
 // Generate Scan Points: per point one firing reading it and forwarding it on
-// the bypass, and one firing per sample (the first sample shares the
-// point's firing: a flattened loop); then the end token. A pipeline takes
+// the bypass, then one firing per sample (the kernel's flattened loop has
+// no iteration that both loads a point and writes a sample); then the end
+// token. A pipeline takes
 // the points first, first + stride, ... (stride = the number of scan
 // pipelines).
 class ScanGenProcess : public Process {
@@ -207,11 +243,15 @@ class ScanGenProcess : public Process {
       return true;
     }
     *f = Firing{};
+    // Loop_Generate (scan_point_generator.cpp): one iteration reads the
+    // point (and forwards it); a scanned point then takes one iteration per
+    // sample (steps + 4).
     if (s_ == 0) {
       f->Read(in_);
       f->Write(bypass_);
+    } else {
+      f->Write(samples_);
     }
-    if (Scanned()) f->Write(samples_);
     return true;
   }
   void Pop() override {
@@ -220,7 +260,7 @@ class ScanGenProcess : public Process {
       return;
     }
     ++s_;
-    if (!Scanned() || s_ >= w_.FastCycles(p_)) {
+    if (!Scanned() || s_ >= w_.FastCycles(p_) + 1) {
       s_ = 0;
       p_ += stride_;
     }
@@ -274,9 +314,15 @@ class LpuProcess : public Process {
     }
     *f = Firing{};
     const bool scanned = !one_ && w_.scanned[p_];
-    const int cycles = scanned ? w_.FastCycles(p_) : 1;
-    if (s_ == 0) f->Read(bypass_);
-    if (scanned) f->Read(samples_);
+    // Loop_Scan (loop_processing_unit.cpp): one iteration reads the point,
+    // then a scanned point one per sample (steps + 4); the result leaves
+    // with the last.
+    const int cycles = scanned ? w_.FastCycles(p_) + 1 : 1;
+    if (s_ == 0) {
+      f->Read(bypass_);
+    } else {
+      f->Read(samples_);
+    }
     if (s_ + 1 == cycles) f->Write(out_);
     return true;
   }
@@ -287,7 +333,7 @@ class LpuProcess : public Process {
     }
     const bool scanned = !one_ && w_.scanned[p_];
     ++s_;
-    if (s_ >= (scanned ? w_.FastCycles(p_) : 1)) {
+    if (s_ >= (scanned ? w_.FastCycles(p_) + 1 : 1)) {
       s_ = 0;
       p_ += stride_;
     }
@@ -540,6 +586,10 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
   const int map_out = net.AddFifo("map_out_burst", burst);
 
   const int64_t N = c.slow_ii;
+  // Input Unpack's Loop_Stream runs n + r*width + r iterations (the pixels
+  // lead the points by the patch radius); the windowed units' Loop_Window
+  // runs over the padded (width + r) x (height + r) positions, so their
+  // extra iterations ("lead") are the padding's.
   const int64_t lead_patch = static_cast<int64_t>(k.patch_radius) * w.width + k.patch_radius;
   const int64_t lead_filter = static_cast<int64_t>(k.filter_radius) * w.width + k.filter_radius;
   auto lat = [&](const char* name) { return k.unit(name).latency; };
@@ -549,11 +599,12 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
                  c.unlimited_memory ? 1.0 : bpc, c.memory_latency);
   // InputUnpack: pixels lead the points by the patch window (input_unpack.cpp).
   net.AddProcess(std::make_unique<WindowProcess>("InputUnpack", lat("InputUnpack"), n, lead_patch,
-                                                 1, kf_in, map_in, unpacked, kf_pixels),
+                                                 kUnpackII, kf_in, map_in, unpacked, kf_pixels),
                  {kf_in, map_in}, {unpacked, kf_pixels});
-  net.AddProcess(std::make_unique<WindowProcess>("GradientCheck", lat("GradientCheck"), n,
-                                                 lead_patch, N, kf_pixels, unpacked, checked, -1),
-                 {kf_pixels, unpacked}, {checked});
+  auto gradient = std::make_unique<WindowProcess>("GradientCheck", lat("GradientCheck"), n,
+                                                  lead_patch, N, kf_pixels, unpacked, checked, -1);
+  gradient->SetPaddedWindow(w.width, w.height, k.patch_radius);
+  net.AddProcess(std::move(gradient), {kf_pixels, unpacked}, {checked});
   auto epl_unit = std::make_unique<WindowProcess>("EpipolarLineUnit", lat("EpipolarLineUnit"), n,
                                                   0, N, -1, checked, epl[0], -1);
   epl_unit->SetLanes({checked}, epl);
@@ -584,23 +635,27 @@ CycleSimResult SimulateUpdate(const CycleSimConfig& c, const ScanWorkload& w,
   net.AddProcess(std::make_unique<WindowProcess>("DepthIntegration", lat("DepthIntegration"), n,
                                                  0, N, -1, dpt, integ, -1),
                  {dpt}, {integ});
-  net.AddProcess(std::make_unique<WindowProcess>("FillHolesFilter", lat("FillHolesFilter"), n,
-                                                 lead_filter, N, integ, -1, filled, -1),
-                 {integ}, {filled});
-  net.AddProcess(std::make_unique<WindowProcess>("RegularizeFilter", lat("RegularizeFilter"), n,
-                                                 lead_filter, N, filled, -1, reg, -1),
-                 {filled}, {reg});
-  net.AddProcess(std::make_unique<WindowProcess>("PackOutput", lat("PackOutput"), n, 0, 1, -1,
-                                                 reg, map_out, -1),
+  auto fill_holes = std::make_unique<WindowProcess>("FillHolesFilter", lat("FillHolesFilter"), n,
+                                                    lead_filter, N, integ, -1, filled, -1);
+  fill_holes->SetPaddedWindow(w.width, w.height, k.filter_radius);
+  net.AddProcess(std::move(fill_holes), {integ}, {filled});
+  auto regularize = std::make_unique<WindowProcess>("RegularizeFilter", lat("RegularizeFilter"),
+                                                    n, lead_filter, N, filled, -1, reg, -1);
+  regularize->SetPaddedWindow(w.width, w.height, k.filter_radius);
+  net.AddProcess(std::move(regularize), {filled}, {reg});
+  net.AddProcess(std::make_unique<WindowProcess>("PackOutput", lat("PackOutput"), n, 0, kPackII,
+                                                 -1, reg, map_out, -1),
                  {reg}, {map_out});
   net.AttachPort(map_out, Fifo::kWritePort, "map write port", n, sizeof(MapPoint), map_bpc,
                  c.memory_latency);
 
   CycleSimResult r;
-  // The frame cache stage: the new frame's bytes through the image port.
+  // The frame cache stage: the new frame's bytes through the image port, at
+  // most one 8-pixel word per kFrameCacheLoadII cycles (Loop_FrameCache).
   const double pixels = static_cast<double>(n);
+  const double cache_bpc = std::min(bpc, static_cast<double>(kFrameCacheLoadBytesPerCycle));
   r.cache_load_cycles =
-      c.memory_latency + static_cast<int64_t>(std::ceil(pixels / bpc - 1e-9));
+      c.memory_latency + static_cast<int64_t>(std::ceil(pixels / cache_bpc - 1e-9));
   r.total_cycles = net.Run(r.cache_load_cycles);
   r.total_ms = static_cast<double>(r.total_cycles) / clock_hz * 1e3;
   r.units = net.Activities();

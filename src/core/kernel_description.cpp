@@ -141,8 +141,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // arithmetic changes (hw/README.md "Resource estimate").
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
-      // 9 gradients (2 sub, 2 mul, 1 add each), max of 9, one sqrt, u8->float.
-      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 18, 0, 1, 20, 12, 0)},
+      // 9 gradients (2 sub, the two halvings and two squares, 1 add each:
+      // gradient_check.h's SquaredGradientMagnitude), max of the 9 squares,
+      // one sqrt (MaxGradientFromPatch), u8->float.
+      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 36, 0, 1, 20, 12, 0)},
       // Epipolar line, search range, 5-point pattern, border and
       // robustness checks (epipolar_line_unit.cpp).
       {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(90, 80, 12, 4, 40, 10, 0)},

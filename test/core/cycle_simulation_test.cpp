@@ -28,18 +28,54 @@ ScanWorkload Regular(int width, int height, int every, int steps) {
   return w;
 }
 
-TEST(CycleSimulation, PaperRowExampleHoldsTheFastPipeline2240Cycles) {
+TEST(CycleSimulation, PaperRowExampleTakes2400KernelIterations) {
   // Section 4.3: 25 % of a 640-point row scanned with 11 cycles each (four
-  // initial samples + 7 steps), 75 % skipped in one cycle: 160*11 + 480.
+  // initial samples + 7 steps), 75 % skipped in one cycle: the paper counts
+  // 160*11 + 480 = 2240. The kernel's Loop_Generate and Loop_Scan spend one
+  // more iteration per scanned point loading it: 160*12 + 480 = 2400.
   const ScanWorkload w = Regular(640, 1, 4, 11 - kInitialScanSamples);
   ASSERT_EQ(w.scanned_points(), 160u);
   const CycleSimResult r = SimulateUpdate(CycleSimConfig{}, w);
   // +1: the end-of-update token through the fast-rate units.
-  EXPECT_EQ(r.unit("ScanPointGenerator").busy_cycles, 2240 + 1);
-  EXPECT_EQ(r.unit("LoopProcessingUnit").busy_cycles, 2240 + 1);
+  EXPECT_EQ(r.unit("ScanPointGenerator").busy_cycles, 2400 + 1);
+  EXPECT_EQ(r.unit("LoopProcessingUnit").busy_cycles, 2400 + 1);
   EXPECT_EQ(r.unit("CacheRequestHandler").busy_cycles, 160 * 11 + 1);
-  // 2240 < 640*5 = 3200: the row is bound by the slow-rate units.
+  // 2400 < 640*5 = 3200: the row is bound by the slow-rate units.
   EXPECT_EQ(r.unit("EpipolarLineUnit").busy_cycles, 640 * 5);
+}
+
+TEST(CycleSimulation, EveryUnitIteratesAsItsKernelLoop) {
+  // Per unit: the loop's trip count times its II, from the kernel's loops
+  // (hw/README.md "Expected II per loop").
+  const int width = 64, height = 8, steps = 7;
+  const ScanWorkload w = Regular(width, height, 4, steps);
+  const int64_t n = width * height;
+  const int64_t scanned = static_cast<int64_t>(w.scanned_points());
+  const int64_t samples = scanned * (steps + kInitialScanSamples);
+  const int64_t patch_lead = kPatchRadius * width + kPatchRadius;
+  // Loop_Window: the padded (width + r) x (height + r) positions.
+  const int64_t patch_window = (width + kPatchRadius) * (height + kPatchRadius);
+  const int64_t filter_window = (width + kFilterRadius) * (height + kFilterRadius);
+  const CycleSimConfig c;
+  const CycleSimResult r = SimulateUpdate(c, w);
+  // Loop_Stream: n + the patch lead iterations at II 3 (3 beats per point).
+  EXPECT_EQ(r.unit("InputUnpack").busy_cycles, (n + patch_lead) * kUnpackII);
+  EXPECT_EQ(r.unit("GradientCheck").busy_cycles, patch_window * c.slow_ii);
+  EXPECT_EQ(r.unit("EpipolarLineUnit").busy_cycles, n * c.slow_ii);
+  // Loop_Generate / Loop_Scan: one iteration per point, one per sample, the end.
+  EXPECT_EQ(r.unit("ScanPointGenerator").busy_cycles, n + samples + 1);
+  EXPECT_EQ(r.unit("LoopProcessingUnit").busy_cycles, n + samples + 1);
+  // Loop_Requests / the subpixel loop: one iteration per sample and the end.
+  EXPECT_EQ(r.unit("CacheRequestHandler").busy_cycles, samples + 1);
+  EXPECT_EQ(r.unit("SubpixelIntensity").busy_cycles, samples + 1);
+  EXPECT_EQ(r.unit("NewDepthUnit").busy_cycles, n * c.slow_ii);
+  EXPECT_EQ(r.unit("DepthIntegration").busy_cycles, n * c.slow_ii);
+  EXPECT_EQ(r.unit("FillHolesFilter").busy_cycles, filter_window * c.slow_ii);
+  EXPECT_EQ(r.unit("RegularizeFilter").busy_cycles, filter_window * c.slow_ii);
+  EXPECT_EQ(r.unit("PackOutput").busy_cycles, n * kPackII);
+  // Loop_FrameCache: one 8-pixel word per 2 cycles (4 bytes per cycle).
+  EXPECT_EQ(kFrameCacheLoadBytesPerCycle, 4);
+  EXPECT_EQ(r.cache_load_cycles, c.memory_latency + n / kFrameCacheLoadBytesPerCycle);
 }
 
 TEST(CycleSimulation, PaperDesignPointIsSlowPathBoundNear16Ms) {
@@ -52,20 +88,28 @@ TEST(CycleSimulation, PaperDesignPointIsSlowPathBoundNear16Ms) {
   EXPECT_EQ(r.fifo_full_cycles, 0);
   EXPECT_LT(r.memory_bound_cycles, 10);
   EXPECT_EQ(r.slow_path_cycles, 640 * 480 * 5);
-  // Frame cache: 307200 bytes at 8 bytes per cycle + latency.
-  EXPECT_EQ(r.cache_load_cycles, 38400 + 40);
-  // Fill: the three windows' leads at N per iteration plus latencies (the
-  // keyframe patch's radius, the filters' 2).
-  const int64_t leads = (kPatchRadius * 640 + kPatchRadius) + 2 * (2 * 640 + 2);
-  EXPECT_GE(r.fill_cycles, leads * 5);
-  EXPECT_LE(r.fill_cycles, leads * 5 + 2000);
+  // Frame cache: 307200 bytes at 4 bytes per cycle (Loop_FrameCache) + latency.
+  EXPECT_EQ(r.cache_load_cycles, 76800 + 40);
+  // Fill: the windows' padding iterations at N each plus latencies
+  // (Loop_Window over (w + r) x (h + r): the keyframe patch's radius, the
+  // filters' 2). The gradient check's padding is on the critical path; the
+  // filters' padded rows run behind it, only their extra rows and columns
+  // at the end add.
+  const int64_t patch_padding = (640 + kPatchRadius) * (480 + kPatchRadius) - 640 * 480;
+  const int64_t filter_padding = (640 + kFilterRadius) * (480 + kFilterRadius) - 640 * 480;
+  EXPECT_GE(r.fill_cycles, patch_padding * 5);
+  EXPECT_LE(r.fill_cycles, (patch_padding + 2 * filter_padding) * 5 + 2000);
   EXPECT_EQ(r.total_cycles, r.ideal_cycles() + r.scan_bound_cycles + r.memory_bound_cycles);
-  // The paper measures ~16.2 ms on the board; the model has no driver or
-  // DDR refresh overhead (see hw/README.md "Cycle simulation").
-  EXPECT_NEAR(r.total_ms, 16.2, 0.3);
+  // The paper measures ~16.2 ms on the board; the model follows the
+  // kernel's loops (the padded windows, the 4-byte-per-cycle cache load) and
+  // has no driver or DDR refresh overhead (see hw/README.md "Cycle
+  // simulation"): within half the paper's own 1 ms band.
+  EXPECT_NEAR(r.total_ms, 16.2, 0.5);
 }
 
-TEST(CycleSimulation, SkipOnlyRowCostsWidthTimesN) {
+TEST(CycleSimulation, SkipOnlyRowCostsPaddedWidthTimesN) {
+  // One more row costs one more row of the slowest loop: the gradient
+  // check's Loop_Window, width + the patch radius iterations at N.
   for (int n : {3, 5, 8}) {
     CycleSimConfig c;
     c.slow_ii = n;
@@ -73,19 +117,20 @@ TEST(CycleSimulation, SkipOnlyRowCostsWidthTimesN) {
     const ScanWorkload b = Regular(200, 31, 1 << 30, 0);
     const CycleSimResult ra = SimulateUpdate(c, a), rb = SimulateUpdate(c, b);
     EXPECT_EQ((rb.total_cycles - rb.cache_load_cycles) - (ra.total_cycles - ra.cache_load_cycles),
-              200 * n)
+              (200 + kPatchRadius) * n)
         << "N " << n;
   }
 }
 
 TEST(CycleSimulation, HeavyRowsAreScanBound) {
-  // N = 3: a 640-point row has 1920 slow cycles but needs 2240 fast ones.
+  // N = 3: a 640-point row has (640 + 3) * 3 = 1929 slow cycles (the
+  // gradient check's padded row) but needs 2400 fast ones.
   CycleSimConfig c;
   c.slow_ii = 3;
   c.port_bytes_per_s = 10e9;  // keep the map ports out of it (24 B per 3 cycles > 8 B/cycle)
   const CycleSimResult r = SimulateUpdateExplained(c, Regular(640, 100, 4, 7));
-  EXPECT_GT(r.scan_bound_cycles, 99 * (2240 - 1920));
-  EXPECT_LT(r.scan_bound_cycles, 100 * (2240 - 1920) + 4000);
+  EXPECT_GT(r.scan_bound_cycles, 99 * (2400 - 1929));
+  EXPECT_LT(r.scan_bound_cycles, 100 * (2400 - 1929) + 4000);
   EXPECT_LT(r.memory_bound_cycles, 10);
   EXPECT_EQ(r.total_cycles, r.ideal_cycles() + r.scan_bound_cycles + r.fifo_full_cycles +
                                 r.memory_bound_cycles);
@@ -94,7 +139,7 @@ TEST(CycleSimulation, HeavyRowsAreScanBound) {
 TEST(CycleSimulation, SmallFifosStallOnBursts) {
   // Each row starts with a burst: 120 points with 16 cycles of scan each
   // (1920 cycles for 600 cycles of slow work), then skips; the row's fast
-  // work 120*16 + 520 = 2440 < 3200 slow cycles, so deep FIFOs absorb it.
+  // work 120*17 + 520 = 2560 < 3200 slow cycles, so deep FIFOs absorb it.
   ScanWorkload w;
   w.Reset(640, 60);
   for (size_t i = 0; i < w.points(); ++i) {
@@ -174,8 +219,9 @@ TEST(CycleSimulation, ClockScalesTimeAndMemoryPerCycle) {
   CycleSimConfig c;
   c.clock_mhz = 125;
   const CycleSimResult r = SimulateUpdate(c, Regular(640, 480, 4, 7));
-  // 0.8 GB/s at 125 MHz is 6.4 bytes per cycle.
-  EXPECT_EQ(r.cache_load_cycles, 48000 + 40);
+  // 0.8 GB/s at 125 MHz is 6.4 bytes per cycle, more than the cache load's
+  // 4 (Loop_FrameCache): the load stays at 4 bytes per cycle.
+  EXPECT_EQ(r.cache_load_cycles, 76800 + 40);
   EXPECT_DOUBLE_EQ(r.total_ms, r.total_cycles / 125e6 * 1e3);
 }
 

@@ -7,7 +7,7 @@
 namespace fdm {
 
 std::vector<Device> ZynqDevices() {
-  return {{"Z-7045", 218600, 900, 1090}, {"Z-7020", 53200, 220, 280}};
+  return {{"Z-7045", 218600, 900, 1090, 437200}, {"Z-7020", 53200, 220, 280, 106400}};
 }
 
 Device PaperTotals() { return {"paper (Z-7045, post-implementation)", 151674, 594, 958}; }
@@ -22,21 +22,24 @@ namespace {
 // conversion 0 DSP + ~200 LUT. The integer multiply of an address (up to
 // 20 x 10 bits) takes 2 DSP48E1. Rounded figures, as remembered from the
 // guide's tables (no network here to re-check the PDF): good to +-30 %.
+// Flip-flops per operator: the cores' pipeline registers at 100-125 MHz
+// (fadd ~11 stages, fmul ~6-8, fdiv / fsqrt ~28 of a 25-27-bit datapath),
+// from the same tables: good to +-30 % as well.
 struct OperatorCost {
-  int dsp, lut;
+  int dsp, lut, ff;
 };
-constexpr OperatorCost kFadd{2, 220};
-constexpr OperatorCost kFmul{3, 100};
-constexpr OperatorCost kFdiv{0, 800};
-constexpr OperatorCost kFsqrt{0, 500};
-constexpr OperatorCost kFcmp{0, 70};
-constexpr OperatorCost kFconv{0, 200};
-constexpr OperatorCost kImul{2, 20};
+constexpr OperatorCost kFadd{2, 220, 320};
+constexpr OperatorCost kFmul{3, 100, 150};
+constexpr OperatorCost kFdiv{0, 800, 1400};
+constexpr OperatorCost kFsqrt{0, 500, 800};
+constexpr OperatorCost kFcmp{0, 70, 40};
+constexpr OperatorCost kFconv{0, 200, 220};
+constexpr OperatorCost kImul{2, 20, 40};
 // Integer operators of the fixed datapath: an adder / comparator of up to
 // 32 bits is a carry chain of one LUT per bit; a multiply of up to 25 x 18
 // bits is one DSP48E1 (plus a few LUTs of operand registers).
-constexpr OperatorCost kIadd{0, 32};
-constexpr OperatorCost kImulDsp{1, 10};
+constexpr OperatorCost kIadd{0, 32, 32};
+constexpr OperatorCost kImulDsp{1, 10, 20};
 // Block-floating-point operators of the fixed slow path (fx::Bfp: 18-bit
 // mantissa, 9-bit exponent), built from the integer operators above:
 // - add: exponent subtract (9) and swap (2 x 18 mux, ~20), aligning barrel
@@ -51,20 +54,27 @@ constexpr OperatorCost kImulDsp{1, 10};
 // - square root: 19 stages of a 20-bit compare-subtract: ~420 LUT;
 // - compare: sign, exponent and mantissa (27 bits): ~30 LUT;
 // - edge conversion (float fields <-> mantissa / exponent, rounding): ~60 LUT.
-constexpr OperatorCost kBadd{0, 210};
-constexpr OperatorCost kBmul{1, 50};
-constexpr OperatorCost kBrecip{4, 150};
-constexpr OperatorCost kBsqrt{0, 420};
-constexpr OperatorCost kBcmp{0, 30};
-constexpr OperatorCost kBconv{0, 60};
+constexpr OperatorCost kBadd{0, 210, 120};
+constexpr OperatorCost kBmul{1, 50, 60};
+constexpr OperatorCost kBrecip{4, 150, 180};
+constexpr OperatorCost kBsqrt{0, 420, 400};
+constexpr OperatorCost kBcmp{0, 30, 30};
+constexpr OperatorCost kBconv{0, 60, 60};
 
 // Control, operand multiplexers and pipeline registers' share of LUTs:
 // a flat amount per unit plus 25 % of its operators' LUTs per extra cycle of
 // sharing (an operator used N times per point needs an N-input mux on each
 // operand), capped at 100 %.
 constexpr int kUnitControlLut = 1500;
+// The unit's FSM, loop counters and the token registers between its
+// pipeline stages.
+constexpr int kUnitControlFf = 1500;
 // m_axi adapters (4 bundles) and the s_axilite control block.
 constexpr int kAxiLut = 4 * 1200 + 600;
+constexpr int kAxiFf = 4 * 1500 + 800;
+// Bursts the adapters keep outstanding per direction (the pragmas'
+// num_read_outstanding / num_write_outstanding = 4; Vitis' default is 16).
+constexpr int kMaxiOutstanding = 4;
 
 int64_t CeilDiv(int64_t a, int64_t b) { return (a + b - 1) / b; }
 
@@ -75,6 +85,22 @@ int64_t Pow2(int64_t v) {
 }
 
 }  // namespace
+
+std::vector<MaxiBundle> KernelMaxiBundles() {
+  return {{"gmem_map_in", 64, 64, 0},
+          {"gmem_map_out", 64, 0, 64},
+          {"gmem_image", 64, 64, 0},
+          {"gmem_param", 32, 16, 16}};
+}
+
+int64_t MaxiAdapterBram18k(const MaxiBundle& b) {
+  int64_t n = 0;
+  if (b.read_burst > 0) n += Bram18k(b.width_bits, int64_t{kMaxiOutstanding} * b.read_burst, false);
+  if (b.write_burst > 0) {
+    n += Bram18k(b.width_bits, int64_t{kMaxiOutstanding} * b.write_burst, false);
+  }
+  return n;
+}
 
 int64_t Bram18k(int width_bits, int64_t depth, bool pow2) {
   if (width_bits <= 0 || depth <= 0) return 0;
@@ -126,6 +152,7 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
       const int64_t instances = CeilDiv(count, share);
       l.dsp += instances * cost.dsp;
       l.lut += instances * cost.lut;
+      l.ff += instances * cost.ff;
     };
     add(u.ops.fadd, kFadd);
     add(u.ops.fmul, kFmul);
@@ -143,9 +170,11 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     add(u.ops.bcmp, kBcmp);
     add(u.ops.bconv, kBconv);
     l.lut += l.lut * std::min(100, 25 * (share - 1)) / 100 + kUnitControlLut;
+    l.ff += kUnitControlFf;
     if (u.rate == UnitRate::kFast) {
       l.dsp *= c.scan_pipelines;
       l.lut *= c.scan_pipelines;
+      l.ff *= c.scan_pipelines;
     }
     e.lines.push_back(l);
   }
@@ -160,9 +189,14 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     } else {
       l.bram18k = Bram18k(f.width_bits, depth, c.pow2_depth);
     }
+    // Read / write pointers and the flags; a BRAM FIFO registers its output.
+    int pointer_bits = 1;
+    while ((1 << pointer_bits) < depth) ++pointer_bits;
+    l.ff = 2 * pointer_bits + 2 + (l.bram18k > 0 ? f.width_bits : 0);
     if (fast(f.producer) || fast(f.consumer)) {
       l.lut *= c.scan_pipelines;
       l.bram18k *= c.scan_pipelines;
+      l.ff *= c.scan_pipelines;
     }
     e.lines.push_back(l);
   }
@@ -176,12 +210,16 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
   ResourceLine axi;
   axi.name = "m_axi / control";
   axi.lut = kAxiLut;
+  axi.ff = kAxiFf;
+  // The adapters' burst buffers (KernelMaxiBundles).
+  for (const MaxiBundle& b : KernelMaxiBundles()) axi.bram18k += MaxiAdapterBram18k(b);
   e.lines.push_back(axi);
   e.total.name = "total";
   for (const ResourceLine& l : e.lines) {
     e.total.bram18k += l.bram18k;
     e.total.dsp += l.dsp;
     e.total.lut += l.lut;
+    e.total.ff += l.ff;
   }
   return e;
 }

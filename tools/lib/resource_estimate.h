@@ -20,6 +20,7 @@ namespace fdm {
 struct Device {
   std::string name;
   int64_t lut, dsp, bram18k;
+  int64_t ff = 0;  ///< flip-flops (0: not stated, not checked)
 };
 
 /// Z-7045 (ZC706) and Z-7020 (ZedBoard, PYNQ-Z1/Z2), from the Zynq-7000
@@ -50,13 +51,15 @@ struct ResourceLine {
   int64_t bram18k = 0;
   int64_t dsp = 0;
   int64_t lut = 0;  ///< logic, operators and LUTRAM/SRL storage
+  int64_t ff = 0;   ///< flip-flops: operators' pipeline registers, control, FIFO pointers
 };
 
 struct ResourceEstimate {
   std::vector<ResourceLine> lines;
   ResourceLine total;
   bool Fits(const Device& d) const {
-    return total.lut <= d.lut && total.dsp <= d.dsp && total.bram18k <= d.bram18k;
+    return total.lut <= d.lut && total.dsp <= d.dsp && total.bram18k <= d.bram18k &&
+           (d.ff == 0 || total.ff <= d.ff);
   }
 };
 
@@ -76,6 +79,26 @@ bool FifoInSrl(int width_bits, int depth);
 /// the second pointer (read and write address counters, where an SRL FIFO
 /// has one) with the full / empty compare.
 int64_t LutramFifoLut(int width_bits, int depth);
+
+/// One m_axi bundle of map_update_top (hw/kernel/map_update_top.cpp's
+/// INTERFACE pragmas): its data width and, per direction it moves, the
+/// burst length; Vitis buffers num_read_outstanding / num_write_outstanding
+/// bursts per direction (UG1399, "Controlling AXI4 Burst Behavior"; the
+/// kernel's pragmas set 4, the default is 16).
+struct MaxiBundle {
+  std::string name;
+  int width_bits;
+  int read_burst;   ///< 0: the bundle does not read
+  int write_burst;  ///< 0: the bundle does not write
+};
+
+/// The kernel's four bundles: gmem_map_in (64-bit, read bursts of 64),
+/// gmem_map_out (64-bit, write bursts of 64), gmem_image (64-bit, read
+/// bursts of 64), gmem_param (32-bit, default bursts of 16, both ways).
+std::vector<MaxiBundle> KernelMaxiBundles();
+
+/// BRAM18K of one bundle's adapter buffers.
+int64_t MaxiAdapterBram18k(const MaxiBundle& b);
 
 ResourceEstimate EstimateResources(const KernelDescription& kernel, const ResourceConfig& config);
 
