@@ -100,6 +100,12 @@ struct KernelDescription {
 };
 
 /// The kernel as built (its constants as compiled into this binary).
+/// The Loop Processing Unit's operators per scan step, measured: its step
+/// (LpuLanes<L>::Step, hw/kernel/loop_processing_unit.h) run once over a
+/// float type that counts every IEEE operation (src/core/operator_count.cpp).
+/// DescribeKernel's float datapath takes the unit's counts from it.
+OperatorCounts MeasureLoopProcessingUnitStep();
+
 KernelDescription DescribeKernel();
 
 /// The same kernel built for another maximum image size (the on-chip arrays

@@ -155,8 +155,9 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // Bilinear interpolation of 4 pixels.
       {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
       // 5 residuals, their squares and sum, the dot product with the
-      // previous step's residuals, best / second-best compares.
-      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(14, 10, 0, 0, 3, 0, 0)},
+      // previous step's residuals, best / second-best compares: measured
+      // from the step itself (MeasureLoopProcessingUnitStep, below).
+      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(0, 0, 0, 0, 0, 0, 0)},
       // Inverse depth from the match, geometric and photometric disparity
       // error, sub-pixel refinement (new_depth.cpp).
       {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
@@ -173,6 +174,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   };
   for (UnitDescription& u : k.units) {
     if (u.name == "FillHolesFilter") u.ops.iadd = 4 + 4;
+    if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
   }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:

@@ -228,6 +228,24 @@ TEST(ResourceEstimate, FrameCacheAtTheDesignPointsImageSize) {
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 64);
 }
 
+TEST(ResourceEstimate, LoopProcessingUnitCountsAreMeasuredFromItsStep) {
+  // LpuLanes::Step over the counting float: 5 residuals (fsub), 5 squares
+  // and their sum from 0.0f (5 fadd), the dot product with the previous
+  // residuals (5 fmul, 4 fadd), and the two best-error compares on the bit
+  // patterns (integer comparators, no fcmp).
+  const OperatorCounts o = MeasureLoopProcessingUnitStep();
+  EXPECT_EQ(o.fadd, 5 + 5 + 4);
+  EXPECT_EQ(o.fmul, 5 + 5);
+  EXPECT_EQ(o.fcmp, 0);
+  EXPECT_EQ(o.iadd, 2);
+  EXPECT_EQ(o.fdiv + o.fsqrt + o.fconv, 0);
+  const OperatorCounts d = DescribeKernel().unit("LoopProcessingUnit").ops;
+  EXPECT_EQ(d.fadd, o.fadd);
+  EXPECT_EQ(d.fmul, o.fmul);
+  EXPECT_EQ(d.fcmp, o.fcmp);
+  EXPECT_EQ(d.iadd, o.iadd);
+}
+
 TEST(ResourceEstimate, VgaPointAtN12IsWithinTheZ7020) {
   // Issue 12's fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs
   // N = 12 at 125 MHz (hw/README.md "Fit"); the build: the kernel for
