@@ -38,7 +38,8 @@ struct CountedFloat {
   Count(&OperatorCounts::fadd);
   return CountedFloat(a.v - b.v);
 }
-[[maybe_unused]] CountedFloat operator-(CountedFloat a) { return CountedFloat(-a.v); }  // a sign flip: no operator
+// A sign flip: no operator.
+[[maybe_unused]] CountedFloat operator-(CountedFloat a) { return CountedFloat(-a.v); }
 [[maybe_unused]] CountedFloat operator*(CountedFloat a, CountedFloat b) {
   Count(&OperatorCounts::fmul);
   return CountedFloat(a.v * b.v);
