@@ -141,8 +141,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // arithmetic changes (hw/README.md "Resource estimate").
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
-      // 9 gradients (2 sub, 2 mul, 1 add each), max of 9, one sqrt, u8->float.
-      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 18, 0, 1, 20, 12, 0)},
+      // 9 gradients (2 sub, the two halvings and two squares, 1 add each:
+      // gradient_check.h's SquaredGradientMagnitude), max of the 9 squares,
+      // one sqrt (MaxGradientFromPatch), u8->float.
+      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 36, 0, 1, 20, 12, 0)},
       // Epipolar line, search range, 5-point pattern, border and
       // robustness checks (epipolar_line_unit.cpp).
       {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(90, 80, 12, 4, 40, 10, 0)},
@@ -153,8 +155,9 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // Bilinear interpolation of 4 pixels.
       {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
       // 5 residuals, their squares and sum, the dot product with the
-      // previous step's residuals, best / second-best compares.
-      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(14, 10, 0, 0, 3, 0, 0)},
+      // previous step's residuals, best / second-best compares: measured
+      // from the step itself (MeasureLoopProcessingUnitStep, below).
+      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(0, 0, 0, 0, 0, 0, 0)},
       // Inverse depth from the match, geometric and photometric disparity
       // error, sub-pixel refinement (new_depth.cpp).
       {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
@@ -171,6 +174,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   };
   for (UnitDescription& u : k.units) {
     if (u.name == "FillHolesFilter") u.ops.iadd = 4 + 4;
+    if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
   }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:
