@@ -19,6 +19,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra)
 
 set(FDM_CATKIN_COMPONENTS
+  camera_calibration_parsers
   cv_bridge
   diagnostic_updater
   dynamic_reconfigure
@@ -32,6 +33,7 @@ set(FDM_CATKIN_COMPONENTS
   pluginlib
   rosbag
   roscpp
+  roslib
   sensor_msgs
   std_msgs
   std_srvs
@@ -59,6 +61,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES fdm_core fdm_driver fdm_kernel
   CATKIN_DEPENDS
+    camera_calibration_parsers
     cv_bridge
     diagnostic_updater
     dynamic_reconfigure
@@ -72,6 +75,7 @@ catkin_package(
     pluginlib
     rosbag
     roscpp
+    roslib
     sensor_msgs
     std_msgs
     std_srvs

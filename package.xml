@@ -14,6 +14,8 @@
   <buildtool_depend>catkin</buildtool_depend>
 
   <depend>roscpp</depend>
+  <depend>roslib</depend>
+  <depend>camera_calibration_parsers</depend>
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>

@@ -67,6 +67,32 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add
   # A camera beyond the design point: refused with the way out; ~downscale maps it.
   add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # Bags in the formats of the public TUM RGB-D and EuRoC MAV recordings
+  # (test/ros/make_public_bags.py, from ../shared/data), replayed with the
+  # README's commands in every pose mode. Skipped without the data.
+  get_filename_component(FDM_SHARED_DATA ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data REALPATH)
+  if(EXISTS ${FDM_SHARED_DATA}/tum_fr3_teddy AND EXISTS ${FDM_SHARED_DATA}/euroc_mh05)
+    set(FDM_PUBLIC_BAG_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_ros/public)
+    add_custom_command(OUTPUT ${FDM_PUBLIC_BAG_DIR}/tum_fr3_teddy.bag
+        ${FDM_PUBLIC_BAG_DIR}/euroc_mh05.bag ${FDM_PUBLIC_BAG_DIR}/euroc_mh05_gt.bag
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_public_bags.py
+        $<TARGET_FILE:tum_to_bag> $<TARGET_FILE:add_poses_to_bag> ${FDM_SHARED_DATA}
+        ${FDM_PUBLIC_BAG_DIR}
+      DEPENDS tum_to_bag add_poses_to_bag ${CMAKE_CURRENT_SOURCE_DIR}/test/ros/make_public_bags.py
+      COMMENT "Writing the TUM- and EuRoC-style bags in ${FDM_PUBLIC_BAG_DIR}")
+    add_custom_target(fdm_public_bags DEPENDS ${FDM_PUBLIC_BAG_DIR}/tum_fr3_teddy.bag
+      ${FDM_PUBLIC_BAG_DIR}/euroc_mh05.bag ${FDM_PUBLIC_BAG_DIR}/euroc_mh05_gt.bag)
+    add_dependencies(tests fdm_public_bags)
+    foreach(mode given refine track)
+      add_rostest(test/ros/public_bag_tum_${mode}.test ARGS bag_dir:=${FDM_PUBLIC_BAG_DIR}
+        DEPENDENCIES fdm_public_bags mapping_node)
+      add_rostest(test/ros/public_bag_euroc_${mode}.test ARGS bag_dir:=${FDM_PUBLIC_BAG_DIR}
+        data_dir:=${FDM_SHARED_DATA} DEPENDENCIES fdm_public_bags mapping_node)
+    endforeach()
+  else()
+    message(STATUS "fpga_depth_mapper: ${FDM_SHARED_DATA} has no tum_fr3_teddy / euroc_mh05: "
+      "the public_bag_* rostests are skipped")
+  endif()
 endif()
 
 roslaunch_add_file_check(launch/mapping.launch)

@@ -3,29 +3,35 @@
      mapping_node with its parameters (DESIGN.md section 7). Inputs are
      remappable; outputs are /<node_name>/depth, .../camera_info,
      .../depth_variance, .../depth_color, .../points, .../keyframe, .../stats,
-     .../pose (pose_mode track), and the services .../reset, .../save_map. Every ~parameter not given
-     here keeps the core's default (LSD-SLAM's); add more with `params`. -->
+     .../pose (pose_mode track), and the services .../reset, .../save_map.
+     The `params` YAML is loaded first; an argument below overrides it only
+     when given (every one defaults to "": the YAML's value, else the node's
+     default, named in its doc). Every ~parameter not given keeps the core's
+     default (LSD-SLAM's). -->
 <launch>
   <arg name="image" default="/camera/image_raw" doc="input image (mono8, mono16, rgb8, bgr8)"/>
   <arg name="camera_info" default="/camera/camera_info" doc="its camera_info (same stamps)"/>
   <arg name="pose" default="/camera/pose" doc="geometry_msgs/PoseStamped input, with pose_source:=topic"/>
-  <arg name="pose_source" default="tf" doc="tf | topic | odom"/>
   <arg name="odom" default="/odom" doc="nav_msgs/Odometry input, with pose_source:=odom"/>
-  <arg name="body_frame" default="base_link" doc="pose_source odom: the odometry's child frame; camera extrinsic from tf"/>
-  <arg name="pose_mode" default="given" doc="given | refine (track against the keyframe, given pose as prior) | track (images only)"/>
-  <arg name="publish_tf" default="true" doc="pose_mode track: publish tf world_frame -> the image's frame"/>
-  <arg name="image_transport" default="raw" doc="raw | compressed (JPEG / PNG CompressedImage on image/compressed)"/>
-  <arg name="world_frame" default="world" doc="frame of the poses, points and keyframes"/>
-  <arg name="backend" default="auto" doc="auto | fpga | emulation | device-model"/>
-  <arg name="emulation_mode" default="parallel" doc="parallel | dataflow | concurrent"/>
-  <arg name="datapath" default="float" doc="float | fixed: the kernel's arithmetic (hw/README.md)"/>
-  <arg name="threads" default="0" doc="emulation threads, 0 = all cores"/>
-  <arg name="downscale" default="1" doc="integer factor the images are downscaled by (intrinsics scaled)"/>
-  <arg name="uio_name" default="fdm_map_update" doc="/sys/class/uio/uioN/name of the accelerator"/>
-  <arg name="udmabuf_name" default="udmabuf0" doc="u-dma-buf device of the DMA buffers"/>
-  <arg name="tf_timeout" default="0.1" doc="s to wait for the image's transform"/>
+  <arg name="pose_source" default="" doc="tf (node default) | topic | odom"/>
+  <arg name="body_frame" default="" doc="pose_source odom: the odometry's child frame; camera extrinsic from tf (node default base_link)"/>
+  <arg name="pose_mode" default="" doc="given (node default) | refine (track against the keyframe, given pose as prior) | track (images only)"/>
+  <arg name="publish_tf" default="" doc="pose_mode track: publish tf world_frame -> the image's frame (node default true)"/>
+  <arg name="camera_info_url" default="" doc="calibration file overriding the camera_info topic (file:///..., package://..., a path: camera_calibration_parsers YAML / INI or a EuRoC sensor.yaml); then no camera_info topic is needed"/>
+  <arg name="image_transport" default="" doc="raw (node default) | compressed (JPEG / PNG CompressedImage on image/compressed)"/>
+  <arg name="world_frame" default="" doc="frame of the poses, points and keyframes (node default world)"/>
+  <arg name="backend" default="" doc="auto (node default) | fpga | emulation | device-model"/>
+  <arg name="emulation_mode" default="" doc="parallel (node default) | dataflow | concurrent"/>
+  <arg name="datapath" default="" doc="float (node default) | fixed: the kernel's arithmetic (hw/README.md)"/>
+  <arg name="threads" default="" doc="emulation threads (node default 0 = all cores)"/>
+  <arg name="downscale" default="" doc="integer factor the images are downscaled by, intrinsics scaled (node default 1)"/>
+  <arg name="uio_name" default="" doc="/sys/class/uio/uioN/name of the accelerator (node default fdm_map_update)"/>
+  <arg name="udmabuf_name" default="" doc="u-dma-buf device of the DMA buffers (node default udmabuf0)"/>
+  <arg name="tf_timeout" default="" doc="s to wait for the image's transform (node default 0.1)"/>
+  <arg name="depth_color_min" default="" doc="m, red end of ~depth_color (config/mapping.yaml: 0.5)"/>
+  <arg name="depth_color_max" default="" doc="m, blue end of ~depth_color (config/mapping.yaml: 8)"/>
   <arg name="params" default="$(find fpga_depth_mapper)/config/mapping.yaml"
-       doc="YAML file of further ~parameters"/>
+       doc="YAML file of further ~parameters (loaded first: the arguments given override it)"/>
   <arg name="node_name" default="mapping_node"/>
   <arg name="required" default="false" doc="end the launch when the node ends"/>
   <arg name="output" default="screen"/>
@@ -34,20 +40,23 @@
   <node pkg="fpga_depth_mapper" type="mapping_node" name="$(arg node_name)"
         output="$(arg output)" required="$(arg required)" launch-prefix="$(arg launch_prefix)">
     <rosparam command="load" file="$(arg params)"/>
-    <param name="backend" value="$(arg backend)"/>
-    <param name="emulation_mode" value="$(arg emulation_mode)"/>
-    <param name="datapath" value="$(arg datapath)"/>
-    <param name="threads" value="$(arg threads)"/>
-    <param name="downscale" value="$(arg downscale)"/>
-    <param name="uio_name" value="$(arg uio_name)"/>
-    <param name="udmabuf_name" value="$(arg udmabuf_name)"/>
-    <param name="pose_source" value="$(arg pose_source)"/>
-    <param name="body_frame" value="$(arg body_frame)"/>
-    <param name="pose_mode" value="$(arg pose_mode)"/>
-    <param name="publish_tf" value="$(arg publish_tf)"/>
-    <param name="image_transport" value="$(arg image_transport)"/>
-    <param name="world_frame" value="$(arg world_frame)"/>
-    <param name="tf_timeout" value="$(arg tf_timeout)"/>
+    <param if="$(eval backend != '')" name="backend" value="$(arg backend)"/>
+    <param if="$(eval emulation_mode != '')" name="emulation_mode" value="$(arg emulation_mode)"/>
+    <param if="$(eval datapath != '')" name="datapath" value="$(arg datapath)"/>
+    <param if="$(eval threads != '')" name="threads" type="int" value="$(arg threads)"/>
+    <param if="$(eval downscale != '')" name="downscale" type="int" value="$(arg downscale)"/>
+    <param if="$(eval uio_name != '')" name="uio_name" value="$(arg uio_name)"/>
+    <param if="$(eval udmabuf_name != '')" name="udmabuf_name" value="$(arg udmabuf_name)"/>
+    <param if="$(eval pose_source != '')" name="pose_source" value="$(arg pose_source)"/>
+    <param if="$(eval body_frame != '')" name="body_frame" type="str" value="$(arg body_frame)"/>
+    <param if="$(eval pose_mode != '')" name="pose_mode" value="$(arg pose_mode)"/>
+    <param if="$(eval publish_tf != '')" name="publish_tf" type="bool" value="$(arg publish_tf)"/>
+    <param if="$(eval camera_info_url != '')" name="camera_info_url" type="str" value="$(arg camera_info_url)"/>
+    <param if="$(eval image_transport != '')" name="image_transport" value="$(arg image_transport)"/>
+    <param if="$(eval world_frame != '')" name="world_frame" type="str" value="$(arg world_frame)"/>
+    <param if="$(eval tf_timeout != '')" name="tf_timeout" type="double" value="$(arg tf_timeout)"/>
+    <param if="$(eval depth_color_min != '')" name="depth_color_min" type="double" value="$(arg depth_color_min)"/>
+    <param if="$(eval depth_color_max != '')" name="depth_color_max" type="double" value="$(arg depth_color_max)"/>
     <remap from="image" to="$(arg image)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
     <remap from="pose" to="$(arg pose)"/>

@@ -1,22 +1,34 @@
 <?xml version="1.0"?>
 <!-- Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
-     Replays a bag (e.g. from tum_to_bag) into mapping_node on simulated
-     time and ends when the bag has finished:
+     Replays a bag (e.g. from tum_to_bag, or a TUM RGB-D / EuRoC bag) into
+     mapping_node on simulated time and ends when the bag has finished:
        roslaunch fpga_depth_mapper replay.launch bag:=/path/seq.bag rviz:=true
-     Topics: /mapping_node/depth, /mapping_node/points, ... -->
+     Topics: /mapping_node/depth, /mapping_node/points, ...
+     The node's options default to "" (the `params` YAML's value, else the
+     node's default): a value in params:= is not overridden. The node is
+     required: when it stops (e.g. a bad parameter), the replay ends. -->
 <launch>
-  <arg name="bag" doc="bag file with image, camera_info and /tf (world -> camera optical frame)"/>
+  <arg name="bag" doc="bag file with image, camera_info (or camera_info_url) and /tf (world -> camera optical frame; none for pose_mode track)"/>
   <arg name="image_topic" default="/camera/image_raw"/>
   <arg name="camera_info_topic" default="/camera/camera_info"/>
-  <arg name="world_frame" default="world"/>
+  <arg name="camera_info_url" default="" doc="calibration file overriding the bag's camera_info (file:///..., package://..., a path: camera_calibration_parsers YAML / INI or a EuRoC sensor.yaml)"/>
+  <arg name="world_frame" default="" doc="frame of the poses (node default world; a leading slash is dropped)"/>
   <arg name="backend" default="emulation" doc="emulation | device-model | fpga | auto"/>
   <arg name="rate" default="1.0" doc="bag play rate"/>
   <arg name="rviz" default="false" doc="start rviz with config/mapping.rviz"/>
   <arg name="delay" default="2.0" doc="s before playing, for the node to subscribe"/>
-  <arg name="threads" default="0"/>
+  <arg name="threads" default=""/>
   <arg name="params" default="$(find fpga_depth_mapper)/config/mapping.yaml"/>
-  <arg name="pose_mode" default="given" doc="given | refine | track (a bag without /tf: images only)"/>
-  <arg name="image_transport" default="raw" doc="raw | compressed (image_topic/compressed)"/>
+  <arg name="pose_mode" default="" doc="given (node default) | refine | track (images only)"/>
+  <arg name="pose_source" default="" doc="tf (node default) | topic | odom"/>
+  <arg name="pose_topic" default="/camera/pose" doc="PoseStamped, with pose_source:=topic"/>
+  <arg name="odom_topic" default="/odom" doc="nav_msgs/Odometry, with pose_source:=odom"/>
+  <arg name="body_frame" default="" doc="pose_source odom: the odometry's child frame (node default base_link)"/>
+  <arg name="publish_tf" default="" doc="pose_mode track: publish tf world -> camera (node default true; false for a bag whose /tf already has the camera)"/>
+  <arg name="image_transport" default="" doc="raw (node default) | compressed (image_topic/compressed)"/>
+  <arg name="depth_color_min" default="" doc="m, red end of ~depth_color and rviz's view of it (config/mapping.yaml: 0.5)"/>
+  <arg name="depth_color_max" default="" doc="m, blue end (config/mapping.yaml: 8)"/>
+  <arg name="keep_alive" default="false" doc="keep rosbag play (and so the launch) alive after the bag's end, e.g. to inspect the map"/>
   <arg name="launch_prefix" default="" doc="prefix of the node's command, e.g. a profiler (perf record -g)"/>
 
   <param name="use_sim_time" value="true"/>
@@ -24,19 +36,34 @@
   <include file="$(find fpga_depth_mapper)/launch/mapping.launch">
     <arg name="image" value="$(arg image_topic)"/>
     <arg name="camera_info" value="$(arg camera_info_topic)"/>
+    <arg name="camera_info_url" value="$(arg camera_info_url)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
     <arg name="backend" value="$(arg backend)"/>
     <arg name="threads" value="$(arg threads)"/>
     <arg name="params" value="$(arg params)"/>
     <arg name="pose_mode" value="$(arg pose_mode)"/>
+    <arg name="pose_source" value="$(arg pose_source)"/>
+    <arg name="pose" value="$(arg pose_topic)"/>
+    <arg name="odom" value="$(arg odom_topic)"/>
+    <arg name="body_frame" value="$(arg body_frame)"/>
+    <arg name="publish_tf" value="$(arg publish_tf)"/>
     <arg name="image_transport" value="$(arg image_transport)"/>
+    <arg name="depth_color_min" value="$(arg depth_color_min)"/>
+    <arg name="depth_color_max" value="$(arg depth_color_max)"/>
     <arg name="node_name" value="mapping_node"/>
+    <arg name="required" value="true"/>
     <arg name="launch_prefix" value="$(arg launch_prefix)"/>
   </include>
 
   <node pkg="rosbag" type="play" name="rosbag_play" required="true" output="screen"
-        args="--clock --quiet --rate=$(arg rate) --delay=$(arg delay) $(arg bag)"/>
+        args="--clock --quiet --rate=$(arg rate) --delay=$(arg delay) $(arg bag)"
+        unless="$(arg keep_alive)"/>
+  <node pkg="rosbag" type="play" name="rosbag_play" required="true" output="screen"
+        args="--clock --quiet --keep-alive --rate=$(arg rate) --delay=$(arg delay) $(arg bag)"
+        if="$(arg keep_alive)"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find fpga_depth_mapper)/config/mapping.rviz"/>
+        args="-d $(find fpga_depth_mapper)/config/mapping.rviz">
+    <remap from="camera_image" to="$(arg image_topic)"/>
+  </node>
 </launch>

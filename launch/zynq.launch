@@ -12,6 +12,8 @@
   <arg name="body_frame" default="base_link"/>
   <arg name="pose_mode" default="given" doc="given | refine | track"/>
   <arg name="world_frame" default="world"/>
+  <arg name="publish_tf" default="" doc="pose_mode track: publish tf world_frame -> the image's frame (node default true)"/>
+  <arg name="camera_info_url" default="" doc="calibration file overriding the camera_info topic (file://, package://, a path; YAML / INI / EuRoC sensor.yaml)"/>
   <arg name="backend" default="fpga" doc="fpga fails at start without the device; auto falls back"/>
   <arg name="uio_name" default="fdm_map_update"/>
   <arg name="udmabuf_name" default="udmabuf0"/>
@@ -26,6 +28,8 @@
     <arg name="body_frame" value="$(arg body_frame)"/>
     <arg name="pose_mode" value="$(arg pose_mode)"/>
     <arg name="world_frame" value="$(arg world_frame)"/>
+    <arg name="publish_tf" value="$(arg publish_tf)"/>
+    <arg name="camera_info_url" value="$(arg camera_info_url)"/>
     <arg name="backend" value="$(arg backend)"/>
     <arg name="threads" value="$(arg threads)"/>
     <arg name="uio_name" value="$(arg uio_name)"/>

@@ -23,6 +23,7 @@ FDM_DEB_PACKAGES=(
   catkin ros-core-dev ros-base-dev rosbash ros-message-generation
   libroscpp-dev librosbag-dev libtf2-ros-dev libtf2-geometry-msgs-dev
   libcv-bridge-dev libimage-transport-dev libimage-geometry-dev
+  libcamera-calibration-parsers-dev libroslib-dev
   libnodelet-dev libdiagnostic-updater-dev libpcl-conversions-dev
   libdepth-image-proc-dev libstd-srvs-dev libnav-msgs-dev libtopic-tools-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure

@@ -19,6 +19,7 @@
 #include <sensor_msgs/image_encodings.h>
 #include <tf2/exceptions.h>
 
+#include "camera_info_file.h"
 #include "fpga_depth_mapper/MappingStats.h"
 #include "fpga_depth_mapper/image_scaling.h"
 #include "fpga_depth_mapper/map_io.h"
@@ -186,7 +187,21 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   pairing_ = std::make_unique<Pairing>(kPairingImages, kPairingInfos, pairing_window,
                                        pairing_window);
   std::string image_topic = nh_.resolveName(ros_node::kImageTopic);
-  info_sub_.subscribe(nh_, "camera_info", kInputQueue);
+  std::string info_from = nh_.resolveName("camera_info");
+  if (!options_.camera_info_url.empty()) {
+    // The file's intrinsics override the topic's: no camera_info subscription
+    // (EuRoC bags have none; TUM bags carry OpenNI's defaults).
+    auto info = boost::make_shared<sensor_msgs::CameraInfo>(
+        ReadCameraInfoFile(options_.camera_info_url));
+    file_info_ = info;
+    std::ostringstream s;
+    s << options_.camera_info_url << " (" << info->width << "x" << info->height << ", fx "
+      << info->K[0] << " fy " << info->K[4] << " cx " << info->K[2] << " cy " << info->K[5]
+      << ", " << info->D.size() << " distortion coefficients; the camera_info topic is not read)";
+    info_from = s.str();
+  } else {
+    info_sub_.subscribe(nh_, "camera_info", kInputQueue);
+  }
   if (options_.image_input == ImageInput::kRaw) {
     image_sub_.subscribe(it_, ros_node::kImageTopic, kInputQueue);
     image_sub_.registerCallback(&Mapping::OnImage, this);
@@ -195,7 +210,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
     compressed_sub_.subscribe(nh_, image_topic, kInputQueue);
     compressed_sub_.registerCallback(&Mapping::OnCompressedImage, this);
   }
-  info_sub_.registerCallback(&Mapping::OnInfo, this);
+  if (!file_info_) info_sub_.registerCallback(&Mapping::OnInfo, this);
 
   NODELET_INFO("mapping: backend %s%s%s%s, pose mode %s, poses from %s, world frame \"%s\"; "
                "image %s (%s), camera_info %s",
@@ -203,7 +218,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
                backend_note_.c_str(), backend_note_.empty() ? "" : ")",
                ToString(options_.mapping.pose_mode).c_str(), poses_from.c_str(),
                options_.world_frame.c_str(), image_topic.c_str(),
-               ToString(options_.image_input).c_str(), nh_.resolveName("camera_info").c_str());
+               ToString(options_.image_input).c_str(), info_from.c_str());
 }
 
 Mapping::~Mapping() {
@@ -272,7 +287,7 @@ void Mapping::OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info) {
 
 void Mapping::CheckCameraInfo() {
   std::lock_guard<std::mutex> lock(watch_mutex_);
-  if (raw_images_ == 0) return;
+  if (raw_images_ == 0 || file_info_) return;
   const ros::WallTime now = ros::WallTime::now();
   const double since_image = (now - last_raw_image_).toSec();
   const double since_pair = last_paired_.isZero() ? 1e9 : (now - last_paired_).toSec();
@@ -298,23 +313,63 @@ void Mapping::CheckCameraInfo() {
   }
 }
 
+std_msgs::Header Mapping::ImageHeader(const std_msgs::Header& header) {
+  std_msgs::Header h = header;
+  bool stripped = false;
+  h.frame_id = StripLeadingSlash(header.frame_id, &stripped);
+  if (stripped && !slash_reported_.exchange(true)) {
+    NODELET_INFO("image frame_id \"%s\" is read as \"%s\" (tf2 frame ids have no leading "
+                 "slash; ROS 1 bags such as TUM RGB-D's carry it): every frame id with a leading "
+                 "slash is read without it",
+                 header.frame_id.c_str(), h.frame_id.c_str());
+  }
+  return h;
+}
+
+std::string Mapping::ReadFrameId(const std::string& frame_id, const char* what) {
+  bool stripped = false;
+  std::string f = StripLeadingSlash(frame_id, &stripped);
+  if (stripped && !slash_reported_.exchange(true)) {
+    NODELET_INFO("%s frame id \"%s\" is read as \"%s\" (tf2 frame ids have no leading slash): "
+                 "every frame id with a leading slash is read without it",
+                 what, frame_id.c_str(), f.c_str());
+  }
+  return f;
+}
+
+bool Mapping::WarningDue(int kind) {
+  const ros::WallTime now = ros::WallTime::now();
+  std::lock_guard<std::mutex> lock(throttle_mutex_);
+  auto it = last_warning_.find(kind);
+  if (it != last_warning_.end() && (now - it->second).toSec() < kWarnPeriod) return false;
+  last_warning_[kind] = now;
+  return true;
+}
+
 void Mapping::OnImage(const sensor_msgs::ImageConstPtr& image) {
-  OnRawImage(image->header);
   auto input = std::make_shared<Input>();
-  input->header = image->header;
+  input->header = ImageHeader(image->header);
+  OnRawImage(input->header);
   input->image = image;
   AddImage(std::move(input));
 }
 
 void Mapping::OnCompressedImage(const sensor_msgs::CompressedImageConstPtr& image) {
-  OnRawImage(image->header);
   auto input = std::make_shared<Input>();
-  input->header = image->header;
+  input->header = ImageHeader(image->header);
+  OnRawImage(input->header);
   input->compressed = image;
   AddImage(std::move(input));
 }
 
 void Mapping::AddImage(std::shared_ptr<Input> input) {
+  if (file_info_) {
+    // ~camera_info_url: every image has its camera.
+    auto paired = std::make_unique<Input>(*input);
+    paired->info = file_info_;
+    Enqueue(std::move(paired));
+    return;
+  }
   std::vector<Pairing::Pair> pairs;
   {
     std::lock_guard<std::mutex> lock(pairing_mutex_);
@@ -377,7 +432,8 @@ void Mapping::OnPose(const geometry_msgs::PoseStampedConstPtr& pose) {
 void Mapping::OnOdometry(const nav_msgs::OdometryConstPtr& odometry) {
   try {
     // The pose only: pose.covariance and the twist are not used.
-    if (!odometry->child_frame_id.empty() && odometry->child_frame_id != options_.body_frame) {
+    const std::string child = ReadFrameId(odometry->child_frame_id, "odometry child");
+    if (!child.empty() && child != options_.body_frame) {
       ++rejected_poses_;
       NODELET_WARN_THROTTLE(kWarnPeriod,
                             "odometry of child_frame_id \"%s\", expected ~body_frame \"%s\"; "
@@ -393,7 +449,8 @@ void Mapping::OnOdometry(const nav_msgs::OdometryConstPtr& odometry) {
 
 bool Mapping::BufferPose(const std_msgs::Header& header, const geometry_msgs::Pose& msg,
                          const char* what) {
-  if (!header.frame_id.empty() && header.frame_id != options_.world_frame) {
+  const std::string frame = ReadFrameId(header.frame_id, what);
+  if (!frame.empty() && frame != options_.world_frame) {
     ++rejected_poses_;
     NODELET_WARN_THROTTLE(kWarnPeriod, "%s in frame \"%s\", expected ~world_frame \"%s\"; %s dropped",
                           what, header.frame_id.c_str(), options_.world_frame.c_str(), what);
@@ -440,26 +497,30 @@ void Mapping::WorkerLoop() {
         std::lock_guard<std::mutex> lock(diag_mutex_);
         last_reject_ = e.what();
       }
-      // One call site per kind, so that one kind does not mute another.
-      switch (e.reason) {
-        case Reject::kImage:
-          NODELET_WARN_THROTTLE(kWarnPeriod, "bad image: %s; frame dropped", e.what());
-          break;
-        case Reject::kCamera:
-          NODELET_WARN_THROTTLE(kWarnPeriod, "bad camera_info: %s; frame dropped", e.what());
-          break;
-        case Reject::kPose:
-          NODELET_WARN_THROTTLE(kWarnPeriod, "no pose: %s; frame dropped", e.what());
-          break;
-        case Reject::kExtrinsic:
-          NODELET_WARN_THROTTLE(kWarnPeriod, "no camera extrinsic: %s; frame dropped", e.what());
-          break;
-        case Reject::kTime:
-          NODELET_WARN_THROTTLE(kWarnPeriod, "time: %s", e.what());
-          break;
-        case Reject::kMapping:
-          NODELET_WARN_THROTTLE(kWarnPeriod, "mapping: %s; frame dropped", e.what());
-          break;
+      // Throttled per kind on wall time (one kind does not mute another;
+      // sim time may stand still or crawl in a replay).
+      if (WarningDue(static_cast<int>(e.reason))) {
+        switch (e.reason) {
+          case Reject::kImage:
+            NODELET_WARN("bad image: %s; frame dropped", e.what());
+            break;
+          case Reject::kCamera:
+            NODELET_WARN("bad camera_info: %s; frame dropped", e.what());
+            break;
+          case Reject::kPose:
+            NODELET_WARN("no pose: %s; frame dropped (%lu frames rejected so far)", e.what(),
+                         static_cast<unsigned long>(rejected_.load()));
+            break;
+          case Reject::kExtrinsic:
+            NODELET_WARN("no camera extrinsic: %s; frame dropped", e.what());
+            break;
+          case Reject::kTime:
+            NODELET_WARN("time: %s", e.what());
+            break;
+          case Reject::kMapping:
+            NODELET_WARN("mapping: %s; frame dropped", e.what());
+            break;
+        }
       }
     } catch (const std::exception& e) {
       ++rejected_;
@@ -557,29 +618,69 @@ void Mapping::ProcessInput(const Input& input) {
     }
     throw FrameRejected(Reject::kTime, s.str());
   }
-  if (have_last_stamp_ && stamp - last_stamp_ > options_.reset_on_time_jump_forward) {
-    std::ostringstream s;
-    s << "stamp " << std::fixed << stamp << " is " << stamp - last_stamp_
-      << " s after the previous frame's (" << last_stamp_
-      << "): time jumped forward, the map is reset and the tf buffer cleared";
-    NODELET_WARN_THROTTLE(kWarnPeriod, "%s", s.str().c_str());
-    ResetLocked("time jumped forward");
-    ClearTfLocked("time jumped forward");
+  // A jump (back beyond ~reset_on_time_jump_back, forward beyond
+  // ~reset_on_time_jump_forward) resets the map when the clock itself jumped
+  // back (a looped bag: tf2's buffer does the same), or when
+  // kJumpAgreement consecutive frames agree on it (a restarted source on
+  // wall time); a single frame stamped out of line is dropped and counted,
+  // and a frame back in line after one stamped ahead goes on.
+  const bool clock_back = have_last_clock_ && !clock.isZero() && clock.toSec() < last_clock_;
+  if (!clock.isZero()) {
+    last_clock_ = clock.toSec();
+    have_last_clock_ = true;
   }
-  if (have_last_stamp_ && stamp <= last_stamp_) {
-    const double back = last_stamp_ - stamp;
-    if (back > mapping_options_.reset_on_time_jump_back) {
+  const bool jump_forward =
+      have_last_stamp_ && stamp - last_stamp_ > options_.reset_on_time_jump_forward;
+  const bool jump_back =
+      have_last_stamp_ && last_stamp_ - stamp > mapping_options_.reset_on_time_jump_back;
+  if (jump_forward || jump_back) {
+    const bool back_in_line = jump_back && have_prev_stamp_ && stamp > prev_stamp_;
+    if (!clock_back && back_in_line) {
+      // The previous frame was the one out of line (stamped ahead).
+      ++out_of_order_;
+      NODELET_WARN("stamp %.6f is %.6f s before the previous frame's (%.6f) but after the one "
+                   "before it (%.6f): the previous frame was stamped out of order; going on "
+                   "(%lu out-of-order frames so far)",
+                   stamp, last_stamp_ - stamp, last_stamp_, prev_stamp_,
+                   static_cast<unsigned long>(out_of_order_.load()));
+      last_stamp_ = prev_stamp_;
+      jump_agreeing_ = 0;
+    } else {
+      if (!clock_back) {
+        const bool agrees = jump_agreeing_ > 0 && stamp > jump_last_stamp_ &&
+                            stamp - jump_last_stamp_ <= mapping_options_.reset_on_time_jump_back;
+        jump_agreeing_ = agrees ? jump_agreeing_ + 1 : 1;
+        jump_last_stamp_ = stamp;
+      }
+      if (!clock_back && jump_agreeing_ < kJumpAgreement) {
+        ++out_of_order_;
+        std::ostringstream s;
+        s << "stamp " << std::fixed << stamp << " is " << std::abs(stamp - last_stamp_) << " s "
+          << (jump_back ? "before" : "after") << " the previous frame's (" << last_stamp_
+          << ") while the clock did not jump back: frame dropped as out of order ("
+          << out_of_order_.load() << " so far; " << kJumpAgreement
+          << " consecutive frames agreeing on the jump reset the map)";
+        throw FrameRejected(Reject::kTime, s.str());
+      }
       std::ostringstream s;
-      s << "stamp " << std::fixed << stamp << " is " << back << " s before the previous frame's ("
-        << last_stamp_ << "): time jumped back, the map is reset and the tf buffer cleared";
-      NODELET_WARN_THROTTLE(kWarnPeriod, "%s", s.str().c_str());
-      ResetLocked("time jumped back");
-      ClearTfLocked("time jumped back");
-      {
+      s << "stamp " << std::fixed << stamp << " is " << std::abs(stamp - last_stamp_) << " s "
+        << (jump_back ? "before" : "after") << " the previous frame's (" << last_stamp_
+        << "): time jumped " << (jump_back ? "back" : "forward")
+        << (clock_back ? " (with the clock)" : " (several frames agree)")
+        << ", the map is reset and the tf buffer cleared";
+      NODELET_WARN("%s", s.str().c_str());
+      ResetLocked(jump_back ? "time jumped back" : "time jumped forward");
+      ClearTfLocked(jump_back ? "time jumped back" : "time jumped forward");
+      jump_agreeing_ = 0;
+      if (jump_back) {
         std::lock_guard<std::mutex> pose_lock(pose_mutex_);
         poses_.DropAfter(stamp + options_.pose_tolerance);
       }
-    } else {
+    }
+  } else {
+    jump_agreeing_ = 0;
+    if (have_last_stamp_ && stamp <= last_stamp_) {
+      ++out_of_order_;
       std::ostringstream s;
       s << "stamp " << std::fixed << stamp << " not after the previous frame's " << last_stamp_
         << "; frame dropped";
@@ -633,6 +734,8 @@ void Mapping::ProcessInput(const Input& input) {
                             DatapathOf(mapper_->options().params));
   }
   result.update.workload.reset();
+  prev_stamp_ = last_stamp_;
+  have_prev_stamp_ = have_last_stamp_;
   last_stamp_ = stamp;
   have_last_stamp_ = true;
   ReportPoseOutcome(header, result);
@@ -775,7 +878,8 @@ Pose Mapping::LookupExtrinsic(const std_msgs::Header& image) {
                                 ros::Duration(options_.tf_timeout), &error)) {
     std::ostringstream s;
     s << "tf " << options_.body_frame << " -> " << image.frame_id << " (~body_frame to the "
-      << "image's frame) not available within " << options_.tf_timeout << " s: " << error
+      << "image's frame) not available within " << options_.tf_timeout << " s: "
+      << TfFailureCause(error) << " (tf2: " << error << ")"
       << "; publish the camera's mounting, e.g. with tf2_ros static_transform_publisher";
     throw FrameRejected(Reject::kExtrinsic, s.str());
   }
@@ -811,7 +915,8 @@ Pose Mapping::LookupPose(const std_msgs::Header& image) {
     }
     std::ostringstream s;
     s << "tf " << options_.world_frame << " -> " << image.frame_id << " at " << std::fixed
-      << stamp.toSec() << " not available within " << options_.tf_timeout << " s: " << error;
+      << stamp.toSec() << " not available within " << options_.tf_timeout
+      << " s: " << TfFailureCause(error) << " (tf2: " << error << ")";
     throw FrameRejected(Reject::kPose, s.str());
   }
   try {
@@ -1129,6 +1234,8 @@ void Mapping::ResetLocked(const std::string& why) {
     two_view_state_.clear();
   }
   have_last_stamp_ = false;
+  have_prev_stamp_ = false;
+  jump_agreeing_ = 0;
   ++resets_;
   // Give the freed keyframes back to the system.
   malloc_trim(0);
@@ -1255,6 +1362,7 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("last rejection", last_reject_);
   status.add("fallbacks", fallbacks_.load());
   status.add("resets", resets_.load());
+  status.add("frames dropped as out of order (stamp)", out_of_order_.load());
   status.add("tf buffer clears", tf_clears_.load());
   const uint64_t stored = archive_keyframes_, bytes = archive_bytes_;
   status.add("keyframes in memory (finalized)", stored);

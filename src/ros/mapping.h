@@ -106,6 +106,14 @@ class Mapping {
   void Enqueue(std::unique_ptr<Input> input);
   // The camera_info watch's view of every image and camera_info.
   void OnRawImage(const std_msgs::Header& header);
+  // The image's header with its frame id read without a leading slash (one
+  // INFO line the first time).
+  std_msgs::Header ImageHeader(const std_msgs::Header& header);
+  // A frame id of a message (pose, odometry) without a leading slash.
+  std::string ReadFrameId(const std::string& frame_id, const char* what);
+  // Wall-clock throttle of the rejection warnings (sim time may stand still
+  // or run slowly during a replay): true if the warning of `kind` is due.
+  bool WarningDue(int kind);
   void OnRawInfo(const sensor_msgs::CameraInfoConstPtr& info);
   // Warns when images arrive without a camera_info of the same stamp.
   void CheckCameraInfo();
@@ -201,6 +209,11 @@ class Mapping {
   // before an image when none has its stamp: StampPairing).
   std::mutex pairing_mutex_;
   std::unique_ptr<Pairing> pairing_;
+  // ~camera_info_url: the file's intrinsics, for every image (no camera_info topic).
+  sensor_msgs::CameraInfoConstPtr file_info_;
+  std::atomic<bool> slash_reported_{false};
+  std::mutex throttle_mutex_;
+  std::map<int, ros::WallTime> last_warning_;
   ros::Subscriber pose_sub_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
@@ -241,6 +254,15 @@ class Mapping {
   std::map<int, std_msgs::Header> keyframe_headers_;  // exact stamps and frames
   double last_stamp_ = 0;
   bool have_last_stamp_ = false;
+  double prev_stamp_ = 0;  // the accepted frame's before last_stamp_
+  bool have_prev_stamp_ = false;
+  // Time jumps: the clock at the last frame, and the frames agreeing on a
+  // jump the clock did not make (kJumpAgreement of them reset the map).
+  static constexpr int kJumpAgreement = 3;
+  double last_clock_ = 0;
+  bool have_last_clock_ = false;
+  int jump_agreeing_ = 0;
+  double jump_last_stamp_ = 0;
   // ~init_mode two-view: the headers of the frames handed to the start (the
   // first keyframe's exact stamp when it succeeds).
   static constexpr size_t kMaxInitializingHeaders = 128;
@@ -257,7 +279,7 @@ class Mapping {
 
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
-      resets_{0}, tf_clears_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
+      resets_{0}, tf_clears_{0}, out_of_order_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
       rejected_poses_{0}, initializing_{0}, queue_peak_{0},
       dropped_too_old_{0};  // of dropped_: waited longer than ~queue_max_age
   // ~init_mode two-view: frames still to be tracked in order after the

@@ -2,7 +2,8 @@
 //
 // mapping_node: hosts fpga_depth_mapper/MappingNodelet in its own process
 // (as image_proc's node does), with its remappings and private parameters.
-// Bad parameters end the process with exit code 2 and the reason.
+// Bad parameters end the process with exit code 2 and the reason; a
+// start-up error of the nodelet (a file it cannot open) with exit code 1.
 #include <malloc.h>
 
 #include <exception>
@@ -49,5 +50,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   ros::spin();
-  return 0;
+  // A start-up error of the nodelet (e.g. an unusable ~evict_file) was
+  // logged FATAL and shut ROS down: not a success (required="true",
+  // systemd's on-failure).
+  return fdm::StandaloneStartFailed() ? 1 : 0;
 }

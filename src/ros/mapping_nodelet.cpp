@@ -36,6 +36,7 @@ class MappingNodelet : public nodelet::Nodelet {
       mapping_.reset();
       const auto& argv = getMyArgv();
       if (std::find(argv.begin(), argv.end(), ros_node::kStandaloneArg) != argv.end()) {
+        SetStandaloneStartFailed();  // mapping_node exits 1
         ros::shutdown();
       }
     }

@@ -2,11 +2,15 @@
 #include "node_options.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include <ros/console.h>
+
+#include "camera_info_file.h"
 #include "fpga_depth_mapper/param_domain.h"
 #include "hw/kernel/kernel_config.h"
 #include "src/driver/device_model.h"
@@ -43,6 +47,11 @@ void ReadFloat(const ros::NodeHandle& nh, const std::string& name, float* value)
   *value = static_cast<float>(v);
 }
 void ReadInt(const ros::NodeHandle& nh, const std::string& name, int* value) {
+  // roscpp's getParam(int) rounds a double (2.5 became 3): refuse it.
+  XmlRpc::XmlRpcValue raw;
+  if (nh.getParam(name, raw) && raw.getType() != XmlRpc::XmlRpcValue::TypeInt) {
+    throw BadParam(nh, name, "expected an integer, got " + raw.toXml());
+  }
   Read(nh, name, "an integer", value);
 }
 void ReadBool(const ros::NodeHandle& nh, const std::string& name, bool* value) {
@@ -66,7 +75,25 @@ void Require(bool ok, const char* name, T value, const char* what) {
   throw std::invalid_argument(s.str());
 }
 
+// A frame id parameter, read without a leading slash (ROS 1 configurations
+// and the public datasets' bags carry it; tf2 refuses it in a lookup).
+void ReadFrame(const ros::NodeHandle& nh, const std::string& name, std::string* value) {
+  ReadString(nh, name, value);
+  bool stripped = false;
+  const std::string frame = StripLeadingSlash(*value, &stripped);
+  if (stripped) {
+    ROS_INFO("parameter %s \"%s\": read as \"%s\" (tf2 frame ids have no leading slash)",
+             nh.resolveName(name).c_str(), value->c_str(), frame.c_str());
+    *value = frame;
+  }
+}
+
+std::atomic<bool> g_standalone_start_failed{false};
+
 }  // namespace
+
+bool StandaloneStartFailed() { return g_standalone_start_failed; }
+void SetStandaloneStartFailed() { g_standalone_start_failed = true; }
 
 PoseSource ParsePoseSource(const std::string& name) {
   if (name == "tf") return PoseSource::kTf;
@@ -378,7 +405,17 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadString(pnh, "evict_file", &o.archive.evict_file);
 
   // ROS layer.
-  ReadString(pnh, "world_frame", &o.world_frame);
+  ReadFrame(pnh, "world_frame", &o.world_frame);
+  ReadString(pnh, "camera_info_url", &o.camera_info_url);
+  if (!o.camera_info_url.empty()) {
+    // Read once here, so that a missing or bad file stops the node at start
+    // with exit code 2 (the nodelet reads it again).
+    try {
+      ReadCameraInfoFile(o.camera_info_url);
+    } catch (const std::exception& e) {
+      throw BadParam(pnh, "camera_info_url", e.what());
+    }
+  }
   std::string points_frame = o.points_in_world ? "world" : "camera";
   ReadString(pnh, "points_frame", &points_frame);
   if (points_frame != "world" && points_frame != "camera") {
@@ -392,7 +429,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   } catch (const std::invalid_argument& e) {
     throw BadParam(pnh, "pose_source", e.what());
   }
-  ReadString(pnh, "body_frame", &o.body_frame);
+  ReadFrame(pnh, "body_frame", &o.body_frame);
   std::string image_input = ToString(o.image_input);
   ReadString(pnh, "image_transport", &image_input);
   try {

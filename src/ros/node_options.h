@@ -85,6 +85,11 @@ struct NodeOptions {
   double camera_info_timeout = 2.0;
 
   std::string world_frame = "world";  ///< frame of poses, ~points, ~keyframe
+  /// Calibration file overriding the camera_info topic's intrinsics
+  /// ("file:///..." or a path, "package://pkg/..."): camera_calibration_parsers
+  /// YAML / INI or a EuRoC sensor.yaml (camera_info_file.h). Set: the node
+  /// subscribes to no camera_info. Empty: the topic's.
+  std::string camera_info_url;
   /// ~points in the world frame (default) or in the keyframe's optical frame.
   bool points_in_world = true;
   /// Where poses come from; unused (no pose input at all) with
@@ -141,7 +146,14 @@ struct NodeOptions {
   void Validate() const;
 };
 
-/// Reads every option from `pnh` (private node handle). Missing parameters
+/// mapping_node: true once the nodelet hosted in this process failed to
+/// start (the process then exits 1, not 0, after ros::spin returns).
+bool StandaloneStartFailed();
+void SetStandaloneStartFailed();
+
+/// Reads every option from `pnh` (private node handle). A frame id with a
+/// leading slash (~world_frame, ~body_frame) is read without it, with one
+/// INFO line. Missing parameters
 /// keep the defaults above; a parameter of the wrong type or an invalid
 /// value throws std::invalid_argument naming the parameter and the value.
 NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh);

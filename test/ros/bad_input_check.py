@@ -18,6 +18,7 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped
+from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
 from tf2_msgs.msg import TFMessage
 
@@ -32,6 +33,7 @@ class Recorder:
     def __init__(self):
         self.lock = threading.Lock()
         self.log = WarningLog(NODES)
+        self.info = WarningLog(NODES, level=Log.INFO)  # "map reset (...)"
         self.depth = {n: [] for n in NODES}  # wall times of ~depth
         for n in NODES:
             rospy.Subscriber(n + "/depth", Image, self._on_depth, callback_args=n, queue_size=50)
@@ -42,6 +44,9 @@ class Recorder:
 
     def warnings_since(self, t0, node, text):
         return self.log.since(t0, node, text)
+
+    def resets_since(self, t0, node):
+        return self.info.since(t0, node, "map reset")
 
     def depth_since(self, t0, node):
         with self.lock:
@@ -186,13 +191,33 @@ class BadInputTest(unittest.TestCase):
             self.expect_warning(since, "/mapping_pose", "invalid pose", what)
             self.expect_resumes(since, what)
 
-        # Time jumps back (a bag loop): the map is reset and mapping resumes.
+        # One frame stamped 5 s back, then one 9 s ahead (within
+        # ~max_stamp_ahead), each followed by normal frames: the clock did not
+        # jump, so neither resets the map (issue 22); the first is dropped as
+        # out of order with a warning.
+        time.sleep(2.5)
+        since = time.time()
+        self.publish(self.next, offset=self.offset - 5.0)
+        self.good(3)
+        self.publish(self.next, offset=self.offset + 9.0)
+        self.next += 1
+        self.good(3)
+        for node in NODES:
+            self.expect_warning(since, node, "out of order", "a single stale stamp")
+            self.assertFalse(self.rec.resets_since(since, node),
+                             "%s: a single out-of-order stamp reset the map" % node)
+        self.expect_resumes(since, "single out-of-order stamps")
+
+        # Time jumps back (a restarted source on wall time): once three
+        # consecutive frames agree, the map is reset and mapping resumes.
+        time.sleep(2.5)
         since = time.time()
         self.offset -= 10.0
         self.next = 0
-        self.good(1)
+        self.good(3)
         for node in NODES:
             self.expect_warning(since, node, "time jumped back", "a jump back in time")
+            self.assertTrue(self.rec.resets_since(since, node), node + ": no reset")
         self.expect_resumes(since, "a jump back in time")
 
         # A frame stamped an hour ahead, with a matching transform and pose:

@@ -31,11 +31,12 @@ def run(name, *args):
 
 
 class ParamsTest(unittest.TestCase):
-    def expect_rejected(self, arg, *texts):
+    def expect_rejected(self, arg, *texts, **kwargs):
         # arg: one "_name:=value" or a list of them
         name = "bad_params_" + self.id().split(".")[-1]
         code, out = run(name, *(arg if isinstance(arg, list) else [arg]))
-        self.assertEqual(code, 2, "%s: exit code %d, output:\n%s" % (arg, code, out))
+        expected = kwargs.get("code", 2)
+        self.assertEqual(code, expected, "%s: exit code %d, output:\n%s" % (arg, code, out))
         for t in texts:
             self.assertIn(t, out, "%s: '%s' not in the message:\n%s" % (arg, t, out))
 
@@ -46,7 +47,23 @@ class ParamsTest(unittest.TestCase):
         self.expect_rejected("_backend:=gpu", "backend", "gpu")
 
     def test_bad_frame(self):
-        self.expect_rejected("_world_frame:=/world", "world_frame", "/world")
+        # One leading slash is dropped (issue 22: "/world" is read as "world").
+        self.expect_rejected("_world_frame:=//world", "world_frame", "/world")
+        self.expect_rejected("_body_frame:=", "body_frame")
+
+    def test_missing_camera_info_url(self):
+        self.expect_rejected("_camera_info_url:=file:///nonexistent/cam.yaml", "camera_info_url",
+                             "/nonexistent/cam.yaml", "cannot be opened")
+
+    def test_fractional_integer(self):
+        # roscpp rounded 2.5 to 3 for an int parameter.
+        self.expect_rejected("_downscale:=2.5", "downscale", "2.5", "expected an integer")
+
+    def test_unusable_evict_file_exits_non_zero(self):
+        # A start-up error of the nodelet (logged FATAL) used to exit 0.
+        self.expect_rejected(["_max_keyframes:=1", "_evict_policy:=append",
+                              "_evict_file:=/nonexistent_dir/evicted.bin"],
+                             "cannot start", "/nonexistent_dir/evicted.bin", code=1)
 
     def test_bad_threshold(self):
         self.expect_rejected("_max_var:=-1", "max_var")

@@ -54,6 +54,28 @@ TrajectoryEvaluation EvaluateTrajectory(const std::vector<TimedPose>& estimate,
     throw std::invalid_argument("EvaluateTrajectory: only " + std::to_string(est_c.size()) +
                                 " poses match the ground truth within the tolerance (need 3)");
   }
+  // A static trajectory has no alignment (Umeyama divides by its spread)
+  // and no path to share the error of: not a result.
+  const auto spread = [](const std::vector<Eigen::Vector3d>& points) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : points) mean += p;
+    mean /= static_cast<double>(points.size());
+    double max = 0;
+    for (const Eigen::Vector3d& p : points) max = std::max(max, (p - mean).norm());
+    return max;
+  };
+  constexpr double kStatic = 1e-9;  // m
+  if (!(spread(gt_c) > kStatic)) {
+    throw std::runtime_error("EvaluateTrajectory: the ground truth is static (its " +
+                             std::to_string(gt_c.size()) +
+                             " matched positions coincide): no path to measure the error on");
+  }
+  if (!(spread(est_c) > kStatic)) {
+    throw std::runtime_error("EvaluateTrajectory: the estimate is static (its " +
+                             std::to_string(est_c.size()) +
+                             " matched positions coincide, e.g. a tracker that never moved): it "
+                             "cannot be aligned to the ground truth");
+  }
   TrajectoryEvaluation r;
   r.matched = static_cast<int>(est_c.size());
   r.alignment = AlignTrajectories(est_c, gt_c, with_scale);
@@ -70,6 +92,12 @@ TrajectoryEvaluation EvaluateTrajectory(const std::vector<TimedPose>& estimate,
   std::nth_element(err.begin(), err.begin() + static_cast<std::ptrdiff_t>(err.size() / 2), err.end());
   r.ate_median = err[err.size() / 2];
   r.ate_share_of_path = r.path_length > 0 ? r.ate_rmse / r.path_length : 0;
+  if (!std::isfinite(r.ate_rmse) || !std::isfinite(r.alignment.scale) || !(r.path_length > 0)) {
+    throw std::runtime_error("EvaluateTrajectory: degenerate alignment (rmse " +
+                             std::to_string(r.ate_rmse) + ", scale " +
+                             std::to_string(r.alignment.scale) + ", path " +
+                             std::to_string(r.path_length) + " m)");
+  }
   return r;
 }
 
