@@ -70,7 +70,9 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add
   # Bags in the formats of the public TUM RGB-D and EuRoC MAV recordings
   # (test/ros/make_public_bags.py, from ../shared/data), replayed with the
   # README's commands in every pose mode. Skipped without the data.
-  get_filename_component(FDM_SHARED_DATA ${CMAKE_CURRENT_SOURCE_DIR}/../shared/data REALPATH)
+  # (the source folder itself first: the workspace reaches it through a link)
+  get_filename_component(FDM_REAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR} REALPATH)
+  get_filename_component(FDM_SHARED_DATA ${FDM_REAL_SOURCE_DIR}/../shared/data ABSOLUTE)
   if(EXISTS ${FDM_SHARED_DATA}/tum_fr3_teddy AND EXISTS ${FDM_SHARED_DATA}/euroc_mh05)
     set(FDM_PUBLIC_BAG_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_ros/public)
     add_custom_command(OUTPUT ${FDM_PUBLIC_BAG_DIR}/tum_fr3_teddy.bag

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli.h"
+#include "lib/output_guard.h"
 #include "lib/bag_poses.h"
 #include "progress.h"
 
@@ -64,6 +65,11 @@ int main(int argc, char** argv) {
     }
     options.format = tum.empty() ? fdm::GroundTruthFormat::kEuroc : fdm::GroundTruthFormat::kTum;
     options.groundtruth = tum.empty() ? euroc : tum;
+    try {  // never a device (e.g. /dev/null), never an input
+      fdm::CheckOutputFile(out, {in, options.groundtruth, options.sensor_yaml});
+    } catch (const fdm::OutputFolderError& e) {
+      throw fdm::cli::BadArgs(std::string("--out: ") + e.what());
+    }
     options.progress = fdm::cli::ProgressLine("add_poses_to_bag", "message", 200);
     fdm::AddPosesSummary s;
     try {

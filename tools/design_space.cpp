@@ -71,7 +71,21 @@ void AddFlags(CLI::App& app, Args* a) {
                                  throw CLI::ValidationError("--dataset",
                                                             "expected NAME=DIR, got '" + v + "'");
                                }
-                               a->datasets.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+                               const std::string name = v.substr(0, eq);
+                               // NAME names the figures (scan_heatmap_NAME.png): a
+                               // repeated one overwrote the first's.
+                               for (const auto& d : a->datasets) {
+                                 if (d.first == name) {
+                                   throw CLI::ValidationError(
+                                       "--dataset", "NAME '" + name +
+                                                        "' given twice (it names the figures)");
+                                 }
+                               }
+                               if (name.find('/') != std::string::npos) {
+                                 throw CLI::ValidationError("--dataset", "NAME '" + name +
+                                                                             "' contains a '/'");
+                               }
+                               a->datasets.emplace_back(name, v.substr(eq + 1));
                              }
                            },
                            "a TUM-layout dataset (repeatable; NAME labels the figures)"))

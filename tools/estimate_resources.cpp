@@ -15,6 +15,7 @@
 #include "cli.h"
 #include "fpga_depth_mapper/kernel_description.h"
 #include "fpga_depth_mapper/param_domain.h"
+#include "hw/kernel/kernel_config.h"
 #include "lib/resource_estimate.h"
 
 namespace {
@@ -50,6 +51,13 @@ int main(int argc, char** argv) {
          [&](const std::string& s) {
            if (!ParseSize(s, &width, &height)) {
              throw CLI::ValidationError("--max-size", "expected WxH, got '" + s + "'");
+           }
+           // The kernel's own bound, at parse time (it was refused late, exit 1).
+           if (width < fdm::kMinWidth || height < fdm::kMinHeight || width > 0xFFFF ||
+               height > 0xFFFF) {
+             throw CLI::ValidationError(
+                 "--max-size", "'" + s + "': each side must be in [" +
+                                   std::to_string(fdm::kMinWidth) + ", 65535]");
            }
          },
          "maximum image size the arrays are built for (default: the kernel's kMaxWidth x "

@@ -14,10 +14,12 @@
 #include "cli.h"
 #include "progress.h"
 #include "lib/euroc.h"
+#include "lib/output_guard.h"
 
 int main(int argc, char** argv) {
   std::string euroc_dir, out_dir;
   fdm::euroc::ConvertOptions options;
+  bool force = false;
   auto app =
       fdm::cli::MakeApp("euroc_to_tum", "Converts cam0 of a EuRoC MAV folder to the TUM layout.");
   app->add_option("--euroc", euroc_dir,
@@ -29,6 +31,9 @@ int main(int argc, char** argv) {
                   "the distorted cam0 model)")
       ->required()
       ->type_name("DIR");
+  app->add_flag("--force", force,
+                "replace an earlier output of the package's tools (a folder with the marker "
+                "file .fpga_depth_mapper_output), clearing it first");
   app->add_option("--max-frames", options.max_frames, "convert at most N images (0: all)")
       ->type_name("N")
       ->check(fdm::cli::kNonNegative);
@@ -36,6 +41,14 @@ int main(int argc, char** argv) {
       ->type_name("S")
       ->check(fdm::cli::kNonNegative);
   return fdm::cli::Main(*app, argc, argv, [&] {
+    try {  // offline_mapper's folder guard: never into the input, never over data
+      fdm::OutputOptions guard;
+      guard.force = force;
+      guard.input_dataset = euroc_dir;
+      fdm::PrepareOutputFolder(out_dir, guard);
+    } catch (const fdm::OutputFolderError& e) {
+      throw fdm::cli::BadArgs(std::string("--out: ") + e.what());
+    }
     const auto t0 = std::chrono::steady_clock::now();
     options.progress = fdm::cli::ProgressLine("euroc_to_tum", "frame", 10);
     const fdm::euroc::ConvertReport r = fdm::euroc::ConvertEurocToTum(euroc_dir, out_dir, options);

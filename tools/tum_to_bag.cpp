@@ -10,6 +10,7 @@
 #include "cli.h"
 #include "progress.h"
 #include "lib/bag_conversion.h"
+#include "lib/output_guard.h"
 
 int main(int argc, char** argv) {
   std::string dataset, out;
@@ -49,6 +50,11 @@ int main(int argc, char** argv) {
       ->check(fdm::cli::kNonNegative);
   fdm::AddTopicFlags(*app, &options.topics);
   return fdm::cli::Main(*app, argc, argv, [&] {
+    try {  // never a device, never into the dataset (e.g. --out DATASET/rgb.txt)
+      fdm::CheckOutputFile(out, {}, {dataset});
+    } catch (const fdm::OutputFolderError& e) {
+      throw fdm::cli::BadArgs(std::string("--out: ") + e.what());
+    }
     options.progress = fdm::cli::ProgressLine("tum_to_bag", "frame");
     const fdm::ConversionSummary s = fdm::ConvertTumToBag(dataset, out, options);
     std::cout << "tum_to_bag: wrote " << s.frames << " frames (" << s.depth_frames

@@ -34,7 +34,11 @@ struct ArchiveOptions {
   int max_keyframes = 200;      ///< keyframes kept in memory, 0 = no count limit
   double max_memory_mb = 200;   ///< vertex bytes kept in memory (MiB), 0 = no limit
   EvictionPolicy policy = EvictionPolicy::kDrop;
-  std::string evict_file;       ///< required with kAppend; truncated at start and on Clear()
+  /// Required with kAppend. Never truncated unless evict_truncate_at_start:
+  /// an existing file keeps its content, and this run's keyframes follow a
+  /// marker line (a new one after each Clear()); save reads only this run's.
+  std::string evict_file;
+  bool evict_truncate_at_start = false;  ///< empty the evict file at start
   /// Throws std::invalid_argument naming the bad option.
   void Validate() const;
 };
@@ -54,13 +58,18 @@ class KeyframeArchive {
   struct Snapshot {
     std::vector<std::shared_ptr<const std::vector<float>>> parts;  ///< oldest first
     std::string evict_file;      ///< empty unless kAppend
-    uint64_t evict_bytes = 0;    ///< bytes of evict_file that belong to the snapshot
+    uint64_t evict_offset = 0;   ///< where this run's vertices start in evict_file
+    uint64_t evict_bytes = 0;    ///< bytes of evict_file (from evict_offset) that belong to the snapshot
     size_t keyframes = 0;        ///< in memory + on disk
   };
   Snapshot TakeSnapshot() const;
 
-  /// Forgets everything and releases the memory (and empties the evict file).
+  /// Forgets everything and releases the memory; the evict file keeps what
+  /// it holds and a new section (marker line) starts.
   void Clear();
+  /// What the archive did with the evict file at start or at the last
+  /// Clear() ("" without kAppend), for the log.
+  const std::string& evict_note() const { return evict_note_; }
 
   size_t keyframes_in_memory() const { return stored_.size(); }
   size_t bytes_in_memory() const { return bytes_; }
@@ -75,7 +84,11 @@ class KeyframeArchive {
     std::shared_ptr<const std::vector<float>> vertices;
   };
   void EvictOldest();
-  void TruncateEvictFile();
+  // Opens the evict file: truncated (truncate) or appended to after a
+  // marker line when it holds earlier content.
+  void StartEvictSection(bool truncate);
+  uint64_t evict_offset_ = 0;
+  std::string evict_note_;
   ArchiveOptions options_;
   std::deque<Stored> stored_;
   size_t bytes_ = 0;

@@ -93,10 +93,10 @@ constexpr size_t kPlyFloatsPerVertex = 5;
 /// binary little-endian PLY, atomically; returns the number of vertices.
 /// `extra_vertex_file`, if not empty, is a file of further vertices in the
 /// same raw format (e.g. keyframes evicted to disk): its first
-/// `extra_vertex_bytes` bytes are written first.
+/// `extra_vertex_bytes` bytes from `extra_vertex_offset` on are written first.
 int64_t WritePlyVertices(const std::string& file, const std::vector<const std::vector<float>*>& parts,
                          size_t keyframe_count, const std::string& extra_vertex_file = "",
-                         uint64_t extra_vertex_bytes = 0);
+                         uint64_t extra_vertex_bytes = 0, uint64_t extra_vertex_offset = 0);
 
 /// Writes the published points of all keyframes (world frame) as a binary
 /// little-endian PLY, atomically; returns the number of vertices.

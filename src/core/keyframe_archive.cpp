@@ -38,18 +38,43 @@ void ArchiveOptions::Validate() const {
 
 KeyframeArchive::KeyframeArchive(const ArchiveOptions& options) : options_(options) {
   options_.Validate();
-  if (options_.policy == EvictionPolicy::kAppend) TruncateEvictFile();
+  if (options_.policy == EvictionPolicy::kAppend) StartEvictSection(options_.evict_truncate_at_start);
 }
 
-void KeyframeArchive::TruncateEvictFile() {
-  std::FILE* f = std::fopen(options_.evict_file.c_str(), "wb");
+void KeyframeArchive::StartEvictSection(bool truncate) {
+  const std::string& file = options_.evict_file;
+  std::FILE* f = std::fopen(file.c_str(), truncate ? "wb" : "ab");
   if (f == nullptr) {
-    throw std::runtime_error(options_.evict_file + ": cannot create the evict file: " +
-                             std::strerror(errno));
+    throw std::runtime_error(file + ": cannot create the evict file: " + std::strerror(errno));
   }
-  std::fclose(f);
+  bool ok = std::fseek(f, 0, SEEK_END) == 0;
+  const long before = ok ? std::ftell(f) : -1;
+  ok = ok && before >= 0;
+  if (ok && before > 0) {
+    // Earlier content (a previous run, or the map before a reset) is kept:
+    // this run's vertices follow a marker line.
+    static const char kMarker[] =
+        "\n# fpga_depth_mapper evict file: the content above is kept (an earlier run or map); "
+        "the next section's 20-byte vertices follow this line\n";
+    ok = std::fwrite(kMarker, 1, sizeof(kMarker) - 1, f) == sizeof(kMarker) - 1;
+  }
+  const long after = ok ? std::ftell(f) : -1;
+  const int error = errno;
+  if (std::fclose(f) != 0 || !ok || after < 0) {
+    throw std::runtime_error(file + ": cannot prepare the evict file: " + std::strerror(error));
+  }
+  evict_offset_ = static_cast<uint64_t>(after);
   evict_bytes_ = 0;
   on_disk_ = 0;
+  if (truncate) {
+    evict_note_ = "evict file " + file + " emptied (evict_truncate_at_start)";
+  } else if (before > 0) {
+    evict_note_ = "evict file " + file + ": its " + std::to_string(before) +
+                  " bytes of earlier content are kept; evicted keyframes are appended after a "
+                  "marker line (evict_truncate_at_start empties it instead)";
+  } else {
+    evict_note_ = "evict file " + file + ": evicted keyframes are appended to it";
+  }
 }
 
 size_t KeyframeArchive::Add(const Keyframe& keyframe, const PinholeCamera& camera) {
@@ -91,7 +116,7 @@ void KeyframeArchive::EvictOldest() {
   if (!ok) {
     // The file may now end in a partial keyframe: cut it back (if that
     // fails too, the error below still names the file).
-    (void)::truncate(options_.evict_file.c_str(), static_cast<off_t>(evict_bytes_));
+    (void)::truncate(options_.evict_file.c_str(), static_cast<off_t>(evict_offset_ + evict_bytes_));
     throw std::runtime_error(options_.evict_file + ": appending evicted keyframe " +
                              std::to_string(oldest.id) + " failed: " + std::strerror(error) +
                              "; the keyframe is dropped");
@@ -105,6 +130,7 @@ KeyframeArchive::Snapshot KeyframeArchive::TakeSnapshot() const {
   for (const Stored& k : stored_) s.parts.push_back(k.vertices);
   if (options_.policy == EvictionPolicy::kAppend) {
     s.evict_file = options_.evict_file;
+    s.evict_offset = evict_offset_;
     s.evict_bytes = evict_bytes_;
   }
   s.keyframes = stored_.size() + static_cast<size_t>(on_disk_);
@@ -115,7 +141,7 @@ void KeyframeArchive::Clear() {
   std::deque<Stored>().swap(stored_);
   bytes_ = 0;
   evicted_ = 0;
-  if (options_.policy == EvictionPolicy::kAppend) TruncateEvictFile();
+  if (options_.policy == EvictionPolicy::kAppend) StartEvictSection(false);
 }
 
 }  // namespace fdm

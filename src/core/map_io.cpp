@@ -208,7 +208,7 @@ void AppendPlyVertices(const Keyframe& kf, const PinholeCamera& camera,
 
 int64_t WritePlyVertices(const std::string& file, const std::vector<const std::vector<float>*>& parts,
                          size_t keyframe_count, const std::string& extra_vertex_file,
-                         uint64_t extra_vertex_bytes) {
+                         uint64_t extra_vertex_bytes, uint64_t extra_vertex_offset) {
   if (!HostIsLittleEndian()) Fail(file, "PLY is written little-endian; big-endian hosts unsupported");
   constexpr size_t kVertexBytes = kPlyFloatsPerVertex * sizeof(float);
   int64_t count = 0;
@@ -219,9 +219,9 @@ int64_t WritePlyVertices(const std::string& file, const std::vector<const std::v
     std::error_code ec;
     const uint64_t size = fs::file_size(extra_vertex_file, ec);
     if (ec) Fail(extra_vertex_file, "cannot read its size: " + ec.message());
-    if (size < extra_vertex_bytes) {
+    if (size < extra_vertex_offset + extra_vertex_bytes) {
       Fail(extra_vertex_file, "holds " + std::to_string(size) + " bytes, expected at least " +
-                                  std::to_string(extra_vertex_bytes));
+                                  std::to_string(extra_vertex_offset + extra_vertex_bytes));
     }
     extra_bytes = extra_vertex_bytes;
     if (extra_bytes % kVertexBytes != 0) {
@@ -231,6 +231,8 @@ int64_t WritePlyVertices(const std::string& file, const std::vector<const std::v
     if (extra_bytes > 0) {
       extra.open(extra_vertex_file, std::ios::binary);
       if (!extra) Fail(extra_vertex_file, "cannot open");
+      extra.seekg(static_cast<std::streamoff>(extra_vertex_offset));
+      if (!extra) Fail(extra_vertex_file, "cannot seek to this run's vertices");
     }
     count += static_cast<int64_t>(extra_bytes / kVertexBytes);
   }

@@ -219,6 +219,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
                ToString(options_.mapping.pose_mode).c_str(), poses_from.c_str(),
                options_.world_frame.c_str(), image_topic.c_str(),
                ToString(options_.image_input).c_str(), info_from.c_str());
+  if (!archive_.evict_note().empty()) NODELET_INFO("%s", archive_.evict_note().c_str());
 }
 
 Mapping::~Mapping() {
@@ -743,7 +744,9 @@ void Mapping::ProcessInput(const Input& input) {
     keyframe_headers_[result.keyframe_id] = header;
     // The keyframe this one replaced is final: into the archive, compact.
     const auto all = mapper_->all_keyframes();
-    if (all.size() >= 2) {
+    if (all.size() >= 2 && MapUnalignedLocked()) {
+      ++unaligned_keyframes_;  // in the tracker's frame: not into the world-frame map
+    } else if (all.size() >= 2) {
       try {
         archive_.Add(*InWorldLocked(all[all.size() - 2]), mapper_->camera());
       } catch (const std::exception& e) {
@@ -857,6 +860,11 @@ void Mapping::PublishTrackedPose(const std_msgs::Header& header, const Pose& cam
   if (tf_broadcaster_ && !header.frame_id.empty()) {
     tf_broadcaster_->sendTransform(ToTransformMsg(camera_to_world, world, header.frame_id));
   }
+}
+
+bool Mapping::MapUnalignedLocked() const {
+  return mapper_ && mapping_options_.pose_mode == PoseMode::kRefine &&
+         mapper_->world_from_map().IsIdentity();
 }
 
 std::shared_ptr<const Keyframe> Mapping::InWorldLocked(
@@ -999,6 +1007,22 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
   out->points = points_pub_.getNumSubscribers() > 0;
   out->keyframe = keyframe_pub_.getNumSubscribers() > 0;
   out->previous.reset();
+  // refine before the map is fitted to the given poses (world_from_map is
+  // the identity until then): the keyframes are in the tracker's frame, not
+  // in ~world_frame, so the world-frame outputs are withheld (they carried
+  // the wrong frame; the depth images are in the camera's and go out).
+  if (MapUnalignedLocked()) {
+    out->keyframe = false;
+    if (options_.points_in_world) out->points = false;
+    NODELET_INFO_THROTTLE(kWarnPeriod,
+                          "refine: the map is not aligned to the given poses yet (it needs "
+                          "~refine_min_alignment_frames %d tracked frames and "
+                          "~refine_min_alignment_path %.3f m of given path): ~keyframe and "
+                          "~points in %s are withheld until then",
+                          mapping_options_.refine_min_alignment_frames,
+                          mapping_options_.refine_min_alignment_path,
+                          options_.world_frame.c_str());
+  }
   const bool want_keyframe =
       out->depth || out->color || out->depth_info || out->variance || out->points || out->keyframe;
   out->camera = mapper_->camera();
@@ -1226,6 +1250,7 @@ void Mapping::ResetLocked(const std::string& why) {
   // Destroyed, not only emptied: the next frame makes a new mapper.
   mapper_.reset();
   archive_.Clear();
+  if (!archive_.evict_note().empty()) NODELET_INFO("%s", archive_.evict_note().c_str());
   UpdateArchiveFiguresLocked();
   std::map<int, std_msgs::Header>().swap(keyframe_headers_);
   initializing_headers_.clear();
@@ -1276,6 +1301,28 @@ bool Mapping::OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
                         fpga_depth_mapper::SaveMap::Response& response) {
   try {
     if (request.path.empty()) throw std::invalid_argument("empty path");
+    {
+      // Written under a temporary name and renamed: a device (/dev/full),
+      // folder or fifo would be replaced by a regular file (any peer on the
+      // ROS network can call this service), and the evict file would lose
+      // the evicted keyframes every later save reads.
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      const fs::file_status st = fs::status(request.path, ec);
+      if (fs::exists(st) && !fs::is_regular_file(st)) {
+        throw std::invalid_argument("exists and is not a regular file (a device, folder or fifo "
+                                    "is never replaced)");
+      }
+      const std::string& evict = options_.archive.evict_file;
+      if (!evict.empty()) {
+        const fs::path target = fs::weakly_canonical(fs::absolute(request.path), ec);
+        const fs::path evicted = fs::weakly_canonical(fs::absolute(evict), ec);
+        if (target == evicted || (fs::exists(evict, ec) && fs::equivalent(request.path, evict, ec))) {
+          throw std::invalid_argument("is ~evict_file, which holds the evicted keyframes: save "
+                                      "the map elsewhere");
+        }
+      }
+    }
     const ros::WallTime start = ros::WallTime::now();
     // A snapshot under the lock (shared, immutable vertices and keyframe);
     // the file is written without it, so mapping goes on meanwhile.
@@ -1300,7 +1347,8 @@ bool Mapping::OnSaveMap(fpga_depth_mapper::SaveMap::Request& request,
     parts.push_back(&current_vertices);
     const size_t keyframes = snapshot.keyframes + (current ? 1 : 0);
     response.points_written = static_cast<uint64_t>(WritePlyVertices(
-        request.path, parts, keyframes, snapshot.evict_file, snapshot.evict_bytes));
+        request.path, parts, keyframes, snapshot.evict_file, snapshot.evict_bytes,
+        snapshot.evict_offset));
     const double seconds = (ros::WallTime::now() - start).toSec();
     std::error_code ec;
     const uintmax_t bytes = std::filesystem::file_size(request.path, ec);
@@ -1362,6 +1410,8 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
   status.add("last rejection", last_reject_);
   status.add("fallbacks", fallbacks_.load());
   status.add("resets", resets_.load());
+  status.add("keyframes left out of the map (refine, before its alignment)",
+             unaligned_keyframes_.load());
   status.add("frames dropped as out of order (stamp)", out_of_order_.load());
   status.add("tf buffer clears", tf_clears_.load());
   const uint64_t stored = archive_keyframes_, bytes = archive_bytes_;
@@ -1394,8 +1444,14 @@ void Mapping::OnReconfigure(fpga_depth_mapper::MappingConfig& config, uint32_t) 
     updated.Validate();
     std::lock_guard<std::mutex> lock(config_mutex_);
     config_pending_ = std::make_unique<MappingOptions>(updated);
+    last_good_config_ = config;
+    have_good_config_ = true;
   } catch (const std::exception& e) {
     NODELET_WARN_THROTTLE(kWarnPeriod, "dynamic_reconfigure: %s; values not applied", e.what());
+    // The server publishes `config` as the current values: the ones in use,
+    // not the refused ones (a NaN was shown as current).
+    std::lock_guard<std::mutex> lock(config_mutex_);
+    if (have_good_config_) config = last_good_config_;
   }
 }
 #endif

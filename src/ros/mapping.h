@@ -141,6 +141,9 @@ class Mapping {
   Pose LookupExtrinsic(const std_msgs::Header& image);
   // The keyframe carried into ~world_frame (refine: DepthMapper::world_from_map).
   std::shared_ptr<const Keyframe> InWorldLocked(std::shared_ptr<const Keyframe> keyframe) const;
+  // refine before its Sim3 to the given poses exists: the map is in the
+  // tracker's frame (world-frame outputs and the archive wait).
+  bool MapUnalignedLocked() const;
   void ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result);
   // track: ~pose and (~publish_tf) tf ~world_frame -> header.frame_id.
   void PublishTrackedPose(const std_msgs::Header& header, const Pose& camera_to_world);
@@ -275,11 +278,13 @@ class Mapping {
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<fpga_depth_mapper::MappingConfig>> reconfigure_;
   void OnReconfigure(fpga_depth_mapper::MappingConfig& config, uint32_t level);
+  fpga_depth_mapper::MappingConfig last_good_config_;  // the values in use (config_mutex_)
+  bool have_good_config_ = false;
 #endif
 
   // Counters (diagnostics and ~stats).
   std::atomic<uint64_t> received_{0}, dropped_{0}, rejected_{0}, mapped_{0}, fallbacks_{0},
-      resets_{0}, tf_clears_{0}, out_of_order_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
+      resets_{0}, tf_clears_{0}, out_of_order_{0}, unaligned_keyframes_{0}, evict_failures_{0}, lost_{0}, refine_fell_back_{0},
       rejected_poses_{0}, initializing_{0}, queue_peak_{0},
       dropped_too_old_{0};  // of dropped_: waited longer than ~queue_max_age
   // ~init_mode two-view: frames still to be tracked in order after the

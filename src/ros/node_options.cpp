@@ -403,6 +403,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
     throw BadParam(pnh, "evict_policy", e.what());
   }
   ReadString(pnh, "evict_file", &o.archive.evict_file);
+  ReadBool(pnh, "evict_truncate_at_start", &o.archive.evict_truncate_at_start);
 
   // ROS layer.
   ReadFrame(pnh, "world_frame", &o.world_frame);

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <iostream>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 #include <topic_tools/shape_shifter.h>
@@ -272,7 +273,21 @@ int main(int argc, char** argv) {
                  "outputs besides stats: all, none or comma-separated names under NODE");
   app.add_flag("--digest", options.digest, "MD5 of each message's bytes after the header's seq");
   app.add_flag("--pose", options.pose, "record NODE/pose (PoseStamped) for a trajectory");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    // CLI11's own exit code (e.g. 106) and message named no flag: exit 2,
+    // naming the unknown argument first (the likelier mistake).
+    const std::vector<std::string> unknown = app.remaining();
+    std::cerr << "replay_probe: "
+              << (unknown.empty() ? std::string(e.what())
+                                  : "unknown argument '" + unknown.front() + "'")
+              << "\n" << app.help();
+    return 2;
+  }
 
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);

@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -110,12 +112,58 @@ TEST(KeyframeArchive, AppendPolicyKeepsEvictedPointsInTheSavedMap) {
             10 + 11 + 12 + 13);
   EXPECT_EQ(ReadPlyHeader(ply).vertex_count, 46);
 
+  // ~reset: the evict file is never truncated; a new section follows a marker.
+  const uintmax_t before_clear = fs::file_size(o.evict_file);
   a.Clear();
   EXPECT_EQ(a.keyframes_in_memory(), 0u);
   EXPECT_EQ(a.bytes_in_memory(), 0u);
-  EXPECT_EQ(fs::file_size(o.evict_file), 0u);
+  EXPECT_GT(fs::file_size(o.evict_file), before_clear);
+  for (int i = 0; i < 3; ++i) a.Add(MakeKeyframe(20 + i, 7), TestCamera());
+  const KeyframeArchive::Snapshot after = a.TakeSnapshot();
+  EXPECT_EQ(after.evict_bytes, 2u * 7u * 20u);
+  parts.clear();
+  for (const auto& p : after.parts) parts.push_back(p.get());
+  EXPECT_EQ(WritePlyVertices(ply, parts, after.keyframes, after.evict_file, after.evict_bytes,
+                             after.evict_offset),
+            3 * 7);
   fs::remove(o.evict_file);
   fs::remove(ply);
+}
+
+TEST(KeyframeArchive, AnExistingEvictFileIsKeptUnlessTruncationIsAsked) {
+  // Issue 22: starting (a respawn) used to truncate the archived map silently.
+  ArchiveOptions o;
+  o.max_keyframes = 1;
+  o.max_memory_mb = 0;
+  o.policy = EvictionPolicy::kAppend;
+  o.evict_file = TempFile("evict_kept");
+  {
+    std::ofstream earlier(o.evict_file, std::ios::binary);
+    earlier << std::string(100, 'x');
+  }
+  {
+    KeyframeArchive a(o);
+    EXPECT_NE(a.evict_note().find("100 bytes of earlier content are kept"), std::string::npos)
+        << a.evict_note();
+    for (int i = 0; i < 3; ++i) a.Add(MakeKeyframe(i, 5), TestCamera());
+    std::ifstream in(o.evict_file, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.substr(0, 100), std::string(100, 'x'));
+    const KeyframeArchive::Snapshot s = a.TakeSnapshot();
+    EXPECT_EQ(s.evict_offset + s.evict_bytes, text.size());
+    std::vector<const std::vector<float>*> parts;
+    for (const auto& p : s.parts) parts.push_back(p.get());
+    const std::string ply = TempFile("kept.ply");
+    EXPECT_EQ(WritePlyVertices(ply, parts, s.keyframes, s.evict_file, s.evict_bytes,
+                               s.evict_offset),
+              15);
+    fs::remove(ply);
+  }
+  o.evict_truncate_at_start = true;
+  KeyframeArchive b(o);
+  EXPECT_EQ(fs::file_size(o.evict_file), 0u);
+  EXPECT_NE(b.evict_note().find("emptied"), std::string::npos);
+  fs::remove(o.evict_file);
 }
 
 TEST(KeyframeArchive, BadOptionsAreNamed) {

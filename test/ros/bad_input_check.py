@@ -10,13 +10,19 @@ produce its warning on /rosout, throttled (a burst gives at most a couple).
 """
 import copy
 import math
+import os
+import shutil
+import stat
 import sys
+import tempfile
 import threading
 import time
 import unittest
 
+import dynamic_reconfigure.client
 import rospy
 import rostest
+from fpga_depth_mapper.srv import SaveMap
 from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
@@ -251,6 +257,30 @@ class BadInputTest(unittest.TestCase):
                     self.assertGreaterEqual(self.rec.depth_since(since, node), 8,
                                             "%s: frames with %s were not mapped" % (node, what))
             self.expect_resumes(since, what)
+
+        # ~save_map onto a fifo or a folder: refused, the target kept (it was
+        # replaced by a regular file; /dev/full the same way).
+        tmp = tempfile.mkdtemp()
+        try:
+            fifo = os.path.join(tmp, "fifo.ply")
+            os.mkfifo(fifo)
+            save = rospy.ServiceProxy("/mapping_tf/save_map", SaveMap)
+            for target in (fifo, tmp):
+                reply = save(target)
+                self.assertFalse(reply.success, "save_map onto %s succeeded" % target)
+                self.assertIn("not a regular file", reply.message)
+            self.assertTrue(stat.S_ISFIFO(os.stat(fifo).st_mode), "the fifo was replaced")
+            self.assertTrue(save(os.path.join(tmp, "map.ply")).success)
+        finally:
+            shutil.rmtree(tmp)
+
+        # dynamic_reconfigure: a NaN is refused and the values in use are
+        # what the server reports as current (it reported the NaN).
+        client = dynamic_reconfigure.client.Client("/mapping_tf", timeout=10)
+        before = client.get_configuration(timeout=10)["max_var"]
+        reply = client.update_configuration({"max_var": float("nan")})
+        self.assertFalse(math.isnan(reply["max_var"]), "the refused NaN is shown as current")
+        self.assertEqual(reply["max_var"], before)
 
         # Both nodes are still alive and mapping.
         for node in NODES:

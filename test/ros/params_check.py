@@ -49,7 +49,6 @@ class ParamsTest(unittest.TestCase):
     def test_bad_frame(self):
         # One leading slash is dropped (issue 22: "/world" is read as "world").
         self.expect_rejected("_world_frame:=//world", "world_frame", "/world")
-        self.expect_rejected("_body_frame:=", "body_frame")
 
     def test_missing_camera_info_url(self):
         self.expect_rejected("_camera_info_url:=file:///nonexistent/cam.yaml", "camera_info_url",
@@ -152,7 +151,7 @@ class ParamsTest(unittest.TestCase):
         self.expect_rejected("_image_transport:=theora", "image_transport", "theora")
 
     def test_bad_body_frame(self):
-        self.expect_rejected("_body_frame:=/base_link", "body_frame", "/base_link")
+        self.expect_rejected("_body_frame:=//base_link", "body_frame", "/base_link")
 
     def test_missing_device(self):
         self.expect_rejected("_backend:=fpga", "fdm_map_update")

@@ -13,6 +13,7 @@ pairwise distances, as rotation and offset do not change them) within
 ~max_track_error of the path. Prints the figures.
 """
 import math
+import os
 import sys
 import threading
 import time
@@ -76,6 +77,7 @@ class PublicBagTest(unittest.TestCase):
         cls.truth = truth_poses(rospy.get_param("~truth_bag"), rospy.get_param("~camera_frame"))
         cls.lock = threading.Lock()
         cls.stats, cls.keyframes, cls.poses, cls.log = [], {}, [], []
+        cls.keyframe_log = []
         rospy.Subscriber(NODE + "/stats", MappingStats, cls.on_stats, queue_size=500)
         rospy.Subscriber(NODE + "/keyframe", Keyframe, cls.on_keyframe, queue_size=50)
         rospy.Subscriber(NODE + "/pose", PoseStamped, cls.on_pose, queue_size=500)
@@ -107,6 +109,9 @@ class PublicBagTest(unittest.TestCase):
     def on_keyframe(cls, msg):
         with cls.lock:
             cls.keyframes[msg.id] = msg
+            # With the number of frames tracked or refined when it came.
+            cls.keyframe_log.append((msg, sum(1 for s in cls.stats if s.pose_outcome in
+                                              ("tracked", "refine_fell_back", "given"))))
 
     @classmethod
     def on_pose(cls, msg):
@@ -128,6 +133,17 @@ class PublicBagTest(unittest.TestCase):
         with self.lock:
             stats, keyframes, poses, log = (list(self.stats), dict(self.keyframes),
                                             list(self.poses), list(self.log))
+            keyframe_log = list(self.keyframe_log)
+        out = os.environ.get("FDM_PUBLIC_BAG_TRAJECTORY")
+        if out:  # for evaluate_trajectory: ~pose (track) or the keyframes (given, refine)
+            with open(out, "w") as f:
+                rows = ([(p.header.stamp, p.pose) for p in poses] if poses else
+                        sorted(((k.header.stamp, k.pose) for k in keyframes.values()),
+                               key=lambda r: r[0]))
+                for stamp, p in rows:
+                    f.write("%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n" % (
+                        stamp.to_sec(), p.position.x, p.position.y, p.position.z,
+                        p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
         frames = len(self.stamps)
         mapped = sum(1 for s in stats if s.mapped)
         outcomes = {}
@@ -149,7 +165,11 @@ class PublicBagTest(unittest.TestCase):
         if self.mode in ("given", "refine"):
             bound = rospy.get_param("~max_keyframe_error")
             errors = []
-            for k in keyframes.values():
+            # Every keyframe message, each in ~world_frame (refine used to
+            # publish those before its alignment in the tracker's frame).
+            checked = [k for k, _ in keyframe_log]
+            print("%s: %d keyframe messages" % (self.mode, len(checked)))
+            for k in checked:
                 p = k.pose.position
                 truth = self.nearest_truth(k.header.stamp.to_nsec())
                 errors.append(distance((p.x, p.y, p.z), truth[0]))

@@ -4,7 +4,11 @@
 // calibration file the node's ~camera_info_url reads, and refuses outputs
 // that would destroy data; evaluate_trajectory refuses a degenerate
 // (static) estimate or ground truth instead of printing nan with exit 0.
+#include <sys/stat.h>
+
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <camera_calibration_parsers/parse.h>
@@ -85,6 +89,74 @@ TEST(EvaluateTrajectory, AStaticEstimateOrGroundTruthIsAnErrorNotNan) {
                           {"--estimate", dir / "moving.txt", "--groundtruth", dir / "still.txt"});
   EXPECT_EQ(gt.exit_code, 1) << gt.output;
   EXPECT_NE(gt.output.find("ground truth is static"), std::string::npos) << gt.output;
+}
+
+
+TEST(Converters, OutputsThatWouldDestroyDataAreRefused) {
+  for (const char* tool : {"tum_to_bag", "add_poses_to_bag", "bag_to_tum", "euroc_to_tum"}) {
+    if (!ToolBuilt(tool)) GTEST_SKIP() << tool << " not built";
+  }
+  TempDir dir("converter_guards");
+  // A small TUM-layout dataset (the guards act before it is read).
+  std::filesystem::create_directories(dir / "ds/rgb");
+  WriteText(dir / "ds/rgb.txt", "# rgb\n1.0 rgb/1.png\n");
+  WriteText(dir / "ds/groundtruth.txt", "1.0 0 0 0 0 0 0 1\n");
+  WriteText(dir / "ds/camera.txt", "525 525 319.5 239.5 640 480\n");
+  const std::string rgb_before = "# rgb\n1.0 rgb/1.png\n";
+  const auto read = [](const std::string& f) {
+    std::ifstream in(f);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  ::mkfifo((dir / "fifo").c_str(), 0600);
+
+  // tum_to_bag into the dataset (its own rgb.txt), onto a fifo or a folder.
+  for (const std::string& out : {dir / "ds/rgb.txt", dir / "ds/new.bag", dir / "fifo", dir.path()}) {
+    const auto r = RunTool("tum_to_bag", {"--dataset", dir / "ds", "--out", out});
+    EXPECT_EQ(r.exit_code, 2) << out << ": " << r.output;
+    EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(read(dir / "ds/rgb.txt"), rgb_before);
+  struct stat st {};
+  ASSERT_EQ(::stat((dir / "fifo").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the fifo was replaced";
+
+  // add_poses_to_bag onto a fifo (as /dev/null) or its ground truth.
+  WriteText(dir / "in.bag", "not a bag");
+  for (const std::string& out : {dir / "fifo", dir / "ds/groundtruth.txt"}) {
+    const auto r = RunTool("add_poses_to_bag", {"--bag", dir / "in.bag", "--out", out, "--tum",
+                                                dir / "ds/groundtruth.txt"});
+    EXPECT_EQ(r.exit_code, 2) << out << ": " << r.output;
+  }
+  ASSERT_EQ(::stat((dir / "fifo").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(read(dir / "ds/groundtruth.txt"), "1.0 0 0 0 0 0 0 1\n");
+
+  // bag_to_tum over an existing dataset, or into the bag's own folder.
+  auto r = RunTool("bag_to_tum", {"--bag", dir / "in.bag", "--out", dir / "ds"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not an earlier output"), std::string::npos) << r.output;
+  r = RunTool("bag_to_tum", {"--bag", dir / "in.bag", "--out", dir.path(), "--force"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("holds the input"), std::string::npos) << r.output;
+  EXPECT_EQ(read(dir / "ds/rgb.txt"), rgb_before);
+
+  // euroc_to_tum into its own input.
+  std::filesystem::create_directories(dir / "euroc/mav0/cam0");
+  r = RunTool("euroc_to_tum", {"--euroc", dir / "euroc", "--out", dir / "euroc/mav0/tum"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("input dataset"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "euroc/mav0/tum"));
+}
+
+TEST(ReplayProbe, ABadFlagExitsTwoNamingIt) {
+  // It exited 106 (CLI11's code) without naming the flag.
+  if (!ToolBuilt("replay_probe")) GTEST_SKIP() << "replay_probe not built";
+  const auto r = RunTool("replay_probe", {"--out", "/tmp/unused", "--bogus-flag"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--bogus-flag"), std::string::npos) << r.output;
+  const auto missing = RunTool("replay_probe", {});
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("--out"), std::string::npos) << missing.output;
 }
 
 }  // namespace

@@ -110,11 +110,13 @@ std::vector<ToolCase> Cases() {
       {"estimate_resources",
        {},
        {{{"--max-size", "3y"}, "--max-size"},
+        {{"--max-size", "1x1"}, "--max-size"},
         {{"--slow-ii", "0"}, "--slow-ii"},
         {{"--decoupling-depth", "-1"}, "--decoupling-depth"}}},
       {"design_space",
        {"--dataset", "a=" + in, "--out", out},
        {{{"--dataset", "noequals"}, "--dataset"},
+        {{"--dataset", "a=" + in}, "--dataset"},  // NAME given twice
         {{"--threads", "0"}, "--threads"},
         {{"--frames", "x"}, "--frames"}}},
   };
