@@ -13,11 +13,51 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli.h"
+#include "fpga_depth_mapper/dataset.h"
 #include "lib/depth_evaluation.h"
+
+namespace {
+
+// A --poses track result (first keyframe at the origin, the identity pose,
+// where the ground truth is elsewhere) has an arbitrary scale: its errors
+// against metric depth mean nothing without --depth-scale. The hint, or "".
+std::string ArbitraryScaleHint(const std::string& result_dir, const std::string& dataset_dir) {
+  std::ifstream in(result_dir + "/keyframes.txt");
+  std::string line;
+  while (std::getline(in, line) && (line.empty() || line[0] == '#')) {
+  }
+  std::istringstream row(line);
+  double t = 0, v[7] = {};
+  std::string png;
+  if (!(row >> t >> png >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6])) return "";
+  const bool at_origin = v[0] == 0 && v[1] == 0 && v[2] == 0 && v[3] == 0 && v[4] == 0 &&
+                         v[5] == 0 && v[6] == 1;
+  if (!at_origin) return "";
+  try {
+    const std::vector<fdm::TimedPose> gt = fdm::ReadTrajectory(dataset_dir + "/groundtruth.txt");
+    if (gt.empty()) return "";
+    const fdm::TimedPose* nearest = &gt.front();
+    for (const fdm::TimedPose& p : gt) {
+      if (std::abs(p.timestamp - t) < std::abs(nearest->timestamp - t)) nearest = &p;
+    }
+    if (nearest->camera_to_world.translation().norm() < 1e-6) return "";
+  } catch (const std::exception&) {
+    return "";
+  }
+  return "the first keyframe is at the origin with the identity pose while the ground truth is "
+         "elsewhere: a --poses track result? Its scale is arbitrary; pass --depth-scale S, the "
+         "scale= that evaluate_trajectory --estimate " + result_dir +
+         "/trajectory.txt --groundtruth " + dataset_dir + "/groundtruth.txt prints";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string result_dir, dataset_dir, panel_dir, csv_file;
@@ -58,6 +98,10 @@ int main(int argc, char** argv) {
       if (done == total) std::fprintf(stderr, "\n");
     };
 
+    if (app->count("--depth-scale") == 0) {
+      const std::string hint = ArbitraryScaleHint(result_dir, dataset_dir);
+      if (!hint.empty()) std::cerr << "note: " << hint << "\n";
+    }
     const fdm::ResultEvaluation evaluation =
         fdm::EvaluateResultFolder(result_dir, dataset_dir, options);
     if (!csv_file.empty()) fdm::WriteEvaluationCsv(csv_file, evaluation);

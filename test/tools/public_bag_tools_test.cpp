@@ -148,6 +148,24 @@ TEST(Converters, OutputsThatWouldDestroyDataAreRefused) {
   EXPECT_FALSE(std::filesystem::exists(dir / "euroc/mav0/tum"));
 }
 
+TEST(EvaluateDepth, ATrackResultWithoutDepthScaleGetsAHint) {
+  // It gave errors of an arbitrary scale with no word about it.
+  if (!ToolBuilt("evaluate_depth")) GTEST_SKIP() << "evaluate_depth not built";
+  TempDir dir("evaluate_depth_hint");
+  std::filesystem::create_directories(dir / "result");
+  std::filesystem::create_directories(dir / "ds");
+  WriteText(dir / "result/keyframes.txt",
+            "# keyframes\n10.0 depth/10.0.png 0 0 0 0 0 0 1\n");
+  WriteText(dir / "ds/groundtruth.txt", "10.0 1.5 -0.3 0.8 0 0 0 1\n11.0 1.6 -0.3 0.8 0 0 0 1\n");
+  auto r = RunTool("evaluate_depth", {"--result", dir / "result", "--dataset", dir / "ds",
+                                      "--no-panels"});
+  EXPECT_NE(r.output.find("--depth-scale"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("arbitrary"), std::string::npos) << r.output;
+  r = RunTool("evaluate_depth", {"--result", dir / "result", "--dataset", dir / "ds",
+                                 "--no-panels", "--depth-scale", "2"});
+  EXPECT_EQ(r.output.find("arbitrary"), std::string::npos) << r.output;
+}
+
 TEST(ReplayProbe, ABadFlagExitsTwoNamingIt) {
   // It exited 106 (CLI11's code) without naming the flag.
   if (!ToolBuilt("replay_probe")) GTEST_SKIP() << "replay_probe not built";
