@@ -3,8 +3,8 @@
 # Every tool's command line is parsed by CLI11 (Debian: libcli11-dev,
 # header-only) through tools/cli.h.
 find_package(CLI11 CONFIG REQUIRED)
-# EuRoC's sensor.yaml is read with yaml-cpp (Debian: libyaml-cpp-dev).
-find_package(yaml-cpp REQUIRED)
+# EuRoC's sensor.yaml is read with yaml-cpp (Debian: libyaml-cpp-dev; found
+# in cmake/ros.cmake, included before this file).
 file(GLOB FDM_TOOLS_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/lib/*.cpp)
 fdm_nonempty(FDM_TOOLS_LIB_SOURCES)
 add_library(fdm_tools STATIC ${FDM_TOOLS_LIB_SOURCES})
