@@ -272,16 +272,38 @@ cv::Mat ImageRectifier::Rectify(const cv::Mat& mono) const {
   return rectified;
 }
 
+namespace {
+
+// A camera farther than this from the world origin is no pose the float32
+// parameter block (relative poses, depths) can carry: refused with the value
+// (a pose of 1e300 m used to abort further in).
+constexpr double kMaxTranslation = 1e9;  // m (UTM coordinates stay far below)
+
+Pose CheckedPose(double x, double y, double z, double qx, double qy, double qz, double qw,
+                 double unit_tolerance) {
+  const Pose pose = PoseFromTranslationQuaternion(x, y, z, qx, qy, qz, qw, unit_tolerance);
+  const double t = pose.translation().norm();
+  if (!(t <= kMaxTranslation)) {
+    std::ostringstream s;
+    s << "translation (" << x << ", " << y << ", " << z << ") is " << t
+      << " m from the origin, beyond " << kMaxTranslation << " m";
+    throw std::invalid_argument(s.str());
+  }
+  return pose;
+}
+
+}  // namespace
+
 Pose PoseFromMsg(const geometry_msgs::Pose& pose, double unit_tolerance) {
   const auto& p = pose.position;
   const auto& q = pose.orientation;
-  return PoseFromTranslationQuaternion(p.x, p.y, p.z, q.x, q.y, q.z, q.w, unit_tolerance);
+  return CheckedPose(p.x, p.y, p.z, q.x, q.y, q.z, q.w, unit_tolerance);
 }
 
 Pose PoseFromMsg(const geometry_msgs::Transform& transform, double unit_tolerance) {
   const auto& p = transform.translation;
   const auto& q = transform.rotation;
-  return PoseFromTranslationQuaternion(p.x, p.y, p.z, q.x, q.y, q.z, q.w, unit_tolerance);
+  return CheckedPose(p.x, p.y, p.z, q.x, q.y, q.z, q.w, unit_tolerance);
 }
 
 geometry_msgs::Pose ToPoseMsg(const Pose& pose) {

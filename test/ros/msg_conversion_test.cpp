@@ -150,6 +150,25 @@ TEST(PoseFromMsg, RejectsNaNAndNonUnitQuaternions) {
   EXPECT_NEAR(Eigen::AngleAxisd(round.rotation()).angle(), 0.3, 1e-12);
 }
 
+TEST(PoseFromMsg, RefusesATranslationNoFloatMapCanCarry) {
+  // A pose of 1e300 m (finite) used to abort further in, naming a source file.
+  geometry_msgs::Pose p;
+  p.orientation.w = 1;
+  p.position.x = 1e300;
+  try {
+    PoseFromMsg(p);
+    ADD_FAILURE() << "1e300 m accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("beyond 1e+09 m"), std::string::npos) << e.what();
+  }
+  geometry_msgs::Transform t;
+  t.rotation.w = 1;
+  t.translation.z = -2e9;
+  EXPECT_THROW(PoseFromMsg(t), std::invalid_argument);
+  t.translation.z = 6e6;  // a UTM northing is fine
+  EXPECT_NEAR(PoseFromMsg(t).translation().z(), 6e6, 1e-6);
+}
+
 TEST(DepthToColor, FixedScaleAndBlackInvalid) {
   cv::Mat d(1, 4, CV_32FC1);
   d.at<float>(0) = 0.5f;
