@@ -10,14 +10,21 @@ produce its warning on /rosout, throttled (a burst gives at most a couple).
 """
 import copy
 import math
+import os
+import shutil
+import stat
 import sys
+import tempfile
 import threading
 import time
 import unittest
 
+import dynamic_reconfigure.client
 import rospy
 import rostest
+from fpga_depth_mapper.srv import SaveMap
 from geometry_msgs.msg import PoseStamped
+from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import CameraInfo, Image
 from tf2_msgs.msg import TFMessage
 
@@ -32,6 +39,7 @@ class Recorder:
     def __init__(self):
         self.lock = threading.Lock()
         self.log = WarningLog(NODES)
+        self.info = WarningLog(NODES, level=Log.INFO)  # "map reset (...)"
         self.depth = {n: [] for n in NODES}  # wall times of ~depth
         for n in NODES:
             rospy.Subscriber(n + "/depth", Image, self._on_depth, callback_args=n, queue_size=50)
@@ -42,6 +50,9 @@ class Recorder:
 
     def warnings_since(self, t0, node, text):
         return self.log.since(t0, node, text)
+
+    def resets_since(self, t0, node):
+        return self.info.since(t0, node, "map reset")
 
     def depth_since(self, t0, node):
         with self.lock:
@@ -186,13 +197,33 @@ class BadInputTest(unittest.TestCase):
             self.expect_warning(since, "/mapping_pose", "invalid pose", what)
             self.expect_resumes(since, what)
 
-        # Time jumps back (a bag loop): the map is reset and mapping resumes.
+        # One frame stamped 5 s back, then one 9 s ahead (within
+        # ~max_stamp_ahead), each followed by normal frames: the clock did not
+        # jump, so neither resets the map (issue 22); the first is dropped as
+        # out of order with a warning.
+        time.sleep(2.5)
+        since = time.time()
+        self.publish(self.next, offset=self.offset - 5.0)
+        self.good(3)
+        self.publish(self.next, offset=self.offset + 9.0)
+        self.next += 1
+        self.good(3)
+        for node in NODES:
+            self.expect_warning(since, node, "out of order", "a single stale stamp")
+            self.assertFalse(self.rec.resets_since(since, node),
+                             "%s: a single out-of-order stamp reset the map" % node)
+        self.expect_resumes(since, "single out-of-order stamps")
+
+        # Time jumps back (a restarted source on wall time): once three
+        # consecutive frames agree, the map is reset and mapping resumes.
+        time.sleep(2.5)
         since = time.time()
         self.offset -= 10.0
         self.next = 0
-        self.good(1)
+        self.good(3)
         for node in NODES:
             self.expect_warning(since, node, "time jumped back", "a jump back in time")
+            self.assertTrue(self.rec.resets_since(since, node), node + ": no reset")
         self.expect_resumes(since, "a jump back in time")
 
         # A frame stamped an hour ahead, with a matching transform and pose:
@@ -226,6 +257,30 @@ class BadInputTest(unittest.TestCase):
                     self.assertGreaterEqual(self.rec.depth_since(since, node), 8,
                                             "%s: frames with %s were not mapped" % (node, what))
             self.expect_resumes(since, what)
+
+        # ~save_map onto a fifo or a folder: refused, the target kept (it was
+        # replaced by a regular file; /dev/full the same way).
+        tmp = tempfile.mkdtemp()
+        try:
+            fifo = os.path.join(tmp, "fifo.ply")
+            os.mkfifo(fifo)
+            save = rospy.ServiceProxy("/mapping_tf/save_map", SaveMap)
+            for target in (fifo, tmp):
+                reply = save(target)
+                self.assertFalse(reply.success, "save_map onto %s succeeded" % target)
+                self.assertIn("not a regular file", reply.message)
+            self.assertTrue(stat.S_ISFIFO(os.stat(fifo).st_mode), "the fifo was replaced")
+            self.assertTrue(save(os.path.join(tmp, "map.ply")).success)
+        finally:
+            shutil.rmtree(tmp)
+
+        # dynamic_reconfigure: a NaN is refused and the values in use are
+        # what the server reports as current (it reported the NaN).
+        client = dynamic_reconfigure.client.Client("/mapping_tf", timeout=10)
+        before = client.get_configuration(timeout=10)["max_var"]
+        reply = client.update_configuration({"max_var": float("nan")})
+        self.assertFalse(math.isnan(reply["max_var"]), "the refused NaN is shown as current")
+        self.assertEqual(reply["max_var"], before)
 
         # Both nodes are still alive and mapping.
         for node in NODES:

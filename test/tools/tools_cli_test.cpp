@@ -66,6 +66,9 @@ std::vector<ToolCase> Cases() {
        {{{"--max-depth", "abc"}, "--max-depth"},
         {{"--tolerance", "-0.1"}, "--tolerance"},
         {{"--depth-scale", "0"}, "--depth-scale"}}},
+      {"camera_info_yaml",
+       {"--camera", in, "--out", out + ".yaml"},
+       {{{"--camera-name"}, "--camera-name"}, {{"--sensor-yaml", in}, "--sensor-yaml"}}},
       {"evaluate_trajectory",
        {"--estimate", in, "--groundtruth", in},
        {{{"--tolerance", "nan"}, "--tolerance"}}},
@@ -107,11 +110,13 @@ std::vector<ToolCase> Cases() {
       {"estimate_resources",
        {},
        {{{"--max-size", "3y"}, "--max-size"},
+        {{"--max-size", "1x1"}, "--max-size"},
         {{"--slow-ii", "0"}, "--slow-ii"},
         {{"--decoupling-depth", "-1"}, "--decoupling-depth"}}},
       {"design_space",
        {"--dataset", "a=" + in, "--out", out},
        {{{"--dataset", "noequals"}, "--dataset"},
+        {{"--dataset", "a=" + in}, "--dataset"},  // NAME given twice
         {{"--threads", "0"}, "--threads"},
         {{"--frames", "x"}, "--frames"}}},
   };
