@@ -64,6 +64,10 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add
   # scripts/replay_latency.py's tables and files on a replay of the bag.
   add_rostest(test/ros/replay_latency.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node replay_probe)
+  # A black start: diagnostics WARN, then ERROR after ~stall_warn_s naming
+  # the dark frames, ~stats.skipped; the real frames then map.
+  add_rostest(test/ros/stall_diagnostics.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
   # A camera beyond the design point: refused with the way out; ~downscale maps it.
   add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)

@@ -1089,9 +1089,12 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     if (fit != 1) {
       ScaleMapDepth(static_cast<float>(fit), &finalized);
       ScaleMapDepth(static_cast<float>(fit), &next->map);
-      Pose keyframe_from_next = frame_from_keyframe.inverse();
-      keyframe_from_next.translation() *= fit;
-      next->camera_to_world = Orthonormalized(kf.camera_to_world * keyframe_from_next);
+    }
+    if (m.options.pose_mode == PoseMode::kRefine) {
+      // Each keyframe sits at its given pose: its depth is in its own
+      // camera's frame, and the frames tracked against it are posed
+      // relative to it, so the map never drifts from the given poses.
+      next->camera_to_world = m.frame_given;
       result.camera_to_world = next->camera_to_world;
     }
     // The frames so far, in the new scale, weigh in the next fit.

@@ -852,9 +852,12 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
     }
     const TwoViewResult& tv = result.two_view;
     NODELET_INFO("two-view start done at %.6f, %d frames after the first view (%.6f): median "
-                 "flow %.1f px, parallax %.2f deg, %d inliers; first keyframe made, tracking",
+                 "flow %.1f px, parallax %.2f deg, %d inliers; %s",
                  header.stamp.toSec(), tv.frames, first_header.stamp.toSec(), tv.median_flow_px,
-                 tv.median_parallax_deg, tv.inliers);
+                 tv.median_parallax_deg, tv.inliers,
+                 mode == PoseMode::kRefine
+                     ? "refine: the first keyframe mapped anew at the images' relative pose"
+                     : "first keyframe made, tracking");
     if (mode == PoseMode::kTrack && first) PublishTrackedPose(first_header, first->camera_to_world);
   }
   if (result.pose_outcome != PoseOutcome::kTwoView && in_order_left_ > 0) --in_order_left_;

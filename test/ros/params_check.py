@@ -108,7 +108,7 @@ class ParamsTest(unittest.TestCase):
         self.expect_rejected("_datapath:=double", "datapath", "double")
 
     def test_track_with_empty_init(self):
-        self.expect_rejected(["_pose_mode:=track", "_init_mode:=empty"], "init mode random")
+        self.expect_rejected(["_pose_mode:=track", "_init_mode:=empty"], "init mode two-view or random")
 
     def test_bad_queue_size(self):
         self.expect_rejected("_queue_size:=0", "queue_size", "0", "must be in [1, 64] frames")
@@ -131,8 +131,15 @@ class ParamsTest(unittest.TestCase):
                              "motion_prior_max_scale")
 
     def test_two_view_in_given_mode(self):
-        # The two-view start needs refine or track.
-        self.expect_rejected("_init_mode:=two-view", "init mode two-view", "not given")
+        # The two-view start is track's: given and refine start from the given poses.
+        self.expect_rejected("_init_mode:=two-view", "init mode two-view", "pose mode track")
+
+    def test_two_view_in_refine_mode(self):
+        self.expect_rejected(["_pose_mode:=refine", "_init_mode:=two-view"], "init mode two-view",
+                             "given and refine start at once")
+
+    def test_bad_stall_warn(self):
+        self.expect_rejected("_stall_warn_s:=0", "stall_warn_s", "must be finite and > 0 s")
 
     def test_bad_start_frames_in_order(self):
         self.expect_rejected("_start_frames_in_order:=-1", "start_frames_in_order")
