@@ -346,6 +346,10 @@ struct DepthMapper::Impl {
   // refine: the same against the keyframe from the given motion; always a
   // pose to map with (the tracked one, or the given motion).
   void RefineFrame(const Frame& frame, FrameResult* result, double* usage);
+  // Tracks `frame` against `kf` from the camera_to_world `prior` into
+  // result->tracking (and tracking_ran, tracking_prior).
+  const TrackingResult& TrackAgainst(const Keyframe& kf, const Frame& frame, const Pose& prior,
+                                     FrameResult* result);
   // The given pose of the frame being mapped, and of the current keyframe's
   // frame (refine keeps the given baseline length to it).
   Pose frame_given = Pose::Identity(), keyframe_given = Pose::Identity();
@@ -826,6 +830,22 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   return mapped;
 }
 
+const TrackingResult& DepthMapper::Impl::TrackAgainst(const Keyframe& kf, const Frame& frame,
+                                                     const Pose& prior, FrameResult* result) {
+  // The keyframe's reference is built anew per frame: the last update
+  // changed its depth. It is built on the mapper's pool (the same result
+  // at any thread count). tracking.ms is the whole step: reference, the
+  // frame's pyramid and Track.
+  const auto tracking_start = std::chrono::steady_clock::now();
+  const TrackingReference reference(kf, camera, options.tracker.max_level,
+                                    options.tracker.min_level, filter_pool.get());
+  result->tracking = tracker->Track(reference, frame.image, prior.inverse() * kf.camera_to_world);
+  result->tracking.ms = MsSince(tracking_start);
+  result->tracking_ran = true;
+  result->tracking_prior = prior;
+  return result->tracking;
+}
+
 bool DepthMapper::Impl::TrackFrame(const Frame& frame, FrameResult* result, double* usage) {
   if (keyframes.empty()) {
     // LSD-SLAM's start (init mode random): the first keyframe at the origin
@@ -844,18 +864,7 @@ bool DepthMapper::Impl::TrackFrame(const Frame& frame, FrameResult* result, doub
   } else {
     init_map = last_used;
   }
-  // The keyframe's reference is built anew per frame: the last update
-  // changed its depth. It is built on the mapper's pool (the same result
-  // at any thread count). tracking.ms is the whole step: reference, the
-  // frame's pyramid and Track.
-  const auto tracking_start = std::chrono::steady_clock::now();
-  const TrackingReference reference(kf, camera, options.tracker.max_level,
-                                    options.tracker.min_level, filter_pool.get());
-  result->tracking = tracker->Track(reference, frame.image, init_map.inverse() * kf.camera_to_world);
-  result->tracking.ms = MsSince(tracking_start);
-  result->tracking_ran = true;
-  result->tracking_prior = init_map;
-  const TrackingResult& t = result->tracking;
+  const TrackingResult& t = TrackAgainst(kf, frame, init_map, result);
   const Pose tracked_map = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
   // LSD-SLAM: lost if diverged, or not good once the initialization phase is over.
   const bool failed = t.status == TrackingStatus::kDiverged ||
@@ -895,14 +904,7 @@ void DepthMapper::Impl::RefineFrame(const Frame& frame, FrameResult* result, dou
   result->camera_to_world = prior;
   if (keyframes.size() > 1) refine_two_view = false;
   result->pose_outcome = PoseOutcome::kRefineFellBack;
-  const auto tracking_start = std::chrono::steady_clock::now();
-  const TrackingReference reference(kf, camera, options.tracker.max_level,
-                                    options.tracker.min_level, filter_pool.get());
-  result->tracking = tracker->Track(reference, frame.image, prior.inverse() * kf.camera_to_world);
-  result->tracking.ms = MsSince(tracking_start);
-  result->tracking_ran = true;
-  result->tracking_prior = prior;
-  const TrackingResult& t = result->tracking;
+  const TrackingResult& t = TrackAgainst(kf, frame, prior, result);
   if (t.status == TrackingStatus::kNoReference) {
     // The keyframe has no depth yet (its first update is this frame's).
     result->pose_outcome = PoseOutcome::kGiven;
