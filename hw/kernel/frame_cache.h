@@ -12,7 +12,10 @@
 // Loaded before the dataflow region (map_update_top) from 64-bit words,
 // 8 pixels per word; the 8 pixels of a word go to the two banks of their row
 // parity (4 each, or fewer where a word wraps a row), 2 per cycle per
-// dual-port bank: II = 2 per word, 4 pixels per cycle.
+// dual-port bank: II = 2 per word, 4 pixels per cycle. Each bank's stores
+// use a compile-time bank index (LoadFrameCache picks, per bank, the word's
+// pixels that belong to it: 4 stores per bank per word); a bank index
+// computed per pixel would make all 8 stores reach every bank (II 4).
 #ifndef FPGA_DEPTH_MAPPER_HW_KERNEL_FRAME_CACHE_H_
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_FRAME_CACHE_H_
 

@@ -38,16 +38,34 @@ Loop_FrameCache:
     const int left = n - w * kPixelsPerWord;
     const AxiWord word = left >= kPixelsPerWord ? ReadWord(frame_image, w)
                                                 : ReadTailWord(frame_image, w, left);
-  Loop_WordPixels:
-    for (int k = 0; k < kPixelsPerWord; ++k) {
+    // Pixels [0, m) of the word lie in row y0 at x0 + k; [m, valid) in row
+    // y0 + 1 at x0 + k - width.
+    const int valid = left < kPixelsPerWord ? left : kPixelsPerWord;
+    const int m = width - x0 < valid ? width - x0 : valid;
+  Loop_Banks:
+    for (int bank = 0; bank < 4; ++bank) {
       FDM_HLS(UNROLL)
-      int x = x0 + k;
-      int y = y0;
-      if (x >= width) {
-        x -= width;
-        ++y;
+      // A compile-time bank after unrolling: the bank's pixels of the word
+      // come from one row (y0 and y0 + 1 differ in parity), every second
+      // pixel of that row's run, at most 4: 4 stores per bank per word,
+      // 2 ports, II 2.
+      const int row_parity = bank >> 1;
+      const int col_parity = bank & 1;
+      const bool first_row = (y0 & 1) == row_parity;
+      const int begin = first_row ? 0 : m;
+      const int end = first_row ? m : valid;
+      const int base = first_row ? x0 : x0 - width;
+      const int y = first_row ? y0 : y0 + 1;
+      const int k0 = begin + ((col_parity ^ base ^ begin) & 1);
+    Loop_BankPixels:
+      for (int s = 0; s < kPixelsPerWord / 2; ++s) {
+        FDM_HLS(UNROLL)
+        const int k = k0 + 2 * s;
+        if (k < end) {
+          cache[row_parity][col_parity][FrameCacheAddress(half_width, base + k, y)] =
+              WordPixel(word, k);
+        }
       }
-      if (k < left) cache[y & 1][x & 1][FrameCacheAddress(half_width, x, y)] = WordPixel(word, k);
     }
     x0 += kPixelsPerWord;
     if (x0 >= width) {

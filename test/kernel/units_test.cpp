@@ -105,6 +105,34 @@ TEST(FrameCache, BankedFetchEqualsTheImageAtEverySizeParity) {
   }
 }
 
+TEST(FrameCache, EveryPixelLandsInItsBankAtItsAddress) {
+  // The load writes each bank from compile-time indices (the pixels of a
+  // word picked per bank): every pixel of the image, at every word / row
+  // alignment (widths 16..47, odd and even), is at [y & 1][x & 1]
+  // [FrameCacheAddress] and nothing else is written.
+  static FrameCache cache;
+  static FrameCache expected;
+  for (int w = 16; w < 48; ++w) {
+    for (int h = 1; h <= 5; ++h) {
+      std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+      for (size_t i = 0; i < img.size(); ++i) img[i] = static_cast<uint8_t>(1u + (i * 37u) % 254u);
+      ParamBlock p = DefaultParamBlock();
+      p.width = static_cast<uint32_t>(w);
+      p.height = static_cast<uint32_t>(h);
+      std::memset(cache, 0, sizeof(cache));
+      std::memset(expected, 0, sizeof(expected));
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          expected[y & 1][x & 1][FrameCacheAddress((w + 1) / 2, x, y)] =
+              img[static_cast<size_t>(y) * w + x];
+        }
+      }
+      LoadFrameCache(p, reinterpret_cast<const AxiWord*>(img.data()), cache);
+      ASSERT_EQ(0, std::memcmp(cache, expected, sizeof(cache))) << w << "x" << h;
+    }
+  }
+}
+
 TEST(AxiWords, MapPointPackingIsTheDmaLayout) {
   MapPoint p = MakeHypothesis(0.25f, -1.5e-3f, 17.0f);
   p.idepth_smoothed = 3.0f;
