@@ -75,8 +75,39 @@ Loop_FrameCache:
   }
 }
 
-void InputUnpack(const ParamBlock p, const AxiWord* map_in, const AxiWord* keyframe_image,
-                 hls::stream<uint8_t>& kf_pixels, hls::stream<MapPoint>& points) {
+void ReadMapWords(const ParamBlock p, const AxiWord* map_in, hls::stream<AxiWord>& map_words) {
+  const int words = kWordsPerMapPoint * static_cast<int>(p.width * p.height);
+Loop_MapWords:
+  for (int i = 0; i < words; ++i) {
+    // clang-format off
+    FDM_HLS(LOOP_TRIPCOUNT min = 768 max = 1082880)
+    FDM_HLS(PIPELINE II = 1)
+    // clang-format on
+    map_words.write(ReadWord(map_in, i));
+  }
+}
+
+void ReadKeyframeWords(const ParamBlock p, const AxiWord* keyframe_image,
+                       hls::stream<AxiWord>& kf_words) {
+  const int n = static_cast<int>(p.width * p.height);
+  const int words = (n + kPixelsPerWord - 1) / kPixelsPerWord;
+Loop_KeyframeWords:
+  for (int w = 0; w < words; ++w) {
+    // clang-format off
+    FDM_HLS(LOOP_TRIPCOUNT min = 32 max = 45120)
+    FDM_HLS(PIPELINE II = 1)
+    // clang-format on
+    // One read per word: the tail's byte count only matters to the host
+    // build (a buffer that ends inside the last word); under synthesis both
+    // are port[w].
+    const int left = n - w * kPixelsPerWord;
+    kf_words.write(ReadTailWord(keyframe_image, w, left < kPixelsPerWord ? left : kPixelsPerWord));
+  }
+}
+
+void InputUnpack(const ParamBlock p, hls::stream<AxiWord>& map_words,
+                 hls::stream<AxiWord>& kf_words, hls::stream<uint8_t>& kf_pixels,
+                 hls::stream<MapPoint>& points) {
   const int width = static_cast<int>(p.width);
   const int n = static_cast<int>(p.width * p.height);
 
@@ -86,24 +117,20 @@ Loop_Stream:
   for (int i = 0; i < n + lead; ++i) {
     // clang-format off
     FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 363972)
-    // 3 beats of gmem_map_in per map point (24 bytes); the slow-rate units
+    // 3 words of map_words per map point (24 bytes); the slow-rate units
     // take one point per 5 cycles.
     FDM_HLS(PIPELINE II = 3)
     // clang-format on
     if (i < n) {
       const int k = i % kPixelsPerWord;
-      if (k == 0) {
-        const int left = n - i;
-        pixel_word = left >= kPixelsPerWord ? ReadWord(keyframe_image, i / kPixelsPerWord)
-                                            : ReadTailWord(keyframe_image, i / kPixelsPerWord, left);
-      }
+      if (k == 0) pixel_word = kf_words.read();
       kf_pixels.write(WordPixel(pixel_word, k));
     }
     const int j = i - lead;
     if (j >= 0 && j < n) {
       AxiWord w[kWordsPerMapPoint];
     Loop_PointWords:
-      for (int b = 0; b < kWordsPerMapPoint; ++b) w[b] = ReadWord(map_in, kWordsPerMapPoint * j + b);
+      for (int b = 0; b < kWordsPerMapPoint; ++b) w[b] = map_words.read();
       points.write(UnpackPoint(UnpackMapPoint(w)));
     }
   }

@@ -41,10 +41,19 @@ ParamBlock ReadParams(const uint32_t* params);
 // any order and the cache is a single buffer (no ping-pong between two
 // dataflow processes).
 
-/// The Input Memory Controller + Unpack unit.
-/// map_in: 3 words per point; keyframe_image: 8 pixels per word (axi_words.h).
-void InputUnpack(const ParamBlock p, const AxiWord* map_in, const AxiWord* keyframe_image,
-                 hls::stream<uint8_t>& kf_pixels, hls::stream<MapPoint>& points);
+/// The Input Memory Controller: plain unconditional read loops (II 1), one
+/// per m_axi port, so that the reads become bursts; each feeds a stream of
+/// the port's 64-bit words in address order.
+/// map_in: 3 words per point (axi_words.h).
+void ReadMapWords(const ParamBlock p, const AxiWord* map_in, hls::stream<AxiWord>& map_words);
+/// keyframe_image: 8 pixels per word, (width * height + 7) / 8 words.
+void ReadKeyframeWords(const ParamBlock p, const AxiWord* keyframe_image,
+                       hls::stream<AxiWord>& kf_words);
+
+/// The Unpack unit: the two word streams to pixels and map points.
+void InputUnpack(const ParamBlock p, hls::stream<AxiWord>& map_words,
+                 hls::stream<AxiWord>& kf_words, hls::stream<uint8_t>& kf_pixels,
+                 hls::stream<MapPoint>& points);
 
 }  // namespace fdm
 

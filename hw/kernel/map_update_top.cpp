@@ -29,11 +29,13 @@
 namespace fdm {
 namespace {
 
-// The DATAFLOW region: 12 processes connected by 14 FIFOs (stream_depths.h).
+// The DATAFLOW region: 15 processes connected by 17 FIFOs (stream_depths.h).
 // Its inputs are read-only: the parameter registers, the finished frame
 // cache (read only by the Cache Request Handler), the map and keyframe
-// image ports (read only by Input Unpack); its outputs are written only by
-// Pack Output. Canonical form (UG1399): one producer and one consumer per
+// image ports (each read only by its own plain read loop, ReadMapWords /
+// ReadKeyframeWords, so that the reads are bursts); its outputs are the map
+// port (written only by WriteMapWords' plain write loop) and the statistics
+// block (written only by Pack Output). Canonical form (UG1399): one producer and one consumer per
 // channel, no bypass of a process, no array shared between processes.
 //
 // The parameters come in by value (scalars to Vitis, which may go to any
@@ -46,6 +48,8 @@ void MapUpdateDataflow(const ParamBlock p, const DerivedParams d, const AxiWord*
   FDM_HLS(INLINE off)
   FDM_HLS(DATAFLOW)
   // clang-format on
+  hls::stream<AxiWord> map_words_in("map_words_in");
+  hls::stream<AxiWord> kf_words("kf_words");
   hls::stream<uint8_t> kf_pixels("kf_pixels");
   hls::stream<MapPoint> points_unpacked("points_unpacked");
   hls::stream<CheckedPoint> points_checked("points_checked");
@@ -60,7 +64,10 @@ void MapUpdateDataflow(const ParamBlock p, const DerivedParams d, const AxiWord*
   hls::stream<uint32_t> scan_steps("scan_steps");
   hls::stream<MapPoint> points_filled("points_filled");
   hls::stream<MapPoint> points_regularized("points_regularized");
+  hls::stream<AxiWord> map_words_out("map_words_out");
   // Depths: stream_depths.h (the same macros bound the concurrent emulation).
+  FDM_STREAM_DEPTH(map_words_in, FDM_DEPTH_MAP_WORDS_IN);
+  FDM_STREAM_DEPTH(kf_words, FDM_DEPTH_KF_WORDS);
   FDM_STREAM_DEPTH(kf_pixels, FDM_DEPTH_KF_PIXELS);
   FDM_STREAM_DEPTH(points_unpacked, FDM_DEPTH_POINTS_UNPACKED);
   FDM_STREAM_DEPTH(points_checked, FDM_DEPTH_POINTS_CHECKED);
@@ -75,9 +82,12 @@ void MapUpdateDataflow(const ParamBlock p, const DerivedParams d, const AxiWord*
   FDM_STREAM_DEPTH(scan_steps, FDM_DEPTH_SCAN_STEPS);
   FDM_STREAM_DEPTH(points_filled, FDM_DEPTH_POINTS_FILLED);
   FDM_STREAM_DEPTH(points_regularized, FDM_DEPTH_POINTS_REGULARIZED);
+  FDM_STREAM_DEPTH(map_words_out, FDM_DEPTH_MAP_WORDS_OUT);
 
   FDM_DATAFLOW_REGION(region);
-  FDM_DATAFLOW_PROCESS(region, InputUnpack, p, map_in, keyframe_image, kf_pixels,
+  FDM_DATAFLOW_PROCESS(region, ReadMapWords, p, map_in, map_words_in);
+  FDM_DATAFLOW_PROCESS(region, ReadKeyframeWords, p, keyframe_image, kf_words);
+  FDM_DATAFLOW_PROCESS(region, InputUnpack, p, map_words_in, kf_words, kf_pixels,
                        points_unpacked);
   FDM_DATAFLOW_PROCESS(region, GradientCheck, p, kf_pixels, points_unpacked, points_checked);
   FDM_DATAFLOW_PROCESS(region, EpipolarLineUnit, p, d, points_checked, points_epl);
@@ -90,7 +100,9 @@ void MapUpdateDataflow(const ParamBlock p, const DerivedParams d, const AxiWord*
                        scan_steps);
   FDM_DATAFLOW_PROCESS(region, FillHolesFilter, p, points_integrated, points_filled);
   FDM_DATAFLOW_PROCESS(region, RegularizeFilter, p, points_filled, points_regularized);
-  FDM_DATAFLOW_PROCESS(region, PackOutput, p, points_regularized, scan_steps, map_out, stats);
+  FDM_DATAFLOW_PROCESS(region, PackOutput, p, points_regularized, scan_steps, map_words_out,
+                       stats);
+  FDM_DATAFLOW_PROCESS(region, WriteMapWords, p, map_words_out, map_out);
   FDM_DATAFLOW_END(region);
 }
 

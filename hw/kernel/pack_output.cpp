@@ -50,14 +50,15 @@ void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* s) {
 }
 
 void PackOutput(const ParamBlock p, hls::stream<MapPoint>& in,
-                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, uint32_t* stats_out) {
+                hls::stream<uint32_t>& scan_steps, hls::stream<AxiWord>& map_words,
+                uint32_t* stats_out) {
   const int n = static_cast<int>(p.width * p.height);
   UpdateStats stats = EmptyStats();
 Loop_Points:
   for (int i = 0; i < n; ++i) {
     // clang-format off
     FDM_HLS(LOOP_TRIPCOUNT min = 256 max = 360960)
-    // 3 beats of gmem_map_out per map point (24 bytes).
+    // 3 words of map_words per map point (24 bytes).
     FDM_HLS(PIPELINE II = 3)
     // clang-format on
     const MapPoint point = in.read();
@@ -65,7 +66,7 @@ Loop_Points:
     AxiWord w[kWordsPerMapPoint];
     PackMapPoint(point, w);
   Loop_PointWords:
-    for (int b = 0; b < kWordsPerMapPoint; ++b) WriteWord(map_out, kWordsPerMapPoint * i + b, w[b]);
+    for (int b = 0; b < kWordsPerMapPoint; ++b) map_words.write(w[b]);
   }
   FinishStats(p, scan_steps.read(), &stats);
   // The block as 64 32-bit words (one burst of gmem_param).
@@ -76,6 +77,18 @@ Loop_StatsWords:
   for (int i = 0; i < kStatsWords; ++i) {
     FDM_HLS(PIPELINE II = 1)
     WriteWord32(stats_out, i, words[i]);
+  }
+}
+
+void WriteMapWords(const ParamBlock p, hls::stream<AxiWord>& map_words, AxiWord* map_out) {
+  const int words = kWordsPerMapPoint * static_cast<int>(p.width * p.height);
+Loop_MapWords:
+  for (int i = 0; i < words; ++i) {
+    // clang-format off
+    FDM_HLS(LOOP_TRIPCOUNT min = 768 max = 1082880)
+    FDM_HLS(PIPELINE II = 1)
+    // clang-format on
+    WriteWord(map_out, i, map_words.read());
   }
 }
 

@@ -28,9 +28,16 @@ void MergeStats(const UpdateStats& b, UpdateStats* a);
 /// the core's identification words (core_id.h).
 void FinishStats(const ParamBlock& p, uint32_t scan_steps, UpdateStats* stats);
 
-/// The streaming unit: map_out in 64-bit words, 3 per point (axi_words.h).
+/// The streaming unit: the points as 64-bit words, 3 per point
+/// (axi_words.h), into map_words; the statistics block into stats_out.
 void PackOutput(const ParamBlock p, hls::stream<MapPoint>& in,
-                hls::stream<uint32_t>& scan_steps, AxiWord* map_out, uint32_t* stats_out);
+                hls::stream<uint32_t>& scan_steps, hls::stream<AxiWord>& map_words,
+                uint32_t* stats_out);
+
+/// The Output Memory Controller: one plain unconditional write loop (II 1)
+/// draining map_words into map_out in address order, so that the writes
+/// become bursts.
+void WriteMapWords(const ParamBlock p, hls::stream<AxiWord>& map_words, AxiWord* map_out);
 
 }  // namespace fdm
 

@@ -29,6 +29,18 @@
 #ifndef FDM_DEPTH_LOCAL
 #define FDM_DEPTH_LOCAL 64
 #endif
+// The memory ports' word streams: one 64-beat burst (max_read_burst_length /
+// max_write_burst_length of map_update_top) between the plain read / write
+// loops and Unpack / Pack.
+#ifndef FDM_DEPTH_MAP_WORDS_IN
+#define FDM_DEPTH_MAP_WORDS_IN FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_KF_WORDS
+#define FDM_DEPTH_KF_WORDS FDM_DEPTH_LOCAL
+#endif
+#ifndef FDM_DEPTH_MAP_WORDS_OUT
+#define FDM_DEPTH_MAP_WORDS_OUT FDM_DEPTH_LOCAL
+#endif
 // Input Unpack leads the keyframe pixels by kPatchRadius rows + kPatchRadius
 // pixels; Gradient Check consumes both in step, so both stay shallow.
 #ifndef FDM_DEPTH_KF_PIXELS
@@ -92,7 +104,9 @@ namespace fdm {
 /// (Before the region, map_update_top reads the parameter block once into a
 /// register copy and loads the frame cache; neither is a dataflow process.)
 enum class DataflowProcess : int {
-  kInputUnpack = 0,
+  kReadMapWords = 0,
+  kReadKeyframeWords,
+  kInputUnpack,
   kGradientCheck,
   kEpipolarLineUnit,
   kScanPointGenerator,
@@ -104,14 +118,16 @@ enum class DataflowProcess : int {
   kFillHolesFilter,
   kRegularizeFilter,
   kPackOutput,
+  kWriteMapWords,
 };
-constexpr int kNumDataflowProcesses = 12;
+constexpr int kNumDataflowProcesses = 15;
 
 /// Process names as the shim and the HLS report use them (function names).
 constexpr const char* kDataflowProcessNames[kNumDataflowProcesses] = {
-    "InputUnpack",       "GradientCheck",      "EpipolarLineUnit", "ScanPointGenerator",
+    "ReadMapWords",      "ReadKeyframeWords",  "InputUnpack",       "GradientCheck",      "EpipolarLineUnit", "ScanPointGenerator",
     "CacheRequestHandler", "SubpixelIntensity", "LoopProcessingUnit", "NewDepthUnit",
-    "DepthIntegration",  "FillHolesFilter",    "RegularizeFilter", "PackOutput"};
+    "DepthIntegration",  "FillHolesFilter",    "RegularizeFilter", "PackOutput",
+    "WriteMapWords"};
 
 /// Rate class of a channel: one token per map point (slow), one per scan
 /// sample (fast), one per update.
@@ -127,8 +143,12 @@ struct ChannelSpec {
   ChannelRate rate;
 };
 
-constexpr int kNumChannels = 14;
+constexpr int kNumChannels = 17;
 constexpr ChannelSpec kChannels[kNumChannels] = {
+    {"map_words_in", DataflowProcess::kReadMapWords, DataflowProcess::kInputUnpack,
+     FDM_DEPTH_MAP_WORDS_IN, ChannelRate::kPerPoint},
+    {"kf_words", DataflowProcess::kReadKeyframeWords, DataflowProcess::kInputUnpack,
+     FDM_DEPTH_KF_WORDS, ChannelRate::kPerPoint},
     {"kf_pixels", DataflowProcess::kInputUnpack, DataflowProcess::kGradientCheck,
      FDM_DEPTH_KF_PIXELS, ChannelRate::kPerPoint},
     {"points_unpacked", DataflowProcess::kInputUnpack, DataflowProcess::kGradientCheck,
@@ -157,6 +177,8 @@ constexpr ChannelSpec kChannels[kNumChannels] = {
      FDM_DEPTH_POINTS_FILLED, ChannelRate::kPerPoint},
     {"points_regularized", DataflowProcess::kRegularizeFilter, DataflowProcess::kPackOutput,
      FDM_DEPTH_POINTS_REGULARIZED, ChannelRate::kPerPoint},
+    {"map_words_out", DataflowProcess::kPackOutput, DataflowProcess::kWriteMapWords,
+     FDM_DEPTH_MAP_WORDS_OUT, ChannelRate::kPerPoint},
 };
 
 /// The declared depth of the channel called `name` (0 if there is none).

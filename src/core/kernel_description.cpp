@@ -300,6 +300,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // depth; the token width is the size of the struct it carries.
   auto token_bits = [](const std::string& name) -> int {
     if (name == "kf_pixels") return 8;
+    if (name == "map_words_in" || name == "kf_words" || name == "map_words_out") return 64;
     if (name == "points_unpacked" || name == "points_filled" || name == "points_regularized")
       return Bits(sizeof(MapPoint));
     if (name == "points_checked") return Bits(sizeof(CheckedPoint));

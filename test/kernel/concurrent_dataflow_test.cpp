@@ -119,14 +119,18 @@ TEST(DataflowGraph, ChannelsAreWellFormed) {
   }
   EXPECT_EQ(ChannelDepth("no_such_channel"), 0);
   EXPECT_EQ(ChannelDepth("points_epl"), FDM_DEPTH_POINTS_EPL);
-  // Every process but the first reads, every process but the last writes.
+  // Every process reads a stream but the memory ports' read loops, every
+  // process writes one but the map port's write loop.
   for (int p = 0; p < kNumDataflowProcesses; ++p) {
     bool reads = false, writes = false;
     for (const ChannelSpec& c : kChannels) {
       reads |= static_cast<int>(c.consumer) == p;
       writes |= static_cast<int>(c.producer) == p;
     }
-    EXPECT_TRUE(reads || p == 0) << kDataflowProcessNames[p];
+    const bool port_reader = p == static_cast<int>(DataflowProcess::kReadMapWords) ||
+                             p == static_cast<int>(DataflowProcess::kReadKeyframeWords);
+    EXPECT_TRUE(reads || port_reader) << kDataflowProcessNames[p];
+    EXPECT_EQ(reads, !port_reader) << kDataflowProcessNames[p];
     EXPECT_TRUE(writes || p == kNumDataflowProcesses - 1) << kDataflowProcessNames[p];
   }
 }
