@@ -11,6 +11,10 @@ void RegularizeFilter(const ParamBlock p, hls::stream<MapPoint>& in,
   const int height = static_cast<int>(p.height);
   const bool fixed = DatapathOf(p) == Datapath::kFixed;
   MapWindowShifter s;  // line buffers + 5x5 shift register (kernel_types.h)
+  // The float datapath: each point's 6 weights (PointReciprocals), computed
+  // once as it enters and carried in line buffers + a shift register beside
+  // the points.
+  WindowShifter<RegularizeReciprocals, ReciprocalWindow> reciprocals;
   // The fixed datapath: the window's points in fx::Bfp (FixedRegularizeInput),
   // a second 5x5 shift register beside the map points'. Each column is
   // converted as it enters the window (5 points, 3 fields each, per point
@@ -20,6 +24,8 @@ void RegularizeFilter(const ParamBlock p, hls::stream<MapPoint>& in,
   // clang-format off
   FDM_HLS(ARRAY_PARTITION variable = s.line complete dim = 1)
   FDM_HLS(ARRAY_PARTITION variable = s.window.p complete dim = 0)
+  FDM_HLS(ARRAY_PARTITION variable = reciprocals.line complete dim = 1)
+  FDM_HLS(ARRAY_PARTITION variable = reciprocals.window.p complete dim = 0)
   FDM_HLS(ARRAY_PARTITION variable = fixed_window.p complete dim = 0)
   FDM_HLS(ARRAY_PARTITION variable = constants.dist_fac complete dim = 0)
   // clang-format on
@@ -44,9 +50,14 @@ Loop_Window:
       ++row;
     }
     if (xi < width) {
-      s.Push(xi, yi < height ? in.read() : EmptyMapPoint());
+      const MapPoint point = yi < height ? in.read() : EmptyMapPoint();
+      s.Push(xi, point);
+      // 6 fdiv per point, once (only valid points' weights are read).
+      reciprocals.Push(xi, !fixed && point.valid() ? PointReciprocals(p, point)
+                                                   : RegularizeReciprocals{});
     } else {
       s.PushOutside(EmptyMapPoint());
+      reciprocals.PushOutside(RegularizeReciprocals{});
     }
     if (fixed) {
     Loop_ShiftFixedWindow:
@@ -67,7 +78,7 @@ Loop_Window:
       continue;
     }
     out.write(fixed ? FixedRegularizeCentre(constants, centre, fixed_window, false)
-                    : RegularizePoint(p, s.window, false));
+                    : RegularizePointWithReciprocals(p, s.window, reciprocals.window, false));
   }
 }
 

@@ -51,15 +51,41 @@ inline MapPoint RegularizeFromSums(const ParamBlock& p, const MapPoint& centre,
   return out;
 }
 
-/// The filter for the centre of a window (of the map before the filter).
-/// Invalid centres are returned unchanged. remove_occlusions is LSD-SLAM's
-/// removeOcclusions; validityTH is p.val_sum_min_for_keep.
-/// Window is MapWindow (the streaming unit's shift register) or MapView (a
-/// map read in place); at(r, c) is the point at row r, column c.
-template <typename Window>
-inline MapPoint RegularizeWindow(const ParamBlock& p, const Window& window,
-                                 bool remove_occlusions) {
-  if (DatapathOf(p) == Datapath::kFixed) return FixedRegularizeWindow(p, window, remove_occlusions);
+/// The 6 distinct squared distances dx*dx + dy*dy of a 5x5 window position
+/// from its centre (dx, dy in -2..2), and the index of each.
+constexpr int kRegularizeDistances = 6;
+constexpr int kRegularizeDistanceSquares[kRegularizeDistances] = {0, 1, 2, 4, 5, 8};
+constexpr int RegularizeDistanceIndex(int d2) {
+  return d2 == 0 ? 0 : d2 == 1 ? 1 : d2 == 2 ? 2 : d2 == 4 ? 3 : d2 == 5 ? 4 : 5;
+}
+
+/// A point's inverse-variance weights at the 6 distances,
+/// 1 / (idepth_var + d2 * reg_dist_var): the streaming filter computes them
+/// once per point as it enters (6 fdiv per point instead of 25 per window)
+/// and carries them through the window beside it. Same operations on the
+/// same operands as RegularizeWindow's, so the result is bit-exact.
+struct RegularizeReciprocals {
+  float ivar[kRegularizeDistances];
+};
+inline RegularizeReciprocals PointReciprocals(const ParamBlock& p, const MapPoint& s) {
+  RegularizeReciprocals r;
+Loop_Distances:
+  for (int k = 0; k < kRegularizeDistances; ++k) {
+    const float dist_fac = static_cast<float>(kRegularizeDistanceSquares[k]) * p.reg_dist_var;
+    r.ivar[k] = 1.0f / (s.idepth_var + dist_fac);
+  }
+  return r;
+}
+struct ReciprocalWindow {
+  RegularizeReciprocals p[kFilterSize][kFilterSize];
+};
+
+/// The float filter's sums over a window; ivar_of(r, c, dx, dy, s) is the
+/// weight 1 / (s.idepth_var + (dx*dx + dy*dy) * reg_dist_var) of the valid,
+/// compatible point s at window row r, column c.
+template <typename Window, typename IvarOf>
+inline MapPoint RegularizeWindowWith(const ParamBlock& p, const Window& window,
+                                     bool remove_occlusions, const IvarOf& ivar_of) {
   const MapPoint& centre = window.at(kFilterRadius, kFilterRadius);
   if (!centre.valid()) return centre;
 
@@ -78,13 +104,41 @@ Loop_Dx:
       }
       sums.val_sum += s.validity_counter;
       if (remove_occlusions) ++sums.num_not_occluding;
-      const float dist_fac = static_cast<float>(dx * dx + dy * dy) * p.reg_dist_var;
-      const float ivar = 1.0f / (s.idepth_var + dist_fac);
+      const float ivar = ivar_of(dy + kFilterRadius, dx + kFilterRadius, dx, dy, s);
       sums.sum += s.idepth * ivar;
       sums.sum_ivar += ivar;
     }
   }
   return RegularizeFromSums(p, centre, sums, remove_occlusions);
+}
+
+/// The filter for the centre of a window (of the map before the filter).
+/// Invalid centres are returned unchanged. remove_occlusions is LSD-SLAM's
+/// removeOcclusions; validityTH is p.val_sum_min_for_keep.
+/// Window is MapWindow (the streaming unit's shift register) or MapView (a
+/// map read in place); at(r, c) is the point at row r, column c.
+template <typename Window>
+inline MapPoint RegularizeWindow(const ParamBlock& p, const Window& window,
+                                 bool remove_occlusions) {
+  if (DatapathOf(p) == Datapath::kFixed) return FixedRegularizeWindow(p, window, remove_occlusions);
+  return RegularizeWindowWith(p, window, remove_occlusions,
+                              [&p](int, int, int dx, int dy, const MapPoint& s) {
+                                const float dist_fac =
+                                    static_cast<float>(dx * dx + dy * dy) * p.reg_dist_var;
+                                return 1.0f / (s.idepth_var + dist_fac);
+                              });
+}
+
+/// The float filter with the window's weights given (PointReciprocals of
+/// each window point; only the valid points' are read).
+inline MapPoint RegularizePointWithReciprocals(const ParamBlock& p, const MapWindow& window,
+                                               const ReciprocalWindow& reciprocals,
+                                               bool remove_occlusions) {
+  return RegularizeWindowWith(
+      p, window, remove_occlusions,
+      [&reciprocals](int r, int c, int dx, int dy, const MapPoint&) {
+        return reciprocals.p[r][c].ivar[RegularizeDistanceIndex(dx * dx + dy * dy)];
+      });
 }
 
 inline MapPoint RegularizePoint(const ParamBlock& p, const MapWindow& window,

@@ -8,6 +8,7 @@
 #include "hw/kernel/kernel_config.h"
 #include "hw/kernel/kernel_types.h"
 #include "hw/kernel/map_point.h"
+#include "hw/kernel/regularize_filter.h"
 #include "hw/kernel/stream_depths.h"
 #include "hw/kernel/stream_tokens.h"
 
@@ -168,8 +169,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // sums (ColumnValidity: the entering column's 5 counters truncated to
       // integers and summed, 4 adds; the window's sum, 4 adds).
       {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 0, 2 + 5, 0)},
-      // 5x5: difference test, inverse-variance weights, weighted sums.
-      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(75, 50, 26, 0, 50, 2, 0)},
+      // 5x5: difference test, inverse-variance weights, weighted sums; the
+      // weights once per point at the 6 distances (PointReciprocals: 6 fadd,
+      // 6 fdiv, regularize_filter.cpp) instead of 25 per window.
+      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(56, 50, 7, 0, 50, 2, 0)},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
   for (UnitDescription& u : k.units) {
@@ -348,6 +351,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       {"max_grad_rows", "FillHolesFilter", 32, kFilterRadius * max_width, kFilterRadius, 1},
       {"regularize_rows", "RegularizeFilter", Bits(sizeof(MapPoint)), map_rows * max_width,
        map_rows, 1},
+      // Regularize's 4 rows of its points' weights (RegularizeReciprocals),
+      // on the float datapath only (the fixed build never reads them: empty).
+      {"regularize_reciprocal_rows", "RegularizeFilter", Bits(sizeof(RegularizeReciprocals)),
+       datapath == Datapath::kFloat ? map_rows * max_width : 0, map_rows, 1},
   };
   return k;
 }

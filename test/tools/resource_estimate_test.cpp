@@ -160,7 +160,11 @@ TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
       "FillHolesFilter",  "RegularizeFilter"};
   for (size_t i = 0; i < a.lines.size(); ++i) {
     const std::string& name = a.lines[i].name;
-    if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
+    if (name == "array regularize_reciprocal_rows") {
+      // Regularize's carried weights (RegularizeReciprocals): float only.
+      EXPECT_EQ(a.lines[i].bram18k, 4 * 11);  // 192 bits: 1K x 18
+      EXPECT_EQ(b.lines[i].bram18k, 0);
+    } else if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
       EXPECT_LT(b.lines[i].dsp, a.lines[i].dsp) << name;
       EXPECT_EQ(fx.unit(name).ops.fadd + fx.unit(name).ops.fmul + fx.unit(name).ops.fdiv +
                     fx.unit(name).ops.fsqrt,
