@@ -106,6 +106,11 @@ struct KernelDescription {
 /// DescribeKernel's float datapath takes the unit's counts from it.
 OperatorCounts MeasureLoopProcessingUnitStep();
 
+/// The Subpixel Intensity unit's operators per sample: Bilinear
+/// (hw/kernel/subpixel_intensity.h) over the counting float, plus the four
+/// pixel conversions of InterpolateCachedPixels.
+OperatorCounts MeasureSubpixelIntensitySample();
+
 KernelDescription DescribeKernel();
 
 /// The same kernel built for another maximum image size (the on-chip arrays

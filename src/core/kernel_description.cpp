@@ -153,7 +153,8 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
       // float->int position, fraction, row address.
       {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
-      // Bilinear interpolation of 4 pixels.
+      // Bilinear interpolation of 4 pixels (the float counts measured below:
+      // MeasureSubpixelIntensitySample).
       {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
       // 5 residuals, their squares and sum, the dot product with the
       // previous step's residuals, best / second-best compares: measured
@@ -178,6 +179,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   for (UnitDescription& u : k.units) {
     if (u.name == "FillHolesFilter") u.ops.iadd = 4 + 4;
     if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
+    if (u.name == "SubpixelIntensity") u.ops = MeasureSubpixelIntensitySample();
   }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:

@@ -11,6 +11,7 @@
 
 #include "fpga_depth_mapper/kernel_description.h"
 #include "hw/kernel/loop_processing_unit.h"
+#include "hw/kernel/subpixel_intensity.h"
 
 namespace fdm {
 namespace {
@@ -119,6 +120,24 @@ OperatorCounts MeasureLoopProcessingUnitStep() {
   {
     const CountScope scope(&counts);
     s.Step(CountedFloat(1.0f));
+  }
+  return counts;
+}
+
+OperatorCounts MeasureSubpixelIntensitySample() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // InterpolateCachedPixels: its four 8-bit pixels to float, then
+    // Bilinear over the counting float.
+    CountedFloat px[4];
+    for (CountedFloat& v : px) {
+      Count(&OperatorCounts::fconv);
+      v = CountedFloat(static_cast<float>(uint8_t{0}));
+    }
+    const CountedFloat r =
+        Bilinear(px[0], px[1], px[2], px[3], CountedFloat(0.25f), CountedFloat(0.5f));
+    (void)r;
   }
   return counts;
 }

@@ -232,6 +232,21 @@ TEST(ResourceEstimate, FrameCacheAtTheDesignPointsImageSize) {
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 64);
 }
 
+TEST(ResourceEstimate, SubpixelIntensityCountsAreMeasuredFromBilinear) {
+  // Bilinear over the counting float: dx*dy and the 4 weighted pixels
+  // (5 fmul); dy-dxdy, dx-dxdy, 1-dx-dy+dxdy (3 + 2) and the 3 sums (8 fadd);
+  // the 4 pixels to float (fconv).
+  const OperatorCounts o = MeasureSubpixelIntensitySample();
+  EXPECT_EQ(o.fmul, 1 + 4);
+  EXPECT_EQ(o.fadd, 2 + 3 + 3);
+  EXPECT_EQ(o.fconv, 4);
+  EXPECT_EQ(o.fdiv + o.fsqrt + o.fcmp, 0);
+  const OperatorCounts d = DescribeKernel().unit("SubpixelIntensity").ops;
+  EXPECT_EQ(d.fadd, o.fadd);
+  EXPECT_EQ(d.fmul, o.fmul);
+  EXPECT_EQ(d.fconv, o.fconv);
+}
+
 TEST(ResourceEstimate, LoopProcessingUnitCountsAreMeasuredFromItsStep) {
   // LpuLanes::Step over the counting float: 5 residuals (fsub), 5 squares
   // and their sum from 0.0f (5 fadd), the dot product with the previous
