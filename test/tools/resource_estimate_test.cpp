@@ -160,7 +160,11 @@ TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
       "FillHolesFilter",  "RegularizeFilter"};
   for (size_t i = 0; i < a.lines.size(); ++i) {
     const std::string& name = a.lines[i].name;
-    if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
+    if (name == "array regularize_reciprocal_rows") {
+      // Regularize's carried weights (RegularizeReciprocals): float only.
+      EXPECT_EQ(a.lines[i].bram18k, 4 * 11);  // 192 bits: 1K x 18
+      EXPECT_EQ(b.lines[i].bram18k, 0);
+    } else if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
       EXPECT_LT(b.lines[i].dsp, a.lines[i].dsp) << name;
       EXPECT_EQ(fx.unit(name).ops.fadd + fx.unit(name).ops.fmul + fx.unit(name).ops.fdiv +
                     fx.unit(name).ops.fsqrt,
@@ -226,6 +230,21 @@ TEST(ResourceEstimate, FrameCacheAtTheDesignPointsImageSize) {
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "max_grad_rows"), 2 * 2);
   c.pow2_depth = true;
   EXPECT_EQ(ArrayBram(EstimateResources(k, c), "frame_cache"), 4 * 64);
+}
+
+TEST(ResourceEstimate, SubpixelIntensityCountsAreMeasuredFromBilinear) {
+  // Bilinear over the counting float: dx*dy and the 4 weighted pixels
+  // (5 fmul); dy-dxdy, dx-dxdy, 1-dx-dy+dxdy (3 + 2) and the 3 sums (8 fadd);
+  // the 4 pixels to float (fconv).
+  const OperatorCounts o = MeasureSubpixelIntensitySample();
+  EXPECT_EQ(o.fmul, 1 + 4);
+  EXPECT_EQ(o.fadd, 2 + 3 + 3);
+  EXPECT_EQ(o.fconv, 4);
+  EXPECT_EQ(o.fdiv + o.fsqrt + o.fcmp, 0);
+  const OperatorCounts d = DescribeKernel().unit("SubpixelIntensity").ops;
+  EXPECT_EQ(d.fadd, o.fadd);
+  EXPECT_EQ(d.fmul, o.fmul);
+  EXPECT_EQ(d.fconv, o.fconv);
 }
 
 TEST(ResourceEstimate, LoopProcessingUnitCountsAreMeasuredFromItsStep) {
