@@ -412,6 +412,7 @@ void Mapping::Enqueue(std::unique_ptr<Input> input) {
         last_progress_ = input->received;
         progress_clock_started_ = true;
       }
+      last_received_ = input->received;
     }
     {
       std::lock_guard<std::mutex> lock(queue_mutex_);
@@ -1216,7 +1217,7 @@ void Mapping::PublishFrame(Outputs& out) {
   }
   {
     std::lock_guard<std::mutex> lock(diag_mutex_);
-    if (out.mapped) last_progress_ = ros::WallTime::now();
+    if (out.mapped || stats.new_keyframe) last_progress_ = ros::WallTime::now();  // into the map
     latency_sum_ += latency;
     latency_max_ = std::max(latency_max_, latency);
     ++latency_count_;
@@ -1385,10 +1386,15 @@ void Mapping::Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
     status.mergeSummaryf(diagnostic_msgs::DiagnosticStatus::WARN, "latency %.3f s > %.3f s",
                          mean_latency, options_.max_latency);
   }
-  const std::string why = !start_state_.empty()      ? start_state_
-                          : !two_view_state_.empty() ? two_view_state_
-                                                     : last_reject_;
-  const double stalled = progress_clock_started_ ? (ros::WallTime::now() - last_progress_).toSec() : 0;
+  std::string why = !start_state_.empty()      ? start_state_
+                    : !two_view_state_.empty() ? two_view_state_
+                                               : last_reject_;
+  if (why.empty()) why = "frames arrive and none is mapped (see ~stats)";
+  // A stall: frames arrived since the last mapped one, for ~stall_warn_s
+  // (a camera that stopped sending is not one; the rate status says so).
+  const double stalled = progress_clock_started_ && last_received_ > last_progress_
+                             ? (ros::WallTime::now() - last_progress_).toSec()
+                             : 0;
   if (received_ > 0 && stalled > options_.stall_warn_s) {
     status.mergeSummaryf(diagnostic_msgs::DiagnosticStatus::ERROR,
                          "nothing mapped for %.0f s (~stall_warn_s %.0f): %s", stalled,

@@ -304,7 +304,7 @@ class Mapping {
   // the wall time of the last mapped frame (or of the first frame received
   // since): ~stall_warn_s without progress is a diagnostics ERROR.
   std::string start_state_;
-  ros::WallTime last_progress_;
+  ros::WallTime last_progress_, last_received_;
   bool progress_clock_started_ = false;
 
   // The cycle simulation of each update's workload (~model_hardware_time),
