@@ -102,11 +102,11 @@ TEST(RealStart, TeddyRefineBeatsGivenOnRealPoses) {
               r.density, tracked, refine.keyframes.size());
   EXPECT_EQ(initializing, 0);
   EXPECT_GE(tracked, 110);
-  // Measured: given 4.02 % / 74.6 % / 0.2234; refine 2.36 % / 83.8 % / 0.2277
-  // (offline_mapper + evaluate_depth on the written maps: 3.92 / 75.8 and 2.32 / 85.1).
+  // Measured: given 4.02 % / 74.6 % / 0.2234; refine 1.77 % / 85.8 % / 0.2304
+  // (offline_mapper + evaluate_depth on the written maps: 3.92 / 75.8 and 1.74 / 86.6).
   EXPECT_LT(r.median_rel_error, g.median_rel_error);
-  EXPECT_LT(r.median_rel_error, 0.028);
-  EXPECT_GT(r.within10, 0.83);
+  EXPECT_LT(r.median_rel_error, 0.022);
+  EXPECT_GT(r.within10, 0.845);
   EXPECT_GE(r.density, g.density - 0.005);
 }
 
