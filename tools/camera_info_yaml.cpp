@@ -25,22 +25,10 @@
 
 #include "cli.h"
 #include "fpga_depth_mapper/dataset.h"
+#include "lib/bag_conversion.h"
 #include "lib/euroc.h"
 
 namespace {
-
-sensor_msgs::CameraInfo ToInfo(const fdm::PinholeCamera& c) {
-  sensor_msgs::CameraInfo info;
-  info.width = static_cast<uint32_t>(c.width);
-  info.height = static_cast<uint32_t>(c.height);
-  info.distortion_model = "plumb_bob";
-  const auto d = c.distortion.AsArray();
-  info.D.assign(d.begin(), d.end());
-  info.K = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
-  info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  info.P = {c.fx, 0, c.cx, 0, 0, c.fy, c.cy, 0, 0, 0, 1, 0};
-  return info;
-}
 
 // The output must be absent or a regular file (replaced only with --force),
 // never the input; its extension tells camera_calibration_parsers the format.
@@ -100,7 +88,7 @@ int main(int argc, char** argv) {
                                                     std::to_string(::getpid()) +
                                                     target.extension().string()))
                                 .string();
-    if (!camera_calibration_parsers::writeCalibration(tmp, name, ToInfo(camera))) {
+    if (!camera_calibration_parsers::writeCalibration(tmp, name, fdm::ToCameraInfo(camera))) {
       std::remove(tmp.c_str());
       throw std::runtime_error(out + ": camera_calibration_parsers could not write it");
     }
