@@ -3,8 +3,8 @@
 """Checks that the documents match the code:
 
   params  every ~parameter mapping_node reads (src/ros/node_options.cpp) has
-          a row in one of README.md's parameter tables, and every row names a
-          parameter the node reads;
+          one row in README.md's parameter table (a table whose header's first
+          cell is "parameter"), and every row names a parameter the node reads;
   links   every relative link of README.md, docs/*.md and hw/README.md points
           to a file of the repository, and an anchor (#...) to a heading of
           the file it names.
@@ -41,10 +41,16 @@ def node_parameters(root):
 
 
 def readme_parameters(root):
+    # Rows of the tables whose header's first cell is "parameter".
     rows = {}
+    in_table = previous_was_row = False
     with open(os.path.join(root, "README.md"), encoding="utf-8") as f:
         for number, line in enumerate(f, 1):
-            m = PARAM_ROW.match(line)
+            is_row = line.startswith("|")
+            if is_row and not previous_was_row:
+                in_table = line.split("|")[1].strip() == "parameter"
+            previous_was_row = is_row
+            m = PARAM_ROW.match(line) if in_table else None
             if m:
                 rows.setdefault(m.group(1), []).append(number)
     return rows

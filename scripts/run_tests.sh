@@ -2,7 +2,7 @@
 # Installs what is needed, builds the package and runs every test: gtest
 # unit tests per layer, rostest checks, the HLS C-simulation testbench with
 # g++ (also cross-compiled for armhf and arm64 and run under qemu),
-# catkin_lint, the sanitizer and fuzzing checks (scripts/run_sanitizers.sh;
+# catkin_lint, the documents' check (scripts/check_docs.py), the sanitizer and fuzzing checks (scripts/run_sanitizers.sh;
 # FDM_SANITIZERS=0 skips them) and a short soak of the node
 # (scripts/soak_test.sh; FDM_SOAK_MINUTES, 0 skips it). Works from any directory. Exit code != 0 if
 # any fails.
@@ -32,6 +32,10 @@ bash "$FDM_REPO/scripts/cross_check_arm.sh" "$FDM_WS/cross" >> "$FDM_WS/test.log
 cross_rc=$?
 mkdir -p "$FDM_WS/build/test_results/fpga_depth_mapper"
 cp "$FDM_WS"/cross/results/*.xml "$FDM_WS/build/test_results/fpga_depth_mapper/" 2>/dev/null
+# The documents against the code: every node parameter in the README's
+# table, every relative link resolving (a JUnit result below).
+python3 "$FDM_REPO/scripts/check_docs.py" \
+  --junit "$FDM_WS/build/test_results/fpga_depth_mapper/docs_check.xml" >> "$FDM_WS/test.log" 2>&1
 # ASan + UBSan and TSan builds of the tests without ROS, libFuzzer targets;
 # each check is a JUnit result below.
 san_rc=0
