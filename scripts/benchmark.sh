@@ -26,7 +26,7 @@
 #      and track (images only) with depth, camera_info, points and pose
 #      subscribed (what a robot takes), track also with every output and with
 #      only the pose (the node's upper bound: no image output built), and
-#      track with ~queue_size 1 (session 7's default, every spike dropped)
+#      track with ~queue_size 1 (the newest frame only, every spike dropped)
 #      beside the defaults (~queue_size 8, ~queue_max_age 0.25 s);
 #      per run the frame shares (mapped of all, entered the map after the
 #      start, dropped) and the CPU time per frame of each process.
@@ -224,7 +224,7 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
   robot=depth,camera_info,points,pose
   # The node's defaults (~queue_size 8, ~queue_max_age 0.25 s: a keyframe
   # spike is carried, a backlog older than 0.25 s is dropped), and
-  # ~queue_size 1 (session 7's default: the newest frame wins) to compare.
+  # ~queue_size 1 (the newest frame wins) to compare.
   for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose||1.0" \
              "track|room_640x480_150_images.bag|$robot|track, depth+points+pose||1.0" \
              "track|room_640x480_150_images.bag|all|track, all outputs||1.0" \

@@ -34,7 +34,7 @@ Frame figures (a frame is a stamp of the bag's image topic):
   keyframe     MappingStats.new_keyframe: the frame became a keyframe
                (processed, not mapped: its map is the propagated one);
   entered the map  mapped or keyframe.
-Shares: mapped of all frames (issue 11's ">= 95 % mapped" as worded: with
+Shares: mapped of all frames (the ">= 95 % mapped" target as worded: with
 the start and the keyframes it cannot reach 100 % even with no drops),
 entered the map of the frames after the start, dropped of all frames.
 
@@ -272,7 +272,7 @@ def main():
     if not outputs:
         sys.exit("replay_latency: --outputs '%s' names no output" % args.outputs)
 
-    # A master of our own on a free port: never another session's roscore.
+    # A master of our own on a free port: never a roscore already running.
     with socket.socket() as sock:
         sock.bind(("localhost", 0))
         port = sock.getsockname()[1]

@@ -81,7 +81,7 @@ open_project -reset fdm_map_update
 set_top map_update_top
 foreach src [glob -directory $root/hw/kernel *.cpp] {
   # map_filters.cpp, observe_point.cpp and scan_lanes.cpp are host-side
-  # helpers of the emulation (whole-map passes, scans in vector lanes); they
+  # functions of the emulation (whole-map passes, scans in vector lanes); they
   # are not part of the accelerator.
   set name [file tail $src]
   if {$name eq "map_filters.cpp" || $name eq "observe_point.cpp" ||
