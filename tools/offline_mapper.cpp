@@ -61,6 +61,7 @@ struct Args {
   bool init_given = false;
   fdm::PoseMode poses = fdm::PoseMode::kGiven;
   double refine_max_translation = 0.05, refine_max_rotation = 2.0;
+  double refine_prior_translation = 0.0, refine_prior_rotation = 0.0;
   std::string refine_scale = "keyframe";
   double refine_scale_memory = fdm::MappingOptions().refine_scale_memory;
   int tracker_min_level = 1;
@@ -163,10 +164,10 @@ void AddFlags(CLI::App& app, Args* a) {
       ->type_name("S")
       ->check(fdm::cli::kNonNegative);
   fdm::cli::AddParsed(app, "--poses", &a->poses, fdm::ParsePoseMode,
-                      "given (groundtruth.txt as it is), refine (direct tracking against the "
-                      "keyframe, the given pose as prior; the map starts as LSD-SLAM's and is "
-                      "aligned to the given poses by a Sim3), track (images only; groundtruth.txt "
-                      "may be absent); both default to --init two-view",
+                      "given (groundtruth.txt as it is), refine (each frame tracked against its "
+                      "keyframe from the given motion; keyframes at their given poses, the map "
+                      "metric from the first frame), track (images only; groundtruth.txt may be "
+                      "absent; starts with --init two-view)",
                       "given")
       ->type_name("given|refine|track");
   app.add_option("--refine-max-translation", a->refine_max_translation,
@@ -188,6 +189,16 @@ void AddFlags(CLI::App& app, Args* a) {
                  "refine: a tracked pose farther from the given one is not used, deg")
       ->type_name("DEG")
       ->check(fdm::cli::kPositive);
+  app.add_option("--refine-prior-translation", a->refine_prior_translation,
+                 "refine: standard deviation of the given relative pose's translation in the "
+                 "tracker's Gaussian prior, m per axis (0 = no prior)")
+      ->type_name("M")
+      ->check(fdm::cli::kNonNegative);
+  app.add_option("--refine-prior-rotation", a->refine_prior_rotation,
+                 "refine: standard deviation of the given relative pose's rotation in the "
+                 "tracker's Gaussian prior, deg per axis (0 = no prior)")
+      ->type_name("DEG")
+      ->check(fdm::cli::kNonNegative);
   app.add_option("--two-view-min-flow", a->two_view_min_flow,
                  "--init two-view: median corner flow before the two-view geometry is tried, in "
                  "focal lengths (pixels / fx, the same motion at any image size; 0.048 is 25 px at "
@@ -325,6 +336,8 @@ int Run(const Args& args) {
   options.threads = options.tracker.threads;  // keyframe creation's filters too
   options.refine_max_translation = args.refine_max_translation;
   options.refine_max_rotation_deg = args.refine_max_rotation;
+  options.refine_prior_translation = args.refine_prior_translation;
+  options.refine_prior_rotation_deg = args.refine_prior_rotation;
   options.refine_scale_memory = args.refine_scale_memory;
   options.refine_scale = args.refine_scale == "map"        ? fdm::MappingOptions::RefineScale::kMap
                          : args.refine_scale == "baseline" ? fdm::MappingOptions::RefineScale::kBaseline

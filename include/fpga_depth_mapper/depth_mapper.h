@@ -114,6 +114,14 @@ struct MappingOptions {
   /// distance, m; rotation angle, degrees) is not used.
   double refine_max_translation = 0.05;
   double refine_max_rotation_deg = 2.0;
+  /// refine: a Gaussian prior in the tracker (PosePrior) on the given
+  /// relative pose of the frame to its keyframe, standard deviation per
+  /// axis of the translation (m) and rotation (degrees); 0 = no prior on
+  /// those axes (the tracker alone, the prior only its start). The photometric
+  /// error then moves the pose away from the given one only as far as the
+  /// images say it must: precise poses stay, jittery ones are corrected.
+  double refine_prior_translation = 0.0;
+  double refine_prior_rotation_deg = 0.0;
   /// refine: where the map's scale comes from. kKeyframe (default): the
   /// frames are tracked as they are, and when a keyframe is done its depth
   /// (and with it the next keyframe's, its pose's distance to the old one)

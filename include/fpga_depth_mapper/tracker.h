@@ -119,6 +119,9 @@ struct TrackingResult {
   /// the track failed before any step.
   Pose frame_from_keyframe = Pose::Identity();
   double residual = 0;      ///< final weighted error (calcWeightsAndResidual) at the finest level
+  /// With a PosePrior: its term delta^T diag(information) delta at the
+  /// final pose (not part of `residual`); 0 without one.
+  double prior_cost = 0;
   /// LSD-SLAM pointUsage at the final pose; it and the good and bad points
   /// are counted on the finest level only (0 if the track ended before it)
   double point_usage = 0;
@@ -185,6 +188,27 @@ void LevelIntrinsics(const PinholeCamera& camera, int level, double* fx, double*
 
 /// se(3) exponential: xi = (translation part v, rotation part omega).
 Pose Se3Exp(const Eigen::Matrix<double, 6, 1>& xi);
+/// se(3) logarithm, the inverse of Se3Exp (rotation angle below pi).
+Eigen::Matrix<double, 6, 1> Se3Log(const Pose& motion);
+
+/// A Gaussian prior on the tracked pose (refine: the given poses' relative
+/// motion). The tracker then minimizes the mean photometric error (the
+/// `residual`, calcWeightsAndResidual's sum over n points / n) plus
+/// delta^T diag(information) delta, delta = Se3Log(T * mean^-1), T the
+/// frame_from_keyframe being estimated: a deviation of one standard
+/// deviation on one axis costs as much as a mean weighted residual of 1.
+/// (The prior weighs as the mean, not as one more point: the points' errors
+/// are far from independent — they share the keyframe's depth errors — and
+/// in sum units any prior drowns in thousands of them.) Gauss-Newton adds
+/// n diag(information) to A and n diag(information) delta to b.
+/// information = (1 / sigma_t^2 per translation axis in m^-2, 1 / sigma_r^2
+/// per rotation axis in rad^-2); a 0 leaves that axis free.
+struct PosePrior {
+  Pose frame_from_keyframe = Pose::Identity();  ///< the mean
+  Eigen::Matrix<double, 6, 1> information = Eigen::Matrix<double, 6, 1>::Zero();
+  /// information from standard deviations (m, rad); 0 = no prior on those axes.
+  static PosePrior FromSigmas(const Pose& mean, double sigma_translation, double sigma_rotation);
+};
 
 class SE3Tracker {
  public:
@@ -199,10 +223,13 @@ class SE3Tracker {
   /// failed track is a status. Throws std::invalid_argument for a wrong
   /// image size or type or a reference built with too few levels. With
   /// a pool, overlapping calls take turns on it.
+  /// prior: a Gaussian prior on the pose (null: none, LSD-SLAM's tracker).
   TrackingResult Track(const TrackingReference& reference, const cv::Mat& frame_image,
-                       const Pose& initial_frame_from_keyframe) const;
+                       const Pose& initial_frame_from_keyframe,
+                       const PosePrior* prior = nullptr) const;
   TrackingResult Track(const TrackingReference& reference, const FramePyramid& frame,
-                       const Pose& initial_frame_from_keyframe) const;
+                       const Pose& initial_frame_from_keyframe,
+                       const PosePrior* prior = nullptr) const;
   const TrackerOptions& options() const { return options_; }
 
  private:

@@ -234,6 +234,8 @@ void MappingOptions::Validate() const {
     bad("refine_max_scale_step", refine_max_scale_step, "finite and >= 1");
   }
   finite_nonneg("refine_min_scale_baseline", refine_min_scale_baseline);
+  finite_nonneg("refine_prior_translation", refine_prior_translation);
+  finite_nonneg("refine_prior_rotation_deg", refine_prior_rotation_deg);
   if (!(refine_scale_memory >= 0 && refine_scale_memory <= 1)) {
     bad("refine_scale_memory", refine_scale_memory, "in [0, 1]");
   }
@@ -349,6 +351,7 @@ struct DepthMapper::Impl {
   // Tracks `frame` against `kf` from the camera_to_world `prior` into
   // result->tracking (and tracking_ran, tracking_prior).
   const TrackingResult& TrackAgainst(const Keyframe& kf, const Frame& frame, const Pose& prior,
+                                     const PosePrior* pose_prior,
                                      FrameResult* result);
   // The given pose of the frame being mapped, and of the current keyframe's
   // frame (refine keeps the given baseline length to it).
@@ -831,7 +834,8 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
 }
 
 const TrackingResult& DepthMapper::Impl::TrackAgainst(const Keyframe& kf, const Frame& frame,
-                                                     const Pose& prior, FrameResult* result) {
+                                                     const Pose& prior, const PosePrior* pose_prior,
+                                                     FrameResult* result) {
   // The keyframe's reference is built anew per frame: the last update
   // changed its depth. It is built on the mapper's pool (the same result
   // at any thread count). tracking.ms is the whole step: reference, the
@@ -839,7 +843,8 @@ const TrackingResult& DepthMapper::Impl::TrackAgainst(const Keyframe& kf, const 
   const auto tracking_start = std::chrono::steady_clock::now();
   const TrackingReference reference(kf, camera, options.tracker.max_level,
                                     options.tracker.min_level, filter_pool.get());
-  result->tracking = tracker->Track(reference, frame.image, prior.inverse() * kf.camera_to_world);
+  result->tracking =
+      tracker->Track(reference, frame.image, prior.inverse() * kf.camera_to_world, pose_prior);
   result->tracking.ms = MsSince(tracking_start);
   result->tracking_ran = true;
   result->tracking_prior = prior;
@@ -864,7 +869,7 @@ bool DepthMapper::Impl::TrackFrame(const Frame& frame, FrameResult* result, doub
   } else {
     init_map = last_used;
   }
-  const TrackingResult& t = TrackAgainst(kf, frame, init_map, result);
+  const TrackingResult& t = TrackAgainst(kf, frame, init_map, nullptr, result);
   const Pose tracked_map = Orthonormalized(kf.camera_to_world * t.frame_from_keyframe.inverse());
   // LSD-SLAM: lost if diverged, or not good once the initialization phase is over.
   const bool failed = t.status == TrackingStatus::kDiverged ||
@@ -904,7 +909,12 @@ void DepthMapper::Impl::RefineFrame(const Frame& frame, FrameResult* result, dou
   result->camera_to_world = prior;
   if (keyframes.size() > 1) refine_two_view = false;
   result->pose_outcome = PoseOutcome::kRefineFellBack;
-  const TrackingResult& t = TrackAgainst(kf, frame, prior, result);
+  // The Gaussian prior's mean: the given pose relative to the keyframe's
+  // given pose (where the keyframe sits).
+  const PosePrior pose_prior = PosePrior::FromSigmas(
+      frame.camera_to_world.inverse() * keyframe_given, options.refine_prior_translation,
+      options.refine_prior_rotation_deg * M_PI / 180.0);
+  const TrackingResult& t = TrackAgainst(kf, frame, prior, &pose_prior, result);
   if (t.status == TrackingStatus::kNoReference) {
     // The keyframe has no depth yet (its first update is this frame's).
     result->pose_outcome = PoseOutcome::kGiven;
@@ -1183,27 +1193,6 @@ void DepthMapper::Reset() {
 }
 
 const StartReport& DepthMapper::start_report() const { return impl_->report; }
-
-namespace {
-
-// se(3) logarithm, the inverse of Se3Exp: (translation part v, rotation part omega).
-Eigen::Matrix<double, 6, 1> Se3Log(const Pose& motion) {
-  const Eigen::AngleAxisd aa(motion.linear());
-  const Eigen::Vector3d w = aa.axis() * aa.angle();
-  const double theta = aa.angle(), theta2 = theta * theta;
-  Eigen::Matrix3d wx;
-  wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  // V^-1 = I - wx / 2 + d * wx^2, d = (1 - theta sin / (2 (1 - cos))) / theta^2.
-  const double d = theta < 1e-4 ? 1.0 / 12 + theta2 / 720
-                                : (1 - theta * std::sin(theta) / (2 * (1 - std::cos(theta)))) /
-                                      theta2;
-  Eigen::Matrix<double, 6, 1> xi;
-  xi.head<3>() = (Eigen::Matrix3d::Identity() - 0.5 * wx + d * wx * wx) * motion.translation();
-  xi.tail<3>() = w;
-  return xi;
-}
-
-}  // namespace
 
 Pose ScaledMotion(const Pose& motion, double scale) {
   if (scale == 1) return motion;

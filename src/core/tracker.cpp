@@ -453,6 +453,39 @@ Pose Se3Exp(const Vec6& xi) {
   return t;
 }
 
+Vec6 Se3Log(const Pose& motion) {
+  const Eigen::AngleAxisd aa(motion.linear());
+  const Eigen::Vector3d w = aa.axis() * aa.angle();
+  const double theta = aa.angle(), theta2 = theta * theta;
+  Eigen::Matrix3d wx;
+  wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  // V^-1 = I - wx / 2 + d * wx^2, d = (1 - theta sin / (2 (1 - cos))) / theta^2.
+  const double d = theta < 1e-4 ? 1.0 / 12 + theta2 / 720
+                                : (1 - theta * std::sin(theta) / (2 * (1 - std::cos(theta)))) /
+                                      theta2;
+  Vec6 xi;
+  xi.head<3>() = (Eigen::Matrix3d::Identity() - 0.5 * wx + d * wx * wx) * motion.translation();
+  xi.tail<3>() = w;
+  return xi;
+}
+
+PosePrior PosePrior::FromSigmas(const Pose& mean, double sigma_translation,
+                                double sigma_rotation) {
+  if (!(std::isfinite(sigma_translation) && sigma_translation >= 0) ||
+      !(std::isfinite(sigma_rotation) && sigma_rotation >= 0)) {
+    std::ostringstream s;
+    s << "PosePrior: the standard deviations must be finite and >= 0 (translation "
+      << sigma_translation << " m, rotation " << sigma_rotation << " rad)";
+    throw std::invalid_argument(s.str());
+  }
+  PosePrior p;
+  p.frame_from_keyframe = mean;
+  const double it = sigma_translation > 0 ? 1 / (sigma_translation * sigma_translation) : 0;
+  const double ir = sigma_rotation > 0 ? 1 / (sigma_rotation * sigma_rotation) : 0;
+  p.information << it, it, it, ir, ir, ir;
+  return p;
+}
+
 FramePyramid::FramePyramid(const cv::Mat& image, int num_levels, int first_gradient_level,
                            ThreadPool* pool) {
   if (image.empty() || image.type() != CV_8UC1) {
@@ -695,7 +728,7 @@ SE3Tracker::SE3Tracker(const PinholeCamera& camera, const TrackerOptions& option
 }
 
 TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::Mat& frame_image,
-                                 const Pose& initial) const {
+                                 const Pose& initial, const PosePrior* prior) const {
   if (frame_image.empty() || frame_image.type() != CV_8UC1 || frame_image.cols != camera_.width ||
       frame_image.rows != camera_.height) {
     throw std::invalid_argument("SE3Tracker::Track: the frame must be CV_8UC1 " +
@@ -704,11 +737,11 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const cv::M
   }
   return Track(reference,
                FramePyramid(frame_image, options_.max_level, options_.min_level, pool_.get()),
-               initial);
+               initial, prior);
 }
 
 TrackingResult SE3Tracker::Track(const TrackingReference& reference, const FramePyramid& frame,
-                                 const Pose& initial) const {
+                                 const Pose& initial, const PosePrior* prior) const {
   const auto t0 = std::chrono::steady_clock::now();
   const TrackerOptions& o = options_;
   if (reference.levels() < o.max_level || static_cast<int>(frame.levels.size()) < o.max_level) {
@@ -745,7 +778,24 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
   WarpBuffer& next = scratch_lock.owns_lock() ? scratch_->next : own_next;
   buf.Reserve(reference.level(o.min_level).points.size());
   next.Reserve(reference.level(o.min_level).points.size());
-  double last_error = 0;
+  if (prior && !(prior->information.allFinite() && prior->information.minCoeff() >= 0)) {
+    throw std::invalid_argument("SE3Tracker::Track: the prior's information must be finite and >= 0");
+  }
+  const bool with_prior = prior && prior->information.maxCoeff() > 0;
+  // The prior's residual delta and cost delta^T diag(information) delta.
+  auto prior_delta = [&](const Pose& p) { return Se3Log(p * prior->frame_from_keyframe.inverse()); };
+  auto prior_cost = [&](const Pose& p) {
+    if (!with_prior) return 0.0;
+    const Vec6 d = prior_delta(p);
+    return d.dot(prior->information.cwiseProduct(d));
+  };
+  // The objective compared between steps: the mean photometric error plus
+  // the prior's cost (PosePrior: the prior weighs as one mean residual, not
+  // as one more point among thousands whose errors are far from independent).
+  auto objective = [&](double photometric, const Pose& p) {
+    return with_prior ? photometric + prior_cost(p) : photometric;
+  };
+  double last_error = 0, last_objective = 0;
   for (int lvl = o.max_level - 1; lvl >= o.min_level; --lvl) {
     const TrackingReference::Level& ref = reference.level(lvl);
     const FramePyramid::Level& img = frame.levels[static_cast<size_t>(lvl)];
@@ -758,6 +808,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     if (static_cast<double>(buf.size()) < min_in_view || buf.size() == 0) {
       return finish(TrackingStatus::kDiverged);
     }
+    last_objective = objective(last_error, pose);
     double lambda = o.lambda_initial[lvl];
     StopReason stop = StopReason::kMaxIterations;
     int iteration = 0;
@@ -769,6 +820,13 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
       if (!a.allFinite() || !b.allFinite() || !(a.diagonal().minCoeff() > 0)) {
         result.iterations[lvl] = iteration;
         return finish(TrackingStatus::kDegenerate);
+      }
+      if (with_prior) {
+        // A and b are sums over the points in view; the objective is
+        // their mean, so the prior enters them times that count.
+        const double n = static_cast<double>(buf.size());
+        a.diagonal() += n * prior->information;
+        b += n * prior->information.cwiseProduct(prior_delta(pose));
       }
       bool done = false;
       for (int tries = 1;; ++tries) {
@@ -786,14 +844,16 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
           result.iterations[lvl] = iteration;
           return finish(TrackingStatus::kDiverged);
         }
-        if (error < last_error) {
+        const double candidate_objective = objective(error, candidate);
+        if (candidate_objective < last_objective) {
           pose = candidate;
           std::swap(buf, next);
-          if (error / last_error > o.convergence_eps[lvl]) {
+          if (candidate_objective / last_objective > o.convergence_eps[lvl]) {
             stop = StopReason::kConverged;
             done = true;
           }
           last_error = error;
+          last_objective = candidate_objective;
           lambda = lambda <= 0.2 ? 0 : lambda * o.lambda_success_fac;
           break;
         }
@@ -814,6 +874,7 @@ TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Frame
     result.final_stop = stop;
     result.frame_from_keyframe = pose;
     result.residual = last_error;
+    result.prior_cost = prior_cost(pose);
     if (quality) {
       result.good_points = buf.good;
       result.bad_points = buf.bad;

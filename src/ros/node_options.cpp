@@ -360,6 +360,8 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "motion_prior_max_scale", &m.motion_prior_max_scale);
   ReadDouble(pnh, "refine_max_translation", &m.refine_max_translation);
   ReadDouble(pnh, "refine_max_rotation_deg", &m.refine_max_rotation_deg);
+  ReadDouble(pnh, "refine_prior_translation", &m.refine_prior_translation);
+  ReadDouble(pnh, "refine_prior_rotation_deg", &m.refine_prior_rotation_deg);
   std::string refine_scale = "keyframe";
   ReadString(pnh, "refine_scale", &refine_scale);
   if (refine_scale == "keyframe") {

@@ -544,6 +544,12 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
   b.mapping.refine_max_rotation_deg = 0;
   expect_named(b, "refine_max_rotation_deg");
   b = o;
+  b.mapping.refine_prior_translation = -0.001;
+  expect_named(b, "refine_prior_translation");
+  b = o;
+  b.mapping.refine_prior_rotation_deg = std::nan("");
+  expect_named(b, "refine_prior_rotation_deg");
+  b = o;
   b.stall_warn_s = 0;
   expect_named(b, "stall_warn_s");
   // Times that become int64 nanoseconds or a ros::Duration: bounded.

@@ -147,6 +147,9 @@ class ParamsTest(unittest.TestCase):
     def test_bad_refine_threshold(self):
         self.expect_rejected("_refine_max_translation:=0", "refine_max_translation")
 
+    def test_bad_refine_prior(self):
+        self.expect_rejected("_refine_prior_rotation_deg:=-0.2", "refine_prior_rotation_deg")
+
     def test_bad_tracker_levels(self):
         self.expect_rejected("_tracker_max_level:=9", "max_level", "9")
 

@@ -25,6 +25,7 @@
 #include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "lib/depth_evaluation.h"
+#include "lib/keyframe_consistency.h"
 #include "lib/renderer.h"
 #include "tools/tool_test_util.h"
 
@@ -38,12 +39,14 @@ bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-std::string TeddyFolder() {
+std::string SharedData(const std::string& name) {
   std::error_code ec;
-  const fs::path p = fs::weakly_canonical(
-      fs::path(FDM_SOURCE_DIR) / ".." / "shared" / "data" / "tum_fr3_teddy", ec);
-  return ec ? std::string(FDM_SOURCE_DIR) + "/../shared/data/tum_fr3_teddy" : p.string();
+  const fs::path p =
+      fs::weakly_canonical(fs::path(FDM_SOURCE_DIR) / ".." / "shared" / "data" / name, ec);
+  return ec ? std::string(FDM_SOURCE_DIR) + "/../shared/data/" + name : p.string();
 }
+
+std::string TeddyFolder() { return SharedData("tum_fr3_teddy"); }
 
 struct MapRun {
   std::vector<FrameResult> results;
@@ -108,6 +111,38 @@ TEST(RealStart, TeddyRefineBeatsGivenOnRealPoses) {
   EXPECT_LT(r.median_rel_error, 0.022);
   EXPECT_GT(r.within10, 0.845);
   EXPECT_GE(r.density, g.density - 0.005);
+}
+
+// EuRoC MH_05's poses (a laser tracker fused with the IMU) are more precise
+// than the tracker: refine corrects them for the worse, unless its Gaussian
+// prior on the given relative pose holds them (--refine-prior-translation /
+// --refine-prior-rotation); with it, consecutive keyframes agree as well as
+// with the given poses. Consistency: keyframe k's depth reprojected into
+// k+1 with the ground truth, median relative difference over the overlap.
+TEST(RealStart, EurocRefineWithThePriorIsNotWorseThanGiven) {
+  const std::string folder = SharedData("euroc_mh05");
+  if (!fs::exists(folder + "/rgb.txt")) {
+    GTEST_SKIP() << "real data folder " << folder << " not present; skipping";
+  }
+  if (!ToolBuilt("offline_mapper")) GTEST_SKIP() << "offline_mapper not built next to the test";
+  const TempDir dir("real_start_euroc");
+  auto consistency = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"--dataset", folder, "--out", dir / name, "--threads", "2",
+                                     "--quiet", "--no-hardware-model", "--no-preview"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const ToolRun r = RunTool("offline_mapper", args);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return EvaluateFolderConsistency(dir / name, folder).pooled.median_rel_disagreement;
+  };
+  const double given = consistency("given", {"--poses", "given"});
+  const double refine = consistency("refine", {"--poses", "refine"});
+  const double prior = consistency("prior", {"--poses", "refine", "--refine-prior-translation",
+                                             "0.005", "--refine-prior-rotation", "0.2"});
+  std::printf("REAL_START euroc_mh05 keyframe consistency: given %.5f | refine %.5f | refine "
+              "with the prior (5 mm, 0.2 deg) %.5f\n", given, refine, prior);
+  // Measured: given 0.01779, refine 0.11122, refine with the prior 0.01746.
+  EXPECT_LE(prior, given * 1.02);
+  EXPECT_LT(prior, refine * 0.5);
 }
 
 struct Room {

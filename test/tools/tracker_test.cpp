@@ -5,6 +5,7 @@
 // rendered at a known motion; the tracker must recover the motion.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -381,6 +382,70 @@ TEST(TrackerOptionsTest, ValidateNamesTheBadOption) {
   o = TrackerOptions();
   o.threads = 0;
   EXPECT_THROW(o.Validate(), std::invalid_argument);
+}
+
+// A prior without information is the tracker alone, bit for bit.
+TEST_F(TrackerTest, PriorWithoutInformationIsTheTrackerAlone) {
+  SE3Tracker tracker(camera_);
+  const Pose m = Motion(0.01, 0.0, 0.01, 0.3, 0.3, 0.0);
+  const cv::Mat frame = FrameAt(m, 9);
+  const Pose start = Motion(0.02, 0, 0, 0, 1, 0) * m.inverse();
+  const PosePrior none = PosePrior::FromSigmas(Motion(0.05, 0, 0, 0, 0, 0), 0, 0);
+  const TrackingResult a = tracker.Track(*reference_, frame, start);
+  const TrackingResult b = tracker.Track(*reference_, frame, start, &none);
+  EXPECT_EQ(a.frame_from_keyframe.matrix(), b.frame_from_keyframe.matrix());
+  EXPECT_EQ(a.residual, b.residual);
+  EXPECT_EQ(b.prior_cost, 0);
+}
+
+// The prior holds the pose as firmly as its deviation says: a loose one
+// leaves the images' answer, a tight one keeps its mean, in between the
+// pose moves monotonically from the one to the other; the images' error
+// grows as the prior tightens, and the prior's cost is reported.
+TEST_F(TrackerTest, APriorPullsThePoseTowardsItsMean) {
+  SE3Tracker tracker(camera_);
+  const Pose m = Motion(0.01, 0.0, 0.01, 0.3, 0.3, 0.0);
+  const cv::Mat frame = FrameAt(m, 9);
+  const Pose truth = m.inverse();
+  const Pose mean = Motion(0.02, 0, 0, 0, 0, 0.5) * truth;  // 2 cm and 0.5 deg off
+  double last_to_mean = 1e9, last_residual = -1;
+  for (const double sigma : {1.0, 0.01, 0.002, 1e-5}) {
+    const PosePrior prior = PosePrior::FromSigmas(mean, sigma, sigma);
+    const TrackingResult r = tracker.Track(*reference_, frame, truth, &prior);
+    const double to_mean = TranslationError(r.frame_from_keyframe, mean);
+    const double to_truth = TranslationError(r.frame_from_keyframe, truth);
+    std::printf("PRIOR sigma=%g: %.5f m from the truth, %.5f m from the mean, residual %.3f, "
+                "prior cost %.4f\n", sigma, to_truth, to_mean, r.residual, r.prior_cost);
+    if (sigma == 1.0) {
+      EXPECT_LT(to_truth, 2e-3) << r.Summary();
+    }
+    if (sigma == 1e-5) {
+      EXPECT_LT(to_mean, 1e-4) << r.Summary();
+      EXPECT_LT(RotationErrorRad(r.frame_from_keyframe, mean), 1e-4) << r.Summary();
+    }
+    EXPECT_LT(to_mean, last_to_mean) << "sigma " << sigma;
+    EXPECT_GT(r.residual, last_residual) << "sigma " << sigma;
+    EXPECT_GT(r.prior_cost, 0);
+    last_to_mean = to_mean;
+    last_residual = r.residual;
+  }
+}
+
+TEST(PosePriorTest, FromSigmasRefusesNegativeAndNotFinite) {
+  EXPECT_THROW(PosePrior::FromSigmas(Pose::Identity(), -1, 0), std::invalid_argument);
+  EXPECT_THROW(PosePrior::FromSigmas(Pose::Identity(), 0, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(PosePrior::FromSigmas(Pose::Identity(), INFINITY, 0), std::invalid_argument);
+  const PosePrior p = PosePrior::FromSigmas(Pose::Identity(), 0.01, 0);
+  EXPECT_DOUBLE_EQ(p.information[0], 1e4);
+  EXPECT_EQ(p.information[5], 0);
+}
+
+TEST(Se3LogTest, InvertsSe3Exp) {
+  Eigen::Matrix<double, 6, 1> xi;
+  for (const double angle : {0.0, 1e-6, 0.01, 0.5, 2.0}) {
+    xi << 0.1, -0.2, 0.3, 0.6 * angle, -0.8 * angle, 0;
+    EXPECT_LT((Se3Log(Se3Exp(xi)) - xi).norm(), 1e-9) << "angle " << angle;
+  }
 }
 
 TEST(Se3ExpTest, SmallAndLargeAngles) {
