@@ -189,16 +189,22 @@ void AddFlags(CLI::App& app, Args* a) {
                  "refine: a tracked pose farther from the given one is not used, deg")
       ->type_name("DEG")
       ->check(fdm::cli::kPositive);
+  const CLI::Validator prior_sigma = fdm::cli::FiniteNumber(
+      [](double v) {
+        return v == 0 || (v >= fdm::MappingOptions::kMinPriorSigma &&
+                          v <= fdm::MappingOptions::kMaxPriorSigma);
+      },
+      "0 or a number in [1e-6, 1e3]");
   app.add_option("--refine-prior-translation", a->refine_prior_translation,
                  "refine: standard deviation of the given relative pose's translation in the "
-                 "tracker's Gaussian prior, m per axis (0 = no prior)")
+                 "tracker's Gaussian prior, m per axis (0 = no prior, else in [1e-6, 1e3])")
       ->type_name("M")
-      ->check(fdm::cli::kNonNegative);
+      ->check(prior_sigma);
   app.add_option("--refine-prior-rotation", a->refine_prior_rotation,
                  "refine: standard deviation of the given relative pose's rotation in the "
-                 "tracker's Gaussian prior, deg per axis (0 = no prior)")
+                 "tracker's Gaussian prior, deg per axis (0 = no prior, else in [1e-6, 1e3])")
       ->type_name("DEG")
-      ->check(fdm::cli::kNonNegative);
+      ->check(prior_sigma);
   app.add_option("--two-view-min-flow", a->two_view_min_flow,
                  "--init two-view: median corner flow before the two-view geometry is tried, in "
                  "focal lengths (pixels / fx, the same motion at any image size; 0.048 is 25 px at "

@@ -120,8 +120,10 @@ struct MappingOptions {
   /// those axes (the tracker alone, the prior only its start). The photometric
   /// error then moves the pose away from the given one only as far as the
   /// images say it must: precise poses stay, jittery ones are corrected.
+  /// Domain: 0 or in [kMinPriorSigma, kMaxPriorSigma].
   double refine_prior_translation = 0.0;
   double refine_prior_rotation_deg = 0.0;
+  static constexpr double kMinPriorSigma = 1e-6, kMaxPriorSigma = 1e3;
   /// refine: where the map's scale comes from. kKeyframe (default): the
   /// frames are tracked as they are, and when a keyframe is done its depth
   /// (and with it the next keyframe's, its pose's distance to the old one)

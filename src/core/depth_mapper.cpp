@@ -234,8 +234,16 @@ void MappingOptions::Validate() const {
     bad("refine_max_scale_step", refine_max_scale_step, "finite and >= 1");
   }
   finite_nonneg("refine_min_scale_baseline", refine_min_scale_baseline);
-  finite_nonneg("refine_prior_translation", refine_prior_translation);
-  finite_nonneg("refine_prior_rotation_deg", refine_prior_rotation_deg);
+  // 0 (no prior) or a deviation whose information 1 / sigma^2 is finite.
+  auto prior_sigma = [&](const std::string& name, double v) {
+    if (!(std::isfinite(v) && (v == 0 || (v >= kMinPriorSigma && v <= kMaxPriorSigma)))) {
+      std::ostringstream need;
+      need << "0 (no prior) or in [" << kMinPriorSigma << ", " << kMaxPriorSigma << "]";
+      bad(name, v, need.str());
+    }
+  };
+  prior_sigma("refine_prior_translation", refine_prior_translation);
+  prior_sigma("refine_prior_rotation_deg", refine_prior_rotation_deg);
   if (!(refine_scale_memory >= 0 && refine_scale_memory <= 1)) {
     bad("refine_scale_memory", refine_scale_memory, "in [0, 1]");
   }

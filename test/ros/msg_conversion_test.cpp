@@ -550,6 +550,9 @@ TEST(NodeOptions, DefaultsAreValidAndBadValuesNamed) {
   b.mapping.refine_prior_rotation_deg = std::nan("");
   expect_named(b, "refine_prior_rotation_deg");
   b = o;
+  b.mapping.refine_prior_translation = 1e-200;  // 1 / sigma^2 would not be finite
+  expect_named(b, "refine_prior_translation");
+  b = o;
   b.stall_warn_s = 0;
   expect_named(b, "stall_warn_s");
   // Times that become int64 nanoseconds or a ros::Duration: bounded.

@@ -145,6 +145,27 @@ TEST(RealStart, EurocRefineWithThePriorIsNotWorseThanGiven) {
   EXPECT_LT(prior, refine * 0.5);
 }
 
+// The prior's deviations are refused at parse time outside their domain
+// (1 / sigma^2 must be finite), as the core refuses them.
+TEST(RealStart, OfflineMapperRefusesAPriorOutsideItsDomain) {
+  if (!ToolBuilt("offline_mapper")) GTEST_SKIP() << "offline_mapper not built next to the test";
+  const TempDir dir("real_start_prior");
+  for (const char* flag : {"--refine-prior-translation", "--refine-prior-rotation"}) {
+    for (const char* value : {"1e-200", "-0.001", "nan", "1e4"}) {
+      const ToolRun r = RunTool("offline_mapper", {"--dataset", dir / "none", "--out", dir / "out",
+                                                   "--poses", "refine", flag, value});
+      EXPECT_EQ(r.exit_code, 2) << flag << " " << value << ": " << r.output;
+      EXPECT_TRUE(Has(r.output, std::string(flag) + ": expected 0 or a number in [1e-6, 1e3]"))
+          << r.output;
+    }
+  }
+  MappingOptions o;
+  o.refine_prior_rotation_deg = 1e-200;
+  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  o.refine_prior_rotation_deg = 0.2;
+  EXPECT_NO_THROW(o.Validate());
+}
+
 struct Room {
   PinholeCamera camera;
   std::vector<double> stamps;
