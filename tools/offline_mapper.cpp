@@ -67,6 +67,7 @@ struct Args {
   int tracker_min_level = 1;
   double two_view_min_flow = fdm::TwoViewOptions().min_median_flow;
   int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
+  int two_view_map_between = fdm::MappingOptions().two_view_map_between;
   uint32_t seed = 1;
   double kf_dist_weight = 4.0, kf_usage_weight = 3.0, tracking_residual = 1.0;
   fdm::Datapath datapath = fdm::Datapath::kFloat;
@@ -211,6 +212,11 @@ void AddFlags(CLI::App& app, Args* a) {
                  "640x480)")
       ->type_name("F")
       ->check(fdm::cli::kNonNegative);
+  app.add_option("--two-view-map-between", a->two_view_map_between,
+                 "--init two-view: the latest N frames between the two views are tracked and "
+                 "mapped once the start is found (0 = none)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 1000));
   app.add_option("--two-view-passes", a->two_view_passes,
                  "--init two-view: re-track the second view against the new first keyframe and "
                  "map it again, this many times")
@@ -351,6 +357,7 @@ int Run(const Args& args) {
   options.tracker.min_level = args.tracker_min_level;
   options.two_view.min_median_flow = args.two_view_min_flow;
   options.two_view_refine_passes = args.two_view_passes;
+  options.two_view_map_between = args.two_view_map_between;
   fdm::DepthMapper mapper(camera, options, backend);
 
   fdm::OutputOptions out_options;

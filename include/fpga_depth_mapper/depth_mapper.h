@@ -99,6 +99,11 @@ struct MappingOptions {
   /// keyframe mapped again from empty with it (0 = the two-view pose as is).
   TwoViewOptions two_view;
   int two_view_refine_passes = 0;
+  /// track, init two-view: up to this many of the frames between the two
+  /// views (the latest) are kept and, once the start is found, tracked
+  /// against the first keyframe and mapped, so that its depth comes from
+  /// all of them and not from two (0 = off: they stay unmapped).
+  int two_view_map_between = 40;
 
   /// Frames whose timestamp is not after the previous one's by more than
   /// this are rejected as stale (s); a jump back by more than
@@ -242,6 +247,9 @@ struct FrameResult {
   /// TrackingReference, the frame's pyramid and SE3Tracker::Track).
   TrackingResult tracking;
   bool two_view_ran = false;     ///< init mode two-view: the initializer ran (two_view valid)
+  /// The frame that found the two-view start: how many of the frames in
+  /// between were then tracked and mapped (MappingOptions::two_view_map_between).
+  int two_view_between_mapped = 0;
   TwoViewResult two_view;
   /// A keyframe with fewer than MappingOptions::min_keyframe_valid_points
   /// after stale_keyframe_updates updates was replaced by this frame.

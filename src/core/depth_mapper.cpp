@@ -242,6 +242,9 @@ void MappingOptions::Validate() const {
       bad(name, v, need.str());
     }
   };
+  if (two_view_map_between < 0 || two_view_map_between > 1000) {
+    bad("two_view_map_between", two_view_map_between, "in [0, 1000]");
+  }
   prior_sigma("refine_prior_translation", refine_prior_translation);
   prior_sigma("refine_prior_rotation_deg", refine_prior_rotation_deg);
   if (!(refine_scale_memory >= 0 && refine_scale_memory <= 1)) {
@@ -328,6 +331,9 @@ struct DepthMapper::Impl {
   // first keyframe exists.
   std::unique_ptr<TwoViewInitializer> two_view;
   Frame two_view_first;
+  // The frames since two_view_first (track: mapped once the start is
+  // found, MappingOptions::two_view_map_between), oldest first.
+  std::vector<Frame> two_view_between;
   // > 0: the max_epl_length_crop of the next update (the two-view start's
   // first one), then back to the options' value.
   float first_update_crop = 0;
@@ -737,6 +743,7 @@ bool DepthMapper::Impl::RefineTwoView(const Frame& frame, FrameResult* result) {
 
 void DepthMapper::Impl::StartTwoView(const Frame& frame, FrameResult* result) {
   result->two_view.status = two_view->Start(frame.image);
+  two_view_between.clear();
   if (two_view->started()) {
     two_view_first.timestamp = frame.timestamp;
     two_view_first.image = OwnedImage(frame.image);
@@ -766,7 +773,19 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
     result.two_view.status = tv.status;
     return result;
   }
-  if (!tv.ok()) return result;
+  if (!tv.ok()) {
+    if (options.two_view_map_between > 0) {
+      if (static_cast<int>(two_view_between.size()) >= options.two_view_map_between) {
+        two_view_between.erase(two_view_between.begin());  // the nearest to the second view stay
+      }
+      Frame kept;
+      kept.timestamp = frame.timestamp;
+      kept.image = OwnedImage(frame.image);
+      kept.camera_to_world = frame.camera_to_world;
+      two_view_between.push_back(std::move(kept));
+    }
+    return result;
+  }
 
   // The scale: mean inverse depth 1 (LSD-SLAM).
   const double baseline = tv.mean_idepth;
@@ -828,6 +847,23 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
     p.translation() = second_pose.translation() * f;
     return p;
   };
+  // The frames in between, tracked against the new keyframe from where
+  // they lie on the way and mapped (the first keyframe's depth from all its
+  // frames, not two); a frame the tracker loses is left out.
+  const double span = frame.timestamp - two_view_first.timestamp;
+  for (const Frame& b : two_view_between) {
+    if (keyframes.size() != 1) break;  // one of them made a new keyframe: the rest are behind it
+    const double share = span > 0 ? (b.timestamp - two_view_first.timestamp) / span : 0.5;
+    FrameResult scratch;
+    const TrackingResult& t = TrackAgainst(*keyframes.back(), b, between(share), nullptr, &scratch);
+    if (!t.ok()) continue;
+    Frame posed = b;
+    posed.camera_to_world = Orthonormalized(keyframes.back()->camera_to_world *
+                                            t.frame_from_keyframe.inverse());
+    MapFrame(posed, t.point_usage, scratch);
+    ++mapped.two_view_between_mapped;
+  }
+  two_view_between.clear();
   last_used = second_pose;
   prev_used = Orthonormalized(between(1.0 - 1.0 / std::max(tv.frames, 1)));
   has_used = has_prev_used = true;
@@ -1198,6 +1234,7 @@ void DepthMapper::Reset() {
   m.report = StartReport();
   m.two_view->Reset();
   m.two_view_first = Frame();
+  m.two_view_between.clear();
 }
 
 const StartReport& DepthMapper::start_report() const { return impl_->report; }

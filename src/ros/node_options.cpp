@@ -357,6 +357,7 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadInt(pnh, "two_view_max_frames", &m.two_view.max_frames);
   ReadDouble(pnh, "two_view_pixel_sigma", &m.two_view.pixel_sigma);
   ReadInt(pnh, "two_view_refine_passes", &m.two_view_refine_passes);
+  ReadInt(pnh, "two_view_map_between", &m.two_view_map_between);
   ReadDouble(pnh, "motion_prior_max_scale", &m.motion_prior_max_scale);
   ReadDouble(pnh, "refine_max_translation", &m.refine_max_translation);
   ReadDouble(pnh, "refine_max_rotation_deg", &m.refine_max_rotation_deg);
