@@ -12,6 +12,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "datapath.h"
 #include "fill_holes_filter.h"
@@ -43,13 +44,15 @@ float GradientAt(const uint8_t* image, int width, int x, int y) {
 
 }  // namespace
 
-void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float* max_grad,
-                             int y_begin, int y_end) {
-  const bool buffered = width <= kMaxWidth;
-  // |g| of the rows y-1 .. y+1 (row r in ring[r % 3]), each row computed
+namespace {
+
+// ComputeMaxGradientsRows with its row buffers: `ring` 3 rows, `column_max`
+// one row, each of at least `width` floats.
+void MaxGradientsRowsBuffered(const uint8_t* image, int width, int height, float* max_grad,
+                              int y_begin, int y_end, float* ring, float* column_max) {
+  // |g| of the rows y-1 .. y+1 (row r in ring row r % 3), each row computed
   // once per band of several rows instead of once for each of the three
   // output rows it is in.
-  float ring[3][kMaxWidth];
   int next_row = 0;  // the rows below it are in the ring (those from y-1 on)
   for (int y = y_begin; y < y_end; ++y) {
     float* out = max_grad + y * width;
@@ -59,9 +62,8 @@ void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float*
     }
     // LSD-SLAM's two passes fused per row: for each column the max of |g|
     // over rows y-1..y+1, then the max over three columns.
-    float column_max[kMaxWidth];
     for (int x = 0; x < width; ++x) out[x] = 0.0f;
-    if (buffered && y_end - y_begin == 1) {  // one row (the emulation's calls): no ring
+    if (y_end - y_begin == 1) {  // one row (the emulation's calls): no ring
       for (int x = 1; x < width - 1; ++x) {
         float m = 0.0f;
         for (int dy = -1; dy <= 1; ++dy) {
@@ -70,39 +72,49 @@ void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float*
         }
         column_max[x] = m;
       }
-    } else if (buffered) {
+    } else {
       for (int r = next_row > y - 1 ? next_row : y - 1; r <= y + 1; ++r) {
-        float* g = ring[r % 3];
+        float* g = ring + (r % 3) * width;
         for (int x = 1; x < width - 1; ++x) g[x] = GradientAt(image, width, x, r);
       }
       next_row = y + 2;
+      const float* g0 = ring + ((y - 1) % 3) * width;
+      const float* g1 = ring + (y % 3) * width;
+      const float* g2 = ring + ((y + 1) % 3) * width;
       for (int x = 1; x < width - 1; ++x) {
         float m = 0.0f;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const float g = ring[(y + dy) % 3][x];
-          m = g > m ? g : m;
-        }
+        m = g0[x] > m ? g0[x] : m;
+        m = g1[x] > m ? g1[x] : m;
+        m = g2[x] > m ? g2[x] : m;
         column_max[x] = m;
       }
     }
     for (int x = 2; x < width - 2; ++x) {
       float m = 0.0f;
       for (int dx = -1; dx <= 1; ++dx) {
-        float c;
-        if (buffered) {
-          c = column_max[x + dx];
-        } else {
-          c = 0.0f;
-          for (int dy = -1; dy <= 1; ++dy) {
-            const float g = GradientAt(image, width, x + dx, y + dy);
-            c = g > c ? g : c;
-          }
-        }
+        const float c = column_max[x + dx];
         m = c > m ? c : m;
       }
       out[x] = m;
     }
   }
+}
+
+}  // namespace
+
+void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float* max_grad,
+                             int y_begin, int y_end) {
+  if (width <= kMaxWidth) {
+    float ring[3 * kMaxWidth];
+    float column_max[kMaxWidth];
+    MaxGradientsRowsBuffered(image, width, height, max_grad, y_begin, y_end, ring, column_max);
+    return;
+  }
+  // Wider than the kernel's maximum (host-side maps only): the same passes
+  // with the row buffers on the heap, so the time stays linear in pixels.
+  std::vector<float> buffers(static_cast<size_t>(4) * width);
+  MaxGradientsRowsBuffered(image, width, height, max_grad, y_begin, y_end, buffers.data(),
+                           buffers.data() + static_cast<size_t>(3) * width);
 }
 
 void ComputeMaxGradients(const uint8_t* image, int width, int height, float* max_grad) {
@@ -212,17 +224,19 @@ struct RegularizeLanes<8> {
   typedef LaneI8 I;
 };
 
-// Columns of one tile of outputs (a multiple of every lane width); the
-// tile's five input rows are transposed into per-field arrays first
-// (structure of arrays, so a lane vector is one load).
+// Columns of one tile of outputs (a multiple of every lane width) and rows
+// of a band at most; the tile's input rows (the band's and kFilterRadius
+// either side) are transposed into per-field arrays first (structure of
+// arrays, so a lane vector is one load), once for all the band's rows.
 constexpr int kTileColumns = 128;
+constexpr int kTileRows = 8;
 constexpr int kTileInput = kTileColumns + 2 * kFilterRadius;
-
+constexpr int kTileInputRows = kTileRows + 2 * kFilterRadius;
 struct RegularizeTile {
-  float idepth[kFilterSize][kTileInput];
-  float var[kFilterSize][kTileInput];
-  float validity[kFilterSize][kTileInput];
-  int32_t valid[kFilterSize][kTileInput];  // -1 valid, 0 not
+  float idepth[kTileInputRows][kTileInput];
+  float var[kTileInputRows][kTileInput];
+  float validity[kTileInputRows][kTileInput];
+  int32_t valid[kTileInputRows][kTileInput];  // -1 valid, 0 not
 };
 
 namespace baseline {
@@ -235,10 +249,10 @@ namespace avx2 {
 #include "map_filters_lanes.inc"
 // Outside the pragma nothing may run AVX2 code: RegularizeRowsWith calls
 // these only where the CPU has AVX2.
-int RegularizeRow8(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y,
-                   bool remove_occlusions) {
-  return remove_occlusions ? RegularizeRowLanes<8, true>(p, in, out, y)
-                           : RegularizeRowLanes<8, false>(p, in, out, y);
+int RegularizeRows8(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,
+                    int y_end, bool remove_occlusions) {
+  return remove_occlusions ? RegularizeRowsLanes<8, true>(p, in, out, y_begin, y_end)
+                           : RegularizeRowsLanes<8, false>(p, in, out, y_begin, y_end);
 }
 }  // namespace avx2
 #pragma GCC pop_options
@@ -276,21 +290,28 @@ void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
   // The lane path is the float filter's; the fixed datapath's regularize
   // (FixedRegularizeWindow, inside RegularizeWindow) runs per point.
   if (DatapathOf(p) != Datapath::kFloat) lanes = 1;
-  for (int y = y_begin; y < y_end; ++y) {
+  for (int y = y_begin; y < y_end;) {
     if (lanes == 1 || y < kFilterRadius || y >= height - kFilterRadius) {
       RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, width);
+      ++y;
       continue;
     }
+    // Up to kTileRows rows of the region at once.
+    int y1 = y + kTileRows;
+    if (y1 > y_end) y1 = y_end;
+    if (y1 > height - kFilterRadius) y1 = height - kFilterRadius;
     int x_rest = kFilterRadius;
 #if defined(FDM_HOST_AVX2_LANES)
-    if (lanes == 8) x_rest = avx2::RegularizeRow8(p, in, out, y, kRemoveOcclusions);
+    if (lanes == 8) x_rest = avx2::RegularizeRows8(p, in, out, y, y1, kRemoveOcclusions);
 #endif
 #if defined(__GNUC__) && !defined(__SYNTHESIS__)
-    if (lanes == 4) x_rest = baseline::RegularizeRowLanes<4, kRemoveOcclusions>(p, in, out, y);
+    if (lanes == 4) x_rest = baseline::RegularizeRowsLanes<4, kRemoveOcclusions>(p, in, out, y, y1);
 #endif
     // Outside the region and the last columns that fill no lane vector.
-    RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, kFilterRadius);
-    RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, x_rest, width);
+    for (; y < y1; ++y) {
+      RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, 0, kFilterRadius);
+      RegularizeRowScalar<kRemoveOcclusions>(p, in, out, y, x_rest, width);
+    }
   }
 }
 

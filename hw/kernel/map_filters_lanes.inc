@@ -39,11 +39,16 @@ FDM_LANE_INLINE typename RegularizeLanes<kLanes>::F Select(typename RegularizeLa
   return reinterpret_cast<F>((reinterpret_cast<I>(a) & ~m) | (reinterpret_cast<I>(b) & m));
 }
 
-// Row y (kFilterRadius <= y < height - kFilterRadius) from column
-// kFilterRadius on, in tiles of kTileColumns, as far as whole lane vectors
-// reach; returns the first column left to the scalar filter.
+// Rows [y_begin, y_end) (all in kFilterRadius <= y < height - kFilterRadius,
+// at most kTileRows of them) from column kFilterRadius on, in tiles of
+// kTileColumns, as far as whole lane vectors reach; returns the first column
+// left to the scalar filter (the same for every row). Each tile's input rows
+// are transposed once for all the rows of the band (y_end - y_begin + 4 rows
+// for y_end - y_begin output rows, against 5 per output row one row at a
+// time).
 template <int kLanes, bool kRemoveOcclusions>
-int RegularizeRowLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y) {
+int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,
+                        int y_end) {
   typedef typename RegularizeLanes<kLanes>::F LaneF;
   typedef typename RegularizeLanes<kLanes>::I LaneI;
   static_assert(kTileColumns % kLanes == 0, "a tile is whole lane vectors");
@@ -57,15 +62,16 @@ int RegularizeRowLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, i
     }
   }
   const float diff_fac = p.diff_fac_smoothing;
+  const int rows_in = y_end - y_begin + 2 * kFilterRadius;
   RegularizeTile t;
   int x0 = kFilterRadius;
   for (; x0 + kLanes <= x_end; x0 += kTileColumns) {
     int x1 = x0 + kTileColumns;
     if (x1 > x_end) x1 = x0 + (x_end - x0) / kLanes * kLanes;
-    // Input columns x0-2 .. x1+1 of rows y-2 .. y+2.
+    // Input columns x0-2 .. x1+1 of rows y_begin-2 .. y_end+1.
     const int n_in = x1 - x0 + 2 * kFilterRadius;
-    for (int r = 0; r < kFilterSize; ++r) {
-      const MapPoint* row = in + (y - kFilterRadius + r) * width + (x0 - kFilterRadius);
+    for (int r = 0; r < rows_in; ++r) {
+      const MapPoint* row = in + (y_begin - kFilterRadius + r) * width + (x0 - kFilterRadius);
       for (int j = 0; j < n_in; ++j) {
         t.idepth[r][j] = row[j].idepth;
         t.var[r][j] = row[j].idepth_var;
@@ -73,46 +79,50 @@ int RegularizeRowLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, i
         t.valid[r][j] = row[j].valid() ? -1 : 0;
       }
     }
-    for (int x = x0; x < x1; x += kLanes) {
-      const int j = x - x0;  // tile column of the window's left edge
-      const LaneI c_valid = LoadI<kLanes>(&t.valid[kFilterRadius][j + kFilterRadius]);
-      const int i = y * width + x;
-      bool any = false;
-      for (int k = 0; k < kLanes; ++k) any = any || c_valid[k] != 0;
-      if (!any) {
-        for (int k = 0; k < kLanes; ++k) out[i + k] = in[i + k];
-        continue;
-      }
-      const LaneF c_idepth = LoadF<kLanes>(&t.idepth[kFilterRadius][j + kFilterRadius]);
-      const LaneF c_var = LoadF<kLanes>(&t.var[kFilterRadius][j + kFilterRadius]);
-      LaneF sum = {}, val_sum = {}, sum_ivar = {};
-      LaneI num_occluding = {}, num_not_occluding = {};
-      for (int dx = 0; dx < kFilterSize; ++dx) {
-        for (int dy = 0; dy < kFilterSize; ++dy) {
-          const LaneI s_valid = LoadI<kLanes>(&t.valid[dy][j + dx]);
-          const LaneF s_idepth = LoadF<kLanes>(&t.idepth[dy][j + dx]);
-          const LaneF s_var = LoadF<kLanes>(&t.var[dy][j + dx]);
-          const LaneF diff = s_idepth - c_idepth;
-          const LaneI incompatible = diff_fac * diff * diff > s_var + c_var;
-          const LaneI use = s_valid & ~incompatible;
-          if (kRemoveOcclusions) {
-            num_occluding -= s_valid & incompatible & (s_idepth > c_idepth);
-            num_not_occluding -= use;
-          }
-          val_sum = Select<kLanes>(use, val_sum + LoadF<kLanes>(&t.validity[dy][j + dx]), val_sum);
-          const LaneF ivar = 1.0f / (s_var + dist_fac[dx][dy]);
-          sum = Select<kLanes>(use, sum + s_idepth * ivar, sum);
-          sum_ivar = Select<kLanes>(use, sum_ivar + ivar, sum_ivar);
-        }
-      }
-      for (int k = 0; k < kLanes; ++k) {
-        if (c_valid[k] == 0) {
-          out[i + k] = in[i + k];
+    for (int y = y_begin; y < y_end; ++y) {
+      const int ty = y - y_begin;  // tile row of the window's top
+      for (int x = x0; x < x1; x += kLanes) {
+        const int j = x - x0;  // tile column of the window's left edge
+        const LaneI c_valid = LoadI<kLanes>(&t.valid[ty + kFilterRadius][j + kFilterRadius]);
+        const int i = y * width + x;
+        bool any = false;
+        for (int k = 0; k < kLanes; ++k) any = any || c_valid[k] != 0;
+        if (!any) {
+          for (int k = 0; k < kLanes; ++k) out[i + k] = in[i + k];
           continue;
         }
-        const RegularizeSums sums = {sum[k], val_sum[k], sum_ivar[k], num_occluding[k],
-                                     num_not_occluding[k]};
-        out[i + k] = RegularizeFromSums(p, in[i + k], sums, kRemoveOcclusions);
+        const LaneF c_idepth = LoadF<kLanes>(&t.idepth[ty + kFilterRadius][j + kFilterRadius]);
+        const LaneF c_var = LoadF<kLanes>(&t.var[ty + kFilterRadius][j + kFilterRadius]);
+        LaneF sum = {}, val_sum = {}, sum_ivar = {};
+        LaneI num_occluding = {}, num_not_occluding = {};
+        for (int dx = 0; dx < kFilterSize; ++dx) {
+          for (int dy = 0; dy < kFilterSize; ++dy) {
+            const LaneI s_valid = LoadI<kLanes>(&t.valid[ty + dy][j + dx]);
+            const LaneF s_idepth = LoadF<kLanes>(&t.idepth[ty + dy][j + dx]);
+            const LaneF s_var = LoadF<kLanes>(&t.var[ty + dy][j + dx]);
+            const LaneF diff = s_idepth - c_idepth;
+            const LaneI incompatible = diff_fac * diff * diff > s_var + c_var;
+            const LaneI use = s_valid & ~incompatible;
+            if (kRemoveOcclusions) {
+              num_occluding -= s_valid & incompatible & (s_idepth > c_idepth);
+              num_not_occluding -= use;
+            }
+            val_sum =
+                Select<kLanes>(use, val_sum + LoadF<kLanes>(&t.validity[ty + dy][j + dx]), val_sum);
+            const LaneF ivar = 1.0f / (s_var + dist_fac[dx][dy]);
+            sum = Select<kLanes>(use, sum + s_idepth * ivar, sum);
+            sum_ivar = Select<kLanes>(use, sum_ivar + ivar, sum_ivar);
+          }
+        }
+        for (int k = 0; k < kLanes; ++k) {
+          if (c_valid[k] == 0) {
+            out[i + k] = in[i + k];
+            continue;
+          }
+          const RegularizeSums sums = {sum[k], val_sum[k], sum_ivar[k], num_occluding[k],
+                                       num_not_occluding[k]};
+          out[i + k] = RegularizeFromSums(p, in[i + k], sums, kRemoveOcclusions);
+        }
       }
     }
     if (x1 < x0 + kTileColumns) return x1;
