@@ -115,6 +115,12 @@ namespace {
 // interleaving.
 constexpr int kPassLag = 8;
 static_assert(kPassLag > kFilterRadius, "a pass must trail its input pass by its window");
+// Regularize takes bands of rows (its lane path transposes a band's input
+// rows once, RegularizeRows); the band's task comes at its last row's
+// ticket, so its inputs (filled rows up to last + kFilterRadius, filled at
+// ticket last + kFilterRadius + kPassLag) are earlier tickets at any band
+// size.
+constexpr int kRegularizeBandRows = 8;
 
 enum RowPass : uint32_t { kObservePass = 0, kFillHolesPass = 1, kRegularizePass = 2 };
 constexpr uint32_t EncodeTask(RowPass pass, int row) {
@@ -159,8 +165,12 @@ void EmulationBackend::Impl::PrepareParallel(int width, int height) {
       if (k - kPassLag >= 0 && k - kPassLag < height) {
         tasks.push_back(EncodeTask(kFillHolesPass, k - kPassLag));
       }
-      if (k - 2 * kPassLag >= 0 && k - 2 * kPassLag < height) {
-        tasks.push_back(EncodeTask(kRegularizePass, k - 2 * kPassLag));
+      // Regularize in bands of kRegularizeBandRows, at the ticket of the
+      // band's last row (its input rows up to that row + kFilterRadius are
+      // earlier tickets).
+      const int last = k - 2 * kPassLag;
+      if (last >= 0 && last < height && ((last + 1) % kRegularizeBandRows == 0 || last + 1 == height)) {
+        tasks.push_back(EncodeTask(kRegularizePass, last / kRegularizeBandRows * kRegularizeBandRows));
       }
     }
     observed_done.reset(new std::atomic<uint8_t>[static_cast<size_t>(height)]);
@@ -246,11 +256,13 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
             filled_done[y].store(1, std::memory_order_release);
             break;
           case kRegularizePass: {
-            wait_rows(filled_done.get(), y);
-            RegularizeRows(p, filled.data(), map_out, false, y, y + 1);
-            const MapPoint* row = map_out + static_cast<size_t>(y) * width;
+            const int y_end = std::min(height, y + kRegularizeBandRows);
+            for (int row = y; row < y_end; ++row) wait_rows(filled_done.get(), row);
+            RegularizeRows(p, filled.data(), map_out, false, y, y_end);
+            const MapPoint* rows = map_out + static_cast<size_t>(y) * width;
+            const MapPoint* rows_end = map_out + static_cast<size_t>(y_end) * width;
             UpdateStats& row_stats = tallies[worker].stats;
-            for (int x = 0; x < width; ++x) AccumulatePointStats(row[x], &row_stats);
+            for (const MapPoint* q = rows; q != rows_end; ++q) AccumulatePointStats(*q, &row_stats);
             break;
           }
         }
