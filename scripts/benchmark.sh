@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Copyright (c) 2026, fpga_depth_mapper authors. BSD-3-Clause.
 #
-# The BENCHMARKS.md figures in one run: renders what it needs, then
+# The BENCHMARKS.md figures in one run. It renders what it needs, then runs
 #   1. the sequence benchmark (benchmark_map_update --sequence) of a rendered
 #      room sequence at 320x240, 640x480, 752x480 and 1280x720: per update
 #      median, p95, p99 and max of parallel x1/x2/x4, dataflow and concurrent
@@ -14,35 +14,41 @@
 #      ~model_hardware_time off (no simulation): frames processed and mapped,
 #      latency, the node's stage times from ~stats; with perf installed also
 #      the node's page faults and CPU time of the second run (perf stat);
-#   3. the tracker (issue 11): offline_mapper --poses track and --poses refine
-#      (noisy poses, render_dataset --pose-jitter 0.3,0.003) on a rendered
-#      640x480 desk sequence at 1 and 2 threads, without the cycle simulation:
+#   3. the tracker: offline_mapper --poses track and --poses refine (noisy
+#      poses, render_dataset --pose-jitter 0.3,0.003) on a rendered 640x480
+#      desk sequence at 1 and 2 threads, without the cycle simulation:
 #      tracking time per frame (the whole step: keyframe reference, frame
 #      pyramid, Levenberg-Marquardt), the map update and their sum per mapped
-#      frame, median and p95, and whether the trajectory and the keyframes are
-#      the same at 2 threads as at 1;
+#      frame, median, p95 and p99, and whether the trajectory and the keyframes
+#      are the same at 2 threads as at 1;
 #   4. the node replay with tracking: a 150-frame 30 fps 640x480 room bag at
 #      rate 1.0, 2 threads, no cycle simulation, pose_mode refine (noisy /tf)
 #      and track (images only) with depth, camera_info, points and pose
 #      subscribed (what a robot takes), track also with every output and with
 #      only the pose (the node's upper bound: no image output built), and
-#      track with ~queue_size 1 (session 7's default, every spike dropped)
-#      beside the defaults (~queue_size 8, ~queue_max_age 0.25 s);
-#      per run the frame shares (mapped of all, entered the map after the
-#      start, dropped) and the CPU time per frame of each process.
-# Prints the markdown tables and writes them to OUT/benchmark.md (default
-# OUT = $FDM_WS/benchmark). Run it on an idle machine: it measures wall time.
-# About 5-8 minutes on 2 idle cores (the build, if needed, not included).
+#      track with ~queue_size 1 (every spike dropped) beside the defaults
+#      (~queue_size 8, ~queue_max_age 0.25 s); per run the frame shares
+#      (mapped of all, entered the map after the start, dropped) and the CPU
+#      time per frame of each process;
+#   5. the same track replay (depth, camera_info, points and pose) of a
+#      150-frame 30 fps 1280x720 room bag.
+# The output opens with one summary table (per size: update, keyframe
+# creation and tracking median / p95 / p99, thread scaling, the node's share
+# of frames at rate 1.0), then the tables of each item. Prints the markdown
+# and writes it to OUT/benchmark.md (default OUT = $FDM_WS/benchmark). Run it
+# on an idle machine: it measures wall time. About 8-12 minutes on 2 idle
+# cores (the build and the first rendering not included).
 #
 # usage: scripts/benchmark.sh [OUT]
-#   FDM_BENCH_FRAMES  frames per sequence (default 30)
-#   FDM_BENCH_SIZES   sizes (default "320x240 640x480 752x480 1280x720"; empty: none)
-#   FDM_BENCH_REPLAY  0 skips the replays (default 1)
-#   FDM_BENCH_TRACKER 0 skips the offline tracker runs (default 1)
-#   FDM_BENCH_BUILD   0 skips the build (default 1)
+#   FDM_BENCH_FRAMES   frames per sequence of item 1 (default 60)
+#   FDM_BENCH_SIZES    sizes of item 1 (default "320x240 640x480 752x480 1280x720"; empty: none)
+#   FDM_BENCH_REPLAY   0 skips the replays (items 2, 4, 5; default 1)
+#   FDM_BENCH_NODE_HD  0 skips item 5 (default 1)
+#   FDM_BENCH_TRACKER  0 skips the offline tracker runs (default 1)
+#   FDM_BENCH_BUILD    0 skips the build (default 1)
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 out="${1:-$FDM_WS/benchmark}"
-frames="${FDM_BENCH_FRAMES:-30}"
+frames="${FDM_BENCH_FRAMES:-60}"
 sizes="${FDM_BENCH_SIZES-320x240 640x480 752x480 1280x720}"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
@@ -60,14 +66,12 @@ done
 start=$(date +%s)
 md="$out/benchmark.md"
 {
-  echo "# benchmark.sh, $(date -u '+%Y-%m-%d %H:%M UTC')"
-  echo
-  echo "Machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')," \
-       "load average at the start: $(cut -d' ' -f1-3 /proc/loadavg); commit $(git -C "$FDM_REPO" rev-parse --short HEAD)."
-  echo
   echo "## Per update (rendered room sequence, $frames frames, poses given)"
   echo
 } > "$md"
+machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+load_start="$(cut -d' ' -f1-3 /proc/loadavg)"
+commit="$(git -C "$FDM_REPO" rev-parse --short HEAD)$(git -C "$FDM_REPO" diff --quiet HEAD -- 2>/dev/null || echo ' (with uncommitted changes)')"
 
 for size in $sizes; do
   w="${size%x*}"; h="${size#*x}"
@@ -163,21 +167,22 @@ def pct(v, q):
 def same(a, b, name):
     pa, pb = os.path.join(a, name), os.path.join(b, name)
     return os.path.exists(pa) and os.path.exists(pb) and filecmp.cmp(pa, pb, shallow=False)
-print("## Tracker (issue 11: desk 640x480, 40 frames, offline_mapper --no-hardware-model)\n")
+print("## Tracker (desk 640x480, 40 frames, offline_mapper --no-hardware-model)\n")
 print("Per mapped frame from stats.csv: `tracking_ms` (the whole tracking step: the keyframe's "
       "reference, the frame pyramid, Levenberg-Marquardt on levels 4..1) and `update_ms` (the map "
       "update); track ignores the poses, refine starts from the noisy ones "
       "(`--pose-jitter 0.3,0.003`).\n")
 print("| poses | threads | mapped frames | tracked / fell back / lost | tracking median ms | tracking p95 ms "
-      "| update median ms | tracking + update median ms | tracking + update p95 ms | same as 1 thread |")
-print("|---|---:|---:|---|---:|---:|---:|---:|---:|---|")
+      "| tracking p99 ms | update median ms | tracking + update median ms | tracking + update p95 ms "
+      "| same as 1 thread |")
+print("|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---|")
 for poses in ("track", "refine"):
     for t in (1, 2):
         d = os.path.join(out, "tracker_%s_%d" % (poses, t))
         try:
             rows = list(csv.DictReader(open(os.path.join(d, "stats.csv"))))
         except OSError:
-            print("| %s | %d | (failed) | | | | | | | |" % (poses, t))
+            print("| %s | %d | (failed) | | | | | | | | |" % (poses, t))
             continue
         tr = [float(r["tracking_ms"]) for r in rows if r["tracking_ms"]]
         up = [float(r["update_ms"]) for r in rows]
@@ -195,9 +200,10 @@ for poses in ("track", "refine"):
             ok = same(ref, d, "trajectory.txt") and same(ref, d, "keyframes.txt") and \
                 same(ref, d, "map.ply")
             ident = "yes (trajectory, keyframes, map)" if ok else "**no**"
-        print("| %s | %d | %d | %s / %s / %s | %.2f | %.2f | %.1f | %.1f | %.1f | %s |" % (
+        print("| %s | %d | %d | %s / %s / %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %s |" % (
             poses, t, len(rows), field("tracked"), field("refine_fell_back"), field("lost"),
-            pct(tr, 0.5), pct(tr, 0.95), pct(up, 0.5), pct(both, 0.5), pct(both, 0.95), ident))
+            pct(tr, 0.5), pct(tr, 0.95), pct(tr, 0.99), pct(up, 0.5), pct(both, 0.5),
+            pct(both, 0.95), ident))
 print()
 PY
 fi
@@ -224,7 +230,7 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
   robot=depth,camera_info,points,pose
   # The node's defaults (~queue_size 8, ~queue_max_age 0.25 s: a keyframe
   # spike is carried, a backlog older than 0.25 s is dropped), and
-  # ~queue_size 1 (session 7's default: the newest frame wins) to compare.
+  # ~queue_size 1 (the newest frame wins) to compare.
   for run in "refine|room_640x480_150_noisy.bag|$robot|refine, depth+points+pose||1.0" \
              "track|room_640x480_150_images.bag|$robot|track, depth+points+pose||1.0" \
              "track|room_640x480_150_images.bag|all|track, all outputs||1.0" \
@@ -243,42 +249,140 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
   done
 fi
 
-# Issue 9's figures from the per-update tables above (BENCHMARKS.md "Issue 9
-# targets"): parallel x2 against the issue's LSD-SLAM reference, p99 / median,
-# keyframe creation, the paired 1 -> 2 thread ratio, the counters' cost, and
-# time against pixel count (x2 medians relative to the smallest size).
-if [ -n "$sizes" ]; then
-  python3 - "$out" $sizes >> "$md" <<'PY'
-import re, sys
-out, sizes = sys.argv[1], sys.argv[2:]
-lsd_ms = 16.3  # issue 9: LSD-SLAM's median update, room-like 640x480, 2 threads
-rows, base = [], None
-print("## Issue 9 figures (from the tables above)\n")
-print("| size | x2 median ms | vs LSD-SLAM 16.3 ms | p99 / median | 1 -> 2 threads (paired) "
-      "| keyframe creation ms | pixels vs smallest | x2 time vs smallest | counters |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---|")
-for size in sizes:
-    try:
-        text = open(f"{out}/sequence_{size}.md").read()
-    except OSError:
-        continue
-    w, h = (int(v) for v in size.split("x"))
-    m = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \| [\d.]+ \| ([\d.]+) \|", text)
-    if not m:
-        continue
-    med, p99 = float(m.group(1)), float(m.group(2))
-    scal = re.search(r"parallel x1 / parallel x2 = ([\d.]+)x", text)
-    kf = re.search(r"Keyframe creation .*median ([\d.]+) ms", text)
-    cnt = re.search(r"= [\d.]+ \(([+-][\d.]+ %)\)", text)
-    if base is None:
-        base = (w * h, med)
-    print(f"| {size} | {med:.1f} | {med / lsd_ms:.2f}x | {p99 / med:.1f}x | "
-          f"{scal.group(1) + 'x' if scal else '-'} | {kf.group(1) if kf else '-'} | "
-          f"{w * h / base[0]:.2f}x | {med / base[1]:.2f}x | {cnt.group(1) if cnt else '-'} |")
-print()
-PY
+if [ "${FDM_BENCH_REPLAY:-1}" != "0" ] && [ "${FDM_BENCH_NODE_HD:-1}" != "0" ]; then
+  # Item 5: the same 150-frame track replay at 1280x720.
+  hd_bag="$out/room_1280x720_150_images.bag"
+  if [ ! -f "$hd_bag" ]; then
+    fdm_log "rendering the 1280x720 tracking replay bag (room, 150 frames, 30 fps)"
+    seqhd="$out/room_1280x720_150"
+    rm -rf "$seqhd"
+    "$bin/render_dataset" --scene room --frames 150 --fps 30 --start-time 1700000000 \
+      --width 1280 --height 720 --threads "$(nproc)" --out "$seqhd" > "$out/render_replay_hd.log" 2>&1
+    "$bin/tum_to_bag" --dataset "$seqhd" --out "$hd_bag" --no-poses >> "$out/render_replay_hd.log" 2>&1
+    rm -rf "$seqhd"
+  fi
+  {
+    echo "## Real-time replay with tracking (room 1280x720, 150 frames at 30 fps, rate 1.0, 2 threads, ~model_hardware_time false)"
+    echo
+  } >> "$md"
+  f="$out/replay_hd_track.md"
+  fdm_log "replay 1280x720, pose_mode track, outputs depth,camera_info,points,pose"
+  python3 "$FDM_REPO/scripts/replay_latency.py" --bag "$hd_bag" --threads 2 --rate 1.0 \
+    --pose-mode track --outputs depth,camera_info,points,pose --param model_hardware_time=false \
+    --label "1280x720 track, depth+points+pose" --markdown "$f" > "${f%.md}.log" 2>&1 \
+    || { fdm_log "replay failed: ${f%.md}.log"; tail -20 "${f%.md}.log" >&2; }
+  [ -f "$f" ] && { cat "$f"; echo; } >> "$md"
 fi
 
+# Item 6: the cycle simulation's CPU against the map update's, offline at one
+# thread (offline_mapper runs the simulation inline after every update):
+# (process CPU with the simulation - without) / the updates' own time.
+sim_seq="$out/room_640x480"
+if [ -n "$sizes" ] && [ -f "$sim_seq/rgb.txt" ]; then
+  fdm_log "cycle simulation cost (offline_mapper, room 640x480, 1 thread, with and without)"
+  for model in on off; do
+    flag=(); [ "$model" = off ] && flag=(--no-hardware-model)
+    /usr/bin/env time -f "%U %S" -o "$out/simcost_$model.time" "$bin/offline_mapper" \
+      --dataset "$sim_seq" --out "$out/simcost_$model" --threads 1 "${flag[@]}" --no-preview \
+      --quiet --force > "$out/simcost_$model.log" 2>&1 \
+      || fdm_log "offline_mapper failed: $out/simcost_$model.log"
+  done
+fi
+
+# The summary table, put at the top of the output.
+summary="$out/summary.md"
+python3 - "$out" "$machine" "$load_start" "$commit" "$frames" $sizes > "$summary" <<'PY'
+import csv, math, os, re, sys
+out, machine, load, commit, frames = sys.argv[1:6]
+sizes = sys.argv[6:]
+def pct(v, q):
+    v = sorted(v)
+    return v[max(1, min(len(v), int(math.ceil(q * len(v))))) - 1] if v else float("nan")
+def read(name):
+    try:
+        return open(os.path.join(out, name)).read()
+    except OSError:
+        return ""
+def frame_row(name):
+    # The frame table of a replay: mapped of all, entered the map of the
+    # frames after the start, dropped of all.
+    for line in read(name).splitlines():
+        cells = [c.strip() for c in line.split("|")]
+        if len(cells) == 14 and cells[10].endswith("%") and cells[11].endswith("%"):
+            return cells[10], cells[11], cells[12]
+    return None
+def node(name):
+    r = frame_row(name)
+    return "%s / %s / %s" % r if r else "-"
+tracking = "-"
+try:
+    rows = list(csv.DictReader(open(os.path.join(out, "tracker_track_2", "stats.csv"))))
+    tr = [float(r["tracking_ms"]) for r in rows if r["tracking_ms"]]
+    if tr:
+        tracking = "%.1f / %.1f / %.1f" % (pct(tr, 0.5), pct(tr, 0.95), pct(tr, 0.99))
+except (OSError, KeyError, ValueError):
+    pass
+print("# Benchmarks at a glance\n")
+print("Machine: %s; load average at the start: %s; commit %s." % (machine, load, commit))
+print()
+print("Update and keyframe creation: the rendered room sequence (%s frames, poses given, "
+      "benchmark_map_update --sequence, parallel emulation; keyframe creation = finalize + "
+      "propagation + filters of every keyframe after the first, 2 threads). Tracking: the "
+      "rendered 640x480 desk, offline_mapper --poses track, 2 threads. Node: the 150-frame "
+      "30 fps room bag at rate 1.0, 2 threads, pose_mode track, depth + camera_info + points + "
+      "pose subscribed, ~model_hardware_time false. Percentiles are nearest rank." % frames)
+print()
+print("| size | update x2 median / p95 / p99 ms | p99 / median | update x1 median ms "
+      "| 1 -> 2 threads (paired per update) | keyframe creation median / p95 / p99 ms (keyframes) "
+      "| tracking median / p95 / p99 ms | node: mapped of all / entered the map after the start / dropped |")
+print("|---|---|---:|---:|---:|---|---|---|")
+for size in sizes:
+    text = read("sequence_%s.md" % size)
+    m2 = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|", text)
+    m1 = re.search(r"\| parallel x1 \| \d+ \| ([\d.]+) \|", text)
+    scal = re.search(r"parallel x1 / parallel x2 = ([\d.]+)x", text)
+    kf = re.search(r"Keyframe creation .*: (\d+) keyframes, median ([\d.]+) ms, p95 ([\d.]+) ms, "
+                   r"p99 ([\d.]+) ms", text)
+    if not m2:
+        continue
+    med, p95, p99 = (float(g) for g in m2.groups())
+    node_cell = {"640x480": node("replay_track_depth_qdefault_r1.0.md"),
+                 "1280x720": node("replay_hd_track.md")}.get(size, "-")
+    print("| %s | %.1f / %.1f / %.1f | %.1fx | %s | %s | %s | %s | %s |" % (
+        size, med, p95, p99, p99 / med, m1.group(1) if m1 else "-",
+        scal.group(1) + "x" if scal else "-",
+        "%s / %s / %s (%s)" % (kf.group(2), kf.group(3), kf.group(4), kf.group(1)) if kf else "-",
+        tracking if size == "640x480" else "-", node_cell))
+print()
+text = read("sequence_640x480.md")
+m2 = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \|", text)
+m1 = re.search(r"\| parallel x1 \| \d+ \| ([\d.]+) \|", text)
+if m2:
+    print("Against LSD-SLAM's DepthMap on the rendered room at 640x480 (13.5 ms median update at 2 "
+          "threads, measured side by side on this machine; not re-run by this script): x2 %.2fx, "
+          "x1 %.2fx." % (float(m2.group(1)) / 13.5, float(m1.group(1)) / 13.5 if m1 else float("nan")))
+    print()
+r = frame_row("replay_default.md")
+if r:
+    print("The node with the cycle simulation on (its default, 60-frame 640x480 bag, every output "
+          "subscribed): %s of all frames mapped, %s dropped." % (r[0], r[2]))
+    print()
+try:
+    cpu = {}
+    for model in ("on", "off"):
+        u, s_ = open(os.path.join(out, "simcost_%s.time" % model)).read().split()[-2:]
+        cpu[model] = float(u) + float(s_)
+    rows = list(csv.DictReader(open(os.path.join(out, "simcost_off", "stats.csv"))))
+    update_s = sum(float(r["update_ms"]) for r in rows) / 1e3
+    print("Cycle simulation (offline_mapper, room 640x480, 1 thread): %.2f CPU s with it, %.2f s "
+          "without, the updates %.2f s: the simulation costs %.2fx the update's CPU." % (
+              cpu["on"], cpu["off"], update_s, (cpu["on"] - cpu["off"]) / update_s))
+    print()
+except (OSError, KeyError, ValueError, ZeroDivisionError):
+    pass
+PY
+
 echo "Total benchmark time: $(( $(date +%s) - start )) s." >> "$md"
+{ cat "$summary"; echo; cat "$md"; } > "$md.tmp" && mv "$md.tmp" "$md"
 cat "$md"
 fdm_log "tables written to $md"

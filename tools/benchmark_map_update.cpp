@@ -433,8 +433,9 @@ fdm::cli::ExitCode RunSequence(const Args& args) {
   } else {
     std::snprintf(line, sizeof line,
                   "Keyframe creation (%s, finalize + propagation + filters, %d threads): %zu "
-                  "keyframes, median %.1f ms, max %.1f ms.\n",
+                  "keyframes, median %.1f ms, p95 %.1f ms, p99 %.1f ms, max %.1f ms.\n",
                   label.c_str(), mapping.threads, keyframe_ms.size(), Percentile(keyframe_ms, 0.5),
+                  Percentile(keyframe_ms, 0.95), Percentile(keyframe_ms, 0.99),
                   *std::max_element(keyframe_ms.begin(), keyframe_ms.end()));
     md << line;
   }
