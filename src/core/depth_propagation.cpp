@@ -12,6 +12,10 @@
 #include <stdexcept>
 #include <thread>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "fpga_depth_mapper/thread_pool.h"
 #include "hw/kernel/kernel_types.h"
 #include "hw/kernel/map_filters.h"
@@ -48,6 +52,33 @@ ParamBlock FilterParams(const ParamBlock& params, const PinholeCamera& camera) {
   p.cx = static_cast<float>(camera.cx);
   p.cy = static_cast<float>(camera.cy);
   return p;
+}
+
+// *v resized to n elements for an output that overwrites every one (the
+// old contents are not kept when it grows). A new buffer of several MB (a
+// 1280x720 map is 22 MB) is advised into transparent huge pages where the
+// kernel allows it (its "madvise" mode) before its first touch: one fault
+// per 2 MB instead of one per 4 KB page, which the zero fill of the resize
+// takes on one thread. The advice changes no value; if the kernel refuses
+// it the buffer is in small pages as before.
+template <typename T>
+void ResizeOutput(std::vector<T>* v, size_t n) {
+  if (v->capacity() < n) {
+    std::vector<T> fresh;
+    fresh.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr uintptr_t kHugePage = uintptr_t{2} << 20;
+    const size_t bytes = n * sizeof(T);
+    if (bytes >= 2 * kHugePage) {
+      const uintptr_t first = reinterpret_cast<uintptr_t>(fresh.data());
+      const uintptr_t begin = (first + kHugePage - 1) & ~(kHugePage - 1);
+      const uintptr_t end = (first + bytes) & ~(kHugePage - 1);
+      if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    }
+#endif
+    v->swap(fresh);
+  }
+  v->resize(n);
 }
 
 // Rows per band of a filter pass on the pool: small enough to balance two
@@ -171,7 +202,7 @@ std::vector<float> MaxGradients(const cv::Mat& image) {
 
 void MaxGradients(const cv::Mat& image, ThreadPool* pool, std::vector<float>* max_grad) {
   CheckImage(image, "image", image.cols, image.rows);
-  max_grad->resize(static_cast<size_t>(image.cols) * image.rows);
+  ResizeOutput(max_grad, static_cast<size_t>(image.cols) * image.rows);
   const uint8_t* img = image.ptr<uint8_t>();
   float* out = max_grad->data();
   ForRowBands(pool, image.rows, [&](int y0, int y1) {
@@ -374,8 +405,8 @@ class BandWarp {
         source_stats_(static_cast<size_t>(bands_)),
         target_stats_(static_cast<size_t>(bands_)) {
     const size_t n = static_cast<size_t>(s.w) * s.h;
-    sc_.warped.resize(n);
-    sc_.order.resize(n);
+    ResizeOutput(&sc_.warped, n);
+    ResizeOutput(&sc_.order, n);
     sc_.band_start.resize(static_cast<size_t>(bands_) * table_);
     sc_.band_fill.resize(static_cast<size_t>(bands_) * table_);
   }
@@ -470,7 +501,7 @@ PropagationStats WarpDepth(const std::vector<MapPoint>& source_map, const cv::Ma
   KeyframeFilterScratch local;
   BandWarp warp(s, scratch != nullptr ? scratch : &local);
   warp.SourcePass(pool);
-  target->resize(source_map.size());
+  ResizeOutput(target, source_map.size());
   MapPoint* out = target->data();
   ForBandPipeline(pool, s.h, {[&](int t, int, int) { warp.MergeBand(t, out); }});
   return warp.Stats();
@@ -492,8 +523,8 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
   warp.SourcePass(pool);
   const ParamBlock p = FilterParams(params, camera);
   const int w = static_cast<int>(p.width), h = static_cast<int>(p.height);
-  target->resize(source_map.size());
-  s.map.resize(source_map.size());
+  ResizeOutput(target, source_map.size());
+  ResizeOutput(&s.map, source_map.size());
   MapPoint* t = target->data();  // the warp's output, then fill holes'
   MapPoint* m = s.map.data();    // the first regularize's output, then the last's
   const float* max_grad = s.max_grad.data();
@@ -542,7 +573,7 @@ void Finalize(const cv::Mat& image, const ParamBlock& params, const MapPoint* in
   ParamBlock p = params;
   p.width = static_cast<uint32_t>(image.cols);
   p.height = static_cast<uint32_t>(image.rows);
-  s->map.resize(size);
+  ResizeOutput(&s->map, size);
   MapPoint* filled = s->map.data();
   // Fill holes, regularize as one band pipeline; `out` may be `in`: band b of
   // the regularize writes it after the fill holes of bands b-1..b+1, the
@@ -581,7 +612,7 @@ void FinalizeKeyframeMap(const cv::Mat& image, const ParamBlock& params,
   if (finalized == &map) {
     throw std::invalid_argument("FinalizeKeyframeMap: map and finalized must differ");
   }
-  finalized->resize(map.size());
+  ResizeOutput(finalized, map.size());
   Finalize(image, params, map.data(), map.size(), finalized->data(), pool,
            scratch != nullptr ? scratch : &local);
 }
