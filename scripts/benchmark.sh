@@ -6,7 +6,8 @@
 #      room sequence at 320x240, 640x480, 752x480 and 1280x720: per update
 #      median, p95, p99 and max of parallel x1/x2/x4, dataflow and concurrent
 #      (every 10th update, design-point sizes only), the workload counters'
-#      cost (640x480) and the keyframe creation times;
+#      cost (640x480) and the keyframe creation times; and of a rendered desk
+#      sequence at 640x480, parallel x1/x2;
 #   2. the real-time replay (scripts/replay_latency.py): a rendered 30 fps
 #      640x480 bag replayed at rate 1.0 through launch/replay.launch at 2
 #      threads with every output subscribed, with the default parameters (the
@@ -91,6 +92,23 @@ for size in $sizes; do
   cat "$out/sequence_${size}.md" >> "$md"
   echo >> "$md"
 done
+
+# The desk at 640x480 beside the room (the other scene of the comparison
+# with LSD-SLAM's DepthMap): parallel x1 and x2 only.
+if [ -n "$sizes" ]; then
+  dseq="$out/desk_640x480"
+  if [ ! -f "$dseq/rgb.txt" ]; then
+    fdm_log "rendering desk 640x480, $frames frames"
+    rm -rf "$dseq"
+    "$bin/render_dataset" --scene desk --frames "$frames" --threads "$(nproc)" --out "$dseq" \
+      > "$out/render_desk_seq.log" 2>&1
+  fi
+  fdm_log "sequence benchmark desk 640x480"
+  "$bin/benchmark_map_update" --sequence --dataset "$dseq" --frames "$frames" \
+    --threads-list 1,2 --modes parallel --label "640x480 desk" \
+    --markdown "$out/sequence_desk_640x480.md" 2> "$out/sequence_desk_640x480.log" > /dev/null
+  { echo "Desk:"; echo; cat "$out/sequence_desk_640x480.md"; echo; } >> "$md"
+fi
 
 if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
   # 60 frames at 30 fps, 640x480, stamps from 1700000000 s (ROS time 0 is "no time").
@@ -325,7 +343,8 @@ except (OSError, KeyError, ValueError):
 print("# Benchmarks at a glance\n")
 print("Machine: %s; load average at the start: %s; commit %s." % (machine, load, commit))
 print()
-print("Update and keyframe creation: the rendered room sequence (%s frames, poses given, "
+print("Update and keyframe creation: the rendered room sequence at each size and the desk at "
+      "640x480 (%s frames, poses given, "
       "benchmark_map_update --sequence, parallel emulation; keyframe creation = finalize + "
       "propagation + filters of every keyframe after the first, 2 threads). Tracking: the "
       "rendered 640x480 desk, offline_mapper --poses track, 2 threads. Node: the 150-frame "
@@ -336,7 +355,7 @@ print("| size | update x2 median / p95 / p99 ms | p99 / median | update x1 media
       "| 1 -> 2 threads (paired per update) | keyframe creation median / p95 / p99 ms (keyframes) "
       "| tracking median / p95 / p99 ms | node: mapped of all / entered the map after the start / dropped |")
 print("|---|---|---:|---:|---:|---|---|---|")
-for size in sizes:
+for size in sizes + ["desk_640x480"]:
     text = read("sequence_%s.md" % size)
     m2 = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|", text)
     m1 = re.search(r"\| parallel x1 \| \d+ \| ([\d.]+) \|", text)
@@ -349,18 +368,24 @@ for size in sizes:
     node_cell = {"640x480": node("replay_track_depth_qdefault_r1.0.md"),
                  "1280x720": node("replay_hd_track.md")}.get(size, "-")
     print("| %s | %.1f / %.1f / %.1f | %.1fx | %s | %s | %s | %s | %s |" % (
-        size, med, p95, p99, p99 / med, m1.group(1) if m1 else "-",
+        "640x480 desk" if size == "desk_640x480" else size + (" room" if size == "640x480" else ""),
+        med, p95, p99, p99 / med, m1.group(1) if m1 else "-",
         scal.group(1) + "x" if scal else "-",
         "%s / %s / %s (%s)" % (kf.group(2), kf.group(3), kf.group(4), kf.group(1)) if kf else "-",
         tracking if size == "640x480" else "-", node_cell))
 print()
-text = read("sequence_640x480.md")
-m2 = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \|", text)
-m1 = re.search(r"\| parallel x1 \| \d+ \| ([\d.]+) \|", text)
-if m2:
-    print("Against LSD-SLAM's DepthMap on the rendered room at 640x480 (13.5 ms median update at 2 "
-          "threads, measured side by side on this machine; not re-run by this script): x2 %.2fx, "
-          "x1 %.2fx." % (float(m2.group(1)) / 13.5, float(m1.group(1)) / 13.5 if m1 else float("nan")))
+lsd = []
+for name, scene, ref in (("sequence_640x480.md", "room", 13.5), ("sequence_desk_640x480.md", "desk", 11.0)):
+    text = read(name)
+    m2 = re.search(r"\| parallel x2 \| \d+ \| ([\d.]+) \|", text)
+    m1 = re.search(r"\| parallel x1 \| \d+ \| ([\d.]+) \|", text)
+    if m2 and m1:
+        lsd.append("%s x2 %.2fx, x1 %.2fx of its %.1f ms" % (
+            scene, float(m2.group(1)) / ref, float(m1.group(1)) / ref, ref))
+if lsd:
+    print("Median update against LSD-SLAM's DepthMap on the same rendered scenes at 640x480 (13.5 ms "
+          "room, 11.0 ms desk, its median at 2 threads, measured side by side on this machine; not "
+          "re-run by this script): %s." % "; ".join(lsd))
     print()
 r = frame_row("replay_default.md")
 if r:
