@@ -293,14 +293,14 @@ if [ "${FDM_BENCH_REPLAY:-1}" != "0" ] && [ "${FDM_BENCH_NODE_HD:-1}" != "0" ]; 
 fi
 
 # Item 6: the cycle simulation's CPU against the map update's, offline at one
-# thread (offline_mapper runs the simulation inline after every update):
-# (process CPU with the simulation - without) / the updates' own time.
+# thread (offline_mapper runs the simulation inline after every update): the
+# median process CPU time per mapped frame with the simulation and without.
 sim_seq="$out/room_640x480"
 if [ -n "$sizes" ] && [ -f "$sim_seq/rgb.txt" ]; then
   fdm_log "cycle simulation cost (offline_mapper, room 640x480, 1 thread, with and without)"
   for model in on off; do
     flag=(); [ "$model" = off ] && flag=(--no-hardware-model)
-    /usr/bin/env time -f "%U %S" -o "$out/simcost_$model.time" "$bin/offline_mapper" \
+    "$bin/offline_mapper" \
       --dataset "$sim_seq" --out "$out/simcost_$model" --threads 1 "${flag[@]}" --no-preview \
       --quiet --force > "$out/simcost_$model.log" 2>&1 \
       || fdm_log "offline_mapper failed: $out/simcost_$model.log"
@@ -395,15 +395,13 @@ if r:
 try:
     cpu = {}
     for model in ("on", "off"):
-        u, s_ = open(os.path.join(out, "simcost_%s.time" % model)).read().split()[-2:]
-        cpu[model] = float(u) + float(s_)
-    rows = list(csv.DictReader(open(os.path.join(out, "simcost_off", "stats.csv"))))
-    update_s = sum(float(r["update_ms"]) for r in rows) / 1e3
-    print("Cycle simulation (offline_mapper, room 640x480, 1 thread): %.2f CPU s with it, %.2f s "
-          "without, the updates %.2f s: the simulation costs %.2fx the update's CPU." % (
-              cpu["on"], cpu["off"], update_s, (cpu["on"] - cpu["off"]) / update_s))
+        m = re.search(r"median_update_cpu_ms=([\d.]+)", read("simcost_%s.log" % model))
+        cpu[model] = float(m.group(1))
+    print("Cycle simulation (offline_mapper, room 640x480, 1 thread; process CPU time per mapped "
+          "frame, median): %.1f ms with it, %.1f ms without: the simulation costs %.2fx the "
+          "update's CPU." % (cpu["on"], cpu["off"], (cpu["on"] - cpu["off"]) / cpu["off"]))
     print()
-except (OSError, KeyError, ValueError, ZeroDivisionError):
+except (AttributeError, KeyError, ValueError, ZeroDivisionError):
     pass
 PY
 
