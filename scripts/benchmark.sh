@@ -110,17 +110,25 @@ if [ -n "$sizes" ]; then
   { echo "Desk:"; echo; cat "$out/sequence_desk_640x480.md"; echo; } >> "$md"
 fi
 
+# render_bag BAG WIDTH HEIGHT FRAMES [tum_to_bag options]: a rendered 30 fps
+# room sequence as a bag (once; stamps from 1700000000 s: ROS time 0 is "no
+# time"), the sequence itself removed.
+render_bag() {
+  local bag=$1 w=$2 h=$3 n=$4
+  shift 4
+  [ -f "$bag" ] && return 0
+  local seq="${bag%.bag}_seq" log="${bag%.bag}_render.log"
+  fdm_log "rendering $(basename "$bag") (room ${w}x${h}, $n frames, 30 fps)"
+  rm -rf "$seq"
+  "$bin/render_dataset" --scene room --frames "$n" --fps 30 --start-time 1700000000 \
+    --width "$w" --height "$h" --threads "$(nproc)" --out "$seq" > "$log" 2>&1
+  "$bin/tum_to_bag" --dataset "$seq" --out "$bag" "$@" >> "$log" 2>&1
+  rm -rf "$seq"
+}
+
 if [ "${FDM_BENCH_REPLAY:-1}" != "0" ]; then
-  # 60 frames at 30 fps, 640x480, stamps from 1700000000 s (ROS time 0 is "no time").
   bag="$out/room_640x480_60.bag"
-  if [ ! -f "$bag" ]; then
-    fdm_log "rendering the replay bag (room 640x480, 60 frames, 30 fps)"
-    tmp="$out/replay_seq"
-    rm -rf "$tmp"
-    "$bin/render_dataset" --scene room --frames 60 --fps 30 --start-time 1700000000 \
-      --threads "$(nproc)" --out "$tmp" > "$out/render_replay.log" 2>&1
-    "$bin/tum_to_bag" --dataset "$tmp" --out "$bag" >> "$out/render_replay.log" 2>&1
-  fi
+  render_bag "$bag" 640 480 60
   # shellcheck disable=SC1091
   set +u; source "$FDM_WS/devel/setup.bash"; set -u
   {
@@ -270,15 +278,7 @@ fi
 if [ "${FDM_BENCH_REPLAY:-1}" != "0" ] && [ "${FDM_BENCH_NODE_HD:-1}" != "0" ]; then
   # Item 5: the same 150-frame track replay at 1280x720.
   hd_bag="$out/room_1280x720_150_images.bag"
-  if [ ! -f "$hd_bag" ]; then
-    fdm_log "rendering the 1280x720 tracking replay bag (room, 150 frames, 30 fps)"
-    seqhd="$out/room_1280x720_150"
-    rm -rf "$seqhd"
-    "$bin/render_dataset" --scene room --frames 150 --fps 30 --start-time 1700000000 \
-      --width 1280 --height 720 --threads "$(nproc)" --out "$seqhd" > "$out/render_replay_hd.log" 2>&1
-    "$bin/tum_to_bag" --dataset "$seqhd" --out "$hd_bag" --no-poses >> "$out/render_replay_hd.log" 2>&1
-    rm -rf "$seqhd"
-  fi
+  render_bag "$hd_bag" 1280 720 150 --no-poses
   {
     echo "## Real-time replay with tracking (room 1280x720, 150 frames at 30 fps, rate 1.0, 2 threads, ~model_hardware_time false)"
     echo
