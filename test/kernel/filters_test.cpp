@@ -326,6 +326,25 @@ TEST(RegularizeFilter, WholeMapEqualsThePerPointFilterOnAdversarialMaps) {
   }
 }
 
+// Host-side maps wider than the kernel's maximum (the parallel emulation and
+// keyframe creation at 1280x720) take the same row-buffer passes with
+// buffers on the heap.
+TEST(GradientCheck, MaxGradientWiderThanTheKernelEqualsTheTwoPassDefinition) {
+  std::mt19937 rng(5);
+  const int w = kMaxWidth + 37;
+  const int h = 13;
+  std::vector<uint8_t> img(static_cast<size_t>(w) * h);
+  for (auto& px : img) px = static_cast<uint8_t>(rng() % 256);
+  const std::vector<float> expected = TwoPassMaxGradients(img, w, h);
+  for (int band : {1, 2, 5, 8, h}) {
+    std::vector<float> banded(img.size(), -1.0f);
+    for (int y = 0; y < h; y += band) {
+      ComputeMaxGradientsRows(img.data(), w, h, banded.data(), y, std::min(h, y + band));
+    }
+    ASSERT_EQ(banded, expected) << "bands of " << band << " rows";
+  }
+}
+
 TEST(GradientCheck, MaxGradientFromRowBuffersEqualsTheTwoPassDefinition) {
   std::mt19937 rng(3);
   for (const auto& size : {std::pair<int, int>{41, 29}, std::pair<int, int>{16, 16}}) {
