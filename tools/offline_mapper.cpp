@@ -48,6 +48,7 @@
 #include "fpga_depth_mapper/image_scaling.h"
 #include "fpga_depth_mapper/map_io.h"
 #include "fpga_depth_mapper/param_domain.h"
+#include "fpga_depth_mapper/two_view_init.h"
 
 namespace {
 
@@ -233,6 +234,22 @@ void CheckArgs(Args* a) {
   }
   if (a->backend.model_datapath && a->backend.backend != "device-model") {
     throw BadArgs("--device-model-datapath needs --backend device-model");
+  }
+  // The core's own domains, checked here so that a value it refuses is a bad
+  // argument (exit 2) before anything is read, not a runtime error later.
+  try {
+    fdm::TwoViewOptions two_view;
+    two_view.min_median_flow = a->two_view_min_flow;
+    two_view.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw BadArgs(std::string("--two-view-min-flow: ") + e.what());
+  }
+  try {
+    fdm::ParamBlock params = fdm::MappingOptions().params;
+    params.tracking_residual = static_cast<float>(a->tracking_residual);
+    fdm::ValidateThresholds(params);
+  } catch (const std::invalid_argument& e) {
+    throw BadArgs(std::string("--tracking-residual: ") + e.what());
   }
 }
 

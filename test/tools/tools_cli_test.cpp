@@ -60,7 +60,10 @@ std::vector<ToolCase> Cases() {
         {{"--seed", "-3"}, "--seed"},
         {{"--kf-dist-weight", "inf"}, "--kf-dist-weight"},
         {{"--poses", "track", "--init", "empty"}, "--poses"},
-        {{"--init", "two-view"}, "--poses"}}},
+        {{"--init", "two-view"}, "--poses"},
+        // The core's domains, at parse time (they were exit 1 after reading).
+        {{"--two-view-min-flow", "0.6"}, "--two-view-min-flow"},
+        {{"--tracking-residual", "1e30"}, "--tracking-residual"}}},
       {"evaluate_depth",
        {"--result", in, "--dataset", in},
        {{{"--max-depth", "abc"}, "--max-depth"},
