@@ -68,6 +68,10 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add
   # the dark frames, ~stats.skipped; the real frames then map.
   add_rostest(test/ros/stall_diagnostics.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
+  # scripts/replay.sh's exit status: 0 for a mapped bag, 1 for one that maps
+  # nothing (black images), the node's exit code when it stops.
+  add_rostest(test/ros/replay_status.test ARGS bag:=${FDM_ROS_TEST_BAG}
+    DEPENDENCIES fdm_ros_test_bag mapping_node)
   # A camera beyond the design point: refused with the way out; ~downscale maps it.
   add_rostest(test/ros/image_size.test ARGS bag:=${FDM_ROS_TEST_BAG}
     DEPENDENCIES fdm_ros_test_bag mapping_node)
@@ -75,8 +79,7 @@ if(TARGET fdm_ros AND TARGET render_dataset AND TARGET tum_to_bag AND TARGET add
   # (test/ros/make_public_bags.py, from ../shared/data), replayed with the
   # README's commands in every pose mode. Skipped without the data.
   # (the source folder itself first: the workspace reaches it through a link)
-  get_filename_component(FDM_REAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR} REALPATH)
-  get_filename_component(FDM_SHARED_DATA ${FDM_REAL_SOURCE_DIR}/../shared/data ABSOLUTE)
+  get_filename_component(FDM_SHARED_DATA ${FDM_PHYSICAL_SOURCE_DIR}/../shared/data ABSOLUTE)
   if(EXISTS ${FDM_SHARED_DATA}/tum_fr3_teddy AND EXISTS ${FDM_SHARED_DATA}/euroc_mh05)
     set(FDM_PUBLIC_BAG_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_ros/public)
     add_custom_command(OUTPUT ${FDM_PUBLIC_BAG_DIR}/tum_fr3_teddy.bag

@@ -5,10 +5,13 @@
 #   test/tools/*_test.cpp   link fdm_tools (ROS allowed)
 # rostest files are added in cmake/rostests.cmake.
 # FDM_SOURCE_DIR lets tests find test/data and ../shared/data without
-# environment variables.
+# environment variables: the repo's physical folder (the workspace reaches it
+# through links, scripts/common.sh fdm_link_source).
 # FDM_GOLDEN_LIBCRYPTO: the golden vectors' SHA-256 by libcrypto
 # (test/golden/sha256_libcrypto.h; the HLS testbench keeps its own).
-set(FDM_TEST_DEFS FDM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}" FDM_GOLDEN_LIBCRYPTO)
+get_filename_component(FDM_PHYSICAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/package.xml REALPATH)
+get_filename_component(FDM_PHYSICAL_SOURCE_DIR ${FDM_PHYSICAL_SOURCE_DIR} DIRECTORY)
+set(FDM_TEST_DEFS FDM_SOURCE_DIR="${FDM_PHYSICAL_SOURCE_DIR}" FDM_GOLDEN_LIBCRYPTO)
 
 function(fdm_add_test_dir dir lib)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/${dir}/*_test.cpp)

@@ -6,7 +6,13 @@
      Topics: /mapping_node/depth, /mapping_node/points, ...
      The node's options default to "" (the `params` YAML's value, else the
      node's default): a value in params:= is not overridden. The node is
-     required: when it stops (e.g. a bad parameter), the replay ends. -->
+     required: when it stops (e.g. a bad parameter), the replay ends.
+     replay_check (scripts/replay_check.py) watches the node's ~stats and,
+     once the bag has ended and the node is idle, prints whether anything
+     was mapped and ends the launch. roslaunch always exits 0: for an exit
+     status (0 mapped, 1 nothing mapped or stopped early, else the node's
+     exit code) run it through
+       rosrun fpga_depth_mapper replay.sh bag:=/path/seq.bag [args] -->
 <launch>
   <arg name="bag" doc="bag file with image, camera_info (or camera_info_url) and /tf (world -> camera optical frame; none for pose_mode track)"/>
   <arg name="image_topic" default="/camera/image_raw"/>
@@ -30,6 +36,8 @@
   <arg name="depth_color_max" default="" doc="m, blue end (config/mapping.yaml: 8)"/>
   <arg name="keep_alive" default="false" doc="keep rosbag play (and so the launch) alive after the bag's end, e.g. to inspect the map"/>
   <arg name="launch_prefix" default="" doc="prefix of the node's command, e.g. a profiler (perf record -g)"/>
+  <arg name="status_file" default="" doc="replay_check writes its exit code and verdict here (scripts/replay.sh sets it)"/>
+  <arg name="settle" default="3" doc="wall s without ~stats after the bag's end before the verdict"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -55,12 +63,28 @@
     <arg name="launch_prefix" value="$(arg launch_prefix)"/>
   </include>
 
-  <node pkg="rosbag" type="play" name="rosbag_play" required="true" output="screen"
+  <!-- the end of the bag ends the launch through replay_check's verdict,
+       once the node has mapped its last frames -->
+  <node pkg="rosbag" type="play" name="rosbag_play" output="screen"
         args="--clock --quiet --rate=$(arg rate) --delay=$(arg delay) $(arg bag)"
         unless="$(arg keep_alive)"/>
   <node pkg="rosbag" type="play" name="rosbag_play" required="true" output="screen"
         args="--clock --quiet --keep-alive --rate=$(arg rate) --delay=$(arg delay) $(arg bag)"
         if="$(arg keep_alive)"/>
+
+  <node pkg="fpga_depth_mapper" type="replay_check.py" name="replay_check" output="screen"
+        required="true" unless="$(arg keep_alive)">
+    <param name="bag" value="$(arg bag)"/>
+    <param name="status_file" value="$(arg status_file)"/>
+    <param name="settle_s" value="$(arg settle)"/>
+  </node>
+  <!-- keep_alive: the verdict is printed and the launch goes on -->
+  <node pkg="fpga_depth_mapper" type="replay_check.py" name="replay_check" output="screen"
+        if="$(arg keep_alive)">
+    <param name="bag" value="$(arg bag)"/>
+    <param name="status_file" value="$(arg status_file)"/>
+    <param name="settle_s" value="$(arg settle)"/>
+  </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find fpga_depth_mapper)/config/mapping.rviz">

@@ -69,11 +69,41 @@ fdm_check_localhost() {
   return 1
 }
 
-fdm_build() {
+# The workspace's source space holds the package as $FDM_WS/src/fpga_depth_mapper.
+# With the workspace outside the repo that is a link to the repo. With it
+# inside (the default .ws), a link to the repo would be a file system loop
+# (repo/.ws/src/fpga_depth_mapper -> repo), which every `rosrun` crawls with
+# `find -L` ("find: File system loop detected", and the whole build tree
+# searched): there it is a folder of links to each of the repo's entries
+# but the workspace.
+fdm_link_source() {
+  local pkg="$FDM_WS/src/fpga_depth_mapper"
   mkdir -p "$FDM_WS/src"
-  if [ ! -e "$FDM_WS/src/fpga_depth_mapper" ]; then
-    ln -s "$FDM_REPO" "$FDM_WS/src/fpga_depth_mapper"
-  fi
+  case "$FDM_WS/" in
+    "$FDM_REPO"/*) ;;
+    *)
+      if [ ! -e "$pkg" ]; then ln -s "$FDM_REPO" "$pkg"; fi
+      return 0
+      ;;
+  esac
+  local ws_top="${FDM_WS#"$FDM_REPO"/}"
+  ws_top="${ws_top%%/*}"
+  if [ -L "$pkg" ]; then rm "$pkg"; fi  # the link of earlier versions
+  mkdir -p "$pkg"
+  local entry name
+  for entry in "$FDM_REPO"/* "$FDM_REPO"/.[!.]*; do
+    [ -e "$entry" ] || [ -L "$entry" ] || continue
+    name="$(basename "$entry")"
+    [ "$name" != "$ws_top" ] || continue
+    [ -L "$pkg/$name" ] || ln -s "$entry" "$pkg/$name"
+  done
+  for entry in "$pkg"/* "$pkg"/.[!.]*; do
+    if [ -L "$entry" ] && [ ! -e "$entry" ]; then rm "$entry"; fi  # removed from the repo
+  done
+}
+
+fdm_build() {
+  fdm_link_source
   fdm_log "building in $FDM_WS (jobs: $FDM_JOBS)"
   (cd "$FDM_WS" && catkin_make -DCMAKE_BUILD_TYPE=Release -DCATKIN_ENABLE_TESTING=ON \
       -j"$FDM_JOBS" "$@" > "$FDM_WS/build.log" 2>&1) || {
