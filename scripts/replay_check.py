@@ -115,12 +115,14 @@ def main():
     # message and standing still, and no ~stats, for settle_s.
     near_end = end - rospy.Duration(1.0)
     last_clock, clock_moved = None, time.monotonic()
+    reached_end = False
     try:
         while not rospy.is_shutdown():
             now = rospy.Time.now()
             if now != last_clock:
                 last_clock, clock_moved = now, time.monotonic()
             if not now.is_zero() and now >= near_end:
+                reached_end = True
                 with verdict.lock:
                     last = verdict.last_wall
                 quiet_since = max(clock_moved, last or 0.0)
@@ -130,7 +132,9 @@ def main():
             time.sleep(0.1)
     except rospy.ROSInterruptException:
         pass
-    code, line = verdict.judge(finished)
+    # Interrupted after the bag's end (keep_alive, Ctrl-C): judged on what
+    # was mapped.
+    code, line = verdict.judge(finished or reached_end)
     (rospy.loginfo if code == 0 else rospy.logerr)(line)
     print(line, file=sys.stderr if code else sys.stdout, flush=True)
     write_status(status_file, code, line)
