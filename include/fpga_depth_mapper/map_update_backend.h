@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hw/kernel/kernel_config.h"
 #include "hw/kernel/map_point.h"
 #include "hw/kernel/param_block.h"
 #include "hw/kernel/update_stats.h"
@@ -61,6 +62,11 @@ class MapUpdateError : public std::invalid_argument {
 enum class ImageSizeLimit { kDesignPoint, kSoftware };
 constexpr int kMaxSoftwareWidth = 2048;
 constexpr int kMaxSoftwareHeight = 2048;
+
+/// The smallest image any backend maps (the kernel's 7-pixel borders leave
+/// nothing below), and so the smallest maximum size a core is built for.
+constexpr int kMinImageWidth = kMinWidth;
+constexpr int kMinImageHeight = kMinHeight;
 
 /// Empty if a width x height image fits `limit`; otherwise a message that
 /// names the limit and the ways out (the parallel emulation, downscaling).

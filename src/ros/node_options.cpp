@@ -12,7 +12,7 @@
 
 #include "camera_info_file.h"
 #include "fpga_depth_mapper/param_domain.h"
-#include "hw/kernel/kernel_config.h"
+#include "fpga_depth_mapper/map_update_backend.h"
 #include "src/driver/device_model.h"
 
 namespace fdm {
@@ -196,12 +196,15 @@ void NodeOptions::Validate() const {
             "\"" + backend.backend + "\"", "need backend device-model");
   }
   Require(backend.model_max_width == 0 ||
-              (backend.model_max_width >= kMinWidth && backend.model_max_width <= 0xFFFF),
-          "device_model_max_width", backend.model_max_width, "must be 0 (the build's) or in [16, 65535]");
+              (backend.model_max_width >= kMinImageWidth && backend.model_max_width <= 0xFFFF),
+          "device_model_max_width", backend.model_max_width,
+          (std::string("must be 0 (the build's) or in [") + std::to_string(kMinImageWidth) +
+           ", 65535]").c_str());
   Require(backend.model_max_height == 0 ||
-              (backend.model_max_height >= kMinHeight && backend.model_max_height <= 0xFFFF),
+              (backend.model_max_height >= kMinImageHeight && backend.model_max_height <= 0xFFFF),
           "device_model_max_height", backend.model_max_height,
-          "must be 0 (the build's) or in [16, 65535]");
+          (std::string("must be 0 (the build's) or in [") + std::to_string(kMinImageHeight) +
+           ", 65535]").c_str());
   Require(mapping.max_keyframes == kMapperKeyframes, "mapping.max_keyframes", mapping.max_keyframes,
           "must be kMapperKeyframes (the archive bounds the map: ~max_keyframes)");
   Require(std::isfinite(max_stamp_ahead) && max_stamp_ahead > 0, "max_stamp_ahead",
