@@ -46,11 +46,6 @@ double SteadySeconds() {
 
 }  // namespace
 
-struct Mapping::FrameRejected : std::runtime_error {
-  FrameRejected(Reject r, const std::string& what) : std::runtime_error(what), reason(r) {}
-  Reject reason;
-};
-
 #ifdef FDM_HAVE_DYNAMIC_RECONFIGURE
 MappingOptions ApplyConfig(const fpga_depth_mapper::MappingConfig& c, const MappingOptions& base) {
   MappingOptions o = base;
@@ -97,7 +92,8 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
       rate_max_(options.expected_rate_max),
       frequency_(diagnostic_updater::FrequencyStatusParam(&rate_min_, &rate_max_, 0.0, 5),
                  "map update rate"),
-      poses_(static_cast<size_t>(options.pose_buffer_size)),
+      input_(options.downscale,
+             backend_ ? backend_->size_limit() : ImageSizeLimit::kDesignPoint),
       archive_(options.archive),
       mapping_options_(options.mapping) {
   if (!backend_) throw std::invalid_argument("Mapping: null backend");
@@ -105,13 +101,7 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
   last_backend_ = backend_->Name();
 
   // Outputs first, so that a frame never finds a publisher missing.
-  image_transport::ImageTransport pit(pnh_);
-  depth_pub_ = pnh_.advertise<sensor_msgs::Image>(ros_node::kDepthTopic, 5);
-  depth_info_pub_ = pnh_.advertise<sensor_msgs::CameraInfo>(ros_node::kDepthCameraInfoTopic, 5);
-  variance_pub_ = pnh_.advertise<sensor_msgs::Image>(ros_node::kDepthVarianceTopic, 2);
-  depth_color_pub_ = pit.advertise(ros_node::kDepthColorTopic, 2);
-  points_pub_ = pnh_.advertise<sensor_msgs::PointCloud2>(ros_node::kPointsTopic, 2);
-  keyframe_pub_ = pnh_.advertise<fpga_depth_mapper::Keyframe>(ros_node::kKeyframeTopic, 4);
+  map_publisher_ = std::make_unique<ros_node::MapPublisher>(pnh_, options_);
   stats_pub_ = pnh_.advertise<fpga_depth_mapper::MappingStats>(ros_node::kStatsTopic, 10);
   const bool track = options_.mapping.pose_mode == PoseMode::kTrack;
   if (track) {
@@ -123,6 +113,12 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
       tf_static_watch_sub_ = nh_.subscribe("/tf_static", 100, &Mapping::OnForeignTf, this);
     }
   }
+  {
+    std::string ns = pnh_.getNamespace();
+    if (!ns.empty() && ns[0] == '/') ns.erase(0, 1);
+    view_frame_ = (ns.empty() ? std::string() : ns + "/") + ros_node::kViewFrameSuffix;
+  }
+  view_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
   reset_srv_ = pnh_.advertiseService(ros_node::kResetService, &Mapping::OnReset, this);
   save_srv_ = pnh_.advertiseService(ros_node::kSaveMapService, &Mapping::OnSaveMap, this);
 
@@ -158,11 +154,27 @@ Mapping::Mapping(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeOptions& opt
       tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_, true);
     }
     if (options_.pose_source == PoseSource::kTf) {
+      // The far-future transform may have come after the first clear.
+      pose_source_ = std::make_unique<ros_node::TfPoseSource>(
+          tf_buffer_.get(), options_.world_frame, options_.tf_timeout, [this] {
+            if (!tf_suspect_) return;
+            ClearTfLocked("no transform after a stamp ahead of the clock");
+            tf_suspect_ = false;
+          });
       poses_from = "tf2";
     } else if (options_.pose_source == PoseSource::kTopic) {
+      pose_topic_ = std::make_unique<ros_node::PoseTopicBuffer>(
+          static_cast<size_t>(options_.pose_buffer_size), options_.pose_tolerance,
+          options_.tf_timeout, nh_.resolveName(ros_node::kPoseTopic));
+      pose_source_ = std::make_unique<ros_node::TopicPoseSource>(pose_topic_.get());
       pose_sub_ = nh_.subscribe(ros_node::kPoseTopic, 100, &Mapping::OnPose, this);
       poses_from = nh_.resolveName(ros_node::kPoseTopic);
     } else {
+      pose_topic_ = std::make_unique<ros_node::PoseTopicBuffer>(
+          static_cast<size_t>(options_.pose_buffer_size), options_.pose_tolerance,
+          options_.tf_timeout, nh_.resolveName(ros_node::kOdometryTopic));
+      pose_source_ = std::make_unique<ros_node::OdometryPoseSource>(
+          pose_topic_.get(), tf_buffer_.get(), options_.body_frame, options_.tf_timeout);
       pose_sub_ = nh_.subscribe(ros_node::kOdometryTopic, 100, &Mapping::OnOdometry, this);
       poses_from = nh_.resolveName(ros_node::kOdometryTopic) + " (" + options_.body_frame +
                    ", extrinsic from tf2)";
@@ -231,7 +243,7 @@ Mapping::~Mapping() {
     stop_ = true;
   }
   queue_cv_.notify_all();
-  pose_cv_.notify_all();
+  if (pose_topic_) pose_topic_->Stop();
   if (worker_.joinable()) worker_.join();
   // Then the publishing thread, once it has published what the worker handed it.
   {
@@ -475,11 +487,7 @@ bool Mapping::BufferPose(const std_msgs::Header& header, const geometry_msgs::Po
                           static_cast<unsigned long>(rejected_poses_.load()));
     return false;
   }
-  {
-    std::lock_guard<std::mutex> lock(pose_mutex_);
-    poses_.Insert(header.stamp.toSec(), pose);
-  }
-  pose_cv_.notify_all();
+  pose_topic_->Insert(header.stamp.toSec(), pose);
   return true;
 }
 
@@ -544,189 +552,31 @@ void Mapping::ProcessInput(const Input& input) {
   StageTimes times;
   const ros::WallTime input_start = ros::WallTime::now();
 
-  cv::Mat mono;
-  try {
-    if (input.image) {
-      mono = ToMono8(*input.image);
-    } else {
-      // The stream's declared size is bounded before decoding: by the
-      // camera_info it must match (checked below), at most kMaxCompressedPixels.
-      const size_t info_pixels = static_cast<size_t>(input.info->width) * input.info->height;
-      mono = CompressedToMono8(*input.compressed, info_pixels > 0
-                                                      ? std::min(info_pixels, kMaxCompressedPixels)
-                                                      : kMaxCompressedPixels);
-    }
-  } catch (const std::exception& e) {
-    throw FrameRejected(Reject::kImage, e.what());
-  }
+  const cv::Mat mono = ros_node::InputStage::Decode(input.image, input.compressed, *input.info);
 
   // dynamic_reconfigure: copy what the callback stored.
   std::unique_ptr<MappingOptions> new_options;
   {
-    std::lock_guard<std::mutex> lock(config_mutex_);
+    std::lock_guard<std::mutex> config_lock(config_mutex_);
     new_options = std::move(config_pending_);
   }
 
   std::lock_guard<std::mutex> lock(mapper_mutex_);
-  if (!rectifier_ || !rectifier_->SameCamera(*input.info)) {
-    std::unique_ptr<ImageRectifier> rectifier;
-    try {
-      rectifier = std::make_unique<ImageRectifier>(*input.info);
-    } catch (const std::exception& e) {
-      throw FrameRejected(Reject::kCamera, e.what());
-    }
-    if (mapper_) {
-      NODELET_WARN("camera_info changed (now %s): the map is reset",
-                   rectifier->camera().ToString().c_str());
-      ResetLocked("camera changed");
-    }
-    // The size check of the backend, once per camera (the first
-    // camera_info): a camera larger than the accelerator's design point is
-    // refused with the limit and the way out, and so is every frame of it.
-    PinholeCamera mapped;
-    try {
-      mapped = rectifier->camera().Downscaled(options_.downscale);
-    } catch (const std::exception& e) {
-      throw FrameRejected(Reject::kCamera, std::string("~downscale: ") + e.what());
-    }
-    size_problem_ = ImageSizeProblem(mapped.width, mapped.height, backend_->size_limit());
-    if (!size_problem_.empty()) {
-      NODELET_ERROR("backend %s cannot map this camera: %s", backend_->Name().c_str(),
-                    size_problem_.c_str());
-    }
-    rectifier_ = std::move(rectifier);
-    mapping_camera_ = mapped;
-    mapper_.reset();
-  }
-  if (!size_problem_.empty()) throw FrameRejected(Reject::kCamera, size_problem_);
-  cv::Mat rectified;
-  try {
-    rectified = DownscaleImage(rectifier_->Rectify(mono), options_.downscale);
-  } catch (const std::exception& e) {
-    throw FrameRejected(Reject::kImage, e.what());
-  }
-  times.input = (ros::WallTime::now() - input_start).toSec() * 1e3;
-
-  // Time. A stamp far ahead of the clock is refused: mapped, it would make
-  // every later frame look like a jump back, and its transform would make
-  // tf2 drop the current ones. A jump back (bag loop, restarted source) or
-  // far forward resets the map and clears tf; a small step back is a stale
-  // frame.
-  const ros::Time clock = ros::Time::now();
-  if (!clock.isZero() && stamp > clock.toSec() + options_.max_stamp_ahead) {
-    std::ostringstream s;
-    s << "stamp " << std::fixed << stamp << " is " << stamp - clock.toSec()
-      << " s ahead of the clock (" << clock.toSec() << ", ~max_stamp_ahead "
-      << options_.max_stamp_ahead << " s); frame dropped, tf buffer cleared";
-    ClearTfLocked("a stamp ahead of the clock");
-    tf_suspect_ = true;
-    {
-      // Its pose (from the pose topic) would be the "nearest" for later frames.
-      std::lock_guard<std::mutex> pose_lock(pose_mutex_);
-      poses_.DropAfter(clock.toSec() + options_.max_stamp_ahead);
-    }
-    throw FrameRejected(Reject::kTime, s.str());
-  }
-  // A jump (back beyond ~reset_on_time_jump_back, forward beyond
-  // ~reset_on_time_jump_forward) resets the map when the clock itself jumped
-  // back (a looped bag: tf2's buffer does the same), or when
-  // kJumpAgreement consecutive frames agree on it (a restarted source on
-  // wall time); a single frame stamped out of line is dropped and counted,
-  // and a frame back in line after one stamped ahead goes on.
-  const bool clock_back = have_last_clock_ && !clock.isZero() && clock.toSec() < last_clock_;
-  if (!clock.isZero()) {
-    last_clock_ = clock.toSec();
-    have_last_clock_ = true;
-  }
-  const bool jump_forward =
-      have_last_stamp_ && stamp - last_stamp_ > options_.reset_on_time_jump_forward;
-  const bool jump_back =
-      have_last_stamp_ && last_stamp_ - stamp > mapping_options_.reset_on_time_jump_back;
-  if (jump_forward || jump_back) {
-    const bool back_in_line = jump_back && have_prev_stamp_ && stamp > prev_stamp_;
-    if (!clock_back && back_in_line) {
-      // The previous frame was the one out of line (stamped ahead).
-      ++out_of_order_;
-      NODELET_WARN("stamp %.6f is %.6f s before the previous frame's (%.6f) but after the one "
-                   "before it (%.6f): the previous frame was stamped out of order; going on "
-                   "(%lu out-of-order frames so far)",
-                   stamp, last_stamp_ - stamp, last_stamp_, prev_stamp_,
-                   static_cast<unsigned long>(out_of_order_.load()));
-      last_stamp_ = prev_stamp_;
-      jump_agreeing_ = 0;
-    } else {
-      if (!clock_back) {
-        const bool agrees = jump_agreeing_ > 0 && stamp > jump_last_stamp_ &&
-                            stamp - jump_last_stamp_ <= mapping_options_.reset_on_time_jump_back;
-        jump_agreeing_ = agrees ? jump_agreeing_ + 1 : 1;
-        jump_last_stamp_ = stamp;
-      }
-      if (!clock_back && jump_agreeing_ < kJumpAgreement) {
-        ++out_of_order_;
-        std::ostringstream s;
-        s << "stamp " << std::fixed << stamp << " is " << std::abs(stamp - last_stamp_) << " s "
-          << (jump_back ? "before" : "after") << " the previous frame's (" << last_stamp_
-          << ") while the clock did not jump back: frame dropped as out of order ("
-          << out_of_order_.load() << " so far; " << kJumpAgreement
-          << " consecutive frames agreeing on the jump reset the map)";
-        throw FrameRejected(Reject::kTime, s.str());
-      }
-      std::ostringstream s;
-      s << "stamp " << std::fixed << stamp << " is " << std::abs(stamp - last_stamp_) << " s "
-        << (jump_back ? "before" : "after") << " the previous frame's (" << last_stamp_
-        << "): time jumped " << (jump_back ? "back" : "forward")
-        << (clock_back ? " (with the clock)" : " (several frames agree)")
-        << ", the map is reset and the tf buffer cleared";
-      NODELET_WARN("%s", s.str().c_str());
-      ResetLocked(jump_back ? "time jumped back" : "time jumped forward");
-      ClearTfLocked(jump_back ? "time jumped back" : "time jumped forward");
-      jump_agreeing_ = 0;
-      if (jump_back) {
-        std::lock_guard<std::mutex> pose_lock(pose_mutex_);
-        poses_.DropAfter(stamp + options_.pose_tolerance);
-      }
-    }
-  } else {
-    jump_agreeing_ = 0;
-    if (have_last_stamp_ && stamp <= last_stamp_) {
-      ++out_of_order_;
-      std::ostringstream s;
-      s << "stamp " << std::fixed << stamp << " not after the previous frame's " << last_stamp_
-        << "; frame dropped";
-      throw FrameRejected(Reject::kTime, s.str());
-    }
-  }
-
+  UseCameraLocked(*input.info);
   Frame frame;
   frame.timestamp = stamp;
-  frame.image = rectified;
+  frame.image = input_.Rectify(mono);
+  times.input = (ros::WallTime::now() - input_start).toSec() * 1e3;
+
+  CheckStampLocked(stamp);
   // track: images only (the pose is ignored).
   if (mapping_options_.pose_mode != PoseMode::kTrack) {
     const ros::WallTime pose_start = ros::WallTime::now();
-    frame.camera_to_world = LookupPose(header);
+    frame.camera_to_world = pose_source_->Lookup(header);
     times.pose = (ros::WallTime::now() - pose_start).toSec() * 1e3;
   }
 
-  if (!mapper_) {
-    mapper_ = std::make_unique<DepthMapper>(mapping_camera_, mapping_options_, backend_);
-    ++map_generation_;
-    if (mapping_options_.init_mode == InitMode::kTwoView) {
-      in_order_left_ = options_.start_frames_in_order;
-    }
-    NODELET_INFO("mapping %s%s", mapping_camera_.ToString().c_str(),
-                 options_.downscale > 1
-                     ? (" (downscaled by " + std::to_string(options_.downscale) + ")").c_str()
-                     : "");
-  }
-  if (new_options) {
-    new_options->max_keyframes = kMapperKeyframes;
-    try {
-      mapper_->SetOptions(*new_options);
-      mapping_options_ = *new_options;
-    } catch (const std::exception& e) {
-      NODELET_WARN("dynamic_reconfigure values rejected: %s", e.what());
-    }
-  }
+  StartMapperLocked(std::move(new_options));
 
   FrameResult result;
   const ros::WallTime start = ros::WallTime::now();
@@ -743,30 +593,111 @@ void Mapping::ProcessInput(const Input& input) {
                             DatapathOf(mapper_->options().params));
   }
   result.update.workload.reset();
-  prev_stamp_ = last_stamp_;
-  have_prev_stamp_ = have_last_stamp_;
-  last_stamp_ = stamp;
-  have_last_stamp_ = true;
+  stamp_order_.Accept(stamp);
   ReportPoseOutcome(header, result);
   if (result.new_keyframe) {
-    keyframe_headers_[result.keyframe_id] = header;
-    // The keyframe this one replaced is final: into the archive, compact.
-    const auto all = mapper_->all_keyframes();
-    if (all.size() >= 2 && !result.replaced_stale_keyframe) {
-      try {
-        archive_.Add(*all[all.size() - 2], mapper_->camera());
-      } catch (const std::exception& e) {
-        ++evict_failures_;
-        NODELET_WARN_THROTTLE(kWarnPeriod, "map archive: %s", e.what());
-      }
-      UpdateArchiveFiguresLocked();
-    }
-    // Headers of keyframes no longer held by the mapper are not needed.
-    while (keyframe_headers_.size() > static_cast<size_t>(kMapperKeyframes)) {
-      keyframe_headers_.erase(keyframe_headers_.begin());
-    }
+    ArchiveReplacedKeyframeLocked(header, result);
+    PublishViewFrameLocked(header);
   }
   PrepareOutputs(input, result, times);
+}
+
+void Mapping::StartMapperLocked(std::unique_ptr<MappingOptions> new_options) {
+  if (!mapper_) {
+    mapper_ = std::make_unique<DepthMapper>(input_.camera(), mapping_options_, backend_);
+    ++map_generation_;
+    if (mapping_options_.init_mode == InitMode::kTwoView) {
+      in_order_left_ = options_.start_frames_in_order;
+    }
+    NODELET_INFO("mapping %s%s", input_.camera().ToString().c_str(),
+                 options_.downscale > 1
+                     ? (" (downscaled by " + std::to_string(options_.downscale) + ")").c_str()
+                     : "");
+  }
+  if (new_options) {
+    new_options->max_keyframes = kMapperKeyframes;
+    try {
+      mapper_->SetOptions(*new_options);
+      mapping_options_ = *new_options;
+    } catch (const std::exception& e) {
+      NODELET_WARN("dynamic_reconfigure values rejected: %s", e.what());
+    }
+  }
+}
+
+void Mapping::ArchiveReplacedKeyframeLocked(const std_msgs::Header& header,
+                                            const FrameResult& result) {
+  keyframe_headers_[result.keyframe_id] = header;
+  // The keyframe this one replaced is final: into the archive, compact.
+  const auto all = mapper_->all_keyframes();
+  if (all.size() >= 2 && !result.replaced_stale_keyframe) {
+    try {
+      archive_.Add(*all[all.size() - 2], mapper_->camera());
+    } catch (const std::exception& e) {
+      ++evict_failures_;
+      NODELET_WARN_THROTTLE(kWarnPeriod, "map archive: %s", e.what());
+    }
+    UpdateArchiveFiguresLocked();
+  }
+  // Headers of keyframes no longer held by the mapper are not needed.
+  while (keyframe_headers_.size() > static_cast<size_t>(kMapperKeyframes)) {
+    keyframe_headers_.erase(keyframe_headers_.begin());
+  }
+}
+
+void Mapping::PublishViewFrameLocked(const std_msgs::Header& header) {
+  const auto all = mapper_->all_keyframes();
+  if (all.size() != 1) return;  // not the map's first keyframe (or its replacement)
+  std_msgs::Header world = header;
+  world.frame_id = options_.world_frame;
+  view_broadcaster_->sendTransform(ToTransformMsg(all[0]->camera_to_world, world, view_frame_));
+}
+
+void Mapping::UseCameraLocked(const sensor_msgs::CameraInfo& info) {
+  const bool new_camera = input_.UseCamera(info, [this](const PinholeCamera& now) {
+    if (!mapper_) return;
+    NODELET_WARN("camera_info changed (now %s): the map is reset", now.ToString().c_str());
+    ResetLocked("camera changed");
+  });
+  if (!new_camera) return;
+  if (!input_.size_problem().empty()) {
+    NODELET_ERROR("backend %s cannot map this camera: %s", backend_->Name().c_str(),
+                  input_.size_problem().c_str());
+  }
+  mapper_.reset();
+}
+
+void Mapping::CheckStampLocked(double stamp) {
+  const ros::Time clock = ros::Time::now();
+  ros_node::StampOrder::Limits limits;
+  limits.max_ahead = options_.max_stamp_ahead;
+  limits.jump_forward = options_.reset_on_time_jump_forward;
+  limits.jump_back = mapping_options_.reset_on_time_jump_back;
+  const ros_node::StampOrder::Verdict verdict =
+      stamp_order_.Check(stamp, clock.isZero() ? 0.0 : clock.toSec(), limits);
+  out_of_order_ = stamp_order_.out_of_order();
+  switch (verdict.kind) {
+    case ros_node::StampOrder::Verdict::kMap:
+      if (!verdict.message.empty()) NODELET_WARN("%s", verdict.message.c_str());
+      return;
+    case ros_node::StampOrder::Verdict::kAhead:
+      // Its transform would make tf2 drop the current ones, and its pose
+      // (from the pose topic) would be the "nearest" for later frames.
+      ClearTfLocked("a stamp ahead of the clock");
+      tf_suspect_ = true;
+      if (pose_topic_) pose_topic_->DropAfter(clock.toSec() + options_.max_stamp_ahead);
+      throw FrameRejected(Reject::kTime, verdict.message);
+    case ros_node::StampOrder::Verdict::kOutOfOrder:
+      throw FrameRejected(Reject::kTime, verdict.message);
+    case ros_node::StampOrder::Verdict::kJump: {
+      NODELET_WARN("%s", verdict.message.c_str());
+      const char* why = verdict.back ? "time jumped back" : "time jumped forward";
+      ResetLocked(why);
+      ClearTfLocked(why);
+      if (verdict.back && pose_topic_) pose_topic_->DropAfter(stamp + options_.pose_tolerance);
+      return;
+    }
+  }
 }
 
 void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result) {
@@ -815,7 +746,7 @@ void Mapping::ReportPoseOutcome(const std_msgs::Header& header, const FrameResul
     if (result.two_view_ran) {
       s << ", " << tv.frames << " frames after the first view, median corner flow " << std::fixed
         << std::setprecision(1) << tv.median_flow_px << " px (needs "
-        << mapping_options_.two_view.min_median_flow * mapping_camera_.fx << " px, ~two_view_min_flow "
+        << mapping_options_.two_view.min_median_flow * input_.camera().fx << " px, ~two_view_min_flow "
         << std::setprecision(3) << mapping_options_.two_view.min_median_flow << " focal lengths)"
         << std::setprecision(1);
       if (tv.median_parallax_deg > 0) s << ", parallax " << tv.median_parallax_deg << " deg";
@@ -892,96 +823,6 @@ void Mapping::PublishTrackedPose(const std_msgs::Header& header, const Pose& cam
   }
 }
 
-Pose Mapping::LookupExtrinsic(const std_msgs::Header& image) {
-  if (image.frame_id.empty()) {
-    throw FrameRejected(Reject::kExtrinsic,
-                        "image without header.frame_id: cannot look up the camera extrinsic");
-  }
-  // The mounting is static: the latest transform (tf_static) serves.
-  std::string error;
-  if (!tf_buffer_->canTransform(options_.body_frame, image.frame_id, ros::Time(0),
-                                ros::Duration(options_.tf_timeout), &error)) {
-    std::ostringstream s;
-    s << "tf " << options_.body_frame << " -> " << image.frame_id << " (~body_frame to the "
-      << "image's frame) not available within " << options_.tf_timeout << " s: "
-      << TfFailureCause(error) << " (tf2: " << error << ")"
-      << "; publish the camera's mounting, e.g. with tf2_ros static_transform_publisher";
-    throw FrameRejected(Reject::kExtrinsic, s.str());
-  }
-  try {
-    return PoseFromMsg(
-        tf_buffer_->lookupTransform(options_.body_frame, image.frame_id, ros::Time(0)).transform);
-  } catch (const std::exception& e) {
-    throw FrameRejected(Reject::kExtrinsic, std::string("tf: ") + e.what());
-  }
-}
-
-Pose Mapping::LookupPose(const std_msgs::Header& image) {
-  const ros::Time stamp = image.stamp;
-  if (options_.pose_source == PoseSource::kOdometry) {
-    const Pose camera_to_body = LookupExtrinsic(image);
-    return NearestBufferedPose(stamp.toSec(), nh_.resolveName(ros_node::kOdometryTopic)) *
-           camera_to_body;
-  }
-  if (options_.pose_source == PoseSource::kTopic) {
-    return NearestBufferedPose(stamp.toSec(), nh_.resolveName(ros_node::kPoseTopic));
-  }
-  // tf2: ~world_frame -> the image's frame at its stamp.
-  if (image.frame_id.empty()) {
-    throw FrameRejected(Reject::kPose, "image without header.frame_id: cannot look up tf");
-  }
-  std::string error;
-  if (!tf_buffer_->canTransform(options_.world_frame, image.frame_id, stamp,
-                                ros::Duration(options_.tf_timeout), &error)) {
-    if (tf_suspect_) {
-      // The far-future transform may have come after the first clear.
-      ClearTfLocked("no transform after a stamp ahead of the clock");
-      tf_suspect_ = false;
-    }
-    std::ostringstream s;
-    s << "tf " << options_.world_frame << " -> " << image.frame_id << " at " << std::fixed
-      << stamp.toSec() << " not available within " << options_.tf_timeout
-      << " s: " << TfFailureCause(error) << " (tf2: " << error << ")";
-    throw FrameRejected(Reject::kPose, s.str());
-  }
-  try {
-    const geometry_msgs::TransformStamped t =
-        tf_buffer_->lookupTransform(options_.world_frame, image.frame_id, stamp);
-    return PoseFromMsg(t.transform);
-  } catch (const std::exception& e) {
-    throw FrameRejected(Reject::kPose, std::string("tf: ") + e.what());
-  }
-}
-
-Pose Mapping::NearestBufferedPose(double t, const std::string& topic) {
-  // Nearest within the tolerance, waiting up to tf_timeout for a pose that
-  // has not arrived yet.
-  std::unique_lock<std::mutex> lock(pose_mutex_);
-  Pose pose;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.tf_timeout);
-  while (true) {
-    // Wait until a pose after the window exists (the nearest one cannot
-    // change any more) or the time is up.
-    if (poses_.HasPoseAfter(t + options_.pose_tolerance) ||
-        std::chrono::steady_clock::now() >= deadline) {
-      break;
-    }
-    if (pose_cv_.wait_until(lock, deadline) == std::cv_status::timeout) break;
-    std::lock_guard<std::mutex> queue_lock(queue_mutex_);
-    if (stop_) break;
-  }
-  double found = 0;
-  if (!poses_.Nearest(t, options_.pose_tolerance, &pose, &found)) {
-    std::ostringstream s;
-    s << "no valid pose on " << topic << " within "
-      << options_.pose_tolerance << " s of " << std::fixed << t << " (" << poses_.size()
-      << " buffered)";
-    throw FrameRejected(Reject::kPose, s.str());
-  }
-  return pose;
-}
-
 std_msgs::Header Mapping::KeyframeHeader(const Keyframe& keyframe) const {
   auto it = keyframe_headers_.find(keyframe.id);
   if (it != keyframe_headers_.end()) return it->second;
@@ -989,19 +830,6 @@ std_msgs::Header Mapping::KeyframeHeader(const Keyframe& keyframe) const {
   header.stamp.fromSec(keyframe.timestamp);
   return header;
 }
-
-namespace {
-
-// The message in `msg` to fill again, or a new one if someone else (an
-// intra-process subscriber) still holds it: published messages are never
-// modified.
-template <typename M>
-M& Refillable(boost::shared_ptr<M>* msg) {
-  if (!*msg || msg->use_count() > 1) *msg = boost::make_shared<M>();
-  return **msg;
-}
-
-}  // namespace
 
 void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
                              const StageTimes& times) {
@@ -1017,12 +845,7 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
     }
   }
   if (!out) out = std::make_unique<Outputs>();
-  out->depth_info = depth_info_pub_.getNumSubscribers() > 0;
-  out->depth = depth_pub_.getNumSubscribers() > 0;
-  out->color = depth_color_pub_.getNumSubscribers() > 0;
-  out->variance = variance_pub_.getNumSubscribers() > 0;
-  out->points = points_pub_.getNumSubscribers() > 0;
-  out->keyframe = keyframe_pub_.getNumSubscribers() > 0;
+  map_publisher_->SetWanted(out.get());
   out->previous.reset();
   const bool want_keyframe =
       out->depth || out->color || out->depth_info || out->variance || out->points || out->keyframe;
@@ -1155,57 +978,7 @@ void Mapping::PublishLoop() {
 
 void Mapping::PublishFrame(Outputs& out) {
   const ros::WallTime publish_start = ros::WallTime::now();
-  const PinholeCamera& camera = out.camera;
-  const std_msgs::Header& kf_header = out.kf_header;
-  // A message built from the same keyframe state is published again as it
-  // is (a frame that did not change the keyframe: not mapped, lost).
-  const KeyframeSignature& sig = out.signature;
-  if (out.depth || out.color || out.depth_info) {
-    // camera_info first: a synchronizing consumer then has it when the depth arrives.
-    depth_info_pub_.publish(ToCameraInfoMsg(camera, kf_header));
-    if (!(depth_msg_ && depth_built_ == sig)) {
-      FillFloatImageMsg(out.images.depth, kf_header, &Refillable(&depth_msg_));
-      depth_built_ = sig;
-    }
-    depth_pub_.publish(depth_msg_);
-    if (out.color) {
-      if (!(color_msg_ && color_built_ == sig)) {
-        FillDepthColorMsg(out.images.depth, options_.depth_color_min, options_.depth_color_max,
-                          kf_header, &Refillable(&color_msg_));
-        color_built_ = sig;
-      }
-      depth_color_pub_.publish(color_msg_);
-    }
-  }
-  if (out.variance) {
-    if (!(variance_msg_ && variance_built_ == sig)) {
-      FillFloatImageMsg(out.images.variance, kf_header, &Refillable(&variance_msg_));
-      variance_built_ = sig;
-    }
-    variance_pub_.publish(variance_msg_);
-  }
-  if (out.points) {
-    if (!(points_msg_ && points_built_ == sig)) {
-      FillPointCloudMsg(out.current, out.images, camera, options_.points, out.points_header,
-                        options_.points_in_world, &Refillable(&points_msg_));
-      points_built_ = sig;
-    }
-    points_pub_.publish(points_msg_);
-  }
-  if (out.keyframe) {
-    if (out.previous) {
-      out.previous->PublishedImages(&previous_images_);
-      FillKeyframeMsg(*out.previous, previous_images_, camera, options_.world_frame,
-                      out.previous_header, &Refillable(&previous_msg_));
-      keyframe_pub_.publish(previous_msg_);
-    }
-    if (!(keyframe_msg_ && keyframe_built_ == sig)) {
-      FillKeyframeMsg(out.current, out.images, camera, options_.world_frame, kf_header,
-                      &Refillable(&keyframe_msg_));
-      keyframe_built_ = sig;
-    }
-    keyframe_pub_.publish(keyframe_msg_);
-  }
+  map_publisher_->Publish(out);
 
   // Latency: the frame's stamp to now (ROS time: sim time on replay).
   fpga_depth_mapper::MappingStats& stats = *out.stats;
@@ -1263,9 +1036,7 @@ void Mapping::ResetLocked(const std::string& why) {
     std::lock_guard<std::mutex> lock(diag_mutex_);
     two_view_state_.clear();
   }
-  have_last_stamp_ = false;
-  have_prev_stamp_ = false;
-  jump_agreeing_ = 0;
+  stamp_order_.Reset();
   ++resets_;
   // Give the freed keyframes back to the system.
   malloc_trim(0);

@@ -9,6 +9,11 @@
 // when a newer one waits: FrameQueue) and publishes
 // depth, variance, colour preview, points, keyframes, stats and diagnostics.
 // Every callback catches: a bad frame is dropped with a throttled warning.
+// Mapping wires the node's units: the input stage (input_stage.h: decode,
+// camera, rectify, ~downscale), the stamp check (stamp_order.h), the pose
+// source (pose_source.h: tf, pose topic or odometry behind one interface),
+// the mapper (the core's DepthMapper) and the map outputs (map_publisher.h);
+// each stage's refusal is a FrameRejected (frame_rejected.h).
 #ifndef FPGA_DEPTH_MAPPER_SRC_ROS_MAPPING_H_
 #define FPGA_DEPTH_MAPPER_SRC_ROS_MAPPING_H_
 
@@ -36,6 +41,7 @@
 #include <std_srvs/Trigger.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -47,9 +53,13 @@
 #include "fpga_depth_mapper/keyframe_archive.h"
 #include "fpga_depth_mapper/map_update_backend.h"
 #include "frame_queue.h"
+#include "frame_rejected.h"
+#include "input_stage.h"
+#include "map_publisher.h"
 #include "msg_conversion.h"
 #include "node_options.h"
-#include "pose_buffer.h"
+#include "pose_source.h"
+#include "stamp_order.h"
 #include "stamp_pairing.h"
 
 #ifdef FDM_HAVE_DYNAMIC_RECONFIGURE
@@ -89,8 +99,8 @@ class Mapping {
     sensor_msgs::CameraInfoConstPtr info;
     ros::WallTime received;
   };
-  enum class Reject { kImage, kCamera, kPose, kExtrinsic, kTime, kMapping };
-  struct FrameRejected;
+  using Reject = ros_node::Reject;
+  using FrameRejected = ros_node::FrameRejected;
 
   // For the NODELET_* logging macros.
   const std::string& getName() const { return name_; }
@@ -132,13 +142,26 @@ class Mapping {
   void Diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   void WorkerLoop();
+  // One frame, in order: decode (input_), the camera (UseCameraLocked),
+  // rectify and downscale (input_), the stamp (CheckStampLocked), the pose
+  // (pose_source_), the mapper (StartMapperLocked, ProcessFrame), the
+  // archive (ArchiveReplacedKeyframeLocked), the outputs (PrepareOutputs).
+  // Throws FrameRejected.
   void ProcessInput(const Input& input);
-  Pose LookupPose(const std_msgs::Header& image);
-  // The buffered pose nearest to t (pose / odom topic), waiting up to
-  // ~tf_timeout for one that has not arrived yet.
-  Pose NearestBufferedPose(double t, const std::string& topic);
-  // The camera's pose in ~body_frame (pose_source odom).
-  Pose LookupExtrinsic(const std_msgs::Header& image);
+  // The camera of `info` for the mapper: a new one resets the map.
+  void UseCameraLocked(const sensor_msgs::CameraInfo& info);
+  // Time (StampOrder): a stamp far ahead of the clock is refused (its pose
+  // dropped, tf cleared); a jump resets the map and clears tf; a frame out
+  // of order is dropped. Throws FrameRejected(kTime).
+  void CheckStampLocked(double stamp);
+  // The mapper of the current camera (made after a reset), with the
+  // options dynamic_reconfigure stored since the last frame.
+  void StartMapperLocked(std::unique_ptr<MappingOptions> new_options);
+  // A new keyframe: its header kept, the one it replaced into the archive.
+  void ArchiveReplacedKeyframeLocked(const std_msgs::Header& header, const FrameResult& result);
+  // The map's first keyframe: its pose as view_frame_ on /tf_static (rviz
+  // frames the map on it).
+  void PublishViewFrameLocked(const std_msgs::Header& header);
   void ReportPoseOutcome(const std_msgs::Header& header, const FrameResult& result);
   // track: ~pose and (~publish_tf) tf ~world_frame -> header.frame_id.
   void PublishTrackedPose(const std_msgs::Header& header, const Pose& camera_to_world);
@@ -148,36 +171,10 @@ class Mapping {
   };
   // One frame's outputs: extracted from the map on the mapping thread
   // (PrepareOutputs, one pass over the map), built into messages and
-  // published in order by the publishing thread (PublishLoop), the stats
-  // last. Recycled with their buffers.
-  // What a keyframe's published messages are made of: equal signatures,
-  // equal messages (the publishing thread then publishes the message it
-  // built before again instead of building it anew).
-  struct KeyframeSignature {
-    uint64_t generation = 0;  ///< map_generation_: ids restart after a reset
-    int id = -1, num_mapped = 0;
-    bool finalized = false;
-    double mean_idepth = 0;
-    Eigen::Matrix4d camera_to_world = Eigen::Matrix4d::Zero();
-    ros::Time stamp;       ///< of the messages' header (KeyframeHeader)
-    std::string frame_id;  ///< of the same
-    bool operator==(const KeyframeSignature& o) const {
-      return generation == o.generation && id == o.id && num_mapped == o.num_mapped &&
-             stamp == o.stamp && frame_id == o.frame_id &&
-             finalized == o.finalized && mean_idepth == o.mean_idepth &&
-             camera_to_world == o.camera_to_world;
-    }
-  };
-  struct Outputs {
-    bool depth = false, depth_info = false, color = false, variance = false, points = false,
-         keyframe = false;  // wanted (subscribed) when the frame was processed
-    std_msgs::Header kf_header, points_header;
-    PinholeCamera camera;
-    Keyframe current;  ///< the current keyframe without its map (id, pose, image, ...)
-    KeyframeSignature signature;  ///< of `current` with its map
-    KeyframeImages images;
-    std::shared_ptr<const Keyframe> previous;  ///< new keyframe: the replaced one, final
-    std_msgs::Header previous_header;
+  // published in order by the publishing thread (PublishLoop: the map's
+  // through map_publisher_, the stats last). Recycled with their buffers.
+  using KeyframeSignature = ros_node::KeyframeSignature;
+  struct Outputs : ros_node::MapOutputs {
     fpga_depth_mapper::MappingStatsPtr stats;  ///< all but latency_ms and publish_ms
     bool mapped = false, fell_back = false;
     std::string backend, note;
@@ -215,12 +212,19 @@ class Mapping {
   ros::Subscriber pose_sub_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  // Poses of the `pose` topic (camera) or the `odom` topic (~body_frame);
+  // null with ~pose_source tf and in track.
+  std::unique_ptr<ros_node::PoseTopicBuffer> pose_topic_;
+  // Each image's pose (~pose_source); null in track.
+  std::unique_ptr<ros_node::CameraPoseSource> pose_source_;
 
   // Outputs.
-  image_transport::Publisher depth_color_pub_;
-  ros::Publisher depth_pub_, depth_info_pub_, variance_pub_, points_pub_, keyframe_pub_, stats_pub_;
+  std::unique_ptr<ros_node::MapPublisher> map_publisher_;  // depth, points, keyframes, ...
+  ros::Publisher stats_pub_;
   ros::Publisher tracked_pose_pub_;  // pose_mode track
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;  // track and ~publish_tf
+  std::unique_ptr<tf2_ros::StaticTransformBroadcaster> view_broadcaster_;
+  std::string view_frame_;  // <node name>/first_keyframe
   ros::Subscriber tf_watch_sub_, tf_static_watch_sub_;  // OnForeignTf
   ros::ServiceServer reset_srv_, save_srv_;
   diagnostic_updater::Updater updater_;
@@ -234,33 +238,16 @@ class Mapping {
   ros_node::FrameQueue<std::unique_ptr<Input>> pending_;
   bool stop_ = false;
 
-  // Poses of the `pose` topic (camera) or the `odom` topic (~body_frame).
-  std::mutex pose_mutex_;
-  std::condition_variable pose_cv_;
-  PoseBuffer poses_;
-
   // The mapper and what belongs to it; worker and services lock it.
   std::mutex mapper_mutex_;
-  std::unique_ptr<ImageRectifier> rectifier_;
-  PinholeCamera mapping_camera_;  ///< rectifier_'s camera downscaled by ~downscale
-  std::string size_problem_;      ///< non-empty: the backend cannot map this camera
+  ros_node::InputStage input_;  // the camera, rectification and ~downscale
   std::unique_ptr<DepthMapper> mapper_;
   uint64_t map_generation_ = 0;  // mappers made so far (KeyframeSignature)
   KeyframeArchive archive_;  // the finalized keyframes, compact and bounded
   MappingOptions mapping_options_;
   bool tf_suspect_ = false;  // cleared tf after a future stamp: clear again on the next failure
   std::map<int, std_msgs::Header> keyframe_headers_;  // exact stamps and frames
-  double last_stamp_ = 0;
-  bool have_last_stamp_ = false;
-  double prev_stamp_ = 0;  // the accepted frame's before last_stamp_
-  bool have_prev_stamp_ = false;
-  // Time jumps: the clock at the last frame, and the frames agreeing on a
-  // jump the clock did not make (kJumpAgreement of them reset the map).
-  static constexpr int kJumpAgreement = 3;
-  double last_clock_ = 0;
-  bool have_last_clock_ = false;
-  int jump_agreeing_ = 0;
-  double jump_last_stamp_ = 0;
+  ros_node::StampOrder stamp_order_;  // the stamps mapped, the clock, time jumps
   // ~init_mode two-view: the headers of the frames handed to the start (the
   // first keyframe's exact stamp when it succeeds).
   static constexpr size_t kMaxInitializingHeaders = 128;
@@ -322,14 +309,6 @@ class Mapping {
   std::deque<std::unique_ptr<Outputs>> out_queue_;
   std::vector<std::unique_ptr<Outputs>> out_free_;
   bool out_stop_ = false;
-  // The publishing thread's messages, refilled in place while no one else
-  // (an intra-process subscriber) holds them.
-  sensor_msgs::ImagePtr depth_msg_, variance_msg_, color_msg_;
-  sensor_msgs::PointCloud2Ptr points_msg_;
-  fpga_depth_mapper::KeyframePtr keyframe_msg_, previous_msg_;
-  // The keyframe state each message was last built from.
-  KeyframeSignature depth_built_, color_built_, variance_built_, points_built_, keyframe_built_;
-  KeyframeImages previous_images_;
 
   std::thread publisher_;  // before the worker, which hands it the outputs
   std::thread worker_;  // last: started when everything else exists

@@ -28,6 +28,9 @@ constexpr char kKeyframeTopic[] = "keyframe";
 constexpr char kStatsTopic[] = "stats";
 /// pose_mode track: the tracked camera pose (geometry_msgs/PoseStamped in ~world_frame).
 constexpr char kTrackedPoseTopic[] = "pose";
+/// The frame of the map's first keyframe, <node name>/first_keyframe, on
+/// /tf_static (~world_frame -> it): where config/mapping.rviz frames its view.
+constexpr char kViewFrameSuffix[] = "first_keyframe";
 
 // Services (private namespace).
 constexpr char kResetService[] = "reset";

@@ -23,6 +23,7 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/image_encodings.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include "fpga_depth_mapper/Keyframe.h"
 #include "fpga_depth_mapper/MappingStats.h"
@@ -44,6 +45,7 @@ struct Collected {
   std::mutex mutex;
   NodeOutputs emulation, device;
   std::vector<sensor_msgs::PointCloud2ConstPtr> xyz;
+  std::vector<tf2_msgs::TFMessageConstPtr> tf_static;
   // From the bag.
   std::vector<ros::Time> frame_stamps;
   std::map<ros::Time, cv::Mat> gt_depth;
@@ -186,6 +188,33 @@ TEST(Replay, KeyframesAreWellFormed) {
     ASSERT_EQ(valid, k->valid_points);
   }
   EXPECT_GT(g.emulation.keyframes.back()->valid_points, 1000u);
+}
+
+// config/mapping.rviz frames its view on <node>/first_keyframe: on
+// /tf_static, in the world frame, at the first keyframe's pose.
+TEST(Replay, TheViewFrameIsTheFirstKeyframe) {
+  ASSERT_FALSE(g.emulation.keyframes.empty());
+  const fpga_depth_mapper::Keyframe* first = nullptr;
+  for (const auto& k : g.emulation.keyframes) {
+    if (!first || k->id < first->id) first = k.get();
+  }
+  const geometry_msgs::TransformStamped* view = nullptr;
+  for (const auto& m : g.tf_static) {
+    for (const auto& t : m->transforms) {
+      if (t.child_frame_id == "mapping_node/first_keyframe") view = &t;
+    }
+  }
+  ASSERT_NE(view, nullptr) << "no mapping_node/first_keyframe on /tf_static ("
+                           << g.tf_static.size() << " messages)";
+  EXPECT_EQ(view->header.frame_id, "world");
+  EXPECT_NEAR(view->transform.translation.x, first->pose.position.x, 1e-9);
+  EXPECT_NEAR(view->transform.translation.y, first->pose.position.y, 1e-9);
+  EXPECT_NEAR(view->transform.translation.z, first->pose.position.z, 1e-9);
+  EXPECT_NEAR(std::abs(view->transform.rotation.x * first->pose.orientation.x +
+                       view->transform.rotation.y * first->pose.orientation.y +
+                       view->transform.rotation.z * first->pose.orientation.z +
+                       view->transform.rotation.w * first->pose.orientation.w),
+              1.0, 1e-9);
 }
 
 TEST(Replay, StatsAreWellFormed) {
@@ -332,6 +361,7 @@ int main(int argc, char** argv) {
   SubscribeNode(nh, &subs, "/mapping_node", &g.emulation);
   SubscribeNode(nh, &subs, "/mapping_device", &g.device);
   Subscribe(nh, &subs, "/point_cloud_xyz/points", &g.xyz);
+  Subscribe(nh, &subs, "/tf_static", &g.tf_static);
 
   ros::AsyncSpinner spinner(2);
   spinner.start();
