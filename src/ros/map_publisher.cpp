@@ -32,13 +32,76 @@ MapPublisher::MapPublisher(ros::NodeHandle pnh, const NodeOptions& options) : op
   keyframe_pub_ = pnh.advertise<fpga_depth_mapper::Keyframe>(kKeyframeTopic, 4);
 }
 
-void MapPublisher::SetWanted(MapOutputs* out) const {
+int MapPublisher::Extract(const DepthMapper& mapper, uint64_t generation, bool new_keyframe,
+                          const std::string& image_frame,
+                          const std::function<std_msgs::Header(const Keyframe&)>& header_of,
+                          MapOutputs* out) const {
   out->depth_info = depth_info_pub_.getNumSubscribers() > 0;
   out->depth = depth_pub_.getNumSubscribers() > 0;
   out->color = depth_color_pub_.getNumSubscribers() > 0;
   out->variance = variance_pub_.getNumSubscribers() > 0;
   out->points = points_pub_.getNumSubscribers() > 0;
   out->keyframe = keyframe_pub_.getNumSubscribers() > 0;
+  out->previous.reset();
+  const bool want_keyframe =
+      out->depth || out->color || out->depth_info || out->variance || out->points || out->keyframe;
+  out->camera = mapper.camera();
+  int valid_points = 0;
+  bool have_keyframe = false;
+  {
+    // A lease on the current keyframe, released here, before the next
+    // frame (held across ProcessFrame, it would make the mapper copy the map).
+    const std::shared_ptr<const Keyframe> keyframe = mapper.current_keyframe();
+    have_keyframe = keyframe && want_keyframe;
+    // Every output's images in one pass over the map (each output alone
+    // would read the whole 24-byte-per-pixel map again), into the recycled
+    // buffers.
+    if (have_keyframe) keyframe->PublishedImages(&out->images);
+    valid_points = !keyframe ? 0 : have_keyframe ? out->images.valid : keyframe->CountValid();
+    if (have_keyframe) {
+      // What the point cloud and the keyframe message take of the keyframe
+      // besides its images (the image copied: the lease ends here).
+      Keyframe& meta = out->current;
+      meta.id = keyframe->id;
+      meta.timestamp = keyframe->timestamp;
+      keyframe->image.copyTo(meta.image);
+      meta.camera_to_world = keyframe->camera_to_world;
+      meta.num_frames_tracked = keyframe->num_frames_tracked;
+      meta.num_mapped = keyframe->num_mapped;
+      meta.mean_idepth = keyframe->mean_idepth;
+      meta.finalized = keyframe->finalized;
+      KeyframeSignature& sig = out->signature;
+      sig.generation = generation;
+      sig.id = keyframe->id;
+      sig.num_mapped = keyframe->num_mapped;
+      sig.finalized = keyframe->finalized;
+      sig.mean_idepth = keyframe->mean_idepth;
+      sig.camera_to_world = keyframe->camera_to_world.matrix();
+      out->kf_header = header_of(*keyframe);
+      if (out->kf_header.frame_id.empty()) out->kf_header.frame_id = image_frame;
+      sig.stamp = out->kf_header.stamp;
+      sig.frame_id = out->kf_header.frame_id;
+      out->points_header = out->kf_header;
+      if (options_.points_in_world) out->points_header.frame_id = options_.world_frame;
+      if (out->keyframe && new_keyframe) {
+        // The keyframe this one replaced, in its final state (never modified
+        // again: held without a lease).
+        const auto all = mapper.all_keyframes();
+        if (all.size() >= 2) {
+          out->previous = all[all.size() - 2];
+          out->previous_header = header_of(*out->previous);
+          if (out->previous_header.frame_id.empty()) {
+            out->previous_header.frame_id = out->kf_header.frame_id;
+          }
+        }
+      }
+    }
+  }
+  if (!have_keyframe) {
+    out->depth = out->depth_info = out->color = out->variance = out->points = out->keyframe =
+        false;
+  }
+  return valid_points;
 }
 
 void MapPublisher::Publish(const MapOutputs& out) {

@@ -3,7 +3,7 @@
 // The node's map outputs (in its private namespace): depth with its
 // camera_info, the colour preview depth_color, depth_variance, points and
 // keyframe (node_constants.h). The mapping thread fills a MapOutputs for a
-// frame: which outputs have subscribers (SetWanted), the current keyframe
+// frame (Extract): which outputs have subscribers, the current keyframe
 // without its map, its images extracted in one pass over the map, and the
 // keyframe a new one replaced. The publishing thread hands it to Publish,
 // which builds each message into a reused buffer and publishes it, in the
@@ -14,6 +14,7 @@
 #define FPGA_DEPTH_MAPPER_SRC_ROS_MAP_PUBLISHER_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -25,6 +26,7 @@
 
 #include "fpga_depth_mapper/Keyframe.h"
 #include "fpga_depth_mapper/camera.h"
+#include "fpga_depth_mapper/depth_mapper.h"
 #include "fpga_depth_mapper/keyframe.h"
 #include "node_options.h"
 
@@ -66,8 +68,18 @@ class MapPublisher {
   /// Advertises the outputs in pnh's namespace; options: the depth colour
   /// range, the point filter and frame, ~world_frame.
   MapPublisher(ros::NodeHandle pnh, const NodeOptions& options);
-  /// Sets out's flags to the outputs that have subscribers now.
-  void SetWanted(MapOutputs* out) const;
+  /// Fills `out` for the outputs that have subscribers now, from the
+  /// mapper's current keyframe: its images in one pass over the map (into
+  /// out's recycled buffers), the keyframe without its map, the headers
+  /// (header_of; the image's frame_id where it has none) and, for a new
+  /// keyframe, the one it replaced. Nothing is wanted without a keyframe.
+  /// The lease on the keyframe ends before it returns (the mapper would
+  /// copy a leased map on the next frame). generation: the mapper's (ids
+  /// restart after a reset). Returns the keyframe's valid points (0: none).
+  int Extract(const DepthMapper& mapper, uint64_t generation, bool new_keyframe,
+              const std::string& image_frame,
+              const std::function<std_msgs::Header(const Keyframe&)>& header_of,
+              MapOutputs* out) const;
   /// Builds and publishes out's wanted outputs (one thread only).
   void Publish(const MapOutputs& out);
 

@@ -845,69 +845,9 @@ void Mapping::PrepareOutputs(const Input& input, const FrameResult& result,
     }
   }
   if (!out) out = std::make_unique<Outputs>();
-  map_publisher_->SetWanted(out.get());
-  out->previous.reset();
-  const bool want_keyframe =
-      out->depth || out->color || out->depth_info || out->variance || out->points || out->keyframe;
-  out->camera = mapper_->camera();
-  int valid_points = 0;
-  bool have_keyframe = false;
-  {
-    // A lease on the current keyframe, released here, before the next
-    // frame (held across ProcessFrame, it would make the mapper copy the map).
-    const std::shared_ptr<const Keyframe> current = mapper_->current_keyframe();
-    const std::shared_ptr<const Keyframe>& keyframe = current;
-    have_keyframe = keyframe && want_keyframe;
-    // Every output's images in one pass over the map (each output alone
-    // would read the whole 24-byte-per-pixel map again), into the recycled
-    // buffers.
-    if (have_keyframe) keyframe->PublishedImages(&out->images);
-    valid_points = !current                                 ? 0
-                   : (have_keyframe && keyframe == current) ? out->images.valid
-                                                            : current->CountValid();
-    if (have_keyframe) {
-      // What the point cloud and the keyframe message take of the keyframe
-      // besides its images (the image copied: the lease ends here).
-      Keyframe& meta = out->current;
-      meta.id = keyframe->id;
-      meta.timestamp = keyframe->timestamp;
-      keyframe->image.copyTo(meta.image);
-      meta.camera_to_world = keyframe->camera_to_world;
-      meta.num_frames_tracked = keyframe->num_frames_tracked;
-      meta.num_mapped = keyframe->num_mapped;
-      meta.mean_idepth = keyframe->mean_idepth;
-      meta.finalized = keyframe->finalized;
-      KeyframeSignature& sig = out->signature;
-      sig.generation = map_generation_;
-      sig.id = keyframe->id;
-      sig.num_mapped = keyframe->num_mapped;
-      sig.finalized = keyframe->finalized;
-      sig.mean_idepth = keyframe->mean_idepth;
-      sig.camera_to_world = keyframe->camera_to_world.matrix();
-      out->kf_header = KeyframeHeader(*keyframe);
-      if (out->kf_header.frame_id.empty()) out->kf_header.frame_id = input.header.frame_id;
-      sig.stamp = out->kf_header.stamp;
-      sig.frame_id = out->kf_header.frame_id;
-      out->points_header = out->kf_header;
-      if (options_.points_in_world) out->points_header.frame_id = options_.world_frame;
-      if (out->keyframe && result.new_keyframe) {
-        // The keyframe this one replaced, in its final state (never modified
-        // again: held without a lease).
-        const auto all = mapper_->all_keyframes();
-        if (all.size() >= 2) {
-          out->previous = all[all.size() - 2];
-          out->previous_header = KeyframeHeader(*out->previous);
-          if (out->previous_header.frame_id.empty()) {
-            out->previous_header.frame_id = out->kf_header.frame_id;
-          }
-        }
-      }
-    }
-  }
-  if (!have_keyframe) {
-    out->depth = out->depth_info = out->color = out->variance = out->points = out->keyframe =
-        false;
-  }
+  const int valid_points = map_publisher_->Extract(
+      *mapper_, map_generation_, result.new_keyframe, input.header.frame_id,
+      [this](const Keyframe& keyframe) { return KeyframeHeader(keyframe); }, out.get());
   out->mapped = result.mapped;
   out->fell_back = result.update.fell_back;
   out->backend = result.update.backend;
