@@ -38,6 +38,10 @@
   <arg name="launch_prefix" default="" doc="prefix of the node's command, e.g. a profiler (perf record -g)"/>
   <arg name="status_file" default="" doc="replay_check writes its exit code and verdict here (scripts/replay.sh sets it)"/>
   <arg name="settle" default="3" doc="wall s without ~stats after the bag's end before the verdict"/>
+  <arg name="check" default="true" doc="false: no replay_check; the launch ends with the bag (rosbag play required), without a verdict"/>
+  <arg name="_no_check" value="$(eval not arg('check'))"/>
+  <arg name="_check_ends" value="$(eval bool(arg('check')) and not arg('keep_alive'))"/>
+  <arg name="_check_stays" value="$(eval bool(arg('check')) and bool(arg('keep_alive')))"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -64,8 +68,8 @@
   </include>
 
   <!-- the end of the bag ends the launch through replay_check's verdict,
-       once the node has mapped its last frames -->
-  <node pkg="rosbag" type="play" name="rosbag_play" output="screen"
+       once the node has mapped its last frames (check:=false: at once) -->
+  <node pkg="rosbag" type="play" name="rosbag_play" output="screen" required="$(arg _no_check)"
         args="--clock --quiet --rate=$(arg rate) --delay=$(arg delay) $(arg bag)"
         unless="$(arg keep_alive)"/>
   <node pkg="rosbag" type="play" name="rosbag_play" required="true" output="screen"
@@ -73,14 +77,14 @@
         if="$(arg keep_alive)"/>
 
   <node pkg="fpga_depth_mapper" type="replay_check.py" name="replay_check" output="screen"
-        required="true" unless="$(arg keep_alive)">
+        required="true" if="$(arg _check_ends)">
     <param name="bag" value="$(arg bag)"/>
     <param name="status_file" value="$(arg status_file)"/>
     <param name="settle_s" value="$(arg settle)"/>
   </node>
   <!-- keep_alive: the verdict is printed and the launch goes on -->
   <node pkg="fpga_depth_mapper" type="replay_check.py" name="replay_check" output="screen"
-        if="$(arg keep_alive)">
+        if="$(arg _check_stays)">
     <param name="bag" value="$(arg bag)"/>
     <param name="status_file" value="$(arg status_file)"/>
     <param name="settle_s" value="$(arg settle)"/>

@@ -23,6 +23,7 @@ fi
 for a in "$@"; do
   case "$a" in
     status_file:=*) echo "replay.sh: status_file is set by this script" >&2; exit 2 ;;
+    check:=false|check:=False|check:=0) echo "replay.sh: check:=false gives no verdict to return" >&2; exit 2 ;;
     -h|--help) sed -n '4,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
   esac
 done

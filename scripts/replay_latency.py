@@ -303,7 +303,8 @@ def main():
 
     cmd = ["roslaunch", "-p", str(port), "fpga_depth_mapper", "replay.launch", "bag:=" + os.path.abspath(args.bag),
            "threads:=%d" % args.threads, "rate:=%g" % args.rate, "delay:=%g" % args.delay,
-           "backend:=emulation", "params:=" + params, "pose_mode:=" + args.pose_mode]
+           "backend:=emulation", "params:=" + params, "pose_mode:=" + args.pose_mode,
+           "check:=false"]
     if args.launch_prefix:
         cmd.append("launch_prefix:=" + args.launch_prefix)
     logdir = tempfile.gettempdir()
