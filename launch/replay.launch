@@ -90,8 +90,14 @@
     <param name="settle_s" value="$(arg settle)"/>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+  <!-- rviz's fixed frame: the config's (world), or world_frame without its slash. -->
+  <arg name="rviz_fixed_frame" value="$(eval world_frame.lstrip('/'))"/>
+  <node if="$(eval rviz and world_frame == '')" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find fpga_depth_mapper)/config/mapping.rviz">
+    <remap from="camera_image" to="$(arg image_topic)"/>
+  </node>
+  <node if="$(eval rviz and world_frame != '')" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find fpga_depth_mapper)/config/mapping.rviz -f $(arg rviz_fixed_frame)">
     <remap from="camera_image" to="$(arg image_topic)"/>
   </node>
 </launch>

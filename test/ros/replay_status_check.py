@@ -88,6 +88,19 @@ class ReplayStatusTest(unittest.TestCase):
             self.assertNotIn("File system loop", p.stderr, cmd)
             self.assertNotIn("find:", p.stderr, cmd)
 
+    def test_rviz_fixed_frame_follows_world_frame(self):
+        # rviz:=true with world_frame:=/map: rviz's fixed frame is map (the
+        # slash dropped, as the node drops it), not the config's world.
+        def rviz_args(*args):
+            p = subprocess.run(["roslaunch", "--args", "rviz", PKG, "replay.launch",
+                                "bag:=/tmp/none.bag", "rviz:=true"] + list(args),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60,
+                               universal_newlines=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            return p.stdout
+        self.assertIn(" -f map ", rviz_args("world_frame:=/map"))
+        self.assertNotIn(" -f ", rviz_args())
+
 
 if __name__ == "__main__":
     rostest.rosrun(PKG, "replay_status_check", ReplayStatusTest, sys.argv)
