@@ -10,6 +10,9 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -46,11 +49,22 @@ float GradientAt(const uint8_t* image, int width, int x, int y) {
 
 namespace {
 
+// 4|g|^2 at (x, y): an integer, exactly 4x the float SquaredGradientMagnitude
+// (its halves, squares and sum are all exact in float).
+int32_t Gradient4At(const uint8_t* image, int width, int x, int y) {
+  const uint8_t* c = image + y * width + x;
+  return SquaredGradient4(c[-1], c[1], c[-width], c[width]);
+}
+
 // ComputeMaxGradientsRows with its row buffers: `ring` 3 rows, `column_max`
-// one row, each of at least `width` floats.
+// one row, each of at least `width` values. The maxima are taken over
+// 4|g|^2 (integers: branch-free, vectorizable) and the square root of the
+// largest only: sqrt is correctly rounded and monotonic, so
+// sqrt(0.25 * max 4|g|^2) is bit for bit the max of the nine |g|
+// (GradientMagnitude) that LSD-SLAM's two passes take.
 void MaxGradientsRowsBuffered(const uint8_t* image, int width, int height, float* max_grad,
-                              int y_begin, int y_end, float* ring, float* column_max) {
-  // |g| of the rows y-1 .. y+1 (row r in ring row r % 3), each row computed
+                              int y_begin, int y_end, int32_t* ring, int32_t* column_max) {
+  // 4|g|^2 of the rows y-1 .. y+1 (row r in ring row r % 3), each row computed
   // once per band of several rows instead of once for each of the three
   // output rows it is in.
   int next_row = 0;  // the rows below it are in the ring (those from y-1 on)
@@ -60,43 +74,27 @@ void MaxGradientsRowsBuffered(const uint8_t* image, int width, int height, float
       for (int x = 0; x < width; ++x) out[x] = 0.0f;
       continue;
     }
-    // LSD-SLAM's two passes fused per row: for each column the max of |g|
-    // over rows y-1..y+1, then the max over three columns.
-    for (int x = 0; x < width; ++x) out[x] = 0.0f;
-    if (y_end - y_begin == 1) {  // one row (the emulation's calls): no ring
-      for (int x = 1; x < width - 1; ++x) {
-        float m = 0.0f;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const float g = GradientAt(image, width, x, y + dy);
-          m = g > m ? g : m;
-        }
-        column_max[x] = m;
-      }
-    } else {
-      for (int r = next_row > y - 1 ? next_row : y - 1; r <= y + 1; ++r) {
-        float* g = ring + (r % 3) * width;
-        for (int x = 1; x < width - 1; ++x) g[x] = GradientAt(image, width, x, r);
-      }
-      next_row = y + 2;
-      const float* g0 = ring + ((y - 1) % 3) * width;
-      const float* g1 = ring + (y % 3) * width;
-      const float* g2 = ring + ((y + 1) % 3) * width;
-      for (int x = 1; x < width - 1; ++x) {
-        float m = 0.0f;
-        m = g0[x] > m ? g0[x] : m;
-        m = g1[x] > m ? g1[x] : m;
-        m = g2[x] > m ? g2[x] : m;
-        column_max[x] = m;
-      }
+    // LSD-SLAM's two passes fused per row: for each column the max over rows
+    // y-1..y+1, then the max over three columns.
+    for (int r = next_row > y - 1 ? next_row : y - 1; r <= y + 1; ++r) {
+      int32_t* g = ring + (r % 3) * width;
+      for (int x = 1; x < width - 1; ++x) g[x] = Gradient4At(image, width, x, r);
     }
+    next_row = y + 2;
+    const int32_t* g0 = ring + ((y - 1) % 3) * width;
+    const int32_t* g1 = ring + (y % 3) * width;
+    const int32_t* g2 = ring + ((y + 1) % 3) * width;
+    for (int x = 1; x < width - 1; ++x) {
+      const int32_t m = g0[x] > g1[x] ? g0[x] : g1[x];
+      column_max[x] = m > g2[x] ? m : g2[x];
+    }
+    for (int x = 0; x < 2 && x < width; ++x) out[x] = 0.0f;
     for (int x = 2; x < width - 2; ++x) {
-      float m = 0.0f;
-      for (int dx = -1; dx <= 1; ++dx) {
-        const float c = column_max[x + dx];
-        m = c > m ? c : m;
-      }
-      out[x] = m;
+      int32_t m = column_max[x - 1] > column_max[x] ? column_max[x - 1] : column_max[x];
+      m = m > column_max[x + 1] ? m : column_max[x + 1];
+      out[x] = std::sqrt(0.25f * static_cast<float>(m));
     }
+    for (int x = width - 2 > 2 ? width - 2 : 2; x < width; ++x) out[x] = 0.0f;
   }
 }
 
@@ -105,14 +103,14 @@ void MaxGradientsRowsBuffered(const uint8_t* image, int width, int height, float
 void ComputeMaxGradientsRows(const uint8_t* image, int width, int height, float* max_grad,
                              int y_begin, int y_end) {
   if (width <= kMaxWidth) {
-    float ring[3 * kMaxWidth];
-    float column_max[kMaxWidth];
+    int32_t ring[3 * kMaxWidth];
+    int32_t column_max[kMaxWidth];
     MaxGradientsRowsBuffered(image, width, height, max_grad, y_begin, y_end, ring, column_max);
     return;
   }
   // Wider than the kernel's maximum (host-side maps only): the same passes
   // with the row buffers on the heap, so the time stays linear in pixels.
-  std::vector<float> buffers(static_cast<size_t>(4) * width);
+  std::vector<int32_t> buffers(static_cast<size_t>(4) * width);
   MaxGradientsRowsBuffered(image, width, height, max_grad, y_begin, y_end, buffers.data(),
                            buffers.data() + static_cast<size_t>(3) * width);
 }
@@ -128,12 +126,16 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
   MapWindow window;
   QuotientWindow quotients;
   for (int y = y_begin; y < y_end; ++y) {
-    for (int x = 0; x < width; ++x) {
+    // Every point is its input but for the holes filled: the row copied at
+    // once, then only the region's hole candidates visited (the points in
+    // row order, as the filter visits them).
+    const MapPoint* in_row = in + y * width;
+    MapPoint* out_row = out + y * width;
+    if (out_row != in_row) std::memcpy(out_row, in_row, sizeof(MapPoint) * width);
+    if (!InFillHolesRegion(3, y, width, height)) continue;
+    for (int x = 3; x < width - 2; ++x) {
       const int i = y * width + x;
-      if (!InFillHolesRegion(x, y, width, height) || !FillHolesCandidate(p, in[i], max_grad[i])) {
-        out[i] = in[i];
-        continue;
-      }
+      if (!FillHolesCandidate(p, in[i], max_grad[i])) continue;
       // FillHolesPoint, its decision first: the window's validity sum (an
       // integer sum, the same in any order) read in place, and the window
       // and its quotients (50 divisions) only for a hole that is filled.
@@ -142,10 +144,7 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
         const MapPoint* row = in + (y + dy) * width + x;
         for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) validity_sum += PointValidity(row[dx]);
       }
-      if (!FillHolesCreates(p, in[i], validity_sum)) {
-        out[i] = in[i];
-        continue;
-      }
+      if (!FillHolesCreates(p, in[i], validity_sum)) continue;
       GatherWindow(in, width, x, y, &window);
       WindowQuotients(p, window, &quotients);
       out[i] = FillHolesPointWithSums(p, window, quotients, max_grad[i], validity_sum);
@@ -246,7 +245,9 @@ namespace baseline {
 #pragma GCC push_options
 #pragma GCC target("avx2")
 namespace avx2 {
+#define FDM_LANES_AVX2_BLEND 1
 #include "map_filters_lanes.inc"
+#undef FDM_LANES_AVX2_BLEND
 // Outside the pragma nothing may run AVX2 code: RegularizeRowsWith calls
 // these only where the CPU has AVX2.
 int RegularizeRows8(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,

@@ -36,7 +36,25 @@ FDM_LANE_INLINE typename RegularizeLanes<kLanes>::F Select(typename RegularizeLa
                                                            typename RegularizeLanes<kLanes>::F a) {
   typedef typename RegularizeLanes<kLanes>::I I;
   typedef typename RegularizeLanes<kLanes>::F F;
+#if defined(FDM_LANES_AVX2_BLEND)
+  // One blend by the mask's sign bit (the lane's -1 or 0) instead of three
+  // bitwise operations: the same bits.
+  if constexpr (kLanes == 8) return __builtin_ia32_blendvps256(a, b, reinterpret_cast<F>(m));
+#endif
   return reinterpret_cast<F>((reinterpret_cast<I>(a) & ~m) | (reinterpret_cast<I>(b) & m));
+}
+// Whether any lane of the mask m (-1 or 0 per lane) is set.
+template <int kLanes>
+FDM_LANE_INLINE bool AnyLane(typename RegularizeLanes<kLanes>::I m) {
+#if defined(FDM_LANES_AVX2_BLEND)
+  if constexpr (kLanes == 8) {
+    typedef long long Q4 __attribute__((vector_size(32)));
+    return !__builtin_ia32_ptestz256(reinterpret_cast<Q4>(m), reinterpret_cast<Q4>(m));
+  }
+#endif
+  bool any = false;
+  for (int k = 0; k < kLanes; ++k) any = any || m[k] != 0;
+  return any;
 }
 
 // Rows [y_begin, y_end) (all in kFilterRadius <= y < height - kFilterRadius,
@@ -85,9 +103,7 @@ int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
         const int j = x - x0;  // tile column of the window's left edge
         const LaneI c_valid = LoadI<kLanes>(&t.valid[ty + kFilterRadius][j + kFilterRadius]);
         const int i = y * width + x;
-        bool any = false;
-        for (int k = 0; k < kLanes; ++k) any = any || c_valid[k] != 0;
-        if (!any) {
+        if (!AnyLane<kLanes>(c_valid)) {
           for (int k = 0; k < kLanes; ++k) out[i + k] = in[i + k];
           continue;
         }

@@ -25,6 +25,8 @@
 
 namespace fdm {
 
+class ThreadPool;
+
 struct KeyframeSelectionOptions {
   double dist_weight = 4.0;            ///< KFDistWeight
   double usage_weight = 3.0;           ///< KFUsageWeight
@@ -43,8 +45,10 @@ double KeyframeScoreThreshold(int num_keyframes, const KeyframeSelectionOptions&
 /// Share of the keyframe's published points (IsPublishedPoint) that project
 /// with positive depth into the image of `camera` at the pose
 /// `frame_from_keyframe` (X_frame = T * X_keyframe). 1 if it has no point.
+/// With a pool the rows are projected on its threads in fixed blocks (integer
+/// counts: the same result at any thread count).
 double PointUsage(const Keyframe& keyframe, const PinholeCamera& camera,
-                  const Pose& frame_from_keyframe);
+                  const Pose& frame_from_keyframe, ThreadPool* pool = nullptr);
 
 struct KeyframeDecision {
   double usage = 1;        ///< PointUsage of the frame
@@ -54,10 +58,11 @@ struct KeyframeDecision {
 };
 
 /// The full rule for a frame at `frame_camera_to_world` against `keyframe`
-/// (its mean_idepth, num_mapped and pose are used).
+/// (its mean_idepth, num_mapped and pose are used); PointUsage on `pool`.
 KeyframeDecision DecideKeyframe(const Keyframe& keyframe, const PinholeCamera& camera,
                                 const Pose& frame_camera_to_world, int num_keyframes,
-                                const KeyframeSelectionOptions& options);
+                                const KeyframeSelectionOptions& options,
+                                ThreadPool* pool = nullptr);
 
 }  // namespace fdm
 

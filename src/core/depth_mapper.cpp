@@ -1110,7 +1110,8 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
     decision.new_keyframe = kf.num_mapped >= selection.min_updates && decision.score > decision.threshold;
   } else {
     decision = DecideKeyframe(kf, m.camera, frame.camera_to_world,
-                              static_cast<int>(m.keyframes.size()), selection);
+                              static_cast<int>(m.keyframes.size()), selection,
+                              m.filter_pool.get());
   }
   result.keyframe_score = decision.score;
   result.point_usage = decision.usage;

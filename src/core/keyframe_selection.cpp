@@ -2,7 +2,12 @@
 #include "fpga_depth_mapper/keyframe_selection.h"
 
 #include <algorithm>
+#include <atomic>
+#include <cfenv>
 #include <cstdint>
+#include <vector>
+
+#include "fpga_depth_mapper/thread_pool.h"
 
 namespace fdm {
 
@@ -20,36 +25,97 @@ double KeyframeScoreThreshold(int num_keyframes, const KeyframeSelectionOptions&
   return min_val;
 }
 
-double PointUsage(const Keyframe& keyframe, const PinholeCamera& camera,
-                  const Pose& frame_from_keyframe) {
-  const Eigen::Matrix3d r = frame_from_keyframe.linear();
-  const Eigen::Vector3d t = frame_from_keyframe.translation();
-  const int w = keyframe.width(), h = keyframe.height();
-  const double fxi = 1.0 / camera.fx, fyi = 1.0 / camera.fy;
+namespace {
+
+// Rows per block of PointUsage's projection: blocks are fixed (not by thread
+// count) and their counts integers, so the sum is the same at any threads.
+constexpr int kUsageBlockRows = 16;
+
+struct UsageCounts {
   int64_t total = 0, seen = 0;
-  for (int y = 0; y < h; ++y) {
+};
+
+// ray_x[x] = (x - cx) / fx as every row computes it (the same doubles).
+UsageCounts PointUsageRows(const Keyframe& keyframe, const PinholeCamera& camera,
+                           const Eigen::Matrix3d& r, const Eigen::Vector3d& t,
+                           const double* ray_x, int y_begin, int y_end) {
+  const int w = keyframe.width(), h = keyframe.height();
+  const double fyi = 1.0 / camera.fy;
+  const double fx = camera.fx, fy = camera.fy, cx = camera.cx, cy = camera.cy;
+  const double u_max = w - 1, v_max = h - 1;
+  const Eigen::Matrix3d rot = r;  // locals: kept in registers across the loop
+  const Eigen::Vector3d trans = t;
+  int64_t total = 0, seen = 0;
+  for (int y = y_begin; y < y_end; ++y) {
     const MapPoint* row = keyframe.map.data() + static_cast<size_t>(y) * w;
-    const double ry = (y - camera.cy) * fyi;
+    const double ry = (y - cy) * fyi;
     for (int x = 0; x < w; ++x) {
       if (!IsPublishedPoint(row[x])) continue;
       ++total;
-      const Eigen::Vector3d ray((x - camera.cx) * fxi, ry, 1.0);
-      const Eigen::Vector3d p = r * (ray / row[x].idepth_smoothed) + t;
+      const Eigen::Vector3d ray(ray_x[x], ry, 1.0);
+      const Eigen::Vector3d p = rot * (ray / row[x].idepth_smoothed) + trans;
       if (!(p.z() > 0)) continue;
-      const double u = camera.fx * p.x() / p.z() + camera.cx;
-      const double v = camera.fy * p.y() / p.z() + camera.cy;
-      if (u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1) ++seen;
+      const double u = fx * p.x() / p.z() + cx;
+      const double v = fy * p.y() / p.z() + cy;
+      if (u >= 0 && v >= 0 && u <= u_max && v <= v_max) ++seen;
     }
   }
-  return total > 0 ? static_cast<double>(seen) / static_cast<double>(total) : 1.0;
+  UsageCounts c;
+  c.total = total;
+  c.seen = seen;
+  return c;
+}
+
+}  // namespace
+
+double PointUsage(const Keyframe& keyframe, const PinholeCamera& camera,
+                  const Pose& frame_from_keyframe, ThreadPool* pool) {
+  const Eigen::Matrix3d r = frame_from_keyframe.linear();
+  const Eigen::Vector3d t = frame_from_keyframe.translation();
+  const int w = keyframe.width(), h = keyframe.height();
+  const double fxi = 1.0 / camera.fx;
+  std::vector<double> ray_x(static_cast<size_t>(w));
+  for (int x = 0; x < w; ++x) ray_x[static_cast<size_t>(x)] = (x - camera.cx) * fxi;
+  const int blocks = (h + kUsageBlockRows - 1) / kUsageBlockRows;
+  UsageCounts sum;
+  if (pool == nullptr || pool->size() == 1 || blocks <= 1) {
+    sum = PointUsageRows(keyframe, camera, r, t, ray_x.data(), 0, h);
+  } else {
+    // Blocks taken from a counter, each block's counts in its own slot, the
+    // slots summed in block order; each worker in the caller's floating-point
+    // environment (the pool's threads keep the one they were created with).
+    std::vector<UsageCounts> counts(static_cast<size_t>(blocks));
+    std::atomic<int> next{0};
+    std::fenv_t env;
+    std::fegetenv(&env);
+    pool->RunShared([&](int worker) {
+      std::fenv_t saved;
+      if (worker != 0) {
+        std::fegetenv(&saved);
+        std::fesetenv(&env);
+      }
+      for (int b = next.fetch_add(1, std::memory_order_relaxed); b < blocks;
+           b = next.fetch_add(1, std::memory_order_relaxed)) {
+        counts[static_cast<size_t>(b)] =
+            PointUsageRows(keyframe, camera, r, t, ray_x.data(), b * kUsageBlockRows,
+                           std::min(h, (b + 1) * kUsageBlockRows));
+      }
+      if (worker != 0) std::fesetenv(&saved);
+    });
+    for (const UsageCounts& c : counts) {
+      sum.total += c.total;
+      sum.seen += c.seen;
+    }
+  }
+  return sum.total > 0 ? static_cast<double>(sum.seen) / static_cast<double>(sum.total) : 1.0;
 }
 
 KeyframeDecision DecideKeyframe(const Keyframe& keyframe, const PinholeCamera& camera,
                                 const Pose& frame_camera_to_world, int num_keyframes,
-                                const KeyframeSelectionOptions& options) {
+                                const KeyframeSelectionOptions& options, ThreadPool* pool) {
   KeyframeDecision d;
   const Pose keyframe_from_frame = keyframe.camera_to_world.inverse() * frame_camera_to_world;
-  d.usage = PointUsage(keyframe, camera, keyframe_from_frame.inverse());
+  d.usage = PointUsage(keyframe, camera, keyframe_from_frame.inverse(), pool);
   d.score = KeyframeScore(keyframe_from_frame.translation(), keyframe.mean_idepth, d.usage, options);
   d.threshold = KeyframeScoreThreshold(num_keyframes, options);
   d.new_keyframe = keyframe.num_mapped >= options.min_updates && d.score > d.threshold;

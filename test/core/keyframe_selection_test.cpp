@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include "fpga_depth_mapper/thread_pool.h"
+
 namespace fdm {
 namespace {
 
@@ -70,6 +74,29 @@ TEST(KeyframeSelectionTest, PointUsageCountsPointsProjectingIntoTheFrame) {
   // Points behind the frame (frame 1.5 m ahead) are not seen.
   frame_from_kf.translation() = Eigen::Vector3d(0, 0, -1.5);
   EXPECT_DOUBLE_EQ(PointUsage(kf, c, frame_from_kf), 0.0);
+}
+
+TEST(KeyframeSelectionTest, PointUsageOnAPoolIsTheSameAtAnyThreadCount) {
+  const PinholeCamera c = TestCamera();
+  Keyframe kf = EmptyKeyframe(c);
+  // Points on every row (more rows than one block), some of them landing
+  // outside the frame, so the blocks' counts differ.
+  for (int y = 0; y < c.height; ++y) {
+    for (int x = (y * 7) % 5; x < c.width; x += 3) {
+      kf.map[static_cast<size_t>(y) * c.width + x] = Published(0.5f + 0.01f * ((x + y) % 37));
+    }
+  }
+  Pose frame_from_kf = Pose::Identity();
+  frame_from_kf.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 1, 0.1).normalized())
+                               .toRotationMatrix();
+  frame_from_kf.translation() = Eigen::Vector3d(-0.3, 0.1, 0.05);
+  const double serial = PointUsage(kf, c, frame_from_kf);
+  EXPECT_GT(serial, 0.2);
+  EXPECT_LT(serial, 0.9);
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    EXPECT_EQ(PointUsage(kf, c, frame_from_kf, &pool), serial) << threads << " threads";
+  }
 }
 
 TEST(KeyframeSelectionTest, DecisionNeedsScoreAndEnoughUpdates) {
