@@ -154,6 +154,15 @@ TEST_P(FiltersOnDatapath, StreamingUnitsEqualTheWholeMapFunctions) {
   FillHolesMap(p, kf.data(), in.data(), filled.data());
   std::vector<MapPoint> filled_grad(in.size());
   FillHolesMapWithGradients(p, grad.data(), in.data(), filled_grad.data());
+  // One row at a time (the emulation's calls: window sums from the points)
+  // and in bands (keyframe creation's: from column sums) alike.
+  std::vector<MapPoint> filled_rows(in.size()), filled_bands(in.size());
+  for (int y = 0; y < height; ++y) FillHolesRows(p, grad.data(), in.data(), filled_rows.data(), y, y + 1);
+  for (int y = 0; y < height; y += 5) {
+    FillHolesRows(p, grad.data(), in.data(), filled_bands.data(), y, std::min(height, y + 5));
+  }
+  ASSERT_EQ(std::memcmp(filled_rows.data(), filled_grad.data(), sizeof(MapPoint) * in.size()), 0);
+  ASSERT_EQ(std::memcmp(filled_bands.data(), filled_grad.data(), sizeof(MapPoint) * in.size()), 0);
   hls::stream<IntegratedPoint> fill_in("fill_in");
   hls::stream<MapPoint> fill_out("fill_out");
   for (size_t i = 0; i < in.size(); ++i) fill_in.write(IntegratedPoint{in[i], grad[i]});
