@@ -124,24 +124,32 @@ struct Firing {
   int writes[3];
   int nwrites = 0;
   int64_t ii = 1;
+  void Clear(int64_t initiation) {
+    nreads = 0;
+    nwrites = 0;
+    ii = initiation;
+  }
   void Read(int f) { reads[nreads++] = f; }
   void Write(int f) { writes[nwrites++] = f; }
 };
 
-// A process: generates its firings in order.
+// A process: generates its firings in order. The concrete kinds are final
+// and the network dispatches on kind() once per run of firings (not once
+// per firing), so their Peek / Pop inline into the firing loop.
 class Process {
  public:
-  Process(std::string name, int latency) : latency_(latency) { activity_.name = std::move(name); }
-  virtual ~Process() = default;
-  /// The next firing, false when the process has finished.
-  virtual bool Peek(Firing* f) = 0;
-  virtual void Pop() = 0;
+  enum Kind { kWindow, kScanGen, kSample, kLpu };
+  Process(Kind kind, std::string name, int latency) : kind_(kind), latency_(latency) {
+    activity_.name = std::move(name);
+  }
+  Kind kind() const { return kind_; }
   int latency() const { return latency_; }
   UnitActivity& activity() { return activity_; }
   int64_t free_at = 0;
   int64_t last_end = 0;  // start + ii of the last firing
 
  private:
+  Kind kind_;
   int latency_;
   UnitActivity activity_;
 };
@@ -152,11 +160,11 @@ class Process {
 // pipelines (SetLanes) point j is read from in_b lane j % lanes, or written
 // to out lane j % lanes: the round-robin demultiplexer in front of the scan
 // pipelines and the multiplexer behind them, which keep raster order.
-class WindowProcess : public Process {
+class WindowProcess final : public Process {
  public:
   WindowProcess(std::string name, int latency, int64_t n, int64_t lead, int64_t ii, int in_a,
                 int in_b, int out_a, int out_b)
-      : Process(std::move(name), latency), n_(n), lead_(lead), ii_(ii), in_a_(in_a),
+      : Process(kWindow, std::move(name), latency), n_(n), lead_(lead), ii_(ii), in_a_(in_a),
         in_b_{in_b}, out_a_{out_a}, out_b_(out_b) {}
   void SetLanes(std::vector<int> in_b, std::vector<int> out_a) {
     in_b_ = std::move(in_b);
@@ -173,55 +181,67 @@ class WindowProcess : public Process {
     height_ = height;
     r_ = r;
   }
-  bool Peek(Firing* f) override {
+  bool Peek(Firing* f) {
     if (cols_ > 0) return PeekPadded(f);
     if (i_ >= n_ + lead_) return false;
-    *f = Firing{};
-    f->ii = ii_;
+    f->Clear(ii_);
     if (i_ < n_) {
       if (in_a_ >= 0) f->Read(in_a_);
       if (out_b_ >= 0) f->Write(out_b_);
     }
-    if (i_ >= lead_) {
-      const int64_t j = i_ - lead_;
-      const int in_b = in_b_[static_cast<size_t>(j % static_cast<int64_t>(in_b_.size()))];
-      const int out_a = out_a_[static_cast<size_t>(j % static_cast<int64_t>(out_a_.size()))];
-      if (in_b >= 0) f->Read(in_b);
-      if (out_a >= 0) f->Write(out_a);
-    }
+    if (i_ >= lead_) EmitLane(f);
     return true;
   }
-  void Pop() override {
-    if (cols_ > 0 && emits_) ++j_;
+  void Pop() {
+    if (cols_ > 0) {
+      if (emits_) NextLane();
+      if (++xi_ == cols_) {
+        xi_ = 0;
+        ++yi_;
+      }
+    } else if (i_ >= lead_) {
+      NextLane();
+    }
     ++i_;
   }
 
  private:
   bool PeekPadded(Firing* f) {
-    if (i_ >= cols_ * (height_ + r_)) return false;
-    *f = Firing{};
-    f->ii = ii_;
-    const int64_t xi = i_ % cols_, yi = i_ / cols_;
-    if (xi < width_ && yi < height_) {
+    if (yi_ >= height_ + r_) return false;
+    f->Clear(ii_);
+    if (xi_ < width_ && yi_ < height_) {
       if (in_a_ >= 0) f->Read(in_a_);
       if (out_b_ >= 0) f->Write(out_b_);
     }
-    emits_ = xi >= r_ && yi >= r_;
-    if (emits_) {
-      const int in_b = in_b_[static_cast<size_t>(j_ % static_cast<int64_t>(in_b_.size()))];
-      const int out_a = out_a_[static_cast<size_t>(j_ % static_cast<int64_t>(out_a_.size()))];
-      if (in_b >= 0) f->Read(in_b);
-      if (out_a >= 0) f->Write(out_a);
-    }
+    emits_ = xi_ >= r_ && yi_ >= r_;
+    if (emits_) EmitLane(f);
     return true;
+  }
+  // Point j's lanes: j % lanes, kept as counters (no division per firing).
+  void EmitLane(Firing* f) const {
+    const int in_b = in_b_[lane_in_];
+    const int out_a = out_a_[lane_out_];
+    if (in_b >= 0) f->Read(in_b);
+    if (out_a >= 0) f->Write(out_a);
+  }
+  void NextLane() {
+    if (++lane_in_ == in_b_.size()) lane_in_ = 0;
+    if (++lane_out_ == out_a_.size()) lane_out_ = 0;
   }
   int64_t n_, lead_, ii_, i_ = 0;
   int in_a_;
   std::vector<int> in_b_, out_a_;
   int out_b_;
-  int64_t cols_ = 0, width_ = 0, height_ = 0, r_ = 0, j_ = 0;
+  int64_t cols_ = 0, width_ = 0, height_ = 0, r_ = 0, xi_ = 0, yi_ = 0;
+  size_t lane_in_ = 0, lane_out_ = 0;
   bool emits_ = false;
 };
+
+// Firings a point takes in Generate Scan Points and in the Loop Processing
+// Unit: one loading it, then a scanned point one per sample (steps + 4).
+inline int PointFirings(const ScanWorkload& w, bool one_cycle, size_t p) {
+  return (!one_cycle && w.scanned[p]) ? w.FastCycles(p) + 1 : 1;
+}
 
 // Generate Scan Points: per point one firing reading it and forwarding it on
 // the bypass, then one firing per sample (the kernel's flattened loop has
@@ -229,20 +249,21 @@ class WindowProcess : public Process {
 // token. A pipeline takes
 // the points first, first + stride, ... (stride = the number of scan
 // pipelines).
-class ScanGenProcess : public Process {
+class ScanGenProcess final : public Process {
  public:
   ScanGenProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int in,
                  int bypass, int samples, size_t first = 0, size_t stride = 1)
-      : Process(std::move(name), latency), w_(w), one_(one_cycle), p_(first), stride_(stride),
-        in_(in), bypass_(bypass), samples_(samples) {}
-  bool Peek(Firing* f) override {
+      : Process(kScanGen, std::move(name), latency), w_(w), one_(one_cycle), p_(first),
+        stride_(stride), in_(in), bypass_(bypass), samples_(samples) {
+    if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
+  }
+  bool Peek(Firing* f) {
+    f->Clear(1);
     if (p_ >= w_.points()) {
       if (ended_) return false;
-      *f = Firing{};  // end token
-      f->Write(samples_);
+      f->Write(samples_);  // end token
       return true;
     }
-    *f = Firing{};
     // Loop_Generate (scan_point_generator.cpp): one iteration reads the
     // point (and forwards it); a scanned point then takes one iteration per
     // sample (steps + 4).
@@ -254,41 +275,40 @@ class ScanGenProcess : public Process {
     }
     return true;
   }
-  void Pop() override {
+  void Pop() {
     if (p_ >= w_.points()) {
       ended_ = true;
       return;
     }
-    ++s_;
-    if (!Scanned() || s_ >= w_.FastCycles(p_) + 1) {
+    if (++s_ >= cycles_) {
       s_ = 0;
       p_ += stride_;
+      if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
     }
   }
 
  private:
-  bool Scanned() const { return !one_ && w_.scanned[p_]; }
   const ScanWorkload& w_;
   bool one_;
   size_t p_, stride_;
   bool ended_ = false;
-  int s_ = 0;
+  int s_ = 0, cycles_ = 1;
   int in_, bypass_, samples_;
 };
 
 // A per-sample unit (cache request handler, subpixel): total tokens.
-class SampleProcess : public Process {
+class SampleProcess final : public Process {
  public:
   SampleProcess(std::string name, int latency, int64_t tokens, int in, int out)
-      : Process(std::move(name), latency), tokens_(tokens), in_(in), out_(out) {}
-  bool Peek(Firing* f) override {
+      : Process(kSample, std::move(name), latency), tokens_(tokens), in_(in), out_(out) {}
+  bool Peek(Firing* f) {
     if (k_ >= tokens_) return false;
-    *f = Firing{};
+    f->Clear(1);
     f->Read(in_);
     f->Write(out_);
     return true;
   }
-  void Pop() override { ++k_; }
+  void Pop() { ++k_; }
 
  private:
   int64_t tokens_, k_ = 0;
@@ -299,43 +319,41 @@ class SampleProcess : public Process {
 // sample), one sample per cycle, writes the result with the last sample;
 // then reads the end token. Points first, first + stride, ... as its Generate
 // Scan Points.
-class LpuProcess : public Process {
+class LpuProcess final : public Process {
  public:
   LpuProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int bypass,
              int samples, int out, size_t first = 0, size_t stride = 1)
-      : Process(std::move(name), latency), w_(w), one_(one_cycle), p_(first), stride_(stride),
-        bypass_(bypass), samples_(samples), out_(out) {}
-  bool Peek(Firing* f) override {
+      : Process(kLpu, std::move(name), latency), w_(w), one_(one_cycle), p_(first),
+        stride_(stride), bypass_(bypass), samples_(samples), out_(out) {
+    if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
+  }
+  bool Peek(Firing* f) {
+    f->Clear(1);
     if (p_ >= w_.points()) {
       if (ended_) return false;
-      *f = Firing{};
       f->Read(samples_);
       return true;
     }
-    *f = Firing{};
-    const bool scanned = !one_ && w_.scanned[p_];
     // Loop_Scan (loop_processing_unit.cpp): one iteration reads the point,
     // then a scanned point one per sample (steps + 4); the result leaves
     // with the last.
-    const int cycles = scanned ? w_.FastCycles(p_) + 1 : 1;
     if (s_ == 0) {
       f->Read(bypass_);
     } else {
       f->Read(samples_);
     }
-    if (s_ + 1 == cycles) f->Write(out_);
+    if (s_ + 1 == cycles_) f->Write(out_);
     return true;
   }
-  void Pop() override {
+  void Pop() {
     if (p_ >= w_.points()) {
       ended_ = true;
       return;
     }
-    const bool scanned = !one_ && w_.scanned[p_];
-    ++s_;
-    if (s_ >= (scanned ? w_.FastCycles(p_) + 1 : 1)) {
+    if (++s_ >= cycles_) {
       s_ = 0;
       p_ += stride_;
+      if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
     }
   }
 
@@ -344,7 +362,7 @@ class LpuProcess : public Process {
   bool one_;
   size_t p_, stride_;
   bool ended_ = false;
-  int s_ = 0;
+  int s_ = 0, cycles_ = 1;
   int bypass_, samples_, out_;
 };
 
@@ -391,33 +409,30 @@ class Network {
     int64_t end = start;
     size_t u = 0;
     size_t idle_switches = 0;
-    Firing f;
     while (remaining > 0) {
       Process& p = *procs_[u];
-      UnitActivity& a = p.activity();
-      bool progress = false;
       int blocker = -1;
-      while (!done[u]) {
-        if (!p.Peek(&f)) {
+      bool progress = false, finished = false;
+      if (!done[u]) {
+        switch (p.kind()) {
+          case Process::kWindow:
+            progress = RunUntilBlocked(static_cast<WindowProcess&>(p), &blocker, &finished);
+            break;
+          case Process::kScanGen:
+            progress = RunUntilBlocked(static_cast<ScanGenProcess&>(p), &blocker, &finished);
+            break;
+          case Process::kSample:
+            progress = RunUntilBlocked(static_cast<SampleProcess&>(p), &blocker, &finished);
+            break;
+          case Process::kLpu:
+            progress = RunUntilBlocked(static_cast<LpuProcess&>(p), &blocker, &finished);
+            break;
+        }
+        if (finished) {
           done[u] = true;
           --remaining;
           end = std::max(end, p.last_end + p.latency());
-          progress = true;
-          break;
         }
-        for (int r = 0; r < f.nreads && blocker < 0; ++r) {
-          Fifo& q = fifos_[f.reads[r]];
-          if (!q.CanRead() && q.port == Fifo::kReadPort && q.port_k < q.port_count) {
-            q.ProduceFromPort();
-          }
-          if (!q.CanRead()) blocker = producer_[f.reads[r]];
-        }
-        for (int w = 0; w < f.nwrites && blocker < 0; ++w) {
-          if (!fifos_[f.writes[w]].CanWrite()) blocker = consumer_[f.writes[w]];
-        }
-        if (blocker >= 0) break;
-        Fire(p, a, f);
-        progress = true;
       }
       idle_switches = progress ? 0 : idle_switches + 1;
       if (idle_switches > procs_.size() + 1) Deadlock();
@@ -438,7 +453,39 @@ class Network {
     return end;
   }
 
-  void Fire(Process& p, UnitActivity& a, const Firing& f) {
+  // Fires `p` until it blocks (*blocker: the process it waits for) or
+  // finishes (*finished); returns whether it fired or finished.
+  template <class P>
+  bool RunUntilBlocked(P& p, int* blocker, bool* finished) {
+    UnitActivity& a = p.activity();
+    Firing f;
+    bool progress = false;
+    while (p.Peek(&f)) {
+      for (int r = 0; r < f.nreads; ++r) {
+        Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
+        if (!q.CanRead() && q.port == Fifo::kReadPort && q.port_k < q.port_count) {
+          q.ProduceFromPort();
+        }
+        if (!q.CanRead()) {
+          *blocker = producer_[static_cast<size_t>(f.reads[r])];
+          return progress;
+        }
+      }
+      for (int w = 0; w < f.nwrites; ++w) {
+        if (!fifos_[static_cast<size_t>(f.writes[w])].CanWrite()) {
+          *blocker = consumer_[static_cast<size_t>(f.writes[w])];
+          return progress;
+        }
+      }
+      Fire(p, a, f);
+      progress = true;
+    }
+    *finished = true;
+    return true;
+  }
+
+  template <class P>
+  void Fire(P& p, UnitActivity& a, const Firing& f) {
     int64_t t = p.free_at;
     int64_t in_t = kNever, mem_t = kNever, out_t = kNever;
     for (int r = 0; r < f.nreads; ++r) {
@@ -512,7 +559,7 @@ class Network {
     s << "cycle simulation: deadlock (every unfinished process blocked):";
     Firing f;
     for (auto& p : procs_) {
-      if (!p->Peek(&f)) continue;
+      if (!Peek(*p, &f)) continue;
       s << " " << p->activity().name << " [";
       for (int r = 0; r < f.nreads; ++r) {
         if (!fifos_[f.reads[r]].CanRead()) s << " " << fifos_[f.reads[r]].name << " empty";
@@ -523,6 +570,19 @@ class Network {
       s << " ]";
     }
     throw std::runtime_error(s.str());
+  }
+  static bool Peek(Process& p, Firing* f) {
+    switch (p.kind()) {
+      case Process::kWindow:
+        return static_cast<WindowProcess&>(p).Peek(f);
+      case Process::kScanGen:
+        return static_cast<ScanGenProcess&>(p).Peek(f);
+      case Process::kSample:
+        return static_cast<SampleProcess&>(p).Peek(f);
+      case Process::kLpu:
+        return static_cast<LpuProcess&>(p).Peek(f);
+    }
+    return false;
   }
   std::vector<Fifo> fifos_;
   std::vector<int> producer_, consumer_;
