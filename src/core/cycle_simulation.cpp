@@ -309,6 +309,9 @@ class SampleProcess final : public Process {
     return true;
   }
   void Pop() { ++k_; }
+  int64_t remaining() const { return tokens_ - k_; }
+  int in() const { return in_; }
+  int out() const { return out_; }
 
  private:
   int64_t tokens_, k_ = 0;
@@ -451,6 +454,52 @@ class Network {
       if (q.port == Fifo::kWritePort) end = std::max(end, q.port_last_end + q.port_latency);
     }
     return end;
+  }
+
+  // A per-sample unit's firings (one token in, one out, II 1, neither FIFO
+  // a port): Fire's arithmetic for that shape, without building firings.
+  bool RunUntilBlocked(SampleProcess& p, int* blocker, bool* finished) {
+    Fifo& in = fifos_[static_cast<size_t>(p.in())];
+    Fifo& out = fifos_[static_cast<size_t>(p.out())];
+    if (in.port != Fifo::kNoPort || out.port != Fifo::kNoPort) {
+      return RunUntilBlocked<SampleProcess>(p, blocker, finished);
+    }
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    bool progress = false;
+    for (int64_t left = p.remaining(); left > 0; --left) {
+      if (!in.CanRead()) {
+        *blocker = producer_[static_cast<size_t>(p.in())];
+        return progress;
+      }
+      if (!out.CanWrite()) {
+        *blocker = consumer_[static_cast<size_t>(p.out())];
+        return progress;
+      }
+      int64_t t = p.free_at;
+      const int64_t in_t = in.ReadyToRead();
+      const int64_t ready = out.ReadyToWrite();
+      const int64_t out_t = ready != kNever ? ready - lat : kNever;
+      const int64_t need = std::max(in_t, out_t);
+      if (need > t) {
+        if (need == out_t) {
+          a.stall_output_cycles += need - t;
+        } else {
+          a.stall_input_cycles += need - t;
+        }
+        t = need;
+      }
+      in.Read(t);
+      out.Write(t + lat);
+      p.free_at = t + 1;
+      p.last_end = p.free_at;
+      ++a.firings;
+      ++a.busy_cycles;
+      p.Pop();
+      progress = true;
+    }
+    *finished = true;
+    return true;
   }
 
   // Fires `p` until it blocks (*blocker: the process it waits for) or
