@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "hw/kernel/kernel_config.h"
 
@@ -286,6 +287,10 @@ class ScanGenProcess final : public Process {
       if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
     }
   }
+  /// The firings from here on that only write a sample: the rest of the
+  /// current point's samples.
+  int SampleRun() const { return (p_ < w_.points() && s_ > 0) ? cycles_ - s_ : 0; }
+  int samples() const { return samples_; }
 
  private:
   const ScanWorkload& w_;
@@ -359,6 +364,10 @@ class LpuProcess final : public Process {
       if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
     }
   }
+  /// The firings from here on that only read a sample: the current point's
+  /// samples but the last (which also writes the result).
+  int SampleRun() const { return (p_ < w_.points() && s_ > 0) ? cycles_ - 1 - s_ : 0; }
+  int samples() const { return samples_; }
 
  private:
   const ScanWorkload& w_;
@@ -509,7 +518,16 @@ class Network {
     UnitActivity& a = p.activity();
     Firing f;
     bool progress = false;
-    while (p.Peek(&f)) {
+    while (true) {
+      if constexpr (std::is_same_v<P, ScanGenProcess> || std::is_same_v<P, LpuProcess>) {
+        if (!RunSamples(p, &progress)) {
+          *blocker = std::is_same_v<P, ScanGenProcess>
+                         ? consumer_[static_cast<size_t>(p.samples())]
+                         : producer_[static_cast<size_t>(p.samples())];
+          return progress;
+        }
+      }
+      if (!p.Peek(&f)) break;
       for (int r = 0; r < f.nreads; ++r) {
         Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
         if (!q.CanRead() && q.port == Fifo::kReadPort && q.port_k < q.port_count) {
@@ -530,6 +548,47 @@ class Network {
       progress = true;
     }
     *finished = true;
+    return true;
+  }
+
+  // The sample-only firings of Generate Scan Points (one sample written)
+  // or of the Loop Processing Unit (one sample read) from the current one:
+  // Fire's arithmetic for that shape. False if the samples FIFO blocked.
+  template <class P>
+  bool RunSamples(P& p, bool* progress) {
+    constexpr bool kWrites = std::is_same_v<P, ScanGenProcess>;
+    int run = p.SampleRun();
+    if (run == 0) return true;
+    Fifo& q = fifos_[static_cast<size_t>(p.samples())];
+    if (q.port != Fifo::kNoPort) return true;  // the generic firing
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    for (; run > 0; --run) {
+      int64_t t = p.free_at;
+      if constexpr (kWrites) {
+        if (!q.CanWrite()) return false;
+        const int64_t ready = q.ReadyToWrite();
+        if (ready != kNever && ready - lat > t) {
+          a.stall_output_cycles += ready - lat - t;
+          t = ready - lat;
+        }
+        q.Write(t + lat);
+      } else {
+        if (!q.CanRead()) return false;
+        const int64_t in_t = q.ReadyToRead();
+        if (in_t > t) {
+          a.stall_input_cycles += in_t - t;
+          t = in_t;
+        }
+        q.Read(t);
+      }
+      p.free_at = t + 1;
+      p.last_end = p.free_at;
+      ++a.firings;
+      ++a.busy_cycles;
+      p.Pop();
+      *progress = true;
+    }
     return true;
   }
 
