@@ -19,19 +19,9 @@ namespace fdm {
 
 namespace {
 
+using cycle_sim::Firing;
 using cycle_sim::Fifo;
 using cycle_sim::kNever;
-
-// One loop iteration of a process.
-struct Firing {
-  int reads[3];
-  int nreads = 0;
-  int writes[3];
-  int nwrites = 0;
-  int64_t ii = 1;
-  void Read(int f) { reads[nreads++] = f; }
-  void Write(int f) { writes[nwrites++] = f; }
-};
 
 // A process: generates its firings in order.
 class Process {
@@ -253,36 +243,8 @@ class LpuProcess : public Process {
   int bypass_, samples_, out_;
 };
 
-class Network {
+class Network : public cycle_sim::NetworkBase<Process> {
  public:
-  int AddFifo(const std::string& name, int64_t depth, bool from_port = false,
-              bool to_port = false) {
-    Fifo f;
-    f.name = name;
-    f.depth = depth;
-    f.from_port = from_port;
-    f.to_port = to_port;
-    if (depth > 0) {
-      f.read_time.assign(static_cast<size_t>(depth), 0);
-      f.arrival.assign(static_cast<size_t>(depth), 0);
-    }
-    fifos_.push_back(std::move(f));
-    producer_.push_back(-1);
-    consumer_.push_back(-1);
-    return static_cast<int>(fifos_.size()) - 1;
-  }
-  /// `ins` and `outs`: the FIFOs the process reads and writes.
-  void AddProcess(std::unique_ptr<Process> p, const std::vector<int>& ins,
-                  const std::vector<int>& outs) {
-    const int u = static_cast<int>(procs_.size());
-    for (int f : ins) {
-      if (f >= 0) consumer_[static_cast<size_t>(f)] = u;
-    }
-    for (int f : outs) {
-      if (f >= 0) producer_[static_cast<size_t>(f)] = u;
-    }
-    procs_.push_back(std::move(p));
-  }
 
   // Runs every process from `start` to completion; returns the cycle its last
   // firing's result leaves (start + ii + latency of the last firing). A
@@ -343,74 +305,6 @@ class Network {
     return end;
   }
 
-  void Fire(Process& p, UnitActivity& a, const Firing& f) {
-    int64_t t = p.free_at;
-    int64_t in_t = kNever, mem_t = kNever, out_t = kNever;
-    for (int r = 0; r < f.nreads; ++r) {
-      const Fifo& q = fifos_[f.reads[r]];
-      int64_t& slot = q.from_port ? mem_t : in_t;
-      slot = std::max(slot, q.ReadyToRead());
-    }
-    for (int w = 0; w < f.nwrites; ++w) {
-      const Fifo& q = fifos_[f.writes[w]];
-      // The write happens at the end of the pipeline, `latency` cycles after
-      // the start: the slot must be free by then.
-      const int64_t ready = q.ReadyToWrite();
-      int64_t& slot = q.to_port ? mem_t : out_t;
-      if (ready != kNever) slot = std::max(slot, ready - p.latency());
-    }
-    const int64_t need = std::max({in_t, mem_t, out_t});
-    if (need > t) {
-      const int64_t stall = need - t;
-      if (need == mem_t) {
-        a.stall_memory_cycles += stall;
-      } else if (need == out_t) {
-        a.stall_output_cycles += stall;
-      } else {
-        a.stall_input_cycles += stall;
-      }
-      t = need;
-    }
-    for (int r = 0; r < f.nreads; ++r) fifos_[f.reads[r]].Read(t);
-    for (int w = 0; w < f.nwrites; ++w) {
-      Fifo& q = fifos_[f.writes[w]];
-      q.Write(t + p.latency());
-      if (q.port == Fifo::kWritePort) q.ConsumeByPort();
-    }
-    p.free_at = t + f.ii;
-    p.last_end = p.free_at;
-    ++a.firings;
-    a.busy_cycles += f.ii;
-    p.Pop();
-  }
-
-  std::vector<UnitActivity> Activities() {
-    std::vector<UnitActivity> out;
-    for (auto& p : procs_) out.push_back(p->activity());
-    for (const auto& q : fifos_) {
-      if (q.port == Fifo::kNoPort) continue;
-      UnitActivity a;
-      a.name = q.port_name;
-      a.firings = q.port_k;
-      a.busy_cycles = q.port_busy;
-      out.push_back(a);
-    }
-    return out;
-  }
-
-  void AttachPort(int fifo, Fifo::PortKind kind, const std::string& name, int64_t count,
-                  double bytes, double bpc, int latency) {
-    Fifo& q = fifos_[static_cast<size_t>(fifo)];
-    q.port = kind;
-    q.port_name = name;
-    q.port_count = count;
-    q.port_bytes = bytes;
-    q.port_bpc = bpc;
-    q.port_latency = latency;
-    if (kind == Fifo::kReadPort) q.from_port = true;
-    if (kind == Fifo::kWritePort) q.to_port = true;
-  }
-
  private:
   [[noreturn]] void Deadlock() {
     std::ostringstream s;
@@ -429,9 +323,6 @@ class Network {
     }
     throw std::runtime_error(s.str());
   }
-  std::vector<Fifo> fifos_;
-  std::vector<int> producer_, consumer_;
-  std::vector<std::unique_ptr<Process>> procs_;
 };
 
 }  // namespace
