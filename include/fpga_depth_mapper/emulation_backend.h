@@ -43,8 +43,8 @@ class EmulationBackend : public MapUpdateBackend {
   /// Whether Update fills MapUpdateResult::modelled_hw_ms from the cycle
   /// simulation (default on). The simulation runs after the timed update
   /// (outside MapUpdateResult::wall_ms), on the calling thread, and costs
-  /// more CPU than the update itself (BENCHMARKS.md "Profile": ~2.8x the
-  /// parallel update's instructions on a room sequence); a caller that models
+  /// more CPU than the update itself (BENCHMARKS.md: ~2.3x the
+  /// parallel update's CPU on a room sequence); a caller that models
   /// the hardware itself (the device model's engine) or does not need the
   /// figure switches it off (0 then). Off, the parallel mode also skips the
   /// per-point workload counters that feed the simulation.
