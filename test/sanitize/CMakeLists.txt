@@ -93,7 +93,7 @@ if(FDM_SANITIZE STREQUAL "address")
   endforeach()
 endif()
 
-# ROS message -> core conversion: src/ros/msg_conversion.cpp against the ROS
+# ROS message -> core conversion: src/ros/msg_conversion*.cpp against the ROS
 # headers and the package's generated messages (FDM_ROS_DEVEL_INCLUDE, the
 # catkin workspace's devel/include, built first).
 set(FDM_ROS_DEVEL_INCLUDE "" CACHE PATH "catkin devel/include with fpga_depth_mapper's messages")
@@ -103,7 +103,8 @@ if(FDM_SANITIZE STREQUAL "address" AND EXISTS "${FDM_ROS_DEVEL_INCLUDE}/fpga_dep
   find_library(FDM_ROSTIME rostime REQUIRED)
   find_library(FDM_CPP_COMMON cpp_common REQUIRED)
   add_executable(fuzz_ros_msg_conversion ${FDM_ROOT}/test/fuzz/ros_fuzz_msg_conversion.cpp
-                 ${FDM_ROOT}/src/ros/msg_conversion.cpp)
+                 ${FDM_ROOT}/src/ros/msg_conversion.cpp
+                 ${FDM_ROOT}/src/ros/msg_conversion_images.cpp)
   target_include_directories(fuzz_ros_msg_conversion PRIVATE ${FDM_ROOT}/src/ros
                              ${FDM_ROS_DEVEL_INCLUDE})
   target_link_libraries(fuzz_ros_msg_conversion fdm_core ${FDM_CV_BRIDGE} ${FDM_IMAGE_GEOMETRY}
