@@ -13,7 +13,13 @@
 // camera, rectify, ~downscale), the stamp check (stamp_order.h), the pose
 // source (pose_source.h: tf, pose topic or odometry behind one interface),
 // the mapper (the core's DepthMapper) and the map outputs (map_publisher.h);
-// each stage's refusal is a FrameRejected (frame_rejected.h).
+// each stage's refusal is a FrameRejected (frame_rejected.h). Its
+// definitions stand in one file per responsibility: mapping.cpp (wiring,
+// the mapping thread, resets), mapping_input.cpp (image and camera_info
+// callbacks, pairing, the frame queue's producer), mapping_pose.cpp (pose
+// input, pose outcome, the tracked pose), mapping_outputs.cpp (publishers,
+// the publishing thread), mapping_services.cpp (~reset, ~save_map) and
+// mapping_diagnostics.cpp.
 #ifndef FPGA_DEPTH_MAPPER_SRC_ROS_MAPPING_H_
 #define FPGA_DEPTH_MAPPER_SRC_ROS_MAPPING_H_
 
@@ -104,6 +110,24 @@ class Mapping {
 
   // For the NODELET_* logging macros.
   const std::string& getName() const { return name_; }
+
+  // The constructor's steps, in its order. Outputs (mapping_outputs.cpp):
+  // map_publisher_, ~stats, track's ~pose, tf and the tf watch, the view
+  // frame's broadcaster.
+  void SetUpOutputs();
+  // ~reset and ~save_map (mapping_services.cpp).
+  void SetUpServices();
+  // The updater and its wall-clock timer (mapping_diagnostics.cpp).
+  void SetUpDiagnostics();
+#ifdef FDM_HAVE_DYNAMIC_RECONFIGURE
+  void SetUpReconfigure();
+#endif
+  // The pose input of ~pose_source (none in track); returns where the poses
+  // come from, for the start's INFO line (mapping_pose.cpp).
+  std::string SetUpPoseInput();
+  // Pairing and the image and camera_info subscriptions; image_topic and
+  // info_from for the start's INFO line (mapping_input.cpp).
+  void SetUpImageInput(std::string* image_topic, std::string* info_from);
 
   // Every image and camera_info as it arrives: paired by stamp (pairing_),
   // the pairs go to Enqueue.
