@@ -52,6 +52,10 @@ class Process {
   Process(Kind kind, std::string name, int latency) : kind_(kind), latency_(latency) {
     activity_.name = std::move(name);
   }
+  // The network owns its processes as Process: the kinds' members (their
+  // FIFO lists) are freed through this destructor. Peek / Pop stay
+  // non-virtual.
+  virtual ~Process() = default;
   Kind kind() const { return kind_; }
   int latency() const { return latency_; }
   UnitActivity& activity() { return activity_; }
