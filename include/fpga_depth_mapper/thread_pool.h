@@ -4,23 +4,18 @@
 // are created once (with the backend) and woken for every map update, instead
 // of being created anew for each pass of each update.
 //
-// Run(fn) calls fn(worker) once on every worker, the calling thread being
-// worker 0, and returns when all calls have returned. How the work is split
-// among the calls is the caller's business (the parallel emulation hands out
-// rows from an atomic counter, so threads stay balanced when the scan load is
-// uneven). The first exception thrown by any call is rethrown by Run after
-// all calls have finished.
-//
-// RunShared(fn) is for work that the calls share out among themselves (every
-// user in this package: rows, bands or blocks taken from an atomic counter
-// until none is left): fn(0) runs on the calling thread and fn(worker) on
-// each worker that joins the job before fn(0) has returned; Run returns when
+// Run(fn) is for work that the calls share out among themselves (every user
+// in this package: rows, bands or blocks taken from an atomic counter until
+// none is left): fn(0) runs on the calling thread and fn(worker) on each
+// worker that joins the job before fn(0) has returned; Run returns when
 // those have finished. A worker not yet scheduled when the caller runs out
 // of work is not waited for (it finds the job closed and never calls fn), so
 // on a machine whose cores are busy with other threads (the node's
 // publishing thread, a bag player) a job costs its work, not the time until
 // the kernel gets around to waking the last worker. Which thread did which
-// share cannot change a result the callers compute by share.
+// share cannot change a result the callers compute by share. An exception
+// thrown by any call (the calling thread's own first) is rethrown by Run
+// after all the calls have finished.
 //
 // One pool may be shared by several users (DepthMapper's map update, its
 // tracker and its keyframe filters): Runs from different threads take turns
@@ -59,18 +54,14 @@ class ThreadPool {
 
   int size() const { return static_cast<int>(workers_.size()) + 1; }
 
-  /// fn(worker) on every worker (0 = the calling thread); waits for all.
-  /// Runs from different threads are serialized; not reentrant (no Run on
-  /// the same pool from inside fn).
-  void Run(const std::function<void(int)>& fn);
-
   /// fn(0) on the calling thread and fn(worker) on each worker that joins
-  /// before fn(0) returns (see above); waits for those. Same rules as Run.
-  void RunShared(const std::function<void(int)>& fn);
+  /// before fn(0) returns (see above); waits for those. Runs from different
+  /// threads are serialized; not reentrant (no Run on the same pool from
+  /// inside fn).
+  void Run(const std::function<void(int)>& fn);
 
  private:
   void WorkerLoop(int worker);
-  void RunJob(const std::function<void(int)>& fn, bool shared);
 
   /// entry_: the job's generation (high 32 bits), kClosed, and the workers
   /// that joined it (low bits). A worker joins by a compare-and-swap that
@@ -86,13 +77,10 @@ class ThreadPool {
   const std::function<void(int)>* job_ = nullptr;
   /// Incremented by every Run (under mutex_; read without it while spinning).
   std::atomic<uint64_t> generation_{0};
-  /// Workers (besides 0) still running the current job (written under
-  /// mutex_; read without it while spinning).
-  std::atomic<int> pending_{0};
   std::atomic<uint64_t> entry_{0};
-  /// Workers that joined a RunShared job and finished it (under mutex_).
+  /// Workers that joined the current job and finished it (written under
+  /// mutex_; read without it while spinning).
   std::atomic<int> finished_{0};
-  bool shared_ = false;  ///< the current job is a RunShared one (under mutex_)
   bool stop_ = false;
   std::exception_ptr error_;
 };

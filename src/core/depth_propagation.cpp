@@ -118,7 +118,7 @@ void ForRowBands(ThreadPool* pool, int height, const std::function<void(int, int
   std::fegetenv(&env);
   const int bands = (height + kBandRows - 1) / kBandRows;
   std::atomic<int> next{0};
-  pool->RunShared([&](int worker) {
+  pool->Run([&](int worker) {
     const FpEnvironmentScope scope(env, worker != 0);
     for (int b = next.fetch_add(1, std::memory_order_relaxed); b < bands;
          b = next.fetch_add(1, std::memory_order_relaxed)) {
@@ -173,7 +173,7 @@ void ForBandPipeline(ThreadPool* pool, int height, const std::vector<BandStage>&
   std::fegetenv(&env);
   std::atomic<int> next{0};
   const int tasks = steps * num_stages;
-  pool->RunShared([&](int worker) {
+  pool->Run([&](int worker) {
     const FpEnvironmentScope scope(env, worker != 0);
     for (int k = next.fetch_add(1, std::memory_order_relaxed); k < tasks;
          k = next.fetch_add(1, std::memory_order_relaxed)) {

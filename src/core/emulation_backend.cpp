@@ -274,7 +274,7 @@ void EmulationBackend::Impl::RunParallel(const MapUpdateRequest& r, MapPoint* ma
       throw;
     }
   };
-  pool->RunShared(sweep);
+  pool->Run(sweep);
   if (!reuse_max_grad) max_grad_image.assign(r.keyframe_image, r.keyframe_image + pixels);
   max_grad_valid = true;
 

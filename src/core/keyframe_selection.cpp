@@ -88,7 +88,7 @@ double PointUsage(const Keyframe& keyframe, const PinholeCamera& camera,
     std::atomic<int> next{0};
     std::fenv_t env;
     std::fegetenv(&env);
-    pool->RunShared([&](int worker) {
+    pool->Run([&](int worker) {
       std::fenv_t saved;
       if (worker != 0) {
         std::fegetenv(&saved);

@@ -70,7 +70,6 @@ void ThreadPool::WorkerLoop(int worker) {
   uint64_t seen = 0;
   for (;;) {
     const std::function<void(int)>* job = nullptr;
-    bool shared = false;
     SpinUntil([&] { return generation_.load(std::memory_order_acquire) != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -78,23 +77,20 @@ void ThreadPool::WorkerLoop(int worker) {
       if (stop_) return;
       seen = generation_.load(std::memory_order_relaxed);
       job = job_;
-      shared = shared_;
     }
-    if (shared) {
-      // Join the job unless the caller has closed it (or, if this worker
-      // woke very late, a later job has started: the generation differs).
-      const uint64_t tag = (seen & 0xFFFFFFFFu) << 32;
-      uint64_t e = entry_.load(std::memory_order_acquire);
-      bool joined = false;
-      while ((e & ~kJoinedMask & ~kClosed) == tag && (e & kClosed) == 0) {
-        if (entry_.compare_exchange_weak(e, e + 1, std::memory_order_acq_rel,
-                                         std::memory_order_acquire)) {
-          joined = true;
-          break;
-        }
+    // Join the job unless the caller has closed it (or, if this worker woke
+    // very late, a later job has started: the generation differs).
+    const uint64_t tag = (seen & 0xFFFFFFFFu) << 32;
+    uint64_t e = entry_.load(std::memory_order_acquire);
+    bool joined = false;
+    while ((e & ~kJoinedMask & ~kClosed) == tag && (e & kClosed) == 0) {
+      if (entry_.compare_exchange_weak(e, e + 1, std::memory_order_acq_rel,
+                                       std::memory_order_acquire)) {
+        joined = true;
+        break;
       }
-      if (!joined) continue;
     }
+    if (!joined) continue;
     std::exception_ptr error;
     try {
       (*job)(worker);
@@ -107,33 +103,21 @@ void ThreadPool::WorkerLoop(int worker) {
       // This thread's reference to the exception is dropped before the
       // caller can see the job done (it may rethrow and free it at once).
       error = nullptr;
-      if (shared) {
-        finished_.fetch_add(1, std::memory_order_acq_rel);
-        done_.notify_one();
-      } else if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-        done_.notify_one();
-      }
+      finished_.fetch_add(1, std::memory_order_acq_rel);
+      done_.notify_one();
     }
   }
 }
 
-void ThreadPool::Run(const std::function<void(int)>& fn) { RunJob(fn, false); }
-
-void ThreadPool::RunShared(const std::function<void(int)>& fn) { RunJob(fn, true); }
-
-void ThreadPool::RunJob(const std::function<void(int)>& fn, bool shared) {
+void ThreadPool::Run(const std::function<void(int)>& fn) {
   std::lock_guard<std::mutex> run_lock(run_mutex_);
-  uint64_t tag = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = &fn;
-    shared_ = shared;
     error_ = nullptr;
-    pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
     finished_.store(0, std::memory_order_relaxed);
     const uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;
-    tag = (generation & 0xFFFFFFFFu) << 32;
-    entry_.store(tag, std::memory_order_release);
+    entry_.store((generation & 0xFFFFFFFFu) << 32, std::memory_order_release);
     generation_.store(generation, std::memory_order_release);
   }
   wake_.notify_all();
@@ -143,23 +127,12 @@ void ThreadPool::RunJob(const std::function<void(int)>& fn, bool shared) {
   } catch (...) {
     error = std::current_exception();
   }
-  if (shared) {
-    // Close the job: no worker joins from now on; wait for those that did.
-    const int joined = static_cast<int>(entry_.fetch_or(kClosed, std::memory_order_acq_rel) &
-                                        kJoinedMask);
-    SpinUntil([&] { return finished_.load(std::memory_order_acquire) == joined; });
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return finished_.load(std::memory_order_relaxed) == joined; });
-    job_ = nullptr;
-    if (!error) error = error_;
-    error_ = nullptr;
-    lock.unlock();
-    if (error) std::rethrow_exception(error);
-    return;
-  }
-  SpinUntil([&] { return pending_.load(std::memory_order_acquire) == 0; });
+  // Close the job: no worker joins from now on; wait for those that did.
+  const int joined =
+      static_cast<int>(entry_.fetch_or(kClosed, std::memory_order_acq_rel) & kJoinedMask);
+  SpinUntil([&] { return finished_.load(std::memory_order_acquire) == joined; });
   std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [&] { return pending_.load(std::memory_order_relaxed) == 0; });
+  done_.wait(lock, [&] { return finished_.load(std::memory_order_relaxed) == joined; });
   job_ = nullptr;
   if (!error) error = error_;
   error_ = nullptr;

@@ -129,7 +129,7 @@ void ForBlocks(ThreadPool* pool, size_t blocks, const std::function<void(size_t)
     return;
   }
   std::atomic<size_t> next(0);
-  pool->RunShared([&](int) {
+  pool->Run([&](int) {
     for (size_t b = next++; b < blocks; b = next++) fn(b);
   });
 }
