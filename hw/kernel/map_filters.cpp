@@ -202,26 +202,10 @@ void RegularizeRowScalar(const ParamBlock& p, const MapPoint* in, MapPoint* out,
   }
 }
 
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+#if defined(FDM_HOST_VECTOR_LANES)
 // The host's lane path (map_filters_lanes.inc): RegularizeWindow for several
-// adjacent centres at once in GCC/Clang vector types, 4 lanes on the baseline
-// ISA, 8 with AVX2 on x86-64 (chosen at run time, host_lanes.h).
-typedef float LaneF4 __attribute__((vector_size(16)));
-typedef int32_t LaneI4 __attribute__((vector_size(16)));
-typedef float LaneF8 __attribute__((vector_size(32)));
-typedef int32_t LaneI8 __attribute__((vector_size(32)));
-template <int kLanes>
-struct RegularizeLanes;
-template <>
-struct RegularizeLanes<4> {
-  typedef LaneF4 F;
-  typedef LaneI4 I;
-};
-template <>
-struct RegularizeLanes<8> {
-  typedef LaneF8 F;
-  typedef LaneI8 I;
-};
+// adjacent centres at once in host_lanes.h's vector types, 4 lanes on the
+// baseline ISA, 8 with AVX2 on x86-64 (chosen at run time).
 
 // Columns of one tile of outputs (a multiple of every lane width) and rows
 // of a band at most; the tile's input rows (the band's and kFilterRadius
@@ -260,29 +244,6 @@ int RegularizeRows8(const ParamBlock& p, const MapPoint* in, MapPoint* out, int 
 #endif
 #endif
 
-// Whether RegularizeRows runs `lanes` lanes on this CPU.
-bool RunsRegularizeLanes(int lanes) {
-  if (lanes == 1) return true;
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
-  if (lanes == 4) return true;
-#endif
-#if defined(FDM_HOST_AVX2_LANES)
-  if (lanes == 8) return HostCpuHasAvx2();
-#endif
-  return false;
-}
-
-// The lane width RegularizeRows runs for `lanes` (0: the widest this CPU
-// runs); throws for a width the CPU does not run.
-int RegularizeLaneWidth(int lanes) {
-  if (lanes == 0) return RunsRegularizeLanes(8) ? 8 : RunsRegularizeLanes(4) ? 4 : 1;
-  if (!RunsRegularizeLanes(lanes)) {
-    throw std::invalid_argument("RegularizeRows: " + std::to_string(lanes) +
-                                " lanes not available on this CPU");
-  }
-  return lanes;
-}
-
 template <bool kRemoveOcclusions>
 void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,
                         int y_end, int lanes) {
@@ -305,7 +266,7 @@ void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
 #if defined(FDM_HOST_AVX2_LANES)
     if (lanes == 8) x_rest = avx2::RegularizeRows8(p, in, out, y, y1, kRemoveOcclusions);
 #endif
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+#if defined(FDM_HOST_VECTOR_LANES)
     if (lanes == 4) x_rest = baseline::RegularizeRowsLanes<4, kRemoveOcclusions>(p, in, out, y, y1);
 #endif
     // Outside the region and the last columns that fill no lane vector.
@@ -320,7 +281,7 @@ void RegularizeRowsWith(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
 
 void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
                     int y_begin, int y_end, int lanes) {
-  const int width = RegularizeLaneWidth(lanes);
+  const int width = HostLaneWidth(lanes, "RegularizeRows");
   if (remove_occlusions) {
     RegularizeRowsWith<true>(p, in, out, y_begin, y_end, width);
   } else {
@@ -333,12 +294,6 @@ void RegularizeMap(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool 
   RegularizeRows(p, in, out, remove_occlusions, 0, static_cast<int>(p.height), lanes);
 }
 
-int RegularizeLaneWidths(int* widths, int max_widths) {
-  int count = 0;
-  for (int lanes : {1, 4, 8}) {
-    if (count < max_widths && RunsRegularizeLanes(lanes)) widths[count++] = lanes;
-  }
-  return count;
-}
+int RegularizeLaneWidths(int* widths, int max_widths) { return HostLaneWidths(widths, max_widths); }
 
 }  // namespace fdm

@@ -18,24 +18,24 @@
 // lane is RegularizeFromSums itself.
 
 template <int kLanes>
-FDM_LANE_INLINE typename RegularizeLanes<kLanes>::F LoadF(const float* v) {
-  typename RegularizeLanes<kLanes>::F r;
+FDM_LANE_INLINE typename LaneTypes<kLanes>::F LoadF(const float* v) {
+  typename LaneTypes<kLanes>::F r;
   __builtin_memcpy(&r, v, sizeof(r));
   return r;
 }
 template <int kLanes>
-FDM_LANE_INLINE typename RegularizeLanes<kLanes>::I LoadI(const int32_t* v) {
-  typename RegularizeLanes<kLanes>::I r;
+FDM_LANE_INLINE typename LaneTypes<kLanes>::I LoadI(const int32_t* v) {
+  typename LaneTypes<kLanes>::I r;
   __builtin_memcpy(&r, v, sizeof(r));
   return r;
 }
 // m ? b : a per lane, bit for bit (m is -1 or 0 per lane).
 template <int kLanes>
-FDM_LANE_INLINE typename RegularizeLanes<kLanes>::F Select(typename RegularizeLanes<kLanes>::I m,
-                                                           typename RegularizeLanes<kLanes>::F b,
-                                                           typename RegularizeLanes<kLanes>::F a) {
-  typedef typename RegularizeLanes<kLanes>::I I;
-  typedef typename RegularizeLanes<kLanes>::F F;
+FDM_LANE_INLINE typename LaneTypes<kLanes>::F Select(typename LaneTypes<kLanes>::I m,
+                                                    typename LaneTypes<kLanes>::F b,
+                                                    typename LaneTypes<kLanes>::F a) {
+  typedef typename LaneTypes<kLanes>::I I;
+  typedef typename LaneTypes<kLanes>::F F;
 #if defined(FDM_LANES_AVX2_BLEND)
   // One blend by the mask's sign bit (the lane's -1 or 0) instead of three
   // bitwise operations: the same bits.
@@ -45,7 +45,7 @@ FDM_LANE_INLINE typename RegularizeLanes<kLanes>::F Select(typename RegularizeLa
 }
 // Whether any lane of the mask m (-1 or 0 per lane) is set.
 template <int kLanes>
-FDM_LANE_INLINE bool AnyLane(typename RegularizeLanes<kLanes>::I m) {
+FDM_LANE_INLINE bool AnyLane(typename LaneTypes<kLanes>::I m) {
 #if defined(FDM_LANES_AVX2_BLEND)
   if constexpr (kLanes == 8) {
     typedef long long Q4 __attribute__((vector_size(32)));
@@ -67,8 +67,8 @@ FDM_LANE_INLINE bool AnyLane(typename RegularizeLanes<kLanes>::I m) {
 template <int kLanes, bool kRemoveOcclusions>
 int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, int y_begin,
                         int y_end) {
-  typedef typename RegularizeLanes<kLanes>::F LaneF;
-  typedef typename RegularizeLanes<kLanes>::I LaneI;
+  typedef typename LaneTypes<kLanes>::F LaneF;
+  typedef typename LaneTypes<kLanes>::I LaneI;
   static_assert(kTileColumns % kLanes == 0, "a tile is whole lane vectors");
   const int width = static_cast<int>(p.width);
   const int x_end = width - kFilterRadius;   // the region: kFilterRadius <= x < x_end

@@ -30,29 +30,10 @@ LpuResult ScanPointFloat(const uint8_t* frame, int width, int height, const Scan
   });
 }
 
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
+#if defined(FDM_HOST_VECTOR_LANES)
 namespace {
 
-// N scans in the lanes of GCC/Clang vector types (SSE on x86-64, NEON on
-// arm64; on armhf, whose NEON is not IEEE, the compiler lowers them to
-// scalar VFP). Masks are -1 / 0 per lane, as vector compares give them.
-typedef float LaneF4 __attribute__((vector_size(16)));
-typedef int32_t LaneI4 __attribute__((vector_size(16)));
-typedef float LaneF8 __attribute__((vector_size(32)));
-typedef int32_t LaneI8 __attribute__((vector_size(32)));
-template <int N>
-struct LaneTypes;
-template <>
-struct LaneTypes<4> {
-  typedef LaneF4 F;
-  typedef LaneI4 I;
-};
-template <>
-struct LaneTypes<8> {
-  typedef LaneF8 F;
-  typedef LaneI8 I;
-};
-
+// N scans in the lanes of host_lanes.h's vector types.
 template <int N>
 struct VectorLanes {
   typedef typename LaneTypes<N>::F F;
@@ -137,8 +118,7 @@ struct ImageLanePixels {
 namespace baseline {
 #include "scan_lanes_impl.inc"
 }  // namespace baseline
-#if defined(__x86_64__) && !defined(__clang__)
-#define FDM_SCAN_LANES_AVX2 1
+#if defined(FDM_HOST_AVX2_LANES)
 #pragma GCC push_options
 #pragma GCC target("avx2")
 namespace avx2 {
@@ -155,44 +135,28 @@ void EpipolarLinePoints8(const DerivedParams& d, const ParamBlock& p, const uint
 }
 }  // namespace avx2
 #pragma GCC pop_options
-bool CpuHasAvx2() { return HostCpuHasAvx2(); }
 #endif
 
 }  // namespace
 #endif
 
-int ScanLaneWidths(int* widths, int max_widths) {
-  int count = 0;
-  if (count < max_widths) widths[count++] = 1;
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
-  if (count < max_widths) widths[count++] = 4;
-#endif
-#if defined(FDM_SCAN_LANES_AVX2)
-  if (CpuHasAvx2() && count < max_widths) widths[count++] = 8;
-#endif
-  return count;
-}
+int ScanLaneWidths(int* widths, int max_widths) { return HostLaneWidths(widths, max_widths); }
 
 void ScanPointsFloat(const uint8_t* frame, int width, int height, const ScanSetup* const* setups,
                      int n, LpuResult* results, int lanes) {
-#if defined(FDM_SCAN_LANES_AVX2)
-  static const bool kAvx2 = CpuHasAvx2();  // a property of the CPU, set once
-  if ((lanes == 0 && kAvx2) || (lanes == 8 && kAvx2)) {
-    avx2::ScanPoints8(frame, width, height, setups, n, results);
-    return;
-  }
+  switch (HostLaneWidth(lanes, "ScanPointsFloat")) {
+#if defined(FDM_HOST_AVX2_LANES)
+    case 8:
+      avx2::ScanPoints8(frame, width, height, setups, n, results);
+      return;
 #endif
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
-  if (lanes == 0 || lanes == 4) {
-    baseline::ScanPointsLanes<4>(frame, width, height, setups, n, results);
-    return;
-  }
-#else
-  if (lanes == 0) lanes = 1;
+#if defined(FDM_HOST_VECTOR_LANES)
+    case 4:
+      baseline::ScanPointsLanes<4>(frame, width, height, setups, n, results);
+      return;
 #endif
-  if (lanes != 1) {
-    throw std::invalid_argument("ScanPointsFloat: " + std::to_string(lanes) +
-                                " lanes not available on this CPU");
+    default:  // 1: one point at a time
+      break;
   }
   for (int j = 0; j < n; ++j) results[j] = ScanPointFloat(frame, width, height, *setups[j]);
 }
@@ -204,24 +168,19 @@ namespace fdm {
 void EpipolarLinePointsFloat(const DerivedParams& d, const ParamBlock& p, const uint8_t* keyframe,
                              const int32_t* x, const int32_t* y, EplPoint* epl, int n,
                              int lanes) {
-#if defined(FDM_SCAN_LANES_AVX2)
-  static const bool kAvx2 = CpuHasAvx2();  // a property of the CPU, set once
-  if ((lanes == 0 && kAvx2) || (lanes == 8 && kAvx2)) {
-    avx2::EpipolarLinePoints8(d, p, keyframe, x, y, epl, n);
-    return;
-  }
+  switch (HostLaneWidth(lanes, "EpipolarLinePointsFloat")) {
+#if defined(FDM_HOST_AVX2_LANES)
+    case 8:
+      avx2::EpipolarLinePoints8(d, p, keyframe, x, y, epl, n);
+      return;
 #endif
-#if defined(__GNUC__) && !defined(__SYNTHESIS__)
-  if (lanes == 0 || lanes == 4) {
-    baseline::EpipolarLinePointsLanes<4>(d, p, keyframe, x, y, epl, n);
-    return;
-  }
-#else
-  if (lanes == 0) lanes = 1;
+#if defined(FDM_HOST_VECTOR_LANES)
+    case 4:
+      baseline::EpipolarLinePointsLanes<4>(d, p, keyframe, x, y, epl, n);
+      return;
 #endif
-  if (lanes != 1) {
-    throw std::invalid_argument("EpipolarLinePointsFloat: " + std::to_string(lanes) +
-                                " lanes not available on this CPU");
+    default:  // 1: one point at a time
+      break;
   }
   const int width = d.width;
   const int height = d.height;
