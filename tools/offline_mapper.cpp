@@ -67,6 +67,7 @@ struct Args {
   double refine_scale_memory = fdm::MappingOptions().refine_scale_memory;
   int tracker_min_level = 1;
   double two_view_min_flow = fdm::TwoViewOptions().min_median_flow;
+  double two_view_max_homography_ratio = fdm::TwoViewOptions().max_homography_ratio;
   int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
   int two_view_map_between = fdm::MappingOptions().two_view_map_between;
   uint32_t seed = 1;
@@ -152,7 +153,8 @@ void AddFlags(CLI::App& app, Args* a) {
       "first keyframe: empty (the full-range search creates hypotheses), random "
       "(LSD-SLAM), gt (from GT depth, evaluation aid), two-view (refine / track: the relative "
       "pose of the first frame and a later one with enough parallax, the first keyframe mapped "
-      "from it; the frames in between are not mapped)",
+      "from it; the frames in between are tracked and mapped once it is found, "
+      "--two-view-map-between)",
       "empty")
       ->type_name("empty|random|gt|two-view");
   app.add_flag(
@@ -213,6 +215,10 @@ void AddFlags(CLI::App& app, Args* a) {
                  "640x480)")
       ->type_name("F")
       ->check(fdm::cli::kNonNegative);
+  app.add_option("--two-view-max-homography-ratio", a->two_view_max_homography_ratio,
+                 "--init two-view (track): ORB-SLAM's model selection, RH = SH / (SH + SF); a view "
+                 "whose RH is above this is refused as a rotation or a plane, in (0, 1]")
+      ->type_name("RH");
   app.add_option("--two-view-map-between", a->two_view_map_between,
                  "--init two-view: the latest N frames between the two views are tracked and "
                  "mapped once the start is found (0 = none)")
@@ -266,6 +272,13 @@ void CheckArgs(Args* a) {
     two_view.Validate();
   } catch (const std::invalid_argument& e) {
     throw BadArgs(std::string("--two-view-min-flow: ") + e.what());
+  }
+  try {
+    fdm::TwoViewOptions two_view;
+    two_view.max_homography_ratio = a->two_view_max_homography_ratio;
+    two_view.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw BadArgs(std::string("--two-view-max-homography-ratio: ") + e.what());
   }
   try {
     fdm::ParamBlock params = fdm::MappingOptions().params;
@@ -373,6 +386,7 @@ int Run(const Args& args) {
                                                            : fdm::MappingOptions::RefineScale::kKeyframe;
   options.tracker.min_level = args.tracker_min_level;
   options.two_view.min_median_flow = args.two_view_min_flow;
+  options.two_view.max_homography_ratio = args.two_view_max_homography_ratio;
   options.two_view_refine_passes = args.two_view_passes;
   options.two_view_map_between = args.two_view_map_between;
   fdm::DepthMapper mapper(camera, options, backend);

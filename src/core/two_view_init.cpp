@@ -4,9 +4,13 @@
 // ORB-SLAM's Initializer: both models are scored over all correspondences
 // with the symmetric chi-square truncated at 5.991 (homography, 2 dof) and
 // 3.841 (epipolar distance, 1 dof; scored against 5.991 like the
-// homography), RH = SH / (SH + SF); ORB-SLAM takes the homography above
-// 0.40. Here a homography-explained motion is refused rather than
-// decomposed: the mapper needs parallax to create its first depth.
+// homography), RH = SH / (SH + SF); ORB-SLAM's code takes the homography
+// above 0.40 (its paper: 0.45). Here a homography-explained motion is
+// refused rather than decomposed (the decomposition's pose was 8-16 deg off
+// in the translation's direction at the parallax of a slow start): below
+// the bound the essential matrix (five points, not degenerate on a plane as
+// the eight-point fundamental matrix is) is taken, and the parallax test
+// refuses what is a rotation.
 #include "fpga_depth_mapper/two_view_init.h"
 
 #include <algorithm>

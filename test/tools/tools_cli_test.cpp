@@ -63,6 +63,7 @@ std::vector<ToolCase> Cases() {
         {{"--init", "two-view"}, "--poses"},
         // The core's domains, at parse time (they were exit 1 after reading).
         {{"--two-view-min-flow", "0.6"}, "--two-view-min-flow"},
+        {{"--two-view-max-homography-ratio", "0"}, "--two-view-max-homography-ratio"},
         {{"--tracking-residual", "1e30"}, "--tracking-residual"}}},
       {"evaluate_depth",
        {"--result", in, "--dataset", in},

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "fpga_depth_mapper/two_view_init.h"
@@ -25,10 +26,11 @@ struct Frames {
 
 // `frames` of a scene at 30 fps; rotate_only keeps the camera at its first
 // position (the scene's orientations, no translation).
-Frames Render(const std::string& scene, int frames, bool rotate_only = false) {
+Frames Render(const std::string& scene, int frames, bool rotate_only = false, int width = 320,
+             int height = 240, double fps = 30) {
   Frames f;
-  const render::SceneSetup setup = render::BuildScene(scene, 1, frames / 30.0);
-  f.camera = render::DefaultCamera(320, 240);
+  const render::SceneSetup setup = render::BuildScene(scene, 1, frames / fps);
+  f.camera = render::DefaultCamera(width, height);
   render::RenderOptions ro;
   ro.threads = 2;
   const render::Renderer renderer(setup.scene, f.camera, ro);
@@ -43,7 +45,7 @@ Frames Render(const std::string& scene, int frames, bool rotate_only = false) {
       f.images.back().convertTo(f.images.back(), CV_8UC1);
       f.poses.push_back(p);
     } else {
-      const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, i / 30.0);
+      const render::RenderedFrame rf = renderer.Render(setup.trajectory, i, i / fps);
       f.images.push_back(rf.image);
       f.poses.push_back(rf.camera_to_world);
     }
@@ -79,25 +81,58 @@ void Errors(const Frames& f, const InitRun& run, double* rot_deg, double* dir_de
 }
 
 TEST(TwoViewInit, RecoversTheRelativePoseOfRenderedScenes) {
-  for (const char* scene : {"room", "desk", "corridor"}) {
-    const Frames f = Render(scene, 30);
-    const InitRun run = Initialize(f);
-    ASSERT_TRUE(run.result.ok()) << scene << ": " << ToString(run.result.status);
-    double rot = 0, dir = 0;
-    Errors(f, run, &rot, &dir);
-    std::printf("TWO_VIEW %s 320x240: frame %d, %d tracked, %d inliers, flow %.1f px, parallax "
-                "%.2f deg, RH %.3f: rotation error %.4f deg, translation direction error %.3f "
-                "deg\n",
-                scene, run.index, run.result.tracked, run.result.inliers,
-                run.result.median_flow_px, run.result.median_parallax_deg,
-                run.result.homography_ratio, rot, dir);
-    // Measured: rotation 0.078 / 0.100 / 0.016 deg, direction 0.69 / 0.16 /
-    // 0.22 deg (room / desk / corridor).
-    EXPECT_LT(rot, 0.2) << scene;
-    EXPECT_LT(dir, 2.0) << scene;
-    EXPECT_NEAR(run.result.second_from_first.translation().norm(), 1.0, 1e-9);
-    EXPECT_GT(run.result.mean_idepth, 0);
+  // At the default model selection (ORB-SLAM's code's RH bound 0.40) and at
+  // its paper's 0.45, which starts the room from a narrower baseline.
+  for (const double max_rh : {TwoViewOptions().max_homography_ratio, 0.45}) {
+    TwoViewOptions options;
+    options.max_homography_ratio = max_rh;
+    for (const char* scene : {"room", "desk", "corridor"}) {
+      const Frames f = Render(scene, 30);
+      const InitRun run = Initialize(f, options);
+      ASSERT_TRUE(run.result.ok()) << scene << ": " << ToString(run.result.status);
+      double rot = 0, dir = 0;
+      Errors(f, run, &rot, &dir);
+      std::printf("TWO_VIEW %s 320x240, RH <= %.2f: frame %d, %d tracked, %d inliers, flow %.1f px, "
+                  "parallax %.2f deg, RH %.3f: rotation error %.4f deg, translation direction "
+                  "error %.3f deg\n",
+                  scene, max_rh, run.index, run.result.tracked, run.result.inliers,
+                  run.result.median_flow_px, run.result.median_parallax_deg,
+                  run.result.homography_ratio, rot, dir);
+      // Measured at 0.40: rotation 0.078 / 0.100 / 0.016 deg, direction
+      // 0.69 / 0.16 / 0.22 deg (room / desk / corridor; the room at frame
+      // 26, 6.4 deg of parallax). At 0.45 the room starts at frame 12 (RH
+      // 0.443, 3.95 deg): rotation 0.68 deg, direction 0.43 deg, the price
+      // of the narrower baseline (docs/pose_modes.md, track).
+      EXPECT_LT(rot, max_rh > 0.42 ? 1.0 : 0.2) << scene;
+      EXPECT_LT(dir, 2.0) << scene;
+      if (max_rh > 0.42 && std::string(scene) == "room") EXPECT_LT(run.index, 20);
+      EXPECT_NEAR(run.result.second_from_first.translation().norm(), 1.0, 1e-9);
+      EXPECT_GT(run.result.mean_idepth, 0);
+    }
   }
+}
+
+// A slow handheld camera: the room's path at 130 fps, about 3 mm per frame
+// at 1.5-5 m, 640x480. Its first views keep RH at 0.44-0.47 long after they
+// have parallax: the default bound 0.40 waits (frame 42 in the mapper),
+// 0.45 (`--two-view-max-homography-ratio 0.45`) starts at frame 27.
+TEST(TwoViewInit, ASlowCameraStartsSoonerWithTheLooserModelSelection) {
+  const Frames f = Render("room", 31, false, 640, 480, 130);
+  TwoViewOptions loose;
+  loose.max_homography_ratio = 0.45;
+  const InitRun run = Initialize(f, loose);
+  std::printf("TWO_VIEW slow room 640x480, RH <= 0.45: %s at frame %d, flow %.1f px, parallax "
+              "%.2f deg, RH %.3f\n",
+              ToString(run.result.status), run.index, run.result.median_flow_px,
+              run.result.median_parallax_deg, run.result.homography_ratio);
+  ASSERT_TRUE(run.result.ok()) << ToString(run.result.status) << " at frame " << run.index;
+  EXPECT_LE(run.index, 30);
+  double rot = 0, dir = 0;
+  Errors(f, run, &rot, &dir);
+  EXPECT_LT(rot, 1.0);
+  EXPECT_LT(dir, 10.0);
+  const InitRun strict = Initialize(f);
+  EXPECT_FALSE(strict.result.ok()) << "the default started at frame " << strict.index;
 }
 
 TEST(TwoViewInit, RefusesAPureRotation) {
