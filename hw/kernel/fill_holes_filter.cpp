@@ -81,17 +81,13 @@ MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
     }
     return FilledHole(p, centre, fx::BfpToFloat(sum_idepth / sum_ivar));
   }
-  float sum_idepth_obs = 0.0f;
-  float sum_ivar_obs = 0.0f;
-Loop_WeightedMean:
-  for (int r = 0; r < kFilterSize; ++r) {
-    for (int c = 0; c < kFilterSize; ++c) {
-      if (!window.p[r][c].valid()) continue;
-      sum_idepth_obs += quotients.p[r][c].idepth_over_var;
-      sum_ivar_obs += quotients.p[r][c].inv_var;
-    }
-  }
-  return FilledHole(p, centre, sum_idepth_obs / sum_ivar_obs);
+  const float mean = FillHolesMeanOf<float>(
+      [&window](int r, int c) { return window.p[r][c].valid(); },
+      [&quotients](int r, int c, float* idepth_over_var, float* inv_var) {
+        *idepth_over_var = quotients.p[r][c].idepth_over_var;
+        *inv_var = quotients.p[r][c].inv_var;
+      });
+  return FilledHole(p, centre, mean);
 }
 
 void FillHolesFilter(const ParamBlock p, hls::stream<IntegratedPoint>& in,

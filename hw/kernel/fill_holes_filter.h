@@ -10,6 +10,7 @@
 #include "fdm_stream.h"
 #include "kernel_types.h"
 #include "map_point.h"
+#include "scalar_lanes.h"
 #include "param_block.h"
 #include "stream_tokens.h"
 
@@ -34,10 +35,17 @@ struct HoleQuotients {
   float idepth_over_var;
   float inv_var;
 };
+/// Over the number type F (float: the kernel's and the emulation's; the
+/// counting float of src/core/operator_count.cpp, which measures the unit's
+/// operators from these functions).
+template <typename F>
+inline void PointQuotientsOf(F idepth, F idepth_var, F* idepth_over_var, F* inv_var) {
+  *idepth_over_var = idepth / idepth_var;
+  *inv_var = 1.0f / idepth_var;
+}
 inline HoleQuotients PointQuotients(const MapPoint& s) {
   HoleQuotients q;
-  q.idepth_over_var = s.idepth / s.idepth_var;
-  q.inv_var = 1.0f / s.idepth_var;
+  PointQuotientsOf(s.idepth, s.idepth_var, &q.idepth_over_var, &q.inv_var);
   return q;
 }
 /// PointQuotients on the parameter block's datapath: on `fixed` one
@@ -58,8 +66,13 @@ MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& windo
 
 /// A point's share of the window's validity sum (LSD-SLAM's validity
 /// integral buffer): its integer-truncated counter if valid, else 0.
+/// Over lanes L (ScalarLanes: the kernel's; the counting lanes).
+template <typename L>
+inline typename L::I PointValidityOf(bool valid, typename L::F validity_counter) {
+  return valid ? L::Truncate(validity_counter) : typename L::I(0);
+}
 inline int32_t PointValidity(const MapPoint& s) {
-  return s.valid() ? static_cast<int32_t>(s.validity_counter) : 0;
+  return PointValidityOf<ScalarLanes>(s.valid(), s.validity_counter);
 }
 
 /// The validity sum of one window column (5 points, top to bottom, the
@@ -81,6 +94,27 @@ inline bool FillHolesCreates(const ParamBlock& p, const MapPoint& centre, int32_
          validity_sum > p.val_sum_min_for_unblacklist;
 }
 
+/// The inverse-variance weighted mean of the window's valid points, row by
+/// row, over the number type F: valid(r, c) says whether the point at row r,
+/// column c is valid, quotients(r, c, &idepth_over_var, &inv_var) gives its
+/// quotients (PointQuotientsOf).
+template <typename F, typename Valid, typename Quotients>
+inline F FillHolesMeanOf(const Valid& valid, const Quotients& quotients) {
+  F sum_idepth_obs = 0.0f;
+  F sum_ivar_obs = 0.0f;
+Loop_WeightedMean:
+  for (int r = 0; r < kFilterSize; ++r) {
+    for (int c = 0; c < kFilterSize; ++c) {
+      if (!valid(r, c)) continue;
+      F idepth_over_var, inv_var;
+      quotients(r, c, &idepth_over_var, &inv_var);
+      sum_idepth_obs += idepth_over_var;
+      sum_ivar_obs += inv_var;
+    }
+  }
+  return sum_idepth_obs / sum_ivar_obs;
+}
+
 /// FillHolesPointWithQuotients with the window's validity sum given.
 MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
                                 const QuotientWindow& quotients, float max_grad,
@@ -88,7 +122,9 @@ MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
 
 /// True if FillHolesPoint can change the centre at all (it is invalid and has
 /// enough gradient): lets callers skip building the window.
-inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, float max_grad) {
+/// Over the number type F of the max gradient (float: the kernel's).
+template <typename F>
+inline bool FillHolesCandidate(const ParamBlock& p, const MapPoint& centre, F max_grad) {
   return !centre.valid() && !(max_grad < p.min_abs_grad_decrease);
 }
 

@@ -9,26 +9,10 @@
 namespace fdm {
 
 float MaxGradientFromPatch(const KeyframePatch& patch) {
-  // Column by column (x-1, x, x+1): the max over the three rows, then the max
-  // of the three columns, of |g|^2; then one square root. Max is exact, so
-  // any order equals LSD-SLAM's, and IEEE sqrtf is correctly rounded, hence
-  // monotone: sqrtf(max |g|^2) == max sqrtf(|g|^2) bit for bit (one fsqrt
-  // instead of nine).
-  float best = 0.0f;
-Loop_Columns:
-  for (int dx = -1; dx <= 1; ++dx) {
-    float column = 0.0f;
-  Loop_Rows:
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int r = kPatchRadius + dy;
-      const int c = kPatchRadius + dx;
-      const float g2 = SquaredGradientMagnitude(patch.px[r][c - 1], patch.px[r][c + 1],
-                                                patch.px[r - 1][c], patch.px[r + 1][c]);
-      column = g2 > column ? g2 : column;
-    }
-    best = column > best ? column : best;
-  }
-  return std::sqrt(best);
+  // IEEE sqrtf is correctly rounded, hence monotone: sqrtf(max |g|^2) ==
+  // max sqrtf(|g|^2) bit for bit (one fsqrt instead of nine).
+  return std::sqrt(MaxSquaredGradientOf<float>(
+      [&patch](int r, int c) { return static_cast<float>(patch.px[r][c]); }));
 }
 
 float FixedMaxGradientFromPatch(const KeyframePatch& patch) {
@@ -48,26 +32,7 @@ Loop_Columns:
 }
 
 PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* point) {
-  if (point->valid() && max_grad < p.min_abs_grad_decrease) {
-    point->flags = static_cast<uint8_t>(point->flags & ~kPointFlagValid);
-    point->outcome = static_cast<uint8_t>(PointOutcome::kInvalidatedLowGradient);
-    return PointAction::kNone;
-  }
-  if (max_grad < p.min_abs_grad_create) {
-    point->outcome = static_cast<uint8_t>(PointOutcome::kNoGradient);
-    return PointAction::kNone;
-  }
-  if (point->blacklisted < p.min_blacklist) {
-    point->outcome = static_cast<uint8_t>(PointOutcome::kBlacklisted);
-    return PointAction::kNone;
-  }
-  if (!point->valid()) return PointAction::kCreate;
-  if (point->skip_updates > 0) {
-    point->skip_updates = static_cast<uint8_t>(point->skip_updates - 1);
-    point->outcome = static_cast<uint8_t>(PointOutcome::kSkippedRecentlyObserved);
-    return PointAction::kNone;
-  }
-  return PointAction::kUpdate;
+  return CheckPointFitnessOf(p, max_grad, point);
 }
 
 void GradientCheck(const ParamBlock p, hls::stream<uint8_t>& kf_pixels,

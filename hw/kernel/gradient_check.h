@@ -21,10 +21,17 @@ namespace fdm {
 
 /// |g| = sqrtf(gx^2 + gy^2) with the half central differences
 /// gx = 0.5*(right-left), gy = 0.5*(down-up) (LSD-SLAM's gradient image).
-inline float SquaredGradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
-  const float gx = 0.5f * (static_cast<float>(right) - static_cast<float>(left));
-  const float gy = 0.5f * (static_cast<float>(down) - static_cast<float>(up));
+/// Over the number type F (float: the kernel's; the counting float of
+/// src/core/operator_count.cpp), from the pixels as F.
+template <typename F>
+inline F SquaredGradientMagnitudeOf(F left, F right, F up, F down) {
+  const F gx = 0.5f * (right - left);
+  const F gy = 0.5f * (down - up);
   return gx * gx + gy * gy;
+}
+inline float SquaredGradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+  return SquaredGradientMagnitudeOf(static_cast<float>(left), static_cast<float>(right),
+                                    static_cast<float>(up), static_cast<float>(down));
 }
 inline float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
   return std::sqrt(SquaredGradientMagnitude(left, right, up, down));
@@ -84,6 +91,29 @@ inline bool InObservedRegion(int x, int y, int width, int height) {
   return x >= 3 && x < width - 3 && y >= 3 && y < height - 3;
 }
 
+/// The largest |g|^2 of the 3x3 neighbourhood of the patch centre over the
+/// number type F; px(r, c) is the patch pixel at row r, column c as F.
+/// Column by column (x-1, x, x+1): the max over the three rows, then the max
+/// of the three columns. Max is exact, so any order equals LSD-SLAM's.
+template <typename F, typename Pixel>
+inline F MaxSquaredGradientOf(const Pixel& px) {
+  F best = 0.0f;
+Loop_Columns:
+  for (int dx = -1; dx <= 1; ++dx) {
+    F column = 0.0f;
+  Loop_Rows:
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int r = kPatchRadius + dy;
+      const int c = kPatchRadius + dx;
+      const F g2 = SquaredGradientMagnitudeOf(px(r, c - 1), px(r, c + 1), px(r - 1, c),
+                                              px(r + 1, c));
+      column = g2 > column ? g2 : column;
+    }
+    best = column > best ? column : best;
+  }
+  return best;
+}
+
 /// Max of GradientMagnitude over the 3x3 neighbourhood of the patch centre
 /// (needs the patch pixels within +-2 of the centre).
 float MaxGradientFromPatch(const KeyframePatch& patch);
@@ -98,7 +128,30 @@ float FixedMaxGradientFromPatch(const KeyframePatch& patch);
 /// The fitness decision of LSD-SLAM's observeDepthRow for one point in the
 /// observed region. May change the point: invalidates it when a hypothesis
 /// lost its gradient, counts down skip_updates. Sets point->outcome for
-/// kNone.
+/// kNone. Over the number type F of the max gradient (float: the kernel's).
+template <typename F>
+inline PointAction CheckPointFitnessOf(const ParamBlock& p, F max_grad, MapPoint* point) {
+  if (point->valid() && max_grad < p.min_abs_grad_decrease) {
+    point->flags = static_cast<uint8_t>(point->flags & ~kPointFlagValid);
+    point->outcome = static_cast<uint8_t>(PointOutcome::kInvalidatedLowGradient);
+    return PointAction::kNone;
+  }
+  if (max_grad < p.min_abs_grad_create) {
+    point->outcome = static_cast<uint8_t>(PointOutcome::kNoGradient);
+    return PointAction::kNone;
+  }
+  if (point->blacklisted < p.min_blacklist) {
+    point->outcome = static_cast<uint8_t>(PointOutcome::kBlacklisted);
+    return PointAction::kNone;
+  }
+  if (!point->valid()) return PointAction::kCreate;
+  if (point->skip_updates > 0) {
+    point->skip_updates = static_cast<uint8_t>(point->skip_updates - 1);
+    point->outcome = static_cast<uint8_t>(PointOutcome::kSkippedRecentlyObserved);
+    return PointAction::kNone;
+  }
+  return PointAction::kUpdate;
+}
 PointAction CheckPointFitness(const ParamBlock& p, float max_grad, MapPoint* point);
 
 /// Copies the keyframe pixels within +-kPatchRadius of (x, y) out of a whole

@@ -184,32 +184,39 @@ struct DerivedParams {
 };
 
 /// What the Epipolar Line and 5-Point Unit hands to the fast-rate pipeline
-/// for one point: LSD-SLAM's doLineStereo state before the scan loop.
-struct ScanSetup {
-  float kinv_p[3];       ///< K^-1 (u, v, 1)
-  float rescale_factor;  ///< pReal[2] * prior_idepth
-  float real_val[5];     ///< keyframe 5-point pattern: m2, m1, 0, p1, p2
-  float kf_gx, kf_gy;    ///< keyframe half central-difference gradient at (u, v)
-  float epxn, epyn;      ///< normalized epipolar direction in the keyframe
-  float p_far[2];        ///< first scan position (extended and padded)
-  float p_close[2];      ///< last scan position
-  float inc[2];          ///< scan step (length gradient_sample_dist)
-  float epl_length;      ///< segment length before cropping (pixels)
+/// for one point: LSD-SLAM's doLineStereo state before the scan loop. Over
+/// the number type F (float: the token; the counting float of
+/// src/core/operator_count.cpp measures New Depth's operators over it).
+template <typename F>
+struct ScanSetupOf {
+  F kinv_p[3];       ///< K^-1 (u, v, 1)
+  F rescale_factor;  ///< pReal[2] * prior_idepth
+  F real_val[5];     ///< keyframe 5-point pattern: m2, m1, 0, p1, p2
+  F kf_gx, kf_gy;    ///< keyframe half central-difference gradient at (u, v)
+  F epxn, epyn;      ///< normalized epipolar direction in the keyframe
+  F p_far[2];        ///< first scan position (extended and padded)
+  F p_close[2];      ///< last scan position
+  F inc[2];          ///< scan step (length gradient_sample_dist)
+  F epl_length;      ///< segment length before cropping (pixels)
 };
+typedef ScanSetupOf<float> ScanSetup;
 
-/// What the Loop Processing Unit found along the segment.
-struct LpuResult {
-  float best_err;
-  float second_err;
+/// What the Loop Processing Unit found along the segment (over F as
+/// ScanSetupOf).
+template <typename F>
+struct LpuResultOf {
+  F best_err;
+  F second_err;
   int32_t loop_best;
   int32_t loop_second;
-  float best_err_pre;        ///< error one step before the best (-1 if none)
-  float best_err_post;       ///< error one step after the best (-1 if none)
-  float best_diff_err_pre;   ///< residual dot product with the previous step
-  float best_diff_err_post;  ///< residual dot product of the next step
-  float best_x, best_y;      ///< scan position of the best match
-  int32_t steps;             ///< scan steps performed
+  F best_err_pre;        ///< error one step before the best (-1 if none)
+  F best_err_post;       ///< error one step after the best (-1 if none)
+  F best_diff_err_pre;   ///< residual dot product with the previous step
+  F best_diff_err_post;  ///< residual dot product of the next step
+  F best_x, best_y;      ///< scan position of the best match
+  int32_t steps;         ///< scan steps performed
 };
+typedef LpuResultOf<float> LpuResult;
 
 /// The outcome of one line stereo (New Depth Calculation, Subpixel Stereo).
 struct StereoResult {
@@ -224,10 +231,18 @@ struct StereoResult {
 /// as in LSD's macro). LSD compares the float with the double
 /// 1e-10; no float lies strictly between 1e-10 and 1e-10f, so comparing with
 /// 1e-10f is the same test.
-inline float Unzero(float v) {
-  if (v < 0.0f) return v > -1e-10f ? -1e-10f : v;
-  return v < 1e-10f ? 1e-10f : v;
+/// Over the number type F (float: the kernel's; the counting float of
+/// src/core/operator_count.cpp): its three compares made before the select,
+/// as the hardware builds them.
+template <typename F>
+inline F UnzeroOf(F v) {
+  const bool negative = v < 0.0f;
+  const bool above_minus = v > -1e-10f;
+  const bool below_plus = v < 1e-10f;
+  if (negative) return above_minus ? F(-1e-10f) : v;
+  return below_plus ? F(1e-10f) : v;
 }
+inline float Unzero(float v) { return UnzeroOf(v); }
 
 /// LSD-SLAM's validity_counter is an int: every assignment truncates toward
 /// zero. The map point keeps it as a float32 (the DMA format is unchanged)

@@ -21,14 +21,55 @@ inline bool InRegularizeRegion(int x, int y, int width, int height) {
   return x >= 2 && x < width - 2 && y >= 2 && y < height - 2;
 }
 
+// The float filter's arithmetic is written over its number type F (float:
+// the kernel's and the emulation's; the counting float of
+// src/core/operator_count.cpp, which measures the unit's operators from
+// these functions): the same operations in the same order for both.
+
 /// The sums of the filter over a window, in LSD-SLAM's order.
-struct RegularizeSums {
-  float sum;       ///< sum of idepth / (var + dist)
-  float val_sum;   ///< sum of the validity counters
-  float sum_ivar;  ///< sum of 1 / (var + dist)
+template <typename F>
+struct RegularizeSumsOf {
+  F sum;       ///< sum of idepth / (var + dist)
+  F val_sum;   ///< sum of the validity counters
+  F sum_ivar;  ///< sum of 1 / (var + dist)
   int32_t num_occluding;
   int32_t num_not_occluding;
 };
+typedef RegularizeSumsOf<float> RegularizeSums;
+
+/// Whether the window's validity is too low to keep its centre.
+template <typename F>
+inline bool RegularizeLacksValidity(const ParamBlock& p, const RegularizeSumsOf<F>& s) {
+  return s.val_sum < p.val_sum_min_for_keep;
+}
+
+/// The smoothed inverse depth and variance of a kept centre.
+template <typename F>
+inline void RegularizeSmoothedOf(const RegularizeSumsOf<F>& s, F* idepth, F* var) {
+  *idepth = UnzeroOf(s.sum / s.sum_ivar);
+  *var = 1.0f / s.sum_ivar;
+}
+
+/// One valid neighbour `s` of `centre` into the sums (LSD-SLAM's loop body):
+/// an incompatible one only counts as occluding (with remove_occlusions);
+/// a compatible one adds its validity and, weighted by ivar(), its inverse
+/// depth. Point: MapPoint, or any type with idepth, idepth_var and
+/// validity_counter of type F.
+template <typename F, typename Point, typename Ivar>
+inline void AccumulateRegularizeNeighbour(const ParamBlock& p, const Point& centre, const Point& s,
+                                          bool remove_occlusions, const Ivar& ivar,
+                                          RegularizeSumsOf<F>* sums) {
+  const F diff = s.idepth - centre.idepth;
+  if (p.diff_fac_smoothing * diff * diff > s.idepth_var + centre.idepth_var) {
+    if (remove_occlusions && s.idepth > centre.idepth) ++sums->num_occluding;
+    return;
+  }
+  sums->val_sum += s.validity_counter;
+  if (remove_occlusions) ++sums->num_not_occluding;
+  const F w = ivar();
+  sums->sum += s.idepth * w;
+  sums->sum_ivar += w;
+}
 
 /// The filter's decision for a valid centre from its window's sums:
 /// invalidated for lack of validity (or, with remove_occlusions, when more
@@ -36,7 +77,7 @@ struct RegularizeSums {
 inline MapPoint RegularizeFromSums(const ParamBlock& p, const MapPoint& centre,
                                    const RegularizeSums& s, bool remove_occlusions) {
   MapPoint out = centre;
-  if (s.val_sum < p.val_sum_min_for_keep) {
+  if (RegularizeLacksValidity(p, s)) {
     out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
     out.blacklisted = DecrementBlacklist(out.blacklisted);
     return out;
@@ -45,8 +86,7 @@ inline MapPoint RegularizeFromSums(const ParamBlock& p, const MapPoint& centre,
     out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
     return out;
   }
-  out.idepth_smoothed = Unzero(s.sum / s.sum_ivar);
-  out.idepth_var_smoothed = 1.0f / s.sum_ivar;
+  RegularizeSmoothedOf(s, &out.idepth_smoothed, &out.idepth_var_smoothed);
   out.flags = static_cast<uint8_t>(out.flags | kPointFlagSmoothed);
   return out;
 }
@@ -67,13 +107,17 @@ constexpr int RegularizeDistanceIndex(int d2) {
 struct RegularizeReciprocals {
   float ivar[kRegularizeDistances];
 };
-inline RegularizeReciprocals PointReciprocals(const ParamBlock& p, const MapPoint& s) {
-  RegularizeReciprocals r;
+template <typename F>
+inline void PointReciprocalsOf(const ParamBlock& p, F idepth_var, F ivar[kRegularizeDistances]) {
 Loop_Distances:
   for (int k = 0; k < kRegularizeDistances; ++k) {
     const float dist_fac = static_cast<float>(kRegularizeDistanceSquares[k]) * p.reg_dist_var;
-    r.ivar[k] = 1.0f / (s.idepth_var + dist_fac);
+    ivar[k] = 1.0f / (idepth_var + dist_fac);
   }
+}
+inline RegularizeReciprocals PointReciprocals(const ParamBlock& p, const MapPoint& s) {
+  RegularizeReciprocals r;
+  PointReciprocalsOf(p, s.idepth_var, r.ivar);
   return r;
 }
 struct ReciprocalWindow {
@@ -97,16 +141,9 @@ Loop_Dx:
     for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
       const MapPoint& s = window.at(dy + kFilterRadius, dx + kFilterRadius);
       if (!s.valid()) continue;
-      const float diff = s.idepth - centre.idepth;
-      if (p.diff_fac_smoothing * diff * diff > s.idepth_var + centre.idepth_var) {
-        if (remove_occlusions && s.idepth > centre.idepth) ++sums.num_occluding;
-        continue;
-      }
-      sums.val_sum += s.validity_counter;
-      if (remove_occlusions) ++sums.num_not_occluding;
-      const float ivar = ivar_of(dy + kFilterRadius, dx + kFilterRadius, dx, dy, s);
-      sums.sum += s.idepth * ivar;
-      sums.sum_ivar += ivar;
+      AccumulateRegularizeNeighbour(
+          p, centre, s, remove_occlusions,
+          [&]() { return ivar_of(dy + kFilterRadius, dx + kFilterRadius, dx, dy, s); }, &sums);
     }
   }
   return RegularizeFromSums(p, centre, sums, remove_occlusions);

@@ -18,6 +18,7 @@
 #include "kernel_config.h"
 #include "kernel_types.h"
 #include "param_block.h"
+#include "scalar_lanes.h"
 #include "stream_tokens.h"
 
 namespace fdm {
@@ -26,22 +27,39 @@ namespace fdm {
 /// 2^23 its truncation and the remainder are exact, above it is an integer.
 /// (Truncation would shorten every step by up to 1 LSB, a bias that lets
 /// cp lag behind p_close and adds a step at segment ends.)
-inline int32_t ToScanFixed(float v) {
-  const float scaled = v * kScanFixedOne;
-  const int32_t t = static_cast<int32_t>(scaled);
-  const float rest = scaled - static_cast<float>(t);
-  return rest >= 0.5f ? t + 1 : (rest <= -0.5f ? t - 1 : t);
+/// Over lanes `L` (ScalarLanes: the accelerator's form; the counting lanes
+/// of src/core/operator_count.cpp): both rounding compares are made before
+/// the select, as the hardware builds them.
+template <typename L>
+FDM_LANE_INLINE typename L::I ToScanFixedLanes(typename L::F v) {
+  typedef typename L::F F;
+  typedef typename L::I I;
+  const F scaled = v * kScanFixedOne;
+  const I t = L::Truncate(scaled);
+  const F rest = scaled - L::ToFloat(t);
+  const bool up = rest >= 0.5f;
+  const bool down = rest <= -0.5f;
+  return up ? t + 1 : (down ? t - 1 : t);
 }
+inline int32_t ToScanFixed(float v) { return ToScanFixedLanes<ScalarLanes>(v); }
 inline float FromScanFixed(int32_t q) { return static_cast<float>(q) * (1.0f / kScanFixedOne); }
-inline ScanFixed MakeScanFixed(const ScanSetup& s) {
+/// The scan's start, step and end of a setup in Q11.20 (the Epipolar Line
+/// Unit's last step, at its II), over lanes `L`.
+template <typename L>
+FDM_LANE_INLINE ScanFixed MakeScanFixedLanes(const typename L::F p_far[2],
+                                             const typename L::F inc[2],
+                                             const typename L::F p_close[2]) {
   ScanFixed q;
   for (int a = 0; a < 2; ++a) {
-    q.p_far[a] = ToScanFixed(s.p_far[a]);
-    q.inc[a] = ToScanFixed(s.inc[a]);
-    q.p_close[a] = ToScanFixed(s.p_close[a]);
-    q.inc_negative[a] = s.inc[a] < 0.0f;
+    q.p_far[a] = ToScanFixedLanes<L>(p_far[a]);
+    q.inc[a] = ToScanFixedLanes<L>(inc[a]);
+    q.p_close[a] = ToScanFixedLanes<L>(p_close[a]);
+    q.inc_negative[a] = inc[a] < 0.0f;
   }
   return q;
+}
+inline ScanFixed MakeScanFixed(const ScanSetup& s) {
+  return MakeScanFixedLanes<ScalarLanes>(s.p_far, s.inc, s.p_close);
 }
 
 /// MakeScanFixed on the fixed datapath: the conversion on the IEEE fields

@@ -5,9 +5,11 @@
 // and the resource estimate (tools/estimate_resources.cpp). One place, built
 // from the kernel's own constants (kMaxWidth, kPatchRadius, the FIFO depths
 // of the STREAM pragmas, the token structs' sizes), so it follows the kernel
-// when those change. What cannot be read from constants (the per-point
-// operator counts of every unit, the pipeline latencies) is written here by
-// hand from the unit sources and says so.
+// when those change. The float datapath's per-point operator counts are
+// measured from the units' sources (the Measure* functions below) where a
+// unit's arithmetic is written over its number type; the others, and the
+// pipeline latencies, are written here by hand from the unit sources and say
+// so.
 #ifndef FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_
 #define FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_
 
@@ -27,8 +29,9 @@ enum class UnitRate {
 
 /// Floating-point and integer operators one unit instantiates per point (slow
 /// units: the operations of one point, shared over its N cycles; fast units:
-/// the operations of one scan step, one per cycle), counted by hand from the
-/// unit's source. "div" and "sqrt" are single-precision cores.
+/// the operations of one scan step, one per cycle), measured from the unit's
+/// source over a counting number type where it is written over one
+/// (src/core/operator_count.cpp), else counted by hand from it. "div" and "sqrt" are single-precision cores.
 struct OperatorCounts {
   int fadd = 0;  ///< add / subtract
   int fmul = 0;
@@ -110,6 +113,38 @@ OperatorCounts MeasureLoopProcessingUnitStep();
 /// (hw/kernel/subpixel_intensity.h) over the counting float, plus the four
 /// pixel conversions of InterpolateCachedPixels.
 OperatorCounts MeasureSubpixelIntensitySample();
+
+/// The Epipolar Line Unit's operators per point: EpipolarLineLanes
+/// (hw/kernel/epipolar_line_unit.h: the line check, the search range, the
+/// line setup, every branch a select) and the scan's Q11.20 conversion
+/// (MakeScanFixedLanes) over the counting lanes.
+OperatorCounts MeasureEpipolarLinePoint();
+
+/// The Gradient Check's operators per point: MaxSquaredGradientOf, its root
+/// and CheckPointFitnessOf (hw/kernel/gradient_check.h) over the counting
+/// float, each keyframe pixel converted once.
+OperatorCounts MeasureGradientCheckPoint();
+
+/// The Regularize filter's operators per point: the entering point's
+/// weights (PointReciprocalsOf), 25 compatible neighbours
+/// (AccumulateRegularizeNeighbour) and the smoothed values
+/// (RegularizeSmoothedOf), hw/kernel/regularize_filter.h, over the counting
+/// float.
+OperatorCounts MeasureRegularizeFilterPoint();
+
+/// The New Depth unit's operators per point: NewDepthOf
+/// (hw/kernel/new_depth.h) over the counting lanes for a point that passes
+/// every check, refines towards the step before its match and triangulates
+/// along x, plus the two sides it does not take (SubpixelPostOf,
+/// TriangulateAlongYOf).
+OperatorCounts MeasureNewDepthPoint();
+
+/// The Fill Holes filter's float operators per point: the entering point's
+/// quotients (PointQuotientsOf) and its column's 5 counter truncations
+/// (PointValidityOf), the candidate test, the weighted mean of 25 valid
+/// points (FillHolesMeanOf) and its UNZERO (hw/kernel/fill_holes_filter.h),
+/// over the counting float. Its integer sums are not counted here.
+OperatorCounts MeasureFillHolesFilterPoint();
 
 KernelDescription DescribeKernel();
 

@@ -135,51 +135,59 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // fadd 8-11, fmul 4-8, fdiv 16-28, fsqrt 16-28 cycles); they add once per
   // update and only matter at the level of microseconds.
   // Operator counts (fadd, fmul, fdiv, fsqrt, fcmp, fconv, imul): per point
-  // of a slow unit, per sample of a fast unit, counted by hand from the unit
-  // sources with their loops unrolled (the 3x3 gradients of the patch, the
-  // 5x5 windows of the filters, the x/y/z loops of the epipolar geometry).
-  // They do not follow the source automatically: recount when a unit's
-  // arithmetic changes (hw/README.md "Resource estimate").
+  // of a slow unit, per sample of a fast unit. The float datapath's are
+  // measured from the unit sources over a counting float
+  // (src/core/operator_count.cpp: the Measure* functions), every unit whose
+  // arithmetic is written over its number type; the scan point generator's
+  // and the cache request handler's are counted by hand from their sources
+  // (recount when their arithmetic changes: hw/README.md "Resource
+  // estimate"), as are the integer adds of the fill-holes validity sums.
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
-      // 9 gradients (2 sub, the two halvings and two squares, 1 add each:
-      // gradient_check.h's SquaredGradientMagnitude), max of the 9 squares,
-      // one sqrt (MaxGradientFromPatch), u8->float.
-      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 36, 0, 1, 20, 12, 0)},
-      // Epipolar line, search range, 5-point pattern, border and
-      // robustness checks (epipolar_line_unit.cpp).
-      {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(90, 80, 12, 4, 40, 10, 0)},
-      // Next scan position and the point 2 increments ahead, range check.
+      // 9 squared gradients, their max, one sqrt, the fitness compares:
+      // MeasureGradientCheckPoint.
+      {"GradientCheck", UnitRate::kSlow, 40, OperatorCounts()},
+      // Line check, search range, line setup with the 5-point pattern, the
+      // scan's Q11.20 conversion: MeasureEpipolarLinePoint.
+      {"EpipolarLineUnit", UnitRate::kSlow, 120, OperatorCounts()},
+      // By hand: next scan position and the point 2 increments ahead, range
+      // check.
       {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
-      // float->int position, fraction, row address.
+      // By hand: float->int position, fraction, row address.
       {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
-      // Bilinear interpolation of 4 pixels (the float counts measured below:
-      // MeasureSubpixelIntensitySample).
-      {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
+      // Bilinear interpolation of 4 pixels: MeasureSubpixelIntensitySample.
+      {"SubpixelIntensity", UnitRate::kFast, 30, OperatorCounts()},
       // 5 residuals, their squares and sum, the dot product with the
-      // previous step's residuals, best / second-best compares: measured
-      // from the step itself (MeasureLoopProcessingUnitStep, below).
-      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(0, 0, 0, 0, 0, 0, 0)},
-      // Inverse depth from the match, geometric and photometric disparity
-      // error, sub-pixel refinement (new_depth.cpp).
-      {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
-      // Create / EKF fuse / fail, validity and blacklist updates.
+      // previous step's residuals, best / second-best compares:
+      // MeasureLoopProcessingUnitStep.
+      {"LoopProcessingUnit", UnitRate::kFast, 40, OperatorCounts()},
+      // Match checks, sub-pixel refinement, triangulation, variance:
+      // MeasureNewDepthPoint.
+      {"NewDepthUnit", UnitRate::kSlow, 150, OperatorCounts()},
+      // By hand: create / EKF fuse / fail, validity and blacklist updates.
       {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
-      // 5x5 weighted mean of the neighbours; the quotients once per point
-      // (2 fdiv, fill_holes_filter.cpp); the validity sum from the 5 column
-      // sums (ColumnValidity: the entering column's 5 counters truncated to
-      // integers and summed, 4 adds; the window's sum, 4 adds).
-      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 0, 2 + 5, 0)},
-      // 5x5: difference test, inverse-variance weights, weighted sums; the
-      // weights once per point at the 6 distances (PointReciprocals: 6 fadd,
-      // 6 fdiv, regularize_filter.cpp) instead of 25 per window.
-      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(56, 50, 7, 0, 50, 2, 0)},
+      // The entering point's quotients, the counters truncated, the
+      // weighted mean: MeasureFillHolesFilterPoint; by hand the validity
+      // sum's integer adds (ColumnValidity: the entering column's 5
+      // counters summed, 4 adds; the window's sum of the 5 column sums,
+      // 4 adds).
+      {"FillHolesFilter", UnitRate::kSlow, 60, OperatorCounts()},
+      // The entering point's 6 weights, 25 neighbours' compatibility test
+      // and sums, the smoothed values: MeasureRegularizeFilterPoint.
+      {"RegularizeFilter", UnitRate::kSlow, 60, OperatorCounts()},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
   for (UnitDescription& u : k.units) {
-    if (u.name == "FillHolesFilter") u.ops.iadd = 4 + 4;
-    if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
+    if (u.name == "GradientCheck") u.ops = MeasureGradientCheckPoint();
+    if (u.name == "EpipolarLineUnit") u.ops = MeasureEpipolarLinePoint();
     if (u.name == "SubpixelIntensity") u.ops = MeasureSubpixelIntensitySample();
+    if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
+    if (u.name == "NewDepthUnit") u.ops = MeasureNewDepthPoint();
+    if (u.name == "FillHolesFilter") {
+      u.ops = MeasureFillHolesFilterPoint();
+      u.ops.iadd = 4 + 4;
+    }
+    if (u.name == "RegularizeFilter") u.ops = MeasureRegularizeFilterPoint();
   }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:

@@ -2,15 +2,35 @@
 //
 // Operator counts measured from the kernel's own source: a unit written as
 // a template over its lane type (hw/kernel/loop_processing_unit.h's
-// LpuLanes<L>) is instantiated over CountingLanes, whose float type counts
-// every IEEE operation it performs. The count is the unit's operators per
-// iteration of its loop, as HLS instantiates them (one operator per
-// operation of the unrolled body).
+// LpuLanes<L>, epipolar_line_unit.h's EplLanes<L>) or its number type
+// (regularize_filter.h's *Of<F>, gradient_check.h's) is instantiated over
+// CountingLanes / CountedFloat, whose float type counts every IEEE operation
+// it performs. The count is the unit's operators per iteration of its loop,
+// as HLS instantiates them (one operator per operation of the unrolled
+// body).
+//
+// Branches: HLS builds the operators of both sides of a branch. The lane
+// forms have none (their branches are selects: every operation runs on
+// every point); the number-type forms are run over one representative point
+// that takes the side of every branch holding the arithmetic (the other
+// sides hold none: an early return, a counter), and compares whose result
+// selects between constants are all made before the select (UnzeroOf,
+// ToScanFixedLanes). Operations on per-update constants only (float x
+// float: K^-1, reg_dist_var * d^2) are loop-invariant, computed once per
+// update, and not counted; a pixel converted to float is counted once per
+// pixel (the same conversion of the same register is one operator).
 #include <cstdint>
 #include <cstring>
 
 #include "fpga_depth_mapper/kernel_description.h"
+#include "hw/kernel/derived_params.h"
+#include "hw/kernel/epipolar_line_unit.h"
+#include "hw/kernel/fill_holes_filter.h"
+#include "hw/kernel/gradient_check.h"
 #include "hw/kernel/loop_processing_unit.h"
+#include "hw/kernel/new_depth.h"
+#include "hw/kernel/param_block.h"
+#include "hw/kernel/regularize_filter.h"
 #include "hw/kernel/subpixel_intensity.h"
 
 namespace fdm {
@@ -65,6 +85,28 @@ struct CountedFloat {
   Count(&OperatorCounts::fcmp);
   return a.v >= b.v;
 }
+[[maybe_unused]] bool operator==(CountedFloat a, CountedFloat b) {
+  Count(&OperatorCounts::fcmp);
+  return a.v == b.v;
+}
+[[maybe_unused]] bool operator!=(CountedFloat a, CountedFloat b) {
+  Count(&OperatorCounts::fcmp);
+  return a.v != b.v;
+}
+[[maybe_unused]] CountedFloat& operator+=(CountedFloat& a, CountedFloat b) {
+  a = a + b;
+  return a;
+}
+[[maybe_unused]] CountedFloat& operator-=(CountedFloat& a, CountedFloat b) {
+  a = a - b;
+  return a;
+}
+[[maybe_unused]] CountedFloat& operator/=(CountedFloat& a, CountedFloat b) {
+  a = a / b;
+  return a;
+}
+// No operator either.
+[[maybe_unused]] CountedFloat operator+(CountedFloat a) { return a; }
 
 /// ScalarLanes with the counting float: selects are multiplexers (no
 /// operator), an integer compare of bit patterns an integer comparator.
@@ -90,6 +132,44 @@ struct CountingLanes : ScalarLanes {
     Count(&OperatorCounts::iadd);
     return ScalarLanes::LessNonNegative(a.v, b.v);
   }
+};
+
+/// A keyframe pixel converted to float, counted once per pixel of the patch
+/// (row r, column c) however often the source reads it.
+class CountingPatchPixels {
+ public:
+  CountedFloat operator()(int r, int c) const {
+    if (!converted_[r][c]) {
+      converted_[r][c] = true;
+      Count(&OperatorCounts::fconv);
+    }
+    return CountedFloat(static_cast<float>(r * kPatchSize + c));
+  }
+
+ private:
+  mutable bool converted_[kPatchSize][kPatchSize] = {};
+};
+
+/// The Epipolar Line Unit's patch reads (epipolar_line_unit.cpp's
+/// PatchPixels): the 4 centre neighbours once each; the 5 bilinear samples
+/// read 4 pixels each at run-time positions, through multiplexers, each its
+/// own conversion.
+struct CountingEplPixels {
+  CountingPatchPixels centre;
+  CountedFloat Centre(int dx, int dy) const { return centre(kPatchRadius + dy, kPatchRadius + dx); }
+  void Quad(int32_t, int32_t, CountedFloat* p00, CountedFloat* p10, CountedFloat* p01,
+            CountedFloat* p11) const {
+    for (CountedFloat* v : {p00, p10, p01, p11}) {
+      Count(&OperatorCounts::fconv);
+      *v = CountedFloat(100.0f);
+    }
+  }
+};
+
+/// The fields of a map point the regularize filter computes on, as counted
+/// floats (AccumulateRegularizeNeighbour's Point).
+struct CountedMapPoint {
+  CountedFloat idepth, idepth_var, validity_counter;
 };
 
 class CountScope {
@@ -138,6 +218,138 @@ OperatorCounts MeasureSubpixelIntensitySample() {
     const CountedFloat r =
         Bilinear(px[0], px[1], px[2], px[3], CountedFloat(0.25f), CountedFloat(0.5f));
     (void)r;
+  }
+  return counts;
+}
+
+OperatorCounts MeasureEpipolarLinePoint() {
+  const ParamBlock p = DefaultParamBlock();
+  const DerivedParams d = ComputeDerivedParams(p);
+  const CountingEplPixels px;
+  EplLanes<CountingLanes> s;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    EpipolarLineLanes<CountingLanes>(d, p, 100, 80, true, CountedFloat(0.5f),
+                                     CountedFloat(0.01f), px, &s);
+    // The scan's start, step and end in Q11.20 (EpipolarLineUnit, at its II).
+    const ScanFixed q = MakeScanFixedLanes<CountingLanes>(s.p_far, s.inc, s.p_close);
+    (void)q;
+  }
+  return counts;
+}
+
+OperatorCounts MeasureGradientCheckPoint() {
+  const ParamBlock p = DefaultParamBlock();
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    const CountingPatchPixels px;
+    const CountedFloat max_grad = CountingLanes::Sqrt(MaxSquaredGradientOf<CountedFloat>(px));
+    // A valid point: both gradient thresholds are compared.
+    MapPoint point = EmptyMapPoint();
+    point.flags = kPointFlagValid;
+    point.blacklisted = 0;
+    (void)CheckPointFitnessOf(p, max_grad, &point);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureRegularizeFilterPoint() {
+  ParamBlock p = DefaultParamBlock();
+  p.val_sum_min_for_keep = 0.0f;  // the centre is kept: the smoothed values are computed
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // The point entering the window: its 6 weights (PointReciprocalsOf).
+    CountedFloat ivar[kRegularizeDistances];
+    PointReciprocalsOf(p, CountedFloat(0.01f), ivar);
+    // The window: 25 valid neighbours, all compatible with the centre (equal
+    // inverse depths), so every one adds to the sums; remove_occlusions is
+    // false in the streaming unit. Their weights are read from the carried
+    // table (no operator).
+    const CountedMapPoint centre{CountedFloat(0.5f), CountedFloat(0.01f), CountedFloat(5.0f)};
+    RegularizeSumsOf<CountedFloat> sums = {0.0f, 0.0f, 0.0f, 0, 0};
+    for (int k = 0; k < kFilterSize * kFilterSize; ++k) {
+      AccumulateRegularizeNeighbour(p, centre, centre, false, [&ivar]() { return ivar[0]; },
+                                    &sums);
+    }
+    if (!RegularizeLacksValidity(p, sums)) {
+      CountedFloat idepth, var;
+      RegularizeSmoothedOf(sums, &idepth, &var);
+    }
+  }
+  return counts;
+}
+
+OperatorCounts MeasureNewDepthPoint() {
+  const ParamBlock p = DefaultParamBlock();
+  DerivedParams d = ComputeDerivedParams(p);
+  d.subpixel = true;
+  d.allow_negative = true;
+  // A point that passes every check and refines towards the step before
+  // its best match (the gradient signs: pre_pre < 0 < pre_this, post_this,
+  // post_post), with a step dominant in x.
+  ScanSetupOf<CountedFloat> s = {};
+  for (int i = 0; i < 3; ++i) s.kinv_p[i] = CountedFloat(0.1f * static_cast<float>(i + 1));
+  s.rescale_factor = 1.0f;
+  for (int i = 0; i < 5; ++i) s.real_val[i] = CountedFloat(10.0f * static_cast<float>(i));
+  s.kf_gx = 3.0f;
+  s.kf_gy = 1.0f;
+  s.epxn = 0.9f;
+  s.epyn = 0.1f;
+  s.inc[0] = 1.0f;
+  s.inc[1] = 0.1f;
+  LpuResultOf<CountedFloat> r = {};
+  r.best_err = 1.0f;
+  r.second_err = 100.0f;
+  r.loop_best = 5;
+  r.loop_second = 0;
+  r.best_err_pre = 3.0f;
+  r.best_err_post = 3.0f;
+  r.best_diff_err_pre = 0.5f;
+  r.best_diff_err_post = 2.0f;
+  r.best_x = 100.0f;
+  r.best_y = 50.0f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    CountedFloat idepth, var;
+    (void)NewDepthOf<CountingLanes>(d, p, s, r, &idepth, &var);
+    // The sides the point did not take: the step towards the step after
+    // the best match, the triangulation along y.
+    LpuResultOf<CountedFloat> post = r;
+    SubpixelPostOf(s.inc, CountedFloat(1.0f), CountedFloat(2.0f), &post);
+    TriangulateAlongYOf(d, s, r, CountedFloat(1.0f), &idepth, &var);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFillHolesFilterPoint() {
+  const ParamBlock p = DefaultParamBlock();
+  MapPoint centre = EmptyMapPoint();  // invalid: a hole
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // The point entering the window: its quotients (PointQuotientsOf); the
+    // column entering the window: its 5 counters truncated
+    // (PointValidityOf; their integer sum is counted by hand).
+    CountedFloat idepth_over_var, inv_var;
+    PointQuotientsOf(CountedFloat(0.5f), CountedFloat(0.01f), &idepth_over_var, &inv_var);
+    for (int r = 0; r < kFilterSize; ++r) {
+      (void)PointValidityOf<CountingLanes>(true, CountedFloat(5.0f));
+    }
+    // The centre: a candidate (its gradient compared), then the weighted
+    // mean of 25 valid points and the new hypothesis' UNZERO.
+    if (FillHolesCandidate(p, centre, CountedFloat(100.0f))) {
+      const CountedFloat mean = FillHolesMeanOf<CountedFloat>(
+          [](int, int) { return true; },
+          [&](int, int, CountedFloat* a, CountedFloat* b) {
+            *a = idepth_over_var;
+            *b = inv_var;
+          });
+      (void)UnzeroOf(mean);
+    }
   }
   return counts;
 }

@@ -265,6 +265,118 @@ TEST(ResourceEstimate, LoopProcessingUnitCountsAreMeasuredFromItsStep) {
   EXPECT_EQ(d.iadd, o.iadd);
 }
 
+// The float datapath's description carries the measured counts of a unit.
+void ExpectDescribedAs(const std::string& unit, const OperatorCounts& o) {
+  const OperatorCounts d = DescribeKernel().unit(unit).ops;
+  EXPECT_EQ(d.fadd, o.fadd) << unit;
+  EXPECT_EQ(d.fmul, o.fmul) << unit;
+  EXPECT_EQ(d.fdiv, o.fdiv) << unit;
+  EXPECT_EQ(d.fsqrt, o.fsqrt) << unit;
+  EXPECT_EQ(d.fcmp, o.fcmp) << unit;
+  EXPECT_EQ(d.fconv, o.fconv) << unit;
+}
+
+TEST(ResourceEstimate, EpipolarLineCountsAreMeasuredFromItsLanes) {
+  // EpipolarLineLanes over the counting lanes, every branch a select:
+  // makeAndCheckEPL: epx, epy (2 fsub, 1 fmul, 1 fadd each), the NaN sum
+  // and test, |ep|^2 (2 fmul, 1 fadd) and its test, gx, gy (2 fsub), the
+  // gradient along the line (3 fmul, 1 fadd, 1 fdiv) and its test, the angle
+  // (2 fmul, 1 fadd, 1 fdiv) and its test, fac (1 fsqrt, 1 fdiv), epxn,
+  // epyn, kf_gx, kf_gy (4 fmul), x, y and the 4 centre pixels to float:
+  // 10 fadd, 13 fmul, 3 fdiv, 1 fsqrt, 4 fcmp, 6 fconv.
+  // Search range: sqrt, lo / hi (1 fmul, 1 fadd each), 2 clamps.
+  // Line setup: K^-1 p (2 fmul, 2 fadd), p_inf (9 fmul, 6 fadd), p_real2 and
+  // rescale (1 fdiv, 1 fadd, 1 fmul), the pattern's end points (8 fmul,
+  // 4 fadd) and their 8 bounds, the 2 rescale bounds, its offsets (6 fmul);
+  // 5 samples (8 position adds; each 2 truncations, 2 conversions back,
+  // 2 fsub, 4 pixels to float, Bilinear's 8 fadd and 5 fmul); p_close twice
+  // (6 fmul, 6 fadd), the too-close test and bound (1 fcmp, 1 fadd, 1 fdiv),
+  // the two projections (4 fdiv), p_far (3 fmul, 3 fadd, 2 fcmp), the NaN
+  // test (1 fadd, 1 fcmp), inc and its length (3 fadd, 2 fmul, 1 fsqrt,
+  // 2 fcmp), crop (1 fcmp, 2 fmul, 2 fdiv, 2 fadd), the step (2 fdiv,
+  // 2 fmul), extension (4 fadd), pad (1 fcmp, 1 fadd, 1 fdiv, 4 fmul,
+  // 4 fadd), the two border boxes (8 fcmp), the two moves onto the border
+  // (4 fcmp, 8 fadd, 2 fdiv, 4 fmul), the new length (3 fadd, 2 fmul,
+  // 1 fsqrt) and its box and test (5 fcmp): 107 fadd, 76 fmul, 13 fdiv,
+  // 2 fsqrt, 35 fcmp, 42 fconv.
+  // The scan in Q11.20 (MakeScanFixedLanes): 6 values x (1 fmul, 1 fadd,
+  // 2 conversions, 2 rounding compares) and the 2 step signs.
+  const OperatorCounts o = MeasureEpipolarLinePoint();
+  EXPECT_EQ(o.fadd, 10 + 2 + 107 + 6);
+  EXPECT_EQ(o.fmul, 13 + 2 + 76 + 6);
+  EXPECT_EQ(o.fdiv, 3 + 13);
+  EXPECT_EQ(o.fsqrt, 1 + 1 + 2);
+  EXPECT_EQ(o.fcmp, 4 + 2 + 35 + 6 * 2 + 2);
+  EXPECT_EQ(o.fconv, 6 + 42 + 6 * 2);
+  ExpectDescribedAs("EpipolarLineUnit", o);
+}
+
+TEST(ResourceEstimate, GradientCheckCountsAreMeasuredFromItsPatch) {
+  // 9 squared gradients (2 fsub, 2 halvings, 2 squares, 1 fadd each), the
+  // max of 3 per column and of the 3 columns (12 fcmp), one sqrt, the two
+  // fitness thresholds (2 fcmp); the 21 distinct patch pixels the 9
+  // gradients read, each converted once.
+  const OperatorCounts o = MeasureGradientCheckPoint();
+  EXPECT_EQ(o.fadd, 9 * 3);
+  EXPECT_EQ(o.fmul, 9 * 4);
+  EXPECT_EQ(o.fsqrt, 1);
+  EXPECT_EQ(o.fcmp, 9 + 3 + 2);
+  EXPECT_EQ(o.fconv, 5 * 5 - 4);
+  EXPECT_EQ(o.fdiv, 0);
+  ExpectDescribedAs("GradientCheck", o);
+}
+
+TEST(ResourceEstimate, RegularizeCountsAreMeasuredFromItsWindow) {
+  // The entering point's 6 weights 1 / (var + d2 reg_dist_var) (6 fadd,
+  // 6 fdiv; d2 reg_dist_var a per-update constant); per neighbour (25): the
+  // difference, the two variances' sum, validity, weighted inverse depth
+  // and weight sums (5 fadd), diff_fac diff^2 and idepth w (3 fmul), the
+  // compatibility test (1 fcmp); then the validity threshold (1 fcmp), the
+  // mean and the variance (2 fdiv) and UNZERO's 3 compares.
+  const OperatorCounts o = MeasureRegularizeFilterPoint();
+  EXPECT_EQ(o.fadd, 6 + 25 * 5);
+  EXPECT_EQ(o.fmul, 25 * 3);
+  EXPECT_EQ(o.fdiv, 6 + 2);
+  EXPECT_EQ(o.fcmp, 25 + 1 + 3);
+  EXPECT_EQ(o.fsqrt + o.fconv, 0);
+  ExpectDescribedAs("RegularizeFilter", o);
+}
+
+TEST(ResourceEstimate, NewDepthCountsAreMeasuredFromBothSidesOfItsBranches) {
+  // The two match checks (1 fmul, 2 fcmp); the sub-pixel gradients (4 fsub)
+  // and their 4 sign tests; each refinement side (pre and post: 6 fadd,
+  // 6 fmul, 1 fdiv); the sample distance (1 fmul); the gradient along the
+  // line (8 fadd, 4 fmul) over its square (1 fmul, 1 fdiv); its error
+  // bound (1 fsqrt, 1 fmul, 1 fadd, 1 fcmp); dot2 (3 fmul, 2 fadd); the
+  // direction test (2 fmul, 1 fcmp); each triangulation side (x and y:
+  // 6 fadd, 11 fmul, 2 fdiv); the sign test (1 fcmp); the photometric
+  // (1 fadd, 1 fdiv) and geometric errors (3 fadd, 6 fmul, 1 fdiv) and the
+  // variance (2 fadd, 4 fmul).
+  const OperatorCounts o = MeasureNewDepthPoint();
+  EXPECT_EQ(o.fadd, 4 + 2 * 6 + 8 + 1 + 2 + 2 * 6 + 1 + 3 + 2);
+  EXPECT_EQ(o.fmul, 1 + 2 * 6 + 1 + 4 + 1 + 1 + 3 + 2 + 2 * 11 + 6 + 4);
+  EXPECT_EQ(o.fdiv, 2 * 1 + 1 + 2 * 2 + 1 + 1);
+  EXPECT_EQ(o.fsqrt, 1);
+  EXPECT_EQ(o.fcmp, 2 + 4 + 1 + 1 + 1);
+  EXPECT_EQ(o.fconv, 0);
+  ExpectDescribedAs("NewDepthUnit", o);
+}
+
+TEST(ResourceEstimate, FillHolesCountsAreMeasuredFromItsMean) {
+  // The entering point's quotients idepth / var, 1 / var (2 fdiv), its
+  // column's 5 counters to integers (5 fconv), the candidate's gradient test
+  // (1 fcmp), the 2 x 25-term weighted sums and their quotient (50 fadd,
+  // 1 fdiv), UNZERO (3 fcmp); no multiply.
+  const OperatorCounts o = MeasureFillHolesFilterPoint();
+  EXPECT_EQ(o.fadd, 2 * 25);
+  EXPECT_EQ(o.fdiv, 2 + 1);
+  EXPECT_EQ(o.fcmp, 1 + 3);
+  EXPECT_EQ(o.fconv, 5);
+  EXPECT_EQ(o.fmul + o.fsqrt, 0);
+  ExpectDescribedAs("FillHolesFilter", o);
+  EXPECT_EQ(DescribeKernel().unit("FillHolesFilter").ops.iadd, 4 + 4);
+}
+
 TEST(ResourceEstimate, VgaPointAtN12IsWithinTheZ7020) {
   // Issue 12's fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs
   // N = 12 at 125 MHz (hw/README.md "Fit"); the build: the kernel for
