@@ -16,6 +16,17 @@ void Invalidate(MapPoint* point) {
   point->flags = static_cast<uint8_t>(point->flags & ~kPointFlagValid);
 }
 
+IntegratedFieldsOf<float> FieldsOf(const MapPoint& point) {
+  return {point.idepth, point.idepth_var, point.idepth_smoothed, point.idepth_var_smoothed,
+          point.validity_counter};
+}
+
+void StoreFields(const IntegratedFieldsOf<float>& f, MapPoint* point) {
+  point->idepth = f.idepth;
+  point->idepth_var = f.idepth_var;
+  point->validity_counter = f.validity_counter;
+}
+
 void Create(const ParamBlock& p, const StereoResult& r, MapPoint* point) {
   if (r.status != StereoStatus::kOk) {
     if (r.status == StereoStatus::kErrorTooLarge || IsNotGoodForStereo(r.status)) {
@@ -24,22 +35,22 @@ void Create(const ParamBlock& p, const StereoResult& r, MapPoint* point) {
     SetOutcome(point, OutcomeOf(r.status));
     return;
   }
-  if (r.var > p.max_var) {
+  float idepth = 0.0f;
+  if (!CreateDepthOf(p, r.idepth, r.var, &idepth)) {
     SetOutcome(point, PointOutcome::kCreateVarianceTooLarge);
     return;
   }
-  *point = MakeHypothesis(Unzero(r.idepth), r.var,
-                          TruncateValidity(p.validity_counter_initial_observe));
+  *point = MakeHypothesis(idepth, r.var, TruncateValidity(p.validity_counter_initial_observe));
   SetOutcome(point, PointOutcome::kCreated);
 }
 
 void Update(const ParamBlock& p, const StereoResult& r, float max_grad, MapPoint* point) {
+  IntegratedFieldsOf<float> f = FieldsOf(*point);
   if (IsNotGoodForStereo(r.status)) {
-    point->validity_counter = TruncateValidity(point->validity_counter - p.validity_counter_dec);
-    if (point->validity_counter < 0.0f) point->validity_counter = 0.0f;
+    const bool too_uncertain = UpdateFailedOf<ScalarLanes>(p, &f);
+    StoreFields(f, point);
     point->skip_updates = 0;
-    point->idepth_var *= p.fail_var_inc_fac;
-    if (point->idepth_var > p.max_var) {
+    if (too_uncertain) {
       Invalidate(point);
       point->blacklisted = DecrementBlacklist(point->blacklisted);
     }
@@ -50,43 +61,29 @@ void Update(const ParamBlock& p, const StereoResult& r, float max_grad, MapPoint
     SetOutcome(point, OutcomeOf(r.status));
     return;
   }
-  const float diff = r.idepth - point->idepth_smoothed;
-  if (p.diff_fac_observe * diff * diff > r.var + point->idepth_var_smoothed) {
-    point->idepth_var *= p.fail_var_inc_fac;
-    if (point->idepth_var > p.max_var) Invalidate(point);
+  if (UpdateInconsistentOf(p, r.idepth, r.var, f)) {
+    const bool too_uncertain = GrowVarianceOf(p, &f);
+    StoreFields(f, point);
+    if (too_uncertain) Invalidate(point);
     SetOutcome(point, PointOutcome::kUpdateInconsistent);
     return;
   }
-  // Textbook EKF update with a little prediction uncertainty.
-  float id_var = point->idepth_var * p.succ_var_inc_fac;
-  const float w = r.var / (r.var + id_var);
-  point->idepth = Unzero((1.0f - w) * r.idepth + w * point->idepth);
-  id_var = id_var * w;
-  if (id_var < point->idepth_var) point->idepth_var = id_var;
-  // LSD-SLAM's int counter: the sum and the (fractional) cap truncate on
-  // assignment; the comparison is in float, as LSD's int > float.
-  point->validity_counter = TruncateValidity(point->validity_counter + p.validity_counter_inc);
-  const float cap = p.validity_counter_max + max_grad * p.validity_counter_max_variable / 255.0f;
-  if (point->validity_counter > cap) point->validity_counter = TruncateValidity(cap);
+  bool short_segment = false;
+  uint8_t skip = 0;
+  UpdateFusedOf<ScalarLanes>(p, r.idepth, r.var, r.epl_length, max_grad, &f, &short_segment,
+                             &skip);
+  StoreFields(f, point);
   // Short segment: skip the next updates (the point was not skipping now, so
   // leaving skip_updates alone otherwise keeps it 0, as LSD-SLAM's expired
   // nextStereoFrameMinID).
-  if (r.epl_length < p.min_epl_length_crop) point->skip_updates = SkipUpdatesAfter(p, r.epl_length);
+  if (short_segment) point->skip_updates = skip;
   SetOutcome(point, PointOutcome::kUpdated);
 }
 
 }  // namespace
 
 uint8_t SkipUpdatesAfter(const ParamBlock& p, float epl_length) {
-  if (!(epl_length < p.min_epl_length_crop)) return 0;
-  float inc = p.num_frames_tracked_on_keyframe / (p.num_mapped_on_keyframe + 5.0f);
-  if (inc < 3.0f) inc = 3.0f;
-  inc += static_cast<float>(static_cast<int>(epl_length * 10000.0f) % 2);
-  if (epl_length < 0.5f * p.min_epl_length_crop) inc *= 3.0f;
-  // nextStereoFrameMinID = refFrameID + inc: the next (int)inc - 1 updates skip.
-  if (!(inc < 256.0f)) return 255;
-  const int skip = static_cast<int>(inc) - 1;
-  return static_cast<uint8_t>(skip < 0 ? 0 : skip);
+  return SkipUpdatesAfterOf<ScalarLanes>(p, epl_length);
 }
 
 void IntegrateDepth(const ParamBlock& p, PointAction action, bool scanned,

@@ -146,6 +146,12 @@ OperatorCounts MeasureNewDepthPoint();
 /// over the counting float. Its integer sums are not counted here.
 OperatorCounts MeasureFillHolesFilterPoint();
 
+/// The Depth Integration unit's operators per point: every side of its
+/// branches once (CreateDepthOf, UpdateFailedOf, UpdateInconsistentOf with
+/// GrowVarianceOf, UpdateFusedOf with SkipUpdatesAfterOf;
+/// hw/kernel/depth_integration.h) over the counting lanes.
+OperatorCounts MeasureDepthIntegrationPoint();
+
 KernelDescription DescribeKernel();
 
 /// The same kernel built for another maximum image size (the on-chip arrays

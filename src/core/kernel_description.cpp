@@ -164,8 +164,9 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // Match checks, sub-pixel refinement, triangulation, variance:
       // MeasureNewDepthPoint.
       {"NewDepthUnit", UnitRate::kSlow, 150, OperatorCounts()},
-      // By hand: create / EKF fuse / fail, validity and blacklist updates.
-      {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
+      // Create / fail / inconsistent / EKF fuse, validity and skip counts:
+      // MeasureDepthIntegrationPoint.
+      {"DepthIntegration", UnitRate::kSlow, 80, OperatorCounts()},
       // The entering point's quotients, the counters truncated, the
       // weighted mean: MeasureFillHolesFilterPoint; by hand the validity
       // sum's integer adds (ColumnValidity: the entering column's 5
@@ -183,6 +184,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     if (u.name == "SubpixelIntensity") u.ops = MeasureSubpixelIntensitySample();
     if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
     if (u.name == "NewDepthUnit") u.ops = MeasureNewDepthPoint();
+    if (u.name == "DepthIntegration") u.ops = MeasureDepthIntegrationPoint();
     if (u.name == "FillHolesFilter") {
       u.ops = MeasureFillHolesFilterPoint();
       u.ops.iadd = 4 + 4;

@@ -23,6 +23,7 @@
 #include <cstring>
 
 #include "fpga_depth_mapper/kernel_description.h"
+#include "hw/kernel/depth_integration.h"
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/epipolar_line_unit.h"
 #include "hw/kernel/fill_holes_filter.h"
@@ -99,6 +100,10 @@ struct CountedFloat {
 }
 [[maybe_unused]] CountedFloat& operator-=(CountedFloat& a, CountedFloat b) {
   a = a - b;
+  return a;
+}
+[[maybe_unused]] CountedFloat& operator*=(CountedFloat& a, CountedFloat b) {
+  a = a * b;
   return a;
 }
 [[maybe_unused]] CountedFloat& operator/=(CountedFloat& a, CountedFloat b) {
@@ -350,6 +355,37 @@ OperatorCounts MeasureFillHolesFilterPoint() {
           });
       (void)UnzeroOf(mean);
     }
+  }
+  return counts;
+}
+
+OperatorCounts MeasureDepthIntegrationPoint() {
+  ParamBlock p = DefaultParamBlock();
+  p.min_epl_length_crop = 10.0f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // Every side of the unit's branches once: create; update after a failed
+    // stereo, after an inconsistent one, and fused (a counter above its cap,
+    // a segment shorter than half min_epl_length_crop: every operator of
+    // the fused side and of SkipUpdatesAfterOf runs).
+    CountedFloat idepth;
+    (void)CreateDepthOf(p, CountedFloat(0.5f), CountedFloat(0.01f), &idepth);
+    const IntegratedFieldsOf<CountedFloat> prior = {CountedFloat(0.5f), CountedFloat(0.01f),
+                                                    CountedFloat(0.5f), CountedFloat(0.01f),
+                                                    CountedFloat(1000.0f)};
+    IntegratedFieldsOf<CountedFloat> f = prior;
+    (void)UpdateFailedOf<CountingLanes>(p, &f);
+    f = prior;
+    if (UpdateInconsistentOf(p, CountedFloat(0.5f), CountedFloat(0.01f), f)) {
+      // Not taken by this result; its operators are counted below.
+    }
+    (void)GrowVarianceOf(p, &f);
+    f = prior;
+    bool short_segment = false;
+    uint8_t skip = 0;
+    UpdateFusedOf<CountingLanes>(p, CountedFloat(0.5f), CountedFloat(0.01f), CountedFloat(1.0f),
+                                 CountedFloat(0.0f), &f, &short_segment, &skip);
   }
   return counts;
 }

@@ -377,6 +377,29 @@ TEST(ResourceEstimate, FillHolesCountsAreMeasuredFromItsMean) {
   EXPECT_EQ(DescribeKernel().unit("FillHolesFilter").ops.iadd, 4 + 4);
 }
 
+TEST(ResourceEstimate, DepthIntegrationCountsAreMeasuredFromEverySide) {
+  // Create: the variance bound and UNZERO (4 fcmp). A failed stereo: the
+  // validity decrement truncated (1 fadd, 2 fconv) and its floor, the
+  // variance grown and bounded (1 fmul, 2 fcmp). An inconsistent one: the
+  // test (2 fadd, 2 fmul, 1 fcmp), the variance grown and bounded (1 fmul,
+  // 1 fcmp). Fused: the EKF gain and mean (3 fadd, 4 fmul, 1 fdiv),
+  // UNZERO, the variance's min (4 fcmp), the validity increment truncated
+  // (1 fadd, 2 fconv), the cap (1 fadd, 1 fmul, 1 fdiv) and its test and
+  // truncation (1 fcmp, 2 fconv), the short-segment test (1 fcmp), and the
+  // updates to skip (SkipUpdatesAfterOf: its 3 tests, the parity of
+  // 10000 epl_length as a float (1 fmul, 2 fconv, 1 fadd), the tripling
+  // (1 fmul) and the truncation (1 fconv); its start from the per-update
+  // counts is a constant).
+  const OperatorCounts o = MeasureDepthIntegrationPoint();
+  EXPECT_EQ(o.fadd, 1 + 2 + 3 + 1 + 1 + 1);
+  EXPECT_EQ(o.fmul, 1 + 2 + 1 + 4 + 1 + 1 + 1);
+  EXPECT_EQ(o.fdiv, 1 + 1);
+  EXPECT_EQ(o.fcmp, 4 + 2 + 2 + 4 + 1 + 1 + 3);
+  EXPECT_EQ(o.fconv, 2 + 2 + 2 + 2 + 1);
+  EXPECT_EQ(o.fsqrt, 0);
+  ExpectDescribedAs("DepthIntegration", o);
+}
+
 TEST(ResourceEstimate, VgaPointAtN12IsWithinTheZ7020) {
   // Issue 12's fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs
   // N = 12 at 125 MHz (hw/README.md "Fit"); the build: the kernel for
