@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
         fdm::FifoStorageName(storage), config.pow2_depth ? "rounded to 2^k" : "exact");
     std::printf("| part | BRAM18K | DSP | LUT | FF |\n|---|---:|---:|---:|---:|\n");
     for (const fdm::ResourceLine& l : e.lines) {
-      if (l.bram18k == 0 && l.dsp == 0 && l.lut == 0) continue;
+      if (l.bram18k == 0 && l.dsp == 0 && l.lut == 0 && l.ff == 0) continue;
       std::printf("| %s | %lld | %lld | %lld | %lld |\n", l.name.c_str(),
                   static_cast<long long>(l.bram18k), static_cast<long long>(l.dsp),
                   static_cast<long long>(l.lut), static_cast<long long>(l.ff));

@@ -42,7 +42,11 @@ FDM_LANE_INLINE typename L::I ToScanFixedLanes(typename L::F v) {
   return up ? t + 1 : (down ? t - 1 : t);
 }
 inline int32_t ToScanFixed(float v) { return ToScanFixedLanes<ScalarLanes>(v); }
-inline float FromScanFixed(int32_t q) { return static_cast<float>(q) * (1.0f / kScanFixedOne); }
+template <typename L>
+FDM_LANE_INLINE typename L::F FromScanFixedLanes(typename L::I q) {
+  return L::ToFloat(q) * (1.0f / kScanFixedOne);
+}
+inline float FromScanFixed(int32_t q) { return FromScanFixedLanes<ScalarLanes>(q); }
 /// The scan's start, step and end of a setup in Q11.20 (the Epipolar Line
 /// Unit's last step, at its II), over lanes `L`.
 template <typename L>
@@ -159,14 +163,22 @@ struct SampleAddress {
   int cx, cy;
   float dx, dy;
 };
+/// SampleAt over lanes L (ScalarLanes: the kernel's; the counting lanes of
+/// src/core/operator_count.cpp): the fraction in *dx, *dy, the clamped
+/// integer pixel in *cx, *cy.
+template <typename L>
+FDM_LANE_INLINE void SampleAtLanes(int width, int height, typename L::F x, typename L::F y,
+                                   typename L::F* dx, typename L::F* dy, int* cx, int* cy) {
+  const int ix = L::Truncate(x);
+  const int iy = L::Truncate(y);
+  *dx = x - L::ToFloat(ix);
+  *dy = y - L::ToFloat(iy);
+  *cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
+  *cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
+}
 inline SampleAddress SampleAt(int width, int height, float x, float y) {
-  const int ix = static_cast<int>(x);
-  const int iy = static_cast<int>(y);
   SampleAddress a;
-  a.dx = x - static_cast<float>(ix);
-  a.dy = y - static_cast<float>(iy);
-  a.cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
-  a.cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
+  SampleAtLanes<ScalarLanes>(width, height, x, y, &a.dx, &a.dy, &a.cx, &a.cy);
   return a;
 }
 

@@ -87,6 +87,16 @@ struct ArrayDescription {
   int copies;    ///< 2 for a ping-pong (PIPO) buffer, else 1
 };
 
+/// A register array of one unit: an array the kernel partitions completely
+/// (ARRAY_PARTITION complete dim = 0), one register per element, built from
+/// flip-flops.
+struct RegisterDescription {
+  std::string name;
+  std::string unit;
+  int width_bits;  ///< one element (its hardware width)
+  int count;       ///< elements (0: not built on this datapath)
+};
+
 struct KernelDescription {
   int max_width;
   int max_height;
@@ -96,6 +106,7 @@ struct KernelDescription {
   std::vector<UnitDescription> units;
   std::vector<FifoDescription> fifos;
   std::vector<ArrayDescription> arrays;
+  std::vector<RegisterDescription> registers;
 
   /// The FIFO called `name`; throws std::out_of_range naming it if absent.
   const FifoDescription& fifo(const std::string& name) const;
@@ -151,6 +162,13 @@ OperatorCounts MeasureFillHolesFilterPoint();
 /// GrowVarianceOf, UpdateFusedOf with SkipUpdatesAfterOf;
 /// hw/kernel/depth_integration.h) over the counting lanes.
 OperatorCounts MeasureDepthIntegrationPoint();
+
+/// The Cache Request Handler's float operators per sample: the Q11.20
+/// position to float (FromScanFixedLanes) and its pixel and fraction
+/// (SampleAtLanes, hw/kernel/scan_point_generator.h) over the counting
+/// lanes. (Generate Scan Points has no float operator: its walk is in
+/// Q11.20 integers.)
+OperatorCounts MeasureCacheRequestSample();
 
 KernelDescription DescribeKernel();
 

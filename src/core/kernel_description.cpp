@@ -137,11 +137,12 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // Operator counts (fadd, fmul, fdiv, fsqrt, fcmp, fconv, imul): per point
   // of a slow unit, per sample of a fast unit. The float datapath's are
   // measured from the unit sources over a counting float
-  // (src/core/operator_count.cpp: the Measure* functions), every unit whose
-  // arithmetic is written over its number type; the scan point generator's
-  // and the cache request handler's are counted by hand from their sources
-  // (recount when their arithmetic changes: hw/README.md "Resource
-  // estimate"), as are the integer adds of the fill-holes validity sums.
+  // (src/core/operator_count.cpp: the Measure* functions), every unit's
+  // float arithmetic being written over its number type. Their integer
+  // operators (iadd, imul_dsp), in integer code the counting float does not
+  // see, are counted by hand from the sources below (recount when that code
+  // changes: hw/README.md "Resource estimate"), but for the Loop Processing
+  // Unit's compares on the bit patterns (measured: LessNonNegative).
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
       // 9 squared gradients, their max, one sqrt, the fitness compares:
@@ -150,11 +151,17 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // Line check, search range, line setup with the 5-point pattern, the
       // scan's Q11.20 conversion: MeasureEpipolarLinePoint.
       {"EpipolarLineUnit", UnitRate::kSlow, 120, OperatorCounts()},
-      // By hand: next scan position and the point 2 increments ahead, range
-      // check.
-      {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
-      // By hand: float->int position, fraction, row address.
-      {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
+      // No float operator: the walk is in Q11.20 integers (ScanWalker). By
+      // hand: per point the first sample p_far - 2 inc (4 adds); per sample
+      // the two accumulators, cp = sample - inc, the two compares against
+      // p_close and the step counter (increment, compare).
+      {"ScanPointGenerator", UnitRate::kFast, 12, OperatorCounts()},
+      // The position to float, its pixel and fraction:
+      // MeasureCacheRequestSample. By hand: the clamps below zero and at
+      // width-2 / height-2 (4 compares), the bank parities (2 adds), the two
+      // row addresses (y/2) * (width/2), 8 x 9 bits, one DSP48E1 each
+      // (FetchBankedPixels).
+      {"CacheRequestHandler", UnitRate::kFast, 4, OperatorCounts()},
       // Bilinear interpolation of 4 pixels: MeasureSubpixelIntensitySample.
       {"SubpixelIntensity", UnitRate::kFast, 30, OperatorCounts()},
       // 5 residuals, their squares and sum, the dot product with the
@@ -181,6 +188,12 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   for (UnitDescription& u : k.units) {
     if (u.name == "GradientCheck") u.ops = MeasureGradientCheckPoint();
     if (u.name == "EpipolarLineUnit") u.ops = MeasureEpipolarLinePoint();
+    if (u.name == "ScanPointGenerator") u.ops.iadd = 4 + 8;
+    if (u.name == "CacheRequestHandler") {
+      u.ops = MeasureCacheRequestSample();
+      u.ops.iadd = 4 + 2;
+      u.ops.imul_dsp = 2;
+    }
     if (u.name == "SubpixelIntensity") u.ops = MeasureSubpixelIntensitySample();
     if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
     if (u.name == "NewDepthUnit") u.ops = MeasureNewDepthPoint();
@@ -367,6 +380,35 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // on the float datapath only (the fixed build never reads them: empty).
       {"regularize_reciprocal_rows", "RegularizeFilter", Bits(sizeof(RegularizeReciprocals)),
        datapath == Datapath::kFloat ? map_rows * max_width : 0, map_rows, 1},
+  };
+  // Register arrays as the kernel declares them (ARRAY_PARTITION complete
+  // dim = 0): Gradient Check's 7x7 window of keyframe pixels
+  // (gradient_check.cpp), the Epipolar Line unit's patch of its token
+  // (epipolar_line_unit.cpp), the filters' 5x5 windows of map points
+  // (WindowShifter, kernel_types.h), Fill Holes' window of quotients, its
+  // 3-stage gradient delay and 5 column validity sums
+  // (fill_holes_filter.cpp), Regularize's window of weights on the float
+  // datapath, and on the fixed one its window of converted inputs (3
+  // fx::Bfp and the valid bit) and its 11 per-update fx::Bfp constants
+  // (regularize_filter.cpp). An fx::Bfp is 28 bits in hardware (18-bit
+  // mantissa, 9-bit exponent, NaN flag: fixed_point.h).
+  const int window = kFilterSize * kFilterSize;
+  const int bfp_bits = fx::kBfpMantissaBits + 9 + 1;
+  const bool float_datapath = datapath == Datapath::kFloat;
+  k.registers = {
+      {"keyframe_window", "GradientCheck", 8, kPatchSize * kPatchSize},
+      {"epl_patch", "EpipolarLineUnit", 8, kPatchSize * kPatchSize},
+      {"fill_window", "FillHolesFilter", Bits(sizeof(MapPoint)), window},
+      {"fill_quotient_window", "FillHolesFilter", Bits(sizeof(HoleQuotients)), window},
+      {"fill_grad_delay", "FillHolesFilter", 32, kFilterRadius + 1},
+      {"fill_column_validity", "FillHolesFilter", 32, kFilterSize},
+      {"regularize_window", "RegularizeFilter", Bits(sizeof(MapPoint)), window},
+      {"regularize_reciprocal_window", "RegularizeFilter", Bits(sizeof(RegularizeReciprocals)),
+       float_datapath ? window : 0},
+      {"regularize_fixed_window", "RegularizeFilter", 3 * bfp_bits + 1,
+       float_datapath ? 0 : window},
+      {"regularize_fixed_constants", "RegularizeFilter", bfp_bits,
+       float_datapath ? 0 : 2 + 2 * kFilterRadius * kFilterRadius + 1},
   };
   return k;
 }

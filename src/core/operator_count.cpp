@@ -390,4 +390,20 @@ OperatorCounts MeasureDepthIntegrationPoint() {
   return counts;
 }
 
+OperatorCounts MeasureCacheRequestSample() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // The float datapath's sample: the Q11.20 position to float
+    // (FromScanFixedLanes), its integer pixel and fraction (SampleAtLanes).
+    const CountedFloat x = FromScanFixedLanes<CountingLanes>(100 << kScanFracBits);
+    const CountedFloat y = FromScanFixedLanes<CountingLanes>(50 << kScanFracBits);
+    CountedFloat dx, dy;
+    int cx = 0;
+    int cy = 0;
+    SampleAtLanes<CountingLanes>(640, 480, x, y, &dx, &dy, &cx, &cy);
+  }
+  return counts;
+}
+
 }  // namespace fdm

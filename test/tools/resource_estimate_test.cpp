@@ -164,6 +164,10 @@ TEST(ResourceEstimate, FixedDatapathChangesTheArithmeticUnits) {
       // Regularize's carried weights (RegularizeReciprocals): float only.
       EXPECT_EQ(a.lines[i].bram18k, 4 * 11);  // 192 bits: 1K x 18
       EXPECT_EQ(b.lines[i].bram18k, 0);
+    } else if (name == "ScanPointGenerator") {
+      // Its walk is Q11.20 integer adds on both datapaths: no DSP either way.
+      EXPECT_EQ(a.lines[i].dsp, 0);
+      EXPECT_EQ(b.lines[i].dsp, 0);
     } else if (std::find(fixed_units.begin(), fixed_units.end(), name) != fixed_units.end()) {
       EXPECT_LT(b.lines[i].dsp, a.lines[i].dsp) << name;
       EXPECT_EQ(fx.unit(name).ops.fadd + fx.unit(name).ops.fmul + fx.unit(name).ops.fdiv +
@@ -398,6 +402,53 @@ TEST(ResourceEstimate, DepthIntegrationCountsAreMeasuredFromEverySide) {
   EXPECT_EQ(o.fconv, 2 + 2 + 2 + 2 + 1);
   EXPECT_EQ(o.fsqrt, 0);
   ExpectDescribedAs("DepthIntegration", o);
+}
+
+TEST(ResourceEstimate, ScanUnitsFloatCountsAreMeasured) {
+  // The Cache Request Handler's sample: the Q11.20 position to float and
+  // scaled by 2^-20 (2 fconv, 2 fmul), truncated to its pixel, back to
+  // float and the fraction (4 fconv, 2 fsub); its integer clamps, parities
+  // and the two row-address products counted by hand.
+  const OperatorCounts o = MeasureCacheRequestSample();
+  EXPECT_EQ(o.fadd, 2);
+  EXPECT_EQ(o.fmul, 2);
+  EXPECT_EQ(o.fconv, 2 + 4);
+  EXPECT_EQ(o.fdiv + o.fsqrt + o.fcmp, 0);
+  ExpectDescribedAs("CacheRequestHandler", o);
+  EXPECT_EQ(DescribeKernel().unit("CacheRequestHandler").ops.imul_dsp, 2);
+  // Generate Scan Points walks in Q11.20 integers: no float operator.
+  ExpectDescribedAs("ScanPointGenerator", OperatorCounts());
+  EXPECT_EQ(DescribeKernel().unit("ScanPointGenerator").ops.iadd, 4 + 8);
+}
+
+int64_t RegisterFf(const ResourceEstimate& e, const std::string& name) {
+  for (const ResourceLine& l : e.lines) {
+    if (l.name == "registers " + name) return l.ff;
+  }
+  ADD_FAILURE() << "no registers " << name;
+  return -1;
+}
+
+TEST(ResourceEstimate, RegisterArraysAreFlipFlops) {
+  // The completely partitioned arrays, one flip-flop per bit: the filters'
+  // 5x5 windows of 24-byte map points, Regularize's weights (6 floats) on
+  // the float datapath and its converted inputs (3 x 28-bit fx::Bfp and the
+  // valid bit) on the fixed one, Gradient Check's 7x7 pixels.
+  const ResourceEstimate fl = EstimateResources(DescribeKernel(), ResourceConfig{});
+  EXPECT_EQ(RegisterFf(fl, "regularize_window"), 25 * 24 * 8);
+  EXPECT_EQ(RegisterFf(fl, "fill_window"), 25 * 24 * 8);
+  EXPECT_EQ(RegisterFf(fl, "regularize_reciprocal_window"), 25 * 6 * 32);
+  EXPECT_EQ(RegisterFf(fl, "regularize_fixed_window"), 0);
+  EXPECT_EQ(RegisterFf(fl, "keyframe_window"), 49 * 8);
+  const ResourceEstimate fx =
+      EstimateResources(DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed), ResourceConfig{});
+  EXPECT_EQ(RegisterFf(fx, "regularize_reciprocal_window"), 0);
+  EXPECT_EQ(RegisterFf(fx, "regularize_fixed_window"), 25 * (3 * 28 + 1));
+  for (const ResourceLine& l : fl.lines) {
+    if (l.name.rfind("registers ", 0) == 0) {
+      EXPECT_EQ(l.lut + l.dsp + l.bram18k, 0) << l.name;
+    }
+  }
 }
 
 TEST(ResourceEstimate, VgaPointAtN12IsWithinTheZ7020) {

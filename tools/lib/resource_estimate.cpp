@@ -207,6 +207,14 @@ ResourceEstimate EstimateResources(const KernelDescription& k, const ResourceCon
     l.bram18k = static_cast<int64_t>(a.copies) * a.banks * Bram18k(a.width_bits, per_bank, c.pow2_depth);
     e.lines.push_back(l);
   }
+  for (const RegisterDescription& r : k.registers) {
+    ResourceLine l;
+    l.name = "registers " + r.name;
+    // One flip-flop per bit of each element.
+    l.ff = static_cast<int64_t>(r.width_bits) * r.count;
+    if (fast(r.unit)) l.ff *= c.scan_pipelines;
+    e.lines.push_back(l);
+  }
   ResourceLine axi;
   axi.name = "m_axi / control";
   axi.lut = kAxiLut;

@@ -47,11 +47,11 @@ struct ResourceConfig {
 };
 
 struct ResourceLine {
-  std::string name;  ///< a unit, "FIFO <name>", "array <name>", "m_axi / control"
+  std::string name;  ///< a unit, "FIFO <name>", "array <name>", "registers <name>", "m_axi / control"
   int64_t bram18k = 0;
   int64_t dsp = 0;
   int64_t lut = 0;  ///< logic, operators and LUTRAM/SRL storage
-  int64_t ff = 0;   ///< flip-flops: operators' pipeline registers, control, FIFO pointers
+  int64_t ff = 0;   ///< flip-flops: operators' pipeline registers, control, FIFO pointers, register arrays
 };
 
 struct ResourceEstimate {
