@@ -86,27 +86,19 @@ inline bool SubpixelStereoOf(const F inc[2], LpuResultOf<F>* r) {
   return false;
 }
 
-/// The triangulation along x (the dominant image direction of the step):
-/// the new inverse depth and alpha.
+/// The triangulation along image axis `a` (0: x, 1: y; the dominant
+/// direction of the step): the new inverse depth and alpha.
 template <typename F>
-inline void TriangulateAlongXOf(const DerivedParams& d, const ScanSetupOf<F>& s,
-                                const LpuResultOf<F>& r, F dot2, F* idnew, F* alpha) {
-  const F old_x = d.fxi * r.best_x + d.cxi;
-  const F nominator = old_x * d.t[2] - d.t[0];
-  const F dot0 = Dot3Of(s.kinv_p, d.r_row[0]);
-  *idnew = (dot0 - old_x * dot2) / nominator;
-  *alpha = s.inc[0] * d.fxi * (dot0 * d.t[2] - dot2 * d.t[0]) / (nominator * nominator);
-}
-
-/// The same along y.
-template <typename F>
-inline void TriangulateAlongYOf(const DerivedParams& d, const ScanSetupOf<F>& s,
-                                const LpuResultOf<F>& r, F dot2, F* idnew, F* alpha) {
-  const F old_y = d.fyi * r.best_y + d.cyi;
-  const F nominator = old_y * d.t[2] - d.t[1];
-  const F dot1 = Dot3Of(s.kinv_p, d.r_row[1]);
-  *idnew = (dot1 - old_y * dot2) / nominator;
-  *alpha = s.inc[1] * d.fyi * (dot1 * d.t[2] - dot2 * d.t[1]) / (nominator * nominator);
+inline void TriangulateAlongOf(int a, const DerivedParams& d, const ScanSetupOf<F>& s,
+                               const LpuResultOf<F>& r, F dot2, F* idnew, F* alpha) {
+  const float fi = a == 0 ? d.fxi : d.fyi;
+  const float ci = a == 0 ? d.cxi : d.cyi;
+  const F best = a == 0 ? r.best_x : r.best_y;
+  const F old = fi * best + ci;
+  const F nominator = old * d.t[2] - d.t[a];
+  const F dot_a = Dot3Of(s.kinv_p, d.r_row[a]);
+  *idnew = (dot_a - old * dot2) / nominator;
+  *alpha = s.inc[a] * fi * (dot_a * d.t[2] - dot2 * d.t[a]) / (nominator * nominator);
 }
 
 /// NewDepth (below) over lanes L: the status, and for kOk the inverse depth
@@ -150,9 +142,9 @@ inline StereoStatus NewDepthOf(const DerivedParams& d, const ParamBlock& p,
   const F incy = s.inc[1];
   const F dot2 = Dot3Of(s.kinv_p, d.r_row[2]);
   if (incx * incx > incy * incy) {
-    TriangulateAlongXOf(d, s, r, dot2, &idnew, &alpha);
+    TriangulateAlongOf(0, d, s, r, dot2, &idnew, &alpha);
   } else {
-    TriangulateAlongYOf(d, s, r, dot2, &idnew, &alpha);
+    TriangulateAlongOf(1, d, s, r, dot2, &idnew, &alpha);
   }
   if (idnew < 0.0f && !d.allow_negative) return StereoStatus::kNegativeDepth;
 

@@ -147,7 +147,7 @@ OperatorCounts MeasureRegularizeFilterPoint();
 /// (hw/kernel/new_depth.h) over the counting lanes for a point that passes
 /// every check, refines towards the step before its match and triangulates
 /// along x, plus the two sides it does not take (SubpixelPostOf,
-/// TriangulateAlongYOf).
+/// TriangulateAlongOf along y).
 OperatorCounts MeasureNewDepthPoint();
 
 /// The Fill Holes filter's float operators per point: the entering point's

@@ -325,7 +325,7 @@ OperatorCounts MeasureNewDepthPoint() {
     // the best match, the triangulation along y.
     LpuResultOf<CountedFloat> post = r;
     SubpixelPostOf(s.inc, CountedFloat(1.0f), CountedFloat(2.0f), &post);
-    TriangulateAlongYOf(d, s, r, CountedFloat(1.0f), &idepth, &var);
+    TriangulateAlongOf(1, d, s, r, CountedFloat(1.0f), &idepth, &var);
   }
   return counts;
 }
