@@ -135,51 +135,74 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // fadd 8-11, fmul 4-8, fdiv 16-28, fsqrt 16-28 cycles); they add once per
   // update and only matter at the level of microseconds.
   // Operator counts (fadd, fmul, fdiv, fsqrt, fcmp, fconv, imul): per point
-  // of a slow unit, per sample of a fast unit, counted by hand from the unit
-  // sources with their loops unrolled (the 3x3 gradients of the patch, the
-  // 5x5 windows of the filters, the x/y/z loops of the epipolar geometry).
-  // They do not follow the source automatically: recount when a unit's
-  // arithmetic changes (hw/README.md "Resource estimate").
+  // of a slow unit, per sample of a fast unit. The float datapath's are
+  // measured from the unit sources over a counting float
+  // (src/core/operator_count.cpp: the Measure* functions), every unit's
+  // float arithmetic being written over its number type. Their integer
+  // operators (iadd, imul_dsp), in integer code the counting float does not
+  // see, are counted by hand from the sources below (recount when that code
+  // changes: hw/README.md "Resource estimate"), but for the Loop Processing
+  // Unit's compares on the bit patterns (measured: LessNonNegative).
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
-      // 9 gradients (2 sub, the two halvings and two squares, 1 add each:
-      // gradient_check.h's SquaredGradientMagnitude), max of the 9 squares,
-      // one sqrt (MaxGradientFromPatch), u8->float.
-      {"GradientCheck", UnitRate::kSlow, 40, Ops(27, 36, 0, 1, 20, 12, 0)},
-      // Epipolar line, search range, 5-point pattern, border and
-      // robustness checks (epipolar_line_unit.cpp).
-      {"EpipolarLineUnit", UnitRate::kSlow, 120, Ops(90, 80, 12, 4, 40, 10, 0)},
-      // Next scan position and the point 2 increments ahead, range check.
-      {"ScanPointGenerator", UnitRate::kFast, 12, Ops(4, 2, 0, 0, 4, 0, 0)},
-      // float->int position, fraction, row address.
-      {"CacheRequestHandler", UnitRate::kFast, 4, Ops(2, 0, 0, 0, 0, 2, 1)},
-      // Bilinear interpolation of 4 pixels (the float counts measured below:
-      // MeasureSubpixelIntensitySample).
-      {"SubpixelIntensity", UnitRate::kFast, 30, Ops(6, 8, 0, 0, 0, 4, 0)},
+      // 9 squared gradients, their max, one sqrt, the fitness compares:
+      // MeasureGradientCheckPoint.
+      {"GradientCheck", UnitRate::kSlow, 40, OperatorCounts()},
+      // Line check, search range, line setup with the 5-point pattern, the
+      // scan's Q11.20 conversion: MeasureEpipolarLinePoint.
+      {"EpipolarLineUnit", UnitRate::kSlow, 120, OperatorCounts()},
+      // No float operator: the walk is in Q11.20 integers (ScanWalker). By
+      // hand: per point the first sample p_far - 2 inc (4 adds); per sample
+      // the two accumulators, cp = sample - inc, the two compares against
+      // p_close and the step counter (increment, compare).
+      {"ScanPointGenerator", UnitRate::kFast, 12, OperatorCounts()},
+      // The position to float, its pixel and fraction:
+      // MeasureCacheRequestSample. By hand: the clamps below zero and at
+      // width-2 / height-2 (4 compares), the bank parities (2 adds), the two
+      // row addresses (y/2) * (width/2), 8 x 9 bits, one DSP48E1 each
+      // (FetchBankedPixels).
+      {"CacheRequestHandler", UnitRate::kFast, 4, OperatorCounts()},
+      // Bilinear interpolation of 4 pixels: MeasureSubpixelIntensitySample.
+      {"SubpixelIntensity", UnitRate::kFast, 30, OperatorCounts()},
       // 5 residuals, their squares and sum, the dot product with the
-      // previous step's residuals, best / second-best compares: measured
-      // from the step itself (MeasureLoopProcessingUnitStep, below).
-      {"LoopProcessingUnit", UnitRate::kFast, 40, Ops(0, 0, 0, 0, 0, 0, 0)},
-      // Inverse depth from the match, geometric and photometric disparity
-      // error, sub-pixel refinement (new_depth.cpp).
-      {"NewDepthUnit", UnitRate::kSlow, 150, Ops(45, 55, 8, 2, 16, 2, 0)},
-      // Create / EKF fuse / fail, validity and blacklist updates.
-      {"DepthIntegration", UnitRate::kSlow, 80, Ops(12, 10, 3, 0, 14, 2, 0)},
-      // 5x5 weighted mean of the neighbours; the quotients once per point
-      // (2 fdiv, fill_holes_filter.cpp); the validity sum from the 5 column
-      // sums (ColumnValidity: the entering column's 5 counters truncated to
-      // integers and summed, 4 adds; the window's sum, 4 adds).
-      {"FillHolesFilter", UnitRate::kSlow, 60, Ops(50, 25, 2, 0, 0, 2 + 5, 0)},
-      // 5x5: difference test, inverse-variance weights, weighted sums; the
-      // weights once per point at the 6 distances (PointReciprocals: 6 fadd,
-      // 6 fdiv, regularize_filter.cpp) instead of 25 per window.
-      {"RegularizeFilter", UnitRate::kSlow, 60, Ops(56, 50, 7, 0, 50, 2, 0)},
+      // previous step's residuals, best / second-best compares:
+      // MeasureLoopProcessingUnitStep.
+      {"LoopProcessingUnit", UnitRate::kFast, 40, OperatorCounts()},
+      // Match checks, sub-pixel refinement, triangulation, variance:
+      // MeasureNewDepthPoint.
+      {"NewDepthUnit", UnitRate::kSlow, 150, OperatorCounts()},
+      // Create / fail / inconsistent / EKF fuse, validity and skip counts:
+      // MeasureDepthIntegrationPoint.
+      {"DepthIntegration", UnitRate::kSlow, 80, OperatorCounts()},
+      // The entering point's quotients, the counters truncated, the
+      // weighted mean: MeasureFillHolesFilterPoint; by hand the validity
+      // sum's integer adds (ColumnValidity: the entering column's 5
+      // counters summed, 4 adds; the window's sum of the 5 column sums,
+      // 4 adds).
+      {"FillHolesFilter", UnitRate::kSlow, 60, OperatorCounts()},
+      // The entering point's 6 weights, 25 neighbours' compatibility test
+      // and sums, the smoothed values: MeasureRegularizeFilterPoint.
+      {"RegularizeFilter", UnitRate::kSlow, 60, OperatorCounts()},
       {"PackOutput", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
   };
   for (UnitDescription& u : k.units) {
-    if (u.name == "FillHolesFilter") u.ops.iadd = 4 + 4;
-    if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
+    if (u.name == "GradientCheck") u.ops = MeasureGradientCheckPoint();
+    if (u.name == "EpipolarLineUnit") u.ops = MeasureEpipolarLinePoint();
+    if (u.name == "ScanPointGenerator") u.ops.iadd = 4 + 8;
+    if (u.name == "CacheRequestHandler") {
+      u.ops = MeasureCacheRequestSample();
+      u.ops.iadd = 4 + 2;
+      u.ops.imul_dsp = 2;
+    }
     if (u.name == "SubpixelIntensity") u.ops = MeasureSubpixelIntensitySample();
+    if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
+    if (u.name == "NewDepthUnit") u.ops = MeasureNewDepthPoint();
+    if (u.name == "DepthIntegration") u.ops = MeasureDepthIntegrationPoint();
+    if (u.name == "FillHolesFilter") {
+      u.ops = MeasureFillHolesFilterPoint();
+      u.ops.iadd = 4 + 4;
+    }
+    if (u.name == "RegularizeFilter") u.ops = MeasureRegularizeFilterPoint();
   }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:
@@ -357,6 +380,35 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // on the float datapath only (the fixed build never reads them: empty).
       {"regularize_reciprocal_rows", "RegularizeFilter", Bits(sizeof(RegularizeReciprocals)),
        datapath == Datapath::kFloat ? map_rows * max_width : 0, map_rows, 1},
+  };
+  // Register arrays as the kernel declares them (ARRAY_PARTITION complete
+  // dim = 0): Gradient Check's 7x7 window of keyframe pixels
+  // (gradient_check.cpp), the Epipolar Line unit's patch of its token
+  // (epipolar_line_unit.cpp), the filters' 5x5 windows of map points
+  // (WindowShifter, kernel_types.h), Fill Holes' window of quotients, its
+  // 3-stage gradient delay and 5 column validity sums
+  // (fill_holes_filter.cpp), Regularize's window of weights on the float
+  // datapath, and on the fixed one its window of converted inputs (3
+  // fx::Bfp and the valid bit) and its 11 per-update fx::Bfp constants
+  // (regularize_filter.cpp). An fx::Bfp is 28 bits in hardware (18-bit
+  // mantissa, 9-bit exponent, NaN flag: fixed_point.h).
+  const int window = kFilterSize * kFilterSize;
+  const int bfp_bits = fx::kBfpMantissaBits + 9 + 1;
+  const bool float_datapath = datapath == Datapath::kFloat;
+  k.registers = {
+      {"keyframe_window", "GradientCheck", 8, kPatchSize * kPatchSize},
+      {"epl_patch", "EpipolarLineUnit", 8, kPatchSize * kPatchSize},
+      {"fill_window", "FillHolesFilter", Bits(sizeof(MapPoint)), window},
+      {"fill_quotient_window", "FillHolesFilter", Bits(sizeof(HoleQuotients)), window},
+      {"fill_grad_delay", "FillHolesFilter", 32, kFilterRadius + 1},
+      {"fill_column_validity", "FillHolesFilter", 32, kFilterSize},
+      {"regularize_window", "RegularizeFilter", Bits(sizeof(MapPoint)), window},
+      {"regularize_reciprocal_window", "RegularizeFilter", Bits(sizeof(RegularizeReciprocals)),
+       float_datapath ? window : 0},
+      {"regularize_fixed_window", "RegularizeFilter", 3 * bfp_bits + 1,
+       float_datapath ? 0 : window},
+      {"regularize_fixed_constants", "RegularizeFilter", bfp_bits,
+       float_datapath ? 0 : 2 + 2 * kFilterRadius * kFilterRadius + 1},
   };
   return k;
 }
