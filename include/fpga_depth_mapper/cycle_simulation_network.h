@@ -50,8 +50,30 @@ struct Fifo {
   int port_latency = 0;
   int64_t port_count = 0, port_k = 0, port_done = 0, port_free = 0, port_busy = 0;
   int64_t port_last_end = 0;
+  // > 0: the port's ii for every token, where the formula below gives a
+  // constant (SetConstantPortIi); 0: the formula per token.
+  int64_t port_constant_ii = 0;
+
+  /// Where bytes <= bytes per cycle the formula gives every token one cycle
+  /// (its quotient never exceeds k + 1); where bytes is a whole multiple q
+  /// of a whole bytes per cycle, q cycles (the quotient is exact). Then the
+  /// ii is set once instead of computed per token.
+  void SetConstantPortIi() {
+    if (port_bytes <= port_bpc) {
+      port_constant_ii = 1;
+    } else if (port_bpc == std::floor(port_bpc) && port_bytes == std::floor(port_bytes) &&
+               std::fmod(port_bytes, port_bpc) == 0) {
+      port_constant_ii = static_cast<int64_t>(port_bytes / port_bpc);
+    }
+  }
 
   int64_t PortIi() {
+    if (port_constant_ii > 0) {
+      port_done += port_constant_ii;
+      ++port_k;
+      port_busy += port_constant_ii;
+      return port_constant_ii;
+    }
     const int64_t end = std::max(
         port_done + 1, static_cast<int64_t>(std::ceil(static_cast<double>(port_k + 1) * port_bytes /
                                                           port_bpc - 1e-9)));
@@ -105,9 +127,9 @@ struct Fifo {
 
 // One loop iteration of a process.
 struct Firing {
-  int reads[3];
+  int reads[3] = {-1, -1, -1};
   int nreads = 0;
-  int writes[3];
+  int writes[3] = {-1, -1, -1};
   int nwrites = 0;
   int64_t ii = 1;
   void Clear(int64_t initiation) {

@@ -7,7 +7,6 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
-#include <type_traits>
 
 #include "fpga_depth_mapper/cycle_simulation_network.h"
 #include "hw/kernel/kernel_config.h"
@@ -118,6 +117,45 @@ class WindowProcess final : public Process {
     }
     ++i_;
   }
+  /// The firings from the peeked one on (at most `limit`) that read and
+  /// write the same FIFOs as it: up to the next iteration where the window
+  /// enters or leaves the image or the lead ends; one while emitting into
+  /// or from several lanes.
+  int64_t RunLength(int64_t limit) const {
+    int64_t run;
+    bool emits;
+    if (cols_ > 0) {
+      int64_t next = cols_;
+      if (xi_ < r_) next = std::min(next, r_);
+      if (xi_ < width_) next = std::min(next, width_);
+      run = next - xi_;
+      emits = emits_;
+    } else {
+      int64_t next = n_ + lead_;
+      if (i_ < n_) next = std::min(next, n_);
+      if (i_ < lead_) next = std::min(next, lead_);
+      run = next - i_;
+      emits = i_ >= lead_;
+    }
+    if (emits && (in_b_.size() > 1 || out_a_.size() > 1)) return 1;
+    return std::min(run, limit);
+  }
+  /// Pops `m` firings of one run (RunLength).
+  void Advance(int64_t m) {
+    if (m == 1) {
+      Pop();
+      return;
+    }
+    // One lane (RunLength), so the lane counters stay; within one row.
+    if (cols_ > 0) {
+      xi_ += m;
+      if (xi_ == cols_) {
+        xi_ = 0;
+        ++yi_;
+      }
+    }
+    i_ += m;
+  }
 
  private:
   bool PeekPadded(Firing* f) {
@@ -157,6 +195,48 @@ inline int PointFirings(const ScanWorkload& w, bool one_cycle, size_t p) {
   return (!one_cycle && w.scanned[p]) ? w.FastCycles(p) + 1 : 1;
 }
 
+// The points of one scan pipeline (first, first + stride, ...) as the fast
+// units walk them: the current point, the firing within it, and the points
+// from here on that take a single firing (no samples).
+class PointWalk {
+ public:
+  PointWalk(const ScanWorkload& w, bool one_cycle, size_t first, size_t stride)
+      : w_(w), one_(one_cycle), p_(first), stride_(stride) {
+    if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
+  }
+  bool ended() const { return p_ >= w_.points(); }
+  int s() const { return s_; }
+  int cycles() const { return cycles_; }
+  /// The next firing; past the current point's last, the next point's first.
+  void Next() {
+    if (++s_ >= cycles_) NextPoints(1);
+  }
+  /// The current firing moved `m` on within the point (not past its last).
+  void Skip(int m) { s_ += m; }
+  /// The current point and the m - 1 after it done (each a single firing).
+  void NextPoints(int64_t m) {
+    s_ = 0;
+    p_ += static_cast<size_t>(m) * stride_;
+    if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
+  }
+  /// From the current point (at its first firing, a single one) on: how
+  /// many consecutive points take a single firing, at most `limit`.
+  int64_t SingleFiringPoints(int64_t limit) const {
+    int64_t run = 1;
+    for (size_t q = p_ + stride_; run < limit && q < w_.points() && (one_ || !w_.scanned[q]);
+         q += stride_) {
+      ++run;
+    }
+    return run;
+  }
+
+ private:
+  const ScanWorkload& w_;
+  bool one_;
+  size_t p_, stride_;
+  int s_ = 0, cycles_ = 1;
+};
+
 // Generate Scan Points: per point one firing reading it and forwarding it on
 // the bypass, then one firing per sample (the kernel's flattened loop has
 // no iteration that both loads a point and writes a sample); then the end
@@ -167,13 +247,11 @@ class ScanGenProcess final : public Process {
  public:
   ScanGenProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int in,
                  int bypass, int samples, size_t first = 0, size_t stride = 1)
-      : Process(kScanGen, std::move(name), latency), w_(w), one_(one_cycle), p_(first),
-        stride_(stride), in_(in), bypass_(bypass), samples_(samples) {
-    if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
-  }
+      : Process(kScanGen, std::move(name), latency), walk_(w, one_cycle, first, stride), in_(in),
+        bypass_(bypass), samples_(samples) {}
   bool Peek(Firing* f) {
     f->Clear(1);
-    if (p_ >= w_.points()) {
+    if (walk_.ended()) {
       if (ended_) return false;
       f->Write(samples_);  // end token
       return true;
@@ -181,7 +259,7 @@ class ScanGenProcess final : public Process {
     // Loop_Generate (scan_point_generator.cpp): one iteration reads the
     // point (and forwards it); a scanned point then takes one iteration per
     // sample (steps + 4).
-    if (s_ == 0) {
+    if (walk_.s() == 0) {
       f->Read(in_);
       f->Write(bypass_);
     } else {
@@ -190,27 +268,36 @@ class ScanGenProcess final : public Process {
     return true;
   }
   void Pop() {
-    if (p_ >= w_.points()) {
+    if (walk_.ended()) {
       ended_ = true;
       return;
     }
-    if (++s_ >= cycles_) {
-      s_ = 0;
-      p_ += stride_;
-      if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
+    walk_.Next();
+  }
+  /// The firings of the peeked one's shape (at most `limit`): the rest of a
+  /// point's samples, or a stretch of points without samples.
+  int64_t RunLength(int64_t limit) const {
+    if (walk_.ended()) return 1;
+    if (walk_.s() > 0) return std::min<int64_t>(walk_.cycles() - walk_.s(), limit);
+    return walk_.cycles() > 1 ? 1 : walk_.SingleFiringPoints(limit);
+  }
+  void Advance(int64_t m) {
+    if (m == 1) {
+      Pop();
+    } else if (walk_.s() > 0) {
+      if (walk_.s() + m >= walk_.cycles()) {
+        walk_.NextPoints(1);
+      } else {
+        walk_.Skip(static_cast<int>(m));
+      }
+    } else {
+      walk_.NextPoints(m);
     }
   }
-  /// The firings from here on that only write a sample: the rest of the
-  /// current point's samples.
-  int SampleRun() const { return (p_ < w_.points() && s_ > 0) ? cycles_ - s_ : 0; }
-  int samples() const { return samples_; }
 
  private:
-  const ScanWorkload& w_;
-  bool one_;
-  size_t p_, stride_;
+  PointWalk walk_;
   bool ended_ = false;
-  int s_ = 0, cycles_ = 1;
   int in_, bypass_, samples_;
 };
 
@@ -227,9 +314,8 @@ class SampleProcess final : public Process {
     return true;
   }
   void Pop() { ++k_; }
-  int64_t remaining() const { return tokens_ - k_; }
-  int in() const { return in_; }
-  int out() const { return out_; }
+  int64_t RunLength(int64_t limit) const { return std::min(tokens_ - k_, limit); }
+  void Advance(int64_t m) { k_ += m; }
 
  private:
   int64_t tokens_, k_ = 0;
@@ -244,13 +330,11 @@ class LpuProcess final : public Process {
  public:
   LpuProcess(std::string name, int latency, const ScanWorkload& w, bool one_cycle, int bypass,
              int samples, int out, size_t first = 0, size_t stride = 1)
-      : Process(kLpu, std::move(name), latency), w_(w), one_(one_cycle), p_(first),
-        stride_(stride), bypass_(bypass), samples_(samples), out_(out) {
-    if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
-  }
+      : Process(kLpu, std::move(name), latency), walk_(w, one_cycle, first, stride),
+        bypass_(bypass), samples_(samples), out_(out) {}
   bool Peek(Firing* f) {
     f->Clear(1);
-    if (p_ >= w_.points()) {
+    if (walk_.ended()) {
       if (ended_) return false;
       f->Read(samples_);
       return true;
@@ -258,36 +342,42 @@ class LpuProcess final : public Process {
     // Loop_Scan (loop_processing_unit.cpp): one iteration reads the point,
     // then a scanned point one per sample (steps + 4); the result leaves
     // with the last.
-    if (s_ == 0) {
+    if (walk_.s() == 0) {
       f->Read(bypass_);
     } else {
       f->Read(samples_);
     }
-    if (s_ + 1 == cycles_) f->Write(out_);
+    if (walk_.s() + 1 == walk_.cycles()) f->Write(out_);
     return true;
   }
   void Pop() {
-    if (p_ >= w_.points()) {
+    if (walk_.ended()) {
       ended_ = true;
       return;
     }
-    if (++s_ >= cycles_) {
-      s_ = 0;
-      p_ += stride_;
-      if (p_ < w_.points()) cycles_ = PointFirings(w_, one_, p_);
+    walk_.Next();
+  }
+  /// The firings of the peeked one's shape (at most `limit`): a point's
+  /// samples but the last, or a stretch of points without samples.
+  int64_t RunLength(int64_t limit) const {
+    if (walk_.ended()) return 1;
+    const int s = walk_.s(), cycles = walk_.cycles();
+    if (s == 0) return cycles > 1 ? 1 : walk_.SingleFiringPoints(limit);
+    return s + 1 < cycles ? std::min<int64_t>(cycles - 1 - s, limit) : 1;
+  }
+  void Advance(int64_t m) {
+    if (m == 1) {
+      Pop();
+    } else if (walk_.s() > 0) {
+      walk_.Skip(static_cast<int>(m));  // never the last sample (RunLength)
+    } else {
+      walk_.NextPoints(m);
     }
   }
-  /// The firings from here on that only read a sample: the current point's
-  /// samples but the last (which also writes the result).
-  int SampleRun() const { return (p_ < w_.points() && s_ > 0) ? cycles_ - 1 - s_ : 0; }
-  int samples() const { return samples_; }
 
  private:
-  const ScanWorkload& w_;
-  bool one_;
-  size_t p_, stride_;
+  PointWalk walk_;
   bool ended_ = false;
-  int s_ = 0, cycles_ = 1;
   int bypass_, samples_, out_;
 };
 
@@ -300,7 +390,10 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // FIFO, the consumer of the full one) runs.
   int64_t Run(int64_t start) {
     for (auto& p : procs_) p->free_at = start;
-    for (auto& q : fifos_) q.port_free = start;
+    for (auto& q : fifos_) {
+      q.port_free = start;
+      if (q.port != Fifo::kNoPort) q.SetConstantPortIi();
+    }
     std::vector<bool> done(procs_.size(), false);
     size_t remaining = procs_.size();
     int64_t end = start;
@@ -350,69 +443,15 @@ class Network : public cycle_sim::NetworkBase<Process> {
     return end;
   }
 
-  // A per-sample unit's firings (one token in, one out, II 1, neither FIFO
-  // a port): Fire's arithmetic for that shape, without building firings.
-  bool RunUntilBlocked(SampleProcess& p, int* blocker, bool* finished) {
-    Fifo& in = fifos_[static_cast<size_t>(p.in())];
-    Fifo& out = fifos_[static_cast<size_t>(p.out())];
-    if (in.port != Fifo::kNoPort || out.port != Fifo::kNoPort) {
-      return RunUntilBlocked<SampleProcess>(p, blocker, finished);
-    }
-    UnitActivity& a = p.activity();
-    const int64_t lat = p.latency();
-    bool progress = false;
-    for (int64_t left = p.remaining(); left > 0; --left) {
-      if (!in.CanRead()) {
-        *blocker = producer_[static_cast<size_t>(p.in())];
-        return progress;
-      }
-      if (!out.CanWrite()) {
-        *blocker = consumer_[static_cast<size_t>(p.out())];
-        return progress;
-      }
-      int64_t t = p.free_at;
-      const int64_t in_t = in.ReadyToRead();
-      const int64_t ready = out.ReadyToWrite();
-      const int64_t out_t = ready != kNever ? ready - lat : kNever;
-      const int64_t need = std::max(in_t, out_t);
-      if (need > t) {
-        if (need == out_t) {
-          a.stall_output_cycles += need - t;
-        } else {
-          a.stall_input_cycles += need - t;
-        }
-        t = need;
-      }
-      in.Read(t);
-      out.Write(t + lat);
-      p.free_at = t + 1;
-      p.last_end = p.free_at;
-      ++a.firings;
-      ++a.busy_cycles;
-      p.Pop();
-      progress = true;
-    }
-    *finished = true;
-    return true;
-  }
-
   // Fires `p` until it blocks (*blocker: the process it waits for) or
-  // finishes (*finished); returns whether it fired or finished.
+  // finishes (*finished); returns whether it fired or finished. The firings
+  // go in runs of one shape (FireRun) over the tokens and slots there are.
   template <class P>
   bool RunUntilBlocked(P& p, int* blocker, bool* finished) {
-    UnitActivity& a = p.activity();
     Firing f;
     bool progress = false;
-    while (true) {
-      if constexpr (std::is_same_v<P, ScanGenProcess> || std::is_same_v<P, LpuProcess>) {
-        if (!RunSamples(p, &progress)) {
-          *blocker = std::is_same_v<P, ScanGenProcess>
-                         ? consumer_[static_cast<size_t>(p.samples())]
-                         : producer_[static_cast<size_t>(p.samples())];
-          return progress;
-        }
-      }
-      if (!p.Peek(&f)) break;
+    while (p.Peek(&f)) {
+      int64_t room = std::numeric_limits<int64_t>::max();
       for (int r = 0; r < f.nreads; ++r) {
         Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
         if (!q.CanRead() && q.port == Fifo::kReadPort && q.port_k < q.port_count) {
@@ -422,59 +461,321 @@ class Network : public cycle_sim::NetworkBase<Process> {
           *blocker = producer_[static_cast<size_t>(f.reads[r])];
           return progress;
         }
+        // A read port produces each token as its consumer asks for it.
+        int64_t tokens = q.written - q.read;
+        if (q.port == Fifo::kReadPort) tokens += q.port_count - q.port_k;
+        room = std::min(room, tokens);
       }
       for (int w = 0; w < f.nwrites; ++w) {
-        if (!fifos_[static_cast<size_t>(f.writes[w])].CanWrite()) {
+        const Fifo& q = fifos_[static_cast<size_t>(f.writes[w])];
+        if (!q.CanWrite()) {
           *blocker = consumer_[static_cast<size_t>(f.writes[w])];
           return progress;
         }
+        // A write port takes every token as it is written.
+        if (q.depth > 0 && q.port != Fifo::kWritePort) {
+          room = std::min(room, q.depth - (q.written - q.read));
+        }
       }
-      Fire(p, a, f);
+      const int64_t m = p.RunLength(room);
+      if (!RingShape(f)) {
+        FireRun(p, f, m);
+      } else if (HasPort(f)) {
+        // Input Unpack (two read ports) and Pack Output (a write port).
+        if (f.nreads == 2 && f.nwrites == 2) {
+          FireRingRun<2, 2, true>(p, f, m);
+        } else if (f.nreads == 1 && f.nwrites == 1) {
+          FireRingRun<1, 1, true>(p, f, m);
+        } else {
+          FireRun(p, f, m);
+        }
+      } else if (f.nreads == 1 && f.nwrites == 1) {
+        FireOneToOneRun(p, f, m);
+      } else if (f.nreads == 1 && f.nwrites == 0) {
+        FireRingRun<1, 0, false>(p, f, m);
+      } else if (f.nreads == 0 && f.nwrites == 1) {
+        FireRingRun<0, 1, false>(p, f, m);
+      } else if (f.nreads == 2 && f.nwrites == 1) {
+        FireRingRun<2, 1, false>(p, f, m);
+      } else {
+        FireRun(p, f, m);
+      }
       progress = true;
     }
     *finished = true;
     return true;
   }
 
-  // The sample-only firings of Generate Scan Points (one sample written)
-  // or of the Loop Processing Unit (one sample read) from the current one:
-  // Fire's arithmetic for that shape. False if the samples FIFO blocked.
-  template <class P>
-  bool RunSamples(P& p, bool* progress) {
-    constexpr bool kWrites = std::is_same_v<P, ScanGenProcess>;
-    int run = p.SampleRun();
-    if (run == 0) return true;
-    Fifo& q = fifos_[static_cast<size_t>(p.samples())];
-    if (q.port != Fifo::kNoPort) return true;  // the generic firing
-    UnitActivity& a = p.activity();
-    const int64_t lat = p.latency();
-    for (; run > 0; --run) {
-      int64_t t = p.free_at;
-      if constexpr (kWrites) {
-        if (!q.CanWrite()) return false;
-        const int64_t ready = q.ReadyToWrite();
-        if (ready != kNever && ready - lat > t) {
-          a.stall_output_cycles += ready - lat - t;
-          t = ready - lat;
-        }
-        q.Write(t + lat);
-      } else {
-        if (!q.CanRead()) return false;
-        const int64_t in_t = q.ReadyToRead();
-        if (in_t > t) {
-          a.stall_input_cycles += in_t - t;
-          t = in_t;
-        }
-        q.Read(t);
-      }
-      p.free_at = t + 1;
-      p.last_end = p.free_at;
-      ++a.firings;
-      ++a.busy_cycles;
-      p.Pop();
-      *progress = true;
+  // Whether every FIFO of the firing is bounded and every port among them
+  // has a constant ii (FireRingRun's conditions).
+  bool RingShape(const Firing& f) const {
+    for (int r = 0; r < f.nreads; ++r) {
+      const Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
+      if (q.depth == 0 || (q.port != Fifo::kNoPort && q.port_constant_ii == 0)) return false;
+    }
+    for (int w = 0; w < f.nwrites; ++w) {
+      const Fifo& q = fifos_[static_cast<size_t>(f.writes[w])];
+      if (q.depth == 0 || (q.port != Fifo::kNoPort && q.port_constant_ii == 0)) return false;
     }
     return true;
+  }
+
+  bool HasPort(const Firing& f) const {
+    for (int r = 0; r < f.nreads; ++r) {
+      if (fifos_[static_cast<size_t>(f.reads[r])].port != Fifo::kNoPort) return true;
+    }
+    for (int w = 0; w < f.nwrites; ++w) {
+      if (fifos_[static_cast<size_t>(f.writes[w])].port != Fifo::kNoPort) return true;
+    }
+    return false;
+  }
+
+  // A bounded FIFO's ring as a run uses it, in registers for the run and
+  // stored back once. A port's FIFO holds at most one token between
+  // firings (the read port produces each as its consumer asks, the write
+  // port takes each as it is written), so one position serves both ends.
+  struct Ring {
+    int64_t* arrival;
+    int64_t* read_time;
+    size_t pos, depth;
+    int64_t count;  // tokens written (a write ring) or read (a read ring)
+    bool port;
+    int64_t pending;  // a read port's token produced before the run (0 or 1)
+    int64_t written;  // a read port's tokens written
+    int64_t port_free, port_ii, port_latency;
+  };
+  static Ring ReadRing(Fifo& q) {
+    Ring g{q.arrival.data(), q.read_time.data(), q.rpos, static_cast<size_t>(q.depth), q.read,
+           q.port != Fifo::kNoPort, q.written - q.read, q.written, q.port_free,
+           q.port_constant_ii, q.port_latency};
+    return g;
+  }
+  static Ring WriteRing(Fifo& q) {
+    Ring g{q.arrival.data(), q.read_time.data(), q.wpos, static_cast<size_t>(q.depth), q.written,
+           q.port != Fifo::kNoPort, 0, q.written, q.port_free, q.port_constant_ii, q.port_latency};
+    return g;
+  }
+
+  // FireRun for a shape of NR reads and NW writes of bounded FIFOs (ports
+  // of a constant ii): the same recurrence, port arithmetic and stall
+  // booking, the rings' state in registers.
+  template <int NR, int NW, bool kPorts, class P>
+  void FireRingRun(P& p, const Firing& f, int64_t m) {
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    const int64_t ii = f.ii;
+    Ring rd[NR > 0 ? NR : 1], wr[NW > 0 ? NW : 1];
+    for (int r = 0; r < NR; ++r) rd[r] = ReadRing(fifos_[static_cast<size_t>(f.reads[r])]);
+    for (int w = 0; w < NW; ++w) wr[w] = WriteRing(fifos_[static_cast<size_t>(f.writes[w])]);
+    int64_t t = p.free_at;
+    int64_t stall_in = 0, stall_out = 0, stall_mem = 0;
+    for (int64_t j = 0; j < m; ++j) {
+      int64_t in_t = kNever, mem_t = kNever, out_t = kNever;
+      for (int r = 0; r < NR; ++r) {
+        Ring& g = rd[r];
+        if (!kPorts || !g.port) {
+          in_t = std::max(in_t, g.arrival[g.pos]);
+          continue;
+        }
+        if (g.pending > 0) {
+          g.pending = 0;
+        } else {
+          // Fifo::ProduceFromPort with the constant ii.
+          int64_t tp = g.port_free;
+          if (g.written >= static_cast<int64_t>(g.depth)) {
+            tp = std::max(tp, g.read_time[g.pos] + 1 - g.port_latency);
+          }
+          g.port_free = tp + g.port_ii;
+          g.arrival[g.pos] = tp + g.port_latency;
+          ++g.written;
+        }
+        mem_t = std::max(mem_t, g.arrival[g.pos]);
+      }
+      for (int w = 0; w < NW; ++w) {
+        Ring& g = wr[w];
+        // The slot of token count - depth, read at read_time[pos].
+        if (g.count + j >= static_cast<int64_t>(g.depth)) {
+          int64_t& slot = (kPorts && g.port) ? mem_t : out_t;
+          slot = std::max(slot, g.read_time[g.pos] + 1 - lat);
+        }
+      }
+      const int64_t need = std::max(std::max(in_t, mem_t), out_t);
+      if (need > t) {
+        if (kPorts && need == mem_t) {
+          stall_mem += need - t;
+        } else if (need == out_t) {
+          stall_out += need - t;
+        } else {
+          stall_in += need - t;
+        }
+        t = need;
+      }
+      for (int r = 0; r < NR; ++r) {
+        Ring& g = rd[r];
+        g.read_time[g.pos] = t;
+        if (++g.pos == g.depth) g.pos = 0;
+      }
+      for (int w = 0; w < NW; ++w) {
+        Ring& g = wr[w];
+        g.arrival[g.pos] = t + lat;
+        if (kPorts && g.port) {
+          // Fifo::ConsumeByPort with the constant ii.
+          const int64_t tc = std::max(g.port_free, t + lat);
+          g.port_free = tc + g.port_ii;
+          g.read_time[g.pos] = tc;
+        }
+        if (++g.pos == g.depth) g.pos = 0;
+      }
+      t += ii;
+    }
+    for (int r = 0; r < NR; ++r) {
+      Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
+      const Ring& g = rd[r];
+      q.rpos = g.pos;
+      q.read += m;
+      if (g.port) {
+        const int64_t produced = g.written - q.written;
+        q.wpos = g.pos;
+        q.written = g.written;
+        q.port_free = g.port_free;
+        q.port_k += produced;
+        q.port_done += produced * g.port_ii;
+        q.port_busy += produced * g.port_ii;
+      }
+    }
+    for (int w = 0; w < NW; ++w) {
+      Fifo& q = fifos_[static_cast<size_t>(f.writes[w])];
+      const Ring& g = wr[w];
+      q.wpos = g.pos;
+      q.written += m;
+      if (g.port) {
+        q.rpos = g.pos;
+        q.read += m;
+        q.port_free = g.port_free;
+        q.port_last_end = g.port_free;
+        q.port_k += m;
+        q.port_done += m * g.port_ii;
+        q.port_busy += m * g.port_ii;
+      }
+    }
+    a.stall_input_cycles += stall_in;
+    a.stall_output_cycles += stall_out;
+    a.stall_memory_cycles += stall_mem;
+    p.free_at = t;
+    p.last_end = t;
+    a.firings += m;
+    a.busy_cycles += m * ii;
+    p.Advance(m);
+  }
+
+  // FireRingRun<1, 1, false>, the most frequent shape (a point or sample
+  // in, one out), with every ring's state a local.
+  template <class P>
+  void FireOneToOneRun(P& p, const Firing& f, int64_t m) {
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    const int64_t ii = f.ii;
+    Fifo& in = fifos_[static_cast<size_t>(f.reads[0])];
+    Fifo& out = fifos_[static_cast<size_t>(f.writes[0])];
+    const int64_t* in_arrival = in.arrival.data();
+    int64_t* in_read_time = in.read_time.data();
+    int64_t* out_arrival = out.arrival.data();
+    const int64_t* out_read_time = out.read_time.data();
+    const size_t in_depth = static_cast<size_t>(in.depth), out_depth = static_cast<size_t>(out.depth);
+    size_t rpos = in.rpos, wpos = out.wpos;
+    // Writes from the j-th of the run on reuse a slot (ReadyToWrite).
+    const int64_t reuse_from = std::max<int64_t>(0, out.depth - out.written);
+    int64_t t = p.free_at;
+    int64_t stall_in = 0, stall_out = 0;
+    for (int64_t j = 0; j < m; ++j) {
+      int64_t need = in_arrival[rpos];
+      bool output = false;
+      if (j >= reuse_from) {
+        const int64_t slot = out_read_time[wpos] + 1 - lat;
+        if (slot >= need) {
+          need = slot;
+          output = true;
+        }
+      }
+      if (need > t) {
+        (output ? stall_out : stall_in) += need - t;
+        t = need;
+      }
+      in_read_time[rpos] = t;
+      out_arrival[wpos] = t + lat;
+      if (++rpos == in_depth) rpos = 0;
+      if (++wpos == out_depth) wpos = 0;
+      t += ii;
+    }
+    in.rpos = rpos;
+    in.read += m;
+    out.wpos = wpos;
+    out.written += m;
+    a.stall_input_cycles += stall_in;
+    a.stall_output_cycles += stall_out;
+    p.free_at = t;
+    p.last_end = t;
+    a.firings += m;
+    a.busy_cycles += m * ii;
+    p.Advance(m);
+  }
+
+  // `m` firings of the peeked shape (for each a token in every FIFO read,
+  // or its read port's next, and a slot in every FIFO written): Fire's
+  // recurrence and stall booking per firing, without peeking each.
+  template <class P>
+  void FireRun(P& p, const Firing& f, int64_t m) {
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    const int64_t ii = f.ii;
+    Fifo* reads[3];
+    Fifo* writes[3];
+    for (int r = 0; r < f.nreads; ++r) reads[r] = &fifos_[static_cast<size_t>(f.reads[r])];
+    for (int w = 0; w < f.nwrites; ++w) writes[w] = &fifos_[static_cast<size_t>(f.writes[w])];
+    int64_t t = p.free_at;
+    for (int64_t j = 0; j < m; ++j) {
+      int64_t in_t = kNever, mem_t = kNever, out_t = kNever;
+      for (int r = 0; r < f.nreads; ++r) {
+        Fifo& q = *reads[r];
+        if (q.port == Fifo::kReadPort) {
+          if (!q.CanRead()) q.ProduceFromPort();
+          mem_t = std::max(mem_t, q.ReadyToRead());
+        } else {
+          in_t = std::max(in_t, q.ReadyToRead());
+        }
+      }
+      for (int w = 0; w < f.nwrites; ++w) {
+        const Fifo& q = *writes[w];
+        const int64_t ready = q.ReadyToWrite();
+        if (ready == kNever) continue;
+        int64_t& slot = q.to_port ? mem_t : out_t;
+        slot = std::max(slot, ready - lat);
+      }
+      const int64_t need = std::max({in_t, mem_t, out_t});
+      if (need > t) {
+        const int64_t stall = need - t;
+        if (need == mem_t) {
+          a.stall_memory_cycles += stall;
+        } else if (need == out_t) {
+          a.stall_output_cycles += stall;
+        } else {
+          a.stall_input_cycles += stall;
+        }
+        t = need;
+      }
+      for (int r = 0; r < f.nreads; ++r) reads[r]->Read(t);
+      for (int w = 0; w < f.nwrites; ++w) {
+        Fifo& q = *writes[w];
+        q.Write(t + lat);
+        if (q.port == Fifo::kWritePort) q.ConsumeByPort();
+      }
+      t += ii;
+    }
+    p.free_at = t;
+    p.last_end = t;
+    a.firings += m;
+    a.busy_cycles += m * ii;
+    p.Advance(m);
   }
 
  private:

@@ -4,7 +4,8 @@
 // (cycle_simulation_reference.h): identical results, field by field, on the
 // workloads recorded over rendered sequences at 320x240 and 640x480 (the
 // first update, with its full-range scans, included) and on random
-// synthetic workloads with bursts of long scans that fill the FIFOs, over
+// synthetic workloads with bursts of long scans that fill the FIFOs, on
+// rows of long scans followed by short ones, over
 // several N, FIFO depths, pipelines, ports and clocks.
 #include <gtest/gtest.h>
 
@@ -174,6 +175,33 @@ TEST(CycleSimulationEquivalence, RandomWorkloadsWithBursts) {
     CompareOn(w, "random " + std::to_string(trial) + " (" + std::to_string(width) + "x" +
                      std::to_string(height) + ")",
               true);
+  }
+}
+
+// Rows of long scans followed by rows of short ones (and the reverse):
+// the boundary, scan-point and sample FIFOs fill during the long stretch,
+// the slow units wait on them during the short one, and the fast units
+// alternate between runs that start back to back and runs cut by a full
+// or empty FIFO.
+TEST(CycleSimulationEquivalence, LongScansThenShortOnes) {
+  for (const int long_steps : {40, 300, 2500}) {
+    for (const bool long_first : {true, false}) {
+      ScanWorkload w;
+      w.Reset(160, 12);
+      for (int y = 0; y < w.height; ++y) {
+        const bool long_row = (y % 4 < 2) == long_first;
+        for (int x = 0; x < w.width; ++x) {
+          const size_t i = static_cast<size_t>(y) * w.width + x;
+          if (long_row ? x % 3 != 2 : x % 5 == 0) {
+            w.scanned[i] = 1;
+            w.steps[i] = static_cast<uint16_t>(long_row ? long_steps - x % 7 : x % 9);
+          }
+        }
+      }
+      CompareOn(w, "long scans of " + std::to_string(long_steps) +
+                       (long_first ? ", long rows first" : ", short rows first"),
+                true);
+    }
   }
 }
 
