@@ -560,7 +560,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // of a constant ii): the same recurrence, port arithmetic and stall
   // booking, the rings' state in registers.
   template <int NR, int NW, bool kPorts, class P>
-  void FireRingRun(P& p, const Firing& f, int64_t m) {
+  __attribute__((noinline)) void FireRingRun(P& p, const Firing& f, int64_t m) {
     UnitActivity& a = p.activity();
     const int64_t lat = p.latency();
     const int64_t ii = f.ii;
@@ -669,9 +669,11 @@ class Network : public cycle_sim::NetworkBase<Process> {
   }
 
   // FireRingRun<1, 1, false>, the most frequent shape (a point or sample
-  // in, one out), with every ring's state a local.
+  // in, one out), with every ring's state a local. The run loops stay out
+  // of line (noinline): inlined into Run, their state spills to the stack
+  // (10 % more instructions per update, callgrind).
   template <class P>
-  void FireOneToOneRun(P& p, const Firing& f, int64_t m) {
+  __attribute__((noinline)) void FireOneToOneRun(P& p, const Firing& f, int64_t m) {
     UnitActivity& a = p.activity();
     const int64_t lat = p.latency();
     const int64_t ii = f.ii;
