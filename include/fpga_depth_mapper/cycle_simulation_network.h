@@ -178,6 +178,24 @@ class NetworkBase {
     procs_.push_back(std::move(p));
   }
 
+  /// A firing's start: the process's free time `t` or, if later, the
+  /// latest of its tokens (in_t), memory ports (mem_t) and FIFO slots
+  /// (out_t); the wait is booked to its cause (a port first, then a full
+  /// FIFO, else an empty one).
+  static int64_t Start(UnitActivity& a, int64_t t, int64_t in_t, int64_t mem_t, int64_t out_t) {
+    const int64_t need = std::max({in_t, mem_t, out_t});
+    if (need <= t) return t;
+    const int64_t stall = need - t;
+    if (need == mem_t) {
+      a.stall_memory_cycles += stall;
+    } else if (need == out_t) {
+      a.stall_output_cycles += stall;
+    } else {
+      a.stall_input_cycles += stall;
+    }
+    return need;
+  }
+
   template <class P>
   void Fire(P& p, UnitActivity& a, const Firing& f) {
     int64_t t = p.free_at;
@@ -195,18 +213,7 @@ class NetworkBase {
       int64_t& slot = q.to_port ? mem_t : out_t;
       if (ready != kNever) slot = std::max(slot, ready - p.latency());
     }
-    const int64_t need = std::max({in_t, mem_t, out_t});
-    if (need > t) {
-      const int64_t stall = need - t;
-      if (need == mem_t) {
-        a.stall_memory_cycles += stall;
-      } else if (need == out_t) {
-        a.stall_output_cycles += stall;
-      } else {
-        a.stall_input_cycles += stall;
-      }
-      t = need;
-    }
+    t = Start(a, t, in_t, mem_t, out_t);
     for (int r = 0; r < f.nreads; ++r) fifos_[f.reads[r]].Read(t);
     for (int w = 0; w < f.nwrites; ++w) {
       Fifo& q = fifos_[f.writes[w]];

@@ -43,8 +43,12 @@ using cycle_sim::Fifo;
 using cycle_sim::kNever;
 
 // A process: generates its firings in order. The concrete kinds are final
-// and the network dispatches on kind() once per run of firings (not once
-// per firing), so their Peek / Pop inline into the firing loop.
+// and the network dispatches on kind() once per stretch of firings (not
+// once per firing). Each kind also names its runs: the firings from the
+// peeked one on that read and write the same FIFOs (RunLength: a stretch of
+// points without a scan, a scan's samples, a window row's interior), which
+// the network fires in one loop (Network::FireRun) and pops at once
+// (Advance).
 class Process {
  public:
   enum Kind { kWindow, kScanGen, kSample, kLpu };
@@ -661,11 +665,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
     a.stall_input_cycles += stall_in;
     a.stall_output_cycles += stall_out;
     a.stall_memory_cycles += stall_mem;
-    p.free_at = t;
-    p.last_end = t;
-    a.firings += m;
-    a.busy_cycles += m * ii;
-    p.Advance(m);
+    EndRun(p, t, m, ii);
   }
 
   // FireRingRun<1, 1, false>, the most frequent shape (a point or sample
@@ -715,11 +715,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
     out.written += m;
     a.stall_input_cycles += stall_in;
     a.stall_output_cycles += stall_out;
-    p.free_at = t;
-    p.last_end = t;
-    a.firings += m;
-    a.busy_cycles += m * ii;
-    p.Advance(m);
+    EndRun(p, t, m, ii);
   }
 
   // `m` firings of the peeked shape (for each a token in every FIFO read,
@@ -753,18 +749,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
         int64_t& slot = q.to_port ? mem_t : out_t;
         slot = std::max(slot, ready - lat);
       }
-      const int64_t need = std::max({in_t, mem_t, out_t});
-      if (need > t) {
-        const int64_t stall = need - t;
-        if (need == mem_t) {
-          a.stall_memory_cycles += stall;
-        } else if (need == out_t) {
-          a.stall_output_cycles += stall;
-        } else {
-          a.stall_input_cycles += stall;
-        }
-        t = need;
-      }
+      t = Start(a, t, in_t, mem_t, out_t);
       for (int r = 0; r < f.nreads; ++r) reads[r]->Read(t);
       for (int w = 0; w < f.nwrites; ++w) {
         Fifo& q = *writes[w];
@@ -773,10 +758,17 @@ class Network : public cycle_sim::NetworkBase<Process> {
       }
       t += ii;
     }
+    EndRun(p, t, m, ii);
+  }
+
+  // After a run of `m` firings of `ii` whose last ends at `t`: the process
+  // free from `t`, its activity, its position.
+  template <class P>
+  static void EndRun(P& p, int64_t t, int64_t m, int64_t ii) {
     p.free_at = t;
     p.last_end = t;
-    a.firings += m;
-    a.busy_cycles += m * ii;
+    p.activity().firings += m;
+    p.activity().busy_cycles += m * ii;
     p.Advance(m);
   }
 
