@@ -485,22 +485,26 @@ class Network : public cycle_sim::NetworkBase<Process> {
       if (!RingShape(f)) {
         FireRun(p, f, m);
       } else if (HasPort(f)) {
-        // Input Unpack (two read ports) and Pack Output (a write port).
-        if (f.nreads == 2 && f.nwrites == 2) {
-          FireRingRun<2, 2, true>(p, f, m);
-        } else if (f.nreads == 1 && f.nwrites == 1) {
-          FireRingRun<1, 1, true>(p, f, m);
+        // Input Unpack (two read ports; in the lead one) and Pack Output
+        // (a write port), by which FIFOs are ports.
+        const unsigned reads = PortMask(f.reads, f.nreads), writes = PortMask(f.writes, f.nwrites);
+        if (f.nreads == 2 && f.nwrites == 2 && reads == 3u && writes == 0u) {
+          FireRingRun<2, 2, 3u, 0u>(p, f, m);
+        } else if (f.nreads == 1 && f.nwrites == 1 && reads == 1u && writes == 0u) {
+          FireRingRun<1, 1, 1u, 0u>(p, f, m);
+        } else if (f.nreads == 1 && f.nwrites == 1 && reads == 0u && writes == 1u) {
+          FireRingRun<1, 1, 0u, 1u>(p, f, m);
         } else {
           FireRun(p, f, m);
         }
       } else if (f.nreads == 1 && f.nwrites == 1) {
         FireOneToOneRun(p, f, m);
       } else if (f.nreads == 1 && f.nwrites == 0) {
-        FireRingRun<1, 0, false>(p, f, m);
+        FireRingRun<1, 0, 0u, 0u>(p, f, m);
       } else if (f.nreads == 0 && f.nwrites == 1) {
-        FireRingRun<0, 1, false>(p, f, m);
+        FireRingRun<0, 1, 0u, 0u>(p, f, m);
       } else if (f.nreads == 2 && f.nwrites == 1) {
-        FireRingRun<2, 1, false>(p, f, m);
+        FireRingRun<2, 1, 0u, 0u>(p, f, m);
       } else {
         FireRun(p, f, m);
       }
@@ -524,6 +528,14 @@ class Network : public cycle_sim::NetworkBase<Process> {
     return true;
   }
 
+  // Bit i set: the i-th of the FIFOs is a port.
+  unsigned PortMask(const int* list, int count) const {
+    unsigned mask = 0;
+    for (int i = 0; i < count; ++i) {
+      if (fifos_[static_cast<size_t>(list[i])].port != Fifo::kNoPort) mask |= 1u << i;
+    }
+    return mask;
+  }
   bool HasPort(const Firing& f) const {
     for (int r = 0; r < f.nreads; ++r) {
       if (fifos_[static_cast<size_t>(f.reads[r])].port != Fifo::kNoPort) return true;
@@ -562,8 +574,9 @@ class Network : public cycle_sim::NetworkBase<Process> {
 
   // FireRun for a shape of NR reads and NW writes of bounded FIFOs (ports
   // of a constant ii): the same recurrence, port arithmetic and stall
-  // booking, the rings' state in registers.
-  template <int NR, int NW, bool kPorts, class P>
+  // booking, the rings' state in registers. kReadPorts / kWritePorts: which
+  // of the reads / writes are ports (bit i the i-th), as PortMask gives.
+  template <int NR, int NW, unsigned kReadPorts, unsigned kWritePorts, class P>
   __attribute__((noinline)) void FireRingRun(P& p, const Firing& f, int64_t m) {
     UnitActivity& a = p.activity();
     const int64_t lat = p.latency();
@@ -577,7 +590,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
       int64_t in_t = kNever, mem_t = kNever, out_t = kNever;
       for (int r = 0; r < NR; ++r) {
         Ring& g = rd[r];
-        if (!kPorts || !g.port) {
+        if (((kReadPorts >> r) & 1u) == 0) {
           in_t = std::max(in_t, g.arrival[g.pos]);
           continue;
         }
@@ -599,13 +612,13 @@ class Network : public cycle_sim::NetworkBase<Process> {
         Ring& g = wr[w];
         // The slot of token count - depth, read at read_time[pos].
         if (g.count + j >= static_cast<int64_t>(g.depth)) {
-          int64_t& slot = (kPorts && g.port) ? mem_t : out_t;
+          int64_t& slot = ((kWritePorts >> w) & 1u) ? mem_t : out_t;
           slot = std::max(slot, g.read_time[g.pos] + 1 - lat);
         }
       }
       const int64_t need = std::max(std::max(in_t, mem_t), out_t);
       if (need > t) {
-        if (kPorts && need == mem_t) {
+        if ((kReadPorts | kWritePorts) != 0 && need == mem_t) {
           stall_mem += need - t;
         } else if (need == out_t) {
           stall_out += need - t;
@@ -622,7 +635,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
       for (int w = 0; w < NW; ++w) {
         Ring& g = wr[w];
         g.arrival[g.pos] = t + lat;
-        if (kPorts && g.port) {
+        if ((kWritePorts >> w) & 1u) {
           // Fifo::ConsumeByPort with the constant ii.
           const int64_t tc = std::max(g.port_free, t + lat);
           g.port_free = tc + g.port_ii;
@@ -668,7 +681,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
     EndRun(p, t, m, ii);
   }
 
-  // FireRingRun<1, 1, false>, the most frequent shape (a point or sample
+  // FireRingRun<1, 1, 0, 0>, the most frequent shape (a point or sample
   // in, one out), with every ring's state a local. The run loops stay out
   // of line (noinline): inlined into Run, their state spills to the stack
   // (10 % more instructions per update, callgrind).
