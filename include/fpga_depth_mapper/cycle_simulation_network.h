@@ -50,8 +50,30 @@ struct Fifo {
   int port_latency = 0;
   int64_t port_count = 0, port_k = 0, port_done = 0, port_free = 0, port_busy = 0;
   int64_t port_last_end = 0;
+  // > 0: the port's ii for every token, where the formula below gives a
+  // constant (SetConstantPortIi); 0: the formula per token.
+  int64_t port_constant_ii = 0;
+
+  /// Where bytes <= bytes per cycle the formula gives every token one cycle
+  /// (its quotient never exceeds k + 1); where bytes is a whole multiple q
+  /// of a whole bytes per cycle, q cycles (the quotient is exact). Then the
+  /// ii is set once instead of computed per token.
+  void SetConstantPortIi() {
+    if (port_bytes <= port_bpc) {
+      port_constant_ii = 1;
+    } else if (port_bpc == std::floor(port_bpc) && port_bytes == std::floor(port_bytes) &&
+               std::fmod(port_bytes, port_bpc) == 0) {
+      port_constant_ii = static_cast<int64_t>(port_bytes / port_bpc);
+    }
+  }
 
   int64_t PortIi() {
+    if (port_constant_ii > 0) {
+      port_done += port_constant_ii;
+      ++port_k;
+      port_busy += port_constant_ii;
+      return port_constant_ii;
+    }
     const int64_t end = std::max(
         port_done + 1, static_cast<int64_t>(std::ceil(static_cast<double>(port_k + 1) * port_bytes /
                                                           port_bpc - 1e-9)));
@@ -105,9 +127,9 @@ struct Fifo {
 
 // One loop iteration of a process.
 struct Firing {
-  int reads[3];
+  int reads[3] = {-1, -1, -1};
   int nreads = 0;
-  int writes[3];
+  int writes[3] = {-1, -1, -1};
   int nwrites = 0;
   int64_t ii = 1;
   void Clear(int64_t initiation) {
@@ -156,6 +178,24 @@ class NetworkBase {
     procs_.push_back(std::move(p));
   }
 
+  /// A firing's start: the process's free time `t` or, if later, the
+  /// latest of its tokens (in_t), memory ports (mem_t) and FIFO slots
+  /// (out_t); the wait is booked to its cause (a port first, then a full
+  /// FIFO, else an empty one).
+  static int64_t Start(UnitActivity& a, int64_t t, int64_t in_t, int64_t mem_t, int64_t out_t) {
+    const int64_t need = std::max({in_t, mem_t, out_t});
+    if (need <= t) return t;
+    const int64_t stall = need - t;
+    if (need == mem_t) {
+      a.stall_memory_cycles += stall;
+    } else if (need == out_t) {
+      a.stall_output_cycles += stall;
+    } else {
+      a.stall_input_cycles += stall;
+    }
+    return need;
+  }
+
   template <class P>
   void Fire(P& p, UnitActivity& a, const Firing& f) {
     int64_t t = p.free_at;
@@ -173,18 +213,7 @@ class NetworkBase {
       int64_t& slot = q.to_port ? mem_t : out_t;
       if (ready != kNever) slot = std::max(slot, ready - p.latency());
     }
-    const int64_t need = std::max({in_t, mem_t, out_t});
-    if (need > t) {
-      const int64_t stall = need - t;
-      if (need == mem_t) {
-        a.stall_memory_cycles += stall;
-      } else if (need == out_t) {
-        a.stall_output_cycles += stall;
-      } else {
-        a.stall_input_cycles += stall;
-      }
-      t = need;
-    }
+    t = Start(a, t, in_t, mem_t, out_t);
     for (int r = 0; r < f.nreads; ++r) fifos_[f.reads[r]].Read(t);
     for (int w = 0; w < f.nwrites; ++w) {
       Fifo& q = fifos_[f.writes[w]];
