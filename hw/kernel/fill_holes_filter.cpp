@@ -22,11 +22,7 @@ MapPoint FilledHole(const ParamBlock& p, const MapPoint& centre, float mean_idep
 
 HoleQuotients PointQuotients(const ParamBlock& p, const MapPoint& s) {
   if (DatapathOf(p) != Datapath::kFixed) return PointQuotients(s);
-  const fx::Bfp inv_var = fx::BfpReciprocal(fx::BfpFromFloat(s.idepth_var));
-  HoleQuotients q;
-  q.idepth_over_var = fx::BfpToFloat(fx::BfpFromFloat(s.idepth) * inv_var);
-  q.inv_var = fx::BfpToFloat(inv_var);
-  return q;
+  return FixedPointQuotientsOf<fx::BfpArith>(s.idepth, s.idepth_var);
 }
 
 void WindowQuotients(const ParamBlock& p, const MapWindow& window, QuotientWindow* quotients) {
@@ -70,16 +66,10 @@ MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
 
   if (DatapathOf(p) == Datapath::kFixed) {
     // The weighted mean in fx::Bfp: 2 x 25 adds and one division.
-    fx::Bfp sum_idepth = fx::BfpZero();
-    fx::Bfp sum_ivar = fx::BfpZero();
-    for (int r = 0; r < kFilterSize; ++r) {
-      for (int c = 0; c < kFilterSize; ++c) {
-        if (!window.p[r][c].valid()) continue;
-        sum_idepth = sum_idepth + fx::BfpFromFloat(quotients.p[r][c].idepth_over_var);
-        sum_ivar = sum_ivar + fx::BfpFromFloat(quotients.p[r][c].inv_var);
-      }
-    }
-    return FilledHole(p, centre, fx::BfpToFloat(sum_idepth / sum_ivar));
+    return FilledHole(p, centre,
+                      FixedFillHolesMeanOf<fx::BfpArith>(
+                          [&window](int r, int c) { return window.p[r][c].valid(); },
+                          [&quotients](int r, int c) { return quotients.p[r][c]; }));
   }
   const float mean = FillHolesMeanOf<float>(
       [&window](int r, int c) { return window.p[r][c].valid(); },

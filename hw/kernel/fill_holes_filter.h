@@ -8,6 +8,7 @@
 #define FPGA_DEPTH_MAPPER_HW_KERNEL_FILL_HOLES_FILTER_H_
 
 #include "fdm_stream.h"
+#include "fixed_point.h"
 #include "kernel_types.h"
 #include "map_point.h"
 #include "scalar_lanes.h"
@@ -48,9 +49,20 @@ inline HoleQuotients PointQuotients(const MapPoint& s) {
   PointQuotientsOf(s.idepth, s.idepth_var, &q.idepth_over_var, &q.inv_var);
   return q;
 }
-/// PointQuotients on the parameter block's datapath: on `fixed` one
-/// fx::BfpReciprocal and one Bfp multiply (FixedPointQuotients), held as
-/// floats (exact: 17 significant bits).
+/// PointQuotients on the fixed datapath over the arithmetic A
+/// (fx::BfpArith: the kernel's; the counting one of operator_count.cpp):
+/// one reciprocal and one multiply, held as floats (exact: 17 significant
+/// bits).
+template <typename A>
+inline HoleQuotients FixedPointQuotientsOf(float idepth, float idepth_var) {
+  const typename A::B inv_var = A::Reciprocal(A::FromFloat(idepth_var));
+  HoleQuotients q;
+  q.idepth_over_var = A::ToFloat(A::FromFloat(idepth) * inv_var);
+  q.inv_var = A::ToFloat(inv_var);
+  return q;
+}
+/// PointQuotients on the parameter block's datapath: on `fixed`
+/// FixedPointQuotientsOf.
 HoleQuotients PointQuotients(const ParamBlock& p, const MapPoint& s);
 struct QuotientWindow {
   HoleQuotients p[kFilterSize][kFilterSize];
@@ -113,6 +125,26 @@ Loop_WeightedMean:
     }
   }
   return sum_idepth_obs / sum_ivar_obs;
+}
+
+/// The weighted mean on the fixed datapath over the arithmetic A
+/// (fx::BfpArith: the kernel's): each valid point's quotients (as
+/// `quotients(r, c)` gives them, HoleQuotients) into A::B, the two 25-term
+/// sums and one division, the mean out to float.
+template <typename A, typename Valid, typename Quotients>
+inline float FixedFillHolesMeanOf(const Valid& valid, const Quotients& quotients) {
+  typedef typename A::B B;
+  B sum_idepth = fx::BfpZero();
+  B sum_ivar = fx::BfpZero();
+  for (int r = 0; r < kFilterSize; ++r) {
+    for (int c = 0; c < kFilterSize; ++c) {
+      if (!valid(r, c)) continue;
+      const HoleQuotients q = quotients(r, c);
+      sum_idepth = sum_idepth + A::FromFloat(q.idepth_over_var);
+      sum_ivar = sum_ivar + A::FromFloat(q.inv_var);
+    }
+  }
+  return A::ToFloat(sum_idepth / sum_ivar);
 }
 
 /// FillHolesPointWithQuotients with the window's validity sum given.

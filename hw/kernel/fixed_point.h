@@ -449,6 +449,20 @@ constexpr Bfp BfpSqrt(const Bfp& a) {
   return BfpNormalize(static_cast<int64_t>(SqrtRound(v)), e);
 }
 
+/// The Bfp operations that are not C++ operators, for slow-path arithmetic
+/// written over its number type (a template over A, computing in A::B): the
+/// kernel's A. src/core/operator_count.cpp instantiates the same code over a
+/// type that counts every operation and forwards here (the same bits).
+struct BfpArith {
+  typedef Bfp B;
+  /// The input edge (a float token field).
+  static B FromFloat(float f) { return BfpFromFloat(f); }
+  /// The output edge.
+  static float ToFloat(const B& a) { return BfpToFloat(a); }
+  static B Reciprocal(const B& a) { return BfpReciprocal(a); }
+  static B Sqrt(const B& a) { return BfpSqrt(a); }
+};
+
 }  // namespace fx
 }  // namespace fdm
 

@@ -41,33 +41,43 @@ StereoResult FixedNewDepth(const DerivedParams& d, const ParamBlock& p, const Sc
 void FixedIntegrateDepth(const ParamBlock& p, PointAction action, const StereoResult& stereo,
                          float max_grad, MapPoint* point);
 
-/// What the fixed Regularize filter reads of a window point, in fx::Bfp:
-/// converted once as the point enters the unit's 5x5 window register
-/// (RegularizeFilter), not once per use.
-struct FixedRegularizeInput {
-  fx::Bfp idepth;
-  fx::Bfp var;
-  fx::Bfp validity;
+/// What the fixed Regularize filter reads of a window point, in its number
+/// type B (fx::Bfp in the kernel): converted once as the point enters the
+/// unit's 5x5 window register (RegularizeFilter), not once per use.
+template <typename B>
+struct FixedRegularizeInputOfType {
+  B idepth;
+  B var;
+  B validity;
   bool valid;
 };
-inline FixedRegularizeInput FixedRegularizeInputOf(const MapPoint& s) {
-  FixedRegularizeInput in;
+typedef FixedRegularizeInputOfType<fx::Bfp> FixedRegularizeInput;
+
+/// The conversion over the arithmetic A (fx::BfpArith: the kernel's).
+template <typename A>
+inline FixedRegularizeInputOfType<typename A::B> FixedRegularizeInputOfArith(const MapPoint& s) {
+  FixedRegularizeInputOfType<typename A::B> in;
   in.valid = s.valid();
-  in.idepth = fx::BfpFromFloat(s.idepth);
-  in.var = fx::BfpFromFloat(s.idepth_var);
-  in.validity = fx::BfpFromFloat(s.validity_counter);
+  in.idepth = A::FromFloat(s.idepth);
+  in.var = A::FromFloat(s.idepth_var);
+  in.validity = A::FromFloat(s.validity_counter);
   return in;
+}
+inline FixedRegularizeInput FixedRegularizeInputOf(const MapPoint& s) {
+  return FixedRegularizeInputOfArith<fx::BfpArith>(s);
 }
 
 /// The fixed Regularize filter's per-update constants, converted once per
 /// update: the compatibility factor, the keep threshold and the distance
 /// term dist_fac = (dx^2 + dy^2) * reg_dist_var per squared distance 0..8
 /// (the 5x5 window has 6 distinct ones).
-struct FixedRegularizeConstants {
-  fx::Bfp diff_fac;
-  fx::Bfp val_sum_min;
-  fx::Bfp dist_fac[2 * kFilterRadius * kFilterRadius + 1];
+template <typename B>
+struct FixedRegularizeConstantsOfType {
+  B diff_fac;
+  B val_sum_min;
+  B dist_fac[2 * kFilterRadius * kFilterRadius + 1];
 };
+typedef FixedRegularizeConstantsOfType<fx::Bfp> FixedRegularizeConstants;
 inline FixedRegularizeConstants MakeFixedRegularizeConstants(const ParamBlock& p) {
   FixedRegularizeConstants k;
   k.diff_fac = fx::BfpFromFloat(p.diff_fac_smoothing);
@@ -80,34 +90,37 @@ inline FixedRegularizeConstants MakeFixedRegularizeConstants(const ParamBlock& p
 }
 
 /// The fixed Regularize filter for the centre of a window whose points'
-/// inputs are given: `inputs.at(r, c)` is the FixedRegularizeInput of the
-/// point at row r, column c (FixedRegularizeInputOf of it). The
+/// inputs are given: `inputs.at(r, c)` is the FixedRegularizeInputOfType of
+/// the point at row r, column c (FixedRegularizeInputOfArith of it). The
 /// compatibility test, the inverse-variance weights (one reciprocal per
-/// neighbour) and the weighted sums in fx::Bfp.
-template <typename Inputs>
-inline MapPoint FixedRegularizeCentre(const FixedRegularizeConstants& k, const MapPoint& centre,
-                                      const Inputs& inputs, bool remove_occlusions) {
+/// neighbour) and the weighted sums in A::B, over the arithmetic A
+/// (fx::BfpArith: the kernel's; FixedRegularizeCentre).
+template <typename A, typename Inputs>
+inline MapPoint FixedRegularizeCentreOf(const FixedRegularizeConstantsOfType<typename A::B>& k,
+                                        const MapPoint& centre, const Inputs& inputs,
+                                        bool remove_occlusions) {
+  typedef typename A::B B;
   if (!centre.valid()) return centre;
-  const FixedRegularizeInput c = inputs.at(kFilterRadius, kFilterRadius);
-  fx::Bfp sum = fx::BfpZero();
-  fx::Bfp sum_ivar = fx::BfpZero();
-  fx::Bfp val_sum = fx::BfpZero();
+  const FixedRegularizeInputOfType<B> c = inputs.at(kFilterRadius, kFilterRadius);
+  B sum = fx::BfpZero();
+  B sum_ivar = fx::BfpZero();
+  B val_sum = fx::BfpZero();
   int32_t num_occluding = 0;
   int32_t num_not_occluding = 0;
 Loop_Dx:
   for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) {
   Loop_Dy:
     for (int dy = -kFilterRadius; dy <= kFilterRadius; ++dy) {
-      const FixedRegularizeInput s = inputs.at(dy + kFilterRadius, dx + kFilterRadius);
+      const FixedRegularizeInputOfType<B> s = inputs.at(dy + kFilterRadius, dx + kFilterRadius);
       if (!s.valid) continue;
-      const fx::Bfp diff = s.idepth - c.idepth;
+      const B diff = s.idepth - c.idepth;
       if (k.diff_fac * diff * diff > s.var + c.var) {
         if (remove_occlusions && s.idepth > c.idepth) ++num_occluding;
         continue;
       }
       val_sum = val_sum + s.validity;
       if (remove_occlusions) ++num_not_occluding;
-      const fx::Bfp ivar = fx::BfpReciprocal(s.var + k.dist_fac[dx * dx + dy * dy]);
+      const B ivar = A::Reciprocal(s.var + k.dist_fac[dx * dx + dy * dy]);
       sum = sum + s.idepth * ivar;
       sum_ivar = sum_ivar + ivar;
     }
@@ -122,11 +135,16 @@ Loop_Dx:
     out.flags = static_cast<uint8_t>((out.flags & ~kPointFlagValid) | kPointFlagRegRemoved);
     return out;
   }
-  const fx::Bfp var_smoothed = fx::BfpReciprocal(sum_ivar);
-  out.idepth_smoothed = Unzero(fx::BfpToFloat(sum * var_smoothed));
-  out.idepth_var_smoothed = fx::BfpToFloat(var_smoothed);
+  const B var_smoothed = A::Reciprocal(sum_ivar);
+  out.idepth_smoothed = Unzero(A::ToFloat(sum * var_smoothed));
+  out.idepth_var_smoothed = A::ToFloat(var_smoothed);
   out.flags = static_cast<uint8_t>(out.flags | kPointFlagSmoothed);
   return out;
+}
+template <typename Inputs>
+inline MapPoint FixedRegularizeCentre(const FixedRegularizeConstants& k, const MapPoint& centre,
+                                      const Inputs& inputs, bool remove_occlusions) {
+  return FixedRegularizeCentreOf<fx::BfpArith>(k, centre, inputs, remove_occlusions);
 }
 
 /// The 5x5 window of FixedRegularizeInput the streaming unit keeps beside

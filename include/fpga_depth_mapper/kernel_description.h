@@ -5,11 +5,12 @@
 // and the resource estimate (tools/estimate_resources.cpp). One place, built
 // from the kernel's own constants (kMaxWidth, kPatchRadius, the FIFO depths
 // of the STREAM pragmas, the token structs' sizes), so it follows the kernel
-// when those change. The float datapath's per-point operator counts are
-// measured from the units' sources (the Measure* functions below) where a
-// unit's arithmetic is written over its number type; the others, and the
-// pipeline latencies, are written here by hand from the unit sources and say
-// so.
+// when those change. The float datapath's per-point operator counts, and
+// the fixed datapath's block-floating-point counts of the Regularize and
+// Fill Holes filters, are measured from the units' sources (the Measure*
+// functions below) where a unit's arithmetic is written over its number
+// type; the others, and the pipeline latencies, are written here by hand
+// from the unit sources and say so.
 #ifndef FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_
 #define FPGA_DEPTH_MAPPER_KERNEL_DESCRIPTION_H_
 
@@ -169,6 +170,21 @@ OperatorCounts MeasureDepthIntegrationPoint();
 /// lanes. (Generate Scan Points has no float operator: its walk is in
 /// Q11.20 integers.)
 OperatorCounts MeasureCacheRequestSample();
+
+/// The fixed datapath's Regularize filter per point: its entering column's
+/// 5 points converted (FixedRegularizeInputOfArith), 25 compatible
+/// neighbours and the smoothed values (FixedRegularizeCentreOf,
+/// hw/kernel/fixed_slow_path.h) over a Bfp that counts every operation
+/// (src/core/operator_count.cpp), and the float UNZERO of its result.
+OperatorCounts MeasureFixedRegularizeFilterPoint();
+
+/// The fixed datapath's Fill Holes filter per point: the entering point's
+/// quotients (FixedPointQuotientsOf), its column's 5 counter truncations,
+/// the candidate test, the Bfp weighted mean of 25 valid points
+/// (FixedFillHolesMeanOf, hw/kernel/fill_holes_filter.h) and its float
+/// UNZERO, over the counting Bfp and float. Its integer sums are not
+/// counted here.
+OperatorCounts MeasureFixedFillHolesFilterPoint();
 
 KernelDescription DescribeKernel();
 

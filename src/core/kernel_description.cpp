@@ -208,7 +208,8 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     // Block-floating-point counts below in the order BfpOps takes them:
     // mul, add, reciprocal, sqrt, compare, edge conversion.
     // The fixed scan pipeline (hw/kernel/fixed_scan.h) and slow path
-    // (fixed_slow_path.cpp, fill_holes_filter.cpp), counted the same way.
+    // (fixed_slow_path.cpp) counted by hand; Fill Holes and Regularize
+    // measured over a counting Bfp (src/core/operator_count.cpp).
     for (UnitDescription& u : k.units) {
       if (u.name == "GradientCheck") {
         // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
@@ -226,14 +227,13 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // stages, the rounding add and the conversion.
         u.latency = 1 + kBmulCycles + 1 + 4 + kBconvCycles + 31 + 1 + kBconvCycles;
       } else if (u.name == "ScanPointGenerator") {
-        // Per point the setup's 6 fields to Q11.20 on their IEEE fields
-        // (shift, round, saturate: 6 edge conversions) and the first sample
-        // p_far - 2 inc (4 adds); per sample the two accumulators, cp =
-        // sample - inc, the two compares against p_close and the step
-        // counter (increment, compare): integer adds only.
+        // Per point the first sample p_far - 2 inc (4 adds); per sample the
+        // two accumulators, cp = sample - inc, the two compares against
+        // p_close and the step counter (increment, compare): integer adds
+        // only. The setup arrives in Q11.20 (EplPoint::scan_fixed, converted
+        // by the Epipolar Line unit).
         u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
         u.ops.iadd = 4 + 8;
-        u.ops.bconv = 6;
       } else if (u.name == "CacheRequestHandler") {
         // Per sample: clamps below zero and at width-2 / height-2 (4
         // compares), the Q0.10 weights rounded from the Q11.20 fraction
@@ -269,8 +269,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // crop, step, pad, the four border corrections: 61 mul, 58 add,
         // 9 reciprocals, 1 sqrt, 29 compares); the five pattern samples as
         // Q.10 positions and FixedBilinear (10 edge shifts, 15 multiplies,
-        // 45 adds), the integer gradients, 15 edge conversions.
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 79, 67, 12, 3, 34, 29);
+        // 45 adds), the integer gradients, 15 edge conversions; the scan
+        // setup's 6 fields to Q11.20 on their IEEE fields (MakeScanFixedBits:
+        // shift, round, saturate; 6 edge conversions).
+        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 79, 67, 12, 3, 34, 29 + 6);
         u.ops.imul_dsp = 15;
         u.ops.iadd = 51;
         // Longest chain: the direction (2 mul-add pairs, sqrt, reciprocal,
@@ -298,26 +300,20 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // fused inverse depth, UNZERO.
         u.latency = FixedLatency(4, 4, 1, 0, 3, 2);
       } else if (u.name == "FillHolesFilter") {
-        // The quotients once per point (1 reciprocal, 1 mul), the two
-        // 25-term sums and the mean (1 reciprocal, 1 mul); the window holds
-        // the quotients' 17-bit values (floats in the emulation, exact). The
-        // validity sum (column sums) and its thresholds are the float
-        // datapath's.
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 2 + 5, 0), 2, 50, 2, 0, 0, 4);
+        // Measured: MeasureFixedFillHolesFilterPoint (the quotients once per
+        // point, the two 25-term Bfp sums of the window's quotients, each
+        // converted from its float register, and the mean). By hand the
+        // validity sum's integer adds, as on the float datapath.
+        u.ops = MeasureFixedFillHolesFilterPoint();
         u.ops.iadd = 4 + 4;
         // The quotients as a point enters (conversion, reciprocal, mul), the
         // 25-term adder tree (5 levels), the mean (reciprocal, mul).
         u.latency = FixedLatency(2, 5, 2, 0, 1, 3);
       } else if (u.name == "RegularizeFilter") {
-        // Per neighbour (25): compatibility test (2 add, 2 mul, 1 compare),
-        // validity sum (1 add), weight 1 / (var + dist) (1 add,
-        // 1 reciprocal; dist = (dx^2 + dy^2) reg_dist_var from the
-        // per-update table), the two weighted sums (1 mul, 2 add); then the
-        // threshold, 1 / sum_ivar and the mean (1 mul, 2 fields out). The
-        // streaming unit runs without remove_occlusions (no occlusion
-        // compares). Its inputs are converted as a column enters the
-        // window: 5 points x 3 fields (FixedRegularizeInputOf).
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 2, 0, 0), 51, 150, 26, 0, 26, 5 * 3 + 2);
+        // Measured: MeasureFixedRegularizeFilterPoint (the entering column's
+        // 5 points x 3 fields converted, 25 compatible neighbours, the
+        // smoothed values and their float UNZERO).
+        u.ops = MeasureFixedRegularizeFilterPoint();
         // Per neighbour the weight (add, reciprocal) and product, the
         // 25-term adder tree (5 levels), 1 / sum_ivar and the mean.
         u.latency = FixedLatency(2, 6, 2, 0, 1, 2);

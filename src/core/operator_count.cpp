@@ -19,6 +19,13 @@
 // float: K^-1, reg_dist_var * d^2) are loop-invariant, computed once per
 // update, and not counted; a pixel converted to float is counted once per
 // pixel (the same conversion of the same register is one operator).
+//
+// The fixed datapath's block-floating-point arithmetic written over its
+// arithmetic type A (fx::BfpArith: fixed_slow_path.h's
+// FixedRegularizeCentreOf, fill_holes_filter.h's FixedPointQuotientsOf and
+// FixedFillHolesMeanOf) is instantiated over CountingBfpArith, whose
+// CountedBfp counts every fx::Bfp operation and forwards it to fx::Bfp's,
+// under the same rules.
 #include <cstdint>
 #include <cstring>
 
@@ -27,6 +34,8 @@
 #include "hw/kernel/derived_params.h"
 #include "hw/kernel/epipolar_line_unit.h"
 #include "hw/kernel/fill_holes_filter.h"
+#include "hw/kernel/fixed_point.h"
+#include "hw/kernel/fixed_slow_path.h"
 #include "hw/kernel/gradient_check.h"
 #include "hw/kernel/loop_processing_unit.h"
 #include "hw/kernel/new_depth.h"
@@ -175,6 +184,73 @@ struct CountingEplPixels {
 /// floats (AccumulateRegularizeNeighbour's Point).
 struct CountedMapPoint {
   CountedFloat idepth, idepth_var, validity_counter;
+};
+
+/// An fx::Bfp that counts the operations done on it and forwards each to
+/// fx::Bfp's own, so the values (and every decision on them) are the
+/// kernel's. The fixed slow path's arithmetic written over its arithmetic A
+/// (fx::BfpArith) is instantiated over CountingBfpArith.
+struct CountedBfp {
+  fx::Bfp v = fx::BfpZero();
+  CountedBfp() = default;
+  CountedBfp(const fx::Bfp& x) : v(x) {}  // NOLINT: implicit, as fx::BfpZero() in the source
+};
+[[maybe_unused]] CountedBfp operator+(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::badd);
+  return CountedBfp(a.v + b.v);
+}
+[[maybe_unused]] CountedBfp operator-(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::badd);
+  return CountedBfp(a.v - b.v);
+}
+// A sign flip of the mantissa: no operator.
+[[maybe_unused]] CountedBfp operator-(CountedBfp a) { return CountedBfp(-a.v); }
+[[maybe_unused]] CountedBfp operator*(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::bmul);
+  return CountedBfp(a.v * b.v);
+}
+// fx::Bfp's division: a reciprocal and a multiply.
+[[maybe_unused]] CountedBfp operator/(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::brecip);
+  Count(&OperatorCounts::bmul);
+  return CountedBfp(a.v / b.v);
+}
+[[maybe_unused]] bool operator<(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::bcmp);
+  return a.v < b.v;
+}
+[[maybe_unused]] bool operator>(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::bcmp);
+  return a.v > b.v;
+}
+
+/// fx::BfpArith over the counting Bfp: every conversion at the unit's
+/// edges, reciprocal and square root counted, then fx::BfpArith's.
+struct CountingBfpArith {
+  typedef CountedBfp B;
+  static B FromFloat(float f) {
+    Count(&OperatorCounts::bconv);
+    return B(fx::BfpArith::FromFloat(f));
+  }
+  static float ToFloat(const B& a) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::ToFloat(a.v);
+  }
+  static B Reciprocal(const B& a) {
+    Count(&OperatorCounts::brecip);
+    return B(fx::BfpArith::Reciprocal(a.v));
+  }
+  static B Sqrt(const B& a) {
+    Count(&OperatorCounts::bsqrt);
+    return B(fx::BfpArith::Sqrt(a.v));
+  }
+};
+
+/// A fixed Regularize window whose 25 points are all `point` (already
+/// converted: the window's registers, no operator).
+struct CountingFixedRegularizeWindow {
+  FixedRegularizeInputOfType<CountedBfp> point;
+  const FixedRegularizeInputOfType<CountedBfp>& at(int, int) const { return point; }
 };
 
 class CountScope {
@@ -402,6 +478,61 @@ OperatorCounts MeasureCacheRequestSample() {
     int cx = 0;
     int cy = 0;
     SampleAtLanes<CountingLanes>(640, 480, x, y, &dx, &dy, &cx, &cy);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedRegularizeFilterPoint() {
+  ParamBlock p = DefaultParamBlock();
+  p.val_sum_min_for_keep = 0.0f;  // the centre is kept: the smoothed values are computed
+  // The per-update constants (MakeFixedRegularizeConstants): computed once
+  // per update, not counted.
+  const FixedRegularizeConstants real = MakeFixedRegularizeConstants(p);
+  FixedRegularizeConstantsOfType<CountedBfp> k;
+  k.diff_fac = real.diff_fac;
+  k.val_sum_min = real.val_sum_min;
+  for (int d2 = 0; d2 <= 2 * kFilterRadius * kFilterRadius; ++d2) k.dist_fac[d2] = real.dist_fac[d2];
+  const MapPoint point = MakeHypothesis(0.5f, 0.01f, 5.0f);
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // The column entering the window: its 5 points' 3 fields converted
+    // (FixedRegularizeInputOfArith).
+    CountingFixedRegularizeWindow window;
+    for (int r = 0; r < kFilterSize; ++r) {
+      window.point = FixedRegularizeInputOfArith<CountingBfpArith>(point);
+    }
+    // The centre: 25 valid neighbours, all compatible with it (equal
+    // inverse depths), so every one adds to the sums; remove_occlusions is
+    // false in the streaming unit.
+    (void)FixedRegularizeCentreOf<CountingBfpArith>(k, point, window, false);
+    // Its float UNZERO of the smoothed inverse depth (kernel_types.h).
+    (void)UnzeroOf(CountedFloat(0.5f));
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedFillHolesFilterPoint() {
+  const ParamBlock p = DefaultParamBlock();
+  const MapPoint centre = EmptyMapPoint();  // invalid: a hole
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // The point entering the window: its quotients (FixedPointQuotientsOf);
+    // the column entering the window: its 5 counters truncated
+    // (PointValidityOf, float; their integer sum is counted by hand).
+    const HoleQuotients q = FixedPointQuotientsOf<CountingBfpArith>(0.5f, 0.01f);
+    for (int r = 0; r < kFilterSize; ++r) {
+      (void)PointValidityOf<CountingLanes>(true, CountedFloat(5.0f));
+    }
+    // The centre: a candidate (its float gradient compared), then the
+    // weighted mean of 25 valid points in Bfp and the new hypothesis'
+    // float UNZERO.
+    if (FillHolesCandidate(p, centre, CountedFloat(100.0f))) {
+      const float mean = FixedFillHolesMeanOf<CountingBfpArith>([](int, int) { return true; },
+                                                                [&q](int, int) { return q; });
+      (void)UnzeroOf(CountedFloat(mean));
+    }
   }
   return counts;
 }
