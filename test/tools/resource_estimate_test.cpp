@@ -513,9 +513,9 @@ TEST(ResourceEstimate, RegisterArraysAreFlipFlops) {
   }
 }
 
-TEST(ResourceEstimate, VgaPointAtN12IsWithinTheZ7020) {
-  // Issue 12's fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs
-  // N = 12 at 125 MHz (hw/README.md "Fit"); the build: the kernel for
+TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
+  // The fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs N = 12
+  // at 125 MHz (hw/README.md "Fit"). The build: the kernel for
   // 640x480, every FIFO 32 deep in distributed RAM (run_hls.tcl
   // MAX_SIZE=640x480 BOUNDARY_DEPTH=32 LOCAL_DEPTH=32 FIFO_STORAGE=lutram
   // DATAPATH=fixed). Fails if the design grows back.
