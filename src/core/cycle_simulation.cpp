@@ -489,22 +489,22 @@ class Network : public cycle_sim::NetworkBase<Process> {
         // (a write port), by which FIFOs are ports.
         const unsigned reads = PortMask(f.reads, f.nreads), writes = PortMask(f.writes, f.nwrites);
         if (f.nreads == 2 && f.nwrites == 2 && reads == 3u && writes == 0u) {
-          FireRingRun<2, 2, 3u, 0u>(p, f, m);
+          FireUnpackRun(p, f, m);
         } else if (f.nreads == 1 && f.nwrites == 1 && reads == 1u && writes == 0u) {
           FireRingRun<1, 1, 1u, 0u>(p, f, m);
         } else if (f.nreads == 1 && f.nwrites == 1 && reads == 0u && writes == 1u) {
-          FireRingRun<1, 1, 0u, 1u>(p, f, m);
+          FirePlainRun<1, true>(p, f, m);
         } else {
           FireRun(p, f, m);
         }
       } else if (f.nreads == 1 && f.nwrites == 1) {
-        FireOneToOneRun(p, f, m);
+        FirePlainRun<1, false>(p, f, m);
       } else if (f.nreads == 1 && f.nwrites == 0) {
         FireRingRun<1, 0, 0u, 0u>(p, f, m);
       } else if (f.nreads == 0 && f.nwrites == 1) {
         FireRingRun<0, 1, 0u, 0u>(p, f, m);
       } else if (f.nreads == 2 && f.nwrites == 1) {
-        FireRingRun<2, 1, 0u, 0u>(p, f, m);
+        FirePlainRun<2, false>(p, f, m);
       } else {
         FireRun(p, f, m);
       }
@@ -681,53 +681,299 @@ class Network : public cycle_sim::NetworkBase<Process> {
     EndRun(p, t, m, ii);
   }
 
-  // FireRingRun<1, 1, 0, 0>, the most frequent shape (a point or sample
-  // in, one out), with every ring's state a local. The run loops stay out
-  // of line (noinline): inlined into Run, their state spills to the stack
-  // (10 % more instructions per update, callgrind).
+  // A constant-ii read port's ring as a run reads it, in locals
+  // (Fifo::ProduceFromPort): `pending`, a token produced before the run.
+  struct PortRing {
+    int64_t* arrival;
+    int64_t* read_time;
+    int64_t pos, depth, written, port_free, ii, latency;
+    bool pending;
+    explicit PortRing(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.rpos)), depth(q.depth), written(q.written),
+          port_free(q.port_free), ii(q.port_constant_ii), latency(q.port_latency),
+          pending(q.written > q.read) {}
+    // The arrival of the token the next firing reads.
+    int64_t Next() {
+      if (pending) {
+        pending = false;
+        return arrival[pos];
+      }
+      int64_t tp = port_free;
+      if (written >= depth) tp = std::max(tp, read_time[pos] + 1 - latency);
+      port_free = tp + ii;
+      arrival[pos] = tp + latency;
+      ++written;
+      return tp + latency;
+    }
+    void Read(int64_t t) {
+      read_time[pos] = t;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q, int64_t m) const {
+      const int64_t produced = written - q.written;
+      q.rpos = q.wpos = static_cast<size_t>(pos);
+      q.read += m;
+      q.written = written;
+      q.port_free = port_free;
+      q.port_k += produced;
+      q.port_done += produced * ii;
+      q.port_busy += produced * ii;
+    }
+  };
+  // A bounded FIFO's ring as a run writes it, in locals.
+  struct WriteRingState {
+    int64_t* arrival;
+    const int64_t* read_time;
+    int64_t pos, depth, count;
+    explicit WriteRingState(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.wpos)), depth(q.depth), count(q.written) {}
+    // The earliest start of a firing whose write ends `lat` cycles later
+    // and reuses the slot of token count - depth (ReadyToWrite).
+    int64_t Slot(int64_t lat) const {
+      return count >= depth ? read_time[pos] + 1 - lat : kNever;
+    }
+    void Write(int64_t t) {
+      arrival[pos] = t;
+      ++count;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q) const {
+      q.wpos = static_cast<size_t>(pos);
+      q.written = count;
+    }
+  };
+
+  // `count` firings of Input Unpack past its lead where every ring is past
+  // its first `depth` tokens and none wraps: FireUnpackRun's recurrence
+  // with the rings' positions one index.
+  static int64_t UnpackStretch(PortRing* ra, PortRing* rb, WriteRingState* wx,
+                               WriteRingState* wy, int64_t count, int64_t lat, int64_t ii,
+                               int64_t t, int64_t* stall_out, int64_t* stall_mem) {
+    int64_t* a_arrival = ra->arrival + ra->pos;
+    int64_t* a_read = ra->read_time + ra->pos;
+    int64_t* b_arrival = rb->arrival + rb->pos;
+    int64_t* b_read = rb->read_time + rb->pos;
+    int64_t* x_arrival = wx->arrival + wx->pos;
+    const int64_t* x_read = wx->read_time + wx->pos;
+    int64_t* y_arrival = wy->arrival + wy->pos;
+    const int64_t* y_read = wy->read_time + wy->pos;
+    const int64_t a_lat = ra->latency, b_lat = rb->latency;
+    const int64_t a_ii = ra->ii, b_ii = rb->ii;
+    int64_t a_free = ra->port_free, b_free = rb->port_free;
+    int64_t s_out = 0, s_mem = 0;
+    for (int64_t k = 0; k < count; ++k) {
+      const int64_t ta = std::max(a_free, a_read[k] + 1 - a_lat);
+      const int64_t tb = std::max(b_free, b_read[k] + 1 - b_lat);
+      a_free = ta + a_ii;
+      b_free = tb + b_ii;
+      a_arrival[k] = ta + a_lat;
+      b_arrival[k] = tb + b_lat;
+      const int64_t mem_t = std::max(ta + a_lat, tb + b_lat);
+      const int64_t out_t = std::max(x_read[k], y_read[k]) + 1 - lat;
+      const int64_t need = std::max(mem_t, out_t);
+      const int64_t wait = std::max<int64_t>(need - t, 0);
+      const bool memory = need == mem_t;
+      s_mem += memory ? wait : 0;
+      s_out += memory ? 0 : wait;
+      t += wait;
+      a_read[k] = t;
+      b_read[k] = t;
+      x_arrival[k] = t + lat;
+      y_arrival[k] = t + lat;
+      t += ii;
+    }
+    ra->port_free = a_free;
+    rb->port_free = b_free;
+    ra->written += count;
+    rb->written += count;
+    wx->count += count;
+    wy->count += count;
+    for (PortRing* r : {ra, rb}) {
+      r->pos += count;
+      if (r->pos == r->depth) r->pos = 0;
+    }
+    for (WriteRingState* w : {wx, wy}) {
+      w->pos += count;
+      if (w->pos == w->depth) w->pos = 0;
+    }
+    *stall_out += s_out;
+    *stall_mem += s_mem;
+    return t;
+  }
+
+  // FireRingRun<2, 2, 3, 0>, Input Unpack past its lead (a keyframe pixel
+  // and a map point from their read ports, a pixel and a point out), with
+  // each ring's state in locals.
   template <class P>
-  __attribute__((noinline)) void FireOneToOneRun(P& p, const Firing& f, int64_t m) {
+  __attribute__((noinline)) void FireUnpackRun(P& p, const Firing& f, int64_t m) {
     UnitActivity& a = p.activity();
     const int64_t lat = p.latency();
     const int64_t ii = f.ii;
-    Fifo& in = fifos_[static_cast<size_t>(f.reads[0])];
+    Fifo& qa = fifos_[static_cast<size_t>(f.reads[0])];
+    Fifo& qb = fifos_[static_cast<size_t>(f.reads[1])];
+    Fifo& qx = fifos_[static_cast<size_t>(f.writes[0])];
+    Fifo& qy = fifos_[static_cast<size_t>(f.writes[1])];
+    PortRing ra(qa), rb(qb);
+    WriteRingState wx(qx), wy(qy);
+    int64_t t = p.free_at;
+    int64_t stall_out = 0, stall_mem = 0;
+    // The firings before every ring is past its first `depth` tokens and
+    // the tokens produced before the run are read, one by one; then
+    // stretches that wrap no ring (UnpackStretch).
+    auto steady = [&] {
+      return !ra.pending && !rb.pending && ra.written >= ra.depth && rb.written >= rb.depth &&
+             wx.count >= wx.depth && wy.count >= wy.depth;
+    };
+    int64_t j = 0;
+    for (; j < m && !steady(); ++j) {
+      const int64_t mem_t = std::max(ra.Next(), rb.Next());
+      const int64_t out_t = std::max(wx.Slot(lat), wy.Slot(lat));
+      const int64_t need = std::max(mem_t, out_t);
+      if (need > t) {
+        (need == mem_t ? stall_mem : stall_out) += need - t;
+        t = need;
+      }
+      ra.Read(t);
+      rb.Read(t);
+      wx.Write(t + lat);
+      wy.Write(t + lat);
+      t += ii;
+    }
+    while (j < m) {
+      const int64_t count = std::min({m - j, ra.depth - ra.pos, rb.depth - rb.pos,
+                                      wx.depth - wx.pos, wy.depth - wy.pos});
+      t = UnpackStretch(&ra, &rb, &wx, &wy, count, lat, ii, t, &stall_out, &stall_mem);
+      j += count;
+    }
+    ra.StoreBack(qa, m);
+    rb.StoreBack(qb, m);
+    wx.StoreBack(qx);
+    wy.StoreBack(qy);
+    a.stall_output_cycles += stall_out;
+    a.stall_memory_cycles += stall_mem;
+    EndRun(p, t, m, ii);
+  }
+
+  // One stretch of a run of NR (1 or 2) reads of bounded FIFOs without
+  // ports and one write (with kPort, into a write port's FIFO, of a
+  // constant ii) that wraps no ring: `count` firings reading
+  // in_arrival[r][k], stamping in_read_time[r][k] and out_arrival[k]; with
+  // kSlot, each write also waits for its slot (out_read_time[k], read
+  // `lat` - 1 cycles before). Fire's recurrence and stall booking (a wait
+  // for the slot where it is the latest need, as memory for a port), and
+  // Fifo::ConsumeByPort for a port, without branches: returns the free time
+  // after the stretch.
+  template <int NR, bool kSlot, bool kPort>
+  static int64_t PlainStretch(const int64_t* const* in_arrival, int64_t* const* in_read_time,
+                              int64_t* out_arrival, int64_t* out_read_time, int64_t count,
+                              int64_t lat, int64_t ii, int64_t t, int64_t* port_free,
+                              int64_t port_ii, int64_t* stall_in, int64_t* stall_slot) {
+    const int64_t* a0 = in_arrival[0];
+    const int64_t* a1 = in_arrival[NR - 1];
+    int64_t* r0 = in_read_time[0];
+    int64_t* r1 = in_read_time[NR - 1];
+    const int64_t slot_lead = 1 - lat;
+    const int64_t t0 = t;
+    int64_t s_out = 0;
+    int64_t free = kPort ? *port_free : 0;
+    for (int64_t k = 0; k < count; ++k) {
+      const int64_t arrival = NR == 2 ? std::max(a0[k], a1[k]) : a0[k];
+      int64_t wait;
+      if (kSlot) {
+        const int64_t free_slot = out_read_time[k] + slot_lead;
+        wait = std::max<int64_t>(std::max(arrival, free_slot) - t, 0);
+        s_out += free_slot >= arrival ? wait : 0;
+      } else {
+        wait = std::max<int64_t>(arrival - t, 0);
+      }
+      t += wait;
+      r0[k] = t;
+      if (NR == 2) r1[k] = t;
+      out_arrival[k] = t + lat;
+      if (kPort) {
+        const int64_t taken = std::max(free, t + lat);
+        free = taken + port_ii;
+        out_read_time[k] = taken;
+      }
+      t += ii;
+    }
+    if (kPort) *port_free = free;
+    // Every cycle past the firings' ii is a wait.
+    *stall_in += t - t0 - count * ii - s_out;
+    *stall_slot += s_out;
+    return t;
+  }
+
+  // FireRingRun<NR, 1, 0, kPort> for NR = 1 (a point or sample in, one out:
+  // the most frequent shape; with kPort Pack Output's, into the write port)
+  // and 2 (Gradient Check), as stretches that wrap no ring (PlainStretch). The run loops stay out of line (noinline):
+  // inlined into Run, their state spills to the stack (10 % more
+  // instructions per update, callgrind).
+  template <int NR, bool kPort, class P>
+  __attribute__((noinline)) void FirePlainRun(P& p, const Firing& f, int64_t m) {
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    const int64_t ii = f.ii;
+    Fifo* in[NR];
+    const int64_t* in_arrival[NR];
+    int64_t* in_read_time[NR];
+    int64_t rpos[NR];
+    for (int r = 0; r < NR; ++r) {
+      in[r] = &fifos_[static_cast<size_t>(f.reads[r])];
+      rpos[r] = static_cast<int64_t>(in[r]->rpos);
+    }
     Fifo& out = fifos_[static_cast<size_t>(f.writes[0])];
-    const int64_t* in_arrival = in.arrival.data();
-    int64_t* in_read_time = in.read_time.data();
-    int64_t* out_arrival = out.arrival.data();
-    const int64_t* out_read_time = out.read_time.data();
-    const size_t in_depth = static_cast<size_t>(in.depth), out_depth = static_cast<size_t>(out.depth);
-    size_t rpos = in.rpos, wpos = out.wpos;
+    int64_t wpos = static_cast<int64_t>(out.wpos);
     // Writes from the j-th of the run on reuse a slot (ReadyToWrite).
     const int64_t reuse_from = std::max<int64_t>(0, out.depth - out.written);
     int64_t t = p.free_at;
-    int64_t stall_in = 0, stall_out = 0;
-    for (int64_t j = 0; j < m; ++j) {
-      int64_t need = in_arrival[rpos];
-      bool output = false;
-      if (j >= reuse_from) {
-        const int64_t slot = out_read_time[wpos] + 1 - lat;
-        if (slot >= need) {
-          need = slot;
-          output = true;
-        }
+    int64_t stall_in = 0, stall_slot = 0;
+    int64_t port_free = out.port_free;
+    for (int64_t j = 0; j < m;) {
+      const bool slot = j >= reuse_from;
+      int64_t count = std::min(m - j, out.depth - wpos);
+      if (!slot) count = std::min(count, reuse_from - j);
+      for (int r = 0; r < NR; ++r) {
+        count = std::min(count, in[r]->depth - rpos[r]);
+        in_arrival[r] = in[r]->arrival.data() + rpos[r];
+        in_read_time[r] = in[r]->read_time.data() + rpos[r];
       }
-      if (need > t) {
-        (output ? stall_out : stall_in) += need - t;
-        t = need;
+      int64_t* out_arrival = out.arrival.data() + wpos;
+      int64_t* out_read_time = out.read_time.data() + wpos;
+      t = slot ? PlainStretch<NR, true, kPort>(in_arrival, in_read_time, out_arrival,
+                                               out_read_time, count, lat, ii, t, &port_free,
+                                               out.port_constant_ii, &stall_in, &stall_slot)
+               : PlainStretch<NR, false, kPort>(in_arrival, in_read_time, out_arrival,
+                                                out_read_time, count, lat, ii, t, &port_free,
+                                                out.port_constant_ii, &stall_in, &stall_slot);
+      j += count;
+      for (int r = 0; r < NR; ++r) {
+        rpos[r] += count;
+        if (rpos[r] == in[r]->depth) rpos[r] = 0;
       }
-      in_read_time[rpos] = t;
-      out_arrival[wpos] = t + lat;
-      if (++rpos == in_depth) rpos = 0;
-      if (++wpos == out_depth) wpos = 0;
-      t += ii;
+      wpos += count;
+      if (wpos == out.depth) wpos = 0;
     }
-    in.rpos = rpos;
-    in.read += m;
-    out.wpos = wpos;
+    for (int r = 0; r < NR; ++r) {
+      in[r]->rpos = static_cast<size_t>(rpos[r]);
+      in[r]->read += m;
+    }
+    out.wpos = static_cast<size_t>(wpos);
     out.written += m;
+    if (kPort) {
+      // The port took every token as it was written.
+      out.rpos = out.wpos;
+      out.read += m;
+      out.port_free = port_free;
+      out.port_last_end = port_free;
+      out.port_k += m;
+      out.port_done += m * out.port_constant_ii;
+      out.port_busy += m * out.port_constant_ii;
+    }
     a.stall_input_cycles += stall_in;
-    a.stall_output_cycles += stall_out;
+    (kPort ? a.stall_memory_cycles : a.stall_output_cycles) += stall_slot;
     EndRun(p, t, m, ii);
   }
 
