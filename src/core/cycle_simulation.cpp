@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "fpga_depth_mapper/cycle_simulation_network.h"
 #include "hw/kernel/kernel_config.h"
@@ -285,6 +287,12 @@ class ScanGenProcess final : public Process {
     if (walk_.s() > 0) return std::min<int64_t>(walk_.cycles() - walk_.s(), limit);
     return walk_.cycles() > 1 ? 1 : walk_.SingleFiringPoints(limit);
   }
+  /// The points' walk and the FIFOs, for the network's point loop
+  /// (Network::FireScanGenPoints).
+  PointWalk& walk() { return walk_; }
+  int in() const { return in_; }
+  int bypass() const { return bypass_; }
+  int samples() const { return samples_; }
   void Advance(int64_t m) {
     if (m == 1) {
       Pop();
@@ -369,6 +377,12 @@ class LpuProcess final : public Process {
     if (s == 0) return cycles > 1 ? 1 : walk_.SingleFiringPoints(limit);
     return s + 1 < cycles ? std::min<int64_t>(cycles - 1 - s, limit) : 1;
   }
+  /// The points' walk and the FIFOs, for the network's point loop
+  /// (Network::FireLpuPoints).
+  PointWalk& walk() { return walk_; }
+  int bypass() const { return bypass_; }
+  int samples() const { return samples_; }
+  int out() const { return out_; }
   void Advance(int64_t m) {
     if (m == 1) {
       Pop();
@@ -454,7 +468,13 @@ class Network : public cycle_sim::NetworkBase<Process> {
   bool RunUntilBlocked(P& p, int* blocker, bool* finished) {
     Firing f;
     bool progress = false;
-    while (p.Peek(&f)) {
+    for (;;) {
+      // The scan units' firings point by point, as far as the tokens and
+      // slots go (FirePoints); the rest, and the end token, below.
+      if constexpr (std::is_same_v<P, ScanGenProcess> || std::is_same_v<P, LpuProcess>) {
+        if (FirePoints(p)) progress = true;
+      }
+      if (!p.Peek(&f)) break;
       int64_t room = std::numeric_limits<int64_t>::max();
       for (int r = 0; r < f.nreads; ++r) {
         Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
@@ -493,18 +513,18 @@ class Network : public cycle_sim::NetworkBase<Process> {
         } else if (f.nreads == 1 && f.nwrites == 1 && reads == 1u && writes == 0u) {
           FireRingRun<1, 1, 1u, 0u>(p, f, m);
         } else if (f.nreads == 1 && f.nwrites == 1 && reads == 0u && writes == 1u) {
-          FirePlainRun<1, true>(p, f, m);
+          FirePlainRun<1, 1, true>(p, f, m);
         } else {
           FireRun(p, f, m);
         }
       } else if (f.nreads == 1 && f.nwrites == 1) {
-        FirePlainRun<1, false>(p, f, m);
+        FirePlainRun<1, 1, false>(p, f, m);
       } else if (f.nreads == 1 && f.nwrites == 0) {
-        FireRingRun<1, 0, 0u, 0u>(p, f, m);
+        FirePlainRun<1, 0, false>(p, f, m);
       } else if (f.nreads == 0 && f.nwrites == 1) {
-        FireRingRun<0, 1, 0u, 0u>(p, f, m);
+        FirePlainRun<0, 1, false>(p, f, m);
       } else if (f.nreads == 2 && f.nwrites == 1) {
-        FirePlainRun<2, false>(p, f, m);
+        FirePlainRun<2, 1, false>(p, f, m);
       } else {
         FireRun(p, f, m);
       }
@@ -681,6 +701,177 @@ class Network : public cycle_sim::NetworkBase<Process> {
     EndRun(p, t, m, ii);
   }
 
+  // A bounded FIFO's ring as a run writes it, in locals.
+  struct WriteRingState {
+    int64_t* arrival;
+    const int64_t* read_time;
+    int64_t pos, depth, count;
+    explicit WriteRingState(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.wpos)), depth(q.depth), count(q.written) {}
+    // The earliest start of a firing whose write ends `lat` cycles later
+    // and reuses the slot of token count - depth (ReadyToWrite).
+    int64_t Slot(int64_t lat) const {
+      return count >= depth ? read_time[pos] + 1 - lat : kNever;
+    }
+    void Write(int64_t t) {
+      arrival[pos] = t;
+      ++count;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q) const {
+      q.wpos = static_cast<size_t>(pos);
+      q.written = count;
+    }
+  };
+  // A bounded FIFO's ring as a loop reads it, in locals: `tokens`, the
+  // tokens there are to read.
+  struct ReadRingState {
+    const int64_t* arrival;
+    int64_t* read_time;
+    int64_t pos, depth, tokens;
+    explicit ReadRingState(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.rpos)), depth(q.depth), tokens(q.written - q.read) {}
+    void Read(int64_t t) {
+      read_time[pos] = t;
+      --tokens;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q) const {
+      q.read = q.written - tokens;
+      q.rpos = static_cast<size_t>(pos);
+    }
+  };
+
+  // One firing of a point loop (FirePoints): the process free at `*t`
+  // reads the token at in->pos and, if `out`, writes one (its slot free);
+  // Fire's recurrence and stall booking, ii 1.
+  static void PointFiring(ReadRingState* in, WriteRingState* out, int64_t lat, int64_t* t,
+                          int64_t* stall_in, int64_t* stall_out) {
+    const int64_t arrival = in != nullptr ? in->arrival[in->pos] : kNever;
+    const int64_t free_slot = out != nullptr ? out->Slot(lat) : kNever;
+    const int64_t need = std::max(arrival, free_slot);
+    if (need > *t) {
+      (free_slot >= arrival ? *stall_out : *stall_in) += need - *t;
+      *t = need;
+    }
+    if (in != nullptr) in->Read(*t);
+    if (out != nullptr) out->Write(*t + lat);
+    ++*t;
+  }
+
+  bool Bounded(std::initializer_list<int> list) const {
+    for (int q : list) {
+      if (fifos_[static_cast<size_t>(q)].depth == 0) return false;
+    }
+    return true;
+  }
+
+  // Generate Scan Points point by point while the tokens and slots go
+  // (ScanGenProcess::Peek's firings, ii 1) up to a point without samples:
+  // a point's first firing reads it and forwards it on the bypass, each
+  // further one writes a sample.
+  // Returns whether it fired. Bounded FIFOs only (else FireRun's path).
+  bool FirePoints(ScanGenProcess& p) {
+    if (!Bounded({p.in(), p.bypass(), p.samples()})) return false;
+    Fifo& qi = fifos_[static_cast<size_t>(p.in())];
+    Fifo& qb = fifos_[static_cast<size_t>(p.bypass())];
+    Fifo& qs = fifos_[static_cast<size_t>(p.samples())];
+    ReadRingState in(qi);
+    WriteRingState bypass(qb), samples(qs);
+    int64_t bypass_room = qb.depth - (qb.written - qb.read);
+    int64_t samples_room = qs.depth - (qs.written - qs.read);
+    PointWalk& walk = p.walk();
+    const int64_t lat = p.latency();
+    int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
+    // A point without samples ends the loop: a stretch of them is one run
+    // (RunLength).
+    while (!walk.ended() && walk.cycles() > 1) {
+      if (walk.s() == 0) {
+        if (in.tokens == 0 || bypass_room == 0) break;
+        PointFiring(&in, &bypass, lat, &t, &stall_in, &stall_out);
+        --bypass_room;
+        ++fired;
+        walk.Next();
+        continue;
+      }
+      // The point's samples, as far as the slots go.
+      const int64_t n = std::min<int64_t>(walk.cycles() - walk.s(), samples_room);
+      if (n == 0) break;
+      for (int64_t k = 0; k < n; ++k) PointFiring(nullptr, &samples, lat, &t, &stall_in, &stall_out);
+      samples_room -= n;
+      fired += n;
+      if (walk.s() + n == walk.cycles()) {
+        walk.NextPoints(1);
+      } else {
+        walk.Skip(static_cast<int>(n));
+      }
+    }
+    if (fired == 0) return false;
+    in.StoreBack(qi);
+    bypass.StoreBack(qb);
+    samples.StoreBack(qs);
+    EndPoints(p, t, fired, stall_in, stall_out);
+    return true;
+  }
+
+  // The Loop Processing Unit point by point while the tokens and slots go
+  // (LpuProcess::Peek's firings, ii 1) up to a point without samples: a
+  // point's first firing reads it from the bypass, each further one a
+  // sample; the last writes the result.
+  // Returns whether it fired. Bounded FIFOs only (else FireRun's path).
+  bool FirePoints(LpuProcess& p) {
+    if (!Bounded({p.bypass(), p.samples(), p.out()})) return false;
+    Fifo& qb = fifos_[static_cast<size_t>(p.bypass())];
+    Fifo& qs = fifos_[static_cast<size_t>(p.samples())];
+    Fifo& qo = fifos_[static_cast<size_t>(p.out())];
+    ReadRingState bypass(qb), samples(qs);
+    WriteRingState out(qo);
+    int64_t out_room = qo.depth - (qo.written - qo.read);
+    PointWalk& walk = p.walk();
+    const int64_t lat = p.latency();
+    int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
+    // A point without samples ends the loop: a stretch of them is one run
+    // (RunLength).
+    while (!walk.ended() && walk.cycles() > 1) {
+      if (walk.s() > 0 && walk.s() + 1 < walk.cycles()) {
+        // The point's samples but the last, as far as the tokens go.
+        const int64_t n = std::min<int64_t>(walk.cycles() - 1 - walk.s(), samples.tokens);
+        if (n == 0) break;
+        for (int64_t k = 0; k < n; ++k) PointFiring(&samples, nullptr, lat, &t, &stall_in, &stall_out);
+        fired += n;
+        walk.Skip(static_cast<int>(n));
+        continue;
+      }
+      ReadRingState* in = walk.s() == 0 ? &bypass : &samples;
+      const bool last = walk.s() > 0;
+      if (in->tokens == 0 || (last && out_room == 0)) break;
+      PointFiring(in, last ? &out : nullptr, lat, &t, &stall_in, &stall_out);
+      if (last) --out_room;
+      ++fired;
+      walk.Next();
+    }
+    if (fired == 0) return false;
+    bypass.StoreBack(qb);
+    samples.StoreBack(qs);
+    out.StoreBack(qo);
+    EndPoints(p, t, fired, stall_in, stall_out);
+    return true;
+  }
+
+  // After a point loop of `fired` firings of ii 1 ending at `t`.
+  static void EndPoints(Process& p, int64_t t, int64_t fired, int64_t stall_in,
+                        int64_t stall_out) {
+    UnitActivity& a = p.activity();
+    a.stall_input_cycles += stall_in;
+    a.stall_output_cycles += stall_out;
+    a.firings += fired;
+    a.busy_cycles += fired;
+    p.free_at = t;
+    p.last_end = t;
+  }
+
   // A constant-ii read port's ring as a run reads it, in locals
   // (Fifo::ProduceFromPort): `pending`, a token produced before the run.
   struct PortRing {
@@ -719,29 +910,6 @@ class Network : public cycle_sim::NetworkBase<Process> {
       q.port_k += produced;
       q.port_done += produced * ii;
       q.port_busy += produced * ii;
-    }
-  };
-  // A bounded FIFO's ring as a run writes it, in locals.
-  struct WriteRingState {
-    int64_t* arrival;
-    const int64_t* read_time;
-    int64_t pos, depth, count;
-    explicit WriteRingState(Fifo& q)
-        : arrival(q.arrival.data()), read_time(q.read_time.data()),
-          pos(static_cast<int64_t>(q.wpos)), depth(q.depth), count(q.written) {}
-    // The earliest start of a firing whose write ends `lat` cycles later
-    // and reuses the slot of token count - depth (ReadyToWrite).
-    int64_t Slot(int64_t lat) const {
-      return count >= depth ? read_time[pos] + 1 - lat : kNever;
-    }
-    void Write(int64_t t) {
-      arrival[pos] = t;
-      ++count;
-      if (++pos == depth) pos = 0;
-    }
-    void StoreBack(Fifo& q) const {
-      q.wpos = static_cast<size_t>(pos);
-      q.written = count;
     }
   };
 
@@ -856,8 +1024,8 @@ class Network : public cycle_sim::NetworkBase<Process> {
     EndRun(p, t, m, ii);
   }
 
-  // One stretch of a run of NR (1 or 2) reads of bounded FIFOs without
-  // ports and one write (with kPort, into a write port's FIFO, of a
+  // One stretch of a run of NR (0, 1 or 2) reads of bounded FIFOs without
+  // ports and NW (0 or 1) writes (with kPort, into a write port's FIFO of a
   // constant ii) that wraps no ring: `count` firings reading
   // in_arrival[r][k], stamping in_read_time[r][k] and out_arrival[k]; with
   // kSlot, each write also waits for its slot (out_read_time[k], read
@@ -865,33 +1033,33 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // for the slot where it is the latest need, as memory for a port), and
   // Fifo::ConsumeByPort for a port, without branches: returns the free time
   // after the stretch.
-  template <int NR, bool kSlot, bool kPort>
+  template <int NR, int NW, bool kSlot, bool kPort>
   static int64_t PlainStretch(const int64_t* const* in_arrival, int64_t* const* in_read_time,
                               int64_t* out_arrival, int64_t* out_read_time, int64_t count,
                               int64_t lat, int64_t ii, int64_t t, int64_t* port_free,
                               int64_t port_ii, int64_t* stall_in, int64_t* stall_slot) {
-    const int64_t* a0 = in_arrival[0];
-    const int64_t* a1 = in_arrival[NR - 1];
-    int64_t* r0 = in_read_time[0];
-    int64_t* r1 = in_read_time[NR - 1];
+    const int64_t* a0 = NR > 0 ? in_arrival[0] : nullptr;
+    const int64_t* a1 = NR > 1 ? in_arrival[1] : nullptr;
+    int64_t* r0 = NR > 0 ? in_read_time[0] : nullptr;
+    int64_t* r1 = NR > 1 ? in_read_time[1] : nullptr;
     const int64_t slot_lead = 1 - lat;
     const int64_t t0 = t;
-    int64_t s_out = 0;
+    int64_t s_slot = 0;
     int64_t free = kPort ? *port_free : 0;
     for (int64_t k = 0; k < count; ++k) {
-      const int64_t arrival = NR == 2 ? std::max(a0[k], a1[k]) : a0[k];
+      const int64_t arrival = NR == 2 ? std::max(a0[k], a1[k]) : NR == 1 ? a0[k] : kNever;
       int64_t wait;
-      if (kSlot) {
+      if (NW == 1 && kSlot) {
         const int64_t free_slot = out_read_time[k] + slot_lead;
         wait = std::max<int64_t>(std::max(arrival, free_slot) - t, 0);
-        s_out += free_slot >= arrival ? wait : 0;
+        s_slot += free_slot >= arrival ? wait : 0;
       } else {
-        wait = std::max<int64_t>(arrival - t, 0);
+        wait = NR > 0 ? std::max<int64_t>(arrival - t, 0) : 0;
       }
       t += wait;
-      r0[k] = t;
-      if (NR == 2) r1[k] = t;
-      out_arrival[k] = t + lat;
+      if (NR > 0) r0[k] = t;
+      if (NR > 1) r1[k] = t;
+      if (NW == 1) out_arrival[k] = t + lat;
       if (kPort) {
         const int64_t taken = std::max(free, t + lat);
         free = taken + port_ii;
@@ -901,76 +1069,86 @@ class Network : public cycle_sim::NetworkBase<Process> {
     }
     if (kPort) *port_free = free;
     // Every cycle past the firings' ii is a wait.
-    *stall_in += t - t0 - count * ii - s_out;
-    *stall_slot += s_out;
+    *stall_in += t - t0 - count * ii - s_slot;
+    *stall_slot += s_slot;
     return t;
   }
 
-  // FireRingRun<NR, 1, 0, kPort> for NR = 1 (a point or sample in, one out:
-  // the most frequent shape; with kPort Pack Output's, into the write port)
-  // and 2 (Gradient Check), as stretches that wrap no ring (PlainStretch). The run loops stay out of line (noinline):
-  // inlined into Run, their state spills to the stack (10 % more
-  // instructions per update, callgrind).
-  template <int NR, bool kPort, class P>
+  // FireRingRun<NR, NW, 0, kPort> as stretches that wrap no ring
+  // (PlainStretch): NR = 1, NW = 1 (a point or sample in, one out: the most
+  // frequent shape; with kPort Pack Output's, into the write port), NR = 2,
+  // NW = 1 (Gradient Check), NR = 0, NW = 1 (Generate Scan Points'
+  // samples) and NR = 1, NW = 0 (the Loop Processing Unit's). The run loops
+  // stay out of line (noinline): inlined into Run, their state spills to the
+  // stack (10 % more instructions per update, callgrind).
+  template <int NR, int NW, bool kPort, class P>
   __attribute__((noinline)) void FirePlainRun(P& p, const Firing& f, int64_t m) {
+    static_assert(NR + NW > 0 && NR <= 2 && NW <= 1 && (!kPort || NW == 1), "a plain run's shape");
     UnitActivity& a = p.activity();
     const int64_t lat = p.latency();
     const int64_t ii = f.ii;
-    Fifo* in[NR];
-    const int64_t* in_arrival[NR];
-    int64_t* in_read_time[NR];
-    int64_t rpos[NR];
+    constexpr int kIn = NR > 0 ? NR : 1;
+    Fifo* in[kIn] = {nullptr};
+    const int64_t* in_arrival[kIn] = {nullptr};
+    int64_t* in_read_time[kIn] = {nullptr};
+    int64_t rpos[kIn] = {0};
     for (int r = 0; r < NR; ++r) {
       in[r] = &fifos_[static_cast<size_t>(f.reads[r])];
       rpos[r] = static_cast<int64_t>(in[r]->rpos);
     }
-    Fifo& out = fifos_[static_cast<size_t>(f.writes[0])];
-    int64_t wpos = static_cast<int64_t>(out.wpos);
+    Fifo* out = NW > 0 ? &fifos_[static_cast<size_t>(f.writes[0])] : nullptr;
+    int64_t wpos = NW > 0 ? static_cast<int64_t>(out->wpos) : 0;
     // Writes from the j-th of the run on reuse a slot (ReadyToWrite).
-    const int64_t reuse_from = std::max<int64_t>(0, out.depth - out.written);
+    const int64_t reuse_from = NW > 0 ? std::max<int64_t>(0, out->depth - out->written) : m;
     int64_t t = p.free_at;
     int64_t stall_in = 0, stall_slot = 0;
-    int64_t port_free = out.port_free;
+    int64_t port_free = kPort ? out->port_free : 0;
+    const int64_t port_ii = kPort ? out->port_constant_ii : 0;
     for (int64_t j = 0; j < m;) {
       const bool slot = j >= reuse_from;
-      int64_t count = std::min(m - j, out.depth - wpos);
+      int64_t count = m - j;
+      if (NW > 0) count = std::min(count, out->depth - wpos);
       if (!slot) count = std::min(count, reuse_from - j);
       for (int r = 0; r < NR; ++r) {
         count = std::min(count, in[r]->depth - rpos[r]);
         in_arrival[r] = in[r]->arrival.data() + rpos[r];
         in_read_time[r] = in[r]->read_time.data() + rpos[r];
       }
-      int64_t* out_arrival = out.arrival.data() + wpos;
-      int64_t* out_read_time = out.read_time.data() + wpos;
-      t = slot ? PlainStretch<NR, true, kPort>(in_arrival, in_read_time, out_arrival,
-                                               out_read_time, count, lat, ii, t, &port_free,
-                                               out.port_constant_ii, &stall_in, &stall_slot)
-               : PlainStretch<NR, false, kPort>(in_arrival, in_read_time, out_arrival,
-                                                out_read_time, count, lat, ii, t, &port_free,
-                                                out.port_constant_ii, &stall_in, &stall_slot);
+      int64_t* out_arrival = NW > 0 ? out->arrival.data() + wpos : nullptr;
+      int64_t* out_read_time = NW > 0 ? out->read_time.data() + wpos : nullptr;
+      t = slot ? PlainStretch<NR, NW, true, kPort>(in_arrival, in_read_time, out_arrival,
+                                                   out_read_time, count, lat, ii, t, &port_free,
+                                                   port_ii, &stall_in, &stall_slot)
+               : PlainStretch<NR, NW, false, kPort>(in_arrival, in_read_time, out_arrival,
+                                                    out_read_time, count, lat, ii, t, &port_free,
+                                                    port_ii, &stall_in, &stall_slot);
       j += count;
       for (int r = 0; r < NR; ++r) {
         rpos[r] += count;
         if (rpos[r] == in[r]->depth) rpos[r] = 0;
       }
-      wpos += count;
-      if (wpos == out.depth) wpos = 0;
+      if (NW > 0) {
+        wpos += count;
+        if (wpos == out->depth) wpos = 0;
+      }
     }
     for (int r = 0; r < NR; ++r) {
       in[r]->rpos = static_cast<size_t>(rpos[r]);
       in[r]->read += m;
     }
-    out.wpos = static_cast<size_t>(wpos);
-    out.written += m;
+    if (NW > 0) {
+      out->wpos = static_cast<size_t>(wpos);
+      out->written += m;
+    }
     if (kPort) {
       // The port took every token as it was written.
-      out.rpos = out.wpos;
-      out.read += m;
-      out.port_free = port_free;
-      out.port_last_end = port_free;
-      out.port_k += m;
-      out.port_done += m * out.port_constant_ii;
-      out.port_busy += m * out.port_constant_ii;
+      out->rpos = out->wpos;
+      out->read += m;
+      out->port_free = port_free;
+      out->port_last_end = port_free;
+      out->port_k += m;
+      out->port_done += m * port_ii;
+      out->port_busy += m * port_ii;
     }
     a.stall_input_cycles += stall_in;
     (kPort ? a.stall_memory_cycles : a.stall_output_cycles) += stall_slot;
