@@ -1043,6 +1043,18 @@ class Network : public cycle_sim::NetworkBase<Process> {
     int64_t* r0 = NR > 0 ? in_read_time[0] : nullptr;
     int64_t* r1 = NR > 1 ? in_read_time[1] : nullptr;
     const int64_t slot_lead = 1 - lat;
+    if (kSlot && NW == 1) {
+      // Where no slot is freed after the first firing could start, none
+      // is waited for (the starts only grow): the stretch without the
+      // slots' waits (a FIFO full nowhere).
+      int64_t latest = kNever;
+      for (int64_t k = 0; k < count; ++k) latest = std::max(latest, out_read_time[k]);
+      if (latest + slot_lead <= t) {
+        return PlainStretch<NR, NW, false, kPort>(in_arrival, in_read_time, out_arrival,
+                                                  out_read_time, count, lat, ii, t, port_free,
+                                                  port_ii, stall_in, stall_slot);
+      }
+    }
     const int64_t t0 = t;
     int64_t s_slot = 0;
     int64_t free = kPort ? *port_free : 0;
