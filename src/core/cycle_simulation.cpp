@@ -704,11 +704,13 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // A bounded FIFO's ring as a run writes it, in locals.
   struct WriteRingState {
     int64_t* arrival;
-    const int64_t* read_time;
+    int64_t* read_time;
     int64_t pos, depth, count;
+    int64_t room;  // free slots
     explicit WriteRingState(Fifo& q)
         : arrival(q.arrival.data()), read_time(q.read_time.data()),
-          pos(static_cast<int64_t>(q.wpos)), depth(q.depth), count(q.written) {}
+          pos(static_cast<int64_t>(q.wpos)), depth(q.depth), count(q.written),
+          room(q.depth - (q.written - q.read)) {}
     // The earliest start of a firing whose write ends `lat` cycles later
     // and reuses the slot of token count - depth (ReadyToWrite).
     int64_t Slot(int64_t lat) const {
@@ -717,6 +719,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
     void Write(int64_t t) {
       arrival[pos] = t;
       ++count;
+      --room;
       if (++pos == depth) pos = 0;
     }
     void StoreBack(Fifo& q) const {
@@ -761,6 +764,50 @@ class Network : public cycle_sim::NetworkBase<Process> {
     ++*t;
   }
 
+  // `n` firings of ii 1 from `t` that each write a token into `out` and
+  // read none (a scan's samples leaving Generate Scan Points), as
+  // PlainStretch<0, 1> over the stretches between the ring's wrap and its
+  // first reused slot; returns the free time after them.
+  static int64_t WriteStretches(WriteRingState* out, int64_t n, int64_t lat, int64_t t,
+                                int64_t* stall_in, int64_t* stall_out) {
+    while (n > 0) {
+      const bool slot = out->count >= out->depth;
+      int64_t count = std::min(n, out->depth - out->pos);
+      if (!slot) count = std::min(count, out->depth - out->count);
+      int64_t* arrival = out->arrival + out->pos;
+      int64_t* read_time = out->read_time + out->pos;
+      t = slot ? PlainStretch<0, 1, true, false>(nullptr, nullptr, arrival, read_time, count, lat,
+                                                 1, t, nullptr, 0, stall_in, stall_out)
+               : PlainStretch<0, 1, false, false>(nullptr, nullptr, arrival, read_time, count,
+                                                  lat, 1, t, nullptr, 0, stall_in, stall_out);
+      out->pos += count;
+      if (out->pos == out->depth) out->pos = 0;
+      out->count += count;
+      out->room -= count;
+      n -= count;
+    }
+    return t;
+  }
+  // `n` firings of ii 1 from `t` that each read a token from `in` and
+  // write none (a scan's samples but the last in the Loop Processing
+  // Unit), as PlainStretch<1, 0> between the ring's wraps.
+  static int64_t ReadStretches(ReadRingState* in, int64_t n, int64_t t, int64_t* stall_in) {
+    int64_t unused = 0;
+    while (n > 0) {
+      const int64_t count = std::min(n, in->depth - in->pos);
+      const int64_t* arrival[1] = {in->arrival + in->pos};
+      int64_t* read_time[1] = {in->read_time + in->pos};
+      t = PlainStretch<1, 0, false, false>(arrival, read_time, nullptr, nullptr, count, 0, 1, t,
+                                           nullptr, 0, stall_in, &unused);
+      in->pos += count;
+      if (in->pos == in->depth) in->pos = 0;
+      in->tokens -= count;
+      n -= count;
+    }
+    return t;
+  }
+
+  Fifo& FifoAt(int id) { return fifos_[static_cast<size_t>(id)]; }
   bool Bounded(std::initializer_list<int> list) const {
     for (int q : list) {
       if (fifos_[static_cast<size_t>(q)].depth == 0) return false;
@@ -775,13 +822,11 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // Returns whether it fired. Bounded FIFOs only (else FireRun's path).
   bool FirePoints(ScanGenProcess& p) {
     if (!Bounded({p.in(), p.bypass(), p.samples()})) return false;
-    Fifo& qi = fifos_[static_cast<size_t>(p.in())];
-    Fifo& qb = fifos_[static_cast<size_t>(p.bypass())];
-    Fifo& qs = fifos_[static_cast<size_t>(p.samples())];
+    Fifo& qi = FifoAt(p.in());
+    Fifo& qb = FifoAt(p.bypass());
+    Fifo& qs = FifoAt(p.samples());
     ReadRingState in(qi);
     WriteRingState bypass(qb), samples(qs);
-    int64_t bypass_room = qb.depth - (qb.written - qb.read);
-    int64_t samples_room = qs.depth - (qs.written - qs.read);
     PointWalk& walk = p.walk();
     const int64_t lat = p.latency();
     int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
@@ -789,18 +834,16 @@ class Network : public cycle_sim::NetworkBase<Process> {
     // (RunLength).
     while (!walk.ended() && walk.cycles() > 1) {
       if (walk.s() == 0) {
-        if (in.tokens == 0 || bypass_room == 0) break;
+        if (in.tokens == 0 || bypass.room == 0) break;
         PointFiring(&in, &bypass, lat, &t, &stall_in, &stall_out);
-        --bypass_room;
         ++fired;
         walk.Next();
         continue;
       }
       // The point's samples, as far as the slots go.
-      const int64_t n = std::min<int64_t>(walk.cycles() - walk.s(), samples_room);
+      const int64_t n = std::min<int64_t>(walk.cycles() - walk.s(), samples.room);
       if (n == 0) break;
-      for (int64_t k = 0; k < n; ++k) PointFiring(nullptr, &samples, lat, &t, &stall_in, &stall_out);
-      samples_room -= n;
+      t = WriteStretches(&samples, n, lat, t, &stall_in, &stall_out);
       fired += n;
       if (walk.s() + n == walk.cycles()) {
         walk.NextPoints(1);
@@ -823,12 +866,11 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // Returns whether it fired. Bounded FIFOs only (else FireRun's path).
   bool FirePoints(LpuProcess& p) {
     if (!Bounded({p.bypass(), p.samples(), p.out()})) return false;
-    Fifo& qb = fifos_[static_cast<size_t>(p.bypass())];
-    Fifo& qs = fifos_[static_cast<size_t>(p.samples())];
-    Fifo& qo = fifos_[static_cast<size_t>(p.out())];
+    Fifo& qb = FifoAt(p.bypass());
+    Fifo& qs = FifoAt(p.samples());
+    Fifo& qo = FifoAt(p.out());
     ReadRingState bypass(qb), samples(qs);
     WriteRingState out(qo);
-    int64_t out_room = qo.depth - (qo.written - qo.read);
     PointWalk& walk = p.walk();
     const int64_t lat = p.latency();
     int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
@@ -839,16 +881,15 @@ class Network : public cycle_sim::NetworkBase<Process> {
         // The point's samples but the last, as far as the tokens go.
         const int64_t n = std::min<int64_t>(walk.cycles() - 1 - walk.s(), samples.tokens);
         if (n == 0) break;
-        for (int64_t k = 0; k < n; ++k) PointFiring(&samples, nullptr, lat, &t, &stall_in, &stall_out);
+        t = ReadStretches(&samples, n, t, &stall_in);
         fired += n;
         walk.Skip(static_cast<int>(n));
         continue;
       }
       ReadRingState* in = walk.s() == 0 ? &bypass : &samples;
       const bool last = walk.s() > 0;
-      if (in->tokens == 0 || (last && out_room == 0)) break;
+      if (in->tokens == 0 || (last && out.room == 0)) break;
       PointFiring(in, last ? &out : nullptr, lat, &t, &stall_in, &stall_out);
-      if (last) --out_room;
       ++fired;
       walk.Next();
     }
