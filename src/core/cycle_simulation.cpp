@@ -1087,10 +1087,9 @@ class Network : public cycle_sim::NetworkBase<Process> {
     if (kSlot && NW == 1) {
       // Where no slot is freed after the first firing could start, none
       // is waited for (the starts only grow): the stretch without the
-      // slots' waits (a FIFO full nowhere).
-      int64_t latest = kNever;
-      for (int64_t k = 0; k < count; ++k) latest = std::max(latest, out_read_time[k]);
-      if (latest + slot_lead <= t) {
+      // slots' waits (a FIFO full nowhere). The slots' tokens were read in
+      // order, so the last slot is the latest freed.
+      if (count > 0 && out_read_time[count - 1] + slot_lead <= t) {
         return PlainStretch<NR, NW, false, kPort>(in_arrival, in_read_time, out_arrival,
                                                   out_read_time, count, lat, ii, t, port_free,
                                                   port_ii, stall_in, stall_slot);
