@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "fpga_depth_mapper/cycle_simulation_network.h"
 #include "hw/kernel/kernel_config.h"
@@ -285,6 +287,12 @@ class ScanGenProcess final : public Process {
     if (walk_.s() > 0) return std::min<int64_t>(walk_.cycles() - walk_.s(), limit);
     return walk_.cycles() > 1 ? 1 : walk_.SingleFiringPoints(limit);
   }
+  /// The points' walk and the FIFOs, for the network's point loop
+  /// (Network::FireScanGenPoints).
+  PointWalk& walk() { return walk_; }
+  int in() const { return in_; }
+  int bypass() const { return bypass_; }
+  int samples() const { return samples_; }
   void Advance(int64_t m) {
     if (m == 1) {
       Pop();
@@ -369,6 +377,12 @@ class LpuProcess final : public Process {
     if (s == 0) return cycles > 1 ? 1 : walk_.SingleFiringPoints(limit);
     return s + 1 < cycles ? std::min<int64_t>(cycles - 1 - s, limit) : 1;
   }
+  /// The points' walk and the FIFOs, for the network's point loop
+  /// (Network::FireLpuPoints).
+  PointWalk& walk() { return walk_; }
+  int bypass() const { return bypass_; }
+  int samples() const { return samples_; }
+  int out() const { return out_; }
   void Advance(int64_t m) {
     if (m == 1) {
       Pop();
@@ -454,7 +468,13 @@ class Network : public cycle_sim::NetworkBase<Process> {
   bool RunUntilBlocked(P& p, int* blocker, bool* finished) {
     Firing f;
     bool progress = false;
-    while (p.Peek(&f)) {
+    for (;;) {
+      // The scan units' firings point by point, as far as the tokens and
+      // slots go (FirePoints); the rest, and the end token, below.
+      if constexpr (std::is_same_v<P, ScanGenProcess> || std::is_same_v<P, LpuProcess>) {
+        if (FirePoints(p)) progress = true;
+      }
+      if (!p.Peek(&f)) break;
       int64_t room = std::numeric_limits<int64_t>::max();
       for (int r = 0; r < f.nreads; ++r) {
         Fifo& q = fifos_[static_cast<size_t>(f.reads[r])];
@@ -489,22 +509,22 @@ class Network : public cycle_sim::NetworkBase<Process> {
         // (a write port), by which FIFOs are ports.
         const unsigned reads = PortMask(f.reads, f.nreads), writes = PortMask(f.writes, f.nwrites);
         if (f.nreads == 2 && f.nwrites == 2 && reads == 3u && writes == 0u) {
-          FireRingRun<2, 2, 3u, 0u>(p, f, m);
+          FireUnpackRun(p, f, m);
         } else if (f.nreads == 1 && f.nwrites == 1 && reads == 1u && writes == 0u) {
           FireRingRun<1, 1, 1u, 0u>(p, f, m);
         } else if (f.nreads == 1 && f.nwrites == 1 && reads == 0u && writes == 1u) {
-          FireRingRun<1, 1, 0u, 1u>(p, f, m);
+          FirePlainRun<1, 1, true>(p, f, m);
         } else {
           FireRun(p, f, m);
         }
       } else if (f.nreads == 1 && f.nwrites == 1) {
-        FireOneToOneRun(p, f, m);
+        FirePlainRun<1, 1, false>(p, f, m);
       } else if (f.nreads == 1 && f.nwrites == 0) {
-        FireRingRun<1, 0, 0u, 0u>(p, f, m);
+        FirePlainRun<1, 0, false>(p, f, m);
       } else if (f.nreads == 0 && f.nwrites == 1) {
-        FireRingRun<0, 1, 0u, 0u>(p, f, m);
+        FirePlainRun<0, 1, false>(p, f, m);
       } else if (f.nreads == 2 && f.nwrites == 1) {
-        FireRingRun<2, 1, 0u, 0u>(p, f, m);
+        FirePlainRun<2, 1, false>(p, f, m);
       } else {
         FireRun(p, f, m);
       }
@@ -681,53 +701,509 @@ class Network : public cycle_sim::NetworkBase<Process> {
     EndRun(p, t, m, ii);
   }
 
-  // FireRingRun<1, 1, 0, 0>, the most frequent shape (a point or sample
-  // in, one out), with every ring's state a local. The run loops stay out
-  // of line (noinline): inlined into Run, their state spills to the stack
-  // (10 % more instructions per update, callgrind).
+  // A bounded FIFO's ring as a run writes it, in locals.
+  struct WriteRingState {
+    int64_t* arrival;
+    int64_t* read_time;
+    int64_t pos, depth, count;
+    int64_t room;  // free slots
+    explicit WriteRingState(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.wpos)), depth(q.depth), count(q.written),
+          room(q.depth - (q.written - q.read)) {}
+    // The earliest start of a firing whose write ends `lat` cycles later
+    // and reuses the slot of token count - depth (ReadyToWrite).
+    int64_t Slot(int64_t lat) const {
+      return count >= depth ? read_time[pos] + 1 - lat : kNever;
+    }
+    void Write(int64_t t) {
+      arrival[pos] = t;
+      ++count;
+      --room;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q) const {
+      q.wpos = static_cast<size_t>(pos);
+      q.written = count;
+    }
+  };
+  // A bounded FIFO's ring as a loop reads it, in locals: `tokens`, the
+  // tokens there are to read.
+  struct ReadRingState {
+    const int64_t* arrival;
+    int64_t* read_time;
+    int64_t pos, depth, tokens;
+    explicit ReadRingState(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.rpos)), depth(q.depth), tokens(q.written - q.read) {}
+    void Read(int64_t t) {
+      read_time[pos] = t;
+      --tokens;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q) const {
+      q.read = q.written - tokens;
+      q.rpos = static_cast<size_t>(pos);
+    }
+  };
+
+  // One firing of a point loop (FirePoints): the process free at `*t`
+  // reads the token at in->pos and, if `out`, writes one (its slot free);
+  // Fire's recurrence and stall booking, ii 1.
+  static void PointFiring(ReadRingState* in, WriteRingState* out, int64_t lat, int64_t* t,
+                          int64_t* stall_in, int64_t* stall_out) {
+    const int64_t arrival = in != nullptr ? in->arrival[in->pos] : kNever;
+    const int64_t free_slot = out != nullptr ? out->Slot(lat) : kNever;
+    const int64_t need = std::max(arrival, free_slot);
+    if (need > *t) {
+      (free_slot >= arrival ? *stall_out : *stall_in) += need - *t;
+      *t = need;
+    }
+    if (in != nullptr) in->Read(*t);
+    if (out != nullptr) out->Write(*t + lat);
+    ++*t;
+  }
+
+  // `n` firings of ii 1 from `t` that each write a token into `out` and
+  // read none (a scan's samples leaving Generate Scan Points), as
+  // PlainStretch<0, 1> over the stretches between the ring's wrap and its
+  // first reused slot; returns the free time after them.
+  static int64_t WriteStretches(WriteRingState* out, int64_t n, int64_t lat, int64_t t,
+                                int64_t* stall_in, int64_t* stall_out) {
+    while (n > 0) {
+      const bool slot = out->count >= out->depth;
+      int64_t count = std::min(n, out->depth - out->pos);
+      if (!slot) count = std::min(count, out->depth - out->count);
+      int64_t* arrival = out->arrival + out->pos;
+      int64_t* read_time = out->read_time + out->pos;
+      t = slot ? PlainStretch<0, 1, true, false>(nullptr, nullptr, arrival, read_time, count, lat,
+                                                 1, t, nullptr, 0, stall_in, stall_out)
+               : PlainStretch<0, 1, false, false>(nullptr, nullptr, arrival, read_time, count,
+                                                  lat, 1, t, nullptr, 0, stall_in, stall_out);
+      out->pos += count;
+      if (out->pos == out->depth) out->pos = 0;
+      out->count += count;
+      out->room -= count;
+      n -= count;
+    }
+    return t;
+  }
+  // `n` firings of ii 1 from `t` that each read a token from `in` and
+  // write none (a scan's samples but the last in the Loop Processing
+  // Unit), as PlainStretch<1, 0> between the ring's wraps.
+  static int64_t ReadStretches(ReadRingState* in, int64_t n, int64_t t, int64_t* stall_in) {
+    int64_t unused = 0;
+    while (n > 0) {
+      const int64_t count = std::min(n, in->depth - in->pos);
+      const int64_t* arrival[1] = {in->arrival + in->pos};
+      int64_t* read_time[1] = {in->read_time + in->pos};
+      t = PlainStretch<1, 0, false, false>(arrival, read_time, nullptr, nullptr, count, 0, 1, t,
+                                           nullptr, 0, stall_in, &unused);
+      in->pos += count;
+      if (in->pos == in->depth) in->pos = 0;
+      in->tokens -= count;
+      n -= count;
+    }
+    return t;
+  }
+
+  Fifo& FifoAt(int id) { return fifos_[static_cast<size_t>(id)]; }
+  bool Bounded(std::initializer_list<int> list) const {
+    for (int q : list) {
+      if (fifos_[static_cast<size_t>(q)].depth == 0) return false;
+    }
+    return true;
+  }
+
+  // Generate Scan Points point by point while the tokens and slots go
+  // (ScanGenProcess::Peek's firings, ii 1) up to a point without samples:
+  // a point's first firing reads it and forwards it on the bypass, each
+  // further one writes a sample.
+  // Returns whether it fired. Bounded FIFOs only (else FireRun's path).
+  bool FirePoints(ScanGenProcess& p) {
+    if (!Bounded({p.in(), p.bypass(), p.samples()})) return false;
+    Fifo& qi = FifoAt(p.in());
+    Fifo& qb = FifoAt(p.bypass());
+    Fifo& qs = FifoAt(p.samples());
+    ReadRingState in(qi);
+    WriteRingState bypass(qb), samples(qs);
+    PointWalk& walk = p.walk();
+    const int64_t lat = p.latency();
+    int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
+    // A point without samples ends the loop: a stretch of them is one run
+    // (RunLength).
+    while (!walk.ended() && walk.cycles() > 1) {
+      if (walk.s() == 0) {
+        if (in.tokens == 0 || bypass.room == 0) break;
+        PointFiring(&in, &bypass, lat, &t, &stall_in, &stall_out);
+        ++fired;
+        walk.Next();
+        continue;
+      }
+      // The point's samples, as far as the slots go.
+      const int64_t n = std::min<int64_t>(walk.cycles() - walk.s(), samples.room);
+      if (n == 0) break;
+      t = WriteStretches(&samples, n, lat, t, &stall_in, &stall_out);
+      fired += n;
+      if (walk.s() + n == walk.cycles()) {
+        walk.NextPoints(1);
+      } else {
+        walk.Skip(static_cast<int>(n));
+      }
+    }
+    if (fired == 0) return false;
+    in.StoreBack(qi);
+    bypass.StoreBack(qb);
+    samples.StoreBack(qs);
+    EndPoints(p, t, fired, stall_in, stall_out);
+    return true;
+  }
+
+  // The Loop Processing Unit point by point while the tokens and slots go
+  // (LpuProcess::Peek's firings, ii 1) up to a point without samples: a
+  // point's first firing reads it from the bypass, each further one a
+  // sample; the last writes the result.
+  // Returns whether it fired. Bounded FIFOs only (else FireRun's path).
+  bool FirePoints(LpuProcess& p) {
+    if (!Bounded({p.bypass(), p.samples(), p.out()})) return false;
+    Fifo& qb = FifoAt(p.bypass());
+    Fifo& qs = FifoAt(p.samples());
+    Fifo& qo = FifoAt(p.out());
+    ReadRingState bypass(qb), samples(qs);
+    WriteRingState out(qo);
+    PointWalk& walk = p.walk();
+    const int64_t lat = p.latency();
+    int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
+    // A point without samples ends the loop: a stretch of them is one run
+    // (RunLength).
+    while (!walk.ended() && walk.cycles() > 1) {
+      if (walk.s() > 0 && walk.s() + 1 < walk.cycles()) {
+        // The point's samples but the last, as far as the tokens go.
+        const int64_t n = std::min<int64_t>(walk.cycles() - 1 - walk.s(), samples.tokens);
+        if (n == 0) break;
+        t = ReadStretches(&samples, n, t, &stall_in);
+        fired += n;
+        walk.Skip(static_cast<int>(n));
+        continue;
+      }
+      ReadRingState* in = walk.s() == 0 ? &bypass : &samples;
+      const bool last = walk.s() > 0;
+      if (in->tokens == 0 || (last && out.room == 0)) break;
+      PointFiring(in, last ? &out : nullptr, lat, &t, &stall_in, &stall_out);
+      ++fired;
+      walk.Next();
+    }
+    if (fired == 0) return false;
+    bypass.StoreBack(qb);
+    samples.StoreBack(qs);
+    out.StoreBack(qo);
+    EndPoints(p, t, fired, stall_in, stall_out);
+    return true;
+  }
+
+  // After a point loop of `fired` firings of ii 1 ending at `t`.
+  static void EndPoints(Process& p, int64_t t, int64_t fired, int64_t stall_in,
+                        int64_t stall_out) {
+    UnitActivity& a = p.activity();
+    a.stall_input_cycles += stall_in;
+    a.stall_output_cycles += stall_out;
+    a.firings += fired;
+    a.busy_cycles += fired;
+    p.free_at = t;
+    p.last_end = t;
+  }
+
+  // A constant-ii read port's ring as a run reads it, in locals
+  // (Fifo::ProduceFromPort): `pending`, a token produced before the run.
+  struct PortRing {
+    int64_t* arrival;
+    int64_t* read_time;
+    int64_t pos, depth, written, port_free, ii, latency;
+    bool pending;
+    explicit PortRing(Fifo& q)
+        : arrival(q.arrival.data()), read_time(q.read_time.data()),
+          pos(static_cast<int64_t>(q.rpos)), depth(q.depth), written(q.written),
+          port_free(q.port_free), ii(q.port_constant_ii), latency(q.port_latency),
+          pending(q.written > q.read) {}
+    // The arrival of the token the next firing reads.
+    int64_t Next() {
+      if (pending) {
+        pending = false;
+        return arrival[pos];
+      }
+      int64_t tp = port_free;
+      if (written >= depth) tp = std::max(tp, read_time[pos] + 1 - latency);
+      port_free = tp + ii;
+      arrival[pos] = tp + latency;
+      ++written;
+      return tp + latency;
+    }
+    void Read(int64_t t) {
+      read_time[pos] = t;
+      if (++pos == depth) pos = 0;
+    }
+    void StoreBack(Fifo& q, int64_t m) const {
+      const int64_t produced = written - q.written;
+      q.rpos = q.wpos = static_cast<size_t>(pos);
+      q.read += m;
+      q.written = written;
+      q.port_free = port_free;
+      q.port_k += produced;
+      q.port_done += produced * ii;
+      q.port_busy += produced * ii;
+    }
+  };
+
+  // `count` firings of Input Unpack past its lead where every ring is past
+  // its first `depth` tokens and none wraps: FireUnpackRun's recurrence
+  // with the rings' positions one index.
+  static int64_t UnpackStretch(PortRing* ra, PortRing* rb, WriteRingState* wx,
+                               WriteRingState* wy, int64_t count, int64_t lat, int64_t ii,
+                               int64_t t, int64_t* stall_out, int64_t* stall_mem) {
+    int64_t* a_arrival = ra->arrival + ra->pos;
+    int64_t* a_read = ra->read_time + ra->pos;
+    int64_t* b_arrival = rb->arrival + rb->pos;
+    int64_t* b_read = rb->read_time + rb->pos;
+    int64_t* x_arrival = wx->arrival + wx->pos;
+    const int64_t* x_read = wx->read_time + wx->pos;
+    int64_t* y_arrival = wy->arrival + wy->pos;
+    const int64_t* y_read = wy->read_time + wy->pos;
+    const int64_t a_lat = ra->latency, b_lat = rb->latency;
+    const int64_t a_ii = ra->ii, b_ii = rb->ii;
+    int64_t a_free = ra->port_free, b_free = rb->port_free;
+    int64_t s_out = 0, s_mem = 0;
+    for (int64_t k = 0; k < count; ++k) {
+      const int64_t ta = std::max(a_free, a_read[k] + 1 - a_lat);
+      const int64_t tb = std::max(b_free, b_read[k] + 1 - b_lat);
+      a_free = ta + a_ii;
+      b_free = tb + b_ii;
+      a_arrival[k] = ta + a_lat;
+      b_arrival[k] = tb + b_lat;
+      const int64_t mem_t = std::max(ta + a_lat, tb + b_lat);
+      const int64_t out_t = std::max(x_read[k], y_read[k]) + 1 - lat;
+      const int64_t need = std::max(mem_t, out_t);
+      const int64_t wait = std::max<int64_t>(need - t, 0);
+      const bool memory = need == mem_t;
+      s_mem += memory ? wait : 0;
+      s_out += memory ? 0 : wait;
+      t += wait;
+      a_read[k] = t;
+      b_read[k] = t;
+      x_arrival[k] = t + lat;
+      y_arrival[k] = t + lat;
+      t += ii;
+    }
+    ra->port_free = a_free;
+    rb->port_free = b_free;
+    ra->written += count;
+    rb->written += count;
+    wx->count += count;
+    wy->count += count;
+    for (PortRing* r : {ra, rb}) {
+      r->pos += count;
+      if (r->pos == r->depth) r->pos = 0;
+    }
+    for (WriteRingState* w : {wx, wy}) {
+      w->pos += count;
+      if (w->pos == w->depth) w->pos = 0;
+    }
+    *stall_out += s_out;
+    *stall_mem += s_mem;
+    return t;
+  }
+
+  // FireRingRun<2, 2, 3, 0>, Input Unpack past its lead (a keyframe pixel
+  // and a map point from their read ports, a pixel and a point out), with
+  // each ring's state in locals.
   template <class P>
-  __attribute__((noinline)) void FireOneToOneRun(P& p, const Firing& f, int64_t m) {
+  __attribute__((noinline)) void FireUnpackRun(P& p, const Firing& f, int64_t m) {
     UnitActivity& a = p.activity();
     const int64_t lat = p.latency();
     const int64_t ii = f.ii;
-    Fifo& in = fifos_[static_cast<size_t>(f.reads[0])];
-    Fifo& out = fifos_[static_cast<size_t>(f.writes[0])];
-    const int64_t* in_arrival = in.arrival.data();
-    int64_t* in_read_time = in.read_time.data();
-    int64_t* out_arrival = out.arrival.data();
-    const int64_t* out_read_time = out.read_time.data();
-    const size_t in_depth = static_cast<size_t>(in.depth), out_depth = static_cast<size_t>(out.depth);
-    size_t rpos = in.rpos, wpos = out.wpos;
-    // Writes from the j-th of the run on reuse a slot (ReadyToWrite).
-    const int64_t reuse_from = std::max<int64_t>(0, out.depth - out.written);
+    Fifo& qa = fifos_[static_cast<size_t>(f.reads[0])];
+    Fifo& qb = fifos_[static_cast<size_t>(f.reads[1])];
+    Fifo& qx = fifos_[static_cast<size_t>(f.writes[0])];
+    Fifo& qy = fifos_[static_cast<size_t>(f.writes[1])];
+    PortRing ra(qa), rb(qb);
+    WriteRingState wx(qx), wy(qy);
     int64_t t = p.free_at;
-    int64_t stall_in = 0, stall_out = 0;
-    for (int64_t j = 0; j < m; ++j) {
-      int64_t need = in_arrival[rpos];
-      bool output = false;
-      if (j >= reuse_from) {
-        const int64_t slot = out_read_time[wpos] + 1 - lat;
-        if (slot >= need) {
-          need = slot;
-          output = true;
-        }
-      }
+    int64_t stall_out = 0, stall_mem = 0;
+    // The firings before every ring is past its first `depth` tokens and
+    // the tokens produced before the run are read, one by one; then
+    // stretches that wrap no ring (UnpackStretch).
+    auto steady = [&] {
+      return !ra.pending && !rb.pending && ra.written >= ra.depth && rb.written >= rb.depth &&
+             wx.count >= wx.depth && wy.count >= wy.depth;
+    };
+    int64_t j = 0;
+    for (; j < m && !steady(); ++j) {
+      const int64_t mem_t = std::max(ra.Next(), rb.Next());
+      const int64_t out_t = std::max(wx.Slot(lat), wy.Slot(lat));
+      const int64_t need = std::max(mem_t, out_t);
       if (need > t) {
-        (output ? stall_out : stall_in) += need - t;
+        (need == mem_t ? stall_mem : stall_out) += need - t;
         t = need;
       }
-      in_read_time[rpos] = t;
-      out_arrival[wpos] = t + lat;
-      if (++rpos == in_depth) rpos = 0;
-      if (++wpos == out_depth) wpos = 0;
+      ra.Read(t);
+      rb.Read(t);
+      wx.Write(t + lat);
+      wy.Write(t + lat);
       t += ii;
     }
-    in.rpos = rpos;
-    in.read += m;
-    out.wpos = wpos;
-    out.written += m;
-    a.stall_input_cycles += stall_in;
+    while (j < m) {
+      const int64_t count = std::min({m - j, ra.depth - ra.pos, rb.depth - rb.pos,
+                                      wx.depth - wx.pos, wy.depth - wy.pos});
+      t = UnpackStretch(&ra, &rb, &wx, &wy, count, lat, ii, t, &stall_out, &stall_mem);
+      j += count;
+    }
+    ra.StoreBack(qa, m);
+    rb.StoreBack(qb, m);
+    wx.StoreBack(qx);
+    wy.StoreBack(qy);
     a.stall_output_cycles += stall_out;
+    a.stall_memory_cycles += stall_mem;
+    EndRun(p, t, m, ii);
+  }
+
+  // One stretch of a run of NR (0, 1 or 2) reads of bounded FIFOs without
+  // ports and NW (0 or 1) writes (with kPort, into a write port's FIFO of a
+  // constant ii) that wraps no ring: `count` firings reading
+  // in_arrival[r][k], stamping in_read_time[r][k] and out_arrival[k]; with
+  // kSlot, each write also waits for its slot (out_read_time[k], read
+  // `lat` - 1 cycles before). Fire's recurrence and stall booking (a wait
+  // for the slot where it is the latest need, as memory for a port), and
+  // Fifo::ConsumeByPort for a port, without branches: returns the free time
+  // after the stretch.
+  template <int NR, int NW, bool kSlot, bool kPort>
+  static int64_t PlainStretch(const int64_t* const* in_arrival, int64_t* const* in_read_time,
+                              int64_t* out_arrival, int64_t* out_read_time, int64_t count,
+                              int64_t lat, int64_t ii, int64_t t, int64_t* port_free,
+                              int64_t port_ii, int64_t* stall_in, int64_t* stall_slot) {
+    const int64_t* a0 = NR > 0 ? in_arrival[0] : nullptr;
+    const int64_t* a1 = NR > 1 ? in_arrival[1] : nullptr;
+    int64_t* r0 = NR > 0 ? in_read_time[0] : nullptr;
+    int64_t* r1 = NR > 1 ? in_read_time[1] : nullptr;
+    const int64_t slot_lead = 1 - lat;
+    if (kSlot && NW == 1) {
+      // Where no slot is freed after the first firing could start, none
+      // is waited for (the starts only grow): the stretch without the
+      // slots' waits (a FIFO full nowhere). The slots' tokens were read in
+      // order, so the last slot is the latest freed.
+      if (count > 0 && out_read_time[count - 1] + slot_lead <= t) {
+        return PlainStretch<NR, NW, false, kPort>(in_arrival, in_read_time, out_arrival,
+                                                  out_read_time, count, lat, ii, t, port_free,
+                                                  port_ii, stall_in, stall_slot);
+      }
+    }
+    const int64_t t0 = t;
+    int64_t s_slot = 0;
+    int64_t free = kPort ? *port_free : 0;
+    for (int64_t k = 0; k < count; ++k) {
+      const int64_t arrival = NR == 2 ? std::max(a0[k], a1[k]) : NR == 1 ? a0[k] : kNever;
+      int64_t wait;
+      if (NW == 1 && kSlot) {
+        const int64_t free_slot = out_read_time[k] + slot_lead;
+        wait = std::max<int64_t>(std::max(arrival, free_slot) - t, 0);
+        s_slot += free_slot >= arrival ? wait : 0;
+      } else {
+        wait = NR > 0 ? std::max<int64_t>(arrival - t, 0) : 0;
+      }
+      t += wait;
+      if (NR > 0) r0[k] = t;
+      if (NR > 1) r1[k] = t;
+      if (NW == 1) out_arrival[k] = t + lat;
+      if (kPort) {
+        const int64_t taken = std::max(free, t + lat);
+        free = taken + port_ii;
+        out_read_time[k] = taken;
+      }
+      t += ii;
+    }
+    if (kPort) *port_free = free;
+    // Every cycle past the firings' ii is a wait.
+    *stall_in += t - t0 - count * ii - s_slot;
+    *stall_slot += s_slot;
+    return t;
+  }
+
+  // FireRingRun<NR, NW, 0, kPort> as stretches that wrap no ring
+  // (PlainStretch): NR = 1, NW = 1 (a point or sample in, one out: the most
+  // frequent shape; with kPort Pack Output's, into the write port), NR = 2,
+  // NW = 1 (Gradient Check), NR = 0, NW = 1 (Generate Scan Points'
+  // samples) and NR = 1, NW = 0 (the Loop Processing Unit's). The run loops
+  // stay out of line (noinline): inlined into Run, their state spills to the
+  // stack (10 % more instructions per update, callgrind).
+  template <int NR, int NW, bool kPort, class P>
+  __attribute__((noinline)) void FirePlainRun(P& p, const Firing& f, int64_t m) {
+    static_assert(NR + NW > 0 && NR <= 2 && NW <= 1 && (!kPort || NW == 1), "a plain run's shape");
+    UnitActivity& a = p.activity();
+    const int64_t lat = p.latency();
+    const int64_t ii = f.ii;
+    constexpr int kIn = NR > 0 ? NR : 1;
+    Fifo* in[kIn] = {nullptr};
+    const int64_t* in_arrival[kIn] = {nullptr};
+    int64_t* in_read_time[kIn] = {nullptr};
+    int64_t rpos[kIn] = {0};
+    for (int r = 0; r < NR; ++r) {
+      in[r] = &fifos_[static_cast<size_t>(f.reads[r])];
+      rpos[r] = static_cast<int64_t>(in[r]->rpos);
+    }
+    Fifo* out = NW > 0 ? &fifos_[static_cast<size_t>(f.writes[0])] : nullptr;
+    int64_t wpos = NW > 0 ? static_cast<int64_t>(out->wpos) : 0;
+    // Writes from the j-th of the run on reuse a slot (ReadyToWrite).
+    const int64_t reuse_from = NW > 0 ? std::max<int64_t>(0, out->depth - out->written) : m;
+    int64_t t = p.free_at;
+    int64_t stall_in = 0, stall_slot = 0;
+    int64_t port_free = kPort ? out->port_free : 0;
+    const int64_t port_ii = kPort ? out->port_constant_ii : 0;
+    for (int64_t j = 0; j < m;) {
+      const bool slot = j >= reuse_from;
+      int64_t count = m - j;
+      if (NW > 0) count = std::min(count, out->depth - wpos);
+      if (!slot) count = std::min(count, reuse_from - j);
+      for (int r = 0; r < NR; ++r) {
+        count = std::min(count, in[r]->depth - rpos[r]);
+        in_arrival[r] = in[r]->arrival.data() + rpos[r];
+        in_read_time[r] = in[r]->read_time.data() + rpos[r];
+      }
+      int64_t* out_arrival = NW > 0 ? out->arrival.data() + wpos : nullptr;
+      int64_t* out_read_time = NW > 0 ? out->read_time.data() + wpos : nullptr;
+      t = slot ? PlainStretch<NR, NW, true, kPort>(in_arrival, in_read_time, out_arrival,
+                                                   out_read_time, count, lat, ii, t, &port_free,
+                                                   port_ii, &stall_in, &stall_slot)
+               : PlainStretch<NR, NW, false, kPort>(in_arrival, in_read_time, out_arrival,
+                                                    out_read_time, count, lat, ii, t, &port_free,
+                                                    port_ii, &stall_in, &stall_slot);
+      j += count;
+      for (int r = 0; r < NR; ++r) {
+        rpos[r] += count;
+        if (rpos[r] == in[r]->depth) rpos[r] = 0;
+      }
+      if (NW > 0) {
+        wpos += count;
+        if (wpos == out->depth) wpos = 0;
+      }
+    }
+    for (int r = 0; r < NR; ++r) {
+      in[r]->rpos = static_cast<size_t>(rpos[r]);
+      in[r]->read += m;
+    }
+    if (NW > 0) {
+      out->wpos = static_cast<size_t>(wpos);
+      out->written += m;
+    }
+    if (kPort) {
+      // The port took every token as it was written.
+      out->rpos = out->wpos;
+      out->read += m;
+      out->port_free = port_free;
+      out->port_last_end = port_free;
+      out->port_k += m;
+      out->port_done += m * port_ii;
+      out->port_busy += m * port_ii;
+    }
+    a.stall_input_cycles += stall_in;
+    (kPort ? a.stall_memory_cycles : a.stall_output_cycles) += stall_slot;
     EndRun(p, t, m, ii);
   }
 
