@@ -26,6 +26,7 @@
 // FixedFillHolesMeanOf) is instantiated over CountingBfpArith, whose
 // CountedBfp counts every fx::Bfp operation and forwards it to fx::Bfp's,
 // under the same rules.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -136,7 +137,10 @@ struct CountingLanes : ScalarLanes {
   }
   static I Truncate(F v) {
     Count(&OperatorCounts::fconv);
-    return static_cast<int32_t>(v.v);
+    // The measurement's values are placeholders (Sqrt above returns its
+    // argument): a NaN or an out-of-range value converts to 0 rather than
+    // being undefined behaviour; the count is the same.
+    return std::fabs(v.v) < 2147483520.0f ? static_cast<int32_t>(v.v) : 0;
   }
   static F Sqrt(F v) {
     Count(&OperatorCounts::fsqrt);
