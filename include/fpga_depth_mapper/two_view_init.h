@@ -66,7 +66,7 @@ struct TwoViewOptions {
   /// room at 1.5-5 m long after they have parallax: 0.45 starts the rendered
   /// room at 3 mm per frame 15 frames earlier (depth 0.30 % against 1.16 %
   /// median error), but from a narrower baseline whose pose is less certain
-  /// (the node's 320x240 room: trajectory 6.65 % off against 1.26 %; EuRoC
+  /// (the node's 320x240 room: trajectory 6.65 % off against 1.04 %; EuRoC
   /// MH_05 3.05 % against 1.26 %, from frame 10 instead of 50).
   double max_homography_ratio = 0.40;
   double min_parallax_deg = 1.0;       ///< median triangulation angle
