@@ -216,8 +216,9 @@ void AddFlags(CLI::App& app, Args* a) {
       ->type_name("F")
       ->check(fdm::cli::kNonNegative);
   app.add_option("--two-view-max-homography-ratio", a->two_view_max_homography_ratio,
-                 "--init two-view (track): ORB-SLAM's model selection, RH = SH / (SH + SF); a view "
-                 "whose RH is above this is refused as a rotation or a plane, in (0, 1]")
+                 "--init two-view (track's start, refine's re-map of the first keyframe): ORB-SLAM's "
+                 "model selection, RH = SH / (SH + SF); a view whose RH is above this is refused as "
+                 "a rotation or a plane, in (0, 1]")
       ->type_name("RH");
   app.add_option("--two-view-map-between", a->two_view_map_between,
                  "--init two-view: the latest N frames between the two views are tracked and "
