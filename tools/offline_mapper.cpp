@@ -211,7 +211,7 @@ void AddFlags(CLI::App& app, Args* a) {
       ->check(prior_sigma);
   app.add_option("--two-view-min-flow", a->two_view_min_flow,
                  "--init two-view: median corner flow before the two-view geometry is tried, in "
-                 "focal lengths (pixels / fx, the same motion at any image size; 0.048 is 25 px at "
+                 "focal lengths (pixels / fx, the same motion at any image size; 0.03 is 16 px at "
                  "640x480)")
       ->type_name("F")
       ->check(fdm::cli::kNonNegative);
@@ -398,6 +398,7 @@ int Run(const Args& args) {
   out_options.force = args.force;
   out_options.input_dataset = args.dataset;
   fdm::MapOutputWriter writer(args.out, camera, out_options);
+  size_t finished = 0;  // keyframes of mapper.all_keyframes() written
 
   if (!args.quiet) {
     std::cerr << "offline_mapper: " << total << " frames of " << args.dataset << ", camera "
@@ -463,11 +464,12 @@ int Run(const Args& args) {
                    "this frame replaces it\n",
                    i, options.stale_keyframe_updates);
     }
-    if (r.new_keyframe && !r.replaced_stale_keyframe) {
-      // The keyframe this one replaced is final: write it now, so that an
-      // interrupted run keeps it.
+    if (r.new_keyframe) {
+      // The keyframes before the current one are final: write those not
+      // written yet now, so that an interrupted run keeps them (all of
+      // them are held: MappingOptions::max_keyframes is 0 here).
       const auto all = mapper.all_keyframes();
-      if (all.size() >= 2) writer.AddKeyframe(*all[all.size() - 2]);
+      for (; finished + 1 < all.size(); ++finished) writer.AddKeyframe(*all[finished]);
     }
     if (r.mapped) {
       last_ms = r.update.wall_ms;
@@ -500,9 +502,7 @@ int Run(const Args& args) {
   progress.End();
   mapper.Finish();
   const std::vector<std::shared_ptr<const fdm::Keyframe>> keyframes = mapper.all_keyframes();
-  for (size_t k = writer.keyframes_written(); k < keyframes.size(); ++k) {
-    writer.AddKeyframe(*keyframes[k]);
-  }
+  for (; finished < keyframes.size(); ++finished) writer.AddKeyframe(*keyframes[finished]);
   const int64_t vertices = writer.Finish();
   fdm::WriteTrajectory(args.out + "/trajectory.txt", trajectory,
                        "fpga_depth_mapper trajectory (poses " + fdm::ToString(args.poses) +

@@ -48,13 +48,15 @@ struct TwoViewOptions {
   int growth_window = 10;
   double flow_growth = 1.1;
   /// Median displacement before trying, in focal lengths (pixels / fx,
-  /// about radians: the same motion at any image size; 0.048 = 25 px at
+  /// about radians: the same motion at any image size; 0.03 = 16 px at
   /// 640x480's fx of 525). A floor: what accepts a view is the parallax,
-  /// the inliers and the model selection. Earlier starts (15 px) left the
-  /// desk's map 0.6 % off in scale in track, from the less certain relative
-  /// pose of the narrower baseline; refine takes its scale from the given
-  /// poses.
-  double min_median_flow = 0.048;
+  /// the inliers and the model selection. The view must also stay within the
+  /// first update's search (the kernel's scan bound, 80 px at 640x480): a
+  /// camera near its subject has largest disparities several times the
+  /// median (the real fr3_teddy frames: 137 px at a 25 px floor, the near
+  /// points then mapped wrong and the track 12 % of the path off; 76 px and
+  /// 0.5 % at 16 px).
+  double min_median_flow = 0.03;
   // Geometry.
   // The measurement noise of the flow is per pixel (the tracking's sub-pixel
   // precision), so these two stay in pixels at any image size.

@@ -334,6 +334,10 @@ struct DepthMapper::Impl {
   // The frames since two_view_first (track: mapped once the start is
   // found, MappingOptions::two_view_map_between), oldest first.
   std::vector<Frame> two_view_between;
+  // True while those frames are mapped: they lie between the first keyframe
+  // and the second view already mapped into it, so none becomes a keyframe
+  // (one frame's result makes at most one keyframe, the one it reports).
+  bool mapping_two_view_between = false;
   // > 0: the max_epl_length_crop of the next update (the two-view start's
   // first one), then back to the options' value.
   float first_update_crop = 0;
@@ -699,7 +703,7 @@ bool DepthMapper::Impl::RefineTwoView(const Frame& frame, FrameResult* result) {
   if (tv.max_disparity_px > KernelCrop()) {
     // The first update could not search as far as this view's near points:
     // the given poses' depth stays (a real motion-capture pose, TUM
-    // fr3_teddy: 137 px at the 25 px flow gate, and the re-map was worse).
+    // fr3_teddy: 137 px at a 25 px flow gate, and the re-map was worse).
     refine_two_view = false;
     two_view->Reset();
     return false;
@@ -849,10 +853,15 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
   };
   // The frames in between, tracked against the new keyframe from where
   // they lie on the way and mapped (the first keyframe's depth from all its
-  // frames, not two); a frame the tracker loses is left out.
+  // frames, not two), none of them a new keyframe; a frame the tracker
+  // loses is left out.
   const double span = frame.timestamp - two_view_first.timestamp;
+  mapping_two_view_between = true;
+  struct BetweenDone {
+    bool* flag;
+    ~BetweenDone() { *flag = false; }
+  } between_done{&mapping_two_view_between};
   for (const Frame& b : two_view_between) {
-    if (keyframes.size() != 1) break;  // one of them made a new keyframe: the rest are behind it
     const double share = span > 0 ? (b.timestamp - two_view_first.timestamp) / span : 0.5;
     FrameResult scratch;
     const TrackingResult& t = TrackAgainst(*keyframes.back(), b, between(share), nullptr, &scratch);
@@ -1120,6 +1129,7 @@ FrameResult DepthMapper::Impl::MapFrame(const Frame& frame, double usage, FrameR
   // A frame with too little texture does not become a keyframe (its update
   // is harmless: little is observed in it).
   if (decision.new_keyframe && !m.KeyframeTexture(frame.image)) decision.new_keyframe = false;
+  if (m.mapping_two_view_between) decision.new_keyframe = false;
   // refine: the first keyframe stays while the two-view start may still
   // re-map it (its reference is this keyframe's image), for at most
   // two_view.max_frames updates.

@@ -129,7 +129,7 @@ void TwoViewOptions::Validate() const {
     // In focal lengths since the gate stopped being in pixels: a value in
     // pixels (15, 25) would wait for a flow of many image widths, forever.
     bad("min_median_flow", min_median_flow,
-        "in [0, 0.5] focal lengths (median corner flow / fx; 0.048 = 25 px at fx 525), not pixels");
+        "in [0, 0.5] focal lengths (median corner flow / fx; 0.03 = 16 px at fx 525), not pixels");
   }
   pos("ransac_threshold_px", ransac_threshold_px);
   if (!(ransac_confidence > 0 && ransac_confidence < 1)) {

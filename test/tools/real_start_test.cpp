@@ -6,13 +6,17 @@
 //   - frames the camera cannot map (dark, saturated, no texture) are
 //     skipped and counted, and the rest of the run maps as without them;
 //   - a keyframe that gets no points is replaced;
-//   - offline_mapper never reports an empty map as success.
+//   - offline_mapper never reports an empty map as success;
+//   - track on the real teddy frames: a start whose view the first update
+//     can search, a trajectory close to the motion capture's, each keyframe
+//     written once.
 #include <gtest/gtest.h>
 
 #include <climits>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <memory>
 #include <string>
 #include <filesystem>
@@ -26,6 +30,7 @@
 #include "fpga_depth_mapper/emulation_backend.h"
 #include "lib/depth_evaluation.h"
 #include "lib/keyframe_consistency.h"
+#include "lib/trajectory_evaluation.h"
 #include "lib/renderer.h"
 #include "tools/tool_test_util.h"
 
@@ -105,12 +110,100 @@ TEST(RealStart, TeddyRefineBeatsGivenOnRealPoses) {
               r.density, tracked, refine.keyframes.size());
   EXPECT_EQ(initializing, 0);
   EXPECT_GE(tracked, 110);
-  // Measured: given 4.02 % / 74.6 % / 0.2234; refine 1.77 % / 85.8 % / 0.2304
-  // (offline_mapper + evaluate_depth on the written maps: 3.92 / 75.8 and 1.74 / 86.6).
+  // Measured: given 4.02 % / 74.6 % / 0.2234; refine 2.02 % / 85.8 % / 0.2276
+  // (offline_mapper + evaluate_depth on the written maps: 3.92 / 75.8 and 1.99 / 86.8).
   EXPECT_LT(r.median_rel_error, g.median_rel_error);
   EXPECT_LT(r.median_rel_error, 0.022);
   EXPECT_GT(r.within10, 0.845);
   EXPECT_GE(r.density, g.density - 0.005);
+}
+
+// A handheld camera near its subject (teddy at about 1 m, the room behind):
+// the largest disparities run several times the median. At a flow gate of
+// 25 px (0.048 focal lengths; the default is 0.03, 16 px) the two-view view came at 137 px of largest disparity, beyond the
+// first update's search (the kernel's scan bound, 80 px): the near points
+// were mapped wrong and the trajectory was 12 % of the path off. And one of
+// the frames between the two views, mapped after the start, became a
+// keyframe that the frame's result did not report: keyframes.txt had one
+// keyframe twice and lacked the first.
+TEST(RealStart, TeddyTrackStartsWithinTheFirstSearchAndWritesEachKeyframeOnce) {
+  const std::string folder = TeddyFolder();
+  if (!fs::exists(folder + "/rgb.txt")) {
+    GTEST_SKIP() << "real data folder " << folder << " not present; skipping";
+  }
+  if (!ToolBuilt("offline_mapper")) GTEST_SKIP() << "offline_mapper not built next to the test";
+  const TempDir dir("real_start_teddy_track");
+  // Each keyframe of the SUMMARY once in keyframes.txt, in time order, with
+  // its depth PNG; at the old gate too, where a frame between the two views
+  // made a keyframe.
+  auto run = [&](const std::string& name, std::vector<std::string> extra) {
+    const std::string out = dir / name;
+    std::vector<std::string> args = {"--dataset", folder, "--out", out, "--poses", "track",
+                                     "--threads", "2", "--no-hardware-model", "--no-preview"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const ToolRun r = RunTool("offline_mapper", args);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const size_t at = r.output.find(" keyframes=");
+    EXPECT_NE(at, std::string::npos) << r.output;
+    const int reported = at == std::string::npos ? -1 : std::atoi(r.output.c_str() + at + 11);
+    std::ifstream list(out + "/keyframes.txt");
+    std::string line;
+    std::vector<double> stamps;
+    while (std::getline(list, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream fields(line);
+      double stamp = 0;
+      std::string png;
+      fields >> stamp >> png;
+      stamps.push_back(stamp);
+      EXPECT_TRUE(fs::exists(out + "/" + png)) << name << ": " << line;
+    }
+    EXPECT_EQ(static_cast<int>(stamps.size()), reported) << name;
+    for (size_t k = 1; k < stamps.size(); ++k) {
+      EXPECT_GT(stamps[k], stamps[k - 1]) << name << ": keyframe " << k;
+    }
+    return stamps.size();
+  };
+  run("gate_25px", {"--two-view-min-flow", "0.048"});
+  {
+    // The mapper itself: every keyframe after the first is reported by the
+    // result of the frame that made it (the node archives the keyframe it
+    // replaced on that report).
+    const TumDataset data(folder);
+    MappingOptions o;
+    o.pose_mode = PoseMode::kTrack;
+    o.init_mode = InitMode::kTwoView;  // as offline_mapper --poses track
+    o.two_view.min_median_flow = 0.048;
+    o.threads = 2;
+    o.tracker.threads = 2;
+    DepthMapper mapper(data.camera(), o, std::make_shared<EmulationBackend>(EmulationMode::kParallel, 2));
+    int reported = 0;
+    for (size_t i = 0; i < data.size(); ++i) {
+      Frame f;
+      f.timestamp = data.frames()[i].timestamp;
+      f.image = data.LoadImage(i);
+      reported += mapper.ProcessFrame(f).new_keyframe ? 1 : 0;
+    }
+    mapper.Finish();
+    EXPECT_EQ(mapper.all_keyframes().size(), static_cast<size_t>(reported) + 1);
+  }
+  const size_t keyframes = run("track", {});
+  const std::string out = dir / "track";
+  const TrajectoryEvaluation ate = EvaluateTrajectory(
+      ReadTrajectory(out + "/trajectory.txt"), ReadTrajectory(folder + "/groundtruth.txt"), 0.02, true);
+  EvaluationOptions eo;
+  eo.depth_scale = ate.alignment.scale;
+  const ResultEvaluation depth = EvaluateResultFolder(out, folder, eo);
+  std::printf("REAL_START teddy track: %zu keyframes, %s | depth after the scale: median=%.5f "
+              "within10=%.4f density=%.4f\n",
+              keyframes, FormatTrajectoryEvaluation(ate).c_str(),
+              depth.overall.median_rel_error, depth.overall.within10, depth.overall.density);
+  // Measured: the start at frame 8 (largest disparity 75.6 px), 122 frames
+  // matched, ATE 0.54 % of the 1.59 m path; depth 2.15 % / 82.4 % / 0.224.
+  EXPECT_GE(ate.matched, 115);
+  EXPECT_LT(ate.ate_share_of_path, 0.015);
+  EXPECT_LT(depth.overall.median_rel_error, 0.035);
+  EXPECT_GT(depth.overall.within10, 0.78);
 }
 
 // EuRoC MH_05's poses (a laser tracker fused with the IMU) are more precise
