@@ -68,6 +68,7 @@ struct Args {
   int tracker_min_level = 1;
   double two_view_min_flow = fdm::TwoViewOptions().min_median_flow;
   double two_view_max_homography_ratio = fdm::TwoViewOptions().max_homography_ratio;
+  double two_view_pixel_sigma = fdm::TwoViewOptions().pixel_sigma;
   int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
   int two_view_map_between = fdm::MappingOptions().two_view_map_between;
   uint32_t seed = 1;
@@ -220,6 +221,10 @@ void AddFlags(CLI::App& app, Args* a) {
                  "model selection, RH = SH / (SH + SF); a view whose RH is above this is refused as "
                  "a rotation or a plane, in (0, 1]")
       ->type_name("RH");
+  app.add_option("--two-view-pixel-sigma", a->two_view_pixel_sigma,
+                 "--init two-view: sigma of the model selection's scores, pixels (ORB-SLAM's 1; "
+                 "the node's ~two_view_pixel_sigma)")
+      ->type_name("PX");
   app.add_option("--two-view-map-between", a->two_view_map_between,
                  "--init two-view: the latest N frames between the two views are tracked and "
                  "mapped once the start is found (0 = none)")
@@ -280,6 +285,13 @@ void CheckArgs(Args* a) {
     two_view.Validate();
   } catch (const std::invalid_argument& e) {
     throw BadArgs(std::string("--two-view-max-homography-ratio: ") + e.what());
+  }
+  try {
+    fdm::TwoViewOptions two_view;
+    two_view.pixel_sigma = a->two_view_pixel_sigma;
+    two_view.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw BadArgs(std::string("--two-view-pixel-sigma: ") + e.what());
   }
   try {
     fdm::ParamBlock params = fdm::MappingOptions().params;
@@ -388,6 +400,7 @@ int Run(const Args& args) {
   options.tracker.min_level = args.tracker_min_level;
   options.two_view.min_median_flow = args.two_view_min_flow;
   options.two_view.max_homography_ratio = args.two_view_max_homography_ratio;
+  options.two_view.pixel_sigma = args.two_view_pixel_sigma;
   options.two_view_refine_passes = args.two_view_passes;
   options.two_view_map_between = args.two_view_map_between;
   fdm::DepthMapper mapper(camera, options, backend);
