@@ -449,6 +449,31 @@ constexpr Bfp BfpSqrt(const Bfp& a) {
   return BfpNormalize(static_cast<int64_t>(SqrtRound(v)), e);
 }
 
+/// v truncated toward zero to an integer (LSD-SLAM's int assignment of the
+/// validity counter); |v| < 2^31 (saturates at 2^31 - 1). A shift of the
+/// mantissa by the exponent: an edge conversion.
+constexpr int32_t BfpTruncateToInt(const Bfp& v) {
+  if (v.nan || v.m == 0) return 0;
+  const int64_t mag = v.m < 0 ? -int64_t{v.m} : int64_t{v.m};
+  int64_t t = 0;
+  if (v.e >= 0) {
+    t = v.e > 14 ? (int64_t{1} << 31) - 1 : mag << v.e;
+  } else {
+    t = -v.e >= 62 ? 0 : mag >> (-v.e);
+  }
+  if (t > (int64_t{1} << 31) - 1) t = (int64_t{1} << 31) - 1;
+  return static_cast<int32_t>(v.m < 0 ? -t : t);
+}
+
+/// v in the fixed-point format with frac_bits fractional bits, rounded to
+/// nearest (a shift of the mantissa by the exponent); |v| < 2^40.
+constexpr int64_t BfpToFixed(const Bfp& v, int frac_bits) {
+  if (v.nan || v.m == 0) return 0;
+  const int s = v.e + frac_bits;
+  if (s >= 0) return ShiftLeft(v.m, s > 40 ? 40 : s);
+  return -s >= 62 ? 0 : ShiftRightRound(v.m, -s);
+}
+
 /// The Bfp operations that are not C++ operators, for slow-path arithmetic
 /// written over its number type (a template over A, computing in A::B): the
 /// kernel's A. src/core/operator_count.cpp instantiates the same code over a
@@ -461,6 +486,18 @@ struct BfpArith {
   static float ToFloat(const B& a) { return BfpToFloat(a); }
   static B Reciprocal(const B& a) { return BfpReciprocal(a); }
   static B Sqrt(const B& a) { return BfpSqrt(a); }
+  /// An integer of the point (a pixel, a coordinate) as a Bfp: a
+  /// normalization, the input edge's.
+  static B FromInt(int64_t v) { return BfpFromInt(v); }
+  /// The output edges to integers: truncated (BfpTruncateToInt) and to a
+  /// fixed-point format (BfpToFixed).
+  static int32_t TruncateToInt(const B& a) { return BfpTruncateToInt(a); }
+  static int64_t ToFixed(const B& a, int frac_bits) { return BfpToFixed(a, frac_bits); }
+  /// A fixed-point integer result to its float token field (fx::ToFloat).
+  static float FixedToFloat(int64_t q, int frac_bits) { return fx::ToFloat(q, frac_bits); }
+  /// The NaN flag and the infinity test: flags, no operator.
+  static bool IsNan(const B& a) { return a.nan; }
+  static bool IsInf(const B& a) { return BfpIsInf(a); }
 };
 
 }  // namespace fx

@@ -6,8 +6,9 @@
 // from the kernel's own constants (kMaxWidth, kPatchRadius, the FIFO depths
 // of the STREAM pragmas, the token structs' sizes), so it follows the kernel
 // when those change. The float datapath's per-point operator counts, and
-// the fixed datapath's block-floating-point counts of the Regularize and
-// Fill Holes filters, are measured from the units' sources (the Measure*
+// the fixed datapath's block-floating-point counts of the slow units
+// (Epipolar Line, New Depth, Depth Integration, Fill Holes, Regularize),
+// are measured from the units' sources (the Measure*
 // functions below) where a unit's arithmetic is written over its number
 // type; the others, and the pipeline latencies, are written here by hand
 // from the unit sources and say so.
@@ -185,6 +186,28 @@ OperatorCounts MeasureFixedRegularizeFilterPoint();
 /// UNZERO, over the counting Bfp and float. Its integer sums are not
 /// counted here.
 OperatorCounts MeasureFixedFillHolesFilterPoint();
+
+/// The fixed datapath's Epipolar Line unit per point: FixedEpipolarLinePointOf
+/// (hw/kernel/fixed_slow_path_of.h: the line check, the search range, the
+/// line setup, the 5 pattern samples) over the counting Bfp for an update
+/// that passes every check, plus the sides it does not take (the near point
+/// at the minimum depth, the crop, the pad, the four border corrections),
+/// and the scan setup's 6 Q11.20 conversions (MakeScanFixedBits, integer
+/// code: added). Its integer operators are not counted here. Throws
+/// std::logic_error if the point leaves the path it stands for.
+OperatorCounts MeasureFixedEpipolarLinePoint();
+
+/// The fixed datapath's New Depth unit per point: FixedNewDepthOf over the
+/// counting Bfp for a point that passes every check, refines towards the
+/// step before its match and triangulates along x, plus FixedSubpixelPostOf
+/// and the triangulation along y. Throws std::logic_error as above.
+OperatorCounts MeasureFixedNewDepthPoint();
+
+/// The fixed datapath's Depth Integration unit per point: every side of its
+/// branches once over the counting Bfp (create, EKF fuse with the counter
+/// cap and the skip count, failed update, the inconsistent update's
+/// variance growth). Throws std::logic_error as above.
+OperatorCounts MeasureFixedDepthIntegrationPoint();
 
 KernelDescription DescribeKernel();
 

@@ -207,9 +207,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:
     // mul, add, reciprocal, sqrt, compare, edge conversion.
-    // The fixed scan pipeline (hw/kernel/fixed_scan.h) and slow path
-    // (fixed_slow_path.cpp) counted by hand; Fill Holes and Regularize
-    // measured over a counting Bfp (src/core/operator_count.cpp).
+    // The slow units' Bfp operators measured over a counting Bfp
+    // (src/core/operator_count.cpp); the fixed scan pipeline
+    // (hw/kernel/fixed_scan.h), Gradient Check's integer root and every
+    // unit's integer operators counted by hand.
     for (UnitDescription& u : k.units) {
       if (u.name == "GradientCheck") {
         // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
@@ -261,18 +262,14 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         u.ops.iadd = 15;
         u.ops.imul_dsp = 10;
       } else if (u.name == "EpipolarLineUnit") {
-        // The slow path in fx::Bfp (hw/kernel/fixed_slow_path.cpp), per
-        // point, every branch counted: makeAndCheckEPL (16 mul, 7 add,
-        // 3 reciprocals, 1 sqrt, 3 compares), the search range (2 mul,
-        // 2 add, 1 sqrt, 2 compares), the line setup (K^-1 p, p_inf, p_real,
-        // rescale, near / far points and their normalization, length,
-        // crop, step, pad, the four border corrections: 61 mul, 58 add,
-        // 9 reciprocals, 1 sqrt, 29 compares); the five pattern samples as
-        // Q.10 positions and FixedBilinear (10 edge shifts, 15 multiplies,
-        // 45 adds), the integer gradients, 15 edge conversions; the scan
-        // setup's 6 fields to Q11.20 on their IEEE fields (MakeScanFixedBits:
-        // shift, round, saturate; 6 edge conversions).
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 79, 67, 12, 3, 34, 29 + 6);
+        // Measured: MeasureFixedEpipolarLinePoint (the slow path in fx::Bfp,
+        // hw/kernel/fixed_slow_path_of.h, every side of its branches, the
+        // five pattern samples' Q.10 positions and Q8.6 results, the scan
+        // setup's 6 Q11.20 conversions). By hand its integer operators: the
+        // five samples' FixedBilinear and their patch indices, the integer
+        // gradients (15 multiplies of at most 11 x 19 bits, 51 adds /
+        // compares).
+        u.ops = MeasureFixedEpipolarLinePoint();
         u.ops.imul_dsp = 15;
         u.ops.iadd = 51;
         // Longest chain: the direction (2 mul-add pairs, sqrt, reciprocal,
@@ -281,21 +278,18 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // corrections (a reciprocal each) and the final length test.
         u.latency = FixedLatency(22, 19, 6, 2, 3, 2);
       } else if (u.name == "NewDepthUnit") {
-        // Match checks, sub-pixel refinement (both sides: 12 mul, 16 add,
-        // 2 reciprocals), gradient along the line and its check (1 sqrt),
-        // triangulation on both branches (26 mul, 12 add, 4 reciprocals),
-        // photometric and geometric disparity errors and the variance;
-        // 23 token fields in, 2 out.
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 64, 45, 9, 1, 5, 25);
+        // Measured: MeasureFixedNewDepthPoint (match checks, both sides of
+        // the sub-pixel refinement, the gradient along the line, both
+        // triangulations, the disparity errors and the variance).
+        u.ops = MeasureFixedNewDepthPoint();
         // Longest chain: sub-pixel step (2 add, reciprocal, 2 mul, add),
         // old_x, nominator and its square, alpha (reciprocal), its square
         // and the variance sum.
         u.latency = FixedLatency(7, 7, 2, 0, 1, 2);
       } else if (u.name == "DepthIntegration") {
-        // Create, failure, consistency test, the EKF update (one
-        // reciprocal: the gain), validity cap, skip count; 9 map / stereo
-        // fields in, 4 out, 3 truncations to integers.
-        u.ops = BfpOps(Ops(0, 0, 0, 0, 0, 0, 0), 12, 9, 1, 0, 16, 16);
+        // Measured: MeasureFixedDepthIntegrationPoint (create, failure,
+        // consistency test, the EKF update, validity cap, skip count).
+        u.ops = MeasureFixedDepthIntegrationPoint();
         // Consistency test, then the EKF update: gain (reciprocal), the
         // fused inverse depth, UNZERO.
         u.latency = FixedLatency(4, 4, 1, 0, 3, 2);

@@ -23,12 +23,18 @@
 // The fixed datapath's block-floating-point arithmetic written over its
 // arithmetic type A (fx::BfpArith: fixed_slow_path.h's
 // FixedRegularizeCentreOf, fill_holes_filter.h's FixedPointQuotientsOf and
-// FixedFillHolesMeanOf) is instantiated over CountingBfpArith, whose
+// FixedFillHolesMeanOf, fixed_slow_path_of.h's Epipolar Line, New Depth and
+// Depth Integration) is instantiated over CountingBfpArith, whose
 // CountedBfp counts every fx::Bfp operation and forwards it to fx::Bfp's,
-// under the same rules.
+// under the same rules: the per-update constants are plain fx::Bfp there
+// (an operation on them alone is not counted), and since the values are
+// the kernel's, the representative point's path is checked (a measurement
+// whose point leaves the path it stands for throws std::logic_error).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "fpga_depth_mapper/kernel_description.h"
 #include "hw/kernel/depth_integration.h"
@@ -37,6 +43,7 @@
 #include "hw/kernel/fill_holes_filter.h"
 #include "hw/kernel/fixed_point.h"
 #include "hw/kernel/fixed_slow_path.h"
+#include "hw/kernel/fixed_slow_path_of.h"
 #include "hw/kernel/gradient_check.h"
 #include "hw/kernel/loop_processing_unit.h"
 #include "hw/kernel/new_depth.h"
@@ -248,6 +255,27 @@ struct CountingBfpArith {
     Count(&OperatorCounts::bsqrt);
     return B(fx::BfpArith::Sqrt(a.v));
   }
+  // A point's integer into Bfp, a Bfp out to an integer, an integer result
+  // out to its float field: edge conversions (a normalization or a shift).
+  static B FromInt(int64_t v) {
+    Count(&OperatorCounts::bconv);
+    return B(fx::BfpArith::FromInt(v));
+  }
+  static int32_t TruncateToInt(const B& a) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::TruncateToInt(a.v);
+  }
+  static int64_t ToFixed(const B& a, int frac_bits) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::ToFixed(a.v, frac_bits);
+  }
+  static float FixedToFloat(int64_t q, int frac_bits) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::FixedToFloat(q, frac_bits);
+  }
+  // Flags: no operator.
+  static bool IsNan(const B& a) { return fx::BfpArith::IsNan(a.v); }
+  static bool IsInf(const B& a) { return fx::BfpArith::IsInf(a.v); }
 };
 
 /// A fixed Regularize window whose 25 points are all `point` (already
@@ -537,6 +565,181 @@ OperatorCounts MeasureFixedFillHolesFilterPoint() {
                                                                 [&q](int, int) { return q; });
       (void)UnzeroOf(CountedFloat(mean));
     }
+  }
+  return counts;
+}
+
+namespace {
+
+void ExpectPath(bool ok, const char* what) {
+  if (!ok) {
+    throw std::logic_error(std::string("operator count: the representative point ") + what);
+  }
+}
+
+/// The representative camera of the fixed slow-path measurements: 640x480,
+/// f = 500, the other frame 5 cm to the side (an epipolar line along x).
+ParamBlock FixedMeasurementParams() {
+  ParamBlock p = DefaultParamBlock();
+  p.width = 640;
+  p.height = 480;
+  p.fx = p.fy = 500.0f;
+  p.cx = 320.0f;
+  p.cy = 240.0f;
+  p.t[0] = 0.05f;
+  p.t[1] = 0.0f;
+  p.t[2] = 0.0f;
+  return p;
+}
+
+}  // namespace
+
+OperatorCounts MeasureFixedEpipolarLinePoint() {
+  const ParamBlock p = FixedMeasurementParams();
+  const DerivedParams d = ComputeDerivedParams(p);
+  // An update at the image centre: a horizontal gradient (the patch rises
+  // 10 per column), a prior 0.5 +- 0.1, so a 10-pixel segment inside the
+  // image: every check passes, neither crop nor pad, the near point in the
+  // border box.
+  CheckedPoint in = {};
+  in.action = PointAction::kUpdate;
+  in.x = 320;
+  in.y = 240;
+  for (int r = 0; r < kPatchSize; ++r) {
+    for (int c = 0; c < kPatchSize; ++c) in.patch.px[r][c] = static_cast<uint8_t>(50 + 10 * c);
+  }
+  in.point = MakeHypothesis(0.5f, 0.01f, 5.0f);
+  in.point.idepth_smoothed = 0.5f;
+  in.point.idepth_var_smoothed = 0.01f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    const EplPoint out = FixedEpipolarLinePointOf<CountingBfpArith>(d, p, in);
+    ExpectPath(out.scan && out.status == StereoStatus::kOk, "passes every check");
+    const ScanSetup& s = out.setup;
+    ExpectPath(s.epl_length > p.min_epl_length_crop && s.epl_length < p.max_epl_length_crop,
+               "is neither cropped nor padded");
+    const float border = p.sample_point_to_border + 2.0f;
+    ExpectPath(s.p_close[0] > border && s.p_close[0] < 640.0f - border &&
+                   s.p_close[1] > border && s.p_close[1] < 480.0f - border,
+               "has its near point inside the border box");
+    // The sides the point does not take: the near point moved to the
+    // minimum depth, the crop, the pad, and the near point corrected onto
+    // the border box (a point beyond the left and the top border: its
+    // four edge compares, the left and top corrections and the final
+    // test; then the right and bottom corrections).
+    typedef CountedBfp B;
+    const fx::Bfp k_t[3] = {fx::BfpFromFloat(0.1f), fx::BfpFromFloat(0.0f),
+                            fx::BfpFromFloat(0.1f)};
+    B p_inf[3] = {fx::BfpFromFloat(0.1f), fx::BfpFromFloat(0.0f), fx::BfpFromFloat(-0.1f)};
+    B p_far[3] = {fx::BfpFromInt(100), fx::BfpFromInt(100), fx::BfpFromInt(1)};
+    B p_close[3] = {fx::BfpFromInt(2), fx::BfpFromInt(3), fx::BfpFromInt(1)};
+    B max_idepth = fx::BfpFromInt(20);
+    const B incx = fx::BfpFromFloat(-0.7f);
+    const B incy = fx::BfpFromFloat(-0.7f);
+    const B length = fx::BfpFromInt(10);
+    FixedCloseAtMinDepthOf<B>(fx::BfpFromFloat(0.001f), p_inf, k_t, &max_idepth, p_close);
+    FixedCropCloseOf<B>(p_far, incx, incy, fx::BfpFromInt(30), fx::BfpFromFloat(0.1f), p_close);
+    FixedPadSegmentOf<B>(fx::BfpFromInt(3), length, incx, incy, p_far, p_close);
+    p_close[0] = fx::BfpFromInt(2);
+    p_close[1] = fx::BfpFromInt(1);
+    const fx::Bfp edge = fx::BfpFromInt(7);
+    (void)FixedCloseOutsideAfterCorrectionOf<B>(edge, fx::BfpFromInt(640), fx::BfpFromInt(480),
+                                                p_far, incx, incy, p_close);
+    FixedCorrectCloseOf<B>(0, fx::BfpFromInt(633), incx, incy, p_close);
+    FixedCorrectCloseOf<B>(1, fx::BfpFromInt(473), incx, incy, p_close);
+  }
+  // The scan's start, step and end to Q11.20 on their IEEE fields
+  // (MakeScanFixedBits into EplPoint::scan_fixed, epipolar_line_unit.cpp):
+  // integer code, not over the counting type; 6 fields, one edge
+  // conversion each.
+  counts.bconv += 6;
+  return counts;
+}
+
+OperatorCounts MeasureFixedNewDepthPoint() {
+  const ParamBlock p = FixedMeasurementParams();
+  DerivedParams d = ComputeDerivedParams(p);
+  d.subpixel = true;
+  d.allow_negative = true;
+  // As MeasureNewDepthPoint: a point that passes every check, refines
+  // towards the step before its best match and triangulates along x.
+  ScanSetup s = {};
+  for (int i = 0; i < 3; ++i) s.kinv_p[i] = 0.1f * static_cast<float>(i + 1);
+  s.rescale_factor = 1.0f;
+  for (int i = 0; i < 5; ++i) s.real_val[i] = 10.0f * static_cast<float>(i);
+  s.kf_gx = 3.0f;
+  s.kf_gy = 1.0f;
+  s.epxn = 0.9f;
+  s.epyn = 0.1f;
+  s.inc[0] = 1.0f;
+  s.inc[1] = 0.1f;
+  s.epl_length = 10.0f;
+  LpuResult r = {};
+  r.best_err = 1.0f;
+  r.second_err = 100.0f;
+  r.loop_best = 5;
+  r.loop_second = 0;
+  r.best_err_pre = 3.0f;
+  r.best_err_post = 3.0f;
+  r.best_diff_err_pre = 0.5f;
+  r.best_diff_err_post = 2.0f;
+  r.best_x = 100.0f;
+  r.best_y = 50.0f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    const StereoResult out = FixedNewDepthOf<CountingBfpArith>(d, p, s, r);
+    ExpectPath(out.status == StereoStatus::kOk, "passes every match check");
+    // The sides the point did not take: the step towards the step after
+    // the best match, the triangulation along y.
+    typedef CountedBfp B;
+    const B inc[2] = {fx::BfpFromFloat(1.0f), fx::BfpFromFloat(0.1f)};
+    const B kinv_p[3] = {fx::BfpFromFloat(0.1f), fx::BfpFromFloat(0.2f), fx::BfpFromFloat(0.3f)};
+    B x = fx::BfpFromInt(100);
+    B y = fx::BfpFromInt(50);
+    B err = fx::BfpFromInt(1);
+    FixedSubpixelPostOf<B>(inc, fx::BfpFromInt(1), fx::BfpFromInt(2), &x, &y, &err);
+    B idnew, alpha;
+    FixedTriangulateAlongOf<B>(1, d, inc, kinv_p, y, fx::BfpFromFloat(0.3f), &idnew, &alpha);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedDepthIntegrationPoint() {
+  ParamBlock p = FixedMeasurementParams();
+  p.min_epl_length_crop = 10.0f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // Every side of the unit's branches once: a created hypothesis; an
+    // update fused (a counter above its cap, a segment shorter than half
+    // min_epl_length_crop: every operator of the fused side and of the
+    // skip count runs), then the sides it does not take: the failed
+    // update, the inconsistent one's variance growth.
+    StereoResult good;
+    good.status = StereoStatus::kOk;
+    good.idepth = 0.5f;
+    good.var = 0.01f;
+    good.epl_length = 1.0f;
+    MapPoint created = EmptyMapPoint();
+    FixedCreateDepthOf<CountingBfpArith>(p, good, &created);
+    ExpectPath(created.outcome == static_cast<uint8_t>(PointOutcome::kCreated),
+               "creates a hypothesis");
+    MapPoint fused = MakeHypothesis(0.5f, 0.01f, 1000.0f);
+    fused.idepth_smoothed = 0.5f;
+    fused.idepth_var_smoothed = 0.01f;
+    FixedIntegrateDepthOf<CountingBfpArith>(p, PointAction::kUpdate, good, 0.0f, &fused);
+    ExpectPath(fused.outcome == static_cast<uint8_t>(PointOutcome::kUpdated) &&
+                   fused.validity_counter < 1000.0f && fused.idepth_var < 0.01f,
+               "fuses, capped, its variance smaller");
+    StereoResult failed = good;
+    failed.status = StereoStatus::kUnclearWinner;
+    // Its prior variance: the register the fused run converted.
+    MapPoint point = MakeHypothesis(0.5f, 0.01f, 5.0f);
+    CountedBfp var = fx::BfpFromFloat(0.01f);
+    FixedUpdateFailedOf<CountingBfpArith>(p, failed, var, &point);
+    (void)FixedGrowVarianceOf<CountingBfpArith>(p, &var, &point);
   }
   return counts;
 }

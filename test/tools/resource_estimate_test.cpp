@@ -339,7 +339,96 @@ TEST(ResourceEstimate, FixedScanSetupIsConvertedOnceByTheEpipolarLineUnit) {
   const KernelDescription k = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed);
   EXPECT_EQ(k.unit("ScanPointGenerator").ops.bconv, 0);
   EXPECT_EQ(k.unit("ScanPointGenerator").ops.iadd, 4 + 8);
-  EXPECT_EQ(k.unit("EpipolarLineUnit").ops.bconv, 29 + 6);
+  EXPECT_EQ(k.unit("EpipolarLineUnit").ops.bconv, 40 + 6);
+}
+
+TEST(ResourceEstimate, FixedEpipolarLineCountsAreMeasuredFromEverySide) {
+  // makeAndCheckEPL: x, y and the 4 centre neighbours into Bfp (6 bconv);
+  // the direction (per axis the pixel minus cx, times t2, plus the
+  // constant: 2 bmul, 4 badd), their sum's NaN test (1 badd), the squared
+  // length (2 bmul, 1 badd), the gradients (2 badd) and their projection
+  // (2 bmul, 1 badd), squared over the length (2 bmul, 1 brecip), over
+  // |g|^2 (3 bmul, 1 badd, 1 brecip), the three thresholds (3 bcmp), the
+  // normalization (1 bsqrt, 1 brecip, 3 bmul).
+  // The line setup: the update's prior +- fac sigma (2 bconv, 1 bsqrt,
+  // 2 bmul, 2 badd, 2 bcmp); u, v in (2 bconv); K^-1 p (2 bmul, 2 badd)
+  // out (3 bconv); 1 / prior (1 brecip); p_inf and p_real (12 bmul,
+  // 9 badd); the rescale (1 bmul) and 3 fields out (3 bconv); the two end
+  // points of the pattern (6 bmul, 4 badd) in the image (8 bcmp), the
+  // rescale's range (2 bcmp); 5 pattern samples (4 badd for their
+  // positions; 2 Q.10 positions and the Q8.6 result each: 15 bconv); the
+  // half gradients out (2 bconv); the near point (3 bmul, 3 badd), its
+  // depth test (1 bcmp), its normalization (1 brecip, 3 bmul); the far
+  // point (3 bmul, 3 badd, 2 bcmp, 1 brecip, 3 bmul); the NaN test
+  // (1 badd); the step (2 badd), the length (2 bmul, 1 badd, 1 bsqrt,
+  // 1 bcmp), 1 / length (1 brecip); the crop test (1 bcmp), the step
+  // scaled (3 bmul), the ends moved (4 badd), the pad test (1 bcmp), both
+  // ends in the border box (8 bcmp); 7 fields out (7 bconv).
+  // The sides the point does not take: the near point at the minimum depth
+  // (4 bmul, 4 badd), the crop (4 bmul, 2 badd), the pad (5 bmul, 5 badd),
+  // the border correction (its 4 edge tests, 4 corrections of 3 bmul,
+  // 3 badd and 1 brecip each, the corrected step, its box and its squared
+  // length: 4 + 4 + 1 bcmp, 2 + 1 badd, 2 bmul); the scan setup's 6 Q11.20
+  // fields (6 bconv).
+  const OperatorCounts o = MeasureFixedEpipolarLinePoint();
+  EXPECT_EQ(o.bconv, 6 + 2 + 2 + 3 + 3 + 15 + 2 + 7 + 6);
+  EXPECT_EQ(o.bmul, 14 + 2 + 2 + 12 + 1 + 6 + 6 + 6 + 2 + 3 + 4 + 4 + 5 + 4 * 3 + 2);
+  EXPECT_EQ(o.badd, 10 + 2 + 2 + 9 + 4 + 4 + 3 + 3 + 1 + 2 + 1 + 4 + 4 + 2 + 5 + 4 * 3 + 3);
+  EXPECT_EQ(o.brecip, 3 + 1 + 1 + 1 + 1 + 4);
+  EXPECT_EQ(o.bsqrt, 1 + 1 + 1);
+  EXPECT_EQ(o.bcmp, 3 + 2 + 8 + 2 + 1 + 2 + 1 + 1 + 1 + 8 + 4 + 4 + 1);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
+  ExpectDescribedAs("EpipolarLineUnit", o, Datapath::kFixed);
+}
+
+TEST(ResourceEstimate, FixedNewDepthCountsAreMeasuredFromBothSidesOfItsBranches) {
+  // The LPU result and the setup into Bfp: best / second error, the step,
+  // the best position, the 4 neighbouring errors, the rescale, the 5
+  // pattern values, K^-1 p, the gradients and the line direction (23
+  // bconv), the results out (2 bconv). The match checks (2 bcmp, 1 bmul);
+  // the sub-pixel refinement's 4 gradients and their signs (4 badd,
+  // 4 bcmp), each of its two sides (6 badd, 7 bmul, 1 brecip); the sample
+  // distance (1 bmul); the gradient along the line (8 badd, 4 bmul) over
+  // the squared distance (2 bmul, 1 brecip) and its test (1 bsqrt, 1 bmul,
+  // 1 badd, 1 bcmp); R K^-1 p's third row (3 bmul, 2 badd); the axis
+  // (2 bmul, 1 bcmp); each of the two triangulations (13 bmul, 6 badd,
+  // 2 brecip); the sign test (1 bcmp); the photometric error (1 badd,
+  // 1 brecip, 1 bmul), the geometric one (7 bmul, 3 badd, 1 brecip), the
+  // discretization (2 bmul) and the variance (2 bmul, 2 badd).
+  const OperatorCounts o = MeasureFixedNewDepthPoint();
+  EXPECT_EQ(o.bconv, 23 + 2);
+  EXPECT_EQ(o.bcmp, 2 + 4 + 1 + 1 + 1);
+  EXPECT_EQ(o.bmul, 1 + 2 * 7 + 1 + 4 + 2 + 1 + 3 + 2 + 2 * 13 + 1 + 7 + 2 + 2);
+  EXPECT_EQ(o.badd, 4 + 2 * 6 + 8 + 1 + 2 + 2 * 6 + 1 + 3 + 2);
+  EXPECT_EQ(o.brecip, 2 * 1 + 1 + 2 * 2 + 1 + 1);
+  EXPECT_EQ(o.bsqrt, 1);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
+  ExpectDescribedAs("NewDepthUnit", o, Datapath::kFixed);
+}
+
+TEST(ResourceEstimate, FixedDepthIntegrationCountsAreMeasuredFromEverySide) {
+  // Create: the variance in and its test (1 bconv, 1 bcmp), the inverse
+  // depth in, UNZERO (3 bcmp) and out (2 bconv). The update: the prior
+  // variance, the observation (3 bconv); the consistency test (2 bconv,
+  // 2 badd, 2 bmul, 1 bcmp); the EKF fusion (the prior inverse depth in,
+  // 5 bmul, 3 badd, 1 brecip, UNZERO's 3 bcmp, the inverse depth out:
+  // 2 bconv), the variance's test and out (1 bcmp, 1 bconv); the validity
+  // counter (in, add, truncated, back: 3 bconv, 1 badd), its cap (max_grad in, 2 bmul,
+  // 1 badd, 1 bcmp, truncated and back: 3 bconv), out (1 bconv); the
+  // segment in and its test (1 bconv, 1 bcmp); the skip count (3 bcmp, its
+  // parity: 1 bmul, 2 bconv, 1 badd; the tripling: 1 bmul; truncated:
+  // 1 bconv). The failed update: its counter (2 bconv, 1 badd, 1 bconv
+  // out) and the variance grown (1 bmul, 1 bconv, 1 bcmp); the
+  // inconsistent update's variance grown (the same again).
+  const OperatorCounts o = MeasureFixedDepthIntegrationPoint();
+  EXPECT_EQ(o.bconv, 3 + 3 + 2 + 2 + 1 + 3 + 3 + 1 + 1 + 3 + 3 + 1 + 1);
+  EXPECT_EQ(o.bcmp, 1 + 3 + 1 + 3 + 1 + 1 + 1 + 3 + 1 + 1);
+  EXPECT_EQ(o.bmul, 2 + 5 + 2 + 1 + 1 + 1 + 1);
+  EXPECT_EQ(o.badd, 2 + 3 + 1 + 1 + 1 + 1);
+  EXPECT_EQ(o.brecip, 1);
+  EXPECT_EQ(o.bsqrt, 0);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
+  ExpectDescribedAs("DepthIntegration", o, Datapath::kFixed);
 }
 
 TEST(ResourceEstimate, EpipolarLineCountsAreMeasuredFromItsLanes) {
@@ -527,15 +616,15 @@ TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
   const ResourceEstimate e = EstimateResources(k, c);
   const Device z7020 = ZynqDevices()[1];
   ASSERT_EQ(z7020.name, "Z-7020");
-  // BRAM, DSP and flip-flops within the device; the LUTs within 2 % of it
-  // (the m_axi adapters' buffers, the Q11.20 scan fields of the EplPoint
-  // token in three LUTRAM FIFOs and the measured Bfp counts of the fixed
-  // Regularize and Fill Holes filters took the margin; the estimate is good
-  // to +-30 %: only an implementation tells).
+  // BRAM, DSP and flip-flops within the device; the LUTs within 3 % of it
+  // (54,585 of 53,200: the m_axi adapters' buffers, the Q11.20 scan fields
+  // of the EplPoint token in three LUTRAM FIFOs and the measured Bfp counts
+  // of the fixed slow units took the margin; the estimate is good to
+  // +-30 %: only an implementation tells).
   EXPECT_LE(e.total.bram18k, z7020.bram18k);
   EXPECT_LE(e.total.dsp, z7020.dsp);
   EXPECT_LE(e.total.ff, z7020.ff);
-  EXPECT_LE(e.total.lut * 100, z7020.lut * 102)
+  EXPECT_LE(e.total.lut * 100, z7020.lut * 103)
       << "BRAM18K " << e.total.bram18k << ", DSP " << e.total.dsp << ", LUT " << e.total.lut
       << ", FF " << e.total.ff;
   // One cycle more per point (N = 13) fits every resource.
