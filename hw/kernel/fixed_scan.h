@@ -59,22 +59,69 @@ inline int32_t BilinearWeight(float d) {
   return rest >= 0.5f ? t + 1 : (rest <= -0.5f ? t - 1 : t);
 }
 
+/// v * 2^-s rounded to nearest, ties away from zero (fx::ShiftRightRound),
+/// on the scan's integer type: the rounding add before the shift.
+inline int32_t RoundShift(int32_t v, int s) {
+  return static_cast<int32_t>(fx::ShiftRightRound(v, s));
+}
+
 /// Bilinear interpolation of four 8-bit pixels with Q0.10 weights, as two
 /// horizontal lerps a + wx*(b - a) (Q8.10) and one vertical lerp (Q8.20),
-/// rounded to a Q8.6 sample: three multiplies.
+/// rounded to a Q8.6 sample: three multiplies. Written over its integer
+/// type I (int32_t: the kernel's; src/core/operator_count.cpp instantiates
+/// it over an integer that counts its operators); a product with the
+/// power-of-two constant `one` is a shift.
+template <typename I>
+inline I FixedBilinearOf(const I& p00, const I& p10, const I& p01, const I& p11, const I& wx,
+                         const I& wy) {
+  const int32_t one = 1 << kBilinearWeightBits;
+  const I top = p00 * one + wx * (p10 - p00);
+  const I bottom = p01 * one + wx * (p11 - p01);
+  const I value = top * one + wy * (bottom - top);  // Q8.20, < 2^28
+  return RoundShift(value, 2 * kBilinearWeightBits - kSampleFracBits);
+}
 inline int32_t FixedBilinear(uint8_t p00, uint8_t p10, uint8_t p01, uint8_t p11, int32_t wx,
                              int32_t wy) {
-  const int32_t one = 1 << kBilinearWeightBits;
-  const int32_t top = p00 * one + wx * (static_cast<int32_t>(p10) - p00);
-  const int32_t bottom = p01 * one + wx * (static_cast<int32_t>(p11) - p01);
-  const int32_t value = top * one + wy * (bottom - top);  // Q8.20, < 2^28
-  return static_cast<int32_t>(
-      fx::ShiftRightRound(value, 2 * kBilinearWeightBits - kSampleFracBits));
+  return FixedBilinearOf<int32_t>(p00, p10, p01, p11, wx, wy);
 }
 
 /// FixedBilinear of the four cached pixels (the fixed Subpixel Intensity).
 inline int32_t FixedInterpolateCachedPixels(const CachedPixels& c) {
   return FixedBilinear(c.p00, c.p10, c.p01, c.p11, BilinearWeight(c.dx), BilinearWeight(c.dy));
+}
+
+// The Loop Processing Unit's step arithmetic over its integer type I
+// (int32_t: the kernel's; src/core/operator_count.cpp instantiates it over
+// an integer that counts its operators). Integer sums, so the order of
+// their terms does not change the result.
+
+/// The residuals p2, p1, 0, m1, m2 (Q9.6) of the step: the new-frame
+/// samples at cp (val: m2, m1, 0, p1; val_p2) minus the keyframe pattern.
+template <typename I>
+inline void FixedResidualsOf(const I& val_p2, const I val[4], const I real[5], I e[5]) {
+  e[0] = val_p2 - real[4];
+  e[1] = val[3] - real[3];
+  e[2] = val[2] - real[2];
+  e[3] = val[1] - real[1];
+  e[4] = val[0] - real[0];
+}
+
+/// sum_i a[i] * b[i] over the 5 residuals (Q21.12): the SSD (a = b) or the
+/// dot product with the previous step's residuals.
+template <typename I>
+inline I FixedDot5Of(const I a[5], const I b[5]) {
+  I sum = a[0] * b[0];
+  for (int i = 1; i < 5; ++i) sum = sum + a[i] * b[i];
+  return sum;
+}
+
+/// The step's SSD below the best and below the second best (both compares
+/// made: HLS builds each).
+template <typename I>
+inline void FixedRankOf(const I& ee, const I& best_err, const I& second_err, bool* below_best,
+                        bool* below_second) {
+  *below_best = ee < best_err;
+  *below_second = ee < second_err;
 }
 
 /// The Loop Processing Unit's scan state in fixed point: the same
@@ -146,23 +193,18 @@ inline void FixedLoopProcessor::Step(int32_t val_p2) {
   // Residuals p2, p1, 0, m1, m2 (Q9.6) and their squares summed (Q21.12):
   // integer sums, so the order does not matter.
   int32_t e[5];
-  e[0] = val_p2 - real_[4];
-  e[1] = val_[3] - real_[3];
-  e[2] = val_[2] - real_[2];
-  e[3] = val_[1] - real_[1];
-  e[4] = val_[0] - real_[0];
-  int32_t ee = 0;
+  FixedResidualsOf(val_p2, val_, real_, e);
+  const int32_t ee = FixedDot5Of(e, e);
   int32_t* store = loop % 2 == 0 ? e_a_ : e_b_;
 Loop_Residuals:
-  for (int i = 0; i < 5; ++i) {
-    ee += e[i] * e[i];
-    store[i] = e[i];
-  }
-  int32_t diff_err = 0;
-  for (int i = 0; i < 5; ++i) diff_err += e_a_[i] * e_b_[i];
+  for (int i = 0; i < 5; ++i) store[i] = e[i];
+  const int32_t diff_err = FixedDot5Of(e_a_, e_b_);
   const bool diff_valid = loop > 0;  // float: NaN residuals before step 0
 
-  if (ee < best_err_) {
+  bool below_best = false;
+  bool below_second = false;
+  FixedRankOf(ee, best_err_, second_err_, &below_best, &below_second);
+  if (below_best) {
     second_err_ = best_err_;
     loop_second_ = loop_best_;
     best_err_ = ee;
@@ -179,7 +221,7 @@ Loop_Residuals:
       best_post_valid_ = true;
       best_was_last_ = false;
     }
-    if (ee < second_err_) {
+    if (below_second) {
       second_err_ = ee;
       loop_second_ = loop;
     }

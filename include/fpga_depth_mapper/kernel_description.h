@@ -7,8 +7,9 @@
 // of the STREAM pragmas, the token structs' sizes), so it follows the kernel
 // when those change. The float datapath's per-point operator counts, and
 // the fixed datapath's block-floating-point counts of the slow units
-// (Epipolar Line, New Depth, Depth Integration, Fill Holes, Regularize),
-// are measured from the units' sources (the Measure*
+// (Epipolar Line, New Depth, Depth Integration, Fill Holes, Regularize)
+// and the integer counts of its Subpixel Intensity and Loop Processing
+// Unit, are measured from the units' sources (the Measure*
 // functions below) where a unit's arithmetic is written over its number
 // type; the others, and the pipeline latencies, are written here by hand
 // from the unit sources and say so.
@@ -208,6 +209,20 @@ OperatorCounts MeasureFixedNewDepthPoint();
 /// cap and the skip count, failed update, the inconsistent update's
 /// variance growth). Throws std::logic_error as above.
 OperatorCounts MeasureFixedDepthIntegrationPoint();
+
+/// The fixed datapath's Subpixel Intensity per sample: FixedBilinearOf
+/// (hw/kernel/fixed_scan.h) over an integer that counts its adds, its
+/// multiplies by operand width (DSP48E1-sized or wide) and its rounding,
+/// plus BilinearWeight's two conversions and rounding adds (float code,
+/// counted by hand).
+OperatorCounts MeasureFixedSubpixelIntensitySample();
+
+/// The fixed datapath's Loop Processing Unit per scan step: its residuals,
+/// SSD, residual dot product and best / second-best compares
+/// (FixedResidualsOf, FixedDot5Of, FixedRankOf in hw/kernel/fixed_scan.h)
+/// over the counting integer, plus the step counter's increment and the
+/// point's 11 conversions (counted by hand).
+OperatorCounts MeasureFixedLoopProcessingUnitStep();
 
 KernelDescription DescribeKernel();
 

@@ -142,7 +142,9 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // operators (iadd, imul_dsp), in integer code the counting float does not
   // see, are counted by hand from the sources below (recount when that code
   // changes: hw/README.md "Resource estimate"), but for the Loop Processing
-  // Unit's compares on the bit patterns (measured: LessNonNegative).
+  // Unit's compares on the bit patterns (measured: LessNonNegative) and, on
+  // the fixed datapath, Subpixel Intensity's and the Loop Processing Unit's
+  // (measured over a counting integer).
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
       // 9 squared gradients, their max, one sqrt, the fitness compares:
@@ -207,10 +209,11 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:
     // mul, add, reciprocal, sqrt, compare, edge conversion.
-    // The slow units' Bfp operators measured over a counting Bfp
-    // (src/core/operator_count.cpp); the fixed scan pipeline
-    // (hw/kernel/fixed_scan.h), Gradient Check's integer root and every
-    // unit's integer operators counted by hand.
+    // The slow units' Bfp operators measured over a counting Bfp, the
+    // integer operators of Subpixel Intensity and the Loop Processing Unit
+    // over a counting integer (src/core/operator_count.cpp); Gradient
+    // Check, Generate Scan Points, the Cache Request Handler and the other
+    // units' integer operators counted by hand.
     for (UnitDescription& u : k.units) {
       if (u.name == "GradientCheck") {
         // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
@@ -246,21 +249,17 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         u.ops.imul_dsp = 2;
         u.ops.bconv = 2;
       } else if (u.name == "SubpixelIntensity") {
-        // Per sample: dx, dy to Q0.10 (2 float->int conversions, 2 rounding
-        // adds), two horizontal lerps and one vertical (3 multiplies of at
-        // most 11 x 19 bits, 6 adds), the rounding to Q8.6.
-        u.ops = Ops(0, 0, 0, 0, 0, 2, 0);
-        u.ops.iadd = 9;
-        u.ops.imul_dsp = 3;
+        // Measured: MeasureFixedSubpixelIntensitySample (FixedBilinearOf over
+        // the counting integer: two horizontal lerps and one vertical, the
+        // rounding to Q8.6); dx, dy to Q0.10 by hand (2 float->int
+        // conversions, 2 rounding adds).
+        u.ops = MeasureFixedSubpixelIntensitySample();
       } else if (u.name == "LoopProcessingUnit") {
-        // Per sample: 5 residuals (15 bits), 5 squares and the 5 products of
-        // the dot product (15 x 15 bits), two 4-add trees (31 / 32 bits),
-        // best and second-best compares; per point the keyframe pattern into
-        // Q8.6 (5 conversions) and the result out to float (6 conversions),
-        // instantiated since a point takes one iteration of the II=1 loop.
-        u.ops = Ops(0, 0, 0, 0, 0, 11, 0);
-        u.ops.iadd = 15;
-        u.ops.imul_dsp = 10;
+        // Measured: MeasureFixedLoopProcessingUnitStep (per sample 5
+        // residuals, 5 squares and the 5 products of the dot product, two
+        // 4-add trees, best and second-best compares; by hand the step
+        // counter and the point's 11 conversions).
+        u.ops = MeasureFixedLoopProcessingUnitStep();
       } else if (u.name == "EpipolarLineUnit") {
         // Measured: MeasureFixedEpipolarLinePoint (the slow path in fx::Bfp,
         // hw/kernel/fixed_slow_path_of.h, every side of its branches, the

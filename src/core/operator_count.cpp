@@ -30,6 +30,12 @@
 // (an operation on them alone is not counted), and since the values are
 // the kernel's, the representative point's path is checked (a measurement
 // whose point leaves the path it stands for throws std::logic_error).
+//
+// The fixed scan units' integer arithmetic written over its integer type I
+// (int32_t in the kernel: fixed_scan.h's FixedBilinearOf, FixedResidualsOf,
+// FixedDot5Of, FixedRankOf) is instantiated over CountedInt, which carries
+// each value's hardware width and counts adders and multiplies by the
+// widths of their operands.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -42,6 +48,7 @@
 #include "hw/kernel/epipolar_line_unit.h"
 #include "hw/kernel/fill_holes_filter.h"
 #include "hw/kernel/fixed_point.h"
+#include "hw/kernel/fixed_scan.h"
 #include "hw/kernel/fixed_slow_path.h"
 #include "hw/kernel/fixed_slow_path_of.h"
 #include "hw/kernel/gradient_check.h"
@@ -285,6 +292,80 @@ struct CountingFixedRegularizeWindow {
   const FixedRegularizeInputOfType<CountedBfp>& at(int, int) const { return point; }
 };
 
+/// An integer of the fixed datapath's integer code with its hardware width
+/// (bits, sign included) that counts the operators done on it: an add,
+/// subtract or compare is one iadd, a product of two values a DSP48E1
+/// multiply (imul_dsp) if its operands fit the DSP48E1's 25 x 18 bits, else
+/// a wide one (imul); a product with a power-of-two constant is a shift (no
+/// operator). Widths grow as the operations make them (an add by one bit, a
+/// product to the operands' sum), from the widths the measurement gives the
+/// unit's inputs.
+struct CountedInt {
+  int64_t v = 0;
+  int bits = 0;
+  CountedInt() = default;
+  CountedInt(int64_t value, int width) : v(value), bits(width) {}
+};
+int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? a.bits : b.bits) + 1; }
+[[maybe_unused]] CountedInt operator+(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(a.v + b.v, Wider(a, b));
+}
+[[maybe_unused]] CountedInt operator-(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(a.v - b.v, Wider(a, b));
+}
+[[maybe_unused]] CountedInt operator*(const CountedInt& a, const CountedInt& b) {
+  const int wide = a.bits > b.bits ? a.bits : b.bits;
+  const int narrow = a.bits > b.bits ? b.bits : a.bits;
+  Count(wide <= 25 && narrow <= 18 ? &OperatorCounts::imul_dsp : &OperatorCounts::imul);
+  return CountedInt(a.v * b.v, a.bits + b.bits);
+}
+/// A product with a constant: a shift for a power of two (the only
+/// constants the measured code multiplies by), else a DSP multiply.
+[[maybe_unused]] CountedInt operator*(const CountedInt& a, int32_t c) {
+  int shift = 0;
+  while (shift < 31 && (int64_t{1} << shift) < c) ++shift;
+  if ((int64_t{1} << shift) != c) Count(&OperatorCounts::imul_dsp);
+  return CountedInt(a.v * c, a.bits + shift);
+}
+[[maybe_unused]] bool operator<(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return a.v < b.v;
+}
+/// RoundShift (fixed_scan.h) over the counting integer: its rounding add.
+[[maybe_unused]] CountedInt RoundShift(const CountedInt& v, int s) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(fx::ShiftRightRound(v.v, s), v.bits - s + 1);
+}
+
+/// New Depth's representative point (float or counting float fields): one
+/// that passes every check and refines towards the step before its best
+/// match (the gradient signs: pre_pre < 0 < pre_this, post_this,
+/// post_post), with a step dominant in x.
+template <typename F>
+void RepresentativeStereoPoint(ScanSetupOf<F>* s, LpuResultOf<F>* r) {
+  for (int i = 0; i < 3; ++i) s->kinv_p[i] = F(0.1f * static_cast<float>(i + 1));
+  s->rescale_factor = 1.0f;
+  for (int i = 0; i < 5; ++i) s->real_val[i] = F(10.0f * static_cast<float>(i));
+  s->kf_gx = 3.0f;
+  s->kf_gy = 1.0f;
+  s->epxn = 0.9f;
+  s->epyn = 0.1f;
+  s->inc[0] = 1.0f;
+  s->inc[1] = 0.1f;
+  r->best_err = 1.0f;
+  r->second_err = 100.0f;
+  r->loop_best = 5;
+  r->loop_second = 0;
+  r->best_err_pre = 3.0f;
+  r->best_err_post = 3.0f;
+  r->best_diff_err_pre = 0.5f;
+  r->best_diff_err_post = 2.0f;
+  r->best_x = 100.0f;
+  r->best_y = 50.0f;
+}
+
 class CountScope {
  public:
   explicit CountScope(OperatorCounts* counts) { g_counts = counts; }
@@ -400,30 +481,9 @@ OperatorCounts MeasureNewDepthPoint() {
   DerivedParams d = ComputeDerivedParams(p);
   d.subpixel = true;
   d.allow_negative = true;
-  // A point that passes every check and refines towards the step before
-  // its best match (the gradient signs: pre_pre < 0 < pre_this, post_this,
-  // post_post), with a step dominant in x.
   ScanSetupOf<CountedFloat> s = {};
-  for (int i = 0; i < 3; ++i) s.kinv_p[i] = CountedFloat(0.1f * static_cast<float>(i + 1));
-  s.rescale_factor = 1.0f;
-  for (int i = 0; i < 5; ++i) s.real_val[i] = CountedFloat(10.0f * static_cast<float>(i));
-  s.kf_gx = 3.0f;
-  s.kf_gy = 1.0f;
-  s.epxn = 0.9f;
-  s.epyn = 0.1f;
-  s.inc[0] = 1.0f;
-  s.inc[1] = 0.1f;
   LpuResultOf<CountedFloat> r = {};
-  r.best_err = 1.0f;
-  r.second_err = 100.0f;
-  r.loop_best = 5;
-  r.loop_second = 0;
-  r.best_err_pre = 3.0f;
-  r.best_err_post = 3.0f;
-  r.best_diff_err_pre = 0.5f;
-  r.best_diff_err_post = 2.0f;
-  r.best_x = 100.0f;
-  r.best_y = 50.0f;
+  RepresentativeStereoPoint(&s, &r);
   OperatorCounts counts;
   {
     const CountScope scope(&counts);
@@ -662,30 +722,10 @@ OperatorCounts MeasureFixedNewDepthPoint() {
   DerivedParams d = ComputeDerivedParams(p);
   d.subpixel = true;
   d.allow_negative = true;
-  // As MeasureNewDepthPoint: a point that passes every check, refines
-  // towards the step before its best match and triangulates along x.
   ScanSetup s = {};
-  for (int i = 0; i < 3; ++i) s.kinv_p[i] = 0.1f * static_cast<float>(i + 1);
-  s.rescale_factor = 1.0f;
-  for (int i = 0; i < 5; ++i) s.real_val[i] = 10.0f * static_cast<float>(i);
-  s.kf_gx = 3.0f;
-  s.kf_gy = 1.0f;
-  s.epxn = 0.9f;
-  s.epyn = 0.1f;
-  s.inc[0] = 1.0f;
-  s.inc[1] = 0.1f;
-  s.epl_length = 10.0f;
   LpuResult r = {};
-  r.best_err = 1.0f;
-  r.second_err = 100.0f;
-  r.loop_best = 5;
-  r.loop_second = 0;
-  r.best_err_pre = 3.0f;
-  r.best_err_post = 3.0f;
-  r.best_diff_err_pre = 0.5f;
-  r.best_diff_err_post = 2.0f;
-  r.best_x = 100.0f;
-  r.best_y = 50.0f;
+  RepresentativeStereoPoint(&s, &r);
+  s.epl_length = 10.0f;
   OperatorCounts counts;
   {
     const CountScope scope(&counts);
@@ -741,6 +781,54 @@ OperatorCounts MeasureFixedDepthIntegrationPoint() {
     FixedUpdateFailedOf<CountingBfpArith>(p, failed, var, &point);
     (void)FixedGrowVarianceOf<CountingBfpArith>(p, &var, &point);
   }
+  return counts;
+}
+
+OperatorCounts MeasureFixedSubpixelIntensitySample() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // FixedBilinearOf over the counting integer: the four 8-bit pixels (9
+    // bits as signed operands) and the Q0.10 weights in [0, 1] (12 bits).
+    const CountedInt p00(10, 9), p10(20, 9), p01(30, 9), p11(40, 9);
+    const CountedInt wx(256, 12), wy(512, 12);
+    (void)FixedBilinearOf(p00, p10, p01, p11, wx, wy);
+  }
+  // BilinearWeight (fixed_scan.h), dx and dy to Q0.10 on the float token's
+  // fields: float code, not over the counting type; by hand per weight one
+  // conversion and one rounding add.
+  counts.fconv += 2;
+  counts.iadd += 2;
+  return counts;
+}
+
+OperatorCounts MeasureFixedLoopProcessingUnitStep() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // FixedLoopProcessor::Step's arithmetic over the counting integer: the
+    // Q8.6 samples and pattern values in [0, 255] (15 bits as signed
+    // operands), the previous step's Q9.6 residuals (16 bits).
+    const CountedInt sample(100 << kSampleFracBits, 15);
+    const CountedInt val[4] = {sample, sample, sample, sample};
+    const CountedInt real[5] = {sample, sample, sample, sample, sample};
+    CountedInt e[5];
+    FixedResidualsOf(sample, val, real, e);
+    const CountedInt ee = FixedDot5Of(e, e);
+    const CountedInt previous[5] = {CountedInt(0, 16), CountedInt(0, 16), CountedInt(0, 16),
+                                    CountedInt(0, 16), CountedInt(0, 16)};
+    (void)FixedDot5Of(e, previous);
+    const CountedInt none(fx::MaxSigned(32), 32);
+    bool below_best = false;
+    bool below_second = false;
+    FixedRankOf(ee, none, none, &below_best, &below_second);
+  }
+  // Integer code outside the counting type, by hand: the step counter's
+  // increment (1 iadd); per point the keyframe pattern into Q8.6 (5
+  // conversions) and the result out to float (6 conversions), instantiated
+  // since a point takes one iteration of the II=1 loop.
+  counts.iadd += 1;
+  counts.fconv += 5 + 6;
   return counts;
 }
 

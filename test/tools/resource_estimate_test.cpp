@@ -290,6 +290,14 @@ void ExpectDescribedAs(const std::string& unit, const OperatorCounts& o,
   EXPECT_EQ(d.bconv, o.bconv) << unit;
 }
 
+/// The fixed datapath's integer operators of `unit` as measured.
+void ExpectIntegerOpsDescribedAs(const std::string& unit, const OperatorCounts& o) {
+  const OperatorCounts d = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed).unit(unit).ops;
+  EXPECT_EQ(d.iadd, o.iadd) << unit;
+  EXPECT_EQ(d.imul_dsp, o.imul_dsp) << unit;
+  EXPECT_EQ(d.imul, o.imul) << unit;
+}
+
 TEST(ResourceEstimate, FixedRegularizeCountsAreMeasuredFromItsWindow) {
   // The entering column's 5 points, 3 fields each, into Bfp (15 bconv); per
   // neighbour (25): the difference, the two variances' sum, the validity
@@ -340,6 +348,37 @@ TEST(ResourceEstimate, FixedScanSetupIsConvertedOnceByTheEpipolarLineUnit) {
   EXPECT_EQ(k.unit("ScanPointGenerator").ops.bconv, 0);
   EXPECT_EQ(k.unit("ScanPointGenerator").ops.iadd, 4 + 8);
   EXPECT_EQ(k.unit("EpipolarLineUnit").ops.bconv, 40 + 6);
+}
+
+TEST(ResourceEstimate, FixedSubpixelIntensityCountsAreMeasuredFromItsBilinear) {
+  // FixedBilinearOf over the counting integer: per horizontal lerp the
+  // pixel difference and the sum (2 iadd) and the weight's product (12 x
+  // 10 bits: 1 DSP48E1), the vertical lerp the same (12 x 24 bits: 1 DSP),
+  // the products with 2^10 shifts; the rounding to Q8.6 (1 iadd); dx, dy
+  // to Q0.10 (BilinearWeight, by hand: 2 fconv, 2 rounding adds).
+  const OperatorCounts o = MeasureFixedSubpixelIntensitySample();
+  EXPECT_EQ(o.iadd, 3 * 2 + 1 + 2);
+  EXPECT_EQ(o.imul_dsp, 3);
+  EXPECT_EQ(o.imul, 0);
+  EXPECT_EQ(o.fconv, 2);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp, 0);
+  ExpectDescribedAs("SubpixelIntensity", o, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("SubpixelIntensity", o);
+}
+
+TEST(ResourceEstimate, FixedLoopProcessingUnitCountsAreMeasuredFromItsStep) {
+  // Over the counting integer: 5 residuals (5 iadd), the SSD and the dot
+  // product with the previous residuals (5 products of 16 x 16 bits each:
+  // 10 DSP48E1; 4 adds each), the best / second-best compares (2 iadd);
+  // by hand the step counter (1 iadd) and the point's 5 + 6 conversions.
+  const OperatorCounts o = MeasureFixedLoopProcessingUnitStep();
+  EXPECT_EQ(o.iadd, 5 + 2 * 4 + 2 + 1);
+  EXPECT_EQ(o.imul_dsp, 2 * 5);
+  EXPECT_EQ(o.imul, 0);
+  EXPECT_EQ(o.fconv, 5 + 6);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp, 0);
+  ExpectDescribedAs("LoopProcessingUnit", o, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("LoopProcessingUnit", o);
 }
 
 TEST(ResourceEstimate, FixedEpipolarLineCountsAreMeasuredFromEverySide) {
@@ -617,7 +656,7 @@ TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
   const Device z7020 = ZynqDevices()[1];
   ASSERT_EQ(z7020.name, "Z-7020");
   // BRAM, DSP and flip-flops within the device; the LUTs within 3 % of it
-  // (54,585 of 53,200: the m_axi adapters' buffers, the Q11.20 scan fields
+  // (54,617 of 53,200: the m_axi adapters' buffers, the Q11.20 scan fields
   // of the EplPoint token in three LUTRAM FIFOs and the measured Bfp counts
   // of the fixed slow units took the margin; the estimate is good to
   // +-30 %: only an implementation tells).
