@@ -23,12 +23,24 @@
 // The fixed datapath's block-floating-point arithmetic written over its
 // arithmetic type A (fx::BfpArith: fixed_slow_path.h's
 // FixedRegularizeCentreOf, fill_holes_filter.h's FixedPointQuotientsOf and
-// FixedFillHolesMeanOf) is instantiated over CountingBfpArith, whose
+// FixedFillHolesMeanOf, fixed_slow_path_of.h's Epipolar Line, New Depth and
+// Depth Integration) is instantiated over CountingBfpArith, whose
 // CountedBfp counts every fx::Bfp operation and forwards it to fx::Bfp's,
-// under the same rules.
+// under the same rules: the per-update constants are plain fx::Bfp there
+// (an operation on them alone is not counted), and since the values are
+// the kernel's, the representative point's path is checked (a measurement
+// whose point leaves the path it stands for throws std::logic_error).
+//
+// The fixed scan units' integer arithmetic written over its integer type I
+// (int32_t in the kernel: fixed_scan.h's FixedBilinearOf, FixedResidualsOf,
+// FixedDot5Of, FixedRankOf) is instantiated over CountedInt, which carries
+// each value's hardware width and counts adders and multiplies by the
+// widths of their operands.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "fpga_depth_mapper/kernel_description.h"
 #include "hw/kernel/depth_integration.h"
@@ -36,7 +48,9 @@
 #include "hw/kernel/epipolar_line_unit.h"
 #include "hw/kernel/fill_holes_filter.h"
 #include "hw/kernel/fixed_point.h"
+#include "hw/kernel/fixed_scan.h"
 #include "hw/kernel/fixed_slow_path.h"
+#include "hw/kernel/fixed_slow_path_of.h"
 #include "hw/kernel/gradient_check.h"
 #include "hw/kernel/loop_processing_unit.h"
 #include "hw/kernel/new_depth.h"
@@ -248,6 +262,27 @@ struct CountingBfpArith {
     Count(&OperatorCounts::bsqrt);
     return B(fx::BfpArith::Sqrt(a.v));
   }
+  // A point's integer into Bfp, a Bfp out to an integer, an integer result
+  // out to its float field: edge conversions (a normalization or a shift).
+  static B FromInt(int64_t v) {
+    Count(&OperatorCounts::bconv);
+    return B(fx::BfpArith::FromInt(v));
+  }
+  static int32_t TruncateToInt(const B& a) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::TruncateToInt(a.v);
+  }
+  static int64_t ToFixed(const B& a, int frac_bits) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::ToFixed(a.v, frac_bits);
+  }
+  static float FixedToFloat(int64_t q, int frac_bits) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::FixedToFloat(q, frac_bits);
+  }
+  // Flags: no operator.
+  static bool IsNan(const B& a) { return fx::BfpArith::IsNan(a.v); }
+  static bool IsInf(const B& a) { return fx::BfpArith::IsInf(a.v); }
 };
 
 /// A fixed Regularize window whose 25 points are all `point` (already
@@ -256,6 +291,80 @@ struct CountingFixedRegularizeWindow {
   FixedRegularizeInputOfType<CountedBfp> point;
   const FixedRegularizeInputOfType<CountedBfp>& at(int, int) const { return point; }
 };
+
+/// An integer of the fixed datapath's integer code with its hardware width
+/// (bits, sign included) that counts the operators done on it: an add,
+/// subtract or compare is one iadd, a product of two values a DSP48E1
+/// multiply (imul_dsp) if its operands fit the DSP48E1's 25 x 18 bits, else
+/// a wide one (imul); a product with a power-of-two constant is a shift (no
+/// operator). Widths grow as the operations make them (an add by one bit, a
+/// product to the operands' sum), from the widths the measurement gives the
+/// unit's inputs.
+struct CountedInt {
+  int64_t v = 0;
+  int bits = 0;
+  CountedInt() = default;
+  CountedInt(int64_t value, int width) : v(value), bits(width) {}
+};
+int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? a.bits : b.bits) + 1; }
+[[maybe_unused]] CountedInt operator+(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(a.v + b.v, Wider(a, b));
+}
+[[maybe_unused]] CountedInt operator-(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(a.v - b.v, Wider(a, b));
+}
+[[maybe_unused]] CountedInt operator*(const CountedInt& a, const CountedInt& b) {
+  const int wide = a.bits > b.bits ? a.bits : b.bits;
+  const int narrow = a.bits > b.bits ? b.bits : a.bits;
+  Count(wide <= 25 && narrow <= 18 ? &OperatorCounts::imul_dsp : &OperatorCounts::imul);
+  return CountedInt(a.v * b.v, a.bits + b.bits);
+}
+/// A product with a constant: a shift for a power of two (the only
+/// constants the measured code multiplies by), else a DSP multiply.
+[[maybe_unused]] CountedInt operator*(const CountedInt& a, int32_t c) {
+  int shift = 0;
+  while (shift < 31 && (int64_t{1} << shift) < c) ++shift;
+  if ((int64_t{1} << shift) != c) Count(&OperatorCounts::imul_dsp);
+  return CountedInt(a.v * c, a.bits + shift);
+}
+[[maybe_unused]] bool operator<(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return a.v < b.v;
+}
+/// RoundShift (fixed_scan.h) over the counting integer: its rounding add.
+[[maybe_unused]] CountedInt RoundShift(const CountedInt& v, int s) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(fx::ShiftRightRound(v.v, s), v.bits - s + 1);
+}
+
+/// New Depth's representative point (float or counting float fields): one
+/// that passes every check and refines towards the step before its best
+/// match (the gradient signs: pre_pre < 0 < pre_this, post_this,
+/// post_post), with a step dominant in x.
+template <typename F>
+void RepresentativeStereoPoint(ScanSetupOf<F>* s, LpuResultOf<F>* r) {
+  for (int i = 0; i < 3; ++i) s->kinv_p[i] = F(0.1f * static_cast<float>(i + 1));
+  s->rescale_factor = 1.0f;
+  for (int i = 0; i < 5; ++i) s->real_val[i] = F(10.0f * static_cast<float>(i));
+  s->kf_gx = 3.0f;
+  s->kf_gy = 1.0f;
+  s->epxn = 0.9f;
+  s->epyn = 0.1f;
+  s->inc[0] = 1.0f;
+  s->inc[1] = 0.1f;
+  r->best_err = 1.0f;
+  r->second_err = 100.0f;
+  r->loop_best = 5;
+  r->loop_second = 0;
+  r->best_err_pre = 3.0f;
+  r->best_err_post = 3.0f;
+  r->best_diff_err_pre = 0.5f;
+  r->best_diff_err_post = 2.0f;
+  r->best_x = 100.0f;
+  r->best_y = 50.0f;
+}
 
 class CountScope {
  public:
@@ -372,30 +481,9 @@ OperatorCounts MeasureNewDepthPoint() {
   DerivedParams d = ComputeDerivedParams(p);
   d.subpixel = true;
   d.allow_negative = true;
-  // A point that passes every check and refines towards the step before
-  // its best match (the gradient signs: pre_pre < 0 < pre_this, post_this,
-  // post_post), with a step dominant in x.
   ScanSetupOf<CountedFloat> s = {};
-  for (int i = 0; i < 3; ++i) s.kinv_p[i] = CountedFloat(0.1f * static_cast<float>(i + 1));
-  s.rescale_factor = 1.0f;
-  for (int i = 0; i < 5; ++i) s.real_val[i] = CountedFloat(10.0f * static_cast<float>(i));
-  s.kf_gx = 3.0f;
-  s.kf_gy = 1.0f;
-  s.epxn = 0.9f;
-  s.epyn = 0.1f;
-  s.inc[0] = 1.0f;
-  s.inc[1] = 0.1f;
   LpuResultOf<CountedFloat> r = {};
-  r.best_err = 1.0f;
-  r.second_err = 100.0f;
-  r.loop_best = 5;
-  r.loop_second = 0;
-  r.best_err_pre = 3.0f;
-  r.best_err_post = 3.0f;
-  r.best_diff_err_pre = 0.5f;
-  r.best_diff_err_post = 2.0f;
-  r.best_x = 100.0f;
-  r.best_y = 50.0f;
+  RepresentativeStereoPoint(&s, &r);
   OperatorCounts counts;
   {
     const CountScope scope(&counts);
@@ -538,6 +626,209 @@ OperatorCounts MeasureFixedFillHolesFilterPoint() {
       (void)UnzeroOf(CountedFloat(mean));
     }
   }
+  return counts;
+}
+
+namespace {
+
+void ExpectPath(bool ok, const char* what) {
+  if (!ok) {
+    throw std::logic_error(std::string("operator count: the representative point ") + what);
+  }
+}
+
+/// The representative camera of the fixed slow-path measurements: 640x480,
+/// f = 500, the other frame 5 cm to the side (an epipolar line along x).
+ParamBlock FixedMeasurementParams() {
+  ParamBlock p = DefaultParamBlock();
+  p.width = 640;
+  p.height = 480;
+  p.fx = p.fy = 500.0f;
+  p.cx = 320.0f;
+  p.cy = 240.0f;
+  p.t[0] = 0.05f;
+  p.t[1] = 0.0f;
+  p.t[2] = 0.0f;
+  return p;
+}
+
+}  // namespace
+
+OperatorCounts MeasureFixedEpipolarLinePoint() {
+  const ParamBlock p = FixedMeasurementParams();
+  const DerivedParams d = ComputeDerivedParams(p);
+  // An update at the image centre: a horizontal gradient (the patch rises
+  // 10 per column), a prior 0.5 +- 0.1, so a 10-pixel segment inside the
+  // image: every check passes, neither crop nor pad, the near point in the
+  // border box.
+  CheckedPoint in = {};
+  in.action = PointAction::kUpdate;
+  in.x = 320;
+  in.y = 240;
+  for (int r = 0; r < kPatchSize; ++r) {
+    for (int c = 0; c < kPatchSize; ++c) in.patch.px[r][c] = static_cast<uint8_t>(50 + 10 * c);
+  }
+  in.point = MakeHypothesis(0.5f, 0.01f, 5.0f);
+  in.point.idepth_smoothed = 0.5f;
+  in.point.idepth_var_smoothed = 0.01f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    const EplPoint out = FixedEpipolarLinePointOf<CountingBfpArith>(d, p, in);
+    ExpectPath(out.scan && out.status == StereoStatus::kOk, "passes every check");
+    const ScanSetup& s = out.setup;
+    ExpectPath(s.epl_length > p.min_epl_length_crop && s.epl_length < p.max_epl_length_crop,
+               "is neither cropped nor padded");
+    const float border = p.sample_point_to_border + 2.0f;
+    ExpectPath(s.p_close[0] > border && s.p_close[0] < 640.0f - border &&
+                   s.p_close[1] > border && s.p_close[1] < 480.0f - border,
+               "has its near point inside the border box");
+    // The sides the point does not take: the near point moved to the
+    // minimum depth, the crop, the pad, and the near point corrected onto
+    // the border box (a point beyond the left and the top border: its
+    // four edge compares, the left and top corrections and the final
+    // test; then the right and bottom corrections).
+    typedef CountedBfp B;
+    const fx::Bfp k_t[3] = {fx::BfpFromFloat(0.1f), fx::BfpFromFloat(0.0f),
+                            fx::BfpFromFloat(0.1f)};
+    B p_inf[3] = {fx::BfpFromFloat(0.1f), fx::BfpFromFloat(0.0f), fx::BfpFromFloat(-0.1f)};
+    B p_far[3] = {fx::BfpFromInt(100), fx::BfpFromInt(100), fx::BfpFromInt(1)};
+    B p_close[3] = {fx::BfpFromInt(2), fx::BfpFromInt(3), fx::BfpFromInt(1)};
+    B max_idepth = fx::BfpFromInt(20);
+    const B incx = fx::BfpFromFloat(-0.7f);
+    const B incy = fx::BfpFromFloat(-0.7f);
+    const B length = fx::BfpFromInt(10);
+    FixedCloseAtMinDepthOf<B>(fx::BfpFromFloat(0.001f), p_inf, k_t, &max_idepth, p_close);
+    FixedCropCloseOf<B>(p_far, incx, incy, fx::BfpFromInt(30), fx::BfpFromFloat(0.1f), p_close);
+    FixedPadSegmentOf<B>(fx::BfpFromInt(3), length, incx, incy, p_far, p_close);
+    p_close[0] = fx::BfpFromInt(2);
+    p_close[1] = fx::BfpFromInt(1);
+    const fx::Bfp edge = fx::BfpFromInt(7);
+    (void)FixedCloseOutsideAfterCorrectionOf<B>(edge, fx::BfpFromInt(640), fx::BfpFromInt(480),
+                                                p_far, incx, incy, p_close);
+    FixedCorrectCloseOf<B>(0, fx::BfpFromInt(633), incx, incy, p_close);
+    FixedCorrectCloseOf<B>(1, fx::BfpFromInt(473), incx, incy, p_close);
+  }
+  // The scan's start, step and end to Q11.20 on their IEEE fields
+  // (MakeScanFixedBits into EplPoint::scan_fixed, epipolar_line_unit.cpp):
+  // integer code, not over the counting type; 6 fields, one edge
+  // conversion each.
+  counts.bconv += 6;
+  return counts;
+}
+
+OperatorCounts MeasureFixedNewDepthPoint() {
+  const ParamBlock p = FixedMeasurementParams();
+  DerivedParams d = ComputeDerivedParams(p);
+  d.subpixel = true;
+  d.allow_negative = true;
+  ScanSetup s = {};
+  LpuResult r = {};
+  RepresentativeStereoPoint(&s, &r);
+  s.epl_length = 10.0f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    const StereoResult out = FixedNewDepthOf<CountingBfpArith>(d, p, s, r);
+    ExpectPath(out.status == StereoStatus::kOk, "passes every match check");
+    // The sides the point did not take: the step towards the step after
+    // the best match, the triangulation along y.
+    typedef CountedBfp B;
+    const B inc[2] = {fx::BfpFromFloat(1.0f), fx::BfpFromFloat(0.1f)};
+    const B kinv_p[3] = {fx::BfpFromFloat(0.1f), fx::BfpFromFloat(0.2f), fx::BfpFromFloat(0.3f)};
+    B x = fx::BfpFromInt(100);
+    B y = fx::BfpFromInt(50);
+    B err = fx::BfpFromInt(1);
+    FixedSubpixelPostOf<B>(inc, fx::BfpFromInt(1), fx::BfpFromInt(2), &x, &y, &err);
+    B idnew, alpha;
+    FixedTriangulateAlongOf<B>(1, d, inc, kinv_p, y, fx::BfpFromFloat(0.3f), &idnew, &alpha);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedDepthIntegrationPoint() {
+  ParamBlock p = FixedMeasurementParams();
+  p.min_epl_length_crop = 10.0f;
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // Every side of the unit's branches once: a created hypothesis; an
+    // update fused (a counter above its cap, a segment shorter than half
+    // min_epl_length_crop: every operator of the fused side and of the
+    // skip count runs), then the sides it does not take: the failed
+    // update, the inconsistent one's variance growth.
+    StereoResult good;
+    good.status = StereoStatus::kOk;
+    good.idepth = 0.5f;
+    good.var = 0.01f;
+    good.epl_length = 1.0f;
+    MapPoint created = EmptyMapPoint();
+    FixedCreateDepthOf<CountingBfpArith>(p, good, &created);
+    ExpectPath(created.outcome == static_cast<uint8_t>(PointOutcome::kCreated),
+               "creates a hypothesis");
+    MapPoint fused = MakeHypothesis(0.5f, 0.01f, 1000.0f);
+    fused.idepth_smoothed = 0.5f;
+    fused.idepth_var_smoothed = 0.01f;
+    FixedIntegrateDepthOf<CountingBfpArith>(p, PointAction::kUpdate, good, 0.0f, &fused);
+    ExpectPath(fused.outcome == static_cast<uint8_t>(PointOutcome::kUpdated) &&
+                   fused.validity_counter < 1000.0f && fused.idepth_var < 0.01f,
+               "fuses, capped, its variance smaller");
+    StereoResult failed = good;
+    failed.status = StereoStatus::kUnclearWinner;
+    // Its prior variance: the register the fused run converted.
+    MapPoint point = MakeHypothesis(0.5f, 0.01f, 5.0f);
+    CountedBfp var = fx::BfpFromFloat(0.01f);
+    FixedUpdateFailedOf<CountingBfpArith>(p, failed, var, &point);
+    (void)FixedGrowVarianceOf<CountingBfpArith>(p, &var, &point);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedSubpixelIntensitySample() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // FixedBilinearOf over the counting integer: the four 8-bit pixels (9
+    // bits as signed operands) and the Q0.10 weights in [0, 1] (12 bits).
+    const CountedInt p00(10, 9), p10(20, 9), p01(30, 9), p11(40, 9);
+    const CountedInt wx(256, 12), wy(512, 12);
+    (void)FixedBilinearOf(p00, p10, p01, p11, wx, wy);
+  }
+  // BilinearWeight (fixed_scan.h), dx and dy to Q0.10 on the float token's
+  // fields: float code, not over the counting type; by hand per weight one
+  // conversion and one rounding add.
+  counts.fconv += 2;
+  counts.iadd += 2;
+  return counts;
+}
+
+OperatorCounts MeasureFixedLoopProcessingUnitStep() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // FixedLoopProcessor::Step's arithmetic over the counting integer: the
+    // Q8.6 samples and pattern values in [0, 255] (15 bits as signed
+    // operands), the previous step's Q9.6 residuals (16 bits).
+    const CountedInt sample(100 << kSampleFracBits, 15);
+    const CountedInt val[4] = {sample, sample, sample, sample};
+    const CountedInt real[5] = {sample, sample, sample, sample, sample};
+    CountedInt e[5];
+    FixedResidualsOf(sample, val, real, e);
+    const CountedInt ee = FixedDot5Of(e, e);
+    const CountedInt previous[5] = {CountedInt(0, 16), CountedInt(0, 16), CountedInt(0, 16),
+                                    CountedInt(0, 16), CountedInt(0, 16)};
+    (void)FixedDot5Of(e, previous);
+    const CountedInt none(fx::MaxSigned(32), 32);
+    bool below_best = false;
+    bool below_second = false;
+    FixedRankOf(ee, none, none, &below_best, &below_second);
+  }
+  // Integer code outside the counting type, by hand: the step counter's
+  // increment (1 iadd); per point the keyframe pattern into Q8.6 (5
+  // conversions) and the result out to float (6 conversions), instantiated
+  // since a point takes one iteration of the II=1 loop.
+  counts.iadd += 1;
+  counts.fconv += 5 + 6;
   return counts;
 }
 
