@@ -328,6 +328,8 @@ class SampleProcess final : public Process {
   void Pop() { ++k_; }
   int64_t RunLength(int64_t limit) const { return std::min(tokens_ - k_, limit); }
   void Advance(int64_t m) { k_ += m; }
+  int in() const { return in_; }
+  int out() const { return out_; }
 
  private:
   int64_t tokens_, k_ = 0;
@@ -399,6 +401,62 @@ class LpuProcess final : public Process {
   int bypass_, samples_, out_;
 };
 
+// Token times in runs of back-to-back tokens, oldest first: a run is
+// `count` tokens at t, t + 1, ... A bounded FIFO of the scan pipeline's
+// samples (scan_points, cached_pixels, samples: ii 1 at both ends) keeps
+// its tokens' arrivals and the read times of its tokens read (the slots
+// its writer reuses, token written - depth first) as such runs, so a
+// stretch of samples that start back to back goes through a unit in one
+// step (Network::SampleStretch). At most `depth` tokens, so at most
+// `depth` runs.
+class TimeRuns {
+ public:
+  struct Run {
+    int64_t t;
+    int64_t count;
+  };
+  void Reset(int64_t depth) {
+    runs_.assign(static_cast<size_t>(depth) + 1, Run{0, 0});
+    head_ = 0;
+    size_ = 0;
+  }
+  const Run& front() const { return runs_[head_]; }
+  /// Appends `count` tokens at t, t + 1, ...: onto the last run if they
+  /// follow it back to back.
+  void Push(int64_t t, int64_t count) {
+    if (size_ > 0) {
+      Run& last = runs_[Index(size_ - 1)];
+      if (last.t + last.count == t) {
+        last.count += count;
+        return;
+      }
+    }
+    if (size_ == runs_.size()) {
+      throw std::logic_error("cycle simulation: a sample FIFO holds more runs than its depth");
+    }
+    runs_[Index(size_)] = Run{t, count};
+    ++size_;
+  }
+  /// Drops the first `count` tokens (at most the first run's).
+  void Pop(int64_t count) {
+    Run& first = runs_[head_];
+    first.t += count;
+    first.count -= count;
+    if (first.count == 0) {
+      if (++head_ == runs_.size()) head_ = 0;
+      --size_;
+    }
+  }
+
+ private:
+  size_t Index(size_t i) const {
+    const size_t j = head_ + i;
+    return j >= runs_.size() ? j - runs_.size() : j;
+  }
+  std::vector<Run> runs_;
+  size_t head_ = 0, size_ = 0;
+};
+
 class Network : public cycle_sim::NetworkBase<Process> {
  public:
 
@@ -412,6 +470,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
       q.port_free = start;
       if (q.port != Fifo::kNoPort) q.SetConstantPortIi();
     }
+    MarkSampleFifos();
     std::vector<bool> done(procs_.size(), false);
     size_t remaining = procs_.size();
     int64_t end = start;
@@ -502,7 +561,9 @@ class Network : public cycle_sim::NetworkBase<Process> {
         }
       }
       const int64_t m = p.RunLength(room);
-      if (!RingShape(f)) {
+      if (SampleFifos(f) > 0) {
+        FireSampleRun(p, f, m);
+      } else if (!RingShape(f)) {
         FireRun(p, f, m);
       } else if (HasPort(f)) {
         // Input Unpack (two read ports; in the lead one) and Pack Output
@@ -532,6 +593,113 @@ class Network : public cycle_sim::NetworkBase<Process> {
     }
     *finished = true;
     return true;
+  }
+
+  // The bounded FIFOs of the scan pipeline's samples (TimeRuns): Generate
+  // Scan Points' output, the Cache Request Handler's and Subpixel
+  // Intensity's, the Loop Processing Unit's input.
+  void MarkSampleFifos() {
+    sample_runs_.assign(fifos_.size(), SampleRuns{});
+    for (const auto& u : procs_) {
+      int ids[2] = {-1, -1};
+      switch (u->kind()) {
+        case Process::kScanGen:
+          ids[0] = static_cast<const ScanGenProcess&>(*u).samples();
+          break;
+        case Process::kSample:
+          ids[0] = static_cast<const SampleProcess&>(*u).in();
+          ids[1] = static_cast<const SampleProcess&>(*u).out();
+          break;
+        case Process::kLpu:
+          ids[0] = static_cast<const LpuProcess&>(*u).samples();
+          break;
+        case Process::kWindow:
+          break;
+      }
+      for (int id : ids) {
+        if (id < 0) continue;
+        const Fifo& q = fifos_[static_cast<size_t>(id)];
+        if (q.depth == 0 || q.port != Fifo::kNoPort) continue;
+        SampleRuns& r = sample_runs_[static_cast<size_t>(id)];
+        r.runs = true;
+        r.arrivals.Reset(q.depth);
+        r.reads.Reset(q.depth);
+      }
+    }
+  }
+  // How many of the firing's FIFOs are sample FIFOs (MarkSampleFifos).
+  int SampleFifos(const Firing& f) const {
+    int n = 0;
+    for (int r = 0; r < f.nreads; ++r) n += sample_runs_[static_cast<size_t>(f.reads[r])].runs;
+    for (int w = 0; w < f.nwrites; ++w) n += sample_runs_[static_cast<size_t>(f.writes[w])].runs;
+    return n;
+  }
+
+  // `n` firings of ii 1 from `t` that each read a token of sample FIFO
+  // `in` (unless -1) and write one into sample FIFO `out` (unless -1),
+  // `lat` cycles after the start; returns the free time after them. Where
+  // the arrivals and the freed slots both run back to back (TimeRuns),
+  // firing k of the stretch starts at max(t, a, s) + k (a, s: its first
+  // token's arrival and slot): only the first can wait, booked as
+  // PlainStretch books it (to the slot where it is the latest need).
+  int64_t SampleStretch(int in, int out, int64_t n, int64_t lat, int64_t t, int64_t* stall_in,
+                        int64_t* stall_slot) {
+    Fifo* qi = in >= 0 ? &fifos_[static_cast<size_t>(in)] : nullptr;
+    Fifo* qo = out >= 0 ? &fifos_[static_cast<size_t>(out)] : nullptr;
+    SampleRuns* ri = in >= 0 ? &sample_runs_[static_cast<size_t>(in)] : nullptr;
+    SampleRuns* ro = out >= 0 ? &sample_runs_[static_cast<size_t>(out)] : nullptr;
+    while (n > 0) {
+      int64_t count = n;
+      int64_t arrival = kNever, slot = kNever;
+      if (qi != nullptr) {
+        const TimeRuns::Run& r = ri->arrivals.front();
+        count = std::min(count, r.count);
+        arrival = r.t;
+      }
+      const bool reuse = qo != nullptr && qo->written >= qo->depth;
+      if (reuse) {
+        const TimeRuns::Run& r = ro->reads.front();
+        count = std::min(count, r.count);
+        slot = r.t + 1 - lat;
+      } else if (qo != nullptr) {
+        count = std::min(count, qo->depth - qo->written);
+      }
+      const int64_t need = std::max(arrival, slot);
+      if (need > t) {
+        (slot >= arrival ? *stall_slot : *stall_in) += need - t;
+        t = need;
+      }
+      if (qi != nullptr) {
+        ri->arrivals.Pop(count);
+        ri->reads.Push(t, count);
+        qi->read += count;
+      }
+      if (qo != nullptr) {
+        if (reuse) ro->reads.Pop(count);
+        ro->arrivals.Push(t + lat, count);
+        qo->written += count;
+      }
+      t += count;
+      n -= count;
+    }
+    return t;
+  }
+
+  // `m` firings of the peeked shape, every FIFO of which is a sample FIFO
+  // (at most one read and one write, ii 1: the Cache Request Handler's and
+  // Subpixel Intensity's, and the end token of the scan units).
+  template <class P>
+  void FireSampleRun(P& p, const Firing& f, int64_t m) {
+    if (SampleFifos(f) != f.nreads + f.nwrites || f.nreads > 1 || f.nwrites > 1 || f.ii != 1) {
+      throw std::logic_error("cycle simulation: " + p.activity().name +
+                             " fires a sample FIFO with others or at ii > 1");
+    }
+    int64_t stall_in = 0, stall_slot = 0;
+    const int64_t t = SampleStretch(f.nreads > 0 ? f.reads[0] : -1, f.nwrites > 0 ? f.writes[0] : -1,
+                                    m, p.latency(), p.free_at, &stall_in, &stall_slot);
+    p.activity().stall_input_cycles += stall_in;
+    p.activity().stall_output_cycles += stall_slot;
+    EndRun(p, t, m, f.ii);
   }
 
   // Whether every FIFO of the firing is bounded and every port among them
@@ -764,47 +932,23 @@ class Network : public cycle_sim::NetworkBase<Process> {
     ++*t;
   }
 
-  // `n` firings of ii 1 from `t` that each write a token into `out` and
-  // read none (a scan's samples leaving Generate Scan Points), as
-  // PlainStretch<0, 1> over the stretches between the ring's wrap and its
-  // first reused slot; returns the free time after them.
-  static int64_t WriteStretches(WriteRingState* out, int64_t n, int64_t lat, int64_t t,
-                                int64_t* stall_in, int64_t* stall_out) {
-    while (n > 0) {
-      const bool slot = out->count >= out->depth;
-      int64_t count = std::min(n, out->depth - out->pos);
-      if (!slot) count = std::min(count, out->depth - out->count);
-      int64_t* arrival = out->arrival + out->pos;
-      int64_t* read_time = out->read_time + out->pos;
-      t = slot ? PlainStretch<0, 1, true, false>(nullptr, nullptr, arrival, read_time, count, lat,
-                                                 1, t, nullptr, 0, stall_in, stall_out)
-               : PlainStretch<0, 1, false, false>(nullptr, nullptr, arrival, read_time, count,
-                                                  lat, 1, t, nullptr, 0, stall_in, stall_out);
-      out->pos += count;
-      if (out->pos == out->depth) out->pos = 0;
-      out->count += count;
-      out->room -= count;
-      n -= count;
+  // PointFiring for the Loop Processing Unit's last sample of a point: it
+  // reads sample FIFO `in` (TimeRuns) and writes `out`.
+  void LastSampleFiring(int in, WriteRingState* out, int64_t lat, int64_t* t, int64_t* stall_in,
+                        int64_t* stall_out) {
+    SampleRuns& r = sample_runs_[static_cast<size_t>(in)];
+    const int64_t arrival = r.arrivals.front().t;
+    const int64_t free_slot = out->Slot(lat);
+    const int64_t need = std::max(arrival, free_slot);
+    if (need > *t) {
+      (free_slot >= arrival ? *stall_out : *stall_in) += need - *t;
+      *t = need;
     }
-    return t;
-  }
-  // `n` firings of ii 1 from `t` that each read a token from `in` and
-  // write none (a scan's samples but the last in the Loop Processing
-  // Unit), as PlainStretch<1, 0> between the ring's wraps.
-  static int64_t ReadStretches(ReadRingState* in, int64_t n, int64_t t, int64_t* stall_in) {
-    int64_t unused = 0;
-    while (n > 0) {
-      const int64_t count = std::min(n, in->depth - in->pos);
-      const int64_t* arrival[1] = {in->arrival + in->pos};
-      int64_t* read_time[1] = {in->read_time + in->pos};
-      t = PlainStretch<1, 0, false, false>(arrival, read_time, nullptr, nullptr, count, 0, 1, t,
-                                           nullptr, 0, stall_in, &unused);
-      in->pos += count;
-      if (in->pos == in->depth) in->pos = 0;
-      in->tokens -= count;
-      n -= count;
-    }
-    return t;
+    r.arrivals.Pop(1);
+    r.reads.Push(*t, 1);
+    ++fifos_[static_cast<size_t>(in)].read;
+    out->Write(*t + lat);
+    ++*t;
   }
 
   Fifo& FifoAt(int id) { return fifos_[static_cast<size_t>(id)]; }
@@ -824,9 +968,9 @@ class Network : public cycle_sim::NetworkBase<Process> {
     if (!Bounded({p.in(), p.bypass(), p.samples()})) return false;
     Fifo& qi = FifoAt(p.in());
     Fifo& qb = FifoAt(p.bypass());
-    Fifo& qs = FifoAt(p.samples());
+    const Fifo& qs = FifoAt(p.samples());
     ReadRingState in(qi);
-    WriteRingState bypass(qb), samples(qs);
+    WriteRingState bypass(qb);
     PointWalk& walk = p.walk();
     const int64_t lat = p.latency();
     int64_t t = p.free_at, stall_in = 0, stall_out = 0, fired = 0;
@@ -841,9 +985,10 @@ class Network : public cycle_sim::NetworkBase<Process> {
         continue;
       }
       // The point's samples, as far as the slots go.
-      const int64_t n = std::min<int64_t>(walk.cycles() - walk.s(), samples.room);
+      const int64_t n =
+          std::min<int64_t>(walk.cycles() - walk.s(), qs.depth - (qs.written - qs.read));
       if (n == 0) break;
-      t = WriteStretches(&samples, n, lat, t, &stall_in, &stall_out);
+      t = SampleStretch(-1, p.samples(), n, lat, t, &stall_in, &stall_out);
       fired += n;
       if (walk.s() + n == walk.cycles()) {
         walk.NextPoints(1);
@@ -854,7 +999,6 @@ class Network : public cycle_sim::NetworkBase<Process> {
     if (fired == 0) return false;
     in.StoreBack(qi);
     bypass.StoreBack(qb);
-    samples.StoreBack(qs);
     EndPoints(p, t, fired, stall_in, stall_out);
     return true;
   }
@@ -867,9 +1011,9 @@ class Network : public cycle_sim::NetworkBase<Process> {
   bool FirePoints(LpuProcess& p) {
     if (!Bounded({p.bypass(), p.samples(), p.out()})) return false;
     Fifo& qb = FifoAt(p.bypass());
-    Fifo& qs = FifoAt(p.samples());
+    const Fifo& qs = FifoAt(p.samples());
     Fifo& qo = FifoAt(p.out());
-    ReadRingState bypass(qb), samples(qs);
+    ReadRingState bypass(qb);
     WriteRingState out(qo);
     PointWalk& walk = p.walk();
     const int64_t lat = p.latency();
@@ -877,25 +1021,31 @@ class Network : public cycle_sim::NetworkBase<Process> {
     // A point without samples ends the loop: a stretch of them is one run
     // (RunLength).
     while (!walk.ended() && walk.cycles() > 1) {
+      const int64_t tokens = qs.written - qs.read;
       if (walk.s() > 0 && walk.s() + 1 < walk.cycles()) {
-        // The point's samples but the last, as far as the tokens go.
-        const int64_t n = std::min<int64_t>(walk.cycles() - 1 - walk.s(), samples.tokens);
+        // The point's samples but the last, as far as the tokens go (no
+        // write: no slot waited for).
+        const int64_t n = std::min<int64_t>(walk.cycles() - 1 - walk.s(), tokens);
         if (n == 0) break;
-        t = ReadStretches(&samples, n, t, &stall_in);
+        int64_t no_slot = 0;
+        t = SampleStretch(p.samples(), -1, n, lat, t, &stall_in, &no_slot);
         fired += n;
         walk.Skip(static_cast<int>(n));
         continue;
       }
-      ReadRingState* in = walk.s() == 0 ? &bypass : &samples;
-      const bool last = walk.s() > 0;
-      if (in->tokens == 0 || (last && out.room == 0)) break;
-      PointFiring(in, last ? &out : nullptr, lat, &t, &stall_in, &stall_out);
+      if (walk.s() == 0) {
+        if (bypass.tokens == 0) break;
+        PointFiring(&bypass, nullptr, lat, &t, &stall_in, &stall_out);
+      } else {
+        // The last sample, with the result.
+        if (tokens == 0 || out.room == 0) break;
+        LastSampleFiring(p.samples(), &out, lat, &t, &stall_in, &stall_out);
+      }
       ++fired;
       walk.Next();
     }
     if (fired == 0) return false;
     bypass.StoreBack(qb);
-    samples.StoreBack(qs);
     out.StoreBack(qo);
     EndPoints(p, t, fired, stall_in, stall_out);
     return true;
@@ -1262,6 +1412,14 @@ class Network : public cycle_sim::NetworkBase<Process> {
   }
 
  private:
+  // A sample FIFO's tokens as runs (TimeRuns); `runs` false: the FIFO's
+  // own rings.
+  struct SampleRuns {
+    bool runs = false;
+    TimeRuns arrivals, reads;
+  };
+  std::vector<SampleRuns> sample_runs_;
+
   [[noreturn]] void Deadlock() {
     std::ostringstream s;
     s << "cycle simulation: deadlock (every unfinished process blocked):";
