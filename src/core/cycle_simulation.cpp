@@ -417,44 +417,57 @@ class TimeRuns {
   };
   void Reset(int64_t depth) {
     runs_.assign(static_cast<size_t>(depth) + 1, Run{0, 0});
+    ring_ = runs_.data();
+    capacity_ = runs_.size();
     head_ = 0;
     size_ = 0;
+    tail_ = 0;
   }
-  const Run& front() const { return runs_[head_]; }
+  const Run& front() const { return ring_[head_]; }
   /// Appends `count` tokens at t, t + 1, ...: onto the last run if they
   /// follow it back to back.
   void Push(int64_t t, int64_t count) {
     if (size_ > 0) {
-      Run& last = runs_[Index(size_ - 1)];
+      Run& last = ring_[tail_];
       if (last.t + last.count == t) {
         last.count += count;
         return;
       }
+      if (size_ == capacity_) {
+        throw std::logic_error("cycle simulation: a sample FIFO holds more runs than its depth");
+      }
+      if (++tail_ == capacity_) tail_ = 0;
+    } else {
+      tail_ = head_;
     }
-    if (size_ == runs_.size()) {
-      throw std::logic_error("cycle simulation: a sample FIFO holds more runs than its depth");
-    }
-    runs_[Index(size_)] = Run{t, count};
+    ring_[tail_] = Run{t, count};
     ++size_;
+  }
+  /// The time of the last token.
+  int64_t last() const { return ring_[tail_].t + ring_[tail_].count - 1; }
+  /// Drops the first `count` tokens, over as many runs as they take.
+  void Drop(int64_t count) {
+    while (count > 0) {
+      const int64_t n = std::min(count, ring_[head_].count);
+      Pop(n);
+      count -= n;
+    }
   }
   /// Drops the first `count` tokens (at most the first run's).
   void Pop(int64_t count) {
-    Run& first = runs_[head_];
+    Run& first = ring_[head_];
     first.t += count;
     first.count -= count;
     if (first.count == 0) {
-      if (++head_ == runs_.size()) head_ = 0;
+      if (++head_ == capacity_) head_ = 0;
       --size_;
     }
   }
 
  private:
-  size_t Index(size_t i) const {
-    const size_t j = head_ + i;
-    return j >= runs_.size() ? j - runs_.size() : j;
-  }
   std::vector<Run> runs_;
-  size_t head_ = 0, size_ = 0;
+  Run* ring_ = nullptr;  // runs_.data(), capacity_ runs
+  size_t capacity_ = 0, head_ = 0, size_ = 0, tail_ = 0;  // tail_: the last run's index
 };
 
 class Network : public cycle_sim::NetworkBase<Process> {
@@ -561,7 +574,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
         }
       }
       const int64_t m = p.RunLength(room);
-      if (SampleFifos(f) > 0) {
+      if (TouchesSampleFifo(p, f)) {
         FireSampleRun(p, f, m);
       } else if (!RingShape(f)) {
         FireRun(p, f, m);
@@ -627,6 +640,19 @@ class Network : public cycle_sim::NetworkBase<Process> {
       }
     }
   }
+  // Whether the peeked firing of `p` touches a sample FIFO: every firing
+  // of the Cache Request Handler and Subpixel Intensity where their FIFOs
+  // are bounded (MarkSampleFifos marks both), never one of a windowed unit.
+  template <class P>
+  bool TouchesSampleFifo(P& p, const Firing& f) const {
+    if constexpr (std::is_same_v<P, SampleProcess>) {
+      return sample_runs_[static_cast<size_t>(p.in())].runs;
+    } else if constexpr (std::is_same_v<P, WindowProcess>) {
+      return false;
+    } else {
+      return SampleFifos(f) > 0;
+    }
+  }
   // How many of the firing's FIFOs are sample FIFOs (MarkSampleFifos).
   int SampleFifos(const Firing& f) const {
     int n = 0;
@@ -644,24 +670,47 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // PlainStretch books it (to the slot where it is the latest need).
   int64_t SampleStretch(int in, int out, int64_t n, int64_t lat, int64_t t, int64_t* stall_in,
                         int64_t* stall_slot) {
-    Fifo* qi = in >= 0 ? &fifos_[static_cast<size_t>(in)] : nullptr;
-    Fifo* qo = out >= 0 ? &fifos_[static_cast<size_t>(out)] : nullptr;
-    SampleRuns* ri = in >= 0 ? &sample_runs_[static_cast<size_t>(in)] : nullptr;
-    SampleRuns* ro = out >= 0 ? &sample_runs_[static_cast<size_t>(out)] : nullptr;
+    if (in < 0) return SampleStretch<false, true>(in, out, n, lat, t, stall_in, stall_slot);
+    if (out < 0) return SampleStretch<true, false>(in, out, n, lat, t, stall_in, stall_slot);
+    return SampleStretch<true, true>(in, out, n, lat, t, stall_in, stall_slot);
+  }
+  // SampleStretch with a read (kIn) and / or a write (kOut).
+  template <bool kIn, bool kOut>
+  int64_t SampleStretch(int in, int out, int64_t n, int64_t lat, int64_t t, int64_t* stall_in,
+                        int64_t* stall_slot) {
+    Fifo* qi = kIn ? &fifos_[static_cast<size_t>(in)] : nullptr;
+    Fifo* qo = kOut ? &fifos_[static_cast<size_t>(out)] : nullptr;
+    SampleRuns* ri = kIn ? &sample_runs_[static_cast<size_t>(in)] : nullptr;
+    SampleRuns* ro = kOut ? &sample_runs_[static_cast<size_t>(out)] : nullptr;
+    // The slots the firings reuse are of tokens read by the last read, the
+    // latest freed: where even that one was freed by `t`, no firing waits
+    // for a slot (the FIFO is full nowhere in the stretch) and the
+    // stretches go by the arrivals alone.
+    bool slots = false;
+    if (kOut) {
+      const int64_t reused = qo->written + n - std::max(qo->written, qo->depth);
+      if (reused > 0) {
+        if (ro->reads.last() + 1 - lat <= t) {
+          ro->reads.Drop(reused);
+        } else {
+          slots = true;
+        }
+      }
+    }
     while (n > 0) {
       int64_t count = n;
       int64_t arrival = kNever, slot = kNever;
-      if (qi != nullptr) {
+      if (kIn) {
         const TimeRuns::Run& r = ri->arrivals.front();
         count = std::min(count, r.count);
         arrival = r.t;
       }
-      const bool reuse = qo != nullptr && qo->written >= qo->depth;
+      const bool reuse = kOut && slots && qo->written >= qo->depth;
       if (reuse) {
         const TimeRuns::Run& r = ro->reads.front();
         count = std::min(count, r.count);
         slot = r.t + 1 - lat;
-      } else if (qo != nullptr) {
+      } else if (kOut && slots) {
         count = std::min(count, qo->depth - qo->written);
       }
       const int64_t need = std::max(arrival, slot);
@@ -669,12 +718,12 @@ class Network : public cycle_sim::NetworkBase<Process> {
         (slot >= arrival ? *stall_slot : *stall_in) += need - t;
         t = need;
       }
-      if (qi != nullptr) {
+      if (kIn) {
         ri->arrivals.Pop(count);
         ri->reads.Push(t, count);
         qi->read += count;
       }
-      if (qo != nullptr) {
+      if (kOut) {
         if (reuse) ro->reads.Pop(count);
         ro->arrivals.Push(t + lat, count);
         qo->written += count;
@@ -690,7 +739,8 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // Subpixel Intensity's, and the end token of the scan units).
   template <class P>
   void FireSampleRun(P& p, const Firing& f, int64_t m) {
-    if (SampleFifos(f) != f.nreads + f.nwrites || f.nreads > 1 || f.nwrites > 1 || f.ii != 1) {
+    if (!std::is_same_v<P, SampleProcess> &&
+        (SampleFifos(f) != f.nreads + f.nwrites || f.nreads > 1 || f.nwrites > 1 || f.ii != 1)) {
       throw std::logic_error("cycle simulation: " + p.activity().name +
                              " fires a sample FIFO with others or at ii > 1");
     }
