@@ -1072,6 +1072,17 @@ class Network : public cycle_sim::NetworkBase<Process> {
     // (RunLength).
     while (!walk.ended() && walk.cycles() > 1) {
       const int64_t tokens = qs.written - qs.read;
+      const int64_t rest = walk.cycles() - walk.s();
+      if (walk.s() > 0 && rest <= tokens && out.room > 0 && out.Slot(lat) <= t) {
+        // The point's samples with the last and its result, whose slot was
+        // freed before the first of them could start: none waits for it.
+        int64_t no_slot = 0;
+        t = SampleStretch(p.samples(), -1, rest, lat, t, &stall_in, &no_slot);
+        out.Write(t - 1 + lat);
+        fired += rest;
+        walk.NextPoints(1);
+        continue;
+      }
       if (walk.s() > 0 && walk.s() + 1 < walk.cycles()) {
         // The point's samples but the last, as far as the tokens go (no
         // write: no slot waited for).
