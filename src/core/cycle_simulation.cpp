@@ -415,6 +415,10 @@ class TimeRuns {
     int64_t t;
     int64_t count;
   };
+  TimeRuns() = default;
+  // ring_ points into runs_: a copy would point into the original's.
+  TimeRuns(const TimeRuns&) = delete;
+  TimeRuns& operator=(const TimeRuns&) = delete;
   void Reset(int64_t depth) {
     runs_.assign(static_cast<size_t>(depth) + 1, Run{0, 0});
     ring_ = runs_.data();
@@ -612,7 +616,7 @@ class Network : public cycle_sim::NetworkBase<Process> {
   // Scan Points' output, the Cache Request Handler's and Subpixel
   // Intensity's, the Loop Processing Unit's input.
   void MarkSampleFifos() {
-    sample_runs_.assign(fifos_.size(), SampleRuns{});
+    sample_runs_ = std::vector<SampleRuns>(fifos_.size());
     for (const auto& u : procs_) {
       int ids[2] = {-1, -1};
       switch (u->kind()) {
