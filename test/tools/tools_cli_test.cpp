@@ -64,6 +64,7 @@ std::vector<ToolCase> Cases() {
         // The core's domains, at parse time (they were exit 1 after reading).
         {{"--two-view-min-flow", "0.6"}, "--two-view-min-flow"},
         {{"--two-view-max-homography-ratio", "0"}, "--two-view-max-homography-ratio"},
+        {{"--two-view-pixel-sigma", "-1"}, "--two-view-pixel-sigma"},
         {{"--tracking-residual", "1e30"}, "--tracking-residual"}}},
       {"evaluate_depth",
        {"--result", in, "--dataset", in},
