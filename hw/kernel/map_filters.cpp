@@ -222,6 +222,14 @@ struct RegularizeTile {
   int32_t valid[kTileInputRows][kTileInput];  // -1 valid, 0 not
 };
 
+// The lane path's transposes of map points (TransposePoints) need
+// __builtin_shufflevector (Clang; GCC from 12) and a little-endian flags
+// word; without them the per-point copies run.
+#if (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)) && \
+    defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define FDM_LANES_SHUFFLE 1
+#endif
+
 namespace baseline {
 #include "map_filters_lanes.inc"
 }  // namespace baseline

@@ -57,6 +57,115 @@ FDM_LANE_INLINE bool AnyLane(typename LaneTypes<kLanes>::I m) {
   return any;
 }
 
+// Four adjacent map points' 16 bytes from byte `offset` as lanes: LaneF4
+// loads, one per point, for TransposePoints.
+#if defined(FDM_LANES_SHUFFLE)
+FDM_LANE_INLINE LaneF4 LoadPointWords(const MapPoint* point, int offset) {
+  LaneF4 r;
+  __builtin_memcpy(&r, reinterpret_cast<const unsigned char*>(point) + offset, sizeof(r));
+  return r;
+}
+template <int kLanes>
+FDM_LANE_INLINE typename LaneTypes<kLanes>::F PointWords(const MapPoint* point, int offset);
+template <>
+FDM_LANE_INLINE LaneF4 PointWords<4>(const MapPoint* point, int offset) {
+  return LoadPointWords(point, offset);
+}
+// Point k's words in lanes 0..3 of word k of the 4-point groups: lane k of
+// the result is point k's (lanes 4..7 the group of points 4..7).
+template <>
+FDM_LANE_INLINE LaneF8 PointWords<8>(const MapPoint* point, int offset) {
+  return __builtin_shufflevector(LoadPointWords(point, offset), LoadPointWords(point + 4, offset),
+                                 0, 1, 2, 3, 4, 5, 6, 7);
+}
+
+// The shuffles of TransposePoints within each group of 4 lanes: the
+// interleaved low or high halves of a and b (SSE's unpcklps / unpckhps),
+// and the low or high pairs of a then b (movlhps / movhlps).
+template <int kLanes>
+struct PointShuffles;
+template <>
+struct PointShuffles<4> {
+  static FDM_LANE_INLINE LaneF4 UnpackLo(LaneF4 a, LaneF4 b) {
+    return __builtin_shufflevector(a, b, 0, 4, 1, 5);
+  }
+  static FDM_LANE_INLINE LaneF4 UnpackHi(LaneF4 a, LaneF4 b) {
+    return __builtin_shufflevector(a, b, 2, 6, 3, 7);
+  }
+  static FDM_LANE_INLINE LaneF4 PairLo(LaneF4 a, LaneF4 b) {
+    return __builtin_shufflevector(a, b, 0, 1, 4, 5);
+  }
+  static FDM_LANE_INLINE LaneF4 PairHi(LaneF4 a, LaneF4 b) {
+    return __builtin_shufflevector(a, b, 2, 3, 6, 7);
+  }
+};
+template <>
+struct PointShuffles<8> {
+  static FDM_LANE_INLINE LaneF8 UnpackLo(LaneF8 a, LaneF8 b) {
+    return __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13);
+  }
+  static FDM_LANE_INLINE LaneF8 UnpackHi(LaneF8 a, LaneF8 b) {
+    return __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15);
+  }
+  static FDM_LANE_INLINE LaneF8 PairLo(LaneF8 a, LaneF8 b) {
+    return __builtin_shufflevector(a, b, 0, 1, 8, 9, 4, 5, 12, 13);
+  }
+  static FDM_LANE_INLINE LaneF8 PairHi(LaneF8 a, LaneF8 b) {
+    return __builtin_shufflevector(a, b, 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+};
+
+// kLanes adjacent map points' idepth, idepth_var, validity_counter and
+// valid (-1 / 0) into one lane vector each: the 4x4 transposes of their
+// 16-byte words at offsets 0 (idepth, idepth_var, the smoothed pair) and 8
+// (the smoothed pair, validity_counter, the 4 bytes with the flags), per
+// group of 4 points (moves and shuffles only: every value's bits unchanged).
+static_assert(offsetof(MapPoint, idepth_var) == 4 && offsetof(MapPoint, validity_counter) == 16 &&
+                  offsetof(MapPoint, flags) == 22,
+              "TransposePoints reads MapPoint's words at these offsets");
+template <int kLanes>
+FDM_LANE_INLINE void TransposePoints(const MapPoint* point, float* idepth, float* var,
+                                     float* validity, int32_t* valid) {
+  typedef typename LaneTypes<kLanes>::F F;
+  typedef typename LaneTypes<kLanes>::I I;
+  F a[4], b[4];
+  for (int k = 0; k < 4; ++k) {
+    a[k] = PointWords<kLanes>(point + k, 0);
+    b[k] = PointWords<kLanes>(point + k, 8);
+  }
+  // Per 4-lane group: lo01 = (p0.w0, p1.w0, p0.w1, p1.w1), and so on.
+  typedef PointShuffles<kLanes> S;
+  const F a01 = S::UnpackLo(a[0], a[1]);  // (i0, i1, v0, v1): idepth, idepth_var
+  const F a23 = S::UnpackLo(a[2], a[3]);
+  const F b01 = S::UnpackHi(b[0], b[1]);  // (c0, c1, w0, w1): validity, flags word
+  const F b23 = S::UnpackHi(b[2], b[3]);
+  const F v_idepth = S::PairLo(a01, a23);
+  const F v_var = S::PairHi(a01, a23);
+  const F v_validity = S::PairLo(b01, b23);
+  const I word = reinterpret_cast<I>(S::PairHi(b01, b23));
+  // The flags byte is bits 16..23 of the word (little-endian): valid() as
+  // -1 / 0.
+  const int32_t valid_bit = static_cast<int32_t>(kPointFlagValid) << 16;
+  const I v_valid = (word & valid_bit) == valid_bit;
+  __builtin_memcpy(idepth, &v_idepth, sizeof(F));
+  __builtin_memcpy(var, &v_var, sizeof(F));
+  __builtin_memcpy(validity, &v_validity, sizeof(F));
+  __builtin_memcpy(valid, &v_valid, sizeof(I));
+}
+#endif
+
+// LSD-SLAM's Unzero of each lane (UnzeroOf's selects, the same constants).
+template <int kLanes>
+FDM_LANE_INLINE typename LaneTypes<kLanes>::F UnzeroLanes(typename LaneTypes<kLanes>::F v) {
+  typedef typename LaneTypes<kLanes>::F F;
+  const F zero = {};
+  const F minus = zero - 1e-10f;
+  const F plus = zero + 1e-10f;
+  const F negative_result = Select<kLanes>(v > -1e-10f, minus, v);
+  const F positive_result = Select<kLanes>(v < 1e-10f, plus, v);
+  return Select<kLanes>(v < 0.0f, negative_result, positive_result);
+}
+
 // Rows [y_begin, y_end) (all in kFilterRadius <= y < height - kFilterRadius,
 // at most kTileRows of them) from column kFilterRadius on, in tiles of
 // kTileColumns, as far as whole lane vectors reach; returns the first column
@@ -90,7 +199,14 @@ int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
     const int n_in = x1 - x0 + 2 * kFilterRadius;
     for (int r = 0; r < rows_in; ++r) {
       const MapPoint* row = in + (y_begin - kFilterRadius + r) * width + (x0 - kFilterRadius);
-      for (int j = 0; j < n_in; ++j) {
+      int j = 0;
+#if defined(FDM_LANES_SHUFFLE)
+      for (; j + kLanes <= n_in; j += kLanes) {
+        TransposePoints<kLanes>(row + j, &t.idepth[r][j], &t.var[r][j], &t.validity[r][j],
+                                &t.valid[r][j]);
+      }
+#endif
+      for (; j < n_in; ++j) {
         t.idepth[r][j] = row[j].idepth;
         t.var[r][j] = row[j].idepth_var;
         t.validity[r][j] = row[j].validity_counter;
@@ -103,10 +219,10 @@ int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
         const int j = x - x0;  // tile column of the window's left edge
         const LaneI c_valid = LoadI<kLanes>(&t.valid[ty + kFilterRadius][j + kFilterRadius]);
         const int i = y * width + x;
-        if (!AnyLane<kLanes>(c_valid)) {
-          for (int k = 0; k < kLanes; ++k) out[i + k] = in[i + k];
-          continue;
-        }
+        // Every output is its input but for the valid centres' fields the
+        // filter writes: the kLanes points copied at once.
+        __builtin_memcpy(out + i, in + i, sizeof(MapPoint) * kLanes);
+        if (!AnyLane<kLanes>(c_valid)) continue;
         const LaneF c_idepth = LoadF<kLanes>(&t.idepth[ty + kFilterRadius][j + kFilterRadius]);
         const LaneF c_var = LoadF<kLanes>(&t.var[ty + kFilterRadius][j + kFilterRadius]);
         LaneF sum = {}, val_sum = {}, sum_ivar = {};
@@ -130,14 +246,25 @@ int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
             sum_ivar = Select<kLanes>(use, sum_ivar + ivar, sum_ivar);
           }
         }
+        // RegularizeFromSums in lanes for the centres kept (the smoothed
+        // values: the same division, reciprocal and Unzero per lane); the
+        // others (invalidated) by RegularizeFromSums itself.
+        LaneI keep = ~(val_sum < p.val_sum_min_for_keep);
+        if (kRemoveOcclusions) keep &= ~(num_occluding > num_not_occluding);
+        const LaneF smoothed = UnzeroLanes<kLanes>(sum / sum_ivar);
+        const LaneF smoothed_var = 1.0f / sum_ivar;
         for (int k = 0; k < kLanes; ++k) {
-          if (c_valid[k] == 0) {
-            out[i + k] = in[i + k];
+          if (c_valid[k] == 0) continue;
+          MapPoint& o = out[i + k];
+          if (keep[k] != 0) {
+            o.idepth_smoothed = smoothed[k];
+            o.idepth_var_smoothed = smoothed_var[k];
+            o.flags = static_cast<uint8_t>(o.flags | kPointFlagSmoothed);
             continue;
           }
           const RegularizeSums sums = {sum[k], val_sum[k], sum_ivar[k], num_occluding[k],
                                        num_not_occluding[k]};
-          out[i + k] = RegularizeFromSums(p, in[i + k], sums, kRemoveOcclusions);
+          o = RegularizeFromSums(p, in[i + k], sums, kRemoveOcclusions);
         }
       }
     }
