@@ -6,19 +6,6 @@
 #include "hls_pragma.h"
 
 namespace fdm {
-namespace {
-
-/// The new hypothesis at a hole: the weighted mean's inverse depth, the
-/// centre's outcome and scanned flag kept.
-MapPoint FilledHole(const ParamBlock& p, const MapPoint& centre, float mean_idepth) {
-  MapPoint filled = MakeHypothesis(Unzero(mean_idepth), p.var_random_init_initial, 0.0f);
-  filled.outcome = centre.outcome;
-  filled.flags = static_cast<uint8_t>(filled.flags | (centre.flags & kPointFlagScanned) |
-                                      kPointFlagFilledHole);
-  return filled;
-}
-
-}  // namespace
 
 HoleQuotients PointQuotients(const ParamBlock& p, const MapPoint& s) {
   if (DatapathOf(p) != Datapath::kFixed) return PointQuotients(s);

@@ -147,6 +147,16 @@ inline float FixedFillHolesMeanOf(const Valid& valid, const Quotients& quotients
   return A::ToFloat(sum_idepth / sum_ivar);
 }
 
+/// The new hypothesis at a hole: the weighted mean's inverse depth, the
+/// centre's outcome and scanned flag kept.
+inline MapPoint FilledHole(const ParamBlock& p, const MapPoint& centre, float mean_idepth) {
+  MapPoint filled = MakeHypothesis(Unzero(mean_idepth), p.var_random_init_initial, 0.0f);
+  filled.outcome = centre.outcome;
+  filled.flags = static_cast<uint8_t>(filled.flags | (centre.flags & kPointFlagScanned) |
+                                      kPointFlagFilledHole);
+  return filled;
+}
+
 /// FillHolesPointWithQuotients with the window's validity sum given.
 MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
                                 const QuotientWindow& quotients, float max_grad,

@@ -123,6 +123,7 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
                    int y_begin, int y_end) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
+  const bool float_datapath = DatapathOf(p) == Datapath::kFloat;
   MapWindow window;
   QuotientWindow quotients;
   for (int y = y_begin; y < y_end; ++y) {
@@ -145,6 +146,20 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
         for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) validity_sum += PointValidity(row[dx]);
       }
       if (!FillHolesCreates(p, in[i], validity_sum)) continue;
+      if (float_datapath) {
+        // FillHolesPointWithSums on the float datapath, the window read in
+        // place: each valid point's quotients (PointQuotientsOf) as the
+        // weighted mean reads them, in its order.
+        const MapPoint* top_left = in + (y - kFilterRadius) * width + (x - kFilterRadius);
+        const float mean = FillHolesMeanOf<float>(
+            [top_left, width](int r, int c) { return top_left[r * width + c].valid(); },
+            [top_left, width](int r, int c, float* idepth_over_var, float* inv_var) {
+              const MapPoint& s = top_left[r * width + c];
+              PointQuotientsOf(s.idepth, s.idepth_var, idepth_over_var, inv_var);
+            });
+        out[i] = FilledHole(p, in[i], mean);
+        continue;
+      }
       GatherWindow(in, width, x, y, &window);
       WindowQuotients(p, window, &quotients);
       out[i] = FillHolesPointWithSums(p, window, quotients, max_grad[i], validity_sum);
