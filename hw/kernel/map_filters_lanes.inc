@@ -11,11 +11,12 @@
 // Every lane performs the scalar filter's operations on its own centre in the
 // same order -- the same products, the same sums in LSD-SLAM's dx-outer,
 // dy-inner order, one division per neighbour -- and a neighbour that the
-// scalar filter skips (invalid, or incompatible) leaves the lane's sums
-// untouched by a bitwise select, so each lane's sums are bit-identical to
-// RegularizeWindow's (no reassociation; -ffp-contract=off keeps products and
-// sums apart, and the AVX2 copy is not compiled for FMA). The decision per
-// lane is RegularizeFromSums itself.
+// scalar filter skips (invalid, or incompatible) adds +0 to the lane's sums
+// (MaskedAdd), which leaves them unchanged bit for bit, so each lane's sums
+// are bit-identical to RegularizeWindow's (no reassociation;
+// -ffp-contract=off keeps products and sums apart, and the AVX2 copy is not
+// compiled for FMA). The decision per lane is RegularizeFromSums' (the kept
+// centres' smoothed values in lanes, the same operations).
 
 template <int kLanes>
 FDM_LANE_INLINE typename LaneTypes<kLanes>::F LoadF(const float* v) {
@@ -42,6 +43,19 @@ FDM_LANE_INLINE typename LaneTypes<kLanes>::F Select(typename LaneTypes<kLanes>:
   if constexpr (kLanes == 8) return __builtin_ia32_blendvps256(a, b, reinterpret_cast<F>(m));
 #endif
   return reinterpret_cast<F>((reinterpret_cast<I>(a) & ~m) | (reinterpret_cast<I>(b) & m));
+}
+// sum + (m ? x : +0) per lane (m is -1 or 0 per lane): one bitwise and and
+// the add. Bit for bit the scalar filter's conditional sum += x for a sum
+// that starts at +0: adding +0 leaves every value but -0 unchanged, and such
+// a sum is never -0 (in round-to-nearest x + y is -0 only for -0 + -0); with
+// the kernel's flushing (FTZ with DAZ) no sum is subnormal either.
+template <int kLanes>
+FDM_LANE_INLINE typename LaneTypes<kLanes>::F MaskedAdd(typename LaneTypes<kLanes>::F sum,
+                                                       typename LaneTypes<kLanes>::I m,
+                                                       typename LaneTypes<kLanes>::F x) {
+  typedef typename LaneTypes<kLanes>::I I;
+  typedef typename LaneTypes<kLanes>::F F;
+  return sum + reinterpret_cast<F>(reinterpret_cast<I>(x) & m);
 }
 // Whether any lane of the mask m (-1 or 0 per lane) is set.
 template <int kLanes>
@@ -239,11 +253,10 @@ int RegularizeRowsLanes(const ParamBlock& p, const MapPoint* in, MapPoint* out, 
               num_occluding -= s_valid & incompatible & (s_idepth > c_idepth);
               num_not_occluding -= use;
             }
-            val_sum =
-                Select<kLanes>(use, val_sum + LoadF<kLanes>(&t.validity[ty + dy][j + dx]), val_sum);
+            val_sum = MaskedAdd<kLanes>(val_sum, use, LoadF<kLanes>(&t.validity[ty + dy][j + dx]));
             const LaneF ivar = 1.0f / (s_var + dist_fac[dx][dy]);
-            sum = Select<kLanes>(use, sum + s_idepth * ivar, sum);
-            sum_ivar = Select<kLanes>(use, sum_ivar + ivar, sum_ivar);
+            sum = MaskedAdd<kLanes>(sum, use, s_idepth * ivar);
+            sum_ivar = MaskedAdd<kLanes>(sum_ivar, use, ivar);
           }
         }
         // RegularizeFromSums in lanes for the centres kept (the smoothed
