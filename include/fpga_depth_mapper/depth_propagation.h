@@ -42,7 +42,6 @@
 
 #include "fpga_depth_mapper/camera.h"
 #include "fpga_depth_mapper/pose.h"
-#include "hw/kernel/map_filters.h"
 #include "hw/kernel/map_point.h"
 #include "hw/kernel/param_block.h"
 
@@ -74,7 +73,6 @@ struct KeyframeFilterScratch {
   std::vector<int32_t> order;       ///< per source band, their positions grouped by target band
   std::vector<int32_t> band_start;  ///< [source band][target band]: the groups' bounds in order
   std::vector<int32_t> band_fill;
-  std::vector<HoleFill> fills;      ///< per band, the holes fill holes fills (room for its points)
 };
 
 struct PropagationOptions {

@@ -530,13 +530,13 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
   const float* max_grad = s.max_grad.data();
   const int bands = (h + kBandRows - 1) / kBandRows;
   std::vector<int> valid(static_cast<size_t>(bands), 0);
-  // Each band's filled holes (room for all its points, in the scratch),
-  // written into m by a stage of their own once the fill holes of the bands
-  // either side, the other readers of the band's rows, are done: no copy of
-  // the map.
-  ResizeOutput(&s.fills, static_cast<size_t>(kBandRows) * w * bands);
+  // Each band's filled holes (room for all its points; not initialized, so
+  // only the pages written are touched), written into m by a stage of their
+  // own once the fill holes of the bands either side, the other readers of
+  // the band's rows, are done: no copy of the map.
+  std::unique_ptr<HoleFill[]> fills(new HoleFill[static_cast<size_t>(kBandRows) * w * bands]);
   std::vector<int> num_fills(static_cast<size_t>(bands), 0);
-  auto band_fills = [&](int b) { return s.fills.data() + static_cast<size_t>(b) * kBandRows * w; };
+  auto band_fills = [&](int b) { return fills.get() + static_cast<size_t>(b) * kBandRows * w; };
   // The warp's merge, regularize(true), fill holes, regularize(false) as one
   // band pipeline; the last pass counts the valid points of its rows while
   // they are at hand. Its output band b overwrites the warp's, whose last
