@@ -119,22 +119,20 @@ void ComputeMaxGradients(const uint8_t* image, int width, int height, float* max
   ComputeMaxGradientsRows(image, width, height, max_grad, 0, height);
 }
 
-namespace {
-
-// FillHolesRows' holes in rows [y_begin, y_end) of `in`, in row order:
-// fill(i, point) for each hole i filled. before_row(y) first for every row.
-template <typename BeforeRow, typename Fill>
-void FillHolesRowsWith(const ParamBlock& p, const float* max_grad, const MapPoint* in, int y_begin,
-                       int y_end, const BeforeRow& before_row, const Fill& fill) {
+void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* in, MapPoint* out,
+                   int y_begin, int y_end) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
   const bool float_datapath = DatapathOf(p) == Datapath::kFloat;
   MapWindow window;
   QuotientWindow quotients;
   for (int y = y_begin; y < y_end; ++y) {
-    before_row(y);
-    // Only the region's hole candidates visited (the points in row order, as
-    // the filter visits them).
+    // Every point is its input but for the holes filled: the row copied at
+    // once, then only the region's hole candidates visited (the points in
+    // row order, as the filter visits them).
+    const MapPoint* in_row = in + y * width;
+    MapPoint* out_row = out + y * width;
+    if (out_row != in_row) std::memcpy(out_row, in_row, sizeof(MapPoint) * width);
     if (!InFillHolesRegion(3, y, width, height)) continue;
     for (int x = 3; x < width - 2; ++x) {
       const int i = y * width + x;
@@ -159,40 +157,14 @@ void FillHolesRowsWith(const ParamBlock& p, const float* max_grad, const MapPoin
               const MapPoint& s = top_left[r * width + c];
               PointQuotientsOf(s.idepth, s.idepth_var, idepth_over_var, inv_var);
             });
-        fill(i, FilledHole(p, in[i], mean));
+        out[i] = FilledHole(p, in[i], mean);
         continue;
       }
       GatherWindow(in, width, x, y, &window);
       WindowQuotients(p, window, &quotients);
-      fill(i, FillHolesPointWithSums(p, window, quotients, max_grad[i], validity_sum));
+      out[i] = FillHolesPointWithSums(p, window, quotients, max_grad[i], validity_sum);
     }
   }
-}
-
-}  // namespace
-
-void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* in, MapPoint* out,
-                   int y_begin, int y_end) {
-  const int width = static_cast<int>(p.width);
-  // Every point is its input but for the holes filled: each row copied at
-  // once, then its holes written.
-  FillHolesRowsWith(
-      p, max_grad, in, y_begin, y_end,
-      [&](int y) {
-        const MapPoint* in_row = in + y * width;
-        MapPoint* out_row = out + y * width;
-        if (out_row != in_row) std::memcpy(out_row, in_row, sizeof(MapPoint) * width);
-      },
-      [out](int i, const MapPoint& point) { out[i] = point; });
-}
-
-int FindFilledHoles(const ParamBlock& p, const float* max_grad, const MapPoint* in, int y_begin,
-                    int y_end, HoleFill* fills) {
-  int count = 0;
-  FillHolesRowsWith(
-      p, max_grad, in, y_begin, y_end, [](int) {},
-      [fills, &count](int i, const MapPoint& point) { fills[count++] = HoleFill{i, point}; });
-  return count;
 }
 
 void FillHolesMapWithGradients(const ParamBlock& p, const float* max_grad, const MapPoint* in,

@@ -63,18 +63,6 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
                    int y_begin, int y_end);
 void RegularizeRows(const ParamBlock& p, const MapPoint* in, MapPoint* out, bool remove_occlusions,
                     int y_begin, int y_end, int lanes = 0);
-/// A hole FillHolesRows fills: its index in the map and its new hypothesis.
-struct HoleFill {
-  int32_t index;
-  MapPoint point;
-};
-/// The holes FillHolesRows fills in rows [y_begin, y_end) of `in`, in row
-/// order, into fills[0..) (room for (y_end - y_begin) * width); returns
-/// their count. Writes no map: a caller that fills `in` in place stores them
-/// (fills[k].point at fills[k].index) once no row band still reads the rows
-/// they are in (a hole's window reads kFilterRadius rows either side).
-int FindFilledHoles(const ParamBlock& p, const float* max_grad, const MapPoint* in, int y_begin,
-                    int y_end, HoleFill* fills);
 /// The lane widths RegularizeRows runs on this CPU (1 always; 4; 8 where AVX2
 /// is available), for the tests.
 int RegularizeLaneWidths(int* widths, int max_widths);

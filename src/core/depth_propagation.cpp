@@ -525,37 +525,23 @@ PropagationStats PropagateDepth(const std::vector<MapPoint>& source_map,
   const int w = static_cast<int>(p.width), h = static_cast<int>(p.height);
   ResizeOutput(target, source_map.size());
   ResizeOutput(&s.map, source_map.size());
-  MapPoint* t = target->data();  // the warp's output, then the last regularize's
-  MapPoint* m = s.map.data();    // the first regularize's output, filled in place
+  MapPoint* t = target->data();  // the warp's output, then fill holes'
+  MapPoint* m = s.map.data();    // the first regularize's output, then the last's
   const float* max_grad = s.max_grad.data();
-  const int bands = (h + kBandRows - 1) / kBandRows;
-  std::vector<int> valid(static_cast<size_t>(bands), 0);
-  // Each band's filled holes (room for all its points; not initialized, so
-  // only the pages written are touched), written into m by a stage of their
-  // own once the fill holes of the bands either side, the other readers of
-  // the band's rows, are done: no copy of the map.
-  std::unique_ptr<HoleFill[]> fills(new HoleFill[static_cast<size_t>(kBandRows) * w * bands]);
-  std::vector<int> num_fills(static_cast<size_t>(bands), 0);
-  auto band_fills = [&](int b) { return fills.get() + static_cast<size_t>(b) * kBandRows * w; };
+  std::vector<int> valid(static_cast<size_t>((h + kBandRows - 1) / kBandRows), 0);
   // The warp's merge, regularize(true), fill holes, regularize(false) as one
   // band pipeline; the last pass counts the valid points of its rows while
-  // they are at hand. Its output band b overwrites the warp's, whose last
-  // readers (the first regularize's bands b-1..b+1) came three stages before.
+  // they are at hand.
   ForBandPipeline(
       pool, h,
       {[&](int b, int, int) { warp.MergeBand(b, t); },
        [&](int, int y0, int y1) { RegularizeRows(p, t, m, /*remove_occlusions=*/true, y0, y1); },
+       [&](int, int y0, int y1) { FillHolesRows(p, max_grad, m, t, y0, y1); },
        [&](int b, int y0, int y1) {
-         num_fills[static_cast<size_t>(b)] = FindFilledHoles(p, max_grad, m, y0, y1, band_fills(b));
-       },
-       [&](int b, int, int) {
-         const HoleFill* f = band_fills(b);
-         for (int k = 0; k < num_fills[static_cast<size_t>(b)]; ++k) m[f[k].index] = f[k].point;
-       },
-       [&](int b, int y0, int y1) {
-         RegularizeRows(p, m, t, /*remove_occlusions=*/false, y0, y1);
-         valid[static_cast<size_t>(b)] = CountValidRows(t, w, y0, y1);
+         RegularizeRows(p, t, m, /*remove_occlusions=*/false, y0, y1);
+         valid[static_cast<size_t>(b)] = CountValidRows(m, w, y0, y1);
        }});
+  target->swap(s.map);  // the buffers trade places: no copy
   PropagationStats st = warp.Stats();
   st.valid_after = 0;
   for (int v : valid) st.valid_after += v;
