@@ -123,6 +123,7 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
                    int y_begin, int y_end) {
   const int width = static_cast<int>(p.width);
   const int height = static_cast<int>(p.height);
+  const bool float_datapath = DatapathOf(p) == Datapath::kFloat;
   MapWindow window;
   QuotientWindow quotients;
   for (int y = y_begin; y < y_end; ++y) {
@@ -145,6 +146,20 @@ void FillHolesRows(const ParamBlock& p, const float* max_grad, const MapPoint* i
         for (int dx = -kFilterRadius; dx <= kFilterRadius; ++dx) validity_sum += PointValidity(row[dx]);
       }
       if (!FillHolesCreates(p, in[i], validity_sum)) continue;
+      if (float_datapath) {
+        // FillHolesPointWithSums on the float datapath, the window read in
+        // place: each valid point's quotients (PointQuotientsOf) as the
+        // weighted mean reads them, in its order.
+        const MapPoint* top_left = in + (y - kFilterRadius) * width + (x - kFilterRadius);
+        const float mean = FillHolesMeanOf<float>(
+            [top_left, width](int r, int c) { return top_left[r * width + c].valid(); },
+            [top_left, width](int r, int c, float* idepth_over_var, float* inv_var) {
+              const MapPoint& s = top_left[r * width + c];
+              PointQuotientsOf(s.idepth, s.idepth_var, idepth_over_var, inv_var);
+            });
+        out[i] = FilledHole(p, in[i], mean);
+        continue;
+      }
       GatherWindow(in, width, x, y, &window);
       WindowQuotients(p, window, &quotients);
       out[i] = FillHolesPointWithSums(p, window, quotients, max_grad[i], validity_sum);
@@ -221,6 +236,14 @@ struct RegularizeTile {
   float validity[kTileInputRows][kTileInput];
   int32_t valid[kTileInputRows][kTileInput];  // -1 valid, 0 not
 };
+
+// The lane path's transposes of map points (TransposePoints) need
+// __builtin_shufflevector (Clang; GCC from 12) and a little-endian flags
+// word; without them the per-point copies run.
+#if (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)) && \
+    defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define FDM_LANES_SHUFFLE 1
+#endif
 
 namespace baseline {
 #include "map_filters_lanes.inc"
