@@ -460,14 +460,20 @@ int Run(const Args& args) {
       // The first view became the first keyframe now: its line first.
       const auto first = mapper.all_keyframes().front();
       trajectory.push_back({first->timestamp, first->camera_to_world});
+      // Then the frames in between, mapped at their tracked poses.
+      for (const auto& b : r.two_view_between_mapped) {
+        trajectory.push_back({b.timestamp, b.camera_to_world});
+      }
       if (!args.quiet) {
         std::fprintf(stderr,
                      "\noffline_mapper: two-view initialization: frames %.6f -> %.6f (%d frames), "
                      "%d corners tracked, %d inliers, median flow %.1f px, parallax %.2f deg, "
-                     "homography ratio %.3f, largest disparity %.1f px\n",
+                     "homography ratio %.3f, largest disparity %.1f px; %zu frames in between "
+                     "tracked and mapped\n",
                      first->timestamp, frame.timestamp, r.two_view.frames, r.two_view.tracked,
                      r.two_view.inliers, r.two_view.median_flow_px, r.two_view.median_parallax_deg,
-                     r.two_view.homography_ratio, r.two_view.max_disparity_px);
+                     r.two_view.homography_ratio, r.two_view.max_disparity_px,
+                     r.two_view_between_mapped.size());
       }
     }
     if (r.mapped || r.new_keyframe) trajectory.push_back({frame.timestamp, r.camera_to_world});

@@ -247,9 +247,16 @@ struct FrameResult {
   /// TrackingReference, the frame's pyramid and SE3Tracker::Track).
   TrackingResult tracking;
   bool two_view_ran = false;     ///< init mode two-view: the initializer ran (two_view valid)
-  /// The frame that found the two-view start: how many of the frames in
-  /// between were then tracked and mapped (MappingOptions::two_view_map_between).
-  int two_view_between_mapped = 0;
+  /// The frame that found the two-view start: the frames in between that
+  /// were then tracked and mapped (MappingOptions::two_view_map_between),
+  /// oldest first, each at its tracked pose in the map frame. They precede
+  /// this frame in time: a trajectory puts them after the first keyframe
+  /// and before this frame.
+  struct PosedStamp {
+    double timestamp = 0;
+    Pose camera_to_world = Pose::Identity();
+  };
+  std::vector<PosedStamp> two_view_between_mapped;
   TwoViewResult two_view;
   /// A keyframe with fewer than MappingOptions::min_keyframe_valid_points
   /// after stale_keyframe_updates updates was replaced by this frame.

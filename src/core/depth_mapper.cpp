@@ -870,7 +870,7 @@ FrameResult DepthMapper::Impl::TwoViewFrame(const Frame& frame, FrameResult resu
     posed.camera_to_world = Orthonormalized(keyframes.back()->camera_to_world *
                                             t.frame_from_keyframe.inverse());
     MapFrame(posed, t.point_usage, scratch);
-    ++mapped.two_view_between_mapped;
+    mapped.two_view_between_mapped.push_back({posed.timestamp, posed.camera_to_world});
   }
   two_view_between.clear();
   last_used = second_pose;

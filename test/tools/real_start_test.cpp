@@ -198,9 +198,10 @@ TEST(RealStart, TeddyTrackStartsWithinTheFirstSearchAndWritesEachKeyframeOnce) {
               "within10=%.4f density=%.4f\n",
               keyframes, FormatTrajectoryEvaluation(ate).c_str(),
               depth.overall.median_rel_error, depth.overall.within10, depth.overall.density);
-  // Measured: the start at frame 8 (largest disparity 75.6 px), 122 frames
-  // matched, ATE 0.54 % of the 1.59 m path; depth 2.15 % / 82.4 % / 0.224.
-  EXPECT_GE(ate.matched, 115);
+  // Measured: the start at frame 8 (largest disparity 75.6 px), all 129
+  // frames in the trajectory, ATE 0.55 % of the 1.59 m path; depth 2.15 % /
+  // 82.5 % / 0.224.
+  EXPECT_EQ(ate.matched, 129);  // every frame: the frames between the two views too
   EXPECT_LT(ate.ate_share_of_path, 0.015);
   EXPECT_LT(depth.overall.median_rel_error, 0.035);
   EXPECT_GT(depth.overall.within10, 0.78);
