@@ -69,6 +69,8 @@ struct Args {
   double two_view_min_flow = fdm::TwoViewOptions().min_median_flow;
   double two_view_max_homography_ratio = fdm::TwoViewOptions().max_homography_ratio;
   double two_view_pixel_sigma = fdm::TwoViewOptions().pixel_sigma;
+  double two_view_min_parallax = fdm::TwoViewOptions().min_parallax_deg;
+  double refine_two_view_min_parallax = fdm::MappingOptions().refine_two_view_min_parallax_deg;
   int two_view_passes = fdm::MappingOptions().two_view_refine_passes;
   int two_view_map_between = fdm::MappingOptions().two_view_map_between;
   uint32_t seed = 1;
@@ -225,6 +227,14 @@ void AddFlags(CLI::App& app, Args* a) {
                  "--init two-view: sigma of the model selection's scores, pixels (ORB-SLAM's 1; "
                  "the node's ~two_view_pixel_sigma)")
       ->type_name("PX");
+  app.add_option("--two-view-min-parallax", a->two_view_min_parallax,
+                 "--init two-view (track's start): median triangulation angle of the inliers "
+                 "before a view is accepted, deg (ORB-SLAM's 1)")
+      ->type_name("DEG");
+  app.add_option("--refine-two-view-min-parallax", a->refine_two_view_min_parallax,
+                 "refine: the same for the two-view re-map of the first keyframe, deg")
+      ->type_name("DEG")
+      ->check(fdm::cli::kNonNegative);
   app.add_option("--two-view-map-between", a->two_view_map_between,
                  "--init two-view: the latest N frames between the two views are tracked and "
                  "mapped once the start is found (0 = none)")
@@ -292,6 +302,13 @@ void CheckArgs(Args* a) {
     two_view.Validate();
   } catch (const std::invalid_argument& e) {
     throw BadArgs(std::string("--two-view-pixel-sigma: ") + e.what());
+  }
+  try {
+    fdm::TwoViewOptions two_view;
+    two_view.min_parallax_deg = a->two_view_min_parallax;
+    two_view.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw BadArgs(std::string("--two-view-min-parallax: ") + e.what());
   }
   try {
     fdm::ParamBlock params = fdm::MappingOptions().params;
@@ -401,6 +418,8 @@ int Run(const Args& args) {
   options.two_view.min_median_flow = args.two_view_min_flow;
   options.two_view.max_homography_ratio = args.two_view_max_homography_ratio;
   options.two_view.pixel_sigma = args.two_view_pixel_sigma;
+  options.two_view.min_parallax_deg = args.two_view_min_parallax;
+  options.refine_two_view_min_parallax_deg = args.refine_two_view_min_parallax;
   options.two_view_refine_passes = args.two_view_passes;
   options.two_view_map_between = args.two_view_map_between;
   fdm::DepthMapper mapper(camera, options, backend);

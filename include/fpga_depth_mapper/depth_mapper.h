@@ -152,6 +152,12 @@ struct MappingOptions {
   /// first frames' small disparities are swamped by a given pose's jitter
   /// (0.3 deg is 2.7 px at 640x480); the images' wide-baseline pose is not.
   bool refine_two_view_start = true;
+  /// The re-map's view needs this median parallax (deg; it replaces
+  /// two_view.min_parallax_deg there): it replaces a depth the given poses
+  /// already made, so it waits for a wider view than track's start, which
+  /// has nothing (at 0.5 deg the slow rendered corridor's refine was 1.20 %
+  /// median against 0.70 %).
+  double refine_two_view_min_parallax_deg = 1.0;
   /// kKeyframe: the weight the earlier keyframes' frames keep in the next
   /// fit (their sums times this at each new keyframe; 0 = each keyframe's
   /// own frames alone), in [0, 1].

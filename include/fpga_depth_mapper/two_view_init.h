@@ -71,7 +71,12 @@ struct TwoViewOptions {
   /// (the node's 320x240 room: trajectory 6.65 % off against 1.04 %; EuRoC
   /// MH_05 3.05 % against 1.26 %, from frame 10 instead of 50).
   double max_homography_ratio = 0.40;
-  double min_parallax_deg = 1.0;       ///< median triangulation angle
+  /// Median triangulation angle of the inliers (ORB-SLAM: 1 deg). 0.5
+  /// starts the slow rendered corridor (3 mm per frame, far walls) at 18
+  /// frames instead of 39 at the same accuracy, EuRoC MH_05 at 47 instead of
+  /// 50 (ATE 1.34 % against 1.57 %); refine's re-map keeps 1
+  /// (MappingOptions::refine_two_view_min_parallax_deg).
+  double min_parallax_deg = 0.5;
   double min_inlier_share = 0.6;       ///< cheirality-passing inliers / tracked
   int min_inliers = 40;
   /// Throws std::invalid_argument naming the first bad option.

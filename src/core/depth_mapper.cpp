@@ -41,6 +41,16 @@ namespace {
 // largest disparity (DepthMapper::Impl::TwoViewFrame).
 constexpr double kFirstUpdateCropMargin = 1.25;
 
+// The initializer's options: track's start as given; refine's re-map with
+// its own parallax bound.
+TwoViewOptions InitializerOptions(const MappingOptions& options) {
+  TwoViewOptions o = options.two_view;
+  if (options.pose_mode == PoseMode::kRefine) {
+    o.min_parallax_deg = options.refine_two_view_min_parallax_deg;
+  }
+  return o;
+}
+
 [[noreturn]] void Fail(const char* file, int line, const std::string& what) {
   std::ostringstream s;
   s << file << ":" << line << ": " << what;
@@ -234,6 +244,7 @@ void MappingOptions::Validate() const {
     bad("refine_max_scale_step", refine_max_scale_step, "finite and >= 1");
   }
   finite_nonneg("refine_min_scale_baseline", refine_min_scale_baseline);
+  finite_nonneg("refine_two_view_min_parallax_deg", refine_two_view_min_parallax_deg);
   // 0 (no prior) or a deviation whose information 1 / sigma^2 is finite.
   auto prior_sigma = [&](const std::string& name, double v) {
     if (!(std::isfinite(v) && (v == 0 || (v >= kMinPriorSigma && v <= kMaxPriorSigma)))) {
@@ -573,7 +584,7 @@ DepthMapper::DepthMapper(const PinholeCamera& camera, const MappingOptions& opti
   impl_->camera = camera;
   impl_->options = options;
   impl_->backend = std::move(backend);
-  impl_->two_view.reset(new TwoViewInitializer(camera, options.two_view));
+  impl_->two_view.reset(new TwoViewInitializer(camera, InitializerOptions(options)));
   impl_->SetThreads(options);
 }
 
@@ -1271,7 +1282,7 @@ Pose ConstantVelocityPrior(const Pose& last, const Pose& previous, double last_i
 
 void DepthMapper::SetOptions(const MappingOptions& options) {
   options.Validate();
-  impl_->two_view.reset(new TwoViewInitializer(impl_->camera, options.two_view));  // starts over
+  impl_->two_view.reset(new TwoViewInitializer(impl_->camera, InitializerOptions(options)));  // starts over
   impl_->SetThreads(options);
   impl_->options = options;
 }

@@ -359,6 +359,8 @@ NodeOptions LoadNodeOptions(const ros::NodeHandle& pnh) {
   ReadDouble(pnh, "two_view_min_flow", &m.two_view.min_median_flow);  // focal lengths
   ReadInt(pnh, "two_view_max_frames", &m.two_view.max_frames);
   ReadDouble(pnh, "two_view_pixel_sigma", &m.two_view.pixel_sigma);
+  ReadDouble(pnh, "two_view_min_parallax_deg", &m.two_view.min_parallax_deg);
+  ReadDouble(pnh, "refine_two_view_min_parallax_deg", &m.refine_two_view_min_parallax_deg);
   ReadInt(pnh, "two_view_refine_passes", &m.two_view_refine_passes);
   ReadInt(pnh, "two_view_map_between", &m.two_view_map_between);
   ReadDouble(pnh, "motion_prior_max_scale", &m.motion_prior_max_scale);

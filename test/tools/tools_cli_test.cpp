@@ -65,6 +65,8 @@ std::vector<ToolCase> Cases() {
         {{"--two-view-min-flow", "0.6"}, "--two-view-min-flow"},
         {{"--two-view-max-homography-ratio", "0"}, "--two-view-max-homography-ratio"},
         {{"--two-view-pixel-sigma", "-1"}, "--two-view-pixel-sigma"},
+        {{"--two-view-min-parallax", "-1"}, "--two-view-min-parallax"},
+        {{"--refine-two-view-min-parallax", "-1"}, "--refine-two-view-min-parallax"},
         {{"--tracking-residual", "1e30"}, "--tracking-residual"}}},
       {"evaluate_depth",
        {"--result", in, "--dataset", in},
