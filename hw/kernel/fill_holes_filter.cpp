@@ -47,14 +47,15 @@ MapPoint FillHolesPointWithQuotients(const ParamBlock& p, const MapWindow& windo
   const MapPoint& centre = window.p[kFilterRadius][kFilterRadius];
   if (!FillHolesCandidate(p, centre, max_grad)) return centre;
   // Validity sum over the window, column by column (ColumnValidity).
-  int32_t val = 0;
+  int32_t column_validity[kFilterSize];
 Loop_ValiditySum:
   for (int c = 0; c < kFilterSize; ++c) {
     MapPoint column[kFilterSize];
     for (int r = 0; r < kFilterSize; ++r) column[r] = window.p[r][c];
-    val += ColumnValidity(column, 0);
+    column_validity[c] = ColumnValidity(column, 0);
   }
-  return FillHolesPointWithSums(p, window, quotients, max_grad, val);
+  return FillHolesPointWithSums(p, window, quotients, max_grad,
+                                ValiditySumOf<int32_t>(column_validity));
 }
 
 MapPoint FillHolesPointWithSums(const ParamBlock& p, const MapWindow& window,
@@ -155,9 +156,8 @@ Loop_Window:
       out.write(centre);
       continue;
     }
-    int32_t validity_sum = 0;
-    for (int c = 0; c < kFilterSize; ++c) validity_sum += column_validity[c];
-    out.write(FillHolesPointWithSums(p, s.window, q.window, max_grad, validity_sum));
+    out.write(FillHolesPointWithSums(p, s.window, q.window, max_grad,
+                                     ValiditySumOf<int32_t>(column_validity)));
   }
 }
 

@@ -87,15 +87,26 @@ inline int32_t PointValidity(const MapPoint& s) {
   return PointValidityOf<ScalarLanes>(s.valid(), s.validity_counter);
 }
 
+/// The sum of kFilterSize validity terms (a column's 5 points, the window's
+/// 5 column sums): 4 adds. Over the integer type I (int32_t: the kernel's;
+/// src/core/operator_count.cpp instantiates it over an integer that counts
+/// its operators).
+template <typename I>
+inline I ValiditySumOf(const I v[kFilterSize]) {
+  I sum = v[0];
+  for (int i = 1; i < kFilterSize; ++i) sum = sum + v[i];
+  return sum;
+}
+
 /// The validity sum of one window column (5 points, top to bottom, the
 /// first at map row `first_row`; rows above the map, not yet held by the
 /// streaming unit's line buffers, count 0): the streaming unit sums each
 /// column once as it enters the window and the window's sum from its 5
 /// column sums (integer adds: the same sum as the 25 terms in any order).
 inline int32_t ColumnValidity(const MapPoint column[kFilterSize], int first_row) {
-  int32_t v = 0;
-  for (int r = 0; r < kFilterSize; ++r) v += first_row + r >= 0 ? PointValidity(column[r]) : 0;
-  return v;
+  int32_t v[kFilterSize];
+  for (int r = 0; r < kFilterSize; ++r) v[r] = first_row + r >= 0 ? PointValidity(column[r]) : 0;
+  return ValiditySumOf<int32_t>(v);
 }
 
 /// True if a hole candidate (FillHolesCandidate) whose window has this

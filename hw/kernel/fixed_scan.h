@@ -59,12 +59,6 @@ inline int32_t BilinearWeight(float d) {
   return rest >= 0.5f ? t + 1 : (rest <= -0.5f ? t - 1 : t);
 }
 
-/// v * 2^-s rounded to nearest, ties away from zero (fx::ShiftRightRound),
-/// on the scan's integer type: the rounding add before the shift.
-inline int32_t RoundShift(int32_t v, int s) {
-  return static_cast<int32_t>(fx::ShiftRightRound(v, s));
-}
-
 /// Bilinear interpolation of four 8-bit pixels with Q0.10 weights, as two
 /// horizontal lerps a + wx*(b - a) (Q8.10) and one vertical lerp (Q8.20),
 /// rounded to a Q8.6 sample: three multiplies. Written over its integer

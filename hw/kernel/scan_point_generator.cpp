@@ -9,7 +9,9 @@ namespace fdm {
 CachedPixels FetchBankedPixels(const FrameCache& cache, int width, const SampleAddress& a) {
   const int half_width = (width + 1) / 2;
   // One read per bank: bank (r, c) holds the one pixel of the 2x2 block
-  // whose row has parity r and column parity c.
+  // whose row has parity r and column parity c (BankAddressesOf).
+  int address[2][2];
+  BankAddressesOf<int>(half_width, a.cx, a.cy, address);
   uint8_t v[2][2];
 Loop_BankRows:
   for (int r = 0; r < 2; ++r) {
@@ -17,9 +19,7 @@ Loop_BankRows:
   Loop_BankCols:
     for (int c = 0; c < 2; ++c) {
       FDM_HLS(UNROLL)
-      const int y = a.cy + ((a.cy & 1) != r ? 1 : 0);
-      const int x = a.cx + ((a.cx & 1) != c ? 1 : 0);
-      v[r][c] = cache[r][c][FrameCacheAddress(half_width, x, y)];
+      v[r][c] = cache[r][c][address[r][c]];
     }
   }
   const int r0 = a.cy & 1;

@@ -81,9 +81,19 @@ inline ScanFixed MakeScanFixedBits(const ScanSetup& s) {
 }
 
 /// LSD-SLAM's loop condition on cp: it has not passed p_close in either
-/// coordinate. (The first step always runs.)
+/// coordinate (both compares built; the match with the step's sign a
+/// gate). Over the integer type I (int32_t: the kernel's;
+/// src/core/operator_count.cpp instantiates it over an integer that counts
+/// its operators). (The first step always runs.)
+template <typename I>
+inline bool ScanContinuesOf(const bool inc_negative[2], const I p_close[2], const I& cpx,
+                            const I& cpy) {
+  const bool past_x = p_close[0] < cpx;
+  const bool past_y = p_close[1] < cpy;
+  return inc_negative[0] == past_x && inc_negative[1] == past_y;
+}
 inline bool ScanContinues(const ScanFixed& q, int32_t cpx, int32_t cpy) {
-  return q.inc_negative[0] == (cpx > q.p_close[0]) && q.inc_negative[1] == (cpy > q.p_close[1]);
+  return ScanContinuesOf<int32_t>(q.inc_negative, q.p_close, cpx, cpy);
 }
 
 /// The scan position of step `k`, cp = p_far + k*inc (where the Loop
@@ -104,30 +114,54 @@ struct ScanSample {
 /// The samples of one scan in order, by accumulation: sample j lies at
 /// p_far + (j-2)*inc, reached by one integer add per coordinate and sample
 /// (exact, so equal to the product form), and cp of the end test is the
-/// sample minus inc. Integer adds and compares only (II = 1).
+/// sample minus inc. Integer adds and compares only (II = 1). Over the
+/// integer type I (int32_t: the kernel's; src/core/operator_count.cpp
+/// instantiates it over an integer that counts its operators), the sample
+/// counter j included; every compare is made, as the hardware builds it.
+template <typename I>
+class ScanWalkerOf {
+ public:
+  ScanWalkerOf(const I p_far[2], const I inc[2], const I p_close[2], const bool inc_negative[2])
+      : x_(p_far[0] - inc[0] - inc[0]), y_(p_far[1] - inc[1] - inc[1]), j_(0) {
+    for (int a = 0; a < 2; ++a) {
+      inc_[a] = inc[a];
+      p_close_[a] = p_close[a];
+      inc_negative_[a] = inc_negative[a];
+    }
+  }
+  /// The next sample's position in *qx, *qy; true if it is the last: after
+  /// step k = j - 4, cp = p_far + (k+1)*inc must not have passed p_close,
+  /// and at most kMaxScanSteps steps run (k + 1 < kMaxScanSteps).
+  bool Next(I* qx, I* qy) {
+    *qx = x_;
+    *qy = y_;
+    const bool stepping = !(j_ < I(4));
+    const bool room = j_ < I(kMaxScanSteps + 3);
+    const bool continues = ScanContinuesOf<I>(inc_negative_, p_close_, x_ - inc_[0], y_ - inc_[1]);
+    x_ = x_ + inc_[0];
+    y_ = y_ + inc_[1];
+    j_ = j_ + I(1);
+    return stepping && !(room && continues);
+  }
+
+ private:
+  I x_, y_, j_;
+  I inc_[2], p_close_[2];
+  bool inc_negative_[2];
+};
+
+/// ScanWalkerOf on the kernel's integers, from the scan's Q11.20 setup.
 class ScanWalker {
  public:
-  explicit ScanWalker(const ScanFixed& q)
-      : q_(q), x_(q.p_far[0] - q.inc[0] - q.inc[0]), y_(q.p_far[1] - q.inc[1] - q.inc[1]) {}
+  explicit ScanWalker(const ScanFixed& q) : w_(q.p_far, q.inc, q.p_close, q.inc_negative) {}
   ScanSample Next() {
     ScanSample s;
-    s.qx = x_;
-    s.qy = y_;
-    s.last = false;
-    if (j_ >= 4) {
-      const int k = j_ - 4;
-      s.last = !(k + 1 < kMaxScanSteps && ScanContinues(q_, x_ - q_.inc[0], y_ - q_.inc[1]));
-    }
-    x_ += q_.inc[0];
-    y_ += q_.inc[1];
-    ++j_;
+    s.last = w_.Next(&s.qx, &s.qy);
     return s;
   }
 
  private:
-  ScanFixed q_;
-  int32_t x_, y_;
-  int j_ = 0;
+  ScanWalkerOf<int32_t> w_;
 };
 
 /// Calls emit(qx, qy, last) for every sample position of the scan (Q11.20),
@@ -163,6 +197,17 @@ struct SampleAddress {
   int cx, cy;
   float dx, dy;
 };
+/// A pixel coordinate clamped into [0, last] (both compares made, as the
+/// hardware builds them). Over the integer type I (int: the kernel's;
+/// src/core/operator_count.cpp instantiates it over an integer that counts
+/// its operators).
+template <typename I>
+inline I ClampPixelOf(const I& i, const I& last) {
+  const bool below = i < I(0);
+  const bool above = last < i;
+  return below ? I(0) : (above ? last : i);
+}
+
 /// SampleAt over lanes L (ScalarLanes: the kernel's; the counting lanes of
 /// src/core/operator_count.cpp): the fraction in *dx, *dy, the clamped
 /// integer pixel in *cx, *cy.
@@ -173,8 +218,8 @@ FDM_LANE_INLINE void SampleAtLanes(int width, int height, typename L::F x, typen
   const int iy = L::Truncate(y);
   *dx = x - L::ToFloat(ix);
   *dy = y - L::ToFloat(iy);
-  *cx = ix < 0 ? 0 : (ix > width - 2 ? width - 2 : ix);
-  *cy = iy < 0 ? 0 : (iy > height - 2 ? height - 2 : iy);
+  *cx = ClampPixelOf<int>(ix, width - 2);
+  *cy = ClampPixelOf<int>(iy, height - 2);
 }
 inline SampleAddress SampleAt(int width, int height, float x, float y) {
   SampleAddress a;
@@ -186,6 +231,25 @@ inline SampleAddress SampleAt(int width, int height, float x, float y) {
 /// Subpixel Intensity's kBilinearWeightBits).
 constexpr int kSampleWeightBits = 10;
 
+/// v * 2^-s rounded to nearest, ties away from zero (fx::ShiftRightRound),
+/// on the scan's integer type: the rounding add before the shift.
+inline int32_t RoundShift(int32_t v, int s) {
+  return static_cast<int32_t>(fx::ShiftRightRound(v, s));
+}
+
+/// One coordinate of FixedSampleAt over the integer type I (int32_t: the
+/// kernel's; the counting integer of src/core/operator_count.cpp): the
+/// Q11.20 position q clamped below zero, its integer pixel by a shift,
+/// clamped at `last`, and its 20-bit fraction rounded to the Q0.10 weight.
+template <typename I>
+inline void FixedSampleAxisOf(const I& q, const I& last, I* pixel, I* weight) {
+  const int32_t mask = (int32_t{1} << kScanFracBits) - 1;
+  const I v = q < I(0) ? I(0) : q;
+  const I i = v >> kScanFracBits;
+  *weight = RoundShift(v & mask, kScanFracBits - kSampleWeightBits);
+  *pixel = last < i ? last : i;
+}
+
 /// SampleAt on the fixed datapath, from the Q11.20 position: the integer
 /// part by a shift, the 20-bit fraction rounded to the Q0.10 weight
 /// (0 ... 1024; 1024 keeps the pixel and weighs its neighbour fully, as
@@ -194,19 +258,37 @@ constexpr int kSampleWeightBits = 10;
 /// weight 0 (the segment checks never produce them; the clamp guards the
 /// memory).
 inline SampleAddress FixedSampleAt(int width, int height, int32_t qx, int32_t qy) {
-  const int32_t x = qx < 0 ? 0 : qx;
-  const int32_t y = qy < 0 ? 0 : qy;
-  const int ix = static_cast<int>(x >> kScanFracBits);
-  const int iy = static_cast<int>(y >> kScanFracBits);
-  const int32_t mask = (int32_t{1} << kScanFracBits) - 1;
+  int32_t cx = 0;
+  int32_t cy = 0;
+  int32_t wx = 0;
+  int32_t wy = 0;
+  FixedSampleAxisOf<int32_t>(qx, width - 2, &cx, &wx);
+  FixedSampleAxisOf<int32_t>(qy, height - 2, &cy, &wy);
   SampleAddress a;
-  a.dx = fx::ToFloat(fx::ShiftRightRound(x & mask, kScanFracBits - kSampleWeightBits),
-                     kSampleWeightBits);
-  a.dy = fx::ToFloat(fx::ShiftRightRound(y & mask, kScanFracBits - kSampleWeightBits),
-                     kSampleWeightBits);
-  a.cx = ix > width - 2 ? width - 2 : ix;
-  a.cy = iy > height - 2 ? height - 2 : iy;
+  a.dx = fx::ToFloat(wx, kSampleWeightBits);
+  a.dy = fx::ToFloat(wy, kSampleWeightBits);
+  a.cx = cx;
+  a.cy = cy;
   return a;
+}
+
+/// The four bank addresses of the 2x2 block at (cx, cy) (frame_cache.h):
+/// bank (r, c) holds the block's pixel whose row has parity r and column
+/// parity c, at row cy or cy + 1 and column cx or cx + 1; its address is
+/// (y >> 1) * half_width + (x >> 1), the two row products and the two
+/// column halves shared by the banks. Over the integer type I (int: the
+/// kernel's; the counting integer of src/core/operator_count.cpp).
+template <typename I>
+inline void BankAddressesOf(const I& half_width, const I& cx, const I& cy, I address[2][2]) {
+  I row[2];
+  I col[2];
+  for (int b = 0; b < 2; ++b) {
+    row[b] = ((cy + ((cy ^ b) & 1)) >> 1) * half_width;
+    col[b] = (cx + ((cx ^ b) & 1)) >> 1;
+  }
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) address[r][c] = row[r] + col[c];
+  }
 }
 
 /// The four frame pixels of a sample address from a plain image

@@ -157,7 +157,8 @@ OperatorCounts MeasureNewDepthPoint();
 /// quotients (PointQuotientsOf) and its column's 5 counter truncations
 /// (PointValidityOf), the candidate test, the weighted mean of 25 valid
 /// points (FillHolesMeanOf) and its UNZERO (hw/kernel/fill_holes_filter.h),
-/// over the counting float. Its integer sums are not counted here.
+/// over the counting float, and the validity sums (ValiditySumOf: the
+/// column's and the window's) over the counting integer.
 OperatorCounts MeasureFillHolesFilterPoint();
 
 /// The Depth Integration unit's operators per point: every side of its
@@ -170,8 +171,22 @@ OperatorCounts MeasureDepthIntegrationPoint();
 /// position to float (FromScanFixedLanes) and its pixel and fraction
 /// (SampleAtLanes, hw/kernel/scan_point_generator.h) over the counting
 /// lanes. (Generate Scan Points has no float operator: its walk is in
-/// Q11.20 integers.)
-OperatorCounts MeasureCacheRequestSample();
+/// Q11.20 integers.) Its integer part over the counting integer of
+/// src/core/operator_count.cpp for a kernel of at most max_width x
+/// max_height pixels: the pixel clamps (ClampPixelOf) and the four bank
+/// addresses (BankAddressesOf, hw/kernel/scan_point_generator.h).
+OperatorCounts MeasureCacheRequestSample(int max_width, int max_height);
+
+/// The fixed datapath's Cache Request Handler per sample over the counting
+/// integer: both coordinates' clamps and Q0.10 weights (FixedSampleAxisOf)
+/// and the four bank addresses (BankAddressesOf), plus the two weights into
+/// the token's float fields (counted by hand).
+OperatorCounts MeasureFixedCacheRequestSample(int max_width, int max_height);
+
+/// Generate Scan Points per sample (both datapaths): ScanWalkerOf
+/// (hw/kernel/scan_point_generator.h) over the counting integer, its setup
+/// (the first sample p_far - 2 inc) and one sample.
+OperatorCounts MeasureScanPointGeneratorSample();
 
 /// The fixed datapath's Regularize filter per point: its entering column's
 /// 5 points converted (FixedRegularizeInputOfArith), 25 compatible
@@ -184,8 +199,8 @@ OperatorCounts MeasureFixedRegularizeFilterPoint();
 /// quotients (FixedPointQuotientsOf), its column's 5 counter truncations,
 /// the candidate test, the Bfp weighted mean of 25 valid points
 /// (FixedFillHolesMeanOf, hw/kernel/fill_holes_filter.h) and its float
-/// UNZERO, over the counting Bfp and float. Its integer sums are not
-/// counted here.
+/// UNZERO, over the counting Bfp and float, and the validity sums
+/// (ValiditySumOf: the column's and the window's) over the counting integer.
 OperatorCounts MeasureFixedFillHolesFilterPoint();
 
 /// The fixed datapath's Epipolar Line unit per point: FixedEpipolarLinePointOf

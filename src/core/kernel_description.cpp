@@ -138,13 +138,14 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   // of a slow unit, per sample of a fast unit. The float datapath's are
   // measured from the unit sources over a counting float
   // (src/core/operator_count.cpp: the Measure* functions), every unit's
-  // float arithmetic being written over its number type. Their integer
-  // operators (iadd, imul_dsp), in integer code the counting float does not
-  // see, are counted by hand from the sources below (recount when that code
-  // changes: hw/README.md "Resource estimate"), but for the Loop Processing
-  // Unit's compares on the bit patterns (measured: LessNonNegative) and, on
-  // the fixed datapath, Subpixel Intensity's and the Loop Processing Unit's
-  // (measured over a counting integer).
+  // float arithmetic being written over its number type; their integer
+  // operators (iadd, imul_dsp) too, the integer code written over its
+  // integer type and measured over a counting integer (Generate Scan
+  // Points' walk, the Cache Request Handler's clamps and bank addresses,
+  // Fill Holes' validity sums; the Loop Processing Unit's compares on the
+  // bit patterns: LessNonNegative). What is still counted by hand is said
+  // at the unit (recount when that code changes: hw/README.md "Resource
+  // estimate").
   k.units = {
       {"InputUnpack", UnitRate::kStream, 4, Ops(0, 0, 0, 0, 0, 0, 0)},
       // 9 squared gradients, their max, one sqrt, the fitness compares:
@@ -153,16 +154,11 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // Line check, search range, line setup with the 5-point pattern, the
       // scan's Q11.20 conversion: MeasureEpipolarLinePoint.
       {"EpipolarLineUnit", UnitRate::kSlow, 120, OperatorCounts()},
-      // No float operator: the walk is in Q11.20 integers (ScanWalker). By
-      // hand: per point the first sample p_far - 2 inc (4 adds); per sample
-      // the two accumulators, cp = sample - inc, the two compares against
-      // p_close and the step counter (increment, compare).
+      // No float operator: the walk is in Q11.20 integers (ScanWalkerOf,
+      // over the counting integer): MeasureScanPointGeneratorSample.
       {"ScanPointGenerator", UnitRate::kFast, 12, OperatorCounts()},
-      // The position to float, its pixel and fraction:
-      // MeasureCacheRequestSample. By hand: the clamps below zero and at
-      // width-2 / height-2 (4 compares), the bank parities (2 adds), the two
-      // row addresses (y/2) * (width/2), 8 x 9 bits, one DSP48E1 each
-      // (FetchBankedPixels).
+      // The position to float, its pixel and fraction, and its integer
+      // clamps and bank addresses: MeasureCacheRequestSample.
       {"CacheRequestHandler", UnitRate::kFast, 4, OperatorCounts()},
       // Bilinear interpolation of 4 pixels: MeasureSubpixelIntensitySample.
       {"SubpixelIntensity", UnitRate::kFast, 30, OperatorCounts()},
@@ -177,10 +173,7 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       // MeasureDepthIntegrationPoint.
       {"DepthIntegration", UnitRate::kSlow, 80, OperatorCounts()},
       // The entering point's quotients, the counters truncated, the
-      // weighted mean: MeasureFillHolesFilterPoint; by hand the validity
-      // sum's integer adds (ColumnValidity: the entering column's 5
-      // counters summed, 4 adds; the window's sum of the 5 column sums,
-      // 4 adds).
+      // weighted mean, the validity sums: MeasureFillHolesFilterPoint.
       {"FillHolesFilter", UnitRate::kSlow, 60, OperatorCounts()},
       // The entering point's 6 weights, 25 neighbours' compatibility test
       // and sums, the smoothed values: MeasureRegularizeFilterPoint.
@@ -190,30 +183,23 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
   for (UnitDescription& u : k.units) {
     if (u.name == "GradientCheck") u.ops = MeasureGradientCheckPoint();
     if (u.name == "EpipolarLineUnit") u.ops = MeasureEpipolarLinePoint();
-    if (u.name == "ScanPointGenerator") u.ops.iadd = 4 + 8;
-    if (u.name == "CacheRequestHandler") {
-      u.ops = MeasureCacheRequestSample();
-      u.ops.iadd = 4 + 2;
-      u.ops.imul_dsp = 2;
-    }
+    if (u.name == "ScanPointGenerator") u.ops = MeasureScanPointGeneratorSample();
+    if (u.name == "CacheRequestHandler") u.ops = MeasureCacheRequestSample(max_width, max_height);
     if (u.name == "SubpixelIntensity") u.ops = MeasureSubpixelIntensitySample();
     if (u.name == "LoopProcessingUnit") u.ops = MeasureLoopProcessingUnitStep();
     if (u.name == "NewDepthUnit") u.ops = MeasureNewDepthPoint();
     if (u.name == "DepthIntegration") u.ops = MeasureDepthIntegrationPoint();
-    if (u.name == "FillHolesFilter") {
-      u.ops = MeasureFillHolesFilterPoint();
-      u.ops.iadd = 4 + 4;
-    }
+    if (u.name == "FillHolesFilter") u.ops = MeasureFillHolesFilterPoint();
     if (u.name == "RegularizeFilter") u.ops = MeasureRegularizeFilterPoint();
   }
   if (datapath == Datapath::kFixed) {
     // Block-floating-point counts below in the order BfpOps takes them:
     // mul, add, reciprocal, sqrt, compare, edge conversion.
     // The slow units' Bfp operators measured over a counting Bfp, the
-    // integer operators of Subpixel Intensity and the Loop Processing Unit
-    // over a counting integer (src/core/operator_count.cpp); Gradient
-    // Check, Generate Scan Points, the Cache Request Handler and the other
-    // units' integer operators counted by hand.
+    // integer operators of Generate Scan Points, the Cache Request Handler,
+    // Subpixel Intensity, the Loop Processing Unit and Fill Holes over a
+    // counting integer (src/core/operator_count.cpp); Gradient Check's and
+    // the Epipolar Line unit's integer operators counted by hand.
     for (UnitDescription& u : k.units) {
       if (u.name == "GradientCheck") {
         // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
@@ -231,23 +217,17 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // stages, the rounding add and the conversion.
         u.latency = 1 + kBmulCycles + 1 + 4 + kBconvCycles + 31 + 1 + kBconvCycles;
       } else if (u.name == "ScanPointGenerator") {
-        // Per point the first sample p_far - 2 inc (4 adds); per sample the
-        // two accumulators, cp = sample - inc, the two compares against
-        // p_close and the step counter (increment, compare): integer adds
-        // only. The setup arrives in Q11.20 (EplPoint::scan_fixed, converted
-        // by the Epipolar Line unit).
-        u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
-        u.ops.iadd = 4 + 8;
+        // Measured: MeasureScanPointGeneratorSample, as on the float
+        // datapath (the setup arrives in Q11.20: EplPoint::scan_fixed,
+        // converted by the Epipolar Line unit).
+        u.ops = MeasureScanPointGeneratorSample();
       } else if (u.name == "CacheRequestHandler") {
-        // Per sample: clamps below zero and at width-2 / height-2 (4
-        // compares), the Q0.10 weights rounded from the Q11.20 fraction
-        // (2 rounding adds), the bank parities (2 adds), the two row
-        // addresses (y/2) * (width/2), 8 x 9 bits, one DSP48E1 each, and the
-        // weights into the token (2 conversions).
-        u.ops = Ops(0, 0, 0, 0, 0, 0, 0);
-        u.ops.iadd = 8;
-        u.ops.imul_dsp = 2;
-        u.ops.bconv = 2;
+        // Measured: MeasureFixedCacheRequestSample (per coordinate the
+        // clamps below zero and at width-2 / height-2 and the Q0.10 weight's
+        // rounding; the four bank addresses: parities, the two row
+        // products (y/2) * (width/2), the column halves' adds; by hand the
+        // weights into the token, 2 conversions).
+        u.ops = MeasureFixedCacheRequestSample(max_width, max_height);
       } else if (u.name == "SubpixelIntensity") {
         // Measured: MeasureFixedSubpixelIntensitySample (FixedBilinearOf over
         // the counting integer: two horizontal lerps and one vertical, the
@@ -295,10 +275,9 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
       } else if (u.name == "FillHolesFilter") {
         // Measured: MeasureFixedFillHolesFilterPoint (the quotients once per
         // point, the two 25-term Bfp sums of the window's quotients, each
-        // converted from its float register, and the mean). By hand the
-        // validity sum's integer adds, as on the float datapath.
+        // converted from its float register, and the mean; the validity
+        // sums over the counting integer, as on the float datapath).
         u.ops = MeasureFixedFillHolesFilterPoint();
-        u.ops.iadd = 4 + 4;
         // The quotients as a point enters (conversion, reciprocal, mul), the
         // 25-term adder tree (5 levels), the mean (reciprocal, mul).
         u.latency = FixedLatency(2, 5, 2, 0, 1, 3);

@@ -305,6 +305,13 @@ struct CountedInt {
   int bits = 0;
   CountedInt() = default;
   CountedInt(int64_t value, int width) : v(value), bits(width) {}
+  /// A constant of the source (I(0), I(4)): the bits it needs.
+  explicit CountedInt(int32_t constant) : v(constant), bits(SignedBits(constant)) {}
+  static int SignedBits(int64_t c) {
+    int b = 1;
+    while (b < 63 && (c >= (int64_t{1} << (b - 1)) || c < -(int64_t{1} << (b - 1)))) ++b;
+    return b;
+  }
 };
 int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? a.bits : b.bits) + 1; }
 [[maybe_unused]] CountedInt operator+(const CountedInt& a, const CountedInt& b) {
@@ -333,7 +340,19 @@ int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? 
   Count(&OperatorCounts::iadd);
   return a.v < b.v;
 }
-/// RoundShift (fixed_scan.h) over the counting integer: its rounding add.
+// Shifts by a constant, a mask, a flip of the low bit: wiring, no operator.
+[[maybe_unused]] CountedInt operator>>(const CountedInt& a, int s) {
+  return CountedInt(a.v >> s, a.bits - s > 1 ? a.bits - s : 1);
+}
+[[maybe_unused]] CountedInt operator&(const CountedInt& a, int32_t mask) {
+  const int bits = CountedInt::SignedBits(mask);
+  return CountedInt(a.v & mask, bits < a.bits ? bits : a.bits);
+}
+[[maybe_unused]] CountedInt operator^(const CountedInt& a, int32_t b) {
+  return CountedInt(a.v ^ b, a.bits);
+}
+/// RoundShift (scan_point_generator.h) over the counting integer: its
+/// rounding add.
 [[maybe_unused]] CountedInt RoundShift(const CountedInt& v, int s) {
   Count(&OperatorCounts::iadd);
   return CountedInt(fx::ShiftRightRound(v.v, s), v.bits - s + 1);
@@ -498,6 +517,23 @@ OperatorCounts MeasureNewDepthPoint() {
   return counts;
 }
 
+namespace {
+
+/// Fill Holes' validity sums over the counting integer (ValiditySumOf): the
+/// entering column's 5 truncated counters (int32_t), summed once as it
+/// enters (the window's other 4 column sums are shifted registers), and the
+/// window's sum of the 5 column sums.
+void CountValiditySums() {
+  CountedInt terms[kFilterSize];
+  for (CountedInt& t : terms) t = CountedInt(5, 32);
+  const CountedInt entering = ValiditySumOf(terms);
+  CountedInt columns[kFilterSize];
+  for (CountedInt& c : columns) c = CountedInt(entering.v, entering.bits);
+  (void)ValiditySumOf(columns);
+}
+
+}  // namespace
+
 OperatorCounts MeasureFillHolesFilterPoint() {
   const ParamBlock p = DefaultParamBlock();
   MapPoint centre = EmptyMapPoint();  // invalid: a hole
@@ -506,12 +542,13 @@ OperatorCounts MeasureFillHolesFilterPoint() {
     const CountScope scope(&counts);
     // The point entering the window: its quotients (PointQuotientsOf); the
     // column entering the window: its 5 counters truncated
-    // (PointValidityOf; their integer sum is counted by hand).
+    // (PointValidityOf) and summed, the window's sum of its 5 column sums.
     CountedFloat idepth_over_var, inv_var;
     PointQuotientsOf(CountedFloat(0.5f), CountedFloat(0.01f), &idepth_over_var, &inv_var);
     for (int r = 0; r < kFilterSize; ++r) {
       (void)PointValidityOf<CountingLanes>(true, CountedFloat(5.0f));
     }
+    CountValiditySums();
     // The centre: a candidate (its gradient compared), then the weighted
     // mean of 25 valid points and the new hypothesis' UNZERO.
     if (FillHolesCandidate(p, centre, CountedFloat(100.0f))) {
@@ -558,7 +595,28 @@ OperatorCounts MeasureDepthIntegrationPoint() {
   return counts;
 }
 
-OperatorCounts MeasureCacheRequestSample() {
+namespace {
+
+/// A non-negative quantity below `bound` as a counted integer (sign bit
+/// included, as the kernel's int holds it).
+CountedInt Below(int64_t value, int64_t bound) {
+  return CountedInt(value, CountedInt::SignedBits(bound - 1));
+}
+
+/// The four bank addresses of a sample (BankAddressesOf) for a kernel of at
+/// most max_width x max_height pixels: the clamped pixel and the per-update
+/// half width at their widths.
+void CountBankAddresses(int max_width, int max_height) {
+  const CountedInt half_width = Below(max_width / 2, max_width / 2 + 1);
+  const CountedInt cx = Below(max_width / 2, max_width - 1);
+  const CountedInt cy = Below(max_height / 2, max_height - 1);
+  CountedInt address[2][2];
+  BankAddressesOf(half_width, cx, cy, address);
+}
+
+}  // namespace
+
+OperatorCounts MeasureCacheRequestSample(int max_width, int max_height) {
   OperatorCounts counts;
   {
     const CountScope scope(&counts);
@@ -569,7 +627,56 @@ OperatorCounts MeasureCacheRequestSample() {
     CountedFloat dx, dy;
     int cx = 0;
     int cy = 0;
-    SampleAtLanes<CountingLanes>(640, 480, x, y, &dx, &dy, &cx, &cy);
+    SampleAtLanes<CountingLanes>(max_width, max_height, x, y, &dx, &dy, &cx, &cy);
+    // Its integer part over the counting integer: the truncated pixel (a
+    // Q11.20 position's 12-bit integer part with its sign) clamped into
+    // [0, width - 2] and [0, height - 2] (ClampPixelOf, as SampleAtLanes
+    // calls it), the four bank addresses.
+    (void)ClampPixelOf(CountedInt(cx, 12), Below(max_width - 2, max_width - 1));
+    (void)ClampPixelOf(CountedInt(cy, 12), Below(max_height - 2, max_height - 1));
+    CountBankAddresses(max_width, max_height);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedCacheRequestSample(int max_width, int max_height) {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // FixedSampleAt's coordinates over the counting integer: the Q11.20
+    // position (32 bits), its clamps and Q0.10 weight; the four bank
+    // addresses.
+    for (int axis = 0; axis < 2; ++axis) {
+      const int size = axis == 0 ? max_width : max_height;
+      CountedInt pixel, weight;
+      FixedSampleAxisOf(CountedInt(int64_t{50} << kScanFracBits, 32), Below(size - 2, size - 1),
+                        &pixel, &weight);
+    }
+    CountBankAddresses(max_width, max_height);
+  }
+  // The two Q0.10 weights into the token's float fields (FixedSampleAt's
+  // fx::ToFloat, an exact scaling; integer code outside the counting type):
+  // one edge conversion each, by hand.
+  counts.bconv += 2;
+  return counts;
+}
+
+OperatorCounts MeasureScanPointGeneratorSample() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // ScanWalkerOf over the counting integer: Q11.20 positions and the
+    // step (32 bits), the direction flags; its setup (a point's first
+    // sample) and one sample, the unit's II = 1 loop building both.
+    const CountedInt p_far[2] = {CountedInt(int64_t{100} << kScanFracBits, 32),
+                                 CountedInt(int64_t{50} << kScanFracBits, 32)};
+    const CountedInt inc[2] = {CountedInt(int64_t{1} << kScanFracBits, 32), CountedInt(0, 32)};
+    const CountedInt p_close[2] = {CountedInt(int64_t{110} << kScanFracBits, 32),
+                                   CountedInt(int64_t{50} << kScanFracBits, 32)};
+    const bool inc_negative[2] = {false, false};
+    ScanWalkerOf<CountedInt> walker(p_far, inc, p_close, inc_negative);
+    CountedInt qx, qy;
+    (void)walker.Next(&qx, &qy);
   }
   return counts;
 }
@@ -612,11 +719,13 @@ OperatorCounts MeasureFixedFillHolesFilterPoint() {
     const CountScope scope(&counts);
     // The point entering the window: its quotients (FixedPointQuotientsOf);
     // the column entering the window: its 5 counters truncated
-    // (PointValidityOf, float; their integer sum is counted by hand).
+    // (PointValidityOf, float) and the validity sums, as on the float
+    // datapath.
     const HoleQuotients q = FixedPointQuotientsOf<CountingBfpArith>(0.5f, 0.01f);
     for (int r = 0; r < kFilterSize; ++r) {
       (void)PointValidityOf<CountingLanes>(true, CountedFloat(5.0f));
     }
+    CountValiditySums();
     // The centre: a candidate (its float gradient compared), then the
     // weighted mean of 25 valid points in Bfp and the new hypothesis'
     // float UNZERO.

@@ -290,9 +290,11 @@ void ExpectDescribedAs(const std::string& unit, const OperatorCounts& o,
   EXPECT_EQ(d.bconv, o.bconv) << unit;
 }
 
-/// The fixed datapath's integer operators of `unit` as measured.
-void ExpectIntegerOpsDescribedAs(const std::string& unit, const OperatorCounts& o) {
-  const OperatorCounts d = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed).unit(unit).ops;
+/// The integer operators of `unit` as measured (the fixed datapath's unless
+/// told).
+void ExpectIntegerOpsDescribedAs(const std::string& unit, const OperatorCounts& o,
+                                 Datapath datapath = Datapath::kFixed) {
+  const OperatorCounts d = DescribeKernel(kMaxWidth, kMaxHeight, datapath).unit(unit).ops;
   EXPECT_EQ(d.iadd, o.iadd) << unit;
   EXPECT_EQ(d.imul_dsp, o.imul_dsp) << unit;
   EXPECT_EQ(d.imul, o.imul) << unit;
@@ -336,8 +338,66 @@ TEST(ResourceEstimate, FixedFillHolesCountsAreMeasuredFromItsMean) {
   EXPECT_EQ(o.fcmp, 1 + 3);
   EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt, 0);
   ExpectDescribedAs("FillHolesFilter", o, Datapath::kFixed);
-  EXPECT_EQ(DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed).unit("FillHolesFilter").ops.iadd,
-            4 + 4);
+  ExpectIntegerOpsDescribedAs("FillHolesFilter", o);
+}
+
+TEST(ResourceEstimate, FillHolesValiditySumsAreMeasuredOverTheCountingInteger) {
+  // ValiditySumOf over the counting integer, on both datapaths: the
+  // entering column's 5 truncated counters summed as it enters (4 iadd;
+  // the window's other 4 column sums are shifted registers), the window's
+  // sum of its 5 column sums (4 iadd); no multiply.
+  for (const OperatorCounts& o : {MeasureFillHolesFilterPoint(), MeasureFixedFillHolesFilterPoint()}) {
+    EXPECT_EQ(o.iadd, 4 + 4);
+    EXPECT_EQ(o.imul_dsp + o.imul, 0);
+  }
+  ExpectIntegerOpsDescribedAs("FillHolesFilter", MeasureFillHolesFilterPoint(), Datapath::kFloat);
+  ExpectIntegerOpsDescribedAs("FillHolesFilter", MeasureFixedFillHolesFilterPoint());
+}
+
+TEST(ResourceEstimate, ScanPointGeneratorCountsAreMeasuredFromItsWalker) {
+  // ScanWalkerOf over the counting integer (both datapaths): the point's
+  // first sample p_far - 2 inc (2 subtracts per coordinate: 4 iadd); per
+  // sample the two accumulators (2), cp = sample - inc (2), cp against
+  // p_close (2 compares), the sample counter's increment and its two
+  // compares (j >= 4, j < kMaxScanSteps + 3: 3); no multiply, no float.
+  const OperatorCounts o = MeasureScanPointGeneratorSample();
+  EXPECT_EQ(o.iadd, 4 + 2 + 2 + 2 + 3);
+  EXPECT_EQ(o.imul_dsp + o.imul, 0);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
+  EXPECT_EQ(o.bconv, 0);
+  ExpectDescribedAs("ScanPointGenerator", o);
+  ExpectDescribedAs("ScanPointGenerator", o, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("ScanPointGenerator", o, Datapath::kFloat);
+  ExpectIntegerOpsDescribedAs("ScanPointGenerator", o);
+}
+
+TEST(ResourceEstimate, CacheRequestHandlerIntegerCountsAreMeasured) {
+  // The four bank addresses (BankAddressesOf, both datapaths): the rows cy
+  // and cy + 1 of the two row parities and the columns likewise (4 iadd),
+  // the two row products (y/2) * (width/2), at most 9 x 9 bits plus sign at
+  // 752x480 (2 DSP48E1), row + column per bank (4 iadd).
+  // Float: the truncated pixel clamped into [0, width-2] and [0, height-2]
+  // (ClampPixelOf: 2 compares per coordinate).
+  const OperatorCounts f = MeasureCacheRequestSample(kMaxWidth, kMaxHeight);
+  EXPECT_EQ(f.iadd, 2 * 2 + 4 + 4);
+  EXPECT_EQ(f.imul_dsp, 2);
+  EXPECT_EQ(f.imul, 0);
+  ExpectIntegerOpsDescribedAs("CacheRequestHandler", f, Datapath::kFloat);
+  // Fixed: per coordinate the Q11.20 position clamped below zero, its pixel
+  // at width-2 / height-2 and its 20-bit fraction rounded to Q0.10
+  // (FixedSampleAxisOf: 3 iadd); the weights into the token by hand (2
+  // bconv); no float operator.
+  const OperatorCounts x = MeasureFixedCacheRequestSample(kMaxWidth, kMaxHeight);
+  EXPECT_EQ(x.iadd, 2 * 3 + 4 + 4);
+  EXPECT_EQ(x.imul_dsp, 2);
+  EXPECT_EQ(x.imul, 0);
+  EXPECT_EQ(x.bconv, 2);
+  EXPECT_EQ(x.fadd + x.fmul + x.fdiv + x.fsqrt + x.fcmp + x.fconv, 0);
+  ExpectDescribedAs("CacheRequestHandler", x, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("CacheRequestHandler", x);
+  // The row products stay DSP-sized at the largest image the Q11.20 scan
+  // positions address (2048 x 2048).
+  EXPECT_EQ(MeasureFixedCacheRequestSample(2048, 2048).imul_dsp, 2);
 }
 
 TEST(ResourceEstimate, FixedScanSetupIsConvertedOnceByTheEpipolarLineUnit) {
@@ -346,7 +406,6 @@ TEST(ResourceEstimate, FixedScanSetupIsConvertedOnceByTheEpipolarLineUnit) {
   // Points starts from those integers and converts nothing.
   const KernelDescription k = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed);
   EXPECT_EQ(k.unit("ScanPointGenerator").ops.bconv, 0);
-  EXPECT_EQ(k.unit("ScanPointGenerator").ops.iadd, 4 + 8);
   EXPECT_EQ(k.unit("EpipolarLineUnit").ops.bconv, 40 + 6);
 }
 
@@ -568,7 +627,6 @@ TEST(ResourceEstimate, FillHolesCountsAreMeasuredFromItsMean) {
   EXPECT_EQ(o.fconv, 5);
   EXPECT_EQ(o.fmul + o.fsqrt, 0);
   ExpectDescribedAs("FillHolesFilter", o);
-  EXPECT_EQ(DescribeKernel().unit("FillHolesFilter").ops.iadd, 4 + 4);
 }
 
 TEST(ResourceEstimate, DepthIntegrationCountsAreMeasuredFromEverySide) {
@@ -597,18 +655,14 @@ TEST(ResourceEstimate, DepthIntegrationCountsAreMeasuredFromEverySide) {
 TEST(ResourceEstimate, ScanUnitsFloatCountsAreMeasured) {
   // The Cache Request Handler's sample: the Q11.20 position to float and
   // scaled by 2^-20 (2 fconv, 2 fmul), truncated to its pixel, back to
-  // float and the fraction (4 fconv, 2 fsub); its integer clamps, parities
-  // and the two row-address products counted by hand.
-  const OperatorCounts o = MeasureCacheRequestSample();
+  // float and the fraction (4 fconv, 2 fsub); its integer operators in
+  // CacheRequestHandlerIntegerCountsAreMeasured.
+  const OperatorCounts o = MeasureCacheRequestSample(kMaxWidth, kMaxHeight);
   EXPECT_EQ(o.fadd, 2);
   EXPECT_EQ(o.fmul, 2);
   EXPECT_EQ(o.fconv, 2 + 4);
   EXPECT_EQ(o.fdiv + o.fsqrt + o.fcmp, 0);
   ExpectDescribedAs("CacheRequestHandler", o);
-  EXPECT_EQ(DescribeKernel().unit("CacheRequestHandler").ops.imul_dsp, 2);
-  // Generate Scan Points walks in Q11.20 integers: no float operator.
-  ExpectDescribedAs("ScanPointGenerator", OperatorCounts());
-  EXPECT_EQ(DescribeKernel().unit("ScanPointGenerator").ops.iadd, 4 + 8);
 }
 
 int64_t RegisterFf(const ResourceEstimate& e, const std::string& name) {
