@@ -121,24 +121,40 @@ inline bool FloatBitsNegative(float v) {
   return (u >> 31) != 0 && mag != 0 && mag <= 0x7F800000u;
 }
 
-/// floor(sqrt(v)): the restoring bit-by-bit square root, one result bit per
-/// iteration (32 iterations of a compare and a subtract; pipelined, one
-/// stage per bit).
-constexpr uint32_t SqrtFloor(uint64_t v) {
-  uint64_t rem = v;
-  uint64_t root = 0;
-  uint64_t bit = uint64_t{1} << 62;
-  for (int i = 0; i < 32; ++i) {
-    if (rem >= root + bit) {
-      rem -= root + bit;
-      root = (root >> 1) + bit;
-    } else {
-      root >>= 1;
-    }
-    bit >>= 2;
-  }
-  return static_cast<uint32_t>(root);
+/// a - b and whether a >= b: one subtractor, its borrow the compare (the
+/// difference is unused when a < b). Over the integer type U (uint64_t:
+/// the kernel's; src/core/operator_count.cpp gives its counting integer an
+/// overload that counts the one adder).
+template <typename U>
+constexpr bool CompareSubtract(const U& a, const U& b, U* difference) {
+  *difference = a - b;
+  return !(a < b);
 }
+
+/// floor(sqrt(v)): the restoring bit-by-bit square root, one result bit per
+/// iteration (32 iterations of a compare-subtract; pipelined, one stage per
+/// bit). root's bits lie above bit's, and (root >> 1)'s too, so the
+/// textbook root + bit and (root >> 1) + bit are ORs (wiring). Over the
+/// integer type U (uint64_t: the kernel's; the counting integer of
+/// src/core/operator_count.cpp).
+template <typename U>
+constexpr U SqrtFloorOf(const U& v) {
+  U rem = v;
+  U root = U(0);
+  U bit = U(uint64_t{1} << 62);
+  for (int i = 0; i < 32; ++i) {
+    U rest = U(0);
+    if (CompareSubtract(rem, root | bit, &rest)) {
+      rem = rest;
+      root = (root >> 1) | bit;
+    } else {
+      root = root >> 1;
+    }
+    bit = bit >> 2;
+  }
+  return root;
+}
+constexpr uint32_t SqrtFloor(uint64_t v) { return static_cast<uint32_t>(SqrtFloorOf<uint64_t>(v)); }
 
 /// sqrt(v) rounded to nearest: floor, plus one where v lies above
 /// (root + 1/2)^2, i.e. v - root^2 > root (integers, so exact).
@@ -480,6 +496,12 @@ constexpr int64_t BfpToFixed(const Bfp& v, int frac_bits) {
 /// type that counts every operation and forwards here (the same bits).
 struct BfpArith {
   typedef Bfp B;
+  /// The integer type of the slow path's integer code (the pattern
+  /// samples' positions and interpolation), and an integer entering it with
+  /// its hardware width in bits, sign included (src/core/operator_count.cpp's
+  /// counting arithmetic carries the width; here it is documentation).
+  typedef int32_t I;
+  static I Int(int64_t v, int /*bits*/) { return static_cast<I>(v); }
   /// The input edge (a float token field).
   static B FromFloat(float f) { return BfpFromFloat(f); }
   /// The output edge.

@@ -58,26 +58,45 @@ inline bool FixedOutsideBoxOf(const B& x, const B& y, const fx::Bfp& border, con
   return left || right || top || bottom;
 }
 
-/// The keyframe at (x, y) from the patch centred on (u, v): the position in
-/// Q.10 (the integer pixel and the Q0.10 bilinear weights), FixedBilinear to
-/// a Q8.6 sample; the pattern value handed to the Loop Processing Unit,
-/// which takes Q8.6 (exact as a float).
+/// The four pixels of the patch's 2x2 block at row r, column c (run-time
+/// indices: the pattern samples read through multiplexers).
+/// src/core/operator_count.cpp overloads it for its counting integer.
+inline void PatchQuadAt(const KeyframePatch& patch, int32_t r, int32_t c, int32_t* p00,
+                        int32_t* p10, int32_t* p01, int32_t* p11) {
+  *p00 = patch.px[r][c];
+  *p10 = patch.px[r][c + 1];
+  *p01 = patch.px[r + 1][c];
+  *p11 = patch.px[r + 1][c + 1];
+}
+
+/// The keyframe at the Q.10 position (xq, yq) from the patch whose top-left
+/// pixel is (u0, v0): the block's patch column and row (the integer pixel
+/// minus the origin, clamped into the patch), FixedBilinear with the Q0.10
+/// weights to a Q8.6 sample. Over the integer type I (int32_t: the
+/// kernel's; the counting integer of src/core/operator_count.cpp).
+template <typename I>
+inline I FixedPatchSampleOf(const KeyframePatch& patch, const I& xq, const I& yq, const I& u0,
+                            const I& v0) {
+  const int32_t mask = (int32_t{1} << kBilinearWeightBits) - 1;
+  const I c = ClampPixelOf((xq >> kBilinearWeightBits) - u0, I(kPatchSize - 2));
+  const I r = ClampPixelOf((yq >> kBilinearWeightBits) - v0, I(kPatchSize - 2));
+  I p00, p10, p01, p11;
+  PatchQuadAt(patch, r, c, &p00, &p10, &p01, &p11);
+  return FixedBilinearOf(p00, p10, p01, p11, xq & mask, yq & mask);
+}
+
+/// The keyframe at (x, y) from the patch whose top-left pixel is (u0, v0):
+/// the position in Q.10 (inside the image: 11 integer bits, 22 with the
+/// sign), FixedPatchSampleOf; the pattern value handed to the Loop
+/// Processing Unit, which takes Q8.6 (exact as a float).
 template <typename A>
-inline float FixedInterpolatePatchOf(const KeyframePatch& patch, int u, int v,
-                                     const typename A::B& x, const typename A::B& y) {
-  const int64_t xq = A::ToFixed(x, kBilinearWeightBits);
-  const int64_t yq = A::ToFixed(y, kBilinearWeightBits);
-  const int ix = static_cast<int>(xq >> kBilinearWeightBits);
-  const int iy = static_cast<int>(yq >> kBilinearWeightBits);
-  const int32_t wx = static_cast<int32_t>(xq & ((1 << kBilinearWeightBits) - 1));
-  const int32_t wy = static_cast<int32_t>(yq & ((1 << kBilinearWeightBits) - 1));
-  int c = ix - u + kPatchRadius;
-  int r = iy - v + kPatchRadius;
-  c = c < 0 ? 0 : (c > kPatchSize - 2 ? kPatchSize - 2 : c);
-  r = r < 0 ? 0 : (r > kPatchSize - 2 ? kPatchSize - 2 : r);
-  const int32_t q = FixedBilinear(patch.px[r][c], patch.px[r][c + 1], patch.px[r + 1][c],
-                                  patch.px[r + 1][c + 1], wx, wy);
-  return A::FixedToFloat(q, kSampleFracBits);
+inline float FixedInterpolatePatchOf(const KeyframePatch& patch, const typename A::I& u0,
+                                     const typename A::I& v0, const typename A::B& x,
+                                     const typename A::B& y) {
+  typedef typename A::I I;
+  const I xq = A::Int(A::ToFixed(x, kBilinearWeightBits), 22);
+  const I yq = A::Int(A::ToFixed(y, kBilinearWeightBits), 22);
+  return A::FixedToFloat(FixedPatchSampleOf(patch, xq, yq, u0, v0), kSampleFracBits);
 }
 
 /// makeAndCheckEPL (MakeAndCheckEpl).
@@ -249,16 +268,21 @@ inline StereoStatus FixedSetupLineStereoOf(const DerivedParams& d, const ParamBl
     return StereoStatus::kOutOfBounds;
   }
 
-  s->real_val[3] = FixedInterpolatePatchOf<A>(patch, u, v, uf + ex, vf + ey);
-  s->real_val[1] = FixedInterpolatePatchOf<A>(patch, u, v, uf - ex, vf - ey);
-  s->real_val[2] = FixedInterpolatePatchOf<A>(patch, u, v, uf, vf);
-  s->real_val[0] = FixedInterpolatePatchOf<A>(patch, u, v, first_x, first_y);
-  s->real_val[4] = FixedInterpolatePatchOf<A>(patch, u, v, last_x, last_y);
-  // Half central differences: integers, halved exactly (Q.1 to float).
-  s->kf_gx = A::FixedToFloat(
-      patch.px[kPatchRadius][kPatchRadius + 1] - patch.px[kPatchRadius][kPatchRadius - 1], 1);
-  s->kf_gy = A::FixedToFloat(
-      patch.px[kPatchRadius + 1][kPatchRadius] - patch.px[kPatchRadius - 1][kPatchRadius], 1);
+  // The patch's top-left pixel (the point's pixel, 12 bits with the sign,
+  // minus the radius): once per point, shared by the 5 samples.
+  typedef typename A::I I;
+  const I u0 = A::Int(u, 12) - I(kPatchRadius);
+  const I v0 = A::Int(v, 12) - I(kPatchRadius);
+  s->real_val[3] = FixedInterpolatePatchOf<A>(patch, u0, v0, uf + ex, vf + ey);
+  s->real_val[1] = FixedInterpolatePatchOf<A>(patch, u0, v0, uf - ex, vf - ey);
+  s->real_val[2] = FixedInterpolatePatchOf<A>(patch, u0, v0, uf, vf);
+  s->real_val[0] = FixedInterpolatePatchOf<A>(patch, u0, v0, first_x, first_y);
+  s->real_val[4] = FixedInterpolatePatchOf<A>(patch, u0, v0, last_x, last_y);
+  // Half central differences: 8-bit pixels (9 bits as signed operands)
+  // subtracted, halved exactly (Q.1 to float).
+  const int r0 = kPatchRadius;
+  s->kf_gx = A::FixedToFloat(A::Int(patch.px[r0][r0 + 1], 9) - A::Int(patch.px[r0][r0 - 1], 9), 1);
+  s->kf_gy = A::FixedToFloat(A::Int(patch.px[r0 + 1][r0], 9) - A::Int(patch.px[r0 - 1][r0], 9), 1);
 
   const fx::Bfp min_z = FixedConstant(0.001f);
   B p_close[3];

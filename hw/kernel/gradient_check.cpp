@@ -16,18 +16,8 @@ float MaxGradientFromPatch(const KeyframePatch& patch) {
 }
 
 float FixedMaxGradientFromPatch(const KeyframePatch& patch) {
-  int32_t best = 0;
-Loop_Columns:
-  for (int dx = -1; dx <= 1; ++dx) {
-  Loop_Rows:
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int r = kPatchRadius + dy;
-      const int c = kPatchRadius + dx;
-      const int32_t g = SquaredGradient4(patch.px[r][c - 1], patch.px[r][c + 1],
-                                         patch.px[r - 1][c], patch.px[r + 1][c]);
-      best = g > best ? g : best;
-    }
-  }
+  const int32_t best =
+      MaxSquaredGradient4Of<int32_t>([&patch](int r, int c) -> int32_t { return patch.px[r][c]; });
   return HalfSqrtToFloat(static_cast<uint32_t>(best));
 }
 

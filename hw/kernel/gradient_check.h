@@ -40,10 +40,47 @@ inline float GradientMagnitude(uint8_t left, uint8_t right, uint8_t up, uint8_t 
 /// The fixed datapath's gradient measure: 4|g|^2 = (right-left)^2 +
 /// (down-up)^2, an integer in [0, 2*255^2] = [0, 130050] (17 bits; two
 /// 9-bit squares and one add). It orders the points as |g| does.
-inline int32_t SquaredGradient4(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
-  const int32_t gx = static_cast<int32_t>(right) - left;
-  const int32_t gy = static_cast<int32_t>(down) - up;
+/// Over the integer type I (int32_t: the kernel's;
+/// src/core/operator_count.cpp instantiates it over an integer that counts
+/// its operators).
+template <typename I>
+inline I SquaredGradient4Of(const I& left, const I& right, const I& up, const I& down) {
+  const I gx = right - left;
+  const I gy = down - up;
   return gx * gx + gy * gy;
+}
+inline int32_t SquaredGradient4(uint8_t left, uint8_t right, uint8_t up, uint8_t down) {
+  return SquaredGradient4Of<int32_t>(left, right, up, down);
+}
+
+/// The largest SquaredGradient4 of the 3x3 neighbourhood of the patch
+/// centre over I; px(r, c) is the patch pixel at row r, column c as I.
+/// Column by column (x-1, x, x+1), top to bottom: the first, then 8
+/// compares (max is exact, so any order gives the same value).
+template <typename I, typename Pixel>
+inline I MaxSquaredGradient4Of(const Pixel& px) {
+  I best = I(0);
+Loop_Gradients:
+  for (int k = 0; k < 9; ++k) {
+    const int r = kPatchRadius + k % 3 - 1;
+    const int c = kPatchRadius + k / 3 - 1;
+    const I g = SquaredGradient4Of<I>(px(r, c - 1), px(r, c + 1), px(r - 1, c), px(r + 1, c));
+    if (k == 0) {
+      best = g;
+    } else if (best < g) {
+      best = g;
+    }
+  }
+  return best;
+}
+
+/// HalfSqrtToFloat's root of the normalized s << 2k (in [2^60, 2^62)):
+/// fx::SqrtFloorOf's 31-bit root rounded to 24 significant bits (the
+/// rounding add of half the 7 dropped bits, then the shift). Over the
+/// integer type I (uint64_t: the kernel's; the counting integer).
+template <typename I>
+inline I RoundedHalfSqrtRootOf(const I& normalized) {
+  return (fx::SqrtFloorOf(normalized) + I(int64_t{1} << 6)) >> 7;
 }
 
 /// sqrt(s)/2 for an integer s in [0, 2^17) as the float nearest to it, in
@@ -57,15 +94,14 @@ inline int32_t SquaredGradient4(uint8_t left, uint8_t right, uint8_t up, uint8_t
 inline float HalfSqrtToFloat(uint32_t s) {
   if (s == 0) return 0.0f;
   const int k = (62 - fx::BitLength64(s)) / 2;
-  const uint32_t root = fx::SqrtFloor(static_cast<uint64_t>(s) << (2 * k));
-  const int64_t rounded = fx::ShiftRightRound(static_cast<int64_t>(root), 7);
+  const uint64_t rounded = RoundedHalfSqrtRootOf<uint64_t>(static_cast<uint64_t>(s) << (2 * k));
   // rounded * 2^(6-k) assembled as IEEE fields, no run-time power of two or
   // division: s << 2k has 61 or 62 bits, so root >= 2^30 and rounded lies in
   // [2^23, 2^24]; the biased exponent of rounded * 2^(6-k) is 127 + 23 + 6 - k,
   // the significand rounded - 2^23 (rounded = 2^24 carries into the exponent).
   // Equal to fx::ToFloat(rounded, k - 6) for every s (tested).
   const uint32_t bits = (static_cast<uint32_t>(127 + 23 + 6 - k) << 23) +
-                        static_cast<uint32_t>(rounded - (int64_t{1} << 23));
+                        static_cast<uint32_t>(rounded - (uint64_t{1} << 23));
   float out;
   std::memcpy(&out, &bits, sizeof out);
   return out;

@@ -209,7 +209,9 @@ OperatorCounts MeasureFixedFillHolesFilterPoint();
 /// that passes every check, plus the sides it does not take (the near point
 /// at the minimum depth, the crop, the pad, the four border corrections),
 /// and the scan setup's 6 Q11.20 conversions (MakeScanFixedBits, integer
-/// code: added). Its integer operators are not counted here. Throws
+/// code: added); its integer code (the patch origin, the samples' patch
+/// indices and FixedBilinearOf, the integer gradients) over the counting
+/// integer. Throws
 /// std::logic_error if the point leaves the path it stands for.
 OperatorCounts MeasureFixedEpipolarLinePoint();
 
@@ -231,6 +233,14 @@ OperatorCounts MeasureFixedDepthIntegrationPoint();
 /// plus BilinearWeight's two conversions and rounding adds (float code,
 /// counted by hand).
 OperatorCounts MeasureFixedSubpixelIntensitySample();
+
+/// The fixed datapath's Gradient Check per point: the 3x3 neighbourhood's
+/// 4|g|^2 and their max (MaxSquaredGradient4Of, hw/kernel/gradient_check.h)
+/// and the restoring square root with its rounding (RoundedHalfSqrtRootOf,
+/// fx::SqrtFloorOf) over the counting integer, the fitness compares of the
+/// float token over the counting float, plus HalfSqrtToFloat's
+/// normalization and float assembly (2 edge conversions, by hand).
+OperatorCounts MeasureFixedGradientCheckPoint();
 
 /// The fixed datapath's Loop Processing Unit per scan step: its residuals,
 /// SSD, residual dot product and best / second-best compares

@@ -198,24 +198,18 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
     // The slow units' Bfp operators measured over a counting Bfp, the
     // integer operators of Generate Scan Points, the Cache Request Handler,
     // Subpixel Intensity, the Loop Processing Unit and Fill Holes over a
-    // counting integer (src/core/operator_count.cpp); Gradient Check's and
-    // the Epipolar Line unit's integer operators counted by hand.
+    // counting integer (src/core/operator_count.cpp), Gradient Check's and
+    // the Epipolar Line unit's too.
     for (UnitDescription& u : k.units) {
       if (u.name == "GradientCheck") {
-        // Per point (gradient_check.h): 9 squared gradients 4|g|^2 (2
-        // subtracts of 8-bit pixels, 2 squares of 9 x 9 bits, one 17-bit
-        // add each), their max (8 compares), the root: normalizing shift
-        // (an edge conversion's shifter), 31 stages of the restoring square
-        // root (a compare-subtract of up to 33 bits each) and the rounding
-        // add, the float token's exponent / mantissa (1 conversion); the
-        // fitness compares of the token against the two thresholds.
-        u.ops = Ops(0, 0, 0, 0, 2, 0, 0);
-        u.ops.iadd = 27 + 8 + 32;
-        u.ops.imul_dsp = 18;
-        u.ops.bconv = 2;
-        // Subtract, square, add, the 4-level max tree, the shift, 31 root
+        // Measured: MeasureFixedGradientCheckPoint (9 squared gradients
+        // 4|g|^2, their max, the restoring square root's 32 stages and its
+        // rounding, the float token against the two thresholds; by hand
+        // the normalizing shift and the token's assembly, 2 conversions).
+        u.ops = MeasureFixedGradientCheckPoint();
+        // Subtract, square, add, the 4-level max tree, the shift, 32 root
         // stages, the rounding add and the conversion.
-        u.latency = 1 + kBmulCycles + 1 + 4 + kBconvCycles + 31 + 1 + kBconvCycles;
+        u.latency = 1 + kBmulCycles + 1 + 4 + kBconvCycles + 32 + 1 + kBconvCycles;
       } else if (u.name == "ScanPointGenerator") {
         // Measured: MeasureScanPointGeneratorSample, as on the float
         // datapath (the setup arrives in Q11.20: EplPoint::scan_fixed,
@@ -244,13 +238,10 @@ KernelDescription DescribeKernel(int max_width, int max_height, Datapath datapat
         // Measured: MeasureFixedEpipolarLinePoint (the slow path in fx::Bfp,
         // hw/kernel/fixed_slow_path_of.h, every side of its branches, the
         // five pattern samples' Q.10 positions and Q8.6 results, the scan
-        // setup's 6 Q11.20 conversions). By hand its integer operators: the
-        // five samples' FixedBilinear and their patch indices, the integer
-        // gradients (15 multiplies of at most 11 x 19 bits, 51 adds /
-        // compares).
+        // setup's 6 Q11.20 conversions by hand; its integer code over the
+        // counting integer: the patch origin, the five samples' patch
+        // indices and FixedBilinear, the integer gradients).
         u.ops = MeasureFixedEpipolarLinePoint();
-        u.ops.imul_dsp = 15;
-        u.ops.iadd = 51;
         // Longest chain: the direction (2 mul-add pairs, sqrt, reciprocal,
         // 2 mul), rescale, near point and its normalization (reciprocal),
         // length (sqrt, reciprocal), crop, step, pad, two border

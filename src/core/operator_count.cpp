@@ -204,94 +204,6 @@ struct CountedMapPoint {
   CountedFloat idepth, idepth_var, validity_counter;
 };
 
-/// An fx::Bfp that counts the operations done on it and forwards each to
-/// fx::Bfp's own, so the values (and every decision on them) are the
-/// kernel's. The fixed slow path's arithmetic written over its arithmetic A
-/// (fx::BfpArith) is instantiated over CountingBfpArith.
-struct CountedBfp {
-  fx::Bfp v = fx::BfpZero();
-  CountedBfp() = default;
-  CountedBfp(const fx::Bfp& x) : v(x) {}  // NOLINT: implicit, as fx::BfpZero() in the source
-};
-[[maybe_unused]] CountedBfp operator+(CountedBfp a, CountedBfp b) {
-  Count(&OperatorCounts::badd);
-  return CountedBfp(a.v + b.v);
-}
-[[maybe_unused]] CountedBfp operator-(CountedBfp a, CountedBfp b) {
-  Count(&OperatorCounts::badd);
-  return CountedBfp(a.v - b.v);
-}
-// A sign flip of the mantissa: no operator.
-[[maybe_unused]] CountedBfp operator-(CountedBfp a) { return CountedBfp(-a.v); }
-[[maybe_unused]] CountedBfp operator*(CountedBfp a, CountedBfp b) {
-  Count(&OperatorCounts::bmul);
-  return CountedBfp(a.v * b.v);
-}
-// fx::Bfp's division: a reciprocal and a multiply.
-[[maybe_unused]] CountedBfp operator/(CountedBfp a, CountedBfp b) {
-  Count(&OperatorCounts::brecip);
-  Count(&OperatorCounts::bmul);
-  return CountedBfp(a.v / b.v);
-}
-[[maybe_unused]] bool operator<(CountedBfp a, CountedBfp b) {
-  Count(&OperatorCounts::bcmp);
-  return a.v < b.v;
-}
-[[maybe_unused]] bool operator>(CountedBfp a, CountedBfp b) {
-  Count(&OperatorCounts::bcmp);
-  return a.v > b.v;
-}
-
-/// fx::BfpArith over the counting Bfp: every conversion at the unit's
-/// edges, reciprocal and square root counted, then fx::BfpArith's.
-struct CountingBfpArith {
-  typedef CountedBfp B;
-  static B FromFloat(float f) {
-    Count(&OperatorCounts::bconv);
-    return B(fx::BfpArith::FromFloat(f));
-  }
-  static float ToFloat(const B& a) {
-    Count(&OperatorCounts::bconv);
-    return fx::BfpArith::ToFloat(a.v);
-  }
-  static B Reciprocal(const B& a) {
-    Count(&OperatorCounts::brecip);
-    return B(fx::BfpArith::Reciprocal(a.v));
-  }
-  static B Sqrt(const B& a) {
-    Count(&OperatorCounts::bsqrt);
-    return B(fx::BfpArith::Sqrt(a.v));
-  }
-  // A point's integer into Bfp, a Bfp out to an integer, an integer result
-  // out to its float field: edge conversions (a normalization or a shift).
-  static B FromInt(int64_t v) {
-    Count(&OperatorCounts::bconv);
-    return B(fx::BfpArith::FromInt(v));
-  }
-  static int32_t TruncateToInt(const B& a) {
-    Count(&OperatorCounts::bconv);
-    return fx::BfpArith::TruncateToInt(a.v);
-  }
-  static int64_t ToFixed(const B& a, int frac_bits) {
-    Count(&OperatorCounts::bconv);
-    return fx::BfpArith::ToFixed(a.v, frac_bits);
-  }
-  static float FixedToFloat(int64_t q, int frac_bits) {
-    Count(&OperatorCounts::bconv);
-    return fx::BfpArith::FixedToFloat(q, frac_bits);
-  }
-  // Flags: no operator.
-  static bool IsNan(const B& a) { return fx::BfpArith::IsNan(a.v); }
-  static bool IsInf(const B& a) { return fx::BfpArith::IsInf(a.v); }
-};
-
-/// A fixed Regularize window whose 25 points are all `point` (already
-/// converted: the window's registers, no operator).
-struct CountingFixedRegularizeWindow {
-  FixedRegularizeInputOfType<CountedBfp> point;
-  const FixedRegularizeInputOfType<CountedBfp>& at(int, int) const { return point; }
-};
-
 /// An integer of the fixed datapath's integer code with its hardware width
 /// (bits, sign included) that counts the operators done on it: an add,
 /// subtract or compare is one iadd, a product of two values a DSP48E1
@@ -306,7 +218,7 @@ struct CountedInt {
   CountedInt() = default;
   CountedInt(int64_t value, int width) : v(value), bits(width) {}
   /// A constant of the source (I(0), I(4)): the bits it needs.
-  explicit CountedInt(int32_t constant) : v(constant), bits(SignedBits(constant)) {}
+  explicit CountedInt(int64_t constant) : v(constant), bits(SignedBits(constant)) {}
   static int SignedBits(int64_t c) {
     int b = 1;
     while (b < 63 && (c >= (int64_t{1} << (b - 1)) || c < -(int64_t{1} << (b - 1)))) ++b;
@@ -351,12 +263,130 @@ int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? 
 [[maybe_unused]] CountedInt operator^(const CountedInt& a, int32_t b) {
   return CountedInt(a.v ^ b, a.bits);
 }
+// An OR of values whose set bits do not overlap (fx::SqrtFloorOf's root and
+// its trial bit): wiring.
+[[maybe_unused]] CountedInt operator|(const CountedInt& a, const CountedInt& b) {
+  return CountedInt(a.v | b.v, a.bits > b.bits ? a.bits : b.bits);
+}
+/// fx::CompareSubtract over the counting integer: one subtractor, its
+/// borrow the compare.
+[[maybe_unused]] bool CompareSubtract(const CountedInt& a, const CountedInt& b,
+                                      CountedInt* difference) {
+  Count(&OperatorCounts::iadd);
+  *difference = CountedInt(a.v - b.v, a.bits);
+  return a.v >= b.v;
+}
 /// RoundShift (scan_point_generator.h) over the counting integer: its
 /// rounding add.
 [[maybe_unused]] CountedInt RoundShift(const CountedInt& v, int s) {
   Count(&OperatorCounts::iadd);
   return CountedInt(fx::ShiftRightRound(v.v, s), v.bits - s + 1);
 }
+
+/// PatchQuadAt (fixed_slow_path_of.h) over the counting integer: the
+/// kernel's pixels (8 bits, 9 as signed operands) read through
+/// multiplexers at run-time indices, no operator.
+[[maybe_unused]] void PatchQuadAt(const KeyframePatch& patch, const CountedInt& r,
+                                  const CountedInt& c, CountedInt* p00, CountedInt* p10,
+                                  CountedInt* p01, CountedInt* p11) {
+  *p00 = CountedInt(patch.px[r.v][c.v], 9);
+  *p10 = CountedInt(patch.px[r.v][c.v + 1], 9);
+  *p01 = CountedInt(patch.px[r.v + 1][c.v], 9);
+  *p11 = CountedInt(patch.px[r.v + 1][c.v + 1], 9);
+}
+
+/// An fx::Bfp that counts the operations done on it and forwards each to
+/// fx::Bfp's own, so the values (and every decision on them) are the
+/// kernel's. The fixed slow path's arithmetic written over its arithmetic A
+/// (fx::BfpArith) is instantiated over CountingBfpArith.
+struct CountedBfp {
+  fx::Bfp v = fx::BfpZero();
+  CountedBfp() = default;
+  CountedBfp(const fx::Bfp& x) : v(x) {}  // NOLINT: implicit, as fx::BfpZero() in the source
+};
+[[maybe_unused]] CountedBfp operator+(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::badd);
+  return CountedBfp(a.v + b.v);
+}
+[[maybe_unused]] CountedBfp operator-(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::badd);
+  return CountedBfp(a.v - b.v);
+}
+// A sign flip of the mantissa: no operator.
+[[maybe_unused]] CountedBfp operator-(CountedBfp a) { return CountedBfp(-a.v); }
+[[maybe_unused]] CountedBfp operator*(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::bmul);
+  return CountedBfp(a.v * b.v);
+}
+// fx::Bfp's division: a reciprocal and a multiply.
+[[maybe_unused]] CountedBfp operator/(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::brecip);
+  Count(&OperatorCounts::bmul);
+  return CountedBfp(a.v / b.v);
+}
+[[maybe_unused]] bool operator<(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::bcmp);
+  return a.v < b.v;
+}
+[[maybe_unused]] bool operator>(CountedBfp a, CountedBfp b) {
+  Count(&OperatorCounts::bcmp);
+  return a.v > b.v;
+}
+
+/// fx::BfpArith over the counting Bfp: every conversion at the unit's
+/// edges, reciprocal and square root counted, then fx::BfpArith's.
+struct CountingBfpArith {
+  typedef CountedBfp B;
+  /// The slow path's integer code over the counting integer, each integer
+  /// entering it at its hardware width.
+  typedef CountedInt I;
+  static I Int(int64_t v, int bits) { return CountedInt(v, bits); }
+  static B FromFloat(float f) {
+    Count(&OperatorCounts::bconv);
+    return B(fx::BfpArith::FromFloat(f));
+  }
+  static float ToFloat(const B& a) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::ToFloat(a.v);
+  }
+  static B Reciprocal(const B& a) {
+    Count(&OperatorCounts::brecip);
+    return B(fx::BfpArith::Reciprocal(a.v));
+  }
+  static B Sqrt(const B& a) {
+    Count(&OperatorCounts::bsqrt);
+    return B(fx::BfpArith::Sqrt(a.v));
+  }
+  // A point's integer into Bfp, a Bfp out to an integer, an integer result
+  // out to its float field: edge conversions (a normalization or a shift).
+  static B FromInt(int64_t v) {
+    Count(&OperatorCounts::bconv);
+    return B(fx::BfpArith::FromInt(v));
+  }
+  static int32_t TruncateToInt(const B& a) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::TruncateToInt(a.v);
+  }
+  static int64_t ToFixed(const B& a, int frac_bits) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::ToFixed(a.v, frac_bits);
+  }
+  static float FixedToFloat(int64_t q, int frac_bits) {
+    Count(&OperatorCounts::bconv);
+    return fx::BfpArith::FixedToFloat(q, frac_bits);
+  }
+  static float FixedToFloat(const CountedInt& q, int frac_bits) { return FixedToFloat(q.v, frac_bits); }
+  // Flags: no operator.
+  static bool IsNan(const B& a) { return fx::BfpArith::IsNan(a.v); }
+  static bool IsInf(const B& a) { return fx::BfpArith::IsInf(a.v); }
+};
+
+/// A fixed Regularize window whose 25 points are all `point` (already
+/// converted: the window's registers, no operator).
+struct CountingFixedRegularizeWindow {
+  FixedRegularizeInputOfType<CountedBfp> point;
+  const FixedRegularizeInputOfType<CountedBfp>& at(int, int) const { return point; }
+};
 
 /// New Depth's representative point (float or counting float fields): one
 /// that passes every check and refines towards the step before its best
@@ -908,6 +938,35 @@ OperatorCounts MeasureFixedSubpixelIntensitySample() {
   // conversion and one rounding add.
   counts.fconv += 2;
   counts.iadd += 2;
+  return counts;
+}
+
+OperatorCounts MeasureFixedGradientCheckPoint() {
+  const ParamBlock p = DefaultParamBlock();
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // MaxSquaredGradient4Of over the counting integer: the patch's 8-bit
+    // pixels (9 bits as signed operands), rising 10 per column.
+    const CountedInt g = MaxSquaredGradient4Of<CountedInt>(
+        [](int r, int c) { return CountedInt(50 + 10 * c + r, 9); });
+    // The root of the normalized s << 2k in [2^60, 2^62) (63 bits with the
+    // sign): RoundedHalfSqrtRootOf's 32 stages and the rounding.
+    int k = 0;
+    while ((g.v << (2 * (k + 1))) < (int64_t{1} << 62)) ++k;
+    (void)RoundedHalfSqrtRootOf(CountedInt(g.v << (2 * k), 63));
+    // A valid point: the float token against both gradient thresholds.
+    MapPoint point = EmptyMapPoint();
+    point.flags = kPointFlagValid;
+    point.blacklisted = 0;
+    (void)CheckPointFitnessOf(p, CountedFloat(5.0f), &point);
+  }
+  // HalfSqrtToFloat's integer code outside the counting type, by hand: the
+  // normalizing shift by 2k (a leading-zero count and a shifter, an edge
+  // conversion) and the float token assembled from the rounded root and
+  // 127 + 29 - k (an edge conversion); the zero test selects 0 (an OR
+  // reduction, no adder).
+  counts.bconv += 2;
   return counts;
 }
 

@@ -354,6 +354,26 @@ TEST(ResourceEstimate, FillHolesValiditySumsAreMeasuredOverTheCountingInteger) {
   ExpectIntegerOpsDescribedAs("FillHolesFilter", MeasureFixedFillHolesFilterPoint());
 }
 
+TEST(ResourceEstimate, FixedGradientCheckCountsAreMeasuredFromItsPatchAndRoot) {
+  // Over the counting integer: 9 squared gradients 4|g|^2, each 2 pixel
+  // differences and their sum (3 iadd) and 2 squares of 10 x 10 bits (2
+  // DSP48E1); their max (the first, then 8 compares); the restoring square
+  // root, 32 compare-subtracts (one adder each: its borrow is the compare;
+  // the root's ORs are wiring), the rounding add; the float token against
+  // the two thresholds (2 fcmp); by hand the normalizing shift and the
+  // token's assembly (2 bconv).
+  const OperatorCounts o = MeasureFixedGradientCheckPoint();
+  EXPECT_EQ(o.iadd, 9 * 3 + 8 + 32 + 1);
+  EXPECT_EQ(o.imul_dsp, 9 * 2);
+  EXPECT_EQ(o.imul, 0);
+  EXPECT_EQ(o.fcmp, 2);
+  EXPECT_EQ(o.bconv, 2);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fconv, 0);
+  EXPECT_EQ(o.badd + o.bmul + o.brecip + o.bsqrt + o.bcmp, 0);
+  ExpectDescribedAs("GradientCheck", o, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("GradientCheck", o);
+}
+
 TEST(ResourceEstimate, ScanPointGeneratorCountsAreMeasuredFromItsWalker) {
   // ScanWalkerOf over the counting integer (both datapaths): the point's
   // first sample p_far - 2 inc (2 subtracts per coordinate: 4 iadd); per
@@ -477,6 +497,21 @@ TEST(ResourceEstimate, FixedEpipolarLineCountsAreMeasuredFromEverySide) {
   EXPECT_EQ(o.bcmp, 3 + 2 + 8 + 2 + 1 + 2 + 1 + 1 + 1 + 8 + 4 + 4 + 1);
   EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
   ExpectDescribedAs("EpipolarLineUnit", o, Datapath::kFixed);
+}
+
+TEST(ResourceEstimate, FixedEpipolarLineIntegerCountsAreMeasuredFromItsPatchSamples) {
+  // Over the counting integer: the patch's top-left pixel u - 2, v - 2
+  // (2 iadd, once per point); per pattern sample (5) the block's patch
+  // column and row (the Q.10 position's integer pixel minus the origin,
+  // clamped into [0, 5]: 3 iadd each) and FixedBilinearOf (two horizontal
+  // lerps of 2 iadd, the vertical one's 2, the rounding: 7 iadd; 3
+  // products of at most 11 x 24 bits: 3 DSP48E1); the half central
+  // differences (2 iadd).
+  const OperatorCounts o = MeasureFixedEpipolarLinePoint();
+  EXPECT_EQ(o.iadd, 2 + 5 * (2 * 3 + 7) + 2);
+  EXPECT_EQ(o.imul_dsp, 5 * 3);
+  EXPECT_EQ(o.imul, 0);
+  ExpectIntegerOpsDescribedAs("EpipolarLineUnit", o);
 }
 
 TEST(ResourceEstimate, FixedNewDepthCountsAreMeasuredFromBothSidesOfItsBranches) {
