@@ -375,7 +375,9 @@ struct CountingBfpArith {
     Count(&OperatorCounts::bconv);
     return fx::BfpArith::FixedToFloat(q, frac_bits);
   }
-  static float FixedToFloat(const CountedInt& q, int frac_bits) { return FixedToFloat(q.v, frac_bits); }
+  static float FixedToFloat(const CountedInt& q, int frac_bits) {
+    return FixedToFloat(q.v, frac_bits);
+  }
   // Flags: no operator.
   static bool IsNan(const B& a) { return fx::BfpArith::IsNan(a.v); }
   static bool IsInf(const B& a) { return fx::BfpArith::IsInf(a.v); }

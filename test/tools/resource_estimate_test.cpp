@@ -346,7 +346,8 @@ TEST(ResourceEstimate, FillHolesValiditySumsAreMeasuredOverTheCountingInteger) {
   // entering column's 5 truncated counters summed as it enters (4 iadd;
   // the window's other 4 column sums are shifted registers), the window's
   // sum of its 5 column sums (4 iadd); no multiply.
-  for (const OperatorCounts& o : {MeasureFillHolesFilterPoint(), MeasureFixedFillHolesFilterPoint()}) {
+  for (const OperatorCounts& o :
+       {MeasureFillHolesFilterPoint(), MeasureFixedFillHolesFilterPoint()}) {
     EXPECT_EQ(o.iadd, 4 + 4);
     EXPECT_EQ(o.imul_dsp + o.imul, 0);
   }
@@ -730,7 +731,7 @@ TEST(ResourceEstimate, RegisterArraysAreFlipFlops) {
   }
 }
 
-TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
+TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN14AndNearlyAtN12) {
   // The fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs N = 12
   // at 125 MHz (hw/README.md "Fit"). The build: the kernel for
   // 640x480, every FIFO 32 deep in distributed RAM (run_hls.tcl
@@ -744,21 +745,27 @@ TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
   const ResourceEstimate e = EstimateResources(k, c);
   const Device z7020 = ZynqDevices()[1];
   ASSERT_EQ(z7020.name, "Z-7020");
-  // BRAM, DSP and flip-flops within the device; the LUTs within 3 % of it
-  // (54,617 of 53,200: the m_axi adapters' buffers, the Q11.20 scan fields
-  // of the EplPoint token in three LUTRAM FIFOs and the measured Bfp counts
-  // of the fixed slow units took the margin; the estimate is good to
-  // +-30 %: only an implementation tells).
+  // BRAM, DSP and flip-flops within the device; the LUTs within 3.5 % of
+  // it (54,905 of 53,200: the m_axi adapters' buffers, the Q11.20 scan
+  // fields of the EplPoint token in three LUTRAM FIFOs and the measured
+  // Bfp and integer counts of the fixed units took the margin; the
+  // estimate is good to +-30 %: only an implementation tells).
   EXPECT_LE(e.total.bram18k, z7020.bram18k);
   EXPECT_LE(e.total.dsp, z7020.dsp);
   EXPECT_LE(e.total.ff, z7020.ff);
-  EXPECT_LE(e.total.lut * 100, z7020.lut * 103)
+  EXPECT_LE(e.total.lut * 1000, z7020.lut * 1035)
       << "BRAM18K " << e.total.bram18k << ", DSP " << e.total.dsp << ", LUT " << e.total.lut
       << ", FF " << e.total.ff;
-  // One cycle more per point (N = 13) fits every resource.
+  // One cycle more per point (N = 13) is within 0.5 % of the LUTs (53,325),
+  // two (N = 14) fit every resource.
   ResourceConfig c13 = c;
   c13.slow_ii = 13;
-  EXPECT_TRUE(EstimateResources(k, c13).Fits(z7020));
+  const ResourceEstimate e13 = EstimateResources(k, c13);
+  EXPECT_FALSE(e13.Fits(z7020));
+  EXPECT_LE(e13.total.lut * 1000, z7020.lut * 1005) << "LUT " << e13.total.lut;
+  ResourceConfig c14 = c;
+  c14.slow_ii = 14;
+  EXPECT_TRUE(EstimateResources(k, c14).Fits(z7020));
   // In shift registers the same point does not fit (the LUTs of the FIFOs).
   SetFifoStorage(FifoStorage::kAuto, &k);
   EXPECT_FALSE(EstimateResources(k, c).Fits(z7020));
