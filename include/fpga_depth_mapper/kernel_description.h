@@ -157,7 +157,8 @@ OperatorCounts MeasureNewDepthPoint();
 /// quotients (PointQuotientsOf) and its column's 5 counter truncations
 /// (PointValidityOf), the candidate test, the weighted mean of 25 valid
 /// points (FillHolesMeanOf) and its UNZERO (hw/kernel/fill_holes_filter.h),
-/// over the counting float. Its integer sums are not counted here.
+/// over the counting float, and the validity sums (ValiditySumOf: the
+/// column's and the window's) over the counting integer.
 OperatorCounts MeasureFillHolesFilterPoint();
 
 /// The Depth Integration unit's operators per point: every side of its
@@ -170,8 +171,22 @@ OperatorCounts MeasureDepthIntegrationPoint();
 /// position to float (FromScanFixedLanes) and its pixel and fraction
 /// (SampleAtLanes, hw/kernel/scan_point_generator.h) over the counting
 /// lanes. (Generate Scan Points has no float operator: its walk is in
-/// Q11.20 integers.)
-OperatorCounts MeasureCacheRequestSample();
+/// Q11.20 integers.) Its integer part over the counting integer of
+/// src/core/operator_count.cpp for a kernel of at most max_width x
+/// max_height pixels: the pixel clamps (ClampPixelOf) and the four bank
+/// addresses (BankAddressesOf, hw/kernel/scan_point_generator.h).
+OperatorCounts MeasureCacheRequestSample(int max_width, int max_height);
+
+/// The fixed datapath's Cache Request Handler per sample over the counting
+/// integer: both coordinates' clamps and Q0.10 weights (FixedSampleAxisOf)
+/// and the four bank addresses (BankAddressesOf), plus the two weights into
+/// the token's float fields (counted by hand).
+OperatorCounts MeasureFixedCacheRequestSample(int max_width, int max_height);
+
+/// Generate Scan Points per sample (both datapaths): ScanWalkerOf
+/// (hw/kernel/scan_point_generator.h) over the counting integer, its setup
+/// (the first sample p_far - 2 inc) and one sample.
+OperatorCounts MeasureScanPointGeneratorSample();
 
 /// The fixed datapath's Regularize filter per point: its entering column's
 /// 5 points converted (FixedRegularizeInputOfArith), 25 compatible
@@ -184,8 +199,8 @@ OperatorCounts MeasureFixedRegularizeFilterPoint();
 /// quotients (FixedPointQuotientsOf), its column's 5 counter truncations,
 /// the candidate test, the Bfp weighted mean of 25 valid points
 /// (FixedFillHolesMeanOf, hw/kernel/fill_holes_filter.h) and its float
-/// UNZERO, over the counting Bfp and float. Its integer sums are not
-/// counted here.
+/// UNZERO, over the counting Bfp and float, and the validity sums
+/// (ValiditySumOf: the column's and the window's) over the counting integer.
 OperatorCounts MeasureFixedFillHolesFilterPoint();
 
 /// The fixed datapath's Epipolar Line unit per point: FixedEpipolarLinePointOf
@@ -194,7 +209,9 @@ OperatorCounts MeasureFixedFillHolesFilterPoint();
 /// that passes every check, plus the sides it does not take (the near point
 /// at the minimum depth, the crop, the pad, the four border corrections),
 /// and the scan setup's 6 Q11.20 conversions (MakeScanFixedBits, integer
-/// code: added). Its integer operators are not counted here. Throws
+/// code: added); its integer code (the patch origin, the samples' patch
+/// indices and FixedBilinearOf, the integer gradients) over the counting
+/// integer. Throws
 /// std::logic_error if the point leaves the path it stands for.
 OperatorCounts MeasureFixedEpipolarLinePoint();
 
@@ -216,6 +233,14 @@ OperatorCounts MeasureFixedDepthIntegrationPoint();
 /// plus BilinearWeight's two conversions and rounding adds (float code,
 /// counted by hand).
 OperatorCounts MeasureFixedSubpixelIntensitySample();
+
+/// The fixed datapath's Gradient Check per point: the 3x3 neighbourhood's
+/// 4|g|^2 and their max (MaxSquaredGradient4Of, hw/kernel/gradient_check.h)
+/// and the restoring square root with its rounding (RoundedHalfSqrtRootOf,
+/// fx::SqrtFloorOf) over the counting integer, the fitness compares of the
+/// float token over the counting float, plus HalfSqrtToFloat's
+/// normalization and float assembly (2 edge conversions, by hand).
+OperatorCounts MeasureFixedGradientCheckPoint();
 
 /// The fixed datapath's Loop Processing Unit per scan step: its residuals,
 /// SSD, residual dot product and best / second-best compares

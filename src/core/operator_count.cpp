@@ -204,6 +204,97 @@ struct CountedMapPoint {
   CountedFloat idepth, idepth_var, validity_counter;
 };
 
+/// An integer of the fixed datapath's integer code with its hardware width
+/// (bits, sign included) that counts the operators done on it: an add,
+/// subtract or compare is one iadd, a product of two values a DSP48E1
+/// multiply (imul_dsp) if its operands fit the DSP48E1's 25 x 18 bits, else
+/// a wide one (imul); a product with a power-of-two constant is a shift (no
+/// operator). Widths grow as the operations make them (an add by one bit, a
+/// product to the operands' sum), from the widths the measurement gives the
+/// unit's inputs.
+struct CountedInt {
+  int64_t v = 0;
+  int bits = 0;
+  CountedInt() = default;
+  CountedInt(int64_t value, int width) : v(value), bits(width) {}
+  /// A constant of the source (I(0), I(4)): the bits it needs.
+  explicit CountedInt(int64_t constant) : v(constant), bits(SignedBits(constant)) {}
+  static int SignedBits(int64_t c) {
+    int b = 1;
+    while (b < 63 && (c >= (int64_t{1} << (b - 1)) || c < -(int64_t{1} << (b - 1)))) ++b;
+    return b;
+  }
+};
+int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? a.bits : b.bits) + 1; }
+[[maybe_unused]] CountedInt operator+(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(a.v + b.v, Wider(a, b));
+}
+[[maybe_unused]] CountedInt operator-(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(a.v - b.v, Wider(a, b));
+}
+[[maybe_unused]] CountedInt operator*(const CountedInt& a, const CountedInt& b) {
+  const int wide = a.bits > b.bits ? a.bits : b.bits;
+  const int narrow = a.bits > b.bits ? b.bits : a.bits;
+  Count(wide <= 25 && narrow <= 18 ? &OperatorCounts::imul_dsp : &OperatorCounts::imul);
+  return CountedInt(a.v * b.v, a.bits + b.bits);
+}
+/// A product with a constant: a shift for a power of two (the only
+/// constants the measured code multiplies by), else a DSP multiply.
+[[maybe_unused]] CountedInt operator*(const CountedInt& a, int32_t c) {
+  int shift = 0;
+  while (shift < 31 && (int64_t{1} << shift) < c) ++shift;
+  if ((int64_t{1} << shift) != c) Count(&OperatorCounts::imul_dsp);
+  return CountedInt(a.v * c, a.bits + shift);
+}
+[[maybe_unused]] bool operator<(const CountedInt& a, const CountedInt& b) {
+  Count(&OperatorCounts::iadd);
+  return a.v < b.v;
+}
+// Shifts by a constant, a mask, a flip of the low bit: wiring, no operator.
+[[maybe_unused]] CountedInt operator>>(const CountedInt& a, int s) {
+  return CountedInt(a.v >> s, a.bits - s > 1 ? a.bits - s : 1);
+}
+[[maybe_unused]] CountedInt operator&(const CountedInt& a, int32_t mask) {
+  const int bits = CountedInt::SignedBits(mask);
+  return CountedInt(a.v & mask, bits < a.bits ? bits : a.bits);
+}
+[[maybe_unused]] CountedInt operator^(const CountedInt& a, int32_t b) {
+  return CountedInt(a.v ^ b, a.bits);
+}
+// An OR of values whose set bits do not overlap (fx::SqrtFloorOf's root and
+// its trial bit): wiring.
+[[maybe_unused]] CountedInt operator|(const CountedInt& a, const CountedInt& b) {
+  return CountedInt(a.v | b.v, a.bits > b.bits ? a.bits : b.bits);
+}
+/// fx::CompareSubtract over the counting integer: one subtractor, its
+/// borrow the compare.
+[[maybe_unused]] bool CompareSubtract(const CountedInt& a, const CountedInt& b,
+                                      CountedInt* difference) {
+  Count(&OperatorCounts::iadd);
+  *difference = CountedInt(a.v - b.v, a.bits);
+  return a.v >= b.v;
+}
+/// RoundShift (scan_point_generator.h) over the counting integer: its
+/// rounding add.
+[[maybe_unused]] CountedInt RoundShift(const CountedInt& v, int s) {
+  Count(&OperatorCounts::iadd);
+  return CountedInt(fx::ShiftRightRound(v.v, s), v.bits - s + 1);
+}
+
+/// PatchQuadAt (fixed_slow_path_of.h) over the counting integer: the
+/// kernel's pixels (8 bits, 9 as signed operands) read through
+/// multiplexers at run-time indices, no operator.
+[[maybe_unused]] void PatchQuadAt(const KeyframePatch& patch, const CountedInt& r,
+                                  const CountedInt& c, CountedInt* p00, CountedInt* p10,
+                                  CountedInt* p01, CountedInt* p11) {
+  *p00 = CountedInt(patch.px[r.v][c.v], 9);
+  *p10 = CountedInt(patch.px[r.v][c.v + 1], 9);
+  *p01 = CountedInt(patch.px[r.v + 1][c.v], 9);
+  *p11 = CountedInt(patch.px[r.v + 1][c.v + 1], 9);
+}
+
 /// An fx::Bfp that counts the operations done on it and forwards each to
 /// fx::Bfp's own, so the values (and every decision on them) are the
 /// kernel's. The fixed slow path's arithmetic written over its arithmetic A
@@ -246,6 +337,10 @@ struct CountedBfp {
 /// edges, reciprocal and square root counted, then fx::BfpArith's.
 struct CountingBfpArith {
   typedef CountedBfp B;
+  /// The slow path's integer code over the counting integer, each integer
+  /// entering it at its hardware width.
+  typedef CountedInt I;
+  static I Int(int64_t v, int bits) { return CountedInt(v, bits); }
   static B FromFloat(float f) {
     Count(&OperatorCounts::bconv);
     return B(fx::BfpArith::FromFloat(f));
@@ -280,6 +375,9 @@ struct CountingBfpArith {
     Count(&OperatorCounts::bconv);
     return fx::BfpArith::FixedToFloat(q, frac_bits);
   }
+  static float FixedToFloat(const CountedInt& q, int frac_bits) {
+    return FixedToFloat(q.v, frac_bits);
+  }
   // Flags: no operator.
   static bool IsNan(const B& a) { return fx::BfpArith::IsNan(a.v); }
   static bool IsInf(const B& a) { return fx::BfpArith::IsInf(a.v); }
@@ -291,53 +389,6 @@ struct CountingFixedRegularizeWindow {
   FixedRegularizeInputOfType<CountedBfp> point;
   const FixedRegularizeInputOfType<CountedBfp>& at(int, int) const { return point; }
 };
-
-/// An integer of the fixed datapath's integer code with its hardware width
-/// (bits, sign included) that counts the operators done on it: an add,
-/// subtract or compare is one iadd, a product of two values a DSP48E1
-/// multiply (imul_dsp) if its operands fit the DSP48E1's 25 x 18 bits, else
-/// a wide one (imul); a product with a power-of-two constant is a shift (no
-/// operator). Widths grow as the operations make them (an add by one bit, a
-/// product to the operands' sum), from the widths the measurement gives the
-/// unit's inputs.
-struct CountedInt {
-  int64_t v = 0;
-  int bits = 0;
-  CountedInt() = default;
-  CountedInt(int64_t value, int width) : v(value), bits(width) {}
-};
-int Wider(const CountedInt& a, const CountedInt& b) { return (a.bits > b.bits ? a.bits : b.bits) + 1; }
-[[maybe_unused]] CountedInt operator+(const CountedInt& a, const CountedInt& b) {
-  Count(&OperatorCounts::iadd);
-  return CountedInt(a.v + b.v, Wider(a, b));
-}
-[[maybe_unused]] CountedInt operator-(const CountedInt& a, const CountedInt& b) {
-  Count(&OperatorCounts::iadd);
-  return CountedInt(a.v - b.v, Wider(a, b));
-}
-[[maybe_unused]] CountedInt operator*(const CountedInt& a, const CountedInt& b) {
-  const int wide = a.bits > b.bits ? a.bits : b.bits;
-  const int narrow = a.bits > b.bits ? b.bits : a.bits;
-  Count(wide <= 25 && narrow <= 18 ? &OperatorCounts::imul_dsp : &OperatorCounts::imul);
-  return CountedInt(a.v * b.v, a.bits + b.bits);
-}
-/// A product with a constant: a shift for a power of two (the only
-/// constants the measured code multiplies by), else a DSP multiply.
-[[maybe_unused]] CountedInt operator*(const CountedInt& a, int32_t c) {
-  int shift = 0;
-  while (shift < 31 && (int64_t{1} << shift) < c) ++shift;
-  if ((int64_t{1} << shift) != c) Count(&OperatorCounts::imul_dsp);
-  return CountedInt(a.v * c, a.bits + shift);
-}
-[[maybe_unused]] bool operator<(const CountedInt& a, const CountedInt& b) {
-  Count(&OperatorCounts::iadd);
-  return a.v < b.v;
-}
-/// RoundShift (fixed_scan.h) over the counting integer: its rounding add.
-[[maybe_unused]] CountedInt RoundShift(const CountedInt& v, int s) {
-  Count(&OperatorCounts::iadd);
-  return CountedInt(fx::ShiftRightRound(v.v, s), v.bits - s + 1);
-}
 
 /// New Depth's representative point (float or counting float fields): one
 /// that passes every check and refines towards the step before its best
@@ -498,6 +549,23 @@ OperatorCounts MeasureNewDepthPoint() {
   return counts;
 }
 
+namespace {
+
+/// Fill Holes' validity sums over the counting integer (ValiditySumOf): the
+/// entering column's 5 truncated counters (int32_t), summed once as it
+/// enters (the window's other 4 column sums are shifted registers), and the
+/// window's sum of the 5 column sums.
+void CountValiditySums() {
+  CountedInt terms[kFilterSize];
+  for (CountedInt& t : terms) t = CountedInt(5, 32);
+  const CountedInt entering = ValiditySumOf(terms);
+  CountedInt columns[kFilterSize];
+  for (CountedInt& c : columns) c = CountedInt(entering.v, entering.bits);
+  (void)ValiditySumOf(columns);
+}
+
+}  // namespace
+
 OperatorCounts MeasureFillHolesFilterPoint() {
   const ParamBlock p = DefaultParamBlock();
   MapPoint centre = EmptyMapPoint();  // invalid: a hole
@@ -506,12 +574,13 @@ OperatorCounts MeasureFillHolesFilterPoint() {
     const CountScope scope(&counts);
     // The point entering the window: its quotients (PointQuotientsOf); the
     // column entering the window: its 5 counters truncated
-    // (PointValidityOf; their integer sum is counted by hand).
+    // (PointValidityOf) and summed, the window's sum of its 5 column sums.
     CountedFloat idepth_over_var, inv_var;
     PointQuotientsOf(CountedFloat(0.5f), CountedFloat(0.01f), &idepth_over_var, &inv_var);
     for (int r = 0; r < kFilterSize; ++r) {
       (void)PointValidityOf<CountingLanes>(true, CountedFloat(5.0f));
     }
+    CountValiditySums();
     // The centre: a candidate (its gradient compared), then the weighted
     // mean of 25 valid points and the new hypothesis' UNZERO.
     if (FillHolesCandidate(p, centre, CountedFloat(100.0f))) {
@@ -558,7 +627,28 @@ OperatorCounts MeasureDepthIntegrationPoint() {
   return counts;
 }
 
-OperatorCounts MeasureCacheRequestSample() {
+namespace {
+
+/// A non-negative quantity below `bound` as a counted integer (sign bit
+/// included, as the kernel's int holds it).
+CountedInt Below(int64_t value, int64_t bound) {
+  return CountedInt(value, CountedInt::SignedBits(bound - 1));
+}
+
+/// The four bank addresses of a sample (BankAddressesOf) for a kernel of at
+/// most max_width x max_height pixels: the clamped pixel and the per-update
+/// half width at their widths.
+void CountBankAddresses(int max_width, int max_height) {
+  const CountedInt half_width = Below(max_width / 2, max_width / 2 + 1);
+  const CountedInt cx = Below(max_width / 2, max_width - 1);
+  const CountedInt cy = Below(max_height / 2, max_height - 1);
+  CountedInt address[2][2];
+  BankAddressesOf(half_width, cx, cy, address);
+}
+
+}  // namespace
+
+OperatorCounts MeasureCacheRequestSample(int max_width, int max_height) {
   OperatorCounts counts;
   {
     const CountScope scope(&counts);
@@ -569,7 +659,56 @@ OperatorCounts MeasureCacheRequestSample() {
     CountedFloat dx, dy;
     int cx = 0;
     int cy = 0;
-    SampleAtLanes<CountingLanes>(640, 480, x, y, &dx, &dy, &cx, &cy);
+    SampleAtLanes<CountingLanes>(max_width, max_height, x, y, &dx, &dy, &cx, &cy);
+    // Its integer part over the counting integer: the truncated pixel (a
+    // Q11.20 position's 12-bit integer part with its sign) clamped into
+    // [0, width - 2] and [0, height - 2] (ClampPixelOf, as SampleAtLanes
+    // calls it), the four bank addresses.
+    (void)ClampPixelOf(CountedInt(cx, 12), Below(max_width - 2, max_width - 1));
+    (void)ClampPixelOf(CountedInt(cy, 12), Below(max_height - 2, max_height - 1));
+    CountBankAddresses(max_width, max_height);
+  }
+  return counts;
+}
+
+OperatorCounts MeasureFixedCacheRequestSample(int max_width, int max_height) {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // FixedSampleAt's coordinates over the counting integer: the Q11.20
+    // position (32 bits), its clamps and Q0.10 weight; the four bank
+    // addresses.
+    for (int axis = 0; axis < 2; ++axis) {
+      const int size = axis == 0 ? max_width : max_height;
+      CountedInt pixel, weight;
+      FixedSampleAxisOf(CountedInt(int64_t{50} << kScanFracBits, 32), Below(size - 2, size - 1),
+                        &pixel, &weight);
+    }
+    CountBankAddresses(max_width, max_height);
+  }
+  // The two Q0.10 weights into the token's float fields (FixedSampleAt's
+  // fx::ToFloat, an exact scaling; integer code outside the counting type):
+  // one edge conversion each, by hand.
+  counts.bconv += 2;
+  return counts;
+}
+
+OperatorCounts MeasureScanPointGeneratorSample() {
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // ScanWalkerOf over the counting integer: Q11.20 positions and the
+    // step (32 bits), the direction flags; its setup (a point's first
+    // sample) and one sample, the unit's II = 1 loop building both.
+    const CountedInt p_far[2] = {CountedInt(int64_t{100} << kScanFracBits, 32),
+                                 CountedInt(int64_t{50} << kScanFracBits, 32)};
+    const CountedInt inc[2] = {CountedInt(int64_t{1} << kScanFracBits, 32), CountedInt(0, 32)};
+    const CountedInt p_close[2] = {CountedInt(int64_t{110} << kScanFracBits, 32),
+                                   CountedInt(int64_t{50} << kScanFracBits, 32)};
+    const bool inc_negative[2] = {false, false};
+    ScanWalkerOf<CountedInt> walker(p_far, inc, p_close, inc_negative);
+    CountedInt qx, qy;
+    (void)walker.Next(&qx, &qy);
   }
   return counts;
 }
@@ -612,11 +751,13 @@ OperatorCounts MeasureFixedFillHolesFilterPoint() {
     const CountScope scope(&counts);
     // The point entering the window: its quotients (FixedPointQuotientsOf);
     // the column entering the window: its 5 counters truncated
-    // (PointValidityOf, float; their integer sum is counted by hand).
+    // (PointValidityOf, float) and the validity sums, as on the float
+    // datapath.
     const HoleQuotients q = FixedPointQuotientsOf<CountingBfpArith>(0.5f, 0.01f);
     for (int r = 0; r < kFilterSize; ++r) {
       (void)PointValidityOf<CountingLanes>(true, CountedFloat(5.0f));
     }
+    CountValiditySums();
     // The centre: a candidate (its float gradient compared), then the
     // weighted mean of 25 valid points in Bfp and the new hypothesis'
     // float UNZERO.
@@ -799,6 +940,35 @@ OperatorCounts MeasureFixedSubpixelIntensitySample() {
   // conversion and one rounding add.
   counts.fconv += 2;
   counts.iadd += 2;
+  return counts;
+}
+
+OperatorCounts MeasureFixedGradientCheckPoint() {
+  const ParamBlock p = DefaultParamBlock();
+  OperatorCounts counts;
+  {
+    const CountScope scope(&counts);
+    // MaxSquaredGradient4Of over the counting integer: the patch's 8-bit
+    // pixels (9 bits as signed operands), rising 10 per column.
+    const CountedInt g = MaxSquaredGradient4Of<CountedInt>(
+        [](int r, int c) { return CountedInt(50 + 10 * c + r, 9); });
+    // The root of the normalized s << 2k in [2^60, 2^62) (63 bits with the
+    // sign): RoundedHalfSqrtRootOf's 32 stages and the rounding.
+    int k = 0;
+    while ((g.v << (2 * (k + 1))) < (int64_t{1} << 62)) ++k;
+    (void)RoundedHalfSqrtRootOf(CountedInt(g.v << (2 * k), 63));
+    // A valid point: the float token against both gradient thresholds.
+    MapPoint point = EmptyMapPoint();
+    point.flags = kPointFlagValid;
+    point.blacklisted = 0;
+    (void)CheckPointFitnessOf(p, CountedFloat(5.0f), &point);
+  }
+  // HalfSqrtToFloat's integer code outside the counting type, by hand: the
+  // normalizing shift by 2k (a leading-zero count and a shifter, an edge
+  // conversion) and the float token assembled from the rounded root and
+  // 127 + 29 - k (an edge conversion); the zero test selects 0 (an OR
+  // reduction, no adder).
+  counts.bconv += 2;
   return counts;
 }
 

@@ -290,9 +290,11 @@ void ExpectDescribedAs(const std::string& unit, const OperatorCounts& o,
   EXPECT_EQ(d.bconv, o.bconv) << unit;
 }
 
-/// The fixed datapath's integer operators of `unit` as measured.
-void ExpectIntegerOpsDescribedAs(const std::string& unit, const OperatorCounts& o) {
-  const OperatorCounts d = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed).unit(unit).ops;
+/// The integer operators of `unit` as measured (the fixed datapath's unless
+/// told).
+void ExpectIntegerOpsDescribedAs(const std::string& unit, const OperatorCounts& o,
+                                 Datapath datapath = Datapath::kFixed) {
+  const OperatorCounts d = DescribeKernel(kMaxWidth, kMaxHeight, datapath).unit(unit).ops;
   EXPECT_EQ(d.iadd, o.iadd) << unit;
   EXPECT_EQ(d.imul_dsp, o.imul_dsp) << unit;
   EXPECT_EQ(d.imul, o.imul) << unit;
@@ -336,8 +338,87 @@ TEST(ResourceEstimate, FixedFillHolesCountsAreMeasuredFromItsMean) {
   EXPECT_EQ(o.fcmp, 1 + 3);
   EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt, 0);
   ExpectDescribedAs("FillHolesFilter", o, Datapath::kFixed);
-  EXPECT_EQ(DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed).unit("FillHolesFilter").ops.iadd,
-            4 + 4);
+  ExpectIntegerOpsDescribedAs("FillHolesFilter", o);
+}
+
+TEST(ResourceEstimate, FillHolesValiditySumsAreMeasuredOverTheCountingInteger) {
+  // ValiditySumOf over the counting integer, on both datapaths: the
+  // entering column's 5 truncated counters summed as it enters (4 iadd;
+  // the window's other 4 column sums are shifted registers), the window's
+  // sum of its 5 column sums (4 iadd); no multiply.
+  for (const OperatorCounts& o :
+       {MeasureFillHolesFilterPoint(), MeasureFixedFillHolesFilterPoint()}) {
+    EXPECT_EQ(o.iadd, 4 + 4);
+    EXPECT_EQ(o.imul_dsp + o.imul, 0);
+  }
+  ExpectIntegerOpsDescribedAs("FillHolesFilter", MeasureFillHolesFilterPoint(), Datapath::kFloat);
+  ExpectIntegerOpsDescribedAs("FillHolesFilter", MeasureFixedFillHolesFilterPoint());
+}
+
+TEST(ResourceEstimate, FixedGradientCheckCountsAreMeasuredFromItsPatchAndRoot) {
+  // Over the counting integer: 9 squared gradients 4|g|^2, each 2 pixel
+  // differences and their sum (3 iadd) and 2 squares of 10 x 10 bits (2
+  // DSP48E1); their max (the first, then 8 compares); the restoring square
+  // root, 32 compare-subtracts (one adder each: its borrow is the compare;
+  // the root's ORs are wiring), the rounding add; the float token against
+  // the two thresholds (2 fcmp); by hand the normalizing shift and the
+  // token's assembly (2 bconv).
+  const OperatorCounts o = MeasureFixedGradientCheckPoint();
+  EXPECT_EQ(o.iadd, 9 * 3 + 8 + 32 + 1);
+  EXPECT_EQ(o.imul_dsp, 9 * 2);
+  EXPECT_EQ(o.imul, 0);
+  EXPECT_EQ(o.fcmp, 2);
+  EXPECT_EQ(o.bconv, 2);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fconv, 0);
+  EXPECT_EQ(o.badd + o.bmul + o.brecip + o.bsqrt + o.bcmp, 0);
+  ExpectDescribedAs("GradientCheck", o, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("GradientCheck", o);
+}
+
+TEST(ResourceEstimate, ScanPointGeneratorCountsAreMeasuredFromItsWalker) {
+  // ScanWalkerOf over the counting integer (both datapaths): the point's
+  // first sample p_far - 2 inc (2 subtracts per coordinate: 4 iadd); per
+  // sample the two accumulators (2), cp = sample - inc (2), cp against
+  // p_close (2 compares), the sample counter's increment and its two
+  // compares (j >= 4, j < kMaxScanSteps + 3: 3); no multiply, no float.
+  const OperatorCounts o = MeasureScanPointGeneratorSample();
+  EXPECT_EQ(o.iadd, 4 + 2 + 2 + 2 + 3);
+  EXPECT_EQ(o.imul_dsp + o.imul, 0);
+  EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
+  EXPECT_EQ(o.bconv, 0);
+  ExpectDescribedAs("ScanPointGenerator", o);
+  ExpectDescribedAs("ScanPointGenerator", o, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("ScanPointGenerator", o, Datapath::kFloat);
+  ExpectIntegerOpsDescribedAs("ScanPointGenerator", o);
+}
+
+TEST(ResourceEstimate, CacheRequestHandlerIntegerCountsAreMeasured) {
+  // The four bank addresses (BankAddressesOf, both datapaths): the rows cy
+  // and cy + 1 of the two row parities and the columns likewise (4 iadd),
+  // the two row products (y/2) * (width/2), at most 9 x 9 bits plus sign at
+  // 752x480 (2 DSP48E1), row + column per bank (4 iadd).
+  // Float: the truncated pixel clamped into [0, width-2] and [0, height-2]
+  // (ClampPixelOf: 2 compares per coordinate).
+  const OperatorCounts f = MeasureCacheRequestSample(kMaxWidth, kMaxHeight);
+  EXPECT_EQ(f.iadd, 2 * 2 + 4 + 4);
+  EXPECT_EQ(f.imul_dsp, 2);
+  EXPECT_EQ(f.imul, 0);
+  ExpectIntegerOpsDescribedAs("CacheRequestHandler", f, Datapath::kFloat);
+  // Fixed: per coordinate the Q11.20 position clamped below zero, its pixel
+  // at width-2 / height-2 and its 20-bit fraction rounded to Q0.10
+  // (FixedSampleAxisOf: 3 iadd); the weights into the token by hand (2
+  // bconv); no float operator.
+  const OperatorCounts x = MeasureFixedCacheRequestSample(kMaxWidth, kMaxHeight);
+  EXPECT_EQ(x.iadd, 2 * 3 + 4 + 4);
+  EXPECT_EQ(x.imul_dsp, 2);
+  EXPECT_EQ(x.imul, 0);
+  EXPECT_EQ(x.bconv, 2);
+  EXPECT_EQ(x.fadd + x.fmul + x.fdiv + x.fsqrt + x.fcmp + x.fconv, 0);
+  ExpectDescribedAs("CacheRequestHandler", x, Datapath::kFixed);
+  ExpectIntegerOpsDescribedAs("CacheRequestHandler", x);
+  // The row products stay DSP-sized at the largest image the Q11.20 scan
+  // positions address (2048 x 2048).
+  EXPECT_EQ(MeasureFixedCacheRequestSample(2048, 2048).imul_dsp, 2);
 }
 
 TEST(ResourceEstimate, FixedScanSetupIsConvertedOnceByTheEpipolarLineUnit) {
@@ -346,7 +427,6 @@ TEST(ResourceEstimate, FixedScanSetupIsConvertedOnceByTheEpipolarLineUnit) {
   // Points starts from those integers and converts nothing.
   const KernelDescription k = DescribeKernel(kMaxWidth, kMaxHeight, Datapath::kFixed);
   EXPECT_EQ(k.unit("ScanPointGenerator").ops.bconv, 0);
-  EXPECT_EQ(k.unit("ScanPointGenerator").ops.iadd, 4 + 8);
   EXPECT_EQ(k.unit("EpipolarLineUnit").ops.bconv, 40 + 6);
 }
 
@@ -418,6 +498,21 @@ TEST(ResourceEstimate, FixedEpipolarLineCountsAreMeasuredFromEverySide) {
   EXPECT_EQ(o.bcmp, 3 + 2 + 8 + 2 + 1 + 2 + 1 + 1 + 1 + 8 + 4 + 4 + 1);
   EXPECT_EQ(o.fadd + o.fmul + o.fdiv + o.fsqrt + o.fcmp + o.fconv, 0);
   ExpectDescribedAs("EpipolarLineUnit", o, Datapath::kFixed);
+}
+
+TEST(ResourceEstimate, FixedEpipolarLineIntegerCountsAreMeasuredFromItsPatchSamples) {
+  // Over the counting integer: the patch's top-left pixel u - 2, v - 2
+  // (2 iadd, once per point); per pattern sample (5) the block's patch
+  // column and row (the Q.10 position's integer pixel minus the origin,
+  // clamped into [0, 5]: 3 iadd each) and FixedBilinearOf (two horizontal
+  // lerps of 2 iadd, the vertical one's 2, the rounding: 7 iadd; 3
+  // products of at most 11 x 24 bits: 3 DSP48E1); the half central
+  // differences (2 iadd).
+  const OperatorCounts o = MeasureFixedEpipolarLinePoint();
+  EXPECT_EQ(o.iadd, 2 + 5 * (2 * 3 + 7) + 2);
+  EXPECT_EQ(o.imul_dsp, 5 * 3);
+  EXPECT_EQ(o.imul, 0);
+  ExpectIntegerOpsDescribedAs("EpipolarLineUnit", o);
 }
 
 TEST(ResourceEstimate, FixedNewDepthCountsAreMeasuredFromBothSidesOfItsBranches) {
@@ -568,7 +663,6 @@ TEST(ResourceEstimate, FillHolesCountsAreMeasuredFromItsMean) {
   EXPECT_EQ(o.fconv, 5);
   EXPECT_EQ(o.fmul + o.fsqrt, 0);
   ExpectDescribedAs("FillHolesFilter", o);
-  EXPECT_EQ(DescribeKernel().unit("FillHolesFilter").ops.iadd, 4 + 4);
 }
 
 TEST(ResourceEstimate, DepthIntegrationCountsAreMeasuredFromEverySide) {
@@ -597,18 +691,14 @@ TEST(ResourceEstimate, DepthIntegrationCountsAreMeasuredFromEverySide) {
 TEST(ResourceEstimate, ScanUnitsFloatCountsAreMeasured) {
   // The Cache Request Handler's sample: the Q11.20 position to float and
   // scaled by 2^-20 (2 fconv, 2 fmul), truncated to its pixel, back to
-  // float and the fraction (4 fconv, 2 fsub); its integer clamps, parities
-  // and the two row-address products counted by hand.
-  const OperatorCounts o = MeasureCacheRequestSample();
+  // float and the fraction (4 fconv, 2 fsub); its integer operators in
+  // CacheRequestHandlerIntegerCountsAreMeasured.
+  const OperatorCounts o = MeasureCacheRequestSample(kMaxWidth, kMaxHeight);
   EXPECT_EQ(o.fadd, 2);
   EXPECT_EQ(o.fmul, 2);
   EXPECT_EQ(o.fconv, 2 + 4);
   EXPECT_EQ(o.fdiv + o.fsqrt + o.fcmp, 0);
   ExpectDescribedAs("CacheRequestHandler", o);
-  EXPECT_EQ(DescribeKernel().unit("CacheRequestHandler").ops.imul_dsp, 2);
-  // Generate Scan Points walks in Q11.20 integers: no float operator.
-  ExpectDescribedAs("ScanPointGenerator", OperatorCounts());
-  EXPECT_EQ(DescribeKernel().unit("ScanPointGenerator").ops.iadd, 4 + 8);
 }
 
 int64_t RegisterFf(const ResourceEstimate& e, const std::string& name) {
@@ -641,7 +731,7 @@ TEST(ResourceEstimate, RegisterArraysAreFlipFlops) {
   }
 }
 
-TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
+TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN14AndNearlyAtN12) {
   // The fit target: 640x480 on a Z-7020 at >= 30 modelled fps needs N = 12
   // at 125 MHz (hw/README.md "Fit"). The build: the kernel for
   // 640x480, every FIFO 32 deep in distributed RAM (run_hls.tcl
@@ -655,21 +745,27 @@ TEST(ResourceEstimate, VgaPointFitsTheZ7020AtN13AndNearlyAtN12) {
   const ResourceEstimate e = EstimateResources(k, c);
   const Device z7020 = ZynqDevices()[1];
   ASSERT_EQ(z7020.name, "Z-7020");
-  // BRAM, DSP and flip-flops within the device; the LUTs within 3 % of it
-  // (54,617 of 53,200: the m_axi adapters' buffers, the Q11.20 scan fields
-  // of the EplPoint token in three LUTRAM FIFOs and the measured Bfp counts
-  // of the fixed slow units took the margin; the estimate is good to
-  // +-30 %: only an implementation tells).
+  // BRAM, DSP and flip-flops within the device; the LUTs within 3.5 % of
+  // it (54,905 of 53,200: the m_axi adapters' buffers, the Q11.20 scan
+  // fields of the EplPoint token in three LUTRAM FIFOs and the measured
+  // Bfp and integer counts of the fixed units took the margin; the
+  // estimate is good to +-30 %: only an implementation tells).
   EXPECT_LE(e.total.bram18k, z7020.bram18k);
   EXPECT_LE(e.total.dsp, z7020.dsp);
   EXPECT_LE(e.total.ff, z7020.ff);
-  EXPECT_LE(e.total.lut * 100, z7020.lut * 103)
+  EXPECT_LE(e.total.lut * 1000, z7020.lut * 1035)
       << "BRAM18K " << e.total.bram18k << ", DSP " << e.total.dsp << ", LUT " << e.total.lut
       << ", FF " << e.total.ff;
-  // One cycle more per point (N = 13) fits every resource.
+  // One cycle more per point (N = 13) is within 0.5 % of the LUTs (53,325),
+  // two (N = 14) fit every resource.
   ResourceConfig c13 = c;
   c13.slow_ii = 13;
-  EXPECT_TRUE(EstimateResources(k, c13).Fits(z7020));
+  const ResourceEstimate e13 = EstimateResources(k, c13);
+  EXPECT_FALSE(e13.Fits(z7020));
+  EXPECT_LE(e13.total.lut * 1000, z7020.lut * 1005) << "LUT " << e13.total.lut;
+  ResourceConfig c14 = c;
+  c14.slow_ii = 14;
+  EXPECT_TRUE(EstimateResources(k, c14).Fits(z7020));
   // In shift registers the same point does not fit (the LUTs of the FIFOs).
   SetFifoStorage(FifoStorage::kAuto, &k);
   EXPECT_FALSE(EstimateResources(k, c).Fits(z7020));
