@@ -145,7 +145,7 @@ void AddFlags(CLI::App& app, Args* a) {
   app.add_flag(
       "--no-hardware-model", [a](int64_t) { a->backend.model_hardware = false; },
       "no cycle simulation after each update (stats.csv modelled_hw_ms 0; the maps are the "
-      "same): it costs ~0.45x the update's CPU on the mapping thread, which the node runs elsewhere");
+      "same): it costs ~0.6x the update's CPU on the mapping thread, which the node runs elsewhere");
   app.add_flag("--quiet", a->quiet, "no progress output");
   fdm::cli::AddParsed(
       app, "--init", &a->init,

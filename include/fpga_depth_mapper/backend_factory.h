@@ -28,7 +28,7 @@ struct BackendOptions {
   int max_failures = 3;               ///< consecutive failures before staying on the emulation
   bool cross_check = false;           ///< compare every hardware result with the emulation
   /// Fill MapUpdateResult::modelled_hw_ms from the cycle simulation (off:
-  /// 0). It costs ~0.45x the parallel update's CPU, single-threaded
+  /// 0). It costs ~0.6x the parallel update's CPU, single-threaded
   /// (BENCHMARKS.md), on the calling thread unless deferred.
   bool model_hardware = true;
   /// With model_hardware: hand the workload out (MapUpdateResult::workload)

@@ -43,7 +43,7 @@ class EmulationBackend : public MapUpdateBackend {
   /// Whether Update fills MapUpdateResult::modelled_hw_ms from the cycle
   /// simulation (default on). The simulation runs after the timed update
   /// (outside MapUpdateResult::wall_ms), on the calling thread, and costs
-  /// about half as much CPU as the update itself (BENCHMARKS.md: ~0.45x the
+  /// more than half as much CPU as the update itself (BENCHMARKS.md: ~0.6x the
   /// parallel update's CPU on a room sequence); a caller that models
   /// the hardware itself (the device model's engine) or does not need the
   /// figure switches it off (0 then). Off, the parallel mode also skips the

@@ -2,7 +2,7 @@
 //
 // The cycle simulation of map updates (ModelledHardwareMs) off a real-time
 // caller's thread. The simulation costs about half as much CPU as the parallel
-// update itself (~0.45x its CPU, single-threaded: BENCHMARKS.md),
+// update itself (~0.6x its CPU, single-threaded: BENCHMARKS.md),
 // so a node that ran it after every update could not keep up with 30 fps.
 // The backend hands the workload out instead (BackendOptions::
 // defer_hardware_model) and the caller submits it here:
