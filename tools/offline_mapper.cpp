@@ -39,6 +39,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cli.h"
@@ -282,33 +283,25 @@ void CheckArgs(Args* a) {
   }
   // The core's own domains, checked here so that a value it refuses is a bad
   // argument (exit 2) before anything is read, not a runtime error later.
-  try {
-    fdm::TwoViewOptions two_view;
-    two_view.min_median_flow = a->two_view_min_flow;
-    two_view.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw BadArgs(std::string("--two-view-min-flow: ") + e.what());
-  }
-  try {
-    fdm::TwoViewOptions two_view;
-    two_view.max_homography_ratio = a->two_view_max_homography_ratio;
-    two_view.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw BadArgs(std::string("--two-view-max-homography-ratio: ") + e.what());
-  }
-  try {
-    fdm::TwoViewOptions two_view;
-    two_view.pixel_sigma = a->two_view_pixel_sigma;
-    two_view.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw BadArgs(std::string("--two-view-pixel-sigma: ") + e.what());
-  }
-  try {
-    fdm::TwoViewOptions two_view;
-    two_view.min_parallax_deg = a->two_view_min_parallax;
-    two_view.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw BadArgs(std::string("--two-view-min-parallax: ") + e.what());
+  // One two-view option at a time, so that the message names the flag.
+  const std::pair<const char*, double fdm::TwoViewOptions::*> two_view_flags[] = {
+      {"--two-view-min-flow", &fdm::TwoViewOptions::min_median_flow},
+      {"--two-view-max-homography-ratio", &fdm::TwoViewOptions::max_homography_ratio},
+      {"--two-view-pixel-sigma", &fdm::TwoViewOptions::pixel_sigma},
+      {"--two-view-min-parallax", &fdm::TwoViewOptions::min_parallax_deg}};
+  fdm::TwoViewOptions given;
+  given.min_median_flow = a->two_view_min_flow;
+  given.max_homography_ratio = a->two_view_max_homography_ratio;
+  given.pixel_sigma = a->two_view_pixel_sigma;
+  given.min_parallax_deg = a->two_view_min_parallax;
+  for (const auto& flag : two_view_flags) {
+    try {
+      fdm::TwoViewOptions two_view;
+      two_view.*flag.second = given.*flag.second;
+      two_view.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw BadArgs(std::string(flag.first) + ": " + e.what());
+    }
   }
   try {
     fdm::ParamBlock params = fdm::MappingOptions().params;
